@@ -1,0 +1,235 @@
+"""The grounded task: what the search and the validator work on.
+
+A :class:`GroundTask` is the lifted model with every variable replaced by
+objects, static predicates and functions folded away, quantifiers and
+disjunctions expanded, and every fact and numeric fluent numbered.  Facts and
+fluents are identified by their index, never by their name; names are for
+display.
+
+Conventions
+-----------
+- ``F`` facts, ``N`` numeric fluents, ``A`` grounded actions.
+- Every condition is a conjunction (:class:`Condition`).  A schema whose
+  condition is disjunctive grounds into several *variants*: grounded actions
+  with the same ``name`` and ``args`` and different conditions.  A plan step
+  is applicable when any of its variants is.
+- A numeric expression is linear (:class:`LinearExpr`) over the fluents, the
+  action's ``?duration`` (index ``DURATION``) and, in metrics only,
+  ``total-time`` (index ``TOTAL_TIME``).  Static functions are folded into
+  the coefficients.
+- An instantaneous action has its condition in ``start`` and its effect in
+  ``start_effect``; ``overall``, ``end`` and ``end_effect`` are empty and
+  ``durative`` is False.  A durative action uses all five.
+- Undefined numeric fluents are NaN.  A comparison involving NaN is false.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+DURATION = -1     # LinearExpr index that stands for ?duration
+TOTAL_TIME = -2   # LinearExpr index that stands for total-time (metrics only)
+
+_EMPTY_I = np.zeros(0, dtype=np.int32)
+_EMPTY_F = np.zeros(0, dtype=np.float64)
+
+
+def _ro(a: np.ndarray) -> np.ndarray:
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class LinearExpr:
+    """``const + sum(coef[i] * x[index[i]])``.
+
+    index: int32[k], fluent indices (or DURATION / TOTAL_TIME).
+    coef: float64[k].
+    """
+
+    index: np.ndarray = field(default_factory=lambda: _EMPTY_I)
+    coef: np.ndarray = field(default_factory=lambda: _EMPTY_F)
+    const: float = 0.0
+
+    def is_constant(self) -> bool:
+        return len(self.index) == 0
+
+
+Comparator = Literal[">=", ">", "<=", "<", "="]
+
+
+@dataclass(frozen=True, eq=False)
+class NumericCondition:
+    """``expr op 0``; e.g. ``(>= (fuel s) 5)`` becomes ``fuel[s] - 5 >= 0``.
+
+    ``text`` is the grounded source form, for explanations.
+    """
+
+    expr: LinearExpr
+    op: Comparator
+    text: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class Condition:
+    """A conjunction: every fact in ``pos`` true, every fact in ``neg`` false,
+    every numeric condition satisfied.  pos, neg: int32[k] fact indices."""
+
+    pos: np.ndarray = field(default_factory=lambda: _EMPTY_I)
+    neg: np.ndarray = field(default_factory=lambda: _EMPTY_I)
+    numeric: tuple[NumericCondition, ...] = ()
+
+    def is_empty(self) -> bool:
+        return len(self.pos) == 0 and len(self.neg) == 0 and not self.numeric
+
+
+NumericOp = Literal["assign", "increase", "decrease", "scale-up", "scale-down"]
+
+
+@dataclass(frozen=True, eq=False)
+class NumericEffect:
+    """``(op fluent value)``; ``value`` is evaluated in the state before the
+    happening, as PDDL 2.1 requires."""
+
+    fluent: int
+    op: NumericOp
+    value: LinearExpr
+    text: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class ConditionalEffect:
+    """``(when condition effect)`` after grounding.
+
+    The effect happens when any of the ``condition`` alternatives (a DNF,
+    usually a single conjunction) holds in the state before the happening.
+    ``effect`` has no nested conditional effects.
+    """
+
+    condition: tuple[Condition, ...]
+    effect: "Effect"
+
+
+@dataclass(frozen=True, eq=False)
+class Effect:
+    """add, delete: int32[k] fact indices.  When a fact is both added and
+    deleted by one happening, the add wins (PDDL semantics)."""
+
+    add: np.ndarray = field(default_factory=lambda: _EMPTY_I)
+    delete: np.ndarray = field(default_factory=lambda: _EMPTY_I)
+    numeric: tuple[NumericEffect, ...] = ()
+    conditional: tuple[ConditionalEffect, ...] = ()
+
+    def is_empty(self) -> bool:
+        return (len(self.add) == 0 and len(self.delete) == 0 and not self.numeric
+                and not self.conditional)
+
+
+@dataclass(frozen=True, eq=False)
+class DurationConstraint:
+    """``?duration op value``, value evaluated in the state at the start."""
+
+    op: Literal["=", "<=", ">="]
+    value: LinearExpr
+
+
+@dataclass(frozen=True, eq=False)
+class GroundAction:
+    """One grounded action (or one variant of it, see the module docstring).
+
+    ``name`` is the schema name and ``args`` the object names, as a plan
+    writes them: ``(name arg1 arg2)``.  ``schema`` indexes
+    ``GroundTask.schemas``.
+    """
+
+    name: str
+    args: tuple[str, ...]
+    schema: int
+    durative: bool
+    start: Condition
+    overall: Condition
+    end: Condition
+    start_effect: Effect
+    end_effect: Effect
+    duration: tuple[DurationConstraint, ...] = ()
+
+    @property
+    def label(self) -> str:
+        return "(" + " ".join((self.name,) + self.args) + ")"
+
+
+@dataclass(frozen=True, eq=False)
+class Metric:
+    sense: Literal["minimize", "maximize"]
+    expr: LinearExpr  # may use TOTAL_TIME
+    text: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class GroundTask:
+    """The grounded planning task.
+
+    Attributes
+    ----------
+    facts: tuple[(predicate, args)], F entries, sorted; index = fact id.
+    fluents: tuple[(function, args)], N entries, sorted; index = fluent id.
+    init: bool[F], the initial truth of every fact.
+    init_values: float64[N], initial fluent values (NaN if undefined).
+    goal: tuple[Condition, ...], the goal as a DNF (usually one conjunction).
+    actions: tuple[GroundAction, ...], A entries, sorted by (name, args).
+    objects: tuple[(name, types)], every object and constant with every type
+        it belongs to (its declared type and all ancestors, "object" included).
+    schemas: tuple[str, ...], the action schema names, in domain order.
+    schema_parameters: tuple[tuple[(var, types)], ...], per schema.
+    metric: the problem's :metric, or None.
+    durative: True when the domain has durative actions.
+    domain_name, problem_name: for messages and plan headers.
+    static_facts: tuple[str, ...], display names of the static facts that
+        were true initially and folded away (for explanations).
+    """
+
+    domain_name: str
+    problem_name: str
+    facts: tuple[tuple[str, tuple[str, ...]], ...]
+    fluents: tuple[tuple[str, tuple[str, ...]], ...]
+    init: np.ndarray
+    init_values: np.ndarray
+    goal: tuple[Condition, ...]
+    actions: tuple[GroundAction, ...]
+    objects: tuple[tuple[str, tuple[str, ...]], ...]
+    schemas: tuple[str, ...]
+    schema_parameters: tuple[tuple[tuple[str, tuple[str, ...]], ...], ...]
+    metric: Metric | None = None
+    durative: bool = False
+    static_facts: tuple[str, ...] = ()
+
+    # ---------------------------------------------------------------- names
+    def fact_name(self, i: int) -> str:
+        pred, args = self.facts[i]
+        return "(" + " ".join((pred,) + args) + ")"
+
+    def fluent_name(self, i: int) -> str:
+        fn, args = self.fluents[i]
+        return "(" + " ".join((fn,) + args) + ")"
+
+    def action_index(self) -> dict[tuple[str, tuple[str, ...]], tuple[int, ...]]:
+        """(name, args) -> indices of its variants; names lower-case."""
+        table: dict[tuple[str, tuple[str, ...]], list[int]] = {}
+        for i, a in enumerate(self.actions):
+            table.setdefault((a.name, a.args), []).append(i)
+        return {k: tuple(v) for k, v in table.items()}
+
+    @property
+    def num_facts(self) -> int:
+        return len(self.facts)
+
+    @property
+    def num_fluents(self) -> int:
+        return len(self.fluents)
+
+    @property
+    def num_actions(self) -> int:
+        return len(self.actions)

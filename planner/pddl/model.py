@@ -1,0 +1,347 @@
+"""The lifted PDDL model: immutable, typed, and positioned.
+
+The parser builds these objects; the grounder reads them.  Every node is a
+frozen dataclass over tuples, so a model can be shared and hashed and is never
+changed in place.  Names (types, predicates, objects, variables, actions) are
+stored lower-cased, because PDDL is case-insensitive; ``span`` keeps the place
+in the source for error messages.  Variables keep their leading ``?``.
+
+Numbers are Python floats.  ``span`` is excluded from equality, so two models
+that say the same thing compare equal wherever they came from.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal, Union
+
+from planner.errors import SourceSpan
+
+OBJECT = "object"  # the root of every type hierarchy
+NUMBER = "number"  # the only function value type supported
+
+Span = SourceSpan | None
+
+
+def _span() -> Span:
+    return field(default=None, compare=False, repr=False)
+
+
+# --------------------------------------------------------------------- terms
+@dataclass(frozen=True)
+class Variable:
+    name: str  # with the leading "?"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Constant:
+    """An object or domain constant named in a formula."""
+
+    name: str
+    span: Span = _span()
+
+
+Term = Union[Variable, Constant]
+
+
+@dataclass(frozen=True)
+class TypedName:
+    """A parameter, object or constant with its type.
+
+    ``types`` has one entry, or several for ``(either t1 t2)``.
+    """
+
+    name: str
+    types: tuple[str, ...] = (OBJECT,)
+    span: Span = _span()
+
+
+# -------------------------------------------------------- numeric expressions
+@dataclass(frozen=True)
+class Number:
+    value: float
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class FluentRef:
+    """A function applied to terms, e.g. ``(fuel ?s)``."""
+
+    function: str
+    args: tuple[Term, ...] = ()
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class DurationRef:
+    """``?duration`` inside a durative action."""
+
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class TotalTime:
+    """``total-time`` inside a metric."""
+
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class BinaryOp:
+    op: Literal["+", "-", "*", "/"]
+    lhs: "NumExpr"
+    rhs: "NumExpr"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Negate:
+    """Unary minus: ``(- x)``."""
+
+    arg: "NumExpr"
+    span: Span = _span()
+
+
+NumExpr = Union[Number, FluentRef, DurationRef, TotalTime, BinaryOp, Negate]
+
+
+# ------------------------------------------------------------------ formulas
+@dataclass(frozen=True)
+class Atom:
+    """A predicate applied to terms; ``=`` is the equality predicate."""
+
+    predicate: str
+    args: tuple[Term, ...] = ()
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Not:
+    arg: "Formula"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class And:
+    parts: tuple["Formula", ...] = ()
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Or:
+    parts: tuple["Formula", ...] = ()
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Imply:
+    antecedent: "Formula"
+    consequent: "Formula"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Exists:
+    variables: tuple[TypedName, ...]
+    body: "Formula"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Forall:
+    variables: tuple[TypedName, ...]
+    body: "Formula"
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A numeric comparison ``(op lhs rhs)``."""
+
+    op: Literal["<", "<=", "=", ">=", ">"]
+    lhs: NumExpr
+    rhs: NumExpr
+    span: Span = _span()
+
+
+Formula = Union[Atom, Not, And, Or, Imply, Exists, Forall, Comparison]
+
+TimeSpec = Literal["start", "end", "all"]  # at start, at end, over all
+
+
+@dataclass(frozen=True)
+class TimedFormula:
+    """A condition of a durative action: ``(at start f)``, ``(over all f)``..."""
+
+    when: TimeSpec
+    formula: Formula
+    span: Span = _span()
+
+
+# ------------------------------------------------------------------- effects
+@dataclass(frozen=True)
+class AddEffect:
+    atom: Atom
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class DeleteEffect:
+    atom: Atom
+    span: Span = _span()
+
+
+NumericOp = Literal["assign", "increase", "decrease", "scale-up", "scale-down"]
+
+
+@dataclass(frozen=True)
+class NumericEffect:
+    op: NumericOp
+    fluent: FluentRef
+    value: NumExpr
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class ConditionalEffect:
+    """``(when condition effect)``.
+
+    In a durative action the condition is a tuple of TimedFormula-free
+    formulas evaluated at the time of the effect (see ``TimedEffect``), or, as
+    PDDL 2.1 allows, a conjunction of timed conditions; the parser stores the
+    latter as ``timed_condition``.
+    """
+
+    condition: Formula
+    effects: tuple["Effect", ...]
+    timed_condition: tuple[TimedFormula, ...] = ()
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class ForallEffect:
+    variables: tuple[TypedName, ...]
+    effects: tuple["Effect", ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class TimedEffect:
+    """An effect of a durative action: ``(at start e)`` or ``(at end e)``."""
+
+    when: Literal["start", "end"]
+    effect: "Effect"
+    span: Span = _span()
+
+
+Effect = Union[AddEffect, DeleteEffect, NumericEffect, ConditionalEffect, ForallEffect,
+               TimedEffect]
+
+
+# ------------------------------------------------------------------- actions
+@dataclass(frozen=True)
+class DurationConstraint:
+    """``(op ?duration value)``; ``when`` is set for timed duration constraints."""
+
+    op: Literal["=", "<=", ">="]
+    value: NumExpr
+    when: TimeSpec | None = None
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Action:
+    """An instantaneous action schema (``:action``)."""
+
+    name: str
+    parameters: tuple[TypedName, ...]
+    precondition: Formula  # And(()) when absent
+    effects: tuple[Effect, ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class DurativeAction:
+    """A durative action schema (``:durative-action``).
+
+    ``conditions`` and ``effects`` are flat tuples of timed items; effects are
+    ``TimedEffect`` or (for conditional or quantified effects)
+    ``ConditionalEffect``/``ForallEffect`` whose leaves are ``TimedEffect``.
+    ``duration`` is a conjunction of constraints (usually one ``=``).
+    """
+
+    name: str
+    parameters: tuple[TypedName, ...]
+    duration: tuple[DurationConstraint, ...]
+    conditions: tuple[TimedFormula, ...]
+    effects: tuple[Effect, ...]
+    span: Span = _span()
+
+
+Schema = Union[Action, DurativeAction]
+
+
+# ---------------------------------------------------------- domain, problem
+@dataclass(frozen=True)
+class Predicate:
+    name: str
+    parameters: tuple[TypedName, ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Function:
+    name: str
+    parameters: tuple[TypedName, ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class TypeDecl:
+    """``name - parent``; ``parents`` has several entries for ``either``."""
+
+    name: str
+    parents: tuple[str, ...] = (OBJECT,)
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Domain:
+    name: str
+    requirements: tuple[str, ...]  # without the colon, lower-case: ("strips", "typing")
+    types: tuple[TypeDecl, ...]
+    constants: tuple[TypedName, ...]
+    predicates: tuple[Predicate, ...]
+    functions: tuple[Function, ...]
+    actions: tuple[Schema, ...]
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class NumericInit:
+    """``(= (f args) value)`` in ``:init``."""
+
+    fluent: FluentRef
+    value: float
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Metric:
+    sense: Literal["minimize", "maximize"]
+    expr: NumExpr
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class Problem:
+    name: str
+    domain_name: str
+    requirements: tuple[str, ...]
+    objects: tuple[TypedName, ...]
+    init: tuple[Atom, ...]          # ground atoms true initially
+    numeric_init: tuple[NumericInit, ...]
+    goal: Formula
+    metric: Metric | None = None
+    span: Span = _span()
