@@ -1,0 +1,767 @@
+"""Grounding: from the lifted model to a :class:`~planner.grounding.task.GroundTask`.
+
+The steps, in the order they run (Fast Downward's translator does the same
+in its ``normalize`` and ``instantiate`` modules, with a Datalog program for
+the reachability step)::
+
+    objects by type                       (objects.py)
+    static predicates/functions           never changed by an effect -> folded
+    per schema:
+        conditions to NNF                 (normalize.py)
+        parameter bindings                backtracking join: each parameter's
+                                          values come from its type, filtered by
+                                          the static literals as soon as their
+                                          variables are bound
+        per binding: conditions to DNF    one candidate per conjunction (variant)
+                     effects              when/forall expanded, numeric linear
+    relaxed reachability                  keep the candidates whose positive
+                                          fact preconditions can all become true
+                                          when deletes and numbers are ignored
+    numbering                             facts, fluents, actions sorted by name
+
+Sizes are checked against :class:`GroundingLimits` before anything large is
+built: the number of bindings a schema can have is estimated from its
+parameter domains (after static filtering) before they are enumerated.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.errors import GroundingError
+from planner.grounding import task as T
+from planner.grounding.linear import (DURATION_KEY, TOTAL_TIME_KEY, Key, Lin, difference,
+                                      fmt_number, linearize)
+from planner.grounding.normalize import (EMPTY, FALSE, TRUE, Conj, DNFTooLarge, NumCond,
+                                         conjuncts, dnf, g_and, g_or, nnf)
+from planner.grounding.objects import ObjectTable, build_objects
+from planner.grounding.semantics import compare
+from planner.pddl import model as M
+
+
+@dataclass(frozen=True)
+class GroundingLimits:
+    """Sizes beyond which grounding stops with a :class:`GroundingError`.
+
+    The defaults allow every IPC benchmark of the project and stop well
+    before a 2-core, few-GB machine runs out of memory.
+    """
+
+    max_actions: int = 2_000_000
+    max_facts: int = 2_000_000
+    max_candidates_per_schema: int = 50_000_000
+    max_dnf_terms: int = 10_000
+
+
+# ===================================================================== context
+@dataclass
+class _Context:
+    """What every schema's grounding reads: objects, statics, initial values."""
+
+    domain: M.Domain
+    problem: M.Problem
+    objects: ObjectTable
+    fluent_preds: frozenset[str]
+    fluent_funcs: frozenset[str]
+    static_true: frozenset[Key]          # static facts true in :init
+    init_facts: frozenset[Key]           # fluent facts true in :init
+    static_values: dict[Key, float]      # static function values
+    fluent_init: dict[Key, float]        # fluent function values in :init
+    _index: dict = field(default_factory=dict)
+
+    def is_static_pred(self, pred: str) -> bool:
+        return pred not in self.fluent_preds
+
+    def static_value(self, key: Key) -> float | None:
+        if key[0] in self.fluent_funcs:
+            return None
+        return self.static_values.get(key, float("nan"))
+
+    def lookup(self, pred: str, free: int, bound: tuple[int, ...],
+               values: tuple[str, ...]) -> tuple[str, ...]:
+        """Values at position ``free`` of the true static facts of ``pred``
+        whose positions ``bound`` hold ``values`` (sorted; index built once)."""
+        ikey = (pred, free, bound)
+        table = self._index.get(ikey)
+        if table is None:
+            acc: dict[tuple[str, ...], set[str]] = {}
+            for p, args in self.static_true:
+                if p == pred and len(args) > max((free,) + bound):
+                    acc.setdefault(tuple(args[i] for i in bound), set()).add(args[free])
+            table = {k: tuple(sorted(v)) for k, v in acc.items()}
+            self._index[ikey] = table
+        return table.get(values, ())
+
+
+def _effect_leaves(effects: tuple) -> list:
+    out: list = []
+    stack = list(effects)
+    while stack:
+        e = stack.pop()
+        if isinstance(e, (M.AddEffect, M.DeleteEffect, M.NumericEffect)):
+            out.append(e)
+        elif isinstance(e, (M.ConditionalEffect, M.ForallEffect)):
+            stack.extend(e.effects)
+        elif isinstance(e, M.TimedEffect):
+            stack.append(e.effect)
+    return out
+
+
+def build_context(domain: M.Domain, problem: M.Problem) -> _Context:
+    """Objects, static predicates and functions, and the initial state."""
+    fluent_preds: set[str] = set()
+    fluent_funcs: set[str] = set()
+    for schema in domain.actions:
+        for leaf in _effect_leaves(schema.effects):
+            if isinstance(leaf, M.NumericEffect):
+                fluent_funcs.add(leaf.fluent.function)
+            else:
+                fluent_preds.add(leaf.atom.predicate)
+    objects = build_objects(domain, problem)
+    static_true: set[Key] = set()
+    init_facts: set[Key] = set()
+    for atom in problem.init:
+        key = (atom.predicate, tuple(t.name for t in atom.args))
+        (init_facts if atom.predicate in fluent_preds else static_true).add(key)
+    static_values: dict[Key, float] = {}
+    fluent_init: dict[Key, float] = {}
+    for ni in problem.numeric_init:
+        key = (ni.fluent.function, tuple(t.name for t in ni.fluent.args))
+        (fluent_init if ni.fluent.function in fluent_funcs else static_values)[key] = \
+            float(ni.value)
+    return _Context(domain, problem, objects, frozenset(fluent_preds),
+                    frozenset(fluent_funcs), frozenset(static_true), frozenset(init_facts),
+                    static_values, fluent_init)
+
+
+# ============================================================ instantiation
+def _resolver(binding: dict[str, str]):
+    def resolve(term) -> str:
+        if isinstance(term, M.Variable):
+            try:
+                return binding[term.name]
+            except KeyError:
+                raise GroundingError(f"variable {term.name} is not bound here "
+                                     "(not a parameter or quantified variable)",
+                                     span=term.span) from None
+        return term.name
+    return resolve
+
+
+def _fact_text(key: Key) -> str:
+    return "(" + " ".join((key[0],) + key[1]) + ")"
+
+
+def _combos(ctx: _Context, variables: tuple[M.TypedName, ...]):
+    domains = [ctx.objects.of_types(v.types) for v in variables]
+    names = [v.name for v in variables]
+    for combo in itertools.product(*domains):
+        yield dict(zip(names, combo))
+
+
+def instantiate(f: M.Formula, binding: dict[str, str], ctx: _Context,
+                keep_static: bool = False) -> tuple:
+    """The ground formula of NNF formula ``f`` under ``binding``.
+
+    Static atoms, equality and constant comparisons are evaluated (or, with
+    ``keep_static``, kept as static literals for explanations).
+    """
+    if isinstance(f, M.Atom) or (isinstance(f, M.Not) and isinstance(f.arg, M.Atom)):
+        positive = isinstance(f, M.Atom)
+        atom = f if positive else f.arg
+        resolve = _resolver(binding)
+        args = tuple(resolve(t) for t in atom.args)
+        key = (atom.predicate, args)
+        if atom.predicate == "=":
+            value = len(args) == 2 and args[0] == args[1]
+        elif atom.predicate not in ctx.fluent_preds:
+            value = key in ctx.static_true
+        else:
+            return ("L", key, positive)
+        if keep_static:
+            text = _fact_text(key)
+            return ("S", text if positive else f"(not {text})", positive, value)
+        return TRUE if value == positive else FALSE
+    if isinstance(f, M.And):
+        parts = []
+        for p in f.parts:
+            g = instantiate(p, binding, ctx, keep_static)
+            if g == FALSE:
+                return FALSE
+            parts.append(g)
+        return g_and(parts)
+    if isinstance(f, M.Or):
+        parts = []
+        for p in f.parts:
+            g = instantiate(p, binding, ctx, keep_static)
+            if g == TRUE:
+                return TRUE
+            parts.append(g)
+        return g_or(parts)
+    if isinstance(f, (M.Exists, M.Forall)):
+        parts = [instantiate(f.body, {**binding, **extra}, ctx, keep_static)
+                 for extra in _combos(ctx, f.variables)]
+        return g_or(parts) if isinstance(f, M.Exists) else g_and(parts)
+    if isinstance(f, M.Comparison):
+        resolve = _resolver(binding)
+        a = linearize(f.lhs, resolve, ctx.static_value)
+        b = linearize(f.rhs, resolve, ctx.static_value)
+        text = f"({f.op} {a.text} {b.text})"
+        lin = difference(a, b)
+        if lin.is_constant():
+            value = compare(lin.const, f.op)
+            if keep_static:
+                return ("S", text, True, value)
+            return TRUE if value else FALSE
+        return ("N", NumCond(f.op, lin, text))
+    raise GroundingError(f"unsupported formula {type(f).__name__}",
+                         span=getattr(f, "span", None))
+
+
+# ================================================================== effects
+@dataclass
+class _Eff:
+    """A grounded effect while grounding (fact keys, not yet indices)."""
+
+    add: dict = field(default_factory=dict)      # ordered set of keys
+    delete: dict = field(default_factory=dict)
+    numeric: list = field(default_factory=list)  # (fluent key, op, Lin, text)
+    conditional: dict = field(default_factory=dict)  # tuple[Conj] -> _Eff
+
+    def adds_all(self):
+        yield from self.add
+        for sub in self.conditional.values():
+            yield from sub.add
+
+
+def _prepare_effect(e, schema_name: str, timing: str | None = None):
+    """Effects with their conditions put into NNF once per schema."""
+    if isinstance(e, M.ConditionalEffect):
+        parts = [e.condition]
+        leaf_times = {t for t in _leaf_timings(e.effects)}
+        for tf in e.timed_condition:
+            if tf.when != "all" and any(t != tf.when for t in leaf_times):
+                raise GroundingError(
+                    f"a conditional effect whose condition is 'at {tf.when}' but whose "
+                    "effect happens at another time is not supported", span=e.span,
+                    context=(f"action '{schema_name}'", "effect"))
+            parts.append(tf.formula)
+        cond = nnf(M.And(tuple(parts), span=e.span))
+        return M.ConditionalEffect(cond, tuple(_prepare_effect(x, schema_name)
+                                               for x in e.effects), (), span=e.span)
+    if isinstance(e, M.ForallEffect):
+        return M.ForallEffect(e.variables, tuple(_prepare_effect(x, schema_name)
+                                                 for x in e.effects), span=e.span)
+    if isinstance(e, M.TimedEffect):
+        return M.TimedEffect(e.when, _prepare_effect(e.effect, schema_name), span=e.span)
+    return e
+
+
+def _leaf_timings(effects) -> list[str]:
+    out = []
+    for e in effects:
+        if isinstance(e, M.TimedEffect):
+            out.append(e.when)
+        elif isinstance(e, (M.ConditionalEffect, M.ForallEffect)):
+            out.extend(_leaf_timings(e.effects))
+    return out
+
+
+def _ground_effects(effects, binding, ctx: _Context, timing: str, conds: tuple,
+                    out: dict[str, list], limit: int) -> None:
+    """Append ``(timing, condition formulas, kind, payload)`` leaves to ``out``."""
+    resolve = _resolver(binding)
+    for e in effects:
+        if isinstance(e, (M.AddEffect, M.DeleteEffect)):
+            key = (e.atom.predicate, tuple(resolve(t) for t in e.atom.args))
+            out[timing].append((conds, "add" if isinstance(e, M.AddEffect) else "del", key))
+        elif isinstance(e, M.NumericEffect):
+            key = (e.fluent.function, tuple(resolve(t) for t in e.fluent.args))
+            value = linearize(e.value, resolve, ctx.static_value)
+            text = f"({e.op} {_fact_text(key)} {value.text})"
+            out[timing].append((conds, "num", (key, e.op, value, text)))
+        elif isinstance(e, M.ConditionalEffect):
+            g = instantiate(e.condition, binding, ctx)
+            if g == FALSE:
+                continue
+            _ground_effects(e.effects, binding, ctx, timing,
+                            conds if g == TRUE else conds + (g,), out, limit)
+        elif isinstance(e, M.ForallEffect):
+            for extra in _combos(ctx, e.variables):
+                _ground_effects(e.effects, {**binding, **extra}, ctx, timing, conds, out,
+                                limit)
+        elif isinstance(e, M.TimedEffect):
+            _ground_effects((e.effect,), binding, ctx, e.when, conds, out, limit)
+        else:
+            raise GroundingError(f"unsupported effect {type(e).__name__}",
+                                 span=getattr(e, "span", None))
+
+
+def _collect(leaves: list, limit: int) -> _Eff:
+    eff = _Eff()
+    for conds, kind, payload in leaves:
+        target = eff
+        if conds:
+            alts = tuple(dnf(g_and(list(conds)), limit))
+            if not alts:
+                continue
+            if alts != (EMPTY,):
+                target = eff.conditional.setdefault(alts, _Eff())
+        if kind == "add":
+            target.add[payload] = None
+        elif kind == "del":
+            target.delete[payload] = None
+        else:
+            target.numeric.append(payload)
+    return eff
+
+
+# ================================================================== schemas
+@dataclass
+class _Schema:
+    """A schema prepared for grounding."""
+
+    index: int
+    schema: M.Schema
+    durative: bool
+    params: tuple[str, ...]
+    conditions: dict[str, M.Formula]       # "start"/"all"/"end" -> NNF, full
+    residual: dict[str, M.Formula]         # the same without the join literals
+    join: list[tuple[M.Atom, bool]]        # top-level static literals
+    effects: tuple
+    duration: tuple[M.DurationConstraint, ...]
+
+    @property
+    def name(self) -> str:
+        return self.schema.name
+
+    def context(self) -> tuple[str, ...]:
+        kind = "durative action" if self.durative else "action"
+        return (f"{kind} '{self.name}'",)
+
+
+def prepare_schema(index: int, schema: M.Schema, ctx: _Context) -> _Schema:
+    durative = isinstance(schema, M.DurativeAction)
+    if durative:
+        by_time: dict[str, list[M.Formula]] = {"start": [], "all": [], "end": []}
+        for tf in schema.conditions:
+            by_time[tf.when].append(tf.formula)
+        conditions = {w: nnf(M.And(tuple(fs))) for w, fs in by_time.items()}
+        duration = schema.duration
+    else:
+        conditions = {"start": nnf(schema.precondition), "all": M.And(()), "end": M.And(())}
+        duration = ()
+    params = tuple(p.name for p in schema.parameters)
+    pset = set(params)
+    join: list[tuple[M.Atom, bool]] = []
+    residual: dict[str, M.Formula] = {}
+    for when, f in conditions.items():
+        rest = []
+        for c in conjuncts(f):
+            atom, positive = (c, True) if isinstance(c, M.Atom) else (
+                (c.arg, False) if isinstance(c, M.Not) and isinstance(c.arg, M.Atom)
+                else (None, True))
+            if (atom is not None and (atom.predicate == "=" or
+                                      atom.predicate not in ctx.fluent_preds)
+                    and all(isinstance(t, M.Constant) or t.name in pset
+                            for t in atom.args)):
+                join.append((atom, positive))
+            else:
+                rest.append(c)
+        residual[when] = M.And(tuple(rest))
+    effects = tuple(_prepare_effect(e, schema.name) for e in schema.effects)
+    return _Schema(index, schema, durative, params, conditions, residual, join, effects,
+                   duration)
+
+
+def _bindings(s: _Schema, ctx: _Context, limits: GroundingLimits):
+    """Every binding of ``s``'s parameters that satisfies its static literals.
+
+    Values for each parameter come from its type, filtered by the unary static
+    literals; a positive static literal whose other arguments are bound
+    supplies the values of the next parameter from an index (a join).
+    Raises before enumerating when the estimated count exceeds the limit.
+    """
+    params = s.params
+    n = len(params)
+    pos_of = {p: i for i, p in enumerate(params)}
+    domains = [list(ctx.objects.of_types(p.types)) for p in s.schema.parameters]
+    checks: list[list] = [[] for _ in range(n)]
+    gens: list = [None] * n
+
+    def spec(atom):
+        return tuple(("v", pos_of[t.name]) if isinstance(t, M.Variable) else ("c", t.name)
+                     for t in atom.args)
+
+    for atom, positive in s.join:
+        sp = spec(atom)
+        var_pos = sorted({i for k, i in sp if k == "v"})
+        if not var_pos:                         # ground literal: decide once
+            args = tuple(x for _, x in sp)
+            if atom.predicate == "=":
+                value = len(args) == 2 and args[0] == args[1]
+            else:
+                value = (atom.predicate, args) in ctx.static_true
+            if value != positive:
+                return
+            continue
+        if atom.predicate != "=" and positive:
+            # semi-join: each variable's values must occur at its positions
+            for j, (k, i) in enumerate(sp):
+                if k == "v":
+                    seen = {args[j] for p, args in ctx.static_true
+                            if p == atom.predicate and len(args) == len(sp)}
+                    domains[i] = [v for v in domains[i] if v in seen]
+        depth = var_pos[-1]
+        if len(var_pos) == 1 and atom.predicate != "=":
+            args_fixed = [x for _, x in sp]
+            keep = []
+            for v in domains[depth]:
+                args = tuple(v if k == "v" else x for (k, _), x in zip(sp, args_fixed))
+                if ((atom.predicate, args) in ctx.static_true) == positive:
+                    keep.append(v)
+            domains[depth] = keep
+            continue
+        checks[depth].append((atom.predicate, sp, positive))
+        if positive and gens[depth] is None and atom.predicate != "=":
+            free = next(j for j, (k, i) in enumerate(sp) if k == "v" and i == depth)
+            bound = tuple(j for j, (k, i) in enumerate(sp) if not (k == "v" and i == depth))
+            gens[depth] = (atom.predicate, free, bound, tuple(sp[j] for j in bound))
+
+    estimate = math.prod(len(d) for d in domains)
+    if estimate > limits.max_candidates_per_schema:
+        raise GroundingError(
+            f"schema '{s.name}' has about {estimate:,} parameter bindings after static "
+            f"filtering, more than the limit of {limits.max_candidates_per_schema:,}",
+            span=s.schema.span, context=s.context(),
+            hint="raise GroundingLimits.max_candidates_per_schema, or add static "
+                 "preconditions (types, static predicates) that restrict the parameters")
+    domain_sets = [set(d) for d in domains]
+    assign: list[str] = [""] * n
+    static_true = ctx.static_true
+
+    def ok(depth: int) -> bool:
+        for pred, sp, positive in checks[depth]:
+            args = tuple(assign[x] if k == "v" else x for k, x in sp)
+            if pred == "=":
+                value = len(args) == 2 and args[0] == args[1]
+            else:
+                value = (pred, args) in static_true
+            if value != positive:
+                return False
+        return True
+
+    def rec(depth: int):
+        if depth == n:
+            yield tuple(assign)
+            return
+        gen = gens[depth]
+        if gen is None:
+            candidates = domains[depth]
+        else:
+            pred, free, bound, bspec = gen
+            values = tuple(assign[x] if k == "v" else x for k, x in bspec)
+            dset = domain_sets[depth]
+            candidates = [v for v in ctx.lookup(pred, free, bound, values) if v in dset]
+        for v in candidates:
+            assign[depth] = v
+            if ok(depth):
+                yield from rec(depth + 1)
+
+    yield from rec(0)
+
+
+@dataclass
+class _Cand:
+    """One candidate ground action (one variant) before numbering."""
+
+    schema: int
+    name: str
+    args: tuple[str, ...]
+    start: Conj
+    overall: Conj
+    end: Conj
+    start_effect: _Eff
+    end_effect: _Eff
+    duration: tuple  # ((op, Lin), ...)
+
+
+def ground_schema(s: _Schema, ctx: _Context, limits: GroundingLimits,
+                  budget: int) -> list[_Cand]:
+    """The candidate ground actions of one schema (at most ``budget``)."""
+    out: list[_Cand] = []
+    dlimit = limits.max_dnf_terms
+    names = s.params
+    try:
+        for args in _bindings(s, ctx, limits):
+            binding = dict(zip(names, args))
+            alts = []
+            for when in ("start", "all", "end"):
+                g = instantiate(s.residual[when], binding, ctx)
+                d = dnf(g, dlimit) if g != TRUE else [EMPTY]
+                if not d:
+                    break
+                alts.append(d)
+            else:
+                leaves: dict[str, list] = {"start": [], "end": []}
+                _ground_effects(s.effects, binding, ctx, "start", (), leaves, dlimit)
+                start_eff = _collect(leaves["start"], dlimit)
+                end_eff = _collect(leaves["end"], dlimit)
+                resolve = _resolver(binding)
+                duration = tuple((dc.op, linearize(dc.value, resolve, ctx.static_value))
+                                 for dc in s.duration)
+                for a, b, c in itertools.product(*alts):
+                    out.append(_Cand(s.index, s.name, args, a, b, c, start_eff, end_eff,
+                                     duration))
+                if len(out) > budget:
+                    raise GroundingError(
+                        f"schema '{s.name}' grounds into more than {budget:,} actions "
+                        f"(limit max_actions={limits.max_actions:,})",
+                        span=s.schema.span, context=s.context(),
+                        hint="raise GroundingLimits.max_actions")
+    except DNFTooLarge as exc:
+        raise GroundingError(
+            f"the condition of schema '{s.name}' expands into {exc.size:,} disjuncts, "
+            f"more than the limit of {limits.max_dnf_terms:,}",
+            span=s.schema.span, context=s.context(),
+            hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction") from None
+    except GroundingError as exc:
+        if not exc.context:
+            exc.context = s.context()
+        raise
+    return out
+
+
+# ============================================================== reachability
+def _reachable(cands: list[_Cand], init: frozenset[Key]) -> tuple[list[bool], set[Key]]:
+    """Relaxed reachability: which candidates can fire, which facts can hold.
+
+    Delete effects, negative and numeric conditions are ignored, so this is
+    an over-approximation: nothing that could happen is pruned.  The over-all
+    and at-end conditions an action achieves itself at its start are not
+    required before it starts.
+    """
+    reached: set[Key] = set(init)
+    waiting: dict[Key, list[int]] = {}
+    missing = [0] * len(cands)
+    fired = [False] * len(cands)
+    queue: list[int] = []
+    for i, c in enumerate(cands):
+        pre = set(c.start.pos)
+        if c.overall.pos or c.end.pos:
+            pre |= (c.overall.pos | c.end.pos) - set(c.start_effect.add)
+        need = [f for f in pre if f not in reached]
+        missing[i] = len(need)
+        if not need:
+            queue.append(i)
+        for f in need:
+            waiting.setdefault(f, []).append(i)
+    while queue:
+        i = queue.pop()
+        if fired[i]:
+            continue
+        fired[i] = True
+        c = cands[i]
+        for eff in (c.start_effect, c.end_effect):
+            for f in eff.adds_all():
+                if f not in reached:
+                    reached.add(f)
+                    for j in waiting.pop(f, ()):
+                        missing[j] -= 1
+                        if missing[j] == 0:
+                            queue.append(j)
+    return fired, reached
+
+
+# ================================================================ numbering
+class _Numbering:
+    """Converts key-based records to index arrays of the task."""
+
+    def __init__(self, facts: list[Key], fluents: list[Key], reached: set[Key]):
+        self.fact_id = {k: i for i, k in enumerate(facts)}
+        self.fluent_id = {k: i for i, k in enumerate(fluents)}
+        self.reached = reached
+
+    def ids(self, keys) -> np.ndarray:
+        if not keys:
+            return T._EMPTY_I
+        return T._ro(np.array(sorted(self.fact_id[k] for k in keys), dtype=np.int32))
+
+    def lin(self, lin: Lin) -> T.LinearExpr:
+        if not lin.terms:
+            return T.LinearExpr(const=lin.const)
+        index = []
+        for k, _ in lin.terms:
+            if k == DURATION_KEY:
+                index.append(T.DURATION)
+            elif k == TOTAL_TIME_KEY:
+                index.append(T.TOTAL_TIME)
+            else:
+                index.append(self.fluent_id[k])
+        return T.LinearExpr(T._ro(np.array(index, dtype=np.int32)),
+                            T._ro(np.array([c for _, c in lin.terms], dtype=np.float64)),
+                            lin.const)
+
+    def condition(self, c: Conj, fold_neg: bool = True) -> T.Condition:
+        neg = [k for k in c.neg if k in self.reached] if fold_neg else list(c.neg)
+        if not c.pos and not neg and not c.num:
+            return _EMPTY_COND
+        return T.Condition(self.ids(c.pos), self.ids(neg),
+                           tuple(T.NumericCondition(self.lin(n.lin), n.op, n.text)
+                                 for n in c.num))
+
+    def effect(self, e: _Eff, top: bool = True) -> T.Effect:
+        numeric = tuple(T.NumericEffect(self.fluent_id[key], op, self.lin(value), text)
+                        for key, op, value, text in e.numeric)
+        conditional = []
+        if top:
+            for alts, sub in e.conditional.items():
+                kept = tuple(self.condition(a) for a in alts
+                             if all(k in self.reached for k in a.pos))
+                if not kept:
+                    continue
+                inner = self.effect(sub, top=False)
+                if inner.is_empty():
+                    continue
+                conditional.append(T.ConditionalEffect(kept, inner))
+        delete = [k for k in e.delete if k in self.reached]
+        if not e.add and not delete and not numeric and not conditional:
+            return _EMPTY_EFFECT
+        return T.Effect(self.ids(list(e.add)), self.ids(delete), numeric, tuple(conditional))
+
+
+_EMPTY_COND = T.Condition()
+_EMPTY_EFFECT = T.Effect()
+
+
+def _lin_keys(lin: Lin):
+    return (k for k in lin.keys() if k not in (DURATION_KEY, TOTAL_TIME_KEY))
+
+
+def _cand_fluents(c: _Cand):
+    for conj in (c.start, c.overall, c.end):
+        for n in conj.num:
+            yield from _lin_keys(n.lin)
+    for eff in (c.start_effect, c.end_effect):
+        for sub in (eff, *eff.conditional.values()):
+            for key, _, value, _ in sub.numeric:
+                yield key
+                yield from _lin_keys(value)
+        for alts in eff.conditional:
+            for a in alts:
+                for n in a.num:
+                    yield from _lin_keys(n.lin)
+    for _, lin in c.duration:
+        yield from _lin_keys(lin)
+
+
+# ==================================================================== ground
+def ground(domain: M.Domain, problem: M.Problem,
+           limits: GroundingLimits | None = None) -> T.GroundTask:
+    """Ground a problem of a domain into a :class:`GroundTask`.
+
+    Parameters
+    ----------
+    domain, problem:
+        The lifted model (from the parser or built in code).
+    limits:
+        Size limits; :class:`GroundingLimits` defaults when None.
+
+    Returns
+    -------
+    GroundTask
+        Facts, fluents and actions numbered in sorted order, so that the same
+        input always gives the same arrays.
+
+    Raises
+    ------
+    GroundingError
+        When a limit is exceeded (naming the schema and the size), or for a
+        numeric expression that is not linear, with its source span.
+    """
+    limits = limits or GroundingLimits()
+    ctx = build_context(domain, problem)
+    schemas = [prepare_schema(i, s, ctx) for i, s in enumerate(domain.actions)]
+    cands: list[_Cand] = []
+    for s in schemas:
+        cands.extend(ground_schema(s, ctx, limits, limits.max_actions - len(cands)))
+
+    fired, reached = _reachable(cands, ctx.init_facts)
+    kept = [c for c, f in zip(cands, fired) if f]
+    kept.sort(key=lambda c: (c.name, c.args))  # stable: variants keep their order
+
+    # the goal, with its facts kept even when unreachable
+    try:
+        goal_alts = dnf(instantiate(nnf(problem.goal), {}, ctx), limits.max_dnf_terms)
+    except DNFTooLarge as exc:
+        raise GroundingError(f"the goal expands into {exc.size:,} disjuncts, more than "
+                             f"the limit of {limits.max_dnf_terms:,}",
+                             span=problem.goal.span) from None
+    fact_set = set(reached)
+    for a in goal_alts:
+        fact_set.update(a.pos)
+        fact_set.update(a.neg)
+    facts = sorted(fact_set)
+    if len(facts) > limits.max_facts:
+        counts: dict[str, int] = {}
+        for p, _ in facts:
+            counts[p] = counts.get(p, 0) + 1
+        worst = max(sorted(counts), key=lambda p: counts[p])
+        raise GroundingError(
+            f"grounding produces {len(facts):,} facts, more than the limit of "
+            f"{limits.max_facts:,} (predicate '{worst}' has {counts[worst]:,})",
+            hint="raise GroundingLimits.max_facts")
+
+    metric_lin = None
+    if problem.metric is not None:
+        metric_lin = linearize(problem.metric.expr, _resolver({}), ctx.static_value)
+    fluent_set: set[Key] = set(ctx.fluent_init)
+    for c in kept:
+        fluent_set.update(_cand_fluents(c))
+    for a in goal_alts:
+        for n in a.num:
+            fluent_set.update(_lin_keys(n.lin))
+    if metric_lin is not None:
+        fluent_set.update(_lin_keys(metric_lin))
+    fluents = sorted(fluent_set)
+
+    num = _Numbering(facts, fluents, reached)
+    actions = []
+    for c in kept:
+        actions.append(T.GroundAction(
+            name=c.name, args=c.args, schema=c.schema, durative=schemas[c.schema].durative,
+            start=num.condition(c.start), overall=num.condition(c.overall),
+            end=num.condition(c.end), start_effect=num.effect(c.start_effect),
+            end_effect=num.effect(c.end_effect),
+            duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)))
+
+    init = np.zeros(len(facts), dtype=bool)
+    for k in ctx.init_facts:
+        init[num.fact_id[k]] = True
+    init_values = np.array([ctx.fluent_init.get(k, math.nan) for k in fluents],
+                           dtype=np.float64)
+    metric = None
+    if metric_lin is not None:
+        metric = T.Metric(problem.metric.sense, num.lin(metric_lin),
+                          f"({problem.metric.sense} {metric_lin.text})")
+    return T.GroundTask(
+        domain_name=domain.name,
+        problem_name=problem.name,
+        facts=tuple(facts),
+        fluents=tuple(fluents),
+        init=T._ro(init),
+        init_values=T._ro(init_values),
+        goal=tuple(num.condition(a, fold_neg=False) for a in goal_alts),
+        actions=tuple(actions),
+        objects=ctx.objects.objects,
+        schemas=tuple(s.name for s in domain.actions),
+        schema_parameters=tuple(tuple((p.name, p.types) for p in s.parameters)
+                                for s in domain.actions),
+        metric=metric,
+        durative=any(isinstance(s, M.DurativeAction) for s in domain.actions),
+        static_facts=tuple(sorted(_fact_text(k) for k in ctx.static_true)),
+    )
