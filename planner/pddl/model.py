@@ -345,3 +345,4 @@ class Problem:
     goal: Formula
     metric: Metric | None = None
     span: Span = _span()
+    domain_span: Span = _span()  # where ``(:domain name)`` names the domain

@@ -1,0 +1,774 @@
+"""PDDL text -> the lifted model of :mod:`planner.pddl.model`.
+
+Parsing is two steps.  Lark's LALR(1) parser, driven by ``grammar.lark``,
+turns the text into a parse tree; :class:`_ToModel`, a lark transformer,
+turns the tree bottom-up into frozen model objects, each with the
+:class:`~planner.errors.SourceSpan` of its text.  Everything the transformer
+needs (file name, source text) is given to its constructor, so nothing is
+shared between two parses except the compiled grammar.
+
+Faults are reported as :class:`~planner.errors.PlannerError` subclasses, never
+as lark's own exceptions: :class:`PDDLSyntaxError` for text that does not
+follow the grammar (at the offending token, with what was expected in the
+words a person would type), :class:`UnsupportedRequirementError` for features
+the project refuses (named, at their position), and :class:`InputFileError`
+for files that cannot be read.  Names are lower-cased in the model; spans keep
+the original text for messages.
+
+The loaders run the semantic checks of :mod:`planner.pddl.checks` on what
+they return, so a caller gets a model whose names all resolve.
+"""
+
+from __future__ import annotations
+
+import difflib
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Iterable
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput,
+                             UnexpectedToken, VisitError)
+
+from planner.errors import (InputFileError, PDDLSyntaxError, PlannerError, SourceSpan,
+                            UnsupportedRequirementError)
+from planner.pddl import model as m
+
+GRAMMAR_FILE = Path(__file__).with_name("grammar.lark")
+
+#: requirements the project handles (without the colon)
+SUPPORTED_REQUIREMENTS = frozenset({
+    "strips", "typing", "negative-preconditions", "disjunctive-preconditions",
+    "equality", "existential-preconditions", "universal-preconditions",
+    "quantified-preconditions", "conditional-effects", "adl", "durative-actions",
+    "duration-inequalities", "numeric-fluents", "fluents", "action-costs",
+})
+
+#: requirements that are valid PDDL but refused, with the feature's name
+REFUSED_REQUIREMENTS = {
+    "derived-predicates": "derived predicates",
+    "timed-initial-literals": "timed initial literals",
+    "continuous-effects": "continuous effects",
+    "preferences": "preferences",
+    "constraints": "state trajectory constraints",
+    "object-fluents": "object fluents",
+    "time": "processes and events (PDDL+)",
+    "domain-axioms": "domain axioms",
+    "safety-constraints": "safety constraints",
+    "open-world": "the open-world assumption",
+    "true-negation": "true negation",
+    "ucpop": "UCPOP-style ADL with domain axioms",
+    "expression-evaluation": "expression evaluation",
+    "foreach-expansions": "action expansions",
+    "dag-expansions": "action expansions",
+    "action-expansions": "action expansions",
+    "subgoals-through-axioms": "subgoals through axioms",
+}
+
+#: sections refused by keyword, with the feature's name
+_REFUSED_SECTIONS = {
+    ":derived": "derived predicates (:derived)",
+    ":constraints": "state trajectory constraints (:constraints)",
+    ":situation": "initial situations (:situation)",
+    ":process": "processes (:process)",
+    ":event": "events (:event)",
+    ":length": "plan length hints (:length)",
+}
+
+#: what a person would type for each named terminal of the grammar
+_TERMINAL_WORDS = {
+    "NAME": "a name",
+    "VARIABLE": "a variable like ?x",
+    "REQUIREMENT": "a requirement like :strips",
+    "NUMBER": "a number",
+    "ANY": "a token",
+    "HASH_T": "'#t'",
+    "$END": "the end of the text",
+}
+
+
+@lru_cache(maxsize=1)
+def _lark() -> Lark:
+    """The compiled grammar, built once per process (compiling takes ~0.1 s)."""
+    return Lark(GRAMMAR_FILE.read_text(encoding="utf-8"), parser="lalr",
+                lexer="contextual", start=["domain", "problem"],
+                propagate_positions=True, maybe_placeholders=False)
+
+
+# ---------------------------------------------------------------- public API
+def parse_domain(text: str, file: str = "<domain>", *, check: bool = True) -> m.Domain:
+    """Parse the text of a PDDL domain.
+
+    Parameters
+    ----------
+    text:
+        The whole domain file.
+    file:
+        The name shown in error messages and stored in spans.
+    check:
+        Run :func:`planner.pddl.checks.check_domain` (the default), so that
+        every name used is declared.
+
+    Raises
+    ------
+    PDDLSyntaxError, PDDLSemanticError, UnsupportedRequirementError
+    """
+    domain = _parse(text, file, "domain")
+    if check:
+        from planner.pddl.checks import check_domain
+        check_domain(domain)
+    return domain
+
+
+def parse_problem(text: str, file: str = "<problem>", *, domain: m.Domain | None = None,
+                  check: bool = True) -> m.Problem:
+    """Parse the text of a PDDL problem.
+
+    With ``domain`` given (and ``check`` true) the problem is checked against
+    it by :func:`planner.pddl.checks.check_problem`; without, only its syntax
+    and its requirements are checked, since names can only be resolved
+    against a domain.
+    """
+    problem = _parse(text, file, "problem")
+    if check and domain is not None:
+        from planner.pddl.checks import check_problem
+        check_problem(domain, problem)
+    return problem
+
+
+def parse_domain_file(path: str | Path, *, check: bool = True) -> m.Domain:
+    """Read and parse a domain file (see :func:`parse_domain`)."""
+    return parse_domain(read_source(path), str(path), check=check)
+
+
+def parse_problem_file(path: str | Path, *, domain: m.Domain | None = None,
+                       check: bool = True) -> m.Problem:
+    """Read and parse a problem file (see :func:`parse_problem`)."""
+    return parse_problem(read_source(path), str(path), domain=domain, check=check)
+
+
+def load(domain_path: str | Path, problem_path: str | Path) -> tuple[m.Domain, m.Problem]:
+    """Read, parse and check a domain and a problem of it."""
+    domain = parse_domain_file(domain_path)
+    problem = parse_problem_file(problem_path, domain=domain)
+    return domain, problem
+
+
+def read_source(path: str | Path) -> str:
+    """The text of a PDDL file, or :class:`InputFileError` naming it."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise InputFileError(f"file not found: {p}") from None
+    except IsADirectoryError:
+        raise InputFileError(f"is a directory, not a PDDL file: {p}") from None
+    except OSError as exc:
+        raise InputFileError(f"cannot read {p}: {exc.strerror or exc}") from exc
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        try:
+            return data.decode("latin-1")
+        except UnicodeDecodeError as exc:  # pragma: no cover - latin-1 decodes anything
+            raise InputFileError(f"{p} is not a text file") from exc
+
+
+# ------------------------------------------------------------------ parsing
+def _parse(text: str, file: str, start: str) -> Any:
+    if "\x00" in text:
+        raise InputFileError(f"{file} is not a text file (it contains NUL bytes)")
+    try:
+        tree = _lark().parse(text, start=start)
+    except UnexpectedInput as exc:
+        raise _syntax_error(exc, text, file, start) from None
+    try:
+        return _ToModel(file, text).transform(tree)
+    except VisitError as exc:
+        orig = exc.orig_exc
+        if isinstance(orig, PlannerError):
+            raise orig from None
+        raise  # a bug of ours, not a user error: let it show
+    except RecursionError:
+        raise PDDLSyntaxError("formula nested too deeply",
+                              SourceSpan(file, 1, 1, text=text)) from None
+
+
+def _describe_terminal(name: str) -> str:
+    if name in _TERMINAL_WORDS:
+        return _TERMINAL_WORDS[name]
+    try:
+        term = _lark().get_terminal(name)
+    except KeyError:
+        return name.lower()
+    value = term.pattern.value
+    if term.pattern.type == "str":
+        return f"'{value}'"
+    return name.lower()
+
+
+def _expected_words(expected: Iterable[str]) -> str:
+    words = sorted({_describe_terminal(t) for t in expected},
+                   key=lambda w: (w != "')'", w != "'('", w.startswith("a "), w))
+    if len(words) > 8:
+        words = words[:8] + ["..."]
+    if not words:
+        return ""
+    if len(words) == 1:
+        return words[0]
+    return ", ".join(words[:-1]) + " or " + words[-1]
+
+
+def _syntax_error(exc: UnexpectedInput, text: str, file: str, start: str) -> PDDLSyntaxError:
+    """Translate a lark parse failure into a positioned PDDLSyntaxError."""
+    if isinstance(exc, UnexpectedEOF) or (
+            isinstance(exc, UnexpectedToken) and exc.token.type == "$END"):
+        lines = text.splitlines() or [""]
+        line, col = len(lines), len(lines[-1]) + 1
+        span = SourceSpan(file, line, col, line, col, text=text)
+        expected = _expected_words(getattr(exc, "expected", ()) or ())
+        msg = "unexpected end of text"
+        if expected:
+            msg += f", expected {expected}"
+        opened = text.count("(") - text.count(")")
+        hint = f"{opened} '(' not closed" if opened > 0 else None
+        return PDDLSyntaxError(msg, span, hint=hint)
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        length = max(1, len(str(tok)))
+        span = SourceSpan(file, tok.line, tok.column, tok.line, tok.column + length, text=text)
+        expected = _expected_words(exc.expected)
+        msg = f"unexpected '{tok}'"
+        if expected:
+            msg += f", expected {expected}"
+        hint = None
+        if str(tok).lower() in ("domain", "problem") or (
+                tok.type in ("DOMAIN", "PROBLEM") and tok.line <= 2):
+            hint = f"this file is parsed as a {start}; is it the other file?"
+        elif tok.type == "REQUIREMENT" and exc.expected and "REQUIREMENT" not in exc.expected:
+            hint = "a section such as (:requirements ...) may be missing its ')'"
+        return PDDLSyntaxError(msg, span, hint=hint)
+    if isinstance(exc, UnexpectedCharacters):
+        span = SourceSpan(file, exc.line, exc.column, exc.line, exc.column + 1, text=text)
+        char = text[exc.pos_in_stream] if 0 <= exc.pos_in_stream < len(text) else "?"
+        expected = _expected_words(exc.allowed or ())
+        msg = f"unexpected character {char!r}"
+        if expected:
+            msg += f", expected {expected}"
+        return PDDLSyntaxError(msg, span)
+    line = getattr(exc, "line", 1) or 1
+    col = getattr(exc, "column", 1) or 1
+    return PDDLSyntaxError(f"syntax error: {exc}", SourceSpan(file, max(1, line), max(1, col),
+                                                             text=text))
+
+
+# -------------------------------------------------------------- transformer
+class _Bare:
+    """A name or variable written alone where a number may stand.
+
+    ``(= a b)`` is an equality of two objects, ``(= total 3)`` a numeric
+    comparison of a 0-ary function; only the whole comparison can tell.
+    """
+
+    __slots__ = ("token", "span")
+
+    def __init__(self, token: Token, span: SourceSpan) -> None:
+        self.token = token
+        self.span = span
+
+
+class _TypeSep:
+    """A ``- type`` marker of a typed list: the types and the span of ``-``."""
+
+    __slots__ = ("types", "span")
+
+    def __init__(self, types: tuple[str, ...], span: SourceSpan) -> None:
+        self.types = types
+        self.span = span
+
+
+_KEYWORDS = frozenset({
+    "DEFINE", "DOMAIN", "PROBLEM", "AND", "OR", "NOT", "IMPLY", "EXISTS", "FORALL", "WHEN",
+    "EITHER", "PREFERENCE", "OVER", "ALL", "MINUS",
+})
+
+
+def _strip(children: list) -> list:
+    """The children without keyword tokens (lark keeps named terminals)."""
+    return [c for c in children if not (isinstance(c, Token) and c.type in _KEYWORDS)]
+
+
+@v_args(meta=True)
+class _ToModel(Transformer):
+    """Parse tree -> model objects; one instance per parse."""
+
+    def __init__(self, file: str, text: str) -> None:
+        super().__init__(visit_tokens=False)
+        self.file = file
+        self.text = text
+
+    # ------------------------------------------------------------- spans
+    def _span(self, meta: Any) -> SourceSpan | None:
+        if getattr(meta, "empty", True):
+            return None
+        return SourceSpan(self.file, meta.line, meta.column, meta.end_line, meta.end_column,
+                          text=self.text)
+
+    def _tspan(self, tok: Token) -> SourceSpan:
+        return SourceSpan(self.file, tok.line, tok.column, tok.end_line, tok.end_column,
+                          text=self.text)
+
+    def _unsupported(self, feature: str, where: SourceSpan | None,
+                     hint: str | None = None) -> UnsupportedRequirementError:
+        return UnsupportedRequirementError(f"{feature} not supported", where, hint=hint)
+
+    def _syntax(self, msg: str, where: SourceSpan | None,
+                hint: str | None = None) -> PDDLSyntaxError:
+        return PDDLSyntaxError(msg, where, hint=hint)
+
+    def _term(self, c: Token) -> m.Term:
+        if c.type == "VARIABLE":
+            return m.Variable(c.lower(), self._tspan(c))
+        return m.Constant(c.lower(), self._tspan(c))
+
+    def _typed(self, items: list, what: str) -> tuple[m.TypedName, ...]:
+        """Fold a flat typed list ``a b - t c`` into TypedNames."""
+        out: list[m.TypedName] = []
+        pending: list[Token] = []
+        last_sep: _TypeSep | None = None
+        for it in items:
+            if isinstance(it, _TypeSep):
+                if not pending:
+                    raise self._syntax(f"'-' with no {what} before it", it.span,
+                                       hint=f"write the {what}s first, then '- type'")
+                out.extend(m.TypedName(t.lower(), it.types, self._tspan(t)) for t in pending)
+                pending = []
+                last_sep = it
+            else:
+                pending.append(it)
+        out.extend(m.TypedName(t.lower(), (m.OBJECT,), self._tspan(t)) for t in pending)
+        del last_sep
+        return tuple(out)
+
+    # ------------------------------------------------------- typed lists
+    def type_spec(self, meta, ch):
+        names = [c for c in _strip(ch)]
+        return tuple(dict.fromkeys(n.lower() for n in names))
+
+    def type_sep(self, meta, ch):
+        minus = ch[0]
+        return _TypeSep(ch[-1], self._tspan(minus))
+
+    def typed_names(self, meta, ch):
+        return ("names", ch)
+
+    def typed_vars(self, meta, ch):
+        return ("vars", ch)
+
+    # ------------------------------------------------------------ domain
+    def requirements(self, meta, ch):
+        out = []
+        for tok in ch:
+            req = tok.lower().lstrip(":")
+            span = self._tspan(tok)
+            if req in SUPPORTED_REQUIREMENTS:
+                out.append(req)
+            elif req in REFUSED_REQUIREMENTS:
+                raise self._unsupported(f"requirement ':{req}' ({REFUSED_REQUIREMENTS[req]}) is",
+                                        span)
+            else:
+                close = difflib.get_close_matches(req, sorted(SUPPORTED_REQUIREMENTS), n=1)
+                hint = f"did you mean ':{close[0]}'?" if close else (
+                    "supported: " + " ".join(":" + r for r in sorted(SUPPORTED_REQUIREMENTS)))
+                raise UnsupportedRequirementError(f"unknown requirement '{tok}'", span,
+                                                  hint=hint)
+        return ("requirements", tuple(dict.fromkeys(out)), self._span(meta))
+
+    def types(self, meta, ch):
+        typed = self._typed(ch[0][1], "type name")
+        decls = tuple(m.TypeDecl(t.name, t.types, t.span) for t in typed)
+        return ("types", decls, self._span(meta))
+
+    def constants(self, meta, ch):
+        return ("constants", self._typed(ch[0][1], "constant"), self._span(meta))
+
+    def objects(self, meta, ch):
+        return ("objects", self._typed(ch[0][1], "object"), self._span(meta))
+
+    def predicate_decl(self, meta, ch):
+        name, params = ch[0], ch[1]
+        return m.Predicate(name.lower(), self._typed(params[1], "variable"), self._span(meta))
+
+    def predicates(self, meta, ch):
+        return ("predicates", tuple(ch), self._span(meta))
+
+    def function_decl(self, meta, ch):
+        name, params = ch[0], ch[1]
+        return m.Function(name.lower(), self._typed(params[1], "variable"), self._span(meta))
+
+    def functions(self, meta, ch):
+        out: list[m.Function] = []
+        pending: list[m.Function] = []
+        for it in ch:
+            if isinstance(it, _TypeSep):
+                if not pending:
+                    raise self._syntax("'-' with no function before it", it.span)
+                if it.types != (m.NUMBER,):
+                    raise self._unsupported(
+                        f"functions of type '{' '.join(it.types)}' (object fluents) are",
+                        it.span, hint="only numeric functions ('- number') are supported")
+                out.extend(pending)
+                pending = []
+            else:
+                pending.append(it)
+        out.extend(pending)
+        return ("functions", tuple(out), self._span(meta))
+
+    def unsupported_section(self, meta, ch):
+        kw = ch[0]
+        raise self._unsupported(_REFUSED_SECTIONS[kw.lower()] + " is", self._tspan(kw))
+
+    def domain(self, meta, ch):
+        ch = _strip(ch)
+        name = ch[0]
+        sections: dict[str, list] = {k: [] for k in (
+            "requirements", "types", "constants", "predicates", "functions", "actions")}
+        for it in ch[1:]:
+            if isinstance(it, (m.Action, m.DurativeAction)):
+                sections["actions"].append(it)
+            else:
+                sections[it[0]].extend(it[1])
+        return m.Domain(
+            name=name.lower(), requirements=tuple(dict.fromkeys(sections["requirements"])),
+            types=tuple(sections["types"]), constants=tuple(sections["constants"]),
+            predicates=tuple(sections["predicates"]), functions=tuple(sections["functions"]),
+            actions=tuple(sections["actions"]), span=self._span(meta))
+
+    # ----------------------------------------------------------- actions
+    def parameters(self, meta, ch):
+        return ("parameters", self._typed(ch[0][1], "variable"), self._span(meta))
+
+    def precondition(self, meta, ch):
+        return ("precondition", ch[0], self._span(meta))
+
+    def effect(self, meta, ch):
+        return ("effect", ch[0], self._span(meta))
+
+    def duration(self, meta, ch):
+        return ("duration", ch[0], self._span(meta))
+
+    def condition(self, meta, ch):
+        return ("condition", ch[0], self._span(meta))
+
+    def da_effect(self, meta, ch):
+        return ("effect", ch[0], self._span(meta))
+
+    def _parts(self, ch: list, allowed: tuple[str, ...], kind: str, name: str) -> dict:
+        parts: dict[str, Any] = {}
+        for key, value, span in ch:
+            if key in parts:
+                raise self._syntax(f"{kind} '{name}' has two :{key} parts", span)
+            parts[key] = value
+        return parts
+
+    def action(self, meta, ch):
+        name = ch[0]
+        parts = self._parts(ch[1:], ("parameters", "precondition", "effect"), ":action", name)
+        pre = parts.get("precondition", m.And(()))
+        effects = parts.get("effect", ())
+        return m.Action(name.lower(), parts.get("parameters", ()), pre, effects,
+                        self._span(meta))
+
+    def durative_action(self, meta, ch):
+        name = ch[0]
+        parts = self._parts(ch[1:], ("parameters", "duration", "condition", "effect"),
+                            ":durative-action", name)
+        if "duration" not in parts:
+            raise self._syntax(f"durative action '{name}' has no :duration",
+                               self._tspan(name))
+        conditions = parts.get("condition", ())
+        if isinstance(conditions, m.And):  # ":condition ()"
+            conditions = ()
+        return m.DurativeAction(name.lower(), parts.get("parameters", ()), parts["duration"],
+                                conditions, parts.get("effect", ()),
+                                self._span(meta))
+
+    # ---------------------------------------------------------- formulas
+    def atom(self, meta, ch):
+        name = ch[0]
+        return m.Atom(name.lower(), tuple(self._term(c) for c in ch[1:]), self._span(meta))
+
+    def gd_empty(self, meta, ch):
+        return m.And((), self._span(meta))
+
+    def gd_and(self, meta, ch):
+        return m.And(tuple(_strip(ch)), self._span(meta))
+
+    def gd_or(self, meta, ch):
+        return m.Or(tuple(_strip(ch)), self._span(meta))
+
+    def gd_not(self, meta, ch):
+        return m.Not(_strip(ch)[0], self._span(meta))
+
+    def gd_imply(self, meta, ch):
+        a, b = _strip(ch)
+        return m.Imply(a, b, self._span(meta))
+
+    def gd_exists(self, meta, ch):
+        vs, body = _strip(ch)
+        return m.Exists(self._typed(vs[1], "variable"), body, self._span(meta))
+
+    def gd_forall(self, meta, ch):
+        vs, body = _strip(ch)
+        return m.Forall(self._typed(vs[1], "variable"), body, self._span(meta))
+
+    def preference(self, meta, ch):
+        raise self._unsupported("preferences are", self._tspan(ch[0]))
+
+    def comp_op(self, meta, ch):
+        return ch[0]
+
+    def comparison(self, meta, ch):
+        op, lhs, rhs = ch
+        span = self._span(meta)
+        if op == "=" and isinstance(lhs, _Bare) and isinstance(rhs, _Bare):
+            return m.Atom("=", (self._term(lhs.token), self._term(rhs.token)), span)
+        return m.Comparison(str(op), self._num(lhs), self._num(rhs), span)
+
+    def timed_gd(self, meta, ch):
+        *when, formula = ch
+        key = when[-1].lower()
+        return (m.TimedFormula({"start": "start", "end": "end", "all": "all"}[key], formula,
+                               self._span(meta)),)
+
+    def da_and(self, meta, ch):
+        out: list[m.TimedFormula] = []
+        for part in _strip(ch):
+            out.extend(part if isinstance(part, tuple) else ())
+        return tuple(out)
+
+    def da_forall(self, meta, ch):
+        vs, body = _strip(ch)
+        variables = self._typed(vs[1], "variable")
+        span = self._span(meta)
+        if isinstance(body, m.And):  # "()"
+            return ()
+        return tuple(m.TimedFormula(t.when, m.Forall(variables, t.formula, span), t.span)
+                     for t in body)
+
+    # ----------------------------------------------- numeric expressions
+    def _num(self, x: Any) -> m.NumExpr:
+        """A numeric expression, resolving a bare name or variable."""
+        if not isinstance(x, _Bare):
+            return x
+        tok = x.token
+        if tok.type == "VARIABLE":
+            if tok.lower() == "?duration":
+                return m.DurationRef(x.span)
+            raise self._unsupported(
+                f"variable '{tok}' used as a number: object fluents are", x.span,
+                hint="numeric expressions take numbers and functions like (f ?x)")
+        return m.FluentRef(tok.lower(), (), x.span)
+
+    def f_number(self, meta, ch):
+        tok = ch[0]
+        return m.Number(float(tok), self._tspan(tok))
+
+    def f_bare(self, meta, ch):
+        return _Bare(ch[0], self._tspan(ch[0]))
+
+    def f_hash_t(self, meta, ch):
+        raise self._unsupported("continuous effects ('#t') are", self._tspan(ch[0]))
+
+    def arith_op(self, meta, ch):
+        return ch[0]
+
+    def f_arith(self, meta, ch):
+        op, *args = ch
+        span = self._span(meta)
+        nums = [self._num(a) for a in args]
+        if op == "-" and len(nums) == 1:
+            return m.Negate(nums[0], span)
+        if op in ("-", "/") and len(nums) != 2:
+            raise self._syntax(f"'{op}' takes two operands, found {len(nums)}",
+                               self._tspan(op))
+        if len(nums) < 2:
+            raise self._syntax(f"'{op}' takes at least two operands, found {len(nums)}",
+                               self._tspan(op))
+        expr = nums[0]
+        for rhs in nums[1:]:
+            expr = m.BinaryOp(str(op), expr, rhs, span)
+        return expr
+
+    def f_ref(self, meta, ch):
+        name = ch[0]
+        return m.FluentRef(name.lower(), tuple(self._term(c) for c in ch[1:]), self._span(meta))
+
+    def f_head(self, meta, ch):
+        name = ch[0]
+        return m.FluentRef(name.lower(), tuple(self._term(c) for c in ch[1:]), self._span(meta))
+
+    # ----------------------------------------------------------- effects
+    def eff_empty(self, meta, ch):
+        return ()
+
+    def eff_and(self, meta, ch):
+        out: list = []
+        for part in _strip(ch):
+            out.extend(part)
+        return tuple(out)
+
+    def eff_add(self, meta, ch):
+        return (m.AddEffect(ch[0], self._span(meta)),)
+
+    def eff_del(self, meta, ch):
+        return (m.DeleteEffect(_strip(ch)[0], self._span(meta)),)
+
+    def assign_op(self, meta, ch):
+        return ch[0]
+
+    def eff_numeric(self, meta, ch):
+        op, fluent, value = ch
+        return (m.NumericEffect(op.lower(), fluent, self._num(value), self._span(meta)),)
+
+    def eff_forall(self, meta, ch):
+        vs, body = _strip(ch)
+        if not body:
+            return ()
+        return (m.ForallEffect(self._typed(vs[1], "variable"), body, self._span(meta)),)
+
+    def eff_when(self, meta, ch):
+        cond, body = _strip(ch)
+        if not body:
+            return ()
+        return (m.ConditionalEffect(cond, body, (), self._span(meta)),)
+
+    def timed_eff(self, meta, ch):
+        when_tok, body = ch[1], ch[2]
+        when = when_tok.lower()
+        return tuple(self._timed(when, e) for e in body)
+
+    def _timed(self, when: str, e: m.Effect) -> m.Effect:
+        """Push ``at start``/``at end`` down to the leaves of an effect."""
+        if isinstance(e, m.ForallEffect):
+            return m.ForallEffect(e.variables, tuple(self._timed(when, x) for x in e.effects),
+                                  e.span)
+        if isinstance(e, m.ConditionalEffect):
+            return m.ConditionalEffect(e.condition,
+                                       tuple(self._timed(when, x) for x in e.effects),
+                                       e.timed_condition, e.span)
+        return m.TimedEffect(when, e, e.span)
+
+    def da_eff_and(self, meta, ch):
+        return self.eff_and(meta, ch)
+
+    def da_eff_forall(self, meta, ch):
+        return self.eff_forall(meta, ch)
+
+    def da_eff_when(self, meta, ch):
+        cond, body = _strip(ch)
+        if not body:
+            return ()
+        timed = cond if isinstance(cond, tuple) else ()
+        return (m.ConditionalEffect(m.And(()), body, timed, self._span(meta)),)
+
+    def continuous_eff(self, meta, ch):
+        raise self._unsupported("continuous effects (a numeric effect outside 'at start'/"
+                                "'at end') are", self._span(meta))
+
+    # --------------------------------------------------------- durations
+    def dur_op(self, meta, ch):
+        return ch[0]
+
+    def dur_simple(self, meta, ch):
+        op, var, value = ch
+        if var.lower() != "?duration":
+            raise self._syntax(f"expected '?duration', found '{var}'", self._tspan(var))
+        return (m.DurationConstraint(str(op), self._num(value), None, self._span(meta)),)
+
+    def dur_and(self, meta, ch):
+        out: list = []
+        for part in _strip(ch):
+            out.extend(part)
+        return tuple(out)
+
+    def dur_timed(self, meta, ch):
+        when = ch[1].lower()
+        return tuple(m.DurationConstraint(d.op, d.value, when, d.span) for d in ch[2])
+
+    # ----------------------------------------------------------- problem
+    def problem_domain(self, meta, ch):
+        return ("domain", ch[0], self._span(meta))
+
+    def init_atom(self, meta, ch):
+        pred, *args = ch
+        return m.Atom(pred.lower(), tuple(m.Constant(a.lower(), self._tspan(a)) for a in args),
+                      self._span(meta))
+
+    def init_not(self, meta, ch):
+        return None  # closed world: a negative literal in :init says nothing new
+
+    def init_numeric(self, meta, ch):
+        _eq, fluent, value = ch
+        if value.type != "NUMBER":
+            raise self._unsupported(f"object fluents ('{value}' as a function value) are",
+                                    self._tspan(value))
+        return m.NumericInit(fluent, float(value), self._span(meta))
+
+    def init_timed(self, meta, ch):
+        raise self._unsupported("timed initial literals are", self._span(meta),
+                                hint="write the fact into :init or drop it")
+
+    def init(self, meta, ch):
+        return ("init", [c for c in ch if c is not None], self._span(meta))
+
+    def goal(self, meta, ch):
+        return ("goal", ch[0], self._span(meta))
+
+    def metric(self, meta, ch):
+        sense, expr = ch
+        return ("metric", m.Metric(sense.lower(), self._metric_expr(expr), self._span(meta)),
+                self._span(meta))
+
+    def _metric_expr(self, x: Any) -> m.NumExpr:
+        if isinstance(x, _Bare) and x.token.type == "NAME" and x.token.lower() == "total-time":
+            return m.TotalTime(x.span)
+        x = self._num(x)
+        if isinstance(x, m.FluentRef):
+            if x.function == "total-time" and not x.args:
+                return m.TotalTime(x.span)
+            if x.function == "is-violated":
+                raise self._unsupported("preferences ('is-violated') are", x.span)
+            return x
+        if isinstance(x, m.BinaryOp):
+            return m.BinaryOp(x.op, self._metric_expr(x.lhs), self._metric_expr(x.rhs), x.span)
+        if isinstance(x, m.Negate):
+            return m.Negate(self._metric_expr(x.arg), x.span)
+        return x
+
+    def problem(self, meta, ch):
+        ch = _strip(ch)
+        name = ch[0]
+        span = self._span(meta)
+        found: dict[str, Any] = {}
+        lists: dict[str, list] = {"requirements": [], "objects": [], "init": []}
+        domain_name = ""
+        domain_span = None
+        for key, value, sp in ch[1:]:
+            if key in lists:
+                lists[key].extend(value)
+            elif key in found:
+                raise self._syntax(f"problem '{name}' has two (:{key} ...) sections", sp)
+            else:
+                found[key] = value
+                if key == "domain":
+                    domain_name, domain_span = value.lower(), self._tspan(value)
+        if "goal" not in found:
+            raise self._syntax(f"problem '{name}' has no (:goal ...)", span)
+        atoms = tuple(x for x in lists["init"] if isinstance(x, m.Atom))
+        numeric = tuple(x for x in lists["init"] if isinstance(x, m.NumericInit))
+        return m.Problem(name=name.lower(), domain_name=domain_name,
+                         requirements=tuple(dict.fromkeys(lists["requirements"])),
+                         objects=tuple(lists["objects"]), init=atoms, numeric_init=numeric,
+                         goal=found["goal"], metric=found.get("metric"), span=span,
+                         domain_span=domain_span)
