@@ -1,0 +1,152 @@
+"""A step-by-step account of a plan's execution, for teaching STRIPS.
+
+STRIPS semantics in one picture: a state is the set of true facts; a step
+applies when its precondition facts are in the state; the next state is
+``(state - deleted) | added``; the plan solves the task when the goal facts
+are in the last state.  :func:`explain` prints exactly that, step by step,
+from the trace :func:`~planner.plans.validate.validate` records::
+
+    step 0: (pick-up b)
+      needs    (clear b) ok, (ontable b) ok, (handempty) ok
+      adds     (holding b)
+      deletes  (clear b), (ontable b), (handempty)
+      state    (clear a) (clear c) (holding b) (ontable a) (ontable c)
+
+At the first fault it shows the failing condition where it failed, and then
+the goal check.  The text is deterministic (facts in index order, which the
+grounder sorts), so it can be compared in tests and diffed by students.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from planner.grounding import semantics
+from planner.grounding.task import GroundTask
+from planner.plans.plan import Plan
+from planner.plans.validate import FailureReason, TraceEntry, ValidationResult, validate
+
+_WIDTH = 100  # wrap long fact lists at about this many characters
+
+
+def _num(x: float) -> str:
+    if x != x:
+        return "undefined"
+    return str(int(x)) if float(x).is_integer() else f"{x:.6g}"
+
+
+def _wrap(label: str, items: list[str], indent: str = "  ") -> list[str]:
+    """``label item item ...`` wrapped at _WIDTH, continuation lines aligned."""
+    head = f"{indent}{label:<9}"
+    if not items:
+        return [head + "-"]
+    out, line = [], head
+    for it in items:
+        if len(line) + len(it) + 1 > _WIDTH and line.strip() != label:
+            out.append(line.rstrip())
+            line = " " * len(head)
+        line += it + " "
+    out.append(line.rstrip())
+    return out
+
+
+def _entry_lines(task: GroundTask, e: TraceEntry, prev_state: tuple[int, ...] | None) -> list[str]:
+    where = f"step {e.step}" if e.time is None else f"t={e.time:.3f} step {e.step}"
+    part = {"instant": "", "start": " start", "end": " end", "overall": " (over all)"}[e.part]
+    lines = [f"{where}: {e.label}{part}"]
+    missing, present = set(e.missing), set(e.present)
+    needs = [f"{task.fact_name(i)} {'MISSING' if i in missing else 'ok'}" for i in e.required]
+    needs += [f"(not {task.fact_name(i)}) {'VIOLATED' if i in present else 'ok'}"
+              for i in e.forbidden]
+    failed_text = {t.split(" (with ")[0] for t in e.numeric_failed}
+    needs += [f"{t} {'FAILS' if t in failed_text else 'ok'}" for t in e.numeric_required]
+    label = {"overall": "keeps", "end": "needs"}.get(e.part, "needs")
+    lines += _wrap(label, [n + "," for n in needs[:-1]] + needs[-1:])
+    if not e.satisfied:
+        for t in e.numeric_failed:
+            lines.append(f"  because  {t}")
+        return lines
+    if e.part == "overall":
+        return lines
+    lines += _wrap("adds", [task.fact_name(i) for i in e.added])
+    lines += _wrap("deletes", [task.fact_name(i) for i in e.deleted])
+    for c in e.numeric:
+        lines.append(f"  sets     {task.fluent_name(c.fluent)}: {_num(c.before)} -> {_num(c.after)}")
+    return lines
+
+
+def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None) -> str:
+    """The execution of ``plan`` in plain text, step by step (or happening by
+    happening), then the verdict and the goal check.
+
+    Parameters
+    ----------
+    task, plan:
+        What was validated.
+    result:
+        The validation result; computed with default settings when None.
+    """
+    if result is None:
+        result = validate(task, plan)
+    out = [f"Plan for {task.problem_name} (domain {task.domain_name}): "
+           f"{len(plan)} step(s), {'temporal' if plan.temporal else 'sequential'}"]
+    init = tuple(i for i in range(task.num_facts) if task.init[i])
+    out += _wrap("initial", [task.fact_name(i) for i in init], indent="")
+    if task.num_fluents:
+        vals = [f"{task.fluent_name(i)}={_num(task.init_values[i])}" for i in range(task.num_fluents)]
+        out += _wrap("values", vals, indent="")
+    out.append("")
+    entries = result.trace
+    prev: tuple[int, ...] | None = init
+    i = 0
+    while i < len(entries):
+        e = entries[i]
+        # all entries of one happening share the state after it
+        j = i
+        while j + 1 < len(entries) and entries[j + 1].happening == e.happening \
+                and entries[j + 1].part != "overall" and e.part != "overall":
+            j += 1
+        if plan.temporal and (i == 0 or entries[i - 1].happening != e.happening):
+            out.append(f"happening {e.happening} at time {e.time:.3f}")
+        for k in range(i, j + 1):
+            out += _entry_lines(task, entries[k], prev)
+        last = entries[j]
+        if last.state_after is not None and last.part != "overall":
+            out += _wrap("state", [task.fact_name(f) for f in last.state_after])
+            prev = last.state_after
+        out.append("")
+        i = j + 1
+    if result.valid:
+        out.append("RESULT   valid. " + result.message)
+    else:
+        out.append(f"RESULT   invalid ({result.reason.value}). " + result.message)
+    if result.reason in (FailureReason.NONE, FailureReason.GOAL) and result.final_state is not None:
+        out.append("")
+        out.append("goal check:")
+        state = result.final_state
+        for alt in task.goal[:1] if len(task.goal) == 1 else task.goal:
+            un = semantics.unsatisfied(alt, state)
+            items = [f"{task.fact_name(i)} {'MISSING' if i in un.missing else 'ok'}"
+                     for i in alt.pos.tolist()]
+            items += [f"(not {task.fact_name(i)}) {'VIOLATED' if i in un.present else 'ok'}"
+                      for i in alt.neg.tolist()]
+            items += [f"{c.text} {'FAILS' if c in un.numeric else 'ok'}" for c in alt.numeric]
+            out += _wrap("goal", [s + "," for s in items[:-1]] + items[-1:])
+    if result.metric is not None and task.metric is not None:
+        out.append(f"metric   {task.metric.sense} {task.metric.text or 'metric'} = "
+                   f"{_num(result.metric)}")
+    out.append(f"makespan {_num(result.makespan)}")
+    return "\n".join(out) + "\n"
+
+
+def to_json(result: ValidationResult) -> dict[str, Any]:
+    """The verdict as a JSON-ready dict (for ``--json`` output)."""
+    return {
+        "valid": result.valid,
+        "reason": result.reason.name,
+        "step": result.step,
+        "time": result.time,
+        "message": result.message,
+        "metric": result.metric,
+        "makespan": result.makespan,
+    }

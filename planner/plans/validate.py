@@ -1,0 +1,710 @@
+"""The plan validator: does a plan solve a grounded task, and if not, why.
+
+It executes the plan with the single-state oracle of
+:mod:`planner.grounding.semantics` (the same functions the genetic planner's
+fitness is tested against) and stops at the first fault, which it explains
+in a sentence a student understands.  Its verdicts are those of VAL, the
+independent validator of the planning competitions; the tests compare them.
+
+Sequential plans
+    Steps run in order; a step applies when one of its variants (see
+    :mod:`planner.grounding.task`) holds its condition in the current state.
+
+Temporal plans (PDDL 2.1, as VAL implements it)
+    A durative step started at ``t`` with duration ``d`` gives a *start*
+    event at ``t`` and an *end* event at ``t + d``; an instantaneous step an
+    *instant* event at its time (its ``[d]``, if any, is ignored, as VAL
+    does).  Events are grouped into *happenings*, processed in time order::
+
+        for each happening H (events sorted by time):
+            check every event's condition in the state before H
+            (at-start / instant conditions and the duration constraints of
+            starts, at-end conditions of ends)
+            fail with MUTEX if two events of H interfere
+            apply every effect of H (they commute, since none interferes)
+            check the over-all condition of every action running across H
+
+    Over-all conditions hold on the open interval: in the state after the
+    start happening and after every happening strictly inside, not at the
+    end happening.
+
+What VAL does, found by running it (VAL 4, ``Validate -t tol``, default
+tolerance 0.01), and mirrored here:
+
+- Events whose times differ by at most ``tolerance / 10`` from the first
+  event of a happening belong to that happening (inclusive: with
+  ``-t 0.625`` events 0.0625 apart are simultaneous, 0.0626 apart are not;
+  with the default 0.01, ``1.001`` joins a happening at ``1`` and
+  ``1.0011`` does not).  Events further apart are separate happenings even
+  when closer than the tolerance, and VAL then checks no mutex between them.
+- Two events interfere when one adds or deletes a fact the other's condition
+  mentions (positively or negatively), one adds a fact the other deletes, or
+  one changes a fluent the other reads (condition, effect value, duration)
+  or assigns.  Two ``increase``/``decrease`` effects on one fluent commute
+  and do not interfere; two adds of the same fact do not either.  Over-all
+  conditions take no part (an action may start in the happening that makes
+  its invariant true, and may end in one that makes it false).
+- Conditions are checked before interference: a happening with a failed
+  condition and an interference is reported as the failed condition.
+- Duration constraints: ``=`` holds when ``|d - v| < tolerance`` (strict:
+  ``[1.5]`` for a duration 1 fails with ``-t 0.5``), ``<=`` when
+  ``d <= v + tolerance`` and ``>=`` when ``d >= v - tolerance`` (inclusive).
+- A numbered sequential plan (``0: (a)``, ``1: (b)``) is a plan of timed
+  instantaneous steps for VAL: equal numbers are simultaneous (see
+  :mod:`planner.plans.planfile`, which keeps such files temporal).
+- Where VAL and this validator differ on purpose: a sequential plan for a
+  durative domain is refused here with PLAN_FORM (VAL gives each step
+  duration 0, which fails every ``=`` constraint, so the verdicts agree for
+  the benchmark domains).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Literal
+
+import numpy as np
+
+from planner.grounding import semantics
+from planner.grounding.semantics import State
+from planner.grounding.task import (DURATION, Condition, Effect, GroundAction,
+                                    GroundTask, LinearExpr, NumericCondition)
+from planner.plans.plan import Plan, PlanStep
+
+#: slack on the happening window, for times that are decimal fractions
+#: (VAL merges 0.5 and 0.501 with the default tolerance, although in
+#: doubles 0.501 - 0.5 is a hair above 0.001)
+_TIME_SLACK = 1e-12
+
+
+class FailureReason(Enum):
+    """Why a plan is invalid (NONE for a valid plan)."""
+
+    NONE = "none"
+    UNKNOWN_ACTION = "unknown action"        # no such grounded action
+    PLAN_FORM = "plan form"                  # sequential plan for durative actions, missing duration
+    PRECONDITION = "precondition"            # at-start / instantaneous condition false
+    INVARIANT = "invariant"                  # over-all condition false inside the interval
+    END_CONDITION = "end condition"          # at-end condition false
+    GOAL = "goal"                            # the goal does not hold at the end
+    MUTEX = "mutex"                          # interfering events in one happening
+    DURATION = "duration"                    # duration constraint violated
+    NUMERIC = "numeric"                      # undefined fluent, division by zero
+
+
+Part = Literal["instant", "start", "end", "overall"]
+
+
+@dataclass(frozen=True)
+class NumericChange:
+    """One fluent changed by one event."""
+
+    fluent: int
+    before: float
+    after: float
+
+
+@dataclass(frozen=True)
+class TraceEntry:
+    """What one event (or one failed over-all check) did.
+
+    Fact lists are fact indices of the task (``task.fact_name(i)`` names
+    them); a sequential plan has ``time`` None and one happening per step.
+
+    Attributes
+    ----------
+    happening: index of the happening (sequential plans: the step index).
+    step: index of the plan step.
+    time: the happening's time (temporal plans) or None.
+    label: ``(name args...)``.
+    part: "instant", "start", "end", or "overall" (an invariant check).
+    required, forbidden: facts the checked condition needs true / false.
+    numeric_required: the numeric conditions, as text.
+    missing, present: the required facts that were false, the forbidden ones
+        that were true (both empty when the condition held).
+    numeric_failed: the numeric conditions that failed, with fluent values.
+    added, deleted: the facts the event made true / false (adds win).
+    numeric: the fluents it changed.
+    state_after: the true facts after the happening, or None when the plan
+        failed at this entry.
+    """
+
+    happening: int
+    step: int
+    time: float | None
+    label: str
+    part: Part
+    required: tuple[int, ...] = ()
+    forbidden: tuple[int, ...] = ()
+    numeric_required: tuple[str, ...] = ()
+    missing: tuple[int, ...] = ()
+    present: tuple[int, ...] = ()
+    numeric_failed: tuple[str, ...] = ()
+    added: tuple[int, ...] = ()
+    deleted: tuple[int, ...] = ()
+    numeric: tuple[NumericChange, ...] = ()
+    state_after: tuple[int, ...] | None = None
+
+    @property
+    def satisfied(self) -> bool:
+        return not (self.missing or self.present or self.numeric_failed)
+
+
+@dataclass(frozen=True, eq=False)
+class ValidationResult:
+    """The verdict on a plan.
+
+    ``final_state`` is the last state reached: after the plan when it ran to
+    the end, else the state in which the failing check was made.
+    ``metric`` is the value of the task's metric in the final state (with
+    total-time = makespan), when the plan ran to its end and the task has a
+    metric.  ``makespan`` is the number of steps for a sequential plan and
+    the latest end time for a temporal one.
+    """
+
+    valid: bool
+    reason: FailureReason
+    message: str
+    step: int | None = None
+    time: float | None = None
+    metric: float | None = None
+    makespan: float = 0.0
+    trace: tuple[TraceEntry, ...] = ()
+    final_state: State | None = field(default=None, repr=False)
+    goal_missing: tuple[int, ...] = ()
+    goal_present: tuple[int, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.valid != (self.reason is FailureReason.NONE):
+            raise ValueError(f"valid={self.valid} contradicts reason {self.reason.name}")
+        if self.valid and self.step is not None:
+            raise ValueError("a valid plan has no failing step")
+        if self.reason is FailureReason.GOAL and self.step is not None:
+            raise ValueError("a goal failure is not the fault of one step")
+        if not self.message:
+            raise ValueError("a validation result needs a message")
+        if self.makespan < 0 and self.valid:
+            raise ValueError("a valid plan has a non-negative makespan")
+
+
+# ------------------------------------------------------------------ helpers
+def _fmt_num(x: float) -> str:
+    if x != x:
+        return "undefined"
+    if float(x).is_integer():
+        return str(int(x))
+    return f"{x:.6g}"
+
+
+def _fmt_time(t: float) -> str:
+    return f"{t:.3f}"
+
+
+def _fluents_of(expr: LinearExpr) -> list[int]:
+    return [int(i) for i in expr.index.tolist() if i >= 0]
+
+
+def _describe_numeric(task: GroundTask, cond: NumericCondition, values: np.ndarray,
+                      duration: float = float("nan")) -> str:
+    text = cond.text or f"expression {cond.op} 0"
+    parts = []
+    for i in dict.fromkeys(_fluents_of(cond.expr)):
+        parts.append(f"{task.fluent_name(i)} = {_fmt_num(values[i])}")
+    if DURATION in cond.expr.index.tolist() and duration == duration:
+        parts.append(f"?duration = {_fmt_num(duration)}")
+    return text + (f" (with {', '.join(parts)})" if parts else "")
+
+
+def _names(task: GroundTask, facts: tuple[int, ...]) -> str:
+    return ", ".join(task.fact_name(i) for i in facts)
+
+
+def _condition_of(action: GroundAction, part: Part) -> Condition:
+    if part == "end":
+        return action.end
+    if part == "overall":
+        return action.overall
+    return action.start
+
+
+def _effect_of(action: GroundAction, part: Part) -> Effect:
+    return action.end_effect if part == "end" else action.start_effect
+
+
+def _why(task: GroundTask, cond: Condition, state: State, duration: float) -> tuple[
+        semantics.Unsatisfied, list[str]]:
+    """The failing parts of a condition and their descriptions."""
+    un = semantics.unsatisfied(cond, state, duration)
+    words = []
+    if un.missing:
+        words.append(("the fact " if len(un.missing) == 1 else "the facts ")
+                     + _names(task, un.missing) + (" is false" if len(un.missing) == 1 else " are false"))
+    if un.present:
+        words.append(("the fact " if len(un.present) == 1 else "the facts ")
+                     + _names(task, un.present)
+                     + (" is true but must be false" if len(un.present) == 1
+                        else " are true but must be false"))
+    for c in un.numeric:
+        words.append("the condition " + _describe_numeric(task, c, state.values, duration)
+                     + " does not hold")
+    return un, words
+
+
+def _sentence(words: list[str]) -> str:
+    if len(words) <= 1:
+        return "".join(words)
+    return ", ".join(words[:-1]) + " and " + words[-1]
+
+
+def _has_nan(cond: Condition, values: np.ndarray) -> bool:
+    return any(any(values[i] != values[i] for i in _fluents_of(c.expr)) for c in cond.numeric)
+
+
+@dataclass
+class _Event:
+    step: int
+    part: Part
+    time: float | None
+    variants: list[GroundAction]
+    duration: float
+
+
+@dataclass(frozen=True)
+class _Touch:
+    """What an event reads and writes, for the interference test."""
+
+    reads: frozenset[int]
+    adds: frozenset[int]
+    dels: frozenset[int]
+    num_reads: frozenset[int]
+    num_writes: dict[int, frozenset[str]]
+
+
+def _touch(action: GroundAction, part: Part) -> _Touch:
+    cond = _condition_of(action, part)
+    eff = _effect_of(action, part)
+    reads = set(cond.pos.tolist()) | set(cond.neg.tolist())
+    num_reads = {i for c in cond.numeric for i in _fluents_of(c.expr)}
+    if part == "start":
+        num_reads |= {i for dc in action.duration for i in _fluents_of(dc.value)}
+    adds, dels = set(eff.add.tolist()), set(eff.delete.tolist())
+    writes: dict[int, set[str]] = {}
+    effects = [eff]
+    for ce in eff.conditional:
+        for alt in ce.condition:
+            reads |= set(alt.pos.tolist()) | set(alt.neg.tolist())
+            num_reads |= {i for c in alt.numeric for i in _fluents_of(c.expr)}
+        effects.append(ce.effect)
+    for e in effects:
+        adds |= set(e.add.tolist())
+        dels |= set(e.delete.tolist())
+        for n in e.numeric:
+            writes.setdefault(n.fluent, set()).add(n.op)
+            num_reads |= set(_fluents_of(n.value))
+    return _Touch(frozenset(reads), frozenset(adds), frozenset(dels), frozenset(num_reads),
+                  {k: frozenset(v) for k, v in writes.items()})
+
+
+_ADDITIVE = frozenset({"increase", "decrease"})
+
+
+def _interference(task: GroundTask, a: _Touch, b: _Touch) -> str | None:
+    """Why two events interfere (one of them named 'the first'), or None."""
+    for x, y, first, second in ((a, b, "the first", "the second"), (b, a, "the second", "the first")):
+        both = x.adds & y.reads
+        if both:
+            return f"{first} adds {_names(task, tuple(sorted(both)))}, which {second} tests"
+        both = x.dels & y.reads
+        if both:
+            return f"{first} deletes {_names(task, tuple(sorted(both)))}, which {second} tests"
+        both = x.adds & y.dels
+        if both:
+            return f"{first} adds {_names(task, tuple(sorted(both)))}, which {second} deletes"
+        both = set(x.num_writes) & y.num_reads
+        if both:
+            return (f"{first} changes {', '.join(task.fluent_name(i) for i in sorted(both))}, "
+                    f"which {second} reads")
+    for i in sorted(set(a.num_writes) & set(b.num_writes)):
+        if not (a.num_writes[i] | b.num_writes[i]) <= _ADDITIVE:
+            return f"both change {task.fluent_name(i)} and one of them assigns or scales it"
+    return None
+
+
+def _duration_ok(action: GroundAction, d: float, values: np.ndarray, tol: float) -> list[str]:
+    """The violated duration constraints, described."""
+    bad = []
+    for dc in action.duration:
+        v = semantics.evaluate(dc.value, values)
+        if v != v:
+            bad.append(f"?duration {dc.op} (undefined value)")
+            continue
+        ok = (abs(d - v) < tol if dc.op == "=" else
+              d <= v + tol if dc.op == "<=" else d >= v - tol)
+        if not ok:
+            bad.append(f"?duration {dc.op} {_fmt_num(v)}")
+    return bad
+
+
+def _metric(task: GroundTask, state: State, makespan: float) -> float | None:
+    if task.metric is None:
+        return None
+    v = semantics.evaluate(task.metric.expr, state.values, total_time=makespan)
+    return None if v != v else v
+
+
+def _unknown_message(task: GroundTask, step: PlanStep, index: int, where: str,
+                     diagnose: Callable[[str, tuple[str, ...]], str] | None) -> str:
+    base = f"Step {index}{where}, {step.label}, is not an action of this problem"
+    if diagnose is not None:
+        try:
+            why = diagnose(step.name, step.args)
+        except Exception:  # the diagnosis is a courtesy; never let it hide the verdict
+            why = ""
+        if why:
+            return f"{base}: {why.rstrip('.')}."
+    if step.name not in task.schemas:
+        return f"{base}: the domain has no action named '{step.name}'."
+    params = task.schema_parameters[task.schemas.index(step.name)]
+    if len(params) != len(step.args):
+        return (f"{base}: '{step.name}' takes {len(params)} argument(s) "
+                f"({' '.join(v for v, _ in params)}), the plan gives {len(step.args)}.")
+    known = {name for name, _ in task.objects}
+    unknown = [a for a in step.args if a not in known]
+    if unknown:
+        return f"{base}: the problem has no object named {', '.join(map(repr, unknown))}."
+    return (f"{base}: with these arguments it can never apply (its static "
+            "preconditions are false, or the arguments have the wrong types).")
+
+
+def _entry(task: GroundTask, ev: _Event, happening: int, action: GroundAction, part: Part,
+           state: State, un: semantics.Unsatisfied | None = None) -> TraceEntry:
+    cond = _condition_of(action, part)
+    un = un or semantics.unsatisfied(cond, state, ev.duration)
+    return TraceEntry(
+        happening=happening, step=ev.step, time=ev.time, label=action.label, part=part,
+        required=tuple(int(i) for i in cond.pos), forbidden=tuple(int(i) for i in cond.neg),
+        numeric_required=tuple(c.text for c in cond.numeric),
+        missing=un.missing, present=un.present,
+        numeric_failed=tuple(_describe_numeric(task, c, state.values, ev.duration)
+                             for c in un.numeric))
+
+
+def _with_effects(entry: TraceEntry, effect: Effect, before: State, after_event: State,
+                  duration: float) -> TraceEntry:
+    parts = semantics.active_parts(effect, before, duration)
+    added = sorted({int(i) for p in parts for i in p.add})
+    deleted = sorted({int(i) for p in parts for i in p.delete} - set(added))
+    fluents = sorted({n.fluent for p in parts for n in p.numeric})
+    changes = tuple(NumericChange(i, float(before.values[i]), float(after_event.values[i]))
+                    for i in fluents)
+    return _replace(entry, added=tuple(added), deleted=tuple(deleted), numeric=changes)
+
+
+def _replace(entry: TraceEntry, **kw: object) -> TraceEntry:
+    from dataclasses import replace
+    return replace(entry, **kw)  # type: ignore[arg-type]
+
+
+def _true_facts(state: State) -> tuple[int, ...]:
+    return tuple(int(i) for i in np.flatnonzero(state.facts))
+
+
+def _init_state(task: GroundTask) -> State:
+    return State(task.init.copy(), task.init_values.astype(np.float64, copy=True))
+
+
+# --------------------------------------------------------------- validator
+def validate(task: GroundTask, plan: Plan, *, tolerance: float = 0.01,
+             diagnose: Callable[[str, tuple[str, ...]], str] | None = None) -> ValidationResult:
+    """Check a plan against a grounded task, as VAL would.
+
+    Parameters
+    ----------
+    task:
+        The grounded task.
+    plan:
+        A sequential or temporal plan (see :mod:`planner.plans.planfile`).
+    tolerance:
+        VAL's ``-t`` value: events within ``tolerance / 10`` of each other are
+        simultaneous, and duration constraints hold within ``tolerance``.
+    diagnose:
+        ``(name, args) -> str``, an explanation of why a step that is not
+        among ``task.actions`` can never apply (the grounder knows what was
+        pruned); without it a generic reason is given.
+
+    Returns
+    -------
+    ValidationResult
+        With the first fault, its step and time, a message, and the trace up
+        to it.
+    """
+    if tolerance <= 0:
+        raise ValueError("tolerance must be positive")
+    index = task.action_index()
+    for k, s in enumerate(plan.steps):
+        if (s.name, s.args) not in index:
+            timed = plan.temporal and s.start is not None
+            where = f" (at time {_fmt_time(s.start)})" if timed and s.start is not None else ""
+            return ValidationResult(
+                False, FailureReason.UNKNOWN_ACTION,
+                _unknown_message(task, s, k, where, diagnose),
+                step=k, time=s.start if timed else None)
+    if plan.temporal:
+        return _validate_temporal(task, plan, index, tolerance)
+    return _validate_sequential(task, plan, index)
+
+
+def _goal_result(task: GroundTask, state: State, trace: list[TraceEntry], makespan: float,
+                 time: float | None) -> ValidationResult:
+    best: tuple[semantics.Unsatisfied, list[str]] | None = None
+    for alt in task.goal:
+        if semantics.holds(alt, state):
+            return ValidationResult(True, FailureReason.NONE,
+                                    "The plan is valid: every step applies and the goal holds at the end.",
+                                    metric=_metric(task, state, makespan), makespan=makespan,
+                                    trace=tuple(trace), final_state=state)
+        un, words = _why(task, alt, state, float("nan"))
+        if best is None or un.count() < best[0].count():
+            best = (un, words)
+    if best is None:  # an empty DNF: the goal is unreachable by construction
+        best = (semantics.Unsatisfied((), (), ()), ["the goal is false by construction"])
+    un, words = best
+    when = "after the last step" if time is None else f"at the end of the plan (time {_fmt_time(time)})"
+    msg = f"The goal is not reached {when}: {_sentence(words)}."
+    return ValidationResult(False, FailureReason.GOAL, msg, metric=None, makespan=makespan,
+                            trace=tuple(trace), final_state=state,
+                            goal_missing=un.missing, goal_present=un.present)
+
+
+def _best_variant(task: GroundTask, variants: list[GroundAction], part: Part, state: State,
+                  duration: float) -> tuple[GroundAction, semantics.Unsatisfied, list[str]]:
+    best = None
+    for v in variants:
+        un, words = _why(task, _condition_of(v, part), state, duration)
+        if best is None or un.count() < best[1].count():
+            best = (v, un, words)
+    assert best is not None
+    return best
+
+
+def _numeric_fault(task: GroundTask, effect: Effect, before: State, after: State,
+                   duration: float) -> str | None:
+    for p in semantics.active_parts(effect, before, duration):
+        for n in p.numeric:
+            if after.values[n.fluent] != after.values[n.fluent] or math.isinf(after.values[n.fluent]):
+                reads = [i for i in _fluents_of(n.value)] + ([n.fluent] if n.op != "assign" else [])
+                undefined = [task.fluent_name(i) for i in dict.fromkeys(reads)
+                             if before.values[i] != before.values[i]]
+                why = (f"{', '.join(undefined)} {'is' if len(undefined) == 1 else 'are'} undefined"
+                       if undefined else "it divides by zero")
+                return f"its effect {n.text or task.fluent_name(n.fluent)} cannot be computed: {why}"
+    return None
+
+
+def _validate_sequential(task: GroundTask, plan: Plan,
+                         index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]]) -> ValidationResult:
+    state = _init_state(task)
+    trace: list[TraceEntry] = []
+    for k, s in enumerate(plan.steps):
+        variants = [task.actions[i] for i in index[(s.name, s.args)]]
+        if any(v.durative for v in variants):
+            return ValidationResult(
+                False, FailureReason.PLAN_FORM,
+                f"Step {k}, {s.label}, is a durative action, so this domain needs a temporal plan: "
+                f"write each step as 'time: {s.label} [duration]'.",
+                step=k, makespan=float(len(plan.steps)), trace=tuple(trace), final_state=state)
+        ev = _Event(k, "instant", None, variants, float("nan"))
+        chosen = next((v for v in variants if semantics.holds(v.start, state)), None)
+        if chosen is None:
+            v, un, words = _best_variant(task, variants, "instant", state, float("nan"))
+            trace.append(_entry(task, ev, k, v, "instant", state, un))
+            reason = FailureReason.NUMERIC if _has_nan(v.start, state.values) and un.numeric \
+                else FailureReason.PRECONDITION
+            return ValidationResult(
+                False, reason,
+                f"Step {k}, {s.label}, cannot be applied: its precondition fails because "
+                f"{_sentence(words)}.",
+                step=k, makespan=float(len(plan.steps)), trace=tuple(trace), final_state=state)
+        after = semantics.apply(chosen.start_effect, state)
+        entry = _with_effects(_entry(task, ev, k, chosen, "instant", state), chosen.start_effect,
+                              state, after, float("nan"))
+        fault = _numeric_fault(task, chosen.start_effect, state, after, float("nan"))
+        if fault:
+            trace.append(entry)
+            return ValidationResult(False, FailureReason.NUMERIC,
+                                    f"Step {k}, {s.label}, fails: {fault}.", step=k,
+                                    makespan=float(len(plan.steps)), trace=tuple(trace),
+                                    final_state=state)
+        state = after
+        trace.append(_replace(entry, state_after=_true_facts(state)))
+    return _goal_result(task, state, trace, float(len(plan.steps)), None)
+
+
+def _validate_temporal(task: GroundTask, plan: Plan,
+                       index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
+                       tolerance: float) -> ValidationResult:
+    events: list[_Event] = []
+    makespan = 0.0
+    for k, s in enumerate(plan.steps):
+        variants = [task.actions[i] for i in index[(s.name, s.args)]]
+        if s.start is None:
+            return ValidationResult(False, FailureReason.PLAN_FORM,
+                                    f"Step {k}, {s.label}, has no start time in a temporal plan.",
+                                    step=k)
+        if variants[0].durative:
+            if s.duration is None:
+                return ValidationResult(
+                    False, FailureReason.PLAN_FORM,
+                    f"Step {k}, {s.label} at time {_fmt_time(s.start)}, is a durative action "
+                    f"but the plan gives it no duration: write '{_fmt_time(s.start)}: {s.label} [d]'.",
+                    step=k, time=s.start)
+            events.append(_Event(k, "start", s.start, variants, s.duration))
+            events.append(_Event(k, "end", s.start + s.duration, variants, s.duration))
+            makespan = max(makespan, s.start, s.start + s.duration)
+        else:
+            events.append(_Event(k, "instant", s.start, variants, float("nan")))
+            makespan = max(makespan, s.start)
+    order = sorted(range(len(events)), key=lambda i: (events[i].time, i))
+    window = tolerance / 10
+    groups: list[list[_Event]] = []
+    first_time = -math.inf
+    for i in order:
+        ev = events[i]
+        assert ev.time is not None
+        if groups and ev.time - first_time <= window + _TIME_SLACK:
+            groups[-1].append(ev)
+        else:
+            groups.append([ev])
+            first_time = ev.time
+    # Per durative step: the variants still alive, and its start/end happenings.
+    alive: dict[int, list[GroundAction]] = {}
+    start_h: dict[int, int] = {}
+    end_h: dict[int, int] = {}
+    for h, group in enumerate(groups):
+        for ev in group:
+            if ev.part == "start":
+                start_h[ev.step] = h
+            elif ev.part == "end":
+                end_h[ev.step] = h
+    state = _init_state(task)
+    trace: list[TraceEntry] = []
+
+    def fail(reason: FailureReason, msg: str, step: int | None, time: float | None) -> ValidationResult:
+        return ValidationResult(False, reason, msg, step=step, time=time, makespan=makespan,
+                                trace=tuple(trace), final_state=state)
+
+    for h, group in enumerate(groups):
+        t = group[0].time
+        assert t is not None
+        chosen: list[tuple[_Event, GroundAction]] = []
+        # 1. every condition in the state before the happening
+        for ev in group:
+            s = plan.steps[ev.step]
+            when = f"at time {_fmt_time(ev.time)}" if ev.time is not None else ""
+            if ev.part == "end":
+                cands = [v for v in alive.get(ev.step, ev.variants)
+                         if semantics.holds(v.end, state, ev.duration)]
+            else:
+                cands = [v for v in ev.variants if semantics.holds(v.start, state, ev.duration)]
+            if not cands:
+                pool = alive.get(ev.step, ev.variants) if ev.part == "end" else ev.variants
+                v, un, words = _best_variant(task, pool, ev.part, state, ev.duration)
+                trace.append(_entry(task, ev, h, v, ev.part, state, un))
+                cond = _condition_of(v, ev.part)
+                if un.numeric and _has_nan(cond, state.values):
+                    reason = FailureReason.NUMERIC
+                elif ev.part == "end":
+                    reason = FailureReason.END_CONDITION
+                else:
+                    reason = FailureReason.PRECONDITION
+                what = {"start": "its at-start condition fails",
+                        "end": "its at-end condition fails",
+                        "instant": "its precondition fails"}[ev.part]
+                verb = "end" if ev.part == "end" else ("start" if ev.part == "start" else "be applied")
+                return fail(reason, f"Step {ev.step}, {s.label}, cannot {verb} {when}: {what} "
+                                    f"because {_sentence(words)}.", ev.step, ev.time)
+            if ev.part == "start":
+                ok = [v for v in cands if not _duration_ok(v, ev.duration, state.values, tolerance)]
+                if not ok:
+                    bad = _duration_ok(cands[0], ev.duration, state.values, tolerance)
+                    trace.append(_entry(task, ev, h, cands[0], "start", state))
+                    return fail(FailureReason.DURATION,
+                                f"Step {ev.step}, {s.label} {when}, has duration "
+                                f"{_fmt_num(ev.duration)}, but its duration must satisfy "
+                                f"{' and '.join(bad)} (within the tolerance {tolerance:g}).",
+                                ev.step, ev.time)
+                cands = ok
+                alive[ev.step] = cands
+            chosen.append((ev, cands[0]))
+        # 2. interference between the events of the happening
+        touches = [_touch(v, ev.part) for ev, v in chosen]
+        for i in range(len(chosen)):
+            for j in range(i + 1, len(chosen)):
+                (ei, vi), (ej, vj) = chosen[i], chosen[j]
+                if ei.step == ej.step:
+                    continue
+                why = _interference(task, touches[i], touches[j])
+                if why is not None:
+                    trace.append(_entry(task, ei, h, vi, ei.part, state))
+                    trace.append(_entry(task, ej, h, vj, ej.part, state))
+                    gap = abs((ej.time or 0.0) - (ei.time or 0.0))
+                    apart = ("at the same time" if gap == 0 else
+                             f"only {_fmt_num(gap)} apart, which counts as simultaneous "
+                             f"(events within tolerance/10 = {_fmt_num(window)} are one happening)")
+                    return fail(FailureReason.MUTEX,
+                                f"The {_part_word(ei.part)} of step {ei.step}, {vi.label} "
+                                f"(time {_fmt_time(ei.time or 0.0)}), and the {_part_word(ej.part)} "
+                                f"of step {ej.step}, {vj.label} (time {_fmt_time(ej.time or 0.0)}), "
+                                f"happen {apart} and interfere: {why}. Separate them by at least "
+                                f"the tolerance {tolerance:g}.",
+                                ej.step, ej.time)
+        # 3. apply every effect (non-interfering effects commute)
+        before = state
+        entries = []
+        new = before
+        for ev, v in chosen:
+            eff = _effect_of(v, ev.part)
+            one = semantics.apply(eff, before, ev.duration)
+            fault = _numeric_fault(task, eff, before, one, ev.duration)
+            entry = _with_effects(_entry(task, ev, h, v, ev.part, before), eff, before, one,
+                                  ev.duration)
+            if fault:
+                trace.extend(entries)
+                trace.append(entry)
+                return fail(FailureReason.NUMERIC,
+                            f"Step {ev.step}, {plan.steps[ev.step].label}, fails at time "
+                            f"{_fmt_time(ev.time or 0.0)}: {fault}.", ev.step, ev.time)
+            new = semantics.apply(eff, new, ev.duration) if new is not before else one
+            entries.append(entry)
+        state = new
+        after_facts = _true_facts(state)
+        trace.extend(_replace(e, state_after=after_facts) for e in entries)
+        # 4. invariants of the actions running across this happening
+        for k in sorted(alive):
+            if start_h.get(k, -1) <= h < end_h.get(k, -1):
+                s = plan.steps[k]
+                d = s.duration if s.duration is not None else float("nan")
+                keep = [v for v in alive[k] if semantics.holds(v.overall, state, d)]
+                if not keep:
+                    ev = _Event(k, "overall", t, alive[k], d)
+                    v, un, words = _best_variant(task, alive[k], "overall", state, d)
+                    trace.append(_entry(task, ev, h, v, "overall", state, un))
+                    reason = (FailureReason.NUMERIC if un.numeric and _has_nan(v.overall, state.values)
+                              else FailureReason.INVARIANT)
+                    assert s.start is not None
+                    return fail(reason,
+                                f"Step {k}, {s.label}, running from {_fmt_time(s.start)} to "
+                                f"{_fmt_time(s.start + d)}, needs its over-all condition throughout, "
+                                f"but after time {_fmt_time(t)} {_sentence(words)}.", k, t)
+                alive[k] = keep
+    return _goal_result(task, state, trace, makespan, makespan)
+
+
+def _part_word(part: Part) -> str:
+    return {"start": "start", "end": "end", "instant": "action", "overall": "invariant"}[part]
+
+
+__all__ = ["FailureReason", "NumericChange", "TraceEntry", "ValidationResult", "validate"]
