@@ -67,12 +67,12 @@ REFUSED_REQUIREMENTS = {
 
 #: sections refused by keyword, with the feature's name
 _REFUSED_SECTIONS = {
-    ":derived": "derived predicates (:derived)",
-    ":constraints": "state trajectory constraints (:constraints)",
-    ":situation": "initial situations (:situation)",
-    ":process": "processes (:process)",
-    ":event": "events (:event)",
-    ":length": "plan length hints (:length)",
+    ":derived": "derived predicates (:derived) are",
+    ":constraints": "state trajectory constraints (:constraints) are",
+    ":situation": "initial situations (:situation) are",
+    ":process": "processes (:process) are",
+    ":event": "events (:event) are",
+    ":length": "plan length hints (:length) are",
 }
 
 #: what a person would type for each named terminal of the grammar
@@ -83,7 +83,7 @@ _TERMINAL_WORDS = {
     "NUMBER": "a number",
     "ANY": "a token",
     "HASH_T": "'#t'",
-    "$END": "the end of the text",
+    "$END": "the end of the file",
 }
 
 
@@ -239,7 +239,9 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str, start: str) -> PDD
         span = SourceSpan(file, tok.line, tok.column, tok.line, tok.column + length, text=text)
         expected = _expected_words(exc.expected)
         msg = f"unexpected '{tok}'"
-        if expected:
+        if set(exc.expected) == {"$END"}:
+            msg = f"unexpected '{tok}' after the end of the {start}"
+        elif expected:
             msg += f", expected {expected}"
         hint = None
         if str(tok).lower() in ("domain", "problem") or (
@@ -426,7 +428,7 @@ class _ToModel(Transformer):
 
     def unsupported_section(self, meta, ch):
         kw = ch[0]
-        raise self._unsupported(_REFUSED_SECTIONS[kw.lower()] + " is", self._tspan(kw))
+        raise self._unsupported(_REFUSED_SECTIONS[kw.lower()], self._tspan(kw))
 
     def domain(self, meta, ch):
         ch = _strip(ch)
