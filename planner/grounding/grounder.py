@@ -173,8 +173,12 @@ def instantiate(f: M.Formula, binding: dict[str, str], ctx: _Context,
     if isinstance(f, M.Atom) or (isinstance(f, M.Not) and isinstance(f.arg, M.Atom)):
         positive = isinstance(f, M.Atom)
         atom = f if positive else f.arg
-        resolve = _resolver(binding)
-        args = tuple(resolve(t) for t in atom.args)
+        try:
+            args = tuple(binding[t.name] if isinstance(t, M.Variable) else t.name
+                         for t in atom.args)
+        except KeyError:
+            resolve = _resolver(binding)
+            args = tuple(resolve(t) for t in atom.args)  # raises, naming the variable
         key = (atom.predicate, args)
         if atom.predicate == "=":
             value = len(args) == 2 and args[0] == args[1]
@@ -525,7 +529,7 @@ def ground_schema(s: _Schema, ctx: _Context, limits: GroundingLimits,
                         hint="raise GroundingLimits.max_actions")
     except DNFTooLarge as exc:
         raise GroundingError(
-            f"the condition of schema '{s.name}' expands into {exc.size:,} disjuncts, "
+            f"the condition of schema '{s.name}' expands into at least {exc.size:,} disjuncts, "
             f"more than the limit of {limits.max_dnf_terms:,}",
             span=s.schema.span, context=s.context(),
             hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction") from None
@@ -585,6 +589,7 @@ class _Numbering:
         self.fact_id = {k: i for i, k in enumerate(facts)}
         self.fluent_id = {k: i for i, k in enumerate(fluents)}
         self.reached = reached
+        self._lin_cache: dict[Lin, T.LinearExpr] = {}
 
     def ids(self, keys) -> np.ndarray:
         if not keys:
@@ -592,6 +597,12 @@ class _Numbering:
         return T._ro(np.array(sorted(self.fact_id[k] for k in keys), dtype=np.int32))
 
     def lin(self, lin: Lin) -> T.LinearExpr:
+        cached = self._lin_cache.get(lin)
+        if cached is None:
+            cached = self._lin_cache[lin] = self._make_lin(lin)
+        return cached
+
+    def _make_lin(self, lin: Lin) -> T.LinearExpr:
         if not lin.terms:
             return T.LinearExpr(const=lin.const)
         index = []
@@ -698,7 +709,7 @@ def ground(domain: M.Domain, problem: M.Problem,
     try:
         goal_alts = dnf(instantiate(nnf(problem.goal), {}, ctx), limits.max_dnf_terms)
     except DNFTooLarge as exc:
-        raise GroundingError(f"the goal expands into {exc.size:,} disjuncts, more than "
+        raise GroundingError(f"the goal expands into at least {exc.size:,} disjuncts, more than "
                              f"the limit of {limits.max_dnf_terms:,}",
                              span=problem.goal.span) from None
     fact_set = set(reached)
