@@ -1,0 +1,319 @@
+"""The genetic planner's main loop (the paper's section III-IV).
+
+::
+
+    population <- random chromosomes                      (init.init_random)
+    evaluate all                                          (fitness.evaluate)
+    repeat until a stopping criterion:
+        elite  <- the `elite` best, unchanged             (selection.sel_elite)
+        mothers, fathers <- rank selection, two groups    (selection.sel_parent_groups)
+        [informed: repair some parents at their first failure]
+        children <- one-point crossover + fixing          (crossover)
+        children <- swap / replace / shrink / growth with a rising rate
+        population <- elite + children, width = longest active part + K
+        evaluate the rows that changed
+
+Stopping criteria: the number of generations (the paper's), a target cost,
+no improvement for ``patience`` generations, a time limit, the first
+feasible plan, ``should_stop()`` or Ctrl-C (both "interrupted").
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from planner.ga import crossover, mutation, selection
+from planner.ga.config import GAConfig
+from planner.ga.encoding import Encoding
+from planner.ga.fitness import COUNT_NAMES, Fitness, FitnessModel, evaluate, prepare
+from planner.ga.init import init_random
+from planner.ga.simulate import simulate
+from planner.grounding.task import GroundTask
+from planner.plans.plan import Plan
+from planner.plans.schedule import parallel_layers, schedule
+
+log = logging.getLogger(__name__)
+
+STOP_GENERATIONS = "generations"
+STOP_TARGET = "target cost"
+STOP_PATIENCE = "no improvement"
+STOP_TIME = "time limit"
+STOP_FEASIBLE = "feasible"
+STOP_INTERRUPTED = "interrupted"
+
+
+@dataclass(frozen=True)
+class GenerationStats:
+    """One line of the convergence history (the paper's Fig. 8)."""
+
+    generation: int
+    best_cost: float         # best of this generation
+    mean_cost: float
+    best_feasible: bool      # is this generation's best feasible
+    feasible: int            # feasible individuals
+    best_so_far: float
+    evaluations: int         # cumulative
+    seconds: float           # since the start
+
+
+@dataclass(frozen=True, eq=False)
+class EvolutionResult:
+    """What :func:`evolve` found.
+
+    Attributes
+    ----------
+    chromosome: int32[L], the best individual (trailing inactive genes cut).
+    actions: grounded action indices of its applied steps, in gene order
+        (the compressed sequential plan); agents: the agent index of each.
+    plan: the scheduled plan (temporal for durative tasks, see
+        :func:`planner.plans.schedule.schedule`).
+    cost: its fitness (eq. 5); penalty: its hard penalties; award: awards.
+    feasible: all penalties 0, i.e. the decoded plan is valid.
+    makespan: its scheduled makespan (unit layers for instantaneous tasks);
+    energy: eq. 3; counts: the fitness counts by name.
+    objective: the resolved objective.  agent_names: the encoding's agents.
+    history: one :class:`GenerationStats` per generation (0 = initial).
+    generations: generations run; evaluations: individuals simulated;
+    seconds: wall time; stop_reason: see the module docstring.
+    """
+
+    chromosome: np.ndarray
+    actions: tuple[int, ...]
+    agents: tuple[int, ...]
+    plan: Plan
+    cost: float
+    penalty: float
+    award: float
+    feasible: bool
+    makespan: float
+    energy: float
+    counts: dict[str, int]
+    objective: str
+    agent_names: tuple[str, ...]
+    history: tuple[GenerationStats, ...]
+    generations: int
+    evaluations: int
+    seconds: float
+    stop_reason: str
+
+    def history_array(self) -> dict[str, np.ndarray]:
+        """The history as columns (for plotting)."""
+        return {f: np.asarray([getattr(h, f) for h in self.history])
+                for f in GenerationStats.__dataclass_fields__}
+
+
+def _active_len(pop: np.ndarray) -> np.ndarray:
+    return (pop > 0).sum(axis=1)
+
+
+def _compact(pop: np.ndarray) -> np.ndarray:
+    """Active genes first (order kept), inactive after."""
+    order = np.argsort(pop == 0, axis=1, kind="stable")
+    return np.take_along_axis(pop, order, axis=1)
+
+
+def resize(pop: np.ndarray, inactive: int) -> tuple[np.ndarray, bool]:
+    """Keep the width at the longest active part + ``inactive`` genes.
+
+    Widening appends inactive columns (genes do not move).  Narrowing, done
+    only once the width exceeds the need by ``inactive`` more (to avoid
+    churn), compacts every row and cuts; it returns True then, since gene
+    positions moved.
+    """
+    need = int(_active_len(pop).max(initial=0)) + inactive
+    need = max(need, 1)
+    L = pop.shape[1]
+    if L < need:
+        return np.pad(pop, ((0, 0), (0, need - L))), False
+    if L > need + inactive:
+        return np.ascontiguousarray(_compact(pop)[:, :need]), True
+    return pop, False
+
+
+def _initial_length(task: GroundTask, enc: Encoding, config: GAConfig) -> int:
+    if config.initial_length is not None:
+        return max(1, config.initial_length)
+    goal = max((len(g.pos) + len(g.neg) + len(g.numeric) for g in task.goal), default=1)
+    return max(4, 2 * goal + enc.n_agents)
+
+
+def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, rate: float, *,
+              rng: np.random.Generator) -> np.ndarray:
+    enc = model.encoding
+    pick = rng.random(len(pop)) < rate
+    drop = pick & (rng.random(len(pop)) < 0.2) & (fit.fail[:, 0] >= 0)
+    ins = pick & ~drop
+    out = pop
+    if ins.any():
+        rows = np.nonzero(ins)[0]
+        sub = mutation.mut_insert_achiever(pop[rows], rng=rng, enc=enc, rate=1.0,
+                                           fail=fit.fail[rows], final_facts=fit.final_facts[rows],
+                                           achievers=ach)
+        out = out.copy()
+        out[rows] = sub
+    if drop.any():
+        rows = np.nonzero(drop)[0]
+        sub = mutation.mut_drop_failing(out[rows], rng=rng, enc=enc, rate=1.0,
+                                        fail=fit.fail[rows])
+        out = out.copy() if out is pop else out
+        out[rows] = sub
+    return out
+
+
+def _mutate(children: np.ndarray, enc: Encoding, rate: float, config: GAConfig, *,
+            rng: np.random.Generator) -> np.ndarray:
+    c = mutation.mut_swap(children, rng=rng, enc=enc, rate=rate)
+    c = mutation.mut_replace(c, rng=rng, enc=enc, rate=rate)
+    c = mutation.mut_shrink(c, rng=rng, enc=enc, rate=rate)
+    c = mutation.mut_growth(c, rng=rng, enc=enc, rate=rate,
+                            agent_gene_rate=config.agent_gene_rate)
+    return c
+
+
+def _stats(gen: int, fit: Fitness, best_cost: float, evals: int, t0: float) -> GenerationStats:
+    b = int(np.argmin(fit.cost))
+    return GenerationStats(gen, float(fit.cost[b]), float(fit.cost.mean()),
+                           bool(fit.feasible[b]), int(fit.feasible.sum()), best_cost, evals,
+                           time.perf_counter() - t0)
+
+
+def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Generator,
+           callback: Callable[[int, GenerationStats], None] | None = None,
+           should_stop: Callable[[], bool] | None = None,
+           model: FitnessModel | None = None) -> EvolutionResult:
+    """Search a plan for ``task`` with the genetic algorithm of the paper.
+
+    Parameters
+    ----------
+    task: the grounded task (:func:`planner.grounding.ground`).
+    config: every parameter, see :class:`GAConfig`.
+    rng: the only source of randomness; the same seed gives the same result.
+    callback: called as ``callback(generation, stats)`` after every
+        generation (0 = the initial population), e.g. for a progress bar.
+    should_stop: polled once a generation; True ends the run
+        ("interrupted").  Ctrl-C (KeyboardInterrupt) does the same and
+        returns the best found so far.
+    model: a prepared :class:`FitnessModel` to reuse across runs.
+
+    Returns
+    -------
+    EvolutionResult; its plan is the best individual's applied steps,
+    scheduled.  Check ``feasible`` (and validate the plan) before use.
+
+    Raises
+    ------
+    GroundingError: for tasks the fitness cannot represent (conditional
+        effects) or an agent type without objects.
+    """
+    t0 = time.perf_counter()
+    model = model if model is not None else prepare(task, config)
+    enc = model.encoding
+    P, E, K = config.population, config.elite, config.inactive_genes
+    informed = config.operators == "informed"
+    ach = mutation.build_achievers(model.compiled, task.goal) if informed else None
+    pop = init_random(enc, P, _initial_length(task, enc, config), K, rng=rng,
+                      agent_gene_rate=config.agent_gene_rate)
+    pop, _ = resize(pop, K)
+    fit = evaluate(model, pop)
+    evals = P
+    b = int(np.argmin(fit.cost))
+    best_row, best_fit = pop[b].copy(), fit.take(np.array([b]))
+    best_cost = float(fit.cost[b])
+    history = [_stats(0, fit, best_cost, evals, t0)]
+    if callback is not None:
+        callback(0, history[-1])
+    since = 0
+    gen = 0
+    stop = STOP_GENERATIONS
+    n_off = P - E
+    pairs = (n_off + 1) // 2
+    try:
+        while True:
+            if config.target_cost is not None and best_cost <= config.target_cost:
+                stop = STOP_TARGET
+                break
+            if config.stop_when_feasible and bool(best_fit.feasible[0]):
+                stop = STOP_FEASIBLE
+                break
+            if config.patience is not None and since >= config.patience:
+                stop = STOP_PATIENCE
+                break
+            if config.time_limit is not None and time.perf_counter() - t0 >= config.time_limit:
+                stop = STOP_TIME
+                break
+            if should_stop is not None and should_stop():
+                stop = STOP_INTERRUPTED
+                break
+            if gen >= config.generations:
+                stop = STOP_GENERATIONS
+                break
+            gen += 1
+            rate = config.mutation_rate(gen - 1)
+            elite = selection.sel_elite(fit.cost, E)
+            ma, pa = selection.sel_parent_groups(fit.cost, pairs, rng=rng)
+            A, B = pop[ma], pop[pa]
+            if informed:
+                A = _informed(model, A, fit.take(ma), ach, config.informed_rate, rng=rng)
+                B = _informed(model, B, fit.take(pa), ach, config.informed_rate, rng=rng)
+            c1, c2 = crossover.cx_one_point(A, B, rng=rng, rate=config.crossover_rate)
+            parent = np.concatenate([ma, pa])[:n_off]
+            children = np.concatenate([c1, c2])[:n_off]
+            children = crossover.fix_first_agent(children, enc.n_agents)
+            children = _mutate(children, enc, rate, config, rng=rng)
+            changed = np.any(children != pop[parent], axis=1)
+            new = np.concatenate([pop[elite], children])
+            base = fit.take(np.concatenate([elite, parent]))
+            dirty = np.concatenate([np.zeros(E, dtype=bool), changed])
+            new, moved = resize(new, K)
+            if moved:
+                dirty[:] = True
+            rows = np.nonzero(dirty)[0]
+            pop = np.ascontiguousarray(new, dtype=np.int32)
+            fit = evaluate(model, pop, rows, base)
+            evals += len(rows)
+            b = int(np.argmin(fit.cost))
+            if fit.cost[b] < best_cost - 1e-12:
+                best_cost = float(fit.cost[b])
+                best_row, best_fit = pop[b].copy(), fit.take(np.array([b]))
+                since = 0
+            else:
+                since += 1
+            history.append(_stats(gen, fit, best_cost, evals, t0))
+            if callback is not None:
+                callback(gen, history[-1])
+    except KeyboardInterrupt:
+        stop = STOP_INTERRUPTED
+        log.info("interrupted at generation %d", gen)
+    return _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
+
+
+def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness,
+            history: list[GenerationStats], gen: int, evals: int, t0: float,
+            stop: str) -> EvolutionResult:
+    enc = model.encoding
+    active = np.nonzero(row > 0)[0]
+    chrom = row[:int(active[-1]) + 1].copy() if len(active) else row[:0].copy()
+    sim = simulate(task, enc, chrom)
+    names = [None if enc.implicit_agent else enc.agents[a] for a in sim.agents]
+    plan = schedule(task, sim.actions, names, epsilon=model.config.epsilon)
+    if task.durative:
+        makespan = max([s.start + (s.duration or 0.0) for s in plan.steps], default=0.0)
+    else:
+        makespan = float(parallel_layers(task, sim.actions))
+    cfg = model.config
+    feasible = bool(fit.feasible[0])
+    award = cfg.award_feasible * feasible + cfg.award_agent * float(fit.counts[0, 9])
+    counts = {n: int(v) for n, v in zip(COUNT_NAMES, fit.counts[0].tolist())}
+    log.info("GA stopped (%s) after %d generations: cost %.3f, feasible %s", stop, gen,
+             float(fit.cost[0]), feasible)
+    return EvolutionResult(
+        chromosome=chrom, actions=sim.actions, agents=sim.agents, plan=plan,
+        cost=float(fit.cost[0]), penalty=float(fit.penalty[0]), award=award, feasible=feasible,
+        makespan=makespan, energy=float(fit.energy[0]), counts=counts, objective=model.objective,
+        agent_names=enc.agents, history=tuple(history), generations=gen, evaluations=evals,
+        seconds=time.perf_counter() - t0, stop_reason=stop)

@@ -1,0 +1,153 @@
+"""Every knob of the genetic planner, with its default and why.
+
+:class:`GAConfig` is frozen: a run is described by one value that can be
+printed, compared and stored with its results.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+from typing import Literal
+
+Objective = Literal["auto", "makespan", "energy", "weighted"]
+OperatorSet = Literal["paper", "informed"]
+
+
+@dataclass(frozen=True)
+class GAConfig:
+    """Parameters of :func:`planner.ga.evolve`.
+
+    Search
+    ------
+    population: individuals (the paper chose 100-200).
+    generations: the paper's stopping criterion, 500.
+    inactive_genes: K, inactive genes kept beyond the longest active part
+        (the paper: more help early convergence; 0 is fastest and worst).
+    initial_length: active genes of an initial chromosome; None: twice the
+        number of goal atoms plus the number of agents, at least 4.
+    elite: individuals copied unchanged to the next generation.
+    crossover_rate: chance that a pair of parents is crossed (else copied).
+    mutation_start, mutation_end: the per-operator mutation probability of
+        an individual rises linearly from start to end over the run (the
+        paper: 1-10 %, rising later); ``mutation_schedule="constant"`` keeps
+        ``mutation_start``.
+    agent_gene_rate: chance that a random active gene (initial population,
+        growth, replace of a task gene stays a task gene) is an agent gene.
+    operators: "paper" = exactly the paper's operators (rank selection,
+        elitism, one-point crossover + fixing, swap/replace/shrink/growth);
+        "informed" adds :func:`planner.ga.mutation.mut_insert_achiever` and
+        :func:`planner.ga.mutation.mut_drop_failing` (the case study's "GA
+        generates Task 2 before Task 3").
+    informed_rate: chance that a parent gets one informed mutation.
+
+    Cost (eq. 2-5)
+    --------------
+    objective: "makespan" (eq. 2), "energy" (eq. 3), "weighted" (eq. 4);
+        "auto": the :metric's choice (total-time -> makespan, fluents ->
+        energy), else makespan for durative tasks and energy (= number of
+        actions) for instantaneous ones.
+    w_time, w_energy: W_i, W_j of eq. 4 (weighted objective only).
+    w_agents: W_k of eq. 2, weight of the sum of the agents' finish times.
+    time_scale, energy_scale: normalisation of eq. 2 and 3; None estimates
+        the mean duration / energy of one action at the initial state, so
+        one action costs about 1 and the penalties below are in "actions".
+    energy_fluent: function whose decrease is the energy (e.g. "fuel");
+        None: from the :metric, else durations.
+    p_precondition: per unsatisfied start condition of a decoded step.
+    p_postcondition: per failed over-all or end condition.
+    p_goal: per unsatisfied goal atom (the paper's missing main task).
+    p_no_agent: the chromosome has no agent gene.
+    p_orphan: per task gene before the first agent gene.
+    p_unbound: per task gene its agent cannot do (no binding).
+    p_idle_agent: per agent whose plan contributes nothing to the goal
+        (writes no goal atom and nothing another agent reads).  A soft term:
+        it does not make a plan infeasible, since such a plan is still valid.
+    award_feasible: subtracted when all penalties are 0 (a valid plan).
+    award_agent: subtracted per agent whose plan contributes.
+
+    Stopping (any that applies)
+    ---------------------------
+    target_cost: stop when the best cost is at most this.
+    patience: stop after this many generations without improvement.
+    time_limit: seconds.
+    stop_when_feasible: stop at the first feasible individual.
+
+    Other
+    -----
+    agent_type: the agent type, None infers (planner.ga.encoding).
+    epsilon: separation of interfering actions in the schedule.
+    """
+
+    population: int = 200
+    generations: int = 500
+    inactive_genes: int = 10
+    initial_length: int | None = None
+    elite: int = 2
+    crossover_rate: float = 0.9
+    mutation_start: float = 0.05
+    mutation_end: float = 0.15
+    mutation_schedule: Literal["linear", "constant"] = "linear"
+    agent_gene_rate: float = 0.15
+    operators: OperatorSet = "informed"
+    informed_rate: float = 0.5
+
+    objective: Objective = "auto"
+    w_time: float = 1.0
+    w_energy: float = 1.0
+    w_agents: float = 0.1
+    time_scale: float | None = None
+    energy_scale: float | None = None
+    energy_fluent: str | None = None
+    p_precondition: float = 10.0
+    p_postcondition: float = 10.0
+    p_goal: float = 30.0
+    p_no_agent: float = 100.0
+    p_orphan: float = 10.0
+    p_unbound: float = 10.0
+    p_idle_agent: float = 5.0
+    award_feasible: float = 100.0
+    award_agent: float = 1.0
+
+    target_cost: float | None = None
+    patience: int | None = None
+    time_limit: float | None = None
+    stop_when_feasible: bool = False
+
+    agent_type: str | None = None
+    epsilon: float = 0.01
+
+    def __post_init__(self) -> None:
+        if self.population < 2:
+            raise ValueError("population must be at least 2")
+        if self.generations < 0:
+            raise ValueError("generations must be >= 0")
+        if not 0 <= self.elite < self.population:
+            raise ValueError("elite must be in [0, population)")
+        if self.inactive_genes < 0:
+            raise ValueError("inactive_genes must be >= 0")
+        for name in ("crossover_rate", "mutation_start", "mutation_end", "agent_gene_rate",
+                     "informed_rate"):
+            v = getattr(self, name)
+            if not 0.0 <= v <= 1.0:
+                raise ValueError(f"{name} must be in [0, 1], got {v}")
+        if self.objective not in ("auto", "makespan", "energy", "weighted"):
+            raise ValueError(f"unknown objective {self.objective!r}")
+        if self.operators not in ("paper", "informed"):
+            raise ValueError(f"unknown operator set {self.operators!r}")
+        if self.epsilon <= 0:
+            raise ValueError("epsilon must be positive")
+
+    def mutation_rate(self, generation: int) -> float:
+        """The mutation probability at ``generation`` (0-based)."""
+        if self.mutation_schedule == "constant" or self.generations <= 1:
+            return self.mutation_start
+        frac = min(1.0, generation / (self.generations - 1))
+        return self.mutation_start + (self.mutation_end - self.mutation_start) * frac
+
+    def with_(self, **changes) -> "GAConfig":
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+    @classmethod
+    def field_names(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))

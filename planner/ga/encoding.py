@@ -1,0 +1,231 @@
+"""The paper's chromosome encoding, mapped to a grounded PDDL task.
+
+Agents, tasks and genes
+-----------------------
+- **Agents** are the objects of the agent type (the AUVs, satellites,
+  vehicles).  The type is given by the user or inferred by
+  :func:`infer_agent_type`; with none, the task has one implicit agent that
+  does everything (gripper, blocks).
+- **Tasks** are grounded actions with the agent argument left open:
+  ``task = (schema, other args, variant)``.  Each schema binds its *first*
+  parameter of the agent type to the agent; a schema without such a
+  parameter can be done by any agent.  Variants (a disjunctive condition
+  grounds into several actions with the same name and args) are separate
+  tasks.
+- ``bind[task, agent]`` is the grounded action the task becomes when that
+  agent does it, or -1: an ``int32[T, n_agents]`` table built once.
+- **Genes** are ``int32``: ``0`` an inactive ("dummy") gene,
+  ``1..n_agents`` agent genes (agent ``g - 1``), ``n_agents + 1 ..`` task
+  genes (task ``g - n_agents - 1``).  An agent gene opens that agent's plan;
+  the task genes after it, up to the next agent gene, are its plan.  An agent
+  gene that appears again continues that agent's plan.  The decoded action
+  sequence is the task genes in chromosome order, each bound to the agent of
+  its segment (the paper's "compressed" sequential plan).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.errors import GroundingError
+from planner.grounding.task import GroundTask
+
+
+def _objects_of(task: GroundTask, type_name: str) -> list[str]:
+    return sorted(name for name, types in task.objects if type_name in types)
+
+
+def _subtypes(task: GroundTask) -> dict[str, set[str]]:
+    """type -> the types whose every object is also of that type (itself included)."""
+    members: dict[str, set[str]] = {}
+    for name, types in task.objects:
+        for t in types:
+            members.setdefault(t, set()).add(name)
+    out: dict[str, set[str]] = {t: set() for t in members}
+    for t, objs in members.items():
+        for s, sobjs in members.items():
+            if sobjs <= objs:
+                out[t].add(s)
+    return out
+
+
+def infer_agent_type(task: GroundTask) -> str | None:
+    """The agent type of a task, or None for one implicit agent.
+
+    Rule: a type (other than ``object``) is an agent type when **every**
+    action schema has **exactly one** parameter whose declared type is that
+    type or one of its subtypes: each action then has one actor.  Among
+    several, the one with the fewest objects wins (the most specific), then
+    the name.  Satellite: ``satellite`` (instruments are absent from
+    ``turn_to``); logistics: ``vehicle`` (the common supertype of trucks and
+    airplanes; ``place`` occurs twice in ``drive-truck``); gripper and
+    blocks: none (``ball`` is absent from ``move``, ``block`` occurs twice in
+    ``stack``), so one implicit agent.
+    """
+    if not task.schema_parameters:
+        return None
+    subs = _subtypes(task)
+    best: tuple[int, str] | None = None
+    for t, covered in sorted(subs.items()):
+        if t == "object":
+            continue
+        ok = True
+        for params in task.schema_parameters:
+            hits = sum(1 for _, ptypes in params if ptypes and all(p in covered for p in ptypes))
+            if hits != 1:
+                ok = False
+                break
+        if ok:
+            key = (len(_objects_of(task, t)), t)
+            if best is None or key < best:
+                best = key
+    return None if best is None else best[1]
+
+
+@dataclass(frozen=True, eq=False)
+class Encoding:
+    """How genes map to agents, tasks and grounded actions.
+
+    Attributes
+    ----------
+    agent_type: the agent type, or None (one implicit agent).
+    agents: tuple[str, ...], agent object names (``("agent",)`` if implicit).
+    task_schema: int32[T], the schema of each task.
+    task_labels: tuple[str, ...], display form with the agent as ``?agent``.
+    bind: int32[T, n_agents], grounded action or -1.
+    action_task: int32[A], the task each grounded action belongs to.
+    action_agent: int32[A], the agent a grounded action binds, -1 if any.
+    """
+
+    agent_type: str | None
+    agents: tuple[str, ...]
+    task_schema: np.ndarray
+    task_labels: tuple[str, ...]
+    bind: np.ndarray
+    action_task: np.ndarray
+    action_agent: np.ndarray
+    implicit_agent: bool = False
+
+    @property
+    def n_agents(self) -> int:
+        return len(self.agents)
+
+    @property
+    def n_tasks(self) -> int:
+        return len(self.task_labels)
+
+    @property
+    def n_genes(self) -> int:
+        """Number of distinct active gene values."""
+        return self.n_agents + self.n_tasks
+
+    def agent_gene(self, agent: int) -> int:
+        return agent + 1
+
+    def task_gene(self, task: int) -> int:
+        return self.n_agents + 1 + task
+
+    def is_agent_gene(self, g: np.ndarray) -> np.ndarray:
+        return (g >= 1) & (g <= self.n_agents)
+
+    def is_task_gene(self, g: np.ndarray) -> np.ndarray:
+        return g > self.n_agents
+
+
+def build_encoding(task: GroundTask, agent_type: str | None = None) -> Encoding:
+    """The encoding of ``task``; ``agent_type`` None infers it.
+
+    Raises
+    ------
+    GroundingError
+        When ``agent_type`` is given but has no objects.
+    """
+    given = agent_type is not None
+    if agent_type is None:
+        agent_type = infer_agent_type(task)
+    else:
+        agent_type = agent_type.lower()
+    agents: list[str] = _objects_of(task, agent_type) if agent_type else []
+    if given and not agents:
+        known = sorted({t for _, ts in task.objects for t in ts} - {"object"})
+        raise GroundingError(f"agent type {agent_type!r} has no objects in the problem",
+                             hint=f"types with objects: {', '.join(known) or 'none'}")
+    implicit = not agents
+    if implicit:
+        agent_type = None
+        agents = ["agent"]
+    agent_pos: list[int | None] = []
+    covered = _subtypes(task).get(agent_type, {agent_type}) if agent_type else set()
+    for params in task.schema_parameters:
+        pos = None
+        if agent_type:
+            for i, (_, ptypes) in enumerate(params):
+                if ptypes and all(p in covered for p in ptypes):
+                    pos = i
+                    break
+        agent_pos.append(pos)
+    agent_index = {a: i for i, a in enumerate(agents)}
+    keys: dict[tuple, int] = {}
+    labels: list[str] = []
+    schemas: list[int] = []
+    A = task.num_actions
+    action_task = np.zeros(A, dtype=np.int32)
+    action_agent = np.full(A, -1, dtype=np.int32)
+    seen_variant: dict[tuple[str, tuple[str, ...]], int] = {}
+    for ai, act in enumerate(task.actions):
+        variant = seen_variant.get((act.name, act.args), 0)
+        seen_variant[(act.name, act.args)] = variant + 1
+        pos = agent_pos[act.schema] if act.schema < len(agent_pos) else None
+        if pos is not None and pos < len(act.args) and act.args[pos] in agent_index:
+            ag = agent_index[act.args[pos]]
+            rest = act.args[:pos] + ("?agent",) + act.args[pos + 1:]
+        else:
+            ag = -1
+            rest = act.args
+        key = (act.schema, rest, variant)
+        if key not in keys:
+            keys[key] = len(labels)
+            labels.append("(" + " ".join((act.name,) + rest) + ")")
+            schemas.append(act.schema)
+        action_task[ai] = keys[key]
+        action_agent[ai] = ag
+    T = len(labels)
+    bind = np.full((T, len(agents)), -1, dtype=np.int32)
+    for ai in range(A):
+        t, ag = action_task[ai], action_agent[ai]
+        if ag < 0:
+            bind[t, :] = ai
+        else:
+            bind[t, ag] = ai
+    return Encoding(agent_type=agent_type, agents=tuple(agents),
+                    task_schema=np.asarray(schemas, dtype=np.int32), task_labels=tuple(labels),
+                    bind=bind, action_task=action_task, action_agent=action_agent,
+                    implicit_agent=implicit)
+
+
+@dataclass(frozen=True)
+class DecodedStep:
+    """One task gene of a chromosome: position, agent (-1 if none) and the
+    grounded action (-1 if before any agent gene or not bindable)."""
+
+    position: int
+    agent: int
+    action: int
+
+
+def decode(enc: Encoding, chromosome: np.ndarray) -> list[DecodedStep]:
+    """Every task gene of ``chromosome`` in order, bound to its segment's agent."""
+    out: list[DecodedStep] = []
+    agent = -1
+    for pos, g in enumerate(np.asarray(chromosome).tolist()):
+        if g == 0:
+            continue
+        if g <= enc.n_agents:
+            agent = g - 1
+            continue
+        t = g - enc.n_agents - 1
+        a = int(enc.bind[t, agent]) if agent >= 0 else -1
+        out.append(DecodedStep(pos, agent, a))
+    return out

@@ -1,0 +1,214 @@
+"""The fitness of a whole population (the paper's section V), at once.
+
+:func:`prepare` builds a :class:`FitnessModel` once per run (encoding,
+padded arrays, weights, scales); :func:`evaluate` simulates the chosen rows
+of a population with the compiled kernel (:mod:`planner.ga.kernel`) and
+combines the two levels of the paper's fitness:
+
+- *agent plan level*: unsatisfied preconditions (start conditions) and
+  postconditions (over-all and end conditions) of each decoded step, and the
+  agent's finish time ``A_i`` from the earliest-start schedule;
+- *mission plan level*: unsatisfied goal atoms, no agent gene, task genes
+  before the first agent gene, task genes the segment's agent cannot do,
+  agents whose plan contributes nothing; awards for a feasible plan and for
+  every contributing agent.
+
+``cost = w_t * f(t) / time_scale + w_e * f(e) / energy_scale + P + idle - D``
+with ``f(t) = max_i A_i + W_k * sum_i A_i`` (eq. 2) and ``f(e) = sum_i E_i``
+(eq. 3); lower is better.  ``feasible`` means every penalty is zero, i.e. the
+decoded plan is valid under :mod:`planner.grounding.semantics`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.ga import kernel
+from planner.ga.compiled import CompiledTask, compile_task
+from planner.ga.config import GAConfig
+from planner.ga.encoding import Encoding, build_encoding
+from planner.grounding.task import TOTAL_TIME, GroundTask
+
+COUNT_NAMES = ("precondition", "postcondition", "goal", "no_agent", "orphan", "unbound",
+               "idle_agent", "applied", "agents_used", "agents_useful")
+
+
+@dataclass(frozen=True, eq=False)
+class FitnessModel:
+    """Everything the fitness needs, built once by :func:`prepare`."""
+
+    task: GroundTask
+    encoding: Encoding
+    compiled: CompiledTask
+    objective: str          # resolved: makespan | energy | weighted
+    w_time: float
+    w_energy: float
+    time_scale: float
+    energy_scale: float
+    eps: float              # schedule separation used in the kernel
+    config: GAConfig
+    goal_mask: np.ndarray   # bool[F + N]
+
+
+@dataclass(frozen=True, eq=False)
+class Fitness:
+    """Fitness of P individuals (row i = individual i).
+
+    cost: float64[P], lower is better.  penalty: float64[P], hard penalties
+    (0 = feasible).  feasible: bool[P].  counts: int32[P, 10], columns
+    :data:`COUNT_NAMES`.  makespan, sum_agent_time, energy: float64[P] raw
+    cost terms (time units of the domain; energy in the energy measure).
+    fail: int32[P, 4], (gene position, kind, fact, agent) of the first
+    failing task gene (position -1 if none; kinds in :mod:`kernel`).
+    final_facts: bool[P, F], the state after the decoded plan.
+    """
+
+    cost: np.ndarray
+    penalty: np.ndarray
+    feasible: np.ndarray
+    counts: np.ndarray
+    makespan: np.ndarray
+    sum_agent_time: np.ndarray
+    energy: np.ndarray
+    fail: np.ndarray
+    final_facts: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.cost)
+
+    def take(self, idx: np.ndarray) -> "Fitness":
+        """The fitness of rows ``idx`` (a copy)."""
+        return Fitness(*(getattr(self, f)[idx] for f in _FIELDS))
+
+    def count(self, name: str) -> np.ndarray:
+        return self.counts[:, COUNT_NAMES.index(name)]
+
+
+_FIELDS = ("cost", "penalty", "feasible", "counts", "makespan", "sum_agent_time", "energy",
+           "fail", "final_facts")
+
+
+def resolve_objective(task: GroundTask, config: GAConfig) -> str:
+    """The objective "auto" stands for (see :class:`GAConfig`)."""
+    if config.objective != "auto":
+        return config.objective
+    m = task.metric
+    if m is not None:
+        idx = m.expr.index.tolist()
+        if TOTAL_TIME in idx:
+            return "makespan" if all(i == TOTAL_TIME for i in idx) else "weighted"
+        if idx:
+            return "energy"
+    if config.energy_fluent is not None:
+        return "energy"
+    return "makespan" if task.durative else "energy"
+
+
+def _init_durations(c: CompiledTask) -> np.ndarray:
+    vals = np.append(c.init_values, np.nan)
+    coef = np.where(c.dur_idx >= 0, c.dur_coef, 0.0)
+    x = np.where(c.dur_idx >= 0, vals[np.maximum(c.dur_idx, 0)], 0.0)
+    return c.dur_const + (coef * np.nan_to_num(x)).sum(axis=1)
+
+
+def _init_energy(c: CompiledTask) -> np.ndarray:
+    if c.energy_is_duration:
+        return _init_durations(c)
+    vals = np.nan_to_num(np.append(c.init_values, 0.0))
+    A = c.neff_fluent.shape[0]
+    out = np.zeros(A)
+    for a in range(A):
+        for s in range(2):
+            for k in range(c.neff_n[a, s]):
+                j = c.neff_fluent[a, s, k]
+                idx = c.neff_idx[a, s, k]
+                rhs = c.neff_const[a, s, k] + float(
+                    (c.neff_coef[a, s, k][idx >= 0] * vals[idx[idx >= 0]]).sum())
+                op = c.neff_op[a, s, k]
+                delta = rhs - vals[j] if op == 0 else rhs if op == 1 else -rhs if op == 2 else 0.0
+                out[a] += c.energy_coef[j] * delta
+    return out
+
+
+def _scale(x: np.ndarray) -> float:
+    x = np.abs(x[np.isfinite(x)])
+    x = x[x > 1e-12]
+    return float(x.mean()) if len(x) else 1.0
+
+
+def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None) -> FitnessModel:
+    """Build the fitness model of ``task`` (encoding, arrays, scales)."""
+    enc = encoding if encoding is not None else build_encoding(task, config.agent_type)
+    comp = compile_task(task, config.energy_fluent)
+    objective = resolve_objective(task, config)
+    w_t, w_e = {"makespan": (1.0, 0.0), "energy": (0.0, 1.0),
+                "weighted": (config.w_time, config.w_energy)}[objective]
+    ts = config.time_scale if config.time_scale is not None else _scale(_init_durations(comp))
+    es = config.energy_scale if config.energy_scale is not None else _scale(_init_energy(comp))
+    F, N = comp.num_facts, comp.num_fluents
+    goal_mask = np.zeros(F + N, dtype=np.bool_)
+    for g in task.goal:
+        goal_mask[g.pos] = True
+        goal_mask[g.neg] = True
+        for nc in g.numeric:
+            goal_mask[F + nc.expr.index[nc.expr.index >= 0]] = True
+    eps = config.epsilon if task.durative else 0.0
+    return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask)
+
+
+def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = None,
+             base: Fitness | None = None) -> Fitness:
+    """The fitness of population ``pop`` (int32[P, L]).
+
+    Only ``rows`` are simulated (all when None); the other rows are copied
+    from ``base`` (the caller's already known fitness of identical rows).
+    """
+    pop = np.ascontiguousarray(pop, dtype=np.int32)
+    P = pop.shape[0]
+    c = model.compiled
+    if rows is None:
+        rows = np.arange(P, dtype=np.int64)
+        base = None
+    rows = np.asarray(rows, dtype=np.int64)
+    if base is not None:
+        counts = base.counts.copy()
+        makespan = base.makespan.copy()
+        sat = base.sum_agent_time.copy()
+        energy = base.energy.copy()
+        fail = base.fail.copy()
+        final = base.final_facts.copy()
+    else:
+        counts = np.zeros((P, kernel.N_COUNTS), dtype=np.int32)
+        makespan = np.zeros(P)
+        sat = np.zeros(P)
+        energy = np.zeros(P)
+        fail = np.zeros((P, 4), dtype=np.int32)
+        final = np.zeros((P, c.num_facts), dtype=np.bool_)
+    if len(rows):
+        kernel.evaluate_rows(
+            pop, rows, model.encoding.n_agents, model.encoding.bind, c.init, c.init_values,
+            c.durative, c.cond_pos, c.cond_neg, c.add, c.delete,
+            c.ncond_idx, c.ncond_coef, c.ncond_const, c.ncond_op, c.ncond_n,
+            c.neff_fluent, c.neff_op, c.neff_idx, c.neff_coef, c.neff_const, c.neff_n,
+            c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes,
+            c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst, c.goal_nop,
+            c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
+            counts, makespan, sat, energy, fail, final)
+    return combine(model, counts, makespan, sat, energy, fail, final)
+
+
+def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final) -> Fitness:
+    """Weigh the raw terms into the cost of eq. 5."""
+    cfg = model.config
+    k = counts.astype(np.float64)
+    penalty = (cfg.p_precondition * k[:, 0] + cfg.p_postcondition * k[:, 1]
+               + cfg.p_goal * k[:, 2] + cfg.p_no_agent * k[:, 3] + cfg.p_orphan * k[:, 4]
+               + cfg.p_unbound * k[:, 5])
+    feasible = counts[:, :6].sum(axis=1) == 0
+    f_t = makespan + cfg.w_agents * sat
+    obj = model.w_time * f_t / model.time_scale + model.w_energy * energy / model.energy_scale
+    award = cfg.award_feasible * feasible + cfg.award_agent * k[:, 9]
+    cost = obj + penalty + cfg.p_idle_agent * k[:, 6] - award
+    return Fitness(cost, penalty, feasible, counts, makespan, sat, energy, fail, final)

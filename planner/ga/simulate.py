@@ -1,0 +1,74 @@
+"""Execute a chromosome with the readable semantics oracle.
+
+The same walk as the compiled kernel (:mod:`planner.ga.kernel`), written
+with :mod:`planner.grounding.semantics` one step at a time.  It is how the
+best chromosome is turned into its applied action sequence, and the
+reference the kernel is tested against.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.ga.compiled import _duration_expr
+from planner.ga.encoding import Encoding, decode
+from planner.grounding import semantics as sem
+from planner.grounding.task import GroundTask
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """What executing a chromosome's decoded plan gives.
+
+    actions, agents: the applied steps (grounded action, agent), in order.
+    precondition: unsatisfied start conditions of skipped steps, summed.
+    postcondition: failed over-all/end conditions of skipped steps, summed.
+    orphan: task genes before any agent gene.  unbound: task genes the
+    segment's agent cannot do.  goal: unsatisfied goal atoms (the best
+    alternative).  state: the final state.
+    """
+
+    actions: tuple[int, ...]
+    agents: tuple[int, ...]
+    precondition: int
+    postcondition: int
+    orphan: int
+    unbound: int
+    goal: int
+    state: sem.State
+
+
+def simulate(task: GroundTask, enc: Encoding, chromosome: np.ndarray) -> Simulation:
+    """Run the decoded steps of ``chromosome`` (skipping failing ones)."""
+    state = sem.State(np.asarray(task.init, dtype=bool).copy(),
+                      np.asarray(task.init_values, dtype=float).copy())
+    acts, ags = [], []
+    pre = post = orphan = unbound = 0
+    for step in decode(enc, chromosome):
+        if step.agent < 0:
+            orphan += 1
+            continue
+        if step.action < 0:
+            unbound += 1
+            continue
+        a = task.actions[step.action]
+        d = sem.evaluate(_duration_expr(a), state.values)
+        n0 = sem.unsatisfied(a.start, state, d).count()
+        if n0:
+            pre += n0
+            continue
+        if a.durative:
+            s1 = sem.apply(a.start_effect, state, d)
+            n1 = sem.unsatisfied(a.overall, s1, d).count() + sem.unsatisfied(a.end, s1, d).count()
+            if n1:
+                post += n1
+                continue
+            state = sem.apply(a.end_effect, s1, d)
+        else:
+            state = sem.apply(a.start_effect, state, d)
+        acts.append(step.action)
+        ags.append(step.agent)
+    goal = min((sem.unsatisfied(g, state).count() for g in task.goal), default=0)
+    return Simulation(tuple(acts), tuple(ags), pre, post, orphan, unbound, goal, state)
