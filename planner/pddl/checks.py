@@ -64,6 +64,16 @@ def _name_span(span: SourceSpan | None, name: str) -> SourceSpan | None:
     return replace(span, line=line, column=col, end_line=line, end_column=col + len(name))
 
 
+def _type_span(span: SourceSpan | None, type_name: str) -> SourceSpan | None:
+    """The span of the type named after a typed name (``?x - blok``)."""
+    if span is None or span.text is None:
+        return span
+    after = replace(span, end_line=None, end_column=None)
+    lines = span.text.count("\n") + 1
+    found = _name_span(replace(after, end_line=lines, end_column=10**9), type_name)
+    return found if found is not None and found.line - span.line <= 3 else span
+
+
 def _error(message: str, span: SourceSpan | None, context: tuple[str, ...],
            hint: str | None = None, name: str | None = None) -> PDDLSemanticError:
     if name is not None:
@@ -118,8 +128,8 @@ def _check_types(domain: m.Domain) -> dict[str, tuple[str, ...]]:
     for decl in domain.types:
         for p in decl.parents:
             if p not in known:
-                raise _error(f"undefined type '{p}' (parent of '{decl.name}')", decl.span, ctx,
-                             _hint(p, known), name=decl.name)
+                raise _error(f"undefined type '{p}' (parent of '{decl.name}')",
+                             _type_span(decl.span, p), ctx, _hint(p, known))
     for start in parents:  # cycles: a type that is its own ancestor
         todo, seen = list(parents[start]), set()
         while todo:
@@ -145,8 +155,8 @@ def _check_typed_list(items: Iterable[m.TypedName], types: Mapping[str, tuple[st
         seen.add(item.name)
         for t in item.types:
             if t not in known:
-                raise _error(f"undefined type '{t}' of {what} '{item.name}'", item.span, ctx,
-                             _hint(t, known), name=item.name)
+                raise _error(f"undefined type '{t}' of {what} '{item.name}'",
+                             _type_span(item.span, t), ctx, _hint(t, known))
 
 
 def _declarations(domain: m.Domain, parents: Mapping[str, tuple[str, ...]]

@@ -84,6 +84,7 @@ _TERMINAL_WORDS = {
     "ANY": "a token",
     "HASH_T": "'#t'",
     "$END": "the end of the file",
+    "<END-OF-FILE>": "the end of the file",
 }
 
 
@@ -239,7 +240,7 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str, start: str) -> PDD
         span = SourceSpan(file, tok.line, tok.column, tok.line, tok.column + length, text=text)
         expected = _expected_words(exc.expected)
         msg = f"unexpected '{tok}'"
-        if set(exc.expected) == {"$END"}:
+        if set(exc.expected) <= {"$END", "<END-OF-FILE>"}:
             msg = f"unexpected '{tok}' after the end of the {start}"
         elif expected:
             msg += f", expected {expected}"
