@@ -71,8 +71,8 @@ def diagnose_instance(domain: M.Domain, problem: M.Problem, task: GroundTask, na
     ctx = build_context(domain, problem)
     binding = dict(zip((p.name for p in params), args))
     if isinstance(schema, M.DurativeAction):
-        parts = [(f"at {tf.when}" if tf.when != "all" else "over all", tf.formula)
-                 for tf in schema.conditions]
+        parts = [(f"'at {tf.when}' condition" if tf.when != "all" else "'over all' condition",
+                  tf.formula) for tf in schema.conditions]
     else:
         parts = [("precondition", schema.precondition)]
     reachable = _reachable_names(task)
@@ -83,14 +83,14 @@ def diagnose_instance(domain: M.Domain, problem: M.Problem, task: GroundTask, na
         except DNFTooLarge:
             continue
         if not alts:
-            reasons.append(f"its {where} condition is contradictory")
+            reasons.append(f"its {where} is contradictory")
             break
         per_alt = []
         for conj in alts:
-            why = [f"the static {where} condition {text} is false (static facts are "
-                   "fixed by :init and no action changes them)"
-                   for text, _positive, value in conj.static if not value]
-            why += [f"the {where} condition {_fact_text(k)} can never become true (no "
+            why = [f"the static {where} {text} is false (static facts are fixed by "
+                   ":init and no action changes them)"
+                   for text, positive, value in conj.static if value != positive]
+            why += [f"the {where} {_fact_text(k)} can never become true (no "
                     "action reachable from the initial state adds it)"
                     for k in sorted(conj.pos) if k not in reachable]
             per_alt.append(why)
@@ -98,7 +98,7 @@ def diagnose_instance(domain: M.Domain, problem: M.Problem, task: GroundTask, na
             if len(per_alt) == 1:
                 reasons.extend(per_alt[0])
             else:
-                reasons.append("no alternative of its " + where + " condition can hold: "
+                reasons.append("no alternative of its " + where + " can hold: "
                                + "; or ".join(w[0] for w in per_alt))
     if reasons:
         return f"{label} can never apply: " + "; ".join(reasons)

@@ -246,7 +246,7 @@ def _prepare_effect(e, schema_name: str, timing: str | None = None):
     """Effects with their conditions put into NNF once per schema."""
     if isinstance(e, M.ConditionalEffect):
         parts = [e.condition]
-        leaf_times = {t for t in _leaf_timings(e.effects)}
+        leaf_times = set(_leaf_timings(e.effects)) | ({timing} if timing else set())
         for tf in e.timed_condition:
             if tf.when != "all" and any(t != tf.when for t in leaf_times):
                 raise GroundingError(
@@ -255,13 +255,14 @@ def _prepare_effect(e, schema_name: str, timing: str | None = None):
                     context=(f"action '{schema_name}'", "effect"))
             parts.append(tf.formula)
         cond = nnf(M.And(tuple(parts), span=e.span))
-        return M.ConditionalEffect(cond, tuple(_prepare_effect(x, schema_name)
+        return M.ConditionalEffect(cond, tuple(_prepare_effect(x, schema_name, timing)
                                                for x in e.effects), (), span=e.span)
     if isinstance(e, M.ForallEffect):
-        return M.ForallEffect(e.variables, tuple(_prepare_effect(x, schema_name)
+        return M.ForallEffect(e.variables, tuple(_prepare_effect(x, schema_name, timing)
                                                  for x in e.effects), span=e.span)
     if isinstance(e, M.TimedEffect):
-        return M.TimedEffect(e.when, _prepare_effect(e.effect, schema_name), span=e.span)
+        return M.TimedEffect(e.when, _prepare_effect(e.effect, schema_name, e.when),
+                             span=e.span)
     return e
 
 

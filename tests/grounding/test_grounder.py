@@ -365,3 +365,27 @@ def test_dnf_limit():
     with pytest.raises(GroundingError, match="at least 1,024 disjuncts, more than the limit of 1,000"):
         ground(d, problem("p", objs, [], AND()), GroundingLimits(max_dnf_terms=1000))
     assert len(ground(d, problem("p", objs, [], AND())).actions) == 4096 + 12
+
+
+def _timed_when(cond_time: str) -> M.Domain:
+    ce = M.ConditionalEffect(M.And(()), (M.TimedEffect("end", add("q", "?x")),),
+                             (M.TimedFormula(cond_time, atom("p", "?x")),))
+    return M.Domain("t", ("durative-actions", "conditional-effects"), (), (), (), (), (
+        M.DurativeAction("act", params("?x"), (M.DurationConstraint("=", num(1)),), (),
+                         (ce,)),
+        M.DurativeAction("mk", params("?x"), (M.DurationConstraint("=", num(1)),), (),
+                         (M.TimedEffect("start", add("p", "?x")),))))
+
+
+def test_durative_conditional_effect_at_the_time_of_its_effect():
+    task = ground(_timed_when("end"), problem("p", "a", [], AND()))
+    act = task.actions[0]
+    assert act.label == "(act a)" and not act.start_effect.conditional
+    (ce,) = act.end_effect.conditional
+    assert names(task, ce.condition[0].pos) == ["(p a)"]
+    assert names(task, ce.effect.add) == ["(q a)"]
+
+
+def test_durative_conditional_effect_with_condition_at_another_time_is_refused():
+    with pytest.raises(GroundingError, match="'at start' but whose effect happens"):
+        ground(_timed_when("start"), problem("p", "a", [], AND()))
