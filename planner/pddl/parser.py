@@ -186,10 +186,8 @@ def _parse(text: str, file: str, start: str) -> Any:
     try:
         return _ToModel(file, text).transform(tree)
     except VisitError as exc:
-        orig = exc.orig_exc
-        if isinstance(orig, PlannerError):
-            raise orig from None
-        raise  # a bug of ours, not a user error: let it show
+        # the transformer raises our errors; lark wraps them, so unwrap
+        raise exc.orig_exc from None
     except RecursionError:
         raise PDDLSyntaxError("formula nested too deeply",
                               SourceSpan(file, 1, 1, text=text)) from None
