@@ -30,7 +30,7 @@ from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput,
                              UnexpectedToken, VisitError)
 
-from planner.errors import (InputFileError, PDDLSyntaxError, PlannerError, SourceSpan,
+from planner.errors import (InputFileError, PDDLSyntaxError, SourceSpan,
                             UnsupportedRequirementError)
 from planner.pddl import model as m
 
@@ -336,7 +336,6 @@ class _ToModel(Transformer):
         """Fold a flat typed list ``a b - t c`` into TypedNames."""
         out: list[m.TypedName] = []
         pending: list[Token] = []
-        last_sep: _TypeSep | None = None
         for it in items:
             if isinstance(it, _TypeSep):
                 if not pending:
@@ -344,11 +343,9 @@ class _ToModel(Transformer):
                                        hint=f"write the {what}s first, then '- type'")
                 out.extend(m.TypedName(t.lower(), it.types, self._tspan(t)) for t in pending)
                 pending = []
-                last_sep = it
             else:
                 pending.append(it)
         out.extend(m.TypedName(t.lower(), (m.OBJECT,), self._tspan(t)) for t in pending)
-        del last_sep
         return tuple(out)
 
     # ------------------------------------------------------- typed lists
@@ -464,7 +461,7 @@ class _ToModel(Transformer):
     def da_effect(self, meta, ch):
         return ("effect", ch[0], self._span(meta))
 
-    def _parts(self, ch: list, allowed: tuple[str, ...], kind: str, name: str) -> dict:
+    def _parts(self, ch: list, kind: str, name: str) -> dict:
         parts: dict[str, Any] = {}
         for key, value, span in ch:
             if key in parts:
@@ -474,7 +471,7 @@ class _ToModel(Transformer):
 
     def action(self, meta, ch):
         name = ch[0]
-        parts = self._parts(ch[1:], ("parameters", "precondition", "effect"), ":action", name)
+        parts = self._parts(ch[1:], ":action", name)
         pre = parts.get("precondition", m.And(()))
         effects = parts.get("effect", ())
         return m.Action(name.lower(), parts.get("parameters", ()), pre, effects,
@@ -482,8 +479,7 @@ class _ToModel(Transformer):
 
     def durative_action(self, meta, ch):
         name = ch[0]
-        parts = self._parts(ch[1:], ("parameters", "duration", "condition", "effect"),
-                            ":durative-action", name)
+        parts = self._parts(ch[1:], ":durative-action", name)
         if "duration" not in parts:
             raise self._syntax(f"durative action '{name}' has no :duration",
                                self._tspan(name))
