@@ -339,6 +339,8 @@ class _Schema:
     join: list[tuple[M.Atom, bool]]        # top-level static literals
     effects: tuple
     duration: tuple[M.DurationConstraint, ...]
+    fast_conditions: dict | None = None    # when -> (literals, comparisons), see _compile
+    fast_effects: dict | None = None       # timing -> (adds, deletes, numeric)
 
     @property
     def name(self) -> str:
@@ -379,8 +381,114 @@ def prepare_schema(index: int, schema: M.Schema, ctx: _Context) -> _Schema:
                 rest.append(c)
         residual[when] = M.And(tuple(rest))
     effects = tuple(_prepare_effect(e, schema.name) for e in schema.effects)
+    pos_of = {p: i for i, p in enumerate(params)}
+    fast_conditions: dict | None = {}
+    for when, f in residual.items():
+        compiled = _compile_conjunction(f, pos_of, ctx)
+        if compiled is None:
+            fast_conditions = None
+            break
+        fast_conditions[when] = compiled
     return _Schema(index, schema, durative, params, conditions, residual, join, effects,
-                   duration)
+                   duration, fast_conditions, _compile_effects(effects, pos_of))
+
+
+def _spec(args, pos_of) -> tuple | None:
+    """Argument template: a parameter's position (int) or a constant (str)."""
+    out = []
+    for t in args:
+        if isinstance(t, M.Variable):
+            if t.name not in pos_of:
+                return None
+            out.append(pos_of[t.name])
+        else:
+            out.append(t.name)
+    return tuple(out)
+
+
+def _compile_conjunction(f: M.Formula, pos_of: dict[str, int], ctx: _Context):
+    """A conjunction of fluent literals and comparisons over the parameters as
+    templates ``(literals, comparisons)``, or None when it needs the general
+    instantiation (quantifiers, disjunctions, static or equality literals)."""
+    lits = []
+    comps = []
+    for c in conjuncts(f):
+        if isinstance(c, M.Comparison):
+            comps.append(c)
+            continue
+        positive = isinstance(c, M.Atom)
+        atom = c if positive else (c.arg if isinstance(c, M.Not) else None)
+        if not isinstance(atom, M.Atom) or atom.predicate not in ctx.fluent_preds:
+            return None
+        spec = _spec(atom.args, pos_of)
+        if spec is None:
+            return None
+        lits.append((atom.predicate, spec, positive))
+    return tuple(lits), tuple(comps)
+
+
+def _compile_effects(effects, pos_of: dict[str, int]):
+    """Plain (unconditional, unquantified) effects as templates per timing, or
+    None when some effect needs the general grounding."""
+    out: dict[str, tuple[list, list, list]] = {"start": ([], [], []), "end": ([], [], [])}
+    stack = [("start", e) for e in reversed(effects)]
+    while stack:
+        timing, e = stack.pop()
+        if isinstance(e, M.TimedEffect):
+            stack.append((e.when, e.effect))
+        elif isinstance(e, (M.AddEffect, M.DeleteEffect)):
+            spec = _spec(e.atom.args, pos_of)
+            if spec is None:
+                return None
+            out[timing][0 if isinstance(e, M.AddEffect) else 1].append(
+                (e.atom.predicate, spec))
+        elif isinstance(e, M.NumericEffect):
+            out[timing][2].append(e)
+        else:
+            return None
+    return out
+
+
+def _fill(spec: tuple, args: tuple[str, ...]) -> tuple[str, ...]:
+    return tuple([args[x] if x.__class__ is int else x for x in spec])
+
+
+def _fast_conj(compiled, args, binding, ctx: _Context) -> list[Conj]:
+    lits, comps = compiled
+    pos = []
+    neg = []
+    for pred, spec, positive in lits:
+        (pos if positive else neg).append((pred, _fill(spec, args)))
+    num = []
+    for c in comps:
+        g = instantiate(c, binding, ctx)
+        if g == FALSE:
+            return []
+        if g != TRUE:
+            num.append(g[1])
+    pos_s = frozenset(pos)
+    neg_s = frozenset(neg)
+    if not pos_s.isdisjoint(neg_s):
+        return []
+    if not pos and not neg and not num:
+        return [EMPTY]
+    return [Conj(pos_s, neg_s, tuple(dict.fromkeys(num)))]
+
+
+def _fast_effect(compiled, args, binding, ctx: _Context) -> _Eff:
+    adds, dels, nums = compiled
+    eff = _Eff()
+    for pred, spec in adds:
+        eff.add[(pred, _fill(spec, args))] = None
+    for pred, spec in dels:
+        eff.delete[(pred, _fill(spec, args))] = None
+    if nums:
+        resolve = _resolver(binding)
+        for e in nums:
+            key = (e.fluent.function, tuple(resolve(t) for t in e.fluent.args))
+            value = linearize(e.value, resolve, ctx.static_value)
+            eff.numeric.append((key, e.op, value, f"({e.op} {_fact_text(key)} {value.text})"))
+    return eff
 
 
 def _bindings(s: _Schema, ctx: _Context, limits: GroundingLimits):
@@ -501,21 +609,29 @@ def ground_schema(s: _Schema, ctx: _Context, limits: GroundingLimits,
     out: list[_Cand] = []
     dlimit = limits.max_dnf_terms
     names = s.params
+    fast_conditions, fast_effects = s.fast_conditions, s.fast_effects
     try:
         for args in _bindings(s, ctx, limits):
             binding = dict(zip(names, args))
             alts = []
             for when in ("start", "all", "end"):
-                g = instantiate(s.residual[when], binding, ctx)
-                d = dnf(g, dlimit) if g != TRUE else [EMPTY]
+                if fast_conditions is not None:
+                    d = _fast_conj(fast_conditions[when], args, binding, ctx)
+                else:
+                    g = instantiate(s.residual[when], binding, ctx)
+                    d = dnf(g, dlimit) if g != TRUE else [EMPTY]
                 if not d:
                     break
                 alts.append(d)
             else:
-                leaves: dict[str, list] = {"start": [], "end": []}
-                _ground_effects(s.effects, binding, ctx, "start", (), leaves, dlimit)
-                start_eff = _collect(leaves["start"], dlimit)
-                end_eff = _collect(leaves["end"], dlimit)
+                if fast_effects is not None:
+                    start_eff = _fast_effect(fast_effects["start"], args, binding, ctx)
+                    end_eff = _fast_effect(fast_effects["end"], args, binding, ctx)
+                else:
+                    leaves: dict[str, list] = {"start": [], "end": []}
+                    _ground_effects(s.effects, binding, ctx, "start", (), leaves, dlimit)
+                    start_eff = _collect(leaves["start"], dlimit)
+                    end_eff = _collect(leaves["end"], dlimit)
                 resolve = _resolver(binding)
                 duration = tuple((dc.op, linearize(dc.value, resolve, ctx.static_value))
                                  for dc in s.duration)
@@ -591,11 +707,20 @@ class _Numbering:
         self.fluent_id = {k: i for i, k in enumerate(fluents)}
         self.reached = reached
         self._lin_cache: dict[Lin, T.LinearExpr] = {}
+        self._ids_cache: dict[tuple[int, ...], np.ndarray] = {}
 
     def ids(self, keys) -> np.ndarray:
+        """Sorted fact indices as a read-only int32 array (equal sets share one)."""
         if not keys:
             return T._EMPTY_I
-        return T._ro(np.array(sorted(self.fact_id[k] for k in keys), dtype=np.int32))
+        fid = self.fact_id
+        ints = [fid[k] for k in keys]
+        ints.sort()
+        t = tuple(ints)
+        arr = self._ids_cache.get(t)
+        if arr is None:
+            arr = self._ids_cache[t] = T._ro(np.array(ints, dtype=np.int32))
+        return arr
 
     def lin(self, lin: Lin) -> T.LinearExpr:
         cached = self._lin_cache.get(lin)
