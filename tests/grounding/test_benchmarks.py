@@ -154,3 +154,59 @@ def test_every_benchmark_instance_grounds(domain, n):
                     a.start_effect.add, a.start_effect.delete, a.end_effect.add):
             assert arr.dtype == np.int32 and (arr.size == 0 or (arr.min() >= 0 and arr.max() < F))
     assert [a.label for a in task.actions] == sorted(a.label for a in task.actions)
+
+
+_SAT_PLAN = """(switch_on instrument0 satellite0)
+(turn_to satellite0 groundstation2 phenomenon6)
+(calibrate satellite0 instrument0 groundstation2)
+(turn_to satellite0 phenomenon4 groundstation2)
+(take_image satellite0 phenomenon4 instrument0 thermograph0)
+(turn_to satellite0 star5 phenomenon4)
+(take_image satellite0 star5 instrument0 thermograph0)
+(turn_to satellite0 phenomenon6 star5)
+(take_image satellite0 phenomenon6 instrument0 thermograph0)
+"""
+
+
+def _execute(task, plan_text: str):
+    """Run a sequential plan with the semantics oracle: (state, failing step or None)."""
+    index = task.action_index()
+    state = S.State(task.init.copy(), task.init_values.copy())
+    for k, line in enumerate(plan_text.split("\n")):
+        if not line.strip():
+            continue
+        name, *args = line.strip("()").split()
+        ok = [i for i in index.get((name, tuple(args)), ()) if S.holds(task.actions[i].start, state)]
+        if not ok:
+            return state, k
+        state = S.apply(task.actions[ok[0]].start_effect, state)
+    return state, None
+
+
+@pytest.mark.parametrize("fuel", [112, 1000])
+def test_grounded_numeric_semantics_agree_with_val(tmp_path, val, fuel):
+    d, p = instance("satellite-numeric", 1)
+    text = p.read_text().replace("(= (fuel satellite0) 112)", f"(= (fuel satellite0) {fuel})")
+    problem_file = tmp_path / "problem.pddl"
+    problem_file.write_text(text)
+    task = ground(*load(d, problem_file))
+    state, failed = _execute(task, _SAT_PLAN)
+    verdict = val(d, problem_file, _SAT_PLAN)
+    assert verdict.valid == (failed is None and S.holds_any(task.goal, state))
+    if fuel == 112:  # 50.73 + 39.73 + 64.5 > 112: the third turn_to lacks fuel
+        assert failed == 5
+    else:
+        used = state.values[task.fluents.index(("fuel-used", ()))]
+        assert used == pytest.approx(50.73 + 39.73 + 64.5 + 29.32)
+        assert verdict.value == pytest.approx(used)
+
+
+def test_grounded_blocks_semantics_agree_with_val(val):
+    d, p = instance("blocks", 1)
+    task = ground(*load(d, p))
+    good = "(pick-up b)\n(stack b a)\n(pick-up c)\n(stack c b)\n(pick-up d)\n(stack d c)\n"
+    bad = "(pick-up b)\n(stack b a)\n(pick-up c)\n(stack c a)\n"
+    state, failed = _execute(task, good)
+    assert failed is None and S.holds_any(task.goal, state) and val(d, p, good).valid
+    _, failed = _execute(task, bad)
+    assert failed == 3 and not val(d, p, bad).valid
