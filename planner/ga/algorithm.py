@@ -153,7 +153,8 @@ def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, rate: flo
         rows = np.nonzero(ins)[0]
         sub = mutation.mut_insert_achiever(pop[rows], rng=rng, enc=enc, rate=1.0,
                                            fail=fit.fail[rows], final_facts=fit.final_facts[rows],
-                                           achievers=ach)
+                                           achievers=ach, fail_facts=fit.fail_facts[rows],
+                                           compiled=model.compiled)
         out = out.copy()
         out[rows] = sub
     if drop.any():

@@ -63,6 +63,8 @@ class Fitness:
     fail: int32[P, 4], (gene position, kind, fact, agent) of the first
     failing task gene (position -1 if none; kinds in :mod:`kernel`).
     final_facts: bool[P, F], the state after the decoded plan.
+    fail_facts: bool[P, F], the state before the first failing step (the
+    final state when none fails).
     """
 
     cost: np.ndarray
@@ -74,6 +76,7 @@ class Fitness:
     energy: np.ndarray
     fail: np.ndarray
     final_facts: np.ndarray
+    fail_facts: np.ndarray
 
     def __len__(self) -> int:
         return len(self.cost)
@@ -87,7 +90,7 @@ class Fitness:
 
 
 _FIELDS = ("cost", "penalty", "feasible", "counts", "makespan", "sum_agent_time", "energy",
-           "fail", "final_facts")
+           "fail", "final_facts", "fail_facts")
 
 
 def resolve_objective(task: GroundTask, config: GAConfig) -> str:
@@ -179,6 +182,7 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         energy = base.energy.copy()
         fail = base.fail.copy()
         final = base.final_facts.copy()
+        ffacts = base.fail_facts.copy()
     else:
         counts = np.zeros((P, kernel.N_COUNTS), dtype=np.int32)
         makespan = np.zeros(P)
@@ -186,6 +190,7 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         energy = np.zeros(P)
         fail = np.zeros((P, 4), dtype=np.int32)
         final = np.zeros((P, c.num_facts), dtype=np.bool_)
+        ffacts = np.zeros((P, c.num_facts), dtype=np.bool_)
     if len(rows):
         kernel.evaluate_rows(
             pop, rows, model.encoding.n_agents, model.encoding.bind, c.init, c.init_values,
@@ -195,11 +200,12 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes,
             c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst, c.goal_nop,
             c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
-            counts, makespan, sat, energy, fail, final)
-    return combine(model, counts, makespan, sat, energy, fail, final)
+            counts, makespan, sat, energy, fail, final, ffacts)
+    return combine(model, counts, makespan, sat, energy, fail, final, ffacts)
 
 
-def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final) -> Fitness:
+def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
+            fail_facts) -> Fitness:
     """Weigh the raw terms into the cost of eq. 5."""
     cfg = model.config
     k = counts.astype(np.float64)
@@ -211,4 +217,5 @@ def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final) -> 
     obj = model.w_time * f_t / model.time_scale + model.w_energy * energy / model.energy_scale
     award = cfg.award_feasible * feasible + cfg.award_agent * k[:, 9]
     cost = obj + penalty + cfg.p_idle_agent * k[:, 6] - award
-    return Fitness(cost, penalty, feasible, counts, makespan, sat, energy, fail, final)
+    return Fitness(cost, penalty, feasible, counts, makespan, sat, energy, fail, final,
+                   fail_facts)

@@ -154,12 +154,13 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                   dur_idx, dur_coef, dur_const, reads, writes,
                   goal_pos, goal_neg, goal_nidx, goal_ncoef, goal_nconst, goal_nop, goal_nn,
                   goal_mask, energy_coef, energy_is_duration, eps,
-                  counts, makespan, sum_agent_time, energy, fail, final_facts):
+                  counts, makespan, sum_agent_time, energy, fail, final_facts, fail_facts):
     """Evaluate population rows ``rows`` into the output arrays (same row index).
 
     counts: int32[P, N_COUNTS]; makespan, sum_agent_time, energy: float64[P];
     fail: int32[P, 4] = (position, kind, fact, agent) of the first failing
-    task gene (position -1 if none); final_facts: bool[P, F].
+    task gene (position -1 if none); final_facts: bool[P, F]; fail_facts:
+    bool[P, F], the state before that failing step (the final state if none).
     """
     F = init.shape[0]
     N = init_values.shape[0]
@@ -236,6 +237,7 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                     fail[row, 1] = first[0]
                     fail[row, 2] = first[1]
                     fail[row, 3] = agent
+                    fail_facts[row, :] = facts
                 continue
             if durative_task:
                 de, nf, nn = _apply(a, 0, facts, values, add, delete, neff_fluent, neff_op,
@@ -256,6 +258,8 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                         values[undo_n[k]] = undo_nv[k]
                     for k in range(nf - 1, -1, -1):
                         facts[undo_f[k]] = undo_fv[k]
+                    if fail[row, 0] == j:
+                        fail_facts[row, :] = facts
                     continue
                 de2, nf, nn = _apply(a, 1, facts, values, add, delete, neff_fluent, neff_op,
                                      neff_idx, neff_coef, neff_const, neff_n, energy_coef, tmp,
@@ -353,3 +357,231 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
         sum_agent_time[row] = tot
         energy[row] = en
         final_facts[row, :] = facts
+        if fail[row, 0] < 0 or fail[row, 1] == F_STRUCT:
+            fail_facts[row, :] = facts
+
+
+@njit(cache=True)
+def _insert_genes(row, pos, genes, k, out):
+    """out = row with genes[:k] inserted before pos, consuming k inactive
+    genes (nearest after pos first, then nearest before); False if too few."""
+    L = row.shape[0]
+    zeros = 0
+    for i in range(L):
+        if row[i] == 0:
+            zeros += 1
+    if zeros < k:
+        return False
+    drop = np.zeros(L, dtype=np.bool_)
+    need = k
+    for i in range(pos, L):
+        if need == 0:
+            break
+        if row[i] == 0:
+            drop[i] = True
+            need -= 1
+    before = 0
+    i = pos - 1
+    while need > 0 and i >= 0:
+        if row[i] == 0:
+            drop[i] = True
+            need -= 1
+            before += 1
+        i -= 1
+    p = pos - before
+    w = 0
+    written = False
+    for i in range(L):
+        if drop[i]:
+            continue
+        if w == p and not written:
+            for q in range(k):
+                out[w] = genes[q]
+                w += 1
+            written = True
+        out[w] = row[i]
+        w += 1
+    if not written:
+        for q in range(k):
+            out[w] = genes[q]
+            w += 1
+    return True
+
+
+@njit(cache=True)
+def _applicable(a, facts, cond_pos, cond_neg):
+    for k in range(cond_pos.shape[2]):
+        f = cond_pos[a, 0, k]
+        if f < 0:
+            break
+        if not facts[f]:
+            return False
+    for k in range(cond_neg.shape[2]):
+        f = cond_neg[a, 0, k]
+        if f < 0:
+            break
+        if facts[f]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg):
+    """A random achiever from ``idx[p0:p1]``, preferring, in this order, one
+    that ``agent`` can do (or any agent, when ``agent`` < 0) and whose start
+    facts hold in ``facts``; one ``agent`` can do; any.  -1 if none."""
+    n = p1 - p0
+    if n == 0:
+        return -1
+    best_level = 0
+    count = 0
+    for q in range(p0, p1):
+        a = idx[q]
+        ag = action_agent[a]
+        mine = agent < 0 or ag < 0 or ag == agent
+        level = 1 if mine else 0
+        if mine and _applicable(a, facts, cond_pos, cond_neg):
+            level = 2
+        if level > best_level:
+            best_level = level
+            count = 1
+        elif level == best_level:
+            count += 1
+    target = int(u * count)
+    for q in range(p0, p1):
+        a = idx[q]
+        ag = action_agent[a]
+        mine = agent < 0 or ag < 0 or ag == agent
+        level = 1 if mine else 0
+        if mine and _applicable(a, facts, cond_pos, cond_neg):
+            level = 2
+        if level == best_level:
+            if target == 0:
+                return a
+            target -= 1
+    return idx[p0]
+
+
+@njit(cache=True)
+def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
+                     del_idx, action_agent, action_task, goal_pos, goal_neg, n_agents,
+                     cond_pos, cond_neg):
+    """Informed growth of every row of ``pop`` (a copy is returned); see
+    :func:`planner.ga.mutation.mut_insert_achiever`.  ``u``: float64[n, 4]
+    uniform numbers drawn by the caller's generator."""
+    out = pop.copy()
+    L = pop.shape[1]
+    genes = np.zeros(3, dtype=np.int32)
+    buf = np.zeros(L, dtype=np.int32)
+    for r in range(pop.shape[0]):
+        row = pop[r]
+        pos = fail[r, 0]
+        kind = fail[r, 1]
+        fact = fail[r, 2]
+        agent = fail[r, 3]
+        if pos >= 0:
+            done = False
+            if kind == F_MISSING or kind == F_PRESENT:
+                if kind == F_MISSING:
+                    a = _pick(add_ptr[fact], add_ptr[fact + 1], add_idx, action_agent, agent,
+                              u[r, 1], fail_facts[r], cond_pos, cond_neg)
+                else:
+                    a = _pick(del_ptr[fact], del_ptr[fact + 1], del_idx, action_agent, agent,
+                              u[r, 1], fail_facts[r], cond_pos, cond_neg)
+                if a >= 0:
+                    ag = action_agent[a]
+                    tg = n_agents + 1 + action_task[a]
+                    if ag < 0 or ag == agent:
+                        genes[0] = tg
+                        k = 1
+                    else:
+                        genes[0] = ag + 1
+                        genes[1] = tg
+                        k = 2
+                        if agent >= 0:
+                            genes[2] = agent + 1
+                            k = 3
+                    if _insert_genes(row, pos, genes, k, buf):
+                        out[r, :] = buf
+                        done = True
+            elif kind == F_NUMERIC:
+                # a numeric condition fails (fuel, capacity): try the step
+                # earlier in its agent's plan, where the resource may suffice
+                start = pos - 1
+                while start >= 0 and not (row[start] >= 1 and row[start] <= n_agents):
+                    start -= 1
+                lo = start + 1
+                if pos - lo >= 1:
+                    q = lo + int(u[r, 0] * (pos - lo))
+                    g = row[pos]
+                    out[r, q + 1:pos + 1] = row[q:pos]
+                    out[r, q] = g
+                    done = True
+            if not done:
+                out[r, pos] = 0
+            continue
+        # every step applies: work on an unsatisfied goal atom
+        nmiss = 0
+        for k in range(goal_pos.shape[0]):
+            if not final_facts[r, goal_pos[k]]:
+                nmiss += 1
+        for k in range(goal_neg.shape[0]):
+            if final_facts[r, goal_neg[k]]:
+                nmiss += 1
+        if nmiss == 0:
+            continue
+        target = int(u[r, 2] * nmiss)
+        f = -1
+        need_add = True
+        for k in range(goal_pos.shape[0]):
+            if not final_facts[r, goal_pos[k]]:
+                if target == 0:
+                    f = goal_pos[k]
+                    break
+                target -= 1
+        if f < 0:
+            need_add = False
+            for k in range(goal_neg.shape[0]):
+                if final_facts[r, goal_neg[k]]:
+                    if target == 0:
+                        f = goal_neg[k]
+                        break
+                    target -= 1
+        if need_add:
+            a = _pick(add_ptr[f], add_ptr[f + 1], add_idx, action_agent, -1, u[r, 3],
+                      final_facts[r], cond_pos, cond_neg)
+        else:
+            a = _pick(del_ptr[f], del_ptr[f + 1], del_idx, action_agent, -1, u[r, 3],
+                      final_facts[r], cond_pos, cond_neg)
+        if a < 0:
+            continue
+        ag = action_agent[a]
+        tg = n_agents + 1 + action_task[a]
+        # segment agents; last position of ag's segment, last active position
+        cur = -1
+        last_mine = -1
+        last_active = -1
+        first_agent = -1
+        for j in range(L):
+            g = row[j]
+            if g == 0:
+                continue
+            last_active = j
+            if g <= n_agents:
+                cur = g - 1
+                if first_agent < 0:
+                    first_agent = cur
+            if ag < 0 and cur >= 0:
+                last_mine = j  # an agent-free task: the last segment will do
+            elif cur == ag:
+                last_mine = j
+        if last_mine >= 0:
+            genes[0] = tg
+            ok = _insert_genes(row, last_mine + 1, genes, 1, buf)
+        else:
+            genes[0] = (ag if ag >= 0 else 0) + 1
+            genes[1] = tg
+            ok = _insert_genes(row, last_active + 1, genes, 2, buf)
+        if ok:
+            out[r, :] = buf
+    return out

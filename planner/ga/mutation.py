@@ -144,105 +144,42 @@ def build_achievers(compiled, goal) -> Achievers:
                      g0.neg if g0 is not None else empty)
 
 
-def _insert(row: np.ndarray, pos: int, genes: list[int]) -> np.ndarray | None:
-    """``row`` with ``genes`` inserted before ``pos``, consuming as many
-    inactive genes (nearest after ``pos`` first); None if too few."""
-    k = len(genes)
-    zeros = np.nonzero(row == 0)[0]
-    if len(zeros) < k:
-        return None
-    after = zeros[zeros >= pos][:k]
-    before = zeros[zeros < pos][::-1][:k - len(after)]
-    drop = set(after.tolist()) | set(before.tolist())
-    pos -= len(before)
-    kept = [int(x) for i, x in enumerate(row.tolist()) if i not in drop]
-    return np.asarray(kept[:pos] + genes + kept[pos:], dtype=row.dtype)
-
-
-def _segment_agents(row: np.ndarray, n_agents: int) -> np.ndarray:
-    """The agent whose segment each position belongs to (-1 before the first)."""
-    is_agent = (row >= 1) & (row <= n_agents)
-    marks = np.where(is_agent, row - 1, -1)
-    idx = np.where(is_agent, np.arange(len(row)), -1)
-    last = np.maximum.accumulate(idx)
-    return np.where(last >= 0, marks[np.maximum(last, 0)], -1)
-
-
-def _achiever_genes(enc: Encoding, cands: np.ndarray, seg_agent: int,
-                    rng: np.random.Generator) -> list[int]:
-    own = cands[(enc.action_agent[cands] == seg_agent) | (enc.action_agent[cands] < 0)]
-    if len(own):
-        a = int(rng.choice(own))
-        return [enc.task_gene(int(enc.action_task[a]))]
-    a = int(rng.choice(cands))
-    ag = int(enc.action_agent[a])
-    genes = [enc.agent_gene(ag), enc.task_gene(int(enc.action_task[a]))]
-    if seg_agent >= 0:
-        genes.append(enc.agent_gene(seg_agent))
-    return genes
-
-
-def insert_achiever_row(row: np.ndarray, fail: np.ndarray, final_facts: np.ndarray, *,
-                        rng: np.random.Generator, enc: Encoding,
-                        ach: Achievers) -> np.ndarray:
-    """One informed repair of one chromosome (see :func:`mut_insert_achiever`)."""
-    pos, kind, fact, agent = (int(x) for x in fail)
-    if pos >= 0:
-        if kind in (kernel.F_MISSING, kernel.F_PRESENT):
-            cands = ach.adders(fact) if kind == kernel.F_MISSING else ach.deleters(fact)
-            if len(cands):
-                genes = _achiever_genes(enc, cands, agent, rng)
-                new = _insert(row, pos, genes)
-                if new is not None:
-                    return new
-        out = row.copy()
-        out[pos] = 0
-        return out
-    missing = ach.goal_pos[~final_facts[ach.goal_pos]]
-    present = ach.goal_neg[final_facts[ach.goal_neg]]
-    options = [(int(f), True) for f in missing] + [(int(f), False) for f in present]
-    if not options:
-        return row.copy()
-    f, need_add = options[int(rng.integers(len(options)))]
-    cands = ach.adders(f) if need_add else ach.deleters(f)
-    if len(cands) == 0:
-        return row.copy()
-    a = int(rng.choice(cands))
-    ag = int(enc.action_agent[a])
-    seg = _segment_agents(row, enc.n_agents)
-    if ag < 0:
-        present_agents = np.unique(seg[(row > 0) & (seg >= 0)])
-        ag = int(rng.choice(present_agents)) if len(present_agents) else 0
-    gene = enc.task_gene(int(enc.action_task[a]))
-    mine = np.nonzero((seg == ag) & (row > 0))[0]
-    if len(mine):
-        new = _insert(row, int(mine[-1]) + 1, [gene])
-    else:
-        active = np.nonzero(row > 0)[0]
-        at = int(active[-1]) + 1 if len(active) else 0
-        new = _insert(row, at, [enc.agent_gene(ag), gene])
-    return new if new is not None else row.copy()
-
-
 def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,
                         rate: float, fail: np.ndarray, final_facts: np.ndarray,
-                        achievers: Achievers) -> np.ndarray:
+                        achievers: Achievers, fail_facts: np.ndarray | None = None,
+                        compiled=None) -> np.ndarray:
     """Informed growth, for each chosen row of ``g``.
 
-    ``fail`` (int32[n, 4]) and ``final_facts`` (bool[n, F]) are the
-    fitness's findings for the rows of ``g``.  If a step fails on a fact, a
-    random achiever of that fact (one the step's agent can do, if any; else
+    ``fail`` (int32[n, 4]), ``final_facts`` and ``fail_facts`` (bool[n, F])
+    are the fitness's findings for the rows of ``g``; ``compiled`` the
+    task's arrays (to prefer achievers whose start facts hold where they are
+    inserted).  If a step fails on a fact, a random achiever of that fact
+    (preferably one the step's agent can do and that applies there; else
     another agent's, wrapped in agent genes so the failing agent's plan
-    resumes after it) is inserted before it; a step failing otherwise
-    (numeric, unbound) is made inactive.  If no step fails, an achiever of a
+    resumes after it) is inserted before it; a step failing a numeric
+    condition (fuel, capacity) is moved to a random earlier place in its
+    agent's plan; one failing otherwise (unbound, orphan) is made inactive.  If no step fails, an achiever of a
     random unsatisfied goal atom is appended to its agent's plan.
     Inactive genes are consumed, so the length is kept; a row with too few
-    is left unchanged.
+    is left unchanged.  (Compiled: :func:`planner.ga.kernel.insert_achievers`.)
     """
     out = np.array(g, copy=True)
-    for r in _chosen(len(out), rate, rng):
-        out[r] = insert_achiever_row(out[r], fail[r], final_facts[r], rng=rng, enc=enc,
-                                     ach=achievers)
+    rows = _chosen(len(out), rate, rng)
+    if len(rows) == 0:
+        return out
+    u = rng.random((len(rows), 4))
+    ach = achievers
+    ff = final_facts if fail_facts is None else fail_facts
+    if compiled is None:
+        A = len(enc.action_task)
+        cpos = cneg = np.full((A, 1, 1), -1, dtype=np.int32)
+    else:
+        cpos, cneg = compiled.cond_pos, compiled.cond_neg
+    out[rows] = kernel.insert_achievers(
+        np.ascontiguousarray(out[rows], dtype=np.int32), np.ascontiguousarray(fail[rows]),
+        np.ascontiguousarray(final_facts[rows]), np.ascontiguousarray(ff[rows]), u,
+        ach.add_ptr, ach.add_idx, ach.del_ptr, ach.del_idx, enc.action_agent, enc.action_task,
+        ach.goal_pos.astype(np.int32), ach.goal_neg.astype(np.int32), enc.n_agents, cpos, cneg)
     return out
 
 

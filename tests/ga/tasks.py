@@ -1,0 +1,148 @@
+"""Small GroundTasks built by hand, for the genetic planner's tests.
+
+``robots_task``: two robots carry two boxes between three rooms (STRIPS with
+a negative precondition and an agent-free action).  ``rover_task``: a
+durative task with numeric fluents: moves take ``distance / speed`` and use
+energy, ``recharge`` restores it, a sample needs a free store.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from planner.grounding.task import (DURATION, Condition, DurationConstraint, Effect,
+                                    GroundAction, GroundTask, LinearExpr, Metric,
+                                    NumericCondition, NumericEffect)
+
+
+def _i(xs) -> np.ndarray:
+    return np.asarray(sorted(xs), dtype=np.int32)
+
+
+class _Facts:
+    def __init__(self, facts):
+        self.facts = tuple(sorted(facts))
+        self.index = {f: i for i, f in enumerate(self.facts)}
+
+    def __call__(self, *names):
+        return _i(self.index[(n[0], tuple(n[1:]))] for n in names)
+
+
+def robots_task() -> GroundTask:
+    robots, rooms, boxes = ("r1", "r2"), ("a", "b", "c"), ("x", "y")
+    facts = ([("at", (r, l)) for r in robots for l in rooms]
+             + [("box-at", (b, l)) for b in boxes for l in rooms]
+             + [("holding", (r, b)) for r in robots for b in boxes]
+             + [("free", (r,)) for r in robots] + [("lit", (l,)) for l in rooms])
+    F = _Facts(facts)
+    schemas = ("move", "pick", "drop", "light")
+    params = ((("?r", ("robot",)), ("?from", ("room",)), ("?to", ("room",))),
+              (("?r", ("robot",)), ("?b", ("box",)), ("?l", ("room",))),
+              (("?r", ("robot",)), ("?b", ("box",)), ("?l", ("room",))),
+              (("?l", ("room",)),))
+    acts = []
+    for r, f, t in itertools.product(robots, rooms, rooms):
+        if f != t:
+            acts.append(GroundAction("move", (r, f, t), 0, False,
+                                     Condition(pos=F(("at", r, f)), neg=F(("at", r, t))),
+                                     Condition(), Condition(),
+                                     Effect(add=F(("at", r, t)), delete=F(("at", r, f))), Effect()))
+    for r, b, l in itertools.product(robots, boxes, rooms):
+        acts.append(GroundAction("pick", (r, b, l), 1, False,
+                                 Condition(pos=F(("at", r, l), ("box-at", b, l), ("free", r),
+                                                 ("lit", l))),
+                                 Condition(), Condition(),
+                                 Effect(add=F(("holding", r, b)),
+                                        delete=F(("box-at", b, l), ("free", r))), Effect()))
+        acts.append(GroundAction("drop", (r, b, l), 2, False,
+                                 Condition(pos=F(("at", r, l), ("holding", r, b))),
+                                 Condition(), Condition(),
+                                 Effect(add=F(("box-at", b, l), ("free", r)),
+                                        delete=F(("holding", r, b))), Effect()))
+    for l in rooms:
+        acts.append(GroundAction("light", (l,), 3, False, Condition(neg=F(("lit", l))),
+                                 Condition(), Condition(), Effect(add=F(("lit", l))), Effect()))
+    acts.sort(key=lambda a: (a.name, a.args))
+    init = np.zeros(len(F.facts), dtype=bool)
+    init[F(("at", "r1", "a"), ("at", "r2", "c"), ("box-at", "x", "a"), ("box-at", "y", "c"),
+           ("free", "r1"), ("free", "r2"), ("lit", "a"))] = True
+    goal = (Condition(pos=F(("box-at", "x", "b"), ("box-at", "y", "b"))),)
+    objects = tuple(sorted([(r, ("robot", "object")) for r in robots]
+                           + [(l, ("room", "object")) for l in rooms]
+                           + [(b, ("box", "object")) for b in boxes]))
+    return GroundTask("robots", "robots-1", F.facts, (), init, np.zeros(0), goal, tuple(acts),
+                      objects, schemas, params)
+
+
+def rover_task() -> GroundTask:
+    rovers, places = ("u1", "u2"), ("p0", "p1", "p2")
+    facts = ([("at", (r, p)) for r in rovers for p in places]
+             + [("sampled", (p,)) for p in places] + [("empty", (r,)) for r in rovers]
+             + [("full", (r,)) for r in rovers])
+    F = _Facts(facts)
+    fluents = tuple(sorted([("energy", (r,)) for r in rovers] + [("speed", (r,)) for r in rovers]
+                           + [("used", ())]))
+    fi = {f: i for i, f in enumerate(fluents)}
+    dist = {("p0", "p1"): 10.0, ("p1", "p2"): 6.0, ("p0", "p2"): 12.0}
+    acts = []
+    for r, a, b in itertools.product(rovers, places, places):
+        if a == b:
+            continue
+        d = dist.get((a, b)) or dist[(b, a)]
+        e, u = fi[("energy", (r,))], fi[("used", ())]
+        speed = 2.0 if r == "u1" else 1.0  # folded static speed
+        acts.append(GroundAction(
+            "navigate", (r, a, b), 0, True,
+            Condition(pos=F(("at", r, a)),
+                      numeric=(NumericCondition(LinearExpr(_i([e]), np.array([1.0]), -d), ">=",
+                                                f"(>= (energy {r}) {d})"),)),
+            Condition(), Condition(),
+            Effect(delete=F(("at", r, a)),
+                   numeric=(NumericEffect(e, "decrease", LinearExpr(const=d)),
+                            NumericEffect(u, "increase", LinearExpr(const=d)))),
+            Effect(add=F(("at", r, b))),
+            (DurationConstraint("=", LinearExpr(const=d / speed)),)))
+    for r, p in itertools.product(rovers, places):
+        acts.append(GroundAction(
+            "sample", (r, p), 1, True,
+            Condition(pos=F(("empty", r))), Condition(pos=F(("at", r, p))), Condition(),
+            Effect(delete=F(("empty", r))), Effect(add=F(("sampled", p), ("full", r))),
+            (DurationConstraint("=", LinearExpr(const=3.0)),)))
+        acts.append(GroundAction(
+            "unload", (r, p), 2, True,
+            Condition(pos=F(("full", r))), Condition(), Condition(pos=F(("at", r, p))),
+            Effect(delete=F(("full", r))), Effect(add=F(("empty", r))),
+            (DurationConstraint("=", LinearExpr(const=1.0)),)))
+    for r in rovers:
+        e = fi[("energy", (r,))]
+        acts.append(GroundAction(
+            "recharge", (r,), 3, True,
+            Condition(numeric=(NumericCondition(LinearExpr(_i([e]), np.array([1.0]), -20.0),
+                                                "<=", f"(<= (energy {r}) 20)"),)),
+            Condition(), Condition(),
+            Effect(), Effect(numeric=(NumericEffect(e, "increase",
+                                                    LinearExpr(_i([DURATION]), np.array([2.0]),
+                                                               0.0)),)),
+            (DurationConstraint(">=", LinearExpr(const=5.0)),
+             DurationConstraint("<=", LinearExpr(const=10.0)))))
+    acts.sort(key=lambda a: (a.name, a.args))
+    init = np.zeros(len(F.facts), dtype=bool)
+    init[F(("at", "u1", "p0"), ("at", "u2", "p2"), ("empty", "u1"), ("empty", "u2"))] = True
+    vals = np.zeros(len(fluents))
+    vals[fi[("energy", ("u1",))]] = 15.0
+    vals[fi[("energy", ("u2",))]] = 30.0
+    vals[fi[("speed", ("u1",))]] = 2.0
+    vals[fi[("speed", ("u2",))]] = 1.0
+    goal = (Condition(pos=F(("sampled", "p1"), ("sampled", "p2"))),)
+    objects = tuple(sorted([(r, ("rover", "object")) for r in rovers]
+                           + [(p, ("place", "object")) for p in places]))
+    params = ((("?r", ("rover",)), ("?a", ("place",)), ("?b", ("place",))),
+              (("?r", ("rover",)), ("?p", ("place",))),
+              (("?r", ("rover",)), ("?p", ("place",))),
+              (("?r", ("rover",)),))
+    metric = Metric("minimize", LinearExpr(_i([fi[("used", ())]]), np.array([1.0]), 0.0))
+    return GroundTask("rovers", "rovers-1", F.facts, fluents, init, vals, goal, tuple(acts),
+                      objects, ("navigate", "sample", "unload", "recharge"), params,
+                      metric=metric, durative=True)

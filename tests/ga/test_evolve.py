@@ -1,0 +1,103 @@
+"""evolve(): reproducible, elitist, stoppable, and it solves small benchmarks
+with plans that VAL accepts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.ga import GAConfig, evolve
+from planner.plans.planfile import format_plan
+from planner.plans.validate import validate
+
+from ..conftest import instance
+from .tasks import robots_task, rover_task
+
+SMALL = GAConfig(population=60, generations=60)
+
+
+def _load(domain: str, n: int):
+    from planner.grounding import ground
+    from planner.pddl import load
+    d, p = instance(domain, n)
+    return d, p, ground(*load(d, p))
+
+
+def test_same_seed_same_plan_and_history():
+    task = robots_task()
+    cfg = SMALL.with_(agent_type="robot")
+    a = evolve(task, cfg, rng=np.random.default_rng(7))
+    b = evolve(task, cfg, rng=np.random.default_rng(7))
+    assert a.chromosome.tolist() == b.chromosome.tolist()
+    assert a.plan == b.plan
+    assert [h.best_cost for h in a.history] == [h.best_cost for h in b.history]
+    assert [h.mean_cost for h in a.history] == [h.mean_cost for h in b.history]
+
+
+def test_elitism_never_loses_the_best():
+    res = evolve(rover_task(), SMALL.with_(elite=1), rng=np.random.default_rng(1))
+    best = [h.best_cost for h in res.history]
+    assert all(b2 <= b1 + 1e-9 for b1, b2 in zip(best, best[1:]))
+    assert res.cost == pytest.approx(min(best))
+    assert len(res.history) == res.generations + 1
+    assert res.evaluations < SMALL.population * (res.generations + 1)  # elites not re-evaluated
+
+
+def test_multi_agent_task_is_solved_with_a_valid_plan():
+    task = rover_task()
+    res = evolve(task, GAConfig(population=100, generations=150), rng=np.random.default_rng(0))
+    assert res.feasible
+    v = validate(task, res.plan)
+    assert v.valid, v.message
+    assert {s.agent for s in res.plan.steps} <= {"u1", "u2"}
+    assert res.makespan == pytest.approx(v.makespan, abs=1e-6)
+
+
+def test_stopping_criteria():
+    task = robots_task()
+    cfg = SMALL.with_(agent_type="robot", generations=1000)
+    r = evolve(task, cfg.with_(patience=5), rng=np.random.default_rng(0))
+    assert r.stop_reason == "no improvement" and r.generations < 1000
+    r = evolve(task, cfg.with_(target_cost=1e9), rng=np.random.default_rng(0))
+    assert r.stop_reason == "target cost" and r.generations == 0
+    r = evolve(task, cfg.with_(stop_when_feasible=True), rng=np.random.default_rng(0))
+    assert r.stop_reason == "feasible" and r.feasible
+    r = evolve(task, cfg.with_(time_limit=0.0), rng=np.random.default_rng(0))
+    assert r.stop_reason == "time limit"
+    r = evolve(task, cfg, rng=np.random.default_rng(0), should_stop=lambda: True)
+    assert r.stop_reason == "interrupted" and r.generations == 0
+    r = evolve(task, SMALL.with_(agent_type="robot", generations=3), rng=np.random.default_rng(0))
+    assert r.stop_reason == "generations" and r.generations == 3
+
+
+def test_keyboard_interrupt_returns_the_best_so_far():
+    seen = []
+
+    def callback(gen, stats):
+        seen.append(gen)
+        if gen == 4:
+            raise KeyboardInterrupt
+
+    r = evolve(robots_task(), SMALL.with_(agent_type="robot"), rng=np.random.default_rng(0),
+               callback=callback)
+    assert r.stop_reason == "interrupted"
+    assert seen == [0, 1, 2, 3, 4]
+    assert r.cost == pytest.approx(min(h.best_cost for h in r.history))
+
+
+def test_paper_operator_set_runs():
+    r = evolve(robots_task(), SMALL.with_(agent_type="robot", operators="paper"),
+               rng=np.random.default_rng(0))
+    assert r.generations == SMALL.generations and np.isfinite(r.cost)
+
+
+@pytest.mark.parametrize("domain", ["gripper", "blocks", "satellite", "satellite-time-simple",
+                                    "satellite-numeric"])
+def test_benchmark_instance_1_is_solved_and_val_accepts_the_plan(domain, val):
+    d, p, task = _load(domain, 1)
+    res = evolve(task, GAConfig(population=200, generations=300, stop_when_feasible=True),
+                 rng=np.random.default_rng(2))
+    assert res.feasible, res.counts
+    assert validate(task, res.plan).valid
+    verdict = val(d, p, format_plan(res.plan))
+    assert verdict.valid, verdict.output

@@ -1,0 +1,147 @@
+"""The vectorised fitness agrees with the semantics oracle, and its terms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.ga import GAConfig, build_encoding, evaluate, infer_agent_type, prepare
+from planner.ga.init import init_random
+from planner.ga.simulate import simulate
+from planner.grounding import semantics as sem
+
+from ..conftest import instance
+from .tasks import robots_task, rover_task
+
+
+def _ground(domain: str, n: int):
+    from planner.grounding import ground
+    from planner.pddl import load
+    d, p = instance(domain, n)
+    return ground(*load(d, p))
+
+
+def _check_against_oracle(task, config, n=150, active=14, seed=0):
+    model = prepare(task, config)
+    enc = model.encoding
+    rng = np.random.default_rng(seed)
+    pop = init_random(enc, n, active, 4, rng=rng, agent_gene_rate=0.2)
+    # make some rows start with an agent, so that long applicable prefixes occur
+    pop[: n // 2, 0] = rng.integers(1, enc.n_agents + 1, size=n // 2)
+    fit = evaluate(model, pop)
+    applied_any = 0
+    for i in range(n):
+        s = simulate(task, enc, pop[i])
+        got = {k: int(fit.count(k)[i]) for k in
+               ("precondition", "postcondition", "orphan", "unbound", "goal", "applied")}
+        want = {"precondition": s.precondition, "postcondition": s.postcondition,
+                "orphan": s.orphan, "unbound": s.unbound, "goal": s.goal,
+                "applied": len(s.actions)}
+        assert got == want, f"row {i}: {pop[i].tolist()}"
+        assert (fit.final_facts[i] == s.state.facts).all()
+        assert bool(fit.feasible[i]) == (sum(want.values()) - want["applied"] == 0
+                                         and bool((pop[i] > 0).any() and
+                                                  enc.is_agent_gene(pop[i]).any()))
+        applied_any += len(s.actions) > 0
+    assert applied_any > n // 4  # the comparison exercised applied steps
+
+
+def test_fitness_matches_semantics_on_a_multi_agent_strips_task():
+    _check_against_oracle(robots_task(), GAConfig(agent_type="robot"))
+
+
+def test_fitness_matches_semantics_on_a_durative_numeric_task():
+    _check_against_oracle(rover_task(), GAConfig(), active=10)
+
+
+@pytest.mark.parametrize("domain", ["satellite-numeric", "satellite-time-simple", "logistics"])
+def test_fitness_matches_semantics_on_benchmarks(domain):
+    _check_against_oracle(_ground(domain, 1), GAConfig(), n=80)
+
+
+def test_agent_type_inference_rule():
+    assert infer_agent_type(robots_task()) is None      # 'light' has no robot
+    assert infer_agent_type(rover_task()) == "rover"
+    assert infer_agent_type(_ground("satellite", 1)) == "satellite"
+    assert infer_agent_type(_ground("logistics", 1)) == "vehicle"
+    assert infer_agent_type(_ground("gripper", 1)) is None
+    assert infer_agent_type(_ground("blocks", 1)) is None
+
+
+def test_binding_table_binds_the_agent_argument():
+    task = robots_task()
+    enc = build_encoding(task, "robot")
+    assert enc.agents == ("r1", "r2")
+    for t in range(enc.n_tasks):
+        for ag in range(enc.n_agents):
+            a = task.actions[int(enc.bind[t, ag])]
+            if a.name == "light":
+                assert enc.bind[t, 0] == enc.bind[t, 1]   # agent-free: any agent
+            else:
+                assert a.args[0] == enc.agents[ag]
+    implicit = build_encoding(task)
+    assert implicit.implicit_agent and implicit.n_agents == 1
+    assert implicit.n_tasks == task.num_actions
+
+
+def _genes(task, enc, *labels):
+    out = []
+    idx = task.action_index()
+    for lab in labels:
+        if lab in enc.agents:
+            out.append(enc.agent_gene(enc.agents.index(lab)))
+        else:
+            name, *args = lab.split()
+            out.append(enc.task_gene(int(enc.action_task[idx[(name, tuple(args))][0]])))
+    return np.array(out, dtype=np.int32)
+
+
+def test_mission_level_penalties_and_cost_terms():
+    task = rover_task()
+    model = prepare(task, GAConfig())
+    enc = model.encoding
+    plan = _genes(task, enc, "u1", "navigate u1 p0 p1", "sample u1 p1",
+                  "u2", "sample u2 p2")
+    orphan = np.concatenate([_genes(task, enc, "sample u1 p1"), plan])
+    useless = np.concatenate([plan, _genes(task, enc, "u1", "navigate u1 p1 p0")])
+    useless[0:3] = 0
+    L = 8
+    pop = np.zeros((4, L), dtype=np.int32)
+    pop[0, :len(plan)] = plan
+    pop[1, :len(orphan)] = orphan
+    pop[2, :2] = _genes(task, enc, "sample u1 p1", "sample u2 p2")  # no agent gene
+    pop[3, :5] = _genes(task, enc, "u2", "sample u2 p2", "u1", "navigate u1 p0 p2",
+                        "navigate u1 p2 p0")
+    fit = evaluate(model, pop)
+    assert fit.feasible.tolist() == [True, False, False, False]
+    # u1 navigates 10 / speed 2 = 5, then samples 3 (after 5 + eps); u2 samples 3 in parallel
+    assert fit.makespan[0] == pytest.approx(8.01)
+    assert fit.sum_agent_time[0] == pytest.approx(8.01 + 3.0)
+    assert fit.energy[0] == pytest.approx(10.0)           # the metric: fuel 'used'
+    assert fit.count("agents_useful")[0] == 2
+    assert fit.count("orphan")[1] == 1
+    assert fit.count("no_agent")[2] == 1 and fit.count("orphan")[2] == 2
+    # row 3: u1 navigates away and back (12 > 15 - 12? no: second fails on energy)
+    assert fit.count("precondition")[3] == 1 and fit.count("goal")[3] == 1
+    cfg = model.config
+    assert fit.cost[0] == pytest.approx(10.0 / model.energy_scale - cfg.award_feasible
+                                        - 2 * cfg.award_agent)
+    assert model.objective == "energy"
+
+
+def test_idle_agent_is_a_soft_penalty():
+    task = rover_task()
+    model = prepare(task, GAConfig())
+    enc = model.encoding
+    row = _genes(task, enc, "u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "sample u2 p2",
+                 "u2", "navigate u2 p2 p0")
+    idle = _genes(task, enc, "u2", "sample u2 p2", "unload u2 p2", "navigate u2 p2 p1",
+                  "sample u2 p1", "u1", "navigate u1 p0 p2")
+    pop = np.zeros((2, 8), dtype=np.int32)
+    pop[0, :len(row)] = row
+    pop[1, :len(idle)] = idle
+    fit = evaluate(model, pop)
+    assert fit.count("idle_agent").tolist() == [0, 1]
+    assert fit.feasible[1]                      # a useless agent does not make it invalid
+    s = simulate(task, enc, pop[1])
+    assert any(sem.holds(g, s.state) for g in task.goal)
