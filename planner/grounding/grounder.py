@@ -85,6 +85,13 @@ class _Context:
                values: tuple[str, ...]) -> tuple[str, ...]:
         """Values at position ``free`` of the true static facts of ``pred``
         whose positions ``bound`` hold ``values`` (sorted; index built once)."""
+        return self._table(pred, free, bound).get(values, ())
+
+    def fanout(self, pred: str, free: int, bound: tuple[int, ...]) -> int:
+        """The largest number of values :meth:`lookup` can return."""
+        return max((len(v) for v in self._table(pred, free, bound).values()), default=0)
+
+    def _table(self, pred: str, free: int, bound: tuple[int, ...]) -> dict:
         ikey = (pred, free, bound)
         table = self._index.get(ikey)
         if table is None:
@@ -94,7 +101,7 @@ class _Context:
                     acc.setdefault(tuple(args[i] for i in bound), set()).add(args[free])
             table = {k: tuple(sorted(v)) for k, v in acc.items()}
             self._index[ikey] = table
-        return table.get(values, ())
+        return table
 
 
 def _effect_leaves(effects: tuple) -> list:
@@ -545,7 +552,10 @@ def _bindings(s: _Schema, ctx: _Context, limits: GroundingLimits):
             bound = tuple(j for j, (k, i) in enumerate(sp) if not (k == "v" and i == depth))
             gens[depth] = (atom.predicate, free, bound, tuple(sp[j] for j in bound))
 
-    estimate = math.prod(len(d) for d in domains)
+    # an upper bound: a parameter fed by a join has at most the index's
+    # largest fan-out values per binding of the parameters before it
+    estimate = math.prod(min(len(d), ctx.fanout(*gens[i][:3])) if gens[i] else len(d)
+                         for i, d in enumerate(domains))
     if estimate > limits.max_candidates_per_schema:
         raise GroundingError(
             f"schema '{s.name}' has about {estimate:,} parameter bindings after static "

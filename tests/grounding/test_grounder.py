@@ -389,3 +389,17 @@ def test_durative_conditional_effect_at_the_time_of_its_effect():
 def test_durative_conditional_effect_with_condition_at_another_time_is_refused():
     with pytest.raises(GroundingError, match="'at start' but whose effect happens"):
         ground(_timed_when("start"), problem("p", "a", [], AND()))
+
+
+def test_candidate_estimate_accounts_for_static_joins():
+    # 6 parameters over 40 objects, chained by a static successor relation:
+    # 40 * 1**5 bindings, far under a limit that the plain product would break
+    chain = AND(*[atom("next", f"?p{i}", f"?p{i + 1}") for i in range(5)])
+    d = domain("c", [action("walk", " ".join(f"?p{i}" for i in range(6)), chain,
+                            add("walked", "?p0"))], predicates=("next", "walked"))
+    objs = [f"o{i:02d}" for i in range(40)]
+    init = [atom("next", a, b) for a, b in zip(objs, objs[1:])]
+    task = ground(d, problem("p", " ".join(objs), init, AND()),
+                  GroundingLimits(max_candidates_per_schema=1000))
+    assert len(task.actions) == 35
+    assert task.actions[0].args == tuple(objs[:6])
