@@ -1,0 +1,98 @@
+"""schedule(): earliest starts keep interfering steps ordered; the temporal
+plans it writes are valid for our validator and for VAL."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.ga import GAConfig, evolve
+from planner.plans.planfile import format_plan
+from planner.plans.schedule import parallel_layers, schedule
+from planner.plans.validate import FailureReason, validate
+
+from ..conftest import instance
+from .tasks import robots_task, rover_task
+
+
+def _executes(task, plan) -> bool:
+    """Every step applies (the goal may be unreached: these are fragments)."""
+    v = validate(task, plan)
+    return v.valid or v.reason is FailureReason.GOAL
+
+
+def _idx(task, *labels):
+    table = task.action_index()
+    out = []
+    for lab in labels:
+        name, *args = lab.split()
+        out.append(table[(name, tuple(args))][0])
+    return out
+
+
+def test_independent_agents_act_in_parallel_and_dependent_steps_wait():
+    task = rover_task()
+    seq = _idx(task, "navigate u1 p0 p1", "sample u2 p2", "sample u1 p1", "unload u2 p2")
+    plan = schedule(task, seq, ["u1", "u2", "u1", "u2"], epsilon=0.01)
+    assert plan.temporal
+    by = {s.label: s for s in plan.steps}
+    assert by["(navigate u1 p0 p1)"].start == 0.0 and by["(navigate u1 p0 p1)"].duration == 5.0
+    assert by["(sample u2 p2)"].start == 0.0                      # other agent: parallel
+    assert by["(sample u1 p1)"].start == pytest.approx(5.01)      # needs (at u1 p1)
+    assert by["(unload u2 p2)"].start == pytest.approx(3.01)      # needs (full u2)
+    assert by["(sample u1 p1)"].agent == "u1"
+    assert [s.start for s in plan.steps] == sorted(s.start for s in plan.steps)
+    v = validate(task, plan)
+    assert v.valid, v.message
+    assert v.makespan == pytest.approx(8.01)
+
+
+def test_duration_bounds_use_the_lower_bound():
+    task = rover_task()
+    plan = schedule(task, _idx(task, "navigate u1 p0 p1", "recharge u1"))
+    rec = [s for s in plan.steps if s.name == "recharge"][0]
+    assert rec.duration == 5.0 and rec.start == pytest.approx(5.01)   # reads energy u1
+    assert _executes(task, plan)
+
+
+def test_non_interfering_steps_of_one_agent_overlap():
+    task = rover_task()
+    # u2 samples at p2 (holds the store), u1 independent; u2's navigate reads (at u2 p2),
+    # which sample's over-all reads too: read/read does not interfere, but navigate
+    # deletes it, so it must wait
+    plan = schedule(task, _idx(task, "sample u2 p2", "navigate u2 p2 p1"))
+    nav = [s for s in plan.steps if s.name == "navigate"][0]
+    assert nav.start == pytest.approx(3.01)
+    # two steps of u1 that touch nothing in common overlap
+    plan = schedule(task, _idx(task, "sample u1 p0", "recharge u1"))
+    assert [s.start for s in plan.steps] == [0.0, 0.0]
+    assert _executes(task, plan)
+
+
+def test_instantaneous_tasks_give_a_sequential_plan_and_layers():
+    task = robots_task()
+    seq = _idx(task, "pick r1 x a", "light c", "pick r2 y c", "move r1 a b", "drop r1 x b")
+    plan = schedule(task, seq)
+    assert not plan.temporal and [s.start for s in plan.steps] == [None] * 5
+    assert [s.label for s in plan.steps][0] == "(pick r1 x a)"
+    # layers: {pick r1 x a, light c}, {pick r2 y c, move r1 a b}, {drop r1 x b}
+    assert parallel_layers(task, seq) == 3
+    assert _executes(task, plan)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_scheduled_satellite_plans_are_valid_for_val(n, val):
+    from planner.grounding import ground
+    from planner.pddl import load
+    d, p = instance("satellite-time-simple", n)
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(population=200, generations=400, stop_when_feasible=True),
+                 rng=np.random.default_rng(n))
+    assert res.feasible
+    plan = res.plan
+    starts = [s.start for s in plan.steps]
+    assert len(set(starts)) < len(starts) or len(plan) < 3   # some parallelism
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
+    assert verdict.value == pytest.approx(res.makespan, abs=0.002)
