@@ -31,12 +31,18 @@ Temporal plans (PDDL 2.1, as VAL implements it)
 What VAL does, found by running it (VAL 4, ``Validate -t tol``, default
 tolerance 0.01), and mirrored here:
 
-- Events whose times differ by at most ``tolerance / 10`` from the first
-  event of a happening belong to that happening (inclusive: with
-  ``-t 0.625`` events 0.0625 apart are simultaneous, 0.0626 apart are not;
-  with the default 0.01, ``1.001`` joins a happening at ``1`` and
-  ``1.0011`` does not).  Events further apart are separate happenings even
-  when closer than the tolerance, and VAL then checks no mutex between them.
+- An event at time ``t`` joins the happening opened by an earlier event at
+  ``t0`` when ``t <= t0 + tolerance / 10``, computed in doubles (so the
+  tolerance itself is *not* the window, and separation exactly equal to
+  the window counts as simultaneous: with ``-t 0.625`` events 0.0625 apart
+  are one happening, 0.0626 apart are not; with the default 0.01, ``1.001``
+  joins a happening at ``1``, ``1.0011`` does not, and ``0.501`` joins
+  ``0.5`` although ``0.501 - 0.5 > 0.001`` in doubles, while an end at
+  ``29.06 + 7`` does not join ``36.059``: the test is ``t <= t0 + w``, not
+  ``t - t0 <= w``).  The window is measured from the happening's first
+  event, not chained (events at 1, 1.0008, 1.0016 make two happenings).
+  Events further apart are separate happenings even when closer than the
+  tolerance, and VAL then checks no mutex between them.
 - Two events interfere when one adds or deletes a fact the other's condition
   mentions (positively or negatively), one adds a fact the other deletes, or
   one changes a fluent the other reads (condition, effect value, duration)
@@ -73,12 +79,6 @@ from planner.grounding.semantics import State
 from planner.grounding.task import (DURATION, Condition, Effect, GroundAction,
                                     GroundTask, LinearExpr, NumericCondition)
 from planner.plans.plan import Plan, PlanStep
-
-#: slack on the happening window, for times that are decimal fractions
-#: (VAL merges 0.5 and 0.501 with the default tolerance, although in
-#: doubles 0.501 - 0.5 is a hair above 0.001)
-_TIME_SLACK = 1e-12
-
 
 class FailureReason(Enum):
     """Why a plan is invalid (NONE for a valid plan)."""
@@ -574,7 +574,7 @@ def _validate_temporal(task: GroundTask, plan: Plan,
     for i in order:
         ev = events[i]
         assert ev.time is not None
-        if groups and ev.time - first_time <= window + _TIME_SLACK:
+        if groups and ev.time <= first_time + window:  # VAL's test, in doubles
             groups[-1].append(ev)
         else:
             groups.append([ev])

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))
+sys.path.insert(0, str(HERE.parent.parent))
 
-from conftest import instance, run_val  # noqa: E402
+from tests.conftest import instance, run_val  # noqa: E402
 
 from planner.grounding import ground, semantics  # noqa: E402
 from planner.grounding.semantics import State  # noqa: E402

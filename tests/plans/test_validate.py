@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from planner.plans import FailureReason, Plan, PlanStep, ValidationResult, parse_plan, validate
-from plans_tasks import numeric_task, pq_task, temporal_task
+from tests.plans.plans_tasks import numeric_task, pq_task, temporal_task
 
 
 def seq(*labels: str) -> Plan:
