@@ -403,3 +403,17 @@ def test_candidate_estimate_accounts_for_static_joins():
                   GroundingLimits(max_candidates_per_schema=1000))
     assert len(task.actions) == 35
     assert task.actions[0].args == tuple(objs[:6])
+
+
+def test_quantified_goal_expands_over_the_objects_of_its_type():
+    goal = AND(M.Forall(params("?b - block"), atom("clear", "?b")),
+               M.Imply(atom("holding", "a"), atom("ontable", "b")))
+    p = problem("p", "a b - block", [atom("clear", "a"), atom("ontable", "a"),
+                                     atom("ontable", "b"), atom("handempty")], goal)
+    task = ground(blocks_domain(), p)
+    got = sorted((tuple(names(task, c.pos)), tuple(names(task, c.neg))) for c in task.goal)
+    assert got == [(("(clear a)", "(clear b)"), ("(holding a)",)),
+                   (("(clear a)", "(clear b)", "(ontable b)"), ())]
+    # (clear b) is unreachable here (b is never clear) but stays in the table
+    assert ("clear", ("b",)) in task.facts
+    assert not S.holds_any(task.goal, S.State(task.init, task.init_values))
