@@ -50,7 +50,7 @@ def _wrap(label: str, items: list[str], indent: str = "  ") -> list[str]:
     return out
 
 
-def _entry_lines(task: GroundTask, e: TraceEntry, prev_state: tuple[int, ...] | None) -> list[str]:
+def _entry_lines(task: GroundTask, e: TraceEntry) -> list[str]:
     where = f"step {e.step}" if e.time is None else f"t={e.time:.3f} step {e.step}"
     part = {"instant": "", "start": " start", "end": " end", "overall": " (over all)"}[e.part]
     lines = [f"{where}: {e.label}{part}"]
@@ -67,6 +67,9 @@ def _entry_lines(task: GroundTask, e: TraceEntry, prev_state: tuple[int, ...] | 
             lines.append(f"  because  {t}")
         return lines
     if e.part == "overall":
+        return lines
+    if e.state_after is None:
+        lines.append("  (not applied: another event of this happening failed)")
         return lines
     lines += _wrap("adds", [task.fact_name(i) for i in e.added])
     lines += _wrap("deletes", [task.fact_name(i) for i in e.deleted])
@@ -97,7 +100,6 @@ def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None
         out += _wrap("values", vals, indent="")
     out.append("")
     entries = result.trace
-    prev: tuple[int, ...] | None = init
     i = 0
     while i < len(entries):
         e = entries[i]
@@ -109,11 +111,10 @@ def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None
         if plan.temporal and (i == 0 or entries[i - 1].happening != e.happening):
             out.append(f"happening {e.happening} at time {e.time:.3f}")
         for k in range(i, j + 1):
-            out += _entry_lines(task, entries[k], prev)
+            out += _entry_lines(task, entries[k])
         last = entries[j]
         if last.state_after is not None and last.part != "overall":
             out += _wrap("state", [task.fact_name(f) for f in last.state_after])
-            prev = last.state_after
         out.append("")
         i = j + 1
     if result.valid:

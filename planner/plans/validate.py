@@ -612,6 +612,7 @@ def _validate_temporal(task: GroundTask, plan: Plan,
             if not cands:
                 pool = alive.get(ev.step, ev.variants) if ev.part == "end" else ev.variants
                 v, un, words = _best_variant(task, pool, ev.part, state, ev.duration)
+                trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
                 trace.append(_entry(task, ev, h, v, ev.part, state, un))
                 cond = _condition_of(v, ev.part)
                 if un.numeric and _has_nan(cond, state.values):
@@ -630,6 +631,7 @@ def _validate_temporal(task: GroundTask, plan: Plan,
                 ok = [v for v in cands if not _duration_ok(v, ev.duration, state.values, tolerance)]
                 if not ok:
                     bad = _duration_ok(cands[0], ev.duration, state.values, tolerance)
+                    trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
                     trace.append(_entry(task, ev, h, cands[0], "start", state))
                     return fail(FailureReason.DURATION,
                                 f"Step {ev.step}, {s.label} {when}, has duration "

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import instance, run_val
+from tests.conftest import instance
 from planner.grounding import diagnose_instance, ground
 from planner.pddl import load
 from planner.plans import FailureReason, Plan, format_plan, parse_plan, read_plan, validate
