@@ -35,7 +35,7 @@ import numpy as np
 from planner.errors import GroundingError
 from planner.grounding import task as T
 from planner.grounding.linear import (DURATION_KEY, TOTAL_TIME_KEY, Key, Lin, difference,
-                                      fmt_number, linearize)
+                                      linearize)
 from planner.grounding.normalize import (EMPTY, FALSE, TRUE, Conj, DNFTooLarge, NumCond,
                                          conjuncts, dnf, g_and, g_or, nnf)
 from planner.grounding.objects import ObjectTable, build_objects

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 from typing import Callable
 
 from planner.errors import GroundingError
-from planner.pddl.model import (BinaryOp, Constant, DurationRef, FluentRef, Negate,
-                                NumExpr, Number, TotalTime, Variable)
+from planner.pddl.model import (BinaryOp, DurationRef, FluentRef, Negate, NumExpr, Number,
+                                TotalTime)
 
 Key = tuple[str, tuple[str, ...]]
 DURATION_KEY: Key = ("#duration", ())
@@ -143,21 +143,6 @@ def _fold(op: str, a: float, b: float) -> float:
     if op == "*":
         return a * b
     return a / b if b != 0 else float("nan")
-
-
-def term_resolver(binding: dict[str, str]) -> Callable[[object], str]:
-    """A ``resolve`` function for :func:`linearize` over a variable binding."""
-    def resolve(term: object) -> str:
-        if isinstance(term, Variable):
-            try:
-                return binding[term.name]
-            except KeyError:
-                raise GroundingError(f"variable {term.name} is not a parameter here",
-                                     span=term.span) from None
-        if isinstance(term, Constant):
-            return term.name
-        raise GroundingError(f"not a term: {term!r}")
-    return resolve
 
 
 def difference(a: Lin, b: Lin) -> Lin:
