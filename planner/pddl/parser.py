@@ -73,6 +73,7 @@ _REFUSED_SECTIONS = {
     ":process": "processes (:process) are",
     ":event": "events (:event) are",
     ":length": "plan length hints (:length) are",
+    ":vars": "PDDL 1.2 action variables (:vars) are",
 }
 
 #: what a person would type for each named terminal of the grammar
@@ -425,6 +426,8 @@ class _ToModel(Transformer):
     def unsupported_section(self, meta, ch):
         kw = ch[0]
         raise self._unsupported(_REFUSED_SECTIONS[kw.lower()], self._tspan(kw))
+
+    unsupported_part = unsupported_section  # ":vars" inside an action
 
     def domain(self, meta, ch):
         ch = _strip(ch)

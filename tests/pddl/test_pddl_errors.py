@@ -185,6 +185,10 @@ UNSUPPORTED = [
      "object fluents", 4, 53),
     ("situation", "problem", _p("  (:objects", "  (:situation s0)\n  (:objects"),
      "initial situations", 3, 4),
+    ("pddl12-vars", "domain",
+     _d(":parameters (?x - block ?y - block)",
+        ":parameters (?x - block) :vars (?y - block)"),
+     "PDDL 1.2 action variables (:vars)", 8, 30),
     ("unknown-requirement", "domain", _d(":typing", ":typing :quantum-effects"),
      "unknown requirement ':quantum-effects'", 2, 34),
 ]
