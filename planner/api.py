@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from planner.grounding import GroundingLimits, GroundTask, diagnose_instance, ground
 from planner.pddl import load as load_model
@@ -21,6 +22,9 @@ from planner.pddl.model import Domain, Problem
 from planner.plans.plan import Plan
 from planner.plans.planfile import read_plan
 from planner.plans.validate import ValidationResult, validate
+
+if TYPE_CHECKING:
+    from planner.ga import EvolutionResult, GAConfig
 
 
 @dataclass(frozen=True)
@@ -52,3 +56,43 @@ def validate_files(domain_path: str | Path, problem_path: str | Path, plan_path:
     """Validate a plan file against a domain and problem file."""
     loaded = load(domain_path, problem_path)
     return loaded.validate(read_plan(plan_path), tolerance=tolerance)
+
+
+@dataclass(frozen=True)
+class SolveOutcome:
+    """The genetic planner's answer, after the project's validator checked it.
+
+    ``plan`` is set only when the validator accepted it: a plan that fails
+    validation is never returned as a solution.  ``validation`` is the
+    verdict on the best individual's scheduled plan either way, so that a
+    failure can be explained.
+    """
+
+    evolution: "EvolutionResult"
+    validation: ValidationResult
+    seed: int
+
+    @property
+    def solved(self) -> bool:
+        return self.validation.valid
+
+    @property
+    def plan(self) -> Plan | None:
+        return self.evolution.plan if self.validation.valid else None
+
+
+def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
+          callback=None, should_stop=None) -> SolveOutcome:
+    """Run the genetic planner on a loaded task and validate its best plan.
+
+    The same ``seed`` (with the same config) gives the same plan.
+    """
+    import numpy as np
+
+    from planner.ga import GAConfig, evolve
+
+    config = config if config is not None else GAConfig()
+    result = evolve(loaded.task, config, rng=np.random.default_rng(seed), callback=callback,
+                    should_stop=should_stop)
+    verdict = loaded.validate(result.plan)  # VAL's default tolerance, as VAL would check it
+    return SolveOutcome(result, verdict, seed)

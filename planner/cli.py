@@ -94,6 +94,119 @@ def cmd_explain(args: argparse.Namespace) -> int:
     return EXIT_OK if result.valid else EXIT_NEGATIVE
 
 
+# ------------------------------------------------------------------- solve
+def _ga_config(args: argparse.Namespace):
+    from planner.ga import GAConfig
+
+    fields = dict(population=args.population, generations=args.generations,
+                  time_limit=args.time_limit, objective=args.objective,
+                  agent_type=args.agent_type, inactive_genes=args.inactive_genes,
+                  elite=args.elite, operators=args.operators, patience=args.patience,
+                  target_cost=args.target_cost, w_time=args.w_time, w_energy=args.w_energy,
+                  w_agents=args.w_agents, energy_fluent=args.energy_fluent,
+                  epsilon=args.epsilon)
+    try:
+        return GAConfig(**{k: v for k, v in fields.items() if v is not None})
+    except ValueError as err:
+        raise PlannerError(f"bad option: {err}") from err
+
+
+class _Progress:
+    """A tqdm bar over generations, on a terminal only."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="gen", file=sys.stderr, leave=False)
+
+    def __call__(self, generation: int, stats) -> None:
+        if self.bar is None:
+            return
+        self.bar.n = generation
+        self.bar.set_postfix_str(f"best {stats.best_so_far:.2f} "
+                                 f"{'feasible' if stats.best_feasible else 'infeasible'}",
+                                 refresh=False)
+        self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _faults(outcome) -> list[str]:
+    """The best individual's remaining faults, in words."""
+    lines = [f"best individual: {outcome.validation.message}"]
+    counts = {k: v for k, v in outcome.evolution.counts.items() if v}
+    if counts:
+        lines.append("fitness counts: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    return lines
+
+
+def _solve_json(outcome, loaded) -> dict:
+    ev, task = outcome.evolution, loaded.task
+    steps = [{"agent": s.agent, "action": s.label, "start": s.start,
+              "duration": s.duration} for s in ev.plan.steps] if outcome.solved else []
+    return {
+        "status": "solved" if outcome.solved else "unsolved",
+        "valid": outcome.solved,
+        "makespan": outcome.validation.makespan if outcome.solved else None,
+        "energy": ev.energy,
+        "cost": ev.cost,
+        "metric": outcome.validation.metric if outcome.solved else None,
+        "actions": len(ev.plan.steps),
+        "agents_used": len({s.agent for s in ev.plan.steps if s.agent is not None}),
+        "generations": ev.generations,
+        "evaluations": ev.evaluations,
+        "seconds": round(ev.seconds, 3),
+        "seed": outcome.seed,
+        "stop_reason": ev.stop_reason,
+        "objective": ev.objective,
+        "durative": task.durative,
+        "faults": [] if outcome.solved else _faults(outcome),
+        "steps": steps,
+    }
+
+
+def cmd_solve(args: argparse.Namespace) -> int:
+    from planner import api
+    from planner.plans.planfile import format_plan, write_plan
+
+    config = _ga_config(args)
+    loaded = api.load(args.domain, args.problem)
+    progress = _Progress(config.generations, not args.quiet and not args.json
+                         and sys.stderr.isatty())
+    try:
+        outcome = api.solve(loaded, config, seed=args.seed, callback=progress)
+    finally:
+        progress.close()
+    ev = outcome.evolution
+    if outcome.solved and args.output:
+        write_plan(ev.plan, args.output)
+    if args.json:
+        _print_json(_solve_json(outcome, loaded))
+    else:
+        summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
+                   f"{len(ev.plan.steps)} actions, "
+                   f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
+                   f"{ev.generations} generations ({ev.stop_reason}), {ev.seconds:.2f} s, "
+                   f"seed {outcome.seed}")
+        if outcome.solved:
+            if outcome.validation.metric is not None:
+                summary += f", metric {outcome.validation.metric:g}"
+            if args.output:
+                print(summary + f"; plan written to {args.output}")
+            else:
+                print(summary)
+                print(format_plan(ev.plan), end="")
+        else:
+            print(summary)
+            for line in _faults(outcome):
+                print("; " + line)
+    return EXIT_OK if outcome.solved else EXIT_NEGATIVE
+
+
 # ------------------------------------------------------------------ parser
 def _add_files(p: argparse.ArgumentParser, plan: bool = False) -> None:
     p.add_argument("domain", help="PDDL domain file")
@@ -126,6 +239,33 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("explain", help="step-by-step trace of a plan, for learning STRIPS")
     _add_files(p, plan=True)
     p.set_defaults(func=cmd_explain)
+
+    p = sub.add_parser("solve", help="search a plan with the genetic planner "
+                                     "(exit 0 plan found, 1 none, 2 bad input)")
+    _add_files(p)
+    p.add_argument("-o", "--output", help="write the validated plan here (else to stdout)")
+    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--population", type=int, help="individuals (default 200)")
+    p.add_argument("--generations", type=int, help="generations (default 500)")
+    p.add_argument("--time-limit", type=float, help="seconds of search at most")
+    p.add_argument("--patience", type=int, help="stop after N generations without improvement")
+    p.add_argument("--target-cost", type=float, help="stop when the best cost is at most this")
+    p.add_argument("--objective", choices=["auto", "makespan", "energy", "weighted"],
+                   help="what to minimise (default auto: from the problem's :metric)")
+    p.add_argument("--agent-type", help="the type whose objects are the agents (default inferred)")
+    p.add_argument("--inactive-genes", type=int, help="K inactive genes per chromosome (default 10)")
+    p.add_argument("--elite", type=int, help="individuals kept unchanged (default 2)")
+    p.add_argument("--operators", choices=["paper", "informed"],
+                   help="the paper's operators, or those plus informed repair (default)")
+    p.add_argument("--w-time", type=float, help="W_i of eq. 4 (weighted objective)")
+    p.add_argument("--w-energy", type=float, help="W_j of eq. 4 (weighted objective)")
+    p.add_argument("--w-agents", type=float, help="W_k of eq. 2: weight of the sum of agent times")
+    p.add_argument("--energy-fluent", help="numeric function whose decrease is energy (eq. 3)")
+    p.add_argument("--epsilon", type=float,
+                   help="separation of interfering happenings in the schedule (default 0.01)")
+    p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_solve)
 
     return parser
 
