@@ -1,0 +1,65 @@
+"""`planner solve` as a user meets it: plans written only when valid, JSON, seeds."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from planner.cli import main
+from tests.conftest import ROOT, instance
+
+BW_DOMAIN = str(ROOT / "domains" / "blocksworld.pddl")
+BW_P01 = str(ROOT / "problems" / "blocksworld" / "p01.pddl")
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_solve_writes_a_plan_val_accepts(capsys, tmp_path: Path, val):
+    out_plan = tmp_path / "p01.plan"
+    code, out, _ = run(capsys, "solve", BW_DOMAIN, BW_P01, "--seed", "1", "-o", str(out_plan))
+    assert code == 0 and "solved" in out
+    assert val(BW_DOMAIN, BW_P01, out_plan.read_text()).valid
+
+
+def test_solve_json_reports_every_field(capsys):
+    d, p = instance("satellite-time-simple", 1)
+    code, out, _ = run(capsys, "solve", str(d), str(p), "--seed", "0", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["status"] == "solved" and data["valid"] is True
+    for key in ("makespan", "energy", "cost", "actions", "agents_used", "generations",
+                "evaluations", "seconds", "seed", "stop_reason", "steps"):
+        assert key in data
+    assert data["actions"] == len(data["steps"]) > 0
+    first = data["steps"][0]
+    assert set(first) == {"agent", "action", "start", "duration"}
+    assert data["makespan"] == max(s["start"] + s["duration"] for s in data["steps"])
+
+
+def test_same_seed_same_plan(capsys):
+    d, p = instance("satellite-time-simple", 1)
+    args = ("solve", str(d), str(p), "--seed", "7", "--generations", "60", "--population", "60")
+    _, first, _ = run(capsys, *args)
+    _, second, _ = run(capsys, *args)
+    strip = lambda text: [l for l in text.splitlines() if not l.startswith(";")]  # noqa: E731
+    assert strip(first) == strip(second) and strip(first)
+
+
+def test_unsolved_exits_1_names_the_faults_and_writes_nothing(capsys, tmp_path: Path):
+    d, p = instance("logistics", 3)
+    out_plan = tmp_path / "never.plan"
+    code, out, _ = run(capsys, "solve", str(d), str(p), "--generations", "2",
+                       "--population", "4", "--operators", "paper", "-o", str(out_plan))
+    assert code == 1
+    assert "no valid plan found" in out and "goal" in out
+    assert not out_plan.exists()
+
+
+def test_bad_options_and_bad_files_exit_2(capsys, tmp_path: Path):
+    code, _, err = run(capsys, "solve", BW_DOMAIN, BW_P01, "--population", "1")
+    assert code == 2 and "population" in err
+    code, _, err = run(capsys, "solve", BW_DOMAIN, str(tmp_path / "missing.pddl"))
+    assert code == 2 and "missing.pddl" in err
