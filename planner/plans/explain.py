@@ -51,7 +51,8 @@ def _wrap(label: str, items: list[str], indent: str = "  ") -> list[str]:
 
 
 def _entry_lines(task: GroundTask, e: TraceEntry) -> list[str]:
-    where = f"step {e.step}" if e.time is None else f"t={e.time:.3f} step {e.step}"
+    # steps count from 1 in what people read, as the lines of the plan file do
+    where = f"step {e.step + 1}" if e.time is None else f"t={e.time:.3f} step {e.step + 1}"
     part = {"instant": "", "start": " start", "end": " end", "overall": " (over all)"}[e.part]
     lines = [f"{where}: {e.label}{part}"]
     missing, present = set(e.missing), set(e.present)
@@ -109,7 +110,7 @@ def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None
                 and entries[j + 1].part != "overall" and e.part != "overall":
             j += 1
         if plan.temporal and (i == 0 or entries[i - 1].happening != e.happening):
-            out.append(f"happening {e.happening} at time {e.time:.3f}")
+            out.append(f"happening {e.happening + 1} at time {e.time:.3f}")
         for k in range(i, j + 1):
             out += _entry_lines(task, entries[k])
         last = entries[j]

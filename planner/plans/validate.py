@@ -357,7 +357,7 @@ def _metric(task: GroundTask, state: State, makespan: float) -> float | None:
 
 def _unknown_message(task: GroundTask, step: PlanStep, index: int, where: str,
                      diagnose: Callable[[str, tuple[str, ...]], str] | None) -> str:
-    base = f"Step {index}{where}, {step.label}, is not an action of this problem"
+    base = f"Step {index + 1}{where}, {step.label}, is not an action of this problem"
     if diagnose is not None:
         try:
             why = diagnose(step.name, step.args)
@@ -513,7 +513,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
         if any(v.durative for v in variants):
             return ValidationResult(
                 False, FailureReason.PLAN_FORM,
-                f"Step {k}, {s.label}, is a durative action, so this domain needs a temporal plan: "
+                f"Step {k + 1}, {s.label}, is a durative action, so this domain needs a temporal plan: "
                 f"write each step as 'time: {s.label} [duration]'.",
                 step=k, makespan=float(len(plan.steps)), trace=tuple(trace), final_state=state)
         ev = _Event(k, "instant", None, variants, float("nan"))
@@ -525,7 +525,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                 else FailureReason.PRECONDITION
             return ValidationResult(
                 False, reason,
-                f"Step {k}, {s.label}, cannot be applied: its precondition fails because "
+                f"Step {k + 1}, {s.label}, cannot be applied: its precondition fails because "
                 f"{_sentence(words)}.",
                 step=k, makespan=float(len(plan.steps)), trace=tuple(trace), final_state=state)
         after = semantics.apply(chosen.start_effect, state)
@@ -535,7 +535,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
         if fault:
             trace.append(entry)
             return ValidationResult(False, FailureReason.NUMERIC,
-                                    f"Step {k}, {s.label}, fails: {fault}.", step=k,
+                                    f"Step {k + 1}, {s.label}, fails: {fault}.", step=k,
                                     makespan=float(len(plan.steps)), trace=tuple(trace),
                                     final_state=state)
         state = after
@@ -552,13 +552,13 @@ def _validate_temporal(task: GroundTask, plan: Plan,
         variants = [task.actions[i] for i in index[(s.name, s.args)]]
         if s.start is None:
             return ValidationResult(False, FailureReason.PLAN_FORM,
-                                    f"Step {k}, {s.label}, has no start time in a temporal plan.",
+                                    f"Step {k + 1}, {s.label}, has no start time in a temporal plan.",
                                     step=k)
         if variants[0].durative:
             if s.duration is None:
                 return ValidationResult(
                     False, FailureReason.PLAN_FORM,
-                    f"Step {k}, {s.label} at time {_fmt_time(s.start)}, is a durative action "
+                    f"Step {k + 1}, {s.label} at time {_fmt_time(s.start)}, is a durative action "
                     f"but the plan gives it no duration: write '{_fmt_time(s.start)}: {s.label} [d]'.",
                     step=k, time=s.start)
             events.append(_Event(k, "start", s.start, variants, s.duration))
@@ -625,7 +625,7 @@ def _validate_temporal(task: GroundTask, plan: Plan,
                         "end": "its at-end condition fails",
                         "instant": "its precondition fails"}[ev.part]
                 verb = "end" if ev.part == "end" else ("start" if ev.part == "start" else "be applied")
-                return fail(reason, f"Step {ev.step}, {s.label}, cannot {verb} {when}: {what} "
+                return fail(reason, f"Step {ev.step + 1}, {s.label}, cannot {verb} {when}: {what} "
                                     f"because {_sentence(words)}.", ev.step, ev.time)
             if ev.part == "start":
                 ok = [v for v in cands if not _duration_ok(v, ev.duration, state.values, tolerance)]
@@ -634,7 +634,7 @@ def _validate_temporal(task: GroundTask, plan: Plan,
                     trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
                     trace.append(_entry(task, ev, h, cands[0], "start", state))
                     return fail(FailureReason.DURATION,
-                                f"Step {ev.step}, {s.label} {when}, has duration "
+                                f"Step {ev.step + 1}, {s.label} {when}, has duration "
                                 f"{_fmt_num(ev.duration)}, but its duration must satisfy "
                                 f"{' and '.join(bad)} (within the tolerance {tolerance:g}).",
                                 ev.step, ev.time)
@@ -657,9 +657,9 @@ def _validate_temporal(task: GroundTask, plan: Plan,
                              f"only {_fmt_num(gap)} apart, which counts as simultaneous "
                              f"(events within tolerance/10 = {_fmt_num(window)} are one happening)")
                     return fail(FailureReason.MUTEX,
-                                f"The {_part_word(ei.part)} of step {ei.step}, {vi.label} "
+                                f"The {_part_word(ei.part)} of step {ei.step + 1}, {vi.label} "
                                 f"(time {_fmt_time(ei.time or 0.0)}), and the {_part_word(ej.part)} "
-                                f"of step {ej.step}, {vj.label} (time {_fmt_time(ej.time or 0.0)}), "
+                                f"of step {ej.step + 1}, {vj.label} (time {_fmt_time(ej.time or 0.0)}), "
                                 f"happen {apart} and interfere: {why}. Separate them by at least "
                                 f"the tolerance {tolerance:g}.",
                                 ej.step, ej.time)
@@ -677,7 +677,7 @@ def _validate_temporal(task: GroundTask, plan: Plan,
                 trace.extend(entries)
                 trace.append(entry)
                 return fail(FailureReason.NUMERIC,
-                            f"Step {ev.step}, {plan.steps[ev.step].label}, fails at time "
+                            f"Step {ev.step + 1}, {plan.steps[ev.step].label}, fails at time "
                             f"{_fmt_time(ev.time or 0.0)}: {fault}.", ev.step, ev.time)
             new = semantics.apply(eff, new, ev.duration) if new is not before else one
             entries.append(entry)
@@ -698,7 +698,7 @@ def _validate_temporal(task: GroundTask, plan: Plan,
                               else FailureReason.INVARIANT)
                     assert s.start is not None
                     return fail(reason,
-                                f"Step {k}, {s.label}, running from {_fmt_time(s.start)} to "
+                                f"Step {k + 1}, {s.label}, running from {_fmt_time(s.start)} to "
                                 f"{_fmt_time(s.start + d)}, needs its over-all condition throughout, "
                                 f"but after time {_fmt_time(t)} {_sentence(words)}.", k, t)
                 alive[k] = keep

@@ -15,12 +15,12 @@ def test_explain_valid_plan_step_by_step():
     assert text == explain(t, plan, validate(t, plan))  # deterministic
     lines = text.splitlines()
     assert "initial  (q)" in lines
-    i = lines.index("step 0: (a)")
+    i = lines.index("step 1: (a)")
     assert lines[i + 1] == "  needs    (q) ok"
     assert lines[i + 2] == "  adds     (p)"
     assert lines[i + 3] == "  deletes  -"
     assert lines[i + 4] == "  state    (p) (q)"
-    j = lines.index("step 1: (b)")
+    j = lines.index("step 2: (b)")
     assert lines[j + 3] == "  deletes  (q)" and lines[j + 4] == "  state    (p) (g)"
     assert any(line.startswith("RESULT   valid.") for line in lines)
     assert "  goal     (g) ok" in lines
@@ -29,10 +29,10 @@ def test_explain_valid_plan_step_by_step():
 def test_explain_marks_the_failing_condition_and_stops():
     t = pq_task()
     text = explain(t, parse_plan("(a)\n(c)\n(b)"))
-    assert "step 1: (c)" in text
+    assert "step 2: (c)" in text
     assert "(not (q)) VIOLATED" in text
-    assert "step 2" not in text
-    assert "RESULT   invalid (precondition). Step 1, (c)" in text
+    assert "step 3" not in text
+    assert "RESULT   invalid (precondition). Step 2, (c)" in text
 
 
 def test_explain_goal_check_and_numeric_changes():
@@ -46,9 +46,9 @@ def test_explain_goal_check_and_numeric_changes():
 def test_explain_temporal_groups_happenings():
     t = temporal_task()
     text = explain(t, parse_plan("0: (make-p) [1]\n1: (use-p) [1]"))
-    assert "happening 1 at time 1.000" in text
-    assert "t=1.000 step 0: (make-p) end" in text
-    assert "t=1.000 step 1: (use-p) start" in text
+    assert "happening 2 at time 1.000" in text
+    assert "t=1.000 step 1: (make-p) end" in text
+    assert "t=1.000 step 2: (use-p) start" in text
     assert "(p) MISSING" in text  # use-p needs p before the happening that makes it
 
 

@@ -28,7 +28,7 @@ def test_valid_sequential_plan_reports_trace_and_makespan():
 def test_precondition_failure_names_step_action_and_fact():
     r = validate(pq_task(), seq("(b)", "(a)"))
     assert not r.valid and r.reason is FailureReason.PRECONDITION and r.step == 0
-    assert "(b)" in r.message and "Step 0" in r.message and "(p)" in r.message
+    assert "(b)" in r.message and "Step 1" in r.message and "(p)" in r.message
     assert r.trace[-1].missing == (0,) and r.trace[-1].state_after is None
 
 
