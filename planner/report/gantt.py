@@ -1,0 +1,397 @@
+"""Gantt charts of plans: who does what when, and what it costs the battery.
+
+The chart of the paper's Fig. 7: a row per agent, a bar per task over time,
+tasks that overlap on one agent stacked in sub-lanes so that the overlap is
+visible, and the agent's energy level, as a line over time on a secondary
+axis and as a battery icon with the level at the end.
+
+Two layers: :func:`chart_rows` computes what is drawn (rows, lanes, energy
+curves) from the task and the plan and needs nothing else; :func:`gantt`
+draws it with matplotlib, an optional dependency (the ``plots`` extra),
+imported only when a chart is drawn.
+
+Rows
+    The agent of a step is :attr:`PlanStep.agent` when the planner filled it
+    in, else the first argument that is an object of the agent type (given,
+    or inferred with :func:`planner.ga.encoding.infer_agent_type`).  Every
+    object of the agent type gets a row, idle ones too (their battery is
+    still worth seeing).  A domain without an agent type (blocksworld) gets
+    a row per action name instead; so does a step with no agent argument.
+Time
+    A temporal plan's steps run from ``start`` to ``start + duration`` (an
+    instantaneous step is a zero-length bar, drawn as a tick); a sequential
+    plan's step ``k`` runs from ``k`` to ``k + 1``.
+Energy
+    The energy fluent is a numeric function of one agent argument, e.g.
+    ``battery`` for ``(battery auv1)``.  With ``energy_fluent=None`` the first
+    of :data:`ENERGY_NAMES` that the task has as a changing fluent of the
+    agents is used; a chart without one has no energy part.  The level over
+    time comes from replaying the plan with :mod:`planner.grounding.semantics`
+    (at-start effects at the start, at-end effects at the end; sequential
+    steps at their end), so it is the level the validator sees.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from planner.errors import PlannerError
+from planner.grounding import semantics as sem
+from planner.grounding.task import GroundAction, GroundTask
+from planner.plans.plan import Plan, PlanStep
+
+#: energy function names tried, in order, when none is given
+ENERGY_NAMES = ("battery", "energy", "fuel", "charge")
+
+#: file suffixes :func:`gantt` writes, and the matplotlib format of each
+FORMATS = {".png": "png", ".svg": "svg"}
+
+
+@dataclass(frozen=True)
+class Bar:
+    """One plan step on the chart.
+
+    ``step`` indexes ``plan.steps``; ``label`` is the step without its agent
+    argument, e.g. ``scan-area area-a site-a``; ``lane`` is its sub-lane in
+    the row (0 at the top), different from the lane of every step of the row
+    that overlaps it.
+    """
+
+    step: int
+    name: str
+    label: str
+    start: float
+    end: float
+    lane: int
+
+
+@dataclass(frozen=True)
+class Row:
+    """One row: an agent (or, without agents, an action name).
+
+    ``energy`` is the step curve of the row's energy fluent, ``(time,
+    level)`` pairs, the level holding from its time to the next (empty when
+    the row has no energy fluent); ``energy_fluent`` names it.
+    """
+
+    name: str
+    bars: tuple[Bar, ...]
+    lanes: int
+    energy_fluent: str | None = None
+    energy: tuple[tuple[float, float], ...] = ()
+
+    @property
+    def energy_initial(self) -> float | None:
+        return self.energy[0][1] if self.energy else None
+
+    @property
+    def energy_final(self) -> float | None:
+        return self.energy[-1][1] if self.energy else None
+
+
+@dataclass(frozen=True)
+class Chart:
+    """What :func:`gantt` draws.  ``by_agent`` is False for a chart with a row
+    per action name; ``end`` is the latest end of a bar (the makespan)."""
+
+    rows: tuple[Row, ...]
+    by_agent: bool
+    temporal: bool
+    end: float
+    agent_type: str | None = None
+
+
+# ------------------------------------------------------------------ rows
+def _agents(task: GroundTask, agent_type: str | None) -> tuple[str, ...]:
+    if agent_type is None:
+        return ()
+    return tuple(n for n, types in task.objects if agent_type in types)
+
+
+def _agent_of(step: PlanStep, agents: set[str]) -> str | None:
+    if step.agent is not None:
+        return step.agent
+    return next((a for a in step.args if a in agents), None)
+
+
+def _times(plan: Plan) -> list[tuple[float, float]]:
+    if not plan.temporal:
+        return [(float(k), float(k + 1)) for k in range(len(plan.steps))]
+    out = []
+    for s in plan.steps:
+        start = float(s.start or 0.0)
+        out.append((start, start + float(s.duration or 0.0)))
+    return out
+
+
+def _lanes(spans: list[tuple[float, float]]) -> tuple[list[int], int]:
+    """Greedy interval partitioning: each interval takes the lowest lane whose
+    last interval has ended (touching is not overlapping); optimal, so the
+    lane count is the largest number of steps running at once."""
+    order = sorted(range(len(spans)), key=lambda k: (spans[k][0], spans[k][1], k))
+    lane_end: list[float] = []
+    lane = [0] * len(spans)
+    for k in order:
+        start, end = spans[k]
+        for i, e in enumerate(lane_end):
+            if e <= start + 1e-9:
+                lane[k], lane_end[i] = i, max(end, start)
+                break
+        else:
+            lane[k] = len(lane_end)
+            lane_end.append(max(end, start))
+    return lane, max(1, len(lane_end))
+
+
+def _energy_fluents(task: GroundTask, agents: Sequence[str],
+                    energy_fluent: str | None) -> tuple[str | None, dict[str, int]]:
+    index = {f: i for i, f in enumerate(task.fluents)}
+    names = (energy_fluent.lower(),) if energy_fluent else ENERGY_NAMES
+    for name in names:
+        found = {a: index[(name, (a,))] for a in agents if (name, (a,)) in index}
+        if found:
+            return name, found
+    return None, {}
+
+
+def _variant(variants: list[GroundAction], state: sem.State, duration: float) -> GroundAction:
+    for a in variants:
+        if sem.holds(a.start, state, duration):
+            return a
+    return variants[0]
+
+
+def replay(task: GroundTask, plan: Plan, fluents: Sequence[int]) -> list[tuple[float, np.ndarray]]:
+    """The values of ``fluents`` over the plan: ``(0, initial values)``, then
+    ``(time, values)`` after every happening, by the semantics of the module docstring.
+
+    Steps the task does not know are skipped (the chart of an invalid plan
+    is still drawn); no condition is checked, that is the validator's job.
+    """
+    idx = np.asarray(list(fluents), dtype=np.int64)
+    state = sem.State(task.init.copy(), task.init_values.astype(np.float64, copy=True))
+    out = [(0.0, state.values[idx].copy())]
+    table = task.action_index()
+    times = _times(plan)
+    events: list[tuple[float, int, int]] = []  # (time, 0 start / 1 end, step)
+    for k, s in enumerate(plan.steps):
+        if (s.name, s.args) in table:
+            events.append((times[k][0], 0, k))
+            if plan.temporal:
+                events.append((times[k][1], 1, k))
+    if not plan.temporal:  # a sequential step's effect shows at its end
+        events = [(t + 1.0, kind, k) for t, kind, k in events]
+    events.sort()
+    chosen: dict[int, GroundAction] = {}
+    for t, kind, k in events:
+        s = plan.steps[k]
+        d = float(s.duration) if s.duration is not None else math.nan
+        if kind == 0:
+            a = _variant([task.actions[i] for i in table[(s.name, s.args)]], state, d)
+            chosen[k] = a
+            state = sem.apply(a.start_effect, state, d)
+        else:
+            a = chosen[k]
+            if a.durative:
+                state = sem.apply(a.end_effect, state, d)
+        v = state.values[idx].copy()
+        if len(out) > 1 and out[-1][0] == t:  # one entry per happening
+            out[-1] = (t, v)
+        else:
+            out.append((t, v))
+    return out
+
+
+def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None,
+               agent_type: str | None = None) -> Chart:
+    """The rows, bars, lanes and energy curves of a plan's Gantt chart.
+
+    Parameters
+    ----------
+    task:
+        The grounded task the plan is for.
+    plan:
+        A temporal or sequential plan.
+    energy_fluent:
+        The energy function's name (``"battery"``), or None to look for one
+        of :data:`ENERGY_NAMES`.
+    agent_type:
+        The agent type, or None to infer it (see the module docstring).
+    """
+    if agent_type is None:
+        from planner.ga.encoding import infer_agent_type
+        agent_type = infer_agent_type(task)
+    agents = _agents(task, agent_type)
+    agent_set = set(agents)
+    times = _times(plan)
+    owner = [_agent_of(s, agent_set) if agents else None for s in plan.steps]
+    by_agent = bool(agents)
+    row_names: list[str] = list(agents)
+    for s, o in zip(plan.steps, owner):
+        key = o if o is not None else s.name
+        if key not in row_names:
+            row_names.append(key)
+    efn, efl = _energy_fluents(task, agents, energy_fluent) if by_agent else (None, {})
+    curves: dict[str, list[tuple[float, float]]] = {}
+    if efl:
+        names = list(efl)
+        trace = replay(task, plan, [efl[a] for a in names])
+        for j, a in enumerate(names):
+            curves[a] = [(t, float(v[j])) for t, v in trace]
+    rows = []
+    for name in row_names:
+        ks = [k for k, s in enumerate(plan.steps)
+              if (owner[k] if owner[k] is not None else s.name) == name]
+        lane, n = _lanes([times[k] for k in ks])
+        bars = []
+        for k, ln in zip(ks, lane):
+            s = plan.steps[k]
+            rest = tuple(a for a in s.args if a != name) if name in agent_set else s.args
+            bars.append(Bar(k, s.name, " ".join((s.name,) + rest), times[k][0], times[k][1], ln))
+        fluent = f"({efn} {name})" if name in curves else None
+        rows.append(Row(name, tuple(bars), n, fluent, tuple(curves.get(name, ()))))
+    end = max((e for _, e in times), default=0.0)
+    return Chart(tuple(rows), by_agent, plan.temporal, end, agent_type)
+
+
+# --------------------------------------------------------------- drawing
+def _fmt(x: float) -> str:
+    return f"{x:.0f}" if abs(x) >= 100 else f"{x:.3g}"
+
+
+def _battery_icon(ax, fraction: float | None, text: str) -> None:
+    """A battery glyph with ``fraction`` filled, in the axes' top-left corner."""
+    from matplotlib.patches import Rectangle
+    x, y, w, h = 0.006, 0.74, 0.028, 0.2
+    kw = dict(transform=ax.transAxes, clip_on=False, zorder=5)
+    ax.add_patch(Rectangle((x, y), w, h, facecolor="white", edgecolor="0.2", lw=0.8, **kw))
+    ax.add_patch(Rectangle((x + w, y + h * 0.3), w * 0.12, h * 0.4, facecolor="0.2", lw=0, **kw))
+    if fraction is not None:
+        f = min(max(fraction, 0.0), 1.0)
+        color = "#2ca02c" if f > 0.5 else "#ff9f0e" if f > 0.2 else "#d62728"
+        ax.add_patch(Rectangle((x + w * 0.08, y + h * 0.15), w * 0.84 * f, h * 0.7,
+                               facecolor=color, lw=0, **kw))
+    ax.text(x + w * 1.25, y + h / 2, text, transform=ax.transAxes, va="center", ha="left",
+            fontsize=7.5, zorder=5, bbox=dict(facecolor="white", edgecolor="none", alpha=0.8,
+                                               pad=0.5))
+
+
+def _draw(chart: Chart, title: str | None, fmt: str, out) -> None:
+    # a bare Figure renders with the Agg (or SVG) canvas and leaves pyplot
+    # and the process-wide backend alone
+    from matplotlib import colormaps
+    from matplotlib.figure import Figure
+
+    names = sorted({b.name for r in chart.rows for b in r.bars})
+    palette = colormaps["tab10" if len(names) <= 10 else "tab20"]
+    color = {n: palette(i % palette.N) for i, n in enumerate(names)}
+    rows = chart.rows or (Row("(empty plan)", (), 1),)
+    lane_h = 0.42
+    heights = [max(r.lanes, 1) * lane_h + 0.35 for r in rows]
+    width = 13.0
+    fig = Figure(figsize=(width, sum(heights) + 1.5), layout="constrained")
+    gs = fig.add_gridspec(len(rows), 1, height_ratios=heights)
+    end = chart.end if chart.end > 0 else 1.0
+    xmax = end * 1.02
+    axes_pts = width * 72 * 0.84  # rough width of the plotting area, in points
+    per_char = 7 * 0.55 * xmax / axes_pts  # data units one character of 7 pt takes
+    first = last = None
+    for i, row in enumerate(rows):
+        ax = fig.add_subplot(gs[i], sharex=first)
+        first, last = first or ax, ax
+        n = max(row.lanes, 1)
+        for b in row.bars:
+            y = n - 1 - b.lane
+            w = b.end - b.start
+            if w > 0:
+                ax.barh(y, w, left=b.start, height=0.8, color=color[b.name], edgecolor="0.15",
+                        linewidth=0.5, zorder=2)
+            else:
+                ax.plot([b.start, b.start], [y - 0.4, y + 0.4], color=color[b.name], lw=2,
+                        zorder=2)
+            for text in (b.label, b.name, b.label.partition(" ")[2]):
+                if w > per_char * (len(text) + 1):
+                    ax.text(b.start + w / 2, y, text, ha="center", va="center", fontsize=7,
+                            zorder=3, clip_on=True)
+                    break
+        ax.set_ylim(-0.6, n - 0.4 + (0.45 if row.energy else 0.0))
+        ax.set_yticks([])
+        ax.set_ylabel(row.name, rotation=0, ha="right", va="center", fontsize=9)
+        ax.set_xlim(0, xmax)
+        ax.grid(axis="x", color="0.88", lw=0.6, zorder=0)
+        ax.set_axisbelow(True)
+        if i < len(rows) - 1:
+            ax.tick_params(labelbottom=False)
+        if row.energy:
+            e0, e1 = row.energy_initial, row.energy_final
+            tw = ax.twinx()
+            ts = [t for t, _ in row.energy] + [xmax]
+            vs = [v for _, v in row.energy] + [row.energy[-1][1]]
+            tw.step(ts, vs, where="post", color="0.2", lw=1.0, ls="--", alpha=0.8, zorder=4)
+            top = max(max(vs), 0.0) * 1.08 or 1.0
+            tw.set_ylim(min(0.0, min(vs)), top)
+            tw.tick_params(axis="y", labelsize=6.5, colors="0.35")
+            tw.set_ylabel(row.energy_fluent or "", fontsize=6.5, color="0.35")
+            frac = e1 / e0 if e0 and e0 > 0 else None
+            pct = f" ({100 * frac:.0f}%)" if frac is not None else ""
+            _battery_icon(ax, frac, f"{_fmt(e1)}{pct}")
+    last.set_xlabel("time" if chart.temporal else "step", fontsize=9)
+    if not chart.temporal:
+        last.xaxis.get_major_locator().set_params(integer=True)
+    from matplotlib.patches import Patch
+    handles = [Patch(facecolor=color[n], edgecolor="0.15", label=n) for n in names]
+    if any(r.energy for r in rows):
+        from matplotlib.lines import Line2D
+        handles.append(Line2D([], [], color="0.25", ls="--", label="energy level"))
+    if handles:
+        fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
+                   fontsize=8, frameon=False)
+    fig.suptitle(title or "Plan", fontsize=11)
+    fig.savefig(out, format=fmt, dpi=110)
+
+
+def gantt(task: GroundTask, plan: Plan, path: str | os.PathLike[str], *,
+          energy_fluent: str | None = None, title: str | None = None,
+          agent_type: str | None = None) -> Path:
+    """Draw the Gantt chart of ``plan`` into ``path`` (.png or .svg).
+
+    The file is written to a temporary file next to ``path`` and moved into
+    place, so a reader never sees half a chart.  Needs matplotlib (the
+    ``plots`` extra); rows, lanes and energy are those of :func:`chart_rows`.
+
+    Raises
+    ------
+    PlannerError
+        For a suffix other than .png or .svg, or when matplotlib is missing.
+    """
+    out = Path(path)
+    fmt = FORMATS.get(out.suffix.lower())
+    if fmt is None:
+        raise PlannerError(f"cannot write a chart to '{out}': unknown format '{out.suffix}'",
+                           hint="use a file name ending in .png or .svg")
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as exc:
+        raise PlannerError("drawing a chart needs matplotlib",
+                           hint="pip install 'planner[plots]'") from exc
+    chart = chart_rows(task, plan, energy_fluent=energy_fluent, agent_type=agent_type)
+    folder = out.parent if str(out.parent) else Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=out.suffix, dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            _draw(chart, title, fmt, fh)
+        os.replace(tmp, out)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return out

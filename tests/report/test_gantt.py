@@ -1,0 +1,169 @@
+"""Gantt charts: the rows, lanes and energy curves, and the files drawn."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from planner.api import load
+from planner.errors import PlannerError
+from planner.plans.plan import Plan, PlanStep
+from planner.plans.planfile import parse_plan, read_plan
+from planner.report.gantt import chart_rows, gantt, replay
+from tests.conftest import ROOT, instance
+
+pytest.importorskip("matplotlib")
+
+UW = ROOT / "domains" / "underwater.pddl"
+CASE = ROOT / "problems" / "underwater" / "case-study.pddl"
+CASE_PLAN = ROOT / "problems" / "underwater" / "case-study.plan"
+SAT_PLAN = ROOT / "tests" / "fixtures" / "plans" / "satellite-time-simple-1.plan"
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.fixture(scope="module")
+def case():
+    return load(UW, CASE), read_plan(CASE_PLAN)
+
+
+@pytest.fixture(scope="module")
+def satellite():
+    d, p = instance("satellite-time-simple", 1)
+    return load(d, p), read_plan(SAT_PLAN)
+
+
+@pytest.fixture(scope="module")
+def blocks():
+    return (load(ROOT / "domains" / "blocksworld.pddl", ROOT / "problems" / "blocksworld" / "p01.pddl"),
+            read_plan(ROOT / "problems" / "blocksworld" / "p01.plan"))
+
+
+# ------------------------------------------------------------------ rows
+def test_case_study_has_a_row_per_auv_with_every_step_once(case):
+    loaded, plan = case
+    chart = chart_rows(loaded.task, plan)
+    assert chart.by_agent and chart.agent_type == "auv" and chart.temporal
+    assert [r.name for r in chart.rows] == ["auv1", "auv2", "auv3", "auv4", "auv5"]
+    steps = sorted(b.step for r in chart.rows for b in r.bars)
+    assert steps == list(range(len(plan)))
+    for r in chart.rows:
+        assert all(plan.steps[b.step].args[0] == r.name for b in r.bars)
+        assert r.name not in " ".join(b.label for b in r.bars).split()
+    assert chart.end == pytest.approx(loaded.validate(plan).makespan)
+
+
+def test_overlapping_steps_of_one_agent_get_different_lanes(case):
+    loaded, plan = case
+    auv1 = chart_rows(loaded.task, plan).rows[0]
+    assert auv1.lanes == 2
+    lane = {b.label: b.lane for b in auv1.bars}
+    assert lane["scan-area area-a site-a"] != lane["take-image wreck-a site-a"]
+    for a in auv1.bars:
+        for b in auv1.bars:
+            if a is not b and a.start < b.end and b.start < a.end:
+                assert a.lane != b.lane, (a.label, b.label)
+
+
+def test_lanes_are_as_few_as_the_overlap_needs():
+    from planner.report.gantt import _lanes
+    lane, n = _lanes([(0, 10), (2, 4), (3, 5), (10, 12), (4.5, 6)])
+    assert n == 3 and lane[0] != lane[1] != lane[2] != lane[0]
+    assert lane[3] == lane[0]  # touching is not overlapping
+    assert _lanes([]) == ([], 1)
+
+
+def test_battery_curve_is_the_validators_and_falls_at_task_ends(case):
+    loaded, plan = case
+    chart = chart_rows(loaded.task, plan)
+    final = loaded.validate(plan).final_state
+    for r in chart.rows:
+        assert r.energy_fluent == f"(battery {r.name})"
+        i = loaded.task.fluents.index(("battery", (r.name,)))
+        assert r.energy_initial == loaded.task.init_values[i]
+        assert r.energy_final == pytest.approx(final.values[i])
+        levels = [v for _, v in r.energy]
+        assert levels == sorted(levels, reverse=True)
+        ends = {round(b.end, 6) for b in r.bars}
+        drops = [t for (t, v), (_, u) in zip(r.energy[1:], r.energy) if v < u]
+        assert drops and all(round(t, 6) in ends for t in drops)
+    auv5 = chart.rows[4]
+    assert (auv5.energy_initial, round(auv5.energy_final, 2)) == (150.0, 72.93)
+
+
+def test_energy_fluent_can_be_named_or_absent(case):
+    loaded, plan = case
+    assert chart_rows(loaded.task, plan, energy_fluent="BATTERY").rows[0].energy
+    none = chart_rows(loaded.task, plan, energy_fluent="fuel")
+    assert all(not r.energy and r.energy_fluent is None for r in none.rows)
+
+
+def test_replay_of_a_short_plan():
+    loaded = load(UW, ROOT / "problems" / "underwater" / "one-auv.pddl")
+    plan = parse_plan("0.000: (goto-below-surface auv1 l0 l1) [100.000]\n"
+                      "10.000: (take-image auv1 o0 l0) [60.000]\n")
+    i = loaded.task.fluents.index(("battery", ("auv1",)))
+    trace = [(t, float(v[0])) for t, v in replay(loaded.task, plan, [i])]
+    # initial; the starts change nothing; the image draws 0.3 * 0.1 kW * 60 s
+    # at its end (70), the move 0.1 kW * 100 s at its end (100)
+    assert [t for t, _ in trace] == [0.0, 0.0, 10.0, 70.0, 100.0]
+    assert [round(v, 6) for _, v in trace] == [10000.0, 10000.0, 10000.0, 9998.2, 9988.2]
+
+
+def test_planner_agent_wins_over_the_arguments(case):
+    loaded, plan = case
+    first = dataclasses.replace(plan.steps[0], agent="auv5")
+    moved = Plan((first,) + plan.steps[1:], temporal=True)
+    chart = chart_rows(loaded.task, moved)
+    assert 0 in [b.step for b in chart.rows[4].bars]
+    assert 0 not in [b.step for b in chart.rows[0].bars]
+
+
+def test_satellite_rows_are_the_satellites(satellite):
+    loaded, plan = satellite
+    chart = chart_rows(loaded.task, plan)
+    sats = [n for n, t in loaded.task.objects if "satellite" in t]
+    assert chart.agent_type == "satellite"
+    assert [r.name for r in chart.rows] == sats
+    assert sum(len(r.bars) for r in chart.rows) == len(plan)
+    assert all(not r.energy for r in chart.rows)
+
+
+def test_sequential_plan_without_agents_has_a_row_per_action(blocks):
+    loaded, plan = blocks
+    chart = chart_rows(loaded.task, plan)
+    assert not chart.by_agent and not chart.temporal
+    assert {r.name for r in chart.rows} == {s.name for s in plan.steps}
+    bars = sorted((b for r in chart.rows for b in r.bars), key=lambda b: b.step)
+    assert [(b.start, b.end) for b in bars] == [(k, k + 1) for k in range(len(plan))]
+    assert chart.end == len(plan)
+
+
+# --------------------------------------------------------------- drawing
+def test_case_study_chart_is_a_png(case, tmp_path):
+    loaded, plan = case
+    out = gantt(loaded.task, plan, tmp_path / "case.png", title="case study")
+    assert out == tmp_path / "case.png"
+    assert out.read_bytes()[:8] == PNG_MAGIC
+    assert [p.name for p in tmp_path.iterdir()] == ["case.png"]  # no temp file left
+
+
+def test_satellite_chart_png_and_sequential_svg(satellite, blocks, tmp_path):
+    loaded, plan = satellite
+    assert gantt(loaded.task, plan, tmp_path / "sat.PNG").read_bytes()[:8] == PNG_MAGIC
+    loaded, plan = blocks
+    svg = gantt(loaded.task, plan, tmp_path / "bw.svg").read_text()
+    assert "<svg" in svg and "pick-up" in svg
+
+
+def test_empty_plan_still_draws(blocks, tmp_path):
+    loaded, _ = blocks
+    out = gantt(loaded.task, Plan(()), tmp_path / "empty.png")
+    assert out.read_bytes()[:8] == PNG_MAGIC
+
+
+def test_unknown_suffix_is_refused_before_drawing(case, tmp_path):
+    loaded, plan = case
+    with pytest.raises(PlannerError, match="unknown format"):
+        gantt(loaded.task, plan, tmp_path / "chart.pdf")
+    assert list(tmp_path.iterdir()) == []
