@@ -7,9 +7,11 @@
     repeat until a stopping criterion:
         elite  <- the `elite` best, unchanged             (selection.sel_elite)
         mothers, fathers <- rank selection, two groups    (selection.sel_parent_groups)
-        [informed: repair some parents at their first failure]
         children <- one-point crossover + fixing          (crossover)
         children <- swap / replace / shrink / growth with a rising rate
+        [informed: some children are instead repaired copies of their
+         parent: achievers inserted at the first failure, `repair_steps`
+         times, or the failing gene dropped]
         population <- elite + children, width = longest active part + K
         evaluate the rows that changed
 
@@ -142,27 +144,40 @@ def _initial_length(task: GroundTask, enc: Encoding, config: GAConfig) -> int:
     return max(4, 2 * goal + enc.n_agents)
 
 
-def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, rate: float, *,
+def _room(pop: np.ndarray, k: int) -> np.ndarray:
+    """``pop`` with inactive columns appended so every row has ``k`` inactive genes."""
+    short = k - int((pop == 0).sum(axis=1).min(initial=k))
+    return np.pad(pop, ((0, 0), (0, short))) if short > 0 else pop
+
+
+def _pad_to(pop: np.ndarray, width: int) -> np.ndarray:
+    return np.pad(pop, ((0, 0), (0, width - pop.shape[1]))) if pop.shape[1] < width else pop
+
+
+def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, steps: int, *,
               rng: np.random.Generator) -> np.ndarray:
+    """Informed variation of every row of ``pop`` (whose fitness is ``fit``):
+    with probability 0.2 drop the first failing gene, else ``steps`` rounds
+    of achiever insertion (re-evaluating in between, so a chain of missing
+    preconditions is repaired backwards).  The result may be wider."""
     enc = model.encoding
-    pick = rng.random(len(pop)) < rate
-    drop = pick & (rng.random(len(pop)) < 0.2) & (fit.fail[:, 0] >= 0)
-    ins = pick & ~drop
-    out = pop
-    if ins.any():
-        rows = np.nonzero(ins)[0]
-        sub = mutation.mut_insert_achiever(pop[rows], rng=rng, enc=enc, rate=1.0,
-                                           fail=fit.fail[rows], final_facts=fit.final_facts[rows],
-                                           achievers=ach, fail_facts=fit.fail_facts[rows],
+    drop = (rng.random(len(pop)) < 0.2) & (fit.fail[:, 0] >= 0)
+    out = mutation.mut_drop_failing(pop, rng=rng, enc=enc, rate=1.0, fail=fit.fail)
+    out = np.where(drop[:, None], out, pop)
+    rows = np.nonzero(~drop)[0]
+    if len(rows) == 0:
+        return out
+    sub = pop[rows]
+    sf = fit.take(rows)
+    for step in range(steps):
+        if step:
+            sf = evaluate(model, sub)
+        sub = mutation.mut_insert_achiever(_room(sub, 3), rng=rng, enc=enc, rate=1.0,
+                                           fail=sf.fail, final_facts=sf.final_facts,
+                                           achievers=ach, fail_facts=sf.fail_facts,
                                            compiled=model.compiled)
-        out = out.copy()
-        out[rows] = sub
-    if drop.any():
-        rows = np.nonzero(drop)[0]
-        sub = mutation.mut_drop_failing(out[rows], rng=rng, enc=enc, rate=1.0,
-                                        fail=fit.fail[rows])
-        out = out.copy() if out is pop else out
-        out[rows] = sub
+    out = _pad_to(out, sub.shape[1])
+    out[rows] = _pad_to(sub, out.shape[1])
     return out
 
 
@@ -258,16 +273,21 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             elite = selection.sel_elite(fit.cost, E)
             ma, pa = selection.sel_parent_groups(fit.cost, pairs, rng=rng)
             A, B = pop[ma], pop[pa]
-            if informed:
-                A = _informed(model, A, fit.take(ma), ach, config.informed_rate, rng=rng)
-                B = _informed(model, B, fit.take(pa), ach, config.informed_rate, rng=rng)
             c1, c2 = crossover.cx_one_point(A, B, rng=rng, rate=config.crossover_rate)
             parent = np.concatenate([ma, pa])[:n_off]
             children = np.concatenate([c1, c2])[:n_off]
             children = crossover.fix_first_agent(children, enc.n_agents)
             children = _mutate(children, enc, rate, config, rng=rng)
-            changed = np.any(children != pop[parent], axis=1)
-            new = np.concatenate([pop[elite], children])
+            if informed:
+                rep = np.nonzero(rng.random(n_off) < config.informed_rate)[0]
+                if len(rep):
+                    src = parent[rep]
+                    sub = _informed(model, pop[src], fit.take(src), ach, config.repair_steps,
+                                    rng=rng)
+                    children = _pad_to(children, sub.shape[1])
+                    children[rep] = _pad_to(sub, children.shape[1])
+            changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
+            new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
             base = fit.take(np.concatenate([elite, parent]))
             dirty = np.concatenate([np.zeros(E, dtype=bool), changed])
             new, moved = resize(new, K)
@@ -284,6 +304,10 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 since = 0
             else:
                 since += 1
+            if (config.restart_after is not None and since and since % config.restart_after == 0
+                    and not bool(best_fit.feasible[0])):
+                pop, fit = _restart(model, pop, fit, task, config, rng=rng)
+                evals += P - E
             history.append(_stats(gen, fit, best_cost, evals, t0))
             if callback is not None:
                 callback(gen, history[-1])
@@ -291,6 +315,23 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         stop = STOP_INTERRUPTED
         log.info("interrupted at generation %d", gen)
     return _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
+
+
+def _restart(model: FitnessModel, pop: np.ndarray, fit: Fitness, task: GroundTask,
+             config: GAConfig, *, rng: np.random.Generator) -> tuple[np.ndarray, Fitness]:
+    """Keep the elite, draw the rest anew (a population stuck without a
+    feasible plan has lost the diversity to find one)."""
+    enc = model.encoding
+    E = config.elite
+    elite = selection.sel_elite(fit.cost, E)
+    fresh = init_random(enc, config.population - E, _initial_length(task, enc, config),
+                        config.inactive_genes, rng=rng, agent_gene_rate=config.agent_gene_rate)
+    width = max(fresh.shape[1], pop.shape[1])
+    new = np.ascontiguousarray(np.concatenate([_pad_to(pop[elite], width), _pad_to(fresh, width)]),
+                               dtype=np.int32)
+    base = fit.take(np.concatenate([elite, np.zeros(len(fresh), dtype=np.int64)]))
+    rows = np.arange(E, len(new))
+    return new, evaluate(model, new, rows, base)
 
 
 def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness,

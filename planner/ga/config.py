@@ -38,7 +38,14 @@ class GAConfig:
         "informed" adds :func:`planner.ga.mutation.mut_insert_achiever` and
         :func:`planner.ga.mutation.mut_drop_failing` (the case study's "GA
         generates Task 2 before Task 3").
-    informed_rate: chance that a parent gets one informed mutation.
+    informed_rate: chance that a child is, instead of a crossover child, a
+        repaired copy of its parent (informed operators only).
+    repair_steps: rounds of achiever insertion in one repair, re-evaluating
+        in between, so that a chain of missing preconditions (a package
+        needing a truck, an airport, a plane) is filled backwards in one
+        go; 1 = a single insertion.  Measured on 12 harder instances x 3
+        seeds (logistics 1-3, blocks 2/4/5, satellite-numeric 1/2/4, ...):
+        1 step solved 12/36, 3 steps 33/36, 6 steps 32/36.
 
     Cost (eq. 2-5)
     --------------
@@ -69,6 +76,9 @@ class GAConfig:
     ---------------------------
     target_cost: stop when the best cost is at most this.
     patience: stop after this many generations without improvement.
+    restart_after: while no feasible plan is found, every this many
+        generations without improvement all but the elite are drawn anew
+        (None: never; not in the paper).
     time_limit: seconds.
     stop_when_feasible: stop at the first feasible individual.
 
@@ -90,6 +100,7 @@ class GAConfig:
     agent_gene_rate: float = 0.15
     operators: OperatorSet = "informed"
     informed_rate: float = 0.5
+    repair_steps: int = 3
 
     objective: Objective = "auto"
     w_time: float = 1.0
@@ -110,6 +121,7 @@ class GAConfig:
 
     target_cost: float | None = None
     patience: int | None = None
+    restart_after: int | None = 30
     time_limit: float | None = None
     stop_when_feasible: bool = False
 
@@ -134,8 +146,20 @@ class GAConfig:
             raise ValueError(f"unknown objective {self.objective!r}")
         if self.operators not in ("paper", "informed"):
             raise ValueError(f"unknown operator set {self.operators!r}")
+        if self.repair_steps < 1:
+            raise ValueError("repair_steps must be >= 1")
         if self.epsilon <= 0:
             raise ValueError("epsilon must be positive")
+
+    @classmethod
+    def paper(cls, **changes) -> "GAConfig":
+        """The paper's settings: its operators only, population 100, 500
+        generations, crossover always, mutation rising from 1 % to 10 %, no
+        restarts."""
+        base = dict(operators="paper", population=100, generations=500, crossover_rate=1.0,
+                    mutation_start=0.01, mutation_end=0.10, restart_after=None)
+        base.update(changes)
+        return cls(**base)
 
     def mutation_rate(self, generation: int) -> float:
         """The mutation probability at ``generation`` (0-based)."""

@@ -426,36 +426,45 @@ def _applicable(a, facts, cond_pos, cond_neg):
 
 
 @njit(cache=True)
-def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg):
-    """A random achiever from ``idx[p0:p1]``, preferring, in this order, one
-    that ``agent`` can do (or any agent, when ``agent`` < 0) and whose start
-    facts hold in ``facts``; one ``agent`` can do; any.  -1 if none."""
+def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg, level, explore):
+    """A random achiever from ``idx[p0:p1]`` (-1 if none).
+
+    Unless ``explore``, the choice is among the best by the key: one that
+    ``agent`` can do (any agent when ``agent`` < 0) and whose start facts
+    hold in ``facts`` first; then the lowest relaxed level (closest to the
+    initial state, so chains of repairs regress towards it instead of
+    cycling), the agent's own before another's.
+    """
     n = p1 - p0
     if n == 0:
         return -1
-    best_level = 0
+    if explore:
+        return idx[p0 + int(u * n)]
+    best = 1 << 30
     count = 0
     for q in range(p0, p1):
         a = idx[q]
         ag = action_agent[a]
         mine = agent < 0 or ag < 0 or ag == agent
-        level = 1 if mine else 0
         if mine and _applicable(a, facts, cond_pos, cond_neg):
-            level = 2
-        if level > best_level:
-            best_level = level
+            key = 0
+        else:
+            key = 1 + 2 * level[a] + (0 if mine else 1)
+        if key < best:
+            best = key
             count = 1
-        elif level == best_level:
+        elif key == best:
             count += 1
     target = int(u * count)
     for q in range(p0, p1):
         a = idx[q]
         ag = action_agent[a]
         mine = agent < 0 or ag < 0 or ag == agent
-        level = 1 if mine else 0
         if mine and _applicable(a, facts, cond_pos, cond_neg):
-            level = 2
-        if level == best_level:
+            key = 0
+        else:
+            key = 1 + 2 * level[a] + (0 if mine else 1)
+        if key == best:
             if target == 0:
                 return a
             target -= 1
@@ -465,10 +474,11 @@ def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg):
 @njit(cache=True)
 def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
                      del_idx, action_agent, action_task, goal_pos, goal_neg, n_agents,
-                     cond_pos, cond_neg):
+                     cond_pos, cond_neg, level, explore_rate):
     """Informed growth of every row of ``pop`` (a copy is returned); see
     :func:`planner.ga.mutation.mut_insert_achiever`.  ``u``: float64[n, 4]
-    uniform numbers drawn by the caller's generator."""
+    uniform numbers drawn by the caller's generator; ``level``: int32[A]
+    relaxed levels; ``explore_rate``: chance of a uniform achiever choice."""
     out = pop.copy()
     L = pop.shape[1]
     genes = np.zeros(3, dtype=np.int32)
@@ -484,10 +494,12 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
             if kind == F_MISSING or kind == F_PRESENT:
                 if kind == F_MISSING:
                     a = _pick(add_ptr[fact], add_ptr[fact + 1], add_idx, action_agent, agent,
-                              u[r, 1], fail_facts[r], cond_pos, cond_neg)
+                              u[r, 1], fail_facts[r], cond_pos, cond_neg, level,
+                              u[r, 2] < explore_rate)
                 else:
                     a = _pick(del_ptr[fact], del_ptr[fact + 1], del_idx, action_agent, agent,
-                              u[r, 1], fail_facts[r], cond_pos, cond_neg)
+                              u[r, 1], fail_facts[r], cond_pos, cond_neg, level,
+                              u[r, 2] < explore_rate)
                 if a >= 0:
                     ag = action_agent[a]
                     tg = n_agents + 1 + action_task[a]
@@ -549,10 +561,10 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                     target -= 1
         if need_add:
             a = _pick(add_ptr[f], add_ptr[f + 1], add_idx, action_agent, -1, u[r, 3],
-                      final_facts[r], cond_pos, cond_neg)
+                      final_facts[r], cond_pos, cond_neg, level, u[r, 0] < explore_rate)
         else:
             a = _pick(del_ptr[f], del_ptr[f + 1], del_idx, action_agent, -1, u[r, 3],
-                      final_facts[r], cond_pos, cond_neg)
+                      final_facts[r], cond_pos, cond_neg, level, u[r, 0] < explore_rate)
         if a < 0:
             continue
         ag = action_agent[a]

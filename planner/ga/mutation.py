@@ -105,7 +105,9 @@ def mut_growth(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding, rate: 
 class Achievers:
     """CSR tables: the grounded actions that add (``add_*``) or delete
     (``del_*``) each fact, at start or at end; ``goal_pos/goal_neg`` the
-    first goal alternative's facts."""
+    first goal alternative's facts; ``level`` the first layer of the relaxed
+    planning graph (deletes, negative and numeric conditions ignored) in
+    which each action applies, a large number if never."""
 
     add_ptr: np.ndarray
     add_idx: np.ndarray
@@ -113,6 +115,7 @@ class Achievers:
     del_idx: np.ndarray
     goal_pos: np.ndarray
     goal_neg: np.ndarray
+    level: np.ndarray  # int32[A], relaxed level of each action from the initial state
 
     def adders(self, f: int) -> np.ndarray:
         return self.add_idx[self.add_ptr[f]:self.add_ptr[f + 1]]
@@ -133,6 +136,32 @@ def _csr(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
     return np.cumsum(ptr), pairs[:, 1].astype(np.int32)
 
 
+def relaxed_levels(compiled) -> np.ndarray:
+    """int32[A]: the relaxed planning graph layer where each action first
+    applies (deletes, negative and numeric conditions ignored)."""
+    F = compiled.num_facts
+    A = compiled.cond_pos.shape[0]
+    pre = compiled.cond_pos.reshape(A, -1)
+    adds = compiled.add.reshape(A, -1)
+    reached = np.zeros(F + 1, dtype=bool)   # slot F stands for the -1 padding
+    reached[:F] = compiled.init
+    reached[F] = True
+    level = np.full(A, 1 << 20, dtype=np.int32)
+    pre_i = np.where(pre < 0, F, pre)
+    add_i = np.where(adds < 0, F, adds)
+    for k in range(A + 1):
+        ok = reached[pre_i].all(axis=1) & (level > k)
+        new = ok & (level == 1 << 20)
+        if not new.any():
+            break
+        level[new] = k
+        before = reached.sum()
+        reached[add_i[new].ravel()] = True
+        if reached.sum() == before and not (reached[pre_i].all(axis=1) & (level == 1 << 20)).any():
+            break
+    return level
+
+
 def build_achievers(compiled, goal) -> Achievers:
     """Achiever tables of a compiled task (``goal`` = GroundTask.goal)."""
     F = compiled.num_facts
@@ -141,20 +170,22 @@ def build_achievers(compiled, goal) -> Achievers:
     g0 = goal[0] if goal else None
     empty = np.zeros(0, dtype=np.int32)
     return Achievers(ap, ai, dp, di, g0.pos if g0 is not None else empty,
-                     g0.neg if g0 is not None else empty)
+                     g0.neg if g0 is not None else empty, relaxed_levels(compiled))
 
 
 def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,
                         rate: float, fail: np.ndarray, final_facts: np.ndarray,
                         achievers: Achievers, fail_facts: np.ndarray | None = None,
-                        compiled=None) -> np.ndarray:
+                        compiled=None, explore: float = 0.2) -> np.ndarray:
     """Informed growth, for each chosen row of ``g``.
 
     ``fail`` (int32[n, 4]), ``final_facts`` and ``fail_facts`` (bool[n, F])
     are the fitness's findings for the rows of ``g``; ``compiled`` the
     task's arrays (to prefer achievers whose start facts hold where they are
     inserted).  If a step fails on a fact, a random achiever of that fact
-    (preferably one the step's agent can do and that applies there; else
+    (preferably one the step's agent can do and that applies there, then
+    the one of lowest relaxed level, see :func:`relaxed_levels`; with
+    probability ``explore`` any achiever; else
     another agent's, wrapped in agent genes so the failing agent's plan
     resumes after it) is inserted before it; a step failing a numeric
     condition (fuel, capacity) is moved to a random earlier place in its
@@ -179,7 +210,8 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
         np.ascontiguousarray(out[rows], dtype=np.int32), np.ascontiguousarray(fail[rows]),
         np.ascontiguousarray(final_facts[rows]), np.ascontiguousarray(ff[rows]), u,
         ach.add_ptr, ach.add_idx, ach.del_ptr, ach.del_idx, enc.action_agent, enc.action_task,
-        ach.goal_pos.astype(np.int32), ach.goal_neg.astype(np.int32), enc.n_agents, cpos, cneg)
+        ach.goal_pos.astype(np.int32), ach.goal_neg.astype(np.int32), enc.n_agents, cpos, cneg,
+        ach.level, explore)
     return out
 
 
