@@ -8,7 +8,7 @@ import pytest
 
 from planner.api import load
 from planner.errors import PlannerError
-from planner.plans.plan import Plan, PlanStep
+from planner.plans.plan import Plan
 from planner.plans.planfile import parse_plan, read_plan
 from planner.report.gantt import chart_rows, gantt, replay
 from tests.conftest import ROOT, instance

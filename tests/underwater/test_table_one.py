@@ -12,7 +12,6 @@ task j finds a resource of the vehicle taken at its start.
 from __future__ import annotations
 
 import itertools
-import os
 import subprocess
 import tempfile
 from pathlib import Path
