@@ -38,6 +38,7 @@ from planner.grounding.linear import (DURATION_KEY, TOTAL_TIME_KEY, Key, Lin, di
                                       linearize)
 from planner.grounding.normalize import (EMPTY, FALSE, TRUE, Conj, DNFTooLarge, NumCond,
                                          conjuncts, dnf, g_and, g_or, nnf)
+from planner.grounding.fixpoint import Rule, relaxed_fixpoint
 from planner.grounding.objects import ObjectTable, build_objects
 from planner.grounding.semantics import compare
 from planner.pddl import model as M
@@ -498,19 +499,21 @@ def _fast_effect(compiled, args, binding, ctx: _Context) -> _Eff:
     return eff
 
 
-def _bindings(s: _Schema, ctx: _Context, limits: GroundingLimits):
-    """Every binding of ``s``'s parameters that satisfies its static literals.
+def _static_domains(s: _Schema, ctx: _Context, limits: GroundingLimits):
+    """Each parameter's values and the static literals left to check, or None
+    when a ground static literal of ``s`` is false (it can never apply).
 
     Values for each parameter come from its type, filtered by the unary static
-    literals; a positive static literal whose other arguments are bound
-    supplies the values of the next parameter from an index (a join).
-    Raises before enumerating when the estimated count exceeds the limit.
+    literals and by the positive static literals it occurs in (a semi-join);
+    the literals over two or more parameters are returned as checks.  Raises
+    when the number of bindings these allow (an upper bound, estimated from a
+    join's fan-out) exceeds the limit, before anything is enumerated.
     """
     params = s.params
     n = len(params)
     pos_of = {p: i for i, p in enumerate(params)}
     domains = [list(ctx.objects.of_types(p.types)) for p in s.schema.parameters]
-    checks: list[list] = [[] for _ in range(n)]
+    checks: list[tuple[str, tuple, bool]] = []
     gens: list = [None] * n
 
     def spec(atom):
@@ -527,7 +530,7 @@ def _bindings(s: _Schema, ctx: _Context, limits: GroundingLimits):
             else:
                 value = (atom.predicate, args) in ctx.static_true
             if value != positive:
-                return
+                return None
             continue
         if atom.predicate != "=" and positive:
             # semi-join: each variable's values must occur at its positions
@@ -546,15 +549,15 @@ def _bindings(s: _Schema, ctx: _Context, limits: GroundingLimits):
                     keep.append(v)
             domains[depth] = keep
             continue
-        checks[depth].append((atom.predicate, sp, positive))
+        checks.append((atom.predicate, sp, positive))
         if positive and gens[depth] is None and atom.predicate != "=":
             free = next(j for j, (k, i) in enumerate(sp) if k == "v" and i == depth)
             bound = tuple(j for j, (k, i) in enumerate(sp) if not (k == "v" and i == depth))
-            gens[depth] = (atom.predicate, free, bound, tuple(sp[j] for j in bound))
+            gens[depth] = (atom.predicate, free, bound)
 
     # an upper bound: a parameter fed by a join has at most the index's
     # largest fan-out values per binding of the parameters before it
-    estimate = math.prod(min(len(d), ctx.fanout(*gens[i][:3])) if gens[i] else len(d)
+    estimate = math.prod(min(len(d), ctx.fanout(*gens[i])) if gens[i] else len(d)
                          for i, d in enumerate(domains))
     if estimate > limits.max_candidates_per_schema:
         raise GroundingError(
@@ -563,39 +566,70 @@ def _bindings(s: _Schema, ctx: _Context, limits: GroundingLimits):
             span=s.schema.span, context=s.context(),
             hint="raise GroundingLimits.max_candidates_per_schema, or add static "
                  "preconditions (types, static predicates) that restrict the parameters")
-    domain_sets = [set(d) for d in domains]
-    assign: list[str] = [""] * n
+    return domains, checks
+
+
+def _start_add_predicates(effects, timing: str = "start") -> set[str]:
+    """Predicates that an effect of the schema may add at its start."""
+    out: set[str] = set()
+    for e in effects:
+        if isinstance(e, M.AddEffect):
+            if timing == "start":
+                out.add(e.atom.predicate)
+        elif isinstance(e, (M.ConditionalEffect, M.ForallEffect)):
+            out |= _start_add_predicates(e.effects, timing)
+        elif isinstance(e, M.TimedEffect):
+            out |= _start_add_predicates((e.effect,), e.when)
+    return out
+
+
+def _rule(s: _Schema, ctx: _Context, limits: GroundingLimits) -> Rule | None:
+    """The schema as a rule of the reachability fixpoint (None: never applies).
+
+    The body is every positive top-level atom of its conditions over
+    parameters and constants.  An over-all or at-end atom that the schema may
+    add itself at its start stays out: the action need not wait for it.
+    """
+    found = _static_domains(s, ctx, limits)
+    if found is None:
+        return None
+    domains, checks = found
+    pos_of = {p: i for i, p in enumerate(s.params)}
+    self_added = _start_add_predicates(s.effects) if s.durative else set()
+    atoms: list[tuple[str, tuple]] = []
+    for when in ("start", "all", "end"):
+        for c in conjuncts(s.conditions[when]):
+            if not isinstance(c, M.Atom) or c.predicate == "=":
+                continue
+            dynamic = c.predicate in ctx.fluent_preds
+            if when != "start" and dynamic and c.predicate in self_added:
+                continue
+            sp = _spec(c.args, pos_of)
+            if sp is not None and (c.predicate, sp) not in atoms:
+                atoms.append((c.predicate, sp))
+    covered = {x for _, sp in atoms for x in sp if x.__class__ is int}
+    # negative static literals and (in)equalities; positive ones are body atoms
+    tests = [(pred, tuple(x if k == "v" else x for k, x in sp),
+              tuple(k == "v" for k, _ in sp), positive)
+             for pred, sp, positive in checks if pred == "=" or not positive]
     static_true = ctx.static_true
 
-    def ok(depth: int) -> bool:
-        for pred, sp, positive in checks[depth]:
-            args = tuple(assign[x] if k == "v" else x for k, x in sp)
+    def accept(args: tuple[str, ...]) -> bool:
+        for pred, sp, is_var, positive in tests:
+            vals = tuple([args[x] if v else x for x, v in zip(sp, is_var)])
             if pred == "=":
-                value = len(args) == 2 and args[0] == args[1]
+                value = len(vals) == 2 and vals[0] == vals[1]
             else:
-                value = (pred, args) in static_true
+                value = (pred, vals) in static_true
             if value != positive:
                 return False
         return True
 
-    def rec(depth: int):
-        if depth == n:
-            yield tuple(assign)
-            return
-        gen = gens[depth]
-        if gen is None:
-            candidates = domains[depth]
-        else:
-            pred, free, bound, bspec = gen
-            values = tuple(assign[x] if k == "v" else x for k, x in bspec)
-            dset = domain_sets[depth]
-            candidates = [v for v in ctx.lookup(pred, free, bound, values) if v in dset]
-        for v in candidates:
-            assign[depth] = v
-            if ok(depth):
-                yield from rec(depth + 1)
-
-    yield from rec(0)
+    return Rule(atoms=tuple(atoms),
+                dynamic=tuple(p in ctx.fluent_preds for p, _ in atoms),
+                domains=tuple(frozenset(d) for d in domains),
+                free=tuple((i, tuple(d)) for i, d in enumerate(domains) if i not in covered),
+                accept=accept if tests else None)
 
 
 @dataclass
@@ -613,99 +647,99 @@ class _Cand:
     duration: tuple  # ((op, Lin), ...)
 
 
-def ground_schema(s: _Schema, ctx: _Context, limits: GroundingLimits,
-                  budget: int) -> list[_Cand]:
-    """The candidate ground actions of one schema (at most ``budget``)."""
-    out: list[_Cand] = []
-    dlimit = limits.max_dnf_terms
-    names = s.params
-    fast_conditions, fast_effects = s.fast_conditions, s.fast_effects
-    try:
-        for args in _bindings(s, ctx, limits):
-            binding = dict(zip(names, args))
-            alts = []
-            for when in ("start", "all", "end"):
-                if fast_conditions is not None:
-                    d = _fast_conj(fast_conditions[when], args, binding, ctx)
-                else:
-                    g = instantiate(s.residual[when], binding, ctx)
-                    d = dnf(g, dlimit) if g != TRUE else [EMPTY]
-                if not d:
-                    break
-                alts.append(d)
-            else:
-                if fast_effects is not None:
-                    start_eff = _fast_effect(fast_effects["start"], args, binding, ctx)
-                    end_eff = _fast_effect(fast_effects["end"], args, binding, ctx)
-                else:
-                    leaves: dict[str, list] = {"start": [], "end": []}
-                    _ground_effects(s.effects, binding, ctx, "start", (), leaves, dlimit)
-                    start_eff = _collect(leaves["start"], dlimit)
-                    end_eff = _collect(leaves["end"], dlimit)
-                resolve = _resolver(binding)
-                duration = tuple((dc.op, linearize(dc.value, resolve, ctx.static_value))
-                                 for dc in s.duration)
-                for a, b, c in itertools.product(*alts):
-                    out.append(_Cand(s.index, s.name, args, a, b, c, start_eff, end_eff,
-                                     duration))
-                if len(out) > budget:
-                    raise GroundingError(
-                        f"schema '{s.name}' grounds into more than {budget:,} actions "
-                        f"(limit max_actions={limits.max_actions:,})",
-                        span=s.schema.span, context=s.context(),
-                        hint="raise GroundingLimits.max_actions")
-    except DNFTooLarge as exc:
-        raise GroundingError(
-            f"the condition of schema '{s.name}' expands into at least {exc.size:,} disjuncts, "
-            f"more than the limit of {limits.max_dnf_terms:,}",
-            span=s.schema.span, context=s.context(),
-            hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction") from None
-    except GroundingError as exc:
-        if not exc.context:
-            exc.context = s.context()
-        raise
-    return out
+def ground_binding(s: _Schema, args: tuple[str, ...], ctx: _Context,
+                   limits: GroundingLimits) -> list[_Cand]:
+    """The candidate ground actions (variants) of one binding of ``s``.
 
-
-# ============================================================== reachability
-def _reachable(cands: list[_Cand], init: frozenset[Key]) -> tuple[list[bool], set[Key]]:
-    """Relaxed reachability: which candidates can fire, which facts can hold.
-
-    Delete effects, negative and numeric conditions are ignored, so this is
-    an over-approximation: nothing that could happen is pruned.  The over-all
-    and at-end conditions an action achieves itself at its start are not
-    required before it starts.
+    The binding must satisfy the schema's static join literals (they are not
+    checked again here).  Raises :class:`DNFTooLarge` for a condition whose
+    DNF is too large; the caller names the schema.
     """
-    reached: set[Key] = set(init)
-    waiting: dict[Key, list[int]] = {}
-    missing = [0] * len(cands)
-    fired = [False] * len(cands)
-    queue: list[int] = []
-    for i, c in enumerate(cands):
-        pre = set(c.start.pos)
-        if c.overall.pos or c.end.pos:
-            pre |= (c.overall.pos | c.end.pos) - set(c.start_effect.add)
-        need = [f for f in pre if f not in reached]
-        missing[i] = len(need)
-        if not need:
-            queue.append(i)
-        for f in need:
-            waiting.setdefault(f, []).append(i)
-    while queue:
-        i = queue.pop()
-        if fired[i]:
-            continue
-        fired[i] = True
-        c = cands[i]
-        for eff in (c.start_effect, c.end_effect):
-            for f in eff.adds_all():
-                if f not in reached:
-                    reached.add(f)
-                    for j in waiting.pop(f, ()):
-                        missing[j] -= 1
-                        if missing[j] == 0:
-                            queue.append(j)
-    return fired, reached
+    dlimit = limits.max_dnf_terms
+    binding = dict(zip(s.params, args))
+    fast_conditions, fast_effects = s.fast_conditions, s.fast_effects
+    alts = []
+    for when in ("start", "all", "end"):
+        if fast_conditions is not None:
+            d = _fast_conj(fast_conditions[when], args, binding, ctx)
+        else:
+            g = instantiate(s.residual[when], binding, ctx)
+            d = dnf(g, dlimit) if g != TRUE else [EMPTY]
+        if not d:
+            return []
+        alts.append(d)
+    if fast_effects is not None:
+        start_eff = _fast_effect(fast_effects["start"], args, binding, ctx)
+        end_eff = _fast_effect(fast_effects["end"], args, binding, ctx)
+    else:
+        leaves: dict[str, list] = {"start": [], "end": []}
+        _ground_effects(s.effects, binding, ctx, "start", (), leaves, dlimit)
+        start_eff = _collect(leaves["start"], dlimit)
+        end_eff = _collect(leaves["end"], dlimit)
+    resolve = _resolver(binding)
+    duration = tuple((dc.op, linearize(dc.value, resolve, ctx.static_value))
+                     for dc in s.duration)
+    return [_Cand(s.index, s.name, args, a, b, c, start_eff, end_eff, duration)
+            for a, b, c in itertools.product(*alts)]
+
+
+def _relaxed_pre(c: _Cand) -> list[Key]:
+    """The facts that must be reached before ``c`` can fire, sorted.
+
+    Deletes, negative and numeric conditions are ignored (an
+    over-approximation); the over-all and at-end conditions an action
+    achieves itself at its start are not required before it starts.
+    """
+    pre = set(c.start.pos)
+    if c.overall.pos or c.end.pos:
+        pre |= (c.overall.pos | c.end.pos) - set(c.start_effect.add)
+    return sorted(pre)
+
+
+def _ground_reachable(schemas: list[_Schema], ctx: _Context,
+                      limits: GroundingLimits) -> tuple[list[_Cand], set[Key]]:
+    """The candidates that can fire and the facts that can hold (relaxed).
+
+    Grounding is driven by reachability (see :mod:`fixpoint`): a binding is
+    built only once its positive precondition facts are all reached.
+    """
+    rules = [_rule(s, ctx, limits) for s in schemas]
+    built = [0] * len(schemas)
+    total = [0]
+
+    def produce(si: int, args: tuple[str, ...]) -> list:
+        s = schemas[si]
+        try:
+            cands = ground_binding(s, args, ctx, limits)
+        except DNFTooLarge as exc:
+            raise GroundingError(
+                f"the condition of schema '{s.name}' expands into at least {exc.size:,} "
+                f"disjuncts, more than the limit of {limits.max_dnf_terms:,}",
+                span=s.schema.span, context=s.context(),
+                hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction"
+            ) from None
+        except GroundingError as exc:
+            if not exc.context:
+                exc.context = s.context()
+            raise
+        built[si] += len(cands)
+        total[0] += len(cands)
+        if total[0] > limits.max_actions:
+            # the schema with the most candidates so far (first in domain order)
+            worst = schemas[max(range(len(schemas)), key=lambda i: (built[i], -i))]
+            raise GroundingError(
+                f"grounding makes more than {limits.max_actions:,} actions, "
+                f"{built[worst.index]:,} of them from schema '{worst.name}' "
+                f"(limit max_actions={limits.max_actions:,})",
+                span=worst.schema.span, context=worst.context(),
+                hint="raise GroundingLimits.max_actions")
+        return [(c, _relaxed_pre(c), list(c.start_effect.adds_all())
+                 + list(c.end_effect.adds_all())) for c in cands]
+
+    cands, fired, reached = relaxed_fixpoint(
+        rules, [len(s.params) for s in schemas], sorted(ctx.static_true),
+        ctx.init_facts, produce)
+    return [c for c, f in zip(cands, fired) if f], reached
 
 
 # ================================================================ numbering
@@ -833,12 +867,7 @@ def ground(domain: M.Domain, problem: M.Problem,
     limits = limits or GroundingLimits()
     ctx = build_context(domain, problem)
     schemas = [prepare_schema(i, s, ctx) for i, s in enumerate(domain.actions)]
-    cands: list[_Cand] = []
-    for s in schemas:
-        cands.extend(ground_schema(s, ctx, limits, limits.max_actions - len(cands)))
-
-    fired, reached = _reachable(cands, ctx.init_facts)
-    kept = [c for c, f in zip(cands, fired) if f]
+    kept, reached = _ground_reachable(schemas, ctx, limits)
     kept.sort(key=lambda c: (c.name, c.args))  # stable: variants keep their order
 
     # the goal, with its facts kept even when unreachable
