@@ -184,6 +184,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
     ev = outcome.evolution
     if outcome.solved and args.output:
         write_plan(ev.plan, args.output)
+    if outcome.solved and args.gantt:
+        from planner.report import gantt
+
+        gantt(loaded.task, ev.plan, args.gantt, energy_fluent=config.energy_fluent,
+              agent_type=config.agent_type, title=f"{loaded.task.problem_name}: genetic planner")
     if args.json:
         _print_json(_solve_json(outcome, loaded))
     else:
@@ -205,6 +210,22 @@ def cmd_solve(args: argparse.Namespace) -> int:
             for line in _faults(outcome):
                 print("; " + line)
     return EXIT_OK if outcome.solved else EXIT_NEGATIVE
+
+
+def cmd_gantt(args: argparse.Namespace) -> int:
+    from planner import api
+    from planner.plans.planfile import read_plan
+    from planner.report import gantt
+
+    loaded = api.load(args.domain, args.problem)
+    plan = read_plan(args.plan)
+    result = loaded.validate(plan)
+    if not result.valid:
+        print(f"warning: the plan is not valid: {result.message}", file=sys.stderr)
+    path = gantt(loaded.task, plan, args.output, energy_fluent=args.energy_fluent,
+                 agent_type=args.agent_type, title=args.title)
+    print(f"wrote {path}")
+    return EXIT_OK
 
 
 # ------------------------------------------------------------------ parser
@@ -263,9 +284,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--energy-fluent", help="numeric function whose decrease is energy (eq. 3)")
     p.add_argument("--epsilon", type=float,
                    help="separation of interfering happenings in the schedule (default 0.01)")
+    p.add_argument("--gantt", metavar="FILE", help="draw the plan's Gantt chart (.png or .svg)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser("gantt", help="draw a plan's Gantt chart with battery levels")
+    _add_files(p, plan=True)
+    p.add_argument("-o", "--output", required=True, help="the chart file (.png or .svg)")
+    p.add_argument("--agent-type", help="the type whose objects are the agents (default inferred)")
+    p.add_argument("--energy-fluent", help="the per-agent energy fluent (default: battery, energy, "
+                                           "fuel or charge when the task has one)")
+    p.add_argument("--title", help="the chart's title")
+    p.set_defaults(func=cmd_gantt)
 
     return parser
 

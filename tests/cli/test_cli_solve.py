@@ -63,3 +63,19 @@ def test_bad_options_and_bad_files_exit_2(capsys, tmp_path: Path):
     assert code == 2 and "population" in err
     code, _, err = run(capsys, "solve", BW_DOMAIN, str(tmp_path / "missing.pddl"))
     assert code == 2 and "missing.pddl" in err
+
+
+def test_gantt_command_and_solve_gantt_write_pictures(capsys, tmp_path: Path):
+    domain = str(ROOT / "domains" / "underwater.pddl")
+    problem = str(ROOT / "problems" / "underwater" / "case-study.pddl")
+    plan = str(ROOT / "problems" / "underwater" / "case-study.plan")
+    chart = tmp_path / "case.png"
+    code, out, _ = run(capsys, "gantt", domain, problem, plan, "-o", str(chart))
+    assert code == 0 and chart.read_bytes().startswith(b"\x89PNG")
+    d, p = instance("satellite-time-simple", 1)
+    chart = tmp_path / "sat.svg"
+    code, _, _ = run(capsys, "solve", str(d), str(p), "--generations", "150",
+                     "--gantt", str(chart))
+    assert code == 0 and b"<svg" in chart.read_bytes()[:400]
+    code, _, err = run(capsys, "gantt", domain, problem, plan, "-o", str(tmp_path / "x.gif"))
+    assert code == 2 and ".gif" in err
