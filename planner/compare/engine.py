@@ -1,0 +1,207 @@
+"""The genetic planner as a unified-planning engine.
+
+Once registered, a unified-planning user calls it like any other planner::
+
+    >>> from planner.compare.engine import register
+    >>> register()                                   # doctest: +SKIP
+    >>> from unified_planning.shortcuts import OneshotPlanner
+    >>> with OneshotPlanner(name="genetic", params={"seed": 1}) as p:   # doctest: +SKIP
+    ...     result = p.solve(problem, timeout=10)
+
+unified-planning 1.3 discovers engines only from its built-in table, from
+``Factory.add_engine`` and from an ``up.ini`` file (section
+``[engine genetic]`` with ``module_name: planner.compare.engine`` and
+``class_name: GeneticPlanner``); it reads no package entry points.
+:func:`register` is the one-line call.
+
+How a problem is solved: it is written to PDDL with UP's ``PDDLWriter`` in a
+temporary folder, parsed, grounded and searched by the project's own
+pipeline (the same one ``planner solve`` runs), the best plan is checked by
+the project's validator, and its steps are mapped back to the UP problem's
+actions and objects through the writer's names (``get_item_named``), since
+the writer renames what is not a valid PDDL name.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+import warnings
+from pathlib import Path
+from typing import IO, Any, Callable, Optional
+
+import unified_planning as up
+from unified_planning.engines import Engine, LogLevel, LogMessage, PlanGenerationResult
+from unified_planning.engines import PlanGenerationResultStatus as Status
+from unified_planning.engines.mixins import OneshotPlannerMixin
+from unified_planning.model import ProblemKind
+
+from planner.compare.convert import plan_to_up
+from planner.errors import PlannerError, UnsupportedRequirementError
+
+ENGINE_NAME = "genetic"
+
+#: features of UP's ProblemKind the pipeline handles (checked by the tests
+#: against our parser and grounder).  Left out on purpose: object fluents,
+#: timed effects/goals (timed initial literals), intermediate conditions,
+#: processes/events, self-overlap, trajectory constraints, oversubscription,
+#: hierarchical and multi-agent problem classes.  Numeric expressions must
+#: be linear (a product needs a constant or static side): a problem of the
+#: GENERAL_NUMERIC_PLANNING kind that is not is refused when grounded, with
+#: status UNSUPPORTED_PROBLEM.
+SUPPORTED_FEATURES: dict[str, tuple[str, ...]] = {
+    "PROBLEM_CLASS": ("ACTION_BASED",),
+    "PROBLEM_TYPE": ("SIMPLE_NUMERIC_PLANNING", "GENERAL_NUMERIC_PLANNING"),
+    "TIME": ("CONTINUOUS_TIME", "DURATION_INEQUALITIES"),
+    "EXPRESSION_DURATION": ("STATIC_FLUENTS_IN_DURATIONS", "FLUENTS_IN_DURATIONS",
+                            "INT_TYPE_DURATIONS", "REAL_TYPE_DURATIONS"),
+    "CONDITIONS_KIND": ("NEGATIVE_CONDITIONS", "DISJUNCTIVE_CONDITIONS", "EQUALITIES",
+                        "EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS"),
+    "EFFECTS_KIND": ("CONDITIONAL_EFFECTS", "INCREASE_EFFECTS", "DECREASE_EFFECTS",
+                     "STATIC_FLUENTS_IN_NUMERIC_ASSIGNMENTS", "FLUENTS_IN_NUMERIC_ASSIGNMENTS",
+                     "FORALL_EFFECTS"),
+    "TYPING": ("FLAT_TYPING", "HIERARCHICAL_TYPING"),
+    "FLUENTS_TYPE": ("INT_FLUENTS", "REAL_FLUENTS"),
+    "QUALITY_METRICS": ("ACTIONS_COST", "FINAL_VALUE", "MAKESPAN", "PLAN_LENGTH"),
+    "ACTIONS_COST_KIND": ("STATIC_FLUENTS_IN_ACTIONS_COST", "FLUENTS_IN_ACTIONS_COST",
+                          "INT_NUMBERS_IN_ACTIONS_COST", "REAL_NUMBERS_IN_ACTIONS_COST"),
+    "INITIAL_STATE": ("UNDEFINED_INITIAL_NUMERIC",),
+}
+
+
+def _supported_kind() -> ProblemKind:
+    kind = ProblemKind(version=2)
+    for group, features in SUPPORTED_FEATURES.items():
+        setter = getattr(kind, "set_" + group.lower())
+        for f in features:
+            setter(f)
+    return kind
+
+
+_KIND = _supported_kind()
+
+
+def unsupported_features(problem_kind: ProblemKind, supported: ProblemKind) -> list[str]:
+    """The features of ``problem_kind`` that ``supported`` lacks, sorted."""
+    return sorted(set(problem_kind.features) - set(supported.features))
+
+
+class GeneticPlanner(Engine, OneshotPlannerMixin):
+    """The project's genetic planner behind UP's OneshotPlanner interface.
+
+    Parameters (``OneshotPlanner(name="genetic", params={...})``)
+    ----------
+    seed: int, the random seed (default 0): the same seed gives the same plan.
+    Any other key is a field of :class:`planner.ga.GAConfig` (``population``,
+    ``generations``, ``objective``, ``patience``, ...).  ``solve(timeout=S)``
+    sets ``GAConfig.time_limit`` to what is left of ``S`` after grounding.
+    """
+
+    def __init__(self, seed: int = 0, **options: Any) -> None:
+        Engine.__init__(self)
+        OneshotPlannerMixin.__init__(self)
+        from planner.ga import GAConfig
+
+        unknown = sorted(set(options) - set(GAConfig.field_names()))
+        if unknown:
+            raise up.exceptions.UPUsageError(
+                f"unknown parameter(s) {', '.join(unknown)} for the genetic planner; "
+                f"known: seed, {', '.join(GAConfig.field_names())}")
+        self._seed = int(seed)
+        self._config = GAConfig(**options)
+
+    @property
+    def name(self) -> str:
+        return ENGINE_NAME
+
+    @staticmethod
+    def supported_kind() -> ProblemKind:
+        return _KIND
+
+    @staticmethod
+    def supports(problem_kind: ProblemKind) -> bool:
+        return problem_kind <= _KIND
+
+    def _solve(self, problem: "up.model.AbstractProblem",
+               heuristic: Optional[Callable[["up.model.state.State"], Optional[float]]] = None,
+               timeout: Optional[float] = None,
+               output_stream: Optional[IO[str]] = None) -> PlanGenerationResult:
+        if heuristic is not None:
+            warnings.warn("the genetic planner does not use a heuristic; ignored", UserWarning)
+        if output_stream is not None:
+            warnings.warn("the genetic planner writes no output stream; ignored", UserWarning)
+        started = time.monotonic()
+        from unified_planning.io import PDDLWriter
+
+        from planner import api
+
+        writer = PDDLWriter(problem)
+        with tempfile.TemporaryDirectory(prefix="genetic-up-") as tmp:
+            dom, prob = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
+            writer.write_domain(str(dom))
+            writer.write_problem(str(prob))
+            try:
+                loaded = api.load(dom, prob)
+            except UnsupportedRequirementError as err:
+                return self._result(Status.UNSUPPORTED_PROBLEM, str(err))
+            except PlannerError as err:
+                # the grounder's refusals (non-linear expressions, limits)
+                return self._result(Status.UNSUPPORTED_PROBLEM, err.render())
+        config = self._config
+        if timeout is not None:
+            left = float(timeout) - (time.monotonic() - started)
+            if left <= 0:
+                return self._result(Status.TIMEOUT, "the time ran out while grounding")
+            limit = left if config.time_limit is None else min(left, config.time_limit)
+            config = config.with_(time_limit=limit)
+        outcome = api.solve(loaded, config, seed=self._seed)
+        ev = outcome.evolution
+        metrics = {"generations": str(ev.generations), "evaluations": str(ev.evaluations),
+                   "cost": repr(ev.cost), "seconds": f"{time.monotonic() - started:.3f}",
+                   "stop_reason": ev.stop_reason}
+        if not outcome.solved:
+            status = Status.TIMEOUT if ev.stop_reason == "time limit" else \
+                Status.UNSOLVABLE_INCOMPLETELY
+            return self._result(status, f"no valid plan found: {outcome.validation.message}",
+                                metrics)
+        up_plan = plan_to_up(outcome.plan, _lookup(writer, problem), problem)
+        return PlanGenerationResult(Status.SOLVED_SATISFICING, up_plan, self.name,
+                                    metrics=metrics)
+
+    def _result(self, status: Status, message: str,
+                metrics: dict[str, str] | None = None) -> PlanGenerationResult:
+        return PlanGenerationResult(status, None, self.name, metrics=metrics,
+                                    log_messages=[LogMessage(LogLevel.INFO, message)])
+
+
+def _lookup(writer: Any, problem: Any) -> Callable[[str], Any]:
+    """Name -> UP action or object, for the lower-case names of our plans.
+
+    The writer's own ``get_item_named`` answers for the names it wrote; our
+    parser lowercases names, so a mixed-case name is found through
+    ``get_pddl_name`` of every action and object instead.
+    """
+    lower: dict[str, Any] = {}
+    for item in list(problem.actions) + list(problem.all_objects):
+        try:
+            lower[writer.get_pddl_name(item).lower()] = item
+        except up.exceptions.UPException:
+            continue
+
+    def lookup(name: str) -> Any:
+        try:
+            return writer.get_item_named(name)
+        except up.exceptions.UPException:
+            return lower[name]
+
+    return lookup
+
+
+def register(environment: Any = None) -> None:
+    """Make ``OneshotPlanner(name="genetic")`` available in a UP environment.
+
+    ``environment`` defaults to UP's global one.  Calling it twice is harmless.
+    """
+    env = environment if environment is not None else up.environment.get_environment()
+    if ENGINE_NAME not in env.factory.engines:
+        env.factory.add_engine(ENGINE_NAME, __name__, "GeneticPlanner")

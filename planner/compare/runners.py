@@ -1,0 +1,308 @@
+"""Running one planner on one pair of files, in its own process, with a time limit.
+
+Every run is a child process (``python -m planner.compare.runners``) in its
+own session: a planner that hangs is killed with its whole process group
+(Fast Downward, ENHSP and LPG run further programs) when the time limit and
+a start-up allowance have passed, and one that crashes takes only its child
+down.  The child reads the files (UP's ``PDDLReader`` for the UP engines,
+:mod:`planner.api` for the genetic planner), solves, converts the plan to
+the project's :class:`~planner.plans.plan.Plan` and writes a JSON report to
+a file the parent named; the parent never imports unified-planning.
+
+Planner names: ``genetic`` (this project), the unified-planning engines of
+:data:`ENGINES`, or ``module:function``, a callable
+``function(domain, problem, time_limit, seed) -> dict`` (keys of the JSON
+report, see :func:`_child_report`) imported in the child: a hook for
+planners of one's own, and for tests.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from enum import Enum
+from pathlib import Path
+from typing import Any
+
+from planner.plans.plan import Plan, PlanStep
+
+GENETIC = "genetic"
+
+#: planner name -> (UP engine name, Python module that provides it)
+ENGINES: dict[str, tuple[str, str]] = {
+    "fast-downward": ("fast-downward", "up_fast_downward"),
+    "pyperplan": ("pyperplan", "up_pyperplan"),
+    "aries": ("aries", "up_aries"),
+    "tamer": ("tamer", "up_tamer"),
+    "enhsp": ("enhsp", "up_enhsp"),
+    "lpg": ("lpg", "up_lpg"),
+}
+
+#: every planner ``--planners`` knows by name, in table order
+KNOWN_PLANNERS: tuple[str, ...] = (GENETIC,) + tuple(ENGINES)
+
+#: seconds allowed beyond the time limit for starting the child (imports, JIT)
+STARTUP_GRACE = 10.0
+
+
+class RunStatus(str, Enum):
+    """The outcome of one run, as the table shows it."""
+
+    SOLVED = "solved"
+    UNSOLVED = "unsolved"
+    TIMEOUT = "timeout"
+    ERROR = "error"
+    NOT_INSTALLED = "not installed"
+    UNSUPPORTED = "unsupported"
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """One planner's answer before it is validated.
+
+    ``seconds`` is the time the planner took to solve (reading the files
+    excluded); ``reason`` says why a run is not ``solved`` (or carries a
+    remark); ``plan`` is the plan it returned, if any.
+    """
+
+    planner: str
+    status: RunStatus
+    seconds: float | None = None
+    plan: Plan | None = None
+    reason: str = ""
+
+    def __post_init__(self) -> None:
+        if self.status is RunStatus.SOLVED and self.plan is None:
+            raise ValueError("a solved run needs a plan")
+
+
+def missing_requirement(planner: str) -> str | None:
+    """Why ``planner`` cannot run here (not installed), or None when it can."""
+    if planner == GENETIC or ":" in planner:
+        return None
+    if planner not in ENGINES:
+        return f"unknown planner; known: {', '.join(KNOWN_PLANNERS)}"
+    _, module = ENGINES[planner]
+    if importlib.util.find_spec(module) is None:
+        return f"Python package {module.replace('_', '-')} is not installed"
+    if planner == "enhsp" and shutil.which("java") is None:
+        return "ENHSP needs Java, which is not on the PATH"
+    return None
+
+
+def installed_planners() -> list[str]:
+    """The known planners that can run on this machine, genetic first."""
+    return [p for p in KNOWN_PLANNERS if missing_requirement(p) is None]
+
+
+def parse_planners(text: str | None) -> list[str]:
+    """The ``--planners`` list: comma-separated names; None -> the installed ones."""
+    if not text:
+        return installed_planners()
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    return list(dict.fromkeys(names))
+
+
+# ------------------------------------------------------------------ parent
+def _plan_from_json(data: dict[str, Any] | None) -> Plan | None:
+    if not data:
+        return None
+    steps = tuple(PlanStep(s["name"], tuple(s["args"]), start=s.get("start"),
+                           duration=s.get("duration")) for s in data["steps"])
+    return Plan(steps, temporal=bool(data["temporal"]))
+
+
+def _tail(path: Path, lines: int = 3) -> str:
+    try:
+        text = path.read_text(errors="replace").strip().splitlines()
+    except OSError:
+        return ""
+    return " | ".join(t.strip() for t in text[-lines:])
+
+
+def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.PathLike[str],
+                *, time_limit: float, seed: int = 0,
+                grace: float = STARTUP_GRACE) -> RunResult:
+    """Run one planner on one problem in a child process; never raises for its faults.
+
+    Parameters
+    ----------
+    planner:
+        A name of :data:`KNOWN_PLANNERS` or ``module:function``.
+    time_limit:
+        Seconds the planner may search (passed to it as its timeout); the
+        child is killed, with every process it started, at
+        ``time_limit + grace`` seconds of wall time and the run is a timeout.
+    seed:
+        For the genetic planner (the UP engines take none).
+    """
+    why = missing_requirement(planner)
+    if why is not None:
+        status = RunStatus.ERROR if why.startswith("unknown") else RunStatus.NOT_INSTALLED
+        return RunResult(planner, status, reason=why)
+    with tempfile.TemporaryDirectory(prefix="planner-run-") as tmp:
+        report = Path(tmp) / "report.json"
+        err_path = Path(tmp) / "stderr.txt"
+        cmd = [sys.executable, "-m", "planner.compare.runners", planner, str(domain),
+               str(problem), repr(float(time_limit)), str(int(seed)), str(report)]
+        env = dict(os.environ)
+        cwd = os.getcwd()  # keep module:function planners importable from here
+        env["PYTHONPATH"] = cwd + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        t0 = time.monotonic()
+        with open(err_path, "w") as err, open(os.devnull, "w") as out:
+            proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=env,
+                                    start_new_session=True)
+            try:
+                code = proc.wait(timeout=time_limit + grace)
+            except subprocess.TimeoutExpired:
+                _kill_group(proc)
+                return RunResult(planner, RunStatus.TIMEOUT, seconds=float(time_limit),
+                                 reason=f"killed after {time.monotonic() - t0:.1f} s "
+                                        f"(time limit {time_limit:g} s)")
+            finally:
+                _kill_group(proc)  # children left behind by a planner that exited
+        if not report.is_file():
+            tail = _tail(err_path)
+            return RunResult(planner, RunStatus.ERROR,
+                             reason=f"the planner process exited with code {code}"
+                                    + (f": {tail}" if tail else ""))
+        data = json.loads(report.read_text())
+    plan = _plan_from_json(data.get("plan"))
+    status = RunStatus(data["status"])
+    if status is RunStatus.SOLVED and plan is None:
+        status = RunStatus.ERROR
+        data["reason"] = "reported solved but returned no plan"
+    return RunResult(planner, status, seconds=data.get("seconds"), plan=plan,
+                     reason=data.get("reason", ""))
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass
+    proc.wait()
+
+
+# ------------------------------------------------------------------- child
+def _plan_json(plan: Plan | None) -> dict[str, Any] | None:
+    if plan is None:
+        return None
+    return {"temporal": plan.temporal,
+            "steps": [{"name": s.name, "args": list(s.args), "start": s.start,
+                       "duration": s.duration} for s in plan.steps]}
+
+
+def _child_report(status: RunStatus, seconds: float | None = None, plan: Plan | None = None,
+                  reason: str = "") -> dict[str, Any]:
+    return {"status": status.value, "seconds": seconds, "plan": _plan_json(plan),
+            "reason": reason}
+
+
+def _run_genetic(domain: str, problem: str, time_limit: float, seed: int) -> dict[str, Any]:
+    from planner import api
+    from planner.errors import PlannerError, UnsupportedRequirementError
+    from planner.ga import GAConfig
+
+    try:
+        loaded = api.load(domain, problem)
+    except UnsupportedRequirementError as err:
+        return _child_report(RunStatus.UNSUPPORTED, reason=err.render())
+    except PlannerError as err:
+        return _child_report(RunStatus.ERROR, reason=err.render())
+    t0 = time.monotonic()
+    outcome = api.solve(loaded, GAConfig(time_limit=time_limit), seed=seed)
+    seconds = time.monotonic() - t0
+    ev = outcome.evolution
+    note = f"{ev.generations} generations, stopped by {ev.stop_reason}"
+    if outcome.solved:
+        return _child_report(RunStatus.SOLVED, seconds, outcome.plan, note)
+    return _child_report(RunStatus.UNSOLVED, seconds, None,
+                         f"{note}; best plan: {outcome.validation.message}")
+
+
+_UP_STATUS = {
+    "SOLVED_SATISFICING": RunStatus.SOLVED, "SOLVED_OPTIMALLY": RunStatus.SOLVED,
+    "UNSOLVABLE_PROVEN": RunStatus.UNSOLVED, "UNSOLVABLE_INCOMPLETELY": RunStatus.UNSOLVED,
+    "TIMEOUT": RunStatus.TIMEOUT, "MEMOUT": RunStatus.ERROR,
+    "INTERNAL_ERROR": RunStatus.ERROR, "UNSUPPORTED_PROBLEM": RunStatus.UNSUPPORTED,
+}
+
+
+def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> dict[str, Any]:
+    import warnings
+
+    import unified_planning as up
+    from unified_planning.io import PDDLReader
+    from unified_planning.shortcuts import OneshotPlanner
+
+    from planner.compare.convert import plan_from_up
+    from planner.compare.engine import unsupported_features
+
+    warnings.simplefilter("ignore")  # "X does not support timeout" and the like
+    env = up.environment.get_environment()
+    env.credits_stream = None
+    engine_name, _ = ENGINES[planner]
+    try:
+        up_problem = PDDLReader(env).parse_problem(domain, problem)
+    except Exception as exc:  # UP's reader raises builtin errors for what it cannot read
+        return _child_report(RunStatus.ERROR, reason=f"unified-planning cannot read the files: "
+                                                     f"{type(exc).__name__}: {exc}")
+    engine_cls = env.factory.engine(engine_name)
+    if not engine_cls.supports(up_problem.kind):
+        missing = unsupported_features(up_problem.kind, engine_cls.supported_kind())
+        return _child_report(RunStatus.UNSUPPORTED,
+                             reason="problem kind: " + (", ".join(missing).lower() or "?"))
+    t0 = time.monotonic()
+    with OneshotPlanner(name=engine_name) as engine:
+        result = engine.solve(up_problem, timeout=time_limit)
+    seconds = time.monotonic() - t0
+    status = _UP_STATUS.get(result.status.name, RunStatus.ERROR)
+    reason = "" if status is RunStatus.SOLVED else result.status.name.lower()
+    if status is not RunStatus.SOLVED and result.log_messages:
+        reason += ": " + " ".join(m.message for m in result.log_messages)[-300:]
+    plan = None
+    if status is RunStatus.SOLVED:
+        try:
+            plan = plan_from_up(result.plan)
+        except TypeError as exc:
+            return _child_report(RunStatus.ERROR, seconds, reason=str(exc))
+    return _child_report(status, seconds, plan, reason)
+
+
+def _run_callable(spec: str, domain: str, problem: str, time_limit: float,
+                  seed: int) -> dict[str, Any]:
+    module_name, _, func_name = spec.partition(":")
+    func = getattr(importlib.import_module(module_name), func_name)
+    return dict(func(domain, problem, time_limit, seed))
+
+
+def _child(argv: list[str]) -> int:
+    planner, domain, problem, limit, seed, report_path = argv
+    time_limit = float(limit)
+    try:
+        if planner == GENETIC:
+            report = _run_genetic(domain, problem, time_limit, int(seed))
+        elif ":" in planner:
+            report = _run_callable(planner, domain, problem, time_limit, int(seed))
+        else:
+            report = _run_engine(planner, domain, problem, time_limit)
+    except Exception as exc:  # one planner's crash is a row of the table, not a traceback
+        report = _child_report(RunStatus.ERROR, reason=f"{type(exc).__name__}: {exc}"[:500])
+    tmp = report_path + ".tmp"
+    with open(tmp, "w") as fh:
+        json.dump(report, fh)
+    os.replace(tmp, report_path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(_child(sys.argv[1:]))
