@@ -101,3 +101,30 @@ def test_benchmark_instance_1_is_solved_and_val_accepts_the_plan(domain, val):
     assert validate(task, res.plan).valid
     verdict = val(d, p, format_plan(res.plan))
     assert verdict.valid, verdict.output
+
+
+def test_config_invariants_fire():
+    with pytest.raises(ValueError, match="elite"):
+        GAConfig(population=10, elite=10)
+    with pytest.raises(ValueError, match="mutation_start"):
+        GAConfig(mutation_start=1.5)
+    with pytest.raises(ValueError, match="objective"):
+        GAConfig(objective="speed")
+    cfg = GAConfig(generations=11, mutation_start=0.0, mutation_end=0.1)
+    assert cfg.mutation_rate(0) == 0.0 and cfg.mutation_rate(10) == pytest.approx(0.1)
+    assert cfg.mutation_rate(5) == pytest.approx(0.05)
+    assert GAConfig.paper().operators == "paper" and GAConfig.paper().restart_after is None
+
+
+def test_fitness_makespan_agrees_with_the_schedule():
+    from planner.ga import evaluate, prepare
+    from planner.plans.schedule import parallel_layers
+    for task, cfg in ((rover_task(), GAConfig()), (robots_task(), GAConfig(agent_type="robot"))):
+        res = evolve(task, cfg.with_(population=80, generations=80), rng=np.random.default_rng(3))
+        assert res.feasible
+        model = prepare(task, cfg)
+        fit = evaluate(model, res.chromosome[None, :])
+        if task.durative:
+            assert fit.makespan[0] == pytest.approx(res.makespan, abs=0.002 * len(res.actions))
+        else:
+            assert fit.makespan[0] == res.makespan == parallel_layers(task, res.actions)
