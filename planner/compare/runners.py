@@ -129,7 +129,7 @@ def _tail(path: Path, lines: int = 3) -> str:
 
 
 def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.PathLike[str],
-                *, time_limit: float, seed: int = 0,
+                *, time_limit: float, seed: int = 0, ga_options: dict[str, Any] | None = None,
                 grace: float = STARTUP_GRACE) -> RunResult:
     """Run one planner on one problem in a child process; never raises for its faults.
 
@@ -143,6 +143,9 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         ``time_limit + grace`` seconds of wall time and the run is a timeout.
     seed:
         For the genetic planner (the UP engines take none).
+    ga_options:
+        Fields of :class:`planner.ga.GAConfig` for the genetic planner
+        (``time_limit`` is always ``time_limit``).
     """
     why = missing_requirement(planner)
     if why is not None:
@@ -152,7 +155,8 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         report = Path(tmp) / "report.json"
         err_path = Path(tmp) / "stderr.txt"
         cmd = [sys.executable, "-m", "planner.compare.runners", planner, str(domain),
-               str(problem), repr(float(time_limit)), str(int(seed)), str(report)]
+               str(problem), repr(float(time_limit)), str(int(seed)), str(report),
+               json.dumps(ga_options or {})]
         env = dict(os.environ)
         cwd = os.getcwd()  # keep module:function planners importable from here
         env["PYTHONPATH"] = cwd + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
@@ -207,7 +211,8 @@ def _child_report(status: RunStatus, seconds: float | None = None, plan: Plan | 
             "reason": reason}
 
 
-def _run_genetic(domain: str, problem: str, time_limit: float, seed: int) -> dict[str, Any]:
+def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
+                 options: dict[str, Any]) -> dict[str, Any]:
     from planner import api
     from planner.errors import PlannerError, UnsupportedRequirementError
     from planner.ga import GAConfig
@@ -219,7 +224,7 @@ def _run_genetic(domain: str, problem: str, time_limit: float, seed: int) -> dic
     except PlannerError as err:
         return _child_report(RunStatus.ERROR, reason=err.render())
     t0 = time.monotonic()
-    outcome = api.solve(loaded, GAConfig(time_limit=time_limit), seed=seed)
+    outcome = api.solve(loaded, GAConfig(**{**options, "time_limit": time_limit}), seed=seed)
     seconds = time.monotonic() - t0
     ev = outcome.evolution
     note = f"{ev.generations} generations, stopped by {ev.stop_reason}"
@@ -286,11 +291,11 @@ def _run_callable(spec: str, domain: str, problem: str, time_limit: float,
 
 
 def _child(argv: list[str]) -> int:
-    planner, domain, problem, limit, seed, report_path = argv
+    planner, domain, problem, limit, seed, report_path, options = argv
     time_limit = float(limit)
     try:
         if planner == GENETIC:
-            report = _run_genetic(domain, problem, time_limit, int(seed))
+            report = _run_genetic(domain, problem, time_limit, int(seed), json.loads(options))
         elif ":" in planner:
             report = _run_callable(planner, domain, problem, time_limit, int(seed))
         else:

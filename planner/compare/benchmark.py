@@ -1,0 +1,291 @@
+"""Sweeping planners over folders of IPC instances: runs, summary, plots.
+
+Layout read: a *domain folder* holds ``domain.pddl`` and
+``instances/instance-N.pddl`` (the layout of the shared IPC benchmarks); the
+folder given is a domain folder or a folder of them.  Every run (domain,
+instance, planner) is appended to ``runs.csv`` as soon as it ends, so a
+sweep that is stopped resumes where it was: runs already in the CSV are not
+run again.
+
+The summary, per planner and domain: coverage (instances solved with a plan
+the validators accept, over instances run), median time of those runs, and
+quality ratios per instance against the best plan any planner found for it,
+``best / ours`` for plan length, makespan and metric (1 = as good as the
+best; averaged over the planner's accepted runs; metrics are taken as
+minimised, the IPC convention of these domains).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import re
+import statistics
+from collections import defaultdict
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+from planner.compare.rows import Judge, Row
+from planner.compare.runners import run_planner
+from planner.compare.table import csv_value, row_from_record
+from planner.errors import PlannerError
+
+RUN_COLUMNS = ("domain", "instance", "planner", "status", "valid", "val_valid", "seconds",
+               "actions", "makespan", "metric", "note")
+SUMMARY_COLUMNS = ("domain", "planner", "instances", "solved", "coverage", "median_seconds",
+                   "length_ratio", "makespan_ratio", "metric_ratio")
+_INSTANCE = re.compile(r"instance-(\d+)\.pddl$")
+
+
+@dataclass(frozen=True)
+class Instance:
+    domain: str          # the domain folder's name
+    number: int
+    domain_file: Path
+    problem_file: Path
+
+
+@dataclass(frozen=True)
+class Run:
+    """One line of ``runs.csv``."""
+
+    domain: str
+    instance: int
+    row: Row
+
+    @property
+    def key(self) -> tuple[str, int, str]:
+        return (self.domain, self.instance, self.row.planner)
+
+
+def parse_range(text: str | None) -> set[int] | None:
+    """``"1-3,7"`` -> {1, 2, 3, 7}; None or "" -> None (all instances)."""
+    if not text:
+        return None
+    out: set[int] = set()
+    for part in text.split(","):
+        part = part.strip()
+        m = re.fullmatch(r"(\d+)(?:\s*-\s*(\d+))?", part)
+        if m is None:
+            raise PlannerError(f"bad instance range {part!r}: write e.g. 1-10 or 1,3,5-7")
+        lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
+        if hi < lo:
+            raise PlannerError(f"bad instance range {part!r}: {hi} < {lo}")
+        out.update(range(lo, hi + 1))
+    return out
+
+
+def find_instances(folder: str | os.PathLike[str], numbers: set[int] | None = None) -> list[Instance]:
+    """The instances of a domain folder or of a folder of domain folders, sorted."""
+    root = Path(folder)
+    if (root / "domain.pddl").is_file():
+        domains = [root]
+    elif root.is_dir():
+        domains = sorted(p for p in root.iterdir() if (p / "domain.pddl").is_file())
+    else:
+        raise PlannerError(f"no such folder: {str(root)!r}")
+    if not domains:
+        raise PlannerError(f"{str(root)!r} holds no domain.pddl, nor folders that do")
+    out = []
+    for d in domains:
+        for p in (d / "instances").glob("instance-*.pddl"):
+            m = _INSTANCE.search(p.name)
+            if m and (numbers is None or int(m.group(1)) in numbers):
+                out.append(Instance(d.name, int(m.group(1)), d / "domain.pddl", p))
+    return sorted(out, key=lambda i: (i.domain, i.number))
+
+
+def read_runs(path: str | os.PathLike[str]) -> list[Run]:
+    """The runs of a ``runs.csv``; [] when it does not exist."""
+    p = Path(path)
+    if not p.is_file():
+        return []
+    with open(p, newline="", encoding="utf-8") as fh:
+        return [Run(rec["domain"], int(rec["instance"]), row_from_record(rec))
+                for rec in csv.DictReader(fh)]
+
+
+def _append(path: Path, run: Run) -> None:
+    new = not path.is_file() or path.stat().st_size == 0
+    rec = {"domain": run.domain, "instance": str(run.instance),
+           **{c: csv_value(getattr(run.row, c)) for c in Row.columns()}}
+    with open(path, "a", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=RUN_COLUMNS, lineterminator="\n")
+        if new:
+            w.writeheader()
+        w.writerow(rec)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def run_benchmark(folder: str | os.PathLike[str], planners: Sequence[str], out_dir: str | os.PathLike[str],
+                  *, numbers: set[int] | None = None, time_limit: float = 60.0, seed: int = 0,
+                  ga_options: dict | None = None, use_val: bool = True,
+                  progress: Callable[[Run, bool], None] | None = None) -> list[Run]:
+    """Run every planner on every instance not yet in ``out_dir/runs.csv``.
+
+    Returns all runs of the CSV (old and new) for the instances and planners
+    asked.  ``progress(run, skipped)`` is called after each run or skip.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    csv_path = out / "runs.csv"
+    done = {r.key: r for r in read_runs(csv_path)}
+    result = []
+    for inst in find_instances(folder, numbers):
+        judge = None
+        for planner in planners:
+            key = (inst.domain, inst.number, planner)
+            if key in done:
+                result.append(done[key])
+                if progress:
+                    progress(done[key], True)
+                continue
+            if judge is None:
+                judge = Judge(inst.domain_file, inst.problem_file, use_val=use_val)
+            run = run_planner(planner, inst.domain_file, inst.problem_file,
+                              time_limit=time_limit, seed=seed, ga_options=ga_options)
+            rec = Run(inst.domain, inst.number, judge.row(run))
+            _append(csv_path, rec)
+            result.append(rec)
+            if progress:
+                progress(rec, False)
+    return result
+
+
+# ----------------------------------------------------------------- summary
+def _quality(runs: Iterable[Run], attr: str) -> dict[tuple[str, int], float]:
+    """Best (lowest) value of ``attr`` per instance over accepted runs."""
+    best: dict[tuple[str, int], float] = {}
+    for r in runs:
+        v = getattr(r.row, attr)
+        if r.row.accepted and v is not None:
+            k = (r.domain, r.instance)
+            best[k] = min(best.get(k, v), v)
+    return best
+
+
+def ratio(best: float, ours: float) -> float:
+    """best / ours, 1 when both are 0 (an empty plan for a goal already true)."""
+    if ours == 0:
+        return 1.0
+    return best / ours
+
+
+def instance_ratios(runs: Sequence[Run], attr: str) -> dict[tuple[str, int, str], float]:
+    """best / ours of ``attr`` for each accepted run, keyed by run key."""
+    best = _quality(runs, attr)
+    out = {}
+    for r in runs:
+        v = getattr(r.row, attr)
+        if r.row.accepted and v is not None:
+            out[r.key] = ratio(best[(r.domain, r.instance)], v)
+    return out
+
+
+def summarize(runs: Sequence[Run]) -> list[dict[str, object]]:
+    """One summary record per (domain, planner), in SUMMARY_COLUMNS."""
+    ratios = {a: instance_ratios(runs, a) for a in ("actions", "makespan", "metric")}
+    groups: dict[tuple[str, str], list[Run]] = defaultdict(list)
+    for r in runs:
+        groups[(r.domain, r.row.planner)].append(r)
+    out = []
+    for (domain, planner), rs in sorted(groups.items()):
+        ok = [r for r in rs if r.row.accepted]
+        times = [r.row.seconds for r in ok if r.row.seconds is not None]
+
+        def mean(attr: str) -> float | None:
+            vals = [ratios[attr][r.key] for r in ok if r.key in ratios[attr]]
+            return round(statistics.fmean(vals), 4) if vals else None
+
+        out.append({"domain": domain, "planner": planner, "instances": len(rs),
+                    "solved": len(ok), "coverage": round(len(ok) / len(rs), 4),
+                    "median_seconds": round(statistics.median(times), 3) if times else None,
+                    "length_ratio": mean("actions"), "makespan_ratio": mean("makespan"),
+                    "metric_ratio": mean("metric")})
+    return out
+
+
+def write_summary(summary: Sequence[dict[str, object]], out_dir: str | os.PathLike[str]) -> tuple[Path, Path]:
+    """``summary.csv`` and ``summary.md`` in ``out_dir``."""
+    out = Path(out_dir)
+    csv_path, md_path = out / "summary.csv", out / "summary.md"
+    with open(csv_path, "w", newline="", encoding="utf-8") as fh:
+        w = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS, lineterminator="\n")
+        w.writeheader()
+        for rec in summary:
+            w.writerow({k: csv_value(v) for k, v in rec.items()})
+    md_path.write_text(format_summary(summary, markdown=True), encoding="utf-8")
+    return csv_path, md_path
+
+
+def format_summary(summary: Sequence[dict[str, object]], *, markdown: bool = False) -> str:
+    """The summary as an aligned text table, or Markdown."""
+    head = list(SUMMARY_COLUMNS)
+    body = [["-" if rec[c] is None else str(rec[c]) for c in head] for rec in summary]
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+        lines += ["| " + " | ".join(b) + " |" for b in body]
+        return "\n".join(lines) + "\n"
+    widths = [max(len(x) for x in col) for col in zip(head, *body)]
+    fmt = lambda cs: "  ".join(c.ljust(w) for c, w in zip(cs, widths)).rstrip()
+    return "\n".join([fmt(head), fmt(["-" * w for w in widths])] + [fmt(b) for b in body]) + "\n"
+
+
+# ------------------------------------------------------------------- plots
+def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
+    """``solved_vs_time.png`` and ``makespan_ratio.png``; [] without matplotlib.
+
+    The first is the cumulative number of accepted runs finished within t
+    seconds, per planner (all domains); the second, per instance, each
+    planner's best / ours makespan ratio.
+    """
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return []
+    out = Path(out_dir)
+    planners = list(dict.fromkeys(r.row.planner for r in runs))
+    paths = []
+
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for p in planners:
+        times = sorted(r.row.seconds or 0.0 for r in runs if r.row.planner == p and r.row.accepted)
+        if times:
+            ax.step([0.0] + times, list(range(len(times) + 1)), where="post", label=p)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("instances solved")
+    ax.set_title("Solved instances against time")
+    ax.grid(alpha=0.3)
+    if planners:
+        ax.legend()
+    fig.tight_layout()
+    paths.append(out / "solved_vs_time.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+
+    ratios = instance_ratios(runs, "makespan")
+    instances = sorted({(r.domain, r.instance) for r in runs})
+    index = {k: i for i, k in enumerate(instances)}
+    fig, ax = plt.subplots(figsize=(max(7, 0.35 * len(instances) + 2), 4.5))
+    for p in planners:
+        xs = [index[(d, n)] for (d, n, q) in ratios if q == p]
+        ys = [ratios[(d, n, q)] for (d, n, q) in ratios if q == p]
+        ax.plot(xs, ys, "o", label=p, alpha=0.8)
+    ax.set_xticks(range(len(instances)))
+    ax.set_xticklabels([f"{d} {n}" for d, n in instances], rotation=70, fontsize=7)
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("best makespan / makespan")
+    ax.set_title("Makespan ratio per instance (1 = best found)")
+    ax.grid(alpha=0.3)
+    if planners:
+        ax.legend()
+    fig.tight_layout()
+    paths.append(out / "makespan_ratio.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+    return paths

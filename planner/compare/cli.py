@@ -1,0 +1,117 @@
+"""The ``compare`` and ``benchmark`` commands, registered on the main parser.
+
+``planner.cli`` calls :func:`add_compare_parsers` with its subparsers; the
+functions here are as thin as the rest of the command line: they parse
+options and call :mod:`planner.compare.rows` and
+:mod:`planner.compare.benchmark`.  Exit status: 0 when the genetic planner
+(if asked) solved every problem with a valid plan, 1 otherwise, 2 for bad
+input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from planner.errors import PlannerError
+
+EXIT_OK, EXIT_NEGATIVE = 0, 1
+
+
+def _ga_options(args: argparse.Namespace) -> dict:
+    return {k: v for k, v in (("population", args.population),
+                              ("generations", args.generations)) if v is not None}
+
+
+def _planners(args: argparse.Namespace) -> list[str]:
+    from planner.compare.runners import parse_planners
+
+    return parse_planners(args.planners)
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from planner.compare.rows import compare
+    from planner.compare.table import format_markdown, format_text, write_csv
+
+    for f in (args.domain, args.problem):
+        if not Path(f).is_file():
+            raise PlannerError(f"no such file: {f!r}")
+    rows = compare(args.domain, args.problem, _planners(args), time_limit=args.time_limit,
+                   seed=args.seed, ga_options=_ga_options(args))
+    print(format_markdown(rows) if args.markdown else format_text(rows), end="")
+    if args.csv:
+        write_csv(rows, args.csv)
+        print(f"rows written to {args.csv}", file=sys.stderr)
+    ours = [r for r in rows if r.planner == "genetic"]
+    return EXIT_OK if all(r.accepted for r in ours) else EXIT_NEGATIVE
+
+
+def cmd_benchmark(args: argparse.Namespace) -> int:
+    from planner.compare import benchmark as bm
+
+    planners = _planners(args)
+    numbers = bm.parse_range(args.instances)
+    total = len(bm.find_instances(args.dir, numbers)) * len(planners)
+    seen = [0]
+
+    def progress(run: "bm.Run", skipped: bool) -> None:
+        seen[0] += 1
+        if not args.quiet:
+            r = run.row
+            what = "already in CSV" if skipped else (
+                f"{r.status}" + ("" if r.seconds is None else f" {r.seconds:.2f} s")
+                + ("" if r.actions is None else f", {r.actions} actions"))
+            print(f"[{seen[0]}/{total}] {run.domain} {run.instance} {r.planner}: {what}",
+                  file=sys.stderr)
+
+    runs = bm.run_benchmark(args.dir, planners, args.out, numbers=numbers,
+                            time_limit=args.time_limit, seed=args.seed,
+                            ga_options=_ga_options(args), progress=progress)
+    summary = bm.summarize(runs)
+    bm.write_summary(summary, args.out)
+    plots = [] if args.no_plots else bm.plot(runs, args.out)
+    print(bm.format_summary(summary), end="")
+    print(f"runs: {args.out}/runs.csv; summary: {args.out}/summary.csv, summary.md"
+          + (f"; plots: {', '.join(p.name for p in plots)}" if plots else ""), file=sys.stderr)
+    return EXIT_OK
+
+
+def _common(p: argparse.ArgumentParser) -> None:
+    from planner.compare.runners import KNOWN_PLANNERS
+
+    p.add_argument("--planners", help="comma-separated planners among "
+                   f"{','.join(KNOWN_PLANNERS)} (or module:function); default: genetic and "
+                   "every engine installed")
+    p.add_argument("--time-limit", type=float, default=60.0,
+                   help="seconds per planner run; a run still going 10 s later is killed "
+                        "(default 60)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the genetic planner (default 0)")
+    p.add_argument("--population", type=int, help="genetic planner: individuals (default 200)")
+    p.add_argument("--generations", type=int, help="genetic planner: generations (default 500)")
+
+
+def add_compare_parsers(sub: "argparse._SubParsersAction") -> None:
+    """Register ``compare`` and ``benchmark`` on the ``planner`` subparsers."""
+    p = sub.add_parser("compare", help="run several planners on one problem, table of "
+                                       "validated results")
+    p.add_argument("domain", help="PDDL domain file")
+    p.add_argument("problem", help="PDDL problem file")
+    _common(p)
+    p.add_argument("--csv", help="also write the rows to this CSV file")
+    p.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("benchmark", help="run planners over folders of IPC instances; CSV, "
+                                         "summary and plots (resumes from its CSV)")
+    p.add_argument("dir", help="a folder with domain.pddl and instances/instance-N.pddl, "
+                               "or a folder of such folders")
+    _common(p)
+    p.add_argument("--instances", help="instance numbers, e.g. 1-10 or 1,3,5-7 (default all)")
+    p.add_argument("--out", default="benchmark-results",
+                   help="folder for runs.csv, summary.csv/md and plots (default "
+                        "benchmark-results)")
+    p.add_argument("--no-plots", action="store_true", help="skip the plots")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_benchmark)

@@ -1,0 +1,149 @@
+"""One row per planner: a run's plan checked by the project's validator and by VAL.
+
+Every plan goes through the same two validators, whichever planner made it,
+so that the columns of a comparison mean the same thing on every row:
+``valid`` is the project's verdict (None when the project cannot ground the
+problem), ``val_valid`` VAL's (None when VAL is not installed), and
+``actions``, ``makespan`` and ``metric`` are measured on the plan itself,
+not taken from the planner's own claims.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Iterable
+
+from planner.compare.runners import RunResult, RunStatus, run_planner
+from planner.compare.val import find_val, run_val
+from planner.plans.plan import Plan
+from planner.plans.planfile import format_plan
+
+
+@dataclass(frozen=True)
+class Row:
+    """One planner's line of the comparison table.
+
+    ``seconds``: the planner's solving time (the time limit for a timeout);
+    ``makespan``: plan length for a sequential plan, latest end for a
+    temporal one; ``metric``: the problem's metric in the plan's final state
+    (the project's validator, else VAL's final value), None without a metric
+    or a valid plan; ``note``: why the run is not solved, or what disagrees.
+    """
+
+    planner: str
+    status: str
+    valid: bool | None = None
+    val_valid: bool | None = None
+    seconds: float | None = None
+    actions: int | None = None
+    makespan: float | None = None
+    metric: float | None = None
+    note: str = ""
+
+    def __post_init__(self) -> None:
+        if self.status not in {s.value for s in RunStatus}:
+            raise ValueError(f"unknown status {self.status!r}")
+        if self.status != RunStatus.SOLVED.value and self.actions is not None:
+            raise ValueError("only a solved run has a plan to measure")
+
+    @classmethod
+    def columns(cls) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(cls))
+
+    @property
+    def accepted(self) -> bool:
+        """Solved with a plan that the validators accept (ours, else VAL's)."""
+        if self.status != RunStatus.SOLVED.value:
+            return False
+        verdict = self.valid if self.valid is not None else self.val_valid
+        return bool(verdict)
+
+
+def plan_makespan(plan: Plan) -> float:
+    """Number of steps of a sequential plan, latest end of a temporal one."""
+    if not plan.temporal:
+        return float(len(plan))
+    return max(((s.start or 0.0) + (s.duration or 0.0) for s in plan.steps), default=0.0)
+
+
+class Judge:
+    """Checks the plans of one problem; grounds it once for all planners.
+
+    Parameters
+    ----------
+    use_val:
+        Run VAL too when it is installed (False: the ``val_valid`` column
+        is None).
+    """
+
+    def __init__(self, domain: str | os.PathLike[str], problem: str | os.PathLike[str],
+                 *, use_val: bool = True) -> None:
+        from planner import api
+        from planner.errors import PlannerError
+
+        self.domain, self.problem = Path(domain), Path(problem)
+        self.val_exe = find_val() if use_val else None
+        self.loaded = None
+        self.load_error = ""
+        try:
+            self.loaded = api.load(self.domain, self.problem)
+        except PlannerError as err:
+            self.load_error = str(err).splitlines()[0]
+
+    def row(self, run: RunResult) -> Row:
+        """The table row of a run, its plan validated."""
+        if run.status is not RunStatus.SOLVED or run.plan is None:
+            return Row(run.planner, run.status.value, seconds=run.seconds,
+                       note=_one_line(run.reason))
+        plan = run.plan
+        notes = []
+        valid = metric = None
+        if self.loaded is not None:
+            verdict = self.loaded.validate(plan)
+            valid = verdict.valid
+            if verdict.valid:
+                metric = verdict.metric
+            else:
+                notes.append(f"ours: {verdict.message}")
+        else:
+            notes.append(f"not checked by ours: {self.load_error}")
+        val_valid = None
+        if self.val_exe is not None:
+            v = run_val(self.domain, self.problem, format_plan(plan), exe=self.val_exe)
+            if v is not None:
+                val_valid = v.valid
+                if not v.valid:
+                    notes.append("VAL: " + _val_reason(v.output))
+                elif metric is None and self.loaded is None:
+                    metric = v.value
+        return Row(run.planner, run.status.value, valid, val_valid, run.seconds, len(plan),
+                   plan_makespan(plan), metric, _one_line("; ".join(notes)))
+
+
+def _val_reason(output: str) -> str:
+    lines = [ln.strip() for ln in output.splitlines() if ln.strip()]
+    keys = ("Plan failed", "Goal not satisfied", "Bad plan", "unsatisfied", "Error", "invalid")
+    picked = [ln for ln in lines if any(k.lower() in ln.lower() for k in keys)]
+    return " ".join(picked[:2]) or (lines[-1] if lines else "no output")
+
+
+def _one_line(text: str, width: int = 240) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= width else text[: width - 3] + "..."
+
+
+def compare(domain: str | os.PathLike[str], problem: str | os.PathLike[str],
+            planners: Iterable[str], *, time_limit: float = 60.0, seed: int = 0,
+            ga_options: dict | None = None, use_val: bool = True) -> list[Row]:
+    """Run each planner on the same files and return one validated row each.
+
+    Planners run one after the other, each in its own process under the time
+    limit (see :func:`planner.compare.runners.run_planner`); a planner that is
+    missing, refuses the problem, crashes or hangs gets a row saying so.
+    """
+    judge = Judge(domain, problem, use_val=use_val)
+    return [judge.row(run_planner(p, domain, problem, time_limit=time_limit, seed=seed,
+                                  ga_options=ga_options))
+            for p in planners]
