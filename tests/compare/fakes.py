@@ -1,0 +1,28 @@
+"""Planners that misbehave on purpose, run by tests as ``module:function``."""
+
+from __future__ import annotations
+
+import os
+import time
+
+
+def sleeper(domain: str, problem: str, time_limit: float, seed: int) -> dict:
+    """Ignores its time limit: the runner must kill it."""
+    time.sleep(3600)
+    return {"status": "unsolved"}
+
+
+def crasher(domain: str, problem: str, time_limit: float, seed: int) -> dict:
+    """Dies without a report, as a segfaulting planner would."""
+    os._exit(7)
+
+
+def raiser(domain: str, problem: str, time_limit: float, seed: int) -> dict:
+    raise RuntimeError("planner bug")
+
+
+def wrong_plan(domain: str, problem: str, time_limit: float, seed: int) -> dict:
+    """Claims a one-step plan that does not reach the goal (blocks instance 1)."""
+    return {"status": "solved", "seconds": 0.0, "reason": "",
+            "plan": {"temporal": False, "steps": [{"name": "pick-up", "args": ["b"],
+                                                   "start": None, "duration": None}]}}

@@ -1,0 +1,120 @@
+"""The genetic planner through unified-planning's OneshotPlanner."""
+
+from __future__ import annotations
+
+import pytest
+
+up = pytest.importorskip("unified_planning")
+
+from unified_planning.engines import PlanGenerationResultStatus as Status  # noqa: E402
+from unified_planning.engines import ValidationResultStatus  # noqa: E402
+from unified_planning.io import PDDLReader  # noqa: E402
+from unified_planning.plans import SequentialPlan, TimeTriggeredPlan  # noqa: E402
+from unified_planning.shortcuts import (BoolType, Fluent, InstantaneousAction, Object,  # noqa: E402
+                                        OneshotPlanner, PlanValidator, Problem, RealType,
+                                        UserType)
+
+from planner.compare.engine import GeneticPlanner, register  # noqa: E402
+from tests.conftest import instance  # noqa: E402
+
+FAST = {"population": 60, "generations": 150}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _registered():
+    up.environment.get_environment().credits_stream = None
+    register()
+    register()  # twice is harmless
+
+
+def _robot_problem() -> Problem:
+    """A corridor of rooms; the mixed-case and dashed names test the writer's renaming."""
+    Location = UserType("Location")
+    robot_at = Fluent("robot_at", BoolType(), l=Location)
+    connected = Fluent("connected", BoolType(), l_from=Location, l_to=Location)
+    move = InstantaneousAction("Move", l_from=Location, l_to=Location)
+    f, t = move.parameters
+    move.add_precondition(connected(f, t))
+    move.add_precondition(robot_at(f))
+    move.add_effect(robot_at(f), False)
+    move.add_effect(robot_at(t), True)
+    pb = Problem("robot")
+    pb.add_fluent(robot_at, default_initial_value=False)
+    pb.add_fluent(connected, default_initial_value=False)
+    pb.add_action(move)
+    rooms = [Object(f"Room-{i}" if i % 2 else f"Hall{i}", Location) for i in range(5)]
+    pb.add_objects(rooms)
+    pb.set_initial_value(robot_at(rooms[0]), True)
+    for a, b in zip(rooms, rooms[1:]):
+        pb.set_initial_value(connected(a, b), True)
+    pb.add_goal(robot_at(rooms[-1]))
+    return pb
+
+
+def test_problem_built_in_python_solved_and_accepted_by_up_validator():
+    pb = _robot_problem()
+    with OneshotPlanner(name="genetic", params={"seed": 1, **FAST}) as planner:
+        assert planner.supports(pb.kind)
+        result = planner.solve(pb, timeout=30)
+    assert result.status is Status.SOLVED_SATISFICING
+    assert isinstance(result.plan, SequentialPlan)
+    # mapped back to the problem's own objects, not re-created names
+    assert result.plan.actions[0].action is pb.action("Move")
+    assert [p.object().name for p in result.plan.actions[-1].actual_parameters][-1] == "Hall4"
+    with PlanValidator(problem_kind=pb.kind, plan_kind=result.plan.kind) as validator:
+        assert validator.validate(pb, result.plan).status is ValidationResultStatus.VALID
+
+
+def test_problem_read_from_files_gives_a_time_triggered_plan():
+    d, p = instance("satellite-time-simple", 1)
+    pb = PDDLReader().parse_problem(str(d), str(p))
+    with OneshotPlanner(name="genetic", params=FAST) as planner:
+        result = planner.solve(pb, timeout=30)
+    assert result.status is Status.SOLVED_SATISFICING
+    assert isinstance(result.plan, TimeTriggeredPlan)
+    assert all(dur is not None for _, _, dur in result.plan.timed_actions)
+    with PlanValidator(problem_kind=pb.kind, plan_kind=result.plan.kind) as validator:
+        assert validator.validate(pb, result.plan).status is ValidationResultStatus.VALID
+
+
+def test_timeout_is_honoured():
+    d, p = instance("logistics", 1)
+    pb = PDDLReader().parse_problem(str(d), str(p))
+    # far more generations than one second allows: the time limit must stop it
+    with OneshotPlanner(name="genetic", params={"generations": 10**7}) as planner:
+        result = planner.solve(pb, timeout=1.0)
+    assert result.metrics["stop_reason"] == "time limit"
+    assert result.status in (Status.SOLVED_SATISFICING, Status.TIMEOUT)
+
+
+def test_declared_kind_covers_the_benchmarks_and_refuses_object_fluents():
+    for domain in ("blocks", "logistics", "satellite-time", "satellite-numeric"):
+        d, p = instance(domain, 1)
+        assert GeneticPlanner.supports(PDDLReader().parse_problem(str(d), str(p)).kind), domain
+    pb = _robot_problem()
+    where = Fluent("where", UserType("Location"))
+    pb.add_fluent(where, default_initial_value=pb.object("Hall0"))
+    assert not GeneticPlanner.supports(pb.kind)
+
+
+def test_nonlinear_problem_is_unsupported_not_a_crash():
+    x, y = Fluent("x", RealType()), Fluent("y", RealType())
+    a = InstantaneousAction("grow")
+    a.add_effect(x, x * y)
+    b = InstantaneousAction("shift")  # y changes too, so x * y is not linear
+    b.add_increase_effect(y, 1)
+    pb = Problem("nonlinear")
+    pb.add_fluent(x, default_initial_value=1)
+    pb.add_fluent(y, default_initial_value=2)
+    pb.add_actions([a, b])
+    pb.add_goal(x >= 8)
+    with OneshotPlanner(name="genetic", params=FAST) as planner:
+        planner.skip_checks = True
+        result = planner.solve(pb, timeout=10)
+    assert result.status is Status.UNSUPPORTED_PROBLEM
+    assert "non-linear" in result.log_messages[0].message
+
+
+def test_unknown_parameter_is_refused():
+    with pytest.raises(up.exceptions.UPUsageError, match="unknown parameter"):
+        GeneticPlanner(populaton=10)
