@@ -13,6 +13,13 @@ combines the two levels of the paper's fitness:
   agents whose plan contributes nothing; awards for a feasible plan and for
   every contributing agent.
 
+The paper's "more agents used than available" cannot arise: agent genes
+are bounded by the number of agent objects, and a repeated agent gene
+continues that agent's plan.  Its "agent plan without a main task" is the
+soft ``idle_agent`` term (writes no goal atom and nothing another agent
+later reads): a valid PDDL plan may contain such an agent, so it does not
+count against feasibility.
+
 ``cost = w_t * f(t) / time_scale + w_e * f(e) / energy_scale + P + idle - D``
 with ``f(t) = max_i A_i + W_k * sum_i A_i`` (eq. 2) and ``f(e) = sum_i E_i``
 (eq. 3); lower is better.  ``feasible`` means every penalty is zero, i.e. the
