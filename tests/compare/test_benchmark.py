@@ -1,0 +1,124 @@
+"""planner benchmark: a sweep over a small folder, its CSV, summary and resume."""
+
+from __future__ import annotations
+
+import csv
+import shutil
+
+import pytest
+
+from planner.compare import benchmark as bm
+from planner.compare.rows import Row
+from planner.compare.runners import missing_requirement
+from planner.errors import PlannerError
+from tests.conftest import ROOT, instance
+
+
+def _folder(tmp_path):
+    """blocks and gripper, instances 1 and 2, laid out like the shared benchmarks."""
+    root = tmp_path / "bench"
+    for domain in ("blocks", "gripper"):
+        for n in (1, 2):
+            d, p = instance(domain, n)
+            (root / domain / "instances").mkdir(parents=True, exist_ok=True)
+            shutil.copy(d, root / domain / "domain.pddl")
+            shutil.copy(p, root / domain / "instances" / p.name)
+    return root
+
+
+def test_sweep_csv_summary_and_resume(tmp_path, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    engine = "pyperplan" if missing_requirement("pyperplan") is None else \
+        "tests.compare.fakes:wrong_plan"
+    planners = ["genetic", engine]
+    root, out = _folder(tmp_path), tmp_path / "out"
+    events = []
+    runs = bm.run_benchmark(root, planners, out, time_limit=30, use_val=False,
+                            ga_options={"population": 60, "generations": 150},
+                            progress=lambda r, skipped: events.append(skipped))
+    assert len(runs) == 8 and events == [False] * 8
+    with open(out / "runs.csv", newline="") as fh:
+        records = list(csv.DictReader(fh))
+    assert tuple(records[0]) == bm.RUN_COLUMNS
+    assert {(r["domain"], r["instance"], r["planner"]) for r in records} == \
+        {(d, str(n), p) for d in ("blocks", "gripper") for n in (1, 2) for p in planners}
+    ours = [r for r in records if r["planner"] == "genetic"]
+    assert all(r["status"] == "solved" and r["valid"] == "true" for r in ours)
+
+    summary = {(s["domain"], s["planner"]): s for s in bm.summarize(runs)}
+    for domain in ("blocks", "gripper"):
+        rs = [r for r in records if r["domain"] == domain]
+        for p in planners:
+            mine = [r for r in rs if r["planner"] == p]
+            accepted = [r for r in mine if r["status"] == "solved" and r["valid"] == "true"]
+            s = summary[(domain, p)]
+            assert s["instances"] == 2 and s["solved"] == len(accepted)
+            if accepted:
+                # best / ours plan length, per instance, against both planners' plans
+                expect = []
+                for r in accepted:
+                    best = min(int(q["actions"]) for q in rs if q["instance"] == r["instance"]
+                               and q["status"] == "solved" and q["valid"] == "true")
+                    expect.append(best / int(r["actions"]))
+                assert s["length_ratio"] == pytest.approx(sum(expect) / len(expect), abs=1e-4)
+    bm.write_summary(bm.summarize(runs), out)
+    assert (out / "summary.csv").is_file() and "| domain |" in (out / "summary.md").read_text()
+
+    # restarted: nothing runs again
+    events.clear()
+    again = bm.run_benchmark(root, planners, out, time_limit=30, use_val=False,
+                             progress=lambda r, skipped: events.append(skipped))
+    assert events == [True] * 8 and [r.key for r in again] == [r.key for r in runs]
+    # a sweep cut short: the missing run (the last line) is the only one made
+    lines = (out / "runs.csv").read_text().splitlines(keepends=True)
+    (out / "runs.csv").write_text("".join(lines[:-1]))
+    events.clear()
+    bm.run_benchmark(root, planners, out, time_limit=30, use_val=False,
+                     ga_options={"population": 60, "generations": 150},
+                     progress=lambda r, skipped: events.append(skipped))
+    assert events.count(False) == 1
+    assert len(bm.read_runs(out / "runs.csv")) == 8
+
+
+def _run(domain, n, planner, status="solved", actions=None, makespan=None, metric=None,
+         valid=True, seconds=1.0):
+    return bm.Run(domain, n, Row(planner, status, valid if status == "solved" else None, None,
+                                 seconds, actions, makespan, metric))
+
+
+def test_summary_coverage_median_and_ratios():
+    runs = [_run("d", 1, "a", actions=10, makespan=20.0, metric=20.0, seconds=1.0),
+            _run("d", 1, "b", actions=5, makespan=40.0, metric=40.0, seconds=3.0),
+            _run("d", 2, "a", actions=8, makespan=10.0, seconds=2.0),
+            _run("d", 2, "b", "timeout", seconds=9.0),
+            _run("d", 3, "a", actions=4, makespan=4.0, valid=False),   # rejected plan
+            _run("d", 3, "b", actions=6, makespan=6.0, seconds=5.0)]
+    s = {x["planner"]: x for x in bm.summarize(runs)}
+    assert s["a"]["solved"] == 2 and s["a"]["coverage"] == pytest.approx(2 / 3, abs=1e-4)
+    assert s["b"]["solved"] == 2 and s["b"]["median_seconds"] == 4.0
+    assert s["a"]["median_seconds"] == 1.5
+    assert s["a"]["length_ratio"] == pytest.approx((5 / 10 + 1) / 2)
+    assert s["b"]["length_ratio"] == pytest.approx(1.0)
+    assert s["a"]["makespan_ratio"] == pytest.approx(1.0)
+    assert s["b"]["makespan_ratio"] == pytest.approx((20 / 40 + 1) / 2)
+    assert s["a"]["metric_ratio"] == 1.0 and s["b"]["metric_ratio"] == 0.5
+
+
+def test_plots_are_written(tmp_path):
+    pytest.importorskip("matplotlib")
+    runs = [_run("d", 1, "a", actions=3, makespan=3.0), _run("d", 1, "b", actions=4, makespan=4.0)]
+    paths = bm.plot(runs, tmp_path)
+    assert [p.name for p in paths] == ["solved_vs_time.png", "makespan_ratio.png"]
+    assert all(p.stat().st_size > 1000 for p in paths)
+
+
+def test_instance_ranges_and_layouts(tmp_path):
+    assert bm.parse_range("1-3,7") == {1, 2, 3, 7} and bm.parse_range(None) is None
+    with pytest.raises(PlannerError, match="bad instance range"):
+        bm.parse_range("3-1")
+    root = _folder(tmp_path)
+    assert [(i.domain, i.number) for i in bm.find_instances(root, {2})] == \
+        [("blocks", 2), ("gripper", 2)]
+    assert len(bm.find_instances(root / "blocks")) == 2
+    with pytest.raises(PlannerError, match="no domain.pddl"):
+        bm.find_instances(tmp_path / "bench" / "blocks" / "instances")
