@@ -113,9 +113,11 @@ def _lin_terms(expr: LinearExpr, n: int, where: str) -> tuple[list[int], list[fl
     return idx, coef
 
 
-def _duration_expr(action: GroundAction) -> LinearExpr:
+def _duration_expr(action: GroundAction, durative_task: bool = False) -> LinearExpr:
+    """The duration the compressed plan uses; an instantaneous action lasts
+    1 (a unit layer) in an instantaneous task and 0 in a durative one."""
     if not action.durative:
-        return LinearExpr(const=1.0)
+        return LinearExpr(const=0.0 if durative_task else 1.0)
     cons = action.duration
     for op in ("=", ">=", "<="):
         for c in cons:
@@ -221,7 +223,7 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         neff_lists.append(per_eff)
         fl.append(fl_a)
         fo.append(fo_a)
-        d = _duration_expr(a)
+        d = _duration_expr(a, bool(task.durative))
         durs.append((*_lin_terms(d, N, "a duration"), d.const))
         r: set[int] = set()
         w: set[int] = set()

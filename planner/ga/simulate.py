@@ -54,7 +54,7 @@ def simulate(task: GroundTask, enc: Encoding, chromosome: np.ndarray) -> Simulat
             unbound += 1
             continue
         a = task.actions[step.action]
-        d = sem.evaluate(_duration_expr(a), state.values)
+        d = sem.evaluate(_duration_expr(a, bool(task.durative)), state.values)
         n0 = sem.unsatisfied(a.start, state, d).count()
         if n0:
             pre += n0

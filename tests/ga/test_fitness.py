@@ -145,3 +145,23 @@ def test_idle_agent_is_a_soft_penalty():
     assert fit.feasible[1]                      # a useless agent does not make it invalid
     s = simulate(task, enc, pop[1])
     assert any(sem.holds(g, s.state) for g in task.goal)
+
+
+def test_conditional_effects_are_refused_with_a_planner_error():
+    import dataclasses
+
+    from planner.errors import GroundingError
+    from planner.grounding.task import ConditionalEffect, Effect
+    task = robots_task()
+    a = task.actions[0]
+    cond = dataclasses.replace(a, start_effect=dataclasses.replace(
+        a.start_effect, conditional=(ConditionalEffect((a.start,), Effect()),)))
+    bad = dataclasses.replace(task, actions=(cond,) + task.actions[1:])
+    with pytest.raises(GroundingError, match="conditional effects"):
+        prepare(bad, GAConfig())
+
+
+def test_unknown_agent_type_is_a_planner_error():
+    from planner.errors import GroundingError
+    with pytest.raises(GroundingError, match="no objects"):
+        build_encoding(robots_task(), "submarine")
