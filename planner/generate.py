@@ -1,0 +1,404 @@
+"""Random underwater missions of the case study's kind, for scaling experiments.
+
+A mission is built in three steps, all from one ``numpy.random.Generator``:
+
+1. **Geometry**: a base (the support vessel) at the origin and ``S`` sites
+   scattered over a square whose side grows with ``sqrt(S)`` (the case study:
+   five sites over about 3 km x 2 km); distances are straight lines rounded
+   to the metre.
+2. **Fleet and tasks**: ``N`` vehicles with plausible but different cruise
+   speeds, sonar swaths, cruise power and modem rates (the ranges of the
+   case study's vehicles); ``M`` main tasks (scan-area, take-image and, unless
+   restricted, measure, follow-pipe, follow-moving-object) at random sites.
+3. **Batteries from a witness**: every task is given to a random vehicle, each
+   vehicle's share is toured nearest-site-first (go, do the task, send its
+   data, ..., go home, report), and the vehicle's battery is that tour's
+   energy, or a round trip to the farthest site if more, times a random
+   margin of 1.3-2.0.  The tour is a plan that solves the mission
+   (:func:`witness_plan` writes it), so every generated mission is solvable.
+
+The goals are those of ``problems/underwater/case-study.pddl``: every main
+task done, the data of every target sent, a status report from every vehicle
+and every vehicle back at base.  Every number is rounded before use, so the
+witness is computed from exactly the values the problem file states.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+KINDS = ("scan-area", "take-image", "measure", "follow-pipe", "follow-moving-object")
+CASE_STUDY_KINDS = ("scan-area", "take-image")
+# chance of each kind among the main tasks (the case study's two dominate)
+_KIND_WEIGHTS = {"scan-area": 0.35, "take-image": 0.35, "measure": 0.1, "follow-pipe": 0.1,
+                 "follow-moving-object": 0.1}
+# share of cruise power drawn by each task (the factors of domains/underwater.pddl)
+_POWER = {"goto-below-surface": 1.0, "scan-area": 1.2, "take-image": 0.3, "measure": 0.5,
+          "follow-pipe": 1.3, "follow-moving-object": 1.5, "comm": 0.2}
+_GOAL = {"scan-area": "scanned", "take-image": "imaged", "measure": "measured",
+         "follow-pipe": "pipe-inspected", "follow-moving-object": "tracked"}
+_PREFIX = {"scan-area": "area", "take-image": "poi", "follow-pipe": "pipe",
+           "follow-moving-object": "object"}
+STATUS_SIZE = 16          # kbit, one status message (as in the case study)
+MONITOR_TIME = 60         # s, one progress check
+SEPARATION = 0.01         # s between consecutive tasks of the witness plan
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """One AUV: cruise speed m/s, swath m, cruise power kW, modem kbit/s, battery kJ."""
+
+    name: str
+    velocity: float
+    swath: float
+    energy_rate: float
+    modem_rate: float
+    battery: float
+
+
+@dataclass(frozen=True)
+class Site:
+    """A waypoint; ``x``, ``y`` in metres (the base is at the origin)."""
+
+    name: str
+    x: float
+    y: float
+
+
+@dataclass(frozen=True)
+class MainTask:
+    """One main task of the mission.
+
+    ``target`` is the area, object, pipe or moving object (None for
+    measure, whose target is the site); ``size`` is the task's own number:
+    area m^2, image time s, measure time s, pipe length m or tracking time s;
+    ``data`` the kbit to send afterwards (0: nothing to send); ``end`` the
+    site a pipe leads to (else the task's site).
+    """
+
+    kind: str
+    target: str | None
+    site: int
+    end: int
+    size: float
+    data: float
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A generated mission; ``sites[0]`` is the base.
+
+    ``distances[i, j]`` (int64[S+1, S+1], metres, symmetric, zero diagonal);
+    ``assignment[v]`` the indices of the tasks the witness gives vehicle v,
+    in tour order.
+    """
+
+    name: str
+    seed: int | None
+    vehicles: tuple[Vehicle, ...]
+    sites: tuple[Site, ...]
+    tasks: tuple[MainTask, ...]
+    distances: np.ndarray
+    assignment: tuple[tuple[int, ...], ...]
+
+    def __post_init__(self) -> None:
+        n = len(self.sites)
+        if self.distances.shape != (n, n):
+            raise ValueError(f"distances must be {n} x {n}")
+        if len(self.assignment) != len(self.vehicles):
+            raise ValueError("one witness tour per vehicle")
+        given = sorted(i for tour in self.assignment for i in tour)
+        if given != list(range(len(self.tasks))):
+            raise ValueError("the witness must do every task exactly once")
+
+
+# ------------------------------------------------------------------ building
+def _uniform(rng: np.random.Generator, lo: float, hi: float, decimals: int) -> float:
+    return round(float(rng.uniform(lo, hi)), decimals)
+
+
+def _scatter(rng: np.random.Generator, count: int, side: float,
+             min_gap: float = 100.0) -> list[tuple[float, float]]:
+    """``count`` points in the square [-side/2, side/2]^2, at least ``min_gap``
+    metres from each other and from the origin (rejection sampling)."""
+    points: list[tuple[float, float]] = [(0.0, 0.0)]
+    while len(points) < count + 1:
+        x, y = (round(float(v)) for v in rng.uniform(-side / 2, side / 2, size=2))
+        if all(math.hypot(x - px, y - py) >= min_gap for px, py in points):
+            points.append((float(x), float(y)))
+    return points[1:]
+
+
+def _vehicle_traits(rng: np.random.Generator) -> dict[str, float]:
+    """Speed, swath, power and modem rate within the case study's ranges."""
+    return {"velocity": _uniform(rng, 1.0, 2.5, 2), "swath": float(rng.integers(30, 101)),
+            "energy_rate": _uniform(rng, 0.05, 0.3, 3), "modem_rate": _uniform(rng, 0.5, 2.0, 2)}
+
+
+def _task(rng: np.random.Generator, kind: str, site: int, sites: int, measured: set[int],
+          distances: np.ndarray, counter: dict[str, int]) -> MainTask:
+    target = None
+    if kind != "measure":
+        counter[kind] = counter.get(kind, 0) + 1
+        target = f"{_PREFIX[kind]}{counter[kind]}"
+    end = site
+    if kind == "scan-area":
+        size, data = float(rng.integers(40, 121) * 1000), float(rng.integers(100, 401))
+    elif kind == "take-image":
+        size, data = float(rng.integers(60, 181)), float(rng.integers(100, 301))
+    elif kind == "measure":
+        measured.add(site)
+        size, data = float(rng.integers(120, 601)), 0.0
+    elif kind == "follow-pipe":
+        end = int(rng.choice([s for s in range(1, sites + 1) if s != site]))
+        size = float(round(distances[site, end] * rng.uniform(1.1, 1.5)))
+        data = float(rng.integers(200, 501))
+    else:  # follow-moving-object
+        size, data = float(rng.integers(120, 601)), float(rng.integers(150, 401))
+    return MainTask(kind, target, site, end, size, data)
+
+
+def default_sites(tasks: int) -> int:
+    """Sites for ``tasks`` main tasks: about three tasks a site, plus two
+    (6 tasks: 4 sites; 30: 12; 60: 22).  Grounding grows with vehicles x
+    sites^2 (every move), so fewer, busier sites keep large missions small."""
+    return min(tasks, math.ceil(tasks / 3) + 2)
+
+
+def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,
+                   sites: int | None = None, kinds: tuple[str, ...] = KINDS,
+                   seed: int | None = None, name: str | None = None) -> Mission:
+    """A random, solvable mission with ``agents`` AUVs and ``tasks`` main tasks.
+
+    Parameters
+    ----------
+    agents, tasks: at least 1 each.
+    sites: waypoints besides the base (default :func:`default_sites`).
+    rng: the only source of randomness (the same seed, the same mission).
+    kinds: which main tasks to draw from (:data:`KINDS`; the case study's
+        are :data:`CASE_STUDY_KINDS`).  Pipes need two sites, so
+        "follow-pipe" is dropped when there is only one.
+    seed: recorded in the problem file's header only.
+    name: the problem's name (default ``underwater-<agents>x<tasks>``).
+
+    Raises
+    ------
+    ValueError: for counts below 1 or an unknown kind.
+    """
+    if agents < 1 or tasks < 1:
+        raise ValueError("a mission needs at least one agent and one task")
+    if sites is not None and sites < 1:
+        raise ValueError("a mission needs at least one site")
+    unknown = [k for k in kinds if k not in KINDS]
+    if unknown or not kinds:
+        raise ValueError(f"unknown task kinds {unknown}; choose from {', '.join(KINDS)}")
+    n_sites = sites if sites is not None else default_sites(tasks)
+    kinds = tuple(k for k in kinds if k != "follow-pipe" or n_sites > 1) or ("take-image",)
+    side = 1500.0 * math.sqrt(n_sites)
+    points = _scatter(rng, n_sites, side)
+    sites = (Site("base", 0.0, 0.0),) + tuple(
+        Site(f"site{i + 1}", x, y) for i, (x, y) in enumerate(points))
+    xy = np.array([(s.x, s.y) for s in sites])
+    distances = np.rint(np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)))
+    distances = distances.astype(np.int64)
+
+    weights = np.array([_KIND_WEIGHTS[k] for k in kinds])
+    chosen = rng.choice(len(kinds), size=tasks, p=weights / weights.sum())
+    measured: set[int] = set()
+    counter: dict[str, int] = {}
+    main = []
+    for k in chosen:
+        kind = kinds[int(k)]
+        free = [s for s in range(1, n_sites + 1) if kind != "measure" or s not in measured]
+        if not free:  # every site already measured: photograph instead
+            kind, free = "take-image", list(range(1, n_sites + 1))
+        site = int(rng.choice(free))
+        main.append(_task(rng, kind, site, n_sites, measured, distances, counter))
+
+    traits = [_vehicle_traits(rng) for _ in range(agents)]
+    owner = rng.integers(agents, size=tasks)
+    assignment = tuple(_tour([i for i in range(tasks) if owner[i] == v], main, distances)
+                       for v in range(agents))
+    margins = rng.uniform(1.3, 2.0, size=agents)
+    vehicles = []
+    for v, t in enumerate(traits):
+        probe = Vehicle(f"auv{v + 1}", battery=0.0, **t)
+        need = max(_tour_energy(probe, [main[i] for i in assignment[v]], distances),
+                   _round_trip_energy(probe, distances))
+        vehicles.append(Vehicle(probe.name, battery=float(math.ceil(need * margins[v])), **t))
+    return Mission(name or f"underwater-{agents}x{tasks}", seed, tuple(vehicles), sites,
+                   tuple(main), distances, assignment)
+
+
+def _tour(indices: list[int], main: list[MainTask], distances: np.ndarray) -> tuple[int, ...]:
+    """Order a vehicle's tasks nearest-site-first from the base."""
+    left, order, here = list(indices), [], 0
+    while left:
+        nxt = min(left, key=lambda i: (distances[here, main[i].site], i))
+        order.append(nxt)
+        left.remove(nxt)
+        here = main[nxt].end
+    return tuple(order)
+
+
+# ------------------------------------------------------------ witness steps
+def _main_duration(v: Vehicle, t: MainTask) -> float:
+    if t.kind == "scan-area":
+        return t.size / (v.velocity * v.swath)
+    if t.kind == "follow-pipe":
+        return t.size / v.velocity
+    return t.size  # image, measure and tracking times are given directly
+
+
+def _steps(v: Vehicle, tasks: list[MainTask], mission_sites: tuple[Site, ...] | None,
+           distances: np.ndarray) -> list[tuple[str, float, float]]:
+    """The witness tour of one vehicle: (action text, duration, energy) triples."""
+    name = (lambda i: mission_sites[i].name) if mission_sites else str
+    out: list[tuple[str, float, float]] = []
+
+    def goto(a: int, b: int) -> None:
+        d = distances[a, b] / v.velocity
+        out.append((f"(goto-below-surface {v.name} {name(a)} {name(b)})", d,
+                    _POWER["goto-below-surface"] * v.energy_rate * d))
+
+    here = 0
+    for t in tasks:
+        if here != t.site:
+            goto(here, t.site)
+        d = _main_duration(v, t)
+        where = name(t.site)
+        text = {"scan-area": f"(scan-area {v.name} {t.target} {where})",
+                "take-image": f"(take-image {v.name} {t.target} {where})",
+                "measure": f"(measure {v.name} {where})",
+                "follow-pipe": f"(follow-pipe {v.name} {t.target} {where} {name(t.end)})",
+                "follow-moving-object": f"(follow-moving-object {v.name} {t.target} {where})",
+                }[t.kind]
+        out.append((text, d, _POWER[t.kind] * v.energy_rate * d))
+        here = t.end
+        if t.data:
+            d = t.data / v.modem_rate
+            out.append((f"(comm-send-data {v.name} {t.target})", d,
+                        _POWER["comm"] * v.energy_rate * d))
+    if here != 0:
+        goto(here, 0)
+    d = STATUS_SIZE / v.modem_rate
+    out.append((f"(comm-status-report {v.name})", d, _POWER["comm"] * v.energy_rate * d))
+    return out
+
+
+def _tour_energy(v: Vehicle, tasks: list[MainTask], distances: np.ndarray) -> float:
+    return sum(e for _, _, e in _steps(v, tasks, None, distances))
+
+
+def _round_trip_energy(v: Vehicle, distances: np.ndarray) -> float:
+    """To the farthest site and back, and a status report: what any vehicle
+    should carry to be of use anywhere."""
+    d = 2 * float(distances[0].max()) / v.velocity
+    return v.energy_rate * d + _POWER["comm"] * v.energy_rate * STATUS_SIZE / v.modem_rate
+
+
+def witness_plan(mission: Mission) -> str:
+    """A plan (IPC temporal format) that solves ``mission``: each vehicle does
+    its witness tour, one task after the other, all vehicles at once."""
+    lines = [f"; witness plan of {mission.name}: each vehicle tours its tasks in turn"]
+    for v, tour in zip(mission.vehicles, mission.assignment):
+        t = 0.0
+        for text, d, _ in _steps(v, [mission.tasks[i] for i in tour], mission.sites,
+                                 mission.distances):
+            d = round(d, 3)
+            lines.append(f"{t:.3f}: {text} [{d:.3f}]")
+            t = round(t + d + SEPARATION, 3)
+    return "\n".join(lines) + "\n"
+
+
+# ---------------------------------------------------------------- PDDL text
+def _num(x: float) -> str:
+    return str(int(x)) if float(x).is_integer() else repr(round(float(x), 6))
+
+
+def mission_pddl(mission: Mission, *, header: str = "") -> str:
+    """The problem file of ``mission`` for ``domains/underwater.pddl``."""
+    m = mission
+    out = [f"; {line}" if line else ";" for line in header.splitlines()]
+    out += [f"; {m.name}: {len(m.vehicles)} AUVs, {len(m.tasks)} main tasks, "
+            f"{len(m.sites) - 1} sites, generated"
+            + ("" if m.seed is None else f" with seed {m.seed}") + ".",
+            "; Solvable: every battery covers a witness tour of the vehicle's share of the",
+            "; tasks (see planner.generate) with a margin of 30-100 %.",
+            f"(define (problem {m.name})", "  (:domain underwater)", "  (:objects"]
+    out.append("    " + " ".join(v.name for v in m.vehicles) + " - auv")
+    out.append("    " + " ".join(s.name for s in m.sites) + " - location")
+    for kind, typ in (("scan-area", "area"), ("take-image", "poi"), ("follow-pipe", "pipe"),
+                      ("follow-moving-object", "moving-object")):
+        names = [t.target for t in m.tasks if t.kind == kind]
+        if names:
+            out.append("    " + " ".join(names) + f" - {typ}")
+    out += ["  )", "  (:init"]
+    for v in m.vehicles:
+        out.append(f"    (at {v.name} base) (submerged {v.name})")
+        out.append(f"    (motion-free {v.name}) (acoustic-free {v.name}) "
+                   f"(payload-free {v.name})")
+        out.append(f"    (= (velocity {v.name}) {_num(v.velocity)}) "
+                   f"(= (swath {v.name}) {_num(v.swath)}) "
+                   f"(= (energy-rate {v.name}) {_num(v.energy_rate)})")
+        out.append(f"    (= (battery {v.name}) {_num(v.battery)}) "
+                   f"(= (modem-rate {v.name}) {_num(v.modem_rate)}) "
+                   f"(= (monitor-time {v.name}) {MONITOR_TIME})")
+    for t in m.tasks:
+        site = m.sites[t.site].name
+        if t.kind == "scan-area":
+            out.append(f"    (area-at {t.target} {site}) (= (area-size {t.target}) "
+                       f"{_num(t.size)})")
+        elif t.kind == "take-image":
+            out.append(f"    (poi-at {t.target} {site}) (= (image-time {t.target}) "
+                       f"{_num(t.size)})")
+        elif t.kind == "measure":
+            out.append(f"    (= (measure-time {site}) {_num(t.size)})")
+        elif t.kind == "follow-pipe":
+            out.append(f"    (pipe-route {t.target} {site} {m.sites[t.end].name}) "
+                       f"(= (pipe-length {t.target}) {_num(t.size)})")
+        else:
+            out.append(f"    (moving-object-near {t.target} {site}) "
+                       f"(= (track-time {t.target}) {_num(t.size)})")
+        if t.data:
+            out.append(f"    (= (data-size {t.target}) {_num(t.data)})")
+    n = len(m.sites)
+    for i in range(n):
+        for j in range(n):
+            if i != j:
+                out.append(f"    (= (distance {m.sites[i].name} {m.sites[j].name}) "
+                           f"{int(m.distances[i, j])})")
+    out += [f"    (= (status-size) {STATUS_SIZE}))", "  (:goal (and"]
+    for t in m.tasks:
+        what = t.target if t.target is not None else m.sites[t.site].name
+        out.append(f"    ({_GOAL[t.kind]} {what})"
+                   + (f" (data-sent {t.target})" if t.data else ""))
+    out.append("    " + " ".join(f"(status-reported {v.name})" for v in m.vehicles))
+    out.append("    " + " ".join(f"(at {v.name} base)" for v in m.vehicles) + "))")
+    out += ["  (:metric minimize (total-time)))", ""]
+    return "\n".join(out)
+
+
+# ------------------------------------------------------------------- files
+def write_atomic(path: str | os.PathLike[str], text: str) -> None:
+    """Write ``text`` to ``path`` so that a reader sees the old file or the
+    whole new one, never a part (a temporary file in the same folder, then
+    ``os.replace``)."""
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=target.parent or Path("."), prefix=f".{target.name}.",
+                               suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
