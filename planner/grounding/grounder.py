@@ -26,8 +26,11 @@ parameter domains (after static filtering) before they are enumerated.
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import itertools
 import math
+import operator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -349,6 +352,8 @@ class _Schema:
     duration: tuple[M.DurationConstraint, ...]
     fast_conditions: dict | None = None    # when -> (literals, comparisons), see _compile
     fast_effects: dict | None = None       # timing -> (adds, deletes, numeric)
+    memo: dict = field(default_factory=dict)  # numeric parts by the arguments they use
+    durations: tuple = ()                  # (tag, constraint, positions), see _memo
 
     @property
     def name(self) -> str:
@@ -397,8 +402,11 @@ def prepare_schema(index: int, schema: M.Schema, ctx: _Context) -> _Schema:
             fast_conditions = None
             break
         fast_conditions[when] = compiled
+    durations = tuple((object(), dc, _memo_key(_num_vars(dc.value, set()), pos_of))
+                      for dc in duration)
     return _Schema(index, schema, durative, params, conditions, residual, join, effects,
-                   duration, fast_conditions, _compile_effects(effects, pos_of))
+                   duration, fast_conditions, _compile_effects(effects, pos_of),
+                   durations=durations)
 
 
 def _spec(args, pos_of) -> tuple | None:
@@ -414,15 +422,50 @@ def _spec(args, pos_of) -> tuple | None:
     return tuple(out)
 
 
+def _filler(spec: tuple):
+    """``args -> ground arguments`` of an argument template, compiled once."""
+    if all(x.__class__ is int for x in spec):
+        if not spec:
+            return lambda args: ()
+        if len(spec) == 1:
+            i = spec[0]
+            return lambda args: (args[i],)
+        return operator.itemgetter(*spec)
+    return lambda args: tuple([args[x] if x.__class__ is int else x for x in spec])
+
+
+def _num_vars(expr, out: set[str]) -> set[str]:
+    """The variable names of a numeric expression (or comparison)."""
+    if isinstance(expr, M.FluentRef):
+        out.update(t.name for t in expr.args if isinstance(t, M.Variable))
+    elif isinstance(expr, (M.BinaryOp, M.Comparison)):
+        _num_vars(expr.lhs, out)
+        _num_vars(expr.rhs, out)
+    elif isinstance(expr, M.Negate):
+        _num_vars(expr.arg, out)
+    return out
+
+
+def _memo_key(names: set[str], pos_of: dict[str, int]) -> tuple[int, ...] | None:
+    """The parameter positions a numeric part depends on, or None when it
+    uses a variable that is not a parameter (grounding it names the error)."""
+    if any(n not in pos_of for n in names):
+        return None
+    return tuple(sorted(pos_of[n] for n in names))
+
+
 def _compile_conjunction(f: M.Formula, pos_of: dict[str, int], ctx: _Context):
     """A conjunction of fluent literals and comparisons over the parameters as
     templates ``(literals, comparisons)``, or None when it needs the general
-    instantiation (quantifiers, disjunctions, static or equality literals)."""
+    instantiation (quantifiers, disjunctions, static or equality literals).
+
+    A comparison is kept with the parameter positions it depends on, so that
+    its grounding is computed once per distinct value of those (memo)."""
     lits = []
     comps = []
     for c in conjuncts(f):
         if isinstance(c, M.Comparison):
-            comps.append(c)
+            comps.append((object(), c, _memo_key(_num_vars(c, set()), pos_of)))
             continue
         positive = isinstance(c, M.Atom)
         atom = c if positive else (c.arg if isinstance(c, M.Not) else None)
@@ -431,7 +474,7 @@ def _compile_conjunction(f: M.Formula, pos_of: dict[str, int], ctx: _Context):
         spec = _spec(atom.args, pos_of)
         if spec is None:
             return None
-        lits.append((atom.predicate, spec, positive))
+        lits.append((atom.predicate, _filler(spec), positive))
     return tuple(lits), tuple(comps)
 
 
@@ -449,27 +492,42 @@ def _compile_effects(effects, pos_of: dict[str, int]):
             if spec is None:
                 return None
             out[timing][0 if isinstance(e, M.AddEffect) else 1].append(
-                (e.atom.predicate, spec))
+                (e.atom.predicate, _filler(spec)))
         elif isinstance(e, M.NumericEffect):
-            out[timing][2].append(e)
+            names = _num_vars(e.fluent, set())
+            _num_vars(e.value, names)
+            out[timing][2].append((object(), e, _memo_key(names, pos_of)))
         else:
             return None
     return out
 
 
-def _fill(spec: tuple, args: tuple[str, ...]) -> tuple[str, ...]:
-    return tuple([args[x] if x.__class__ is int else x for x in spec])
+def _memo(memo: dict, tag: object, positions: tuple[int, ...] | None, args, make):
+    """``make()``, remembered per ``tag`` and the values of ``args`` at ``positions``."""
+    if positions is None:
+        return make()
+    key = (tag, tuple([args[i] for i in positions]))
+    try:
+        return memo[key]
+    except KeyError:
+        value = memo[key] = make()
+        return value
 
 
-def _fast_conj(compiled, args, binding, ctx: _Context) -> list[Conj]:
+_ALWAYS = [EMPTY]
+
+
+def _fast_conj(compiled, args, binding, ctx: _Context, memo: dict) -> list[Conj]:
     lits, comps = compiled
+    if not lits and not comps:
+        return _ALWAYS
     pos = []
     neg = []
-    for pred, spec, positive in lits:
-        (pos if positive else neg).append((pred, _fill(spec, args)))
+    for pred, fill, positive in lits:
+        (pos if positive else neg).append((pred, fill(args)))
     num = []
-    for c in comps:
-        g = instantiate(c, binding, ctx)
+    for tag, c, positions in comps:
+        g = _memo(memo, tag, positions, args, lambda: instantiate(c, binding(), ctx))
         if g == FALSE:
             return []
         if g != TRUE:
@@ -483,19 +541,28 @@ def _fast_conj(compiled, args, binding, ctx: _Context) -> list[Conj]:
     return [Conj(pos_s, neg_s, tuple(dict.fromkeys(num)))]
 
 
-def _fast_effect(compiled, args, binding, ctx: _Context) -> _Eff:
+def _ground_numeric_effect(e: M.NumericEffect, binding: dict[str, str], ctx: _Context):
+    resolve = _resolver(binding)
+    key = (e.fluent.function, tuple(resolve(t) for t in e.fluent.args))
+    value = linearize(e.value, resolve, ctx.static_value)
+    return (key, e.op, value, f"({e.op} {_fact_text(key)} {value.text})")
+
+
+_NO_EFFECT = _Eff()  # shared: never changed after grounding
+
+
+def _fast_effect(compiled, args, binding, ctx: _Context, memo: dict) -> _Eff:
     adds, dels, nums = compiled
+    if not adds and not dels and not nums:
+        return _NO_EFFECT
     eff = _Eff()
-    for pred, spec in adds:
-        eff.add[(pred, _fill(spec, args))] = None
-    for pred, spec in dels:
-        eff.delete[(pred, _fill(spec, args))] = None
-    if nums:
-        resolve = _resolver(binding)
-        for e in nums:
-            key = (e.fluent.function, tuple(resolve(t) for t in e.fluent.args))
-            value = linearize(e.value, resolve, ctx.static_value)
-            eff.numeric.append((key, e.op, value, f"({e.op} {_fact_text(key)} {value.text})"))
+    for pred, fill in adds:
+        eff.add[(pred, fill(args))] = None
+    for pred, fill in dels:
+        eff.delete[(pred, fill(args))] = None
+    for tag, e, positions in nums:
+        eff.numeric.append(_memo(memo, tag, positions, args,
+                                 lambda: _ground_numeric_effect(e, binding(), ctx)))
     return eff
 
 
@@ -656,29 +723,40 @@ def ground_binding(s: _Schema, args: tuple[str, ...], ctx: _Context,
     DNF is too large; the caller names the schema.
     """
     dlimit = limits.max_dnf_terms
-    binding = dict(zip(s.params, args))
+    memo = s.memo
+    full: list[dict[str, str]] = []
+
+    def binding() -> dict[str, str]:
+        if not full:
+            full.append(dict(zip(s.params, args)))
+        return full[0]
+
     fast_conditions, fast_effects = s.fast_conditions, s.fast_effects
     alts = []
     for when in ("start", "all", "end"):
         if fast_conditions is not None:
-            d = _fast_conj(fast_conditions[when], args, binding, ctx)
+            d = _fast_conj(fast_conditions[when], args, binding, ctx, memo)
         else:
-            g = instantiate(s.residual[when], binding, ctx)
+            g = instantiate(s.residual[when], binding(), ctx)
             d = dnf(g, dlimit) if g != TRUE else [EMPTY]
         if not d:
             return []
         alts.append(d)
     if fast_effects is not None:
-        start_eff = _fast_effect(fast_effects["start"], args, binding, ctx)
-        end_eff = _fast_effect(fast_effects["end"], args, binding, ctx)
+        start_eff = _fast_effect(fast_effects["start"], args, binding, ctx, memo)
+        end_eff = _fast_effect(fast_effects["end"], args, binding, ctx, memo)
     else:
         leaves: dict[str, list] = {"start": [], "end": []}
-        _ground_effects(s.effects, binding, ctx, "start", (), leaves, dlimit)
+        _ground_effects(s.effects, binding(), ctx, "start", (), leaves, dlimit)
         start_eff = _collect(leaves["start"], dlimit)
         end_eff = _collect(leaves["end"], dlimit)
-    resolve = _resolver(binding)
-    duration = tuple((dc.op, linearize(dc.value, resolve, ctx.static_value))
-                     for dc in s.duration)
+    duration = tuple(
+        _memo(memo, tag, positions, args,
+              lambda: (dc.op, linearize(dc.value, _resolver(binding()), ctx.static_value)))
+        for tag, dc, positions in s.durations)
+    if len(alts[0]) == len(alts[1]) == len(alts[2]) == 1:
+        return [_Cand(s.index, s.name, args, alts[0][0], alts[1][0], alts[2][0], start_eff,
+                      end_eff, duration)]
     return [_Cand(s.index, s.name, args, a, b, c, start_eff, end_eff, duration)
             for a, b, c in itertools.product(*alts)]
 
@@ -864,7 +942,31 @@ def ground(domain: M.Domain, problem: M.Problem,
         When a limit is exceeded (naming the schema and the size), or for a
         numeric expression that is not linear, with its source span.
     """
-    limits = limits or GroundingLimits()
+    with _gc_paused():
+        return _ground(domain, problem, limits or GroundingLimits())
+
+
+@contextlib.contextmanager
+def _gc_paused():
+    """Pause CPython's cyclic garbage collector, and restore it on exit.
+
+    Grounding allocates hundreds of thousands of small acyclic objects (fact
+    keys, conjunctions, effects) and keeps them; the collector would rescan
+    all of them again and again as they accumulate (on depots instance 1,
+    52,540 actions, it was more than half of the time).  Reference counting
+    still frees everything that is not kept; the collector's state is put
+    back as it was, errors included.
+    """
+    was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_enabled:
+            gc.enable()
+
+
+def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.GroundTask:
     ctx = build_context(domain, problem)
     schemas = [prepare_schema(i, s, ctx) for i, s in enumerate(domain.actions)]
     kept, reached = _ground_reachable(schemas, ctx, limits)
