@@ -272,8 +272,9 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
     seconds = time.monotonic() - t0
     status = _UP_STATUS.get(result.status.name, RunStatus.ERROR)
     reason = "" if status is RunStatus.SOLVED else result.status.name.lower()
-    if status is not RunStatus.SOLVED and result.log_messages:
-        reason += ": " + " ".join(m.message for m in result.log_messages)[-300:]
+    logs = " ".join(m.message.strip() for m in result.log_messages or ()).strip()
+    if status is not RunStatus.SOLVED and logs:
+        reason += ": " + logs[-300:]
     plan = None
     if status is RunStatus.SOLVED:
         try:

@@ -1,0 +1,34 @@
+"""The compare and benchmark subcommands, on a parser of their own."""
+
+from __future__ import annotations
+
+import argparse
+
+from planner.compare.cli import add_compare_parsers
+from tests.conftest import ROOT, instance
+
+
+def _parse(argv):
+    parser = argparse.ArgumentParser(prog="planner")
+    add_compare_parsers(parser.add_subparsers(dest="command", required=True))
+    return parser.parse_args(argv)
+
+
+def test_compare_prints_markdown_and_writes_csv(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(ROOT)
+    d, p = instance("blocks", 1)
+    csv_path = tmp_path / "rows.csv"
+    args = _parse(["compare", str(d), str(p), "--planners", "tests.compare.fakes:wrong_plan",
+                   "--time-limit", "5", "--markdown", "--csv", str(csv_path)])
+    assert args.func(args) == 0  # the genetic planner was not asked
+    out = capsys.readouterr().out
+    assert out.startswith("| planner | status | valid (ours) | valid (VAL) |")
+    assert "| tests.compare.fakes:wrong_plan | solved | NO |" in out
+    assert csv_path.read_text().startswith("planner,status,valid,val_valid,seconds")
+
+
+def test_benchmark_options():
+    args = _parse(["benchmark", "somewhere", "--planners", "genetic,aries", "--instances", "1-3",
+                   "--time-limit", "7", "--out", "res"])
+    assert (args.dir, args.planners, args.instances, args.time_limit, args.out) == \
+        ("somewhere", "genetic,aries", "1-3", 7.0, "res")
