@@ -155,30 +155,33 @@ def _pad_to(pop: np.ndarray, width: int) -> np.ndarray:
 
 
 def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, steps: int, *,
-              rng: np.random.Generator) -> np.ndarray:
+              rng: np.random.Generator) -> tuple[np.ndarray, int]:
     """Informed variation of every row of ``pop`` (whose fitness is ``fit``):
     with probability 0.2 drop the first failing gene, else ``steps`` rounds
     of achiever insertion (re-evaluating in between, so a chain of missing
-    preconditions is repaired backwards).  The result may be wider."""
+    preconditions is repaired backwards).  The result may be wider; the
+    second value counts the individuals simulated on the way."""
     enc = model.encoding
     drop = (rng.random(len(pop)) < 0.2) & (fit.fail[:, 0] >= 0)
     out = mutation.mut_drop_failing(pop, rng=rng, enc=enc, rate=1.0, fail=fit.fail)
     out = np.where(drop[:, None], out, pop)
     rows = np.nonzero(~drop)[0]
     if len(rows) == 0:
-        return out
+        return out, 0
     sub = pop[rows]
     sf = fit.take(rows)
+    evals = 0
     for step in range(steps):
         if step:
             sf = evaluate(model, sub)
+            evals += len(sub)
         sub = mutation.mut_insert_achiever(_room(sub, 3), rng=rng, enc=enc, rate=1.0,
                                            fail=sf.fail, final_facts=sf.final_facts,
                                            achievers=ach, fail_facts=sf.fail_facts,
                                            compiled=model.compiled)
     out = _pad_to(out, sub.shape[1])
     out[rows] = _pad_to(sub, out.shape[1])
-    return out
+    return out, evals
 
 
 def _mutate(children: np.ndarray, enc: Encoding, rate: float, config: GAConfig, *,
@@ -282,8 +285,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 rep = np.nonzero(rng.random(n_off) < config.informed_rate)[0]
                 if len(rep):
                     src = parent[rep]
-                    sub = _informed(model, pop[src], fit.take(src), ach, config.repair_steps,
-                                    rng=rng)
+                    sub, n_eval = _informed(model, pop[src], fit.take(src), ach,
+                                            config.repair_steps, rng=rng)
+                    evals += n_eval
                     children = _pad_to(children, sub.shape[1])
                     children[rep] = _pad_to(sub, children.shape[1])
             changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)

@@ -40,7 +40,10 @@ def test_elitism_never_loses_the_best():
     assert all(b2 <= b1 + 1e-9 for b1, b2 in zip(best, best[1:]))
     assert res.cost == pytest.approx(min(best))
     assert len(res.history) == res.generations + 1
-    assert res.evaluations < SMALL.population * (res.generations + 1)  # elites not re-evaluated
+    plain = evolve(rover_task(), SMALL.with_(operators="paper", restart_after=None),
+                   rng=np.random.default_rng(1))
+    # elites (and unchanged copies) are not re-evaluated
+    assert plain.evaluations <= SMALL.population + (SMALL.population - SMALL.elite) * 60
 
 
 def test_multi_agent_task_is_solved_with_a_valid_plan():
