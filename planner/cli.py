@@ -298,6 +298,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--title", help="the chart's title")
     p.set_defaults(func=cmd_gantt)
 
+    from planner.compare.cli import add_compare_parsers
+
+    add_compare_parsers(sub)
+
     return parser
 
 
