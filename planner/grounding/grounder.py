@@ -835,13 +835,10 @@ class _Numbering:
         """Sorted fact indices as a read-only int32 array (equal sets share one)."""
         if not keys:
             return T._EMPTY_I
-        fid = self.fact_id
-        ints = [fid[k] for k in keys]
-        ints.sort()
-        t = tuple(ints)
+        t = tuple(sorted(map(self.fact_id.__getitem__, keys)))
         arr = self._ids_cache.get(t)
         if arr is None:
-            arr = self._ids_cache[t] = T._ro(np.array(ints, dtype=np.int32))
+            arr = self._ids_cache[t] = T._ro(np.array(t, dtype=np.int32))
         return arr
 
     def lin(self, lin: Lin) -> T.LinearExpr:
@@ -866,7 +863,12 @@ class _Numbering:
                             lin.const)
 
     def condition(self, c: Conj, fold_neg: bool = True) -> T.Condition:
-        neg = [k for k in c.neg if k in self.reached] if fold_neg else list(c.neg)
+        if c is EMPTY:
+            return _EMPTY_COND
+        if not c.neg:
+            neg = ()
+        else:
+            neg = [k for k in c.neg if k in self.reached] if fold_neg else list(c.neg)
         if not c.pos and not neg and not c.num:
             return _EMPTY_COND
         return T.Condition(self.ids(c.pos), self.ids(neg),
@@ -874,6 +876,8 @@ class _Numbering:
                                  for n in c.num))
 
     def effect(self, e: _Eff, top: bool = True) -> T.Effect:
+        if e is _NO_EFFECT:
+            return _EMPTY_EFFECT
         numeric = tuple(T.NumericEffect(self.fluent_id[key], op, self.lin(value), text)
                         for key, op, value, text in e.numeric)
         conditional = []
@@ -955,7 +959,10 @@ def _gc_paused():
     all of them again and again as they accumulate (on depots instance 1,
     52,540 actions, it was more than half of the time).  Reference counting
     still frees everything that is not kept; the collector's state is put
-    back as it was, errors included.
+    back as it was, errors included.  On the way out the survivors are moved
+    to the oldest generation (``freeze`` + ``unfreeze``, only when nothing
+    else has frozen objects): otherwise the first young-generation collection
+    after grounding would scan all of them at once.
     """
     was_enabled = gc.isenabled()
     gc.disable()
@@ -963,6 +970,9 @@ def _gc_paused():
         yield
     finally:
         if was_enabled:
+            if gc.get_freeze_count() == 0:
+                gc.freeze()
+                gc.unfreeze()
             gc.enable()
 
 
