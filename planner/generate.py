@@ -165,10 +165,10 @@ def _task(rng: np.random.Generator, kind: str, site: int, sites: int, measured: 
 
 
 def default_sites(tasks: int) -> int:
-    """Sites for ``tasks`` main tasks: about three tasks a site, plus two
-    (6 tasks: 4 sites; 30: 12; 60: 22).  Grounding grows with vehicles x
+    """Sites for ``tasks`` main tasks: about four tasks a site, plus two
+    (6 tasks: 4 sites; 30: 10; 60: 17).  Grounding grows with vehicles x
     sites^2 (every move), so fewer, busier sites keep large missions small."""
-    return min(tasks, math.ceil(tasks / 3) + 2)
+    return min(tasks, math.ceil(tasks / 4) + 2)
 
 
 def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,

@@ -129,7 +129,7 @@ def add_experiment_parsers(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--tasks", type=int, required=True, help="number of main tasks")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--sites", type=int,
-                   help="waypoints besides the base (default about tasks/3 + 2)")
+                   help="waypoints besides the base (default about tasks/4 + 2)")
     p.add_argument("--kinds", default="all",
                    help="main task kinds: all (default), case-study (scan-area and "
                         "take-image) or a comma list of scan-area, take-image, measure, "

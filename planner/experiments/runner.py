@@ -268,7 +268,7 @@ def _csv_value(v: Any) -> str:
     if isinstance(v, bool):
         return str(int(v))
     if isinstance(v, float):
-        return "nan" if math.isnan(v) else repr(round(v, 6))
+        return "nan" if math.isnan(v) else repr(v)  # exact: read back equal
     return str(v)
 
 
@@ -464,13 +464,23 @@ def run_experiment(experiment: Experiment, job: Job, folder: str | os.PathLike[s
                                  Path(folder))
 
 
-def _run_local(job: Job, todo: list[RunSpec], workers: int,
-               finished: Callable[[RunResult], None]) -> None:
+def _context():
+    """Start workers clean (no threads or locks inherited from this process):
+    from a fork server that has the planner imported already, so a worker
+    starts in milliseconds rather than the seconds numba's import takes; by
+    spawning where there is no fork server."""
     import multiprocessing
 
-    # spawn: workers start clean (no inherited threads or locks), on every OS
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)),
-                               mp_context=multiprocessing.get_context("spawn"),
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(["planner.experiments.runner", "planner.api", "planner.ga"])
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
+def _run_local(job: Job, todo: list[RunSpec], workers: int,
+               finished: Callable[[RunResult], None]) -> None:
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=_context(),
                                initializer=_init_worker, initargs=(job,))
     try:
         futures = [pool.submit(execute, job, spec) for spec in todo]
