@@ -23,13 +23,24 @@ from planner.experiments.runner import RunResult, Setting
 from planner.experiments.tables import SummaryRow
 
 
-def _figure(width: float = 7.0, height: float = 4.2):
+def _figure(width: float = 7.0, height: float = 4.2, panels: int = 1):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(width, height), dpi=110)
     FigureCanvasAgg(fig)
-    return fig, fig.add_subplot(1, 1, 1)
+    axes = [fig.add_subplot(1, panels, i + 1) for i in range(panels)]
+    return (fig, axes[0]) if panels == 1 else (fig, axes)
+
+
+def _zoom(ax, finals: Sequence[float]) -> None:
+    """Limit ``ax`` to the neighbourhood of the final values: infeasible
+    plans cost hundreds more than feasible ones, so on the full scale the
+    differences between feasible runs are flat lines."""
+    lo, hi = min(finals), max(finals)
+    pad = max(1.0, 0.15 * (hi - lo))
+    ax.set_ylim(lo - pad, hi + 3 * (hi - lo) + 2 * pad)
+    ax.set_title("zoom on the final costs", fontsize=9)
 
 
 def _save(fig, path: str | os.PathLike[str]) -> None:
@@ -59,20 +70,27 @@ def _histories(results: Sequence[RunResult], setting: Setting, name: str) -> np.
 def plot_mean_cost(results: Sequence[RunResult], varies: str,
                    path: str | os.PathLike[str]) -> None:
     """Fig. 5: mean best-so-far cost against generations, one curve per setting."""
-    fig, ax = _figure()
+    fig, (ax, zoom) = _figure(11.0, 4.2, panels=2)
     settings = list(dict.fromkeys(r.setting for r in results))
     cmap = __import__("matplotlib").colormaps["viridis"]
+    finals = []
     for i, s in enumerate(settings):
         h = _histories(results, s, "best_so_far")
         if h.size:
-            ax.plot(np.arange(h.shape[1]), h.mean(axis=0), lw=1.3,
-                    color=cmap(i / max(1, len(settings) - 1)),
-                    label=f"{_label(s, varies)} ({h.shape[0]} runs)")
-    ax.set_xlabel("generation")
+            curve = h.mean(axis=0)
+            finals.append(float(curve[-1]))
+            for a in (ax, zoom):
+                a.plot(np.arange(h.shape[1]), curve, lw=1.3,
+                       color=cmap(i / max(1, len(settings) - 1)),
+                       label=f"{_label(s, varies)} ({h.shape[0]} runs)")
+    for a in (ax, zoom):
+        a.set_xlabel("generation")
+        a.grid(alpha=0.3)
     ax.set_ylabel("mean of the best cost so far")
     ax.set_title("Mean cost over runs (cf. the paper's Fig. 5)")
-    ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2)
+    if finals:
+        _zoom(zoom, finals)
     _save(fig, path)
 
 
@@ -108,17 +126,20 @@ def plot_convergence(results: Sequence[RunResult], setting: Setting,
         raise ValueError(f"no runs with histories for {setting}")
     one = next((r for r in mine if r.run == run), None) if run is not None else None
     one = one or min(mine, key=lambda r: r.run)
-    fig, ax = _figure()
-    ax.plot(np.arange(len(one.best)), one.best, color="tab:blue", lw=1.0,
-            label=f"best of each generation (run {one.run})")
+    fig, (ax, zoom) = _figure(11.0, 4.2, panels=2)
     h = _histories(mine, setting, "best_so_far")
-    ax.plot(np.arange(h.shape[1]), h.mean(axis=0), color="m", lw=1.6,
-            label=f"mean of the best so far ({h.shape[0]} runs)")
-    ax.set_xlabel("generation")
+    mean = h.mean(axis=0)
+    for a in (ax, zoom):
+        a.plot(np.arange(len(one.best)), one.best, color="tab:blue", lw=1.0,
+               label=f"best of each generation (run {one.run})")
+        a.plot(np.arange(h.shape[1]), mean, color="m", lw=1.6,
+               label=f"mean of the best so far ({h.shape[0]} runs)")
+        a.set_xlabel("generation")
+        a.grid(alpha=0.3)
     ax.set_ylabel("cost")
     ax.set_title(f"Convergence, population {setting.population} (cf. the paper's Fig. 8)")
-    ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
+    _zoom(zoom, [float(one.best[-1]), float(mean[-1])])
     _save(fig, path)
 
 
