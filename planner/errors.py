@@ -102,6 +102,10 @@ class InputFileError(PlannerError):
     """A file that cannot be read (missing, a directory, not text)."""
 
 
+class OutputFileError(PlannerError):
+    """An output file that cannot be written (no such folder, no permission)."""
+
+
 class PDDLSyntaxError(PlannerError):
     """PDDL text that does not follow the grammar."""
 

@@ -27,10 +27,10 @@ from __future__ import annotations
 
 import os
 import re
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+from planner.fileio import write_text_atomic
 from planner.errors import InputFileError, PlanSyntaxError, SourceSpan
 from planner.plans.plan import Plan, PlanStep
 
@@ -271,19 +271,4 @@ def write_plan(plan: Plan, path: str | os.PathLike[str], *, decimals: int = 3) -
     """Write a plan file atomically: a reader sees the old file or the new one,
     never a partly written one (a temporary file in the same folder is
     written, flushed and renamed over ``path``)."""
-    p = Path(path)
-    text = format_plan(plan, decimals=decimals)
-    folder = p.parent if str(p.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, p)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    write_text_atomic(path, format_plan(plan, decimals=decimals))

@@ -35,13 +35,13 @@ from __future__ import annotations
 
 import math
 import os
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from planner.fileio import atomic_output
 from planner.errors import PlannerError
 from planner.grounding import semantics as sem
 from planner.grounding.task import GroundAction, GroundTask
@@ -382,16 +382,6 @@ def gantt(task: GroundTask, plan: Plan, path: str | os.PathLike[str], *,
         raise PlannerError("drawing a chart needs matplotlib",
                            hint="pip install 'planner[plots]'") from exc
     chart = chart_rows(task, plan, energy_fluent=energy_fluent, agent_type=agent_type)
-    folder = out.parent if str(out.parent) else Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=out.suffix, dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            _draw(chart, title, fmt, fh)
-        os.replace(tmp, out)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
+    with atomic_output(out, "wb") as fh:
+        _draw(chart, title, fmt, fh)
     return out

@@ -79,3 +79,10 @@ def test_gantt_command_and_solve_gantt_write_pictures(capsys, tmp_path: Path):
     assert code == 0 and b"<svg" in chart.read_bytes()[:400]
     code, _, err = run(capsys, "gantt", domain, problem, plan, "-o", str(tmp_path / "x.gif"))
     assert code == 2 and ".gif" in err
+
+
+def test_unwritable_output_is_bad_input_and_leaves_no_file(capsys, tmp_path: Path):
+    target = tmp_path / "no-such-folder" / "p01.plan"
+    code, _, err = run(capsys, "solve", BW_DOMAIN, BW_P01, "--seed", "1", "-o", str(target))
+    assert code == 2 and "cannot write" in err and str(target) in err
+    assert not target.parent.exists()
