@@ -25,7 +25,8 @@ Layout (``A`` actions, ``F`` facts, ``N`` fluents)
   shortest admissible duration is the natural choice).
 - Scheduling: ``reads, writes: int32[A, k]`` over the joint index space
   facts ``0..F-1`` then fluents ``F..F+N-1``.  Two actions interfere when one
-  writes what the other reads or writes.
+  writes what the other reads or writes, except through the commuting
+  fluents ``soft: bool[F + N]`` (see :mod:`planner.plans.schedule`).
 - Goal as a DNF: ``goal_pos, goal_neg: int32[G, k]`` and numeric goal
   conditions ``goal_nidx/goal_ncoef/goal_nconst/goal_nop/goal_nn``.
 - ``energy_coef: float64[N]``: the per-action energy is the change of
@@ -46,6 +47,7 @@ import numpy as np
 from planner.errors import GroundingError
 from planner.grounding.task import (DURATION, TOTAL_TIME, Condition, GroundAction,
                                     GroundTask, LinearExpr)
+from planner.plans.schedule import commuting_fluents
 
 #: comparator codes of numeric conditions
 OPS = {">=": 0, ">": 1, "<=": 2, "<": 3, "=": 4}
@@ -92,6 +94,12 @@ class CompiledTask:
     goal_facts: np.ndarray  # bool[F]: facts named positively by some goal alternative
     energy_coef: np.ndarray
     energy_is_duration: bool
+    soft: np.ndarray = None  # bool[F + N]: commuting fluents (schedule.commuting_fluents)
+
+    def __post_init__(self) -> None:
+        if self.soft is None:
+            object.__setattr__(self, "soft",
+                               np.zeros(self.num_facts + self.num_fluents, dtype=np.bool_))
 
 
 def _pad(rows: list[np.ndarray], width: int | None = None, fill: int = -1,
@@ -275,6 +283,8 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
     for g in goal:
         goal_facts[g.pos] = True
     ecoef, by_dur = energy_coefficients(task, energy_fluent)
+    soft = np.zeros(F + N, dtype=np.bool_)
+    soft[[F + i for i in sorted(commuting_fluents(task))]] = True
     return CompiledTask(
         num_facts=F, num_fluents=N, durative=bool(task.durative),
         init=np.asarray(task.init, dtype=np.bool_).copy(),
@@ -290,4 +300,4 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         goal_neg=_pad([g.neg for g in goal] or [np.zeros(0, np.int32)]),
         goal_nidx=gnum[0][:, 0], goal_ncoef=gnum[1][:, 0], goal_nconst=gnum[2][:, 0],
         goal_nop=gnum[3][:, 0], goal_nn=gnum[4][:, 0],
-        goal_facts=goal_facts, energy_coef=ecoef, energy_is_duration=by_dur)
+        goal_facts=goal_facts, energy_coef=ecoef, energy_is_duration=by_dur, soft=soft)

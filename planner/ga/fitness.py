@@ -204,7 +204,7 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             c.durative, c.cond_pos, c.cond_neg, c.add, c.delete,
             c.ncond_idx, c.ncond_coef, c.ncond_const, c.ncond_op, c.ncond_n,
             c.neff_fluent, c.neff_op, c.neff_idx, c.neff_coef, c.neff_const, c.neff_n,
-            c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes,
+            c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft,
             c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst, c.goal_nop,
             c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
             counts, makespan, sat, energy, fail, final, ffacts)

@@ -14,8 +14,10 @@ loops; nothing here runs per gene in Python).  The semantics are those of
 
 Every applied step is also scheduled: it starts at the latest end of the
 earlier applied steps it interferes with (one writes a fact or fluent the
-other reads or writes), plus ``eps`` — the rule of
-:func:`planner.plans.schedule.schedule`.
+other reads or writes), plus ``eps``; steps that share only commuting
+fluents (an AUV's battery) overlap, their ends in sequence order — the
+ordered rule of :mod:`planner.plans.schedule` (whose final schedule may be
+tighter still, after checking with the validator).
 """
 
 from __future__ import annotations
@@ -151,7 +153,7 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                   cond_pos, cond_neg, add, delete,
                   ncond_idx, ncond_coef, ncond_const, ncond_op, ncond_n,
                   neff_fluent, neff_op, neff_idx, neff_coef, neff_const, neff_n,
-                  dur_idx, dur_coef, dur_const, reads, writes,
+                  dur_idx, dur_coef, dur_const, reads, writes, soft,
                   goal_pos, goal_neg, goal_nidx, goal_ncoef, goal_nconst, goal_nop, goal_nn,
                   goal_mask, energy_coef, energy_is_duration, eps,
                   counts, makespan, sum_agent_time, energy, fail, final_facts, fail_facts):
@@ -161,6 +163,10 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
     fail: int32[P, 4] = (position, kind, fact, agent) of the first failing
     task gene (position -1 if none); final_facts: bool[P, F]; fail_facts:
     bool[P, F], the state before that failing step (the final state if none).
+    soft: bool[F + N], the commuting fluents of
+    :func:`planner.plans.schedule.commuting_fluents` (the ordered rule of
+    that module: steps sharing only those need not wait for each other, but
+    their ends keep sequence order and their events stay ``eps`` apart).
     """
     F = init.shape[0]
     N = init_values.shape[0]
@@ -181,6 +187,12 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
     undo_n = np.empty(ne, dtype=np.int32)
     undo_nv = np.empty(ne, dtype=np.float64)
     first = np.zeros(2, dtype=np.int32)
+    st_start = np.empty(L, dtype=np.float64)
+    st_end = np.empty(L, dtype=np.float64)
+    st_act = np.empty(L, dtype=np.int32)
+    stamp = np.full(F + N, -1, dtype=np.int32)
+    soft_end = np.empty(F + N, dtype=np.float64)
+    stamp_n = 0
     for r in range(rows.shape[0]):
         row = rows[r]
         facts[:] = init
@@ -198,6 +210,8 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
         fail[row, 1] = F_NONE
         fail[row, 2] = -1
         fail[row, 3] = -1
+        soft_end[:] = -1.0
+        n_st = 0
         en = 0.0
         agent = -1
         seen_agent = False
@@ -277,40 +291,98 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
             used[agent] = True
             # schedule: earliest start after every interfering earlier step
             st = 0.0
+            stamp_n += 1
+            has_soft = False
+            prev = -1.0
             for k in range(reads.shape[1]):
                 i = reads[a, k]
                 if i < 0:
                     break
-                if lw[i] > st:
-                    st = lw[i]
                 p = producer[i]
                 if p >= 0 and p != agent:
                     useful[p] = True
+                if soft[i]:
+                    has_soft = True
+                    stamp[i] = stamp_n
+                    if soft_end[i] > prev:
+                        prev = soft_end[i]
+                    continue
+                if lw[i] > st:
+                    st = lw[i]
             for k in range(writes.shape[1]):
                 i = writes[a, k]
                 if i < 0:
                     break
+                if soft[i]:
+                    has_soft = True
+                    stamp[i] = stamp_n
+                    if soft_end[i] > prev:
+                        prev = soft_end[i]
+                    continue
                 if la[i] > st:
                     st = la[i]
             if st > 0.0:
                 st += eps
             dd = d if d > eps else eps
+            if has_soft:
+                if prev >= 0.0 and prev + eps - dd > st:
+                    st = prev + eps - dd
+                moved = True
+                while moved:
+                    moved = False
+                    for q in range(n_st):
+                        b = st_act[q]
+                        share = False
+                        for k in range(reads.shape[1]):
+                            i = reads[b, k]
+                            if i < 0:
+                                break
+                            if soft[i] and stamp[i] == stamp_n:
+                                share = True
+                        for k in range(writes.shape[1]):
+                            i = writes[b, k]
+                            if i < 0:
+                                break
+                            if soft[i] and stamp[i] == stamp_n:
+                                share = True
+                        if not share:
+                            continue
+                        for e in range(2):
+                            ev = st_start[q] if e == 0 else st_end[q]
+                            for o in range(2):
+                                off = 0.0 if o == 0 else dd
+                                if abs(st + off - ev) < eps - 1e-9:
+                                    st = ev + eps - off
+                                    moved = True
             end = st + dd
+            if has_soft:
+                st_start[n_st] = st
+                st_end[n_st] = end
+                st_act[n_st] = a
+                n_st += 1
             for k in range(reads.shape[1]):
                 i = reads[a, k]
                 if i < 0:
                     break
+                if soft[i]:
+                    if end > soft_end[i]:
+                        soft_end[i] = end
+                    continue
                 if end > la[i]:
                     la[i] = end
             for k in range(writes.shape[1]):
                 i = writes[a, k]
                 if i < 0:
                     break
+                producer[i] = agent
+                if soft[i]:
+                    if end > soft_end[i]:
+                        soft_end[i] = end
+                    continue
                 if end > la[i]:
                     la[i] = end
                 if end > lw[i]:
                     lw[i] = end
-                producer[i] = agent
             if end > agent_end[agent]:
                 agent_end[agent] = end
         # mission level

@@ -14,6 +14,36 @@ states, for each step, as the sequence executed one step after the other
 (the "compressed" plan the genetic planner evaluates), so it is valid when
 that sequence is.
 
+Commuting fluents (task parallelism on a shared resource level)
+    Under PDDL 2.1 (and VAL) two ``increase``/``decrease`` effects on one
+    fluent commute, and a condition on a fluent conflicts with a change of it
+    only when both fall in the same happening.  So the rule above is too
+    strict for a fluent like an AUV's ``(battery ?a)``, which every task of
+    the vehicle decreases at its end and checks at start and end: read
+    literally, no two tasks of one vehicle could overlap.  A fluent ``f`` is
+    *commuting* (:func:`commuting_fluents`) when, over the whole task,
+
+    - every effect on ``f`` is an at-end ``increase``/``decrease`` of a
+      non-negative amount (a constant or ``c * ?duration``, ``c >= 0``), all
+      moving ``f`` the same way (all down, say);
+    - no effect value and no duration reads ``f``;
+    - every numeric condition that mentions ``f`` only mentions commuting
+      fluents, each on the side where moving it the other way (up, say)
+      can only help (``battery - need >= 0`` with battery going down).
+
+    Steps that touch a commuting fluent ``f`` (and interfere in nothing
+    else) need not wait for one another.  Instead step ``j``'s end comes at
+    least ``epsilon`` after the end of every earlier step touching ``f``
+    (the changes of ``f`` happen in sequence order), and no event of ``j``
+    falls within ``epsilon`` of an event of such a step (no mutex).  Then at
+    ``j``'s start and over its interval the changes of ``f`` already
+    applied are a subset of those the sequence applied before ``j`` (so
+    every favourable-side condition still holds), and at ``j``'s end they
+    are exactly those (so its end condition sees the sequence's value).  As
+    a safety net :func:`schedule` runs the project's validator on the
+    result whenever the relaxation moved a step, and falls back to the
+    strict rule if a step fails.
+
 Durations come from the duration constraints evaluated in that sequential
 state at the step's start: the ``=`` value, else the first lower bound
 (``>=``), else the first upper bound (``<=``), at least ``epsilon``.  Start
@@ -32,7 +62,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.grounding import semantics as sem
-from planner.grounding.task import GroundAction, GroundTask, LinearExpr
+from planner.grounding.task import DURATION, GroundAction, GroundTask, LinearExpr
 from planner.plans.plan import Plan, PlanStep
 
 _Q = 1000  # plan-file precision: 3 decimals
@@ -75,6 +105,81 @@ def reads_writes(task: GroundTask, a: GroundAction) -> tuple[set[int], set[int]]
     return r, w
 
 
+def _amount_sign(value: LinearExpr) -> int:
+    """+1 if ``value`` is >= 0 whatever the duration, -1 if <= 0, else 0."""
+    idx, coef = value.index.tolist(), value.coef.tolist()
+    if any(i != DURATION for i in idx):
+        return 0
+    terms = [value.const] + coef
+    if all(t >= 0 for t in terms):
+        return 1
+    if all(t <= 0 for t in terms):
+        return -1
+    return 0
+
+
+def commuting_fluents(task: GroundTask) -> frozenset[int]:
+    """The fluents (indices ``0..N-1``) whose changes commute with the
+    conditions on them (see the module docstring); empty for instantaneous
+    tasks."""
+    if not task.durative or task.num_fluents == 0:
+        return frozenset()
+    N = task.num_fluents
+    direction = [0] * N          # +1 only up, -1 only down, 0 untouched
+    bad = [False] * N
+    conds = []
+    for a in task.actions:
+        if not a.durative:
+            for ne in a.start_effect.numeric:
+                bad[ne.fluent] = True
+        for e, at_end in ((a.start_effect, False), (a.end_effect, True)):
+            for ce in e.conditional:
+                for ne in ce.effect.numeric:
+                    bad[ne.fluent] = True
+                for c in ce.condition:
+                    for nc in c.numeric:
+                        for i in nc.expr.index.tolist():
+                            if i >= 0:
+                                bad[i] = True
+            for ne in e.numeric:
+                for i in ne.value.index.tolist():
+                    if i >= 0:
+                        bad[i] = True
+                s = _amount_sign(ne.value)
+                d = s if ne.op == "increase" else -s if ne.op == "decrease" else 0
+                if not at_end or d == 0 or (direction[ne.fluent] not in (0, d)):
+                    bad[ne.fluent] = True
+                else:
+                    direction[ne.fluent] = d
+        for c in a.duration:
+            for i in c.value.index.tolist():
+                if i >= 0:
+                    bad[i] = True
+        for c in (a.start, a.overall, a.end):
+            conds.extend(c.numeric)
+    changed = True
+    while changed:
+        changed = False
+        for nc in conds:
+            terms = [(i, k) for i, k in zip(nc.expr.index.tolist(), nc.expr.coef.tolist())
+                     if i >= 0]
+            if not any(not bad[i] for i, _ in terms):
+                continue
+            ok = nc.op != "=" and all(not bad[i] for i, _ in terms)
+            if ok:
+                for i, k in terms:
+                    # moving i against its direction (fewer changes applied) must help
+                    up_helps = k >= 0 if nc.op in (">=", ">") else k <= 0
+                    if direction[i] != 0 and up_helps != (direction[i] < 0):
+                        ok = False
+            if not ok:
+                for i, _ in terms:
+                    if not bad[i]:
+                        bad[i] = True
+                        changed = True
+    return frozenset(i for i in range(N) if not bad[i] and direction[i] != 0)
+
+
 @dataclass(frozen=True)
 class Timing:
     """start, duration: float64[n] of each step; makespan."""
@@ -84,17 +189,48 @@ class Timing:
     makespan: float
 
 
+def _up(t: float) -> float:
+    return math.ceil(t * _Q - 1e-6) / _Q
+
+
+def _separate(t: float, span: float, events, epsilon: float) -> float:
+    """The earliest ``t' >= t`` whose start ``t'`` and end ``t' + span`` are
+    both at least ``epsilon`` away from every event time in ``events``."""
+    moved = True
+    while moved:
+        moved = False
+        for ev in events:
+            for off in (0.0, span):
+                if abs(t + off - ev) < epsilon - 1e-9:
+                    t = _up(ev + epsilon - off)
+                    moved = True
+    return t
+
+
 def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
-                   unit: bool = False) -> Timing:
+                   unit: bool = False, commuting: bool = True,
+                   verify: bool = False) -> Timing:
     """Start times and durations by the rule of the module docstring.
 
     ``unit``: every step lasts 1 and no epsilon is added (parallel layers of
-    an instantaneous plan).
+    an instantaneous plan).  ``commuting``: relax the rule for
+    :func:`commuting_fluents` (False: the strict rule).  ``verify``: also
+    try, for each step sharing a commuting fluent, a start that ignores the
+    sequence order of the changes (a short task ending before a long one
+    that started earlier), kept only when the project's validator accepts
+    the plan so far; when the ordered start fails the validator too (which
+    the module docstring's argument rules out for a valid sequence), the
+    strict start is used.
     """
     state = sem.State(np.asarray(task.init, dtype=bool).copy(),
                       np.asarray(task.init_values, dtype=float).copy())
+    F = task.num_facts
+    soft = ({F + i for i in commuting_fluents(task)}
+            if commuting and not unit else set())
     last_write: dict[int, float] = {}
     last_access: dict[int, float] = {}
+    soft_end: dict[int, float] = {}
+    soft_events: dict[int, set[float]] = {}
     starts, durs = [], []
     makespan = 0.0
     for ai in action_indices:
@@ -108,22 +244,42 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
                 d = epsilon if a.durative else 0.0
             d = round(d * _Q) / _Q if a.durative else d
         r, w = reads_writes(task, a)
+        mine = (r | w) & soft
+        r, w = r - soft, w - soft
         t = max([last_write.get(i, -1.0) for i in r] + [last_access.get(i, -1.0) for i in w]
                 + [-1.0])
         if t >= 0:
             t = t + (0.0 if unit else epsilon)
             if not unit:
-                t = math.ceil(t * _Q - 1e-6) / _Q
+                t = _up(t)
         else:
             t = 0.0
-        end = t + (d if (unit or a.durative) else 0.0)
-        if not unit and not a.durative:
-            end = t  # an instantaneous step happens at t
+        span = d if (unit or a.durative) else 0.0
+        if mine:
+            events = sorted({ev for i in mine for ev in soft_events.get(i, ())})
+            prev = max(soft_end.get(i, -math.inf) for i in mine)
+            ordered = _separate(max(t, _up(prev + epsilon - span)) if prev > -math.inf else t,
+                                span, events, epsilon)
+            chosen = ordered
+            if verify:
+                free = _separate(t, span, events, epsilon)
+                ok = lambda x: _prefix_executes(task, action_indices, starts + [x],  # noqa: E731
+                                                durs + [d], epsilon)
+                if free < ordered and ok(free):
+                    chosen = free
+                elif not ok(ordered):
+                    strict = max([prev + epsilon] + [t]) if prev > -math.inf else t
+                    chosen = _separate(_up(strict), span, events, epsilon)
+            t = chosen
+        end = t + span
         for i in r:
             last_access[i] = max(last_access.get(i, -1.0), end)
         for i in w:
             last_access[i] = max(last_access.get(i, -1.0), end)
             last_write[i] = max(last_write.get(i, -1.0), end)
+        for i in mine:
+            soft_end[i] = max(soft_end.get(i, -math.inf), end)
+            soft_events.setdefault(i, set()).update((t, end))
         makespan = max(makespan, end)
         starts.append(t)
         durs.append(d)
@@ -134,13 +290,20 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
     return Timing(np.asarray(starts, dtype=float), np.asarray(durs, dtype=float), makespan)
 
 
+def _prefix_executes(task: GroundTask, action_indices, starts, durs, epsilon: float) -> bool:
+    idx = [int(i) for i in action_indices][:len(starts)]
+    tm = Timing(np.asarray(starts, dtype=float), np.asarray(durs, dtype=float), 0.0)
+    return _executes(task, _temporal(task, idx, [None] * len(idx), tm), epsilon)
+
+
 def parallel_layers(task: GroundTask, action_indices) -> int:
     """The makespan of an instantaneous plan: the number of unit layers when
     every step starts right after the steps it interferes with."""
     return int(round(earliest_start(task, action_indices, unit=True).makespan))
 
 
-def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 0.01) -> Plan:
+def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 0.01,
+             commuting: bool = True) -> Plan:
     """The plan of an action sequence (grounded action indices, in order).
 
     Parameters
@@ -151,6 +314,8 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
         in :attr:`PlanStep.agent`.
     epsilon: separation of interfering steps (VAL's default tolerance 0.01
         treats events more than 0.001 apart as distinct happenings).
+    commuting: let steps that share only :func:`commuting_fluents` overlap
+        (checked by the validator; the strict rule if that fails).
 
     Returns
     -------
@@ -165,7 +330,17 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
         steps = tuple(PlanStep(task.actions[i].name, task.actions[i].args, agent=g)
                       for i, g in zip(idx, ags))
         return Plan(steps, temporal=False)
-    tm = earliest_start(task, idx, epsilon=epsilon)
+    plan = _temporal(task, idx, ags, earliest_start(task, idx, epsilon=epsilon,
+                                                    commuting=commuting, verify=commuting))
+    if commuting and commuting_fluents(task):
+        strict = _temporal(task, idx, ags, earliest_start(task, idx, epsilon=epsilon,
+                                                          commuting=False))
+        if strict.steps != plan.steps and not _executes(task, plan, epsilon):
+            return strict
+    return plan
+
+
+def _temporal(task: GroundTask, idx: list[int], ags: list, tm: Timing) -> Plan:
     steps = []
     for i, g, s, d in zip(idx, ags, tm.start.tolist(), tm.duration.tolist()):
         a = task.actions[i]
@@ -173,3 +348,12 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
                               duration=float(d) if a.durative else None, agent=g))
     order = sorted(range(len(steps)), key=lambda k: (steps[k].start, k))
     return Plan(tuple(steps[k] for k in order), temporal=True)
+
+
+def _executes(task: GroundTask, plan: Plan, epsilon: float) -> bool:
+    """Every step of ``plan`` applies (the goal may be unreached: the GA also
+    schedules its best infeasible individual)."""
+    from planner.plans.validate import FailureReason, validate
+
+    v = validate(task, plan, tolerance=min(0.01, epsilon))
+    return v.valid or v.reason is FailureReason.GOAL

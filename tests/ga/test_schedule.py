@@ -96,3 +96,89 @@ def test_scheduled_satellite_plans_are_valid_for_val(n, val):
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
     assert verdict.value == pytest.approx(res.makespan, abs=0.002)
+
+
+# ---------------------------------------------------------------- task parallelism
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[2]
+UW_DOMAIN = ROOT / "domains" / "underwater.pddl"
+UW_PROBLEM = ROOT / "problems" / "underwater" / "case-study.pddl"
+
+
+def _case_study():
+    from planner import api
+    from planner.plans.planfile import read_plan
+    loaded = api.load(UW_DOMAIN, UW_PROBLEM)
+    ref = read_plan(ROOT / "problems" / "underwater" / "case-study.plan")
+    steps = sorted(ref.steps, key=lambda s: s.start)
+    table = loaded.task.action_index()
+    return loaded, [table[(s.name, s.args)][0] for s in steps], [s.args[0] for s in steps]
+
+
+def test_battery_is_a_commuting_fluent_and_satellite_has_none():
+    from planner.grounding import ground
+    from planner.pddl import load
+    from planner.plans.schedule import commuting_fluents
+    loaded, _, _ = _case_study()
+    task = loaded.task
+    names = sorted(task.fluent_name(i) for i in commuting_fluents(task))
+    assert names == [f"(battery auv{k})" for k in range(1, 6)]
+    d, p = instance("satellite-time-simple", 1)
+    assert commuting_fluents(ground(*load(d, p))) == frozenset()
+
+
+def test_reference_sequence_overlaps_tasks_of_one_auv(val):
+    """The case study's reference plan, as a sequence, is scheduled as tightly as it was
+    written by hand (2838.481): auv1 scans and photographs at once; the strict rule
+    (every task changes the battery) runs them one after the other."""
+    loaded, seq, agents = _case_study()
+    task = loaded.task
+    strict = schedule(task, seq, agents, commuting=False)
+    plan = schedule(task, seq, agents)
+    vs, v = loaded.validate(strict), loaded.validate(plan)
+    assert vs.valid and v.valid, v.message
+    assert vs.makespan == pytest.approx(3165.393, abs=0.01)
+    assert v.makespan <= 2838.481 + 0.01
+    auv1 = sorted((s.start, s.start + s.duration) for s in plan.steps if s.agent == "auv1")
+    assert any(b[0] < a[1] for a, b in zip(auv1, auv1[1:]))        # overlap on auv1
+    verdict = val(UW_DOMAIN, UW_PROBLEM, format_plan(plan))
+    assert verdict.valid, verdict.output
+    assert verdict.value == pytest.approx(v.makespan, abs=0.002)
+
+
+def test_fitness_makespan_uses_the_ordered_rule():
+    """The kernel's makespan is that of the ordered rule (ends in sequence order), which
+    the validator accepts; the final schedule may only be tighter."""
+    from planner.ga import prepare
+    from planner.ga.fitness import evaluate
+    from planner.plans.schedule import earliest_start
+    loaded, seq, agents = _case_study()
+    task = loaded.task
+    model = prepare(task, GAConfig())
+    enc = model.encoding
+    genes = []
+    for ai, ag in zip(seq, agents):
+        genes += [enc.agent_gene(enc.agents.index(ag)), enc.task_gene(int(enc.action_task[ai]))]
+    fit = evaluate(model, np.asarray([genes], dtype=np.int32))
+    assert fit.feasible[0]
+    ordered = earliest_start(task, seq)
+    assert fit.makespan[0] == pytest.approx(ordered.makespan, abs=0.05)
+    assert fit.makespan[0] < 3165.0
+    tm = earliest_start(task, seq, verify=False)
+    plan = schedule(task, seq, agents)
+    assert loaded.validate(plan).makespan <= tm.makespan + 1e-6
+    from planner.plans.schedule import _temporal
+    assert loaded.validate(_temporal(task, seq, agents, tm)).valid
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_satellite_schedules_are_unchanged_by_the_relaxation(n):
+    from planner.grounding import ground
+    from planner.pddl import load
+    d, p = instance("satellite-time-simple", n)
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(population=100, generations=200, stop_when_feasible=True),
+                 rng=np.random.default_rng(n))
+    a = schedule(task, res.actions)
+    b = schedule(task, res.actions, commuting=False)
+    assert a.steps == b.steps and validate(task, a).valid
