@@ -119,7 +119,7 @@ def test_ctrl_c_keeps_finished_runs_and_a_restart_resumes(tmp_path):
     proc = subprocess.Popen(base + ["--values", "5,200000"], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     csv = out / runner.RUNS_CSV
-    deadline = time.monotonic() + 40
+    deadline = time.monotonic() + 90  # generous: numba may compile on a loaded machine
     while time.monotonic() < deadline:
         if csv.is_file() and len(csv.read_text().splitlines()) >= 3:
             break
