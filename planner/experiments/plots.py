@@ -39,7 +39,8 @@ def _zoom(ax, finals: Sequence[float]) -> None:
     differences between feasible runs are flat lines."""
     lo, hi = min(finals), max(finals)
     pad = max(1.0, 0.15 * (hi - lo))
-    ax.set_ylim(lo - pad, hi + 3 * (hi - lo) + 2 * pad)
+    top = min(hi + 3 * (hi - lo) + 2 * pad, ax.get_ylim()[1])
+    ax.set_ylim(lo - pad, top)
     ax.set_title("zoom on the final costs", fontsize=9)
 
 
