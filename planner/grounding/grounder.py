@@ -830,6 +830,7 @@ class _Numbering:
         self.reached = reached
         self._lin_cache: dict[Lin, T.LinearExpr] = {}
         self._ids_cache: dict[tuple[int, ...], np.ndarray] = {}
+        self._num_cache: dict = {}   # equal numeric parts share one (immutable) object
 
     def ids(self, keys) -> np.ndarray:
         """Sorted fact indices as a read-only int32 array (equal sets share one)."""
@@ -872,14 +873,26 @@ class _Numbering:
         if not c.pos and not neg and not c.num:
             return _EMPTY_COND
         return T.Condition(self.ids(c.pos), self.ids(neg),
-                           tuple(T.NumericCondition(self.lin(n.lin), n.op, n.text)
-                                 for n in c.num))
+                           tuple(map(self._numeric_condition, c.num)) if c.num else ())
+
+    def _numeric_condition(self, n: NumCond) -> T.NumericCondition:
+        cached = self._num_cache.get(n)
+        if cached is None:
+            cached = self._num_cache[n] = T.NumericCondition(self.lin(n.lin), n.op, n.text)
+        return cached
+
+    def _numeric_effect(self, payload: tuple) -> T.NumericEffect:
+        cached = self._num_cache.get(payload)
+        if cached is None:
+            key, op, value, text = payload
+            cached = self._num_cache[payload] = T.NumericEffect(
+                self.fluent_id[key], op, self.lin(value), text)
+        return cached
 
     def effect(self, e: _Eff, top: bool = True) -> T.Effect:
         if e is _NO_EFFECT:
             return _EMPTY_EFFECT
-        numeric = tuple(T.NumericEffect(self.fluent_id[key], op, self.lin(value), text)
-                        for key, op, value, text in e.numeric)
+        numeric = tuple(map(self._numeric_effect, e.numeric)) if e.numeric else ()
         conditional = []
         if top:
             for alts, sub in e.conditional.items():
@@ -1025,7 +1038,8 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
             start=num.condition(c.start), overall=num.condition(c.overall),
             end=num.condition(c.end), start_effect=num.effect(c.start_effect),
             end_effect=num.effect(c.end_effect),
-            duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)))
+            duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)
+            if c.duration else ()))
 
     init = np.zeros(len(facts), dtype=bool)
     for k in ctx.init_facts:
