@@ -34,6 +34,7 @@ from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
 from planner.ga.fitness import COUNT_NAMES, Fitness, FitnessModel, evaluate, prepare
 from planner.ga.init import init_random
+from planner.ga.local import polish
 from planner.ga.simulate import simulate
 from planner.grounding.task import GroundTask
 from planner.plans.plan import Plan
@@ -243,6 +244,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     b = int(np.argmin(fit.cost))
     best_row, best_fit = pop[b].copy(), fit.take(np.array([b]))
     best_cost = float(fit.cost[b])
+    feas = _best_feasible(pop, fit, None)
+    polished_cost = np.inf
     history = [_stats(0, fit, best_cost, evals, t0)]
     if callback is not None:
         callback(0, history[-1])
@@ -301,6 +304,13 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             pop = np.ascontiguousarray(new, dtype=np.int32)
             fit = evaluate(model, pop, rows, base)
             evals += len(rows)
+            feas = _best_feasible(pop, fit, feas)
+            if (config.polish_every and feas is not None and gen % config.polish_every == 0
+                    and feas[1].cost[0] < polished_cost - 1e-12):
+                pop, fit, n_eval = _polish_into(model, pop, fit, feas[0])
+                evals += n_eval
+                feas = _best_feasible(pop, fit, feas)
+                polished_cost = float(feas[1].cost[0])
             b = int(np.argmin(fit.cost))
             if fit.cost[b] < best_cost - 1e-12:
                 best_cost = float(fit.cost[b])
@@ -318,7 +328,47 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     except KeyboardInterrupt:
         stop = STOP_INTERRUPTED
         log.info("interrupted at generation %d", gen)
+    if feas is not None and not bool(best_fit.feasible[0]):
+        best_row, best_fit = feas      # never trade a valid plan for a cheaper invalid one
+    if feas is not None and config.polish and stop != STOP_INTERRUPTED:
+        if float(feas[1].cost[0]) <= float(best_fit.cost[0]):
+            best_row, best_fit = feas
+        best_row, best_fit, n_eval = polish(model, best_row)
+        evals += n_eval
     return _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
+
+
+def _best_feasible(pop: np.ndarray, fit: Fitness,
+                   known: tuple[np.ndarray, Fitness] | None
+                   ) -> tuple[np.ndarray, Fitness] | None:
+    """The cheapest feasible individual seen so far (row, one-row fitness),
+    kept apart from the cheapest overall: an interrupted run, or one whose
+    penalties were outweighed, still returns the best valid plan."""
+    ok = np.nonzero(fit.feasible)[0]
+    if len(ok) == 0:
+        return known
+    b = int(ok[np.argmin(fit.cost[ok])])
+    if known is not None and float(known[1].cost[0]) <= float(fit.cost[b]):
+        return known
+    return pop[b].copy(), fit.take(np.array([b]))
+
+
+def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness,
+                 row: np.ndarray) -> tuple[np.ndarray, Fitness, int]:
+    """Polish ``row`` (:func:`planner.ga.local.polish`) and put the result
+    in the place of the worst individual (a memetic step: the population
+    goes on from the local optimum)."""
+    x, fx, n_eval = polish(model, row)
+    w = int(np.argmax(fit.cost))
+    new = pop.copy()
+    new[w] = 0
+    new[w, :len(x)] = x[:new.shape[1]]
+    idx = np.arange(len(pop))
+    out = fit.take(idx)
+    for f in ("cost", "penalty", "feasible", "counts", "makespan", "sum_agent_time", "energy",
+              "fail", "final_facts", "fail_facts"):
+        getattr(out, f)[w] = getattr(fx, f)[0]
+    return new, out, n_eval
 
 
 def _restart(model: FitnessModel, pop: np.ndarray, fit: Fitness, task: GroundTask,

@@ -53,6 +53,15 @@ class GAConfig:
         seeds (logistics 1-3, blocks 2/4/5, satellite-numeric 1/2/4, ...):
         1 step solved 12/36, 3 steps 33/36, 6 steps 32/36.
 
+    polish: hill-climb the best feasible individual before it is reported
+        (:func:`planner.ga.local.polish`: drop redundant steps, cut detours,
+        retarget and reorder tasks; only feasible, cheaper neighbours are
+        taken, and the plan is validated after scheduling as always).  Not
+        done when the run is interrupted.
+    polish_every: also polish the best feasible individual every this many
+        generations (when it changed) and put it in the place of the worst
+        (a memetic step); None or 0: only at the end.
+
     Cost (eq. 2-5)
     --------------
     objective: "makespan" (eq. 2), "energy" (eq. 3), "weighted" (eq. 4);
@@ -125,6 +134,9 @@ class GAConfig:
     award_feasible: float = 100.0
     award_agent: float = 1.0
 
+    polish: bool = True
+    polish_every: int | None = 50
+
     target_cost: float | None = None
     patience: int | None = None
     restart_after: int | None = 30
@@ -154,6 +166,8 @@ class GAConfig:
             raise ValueError(f"unknown operator set {self.operators!r}")
         if self.repair_steps < 1:
             raise ValueError("repair_steps must be >= 1")
+        if self.polish_every is not None and self.polish_every < 0:
+            raise ValueError("polish_every must be >= 0")
         if self.epsilon <= 0:
             raise ValueError("epsilon must be positive")
 
@@ -163,7 +177,8 @@ class GAConfig:
         generations, crossover always, mutation rising from 1 % to 10 %, no
         restarts."""
         base = dict(operators="paper", population=100, generations=500, crossover_rate=1.0,
-                    mutation_start=0.01, mutation_end=0.10, restart_after=None)
+                    mutation_start=0.01, mutation_end=0.10, restart_after=None,
+                    polish=False, polish_every=None)
         base.update(changes)
         return cls(**base)
 

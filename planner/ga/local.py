@@ -1,0 +1,140 @@
+"""Local search on one chromosome: the polishing step of the genetic planner.
+
+The GA finds a feasible plan early and then improves it slowly: a plan that
+makes a detour (``goto a b``, ``goto b c`` where ``goto a c`` would do) or
+carries a step that does nothing for the goal costs makespan, but no single
+random mutation removes it without breaking the plan.  :func:`polish` is a
+first-improvement hill climb over small, plan-preserving edits, evaluated
+all at once with the fitness kernel (one population of neighbours per
+round)::
+
+    x <- the chromosome (inactive genes dropped)
+    repeat until no neighbour is better (or max_rounds):
+        neighbours(x) =
+            drop one active gene                         (a redundant step)
+            drop two consecutive task genes of one agent (there and back)
+            replace a task gene by another task of its schema and agent
+                                                          (another target)
+            drop a task gene and replace the agent's next one by another
+                task of its schema                        (cut a detour)
+            swap two consecutive task genes of one agent  (another order,
+                                                           other overlaps)
+        y <- the feasible neighbour of lowest cost
+        if cost(y) < cost(x): x <- y else stop
+
+Only feasible neighbours are taken, and the cost is the GA's own (eq. 2-5),
+so the result is never worse, by the GA's measure, than its input, and it
+is a plan the fitness calls valid; the planner validates the scheduled plan
+before reporting it in any case.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.ga.fitness import Fitness, FitnessModel, evaluate
+
+
+def _segments(enc, genes: np.ndarray) -> np.ndarray:
+    """int32[L]: the agent of each gene's segment (-1 before the first agent
+    gene; agent genes get their own agent)."""
+    out = np.full(len(genes), -1, dtype=np.int32)
+    agent = -1
+    for j, g in enumerate(genes.tolist()):
+        if 0 < g <= enc.n_agents:
+            agent = g - 1
+        out[j] = agent
+    return out
+
+
+def neighbours(model: FitnessModel, genes: np.ndarray) -> np.ndarray:
+    """The neighbours of an active-genes-only chromosome ``genes`` (int32[L])
+    as a population int32[M, L] (shorter ones padded with inactive genes)."""
+    enc = model.encoding
+    nA = enc.n_agents
+    L = len(genes)
+    seg = _segments(enc, genes)
+    is_task = genes > nA
+    schema = enc.task_schema
+    bind = enc.bind
+    rows: list[np.ndarray] = []
+
+    def drop(*pos: int) -> np.ndarray:
+        keep = np.ones(L, dtype=bool)
+        keep[list(pos)] = False
+        return np.concatenate([genes[keep], np.zeros(L - keep.sum(), dtype=np.int32)])
+
+    # the next task gene of the same agent after each task gene
+    nxt = np.full(L, -1, dtype=np.int64)
+    last: dict[int, int] = {}
+    for j in range(L - 1, -1, -1):
+        if is_task[j] and seg[j] >= 0:
+            nxt[j] = last.get(int(seg[j]), -1)
+            last[int(seg[j])] = j
+    alts: dict[tuple[int, int], np.ndarray] = {}
+
+    def alternatives(j: int) -> np.ndarray:
+        t, ag = int(genes[j]) - nA - 1, int(seg[j])
+        key = (t, ag)
+        if key not in alts:
+            same = np.nonzero((schema == schema[t]) & (bind[:, ag] >= 0))[0]
+            alts[key] = same[same != t] + nA + 1
+        return alts[key]
+
+    for j in range(L):
+        rows.append(drop(j))
+        if not is_task[j] or seg[j] < 0:
+            continue
+        k = int(nxt[j])
+        for g in alternatives(j):
+            r = genes.copy()
+            r[j] = g
+            rows.append(r)
+        if k >= 0:
+            rows.append(drop(j, k))
+            sw = genes.copy()
+            sw[j], sw[k] = genes[k], genes[j]
+            rows.append(sw)
+            for g in alternatives(k):
+                r = genes.copy()
+                r[k] = g
+                keep = np.ones(L, dtype=bool)
+                keep[j] = False
+                rows.append(np.concatenate([r[keep], np.zeros(1, dtype=np.int32)]))
+    if not rows:
+        return np.zeros((0, L), dtype=np.int32)
+    return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
+
+
+def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100,
+           batch: int = 4096) -> tuple[np.ndarray, Fitness, int]:
+    """Hill-climb ``chromosome`` (int32[L]) by :func:`neighbours`.
+
+    Returns the improved chromosome (active genes only), its fitness (one
+    row) and the number of individuals evaluated.  A chromosome that is not
+    feasible is returned as it is (compacted): polishing is for plans.
+    """
+    x = np.asarray(chromosome, dtype=np.int32)
+    x = np.ascontiguousarray(x[x > 0])
+    fx = evaluate(model, x[None, :])
+    evals = 1
+    if not bool(fx.feasible[0]) or len(x) == 0:
+        return x, fx, evals
+    for _ in range(max_rounds):
+        nb = neighbours(model, x)
+        if len(nb) == 0:
+            break
+        best_cost, best_row, best_fit = float(fx.cost[0]), None, None
+        for lo in range(0, len(nb), batch):
+            part = nb[lo:lo + batch]
+            f = evaluate(model, part)
+            evals += len(part)
+            cost = np.where(f.feasible, f.cost, np.inf)
+            b = int(np.argmin(cost))
+            if cost[b] < best_cost - 1e-9:
+                best_cost, best_row, best_fit = float(cost[b]), part[b], f.take(np.array([b]))
+        if best_row is None:
+            break
+        x = np.ascontiguousarray(best_row[best_row > 0])
+        fx = best_fit
+    return x, fx, evals
