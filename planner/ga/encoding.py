@@ -4,7 +4,7 @@ Agents, tasks and genes
 -----------------------
 - **Agents** are the objects of the agent type (the AUVs, satellites,
   vehicles).  The type is given by the user or inferred by
-  :func:`infer_agent_type`; with none, the task has one implicit agent that
+  :func:`planner.grounding.agents.infer_agent_type` (re-exported here); with none, the task has one implicit agent that
   does everything (gripper, blocks).
 - **Tasks** are grounded actions with the agent argument left open:
   ``task = (schema, other args, variant)``.  Each schema binds its *first*
@@ -30,58 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.errors import GroundingError
+from planner.grounding.agents import infer_agent_type, objects_of, subtypes
 from planner.grounding.task import GroundTask
-
-
-def _objects_of(task: GroundTask, type_name: str) -> list[str]:
-    return sorted(name for name, types in task.objects if type_name in types)
-
-
-def _subtypes(task: GroundTask) -> dict[str, set[str]]:
-    """type -> the types whose every object is also of that type (itself included)."""
-    members: dict[str, set[str]] = {}
-    for name, types in task.objects:
-        for t in types:
-            members.setdefault(t, set()).add(name)
-    out: dict[str, set[str]] = {t: set() for t in members}
-    for t, objs in members.items():
-        for s, sobjs in members.items():
-            if sobjs <= objs:
-                out[t].add(s)
-    return out
-
-
-def infer_agent_type(task: GroundTask) -> str | None:
-    """The agent type of a task, or None for one implicit agent.
-
-    Rule: a type (other than ``object``) is an agent type when **every**
-    action schema has **exactly one** parameter whose declared type is that
-    type or one of its subtypes: each action then has one actor.  Among
-    several, the one with the fewest objects wins (the most specific), then
-    the name.  Satellite: ``satellite`` (instruments are absent from
-    ``turn_to``); logistics: ``vehicle`` (the common supertype of trucks and
-    airplanes; ``place`` occurs twice in ``drive-truck``); gripper and
-    blocks: none (``ball`` is absent from ``move``, ``block`` occurs twice in
-    ``stack``), so one implicit agent.
-    """
-    if not task.schema_parameters:
-        return None
-    subs = _subtypes(task)
-    best: tuple[int, str] | None = None
-    for t, covered in sorted(subs.items()):
-        if t == "object":
-            continue
-        ok = True
-        for params in task.schema_parameters:
-            hits = sum(1 for _, ptypes in params if ptypes and all(p in covered for p in ptypes))
-            if hits != 1:
-                ok = False
-                break
-        if ok:
-            key = (len(_objects_of(task, t)), t)
-            if best is None or key < best:
-                best = key
-    return None if best is None else best[1]
 
 
 @dataclass(frozen=True, eq=False)
@@ -147,7 +97,7 @@ def build_encoding(task: GroundTask, agent_type: str | None = None) -> Encoding:
         agent_type = infer_agent_type(task)
     else:
         agent_type = agent_type.lower()
-    agents: list[str] = _objects_of(task, agent_type) if agent_type else []
+    agents: list[str] = objects_of(task, agent_type) if agent_type else []
     if given and not agents:
         known = sorted({t for _, ts in task.objects for t in ts} - {"object"})
         raise GroundingError(f"agent type {agent_type!r} has no objects in the problem",
@@ -157,7 +107,7 @@ def build_encoding(task: GroundTask, agent_type: str | None = None) -> Encoding:
         agent_type = None
         agents = ["agent"]
     agent_pos: list[int | None] = []
-    covered = _subtypes(task).get(agent_type, {agent_type}) if agent_type else set()
+    covered = subtypes(task).get(agent_type, {agent_type}) if agent_type else set()
     for params in task.schema_parameters:
         pos = None
         if agent_type:

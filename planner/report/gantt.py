@@ -13,7 +13,7 @@ imported only when a chart is drawn.
 Rows
     The agent of a step is :attr:`PlanStep.agent` when the planner filled it
     in, else the first argument that is an object of the agent type (given,
-    or inferred with :func:`planner.ga.encoding.infer_agent_type`).  Every
+    or inferred with :func:`planner.grounding.agents.infer_agent_type`).  Every
     object of the agent type gets a row, idle ones too (their battery is
     still worth seeing).  A domain without an agent type (blocksworld) gets
     a row per action name instead; so does a step with no agent argument.
@@ -226,7 +226,7 @@ def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None
         The agent type, or None to infer it (see the module docstring).
     """
     if agent_type is None:
-        from planner.ga.encoding import infer_agent_type
+        from planner.grounding.agents import infer_agent_type
         agent_type = infer_agent_type(task)
     agents = _agents(task, agent_type)
     agent_set = set(agents)
