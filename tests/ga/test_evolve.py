@@ -131,3 +131,56 @@ def test_fitness_makespan_agrees_with_the_schedule():
             assert fit.makespan[0] == pytest.approx(res.makespan, abs=0.002 * len(res.actions))
         else:
             assert fit.makespan[0] == res.makespan == parallel_layers(task, res.actions)
+
+
+# ------------------------------------------------------- interruption keeps the valid plan
+
+# A cost model in which invalid plans are cheaper than valid ones (no award, tiny
+# penalties): the cheapest individual is then infeasible, yet the run must return the
+# best *feasible* one it has seen, also when it is stopped early.
+CHEAP_INVALID = dict(award_feasible=0.0, award_agent=0.0, p_goal=1e-3, p_precondition=1e-3,
+                     p_postcondition=1e-3, p_orphan=1e-3, p_unbound=1e-3, p_no_agent=1e-3,
+                     p_idle_agent=0.0, restart_after=None, polish=False, polish_every=None)
+
+
+def _feasible_seen(task, cfg, seed, stop_at):
+    """Whether a feasible individual appears by generation ``stop_at``."""
+    seen = []
+    evolve(task, cfg.with_(generations=stop_at), rng=np.random.default_rng(seed),
+           callback=lambda g, st: seen.append(st.feasible))
+    return any(seen)
+
+
+def test_should_stop_returns_the_best_feasible_not_the_cheapest():
+    task = rover_task()
+    cfg = GAConfig(population=40, generations=200, **CHEAP_INVALID)
+    assert _feasible_seen(task, cfg, 3, 10)
+    calls = []
+    res = evolve(task, cfg, rng=np.random.default_rng(3),
+                 should_stop=lambda: len(calls) >= 10,
+                 callback=lambda g, st: calls.append(st))
+    assert res.stop_reason == "interrupted" and res.generations == 9
+    assert res.feasible
+    assert validate(task, res.plan).valid
+    assert min(h.best_cost for h in res.history) < res.cost   # a cheaper invalid one existed
+
+
+def test_ctrl_c_in_the_callback_keeps_the_best_valid_plan():
+    task = rover_task()
+    cfg = GAConfig(population=40, generations=200, **CHEAP_INVALID)
+
+    def interrupt(gen, stats):
+        if gen == 10:
+            raise KeyboardInterrupt
+
+    res = evolve(task, cfg, rng=np.random.default_rng(3), callback=interrupt)
+    assert res.stop_reason == "interrupted" and res.generations == 10
+    assert res.feasible and validate(task, res.plan).valid
+
+
+def test_interrupted_before_any_feasible_plan_reports_infeasible():
+    task = rover_task()
+    res = evolve(task, GAConfig(population=10, generations=50), rng=np.random.default_rng(0),
+                 should_stop=lambda: True)
+    assert res.stop_reason == "interrupted" and res.generations == 0
+    assert res.feasible == bool(res.history[0].best_feasible)
