@@ -107,7 +107,9 @@ def depots_problem(places: int, hoists: int, pallets: int, trucks: int, crates: 
 
 def _measure(label: str, parse, runs: int) -> None:
     parse_t, ground_t = [], []
+    task = None
     for _ in range(runs):
+        task = None  # the previous run's task is freed here, not inside the timing
         t0 = time.perf_counter()
         dom, prob = parse()
         t1 = time.perf_counter()

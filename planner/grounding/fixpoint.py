@@ -91,6 +91,7 @@ class Rule:
 
     Attributes
     ----------
+    n_params: the number of parameters; a binding is a tuple of that length.
     atoms: the body, ``(predicate, spec)`` per positive atom.
     dynamic: per body atom, whether its predicate can be added by an action
         (only those are matched against newly reached facts).
@@ -101,6 +102,7 @@ class Rule:
         equality), or None.
     """
 
+    n_params: int
     atoms: tuple[tuple[str, Spec], ...]
     dynamic: tuple[bool, ...]
     domains: tuple[frozenset[str], ...]
@@ -223,7 +225,7 @@ def _join(rule: Rule, steps: tuple[_Step, ...], store: FactStore, assign: list,
     rec(0)
 
 
-def relaxed_fixpoint(rules: Sequence[Rule | None], n_params: Sequence[int],
+def relaxed_fixpoint(rules: Sequence[Rule | None],
                      static_facts: Iterable[Fact], init_facts: Iterable[Fact],
                      produce: Callable[[int, tuple[str, ...]], list]):
     """Ground and reach together; see the module docstring.
@@ -232,8 +234,6 @@ def relaxed_fixpoint(rules: Sequence[Rule | None], n_params: Sequence[int],
     ----------
     rules:
         One rule per schema (None for a schema that can never apply).
-    n_params:
-        The number of parameters of each schema.
     static_facts, init_facts:
         The facts true initially, never changed and changeable.
     produce:
@@ -294,7 +294,7 @@ def relaxed_fixpoint(rules: Sequence[Rule | None], n_params: Sequence[int],
     for si, rule in enumerate(rules):
         if rule is None:
             continue
-        _join(rule, _plan(rule, None, store), store, [None] * n_params[si], emits[si])
+        _join(rule, _plan(rule, None, store), store, [None] * rule.n_params, emits[si])
         for ai, (pred, spec) in enumerate(rule.atoms):
             if rule.dynamic[ai]:
                 by_pred.setdefault(pred, []).append((si, spec, _plan(rule, ai, store)))
@@ -320,7 +320,7 @@ def relaxed_fixpoint(rules: Sequence[Rule | None], n_params: Sequence[int],
                 ready.append(ci)
         for si, spec, steps in by_pred.get(pred, ()):
             rule = rules[si]
-            assign = [None] * n_params[si]
+            assign = [None] * rule.n_params
             if _match(spec, args, assign, rule.domains):
                 _join(rule, steps, store, assign, emits[si])
     return cands, fired, reached

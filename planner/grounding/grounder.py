@@ -8,20 +8,33 @@ the reachability step)::
     static predicates/functions           never changed by an effect -> folded
     per schema:
         conditions to NNF                 (normalize.py)
-        parameter bindings                backtracking join: each parameter's
-                                          values come from its type, filtered by
-                                          the static literals as soon as their
-                                          variables are bound
+        parameter domains                 each parameter's values from its type,
+                                          filtered by the static literals it is
+                                          alone in and by static semi-joins
+    relaxed reachability, grounding       (fixpoint.py) a semi-naive fixpoint:
+    as it goes                            a binding is built only once the
+                                          positive atoms of its conditions
+                                          (static and dynamic, every time point)
+                                          are all reached facts, found by a join
+                                          over the facts reached so far
         per binding: conditions to DNF    one candidate per conjunction (variant)
                      effects              when/forall expanded, numeric linear
-    relaxed reachability                  keep the candidates whose positive
-                                          fact preconditions can all become true
-                                          when deletes and numbers are ignored
+        per candidate                     fires when all its positive fact
+                                          preconditions are reached (deletes and
+                                          numbers ignored); its adds are reached
     numbering                             facts, fluents, actions sorted by name
+
+Why reachability drives the grounding: a schema such as depots' ``Lift``
+joins several dynamic atoms (``(at ?x ?p) (at ?y ?p) (on ?y ?z)``); pruning
+on static predicates alone would build every typed binding (600,000 on IPC
+2002 depots instance 1, of which 30,000 can fire).  The result is the same
+as building every static binding and then computing reachability: the same
+least fixpoint, computed on fewer candidates.
 
 Sizes are checked against :class:`GroundingLimits` before anything large is
 built: the number of bindings a schema can have is estimated from its
-parameter domains (after static filtering) before they are enumerated.
+parameter domains (after static filtering) before any is enumerated, and the
+candidates are counted as they are built.
 """
 
 from __future__ import annotations
@@ -692,7 +705,7 @@ def _rule(s: _Schema, ctx: _Context, limits: GroundingLimits) -> Rule | None:
                 return False
         return True
 
-    return Rule(atoms=tuple(atoms),
+    return Rule(n_params=len(s.params), atoms=tuple(atoms),
                 dynamic=tuple(p in ctx.fluent_preds for p, _ in atoms),
                 domains=tuple(frozenset(d) for d in domains),
                 free=tuple((i, tuple(d)) for i, d in enumerate(domains) if i not in covered),
@@ -815,7 +828,7 @@ def _ground_reachable(schemas: list[_Schema], ctx: _Context,
                  + list(c.end_effect.adds_all())) for c in cands]
 
     cands, fired, reached = relaxed_fixpoint(
-        rules, [len(s.params) for s in schemas], sorted(ctx.static_true),
+        rules, sorted(ctx.static_true),
         ctx.init_facts, produce)
     return [c for c, f in zip(cands, fired) if f], reached
 
