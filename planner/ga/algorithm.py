@@ -333,8 +333,13 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     if feas is not None and config.polish and stop != STOP_INTERRUPTED:
         if float(feas[1].cost[0]) <= float(best_fit.cost[0]):
             best_row, best_fit = feas
-        best_row, best_fit, n_eval = polish(model, best_row)
-        evals += n_eval
+        for row in [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1):
+            x, fx, n_eval = polish(model, row)
+            evals += n_eval
+            if bool(fx.feasible[0]) and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12:
+                best_row, best_fit = x, fx
+            elif row is best_row:
+                best_row, best_fit = x, fx
     return _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
 
 
@@ -351,6 +356,22 @@ def _best_feasible(pop: np.ndarray, fit: Fitness,
     if known is not None and float(known[1].cost[0]) <= float(fit.cost[b]):
         return known
     return pop[b].copy(), fit.take(np.array([b]))
+
+
+def _distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray]:
+    """Up to ``k`` feasible rows of distinct plans (by their active genes),
+    cheapest first: other starting points for the final polish, which may
+    reach other local optima (another assignment of tasks to agents)."""
+    out: list[np.ndarray] = []
+    seen: set[bytes] = set()
+    for i in np.argsort(fit.cost, kind="stable").tolist():
+        if len(out) >= k or not fit.feasible[i]:
+            break
+        key = pop[i][pop[i] > 0].tobytes()
+        if key not in seen:
+            seen.add(key)
+            out.append(pop[i].copy())
+    return out
 
 
 def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness,

@@ -61,6 +61,10 @@ class GAConfig:
     polish_every: also polish the best feasible individual every this many
         generations (when it changed) and put it in the place of the worst
         (a memetic step); None or 0: only at the end.
+    polish_starts: at the end, polish the best and up to this many - 1
+        other distinct feasible individuals of the last population, and keep
+        the cheapest result (local optima differ in how tasks are assigned
+        to agents).
 
     Cost (eq. 2-5)
     --------------
@@ -136,6 +140,7 @@ class GAConfig:
 
     polish: bool = True
     polish_every: int | None = 50
+    polish_starts: int = 8
 
     target_cost: float | None = None
     patience: int | None = None
@@ -166,6 +171,8 @@ class GAConfig:
             raise ValueError(f"unknown operator set {self.operators!r}")
         if self.repair_steps < 1:
             raise ValueError("repair_steps must be >= 1")
+        if self.polish_starts < 1:
+            raise ValueError("polish_starts must be >= 1")
         if self.polish_every is not None and self.polish_every < 0:
             raise ValueError("polish_every must be >= 0")
         if self.epsilon <= 0:

@@ -106,20 +106,10 @@ def neighbours(model: FitnessModel, genes: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
 
 
-def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100,
-           batch: int = 4096) -> tuple[np.ndarray, Fitness, int]:
-    """Hill-climb ``chromosome`` (int32[L]) by :func:`neighbours`.
-
-    Returns the improved chromosome (active genes only), its fitness (one
-    row) and the number of individuals evaluated.  A chromosome that is not
-    feasible is returned as it is (compacted): polishing is for plans.
-    """
-    x = np.asarray(chromosome, dtype=np.int32)
-    x = np.ascontiguousarray(x[x > 0])
-    fx = evaluate(model, x[None, :])
-    evals = 1
-    if not bool(fx.feasible[0]) or len(x) == 0:
-        return x, fx, evals
+def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
+           batch: int) -> tuple[np.ndarray, Fitness, int]:
+    """Best-improvement hill climb by :func:`neighbours` (feasible ones only)."""
+    evals = 0
     for _ in range(max_rounds):
         nb = neighbours(model, x)
         if len(nb) == 0:
@@ -137,4 +127,89 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
             break
         x = np.ascontiguousarray(best_row[best_row > 0])
         fx = best_fit
+    return x, fx, evals
+
+
+def reassigned(model: FitnessModel, genes: np.ndarray, max_block: int = 4) -> np.ndarray:
+    """Chromosomes in which a block of up to ``max_block`` consecutive task
+    genes of one agent is handed to another agent (appended as that agent's
+    last tasks), the rest unchanged; they usually need repair (the other
+    agent must first get there)."""
+    enc = model.encoding
+    nA = enc.n_agents
+    seg = _segments(enc, genes)
+    L = len(genes)
+    rows = []
+    for j in range(L):
+        if genes[j] <= nA or seg[j] < 0:
+            continue
+        for k in range(j, min(L, j + max_block)):
+            if genes[k] <= nA or seg[k] != seg[j]:
+                break
+            block = genes[j:k + 1]
+            rest = np.concatenate([genes[:j], genes[k + 1:]])
+            for y in range(nA):
+                if y != seg[j]:
+                    rows.append(np.concatenate([rest, [y + 1], block]).astype(np.int32))
+    if not rows:
+        return np.zeros((0, L + 1), dtype=np.int32)
+    return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
+
+
+def _repair(model: FitnessModel, pop: np.ndarray, rounds: int,
+            room: int) -> tuple[np.ndarray, int]:
+    """``rounds`` of achiever insertion (the informed growth of
+    :mod:`planner.ga.mutation`, no exploration) on every row."""
+    from planner.ga import mutation
+
+    ach = mutation.build_achievers(model.compiled, model.task.goal)
+    pop = np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
+    rng = np.random.default_rng(0)   # tie-breaks only: polishing stays deterministic
+    evals = 0
+    for _ in range(rounds):
+        f = evaluate(model, pop)
+        evals += len(pop)
+        pop = mutation.mut_insert_achiever(pop, rng=rng, enc=model.encoding, rate=1.0,
+                                           fail=f.fail, final_facts=f.final_facts,
+                                           achievers=ach, fail_facts=f.fail_facts,
+                                           compiled=model.compiled, explore=0.0)
+    return np.ascontiguousarray(pop, dtype=np.int32), evals
+
+
+def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100,
+           batch: int = 4096, kicks: int = 3) -> tuple[np.ndarray, Fitness, int]:
+    """Hill-climb ``chromosome`` (int32[L]) by :func:`neighbours`, then up to
+    ``kicks`` times hand a block of tasks to another agent
+    (:func:`reassigned`), repair the three cheapest feasible results and
+    climb from them, keeping any that ends cheaper.
+
+    Returns the improved chromosome (active genes only), its fitness (one
+    row) and the number of individuals evaluated.  A chromosome that is not
+    feasible is returned as it is (compacted): polishing is for plans.
+    """
+    x = np.asarray(chromosome, dtype=np.int32)
+    x = np.ascontiguousarray(x[x > 0])
+    fx = evaluate(model, x[None, :])
+    evals = 1
+    if not bool(fx.feasible[0]) or len(x) == 0:
+        return x, fx, evals
+    x, fx, n = _climb(model, x, fx, max_rounds, batch)
+    evals += n
+    for _ in range(kicks):
+        cand = reassigned(model, x)
+        if len(cand) == 0:
+            break
+        cand, n = _repair(model, cand, 4, 8)
+        f = evaluate(model, cand)
+        evals += n + len(cand)
+        ok = np.nonzero(f.feasible)[0]
+        improved = False
+        for i in ok[np.argsort(f.cost[ok], kind="stable")][:3].tolist():
+            y = np.ascontiguousarray(cand[i][cand[i] > 0])
+            y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch)
+            evals += n + 1
+            if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
+                x, fx, improved = y, fy, True
+        if not improved:
+            break
     return x, fx, evals
