@@ -397,7 +397,26 @@ def meta_for(experiment: Experiment, job: Job) -> dict[str, Any]:
             "seed": experiment.seed, "runs": experiment.runs,
             "settings": [asdict(s) for s in experiment.settings],
             "domain": job.domain_file, "problem": job.problem_file,
-            "problem_digest": job.digest, "config": config}
+            "problem_digest": job.digest, "config": config, "code": code_version()}
+
+
+def code_version() -> str | None:
+    """The planner's git commit (``+dirty`` with local changes), when it runs
+    from a checkout: the GA changes, and a table should say which one made it.
+    Recorded, not checked on resume."""
+    import subprocess
+
+    root = Path(__file__).resolve().parent.parent.parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, text=True,
+                              capture_output=True, timeout=10)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "planner"], cwd=root,
+                               text=True, capture_output=True, timeout=10)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if head.returncode != 0:
+        return None
+    return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
 
 
 def run_experiment(experiment: Experiment, job: Job, folder: str | os.PathLike[str], *,
