@@ -14,6 +14,16 @@
          times, or the failing gene dropped]
         population <- elite + children, width = longest active part + K
         evaluate the rows that changed
+        [every `polish_every` generations: the best feasible individual,
+         hill-climbed (local.polish), replaces the worst]
+    best <- the best feasible individual seen (else the cheapest), polished
+    (with `polish`; not when interrupted), then scheduled
+
+Polishing only accepts feasible neighbours of lower cost, so it never turns
+a valid plan into an invalid one; the scheduled plan is validated before it
+is reported anyway.  The best feasible individual is tracked apart from the
+cheapest: a run stopped by ``should_stop`` or Ctrl-C returns the best valid
+plan found so far whenever one was found.
 
 Stopping criteria: the number of generations (the paper's), a target cost,
 no improvement for ``patience`` generations, a time limit, the first
