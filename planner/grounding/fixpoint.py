@@ -167,62 +167,69 @@ def _match(spec: Spec, args: tuple[str, ...], assign: list, domains) -> bool:
 
 def _join(rule: Rule, steps: tuple[_Step, ...], store: FactStore, assign: list,
           emit: Callable[[tuple[str, ...]], None]) -> None:
-    """Extend ``assign`` through ``steps``; ``emit`` every full binding."""
-    domains = rule.domains
-    free = rule.free
-    accept = rule.accept
-    last = len(steps)
+    """Extend ``assign`` through ``steps``; ``emit`` every full binding.
+
+    Module-level functions, not nested closures: a recursive closure is a
+    reference cycle, which would keep the whole grounding alive until the
+    cyclic collector (paused while grounding) runs.
+    """
     tables = [store.index(pred, kp) if kp else None for pred, kp, _, _, _ in steps]
     rows = [store.rows(pred) for pred, _, _, _, _ in steps]
+    _extend(0, (steps, tables, rows, rule, assign, emit))
 
-    def finish():
-        if free:
-            positions = [p for p, _ in free]
-            for combo in itertools.product(*(vals for _, vals in free)):
-                for p, v in zip(positions, combo):
-                    assign[p] = v
-                binding = tuple(assign)
-                if accept is None or accept(binding):
-                    emit(binding)
-            for p in positions:
-                assign[p] = None
-        else:
+
+def _extend(k: int, job: tuple) -> None:
+    steps, tables, rows, rule, assign, emit = job
+    if k == len(steps):
+        _finish(rule, assign, emit)
+        return
+    domains = rule.domains
+    _, kp, ks, new, same = steps[k]
+    table = tables[k]
+    if table is None:
+        matches = rows[k]
+    else:
+        matches = table.get(tuple([x if x.__class__ is str else assign[x] for x in ks]), ())
+    width = len(kp) + len(new) + len(same)
+    for args in matches:
+        if len(args) != width:
+            continue
+        ok = True
+        for j, x in new:
+            v = args[j]
+            if v not in domains[x]:
+                ok = False
+                break
+            assign[x] = v
+        if ok:
+            for j, x in same:
+                if args[j] != assign[x]:
+                    ok = False
+                    break
+            if ok:
+                _extend(k + 1, job)
+    for _, x in new:
+        assign[x] = None
+
+
+def _finish(rule: Rule, assign: list, emit: Callable[[tuple[str, ...]], None]) -> None:
+    """Emit the bindings of ``assign`` with the parameters in no body atom
+    taken from their domains, when they pass the rule's remaining test."""
+    accept = rule.accept
+    if rule.free:
+        positions = [p for p, _ in rule.free]
+        for combo in itertools.product(*(vals for _, vals in rule.free)):
+            for p, v in zip(positions, combo):
+                assign[p] = v
             binding = tuple(assign)
             if accept is None or accept(binding):
                 emit(binding)
-
-    def rec(k: int) -> None:
-        if k == last:
-            finish()
-            return
-        _, kp, ks, new, same = steps[k]
-        table = tables[k]
-        if table is None:
-            matches = rows[k]
-        else:
-            matches = table.get(tuple([x if x.__class__ is str else assign[x] for x in ks]), ())
-        width = len(kp) + len(new) + len(same)
-        for args in matches:
-            if len(args) != width:
-                continue
-            ok = True
-            for j, x in new:
-                v = args[j]
-                if v not in domains[x]:
-                    ok = False
-                    break
-                assign[x] = v
-            if ok:
-                for j, x in same:
-                    if args[j] != assign[x]:
-                        ok = False
-                        break
-                if ok:
-                    rec(k + 1)
-        for _, x in new:
-            assign[x] = None
-
-    rec(0)
+        for p in positions:
+            assign[p] = None
+    else:
+        binding = tuple(assign)
+        if accept is None or accept(binding):
+            emit(binding)
 
 
 def relaxed_fixpoint(rules: Sequence[Rule | None],
