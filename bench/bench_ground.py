@@ -2,7 +2,8 @@
 
 Run: ``python bench/bench_ground.py [runs]``.  Prints, per case, the median
 seconds of parsing, grounding and both, over ``runs`` runs (default 5), and
-the size of the grounded task.
+the size of the grounded task.  The grounding's CPU time is printed too: on
+a shared machine the wall-clock time also counts the other processes.
 
 Cases:
 
@@ -106,20 +107,23 @@ def depots_problem(places: int, hoists: int, pallets: int, trucks: int, crates: 
 
 
 def _measure(label: str, parse, runs: int) -> None:
-    parse_t, ground_t = [], []
+    parse_t, ground_t, ground_cpu = [], [], []
     task = None
     for _ in range(runs):
         task = None  # the previous run's task is freed here, not inside the timing
         t0 = time.perf_counter()
         dom, prob = parse()
         t1 = time.perf_counter()
+        c1 = time.process_time()
         task = ground(dom, prob)
         t2 = time.perf_counter()
+        ground_cpu.append(time.process_time() - c1)
         parse_t.append(t1 - t0)
         ground_t.append(t2 - t1)
     total = [a + b for a, b in zip(parse_t, ground_t)]
     print(f"{label}: parse {statistics.median(parse_t):.3f} s, "
-          f"ground {statistics.median(ground_t):.3f} s, "
+          f"ground {statistics.median(ground_t):.3f} s "
+          f"(cpu {statistics.median(ground_cpu):.3f} s), "
           f"parse+ground {statistics.median(total):.3f} s (median of {runs}); "
           f"objects {len(task.objects)}, facts {task.num_facts}, "
           f"fluents {task.num_fluents}, actions {task.num_actions}", flush=True)
