@@ -907,7 +907,7 @@ class _Numbering:
             return _EMPTY_EFFECT
         numeric = tuple(map(self._numeric_effect, e.numeric)) if e.numeric else ()
         conditional = []
-        if top:
+        if top and e.conditional:
             for alts, sub in e.conditional.items():
                 kept = tuple(self.condition(a) for a in alts
                              if all(k in self.reached for k in a.pos))
@@ -917,10 +917,11 @@ class _Numbering:
                 if inner.is_empty():
                     continue
                 conditional.append(T.ConditionalEffect(kept, inner))
-        delete = [k for k in e.delete if k in self.reached]
+        reached = self.reached
+        delete = [k for k in e.delete if k in reached] if e.delete else ()
         if not e.add and not delete and not numeric and not conditional:
             return _EMPTY_EFFECT
-        return T.Effect(self.ids(list(e.add)), self.ids(delete), numeric, tuple(conditional))
+        return T.Effect(self.ids(e.add), self.ids(delete), numeric, tuple(conditional))
 
 
 _EMPTY_COND = T.Condition()
