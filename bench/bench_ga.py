@@ -3,11 +3,12 @@
     python bench/bench_ga.py              # speed: 500 generations x 200
     python bench/bench_ga.py --compare    # paper vs informed operators
 
-Speed: for satellite-time-simple instance 3 and a synthetic AUV mission of
-the paper's case-study size (5 AUVs, ~600 grounded actions), the median of
-5 runs of (a) the fitness of a random population (200 x 40 genes, ~30
-active) in evaluations per second, (b) ``evolve`` for 500 generations at
-population 200.  The first call compiles the numba kernels (cached on disk
+Speed: for satellite-time-simple instance 3, a synthetic AUV mission of
+the paper's case-study size (5 AUVs, ~600 grounded actions) and the
+underwater case study itself, the median of 5 runs of (a) the fitness of a
+random population (200 x 40 genes, ~30 active) in evaluations per second,
+(b) ``evolve`` for 500 generations at population 200, with polishing off
+(the GA loop alone) and with the default settings.  The first call compiles the numba kernels (cached on disk
 afterwards) and is not timed.
 
 Compare: for a set of benchmark instances, how many seeds find a feasible
@@ -36,6 +37,7 @@ from planner.grounding import ground  # noqa: E402
 from planner.pddl import load  # noqa: E402
 
 BENCH = ROOT.parent / "shared" / "benchmarks"
+CASE_STUDY = (ROOT / "domains" / "underwater.pddl", ROOT / "problems" / "underwater" / "case-study.pddl")
 
 AUV_DOMAIN = """
 (define (domain auv-mission)
@@ -129,19 +131,23 @@ def speed(name: str, task, runs: int) -> None:
         times.append((time.perf_counter() - t0) / 20)
     per_gen = statistics.median(times)
     evolve(task, cfg.with_(generations=3), rng=np.random.default_rng(0), model=model)
-    runs_t, feas, ms = [], [], []
-    for seed in range(runs):
-        r = evolve(task, cfg, rng=np.random.default_rng(seed), model=model)
-        runs_t.append(r.seconds)
-        feas.append(r.feasible)
-        ms.append(r.makespan)
     print(f"{name}: A={task.num_actions} F={task.num_facts} N={task.num_fluents} "
           f"agents={enc.n_agents} tasks={enc.n_tasks}")
     print(f"  fitness of 200 x {pop.shape[1]} genes: {per_gen * 1e3:.3f} ms "
           f"({200 / per_gen:,.0f} evaluations/s)")
-    print(f"  evolve 500 x 200: median {statistics.median(runs_t):.2f} s "
-          f"(min {min(runs_t):.2f}, max {max(runs_t):.2f}); feasible {sum(feas)}/{runs}; "
-          f"makespan median {statistics.median(ms):.2f}")
+    variants = {"polish off": cfg.with_(polish=False, polish_every=None), "default": cfg}
+    for label, c in variants.items():
+        runs_t, feas, ms, evals = [], [], [], []
+        for seed in range(runs):
+            r = evolve(task, c, rng=np.random.default_rng(seed), model=model)
+            runs_t.append(r.seconds)
+            feas.append(r.feasible)
+            ms.append(r.makespan)
+            evals.append(r.evaluations)
+        print(f"  evolve 500 x 200, {label}: median {statistics.median(runs_t):.2f} s "
+              f"(min {min(runs_t):.2f}, max {max(runs_t):.2f}); feasible {sum(feas)}/{runs}; "
+              f"makespan median {statistics.median(ms):.2f}; "
+              f"evaluations median {statistics.median(evals):,.0f}", flush=True)
 
 
 def compare(runs: int) -> None:
@@ -179,6 +185,8 @@ def main() -> None:
         return
     speed("satellite-time-simple 3", benchmark_task("satellite-time-simple", 3), args.runs)
     speed("synthetic AUV case study", auv_task(), args.runs)
+    if CASE_STUDY[1].exists():
+        speed("underwater case study", ground(*load(*CASE_STUDY)), args.runs)
 
 
 if __name__ == "__main__":

@@ -166,7 +166,7 @@ def _pad_to(pop: np.ndarray, width: int) -> np.ndarray:
 
 
 def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, steps: int, *,
-              rng: np.random.Generator) -> tuple[np.ndarray, int]:
+              rng: np.random.Generator, balance: float = 0.0) -> tuple[np.ndarray, int]:
     """Informed variation of every row of ``pop`` (whose fitness is ``fit``):
     with probability 0.2 drop the first failing gene, else ``steps`` rounds
     of achiever insertion (re-evaluating in between, so a chain of missing
@@ -189,7 +189,7 @@ def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, steps: in
         sub = mutation.mut_insert_achiever(_room(sub, 3), rng=rng, enc=enc, rate=1.0,
                                            fail=sf.fail, final_facts=sf.final_facts,
                                            achievers=ach, fail_facts=sf.fail_facts,
-                                           compiled=model.compiled)
+                                           compiled=model.compiled, balance=balance)
     out = _pad_to(out, sub.shape[1])
     out[rows] = _pad_to(sub, out.shape[1])
     return out, evals
@@ -299,7 +299,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 if len(rep):
                     src = parent[rep]
                     sub, n_eval = _informed(model, pop[src], fit.take(src), ach,
-                                            config.repair_steps, rng=rng)
+                                            config.repair_steps, rng=rng,
+                                            balance=config.balance_rate)
                     evals += n_eval
                     children = _pad_to(children, sub.shape[1])
                     children[rep] = _pad_to(sub, children.shape[1])

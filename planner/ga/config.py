@@ -52,6 +52,11 @@ class GAConfig:
         go; 1 = a single insertion.  Measured on 12 harder instances x 3
         seeds (logistics 1-3, blocks 2/4/5, satellite-numeric 1/2/4, ...):
         1 step solved 12/36, 3 steps 33/36, 6 steps 32/36.
+    balance_rate: chance that an informed repair of an unsatisfied goal atom
+        gives it to the agent that would finish it first (load balancing,
+        see :func:`planner.ga.mutation.mut_insert_achiever`) instead of an
+        achiever of lowest relaxed level, ties at random; 0 = the choice
+        before balancing.  Informed operators only; used by polishing too.
 
     polish: hill-climb the best feasible individual before it is reported
         (:func:`planner.ga.local.polish`: drop redundant steps, cut detours,
@@ -120,6 +125,7 @@ class GAConfig:
     operators: OperatorSet = "informed"
     informed_rate: float = 0.5
     repair_steps: int = 3
+    balance_rate: float = 0.5
 
     objective: Objective = "auto"
     w_time: float = 1.0
@@ -161,7 +167,7 @@ class GAConfig:
         if self.inactive_genes < 0:
             raise ValueError("inactive_genes must be >= 0")
         for name in ("crossover_rate", "mutation_start", "mutation_end", "agent_gene_rate",
-                     "informed_rate"):
+                     "informed_rate", "balance_rate"):
             v = getattr(self, name)
             if not 0.0 <= v <= 1.0:
                 raise ValueError(f"{name} must be in [0, 1], got {v}")

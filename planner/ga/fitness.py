@@ -116,7 +116,8 @@ def resolve_objective(task: GroundTask, config: GAConfig) -> str:
     return "makespan" if task.durative else "energy"
 
 
-def _init_durations(c: CompiledTask) -> np.ndarray:
+def initial_durations(c: CompiledTask) -> np.ndarray:
+    """float64[A]: each action's duration evaluated at the initial state."""
     vals = np.append(c.init_values, np.nan)
     coef = np.where(c.dur_idx >= 0, c.dur_coef, 0.0)
     x = np.where(c.dur_idx >= 0, vals[np.maximum(c.dur_idx, 0)], 0.0)
@@ -125,7 +126,7 @@ def _init_durations(c: CompiledTask) -> np.ndarray:
 
 def _init_energy(c: CompiledTask) -> np.ndarray:
     if c.energy_is_duration:
-        return _init_durations(c)
+        return initial_durations(c)
     vals = np.nan_to_num(np.append(c.init_values, 0.0))
     A = c.neff_fluent.shape[0]
     out = np.zeros(A)
@@ -155,7 +156,7 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
     objective = resolve_objective(task, config)
     w_t, w_e = {"makespan": (1.0, 0.0), "energy": (0.0, 1.0),
                 "weighted": (config.w_time, config.w_energy)}[objective]
-    ts = config.time_scale if config.time_scale is not None else _scale(_init_durations(comp))
+    ts = config.time_scale if config.time_scale is not None else _scale(initial_durations(comp))
     es = config.energy_scale if config.energy_scale is not None else _scale(_init_energy(comp))
     F, N = comp.num_facts, comp.num_fluents
     goal_mask = np.zeros(F + N, dtype=np.bool_)

@@ -190,6 +190,7 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
     st_start = np.empty(L, dtype=np.float64)
     st_end = np.empty(L, dtype=np.float64)
     st_act = np.empty(L, dtype=np.int32)
+    sh = np.empty(L, dtype=np.int32)
     stamp = np.full(F + N, -1, dtype=np.int32)
     soft_end = np.empty(F + N, dtype=np.float64)
     stamp_n = 0
@@ -327,26 +328,33 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
             if has_soft:
                 if prev >= 0.0 and prev + eps - dd > st:
                     st = prev + eps - dd
-                moved = True
-                while moved:
-                    moved = False
-                    for q in range(n_st):
-                        b = st_act[q]
-                        share = False
-                        for k in range(reads.shape[1]):
-                            i = reads[b, k]
-                            if i < 0:
-                                break
-                            if soft[i] and stamp[i] == stamp_n:
-                                share = True
+                n_sh = 0
+                for q in range(n_st):
+                    b = st_act[q]
+                    share = False
+                    for k in range(reads.shape[1]):
+                        i = reads[b, k]
+                        if i < 0:
+                            break
+                        if soft[i] and stamp[i] == stamp_n:
+                            share = True
+                            break
+                    if not share:
                         for k in range(writes.shape[1]):
                             i = writes[b, k]
                             if i < 0:
                                 break
                             if soft[i] and stamp[i] == stamp_n:
                                 share = True
-                        if not share:
-                            continue
+                                break
+                    if share:
+                        sh[n_sh] = q
+                        n_sh += 1
+                moved = True
+                while moved:
+                    moved = False
+                    for qq in range(n_sh):
+                        q = sh[qq]
                         for e in range(2):
                             ev = st_start[q] if e == 0 else st_end[q]
                             for o in range(2):
@@ -544,17 +552,76 @@ def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg, level,
 
 
 @njit(cache=True)
+def _pick_balanced(p0, p1, idx, action_agent, facts, cond_pos, cond_neg, add_ptr, add_idx,
+                   load, dur, u):
+    """The achiever in ``idx[p0:p1]`` that its agent would finish first
+    (-1 if none binds an agent): the fewest start facts that no one-step
+    achiever of the same agent, applicable in ``facts``, provides; then the
+    least ``load[agent] + reach + dur[a]``, where ``reach`` sums the
+    durations of the quickest such one-step achievers (getting there).
+    Load balancing, which a makespan objective needs; ties at random by
+    ``u``."""
+    best = 1e300
+    count = 0
+    for rep in range(2):
+        target = int(u * count) if rep else 0
+        for q in range(p0, p1):
+            a = idx[q]
+            ag = action_agent[a]
+            if ag < 0:
+                continue
+            miss = 0
+            reach = 0.0
+            for k in range(cond_pos.shape[2]):
+                f = cond_pos[a, 0, k]
+                if f < 0:
+                    break
+                if facts[f]:
+                    continue
+                quick = 1e300
+                for r in range(add_ptr[f], add_ptr[f + 1]):
+                    b = add_idx[r]
+                    bg = action_agent[b]
+                    if (bg == ag or bg < 0) and dur[b] < quick and _applicable(b, facts, cond_pos,
+                                                                               cond_neg):
+                        quick = dur[b]
+                if quick >= 1e300:
+                    miss += 1
+                else:
+                    reach += quick
+            score = miss * 1e12 + load[ag] + reach + dur[a]
+            if rep == 0:
+                if score < best - 1e-9:
+                    best = score
+                    count = 1
+                elif score <= best + 1e-9:
+                    count += 1
+            elif score <= best + 1e-9:
+                if target == 0:
+                    return a
+                target -= 1
+        if count == 0:
+            return -1
+    return -1
+
+
+@njit(cache=True)
 def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
                      del_idx, action_agent, action_task, goal_pos, goal_neg, n_agents,
-                     cond_pos, cond_neg, level, explore_rate):
+                     cond_pos, cond_neg, level, explore_rate, bind, dur, balance_rate):
     """Informed growth of every row of ``pop`` (a copy is returned); see
-    :func:`planner.ga.mutation.mut_insert_achiever`.  ``u``: float64[n, 4]
+    :func:`planner.ga.mutation.mut_insert_achiever`.  ``u``: float64[n, 5]
     uniform numbers drawn by the caller's generator; ``level``: int32[A]
-    relaxed levels; ``explore_rate``: chance of a uniform achiever choice."""
+    relaxed levels; ``explore_rate``: chance of a uniform achiever choice;
+    ``bind``, ``dur``: the encoding's binding table and the actions'
+    durations, for ``balance_rate``, the chance that a goal atom's achiever
+    is chosen by :func:`_pick_balanced` (the agent that would finish it
+    first)."""
     out = pop.copy()
     L = pop.shape[1]
     genes = np.zeros(3, dtype=np.int32)
     buf = np.zeros(L, dtype=np.int32)
+    load = np.zeros(max(n_agents, 1))
     for r in range(pop.shape[0]):
         row = pop[r]
         pos = fail[r, 0]
@@ -631,7 +698,25 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                         f = goal_neg[k]
                         break
                     target -= 1
-        if need_add:
+        a = -1
+        if need_add and n_agents > 1 and u[r, 4] < balance_rate and not u[r, 0] < explore_rate:
+            load[:] = 0.0
+            cur = -1
+            for j in range(L):
+                g = row[j]
+                if g == 0:
+                    continue
+                if g <= n_agents:
+                    cur = g - 1
+                elif cur >= 0:
+                    b = bind[g - n_agents - 1, cur]
+                    if b >= 0:
+                        load[cur] += dur[b]
+            a = _pick_balanced(add_ptr[f], add_ptr[f + 1], add_idx, action_agent, final_facts[r],
+                               cond_pos, cond_neg, add_ptr, add_idx, load, dur, u[r, 3])
+        if a >= 0:
+            pass
+        elif need_add:
             a = _pick(add_ptr[f], add_ptr[f + 1], add_idx, action_agent, -1, u[r, 3],
                       final_facts[r], cond_pos, cond_neg, level, u[r, 0] < explore_rate)
         else:

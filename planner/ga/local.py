@@ -19,6 +19,8 @@ round)::
                 task of its schema                        (cut a detour)
             swap two consecutive task genes of one agent  (another order,
                                                            other overlaps)
+            two agents trade their whole plans            (heterogeneous
+                                                           agents: speeds)
         y <- the feasible neighbour of lowest cost
         if cost(y) < cost(x): x <- y else stop
 
@@ -101,6 +103,16 @@ def neighbours(model: FitnessModel, genes: np.ndarray) -> np.ndarray:
                 keep = np.ones(L, dtype=bool)
                 keep[j] = False
                 rows.append(np.concatenate([r[keep], np.zeros(1, dtype=np.int32)]))
+    # two agents trade their whole plans (agent genes renamed): heterogeneous
+    # agents, so the faster one should take the longer tour
+    used = [y for y in range(nA) if (genes == y + 1).any()]
+    for x in range(nA):
+        for y in range(x + 1, nA):
+            if x in used or y in used:
+                r = genes.copy()
+                r[genes == x + 1] = y + 1
+                r[genes == y + 1] = x + 1
+                rows.append(r)
     if not rows:
         return np.zeros((0, L), dtype=np.int32)
     return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
@@ -156,6 +168,72 @@ def reassigned(model: FitnessModel, genes: np.ndarray, max_block: int = 4) -> np
     return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
 
 
+def transferred(model: FitnessModel, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Chromosomes in which one *main task* (a task gene whose action adds a
+    goal atom: the paper's main tasks are the goal) is taken from its agent
+    and appended to another agent's plan, bound to that agent; and the
+    donor agent of each row.  The donor's steps that needed it then fail
+    and the receiver is not yet where the task is: :func:`_settle` repairs
+    both.  Domain-independent: only the encoding's agent and task structure
+    and the goal are read."""
+    enc = model.encoding
+    nA = enc.n_agents
+    seg = _segments(enc, genes)
+    F = model.compiled.num_facts
+    goal = model.goal_mask[:F]
+    add = model.compiled.add
+    rows, donors = [], []
+    for j in range(len(genes)):
+        if genes[j] <= nA or seg[j] < 0:
+            continue
+        t = int(genes[j]) - nA - 1
+        a = int(enc.bind[t, seg[j]])
+        if a < 0:
+            continue
+        adds = add[a].ravel()
+        if not goal[adds[adds >= 0]].any():
+            continue
+        rest = np.concatenate([genes[:j], genes[j + 1:]])
+        for y in range(nA):
+            if y != seg[j] and enc.bind[t, y] >= 0:
+                rows.append(np.concatenate([rest, [y + 1, genes[j]]]).astype(np.int32))
+                donors.append(int(seg[j]))
+    if not rows:
+        return np.zeros((0, len(genes) + 1), dtype=np.int32), np.zeros(0, dtype=np.int32)
+    return (np.ascontiguousarray(np.stack(rows), dtype=np.int32),
+            np.asarray(donors, dtype=np.int32))
+
+
+def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, rounds: int,
+            room: int) -> tuple[np.ndarray, int]:
+    """Repair :func:`transferred` rows: a failing step of the donor is
+    dropped (it needed the task given away: cascade), any other failure and
+    any missing goal atom get an achiever inserted (load-balanced, see
+    :func:`planner.ga.mutation.mut_insert_achiever`), ``rounds`` times."""
+    from planner.ga import mutation
+
+    ach = mutation.build_achievers(model.compiled, model.task.goal)
+    pop = np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
+    rng = np.random.default_rng(0)   # tie-breaks only: polishing stays deterministic
+    evals = 0
+    for _ in range(rounds):
+        f = evaluate(model, pop)
+        evals += len(pop)
+        if bool(f.feasible.all()):
+            break
+        dropped = mutation.mut_drop_failing(pop, rng=rng, enc=model.encoding, rate=1.0,
+                                            fail=f.fail)
+        grown = mutation.mut_insert_achiever(pop, rng=rng, enc=model.encoding, rate=1.0,
+                                             fail=f.fail, final_facts=f.final_facts,
+                                             achievers=ach, fail_facts=f.fail_facts,
+                                             compiled=model.compiled, explore=0.0,
+                                             balance=1.0)
+        cascade = (f.fail[:, 0] >= 0) & (f.fail[:, 3] == donor)
+        pop = np.where(f.feasible[:, None], pop, np.where(cascade[:, None], dropped, grown))
+        pop = np.ascontiguousarray(pop, dtype=np.int32)
+    return pop, evals
+
+
 def _repair(model: FitnessModel, pop: np.ndarray, rounds: int,
             room: int) -> tuple[np.ndarray, int]:
     """``rounds`` of achiever insertion (the informed growth of
@@ -172,16 +250,22 @@ def _repair(model: FitnessModel, pop: np.ndarray, rounds: int,
         pop = mutation.mut_insert_achiever(pop, rng=rng, enc=model.encoding, rate=1.0,
                                            fail=f.fail, final_facts=f.final_facts,
                                            achievers=ach, fail_facts=f.fail_facts,
-                                           compiled=model.compiled, explore=0.0)
+                                           compiled=model.compiled, explore=0.0,
+                                           balance=model.config.balance_rate)
     return np.ascontiguousarray(pop, dtype=np.int32), evals
 
 
 def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100,
-           batch: int = 4096, kicks: int = 3) -> tuple[np.ndarray, Fitness, int]:
+           batch: int = 4096, kicks: int = 3,
+           transfer: bool = True) -> tuple[np.ndarray, Fitness, int]:
     """Hill-climb ``chromosome`` (int32[L]) by :func:`neighbours`, then up to
     ``kicks`` times hand a block of tasks to another agent
     (:func:`reassigned`), repair the three cheapest feasible results and
-    climb from them, keeping any that ends cheaper.
+    climb from them, keeping any that ends cheaper.  With ``transfer``, the
+    kick candidates also include every main task given to another agent
+    (:func:`transferred`, repaired by :func:`_settle`): the move that
+    re-balances a plan in which one agent tours every site while others
+    idle.
 
     Returns the improved chromosome (active genes only), its fitness (one
     row) and the number of individuals evaluated.  A chromosome that is not
@@ -197,11 +281,22 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
     evals += n
     for _ in range(kicks):
         cand = reassigned(model, x)
+        if len(cand):
+            cand, n = _repair(model, cand, 4, 8)
+            evals += n
+        if transfer:
+            moved, donor = transferred(model, x)
+            if len(moved):
+                moved, n = _settle(model, moved, donor, 10, 10)
+                evals += n
+                w = max(cand.shape[1], moved.shape[1]) if len(cand) else moved.shape[1]
+                cand = np.concatenate([np.pad(c, ((0, 0), (0, w - c.shape[1])))
+                                       for c in (cand, moved) if len(c)])
         if len(cand) == 0:
             break
-        cand, n = _repair(model, cand, 4, 8)
+        cand = np.ascontiguousarray(cand, dtype=np.int32)
         f = evaluate(model, cand)
-        evals += n + len(cand)
+        evals += len(cand)
         ok = np.nonzero(f.feasible)[0]
         improved = False
         for i in ok[np.argsort(f.cost[ok], kind="stable")][:3].tolist():

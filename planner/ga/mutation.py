@@ -116,6 +116,7 @@ class Achievers:
     goal_pos: np.ndarray
     goal_neg: np.ndarray
     level: np.ndarray  # int32[A], relaxed level of each action from the initial state
+    duration: np.ndarray  # float64[A], each action's duration at the initial state
 
     def adders(self, f: int) -> np.ndarray:
         return self.add_idx[self.add_ptr[f]:self.add_ptr[f + 1]]
@@ -167,16 +168,20 @@ def build_achievers(compiled, goal) -> Achievers:
     F = compiled.num_facts
     ap, ai = _csr(compiled.add, F)
     dp, di = _csr(compiled.delete, F)
+    from planner.ga.fitness import initial_durations
+
     g0 = goal[0] if goal else None
     empty = np.zeros(0, dtype=np.int32)
+    dur = np.ascontiguousarray(np.nan_to_num(initial_durations(compiled)), dtype=np.float64)
     return Achievers(ap, ai, dp, di, g0.pos if g0 is not None else empty,
-                     g0.neg if g0 is not None else empty, relaxed_levels(compiled))
+                     g0.neg if g0 is not None else empty, relaxed_levels(compiled), dur)
 
 
 def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,
                         rate: float, fail: np.ndarray, final_facts: np.ndarray,
                         achievers: Achievers, fail_facts: np.ndarray | None = None,
-                        compiled=None, explore: float = 0.2) -> np.ndarray:
+                        compiled=None, explore: float = 0.2,
+                        balance: float = 0.0) -> np.ndarray:
     """Informed growth, for each chosen row of ``g``.
 
     ``fail`` (int32[n, 4]), ``final_facts`` and ``fail_facts`` (bool[n, F])
@@ -190,7 +195,13 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     resumes after it) is inserted before it; a step failing a numeric
     condition (fuel, capacity) is moved to a random earlier place in its
     agent's plan; one failing otherwise (unbound, orphan) is made inactive.  If no step fails, an achiever of a
-    random unsatisfied goal atom is appended to its agent's plan.
+    random unsatisfied goal atom is appended to its agent's plan; with
+    probability ``balance`` (and several agents) that achiever is the one
+    its agent would finish first (fewest start facts out of one step's
+    reach, then the least plan duration so far + getting there + its own
+    duration: :func:`planner.ga.kernel._pick_balanced`), else the one of
+    lowest relaxed level with ties at random.  Balancing is what a makespan
+    objective needs: random ties let one agent collect every main task.
     Inactive genes are consumed, so the length is kept; a row with too few
     is left unchanged.  (Compiled: :func:`planner.ga.kernel.insert_achievers`.)
     """
@@ -198,7 +209,7 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     rows = _chosen(len(out), rate, rng)
     if len(rows) == 0:
         return out
-    u = rng.random((len(rows), 4))
+    u = rng.random((len(rows), 5))
     ach = achievers
     ff = final_facts if fail_facts is None else fail_facts
     if compiled is None:
@@ -211,7 +222,7 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
         np.ascontiguousarray(final_facts[rows]), np.ascontiguousarray(ff[rows]), u,
         ach.add_ptr, ach.add_idx, ach.del_ptr, ach.del_idx, enc.action_agent, enc.action_task,
         ach.goal_pos.astype(np.int32), ach.goal_neg.astype(np.int32), enc.n_agents, cpos, cneg,
-        ach.level, explore)
+        ach.level, explore, enc.bind, ach.duration, balance)
     return out
 
 
