@@ -299,8 +299,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_gantt)
 
     from planner.compare.cli import add_compare_parsers
+    from planner.experiments.cli import add_experiment_parsers
 
     add_compare_parsers(sub)
+    add_experiment_parsers(sub)
 
     return parser
 
