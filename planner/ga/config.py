@@ -57,6 +57,8 @@ class GAConfig:
         see :func:`planner.ga.mutation.mut_insert_achiever`) instead of an
         achiever of lowest relaxed level, ties at random; 0 = the choice
         before balancing.  Informed operators only; used by polishing too.
+        Measured (case study, population 100 x 500, 30 seeds): median
+        makespan 3570 -> 3298 (0 -> 0.5), best 2491 either way.
 
     polish: hill-climb the best feasible individual before it is reported
         (:func:`planner.ga.local.polish`: drop redundant steps, cut detours,
@@ -69,7 +71,10 @@ class GAConfig:
     polish_starts: at the end, polish the best and up to this many - 1
         other distinct feasible individuals of the last population, and keep
         the cheapest result (local optima differ in how tasks are assigned
-        to agents).
+        to agents).  Polishing's kicks include giving one main task to
+        another agent (:func:`planner.ga.local.transferred`) and its climb
+        lets two agents trade their whole plans; measured as above: median
+        3298 -> 3223 (transfers) -> 3137 (plan trades), worst 6985 -> 3681.
 
     Cost (eq. 2-5)
     --------------
