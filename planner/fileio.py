@@ -34,6 +34,9 @@ def atomic_output(path: str | os.PathLike[str], mode: str = "w") -> Iterator[IO]
     except OSError as exc:
         raise OutputFileError(f"cannot write '{target}': {exc.strerror or exc}") from exc
     try:
+        # mkstemp makes the file private (0600): give it the old file's mode,
+        # or the usual 0644 of a new file
+        os.chmod(tmp, target.stat().st_mode & 0o777 if target.exists() else 0o644)
         with os.fdopen(fd, mode, **({} if "b" in mode else {"encoding": "utf-8"})) as fh:
             yield fh
             fh.flush()

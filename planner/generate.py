@@ -26,10 +26,7 @@ witness is computed from exactly the values the problem file states.
 from __future__ import annotations
 
 import math
-import os
-import tempfile
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -385,23 +382,3 @@ def mission_pddl(mission: Mission, *, header: str = "") -> str:
     return "\n".join(out)
 
 
-# ------------------------------------------------------------------- files
-def write_atomic(path: str | os.PathLike[str], text: str) -> None:
-    """Write ``text`` to ``path`` so that a reader sees the old file or the
-    whole new one, never a part (a temporary file in the same folder, then
-    ``os.replace``)."""
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=target.parent or Path("."), prefix=f".{target.name}.",
-                               suffix=".tmp")
-    try:
-        # mkstemp makes the file private (0600); give it the old file's mode,
-        # or the usual 0644 of a new file
-        os.chmod(tmp, target.stat().st_mode & 0o777 if target.exists() else 0o644)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise

@@ -21,6 +21,7 @@ import numpy as np
 
 from planner.experiments.runner import RunResult, Setting
 from planner.experiments.tables import SummaryRow
+from planner.fileio import atomic_output
 
 
 def _figure(width: float = 7.0, height: float = 4.2, panels: int = 1):
@@ -49,9 +50,8 @@ def _save(fig, path: str | os.PathLike[str]) -> None:
     suffix names."""
     fig.tight_layout()
     fmt = os.path.splitext(str(path))[1].lstrip(".").lower() or "png"
-    tmp = f"{path}.tmp"
-    fig.savefig(tmp, format=fmt)
-    os.replace(tmp, path)
+    with atomic_output(path, "wb") as fh:
+        fig.savefig(fh, format=fmt)
 
 
 def _label(s: Setting, varies: str) -> str:

@@ -306,7 +306,7 @@ class ResultStore:
             self._csv.flush()
 
     def _check_meta(self, meta: dict[str, Any]) -> None:
-        from planner.generate import write_atomic
+        from planner.fileio import write_text_atomic
 
         path = self.folder / META
         if path.is_file():
@@ -317,7 +317,7 @@ class ResultStore:
                 raise PlannerError(
                     f"{self.folder} holds runs of another experiment (different "
                     f"{', '.join(changed)}); choose another --out folder or delete it")
-        write_atomic(path, json.dumps(meta, indent=2) + "\n")
+        write_text_atomic(path, json.dumps(meta, indent=2) + "\n")
 
     def add(self, result: RunResult) -> None:
         """Append one run (history first: a run counts as done once its CSV

@@ -79,9 +79,9 @@ def summary_csv(rows: Sequence[SummaryRow]) -> str:
 
 def write_summary(path: str | os.PathLike[str], rows: Sequence[SummaryRow]) -> None:
     """Write :func:`summary_csv` atomically."""
-    from planner.generate import write_atomic
+    from planner.fileio import write_text_atomic
 
-    write_atomic(path, summary_csv(rows))
+    write_text_atomic(path, summary_csv(rows))
 
 
 def format_table(rows: Sequence[SummaryRow], varies: str) -> str:

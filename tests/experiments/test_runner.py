@@ -4,7 +4,6 @@ a Dask cluster on loopback, Ctrl-C keeping finished runs, tables and plots."""
 from __future__ import annotations
 
 import math
-import os
 import signal
 import subprocess
 import sys

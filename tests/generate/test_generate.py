@@ -11,8 +11,8 @@ import pytest
 
 from planner import api
 from planner.experiments.cli import main
-from planner.generate import (CASE_STUDY_KINDS, mission_pddl, random_mission, witness_plan,
-                              write_atomic)
+from planner.fileio import write_text_atomic as write_atomic
+from planner.generate import CASE_STUDY_KINDS, mission_pddl, random_mission, witness_plan
 from planner.plans.planfile import parse_plan
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -99,3 +99,4 @@ def test_write_atomic_replaces_whole_file(tmp_path):
     write_atomic(path, "new text")
     assert path.read_text() == "new text"
     assert [p.name for p in tmp_path.iterdir()] == ["f.txt"]
+    assert path.stat().st_mode & 0o777 == 0o644  # not mkstemp's private 0600
