@@ -11,7 +11,6 @@ then the relaxed-reachability fixpoint over sets of facts.
 from __future__ import annotations
 
 import itertools
-from textwrap import dedent
 
 import pytest
 
@@ -20,42 +19,10 @@ from planner.grounding import GroundingLimits, ground
 from planner.grounding import grounder
 from planner.pddl import model as M
 from planner.pddl.parser import parse_domain, parse_problem
+from tests.conftest import ROOT
 from tests.grounding.grounding_builders import AND, action, add, atom, domain, problem
 
-DEPOTS = dedent("""
-    (define (domain depots-like)
-      (:requirements :typing :fluents)
-      (:types place locatable - object
-              depot distributor - place
-              truck hoist surface - locatable
-              pallet crate - surface)
-      (:predicates (at ?x - locatable ?y - place) (on ?x - crate ?y - surface)
-                   (in ?x - crate ?y - truck) (lifting ?x - hoist ?y - crate)
-                   (available ?x - hoist) (clear ?x - surface))
-      (:functions (load_limit ?t - truck) (current_load ?t - truck)
-                  (weight ?c - crate) (fuel-cost))
-      (:action drive :parameters (?x - truck ?y - place ?z - place)
-        :precondition (at ?x ?y)
-        :effect (and (not (at ?x ?y)) (at ?x ?z) (increase (fuel-cost) 10)))
-      (:action lift :parameters (?x - hoist ?y - crate ?z - surface ?p - place)
-        :precondition (and (at ?x ?p) (available ?x) (at ?y ?p) (on ?y ?z) (clear ?y))
-        :effect (and (not (at ?y ?p)) (lifting ?x ?y) (not (clear ?y))
-                     (not (available ?x)) (clear ?z) (not (on ?y ?z))
-                     (increase (fuel-cost) 1)))
-      (:action drop :parameters (?x - hoist ?y - crate ?z - surface ?p - place)
-        :precondition (and (at ?x ?p) (at ?z ?p) (clear ?z) (lifting ?x ?y))
-        :effect (and (available ?x) (not (lifting ?x ?y)) (at ?y ?p)
-                     (not (clear ?z)) (clear ?y) (on ?y ?z)))
-      (:action load :parameters (?x - hoist ?y - crate ?z - truck ?p - place)
-        :precondition (and (at ?x ?p) (at ?z ?p) (lifting ?x ?y)
-                           (<= (+ (current_load ?z) (weight ?y)) (load_limit ?z)))
-        :effect (and (not (lifting ?x ?y)) (in ?y ?z) (available ?x)
-                     (increase (current_load ?z) (weight ?y))))
-      (:action unload :parameters (?x - hoist ?y - crate ?z - truck ?p - place)
-        :precondition (and (at ?x ?p) (at ?z ?p) (available ?x) (in ?y ?z))
-        :effect (and (not (in ?y ?z)) (not (available ?x)) (lifting ?x ?y)
-                     (decrease (current_load ?z) (weight ?y)))))
-    """)
+DEPOTS = (ROOT / "domains" / "depots-like.pddl").read_text()
 
 
 def depots_problem(places: int, trucks: int, crates: int) -> str:
@@ -182,4 +149,5 @@ def test_action_limit_names_the_schema_with_most_candidates():
     # 412 actions in all, 180 of them lifts
     with pytest.raises(GroundingError, match="from schema 'lift'.*max_actions=300") as err:
         ground(dom, prob, GroundingLimits(max_actions=300))
-    assert err.value.span.line == 16 and err.value.context == ("action 'lift'",)
+    lift_line = next(i for i, line in enumerate(DEPOTS.splitlines(), 1) if "(:action lift" in line)
+    assert err.value.span.line == lift_line and err.value.context == ("action 'lift'",)
