@@ -50,7 +50,7 @@ def _cmp(v, op):
     return abs(v) <= TOL
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lin(idx, coef, const, values):
     t = const
     for k in range(idx.shape[0]):
@@ -61,7 +61,7 @@ def _lin(idx, coef, const, values):
     return t
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _unsat(a, s, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef, ncond_const,
            ncond_op, ncond_n, first):
     """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
@@ -95,7 +95,7 @@ def _unsat(a, s, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef, ncond
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _apply(a, s, facts, values, add, delete, neff_fluent, neff_op, neff_idx, neff_coef,
            neff_const, neff_n, energy_coef, tmp, undo_f, undo_fv, undo_n, undo_nv, log):
     """Apply effect slot ``s`` of action ``a``; returns the energy change.
@@ -189,11 +189,9 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
     first = np.zeros(2, dtype=np.int32)
     st_start = np.empty(L, dtype=np.float64)
     st_end = np.empty(L, dtype=np.float64)
-    st_act = np.empty(L, dtype=np.int32)
-    sh = np.empty(L, dtype=np.int32)
-    stamp = np.full(F + N, -1, dtype=np.int32)
+    soft_q = np.empty((F + N, L), dtype=np.int32)
+    soft_cnt = np.zeros(F + N, dtype=np.int32)
     soft_end = np.empty(F + N, dtype=np.float64)
-    stamp_n = 0
     for r in range(rows.shape[0]):
         row = rows[r]
         facts[:] = init
@@ -212,6 +210,7 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
         fail[row, 2] = -1
         fail[row, 3] = -1
         soft_end[:] = -1.0
+        soft_cnt[:] = 0
         n_st = 0
         en = 0.0
         agent = -1
@@ -292,7 +291,6 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
             used[agent] = True
             # schedule: earliest start after every interfering earlier step
             st = 0.0
-            stamp_n += 1
             has_soft = False
             prev = -1.0
             for k in range(reads.shape[1]):
@@ -304,7 +302,6 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                     useful[p] = True
                 if soft[i]:
                     has_soft = True
-                    stamp[i] = stamp_n
                     if soft_end[i] > prev:
                         prev = soft_end[i]
                     continue
@@ -316,7 +313,6 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                     break
                 if soft[i]:
                     has_soft = True
-                    stamp[i] = stamp_n
                     if soft_end[i] > prev:
                         prev = soft_end[i]
                     continue
@@ -328,45 +324,47 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
             if has_soft:
                 if prev >= 0.0 and prev + eps - dd > st:
                     st = prev + eps - dd
-                n_sh = 0
-                for q in range(n_st):
-                    b = st_act[q]
-                    share = False
-                    for k in range(reads.shape[1]):
-                        i = reads[b, k]
-                        if i < 0:
-                            break
-                        if soft[i] and stamp[i] == stamp_n:
-                            share = True
-                            break
-                    if not share:
-                        for k in range(writes.shape[1]):
-                            i = writes[b, k]
-                            if i < 0:
-                                break
-                            if soft[i] and stamp[i] == stamp_n:
-                                share = True
-                                break
-                    if share:
-                        sh[n_sh] = q
-                        n_sh += 1
+                # keep eps from every event of an earlier step sharing a
+                # commuting fluent: per-fluent lists of those steps, so the
+                # work is linear in the steps on the same fluents (an agent's
+                # battery), not in all earlier steps; a step listed under two
+                # shared fluents is checked twice, which changes nothing
+                # (the loop ends at the least conflict-free start >= st)
                 moved = True
                 while moved:
                     moved = False
-                    for qq in range(n_sh):
-                        q = sh[qq]
-                        for e in range(2):
-                            ev = st_start[q] if e == 0 else st_end[q]
-                            for o in range(2):
-                                off = 0.0 if o == 0 else dd
-                                if abs(st + off - ev) < eps - 1e-9:
-                                    st = ev + eps - off
-                                    moved = True
+                    for side in range(2):
+                        width = reads.shape[1] if side == 0 else writes.shape[1]
+                        for k in range(width):
+                            i = reads[a, k] if side == 0 else writes[a, k]
+                            if i < 0:
+                                break
+                            if not soft[i]:
+                                continue
+                            for c in range(soft_cnt[i]):
+                                q = soft_q[i, c]
+                                for e in range(2):
+                                    ev = st_start[q] if e == 0 else st_end[q]
+                                    for o in range(2):
+                                        off = 0.0 if o == 0 else dd
+                                        if abs(st + off - ev) < eps - 1e-9:
+                                            st = ev + eps - off
+                                            moved = True
             end = st + dd
             if has_soft:
                 st_start[n_st] = st
                 st_end[n_st] = end
-                st_act[n_st] = a
+                for side in range(2):
+                    width = reads.shape[1] if side == 0 else writes.shape[1]
+                    for k in range(width):
+                        i = reads[a, k] if side == 0 else writes[a, k]
+                        if i < 0:
+                            break
+                        if soft[i]:
+                            m = soft_cnt[i]
+                            if m == 0 or soft_q[i, m - 1] != n_st:
+                                soft_q[i, m] = n_st
+                                soft_cnt[i] = m + 1
                 n_st += 1
             for k in range(reads.shape[1]):
                 i = reads[a, k]
