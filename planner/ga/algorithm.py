@@ -182,10 +182,14 @@ def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, steps: in
     sub = pop[rows]
     sf = fit.take(rows)
     evals = 0
+    prev = None
     for step in range(steps):
         if step:
-            sf = evaluate(model, sub)
-            evals += len(sub)
+            # only rows the last insertion changed need simulating again
+            again = np.nonzero(np.any(sub != _pad_to(prev, sub.shape[1]), axis=1))[0]
+            sf = evaluate(model, sub, again, sf)
+            evals += len(again)
+        prev = sub
         sub = mutation.mut_insert_achiever(_room(sub, 3), rng=rng, enc=enc, rate=1.0,
                                            fail=sf.fail, final_facts=sf.final_facts,
                                            achievers=ach, fail_facts=sf.fail_facts,
