@@ -308,6 +308,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                     evals += n_eval
                     children = _pad_to(children, sub.shape[1])
                     children[rep] = _pad_to(sub, children.shape[1])
+            if informed and config.compact_rate:
+                children = mutation.mut_compact(children, rng=rng, enc=enc,
+                                                rate=config.compact_rate)
             changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
             new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
             base = fit.take(np.concatenate([elite, parent]))
@@ -349,7 +352,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         if float(feas[1].cost[0]) <= float(best_fit.cost[0]):
             best_row, best_fit = feas
         for row in [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1):
-            x, fx, n_eval = polish(model, row)
+            wide = row is best_row
+            x, fx, n_eval = polish(model, row, kicks=config.final_kicks if wide else 3,
+                                   width=config.final_width if wide else 3)
             evals += n_eval
             if bool(fx.feasible[0]) and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12:
                 best_row, best_fit = x, fx

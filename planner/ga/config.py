@@ -59,6 +59,23 @@ class GAConfig:
         before balancing.  Informed operators only; used by polishing too.
         Measured (case study, population 100 x 500, 30 seeds): median
         makespan 3570 -> 3298 (0 -> 0.5), best 2491 either way.
+    gene_cost: bloat control, a cost per active gene (agent and task genes;
+        in the units of the cost, where one action's duration is about 1),
+        informed operators only (the paper's fitness has no such term).
+        Among individuals of equal feasibility it prefers the lean ones.
+        Measured (case study, population 100 x 500, 10 seeds, with
+        compact_rate 0.3): 0.2 cut the reported chromosome from 39 to 31
+        genes and the run from 6.0 to 4.4 s but worsened the median makespan
+        3137 -> 3455 (it trades makespan for genes, also in polishing);
+        0.02: 32.5 genes, median 3158.  Off by default.
+    compact_rate: chance that a child's redundant agent genes (an agent
+        gene starting an empty segment, or repeating the current agent:
+        :func:`planner.ga.mutation.redundant_agent_genes`) are removed
+        (:func:`planner.ga.mutation.mut_compact`); the decoded plan, and so
+        the fitness, stays identical, only the chromosome gets shorter.
+        Informed operators only.  (Precondition-failed steps need no such
+        cleanup: they already cost ``p_precondition`` each, and
+        :func:`planner.ga.mutation.mut_drop_failing` removes them.)
 
     polish: hill-climb the best feasible individual before it is reported
         (:func:`planner.ga.local.polish`: drop redundant steps, cut detours,
@@ -75,6 +92,11 @@ class GAConfig:
         another agent (:func:`planner.ga.local.transferred`) and its climb
         lets two agents trade their whole plans; measured as above: median
         3298 -> 3223 (transfers) -> 3137 (plan trades), worst 6985 -> 3681.
+    final_kicks, final_width: the final polish of the best individual (not
+        the other starts, nor the memetic polish during the run) makes up to
+        ``final_kicks`` kicks and climbs from the ``final_width`` cheapest
+        repaired kick results (:func:`planner.ga.local.polish`'s ``kicks``
+        and ``width``; 3 and 3 elsewhere).
 
     Cost (eq. 2-5)
     --------------
@@ -131,6 +153,8 @@ class GAConfig:
     informed_rate: float = 0.5
     repair_steps: int = 3
     balance_rate: float = 0.5
+    gene_cost: float = 0.0
+    compact_rate: float = 0.0
 
     objective: Objective = "auto"
     w_time: float = 1.0
@@ -152,6 +176,8 @@ class GAConfig:
     polish: bool = True
     polish_every: int | None = 50
     polish_starts: int = 8
+    final_kicks: int = 3
+    final_width: int = 3
 
     target_cost: float | None = None
     patience: int | None = None
@@ -182,6 +208,10 @@ class GAConfig:
             raise ValueError(f"unknown operator set {self.operators!r}")
         if self.repair_steps < 1:
             raise ValueError("repair_steps must be >= 1")
+        if self.gene_cost < 0 or not 0.0 <= self.compact_rate <= 1.0:
+            raise ValueError("gene_cost must be >= 0 and compact_rate in [0, 1]")
+        if self.final_kicks < 0 or self.final_width < 1:
+            raise ValueError("final_kicks must be >= 0 and final_width >= 1")
         if self.polish_starts < 1:
             raise ValueError("polish_starts must be >= 1")
         if self.polish_every is not None and self.polish_every < 0:

@@ -209,12 +209,18 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst, c.goal_nop,
             c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
             counts, makespan, sat, energy, fail, final, ffacts)
-    return combine(model, counts, makespan, sat, energy, fail, final, ffacts)
+    return combine(model, counts, makespan, sat, energy, fail, final, ffacts,
+                   genes=(pop > 0).sum(axis=1))
 
 
 def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
-            fail_facts) -> Fitness:
-    """Weigh the raw terms into the cost of eq. 5."""
+            fail_facts, genes: np.ndarray | None = None) -> Fitness:
+    """Weigh the raw terms into the cost of eq. 5.
+
+    ``genes`` (int[P], the active genes of each row) adds the bloat term
+    ``gene_cost * genes`` of the informed operator set (see
+    :class:`GAConfig`); the paper's set has none.
+    """
     cfg = model.config
     k = counts.astype(np.float64)
     penalty = (cfg.p_precondition * k[:, 0] + cfg.p_postcondition * k[:, 1]
@@ -225,5 +231,7 @@ def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
     obj = model.w_time * f_t / model.time_scale + model.w_energy * energy / model.energy_scale
     award = cfg.award_feasible * feasible + cfg.award_agent * k[:, 9]
     cost = obj + penalty + cfg.p_idle_agent * k[:, 6] - award
+    if genes is not None and cfg.gene_cost and cfg.operators == "informed":
+        cost = cost + cfg.gene_cost * genes
     return Fitness(cost, penalty, feasible, counts, makespan, sat, energy, fail, final,
                    fail_facts)

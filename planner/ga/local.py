@@ -256,11 +256,11 @@ def _repair(model: FitnessModel, pop: np.ndarray, rounds: int,
 
 
 def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100,
-           batch: int = 4096, kicks: int = 3,
+           batch: int = 4096, kicks: int = 3, width: int = 3,
            transfer: bool = True) -> tuple[np.ndarray, Fitness, int]:
     """Hill-climb ``chromosome`` (int32[L]) by :func:`neighbours`, then up to
     ``kicks`` times hand a block of tasks to another agent
-    (:func:`reassigned`), repair the three cheapest feasible results and
+    (:func:`reassigned`), repair the ``width`` cheapest feasible results and
     climb from them, keeping any that ends cheaper.  With ``transfer``, the
     kick candidates also include every main task given to another agent
     (:func:`transferred`, repaired by :func:`_settle`): the move that
@@ -299,7 +299,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
         evals += len(cand)
         ok = np.nonzero(f.feasible)[0]
         improved = False
-        for i in ok[np.argsort(f.cost[ok], kind="stable")][:3].tolist():
+        for i in ok[np.argsort(f.cost[ok], kind="stable")][:width].tolist():
             y = np.ascontiguousarray(cand[i][cand[i] > 0])
             y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch)
             evals += n + 1
