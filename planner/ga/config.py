@@ -73,7 +73,12 @@ class GAConfig:
         :func:`planner.ga.mutation.redundant_agent_genes`) are removed
         (:func:`planner.ga.mutation.mut_compact`); the decoded plan, and so
         the fitness, stays identical, only the chromosome gets shorter.
-        Informed operators only.  (Precondition-failed steps need no such
+        Informed operators only.  Measured: with polishing off (population
+        200 x 500, 3 seeds) 0.3 gives 45 instead of 54 genes, 1.8 s and
+        median makespan 6615 (9579 without); with the defaults it changes
+        the trajectory but not the result's quality (population 100 x 500,
+        10 seeds: median 3126 vs 3137; 30 seeds with 1 polish start: 3197),
+        so it is off by default.  (Precondition-failed steps need no such
         cleanup: they already cost ``p_precondition`` each, and
         :func:`planner.ga.mutation.mut_drop_failing` removes them.)
 
@@ -92,11 +97,21 @@ class GAConfig:
         another agent (:func:`planner.ga.local.transferred`) and its climb
         lets two agents trade their whole plans; measured as above: median
         3298 -> 3223 (transfers) -> 3137 (plan trades), worst 6985 -> 3681.
+        8 starts -> 3 (with final_kicks 6, final_width 8): the same 30
+        makespans' median 3137, best 2491, worst 3681, in 3.9 s instead of
+        6.0 s a run (2 runs in parallel on 2 cores); 1 start: 10 seeds
+        unchanged, 30 seeds median 3197 (with compact_rate 0.3).
     final_kicks, final_width: the final polish of the best individual (not
         the other starts, nor the memetic polish during the run) makes up to
         ``final_kicks`` kicks and climbs from the ``final_width`` cheapest
         repaired kick results (:func:`planner.ga.local.polish`'s ``kicks``
-        and ``width``; 3 and 3 elsewhere).
+        and ``width``; 3 and 3 elsewhere).  Cheap (one climb more per
+        kick); on the case study (10 seeds) they changed no makespan: its
+        local optima hold against these kicks.
+    (Polishing only at the end, ``polish_every=None``, is slower, 12.8 s
+    instead of 6.0 s on the case study, and no better: the memetic polish
+    during the run keeps the chromosomes the final climb starts from
+    short.  Every 25 generations: 4.6 s, median 3146.)
 
     Cost (eq. 2-5)
     --------------
@@ -175,9 +190,9 @@ class GAConfig:
 
     polish: bool = True
     polish_every: int | None = 50
-    polish_starts: int = 8
-    final_kicks: int = 3
-    final_width: int = 3
+    polish_starts: int = 3
+    final_kicks: int = 6
+    final_width: int = 8
 
     target_cost: float | None = None
     patience: int | None = None
