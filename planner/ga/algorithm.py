@@ -12,12 +12,17 @@
         [informed: some children are instead repaired copies of their
          parent: achievers inserted at the first failure, `repair_steps`
          times, or the failing gene dropped]
+        [compact_rate: some children lose their redundant agent genes
+         (mutation.mut_compact; same decoded plan, shorter chromosome)]
         population <- elite + children, width = longest active part + K
         evaluate the rows that changed
         [every `polish_every` generations: the best feasible individual,
          hill-climbed (local.polish), replaces the worst]
     best <- the best feasible individual seen (else the cheapest), polished
-    (with `polish`; not when interrupted), then scheduled
+    (with `polish`; not when interrupted: the best with `final_kicks` kicks
+    of `final_width` climbs, up to `polish_starts` - 1 other distinct
+    feasible individuals with 3 x 3, the cheapest result kept), then
+    scheduled
 
 Polishing only accepts feasible neighbours of lower cost, so it never turns
 a valid plan into an invalid one; the scheduled plan is validated before it

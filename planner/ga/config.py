@@ -77,7 +77,7 @@ class GAConfig:
         200 x 500, 3 seeds) 0.3 gives 45 instead of 54 genes, 1.8 s and
         median makespan 6615 (9579 without); with the defaults it changes
         the trajectory but not the result's quality (population 100 x 500,
-        10 seeds: median 3126 vs 3137; 30 seeds with 1 polish start: 3197),
+        10 seeds: median 3126 vs 3137; 30 seeds: 3197 vs 3137, best 2491),
         so it is off by default.  (Precondition-failed steps need no such
         cleanup: they already cost ``p_precondition`` each, and
         :func:`planner.ga.mutation.mut_drop_failing` removes them.)
@@ -100,7 +100,7 @@ class GAConfig:
         8 starts -> 3 (with final_kicks 6, final_width 8): the same 30
         makespans' median 3137, best 2491, worst 3681, in 3.9 s instead of
         6.0 s a run (2 runs in parallel on 2 cores); 1 start: 10 seeds
-        unchanged, 30 seeds median 3197 (with compact_rate 0.3).
+        unchanged.
     final_kicks, final_width: the final polish of the best individual (not
         the other starts, nor the memetic polish during the run) makes up to
         ``final_kicks`` kicks and climbs from the ``final_width`` cheapest
