@@ -107,7 +107,10 @@ class GAConfig:
         repaired kick results (:func:`planner.ga.local.polish`'s ``kicks``
         and ``width``; 3 and 3 elsewhere).  Cheap (one climb more per
         kick); on the case study (10 seeds) they changed no makespan: its
-        local optima hold against these kicks.
+        local optima hold against these kicks.  Giving the memetic polish
+        (``polish_every``) 6 kicks x 8 climbs too was measured (30 seeds):
+        median 3120 instead of 3137, best 2491 either way, 4.7 s instead of
+        3.9 s a run; not worth it, so it keeps 3 x 3.
     (Polishing only at the end, ``polish_every=None``, is slower, 12.8 s
     instead of 6.0 s on the case study, and no better: the memetic polish
     during the run keeps the chromosomes the final climb starts from
