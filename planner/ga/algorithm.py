@@ -246,11 +246,13 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
 
     Raises
     ------
-    GroundingError: for tasks the fitness cannot represent (conditional
-        effects) or an agent type without objects.
+    GroundingError: for tasks the fitness cannot represent (an action whose
+        conditional effects need too many variants) or an agent type
+        without objects.
     """
     t0 = time.perf_counter()
     model = model if model is not None else prepare(task, config)
+    task = model.task  # conditional effects split into variants: the indices refer to it
     enc = model.encoding
     P, E, K = config.population, config.elite, config.inactive_genes
     informed = config.operators == "informed"

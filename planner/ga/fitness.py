@@ -36,6 +36,7 @@ from planner.ga import kernel
 from planner.ga.compiled import CompiledTask, compile_task
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding, build_encoding
+from planner.grounding.conditional import split_conditional_effects
 from planner.grounding.task import TOTAL_TIME, GroundTask
 
 COUNT_NAMES = ("precondition", "postcondition", "goal", "no_agent", "orphan", "unbound",
@@ -150,7 +151,14 @@ def _scale(x: np.ndarray) -> float:
 
 
 def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None) -> FitnessModel:
-    """Build the fitness model of ``task`` (encoding, arrays, scales)."""
+    """Build the fitness model of ``task`` (encoding, arrays, scales).
+
+    Conditional effects are compiled into action variants first
+    (:func:`split_conditional_effects`): ``model.task`` is that split task,
+    the one every action index of the GA refers to (and a given
+    ``encoding`` must be built on it).
+    """
+    task = split_conditional_effects(task)
     enc = encoding if encoding is not None else build_encoding(task, config.agent_type)
     comp = compile_task(task, config.energy_fluent)
     objective = resolve_objective(task, config)

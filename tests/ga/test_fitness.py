@@ -147,10 +147,11 @@ def test_idle_agent_is_a_soft_penalty():
     assert any(sem.holds(g, s.state) for g in task.goal)
 
 
-def test_conditional_effects_are_refused_with_a_planner_error():
+def test_conditional_effects_are_split_before_compiling():
     import dataclasses
 
     from planner.errors import GroundingError
+    from planner.ga.compiled import compile_task
     from planner.grounding.task import ConditionalEffect, Effect
     task = robots_task()
     a = task.actions[0]
@@ -158,7 +159,9 @@ def test_conditional_effects_are_refused_with_a_planner_error():
         a.start_effect, conditional=(ConditionalEffect((a.start,), Effect()),)))
     bad = dataclasses.replace(task, actions=(cond,) + task.actions[1:])
     with pytest.raises(GroundingError, match="conditional effects"):
-        prepare(bad, GAConfig())
+        compile_task(bad)
+    model = prepare(bad, GAConfig())  # the split task: the condition always fires here
+    assert not any(v.start_effect.conditional for v in model.task.actions)
 
 
 def test_unknown_agent_type_is_a_planner_error():
