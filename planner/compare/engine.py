@@ -42,9 +42,8 @@ from planner.errors import PlannerError, UnsupportedRequirementError
 ENGINE_NAME = "genetic"
 
 #: features of UP's ProblemKind the pipeline handles (checked by the tests
-#: against our parser and grounder).  Left out on purpose: conditional
-#: effects (parsed, grounded and validated, but the genetic planner's fitness
-#: kernel does not compile them yet), object fluents,
+#: against our parser and grounder).  Conditional effects are searched as
+#: action variants (planner.grounding.conditional).  Left out on purpose: object fluents,
 #: timed effects/goals (timed initial literals), intermediate conditions,
 #: processes/events, self-overlap, trajectory constraints, oversubscription,
 #: hierarchical and multi-agent problem classes.  Numeric expressions must
@@ -59,7 +58,7 @@ SUPPORTED_FEATURES: dict[str, tuple[str, ...]] = {
                             "INT_TYPE_DURATIONS", "REAL_TYPE_DURATIONS"),
     "CONDITIONS_KIND": ("NEGATIVE_CONDITIONS", "DISJUNCTIVE_CONDITIONS", "EQUALITIES",
                         "EXISTENTIAL_CONDITIONS", "UNIVERSAL_CONDITIONS"),
-    "EFFECTS_KIND": ("INCREASE_EFFECTS", "DECREASE_EFFECTS",
+    "EFFECTS_KIND": ("CONDITIONAL_EFFECTS", "INCREASE_EFFECTS", "DECREASE_EFFECTS",
                      "STATIC_FLUENTS_IN_NUMERIC_ASSIGNMENTS", "FLUENTS_IN_NUMERIC_ASSIGNMENTS",
                      "FORALL_EFFECTS"),
     "TYPING": ("FLAT_TYPING", "HIERARCHICAL_TYPING"),
