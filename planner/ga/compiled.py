@@ -47,7 +47,7 @@ import numpy as np
 from planner.errors import GroundingError
 from planner.grounding.task import (DURATION, TOTAL_TIME, Condition, GroundAction,
                                     GroundTask, LinearExpr)
-from planner.plans.schedule import commuting_fluents
+from planner.plans.schedule import commuting_fluents, reads_writes
 
 #: comparator codes of numeric conditions
 OPS = {">=": 0, ">": 1, "<=": 2, "<": 3, "=": 4}
@@ -233,21 +233,7 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         fo.append(fo_a)
         d = _duration_expr(a, bool(task.durative))
         durs.append((*_lin_terms(d, N, "a duration"), d.const))
-        r: set[int] = set()
-        w: set[int] = set()
-        for c in conds:
-            r.update(c.pos.tolist())
-            r.update(c.neg.tolist())
-            for nc in c.numeric:
-                r.update(F + i for i in nc.expr.index.tolist() if i >= 0)
-        for e in effs:
-            w.update(e.add.tolist())
-            w.update(e.delete.tolist())
-            for ne in e.numeric:
-                w.add(F + ne.fluent)
-                r.update(F + i for i in ne.value.index.tolist() if i >= 0)
-        for c in a.duration:
-            r.update(F + i for i in c.value.index.tolist() if i >= 0)
+        r, w = reads_writes(task, a)
         reads.append(np.array(sorted(r), dtype=np.int32))
         writes.append(np.array(sorted(w), dtype=np.int32))
 
