@@ -2,6 +2,7 @@
 
     python bench/bench_acceptance.py [--seeds 30] [--jobs 2] [--population 100]
                                      [--generations 500] [--problem FILE]
+                                     [--set FIELD=VALUE ...]
 
 Runs the genetic planner on problems/underwater/case-study.pddl for seeds
 0..N-1 (in ``--jobs`` processes), checks every plan with the project's
@@ -45,10 +46,20 @@ def _val(problem: Path, text: str) -> bool:
     return "Plan valid" in out.stdout + out.stderr
 
 
-def _run(args: tuple[int, int, int, str]) -> dict:
-    seed, population, generations, problem = args
+def _value(text: str):
+    for conv in (int, float):
+        try:
+            return conv(text)
+        except ValueError:
+            pass
+    return {"true": True, "false": False, "none": None}.get(text.lower(), text)
+
+
+def _run(args: tuple[int, int, int, str, dict]) -> dict:
+    seed, population, generations, problem, changes = args
     loaded = api.load(DOMAIN, problem)
-    out = api.solve(loaded, GAConfig(population=population, generations=generations), seed=seed)
+    config = GAConfig(population=population, generations=generations, **changes)
+    out = api.solve(loaded, config, seed=seed)
     ev = out.evolution
     ok_val = _val(Path(problem), format_plan(ev.plan)) if out.solved else False
     return dict(seed=seed, feasible=out.solved, val=ok_val,
@@ -63,8 +74,11 @@ def main() -> None:
     ap.add_argument("--population", type=int, default=100)
     ap.add_argument("--generations", type=int, default=500)
     ap.add_argument("--problem", default=str(PROBLEM))
+    ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
+                    help="change a GAConfig field, e.g. --set polish_starts=5")
     a = ap.parse_args()
-    jobs = [(s, a.population, a.generations, a.problem) for s in range(a.seeds)]
+    changes = {k: _value(v) for k, v in (item.split("=", 1) for item in a.set)}
+    jobs = [(s, a.population, a.generations, a.problem, changes) for s in range(a.seeds)]
     with ProcessPoolExecutor(a.jobs) as ex:
         rows = list(ex.map(_run, jobs))
     for r in rows:

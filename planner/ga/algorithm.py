@@ -361,7 +361,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         for row in [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1):
             wide = row is best_row
             x, fx, n_eval = polish(model, row, kicks=config.final_kicks if wide else 3,
-                                   width=config.final_width if wide else 3)
+                                   width=config.final_width if wide else 3,
+                                   pairs=config.final_pairs and wide,
+                                   far=config.final_far and wide)
             evals += n_eval
             if bool(fx.feasible[0]) and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12:
                 best_row, best_fit = x, fx

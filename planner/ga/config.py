@@ -111,6 +111,27 @@ class GAConfig:
         (``polish_every``) 6 kicks x 8 climbs too was measured (30 seeds):
         median 3120 instead of 3137, best 2491 either way, 4.7 s instead of
         3.9 s a run; not worth it, so it keeps 3 x 3.
+    final_far, final_pairs: structural moves of the final polish of the
+        best individual only (never with operators "paper", which does not
+        polish).  ``final_far``: the climbs also cut a detour across other
+        steps (drop a task gene, replace the agent's next gene *of the same
+        schema*: the return move after a transferred task), the single
+        transfers are climbed as their own group and only those taken off
+        a *critical* agent (:func:`planner.ga.local.critical_agents`: the
+        ones finishing at the makespan), one climb per distinct cost (equal
+        costs are mostly the same plan with a status step moved, and
+        filled all ``final_width`` starts before).  ``final_pairs``: also
+        two main tasks at once (:func:`planner.ga.local.paired`: a trade
+        between a critical agent and another, or two tasks of a critical
+        agent to two other agents), settled and climbed as a third group.
+        Measured (bench_acceptance.py, population 100 x 500, 30 seeds,
+        makespans deterministic per seed): neither: median 3137, best 2491,
+        worst 3681; pairs only: median 3120 (8 seeds better, none worse);
+        both: median 2842, best 2491, worst 3197 (median/best 1.14 instead
+        of 1.26; 21 seeds better, 1 worse: 3142 -> 3197).  The typical
+        optimum it escapes: the critical agent does two surveys, another
+        agent ends early; moving one survey over needs the receiver's
+        return move re-aimed, which the plain climb could not reach.
     (Polishing only at the end, ``polish_every=None``, is slower, 12.8 s
     instead of 6.0 s on the case study, and no better: the memetic polish
     during the run keeps the chromosomes the final climb starts from
@@ -196,6 +217,8 @@ class GAConfig:
     polish_starts: int = 3
     final_kicks: int = 6
     final_width: int = 8
+    final_pairs: bool = True
+    final_far: bool = True
 
     target_cost: float | None = None
     patience: int | None = None

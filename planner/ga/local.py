@@ -49,9 +49,12 @@ def _segments(enc, genes: np.ndarray) -> np.ndarray:
     return out
 
 
-def neighbours(model: FitnessModel, genes: np.ndarray) -> np.ndarray:
+def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False) -> np.ndarray:
     """The neighbours of an active-genes-only chromosome ``genes`` (int32[L])
-    as a population int32[M, L] (shorter ones padded with inactive genes)."""
+    as a population int32[M, L] (shorter ones padded with inactive genes).
+    With ``far``, also: drop a task gene and replace the agent's next task
+    gene *of the same schema* by another task of that schema (a detour cut
+    across other steps, e.g. the return move of a transferred task)."""
     enc = model.encoding
     nA = enc.n_agents
     L = len(genes)
@@ -73,6 +76,16 @@ def neighbours(model: FitnessModel, genes: np.ndarray) -> np.ndarray:
         if is_task[j] and seg[j] >= 0:
             nxt[j] = last.get(int(seg[j]), -1)
             last[int(seg[j])] = j
+    # the next task gene of the same agent and schema (the next move of a
+    # mover, however many other tasks lie between): a longer detour to cut
+    nsame = np.full(L, -1, dtype=np.int64)
+    if far:
+        lastk: dict[tuple[int, int], int] = {}
+        for j in range(L - 1, -1, -1):
+            if is_task[j] and seg[j] >= 0:
+                key = (int(seg[j]), int(schema[int(genes[j]) - nA - 1]))
+                nsame[j] = lastk.get(key, -1)
+                lastk[key] = j
     alts: dict[tuple[int, int], np.ndarray] = {}
 
     def alternatives(j: int) -> np.ndarray:
@@ -103,6 +116,14 @@ def neighbours(model: FitnessModel, genes: np.ndarray) -> np.ndarray:
                 keep = np.ones(L, dtype=bool)
                 keep[j] = False
                 rows.append(np.concatenate([r[keep], np.zeros(1, dtype=np.int32)]))
+        k2 = int(nsame[j])
+        if k2 >= 0 and k2 != k:
+            for g in alternatives(k2):
+                r = genes.copy()
+                r[k2] = g
+                keep = np.ones(L, dtype=bool)
+                keep[j] = False
+                rows.append(np.concatenate([r[keep], np.zeros(1, dtype=np.int32)]))
     # two agents trade their whole plans (agent genes renamed): heterogeneous
     # agents, so the faster one should take the longer tour
     used = [y for y in range(nA) if (genes == y + 1).any()]
@@ -119,11 +140,11 @@ def neighbours(model: FitnessModel, genes: np.ndarray) -> np.ndarray:
 
 
 def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
-           batch: int) -> tuple[np.ndarray, Fitness, int]:
+           batch: int, far: bool = False) -> tuple[np.ndarray, Fitness, int]:
     """Best-improvement hill climb by :func:`neighbours` (feasible ones only)."""
     evals = 0
     for _ in range(max_rounds):
-        nb = neighbours(model, x)
+        nb = neighbours(model, x, far)
         if len(nb) == 0:
             break
         best_cost, best_row, best_fit = float(fx.cost[0]), None, None
@@ -204,12 +225,102 @@ def transferred(model: FitnessModel, genes: np.ndarray) -> tuple[np.ndarray, np.
             np.asarray(donors, dtype=np.int32))
 
 
+def critical_agents(model: FitnessModel, genes: np.ndarray) -> list[int]:
+    """The agents whose last step ends at the makespan of ``genes``'s
+    scheduled plan (the makespan is their finish time: only moving work off
+    them can shorten it); every agent with a step when the task is not
+    durative (no finish times to tell them apart)."""
+    from planner.ga.simulate import simulate
+    from planner.plans.schedule import schedule
+
+    enc = model.encoding
+    sim = simulate(model.task, enc, genes)
+    if not model.task.durative or not sim.actions:
+        return sorted(set(sim.agents))
+    plan = schedule(model.task, sim.actions, [str(a) for a in sim.agents],
+                    epsilon=model.config.epsilon)
+    finish: dict[int, float] = {}
+    for st in plan.steps:
+        a = int(st.agent)
+        finish[a] = max(finish.get(a, 0.0), (st.start or 0.0) + (st.duration or 0.0))
+    end = max(finish.values())
+    return sorted(a for a, t in finish.items() if t >= end - 1e-6)
+
+
+def paired(model: FitnessModel, genes: np.ndarray,
+           critical: list[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Chromosomes in which two main tasks (see :func:`transferred`) move
+    at once, and their donor agents (int32[M, 2], -1 padded): a main task
+    of a critical agent goes to another agent and one of that agent's main
+    tasks comes back (a trade), or two main tasks of a critical agent go to
+    two different other agents.  Each moved task is appended to its
+    receiver's plan; :func:`_settle` repairs the rest.  These are the
+    re-assignments a single transfer cannot reach without first making the
+    plan worse (the receiver is already the busier agent)."""
+    enc = model.encoding
+    nA = enc.n_agents
+    seg = _segments(enc, genes)
+    F = model.compiled.num_facts
+    goal = model.goal_mask[:F]
+    add = model.compiled.add
+    main = []
+    for j in range(len(genes)):
+        if genes[j] <= nA or seg[j] < 0:
+            continue
+        a = int(enc.bind[int(genes[j]) - nA - 1, seg[j]])
+        if a >= 0:
+            adds = add[a].ravel()
+            if goal[adds[adds >= 0]].any():
+                main.append(j)
+    L = len(genes)
+    rows, donors = [], []
+
+    def can(j: int, y: int) -> bool:
+        return enc.bind[int(genes[j]) - nA - 1, y] >= 0
+
+    def moved(pairs: list[tuple[int, int]]) -> np.ndarray:
+        keep = np.ones(L, dtype=bool)
+        keep[[j for j, _ in pairs]] = False
+        tail = [v for j, y in pairs for v in (y + 1, int(genes[j]))]
+        return np.concatenate([genes[keep], tail]).astype(np.int32)
+
+    crit = set(critical)
+    for j in main:
+        c = int(seg[j])
+        if c not in crit:
+            continue
+        for k in main:
+            y = int(seg[k])
+            if y != c and can(j, y) and can(k, c):
+                rows.append(moved([(j, y), (k, c)]))
+                donors.append((c, y))
+        for k in main:
+            if k <= j or int(seg[k]) != c:
+                continue
+            for y1 in range(nA):
+                for y2 in range(nA):
+                    if y1 != y2 and c not in (y1, y2) and can(j, y1) and can(k, y2):
+                        rows.append(moved([(j, y1), (k, y2)]))
+                        donors.append((c, -1))
+    if not rows:
+        return np.zeros((0, L + 4), dtype=np.int32), np.zeros((0, 2), dtype=np.int32)
+    w = max(len(r) for r in rows)
+    out = np.zeros((len(rows), w), dtype=np.int32)
+    for i, r in enumerate(rows):
+        out[i, :len(r)] = r
+    return out, np.asarray(donors, dtype=np.int32)
+
+
 def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, rounds: int,
             room: int) -> tuple[np.ndarray, int]:
     """Repair :func:`transferred` rows: a failing step of the donor is
     dropped (it needed the task given away: cascade), any other failure and
     any missing goal atom get an achiever inserted (load-balanced, see
-    :func:`planner.ga.mutation.mut_insert_achiever`), ``rounds`` times."""
+    :func:`planner.ga.mutation.mut_insert_achiever`), ``rounds`` times.
+    ``donor`` is int32[M] (one donor a row) or int32[M, k] (several, -1
+    padded: :func:`paired` rows)."""
+    donor = np.asarray(donor, dtype=np.int32)
+    donor = donor[:, None] if donor.ndim == 1 else donor
     from planner.ga import mutation
 
     ach = mutation.build_achievers(model.compiled, model.task.goal)
@@ -228,7 +339,7 @@ def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, rounds: int
                                              achievers=ach, fail_facts=f.fail_facts,
                                              compiled=model.compiled, explore=0.0,
                                              balance=1.0)
-        cascade = (f.fail[:, 0] >= 0) & (f.fail[:, 3] == donor)
+        cascade = (f.fail[:, 0] >= 0) & (f.fail[:, 3:4] == donor).any(axis=1)
         pop = np.where(f.feasible[:, None], pop, np.where(cascade[:, None], dropped, grown))
         pop = np.ascontiguousarray(pop, dtype=np.int32)
     return pop, evals
@@ -257,7 +368,8 @@ def _repair(model: FitnessModel, pop: np.ndarray, rounds: int,
 
 def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100,
            batch: int = 4096, kicks: int = 3, width: int = 3,
-           transfer: bool = True) -> tuple[np.ndarray, Fitness, int]:
+           transfer: bool = True, pairs: bool = False,
+           far: bool = False) -> tuple[np.ndarray, Fitness, int]:
     """Hill-climb ``chromosome`` (int32[L]) by :func:`neighbours`, then up to
     ``kicks`` times hand a block of tasks to another agent
     (:func:`reassigned`), repair the ``width`` cheapest feasible results and
@@ -277,34 +389,59 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
     evals = 1
     if not bool(fx.feasible[0]) or len(x) == 0:
         return x, fx, evals
-    x, fx, n = _climb(model, x, fx, max_rounds, batch)
+    x, fx, n = _climb(model, x, fx, max_rounds, batch, far)
     evals += n
     for _ in range(kicks):
         cand = reassigned(model, x)
         if len(cand):
             cand, n = _repair(model, cand, 4, 8)
             evals += n
+        extra = []
         if transfer:
             moved, donor = transferred(model, x)
             if len(moved):
                 moved, n = _settle(model, moved, donor, 10, 10)
                 evals += n
-                w = max(cand.shape[1], moved.shape[1]) if len(cand) else moved.shape[1]
-                cand = np.concatenate([np.pad(c, ((0, 0), (0, w - c.shape[1])))
-                                       for c in (cand, moved) if len(c)])
-        if len(cand) == 0:
+                if far:
+                    # focus: only work taken off a critical agent can cut
+                    # the makespan; the rest compete for the climbs below
+                    crit = critical_agents(model, x)
+                    focus = np.isin(donor, crit)
+                    if focus.any():
+                        extra.append(moved[focus])
+                else:
+                    w = max(cand.shape[1], moved.shape[1]) if len(cand) else moved.shape[1]
+                    cand = np.concatenate([np.pad(c, ((0, 0), (0, w - c.shape[1])))
+                                           for c in (cand, moved) if len(c)])
+        groups = ([cand] if len(cand) else []) + extra
+        if pairs:
+            two, donor = paired(model, x, critical_agents(model, x))
+            if len(two):
+                two, n = _settle(model, two, donor, 10, 10)
+                evals += n
+                groups.append(two)
+        if not groups:
             break
-        cand = np.ascontiguousarray(cand, dtype=np.int32)
-        f = evaluate(model, cand)
-        evals += len(cand)
-        ok = np.nonzero(f.feasible)[0]
         improved = False
-        for i in ok[np.argsort(f.cost[ok], kind="stable")][:width].tolist():
-            y = np.ascontiguousarray(cand[i][cand[i] > 0])
-            y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch)
-            evals += n + 1
-            if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
-                x, fx, improved = y, fy, True
+        for cand in groups:
+            # each group climbs from its own `width` cheapest feasible rows
+            cand = np.ascontiguousarray(cand, dtype=np.int32)
+            f = evaluate(model, cand)
+            evals += len(cand)
+            ok = np.nonzero(f.feasible)[0]
+            ok = ok[np.argsort(f.cost[ok], kind="stable")]
+            if far:
+                # one start per cost level: equal-cost rows are mostly the
+                # same plan (a status step moved), and would fill the width
+                _, first = np.unique(np.round(f.cost[ok], 6), return_index=True)
+                ok = ok[np.sort(first)]
+            for i in ok[:width].tolist():
+                y = np.ascontiguousarray(cand[i][cand[i] > 0])
+                y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch,
+                                  far)
+                evals += n + 1
+                if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
+                    x, fx, improved = y, fy, True
         if not improved:
             break
     return x, fx, evals
