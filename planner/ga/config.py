@@ -132,6 +132,9 @@ class GAConfig:
         optimum it escapes: the critical agent does two surveys, another
         agent ends early; moving one survey over needs the receiver's
         return move re-aimed, which the plain climb could not reach.
+        Far only (no pairs): median 2932, worst 3249.  Cost: about 7 s a
+        case-study run instead of 4 s (6 seeds, 2 in parallel, a loaded
+        machine); both False restores the earlier search exactly.
     (Polishing only at the end, ``polish_every=None``, is slower, 12.8 s
     instead of 6.0 s on the case study, and no better: the memetic polish
     during the run keeps the chromosomes the final climb starts from

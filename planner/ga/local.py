@@ -389,7 +389,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
     evals = 1
     if not bool(fx.feasible[0]) or len(x) == 0:
         return x, fx, evals
-    x, fx, n = _climb(model, x, fx, max_rounds, batch, far)
+    x, fx, n = _climb(model, x, fx, max_rounds, batch)
     evals += n
     for _ in range(kicks):
         cand = reassigned(model, x)
@@ -423,7 +423,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
         if not groups:
             break
         improved = False
-        for cand in groups:
+        for gi, cand in enumerate(groups):
             # each group climbs from its own `width` cheapest feasible rows
             cand = np.ascontiguousarray(cand, dtype=np.int32)
             f = evaluate(model, cand)
@@ -437,8 +437,9 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
                 ok = ok[np.sort(first)]
             for i in ok[:width].tolist():
                 y = np.ascontiguousarray(cand[i][cand[i] > 0])
+                # far cuts only after transfers (the costly neighbourhood)
                 y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch,
-                                  far)
+                                  far and gi > 0)
                 evals += n + 1
                 if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
                     x, fx, improved = y, fy, True
