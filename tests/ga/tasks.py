@@ -146,3 +146,26 @@ def rover_task() -> GroundTask:
     return GroundTask("rovers", "rovers-1", F.facts, fluents, init, vals, goal, tuple(acts),
                       objects, ("navigate", "sample", "unload", "recharge"), params,
                       metric=metric, durative=True)
+
+
+def rover_model_and_genes():
+    """The rover task's fitness model and a function from step labels
+    ('u1' for an agent gene, 'navigate u1 p0 p1' for a task gene) to genes."""
+    from planner.ga import GAConfig, prepare
+
+    task = rover_task()
+    model = prepare(task, GAConfig())
+    enc = model.encoding
+    table = task.action_index()
+
+    def genes(*labels):
+        out = []
+        for lab in labels:
+            if " " not in lab:
+                out.append(enc.agent_gene(enc.agents.index(lab)))
+                continue
+            name, *args = lab.split()
+            out.append(enc.task_gene(int(enc.action_task[table[(name, tuple(args))][0]])))
+        return np.asarray(out, dtype=np.int32)
+
+    return model, genes

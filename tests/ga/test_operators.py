@@ -139,24 +139,10 @@ def test_drop_failing_removes_the_failing_gene():
 # ------------------------------------------------------------------ polish
 
 def test_polish_drops_a_redundant_detour_and_never_makes_a_plan_worse():
-    from planner.ga import GAConfig, prepare
     from planner.ga.fitness import evaluate
     from planner.ga.local import neighbours, polish
-    from .tasks import rover_task
-    task = rover_task()
-    model = prepare(task, GAConfig())
-    enc = model.encoding
-    table = task.action_index()
-
-    def genes(*labels):
-        out = []
-        for lab in labels:
-            if " " not in lab:
-                out.append(enc.agent_gene(enc.agents.index(lab)))
-                continue
-            name, *args = lab.split()
-            out.append(enc.task_gene(int(enc.action_task[table[(name, tuple(args))][0]])))
-        return np.asarray(out, dtype=np.int32)
+    from .tasks import rover_model_and_genes
+    model, genes = rover_model_and_genes()
 
     good = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "sample u2 p2")
     # u2 also drives to p1 and back before sampling: valid, but longer
@@ -168,6 +154,6 @@ def test_polish_drops_a_redundant_detour_and_never_makes_a_plan_worse():
     x, fx, evals = polish(model, detour)
     assert fx.feasible[0] and fx.cost[0] < f0.cost[0] and evals > 1
     assert fx.cost[0] <= evaluate(model, good[None, :]).cost[0] + 1e-9
-    assert (x > enc.n_agents).sum() == 3                       # the round trip is gone
+    assert (x > model.encoding.n_agents).sum() == 3            # the round trip is gone
     again, fa, _ = polish(model, x)
     assert again.tolist() == x.tolist() and fa.cost[0] == fx.cost[0]

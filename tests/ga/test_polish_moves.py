@@ -3,32 +3,13 @@ detour cuts across other steps (planner.ga.local)."""
 
 from __future__ import annotations
 
-import numpy as np
 
-from planner.ga import GAConfig, prepare
 from planner.ga.fitness import evaluate
 from planner.ga.local import critical_agents, neighbours, paired, polish
 
-from .tasks import rover_task
+from .tasks import rover_model_and_genes as _model_and_genes
 
 
-def _model_and_genes():
-    task = rover_task()
-    model = prepare(task, GAConfig())
-    enc = model.encoding
-    table = task.action_index()
-
-    def genes(*labels):
-        out = []
-        for lab in labels:
-            if " " not in lab:
-                out.append(enc.agent_gene(enc.agents.index(lab)))
-                continue
-            name, *args = lab.split()
-            out.append(enc.task_gene(int(enc.action_task[table[(name, tuple(args))][0]])))
-        return np.asarray(out, dtype=np.int32)
-
-    return model, genes
 
 
 def test_paired_moves_two_main_tasks_and_keeps_the_rest():
