@@ -30,6 +30,7 @@ from planner.compare.rows import Judge, Row
 from planner.compare.runners import run_planner
 from planner.compare.table import csv_value, row_from_record
 from planner.errors import PlannerError
+from planner.fileio import atomic_output
 
 RUN_COLUMNS = ("domain", "instance", "planner", "status", "valid", "val_valid", "seconds",
                "actions", "makespan", "metric", "note")
@@ -234,6 +235,19 @@ def format_summary(summary: Sequence[dict[str, object]], *, markdown: bool = Fal
 
 
 # ------------------------------------------------------------------- plots
+def _save(fig, ax, path: Path, *, legend: bool) -> Path:
+    """Finish a figure and write it atomically (never a half-written PNG)."""
+    import matplotlib.pyplot as plt
+
+    if legend:
+        ax.legend()
+    fig.tight_layout()
+    with atomic_output(path, "wb") as fh:
+        fig.savefig(fh, format="png", dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
     """``solved_vs_time.png`` and ``makespan_ratio.png``; [] without matplotlib.
 
@@ -261,12 +275,7 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
     ax.set_ylabel("instances solved")
     ax.set_title("Solved instances against time")
     ax.grid(alpha=0.3)
-    if planners:
-        ax.legend()
-    fig.tight_layout()
-    paths.append(out / "solved_vs_time.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    paths.append(_save(fig, ax, out / "solved_vs_time.png", legend=bool(planners)))
 
     ratios = instance_ratios(runs, "makespan")
     instances = sorted({(r.domain, r.instance) for r in runs})
@@ -282,10 +291,5 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
     ax.set_ylabel("best makespan / makespan")
     ax.set_title("Makespan ratio per instance (1 = best found)")
     ax.grid(alpha=0.3)
-    if planners:
-        ax.legend()
-    fig.tight_layout()
-    paths.append(out / "makespan_ratio.png")
-    fig.savefig(paths[-1], dpi=110)
-    plt.close(fig)
+    paths.append(_save(fig, ax, out / "makespan_ratio.png", legend=bool(planners)))
     return paths
