@@ -2,7 +2,7 @@
 
     python bench/bench_acceptance.py [--seeds 30] [--jobs 2] [--population 100]
                                      [--generations 500] [--problem FILE]
-                                     [--set FIELD=VALUE ...]
+                                     [--set FIELD=VALUE ...] [--plans DIR]
 
 Runs the genetic planner on problems/underwater/case-study.pddl for seeds
 0..N-1 (in ``--jobs`` processes), checks every plan with the project's
@@ -62,7 +62,7 @@ def _run(args: tuple[int, int, int, str, dict]) -> dict:
     out = api.solve(loaded, config, seed=seed)
     ev = out.evolution
     ok_val = _val(Path(problem), format_plan(ev.plan)) if out.solved else False
-    return dict(seed=seed, feasible=out.solved, val=ok_val,
+    return dict(seed=seed, feasible=out.solved, val=ok_val, plan=format_plan(ev.plan),
                 makespan=out.validation.makespan if out.solved else None,
                 steps=len(ev.plan.steps), seconds=ev.seconds, generations=ev.generations)
 
@@ -74,6 +74,7 @@ def main() -> None:
     ap.add_argument("--population", type=int, default=100)
     ap.add_argument("--generations", type=int, default=500)
     ap.add_argument("--problem", default=str(PROBLEM))
+    ap.add_argument("--plans", metavar="DIR", help="write each seed's plan to DIR/seed-N.plan")
     ap.add_argument("--set", action="append", default=[], metavar="FIELD=VALUE",
                     help="change a GAConfig field, e.g. --set polish_starts=5")
     a = ap.parse_args()
@@ -81,6 +82,10 @@ def main() -> None:
     jobs = [(s, a.population, a.generations, a.problem, changes) for s in range(a.seeds)]
     with ProcessPoolExecutor(a.jobs) as ex:
         rows = list(ex.map(_run, jobs))
+    if a.plans:
+        Path(a.plans).mkdir(parents=True, exist_ok=True)
+        for r in rows:
+            (Path(a.plans) / f"seed-{r['seed']}.plan").write_text(r["plan"])
     for r in rows:
         ms = f"{r['makespan']:.3f}" if r["makespan"] is not None else "-"
         print(f"seed {r['seed']:2d}  feasible {r['feasible']!s:5}  VAL {r['val']!s:5}  "

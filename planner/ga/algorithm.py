@@ -47,7 +47,7 @@ import numpy as np
 from planner.ga import crossover, mutation, selection
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
-from planner.ga.fitness import COUNT_NAMES, Fitness, FitnessModel, evaluate, prepare
+from planner.ga.fitness import COUNT_NAMES, FIELDS, Fitness, FitnessModel, evaluate, prepare
 from planner.ga.init import init_random
 from planner.ga.local import polish
 from planner.ga.simulate import simulate
@@ -415,8 +415,7 @@ def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness,
     new[w, :len(x)] = x[:new.shape[1]]
     idx = np.arange(len(pop))
     out = fit.take(idx)
-    for f in ("cost", "penalty", "feasible", "counts", "makespan", "sum_agent_time", "energy",
-              "fail", "final_facts", "fail_facts"):
+    for f in FIELDS:
         getattr(out, f)[w] = getattr(fx, f)[0]
     return new, out, n_eval
 

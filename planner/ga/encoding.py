@@ -26,6 +26,7 @@ Agents, tasks and genes
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -70,6 +71,30 @@ class Encoding:
     def n_genes(self) -> int:
         """Number of distinct active gene values."""
         return self.n_agents + self.n_tasks
+
+    @cached_property
+    def retargets(self) -> tuple[np.ndarray, ...]:
+        """For each task, the other tasks of its schema whose arguments
+        differ from its own in at most one place (another variant, another
+        target, another origin), as int arrays: the local search's
+        "replace a task by a similar one", without the pairs that change
+        everything at once and can only fail."""
+        args = [label[1:-1].split()[1:] for label in self.task_labels]
+        groups: dict[tuple, list[int]] = {}
+        for t, a in enumerate(args):
+            s = int(self.task_schema[t])
+            groups.setdefault((s, -1, tuple(a)), []).append(t)
+            for i in range(len(a)):
+                groups.setdefault((s, i, tuple(a[:i] + a[i + 1:])), []).append(t)
+        out = []
+        for t, a in enumerate(args):
+            s = int(self.task_schema[t])
+            near = set(groups[(s, -1, tuple(a))])
+            for i in range(len(a)):
+                near.update(groups[(s, i, tuple(a[:i] + a[i + 1:]))])
+            near.discard(t)
+            out.append(np.asarray(sorted(near), dtype=np.int32))
+        return tuple(out)
 
     def agent_gene(self, agent: int) -> int:
         return agent + 1

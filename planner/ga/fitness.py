@@ -72,7 +72,8 @@ class Fitness:
     failing task gene (position -1 if none; kinds in :mod:`kernel`).
     final_facts: bool[P, F], the state after the decoded plan.
     fail_facts: bool[P, F], the state before the first failing step (the
-    final state when none fails).
+    final state when none fails).  agent_end: float64[P, n_agents], each
+    agent's finish time ``A_i`` (the makespan is their maximum).
     """
 
     cost: np.ndarray
@@ -85,20 +86,21 @@ class Fitness:
     fail: np.ndarray
     final_facts: np.ndarray
     fail_facts: np.ndarray
+    agent_end: np.ndarray
 
     def __len__(self) -> int:
         return len(self.cost)
 
     def take(self, idx: np.ndarray) -> "Fitness":
         """The fitness of rows ``idx`` (a copy)."""
-        return Fitness(*(getattr(self, f)[idx] for f in _FIELDS))
+        return Fitness(*(getattr(self, f)[idx] for f in FIELDS))
 
     def count(self, name: str) -> np.ndarray:
         return self.counts[:, COUNT_NAMES.index(name)]
 
 
-_FIELDS = ("cost", "penalty", "feasible", "counts", "makespan", "sum_agent_time", "energy",
-           "fail", "final_facts", "fail_facts")
+FIELDS = ("cost", "penalty", "feasible", "counts", "makespan", "sum_agent_time", "energy",
+           "fail", "final_facts", "fail_facts", "agent_end")
 
 
 def resolve_objective(task: GroundTask, config: GAConfig) -> str:
@@ -199,6 +201,7 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         fail = base.fail.copy()
         final = base.final_facts.copy()
         ffacts = base.fail_facts.copy()
+        ends = base.agent_end.copy()
     else:
         counts = np.zeros((P, kernel.N_COUNTS), dtype=np.int32)
         makespan = np.zeros(P)
@@ -207,6 +210,7 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         fail = np.zeros((P, 4), dtype=np.int32)
         final = np.zeros((P, c.num_facts), dtype=np.bool_)
         ffacts = np.zeros((P, c.num_facts), dtype=np.bool_)
+        ends = np.zeros((P, model.encoding.n_agents))
     if len(rows):
         kernel.evaluate_rows(
             pop, rows, model.encoding.n_agents, model.encoding.bind, c.init, c.init_values,
@@ -216,13 +220,13 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft,
             c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst, c.goal_nop,
             c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
-            counts, makespan, sat, energy, fail, final, ffacts)
-    return combine(model, counts, makespan, sat, energy, fail, final, ffacts,
+            counts, makespan, sat, energy, fail, final, ffacts, ends)
+    return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends,
                    genes=(pop > 0).sum(axis=1))
 
 
 def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
-            fail_facts, genes: np.ndarray | None = None) -> Fitness:
+            fail_facts, agent_end, genes: np.ndarray | None = None) -> Fitness:
     """Weigh the raw terms into the cost of eq. 5.
 
     ``genes`` (int[P], the active genes of each row) adds the bloat term
@@ -242,4 +246,4 @@ def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
     if genes is not None and cfg.gene_cost and cfg.operators == "informed":
         cost = cost + cfg.gene_cost * genes
     return Fitness(cost, penalty, feasible, counts, makespan, sat, energy, fail, final,
-                   fail_facts)
+                   fail_facts, agent_end)

@@ -156,10 +156,12 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                   dur_idx, dur_coef, dur_const, reads, writes, soft,
                   goal_pos, goal_neg, goal_nidx, goal_ncoef, goal_nconst, goal_nop, goal_nn,
                   goal_mask, energy_coef, energy_is_duration, eps,
-                  counts, makespan, sum_agent_time, energy, fail, final_facts, fail_facts):
+                  counts, makespan, sum_agent_time, energy, fail, final_facts, fail_facts,
+                  agent_ends):
     """Evaluate population rows ``rows`` into the output arrays (same row index).
 
     counts: int32[P, N_COUNTS]; makespan, sum_agent_time, energy: float64[P];
+    agent_ends: float64[P, n_agents], each agent's finish time ``A_i``;
     fail: int32[P, 4] = (position, kind, fact, agent) of the first failing
     task gene (position -1 if none); final_facts: bool[P, F]; fail_facts:
     bool[P, F], the state before that failing step (the final state if none).
@@ -433,6 +435,7 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                 ms = agent_end[ag]
         makespan[row] = ms
         sum_agent_time[row] = tot
+        agent_ends[row, :] = agent_end
         energy[row] = en
         final_facts[row, :] = facts
         if fail[row, 0] < 0 or fail[row, 1] == F_STRUCT:

@@ -13,7 +13,8 @@ round)::
         neighbours(x) =
             drop one active gene                         (a redundant step)
             drop two consecutive task genes of one agent (there and back)
-            replace a task gene by another task of its schema and agent
+            replace a task gene by a task of its schema and agent whose
+                arguments differ in one place (Encoding.retargets)
                                                           (another target)
             drop a task gene and replace the agent's next one by another
                 task of its schema                        (cut a detour)
@@ -92,8 +93,8 @@ def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False) -> np.
         t, ag = int(genes[j]) - nA - 1, int(seg[j])
         key = (t, ag)
         if key not in alts:
-            same = np.nonzero((schema == schema[t]) & (bind[:, ag] >= 0))[0]
-            alts[key] = same[same != t] + nA + 1
+            near = enc.retargets[t]
+            alts[key] = near[bind[near, ag] >= 0] + nA + 1
         return alts[key]
 
     for j in range(L):
@@ -226,25 +227,17 @@ def transferred(model: FitnessModel, genes: np.ndarray) -> tuple[np.ndarray, np.
 
 
 def critical_agents(model: FitnessModel, genes: np.ndarray) -> list[int]:
-    """The agents whose last step ends at the makespan of ``genes``'s
-    scheduled plan (the makespan is their finish time: only moving work off
-    them can shorten it); every agent with a step when the task is not
-    durative (no finish times to tell them apart)."""
-    from planner.ga.simulate import simulate
-    from planner.plans.schedule import schedule
-
-    enc = model.encoding
-    sim = simulate(model.task, enc, genes)
-    if not model.task.durative or not sim.actions:
-        return sorted(set(sim.agents))
-    plan = schedule(model.task, sim.actions, [str(a) for a in sim.agents],
-                    epsilon=model.config.epsilon)
-    finish: dict[int, float] = {}
-    for st in plan.steps:
-        a = int(st.agent)
-        finish[a] = max(finish.get(a, 0.0), (st.start or 0.0) + (st.duration or 0.0))
-    end = max(finish.values())
-    return sorted(a for a, t in finish.items() if t >= end - 1e-6)
+    """The agents whose finish time is the makespan of ``genes`` (the
+    fitness kernel's earliest-start schedule: only moving work off them can
+    shorten it); every agent with a step when the task is not durative (no
+    finish times to tell them apart)."""
+    f = evaluate(model, np.ascontiguousarray(genes, dtype=np.int32)[None, :])
+    ends = f.agent_end[0]
+    if not model.task.durative:
+        seg = _segments(model.encoding, genes)
+        return sorted({int(a) for a, g in zip(seg.tolist(), genes.tolist())
+                       if a >= 0 and g > model.encoding.n_agents})
+    return [int(a) for a in np.nonzero(ends >= float(f.makespan[0]) - 1e-6)[0]]
 
 
 def paired(model: FitnessModel, genes: np.ndarray,
