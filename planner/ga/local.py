@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from planner.ga import kernel
 from planner.ga.fitness import Fitness, FitnessModel, evaluate
 
 
@@ -53,9 +54,11 @@ def _segments(enc, genes: np.ndarray) -> np.ndarray:
 def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False) -> np.ndarray:
     """The neighbours of an active-genes-only chromosome ``genes`` (int32[L])
     as a population int32[M, L] (shorter ones padded with inactive genes).
-    With ``far``, also: drop a task gene and replace the agent's next task
-    gene *of the same schema* by another task of that schema (a detour cut
-    across other steps, e.g. the return move of a transferred task)."""
+    With ``far``, also, across the agent's other steps: drop a task gene
+    and replace the agent's next task gene *of the same kind* (a schema
+    with the same parameter types: another move) by a similar task (a
+    detour cut, e.g. the return move of a transferred task), and drop it
+    together with any later task gene of that kind (there and back)."""
     enc = model.encoding
     nA = enc.n_agents
     L = len(genes)
@@ -79,14 +82,24 @@ def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False) -> np.
             last[int(seg[j])] = j
     # the next task gene of the same agent and schema (the next move of a
     # mover, however many other tasks lie between): a longer detour to cut
+    # (kind: the schema's parameter types, so that two move schemas such as
+    # goto-below-surface and goto-above-surface count as one)
     nsame = np.full(L, -1, dtype=np.int64)
+    later: dict[int, list[int]] = {}
     if far:
-        lastk: dict[tuple[int, int], int] = {}
+        kinds = [tuple(tuple(t) for _, t in p) for p in model.task.schema_parameters]
+        kind = [kinds[int(schema[int(g) - nA - 1])] if g > nA else None for g in genes.tolist()]
+        lastk: dict[tuple, int] = {}
         for j in range(L - 1, -1, -1):
             if is_task[j] and seg[j] >= 0:
-                key = (int(seg[j]), int(schema[int(genes[j]) - nA - 1]))
+                key = (int(seg[j]), kind[j])
                 nsame[j] = lastk.get(key, -1)
                 lastk[key] = j
+                k = nsame[j]
+                later[j] = []
+                while k >= 0:
+                    later[j].append(int(k))
+                    k = nsame[k]
     alts: dict[tuple[int, int], np.ndarray] = {}
 
     def alternatives(j: int) -> np.ndarray:
@@ -117,6 +130,9 @@ def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False) -> np.
                 keep = np.ones(L, dtype=bool)
                 keep[j] = False
                 rows.append(np.concatenate([r[keep], np.zeros(1, dtype=np.int32)]))
+        for k3 in later.get(j, []):
+            if k3 != k:
+                rows.append(drop(j, k3))  # there and back across other steps
         k2 = int(nsame[j])
         if k2 >= 0 and k2 != k:
             for g in alternatives(k2):
@@ -190,6 +206,72 @@ def reassigned(model: FitnessModel, genes: np.ndarray, max_block: int = 4) -> np
     return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
 
 
+def _main_steps(model: FitnessModel, genes: np.ndarray) -> list[tuple[int, int]]:
+    """(position, agent) of every *main task* of ``genes``: a task gene
+    whose action, bound to its segment's agent, adds a goal atom (the
+    paper's main tasks are the goal)."""
+    enc = model.encoding
+    nA = enc.n_agents
+    seg = _segments(enc, genes)
+    goal = model.goal_mask[:model.compiled.num_facts]
+    add = model.compiled.add
+    out = []
+    for j in range(len(genes)):
+        if genes[j] <= nA or seg[j] < 0:
+            continue
+        a = int(enc.bind[int(genes[j]) - nA - 1, seg[j]])
+        if a >= 0:
+            adds = add[a].ravel()
+            if goal[adds[adds >= 0]].any():
+                out.append((j, int(seg[j])))
+    return out
+
+
+def _fact_mask(facts: list[np.ndarray], F: int) -> np.ndarray:
+    """bool[len(facts), F]: row i marks the facts ``facts[i]``."""
+    out = np.zeros((len(facts), F), dtype=bool)
+    for i, fs in enumerate(facts):
+        out[i, fs] = True
+    return out
+
+
+def _new_facts(model: FitnessModel, a: int) -> np.ndarray:
+    """The facts action ``a`` adds that it does not delete and that are
+    false initially: what only it (or another achiever) makes."""
+    c = model.compiled
+    adds, dels = c.add[a].ravel(), c.delete[a].ravel()
+    new = np.setdiff1d(adds[adds >= 0], dels[dels >= 0])
+    return new[~c.init[new]]
+
+
+def _dependents(model: FitnessModel, genes: np.ndarray, seg: np.ndarray, j: int) -> list[int]:
+    """Positions of the later task genes of ``j``'s agent that need a fact
+    only ``j``'s action makes: one it adds and neither deletes nor finds
+    in the initial state (the survey's data, not the vehicle's free
+    modem), so that a task moved to another agent takes them along (the
+    data is sent by whoever took it)."""
+    enc, c = model.encoding, model.compiled
+    nA = enc.n_agents
+    new = set(_new_facts(model, int(enc.bind[int(genes[j]) - nA - 1, seg[j]])).tolist())
+    out = []
+    for k in range(j + 1, len(genes)):
+        if genes[k] <= nA or seg[k] != seg[j]:
+            continue
+        b = int(enc.bind[int(genes[k]) - nA - 1, seg[k]])
+        if b >= 0:
+            conds = c.cond_pos[b, 0]
+            if new.intersection(conds[conds >= 0].tolist()):
+                out.append(k)
+    return out
+
+
+def assignment(model: FitnessModel, genes: np.ndarray) -> frozenset[tuple[int, int]]:
+    """Which agent does which main task in ``genes``, as a set of (task
+    gene, agent): plans with the same assignment are the same local optimum
+    up to order and detours."""
+    return frozenset((int(genes[j]), a) for j, a in _main_steps(model, genes))
+
+
 def transferred(model: FitnessModel, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Chromosomes in which one *main task* (a task gene whose action adds a
     goal atom: the paper's main tasks are the goal) is taken from its agent
@@ -204,7 +286,7 @@ def transferred(model: FitnessModel, genes: np.ndarray) -> tuple[np.ndarray, np.
     F = model.compiled.num_facts
     goal = model.goal_mask[:F]
     add = model.compiled.add
-    rows, donors = [], []
+    rows, donors, given = [], [], []
     for j in range(len(genes)):
         if genes[j] <= nA or seg[j] < 0:
             continue
@@ -215,15 +297,20 @@ def transferred(model: FitnessModel, genes: np.ndarray) -> tuple[np.ndarray, np.
         adds = add[a].ravel()
         if not goal[adds[adds >= 0]].any():
             continue
-        rest = np.concatenate([genes[:j], genes[j + 1:]])
+        deps = _dependents(model, genes, seg, j)
         for y in range(nA):
             if y != seg[j] and enc.bind[t, y] >= 0:
-                rows.append(np.concatenate([rest, [y + 1, genes[j]]]).astype(np.int32))
+                take = [j] + [k for k in deps if enc.bind[int(genes[k]) - nA - 1, y] >= 0]
+                keep = np.ones(len(genes), dtype=bool)
+                keep[take] = False
+                rows.append(np.concatenate([genes[keep], [y + 1], genes[take]]).astype(np.int32))
                 donors.append(int(seg[j]))
+                given.append(_new_facts(model, a))
     if not rows:
-        return np.zeros((0, len(genes) + 1), dtype=np.int32), np.zeros(0, dtype=np.int32)
+        return (np.zeros((0, len(genes) + 1), dtype=np.int32), np.zeros(0, dtype=np.int32),
+                np.zeros((0, F), dtype=bool))
     return (np.ascontiguousarray(np.stack(rows), dtype=np.int32),
-            np.asarray(donors, dtype=np.int32))
+            np.asarray(donors, dtype=np.int32), _fact_mask(given, F))
 
 
 def critical_agents(model: FitnessModel, genes: np.ndarray) -> list[int]:
@@ -271,10 +358,18 @@ def paired(model: FitnessModel, genes: np.ndarray,
     def can(j: int, y: int) -> bool:
         return enc.bind[int(genes[j]) - nA - 1, y] >= 0
 
+    deps = {j: _dependents(model, genes, seg, j) for j in main}
+    news = {j: _new_facts(model, int(enc.bind[int(genes[j]) - nA - 1, seg[j]])) for j in main}
+    given = []
+
     def moved(pairs: list[tuple[int, int]]) -> np.ndarray:
         keep = np.ones(L, dtype=bool)
-        keep[[j for j, _ in pairs]] = False
-        tail = [v for j, y in pairs for v in (y + 1, int(genes[j]))]
+        tail = []
+        for j, y in pairs:
+            take = [j] + [k for k in deps[j] if keep[k] and can(k, y)]
+            keep[take] = False
+            tail += [y + 1] + [int(genes[k]) for k in take]
+        given.append(np.concatenate([news[j] for j, _ in pairs]))
         return np.concatenate([genes[keep], tail]).astype(np.int32)
 
     crit = set(critical)
@@ -296,22 +391,26 @@ def paired(model: FitnessModel, genes: np.ndarray,
                         rows.append(moved([(j, y1), (k, y2)]))
                         donors.append((c, -1))
     if not rows:
-        return np.zeros((0, L + 4), dtype=np.int32), np.zeros((0, 2), dtype=np.int32)
+        return (np.zeros((0, L + 4), dtype=np.int32), np.zeros((0, 2), dtype=np.int32),
+                np.zeros((0, F), dtype=bool))
     w = max(len(r) for r in rows)
     out = np.zeros((len(rows), w), dtype=np.int32)
     for i, r in enumerate(rows):
         out[i, :len(r)] = r
-    return out, np.asarray(donors, dtype=np.int32)
+    return out, np.asarray(donors, dtype=np.int32), _fact_mask(given, F)
 
 
-def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, rounds: int,
-            room: int) -> tuple[np.ndarray, int]:
-    """Repair :func:`transferred` rows: a failing step of the donor is
-    dropped (it needed the task given away: cascade), any other failure and
-    any missing goal atom get an achiever inserted (load-balanced, see
-    :func:`planner.ga.mutation.mut_insert_achiever`), ``rounds`` times.
-    ``donor`` is int32[M] (one donor a row) or int32[M, k] (several, -1
-    padded: :func:`paired` rows)."""
+def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.ndarray,
+            rounds: int, room: int) -> tuple[np.ndarray, int]:
+    """Repair :func:`transferred` and :func:`paired` rows: a donor's step
+    that fails for want of a fact in ``given`` (bool[M, F]: what only the
+    moved tasks made) is dropped (it needed the task given away: cascade);
+    any other failure, such as the moved task waiting for its new agent to
+    get there, and any missing goal atom get an achiever inserted
+    (load-balanced, see :func:`planner.ga.mutation.mut_insert_achiever`),
+    ``rounds`` times.  ``donor`` is int32[M] (one donor a row) or int32[M, k]
+    (several, -1 padded).  (A trade's agents are donors and receivers at
+    once: cascading on the agent alone dropped the task each received.)"""
     donor = np.asarray(donor, dtype=np.int32)
     donor = donor[:, None] if donor.ndim == 1 else donor
     from planner.ga import mutation
@@ -332,7 +431,9 @@ def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, rounds: int
                                              achievers=ach, fail_facts=f.fail_facts,
                                              compiled=model.compiled, explore=0.0,
                                              balance=1.0)
-        cascade = (f.fail[:, 0] >= 0) & (f.fail[:, 3:4] == donor).any(axis=1)
+        fact = np.maximum(f.fail[:, 2], 0)
+        cascade = ((f.fail[:, 0] >= 0) & (f.fail[:, 1] == kernel.F_MISSING)
+                   & given[np.arange(len(pop)), fact] & (f.fail[:, 3:4] == donor).any(axis=1))
         pop = np.where(f.feasible[:, None], pop, np.where(cascade[:, None], dropped, grown))
         pop = np.ascontiguousarray(pop, dtype=np.int32)
     return pop, evals
@@ -391,9 +492,9 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
             evals += n
         extra = []
         if transfer:
-            moved, donor = transferred(model, x)
+            moved, donor, given = transferred(model, x)
             if len(moved):
-                moved, n = _settle(model, moved, donor, 10, 10)
+                moved, n = _settle(model, moved, donor, given, 10, 10)
                 evals += n
                 if far:
                     # focus: only work taken off a critical agent can cut
@@ -408,9 +509,9 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
                                            for c in (cand, moved) if len(c)])
         groups = ([cand] if len(cand) else []) + extra
         if pairs:
-            two, donor = paired(model, x, critical_agents(model, x))
+            two, donor, given = paired(model, x, critical_agents(model, x))
             if len(two):
-                two, n = _settle(model, two, donor, 10, 10)
+                two, n = _settle(model, two, donor, given, 10, 10)
                 evals += n
                 groups.append(two)
         if not groups:
@@ -424,10 +525,17 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
             ok = np.nonzero(f.feasible)[0]
             ok = ok[np.argsort(f.cost[ok], kind="stable")]
             if far:
-                # one start per cost level: equal-cost rows are mostly the
-                # same plan (a status step moved), and would fill the width
-                _, first = np.unique(np.round(f.cost[ok], 6), return_index=True)
-                ok = ok[np.sort(first)]
+                # one start per assignment of the main tasks, and none with
+                # x's: most repaired rows are x again, or x with a status
+                # step moved, and would fill the width
+                seen = {assignment(model, x)}
+                keep = []
+                for i in ok.tolist():
+                    key = assignment(model, cand[i])
+                    if key not in seen:
+                        seen.add(key)
+                        keep.append(i)
+                ok = np.asarray(keep, dtype=np.int64)
             for i in ok[:width].tolist():
                 y = np.ascontiguousarray(cand[i][cand[i] > 0])
                 # far cuts only after transfers (the costly neighbourhood)

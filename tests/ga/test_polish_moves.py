@@ -19,7 +19,7 @@ def test_paired_moves_two_main_tasks_and_keeps_the_rest():
     y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "sample u2 p2")
     assert evaluate(model, y[None, :]).feasible[0]
     assert 0 in critical_agents(model, y)       # u1 drives too: it finishes last
-    rows, donors = paired(model, y, [0, 1])
+    rows, donors, _ = paired(model, y, [0, 1])
     assert len(rows) > 0
     tasks = sorted(int(g) for g in y if g > enc.n_agents)
     for r, d in zip(rows, donors):
