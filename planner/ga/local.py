@@ -51,14 +51,17 @@ def _segments(enc, genes: np.ndarray) -> np.ndarray:
     return out
 
 
-def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False) -> np.ndarray:
+def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False,
+               cleanup: bool = False) -> np.ndarray:
     """The neighbours of an active-genes-only chromosome ``genes`` (int32[L])
     as a population int32[M, L] (shorter ones padded with inactive genes).
     With ``far``, also, across the agent's other steps: drop a task gene
     and replace the agent's next task gene *of the same kind* (a schema
     with the same parameter types: another move) by a similar task (a
     detour cut, e.g. the return move of a transferred task), and drop it
-    together with any later task gene of that kind (there and back)."""
+    together with any later task gene of that kind (there and back).
+    ``cleanup`` keeps only the drops and detour cuts (no retargets, swaps
+    or trades): what a repaired transfer needs before its cost means much."""
     enc = model.encoding
     nA = enc.n_agents
     L = len(genes)
@@ -66,12 +69,9 @@ def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False) -> np.
     is_task = genes > nA
     schema = enc.task_schema
     bind = enc.bind
-    rows: list[np.ndarray] = []
-
-    def drop(*pos: int) -> np.ndarray:
-        keep = np.ones(L, dtype=bool)
-        keep[list(pos)] = False
-        return np.concatenate([genes[keep], np.zeros(L - keep.sum(), dtype=np.int32)])
+    # each neighbour as (drop, drop, set position, set value, set position,
+    # set value), -1 = none: built at once below
+    spec: list[tuple[int, int, int, int, int, int]] = []
 
     # the next task gene of the same agent after each task gene
     nxt = np.full(L, -1, dtype=np.int64)
@@ -111,57 +111,65 @@ def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False) -> np.
         return alts[key]
 
     for j in range(L):
-        rows.append(drop(j))
+        spec.append((j, -1, -1, 0, -1, 0))
         if not is_task[j] or seg[j] < 0:
             continue
         k = int(nxt[j])
-        for g in alternatives(j):
-            r = genes.copy()
-            r[j] = g
-            rows.append(r)
+        for g in alternatives(j) if not cleanup else ():
+            spec.append((-1, -1, j, g, -1, 0))
         if k >= 0:
-            rows.append(drop(j, k))
-            sw = genes.copy()
-            sw[j], sw[k] = genes[k], genes[j]
-            rows.append(sw)
+            spec.append((j, k, -1, 0, -1, 0))
+            if not cleanup:
+                spec.append((-1, -1, j, int(genes[k]), k, int(genes[j])))   # swap
             for g in alternatives(k):
-                r = genes.copy()
-                r[k] = g
-                keep = np.ones(L, dtype=bool)
-                keep[j] = False
-                rows.append(np.concatenate([r[keep], np.zeros(1, dtype=np.int32)]))
+                spec.append((j, -1, k, g, -1, 0))
         for k3 in later.get(j, []):
             if k3 != k:
-                rows.append(drop(j, k3))  # there and back across other steps
+                spec.append((j, k3, -1, 0, -1, 0))   # there and back across other steps
         k2 = int(nsame[j])
         if k2 >= 0 and k2 != k:
             for g in alternatives(k2):
-                r = genes.copy()
-                r[k2] = g
-                keep = np.ones(L, dtype=bool)
-                keep[j] = False
-                rows.append(np.concatenate([r[keep], np.zeros(1, dtype=np.int32)]))
+                spec.append((j, -1, k2, g, -1, 0))
+    rows = [_apply_specs(genes, np.asarray(spec, dtype=np.int64).reshape(-1, 6))]
     # two agents trade their whole plans (agent genes renamed): heterogeneous
     # agents, so the faster one should take the longer tour
-    used = [y for y in range(nA) if (genes == y + 1).any()]
+    used = [y for y in range(nA) if (genes == y + 1).any()] if not cleanup else []
     for x in range(nA):
         for y in range(x + 1, nA):
             if x in used or y in used:
                 r = genes.copy()
                 r[genes == x + 1] = y + 1
                 r[genes == y + 1] = x + 1
-                rows.append(r)
-    if not rows:
-        return np.zeros((0, L), dtype=np.int32)
-    return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
+                rows.append(r[None, :])
+    return np.ascontiguousarray(np.concatenate(rows), dtype=np.int32)
+
+
+def _apply_specs(genes: np.ndarray, spec: np.ndarray) -> np.ndarray:
+    """int32[M, L]: ``genes`` edited by each row of ``spec`` (two drops and
+    two gene settings, -1 = none; see :func:`neighbours`), dropped genes
+    closed up and padded with inactive genes at the end."""
+    M, L = len(spec), len(genes)
+    out = np.tile(np.asarray(genes, dtype=np.int32), (M, 1))
+    rows = np.arange(M)
+    for p, v in ((2, 3), (4, 5)):
+        on = spec[:, p] >= 0
+        out[rows[on], spec[on, p]] = spec[on, v]
+    for p in (0, 1):
+        on = spec[:, p] >= 0
+        out[rows[on], spec[on, p]] = -1
+    order = np.argsort(out < 0, axis=1, kind="stable")
+    out = np.take_along_axis(out, order, axis=1)
+    out[out < 0] = 0
+    return out
 
 
 def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
-           batch: int, far: bool = False) -> tuple[np.ndarray, Fitness, int]:
+           batch: int, far: bool = False,
+           cleanup: bool = False) -> tuple[np.ndarray, Fitness, int]:
     """Best-improvement hill climb by :func:`neighbours` (feasible ones only)."""
     evals = 0
     for _ in range(max_rounds):
-        nb = neighbours(model, x, far)
+        nb = neighbours(model, x, far, cleanup)
         if len(nb) == 0:
             break
         best_cost, best_row, best_fit = float(fx.cost[0]), None, None
@@ -535,7 +543,19 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
                     if key not in seen:
                         seen.add(key)
                         keep.append(i)
-                ok = np.asarray(keep, dtype=np.int64)
+                ok = np.asarray(keep, dtype=np.int64)[:4 * width]
+                # rank the starts by their cost once cleaned up (repaired
+                # transfers carry detours that hide the good ones)
+                clean = []
+                for i in ok.tolist():
+                    y = np.ascontiguousarray(cand[i][cand[i] > 0])
+                    y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch,
+                                      True, True)
+                    evals += n + 1
+                    clean.append(float(fy.cost[0]))
+                    cand[i] = 0
+                    cand[i, :len(y)] = y
+                ok = ok[np.argsort(clean, kind="stable")]
             for i in ok[:width].tolist():
                 y = np.ascontiguousarray(cand[i][cand[i] > 0])
                 # far cuts only after transfers (the costly neighbourhood)
