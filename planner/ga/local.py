@@ -543,7 +543,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
                     if key not in seen:
                         seen.add(key)
                         keep.append(i)
-                ok = np.asarray(keep, dtype=np.int64)[:4 * width]
+                ok = np.asarray(keep, dtype=np.int64)[:2 * width]
                 # rank the starts by their cost once cleaned up (repaired
                 # transfers carry detours that hide the good ones)
                 clean = []
