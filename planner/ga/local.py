@@ -101,6 +101,20 @@ def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False,
                     later[j].append(int(k))
                     k = nsame[k]
     alts: dict[tuple[int, int], np.ndarray] = {}
+    comp = model.compiled
+
+    def action(j: int) -> int:
+        return int(bind[int(genes[j]) - nA - 1, seg[j]]) if is_task[j] and seg[j] >= 0 else -1
+
+    def feeds(j: int, k: int) -> bool:
+        """Does step j establish a fact step k starts from (so that with j
+        gone, k must start elsewhere: a detour cut)?"""
+        a, b = action(j), action(k)
+        if a < 0 or b < 0:
+            return True
+        adds, dels, pre = comp.add[a].ravel(), comp.delete[a].ravel(), comp.cond_pos[b, 0]
+        made = set(adds[adds >= 0].tolist()) - set(dels[dels >= 0].tolist())
+        return not made.isdisjoint(pre[pre >= 0].tolist())
 
     def alternatives(j: int) -> np.ndarray:
         t, ag = int(genes[j]) - nA - 1, int(seg[j])
@@ -121,13 +135,13 @@ def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False,
             spec.append((j, k, -1, 0, -1, 0))
             if not cleanup:
                 spec.append((-1, -1, j, int(genes[k]), k, int(genes[j])))   # swap
-            for g in alternatives(k):
+            for g in alternatives(k) if feeds(j, k) else ():
                 spec.append((j, -1, k, g, -1, 0))
         for k3 in later.get(j, []):
             if k3 != k:
                 spec.append((j, k3, -1, 0, -1, 0))   # there and back across other steps
         k2 = int(nsame[j])
-        if k2 >= 0 and k2 != k:
+        if k2 >= 0 and k2 != k and feeds(j, k2):
             for g in alternatives(k2):
                 spec.append((j, -1, k2, g, -1, 0))
     rows = [_apply_specs(genes, np.asarray(spec, dtype=np.int64).reshape(-1, 6))]
@@ -164,11 +178,22 @@ def _apply_specs(genes: np.ndarray, spec: np.ndarray) -> np.ndarray:
 
 
 def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
-           batch: int, far: bool = False,
-           cleanup: bool = False) -> tuple[np.ndarray, Fitness, int]:
-    """Best-improvement hill climb by :func:`neighbours` (feasible ones only)."""
+           batch: int, far: bool = False, cleanup: bool = False,
+           memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
+    """Best-improvement hill climb by :func:`neighbours` (feasible ones only).
+
+    ``memo`` (one per :func:`polish`) maps every chromosome a climb passed
+    through to where that climb ended: the climb is deterministic, and
+    climbs from different starts mostly run into the same few optima, so
+    the rest of such a climb is known without evaluating it."""
     evals = 0
+    path = []
     for _ in range(max_rounds):
+        key = (far, cleanup, x.tobytes())
+        if memo is not None and key in memo:
+            x, fx = memo[key]
+            break
+        path.append(key)
         nb = neighbours(model, x, far, cleanup)
         if len(nb) == 0:
             break
@@ -185,6 +210,9 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
             break
         x = np.ascontiguousarray(best_row[best_row > 0])
         fx = best_fit
+    if memo is not None:
+        for key in path:
+            memo[key] = (x, fx)
     return x, fx, evals
 
 
@@ -491,7 +519,8 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
     evals = 1
     if not bool(fx.feasible[0]) or len(x) == 0:
         return x, fx, evals
-    x, fx, n = _climb(model, x, fx, max_rounds, batch)
+    memo: dict = {}
+    x, fx, n = _climb(model, x, fx, max_rounds, batch, memo=memo)
     evals += n
     for _ in range(kicks):
         cand = reassigned(model, x)
@@ -550,7 +579,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
                 for i in ok.tolist():
                     y = np.ascontiguousarray(cand[i][cand[i] > 0])
                     y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch,
-                                      True, True)
+                                      True, True, memo)
                     evals += n + 1
                     clean.append(float(fy.cost[0]))
                     cand[i] = 0
@@ -560,7 +589,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
                 y = np.ascontiguousarray(cand[i][cand[i] > 0])
                 # far cuts only after transfers (the costly neighbourhood)
                 y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch,
-                                  far and gi > 0)
+                                  far and gi > 0, memo=memo)
                 evals += n + 1
                 if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
                     x, fx, improved = y, fy, True
