@@ -179,12 +179,48 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
     return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask)
 
 
+def _snapshots(model: FitnessModel, L: int) -> tuple:
+    """Arrays for the kernel's state before each of ``L`` genes (+ the end);
+    ``L`` = 0 gives the placeholders of a call that records none."""
+    c = model.compiled
+    F, N, nA = c.num_facts, len(c.init_values), model.encoding.n_agents
+    n = L + 1
+    return (np.zeros((n, F), dtype=np.bool_), np.zeros((n, N + 1)), np.zeros((n, F + N)),
+            np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32),
+            np.zeros((n, 3, nA)), np.zeros((n, kernel.N_COUNTS), dtype=np.int32),
+            np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32), np.zeros((n, 4)),
+            np.zeros((F + N, max(L, 1)), dtype=np.int32), np.zeros((2, max(L, 1))))
+
+
+def evaluate_near(model: FitnessModel, x: np.ndarray, pop: np.ndarray) -> Fitness:
+    """:func:`evaluate` of ``pop``, whose rows are edits of the chromosome
+    ``x`` (the local search's neighbours): ``x`` is simulated first, its
+    state before every gene kept, and each row's walk starts from the state
+    before its first gene that differs from ``x``.  Same result, about half
+    the work, since an edit at gene j leaves the walk up to j unchanged."""
+    pop = np.ascontiguousarray(pop, dtype=np.int32)
+    x = np.asarray(x, dtype=np.int32)
+    W = max(pop.shape[1], len(x))
+    c = model.compiled
+    if len(pop) < 2 or (W + 1) * (c.num_facts + len(c.init_values)) > 4_000_000:
+        return evaluate(model, pop)
+    both = np.zeros((len(pop) + 1, W), dtype=np.int32)
+    both[0, :len(x)] = x
+    both[1:, :pop.shape[1]] = pop
+    diff = both[1:] != both[0]
+    start = np.concatenate([[0], np.where(diff.any(axis=1), diff.argmax(axis=1), W)])
+    f = evaluate(model, both, start=start.astype(np.int32), record=0)
+    return f.take(np.arange(1, len(both)))
+
+
 def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = None,
-             base: Fitness | None = None) -> Fitness:
+             base: Fitness | None = None, *, start: np.ndarray | None = None,
+             record: int = -1) -> Fitness:
     """The fitness of population ``pop`` (int32[P, L]).
 
     Only ``rows`` are simulated (all when None); the other rows are copied
     from ``base`` (the caller's already known fitness of identical rows).
+    ``start`` and ``record``: see :func:`evaluate_near`.
     """
     pop = np.ascontiguousarray(pop, dtype=np.int32)
     P = pop.shape[0]
@@ -220,7 +256,9 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft,
             c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst, c.goal_nop,
             c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
-            counts, makespan, sat, energy, fail, final, ffacts, ends)
+            counts, makespan, sat, energy, fail, final, ffacts, ends,
+            start if start is not None else np.zeros(P, dtype=np.int32), record,
+            *_snapshots(model, pop.shape[1] if record >= 0 else 0))
     return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends,
                    genes=(pop > 0).sum(axis=1))
 

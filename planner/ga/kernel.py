@@ -157,11 +157,19 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                   goal_pos, goal_neg, goal_nidx, goal_ncoef, goal_nconst, goal_nop, goal_nn,
                   goal_mask, energy_coef, energy_is_duration, eps,
                   counts, makespan, sum_agent_time, energy, fail, final_facts, fail_facts,
-                  agent_ends):
+                  agent_ends, start, record, snap_facts, snap_values, snap_lw, snap_la,
+                  snap_producer, snap_agent, snap_counts, snap_soft_end, snap_soft_cnt,
+                  snap_scal, base_soft_q, base_st):
     """Evaluate population rows ``rows`` into the output arrays (same row index).
 
     counts: int32[P, N_COUNTS]; makespan, sum_agent_time, energy: float64[P];
     agent_ends: float64[P, n_agents], each agent's finish time ``A_i``;
+    start: int32[P], the gene each row's walk begins at: with ``start[row]``
+    > 0 the state before that gene is restored from the ``snap_*`` arrays
+    (the state before every gene of one base row, recorded by a call with
+    ``record`` = that row, -1 = none; valid for rows whose genes before
+    ``start`` are the base's and where the base has not failed yet: the
+    local search's neighbours share their prefix with the chromosome);
     fail: int32[P, 4] = (position, kind, fact, agent) of the first failing
     task gene (position -1 if none); final_facts: bool[P, F]; fail_facts:
     bool[P, F], the state before that failing step (the final state if none).
@@ -196,28 +204,74 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
     soft_end = np.empty(F + N, dtype=np.float64)
     for r in range(rows.shape[0]):
         row = rows[r]
-        facts[:] = init
-        values[:N] = init_values
-        values[N] = np.nan
-        lw[:] = 0.0
-        la[:] = 0.0
-        producer[:] = -1
-        agent_end[:] = 0.0
-        used[:] = False
-        useful[:] = False
-        for c in range(counts.shape[1]):
-            counts[row, c] = 0
+        j0 = start[row]
+        if j0 > 0 and (snap_counts[j0, C_PRE] + snap_counts[j0, C_POST]
+                       + snap_counts[j0, C_ORPHAN] + snap_counts[j0, C_UNBOUND]) > 0:
+            j0 = 0   # the base failed before j0: its state there is not kept whole
         fail[row, 0] = -1
         fail[row, 1] = F_NONE
         fail[row, 2] = -1
         fail[row, 3] = -1
-        soft_end[:] = -1.0
-        soft_cnt[:] = 0
-        n_st = 0
-        en = 0.0
-        agent = -1
-        seen_agent = False
-        for j in range(L):
+        used[:] = False
+        useful[:] = False
+        if j0 > 0:
+            facts[:] = snap_facts[j0]
+            values[:] = snap_values[j0]
+            lw[:] = snap_lw[j0]
+            la[:] = snap_la[j0]
+            producer[:] = snap_producer[j0]
+            agent_end[:] = snap_agent[j0, 0]
+            for ag in range(n_agents):
+                used[ag] = snap_agent[j0, 1, ag] > 0.5
+                useful[ag] = snap_agent[j0, 2, ag] > 0.5
+            counts[row, :] = snap_counts[j0]
+            soft_end[:] = snap_soft_end[j0]
+            soft_cnt[:] = snap_soft_cnt[j0]
+            for i in range(F + N):
+                for c in range(soft_cnt[i]):
+                    soft_q[i, c] = base_soft_q[i, c]
+            agent = int(snap_scal[j0, 0])
+            seen_agent = snap_scal[j0, 1] > 0.5
+            n_st = int(snap_scal[j0, 2])
+            en = snap_scal[j0, 3]
+            st_start[:n_st] = base_st[0, :n_st]
+            st_end[:n_st] = base_st[1, :n_st]
+        else:
+            facts[:] = init
+            values[:N] = init_values
+            values[N] = np.nan
+            lw[:] = 0.0
+            la[:] = 0.0
+            producer[:] = -1
+            agent_end[:] = 0.0
+            for c in range(counts.shape[1]):
+                counts[row, c] = 0
+            soft_end[:] = -1.0
+            soft_cnt[:] = 0
+            n_st = 0
+            en = 0.0
+            agent = -1
+            seen_agent = False
+        for j in range(j0, L + 1):
+            if row == record:
+                snap_facts[j] = facts
+                snap_values[j] = values
+                snap_lw[j] = lw
+                snap_la[j] = la
+                snap_producer[j] = producer
+                snap_agent[j, 0] = agent_end
+                for ag in range(n_agents):
+                    snap_agent[j, 1, ag] = 1.0 if used[ag] else 0.0
+                    snap_agent[j, 2, ag] = 1.0 if useful[ag] else 0.0
+                snap_counts[j] = counts[row]
+                snap_soft_end[j] = soft_end
+                snap_soft_cnt[j] = soft_cnt
+                snap_scal[j, 0] = agent
+                snap_scal[j, 1] = 1.0 if seen_agent else 0.0
+                snap_scal[j, 2] = n_st
+                snap_scal[j, 3] = en
+            if j == L:
+                break
             g = pop[row, j]
             if g == 0:
                 continue
@@ -393,6 +447,10 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                     lw[i] = end
             if end > agent_end[agent]:
                 agent_end[agent] = end
+        if row == record:
+            base_soft_q[:, :] = soft_q
+            base_st[0, :] = st_start
+            base_st[1, :] = st_end
         # mission level
         best = 1 << 30
         for gi in range(goal_pos.shape[0]):

@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.ga import kernel
-from planner.ga.fitness import Fitness, FitnessModel, evaluate
+from planner.ga.fitness import Fitness, FitnessModel, evaluate, evaluate_near
 
 
 def _segments(enc, genes: np.ndarray) -> np.ndarray:
@@ -106,15 +106,22 @@ def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False,
     def action(j: int) -> int:
         return int(bind[int(genes[j]) - nA - 1, seg[j]]) if is_task[j] and seg[j] >= 0 else -1
 
+    made: dict[int, set[int]] = {}
+    needs: dict[int, set[int]] = {}
+
     def feeds(j: int, k: int) -> bool:
         """Does step j establish a fact step k starts from (so that with j
         gone, k must start elsewhere: a detour cut)?"""
         a, b = action(j), action(k)
         if a < 0 or b < 0:
             return True
-        adds, dels, pre = comp.add[a].ravel(), comp.delete[a].ravel(), comp.cond_pos[b, 0]
-        made = set(adds[adds >= 0].tolist()) - set(dels[dels >= 0].tolist())
-        return not made.isdisjoint(pre[pre >= 0].tolist())
+        if a not in made:
+            adds, dels = comp.add[a].ravel(), comp.delete[a].ravel()
+            made[a] = set(adds[adds >= 0].tolist()) - set(dels[dels >= 0].tolist())
+        if b not in needs:
+            pre = comp.cond_pos[b, 0]
+            needs[b] = set(pre[pre >= 0].tolist())
+        return not made[a].isdisjoint(needs[b])
 
     def alternatives(j: int) -> np.ndarray:
         t, ag = int(genes[j]) - nA - 1, int(seg[j])
@@ -200,7 +207,7 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
         best_cost, best_row, best_fit = float(fx.cost[0]), None, None
         for lo in range(0, len(nb), batch):
             part = nb[lo:lo + batch]
-            f = evaluate(model, part)
+            f = evaluate_near(model, x, part)
             evals += len(part)
             cost = np.where(f.feasible, f.cost, np.inf)
             b = int(np.argmin(cost))
@@ -242,27 +249,6 @@ def reassigned(model: FitnessModel, genes: np.ndarray, max_block: int = 4) -> np
     return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
 
 
-def _main_steps(model: FitnessModel, genes: np.ndarray) -> list[tuple[int, int]]:
-    """(position, agent) of every *main task* of ``genes``: a task gene
-    whose action, bound to its segment's agent, adds a goal atom (the
-    paper's main tasks are the goal)."""
-    enc = model.encoding
-    nA = enc.n_agents
-    seg = _segments(enc, genes)
-    goal = model.goal_mask[:model.compiled.num_facts]
-    add = model.compiled.add
-    out = []
-    for j in range(len(genes)):
-        if genes[j] <= nA or seg[j] < 0:
-            continue
-        a = int(enc.bind[int(genes[j]) - nA - 1, seg[j]])
-        if a >= 0:
-            adds = add[a].ravel()
-            if goal[adds[adds >= 0]].any():
-                out.append((j, int(seg[j])))
-    return out
-
-
 def _fact_mask(facts: list[np.ndarray], F: int) -> np.ndarray:
     """bool[len(facts), F]: row i marks the facts ``facts[i]``."""
     out = np.zeros((len(facts), F), dtype=bool)
@@ -301,11 +287,27 @@ def _dependents(model: FitnessModel, genes: np.ndarray, seg: np.ndarray, j: int)
     return out
 
 
-def assignment(model: FitnessModel, genes: np.ndarray) -> frozenset[tuple[int, int]]:
-    """Which agent does which main task in ``genes``, as a set of (task
-    gene, agent): plans with the same assignment are the same local optimum
-    up to order and detours."""
-    return frozenset((int(genes[j]), a) for j, a in _main_steps(model, genes))
+def assignments(model: FitnessModel, pop: np.ndarray) -> list[bytes]:
+    """Which agent does which *main task* (a task gene whose action adds a
+    goal atom: the paper's main tasks are the goal) in each row of ``pop``
+    (int32[P, L]), as a key per row: plans with the same key are the same
+    local optimum up to order and detours."""
+    enc = model.encoding
+    nA = enc.n_agents
+    pop = np.atleast_2d(np.asarray(pop, dtype=np.int32))
+    idx = np.arange(pop.shape[1])
+    is_agent = (pop >= 1) & (pop <= nA)
+    last = np.maximum.accumulate(np.where(is_agent, idx, -1), axis=1)
+    seg = np.where(last >= 0, np.take_along_axis(pop, np.maximum(last, 0), axis=1) - 1, -1)
+    task = pop - nA - 1
+    ok = (pop > nA) & (seg >= 0)
+    act = np.where(ok, enc.bind[np.where(ok, task, 0), np.maximum(seg, 0)], -1)
+    add = model.compiled.add.reshape(model.compiled.add.shape[0], -1)
+    goal = model.goal_mask[:model.compiled.num_facts]
+    is_main = (np.where(add >= 0, goal[np.maximum(add, 0)], False)).any(axis=1)
+    main = (act >= 0) & is_main[np.maximum(act, 0)]
+    code = np.where(main, pop.astype(np.int64) * (nA + 1) + seg, -1)
+    return [np.unique(r[r >= 0]).tobytes() for r in code]
 
 
 def transferred(model: FitnessModel, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -565,10 +567,11 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
                 # one start per assignment of the main tasks, and none with
                 # x's: most repaired rows are x again, or x with a status
                 # step moved, and would fill the width
-                seen = {assignment(model, x)}
+                seen = set(assignments(model, x[None, :]))
+                keys = assignments(model, cand)
                 keep = []
                 for i in ok.tolist():
-                    key = assignment(model, cand[i])
+                    key = keys[i]
                     if key not in seen:
                         seen.add(key)
                         keep.append(i)
