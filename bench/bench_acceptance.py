@@ -1,11 +1,11 @@
 """Issue 4's acceptance on the case study (not a test).
 
-    python bench/bench_acceptance.py [--seeds 30] [--jobs 2] [--population 100]
+    python bench/bench_acceptance.py [--seeds 30] [--first 0] [--jobs 2] [--population 100]
                                      [--generations 500] [--problem FILE]
                                      [--set FIELD=VALUE ...] [--plans DIR]
 
 Runs the genetic planner on problems/underwater/case-study.pddl for seeds
-0..N-1 (in ``--jobs`` processes), checks every plan with the project's
+FIRST..FIRST+N-1 (in ``--jobs`` processes), checks every plan with the project's
 validator and with VAL, and prints per seed (feasible, VAL, makespan,
 steps, seconds) and the summary the acceptance asks for: feasible count,
 median and best makespan, median within 10 % of the best, time per run.
@@ -70,6 +70,7 @@ def _run(args: tuple[int, int, int, str, dict]) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=30)
+    ap.add_argument("--first", type=int, default=0, help="first seed (default 0)")
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--population", type=int, default=100)
     ap.add_argument("--generations", type=int, default=500)
@@ -79,7 +80,7 @@ def main() -> None:
                     help="change a GAConfig field, e.g. --set polish_starts=5")
     a = ap.parse_args()
     changes = {k: _value(v) for k, v in (item.split("=", 1) for item in a.set)}
-    jobs = [(s, a.population, a.generations, a.problem, changes) for s in range(a.seeds)]
+    jobs = [(s, a.population, a.generations, a.problem, changes) for s in range(a.first, a.first + a.seeds)]
     with ProcessPoolExecutor(a.jobs) as ex:
         rows = list(ex.map(_run, jobs))
     if a.plans:
