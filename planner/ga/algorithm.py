@@ -332,7 +332,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             feas = _best_feasible(pop, fit, feas)
             if (config.polish_every and feas is not None and gen % config.polish_every == 0
                     and feas[1].cost[0] < polished_cost - 1e-12):
-                pop, fit, n_eval = _polish_into(model, pop, fit, feas[0])
+                pop, fit, n_eval = _polish_into(model, pop, fit, feas[0], rng=rng)
                 evals += n_eval
                 feas = _best_feasible(pop, fit, feas)
                 polished_cost = float(feas[1].cost[0])
@@ -363,7 +363,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             x, fx, n_eval = polish(model, row, kicks=config.final_kicks if wide else 3,
                                    width=config.final_width if wide else 3,
                                    pairs=config.final_pairs and wide,
-                                   far=config.final_far and wide)
+                                   far=config.final_far and wide, rng=rng)
             evals += n_eval
             if bool(fx.feasible[0]) and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12:
                 best_row, best_fit = x, fx
@@ -403,12 +403,12 @@ def _distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray
     return out
 
 
-def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness,
-                 row: np.ndarray) -> tuple[np.ndarray, Fitness, int]:
+def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness, row: np.ndarray, *,
+                 rng: np.random.Generator) -> tuple[np.ndarray, Fitness, int]:
     """Polish ``row`` (:func:`planner.ga.local.polish`) and put the result
     in the place of the worst individual (a memetic step: the population
     goes on from the local optimum)."""
-    x, fx, n_eval = polish(model, row)
+    x, fx, n_eval = polish(model, row, rng=rng)
     w = int(np.argmax(fit.cost))
     new = pop.copy()
     new[w] = 0

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.ga import kernel
+from planner.ga import kernel, mutation
 from planner.ga.fitness import Fitness, FitnessModel, evaluate, evaluate_near
 
 
@@ -169,7 +169,7 @@ def _apply_specs(genes: np.ndarray, spec: np.ndarray) -> np.ndarray:
     """int32[M, L]: ``genes`` edited by each row of ``spec`` (two drops and
     two gene settings, -1 = none; see :func:`neighbours`), dropped genes
     closed up and padded with inactive genes at the end."""
-    M, L = len(spec), len(genes)
+    M = len(spec)
     out = np.tile(np.asarray(genes, dtype=np.int32), (M, 1))
     rows = np.arange(M)
     for p, v in ((2, 3), (4, 5)):
@@ -438,8 +438,14 @@ def paired(model: FitnessModel, genes: np.ndarray,
     return out, np.asarray(donors, dtype=np.int32), _fact_mask(given, F)
 
 
+def _repair_setup(model: FitnessModel, pop: np.ndarray, room: int):
+    """The achiever tables, and ``pop`` with ``room`` inactive genes more."""
+    ach = mutation.build_achievers(model.compiled, model.task.goal)
+    return ach, np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
+
+
 def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.ndarray,
-            rounds: int, room: int) -> tuple[np.ndarray, int]:
+            rounds: int, room: int, rng: np.random.Generator) -> tuple[np.ndarray, int]:
     """Repair :func:`transferred` and :func:`paired` rows: a donor's step
     that fails for want of a fact in ``given`` (bool[M, F]: what only the
     moved tasks made) is dropped (it needed the task given away: cascade);
@@ -451,11 +457,7 @@ def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.n
     once: cascading on the agent alone dropped the task each received.)"""
     donor = np.asarray(donor, dtype=np.int32)
     donor = donor[:, None] if donor.ndim == 1 else donor
-    from planner.ga import mutation
-
-    ach = mutation.build_achievers(model.compiled, model.task.goal)
-    pop = np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
-    rng = np.random.default_rng(0)   # tie-breaks only: polishing stays deterministic
+    ach, pop = _repair_setup(model, pop, room)
     evals = 0
     for _ in range(rounds):
         f = evaluate(model, pop)
@@ -477,15 +479,11 @@ def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.n
     return pop, evals
 
 
-def _repair(model: FitnessModel, pop: np.ndarray, rounds: int,
-            room: int) -> tuple[np.ndarray, int]:
+def _repair(model: FitnessModel, pop: np.ndarray, rounds: int, room: int,
+            rng: np.random.Generator) -> tuple[np.ndarray, int]:
     """``rounds`` of achiever insertion (the informed growth of
     :mod:`planner.ga.mutation`, no exploration) on every row."""
-    from planner.ga import mutation
-
-    ach = mutation.build_achievers(model.compiled, model.task.goal)
-    pop = np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
-    rng = np.random.default_rng(0)   # tie-breaks only: polishing stays deterministic
+    ach, pop = _repair_setup(model, pop, room)
     evals = 0
     for _ in range(rounds):
         f = evaluate(model, pop)
@@ -500,8 +498,8 @@ def _repair(model: FitnessModel, pop: np.ndarray, rounds: int,
 
 def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100,
            batch: int = 4096, kicks: int = 3, width: int = 3,
-           transfer: bool = True, pairs: bool = False,
-           far: bool = False) -> tuple[np.ndarray, Fitness, int]:
+           transfer: bool = True, pairs: bool = False, far: bool = False,
+           rng: np.random.Generator | None = None) -> tuple[np.ndarray, Fitness, int]:
     """Hill-climb ``chromosome`` (int32[L]) by :func:`neighbours`, then up to
     ``kicks`` times hand a block of tasks to another agent
     (:func:`reassigned`), repair the ``width`` cheapest feasible results and
@@ -514,7 +512,10 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
     Returns the improved chromosome (active genes only), its fitness (one
     row) and the number of individuals evaluated.  A chromosome that is not
     feasible is returned as it is (compacted): polishing is for plans.
+    ``rng`` breaks the repairs' ties (the GA passes its own generator; None:
+    a fixed seed, so that a direct call is repeatable).
     """
+    rng = rng if rng is not None else np.random.default_rng(0)
     x = np.asarray(chromosome, dtype=np.int32)
     x = np.ascontiguousarray(x[x > 0])
     fx = evaluate(model, x[None, :])
@@ -527,21 +528,23 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
     for _ in range(kicks):
         cand = reassigned(model, x)
         if len(cand):
-            cand, n = _repair(model, cand, 4, 8)
+            cand, n = _repair(model, cand, 4, 8, rng)
             evals += n
         extra = []
         if transfer:
             moved, donor, given = transferred(model, x)
             if len(moved):
-                moved, n = _settle(model, moved, donor, given, 10, 10)
+                moved, n = _settle(model, moved, donor, given, 10, 10, rng)
                 evals += n
                 if far:
-                    # focus: only work taken off a critical agent can cut
-                    # the makespan; the rest compete for the climbs below
+                    # two groups: work taken off a critical agent (only
+                    # that cuts the makespan), and the rest (it lowers the
+                    # other agents' finish times, which the cost counts too,
+                    # and frees an agent for the next move off the critical
+                    # one: the chains of re-assignments a local optimum needs)
                     crit = critical_agents(model, x)
                     focus = np.isin(donor, crit)
-                    if focus.any():
-                        extra.append(moved[focus])
+                    extra += [moved[m] for m in (focus, ~focus) if m.any()]
                 else:
                     w = max(cand.shape[1], moved.shape[1]) if len(cand) else moved.shape[1]
                     cand = np.concatenate([np.pad(c, ((0, 0), (0, w - c.shape[1])))
@@ -550,7 +553,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100
         if pairs:
             two, donor, given = paired(model, x, critical_agents(model, x))
             if len(two):
-                two, n = _settle(model, two, donor, given, 10, 10)
+                two, n = _settle(model, two, donor, given, 10, 10, rng)
                 evals += n
                 groups.append(two)
         if not groups:
