@@ -114,7 +114,8 @@ def _ga_config(args: argparse.Namespace):
 class _Progress:
     """A tqdm bar over generations, on a terminal only."""
 
-    def __init__(self, total: int, enabled: bool) -> None:
+    def __init__(self, total: int, enabled: bool, durative: bool = False) -> None:
+        self.durative = durative
         self.bar = None
         if enabled:
             from tqdm import tqdm
@@ -125,14 +126,21 @@ class _Progress:
         if self.bar is None:
             return
         self.bar.n = generation
-        self.bar.set_postfix_str(f"best {stats.best_so_far:.2f} "
-                                 f"{'feasible' if stats.best_feasible else 'infeasible'}",
-                                 refresh=False)
+        self.bar.set_postfix_str(_progress_text(stats, self.durative), refresh=False)
         self.bar.refresh()
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
+
+
+def _progress_text(stats, durative: bool) -> str:
+    """The progress bar's postfix: best cost, feasibility, and the makespan
+    of the best valid plan so far (temporal tasks)."""
+    text = f"best {stats.best_so_far:.2f} {'feasible' if stats.best_feasible else 'infeasible'}"
+    if durative and stats.best_makespan == stats.best_makespan:   # not nan
+        text += f", makespan {stats.best_makespan:.2f}"
+    return text
 
 
 def _faults(outcome) -> list[str]:
@@ -176,7 +184,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     config = _ga_config(args)
     loaded = api.load(args.domain, args.problem)
     progress = _Progress(config.generations, not args.quiet and not args.json
-                         and sys.stderr.isatty())
+                         and sys.stderr.isatty(), durative=loaded.task.durative)
     try:
         outcome = api.solve(loaded, config, seed=args.seed, callback=progress)
     finally:

@@ -77,6 +77,7 @@ class GenerationStats:
     best_so_far: float
     evaluations: int         # cumulative
     seconds: float           # since the start
+    best_makespan: float = float("nan")   # of the best valid plan so far (before polishing)
 
 
 @dataclass(frozen=True, eq=False)
@@ -214,11 +215,13 @@ def _mutate(children: np.ndarray, enc: Encoding, rate: float, config: GAConfig, 
     return c
 
 
-def _stats(gen: int, fit: Fitness, best_cost: float, evals: int, t0: float) -> GenerationStats:
+def _stats(gen: int, fit: Fitness, best_cost: float, evals: int, t0: float,
+           feas: tuple[np.ndarray, Fitness] | None) -> GenerationStats:
     b = int(np.argmin(fit.cost))
     return GenerationStats(gen, float(fit.cost[b]), float(fit.cost.mean()),
                            bool(fit.feasible[b]), int(fit.feasible.sum()), best_cost, evals,
-                           time.perf_counter() - t0)
+                           time.perf_counter() - t0,
+                           float(feas[1].makespan[0]) if feas is not None else float("nan"))
 
 
 def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Generator,
@@ -267,7 +270,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     best_cost = float(fit.cost[b])
     feas = _best_feasible(pop, fit, None)
     polished_cost = np.inf
-    history = [_stats(0, fit, best_cost, evals, t0)]
+    history = [_stats(0, fit, best_cost, evals, t0, feas)]
     if callback is not None:
         callback(0, history[-1])
     since = 0
@@ -347,7 +350,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                     and not bool(best_fit.feasible[0])):
                 pop, fit = _restart(model, pop, fit, task, config, rng=rng)
                 evals += P - E
-            history.append(_stats(gen, fit, best_cost, evals, t0))
+            history.append(_stats(gen, fit, best_cost, evals, t0, feas))
             if callback is not None:
                 callback(gen, history[-1])
     except KeyboardInterrupt:

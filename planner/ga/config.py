@@ -113,28 +113,41 @@ class GAConfig:
         3.9 s a run; not worth it, so it keeps 3 x 3.
     final_far, final_pairs: structural moves of the final polish of the
         best individual only (never with operators "paper", which does not
-        polish).  ``final_far``: the climbs also cut a detour across other
-        steps (drop a task gene, replace the agent's next gene *of the same
-        schema*: the return move after a transferred task), the single
-        transfers are climbed as their own group and only those taken off
-        a *critical* agent (:func:`planner.ga.local.critical_agents`: the
-        ones finishing at the makespan), one climb per distinct cost (equal
-        costs are mostly the same plan with a status step moved, and
-        filled all ``final_width`` starts before).  ``final_pairs``: also
-        two main tasks at once (:func:`planner.ga.local.paired`: a trade
-        between a critical agent and another, or two tasks of a critical
-        agent to two other agents), settled and climbed as a third group.
-        Measured (bench_acceptance.py, population 100 x 500, 30 seeds,
-        makespans deterministic per seed): neither: median 3137, best 2491,
-        worst 3681; pairs only: median 3120 (8 seeds better, none worse);
-        both: median 2842, best 2491, worst 3197 (median/best 1.14 instead
-        of 1.26; 21 seeds better, 1 worse: 3142 -> 3197).  The typical
-        optimum it escapes: the critical agent does two surveys, another
-        agent ends early; moving one survey over needs the receiver's
-        return move re-aimed, which the plain climb could not reach.
-        Far only (no pairs): median 2932, worst 3249.  Cost: about 7 s a
-        case-study run instead of 4 s (6 seeds, 2 in parallel, a loaded
-        machine); both False restores the earlier search exactly.
+        polish).  ``final_far``: the climbs also cut detours across other
+        steps (drop a task gene and re-aim the agent's next gene *of the
+        same kind*, a schema with the same parameter types, where the
+        dropped step fed it; or drop both: there and back); the single
+        transfers are climbed as groups of their own (those off a
+        *critical* agent, :func:`planner.ga.local.critical_agents`, the
+        ones finishing at the makespan, and the others); each group's
+        repaired starts are one per assignment of the main tasks
+        (:func:`planner.ga.local.assignments`; not the current one), the
+        ``2 * final_width`` cheapest first cleaned up (drops and detour
+        cuts only) and the ``final_width`` cheapest after that climbed in
+        full.  ``final_pairs``: also two main tasks at once
+        (:func:`planner.ga.local.paired`: a trade between a critical agent
+        and another, or two tasks of a critical agent to two other agents),
+        settled and climbed as a further group.  A moved main task takes
+        its dependent steps along (the data it produced is sent by whoever
+        took it), and a trade keeps both received tasks.
+        Measured (bench_acceptance.py, population 100 x 500, seeds 0-29,
+        [seeds 30-59]; each seed's makespan is deterministic): neither:
+        median 3137, best 2491; pairs only (first version): 3120; both
+        (first version): median 2842, best 2491 (median/best 1.14), 8.2 s
+        a run; dependents moved, trades kept, kinds, one start per
+        assignment: 2838 (13 of 30 seeds at most 2620); cleaned-up ranking
+        of the starts: median 2530, best 2491 (1.016); the run's own
+        Generator for the repairs' tie-breaks instead of a fixed seed: 2838
+        (14 of 30 at most 2620: each seed lands in one of a few basins,
+        2491-2620 or 2838-3197, about as often); non-critical transfers as
+        a group of their own (the default): median 2575 [2530], best 2491
+        [2491], 17 [18] of 30 seeds at most 2620, 3.9 [3.4] s a run (2 in
+        parallel).  Tried and left: ``final_width`` 4 (median 2838) or 12
+        (no seed better), cleaning 3 or 4 x ``final_width`` starts (worse),
+        ``final_kicks`` 10 (unchanged), the memetic polish with far moves
+        (36 instead of 35 of 60 seeds at most 2620, 0.5 s more a run),
+        critical agents within 3 % of the makespan with pairs from two
+        of them (median 2932).  Both False restores the earlier search.
     (Polishing only at the end, ``polish_every=None``, is slower, 12.8 s
     instead of 6.0 s on the case study, and no better: the memetic polish
     during the run keeps the chromosomes the final climb starts from

@@ -202,6 +202,10 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
     soft_q = np.empty((F + N, L), dtype=np.int32)
     soft_cnt = np.zeros(F + N, dtype=np.int32)
     soft_end = np.empty(F + N, dtype=np.float64)
+    seen_q = np.zeros(L, dtype=np.int64)
+    stamp = 0
+    w_ev = np.empty(4 * L, dtype=np.float64)
+    w_off = np.empty(4 * L, dtype=np.float64)
     for r in range(rows.shape[0]):
         row = rows[r]
         j0 = start[row]
@@ -381,31 +385,43 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                 if prev >= 0.0 and prev + eps - dd > st:
                     st = prev + eps - dd
                 # keep eps from every event of an earlier step sharing a
-                # commuting fluent: per-fluent lists of those steps, so the
-                # work is linear in the steps on the same fluents (an agent's
-                # battery), not in all earlier steps; a step listed under two
-                # shared fluents is checked twice, which changes nothing
-                # (the loop ends at the least conflict-free start >= st)
-                moved = True
+                # commuting fluent (per-fluent lists of those steps: linear
+                # in the steps on the same fluents, an agent's battery, not
+                # in all earlier steps): each event ev forbids the starts
+                # within eps of ev - off (off = 0 for this step's start, dd
+                # for its end); gathered once (a step listed under two shared
+                # fluents once), then st jumps past every window holding it
+                # until none does: the least allowed start >= st
+                stamp += 1
+                nw = 0
+                for side in range(2):
+                    width = reads.shape[1] if side == 0 else writes.shape[1]
+                    for k in range(width):
+                        i = reads[a, k] if side == 0 else writes[a, k]
+                        if i < 0:
+                            break
+                        if not soft[i]:
+                            continue
+                        for c in range(soft_cnt[i]):
+                            q = soft_q[i, c]
+                            if seen_q[q] == stamp:
+                                continue
+                            seen_q[q] = stamp
+                            for e in range(2):
+                                ev = st_start[q] if e == 0 else st_end[q]
+                                for o in range(2):
+                                    off = 0.0 if o == 0 else dd
+                                    if ev - off + eps > st:   # else st is past it for good
+                                        w_ev[nw] = ev
+                                        w_off[nw] = off
+                                        nw += 1
+                moved = nw > 0
                 while moved:
                     moved = False
-                    for side in range(2):
-                        width = reads.shape[1] if side == 0 else writes.shape[1]
-                        for k in range(width):
-                            i = reads[a, k] if side == 0 else writes[a, k]
-                            if i < 0:
-                                break
-                            if not soft[i]:
-                                continue
-                            for c in range(soft_cnt[i]):
-                                q = soft_q[i, c]
-                                for e in range(2):
-                                    ev = st_start[q] if e == 0 else st_end[q]
-                                    for o in range(2):
-                                        off = 0.0 if o == 0 else dd
-                                        if abs(st + off - ev) < eps - 1e-9:
-                                            st = ev + eps - off
-                                            moved = True
+                    for q in range(nw):
+                        if abs(st + w_off[q] - w_ev[q]) < eps - 1e-9:
+                            st = w_ev[q] + eps - w_off[q]
+                            moved = True
             end = st + dd
             if has_soft:
                 st_start[n_st] = st

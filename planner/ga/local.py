@@ -4,9 +4,10 @@ The GA finds a feasible plan early and then improves it slowly: a plan that
 makes a detour (``goto a b``, ``goto b c`` where ``goto a c`` would do) or
 carries a step that does nothing for the goal costs makespan, but no single
 random mutation removes it without breaking the plan.  :func:`polish` is a
-first-improvement hill climb over small, plan-preserving edits, evaluated
+best-improvement hill climb over small, plan-preserving edits, evaluated
 all at once with the fitness kernel (one population of neighbours per
-round)::
+round, each walked from the chromosome's recorded state before its first
+edited gene: :func:`planner.ga.fitness.evaluate_near`)::
 
     x <- the chromosome (inactive genes dropped)
     repeat until no neighbour is better (or max_rounds):
@@ -16,14 +17,22 @@ round)::
             replace a task gene by a task of its schema and agent whose
                 arguments differ in one place (Encoding.retargets)
                                                           (another target)
-            drop a task gene and replace the agent's next one by another
-                task of its schema                        (cut a detour)
+            drop a task gene and re-aim the agent's next one, where the
+                dropped step fed it                       (cut a detour)
             swap two consecutive task genes of one agent  (another order,
                                                            other overlaps)
             two agents trade their whole plans            (heterogeneous
                                                            agents: speeds)
         y <- the feasible neighbour of lowest cost
         if cost(y) < cost(x): x <- y else stop
+    then kicks: main tasks handed to other agents, one or two at a time
+    (with the steps that use what they made), repaired, one start per new
+    assignment of the main tasks, cleaned up, the cheapest climbed again
+
+The kicks are what re-balance a plan among heterogeneous agents: the
+makespan is the last agent's finish, and a local optimum of the climb is
+usually an assignment in which that agent cannot shed a task without
+another agent first shedding one of its own.
 
 Only feasible neighbours are taken, and the cost is the GA's own (eq. 2-5),
 so the result is never worse, by the GA's measure, than its input, and it
@@ -310,14 +319,17 @@ def assignments(model: FitnessModel, pop: np.ndarray) -> list[bytes]:
     return [np.unique(r[r >= 0]).tobytes() for r in code]
 
 
-def transferred(model: FitnessModel, genes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def transferred(model: FitnessModel,
+                genes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Chromosomes in which one *main task* (a task gene whose action adds a
     goal atom: the paper's main tasks are the goal) is taken from its agent
-    and appended to another agent's plan, bound to that agent; and the
-    donor agent of each row.  The donor's steps that needed it then fail
-    and the receiver is not yet where the task is: :func:`_settle` repairs
-    both.  Domain-independent: only the encoding's agent and task structure
-    and the goal are read."""
+    and appended to another agent's plan, bound to that agent, with the
+    donor's later steps that use what it made (:func:`_dependents`); the
+    donor agent of each row; and the facts given away (bool[M, F], see
+    :func:`_settle`).  The receiver is not yet where the task is, and other
+    steps of the donor may miss it: :func:`_settle` repairs both.
+    Domain-independent: only the encoding's agent and task structure and
+    the goal are read."""
     enc = model.encoding
     nA = enc.n_agents
     seg = _segments(enc, genes)
@@ -366,9 +378,10 @@ def critical_agents(model: FitnessModel, genes: np.ndarray) -> list[int]:
 
 
 def paired(model: FitnessModel, genes: np.ndarray,
-           critical: list[int]) -> tuple[np.ndarray, np.ndarray]:
+           critical: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Chromosomes in which two main tasks (see :func:`transferred`) move
-    at once, and their donor agents (int32[M, 2], -1 padded): a main task
+    at once, their donor agents (int32[M, 2], -1 padded) and the facts
+    given away (bool[M, F]): a main task
     of a critical agent goes to another agent and one of that agent's main
     tasks comes back (a trade), or two main tasks of a critical agent go to
     two different other agents.  Each moved task is appended to its

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -86,3 +87,20 @@ def test_unwritable_output_is_bad_input_and_leaves_no_file(capsys, tmp_path: Pat
     code, _, err = run(capsys, "solve", BW_DOMAIN, BW_P01, "--seed", "1", "-o", str(target))
     assert code == 2 and "cannot write" in err and str(target) in err
     assert not target.parent.exists()
+
+
+def test_progress_bar_shows_the_best_valid_makespan_of_temporal_tasks():
+    from planner import api
+    from planner.cli import _progress_text
+    from planner.ga import GAConfig
+
+    d, p = instance("satellite-time-simple", 1)
+    seen = []
+    api.solve(api.load(d, p), GAConfig(population=20, generations=15, polish=False), seed=0,
+              callback=lambda gen, stats: seen.append(stats))
+    last = seen[-1]
+    assert last.best_makespan > 0                   # a valid plan was found early
+    assert f"makespan {last.best_makespan:.2f}" in _progress_text(last, durative=True)
+    assert "makespan" not in _progress_text(last, durative=False)
+    none_yet = dataclasses.replace(last, best_makespan=float("nan"))
+    assert "makespan" not in _progress_text(none_yet, durative=True)
