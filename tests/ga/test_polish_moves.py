@@ -5,7 +5,10 @@ from __future__ import annotations
 
 
 from planner.ga.fitness import evaluate
-from planner.ga.local import critical_agents, neighbours, paired, polish
+import numpy as np
+
+from planner.ga.local import (_settle, assignments, critical_agents, neighbours, paired, polish,
+                              transferred)
 
 from .tasks import rover_model_and_genes as _model_and_genes
 
@@ -40,3 +43,42 @@ def test_far_neighbours_extend_the_plain_ones_and_polish_stays_valid():
     for kw in ({}, {"far": True, "pairs": True}):
         x, fx, _ = polish(model, detour, **kw)
         assert fx.feasible[0] and fx.cost[0] < f0.cost[0]
+
+
+def test_a_transfer_takes_the_steps_that_use_what_the_task_made():
+    model, genes = _model_and_genes()
+    enc = model.encoding
+    y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2", "sample u2 p2")
+    rows, donors, given = transferred(model, y)
+    sample, unload = (int(g) for g in genes("sample u1 p1", "unload u1 p1"))
+    to_u2 = [r for r, d in zip(rows, donors) if d == 0 and r[-3] == enc.agent_gene(1)]
+    assert len(to_u2) == 1
+    assert to_u2[0][-2:].tolist() == [sample, unload]   # unload needs the sample's load
+    assert (to_u2[0][:-3] != unload).all()              # and left u1 with it
+    assert given[0].any()
+
+
+def test_settling_a_trade_keeps_the_tasks_each_agent_received():
+    model, genes = _model_and_genes()
+    y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "sample u2 p2")
+    rows, donors, given = paired(model, y, [0, 1])
+    trade = [i for i, d in enumerate(donors) if set(d.tolist()) == {0, 1}]
+    assert trade
+    i = trade[0]
+    swapped = assignments(model, genes("u1", "sample u1 p2", "u2", "sample u2 p1")[None, :])[0]
+    for rounds in (1, 10):
+        # each received task fails at first (its new agent is elsewhere): it
+        # gets a move inserted, and is not dropped as a donor's step would be
+        settled, _ = _settle(model, rows[i:i + 1], donors[i:i + 1], given[i:i + 1], rounds, 6,
+                             np.random.default_rng(0))
+        assert assignments(model, settled)[0] == swapped
+
+
+def test_assignments_tell_who_does_which_main_task():
+    model, genes = _model_and_genes()
+    a = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "sample u2 p2")
+    b = genes("u2", "sample u2 p2", "u1", "navigate u1 p0 p1", "sample u1 p1")
+    c = genes("u1", "navigate u1 p0 p2", "sample u1 p2", "u2", "navigate u2 p2 p1",
+              "sample u2 p1")
+    ka, kb, kc = assignments(model, np.stack([a, b]).astype(np.int32)) + assignments(model, c[None])
+    assert ka == kb and ka != kc
