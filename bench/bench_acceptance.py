@@ -80,7 +80,8 @@ def main() -> None:
                     help="change a GAConfig field, e.g. --set polish_starts=5")
     a = ap.parse_args()
     changes = {k: _value(v) for k, v in (item.split("=", 1) for item in a.set)}
-    jobs = [(s, a.population, a.generations, a.problem, changes) for s in range(a.first, a.first + a.seeds)]
+    seeds = range(a.first, a.first + a.seeds)
+    jobs = [(s, a.population, a.generations, a.problem, changes) for s in seeds]
     with ProcessPoolExecutor(a.jobs) as ex:
         rows = list(ex.map(_run, jobs))
     if a.plans:
