@@ -58,6 +58,7 @@ class FitnessModel:
     eps: float              # schedule separation used in the kernel
     config: GAConfig
     goal_mask: np.ndarray   # bool[F + N]
+    no_snapshots: tuple = ()   # the kernel's placeholders when nothing is recorded
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,14 +177,15 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
         for nc in g.numeric:
             goal_mask[F + nc.expr.index[nc.expr.index >= 0]] = True
     eps = config.epsilon if task.durative else 0.0
-    return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask)
+    return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask,
+                        _snapshots(comp, enc.n_agents, 0))
 
 
-def _snapshots(model: FitnessModel, L: int) -> tuple:
+def _snapshots(c: CompiledTask, nA: int, L: int) -> tuple:
     """Arrays for the kernel's state before each of ``L`` genes (+ the end);
-    ``L`` = 0 gives the placeholders of a call that records none."""
-    c = model.compiled
-    F, N, nA = c.num_facts, len(c.init_values), model.encoding.n_agents
+    ``L`` = 0 gives the placeholders of a call that records none (built
+    once, in :func:`prepare`: the kernel only reads them then)."""
+    F, N = c.num_facts, len(c.init_values)
     n = L + 1
     return (np.zeros((n, F), dtype=np.bool_), np.zeros((n, N + 1)), np.zeros((n, F + N)),
             np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32),
@@ -258,7 +260,8 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
             counts, makespan, sat, energy, fail, final, ffacts, ends,
             start if start is not None else np.zeros(P, dtype=np.int32), record,
-            *_snapshots(model, pop.shape[1] if record >= 0 else 0))
+            *(_snapshots(c, model.encoding.n_agents, pop.shape[1]) if record >= 0
+              else model.no_snapshots))
     return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends,
                    genes=(pop > 0).sum(axis=1))
 

@@ -296,6 +296,25 @@ def _dependents(model: FitnessModel, genes: np.ndarray, seg: np.ndarray, j: int)
     return out
 
 
+def _main_positions(model: FitnessModel, genes: np.ndarray, seg: np.ndarray) -> list[int]:
+    """Positions of the *main tasks* of ``genes``: task genes whose action,
+    bound to their segment's agent, adds a goal atom (the paper's main
+    tasks are the goal)."""
+    enc = model.encoding
+    nA = enc.n_agents
+    goal = model.goal_mask[:model.compiled.num_facts]
+    out = []
+    for j in range(len(genes)):
+        if genes[j] <= nA or seg[j] < 0:
+            continue
+        a = int(enc.bind[int(genes[j]) - nA - 1, seg[j]])
+        if a >= 0:
+            adds = model.compiled.add[a].ravel()
+            if goal[adds[adds >= 0]].any():
+                out.append(j)
+    return out
+
+
 def assignments(model: FitnessModel, pop: np.ndarray) -> list[bytes]:
     """Which agent does which *main task* (a task gene whose action adds a
     goal atom: the paper's main tasks are the goal) in each row of ``pop``
@@ -334,19 +353,10 @@ def transferred(model: FitnessModel,
     nA = enc.n_agents
     seg = _segments(enc, genes)
     F = model.compiled.num_facts
-    goal = model.goal_mask[:F]
-    add = model.compiled.add
     rows, donors, given = [], [], []
-    for j in range(len(genes)):
-        if genes[j] <= nA or seg[j] < 0:
-            continue
+    for j in _main_positions(model, genes, seg):
         t = int(genes[j]) - nA - 1
         a = int(enc.bind[t, seg[j]])
-        if a < 0:
-            continue
-        adds = add[a].ravel()
-        if not goal[adds[adds >= 0]].any():
-            continue
         deps = _dependents(model, genes, seg, j)
         for y in range(nA):
             if y != seg[j] and enc.bind[t, y] >= 0:
@@ -368,13 +378,12 @@ def critical_agents(model: FitnessModel, genes: np.ndarray) -> list[int]:
     fitness kernel's earliest-start schedule: only moving work off them can
     shorten it); every agent with a step when the task is not durative (no
     finish times to tell them apart)."""
-    f = evaluate(model, np.ascontiguousarray(genes, dtype=np.int32)[None, :])
-    ends = f.agent_end[0]
     if not model.task.durative:
         seg = _segments(model.encoding, genes)
         return sorted({int(a) for a, g in zip(seg.tolist(), genes.tolist())
                        if a >= 0 and g > model.encoding.n_agents})
-    return [int(a) for a in np.nonzero(ends >= float(f.makespan[0]) - 1e-6)[0]]
+    f = evaluate(model, np.ascontiguousarray(genes, dtype=np.int32)[None, :])
+    return [int(a) for a in np.nonzero(f.agent_end[0] >= float(f.makespan[0]) - 1e-6)[0]]
 
 
 def paired(model: FitnessModel, genes: np.ndarray,
@@ -392,17 +401,7 @@ def paired(model: FitnessModel, genes: np.ndarray,
     nA = enc.n_agents
     seg = _segments(enc, genes)
     F = model.compiled.num_facts
-    goal = model.goal_mask[:F]
-    add = model.compiled.add
-    main = []
-    for j in range(len(genes)):
-        if genes[j] <= nA or seg[j] < 0:
-            continue
-        a = int(enc.bind[int(genes[j]) - nA - 1, seg[j]])
-        if a >= 0:
-            adds = add[a].ravel()
-            if goal[adds[adds >= 0]].any():
-                main.append(j)
+    main = _main_positions(model, genes, seg)
     L = len(genes)
     rows, donors = [], []
 
