@@ -179,8 +179,13 @@ def test_ctrl_c_in_the_callback_keeps_the_best_valid_plan():
 
 
 def test_interrupted_before_any_feasible_plan_reports_infeasible():
-    task = rover_task()
-    res = evolve(task, GAConfig(population=10, generations=50), rng=np.random.default_rng(0),
-                 should_stop=lambda: True)
+    # logistics 1 needs 20-odd steps in order: no random chromosome of the
+    # initial population reaches the goal, so a stop at generation 0 has no plan
+    from planner import api
+
+    loaded = api.load(*instance("logistics", 1))
+    res = evolve(loaded.task, GAConfig(population=10, generations=50, operators="paper"),
+                 rng=np.random.default_rng(0), should_stop=lambda: True)
     assert res.stop_reason == "interrupted" and res.generations == 0
-    assert res.feasible == bool(res.history[0].best_feasible)
+    assert not res.feasible and not res.history[0].best_feasible
+    assert not validate(loaded.task, res.plan).valid

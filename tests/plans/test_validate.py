@@ -3,6 +3,7 @@ invariants of ValidationResult."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from planner.plans import FailureReason, Plan, PlanStep, ValidationResult, parse_plan, validate
@@ -163,10 +164,26 @@ def test_result_invariants_fire():
 
 
 def test_validate_does_not_change_the_task():
+    # a hand-built task's arrays are writeable, so a validator that wrote into
+    # the initial state would show here
     t = pq_task()
-    before = t.init.copy()
+    assert t.init.flags.writeable
+    before = t.init.copy(), t.init_values.copy()
     validate(t, seq("(a)", "(b)"))
-    assert (t.init == before).all()
+    assert (t.init == before[0]).all() and (t.init_values == before[1]).all()
+
+
+def test_grounded_task_arrays_are_read_only():
+    # what keeps a shared grounded task safe from every consumer
+    from planner import api
+
+    from ..conftest import ROOT
+
+    task = api.load(ROOT / "domains/blocksworld.pddl", ROOT / "problems/blocksworld/p01.pddl").task
+    arrays = [v for v in vars(task).values() if isinstance(v, np.ndarray)]
+    assert arrays and not any(a.flags.writeable for a in arrays)
+    with pytest.raises(ValueError):
+        task.init[0] = not task.init[0]
 
 
 def test_temporal_plan_of_instantaneous_actions():
