@@ -16,7 +16,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from planner.errors import PlannerWarning
 from planner.grounding import GroundingLimits, GroundTask, diagnose_instance, ground
+from planner.grounding.conditional import TooManyVariants
+from planner.grounding.diagnose import grounding_warnings, unsolvable_reason
 from planner.pddl import load as load_model
 from planner.pddl.model import Domain, Problem
 from planner.plans.plan import Plan
@@ -29,11 +32,20 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Loaded:
-    """A parsed and grounded pair of files."""
+    """A parsed and grounded pair of files.
+
+    ``warnings`` are what the files do that is accepted but doubtful (from
+    the checks of the domain and the problem, then from grounding), each
+    with its position; ``unsolvable`` says why no plan can exist when the
+    grounding already shows it (a goal atom unreachable even ignoring
+    deletes), else None.  The library never prints them.
+    """
 
     domain: Domain
     problem: Problem
     task: GroundTask
+    warnings: tuple[PlannerWarning, ...] = ()
+    unsolvable: str | None = None
 
     def diagnose(self, name: str, args: tuple[str, ...]) -> str:
         """Why the step ``(name args)`` can never be applied (for explanations)."""
@@ -48,7 +60,9 @@ def load(domain_path: str | Path, problem_path: str | Path,
          limits: GroundingLimits | None = None) -> Loaded:
     """Parse, check and ground a domain and problem file."""
     domain, problem = load_model(domain_path, problem_path)
-    return Loaded(domain, problem, ground(domain, problem, limits))
+    task = ground(domain, problem, limits)
+    warnings = domain.warnings + problem.warnings + grounding_warnings(domain, problem, task)
+    return Loaded(domain, problem, task, warnings, unsolvable_reason(task))
 
 
 def validate_files(domain_path: str | Path, problem_path: str | Path, plan_path: str | Path,
@@ -92,7 +106,12 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     from planner.ga import GAConfig, evolve
 
     config = config if config is not None else GAConfig()
-    result = evolve(loaded.task, config, rng=np.random.default_rng(seed), callback=callback,
-                    should_stop=should_stop)
+    try:
+        result = evolve(loaded.task, config, rng=np.random.default_rng(seed),
+                        callback=callback, should_stop=should_stop)
+    except TooManyVariants as exc:  # the task has no positions; the domain has
+        schema = loaded.domain.actions[exc.schema]
+        raise TooManyVariants(exc.message, exc.schema, span=schema.span,
+                              context=(f"action '{schema.name}'",), hint=exc.hint) from None
     verdict = loaded.validate(result.plan)  # VAL's default tolerance, as VAL would check it
     return SolveOutcome(result, verdict, seed)

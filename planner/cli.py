@@ -23,6 +23,21 @@ def _print_json(data: object) -> None:
     print(json.dumps(data, indent=2, sort_keys=False))
 
 
+def _print_warnings(loaded) -> None:
+    """The files' warnings on stderr, one ``file:line:col: warning: ...`` a line."""
+    for w in loaded.warnings:
+        print(w, file=sys.stderr)
+
+
+def _report_unsolvable(args: argparse.Namespace, loaded) -> int:
+    """Say why no plan exists (known from grounding alone): exit 1, no search."""
+    if args.json:
+        _print_json({"status": "unsolvable", "valid": False, "reason": loaded.unsolvable})
+    else:
+        print(loaded.unsolvable)
+    return EXIT_NEGATIVE
+
+
 # ------------------------------------------------------------------ ground
 def cmd_ground(args: argparse.Namespace) -> int:
     from planner import api
@@ -30,6 +45,7 @@ def cmd_ground(args: argparse.Namespace) -> int:
 
     loaded = api.load(args.domain, args.problem,
                       GroundingLimits(max_actions=args.max_actions))
+    _print_warnings(loaded)
     task = loaded.task
     per_schema = Counter(a.name for a in task.actions)
     counts = {
@@ -68,6 +84,7 @@ def _validate(args: argparse.Namespace):
     from planner.plans.planfile import read_plan
 
     loaded = api.load(args.domain, args.problem)
+    _print_warnings(loaded)
     plan = read_plan(args.plan)
     return loaded, plan, loaded.validate(plan, tolerance=args.tolerance)
 
@@ -183,6 +200,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
     config = _ga_config(args)
     loaded = api.load(args.domain, args.problem)
+    _print_warnings(loaded)
+    if loaded.unsolvable:
+        return _report_unsolvable(args, loaded)
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
     try:
@@ -226,6 +246,7 @@ def cmd_gantt(args: argparse.Namespace) -> int:
     from planner.report import gantt
 
     loaded = api.load(args.domain, args.problem)
+    _print_warnings(loaded)
     plan = read_plan(args.plan)
     result = loaded.validate(plan)
     if not result.valid:

@@ -5,6 +5,11 @@ place in a file carry a :class:`SourceSpan`; ``str(err)`` gives the
 ``file:line:col: message`` form, and :meth:`PlannerError.render` adds the
 source line with a caret under the spot, as compilers do.  The command line
 prints ``render()`` and exits with status 2.
+
+What is accepted but doubtful (a parent type never declared, a requirement
+left out) is a :class:`PlannerWarning`: a value, not an exception, carried on
+the models and on :class:`planner.api.Loaded` so that the library never prints
+and the command line decides where warnings go (stderr).
 """
 
 from __future__ import annotations
@@ -51,6 +56,24 @@ class SourceSpan:
 
     def __hash__(self) -> int:
         return hash((self.file, self.line, self.column))
+
+
+@dataclass(frozen=True)
+class PlannerWarning:
+    """Input that is accepted but probably not what its author meant.
+
+    ``str(w)`` gives ``file:line:col: warning: message (breadcrumbs)``, the
+    form compilers print, so that editors can jump to it.
+    """
+
+    message: str
+    span: SourceSpan | None = None
+    context: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        where = f"{self.span}: " if self.span is not None else ""
+        crumbs = f" ({' > '.join(self.context)})" if self.context else ""
+        return f"{where}warning: {self.message}{crumbs}"
 
 
 class PlannerError(Exception):

@@ -10,11 +10,12 @@ import pytest
 from planner.compare.val import ValVerdict, find_val
 from planner.compare.val import run_val as _run_val
 
-__all__ = ["BENCHMARKS", "ROOT", "ValVerdict", "benchmark_domains", "find_val", "instance",
-           "run_val"]
+__all__ = ["BENCHMARKS", "IPC_EXTRA", "ROOT", "ValVerdict", "benchmark_domains", "find_val",
+           "instance", "ipc_extra", "run_val"]
 
 ROOT = Path(__file__).resolve().parent.parent
 BENCHMARKS = Path(os.environ.get("PLANNER_BENCHMARKS", ROOT.parent / "shared" / "benchmarks"))
+IPC_EXTRA = Path(os.environ.get("PLANNER_IPC_EXTRA", ROOT.parent / "shared" / "ipc-extra"))
 
 
 def benchmark_domains() -> list[str]:
@@ -30,6 +31,21 @@ def instance(domain: str, n: int) -> tuple[Path, Path]:
     d, p = folder / "domain.pddl", folder / "instances" / f"instance-{n}.pddl"
     if not (d.is_file() and p.is_file()):
         pytest.skip(f"benchmark {domain} instance {n} not found under {BENCHMARKS}")
+    return d, p
+
+
+def ipc_extra(variant: str, n: int = 1) -> tuple[Path, Path]:
+    """(domain file, instance file) of an IPC variant such as
+    ``"ipc-2006/storage-propositional"`` in ../shared/ipc-extra (its
+    ``domain.pddl``, or ``domains/domain-N.pddl`` where each instance has its
+    own); skips when absent."""
+    folder = IPC_EXTRA / variant
+    d = folder / "domain.pddl"
+    if not d.is_file():
+        d = folder / "domains" / f"domain-{n}.pddl"
+    p = folder / "instances" / f"instance-{n}.pddl"
+    if not (d.is_file() and p.is_file()):
+        pytest.skip(f"IPC variant {variant} instance {n} not found under {IPC_EXTRA}")
     return d, p
 
 

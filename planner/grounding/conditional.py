@@ -58,12 +58,25 @@ from planner.grounding.task import (
     NumericCondition,
 )
 
-__all__ = ["has_conditional_effects", "split_conditional_effects"]
+__all__ = ["TooManyVariants", "has_conditional_effects", "split_conditional_effects"]
 
 #: the complement of each comparator under semantics.compare, as disjoint ops
 _COMPLEMENT: dict[str, tuple[str, ...]] = {
     ">=": ("<",), ">": ("<=",), "<=": (">",), "<": (">=",), "=": ("<", ">"),
 }
+
+
+class TooManyVariants(GroundingError):
+    """An action whose conditional effects need more variants than allowed.
+
+    ``schema`` indexes the task's schemas, so that a caller holding the
+    lifted domain can point at the action in the file (the task has no
+    source positions): see :func:`planner.api.solve`.
+    """
+
+    def __init__(self, message: str, schema: int, **kw) -> None:
+        super().__init__(message, **kw)
+        self.schema = schema
 
 
 def has_conditional_effects(task: GroundTask) -> bool:
@@ -200,7 +213,7 @@ def _merge(base: Effect, parts: list[Effect]) -> Effect:
 
 
 def _choices(base: Condition, effect: Effect, limit: int,
-             label: str) -> list[tuple[Condition, Effect]]:
+             a: GroundAction) -> list[tuple[Condition, Effect]]:
     """The (condition, effect) pairs for one time point of one action."""
     if not effect.conditional:
         return [(base, effect)]
@@ -215,23 +228,23 @@ def _choices(base: Condition, effect: Effect, limit: int,
         partial = nxt
         # every consistent partial has at least one consistent extension, so
         # the count only grows: stop as soon as it passes the limit
-        _check(len(partial), limit, label)
+        _check(len(partial), limit, a)
     return [(c.to_condition(), _merge(effect, list(parts))) for c, parts in partial]
 
 
-def _check(n: int, limit: int, label: str) -> None:
+def _check(n: int, limit: int, a: GroundAction) -> None:
     if n > limit:
-        raise GroundingError(
-            f"action {label} has too many conditional effects for the genetic planner: "
-            f"they need more than {limit} variants",
+        raise TooManyVariants(
+            f"action {a.label} has too many conditional effects for the genetic planner: "
+            f"they need more than {limit} variants", a.schema,
             hint="raise max_variants, or split the action's conditional effects into "
                  "separate actions in the domain")
 
 
 def _split_action(a: GroundAction, limit: int) -> list[GroundAction]:
-    starts = _choices(a.start, a.start_effect, limit, a.label)
-    ends = _choices(a.end, a.end_effect, limit, a.label)
-    _check(len(starts) * len(ends), limit, a.label)
+    starts = _choices(a.start, a.start_effect, limit, a)
+    ends = _choices(a.end, a.end_effect, limit, a)
+    _check(len(starts) * len(ends), limit, a)
     return [replace(a, start=sc, start_effect=se, end=ec, end_effect=ee)
             for sc, se in starts for ec, ee in ends]
 
@@ -260,7 +273,7 @@ def split_conditional_effects(task: GroundTask, *, max_variants: int = 64) -> Gr
 
     Raises
     ------
-    GroundingError
+    TooManyVariants
         When an action would need more than ``max_variants`` variants.
     """
     if not has_conditional_effects(task):

@@ -1,29 +1,56 @@
-"""Why a plan step is not an action of the grounded task.
+"""What the grounded task says about the model: the explanations.
 
-The grounder keeps only the actions that can ever apply; a plan that names
-another one gets an explanation from :func:`diagnose_instance`, in the order
-a student would check: is the action known, are there as many arguments as
-parameters, is each argument an object of the right type, is a static
-precondition false, is a precondition fact unreachable.
+The grounder keeps only the actions that can ever apply (reachability
+ignoring deletes).  That answers three questions a user asks:
+
+* Why is a plan step not an action of the task?  :func:`diagnose_instance`,
+  in the order a student would check: is the action known, are there as many
+  arguments as parameters, is each argument an object of the right type, is
+  a static precondition false, is a precondition fact unreachable.
+* Can the goal be reached at all?  :func:`unsolvable_reason`: a goal atom
+  that is false initially and that no kept action adds is unreachable even
+  ignoring deletes, so no search can succeed and none is needed.
+* Which parts of the domain are dead?  :func:`grounding_warnings`: a schema
+  that grounds to no action, a goal atom with no achiever, each with its
+  position in the files.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.errors import PlannerWarning, SourceSpan
 from planner.grounding.grounder import build_context, instantiate
 from planner.grounding.normalize import DNFTooLarge, dnf, nnf
 from planner.grounding.task import GroundTask
 from planner.pddl import model as M
 
+Key = tuple[str, tuple[str, ...]]
 
-def _reachable_names(task: GroundTask) -> set[tuple[str, tuple[str, ...]]]:
-    """Facts true initially or added by some action of the task."""
-    ids = set(int(i) for i in task.init.nonzero()[0])
+
+def _effects(task: GroundTask):
+    """Every effect of the task, conditional parts included."""
     for a in task.actions:
         for eff in (a.start_effect, a.end_effect):
-            ids.update(int(i) for i in eff.add)
+            yield eff
             for ce in eff.conditional:
-                ids.update(int(i) for i in ce.effect.add)
-    return {task.facts[i] for i in ids}
+                yield ce.effect
+
+
+def _ids(task: GroundTask, part: str) -> np.ndarray:
+    """bool[F]: the facts some effect of the task adds (or deletes)."""
+    out = np.zeros(task.num_facts, dtype=bool)
+    chunks = [getattr(e, part) for e in _effects(task)]
+    if chunks:
+        out[np.concatenate(chunks).astype(np.intp)] = True
+    return out
+
+
+def _reachable_names(task: GroundTask) -> set[Key]:
+    """Facts true initially or added by some action of the task."""
+    return {task.facts[i] for i in np.flatnonzero(task.init | _ids(task, "add"))}
 
 
 def _fact_text(key) -> str:
@@ -105,3 +132,180 @@ def diagnose_instance(domain: M.Domain, problem: M.Problem, task: GroundTask, na
     return (f"{label} can never apply: its conditions cannot all hold together in any "
             "state reachable from the initial state")
 
+
+
+# ------------------------------------------------------------ reachability
+@dataclass(frozen=True)
+class _GoalFault:
+    """A goal literal that no state reachable ignoring deletes satisfies."""
+
+    key: Key
+    positive: bool
+    alternative: int
+
+    def text(self) -> str:
+        atom = _fact_text(self.key)
+        return atom if self.positive else f"(not {atom})"
+
+    def why(self) -> str:
+        if self.positive:
+            return (f"the goal atom {self.text()} is unreachable even ignoring deletes "
+                    "(it is false initially and no action adds it)")
+        return (f"the goal {self.text()} cannot hold: {_fact_text(self.key)} is true "
+                "initially and no action deletes it")
+
+
+def _goal_faults(task: GroundTask) -> list[list[_GoalFault]]:
+    """Per goal alternative (the goal's DNF), its unreachable literals."""
+    added, deleted = _ids(task, "add"), _ids(task, "delete")
+    out = []
+    for k, alt in enumerate(task.goal):
+        faults = [_GoalFault(task.facts[i], True, k) for i in alt.pos
+                  if not (task.init[i] or added[i])]
+        faults += [_GoalFault(task.facts[i], False, k) for i in alt.neg
+                   if task.init[i] and not deleted[i]]
+        out.append(faults)
+    return out
+
+
+def unsolvable_reason(task: GroundTask) -> str | None:
+    """Why no plan can reach the goal of ``task``, or None when one may.
+
+    Sound, not complete: it only looks at each goal literal alone, in the
+    relaxation that ignores deletes (the one the grounder computed), so
+    ``None`` does not promise a plan.
+
+    >>> unsolvable_reason(task)  # doctest: +SKIP
+    'unsolvable: the goal atom (at p1 l2) is unreachable even ignoring deletes'
+    """
+    if not task.goal:
+        return ("unsolvable: the goal is false in every state (a static goal atom is false "
+                "initially, or the goal contradicts itself)")
+    faults = _goal_faults(task)
+    if not all(faults):
+        return None
+    if len(faults) == 1:
+        first = faults[0][0]
+        more = len(faults[0]) - 1
+        tail = f" (and {more} more goal literal{'s' if more > 1 else ''})" if more else ""
+        if first.positive:
+            return (f"unsolvable: the goal atom {first.text()} is unreachable even ignoring "
+                    f"deletes{tail}")
+        return f"unsolvable: {first.why()}{tail}"
+    return ("unsolvable: every alternative of the goal needs a literal that is "
+            "unreachable even ignoring deletes: " + "; ".join(f[0].text() for f in faults))
+
+
+def _atom_span(f: M.Formula, key: Key) -> SourceSpan | None:
+    """The span of the ground atom ``key`` written in formula ``f``."""
+    if isinstance(f, M.Atom):
+        if f.predicate == key[0] and all(isinstance(t, M.Constant) for t in f.args) \
+                and tuple(t.name for t in f.args) == key[1]:
+            return f.span
+        return None
+    parts: tuple = ()
+    if isinstance(f, (M.And, M.Or)):
+        parts = f.parts
+    elif isinstance(f, M.Not):
+        parts = (f.arg,)
+    elif isinstance(f, M.Imply):
+        parts = (f.antecedent, f.consequent)
+    for p in parts:
+        span = _atom_span(p, key)
+        if span is not None:
+            return span
+    return None
+
+
+def _conditions(schema: M.Schema) -> list[tuple[str, M.Formula]]:
+    if isinstance(schema, M.DurativeAction):
+        return [("at start" if c.when == "start" else "at end" if c.when == "end"
+                 else "over all", c.formula) for c in schema.conditions]
+    return [("precondition", schema.precondition)]
+
+
+def _top_atoms(f: M.Formula):
+    """The atoms of the top-level conjunction of ``f``."""
+    if isinstance(f, M.Atom):
+        if f.predicate != "=":
+            yield f
+    elif isinstance(f, M.And):
+        for p in f.parts:
+            yield from _top_atoms(p)
+
+
+def _matches(atom: M.Atom, params: dict[str, tuple[str, ...]], facts: dict[str, list],
+             types_of: dict[str, tuple[str, ...]]) -> bool:
+    """Does some fact fit ``atom`` with its variables bound to objects of
+    their parameter types (repeated variables to one object)?"""
+    for args in facts.get(atom.predicate, ()):
+        if len(args) != len(atom.args):
+            continue
+        bound: dict[str, str] = {}
+        for term, obj in zip(atom.args, args):
+            if isinstance(term, M.Constant):
+                ok = term.name == obj
+            elif term.name in params:
+                ok = (bound.setdefault(term.name, obj) == obj
+                      and any(t in types_of.get(obj, ()) for t in params[term.name]))
+            else:  # a quantified variable: not checked here
+                ok = True
+            if not ok:
+                break
+        else:
+            return True
+    return False
+
+
+def _why_no_action(schema: M.Schema, task: GroundTask, facts: dict[str, list]
+                   ) -> tuple[str, SourceSpan | None]:
+    """Why ``schema`` grounds to no action, and where."""
+    types_of = dict(task.objects)
+    params = {p.name: p.types for p in schema.parameters}
+    for p in schema.parameters:
+        if not any(any(t in own for t in p.types) for own in types_of.values()):
+            want = " or ".join(f"'{t}'" for t in p.types)
+            return f"no object of the problem is of type {want} (parameter {p.name})", p.span
+    for where, f in _conditions(schema):
+        for atom in _top_atoms(f):
+            if not _matches(atom, params, facts, types_of):
+                text = "(" + " ".join((atom.predicate,) + tuple(t.name for t in atom.args)) + ")"
+                return (f"its {where} {text} matches no fact that is true initially or "
+                        "added by a reachable action"), atom.span
+    return ("its conditions never hold together in a state reachable ignoring deletes",
+            schema.span)
+
+
+def grounding_warnings(domain: M.Domain, problem: M.Problem, task: GroundTask
+                       ) -> tuple[PlannerWarning, ...]:
+    """Dead parts found by grounding, each at its place in the files.
+
+    * a schema that grounds to no action (and the first reason found: a
+      parameter type without objects, a condition atom no reachable fact
+      matches);
+    * a goal literal no state reachable ignoring deletes satisfies (no
+      achiever), even when another alternative of the goal may hold.
+    """
+    out: list[PlannerWarning] = []
+    used = {a.schema for a in task.actions}
+    dead = [i for i in range(len(domain.actions)) if i not in used]
+    if dead:
+        facts: dict[str, list] = {}
+        for pred, args in _reachable_names(task) | {
+                (a.predicate, tuple(t.name for t in a.args)) for a in problem.init}:
+            facts.setdefault(pred, []).append(args)
+        for i in dead:
+            schema = domain.actions[i]
+            kind = "durative action" if isinstance(schema, M.DurativeAction) else "action"
+            why, span = _why_no_action(schema, task, facts)
+            out.append(PlannerWarning(f"{kind} '{schema.name}' grounds to no action: {why}",
+                                      span or schema.span))
+    said: set[tuple[Key, bool]] = set()
+    for alt in _goal_faults(task):
+        for fault in alt:
+            if (fault.key, fault.positive) in said:
+                continue
+            said.add((fault.key, fault.positive))
+            span = _atom_span(problem.goal, fault.key) or problem.goal.span
+            out.append(PlannerWarning(f"{fault.why()}", span, ("goal",)))
+    return tuple(out)

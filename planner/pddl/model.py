@@ -7,7 +7,13 @@ stored lower-cased, because PDDL is case-insensitive; ``span`` keeps the place
 in the source for error messages.  Variables keep their leading ``?``.
 
 Numbers are Python floats.  ``span`` is excluded from equality, so two models
-that say the same thing compare equal wherever they came from.
+that say the same thing compare equal wherever they came from; so are the
+``warnings`` the loaders attach to a domain and a problem (what was accepted
+but doubtful, see :mod:`planner.pddl.checks`).
+
+Types are kept as written: a type may be declared more than once (its
+parents are the union, as VAL reads it) and a parent may be used without a
+declaration of its own (it is then a subtype of ``object``).
 """
 
 from __future__ import annotations
@@ -15,7 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal, Union
 
-from planner.errors import SourceSpan
+from planner.errors import PlannerWarning, SourceSpan
 
 OBJECT = "object"  # the root of every type hierarchy
 NUMBER = "number"  # the only function value type supported
@@ -25,6 +31,10 @@ Span = SourceSpan | None
 
 def _span() -> Span:
     return field(default=None, compare=False, repr=False)
+
+
+def _warnings() -> tuple[PlannerWarning, ...]:
+    return field(default=(), compare=False, repr=False)
 
 
 # --------------------------------------------------------------------- terms
@@ -316,6 +326,7 @@ class Domain:
     functions: tuple[Function, ...]
     actions: tuple[Schema, ...]
     span: Span = _span()
+    warnings: tuple[PlannerWarning, ...] = _warnings()
 
 
 @dataclass(frozen=True)
@@ -346,3 +357,4 @@ class Problem:
     metric: Metric | None = None
     span: Span = _span()
     domain_span: Span = _span()  # where ``(:domain name)`` names the domain
+    warnings: tuple[PlannerWarning, ...] = _warnings()

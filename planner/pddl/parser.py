@@ -22,6 +22,7 @@ they return, so a caller gets a model whose names all resolve.
 from __future__ import annotations
 
 import difflib
+from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, Iterable
@@ -44,8 +45,10 @@ SUPPORTED_REQUIREMENTS = frozenset({
     "duration-inequalities", "numeric-fluents", "fluents", "action-costs",
 })
 
-#: requirements that are valid PDDL but refused, with the feature's name
-REFUSED_REQUIREMENTS = {
+#: requirements accepted where they are named, whose features are refused
+#: where they are *used* (with the feature's position): a file that names one
+#: and never uses it (IPC-1998 logistics names :domain-axioms) is plain PDDL
+REFUSED_WHERE_USED = {
     "derived-predicates": "derived predicates",
     "timed-initial-literals": "timed initial literals",
     "continuous-effects": "continuous effects",
@@ -55,14 +58,27 @@ REFUSED_REQUIREMENTS = {
     "time": "processes and events (PDDL+)",
     "domain-axioms": "domain axioms",
     "safety-constraints": "safety constraints",
+    "subgoals-through-axioms": "subgoals through axioms",
+    "ucpop": "UCPOP-style ADL with domain axioms",
+}
+
+#: requirements refused where they are named, with the feature's name: they
+#: change what the rest of the file means (the open world, net benefit) or
+#: belong to another dialect, whose syntax the grammar does not know
+REFUSED_REQUIREMENTS = {
     "open-world": "the open-world assumption",
     "true-negation": "true negation",
-    "ucpop": "UCPOP-style ADL with domain axioms",
     "expression-evaluation": "expression evaluation",
     "foreach-expansions": "action expansions",
     "dag-expansions": "action expansions",
     "action-expansions": "action expansions",
-    "subgoals-through-axioms": "subgoals through axioms",
+    "goal-utilities": "net-benefit goal utilities (PDDL 3, the IPC-2008 net-benefit track)",
+    "probabilistic-effects": "probabilistic effects (PPDDL)",
+    "rewards": "rewards (PPDDL)",
+    "non-deterministic": "non-deterministic effects (FOND planning)",
+    "multi-agent": "multi-agent PDDL (MA-PDDL)",
+    "factored-privacy": "private predicates (MA-PDDL)",
+    "unfactored-privacy": "private predicates (MA-PDDL)",
 }
 
 #: sections refused by keyword, with the feature's name
@@ -74,6 +90,8 @@ _REFUSED_SECTIONS = {
     ":event": "events (:event) are",
     ":length": "plan length hints (:length) are",
     ":vars": "PDDL 1.2 action variables (:vars) are",
+    ":axiom": "domain axioms (:axiom) are",
+    ":safety": "safety constraints (:safety) are",
 }
 
 #: what a person would type for each named terminal of the grammar
@@ -109,7 +127,8 @@ def parse_domain(text: str, file: str = "<domain>", *, check: bool = True) -> m.
         The name shown in error messages and stored in spans.
     check:
         Run :func:`planner.pddl.checks.check_domain` (the default), so that
-        every name used is declared.
+        every name used is declared; its warnings are the returned domain's
+        ``warnings``.
 
     Raises
     ------
@@ -118,7 +137,7 @@ def parse_domain(text: str, file: str = "<domain>", *, check: bool = True) -> m.
     domain = _parse(text, file, "domain")
     if check:
         from planner.pddl.checks import check_domain
-        check_domain(domain)
+        domain = replace(domain, warnings=check_domain(domain))
     return domain
 
 
@@ -129,12 +148,12 @@ def parse_problem(text: str, file: str = "<problem>", *, domain: m.Domain | None
     With ``domain`` given (and ``check`` true) the problem is checked against
     it by :func:`planner.pddl.checks.check_problem`; without, only its syntax
     and its requirements are checked, since names can only be resolved
-    against a domain.
+    against a domain.  The check's warnings are the problem's ``warnings``.
     """
     problem = _parse(text, file, "problem")
     if check and domain is not None:
         from planner.pddl.checks import check_problem
-        check_problem(domain, problem)
+        problem = replace(problem, warnings=check_problem(domain, problem))
     return problem
 
 
@@ -370,7 +389,7 @@ class _ToModel(Transformer):
         for tok in ch:
             req = tok.lower().lstrip(":")
             span = self._tspan(tok)
-            if req in SUPPORTED_REQUIREMENTS:
+            if req in SUPPORTED_REQUIREMENTS or req in REFUSED_WHERE_USED:
                 out.append(req)
             elif req in REFUSED_REQUIREMENTS:
                 raise self._unsupported(f"requirement ':{req}' ({REFUSED_REQUIREMENTS[req]}) is",
