@@ -34,6 +34,14 @@ A conditional effect's condition is read at the time point of its effect
 condition and end effects to the ``end`` condition of a durative action; the
 variants are the product of the start and the end choices.
 
+Before splitting, resets are made unconditional: ``(when p (not p))`` is
+the plain delete of ``p``, and ``(when (not p) p)`` the plain add when
+nothing else in the happening deletes ``p`` (see :func:`_fold_trivial`).
+IPC ADL domains reset properties this way over every object (schedule:
+every old surface and colour; airport: every segment a plane blocked), and
+each reset would otherwise double the variants: instance 1 of both needed
+more than 64 per action and now needs one.
+
 Known limit: a numeric comparison is false on an undefined (NaN) fluent, and
 so is its complement, so where a conditional effect's numeric condition reads
 an undefined fluent no variant applies although the original action does.
@@ -241,7 +249,50 @@ def _check(n: int, limit: int, a: GroundAction) -> None:
                  "separate actions in the domain")
 
 
+def _fold_trivial(effect: Effect) -> Effect:
+    """``effect`` with the conditional effects that need no variant made
+    unconditional.
+
+    ``(when p (not p))`` deletes ``p`` exactly when deleting it changes
+    something, so it is the plain delete of ``p`` (deleting a false fact
+    does nothing, and an add of ``p`` in the same happening wins either way).
+    ``(when (not p) p)`` is the plain add of ``p`` unless the happening also
+    deletes ``p`` (add wins would then keep a true ``p`` that the original
+    deletes), so it is folded only when nothing else deletes ``p``.  IPC
+    files write both to reset a property (schedule: every old surface and
+    paint; airport: every segment an airplane blocked), and each would
+    otherwise double the variants.
+    """
+    if not effect.conditional:
+        return effect
+    deleted = set(effect.delete.tolist())
+    for ce in effect.conditional:
+        deleted.update(ce.effect.delete.tolist())
+    add, delete, kept = [], [], []
+    for ce in effect.conditional:
+        e = ce.effect
+        if len(ce.condition) == 1 and not e.numeric and not e.conditional:
+            c = ce.condition[0]
+            lit_pos, lit_neg = c.pos.tolist(), c.neg.tolist()
+            if not c.numeric and len(lit_pos) + len(lit_neg) == 1:
+                if lit_pos and not len(e.add) and e.delete.tolist() == lit_pos:
+                    delete += lit_pos
+                    continue
+                if (lit_neg and not len(e.delete) and e.add.tolist() == lit_neg
+                        and lit_neg[0] not in deleted):
+                    add += lit_neg
+                    continue
+        kept.append(ce)
+    if len(kept) == len(effect.conditional):
+        return effect
+    return Effect(np.union1d(effect.add, add).astype(np.int32),
+                  np.union1d(effect.delete, delete).astype(np.int32),
+                  effect.numeric, tuple(kept))
+
+
 def _split_action(a: GroundAction, limit: int) -> list[GroundAction]:
+    a = replace(a, start_effect=_fold_trivial(a.start_effect),
+                end_effect=_fold_trivial(a.end_effect))
     starts = _choices(a.start, a.start_effect, limit, a)
     ends = _choices(a.end, a.end_effect, limit, a)
     _check(len(starts) * len(ends), limit, a)

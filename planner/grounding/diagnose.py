@@ -29,6 +29,9 @@ from planner.pddl import model as M
 
 Key = tuple[str, tuple[str, ...]]
 
+#: dead schemas explained one by one; more are summed up in one warning
+_MAX_DEAD = 5
+
 
 def _effects(task: GroundTask):
     """Every effect of the task, conditional parts included."""
@@ -294,12 +297,17 @@ def grounding_warnings(domain: M.Domain, problem: M.Problem, task: GroundTask
         for pred, args in _reachable_names(task) | {
                 (a.predicate, tuple(t.name for t in a.args)) for a in problem.init}:
             facts.setdefault(pred, []).append(args)
-        for i in dead:
+        for i in dead[:_MAX_DEAD]:
             schema = domain.actions[i]
             kind = "durative action" if isinstance(schema, M.DurativeAction) else "action"
             why, span = _why_no_action(schema, task, facts)
             out.append(PlannerWarning(f"{kind} '{schema.name}' grounds to no action: {why}",
                                       span or schema.span))
+        if len(dead) > _MAX_DEAD:
+            rest = [domain.actions[i].name for i in dead[_MAX_DEAD:]]
+            names = ", ".join(rest[:3]) + (", ..." if len(rest) > 3 else "")
+            out.append(PlannerWarning(f"{len(rest)} more schemas ground to no action "
+                                      f"({names})", domain.actions[dead[_MAX_DEAD]].span))
     said: set[tuple[Key, bool]] = set()
     for alt in _goal_faults(task):
         for fault in alt:

@@ -315,8 +315,10 @@ _KEYWORDS = frozenset({
 
 
 def _strip(children: list) -> list:
-    """The children without keyword tokens (lark keeps named terminals)."""
-    return [c for c in children if not (isinstance(c, Token) and c.type in _KEYWORDS)]
+    """The children without keyword tokens (lark keeps named terminals) and
+    without the skipped ``(in-package ...)`` forms (None)."""
+    return [c for c in children
+            if c is not None and not (isinstance(c, Token) and c.type in _KEYWORDS)]
 
 
 @v_args(meta=True)
@@ -441,6 +443,9 @@ class _ToModel(Transformer):
                 pending.append(it)
         out.extend(pending)
         return ("functions", tuple(out), self._span(meta))
+
+    def in_package(self, meta, ch):
+        return None  # a Lisp package form: nothing for a planner
 
     def unsupported_section(self, meta, ch):
         kw = ch[0]

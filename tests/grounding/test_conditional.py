@@ -235,3 +235,46 @@ def test_briefcase_split_has_the_same_semantics(problem):
     moves = [v for v in split.actions if v.name == "move"]
     n_moves = len({(v.name, v.args) for v in moves})
     assert len(moves) == n_moves * 2 ** k
+
+
+# ------------------------------------------------------------------ resets
+def all_states(F: int, N: int = 2) -> list[State]:
+    return [State(np.array([(k >> i) & 1 == 1 for i in range(F)]), np.zeros(N))
+            for k in range(2 ** F)]
+
+
+def test_resets_need_no_variants():
+    # (when p (not p)) is a plain delete; (when (not p) p) a plain add when
+    # nothing else deletes p: an IPC idiom (schedule, airport) that would
+    # otherwise double the variants once per reset
+    a = action("a", cond(pos=[0]), Effect(ids(1), conditional=(
+        when(cond(pos=[2]), delete=[2]), when(cond(neg=[3]), add=[3]),
+        when(cond(pos=[1]), delete=[1]), when(cond(pos=[4]), add=[5]))))
+    t = task_of([a])
+    s = split_conditional_effects(t)
+    assert [(v.start_effect.add.tolist(), v.start_effect.delete.tolist()) for v in s.actions] \
+        == [([1, 3, 5], [1, 2]), ([1, 3], [1, 2])]
+    assert check_equivalent(t, s, all_states(6)) == 32
+
+
+def test_an_add_reset_that_is_also_deleted_keeps_its_variants():
+    a = action("a", Condition(), Effect(delete=ids(3), conditional=(
+        when(cond(neg=[3]), add=[3]),)))
+    t = task_of([a])
+    s = split_conditional_effects(t)
+    assert len(s.actions) == 2
+    assert check_equivalent(t, s, all_states(6)) == 64
+
+
+@pytest.mark.parametrize("variant", ["ipc-2000/schedule-adl-typed",
+                                     "ipc-2004/airport-nontemporal-adl"])
+def test_real_resets_give_one_variant_per_action(variant):
+    from tests.conftest import ipc_extra
+
+    task = load(*ipc_extra(variant)).task
+    assert has_conditional_effects(task)
+    split = split_conditional_effects(task)  # refused before: more than 64 variants
+    assert len(split.actions) == len(task.actions)
+    rng = np.random.default_rng(3)
+    states = random_states(rng, task.num_facts, task.num_fluents, 200)
+    check_equivalent(task, split, states)
