@@ -125,6 +125,9 @@ def test_durative_actions_without_their_requirement():
 def test_in_package_before_the_domain_is_skipped():
     assert parse_domain('(in-package "PDDL")\n' + DOMAIN) == parse_domain(DOMAIN)
     assert parse_domain("(IN-PACKAGE :ucpop)" + DOMAIN).warnings == ()
+    domain = parse_domain(DOMAIN)
+    assert parse_problem('(in-package "PDDL")' + PROBLEM, domain=domain) == \
+        parse_problem(PROBLEM, domain=domain)
 
 
 def test_a_requirement_named_but_not_used_is_accepted():
