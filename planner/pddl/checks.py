@@ -19,10 +19,11 @@ where a near miss exists, a hint ("did you mean 'clear'?"):
 What real files do and VAL or Fast Downward accept is accepted, and
 returned as :class:`~planner.errors.PlannerWarning`: a parent type never
 declared (it becomes a subtype of ``object``), a type declared twice (its
-parents are the union), a predicate whose parameters repeat a name, a
-variable of a wider type than the predicate takes (Fast Downward grounds it,
-VAL refuses it), a feature used without its requirement (``not`` in a
-precondition without ``:negative-preconditions``).
+parents are the union), an object declared twice (it is of every type
+given), a predicate whose parameters repeat a name, a variable of a wider
+type than the predicate takes (Fast Downward grounds it, VAL refuses it), a
+feature used without its requirement (``not`` in a precondition without
+``:negative-preconditions``), once per feature at its first use.
 
 The loaders of :mod:`planner.pddl.parser` run it; code that builds models by
 hand can call it too (spans are then ``None`` and messages still name the
@@ -34,7 +35,7 @@ from __future__ import annotations
 
 import difflib
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import Iterable, Mapping
 
