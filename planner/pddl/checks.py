@@ -618,5 +618,7 @@ def check_problem(domain: m.Domain, problem: m.Problem) -> tuple[PlannerWarning,
     _Checker(names, ("goal",), report).formula(problem.goal, {})
     if problem.metric is not None:
         _Checker(names, ("metric",), report, metric=True).expr(problem.metric.expr, {})
+    if domain.types:  # typed objects: the domain's warning, if any, says it
+        report.first_use.pop("typing", None)
     report.requirement_warnings(domain.requirements + problem.requirements)
     return tuple(report.warnings)

@@ -136,3 +136,10 @@ def test_a_requirement_named_but_not_used_is_accepted():
     domain = parse_domain(text)
     assert "domain-axioms" in domain.requirements
     assert domain.actions == parse_domain(DOMAIN).actions
+
+
+def test_typing_without_its_requirement_is_said_once():
+    domain = parse_domain(DOMAIN.replace(":typing ", ""), "d.pddl")
+    w = _one(domain.warnings, "a typed name ('- type') needs :typing")
+    assert (w.span.line, w.span.column) == (3, 11)
+    assert parse_problem(PROBLEM, domain=domain).warnings == ()
