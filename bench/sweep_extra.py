@@ -1,6 +1,6 @@
 """Does instance 1 of every variant in ../shared/ipc-extra parse and ground?
 
-Run: ``python bench/sweep_extra.py [--timeout S] [--markdown]``.  For each
+Run: ``python bench/sweep_extra.py [--timeout S] [--markdown] [--solve]``.  For each
 ``<ipc>/<variant>`` folder of ``$PLANNER_IPC_EXTRA`` (default
 ``../shared/ipc-extra``) it runs ``planner ground --json`` on the variant's
 domain (``domain.pddl``, or ``domains/domain-1.pddl``) and
@@ -17,6 +17,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -60,10 +61,39 @@ def ground_row(domain: Path, problem: Path, timeout: float) -> dict:
             "warnings": len(warnings)}
 
 
+def solve_row(domain: Path, problem: Path, timeout: float, population: int,
+              generations: int) -> str:
+    """``planner solve`` on the pair, then VAL on its plan: one word or two."""
+    from planner.compare.val import run_val
+
+    with tempfile.TemporaryDirectory() as tmp:
+        plan = Path(tmp) / "plan.txt"
+        cmd = [sys.executable, "-m", "planner", "solve", str(domain), str(problem), "--quiet",
+               "--seed", "0", "--population", str(population), "--generations",
+               str(generations), "-o", str(plan)]
+        env = dict(os.environ, PYTHONPATH=str(ROOT))
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+        except subprocess.TimeoutExpired:
+            return f"solve timeout ({timeout:g} s)"
+        if proc.returncode == 1:
+            return "unsolvable" if proc.stdout.startswith("unsolvable") else "no plan"
+        if proc.returncode != 0:
+            lines = [ln for ln in proc.stderr.splitlines() if ": warning: " not in ln]
+            return f"solve exit {proc.returncode}: {lines[0] if lines else ''}"
+        verdict = run_val(domain, problem, plan.read_text())
+        if verdict is None:
+            return "solved (VAL absent)"
+        return "solved, VAL valid" if verdict.valid else "solved, VAL INVALID"
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--timeout", type=float, default=300.0, help="seconds per variant")
     ap.add_argument("--markdown", action="store_true", help="print a Markdown table")
+    ap.add_argument("--solve", action="store_true", help="also solve instance 1, check with VAL")
+    ap.add_argument("--population", type=int, default=60)
+    ap.add_argument("--generations", type=int, default=80)
     args = ap.parse_args(argv)
     if not EXTRA.is_dir():
         print(f"no IPC files at {EXTRA} (set PLANNER_IPC_EXTRA)")
@@ -71,20 +101,26 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for label, domain, problem in variants(EXTRA):
         row = ground_row(domain, problem, args.timeout)
+        if args.solve and row["status"] == "grounds":
+            row["solve"] = solve_row(domain, problem, args.timeout, args.population,
+                                     args.generations)
         rows.append((label, row))
         if not args.markdown:
             counts = (f"{row['actions']} actions, {row['facts']} facts"
                       if row["status"] == "grounds" else "")
             warn = f", {row['warnings']} warnings" if row.get("warnings") else ""
+            warn += f"; {row['solve']}" if "solve" in row else ""
             print(f"{label:<62} {row['status']:<8} {counts}{warn} ({row['seconds']:.1f} s)"
                   f"{'  ' + row['detail'] if row['detail'] else ''}", flush=True)
     if args.markdown:
-        print("| variant | instance 1 | actions | facts | warnings | s | first message |")
-        print("|---|---|---:|---:|---:|---:|---|")
+        solve = " solve |" if args.solve else ""
+        print(f"| variant | instance 1 | actions | facts | warnings | s |{solve} first message |")
+        print("|---|---|---:|---:|---:|---:|" + ("---|" if args.solve else "") + "---|")
         for label, row in rows:
+            cell = f" {row.get('solve', '')} |" if args.solve else ""
             print(f"| {label} | {row['status']} | {row.get('actions', '')} | "
                   f"{row.get('facts', '')} | {row.get('warnings', '')} | "
-                  f"{row['seconds']:.1f} | {row['detail'].replace('|', '/')} |")
+                  f"{row['seconds']:.1f} |{cell} {row['detail'].replace('|', '/')} |")
     grounds = sum(r["status"] == "grounds" for _, r in rows)
     print(f"{grounds} of {len(rows)} variants ground instance 1")
     return 0
