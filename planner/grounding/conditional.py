@@ -34,6 +34,14 @@ A conditional effect's condition is read at the time point of its effect
 condition and end effects to the ``end`` condition of a durative action; the
 variants are the product of the start and the end choices.
 
+Before splitting, resets are made unconditional: ``(when p (not p))`` is
+the plain delete of ``p``, and ``(when (not p) p)`` the plain add when
+nothing else in the happening deletes ``p`` (see :func:`_fold_trivial`).
+IPC ADL domains reset properties this way over every object (schedule:
+every old surface and colour; airport: every segment a plane blocked), and
+each reset would otherwise double the variants: instance 1 of both needed
+more than 64 per action and now needs one.
+
 Known limit: a numeric comparison is false on an undefined (NaN) fluent, and
 so is its complement, so where a conditional effect's numeric condition reads
 an undefined fluent no variant applies although the original action does.
@@ -58,12 +66,25 @@ from planner.grounding.task import (
     NumericCondition,
 )
 
-__all__ = ["has_conditional_effects", "split_conditional_effects"]
+__all__ = ["TooManyVariants", "has_conditional_effects", "split_conditional_effects"]
 
 #: the complement of each comparator under semantics.compare, as disjoint ops
 _COMPLEMENT: dict[str, tuple[str, ...]] = {
     ">=": ("<",), ">": ("<=",), "<=": (">",), "<": (">=",), "=": ("<", ">"),
 }
+
+
+class TooManyVariants(GroundingError):
+    """An action whose conditional effects need more variants than allowed.
+
+    ``schema`` indexes the task's schemas, so that a caller holding the
+    lifted domain can point at the action in the file (the task has no
+    source positions): see :func:`planner.api.solve`.
+    """
+
+    def __init__(self, message: str, schema: int, **kw) -> None:
+        super().__init__(message, **kw)
+        self.schema = schema
 
 
 def has_conditional_effects(task: GroundTask) -> bool:
@@ -200,7 +221,7 @@ def _merge(base: Effect, parts: list[Effect]) -> Effect:
 
 
 def _choices(base: Condition, effect: Effect, limit: int,
-             label: str) -> list[tuple[Condition, Effect]]:
+             a: GroundAction) -> list[tuple[Condition, Effect]]:
     """The (condition, effect) pairs for one time point of one action."""
     if not effect.conditional:
         return [(base, effect)]
@@ -215,23 +236,66 @@ def _choices(base: Condition, effect: Effect, limit: int,
         partial = nxt
         # every consistent partial has at least one consistent extension, so
         # the count only grows: stop as soon as it passes the limit
-        _check(len(partial), limit, label)
+        _check(len(partial), limit, a)
     return [(c.to_condition(), _merge(effect, list(parts))) for c, parts in partial]
 
 
-def _check(n: int, limit: int, label: str) -> None:
+def _check(n: int, limit: int, a: GroundAction) -> None:
     if n > limit:
-        raise GroundingError(
-            f"action {label} has too many conditional effects for the genetic planner: "
-            f"they need more than {limit} variants",
+        raise TooManyVariants(
+            f"action {a.label} has too many conditional effects for the genetic planner: "
+            f"they need more than {limit} variants", a.schema,
             hint="raise max_variants, or split the action's conditional effects into "
                  "separate actions in the domain")
 
 
+def _fold_trivial(effect: Effect) -> Effect:
+    """``effect`` with the conditional effects that need no variant made
+    unconditional.
+
+    ``(when p (not p))`` deletes ``p`` exactly when deleting it changes
+    something, so it is the plain delete of ``p`` (deleting a false fact
+    does nothing, and an add of ``p`` in the same happening wins either way).
+    ``(when (not p) p)`` is the plain add of ``p`` unless the happening also
+    deletes ``p`` (add wins would then keep a true ``p`` that the original
+    deletes), so it is folded only when nothing else deletes ``p``.  IPC
+    files write both to reset a property (schedule: every old surface and
+    paint; airport: every segment an airplane blocked), and each would
+    otherwise double the variants.
+    """
+    if not effect.conditional:
+        return effect
+    deleted = set(effect.delete.tolist())
+    for ce in effect.conditional:
+        deleted.update(ce.effect.delete.tolist())
+    add, delete, kept = [], [], []
+    for ce in effect.conditional:
+        e = ce.effect
+        if len(ce.condition) == 1 and not e.numeric and not e.conditional:
+            c = ce.condition[0]
+            lit_pos, lit_neg = c.pos.tolist(), c.neg.tolist()
+            if not c.numeric and len(lit_pos) + len(lit_neg) == 1:
+                if lit_pos and not len(e.add) and e.delete.tolist() == lit_pos:
+                    delete += lit_pos
+                    continue
+                if (lit_neg and not len(e.delete) and e.add.tolist() == lit_neg
+                        and lit_neg[0] not in deleted):
+                    add += lit_neg
+                    continue
+        kept.append(ce)
+    if len(kept) == len(effect.conditional):
+        return effect
+    return Effect(np.union1d(effect.add, add).astype(np.int32),
+                  np.union1d(effect.delete, delete).astype(np.int32),
+                  effect.numeric, tuple(kept))
+
+
 def _split_action(a: GroundAction, limit: int) -> list[GroundAction]:
-    starts = _choices(a.start, a.start_effect, limit, a.label)
-    ends = _choices(a.end, a.end_effect, limit, a.label)
-    _check(len(starts) * len(ends), limit, a.label)
+    a = replace(a, start_effect=_fold_trivial(a.start_effect),
+                end_effect=_fold_trivial(a.end_effect))
+    starts = _choices(a.start, a.start_effect, limit, a)
+    ends = _choices(a.end, a.end_effect, limit, a)
+    _check(len(starts) * len(ends), limit, a)
     return [replace(a, start=sc, start_effect=se, end=ec, end_effect=ee)
             for sc, se in starts for ec, ee in ends]
 
@@ -260,7 +324,7 @@ def split_conditional_effects(task: GroundTask, *, max_variants: int = 64) -> Gr
 
     Raises
     ------
-    GroundingError
+    TooManyVariants
         When an action would need more than ``max_variants`` variants.
     """
     if not has_conditional_effects(task):
