@@ -92,7 +92,34 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     from planner.ga import GAConfig, evolve
 
     config = config if config is not None else GAConfig()
+    if loaded.task.num_actions == 0:
+        return _without_actions(loaded, config, seed)
     result = evolve(loaded.task, config, rng=np.random.default_rng(seed), callback=callback,
                     should_stop=should_stop)
     verdict = loaded.validate(result.plan)  # VAL's default tolerance, as VAL would check it
     return SolveOutcome(result, verdict, seed)
+
+
+def _without_actions(loaded: Loaded, config: "GAConfig", seed: int) -> SolveOutcome:
+    """The answer for a task that grounds to no action, without a search (the
+    genetic encoding needs at least one task gene): the empty plan, valid
+    when the goal holds in the initial state, else no plan and why."""
+    import dataclasses
+
+    import numpy as np
+
+    from planner.ga import EvolutionResult
+    from planner.ga.fitness import resolve_objective
+
+    plan = Plan((), temporal=loaded.task.durative)
+    verdict = loaded.validate(plan)
+    if not verdict.valid:
+        verdict = dataclasses.replace(
+            verdict, message="the task grounds to no action, so nothing can change the "
+                             f"initial state, where the goal does not hold: {verdict.message}")
+    evolution = EvolutionResult(
+        chromosome=np.zeros(0, dtype=np.int32), actions=(), agents=(), plan=plan, cost=0.0,
+        penalty=0.0, award=0.0, feasible=verdict.valid, makespan=0.0, energy=0.0, counts={},
+        objective=resolve_objective(loaded.task, config), agent_names=(), history=(),
+        generations=0, evaluations=0, seconds=0.0, stop_reason="no actions to search")
+    return SolveOutcome(evolution, verdict, seed)

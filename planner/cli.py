@@ -12,8 +12,10 @@ import argparse
 import json
 import sys
 from collections import Counter
+from pathlib import Path
 from typing import Callable, Sequence
 
+from planner import argtypes as t
 from planner.errors import PlannerError
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
@@ -152,6 +154,11 @@ def _faults(outcome) -> list[str]:
     return lines
 
 
+def _energy_text(ev) -> str:
+    """The energy of eq. 3, when the search minimised it (alone or weighted)."""
+    return f", energy {ev.energy:g}" if ev.objective in ("energy", "weighted") else ""
+
+
 def _solve_json(outcome, loaded) -> dict:
     ev, task = outcome.evolution, loaded.task
     steps = [{"agent": s.agent, "action": s.label, "start": s.start,
@@ -183,6 +190,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
     config = _ga_config(args)
     loaded = api.load(args.domain, args.problem)
+    if loaded.task.num_actions:
+        from planner.ga.memory import check_memory
+
+        check_memory(loaded.task, config)
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
     try:
@@ -205,6 +216,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
                    f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
                    f"{ev.generations} generations ({ev.stop_reason}), {ev.seconds:.2f} s, "
                    f"seed {outcome.seed}")
+        summary += _energy_text(ev)
         if outcome.solved:
             if outcome.validation.metric is not None:
                 summary += f", metric {outcome.validation.metric:g}"
@@ -230,8 +242,9 @@ def cmd_gantt(args: argparse.Namespace) -> int:
     result = loaded.validate(plan)
     if not result.valid:
         print(f"warning: the plan is not valid: {result.message}", file=sys.stderr)
+    title = args.title or f"{loaded.task.problem_name}: {Path(args.plan).name}"
     path = gantt(loaded.task, plan, args.output, energy_fluent=args.energy_fluent,
-                 agent_type=args.agent_type, title=args.title)
+                 agent_type=args.agent_type, title=title)
     print(f"wrote {path}")
     return EXIT_OK
 
@@ -242,7 +255,7 @@ def _add_files(p: argparse.ArgumentParser, plan: bool = False) -> None:
     p.add_argument("problem", help="PDDL problem file")
     if plan:
         p.add_argument("plan", help="plan file (IPC format, sequential or temporal)")
-        p.add_argument("--tolerance", type=float, default=0.01,
+        p.add_argument("--tolerance", type=t.float_range(positive=True), default=0.01,
                        help="minimum separation of interfering happenings (VAL's default 0.01)")
 
 
@@ -250,13 +263,16 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="planner",
         description="A PDDL-driven genetic planner: ground, validate, explain and solve.")
+    from planner import __version__
+
+    parser.add_argument("--version", action="version", version=f"planner {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("ground", help="parse and ground a problem, print its size")
     _add_files(p)
     p.add_argument("--list", action="store_true", help="print every grounded action")
     p.add_argument("--json", action="store_true", help="print JSON")
-    p.add_argument("--max-actions", type=int, default=2_000_000,
+    p.add_argument("--max-actions", type=t.int_range(1), default=2_000_000,
                    help="stop with an error when grounding exceeds this many actions")
     p.set_defaults(func=cmd_ground)
 
@@ -273,24 +289,28 @@ def build_parser() -> argparse.ArgumentParser:
                                      "(exit 0 plan found, 1 none, 2 bad input)")
     _add_files(p)
     p.add_argument("-o", "--output", help="write the validated plan here (else to stdout)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--population", type=int, help="individuals (default 200)")
-    p.add_argument("--generations", type=int, help="generations (default 500)")
-    p.add_argument("--time-limit", type=float, help="seconds of search at most")
-    p.add_argument("--patience", type=int, help="stop after N generations without improvement")
-    p.add_argument("--target-cost", type=float, help="stop when the best cost is at most this")
+    p.add_argument("--seed", type=t.SEED, default=0, help="random seed (default 0)")
+    p.add_argument("--population", type=t.POPULATION, help="individuals (default 200)")
+    p.add_argument("--generations", type=t.GENERATIONS, help="generations (default 500)")
+    p.add_argument("--time-limit", type=t.SECONDS, help="seconds of search at most")
+    p.add_argument("--patience", type=t.int_range(1),
+                   help="stop after N generations without improvement")
+    p.add_argument("--target-cost", type=t.float_range(),
+                   help="stop when the best cost is at most this")
     p.add_argument("--objective", choices=["auto", "makespan", "energy", "weighted"],
                    help="what to minimise (default auto: from the problem's :metric)")
     p.add_argument("--agent-type", help="the type whose objects are the agents (default inferred)")
-    p.add_argument("--inactive-genes", type=int, help="K inactive genes per chromosome (default 10)")
-    p.add_argument("--elite", type=int, help="individuals kept unchanged (default 2)")
+    p.add_argument("--inactive-genes", type=t.int_range(0),
+                   help="K inactive genes per chromosome (default 10)")
+    p.add_argument("--elite", type=t.int_range(0), help="individuals kept unchanged (default 2)")
     p.add_argument("--operators", choices=["paper", "informed"],
                    help="the paper's operators, or those plus informed repair (default)")
-    p.add_argument("--w-time", type=float, help="W_i of eq. 4 (weighted objective)")
-    p.add_argument("--w-energy", type=float, help="W_j of eq. 4 (weighted objective)")
-    p.add_argument("--w-agents", type=float, help="W_k of eq. 2: weight of the sum of agent times")
+    p.add_argument("--w-time", type=t.WEIGHT, help="W_i of eq. 4 (weighted objective)")
+    p.add_argument("--w-energy", type=t.WEIGHT, help="W_j of eq. 4 (weighted objective)")
+    p.add_argument("--w-agents", type=t.WEIGHT,
+                   help="W_k of eq. 2: weight of the sum of agent times")
     p.add_argument("--energy-fluent", help="numeric function whose decrease is energy (eq. 3)")
-    p.add_argument("--epsilon", type=float,
+    p.add_argument("--epsilon", type=t.float_range(positive=True),
                    help="separation of interfering happenings in the schedule (default 0.01)")
     p.add_argument("--gantt", metavar="FILE", help="draw the plan's Gantt chart (.png or .svg)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
@@ -303,7 +323,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--agent-type", help="the type whose objects are the agents (default inferred)")
     p.add_argument("--energy-fluent", help="the per-agent energy fluent (default: battery, energy, "
                                            "fuel or charge when the task has one)")
-    p.add_argument("--title", help="the chart's title")
+    p.add_argument("--title", help="the chart's title (default: the problem's name and "
+                                   "the plan file's)")
     p.set_defaults(func=cmd_gantt)
 
     from planner.compare.cli import add_compare_parsers

@@ -1,5 +1,7 @@
-"""Writing output files so that no reader ever sees a partly written one.
+"""Reading input files and writing output files, the same way everywhere.
 
+Every input file (PDDL, plans) is read by :func:`read_text`, so a missing
+file, a folder or a binary file gets one wording whatever the command.
 Every file the project writes (plans, charts, generated problems, tables)
 goes through :func:`atomic_output`: the content is written to a temporary
 file in the same folder, flushed to disk and renamed over the target, so an
@@ -15,7 +17,29 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
-from planner.errors import OutputFileError
+from planner.errors import InputFileError, OutputFileError
+
+
+def read_text(path: str | os.PathLike[str], what: str = "text file") -> str:
+    """The text of an input file (UTF-8, else Latin-1, as PDDL files of the
+    1990s are); :class:`InputFileError` for a file that is missing, a folder,
+    unreadable or binary (NUL bytes).  ``what`` names the file expected, e.g.
+    "PDDL file"."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except FileNotFoundError:
+        raise InputFileError(f"file not found: {p}") from None
+    except IsADirectoryError:
+        raise InputFileError(f"{p} is a directory, not a {what}") from None
+    except OSError as exc:
+        raise InputFileError(f"cannot read {p}: {exc.strerror or exc}") from exc
+    if b"\x00" in data:
+        raise InputFileError(f"{p} is not a text file (it contains NUL bytes)")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")
 
 
 @contextmanager

@@ -168,6 +168,12 @@ def default_sites(tasks: int) -> int:
     return min(tasks, math.ceil(tasks / 4) + 2)
 
 
+#: the largest counts :func:`random_mission` accepts: a mission of 20 AUVs and
+#: 60 tasks already grounds to 15 000 actions (18 s); 100 x 300 grounds for
+#: minutes, so beyond these bounds a mission is a typo, not a test case
+MAX_AGENTS, MAX_TASKS, MAX_SITES = 100, 1000, 500
+
+
 def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,
                    sites: int | None = None, kinds: tuple[str, ...] = KINDS,
                    seed: int | None = None, name: str | None = None) -> Mission:
@@ -175,7 +181,7 @@ def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,
 
     Parameters
     ----------
-    agents, tasks: at least 1 each.
+    agents, tasks: from 1 to :data:`MAX_AGENTS`, :data:`MAX_TASKS`.
     sites: waypoints besides the base (default :func:`default_sites`).
     rng: the only source of randomness (the same seed, the same mission).
     kinds: which main tasks to draw from (:data:`KINDS`; the case study's
@@ -186,12 +192,12 @@ def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,
 
     Raises
     ------
-    ValueError: for counts below 1 or an unknown kind.
+    ValueError: for counts out of those bounds or an unknown kind.
     """
-    if agents < 1 or tasks < 1:
-        raise ValueError("a mission needs at least one agent and one task")
-    if sites is not None and sites < 1:
-        raise ValueError("a mission needs at least one site")
+    for what, n, top in (("agents", agents, MAX_AGENTS), ("tasks", tasks, MAX_TASKS),
+                         ("sites", sites, MAX_SITES)):
+        if n is not None and not 1 <= n <= top:
+            raise ValueError(f"{what} must be from 1 to {top}, got {n}")
     unknown = [k for k in kinds if k not in KINDS]
     if unknown or not kinds:
         raise ValueError(f"unknown task kinds {unknown}; choose from {', '.join(KINDS)}")

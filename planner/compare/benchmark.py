@@ -8,11 +8,12 @@ sweep that is stopped resumes where it was: runs already in the CSV are not
 run again.
 
 The summary, per planner and domain: coverage (instances solved with a plan
-the validators accept, over instances run), median time of those runs, and
+the validators accept, over the instances the planner could run: "n/a" when
+it supports none or is not installed), median time of those runs, and
 quality ratios per instance against the best plan any planner found for it,
 ``best / ours`` for plan length, makespan and metric (1 = as good as the
-best; averaged over the planner's accepted runs; metrics are taken as
-minimised, the IPC convention of these domains).
+best, lower = worse; averaged over the planner's accepted runs; metrics are
+taken as minimised, the IPC convention of these domains).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
 from planner.compare.rows import Judge, Row
-from planner.compare.runners import run_planner
+from planner.compare.runners import RunStatus, run_planner
 from planner.compare.table import csv_value, row_from_record
 from planner.errors import PlannerError
 from planner.fileio import atomic_output
@@ -37,6 +38,11 @@ RUN_COLUMNS = ("domain", "instance", "planner", "status", "valid", "val_valid", 
 SUMMARY_COLUMNS = ("domain", "planner", "instances", "solved", "coverage", "median_seconds",
                    "length_ratio", "makespan_ratio", "metric_ratio")
 _INSTANCE = re.compile(r"instance-(\d+)\.pddl$")
+#: statuses of runs a planner could not attempt: they do not count in coverage
+_NOT_RUN = frozenset({RunStatus.UNSUPPORTED.value, RunStatus.NOT_INSTALLED.value})
+#: the line under every summary table
+RATIO_NOTE = ("ratios: the best plan any planner found / this planner's (1 = as good as the "
+              "best, lower = worse); coverage n/a: the planner supports no instance here")
 
 
 @dataclass(frozen=True)
@@ -194,6 +200,7 @@ def summarize(runs: Sequence[Run]) -> list[dict[str, object]]:
     out = []
     for (domain, planner), rs in sorted(groups.items()):
         ok = [r for r in rs if r.row.accepted]
+        tried = [r for r in rs if r.row.status not in _NOT_RUN]
         times = [r.row.seconds for r in ok if r.row.seconds is not None]
 
         def mean(attr: str) -> float | None:
@@ -201,7 +208,8 @@ def summarize(runs: Sequence[Run]) -> list[dict[str, object]]:
             return round(statistics.fmean(vals), 4) if vals else None
 
         out.append({"domain": domain, "planner": planner, "instances": len(rs),
-                    "solved": len(ok), "coverage": round(len(ok) / len(rs), 4),
+                    "solved": len(ok),
+                    "coverage": round(len(ok) / len(tried), 4) if tried else None,
                     "median_seconds": round(statistics.median(times), 3) if times else None,
                     "length_ratio": mean("actions"), "makespan_ratio": mean("makespan"),
                     "metric_ratio": mean("metric")})
@@ -224,22 +232,25 @@ def write_summary(summary: Sequence[dict[str, object]], out_dir: str | os.PathLi
 def format_summary(summary: Sequence[dict[str, object]], *, markdown: bool = False) -> str:
     """The summary as an aligned text table, or Markdown."""
     head = list(SUMMARY_COLUMNS)
-    body = [["-" if rec[c] is None else str(rec[c]) for c in head] for rec in summary]
+    body = [[("n/a" if c == "coverage" else "-") if rec[c] is None else str(rec[c])
+             for c in head] for rec in summary]
     if markdown:
         lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
         lines += ["| " + " | ".join(b) + " |" for b in body]
-        return "\n".join(lines) + "\n"
+        return "\n".join(lines + ["", RATIO_NOTE]) + "\n"
     widths = [max(len(x) for x in col) for col in zip(head, *body)]
     fmt = lambda cs: "  ".join(c.ljust(w) for c, w in zip(cs, widths)).rstrip()
-    return "\n".join([fmt(head), fmt(["-" * w for w in widths])] + [fmt(b) for b in body]) + "\n"
+    return "\n".join([fmt(head), fmt(["-" * w for w in widths])] + [fmt(b) for b in body]
+                     + [RATIO_NOTE]) + "\n"
 
 
 # ------------------------------------------------------------------- plots
-def _save(fig, ax, path: Path, *, legend: bool) -> Path:
-    """Finish a figure and write it atomically (never a half-written PNG)."""
+def _save(fig, ax, path: Path) -> Path:
+    """Finish a figure and write it atomically (never a half-written PNG);
+    the legend lists only what was drawn."""
     import matplotlib.pyplot as plt
 
-    if legend:
+    if ax.get_legend_handles_labels()[0]:
         ax.legend()
     fig.tight_layout()
     with atomic_output(path, "wb") as fh:
@@ -260,6 +271,7 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
+        from matplotlib.ticker import MaxNLocator
     except ImportError:
         return []
     out = Path(out_dir)
@@ -273,9 +285,10 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
             ax.step([0.0] + times, list(range(len(times) + 1)), where="post", label=p)
     ax.set_xlabel("time (s)")
     ax.set_ylabel("instances solved")
+    ax.yaxis.set_major_locator(MaxNLocator(integer=True))   # counts: whole numbers
     ax.set_title("Solved instances against time")
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, ax, out / "solved_vs_time.png", legend=bool(planners)))
+    paths.append(_save(fig, ax, out / "solved_vs_time.png"))
 
     ratios = instance_ratios(runs, "makespan")
     instances = sorted({(r.domain, r.instance) for r in runs})
@@ -284,12 +297,13 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
     for p in planners:
         xs = [index[(d, n)] for (d, n, q) in ratios if q == p]
         ys = [ratios[(d, n, q)] for (d, n, q) in ratios if q == p]
-        ax.plot(xs, ys, "o", label=p, alpha=0.8)
+        if xs:
+            ax.plot(xs, ys, "o", label=p, alpha=0.8)
     ax.set_xticks(range(len(instances)))
     ax.set_xticklabels([f"{d} {n}" for d, n in instances], rotation=70, fontsize=7)
     ax.set_ylim(0, 1.05)
-    ax.set_ylabel("best makespan / makespan")
-    ax.set_title("Makespan ratio per instance (1 = best found)")
+    ax.set_ylabel("best makespan / makespan (higher is better)")
+    ax.set_title("Makespan ratio per instance (1 = the best found, lower = longer)")
     ax.grid(alpha=0.3)
-    paths.append(_save(fig, ax, out / "makespan_ratio.png", legend=bool(planners)))
+    paths.append(_save(fig, ax, out / "makespan_ratio.png"))
     return paths

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from planner import argtypes as t
 from planner.errors import PlannerError
 
 EXIT_OK, EXIT_NEGATIVE = 0, 1
@@ -24,20 +25,28 @@ def _ga_options(args: argparse.Namespace) -> dict:
 
 
 def _planners(args: argparse.Namespace) -> list[str]:
-    from planner.compare.runners import parse_planners
+    """The ``--planners`` list, refused before any run when a name is unknown
+    (a known planner that is not installed still gets its table row)."""
+    from planner.compare.runners import KNOWN_PLANNERS, parse_planners
 
-    return parse_planners(args.planners)
+    names = parse_planners(args.planners)
+    unknown = [n for n in names if n not in KNOWN_PLANNERS and ":" not in n]
+    if unknown:
+        raise PlannerError(f"--planners: unknown planner {', '.join(map(repr, unknown))}",
+                           hint=f"known planners: {', '.join(KNOWN_PLANNERS)} "
+                                "(or module:function)")
+    if not names:
+        raise PlannerError("--planners: no planner named")
+    return names
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from planner.compare.rows import compare
     from planner.compare.table import format_markdown, format_text, write_csv
+    from planner.fileio import read_text
 
     for f in (args.domain, args.problem):
-        if not Path(f).is_file():
-            raise PlannerError(f"no such file: {f!r}")
+        read_text(f, "PDDL file")  # one wording for a missing file, as every command
     rows = compare(args.domain, args.problem, _planners(args), time_limit=args.time_limit,
                    seed=args.seed, ga_options=_ga_options(args))
     print(format_markdown(rows) if args.markdown else format_text(rows), end="")
@@ -53,7 +62,15 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
 
     planners = _planners(args)
     numbers = bm.parse_range(args.instances)
-    total = len(bm.find_instances(args.dir, numbers)) * len(planners)
+    instances = bm.find_instances(args.dir, numbers)
+    if not instances:
+        held = sorted({i.number for i in bm.find_instances(args.dir)})
+        raise PlannerError(
+            f"no instance of {args.dir!r} is selected"
+            + (f" by --instances {args.instances}" if numbers else ""),
+            hint=f"the folder holds instances {held[0]}-{held[-1]}" if held else
+            "instances are the files instances/instance-N.pddl of each domain folder")
+    total = len(instances) * len(planners)
     seen = [0]
 
     def progress(run: "bm.Run", skipped: bool) -> None:
@@ -84,12 +101,14 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--planners", help="comma-separated planners among "
                    f"{','.join(KNOWN_PLANNERS)} (or module:function); default: genetic and "
                    "every engine installed")
-    p.add_argument("--time-limit", type=float, default=60.0,
+    p.add_argument("--time-limit", type=t.SECONDS, default=60.0,
                    help="seconds per planner run; a run still going 10 s later is killed "
                         "(default 60)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the genetic planner (default 0)")
-    p.add_argument("--population", type=int, help="genetic planner: individuals (default 200)")
-    p.add_argument("--generations", type=int, help="genetic planner: generations (default 500)")
+    p.add_argument("--seed", type=t.SEED, default=0, help="seed of the genetic planner (default 0)")
+    p.add_argument("--population", type=t.POPULATION,
+                   help="genetic planner: individuals (default 200)")
+    p.add_argument("--generations", type=t.GENERATIONS,
+                   help="genetic planner: generations (default 500)")
 
 
 def add_compare_parsers(sub: "argparse._SubParsersAction") -> None:

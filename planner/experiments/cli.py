@@ -13,6 +13,7 @@ import os
 import sys
 from pathlib import Path
 
+from planner import argtypes as t
 from planner.errors import PlannerError
 from planner.fileio import write_text_atomic
 
@@ -63,12 +64,30 @@ def _experiment(args: argparse.Namespace):
         return r.quick_experiment(args.kind, runs=args.runs or 2, seed=args.seed)
     runs = args.runs or r.RUNS
     if args.kind == "population":
+        if args.values and min(args.values) < 2:
+            raise PlannerError(f"--values: population {min(args.values)} is too small: "
+                               "a population needs at least 2 individuals")
         return r.population_experiment(runs=runs, seed=args.seed,
                                        populations=args.values or r.POPULATIONS,
                                        generations=args.generations or 500)
     return r.generations_experiment(runs=runs, seed=args.seed,
                                     generations=args.values or r.GENERATIONS,
                                     population=args.population or 200)
+
+
+def describe(experiment) -> str:
+    """What an experiment runs, in words: "populations 10, 20, 40 at 30
+    generations, 2 runs each (6 runs)"."""
+    settings = experiment.settings
+    if experiment.varies == "population":
+        what = (f"populations {', '.join(str(s.population) for s in settings)} at "
+                f"{settings[0].generations} generations")
+    else:
+        what = (f"{', '.join(str(s.generations) for s in settings)} generations at "
+                f"population {settings[0].population}")
+    runs = experiment.runs
+    return (f"{what}, {runs} run{'s' if runs > 1 else ''} each "
+            f"({len(settings) * runs} runs)")
 
 
 def cmd_experiment(args: argparse.Namespace) -> int:
@@ -86,8 +105,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     job = runner.Job.from_files(domain, problem, config)
     out = Path(args.out or f"experiments/{args.kind}{'-quick' if args.quick else ''}")
     where = args.scheduler or f"{args.workers or os.cpu_count()} local workers"
-    print(f"{experiment.name}: {len(experiment.settings)} settings x {experiment.runs} runs "
-          f"on {problem} ({where}); results in {out}", file=sys.stderr)
+    quick = " --quick, a smoke test, not the paper's table" if args.quick else ""
+    print(f"{experiment.name}{quick}: {describe(experiment)} on {problem} ({where}); results in {out}", file=sys.stderr)
     outcome = runner.run_experiment(experiment, job, out, workers=args.workers,
                                     scheduler=args.scheduler,
                                     progress=not args.quiet and sys.stderr.isatty())
@@ -118,18 +137,25 @@ def _ints(text: str) -> tuple[int, ...]:
         raise argparse.ArgumentTypeError(f"expected integers, got {text!r}") from err
     if not values:
         raise argparse.ArgumentTypeError("expected at least one integer")
+    if min(values) < 1:
+        raise argparse.ArgumentTypeError(f"{min(values)} is out of range: expected whole "
+                                         "numbers >= 1")
     return values
 
 
 def add_experiment_parsers(sub: argparse._SubParsersAction) -> None:
     """Register ``generate`` and ``experiment`` on ``sub`` (the object
     ``ArgumentParser.add_subparsers`` returns)."""
+    from planner import generate as g
+
     p = sub.add_parser("generate", help="write a random mission problem (for scaling)")
     p.add_argument("kind", choices=["underwater"], help="what to generate")
-    p.add_argument("--agents", type=int, required=True, help="number of AUVs")
-    p.add_argument("--tasks", type=int, required=True, help="number of main tasks")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--sites", type=int,
+    p.add_argument("--agents", type=t.int_range(1, g.MAX_AGENTS), required=True,
+                   help=f"number of AUVs (1-{g.MAX_AGENTS})")
+    p.add_argument("--tasks", type=t.int_range(1, g.MAX_TASKS), required=True,
+                   help=f"number of main tasks (1-{g.MAX_TASKS})")
+    p.add_argument("--seed", type=t.SEED, default=0, help="random seed (default 0)")
+    p.add_argument("--sites", type=t.int_range(1, g.MAX_SITES),
                    help="waypoints besides the base (default about tasks/4 + 2)")
     p.add_argument("--kinds", default="all",
                    help="main task kinds: all (default), case-study (scan-area and "
@@ -148,20 +174,20 @@ def add_experiment_parsers(sub: argparse._SubParsersAction) -> None:
                         "generations: Table III (population 200, 50-1000 generations)")
     p.add_argument("domain", nargs="?", help="PDDL domain (default: the case study's)")
     p.add_argument("problem", nargs="?", help="PDDL problem (default: the case study)")
-    p.add_argument("--runs", type=int, help="runs per setting (default 30; --quick 2)")
+    p.add_argument("--runs", type=t.int_range(1), help="runs per setting (default 30; --quick 2)")
     p.add_argument("--quick", action="store_true",
                    help="three small settings, few runs: a smoke test")
     p.add_argument("--values", type=_ints,
                    help="the populations (or generations) to try, e.g. '10,100,200'")
-    p.add_argument("--generations", type=int,
+    p.add_argument("--generations", type=t.GENERATIONS,
                    help="generations of the population experiment (default 500)")
-    p.add_argument("--population", type=int,
+    p.add_argument("--population", type=t.POPULATION,
                    help="population of the generations experiment (default 200)")
     p.add_argument("--operators", choices=["informed", "paper"], default="informed",
                    help="GA configuration: the project's defaults (informed) or "
                         "GAConfig.paper()")
-    p.add_argument("--seed", type=int, default=0, help="master seed (default 0)")
-    p.add_argument("--workers", type=int, help="local worker processes (default: CPUs)")
+    p.add_argument("--seed", type=t.SEED, default=0, help="master seed (default 0)")
+    p.add_argument("--workers", type=t.int_range(1), help="local worker processes (default: CPUs)")
     p.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT")
     p.add_argument("--out", help="results folder (default experiments/KIND); an existing "
                                  "one is resumed")

@@ -32,6 +32,7 @@ from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInpu
 
 from planner.errors import (InputFileError, PDDLSyntaxError, SourceSpan,
                             UnsupportedRequirementError)
+from planner.fileio import read_text
 from planner.pddl import model as m
 
 GRAMMAR_FILE = Path(__file__).with_name("grammar.lark")
@@ -158,22 +159,7 @@ def load(domain_path: str | Path, problem_path: str | Path) -> tuple[m.Domain, m
 
 def read_source(path: str | Path) -> str:
     """The text of a PDDL file, or :class:`InputFileError` naming it."""
-    p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise InputFileError(f"file not found: {p}") from None
-    except IsADirectoryError:
-        raise InputFileError(f"is a directory, not a PDDL file: {p}") from None
-    except OSError as exc:
-        raise InputFileError(f"cannot read {p}: {exc.strerror or exc}") from exc
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError:
-        try:
-            return data.decode("latin-1")
-        except UnicodeDecodeError as exc:  # pragma: no cover - latin-1 decodes anything
-            raise InputFileError(f"{p} is not a text file") from exc
+    return read_text(path, "PDDL file")
 
 
 # ------------------------------------------------------------------ parsing

@@ -137,7 +137,8 @@ def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None
     if result.metric is not None and task.metric is not None:
         out.append(f"metric   {task.metric.sense} {task.metric.text or 'metric'} = "
                    f"{_num(result.metric)}")
-    out.append(f"makespan {_num(result.makespan)}")
+    if result.valid:   # an invalid plan has no makespan: it does not run to its end
+        out.append(f"makespan {_num(result.makespan)}")
     return "\n".join(out) + "\n"
 
 

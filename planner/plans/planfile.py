@@ -15,7 +15,7 @@ numbered sequential plan (the numbers give the order); with equal or
 fractional times it is a temporal plan of instantaneous steps, as VAL reads
 it (equal times are simultaneous).
 Every line must have a ``time:`` prefix or none must: a file that mixes them,
-or holds anything that is not a plan line, raises
+has a negative time, or holds anything that is not a plan line, raises
 :class:`~planner.errors.PlanSyntaxError` pointing at ``file:line:col``.
 
 Times are written with a fixed number of decimals (three by default, as the
@@ -30,8 +30,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from planner.fileio import write_text_atomic
-from planner.errors import InputFileError, PlanSyntaxError, SourceSpan
+from planner.errors import PlanSyntaxError, SourceSpan
+from planner.fileio import read_text, write_text_atomic
 from planner.plans.plan import Plan, PlanStep
 
 _NUMBER = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
@@ -108,6 +108,9 @@ def _parse_line(cur: _Cursor) -> _Line:
         p0 = cur.pos
         prefix = cur.number("a time or step number")
         prefix_span = cur.span(p0, cur.pos)
+        if prefix < 0:
+            raise PlanSyntaxError(f"negative time {line[p0:cur.pos]}: a plan starts at time 0",
+                                  prefix_span, hint="a step's time is 0 or later")
         cur.skip_ws()
         if cur.peek() != ":":
             raise cur.fail(f"expected ':' after the time {line[p0:cur.pos].strip()}, found {cur._found()}")
@@ -231,12 +234,7 @@ def read_plan(path: str | os.PathLike[str]) -> Plan:
     PlanSyntaxError
         When it is not a plan.
     """
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"cannot read plan file {str(p)!r}: {exc}") from exc
-    return parse_plan(text, source=str(p))
+    return parse_plan(read_text(path, "plan file"), source=str(Path(path)))
 
 
 def _fmt(x: float, decimals: int) -> str:

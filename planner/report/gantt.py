@@ -3,7 +3,8 @@
 The chart of the paper's Fig. 7: a row per agent, a bar per task over time,
 tasks that overlap on one agent stacked in sub-lanes so that the overlap is
 visible, and the agent's energy level, as a line over time on a secondary
-axis and as a battery icon with the level at the end.
+axis and as a battery icon with the level at the end.  Each action name has
+one colour in every chart of its domain (:func:`color_slots`).
 
 Two layers: :func:`chart_rows` computes what is drawn (rows, lanes, energy
 curves) from the task and the plan and needs nothing else; :func:`gantt`
@@ -35,6 +36,7 @@ from __future__ import annotations
 
 import math
 import os
+import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -52,6 +54,9 @@ ENERGY_NAMES = ("battery", "energy", "fuel", "charge")
 
 #: file suffixes :func:`gantt` writes, and the matplotlib format of each
 FORMATS = {".png": "png", ".svg": "svg"}
+
+#: colours of the bars (matplotlib's tab20), indexed by :func:`color_slots`
+PALETTE_SIZE = 20
 
 
 @dataclass(frozen=True)
@@ -106,6 +111,7 @@ class Chart:
     temporal: bool
     end: float
     agent_type: str | None = None
+    action_names: tuple[str, ...] = ()   # every action schema of the domain
 
 
 # ------------------------------------------------------------------ rows
@@ -258,7 +264,26 @@ def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None
         fluent = f"({efn} {name})" if name in curves else None
         rows.append(Row(name, tuple(bars), n, fluent, tuple(curves.get(name, ()))))
     end = max((e for _, e in times), default=0.0)
-    return Chart(tuple(rows), by_agent, plan.temporal, end, agent_type)
+    return Chart(tuple(rows), by_agent, plan.temporal, end, agent_type, tuple(task.schemas))
+
+
+def color_slots(names: Sequence[str], size: int = PALETTE_SIZE) -> dict[str, int]:
+    """A palette slot for each action name, the same in every chart of a domain.
+
+    A name's slot is a stable hash of it (CRC-32, not Python's salted
+    ``hash``) modulo ``size``; when two names of ``names`` (the domain's
+    schemas, so the set is the same for every plan) meet in one slot, the
+    later in alphabetical order takes the next free one.
+    """
+    out: dict[str, int] = {}
+    taken: set[int] = set()
+    for name in sorted(set(names)):
+        slot = zlib.crc32(name.encode("utf-8")) % size
+        while slot in taken and len(taken) < size:
+            slot = (slot + 1) % size
+        out[name] = slot
+        taken.add(slot)
+    return out
 
 
 # --------------------------------------------------------------- drawing
@@ -290,8 +315,9 @@ def _draw(chart: Chart, title: str | None, fmt: str, out) -> None:
     from matplotlib.figure import Figure
 
     names = sorted({b.name for r in chart.rows for b in r.bars})
-    palette = colormaps["tab10" if len(names) <= 10 else "tab20"]
-    color = {n: palette(i % palette.N) for i, n in enumerate(names)}
+    palette = colormaps["tab20"]
+    slots = color_slots(tuple(chart.action_names) + tuple(names))
+    color = {n: palette(slots[n]) for n in names}
     rows = chart.rows or (Row("(empty plan)", (), 1),)
     lane_h = 0.42
     heights = [max(r.lanes, 1) * lane_h + 0.35 for r in rows]
@@ -341,7 +367,7 @@ def _draw(chart: Chart, title: str | None, fmt: str, out) -> None:
             tw.set_ylabel(row.energy_fluent or "", fontsize=6.5, color="0.35")
             frac = e1 / e0 if e0 and e0 > 0 else None
             pct = f" ({100 * frac:.0f}%)" if frac is not None else ""
-            _battery_icon(ax, frac, f"{_fmt(e1)}{pct}")
+            _battery_icon(ax, frac, f"end level {_fmt(e1)}{pct}")
     last.set_xlabel("time" if chart.temporal else "step", fontsize=9)
     if not chart.temporal:
         last.xaxis.get_major_locator().set_params(integer=True)

@@ -87,8 +87,11 @@ def test_cli_writes_the_file_atomically_and_is_deterministic(tmp_path, capsys):
 
 
 def test_cli_bad_counts_exit_2(capsys):
-    assert main(["generate", "underwater", "--agents", "0", "--tasks", "5"]) == 2
-    assert "at least one agent" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:   # argparse refuses it, with the range
+        main(["generate", "underwater", "--agents", "0", "--tasks", "5"])
+    assert exit_.value.code == 2
+    assert "--agents: 0 is out of range: expected a whole number from 1 to 100" in \
+        capsys.readouterr().err
     assert main(["generate", "underwater", "--agents", "2", "--tasks", "5",
                  "--kinds", "scan-area,dance"]) == 2
 

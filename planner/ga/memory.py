@@ -1,0 +1,107 @@
+"""How much memory a run of the genetic planner needs, known before it starts.
+
+A population too large for the machine does not fail at once: it runs for
+a minute and is then killed by the kernel.  :func:`estimate_bytes` counts
+what :func:`planner.ga.algorithm.evolve` holds per individual at the peak of
+a generation, from the arrays it allocates:
+
+- genes: ``int32[P, W]`` (W = the chromosome width); a generation holds
+  about :data:`GENE_COPIES` arrays of that size at once (the population,
+  the two parent groups, the crossover children and their concatenation,
+  the copies each mutation returns, the comparison with the parents, the
+  next population and its resized copy);
+- fitness rows (:class:`planner.ga.fitness.Fitness`): cost, penalty,
+  makespan, agent time, energy (float64), feasible (bool), 10 counts and
+  4 failure fields (int32), two bool[F] states and float64[n_agents] agent
+  ends; :data:`FITNESS_COPIES` are alive (the population's, the parents'
+  taken for the children, the new one built from both);
+- selection and the weighing of eq. 5: :data:`SCRATCH_FLOATS` float64
+  temporaries per individual (ranks, argsorts, cost terms).
+
+W is the initial width (the longest start chromosome + the inactive genes);
+chromosomes may grow during a run.  ``bench/bench_memory.py`` checks the
+figure against the measured peak RSS: on the case study (width 59) at
+populations 20 000 and 100 000, 68 MB and 341 MB estimated for 63 MB and
+312 MB measured (within 10 %).
+"""
+
+from __future__ import annotations
+
+from planner.errors import PlannerError
+from planner.grounding.task import GroundTask
+from planner.ga.config import GAConfig
+
+#: int32[P, W] gene arrays alive at once at a generation's peak
+GENE_COPIES = 10
+#: Fitness objects of P rows alive at once
+FITNESS_COPIES = 3
+#: float64 temporaries per individual in selection and eq. 5
+SCRATCH_FLOATS = 16
+#: int32 counts per individual (:data:`planner.ga.kernel.N_COUNTS`)
+_COUNTS = 10
+
+
+def fitness_row_bytes(facts: int, agents: int) -> int:
+    """Bytes of one individual's row of a :class:`~planner.ga.fitness.Fitness`."""
+    return 5 * 8 + 1 + 4 * _COUNTS + 4 * 4 + 2 * facts + 8 * agents
+
+
+def estimate_bytes(population: int, width: int, facts: int, agents: int) -> int:
+    """Peak bytes a generation of ``population`` individuals of ``width``
+    genes needs (see the module docstring), over what the task itself takes."""
+    per_individual = (GENE_COPIES * 4 * width + FITNESS_COPIES * fitness_row_bytes(facts, agents)
+                      + SCRATCH_FLOATS * 8)
+    return population * per_individual
+
+
+def initial_width(task: GroundTask, config: GAConfig) -> tuple[int, int]:
+    """(chromosome width at the start, number of agents) of a run on ``task``."""
+    from planner.ga.algorithm import _initial_length
+    from planner.ga.encoding import build_encoding
+
+    enc = build_encoding(task, config.agent_type)
+    return _initial_length(task, enc, config) + config.inactive_genes, enc.n_agents
+
+
+def available_bytes() -> int | None:
+    """Memory the system can give a new allocation now (Linux MemAvailable),
+    else the physical memory; None when neither is known."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as fh:
+            for line in fh:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        import os
+
+        return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def _size(n: float) -> str:
+    for unit in ("bytes", "KB", "MB", "GB", "TB"):
+        if n < 1024 or unit == "TB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1024
+    raise AssertionError  # pragma: no cover
+
+
+def check_memory(task: GroundTask, config: GAConfig, available: int | None = None) -> int:
+    """The estimate for ``config`` on ``task``; :class:`PlannerError` when it
+    exceeds the memory available (``available`` bytes, default
+    :func:`available_bytes`)."""
+    width, agents = initial_width(task, config)
+    need = estimate_bytes(config.population, width, task.num_facts, agents)
+    have = available_bytes() if available is None else available
+    if have is not None and need > have:
+        fits = config.population * have // need
+        fits = max(2, int(float(f"{fits:.2g}")))   # two significant digits
+        raise PlannerError(
+            f"population {config.population} needs at least {_size(need)} of memory "
+            f"({width} genes a chromosome, {task.num_facts} facts), but {_size(have)} "
+            "is available",
+            hint=f"use --population {fits} or fewer")
+    return need
