@@ -34,15 +34,29 @@ def _figure(width: float = 7.0, height: float = 4.2, panels: int = 1):
     return (fig, axes[0]) if panels == 1 else (fig, axes)
 
 
-def _zoom(ax, finals: Sequence[float]) -> None:
-    """Limit ``ax`` to the neighbourhood of the final values: infeasible
-    plans cost hundreds more than feasible ones, so on the full scale the
-    differences between feasible runs are flat lines."""
+def _zoom(ax, curves: Sequence[Sequence[float]]) -> tuple[float, float, float, float]:
+    """Limit ``ax`` to the band of the curves' final values and the
+    generations from which every curve stays in it: infeasible plans cost
+    hundreds more than feasible ones, so on the full scale the differences
+    between the final costs are flat lines.  Returns the limits (x0, x1, y0, y1)."""
+    finals = [float(c[-1]) for c in curves]
     lo, hi = min(finals), max(finals)
-    pad = max(1.0, 0.15 * (hi - lo))
-    top = min(hi + 3 * (hi - lo) + 2 * pad, ax.get_ylim()[1])
+    pad = max(1.0, 0.1 * (hi - lo))
+    top = hi + pad
+    end = max(len(c) for c in curves) - 1
+    x0 = 0
+    for c in curves:
+        above = np.nonzero(np.asarray(c, dtype=float) > top)[0]
+        if len(above):
+            x0 = max(x0, int(above[-1]))
+    x0 = min(x0, max(0, end - 1))
+    from matplotlib.ticker import MaxNLocator
+
+    ax.set_xlim(x0, max(end, x0 + 1))
+    ax.xaxis.set_major_locator(MaxNLocator(integer=True))   # generations
     ax.set_ylim(lo - pad, top)
-    ax.set_title("zoom on the final costs", fontsize=9)
+    ax.set_title(f"zoom on the final costs (generations {x0}-{end})", fontsize=9)
+    return (x0, max(end, x0 + 1), lo - pad, top)
 
 
 def _save(fig, path: str | os.PathLike[str]) -> None:
@@ -74,12 +88,12 @@ def plot_mean_cost(results: Sequence[RunResult], varies: str,
     fig, (ax, zoom) = _figure(11.0, 4.2, panels=2)
     settings = list(dict.fromkeys(r.setting for r in results))
     cmap = __import__("matplotlib").colormaps["viridis"]
-    finals = []
+    curves = []
     for i, s in enumerate(settings):
         h = _histories(results, s, "best_so_far")
         if h.size:
             curve = h.mean(axis=0)
-            finals.append(float(curve[-1]))
+            curves.append(curve)
             for a in (ax, zoom):
                 a.plot(np.arange(h.shape[1]), curve, lw=1.3,
                        color=cmap(i / max(1, len(settings) - 1)),
@@ -90,8 +104,8 @@ def plot_mean_cost(results: Sequence[RunResult], varies: str,
     ax.set_ylabel("mean of the best cost so far")
     ax.set_title("Mean cost over runs (cf. the paper's Fig. 5)")
     ax.legend(fontsize=7, ncol=2)
-    if finals:
-        _zoom(zoom, finals)
+    if curves:
+        _zoom(zoom, curves)
     _save(fig, path)
 
 
@@ -140,7 +154,7 @@ def plot_convergence(results: Sequence[RunResult], setting: Setting,
     ax.set_ylabel("cost")
     ax.set_title(f"Convergence, population {setting.population} (cf. the paper's Fig. 8)")
     ax.legend(fontsize=8)
-    _zoom(zoom, [float(one.best[-1]), float(mean[-1])])
+    _zoom(zoom, [one.best, mean])
     _save(fig, path)
 
 

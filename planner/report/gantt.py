@@ -308,16 +308,24 @@ def _battery_icon(ax, fraction: float | None, text: str) -> None:
                                                pad=0.5))
 
 
+def bar_colors(chart: Chart) -> dict[str, tuple[float, float, float, float]]:
+    """The RGBA colour of each action name on the chart's bars (tab20, by
+    :func:`color_slots` of the domain's action names)."""
+    from matplotlib import colormaps
+
+    names = {b.name for r in chart.rows for b in r.bars}
+    slots = color_slots(tuple(chart.action_names) + tuple(names))
+    palette = colormaps["tab20"]
+    return {n: palette(slots[n]) for n in sorted(names)}
+
+
 def _draw(chart: Chart, title: str | None, fmt: str, out) -> None:
     # a bare Figure renders with the Agg (or SVG) canvas and leaves pyplot
     # and the process-wide backend alone
-    from matplotlib import colormaps
     from matplotlib.figure import Figure
 
-    names = sorted({b.name for r in chart.rows for b in r.bars})
-    palette = colormaps["tab20"]
-    slots = color_slots(tuple(chart.action_names) + tuple(names))
-    color = {n: palette(slots[n]) for n in names}
+    color = bar_colors(chart)
+    names = sorted(color)
     rows = chart.rows or (Row("(empty plan)", (), 1),)
     lane_h = 0.42
     heights = [max(r.lanes, 1) * lane_h + 0.35 for r in rows]

@@ -60,8 +60,8 @@ def test_unsolved_exits_1_names_the_faults_and_writes_nothing(capsys, tmp_path: 
 
 
 def test_bad_options_and_bad_files_exit_2(capsys, tmp_path: Path):
-    code, _, err = run(capsys, "solve", BW_DOMAIN, BW_P01, "--population", "1")
-    assert code == 2 and "population" in err
+    code, _, err = run(capsys, "solve", BW_DOMAIN, BW_P01, "--elite", "300")
+    assert code == 2 and "elite" in err
     code, _, err = run(capsys, "solve", BW_DOMAIN, str(tmp_path / "missing.pddl"))
     assert code == 2 and "missing.pddl" in err
 

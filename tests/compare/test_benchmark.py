@@ -122,3 +122,39 @@ def test_instance_ranges_and_layouts(tmp_path):
     assert len(bm.find_instances(root / "blocks")) == 2
     with pytest.raises(PlannerError, match="no domain.pddl"):
         bm.find_instances(tmp_path / "bench" / "blocks" / "instances")
+
+
+def test_an_unsupported_planner_has_coverage_na_not_zero():
+    runs = [_run("d", 1, "genetic", actions=3, makespan=3.0),
+            _run("d", 2, "genetic", "unsolved"),
+            _run("d", 1, "fd", "unsupported"), _run("d", 2, "fd", "unsupported")]
+    s = {x["planner"]: x for x in bm.summarize(runs)}
+    assert s["fd"]["coverage"] is None and s["fd"]["solved"] == 0
+    assert s["genetic"]["coverage"] == 0.5
+    text = bm.format_summary(bm.summarize(runs))
+    fd_line = next(line for line in text.splitlines() if line.startswith("d ") and " fd " in line)
+    assert " n/a " in fd_line
+    assert bm.RATIO_NOTE in text and "lower = worse" in bm.RATIO_NOTE
+    assert bm.RATIO_NOTE in bm.format_summary(bm.summarize(runs), markdown=True)
+
+
+def test_plots_have_whole_number_counts_and_no_legend_for_planners_without_points(
+        tmp_path, monkeypatch):
+    pytest.importorskip("matplotlib")
+    drawn = {}
+    save = bm._save
+
+    def spy(fig, ax, path):
+        out = save(fig, ax, path)
+        legend = ax.get_legend()
+        drawn[path.name] = ([t.get_text() for t in legend.get_texts()] if legend else [],
+                            list(ax.get_yticks()))
+        return out
+
+    monkeypatch.setattr(bm, "_save", spy)
+    runs = [_run("d", n, "genetic", actions=3, makespan=3.0, seconds=0.1 * n) for n in (1, 2, 3)]
+    runs += [_run("d", n, "fd", "unsupported") for n in (1, 2, 3)]
+    bm.plot(runs, tmp_path)
+    for name in ("solved_vs_time.png", "makespan_ratio.png"):
+        assert drawn[name][0] == ["genetic"]
+    assert all(float(t).is_integer() for t in drawn["solved_vs_time.png"][1])

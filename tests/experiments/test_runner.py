@@ -11,6 +11,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from planner.errors import PlannerError
@@ -178,3 +179,15 @@ def test_figures_are_written(tmp_path, local_two):
         assert (tmp_path / name).read_bytes()[:4] == b"\x89PNG"
     assert b"<svg" in (tmp_path / "fig6.svg").read_bytes()[:400]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig5.png", "fig6.svg", "fig8.png"]
+
+
+def test_the_zoom_panel_zooms_on_the_final_costs():
+    curves = [np.linspace(800.0, 10.0, 31), np.r_[np.linspace(850.0, 373.0, 29), 373.0, 373.0]]
+    fig, ax = plots._figure()
+    ax.plot(curves[0])
+    ax.plot(curves[1])
+    full = ax.get_ylim()
+    x0, x1, y0, y1 = plots._zoom(ax, curves)
+    assert ax.get_ylim() == (y0, y1) and ax.get_xlim() == (x0, x1)
+    assert y0 < 10.0 and 373.0 < y1 < 500.0 < full[1]     # the band of the finals
+    assert 0 < x0 < 30 == x1                                # the last generations only

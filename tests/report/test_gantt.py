@@ -167,3 +167,27 @@ def test_unknown_suffix_is_refused_before_drawing(case, tmp_path):
     with pytest.raises(PlannerError, match="unknown format"):
         gantt(loaded.task, plan, tmp_path / "chart.pdf")
     assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------- colours
+def test_an_action_has_one_colour_in_every_chart_of_its_domain(case):
+    from planner.report.gantt import bar_colors, color_slots
+
+    loaded, plan = case
+    whole = bar_colors(chart_rows(loaded.task, plan))
+    # a plan of a few steps, whose names sort differently among themselves
+    part = Plan(tuple(s for s in plan.steps if s.name in ("take-image", "scan-area")),
+                temporal=True)
+    some = bar_colors(chart_rows(loaded.task, part))
+    assert set(some) == {"take-image", "scan-area"}
+    assert all(some[n] == whole[n] for n in some)
+    slots = color_slots(loaded.task.schemas)
+    assert len(set(slots.values())) == len(loaded.task.schemas) <= 20   # no two alike
+    assert color_slots(loaded.task.schemas) == slots                       # stable
+
+
+def test_the_battery_label_says_it_is_the_end_level(case, tmp_path):
+    loaded, plan = case
+    svg = gantt(loaded.task, plan, tmp_path / "case.svg").read_text()
+    final = chart_rows(loaded.task, plan).rows[0].energy_final
+    assert f"end level {final:.0f} (" in svg
