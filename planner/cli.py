@@ -15,6 +15,7 @@ from collections import Counter
 from pathlib import Path
 from typing import Callable, Sequence
 
+from planner import __version__
 from planner import argtypes as t
 from planner.errors import PlannerError
 
@@ -263,8 +264,6 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="planner",
         description="A PDDL-driven genetic planner: ground, validate, explain and solve.")
-    from planner import __version__
-
     parser.add_argument("--version", action="version", version=f"planner {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 

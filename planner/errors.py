@@ -102,6 +102,11 @@ class InputFileError(PlannerError):
     """A file that cannot be read (missing, a directory, not text)."""
 
 
+class OptionError(PlannerError):
+    """A command-line option that cannot work: an unknown planner name, a
+    selection that selects nothing, a population too large for the memory."""
+
+
 class OutputFileError(PlannerError):
     """An output file that cannot be written (no such folder, no permission)."""
 

@@ -14,7 +14,7 @@ import argparse
 import sys
 
 from planner import argtypes as t
-from planner.errors import PlannerError
+from planner.errors import OptionError
 
 EXIT_OK, EXIT_NEGATIVE = 0, 1
 
@@ -32,11 +32,11 @@ def _planners(args: argparse.Namespace) -> list[str]:
     names = parse_planners(args.planners)
     unknown = [n for n in names if n not in KNOWN_PLANNERS and ":" not in n]
     if unknown:
-        raise PlannerError(f"--planners: unknown planner {', '.join(map(repr, unknown))}",
+        raise OptionError(f"--planners: unknown planner {', '.join(map(repr, unknown))}",
                            hint=f"known planners: {', '.join(KNOWN_PLANNERS)} "
                                 "(or module:function)")
     if not names:
-        raise PlannerError("--planners: no planner named")
+        raise OptionError("--planners: no planner named")
     return names
 
 
@@ -65,7 +65,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
     instances = bm.find_instances(args.dir, numbers)
     if not instances:
         held = sorted({i.number for i in bm.find_instances(args.dir)})
-        raise PlannerError(
+        raise OptionError(
             f"no instance of {args.dir!r} is selected"
             + (f" by --instances {args.instances}" if numbers else ""),
             hint=f"the folder holds instances {held[0]}-{held[-1]}" if held else

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from planner import argtypes as t
-from planner.errors import PlannerError
+from planner.errors import OptionError, PlannerError
 from planner.fileio import write_text_atomic
 
 EXIT_OK, EXIT_INTERRUPTED = 0, 130
@@ -65,7 +65,7 @@ def _experiment(args: argparse.Namespace):
     runs = args.runs or r.RUNS
     if args.kind == "population":
         if args.values and min(args.values) < 2:
-            raise PlannerError(f"--values: population {min(args.values)} is too small: "
+            raise OptionError(f"--values: population {min(args.values)} is too small: "
                                "a population needs at least 2 individuals")
         return r.population_experiment(runs=runs, seed=args.seed,
                                        populations=args.values or r.POPULATIONS,

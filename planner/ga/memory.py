@@ -27,7 +27,7 @@ populations 20 000 and 100 000, 68 MB and 341 MB estimated for 63 MB and
 
 from __future__ import annotations
 
-from planner.errors import PlannerError
+from planner.errors import OptionError
 from planner.grounding.task import GroundTask
 from planner.ga.config import GAConfig
 
@@ -90,7 +90,7 @@ def _size(n: float) -> str:
 
 
 def check_memory(task: GroundTask, config: GAConfig, available: int | None = None) -> int:
-    """The estimate for ``config`` on ``task``; :class:`PlannerError` when it
+    """The estimate for ``config`` on ``task``; :class:`OptionError` when it
     exceeds the memory available (``available`` bytes, default
     :func:`available_bytes`)."""
     width, agents = initial_width(task, config)
@@ -99,7 +99,7 @@ def check_memory(task: GroundTask, config: GAConfig, available: int | None = Non
     if have is not None and need > have:
         fits = config.population * have // need
         fits = max(2, int(float(f"{fits:.2g}")))   # two significant digits
-        raise PlannerError(
+        raise OptionError(
             f"population {config.population} needs at least {_size(need)} of memory "
             f"({width} genes a chromosome, {task.num_facts} facts), but {_size(have)} "
             "is available",
