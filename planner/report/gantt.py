@@ -270,17 +270,20 @@ def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None
 def color_slots(names: Sequence[str], size: int = PALETTE_SIZE) -> dict[str, int]:
     """A palette slot for each action name, the same in every chart of a domain.
 
-    A name's slot is a stable hash of it (CRC-32, not Python's salted
-    ``hash``) modulo ``size``; when two names of ``names`` (the domain's
-    schemas, so the set is the same for every plan) meet in one slot, the
-    later in alphabetical order takes the next free one.
+    tab20 holds ten hues, each dark (even slot) and light (the next slot).
+    A name's hue is a stable hash of it (CRC-32, not Python's salted
+    ``hash``); ``names`` (the domain's schemas, the same set for every plan)
+    are served in alphabetical order, each the dark shade of the first free
+    hue from its own, and the light shades only once every dark one is
+    taken, so up to ten names never share a hue.
     """
+    hues = size // 2
     out: dict[str, int] = {}
     taken: set[int] = set()
     for name in sorted(set(names)):
-        slot = zlib.crc32(name.encode("utf-8")) % size
-        while slot in taken and len(taken) < size:
-            slot = (slot + 1) % size
+        h = zlib.crc32(name.encode("utf-8"))
+        order = [2 * ((h + i) % hues) + shade for shade in (0, 1) for i in range(hues)]
+        slot = next((k for k in order if k not in taken), order[0])
         out[name] = slot
         taken.add(slot)
     return out
