@@ -28,8 +28,9 @@ populations 20 000 and 100 000, 68 MB and 341 MB estimated for 63 MB and
 from __future__ import annotations
 
 from planner.errors import OptionError
-from planner.grounding.task import GroundTask
 from planner.ga.config import GAConfig
+from planner.ga.kernel import N_COUNTS
+from planner.grounding.task import GroundTask
 
 #: int32[P, W] gene arrays alive at once at a generation's peak
 GENE_COPIES = 10
@@ -37,13 +38,11 @@ GENE_COPIES = 10
 FITNESS_COPIES = 3
 #: float64 temporaries per individual in selection and eq. 5
 SCRATCH_FLOATS = 16
-#: int32 counts per individual (:data:`planner.ga.kernel.N_COUNTS`)
-_COUNTS = 10
 
 
 def fitness_row_bytes(facts: int, agents: int) -> int:
     """Bytes of one individual's row of a :class:`~planner.ga.fitness.Fitness`."""
-    return 5 * 8 + 1 + 4 * _COUNTS + 4 * 4 + 2 * facts + 8 * agents
+    return 5 * 8 + 1 + 4 * N_COUNTS + 4 * 4 + 2 * facts + 8 * agents
 
 
 def estimate_bytes(population: int, width: int, facts: int, agents: int) -> int:
