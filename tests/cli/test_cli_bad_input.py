@@ -124,5 +124,10 @@ def test_a_task_without_actions_is_answered_without_a_search(tmp_path: Path):
     assert "solved: 0 actions" in proc.stdout and out.read_text() == ""
     proc = planner("solve", str(domain), str(never))
     assert proc.returncode == 1 and "Traceback" not in proc.stderr, proc.stderr
-    assert "no valid plan found" in proc.stdout
-    assert "the task grounds to no action" in proc.stdout and "(q)" in proc.stdout
+    assert "unsolvable: the goal atom (q) is unreachable" in proc.stdout
+    # the Python API answers without a search too, and says why
+    from planner import api
+
+    outcome = api.solve(api.load(domain, never))
+    assert not outcome.solved and outcome.evolution.generations == 0
+    assert "the task grounds to no action" in outcome.validation.message
