@@ -61,10 +61,10 @@ def _run(args: tuple[int, int, int, str, dict]) -> dict:
     config = GAConfig(population=population, generations=generations, **changes)
     out = api.solve(loaded, config, seed=seed)
     ev = out.evolution
-    ok_val = _val(Path(problem), format_plan(ev.plan)) if out.solved else False
-    return dict(seed=seed, feasible=out.solved, val=ok_val, plan=format_plan(ev.plan),
+    ok_val = _val(Path(problem), format_plan(out.scheduled)) if out.solved else False
+    return dict(seed=seed, feasible=out.solved, val=ok_val, plan=format_plan(out.scheduled),
                 makespan=out.validation.makespan if out.solved else None,
-                steps=len(ev.plan.steps), seconds=ev.seconds, generations=ev.generations)
+                steps=len(out.scheduled.steps), seconds=ev.seconds, generations=ev.generations)
 
 
 def main() -> None:

@@ -21,6 +21,7 @@ from planner.pddl import load as load_model
 from planner.pddl.model import Domain, Problem
 from planner.plans.plan import Plan
 from planner.plans.planfile import read_plan
+from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult, validate
 
 if TYPE_CHECKING:
@@ -62,15 +63,17 @@ def validate_files(domain_path: str | Path, problem_path: str | Path, plan_path:
 class SolveOutcome:
     """The genetic planner's answer, after the project's validator checked it.
 
-    ``plan`` is set only when the validator accepted it: a plan that fails
-    validation is never returned as a solution.  ``validation`` is the
-    verdict on the best individual's scheduled plan either way, so that a
-    failure can be explained.
+    ``scheduled`` is the best individual's applied steps as a plan (temporal
+    for a durative task, :func:`planner.plans.schedule.schedule`);
+    ``validation`` is the verdict on it, so that a failure can be explained.
+    ``plan`` is ``scheduled`` only when the validator accepted it: a plan
+    that fails validation is never returned as a solution.
     """
 
     evolution: "EvolutionResult"
     validation: ValidationResult
     seed: int
+    scheduled: Plan
 
     @property
     def solved(self) -> bool:
@@ -78,12 +81,13 @@ class SolveOutcome:
 
     @property
     def plan(self) -> Plan | None:
-        return self.evolution.plan if self.validation.valid else None
+        return self.scheduled if self.validation.valid else None
 
 
 def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
           callback=None, should_stop=None) -> SolveOutcome:
-    """Run the genetic planner on a loaded task and validate its best plan.
+    """Run the genetic planner on a loaded task, schedule its best individual
+    and validate the plan.
 
     The same ``seed`` (with the same config) gives the same plan.
     """
@@ -94,5 +98,6 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     config = config if config is not None else GAConfig()
     result = evolve(loaded.task, config, rng=np.random.default_rng(seed), callback=callback,
                     should_stop=should_stop)
-    verdict = loaded.validate(result.plan)  # VAL's default tolerance, as VAL would check it
-    return SolveOutcome(result, verdict, seed)
+    plan = schedule(result.task, result.actions, result.step_agents, epsilon=config.epsilon)
+    verdict = loaded.validate(plan)  # VAL's default tolerance, as VAL would check it
+    return SolveOutcome(result, verdict, seed, plan)

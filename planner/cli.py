@@ -153,9 +153,9 @@ def _faults(outcome) -> list[str]:
 
 
 def _solve_json(outcome, loaded) -> dict:
-    ev, task = outcome.evolution, loaded.task
+    ev, task, plan = outcome.evolution, loaded.task, outcome.scheduled
     steps = [{"agent": s.agent, "action": s.label, "start": s.start,
-              "duration": s.duration} for s in ev.plan.steps] if outcome.solved else []
+              "duration": s.duration} for s in plan.steps] if outcome.solved else []
     return {
         "status": "solved" if outcome.solved else "unsolved",
         "valid": outcome.solved,
@@ -163,8 +163,8 @@ def _solve_json(outcome, loaded) -> dict:
         "energy": ev.energy,
         "cost": ev.cost,
         "metric": outcome.validation.metric if outcome.solved else None,
-        "actions": len(ev.plan.steps),
-        "agents_used": len({s.agent for s in ev.plan.steps if s.agent is not None}),
+        "actions": len(plan.steps),
+        "agents_used": len({s.agent for s in plan.steps if s.agent is not None}),
         "generations": ev.generations,
         "evaluations": ev.evaluations,
         "seconds": round(ev.seconds, 3),
@@ -191,17 +191,17 @@ def cmd_solve(args: argparse.Namespace) -> int:
         progress.close()
     ev = outcome.evolution
     if outcome.solved and args.output:
-        write_plan(ev.plan, args.output)
+        write_plan(outcome.scheduled, args.output)
     if outcome.solved and args.gantt:
         from planner.report import gantt
 
-        gantt(loaded.task, ev.plan, args.gantt, energy_fluent=config.energy_fluent,
+        gantt(loaded.task, outcome.scheduled, args.gantt, energy_fluent=config.energy_fluent,
               agent_type=config.agent_type, title=f"{loaded.task.problem_name}: genetic planner")
     if args.json:
         _print_json(_solve_json(outcome, loaded))
     else:
         summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
-                   f"{len(ev.plan.steps)} actions, "
+                   f"{len(outcome.scheduled.steps)} actions, "
                    f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
                    f"{ev.generations} generations ({ev.stop_reason}), {ev.seconds:.2f} s, "
                    f"seed {outcome.seed}")
@@ -212,7 +212,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
                 print(summary + f"; plan written to {args.output}")
             else:
                 print(summary)
-                print(format_plan(ev.plan), end="")
+                print(format_plan(outcome.scheduled), end="")
         else:
             print(summary)
             for line in _faults(outcome):

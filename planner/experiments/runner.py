@@ -243,7 +243,7 @@ def execute(job: Job, spec: RunSpec) -> RunResult:
         cost=float(ev.cost), feasible=bool(ev.feasible), valid=bool(outcome.solved),
         makespan=float(outcome.validation.makespan) if outcome.solved else math.nan,
         energy=float(ev.energy), seconds=seconds, generations_run=int(ev.generations),
-        actions=len(ev.plan.steps), stop_reason=str(ev.stop_reason),
+        actions=len(outcome.scheduled.steps), stop_reason=str(ev.stop_reason),
         best=_rounded(s.best_cost for s in ev.history),
         best_so_far=_rounded(s.best_so_far for s in ev.history),
         mean=_rounded(s.mean_cost for s in ev.history))

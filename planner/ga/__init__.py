@@ -3,7 +3,7 @@
 >>> import numpy as np
 >>> from planner.ga import GAConfig, evolve
 >>> result = evolve(task, GAConfig(population=100), rng=np.random.default_rng(0))  # doctest: +SKIP
->>> result.feasible, result.plan                                                  # doctest: +SKIP
+>>> result.feasible, result.actions                                               # doctest: +SKIP
 
 Modules: :mod:`~planner.ga.encoding` (agents, tasks, genes),
 :mod:`~planner.ga.compiled` (padded arrays), :mod:`~planner.ga.kernel`

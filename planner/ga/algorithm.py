@@ -21,14 +21,16 @@
     best <- the best feasible individual seen (else the cheapest), polished
     (with `polish`; not when interrupted: the best with `final_kicks` kicks
     of `final_width` climbs, up to `polish_starts` - 1 other distinct
-    feasible individuals with 3 x 3, the cheapest result kept), then
-    scheduled
+    feasible individuals with 3 x 3, the cheapest result kept)
 
-Polishing only accepts feasible neighbours of lower cost, so it never turns
-a valid plan into an invalid one; the scheduled plan is validated before it
-is reported anyway.  The best feasible individual is tracked apart from the
-cheapest: a run stopped by ``should_stop`` or Ctrl-C returns the best valid
-plan found so far whenever one was found.
+The result is the best chromosome, its applied actions and its fitness;
+:func:`planner.api.solve` schedules and validates them (the plans layer
+sits above this one).  Polishing only accepts feasible neighbours of lower
+cost, so it never turns a valid plan into an invalid one; the scheduled
+plan is validated before it is reported anyway.  The best feasible
+individual is tracked apart from the cheapest: a run stopped by
+``should_stop`` or Ctrl-C returns the best valid plan found so far whenever
+one was found.
 
 Stopping criteria: the number of generations (the paper's), a target cost,
 no improvement for ``patience`` generations, a time limit, the first
@@ -52,8 +54,6 @@ from planner.ga.init import init_random
 from planner.ga.local import polish
 from planner.ga.simulate import simulate
 from planner.grounding.task import GroundTask
-from planner.plans.plan import Plan
-from planner.plans.schedule import parallel_layers, schedule
 
 log = logging.getLogger(__name__)
 
@@ -87,13 +87,16 @@ class EvolutionResult:
     Attributes
     ----------
     chromosome: int32[L], the best individual (trailing inactive genes cut).
+    task: the grounded task its action indices refer to (the task given to
+        :func:`evolve`, with conditional effects split into variants).
     actions: grounded action indices of its applied steps, in gene order
-        (the compressed sequential plan); agents: the agent index of each.
-    plan: the scheduled plan (temporal for durative tasks, see
-        :func:`planner.plans.schedule.schedule`).
+        (the compressed sequential plan); agents: the agent index of each;
+        step_agents: the agent name of each (None when the agents are
+        implicit), what a scheduled plan step records.
     cost: its fitness (eq. 5); penalty: its hard penalties; award: awards.
     feasible: all penalties 0, i.e. the decoded plan is valid.
-    makespan: its scheduled makespan (unit layers for instantaneous tasks);
+    makespan: the fitness's makespan of the compressed plan (the ordered
+        rule; the scheduled plan's may be shorter);
     energy: eq. 3; counts: the fitness counts by name.
     objective: the resolved objective.  agent_names: the encoding's agents.
     history: one :class:`GenerationStats` per generation (0 = initial).
@@ -102,9 +105,10 @@ class EvolutionResult:
     """
 
     chromosome: np.ndarray
+    task: GroundTask
     actions: tuple[int, ...]
     agents: tuple[int, ...]
-    plan: Plan
+    step_agents: tuple[str | None, ...]
     cost: float
     penalty: float
     award: float
@@ -244,8 +248,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
 
     Returns
     -------
-    EvolutionResult; its plan is the best individual's applied steps,
-    scheduled.  Check ``feasible`` (and validate the plan) before use.
+    EvolutionResult: the best individual, its applied steps and fitness.
+    :func:`planner.api.solve` schedules and validates them; check
+    ``feasible`` before using the steps on their own.
 
     Raises
     ------
@@ -447,12 +452,7 @@ def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness
     active = np.nonzero(row > 0)[0]
     chrom = row[:int(active[-1]) + 1].copy() if len(active) else row[:0].copy()
     sim = simulate(task, enc, chrom)
-    names = [None if enc.implicit_agent else enc.agents[a] for a in sim.agents]
-    plan = schedule(task, sim.actions, names, epsilon=model.config.epsilon)
-    if task.durative:
-        makespan = max([s.start + (s.duration or 0.0) for s in plan.steps], default=0.0)
-    else:
-        makespan = float(parallel_layers(task, sim.actions))
+    names = tuple(None if enc.implicit_agent else enc.agents[a] for a in sim.agents)
     cfg = model.config
     feasible = bool(fit.feasible[0])
     award = cfg.award_feasible * feasible + cfg.award_agent * float(fit.counts[0, 9])
@@ -460,8 +460,8 @@ def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness
     log.info("GA stopped (%s) after %d generations: cost %.3f, feasible %s", stop, gen,
              float(fit.cost[0]), feasible)
     return EvolutionResult(
-        chromosome=chrom, actions=sim.actions, agents=sim.agents, plan=plan,
+        chromosome=chrom, task=task, actions=sim.actions, agents=sim.agents, step_agents=names,
         cost=float(fit.cost[0]), penalty=float(fit.penalty[0]), award=award, feasible=feasible,
-        makespan=makespan, energy=float(fit.energy[0]), counts=counts, objective=model.objective,
-        agent_names=enc.agents, history=tuple(history), generations=gen, evaluations=evals,
+        makespan=float(fit.makespan[0]), energy=float(fit.energy[0]), counts=counts,
+        objective=model.objective, agent_names=enc.agents, history=tuple(history), generations=gen, evaluations=evals,
         seconds=time.perf_counter() - t0, stop_reason=stop)

@@ -26,7 +26,7 @@ Layout (``A`` actions, ``F`` facts, ``N`` fluents)
 - Scheduling: ``reads, writes: int32[A, k]`` over the joint index space
   facts ``0..F-1`` then fluents ``F..F+N-1``.  Two actions interfere when one
   writes what the other reads or writes, except through the commuting
-  fluents ``soft: bool[F + N]`` (see :mod:`planner.plans.schedule`).
+  fluents ``soft: bool[F + N]`` (see :mod:`planner.grounding.interference`).
 - Goal as a DNF: ``goal_pos, goal_neg: int32[G, k]`` and numeric goal
   conditions ``goal_nidx/goal_ncoef/goal_nconst/goal_nop/goal_nn``.
 - ``energy_coef: float64[N]``: the per-action energy is the change of
@@ -45,9 +45,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.errors import GroundingError
+from planner.grounding.interference import commuting_fluents, reads_writes, sequential_duration
 from planner.grounding.task import (DURATION, TOTAL_TIME, Condition, GroundAction,
                                     GroundTask, LinearExpr)
-from planner.plans.schedule import commuting_fluents, reads_writes
 
 #: comparator codes of numeric conditions
 OPS = {">=": 0, ">": 1, "<=": 2, "<": 3, "=": 4}
@@ -94,7 +94,7 @@ class CompiledTask:
     goal_facts: np.ndarray  # bool[F]: facts named positively by some goal alternative
     energy_coef: np.ndarray
     energy_is_duration: bool
-    soft: np.ndarray = None  # bool[F + N]: commuting fluents (schedule.commuting_fluents)
+    soft: np.ndarray = None  # bool[F + N]: commuting fluents (interference.commuting_fluents)
 
     def __post_init__(self) -> None:
         if self.soft is None:
@@ -119,19 +119,6 @@ def _lin_terms(expr: LinearExpr, n: int, where: str) -> tuple[list[int], list[fl
         idx.append(n if i == DURATION else int(i))
         coef.append(float(c))
     return idx, coef
-
-
-def _duration_expr(action: GroundAction, durative_task: bool = False) -> LinearExpr:
-    """The duration the compressed plan uses; an instantaneous action lasts
-    1 (a unit layer) in an instantaneous task and 0 in a durative one."""
-    if not action.durative:
-        return LinearExpr(const=0.0 if durative_task else 1.0)
-    cons = action.duration
-    for op in ("=", ">=", "<="):
-        for c in cons:
-            if c.op == op:
-                return c.value
-    return LinearExpr(const=1.0)
 
 
 def _conditions(a: GroundAction) -> tuple[Condition, Condition, Condition]:
@@ -231,7 +218,7 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         neff_lists.append(per_eff)
         fl.append(fl_a)
         fo.append(fo_a)
-        d = _duration_expr(a, bool(task.durative))
+        d = sequential_duration(a, bool(task.durative))
         durs.append((*_lin_terms(d, N, "a duration"), d.const))
         r, w = reads_writes(task, a)
         reads.append(np.array(sorted(r), dtype=np.int32))

@@ -16,7 +16,7 @@ Every applied step is also scheduled: it starts at the latest end of the
 earlier applied steps it interferes with (one writes a fact or fluent the
 other reads or writes), plus ``eps``; steps that share only commuting
 fluents (an AUV's battery) overlap, their ends in sequence order — the
-ordered rule of :mod:`planner.plans.schedule` (whose final schedule may be
+ordered rule of the scheduler of the plans layer (whose final schedule may be
 tighter still, after checking with the validator).
 """
 
@@ -174,8 +174,8 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
     task gene (position -1 if none); final_facts: bool[P, F]; fail_facts:
     bool[P, F], the state before that failing step (the final state if none).
     soft: bool[F + N], the commuting fluents of
-    :func:`planner.plans.schedule.commuting_fluents` (the ordered rule of
-    that module: steps sharing only those need not wait for each other, but
+    :func:`planner.grounding.interference.commuting_fluents` (the ordered rule of
+    the scheduler: steps sharing only those need not wait for each other, but
     their ends keep sequence order and their events stay ``eps`` apart).
     """
     F = init.shape[0]

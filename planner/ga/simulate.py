@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.ga.compiled import _duration_expr
 from planner.ga.encoding import Encoding, decode
 from planner.grounding import semantics as sem
+from planner.grounding.interference import sequential_duration
 from planner.grounding.task import GroundTask
 
 
@@ -54,7 +54,7 @@ def simulate(task: GroundTask, enc: Encoding, chromosome: np.ndarray) -> Simulat
             unbound += 1
             continue
         a = task.actions[step.action]
-        d = sem.evaluate(_duration_expr(a, bool(task.durative)), state.values)
+        d = sem.evaluate(sequential_duration(a, bool(task.durative)), state.values)
         n0 = sem.unsatisfied(a.start, state, d).count()
         if n0:
             pre += n0

@@ -142,13 +142,15 @@ def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None
 
 
 def to_json(result: ValidationResult) -> dict[str, Any]:
-    """The verdict as a JSON-ready dict (for ``--json`` output)."""
+    """The verdict as a JSON-ready dict (for ``--json`` output): ``step`` is
+    the failing step counted from 1, as in the message; ``makespan`` is None
+    for an invalid plan (a plan that does not run has none)."""
     return {
         "valid": result.valid,
         "reason": result.reason.name,
-        "step": result.step,
+        "step": None if result.step is None else result.step + 1,
         "time": result.time,
         "message": result.message,
         "metric": result.metric,
-        "makespan": result.makespan,
+        "makespan": result.makespan if result.valid else None,
     }

@@ -15,28 +15,14 @@ states, for each step, as the sequence executed one step after the other
 that sequence is.
 
 Commuting fluents (task parallelism on a shared resource level)
-    Under PDDL 2.1 (and VAL) two ``increase``/``decrease`` effects on one
-    fluent commute, and a condition on a fluent conflicts with a change of it
-    only when both fall in the same happening.  So the rule above is too
-    strict for a fluent like an AUV's ``(battery ?a)``, which every task of
-    the vehicle decreases at its end and checks at start and end: read
-    literally, no two tasks of one vehicle could overlap.  A fluent ``f`` is
-    *commuting* (:func:`commuting_fluents`) when, over the whole task,
-
-    - every effect on ``f`` is an at-end ``increase``/``decrease`` of a
-      non-negative amount (a constant or ``c * ?duration``, ``c >= 0``), all
-      moving ``f`` the same way (all down, say);
-    - no effect value and no duration reads ``f``;
-    - every numeric condition that mentions ``f`` only mentions commuting
-      fluents, each on the side where moving it the other way (up, say)
-      can only help (``battery - need >= 0`` with battery going down).
-
-    Steps that touch a commuting fluent ``f`` (and interfere in nothing
-    else) need not wait for one another.  Instead step ``j``'s end comes at
-    least ``epsilon`` after the end of every earlier step touching ``f``
-    (the changes of ``f`` happen in sequence order), and no event of ``j``
-    falls within ``epsilon`` of an event of such a step (no mutex).  Then at
-    ``j``'s start and over its interval the changes of ``f`` already
+    Steps that touch a commuting fluent ``f``
+    (:func:`planner.grounding.interference.commuting_fluents`; an AUV's
+    battery, decreased by every task of the vehicle) and interfere in
+    nothing else need not wait for one another.  Instead step ``j``'s end
+    comes at least ``epsilon`` after the end of every earlier step touching
+    ``f`` (the changes of ``f`` happen in sequence order), and no event of
+    ``j`` falls within ``epsilon`` of an event of such a step (no mutex).
+    Then at ``j``'s start and over its interval the changes of ``f`` already
     applied are a subset of those the sequence applied before ``j`` (so
     every favourable-side condition still holds), and at ``j``'s end they
     are exactly those (so its end condition sees the sequence's value).  As
@@ -46,7 +32,11 @@ Commuting fluents (task parallelism on a shared resource level)
 
 Durations come from the duration constraints evaluated in that sequential
 state at the step's start: the ``=`` value, else the first lower bound
-(``>=``), else the first upper bound (``<=``), at least ``epsilon``.  Start
+(``>=``), else the first upper bound (``<=``)
+(:func:`planner.grounding.interference.duration_expr`); ``epsilon`` when
+there is none or its value is undefined or negative.  A duration the domain
+sets to 0 stays 0 (VAL accepts ``[0.000]``; the step's start and end are one
+happening, and interfering steps are still separated by ``epsilon``).  Start
 times are rounded *up* to a multiple of 0.001 and durations to 0.001, the
 precision of plan files, so the written plan keeps the separations.
 
@@ -62,122 +52,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.grounding import semantics as sem
-from planner.grounding.task import DURATION, GroundAction, GroundTask, LinearExpr
+from planner.grounding.interference import commuting_fluents, duration_expr, reads_writes
+from planner.grounding.task import GroundTask
 from planner.plans.plan import Plan, PlanStep
 
 _Q = 1000  # plan-file precision: 3 decimals
-
-
-def _duration_expr(a: GroundAction) -> LinearExpr | None:
-    for op in ("=", ">=", "<="):
-        for c in a.duration:
-            if c.op == op:
-                return c.value
-    return None
-
-
-def reads_writes(task: GroundTask, a: GroundAction) -> tuple[set[int], set[int]]:
-    """The facts (``i``) and fluents (``F + i``) an action reads and writes."""
-    F = task.num_facts
-    r: set[int] = set()
-    w: set[int] = set()
-    for c in (a.start, a.overall, a.end):
-        r.update(c.pos.tolist())
-        r.update(c.neg.tolist())
-        for nc in c.numeric:
-            r.update(F + i for i in nc.expr.index.tolist() if i >= 0)
-    for e in (a.start_effect, a.end_effect):
-        parts = [e] + [ce.effect for ce in e.conditional]
-        for ce in e.conditional:
-            for c in ce.condition:
-                r.update(c.pos.tolist())
-                r.update(c.neg.tolist())
-                for nc in c.numeric:
-                    r.update(F + i for i in nc.expr.index.tolist() if i >= 0)
-        for p in parts:
-            w.update(p.add.tolist())
-            w.update(p.delete.tolist())
-            for ne in p.numeric:
-                w.add(F + ne.fluent)
-                r.update(F + i for i in ne.value.index.tolist() if i >= 0)
-    for c in a.duration:
-        r.update(F + i for i in c.value.index.tolist() if i >= 0)
-    return r, w
-
-
-def _amount_sign(value: LinearExpr) -> int:
-    """+1 if ``value`` is >= 0 whatever the duration, -1 if <= 0, else 0."""
-    idx, coef = value.index.tolist(), value.coef.tolist()
-    if any(i != DURATION for i in idx):
-        return 0
-    terms = [value.const] + coef
-    if all(t >= 0 for t in terms):
-        return 1
-    if all(t <= 0 for t in terms):
-        return -1
-    return 0
-
-
-def commuting_fluents(task: GroundTask) -> frozenset[int]:
-    """The fluents (indices ``0..N-1``) whose changes commute with the
-    conditions on them (see the module docstring); empty for instantaneous
-    tasks."""
-    if not task.durative or task.num_fluents == 0:
-        return frozenset()
-    N = task.num_fluents
-    direction = [0] * N          # +1 only up, -1 only down, 0 untouched
-    bad = [False] * N
-    conds = []
-    for a in task.actions:
-        if not a.durative:
-            for ne in a.start_effect.numeric:
-                bad[ne.fluent] = True
-        for e, at_end in ((a.start_effect, False), (a.end_effect, True)):
-            for ce in e.conditional:
-                for ne in ce.effect.numeric:
-                    bad[ne.fluent] = True
-                for c in ce.condition:
-                    for nc in c.numeric:
-                        for i in nc.expr.index.tolist():
-                            if i >= 0:
-                                bad[i] = True
-            for ne in e.numeric:
-                for i in ne.value.index.tolist():
-                    if i >= 0:
-                        bad[i] = True
-                s = _amount_sign(ne.value)
-                d = s if ne.op == "increase" else -s if ne.op == "decrease" else 0
-                if not at_end or d == 0 or (direction[ne.fluent] not in (0, d)):
-                    bad[ne.fluent] = True
-                else:
-                    direction[ne.fluent] = d
-        for c in a.duration:
-            for i in c.value.index.tolist():
-                if i >= 0:
-                    bad[i] = True
-        for c in (a.start, a.overall, a.end):
-            conds.extend(c.numeric)
-    changed = True
-    while changed:
-        changed = False
-        for nc in conds:
-            terms = [(i, k) for i, k in zip(nc.expr.index.tolist(), nc.expr.coef.tolist())
-                     if i >= 0]
-            if not any(not bad[i] for i, _ in terms):
-                continue
-            ok = nc.op != "=" and all(not bad[i] for i, _ in terms)
-            if ok:
-                for i, k in terms:
-                    # moving i against its direction (fewer changes applied) must help
-                    up_helps = k >= 0 if nc.op in (">=", ">") else k <= 0
-                    if direction[i] != 0 and up_helps != (direction[i] < 0):
-                        ok = False
-            if not ok:
-                for i, _ in terms:
-                    if not bad[i]:
-                        bad[i] = True
-                        changed = True
-    return frozenset(i for i in range(N) if not bad[i] and direction[i] != 0)
 
 
 @dataclass(frozen=True)
@@ -238,9 +117,9 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
         if unit:
             d = 1.0
         else:
-            expr = _duration_expr(a) if a.durative else None
-            d = sem.evaluate(expr, state.values) if expr is not None else 0.0
-            if not math.isfinite(d) or d < epsilon:
+            expr = duration_expr(a) if a.durative else None
+            d = sem.evaluate(expr, state.values) if expr is not None else math.nan
+            if not math.isfinite(d) or d < 0:
                 d = epsilon if a.durative else 0.0
             d = round(d * _Q) / _Q if a.durative else d
         r, w = reads_writes(task, a)

@@ -10,19 +10,23 @@ Sequential plans
     Steps run in order; a step applies when one of its variants (see
     :mod:`planner.grounding.task`) holds its condition in the current state.
 
-Temporal plans (PDDL 2.1, as VAL implements it)
+Temporal plans (PDDL 2.1, as VAL implements it), in phases
     A durative step started at ``t`` with duration ``d`` gives a *start*
     event at ``t`` and an *end* event at ``t + d``; an instantaneous step an
     *instant* event at its time (its ``[d]``, if any, is ignored, as VAL
     does).  Events are grouped into *happenings*, processed in time order::
 
-        for each happening H (events sorted by time):
-            check every event's condition in the state before H
+        happenings: group the events (sorted by time)           _happenings
+        for each happening H:
+            conditions: every event's condition in the state before H
             (at-start / instant conditions and the duration constraints of
-            starts, at-end conditions of ends)
-            fail with MUTEX if two events of H interfere
-            apply every effect of H (they commute, since none interferes)
-            check the over-all condition of every action running across H
+            starts, at-end conditions of ends)                  _conditions
+            mutual exclusion: fail with MUTEX if two events of H
+            interfere (planner.grounding.interference)          _mutex
+            effects: apply every effect of H (they commute, since none
+            interferes)                                         _effects
+            invariants: the over-all condition of every action running
+            across H                                            _invariants
 
     Over-all conditions hold on the open interval: in the state after the
     start happening and after every happening strictly inside, not at the
@@ -70,11 +74,12 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from enum import Enum
-from typing import Literal
 
 import numpy as np
 
 from planner.grounding import semantics
+from planner.grounding.interference import (Interference, Part, condition_of, effect_of,
+                                            interference, touch)
 from planner.grounding.semantics import State
 from planner.grounding.task import (DURATION, Condition, Effect, GroundAction,
                                     GroundTask, LinearExpr, NumericCondition)
@@ -93,9 +98,6 @@ class FailureReason(Enum):
     MUTEX = "mutex"                          # interfering events in one happening
     DURATION = "duration"                    # duration constraint violated
     NUMERIC = "numeric"                      # undefined fluent, division by zero
-
-
-Part = Literal["instant", "start", "end", "overall"]
 
 
 @dataclass(frozen=True)
@@ -203,6 +205,13 @@ def _fmt_time(t: float) -> str:
     return f"{t:.3f}"
 
 
+def _step(k: int, label: str, time: float | None = None, *, first: bool = True) -> str:
+    """How every message names plan step ``k`` (0-based): 'Step 3, (a b)',
+    with ' at time 1.500' when it is timed; 'step ...' inside a sentence."""
+    word = "Step" if first else "step"
+    return f"{word} {k + 1}, {label}" + ("" if time is None else f" at time {_fmt_time(time)}")
+
+
 def _fluents_of(expr: LinearExpr) -> list[int]:
     return [int(i) for i in expr.index.tolist() if i >= 0]
 
@@ -220,18 +229,6 @@ def _describe_numeric(task: GroundTask, cond: NumericCondition, values: np.ndarr
 
 def _names(task: GroundTask, facts: tuple[int, ...]) -> str:
     return ", ".join(task.fact_name(i) for i in facts)
-
-
-def _condition_of(action: GroundAction, part: Part) -> Condition:
-    if part == "end":
-        return action.end
-    if part == "overall":
-        return action.overall
-    return action.start
-
-
-def _effect_of(action: GroundAction, part: Part) -> Effect:
-    return action.end_effect if part == "end" else action.start_effect
 
 
 def _why(task: GroundTask, cond: Condition, state: State, duration: float) -> tuple[
@@ -272,65 +269,20 @@ class _Event:
     duration: float
 
 
-@dataclass(frozen=True)
-class _Touch:
-    """What an event reads and writes, for the interference test."""
-
-    reads: frozenset[int]
-    adds: frozenset[int]
-    dels: frozenset[int]
-    num_reads: frozenset[int]
-    num_writes: dict[int, frozenset[str]]
+_INTERFERENCE = {"adds-tested": "adds {items}, which {other} tests",
+                 "deletes-tested": "deletes {items}, which {other} tests",
+                 "adds-deleted": "adds {items}, which {other} deletes",
+                 "changes-read": "changes {items}, which {other} reads"}
 
 
-def _touch(action: GroundAction, part: Part) -> _Touch:
-    cond = _condition_of(action, part)
-    eff = _effect_of(action, part)
-    reads = set(cond.pos.tolist()) | set(cond.neg.tolist())
-    num_reads = {i for c in cond.numeric for i in _fluents_of(c.expr)}
-    if part == "start":
-        num_reads |= {i for dc in action.duration for i in _fluents_of(dc.value)}
-    adds, dels = set(eff.add.tolist()), set(eff.delete.tolist())
-    writes: dict[int, set[str]] = {}
-    effects = [eff]
-    for ce in eff.conditional:
-        for alt in ce.condition:
-            reads |= set(alt.pos.tolist()) | set(alt.neg.tolist())
-            num_reads |= {i for c in alt.numeric for i in _fluents_of(c.expr)}
-        effects.append(ce.effect)
-    for e in effects:
-        adds |= set(e.add.tolist())
-        dels |= set(e.delete.tolist())
-        for n in e.numeric:
-            writes.setdefault(n.fluent, set()).add(n.op)
-            num_reads |= set(_fluents_of(n.value))
-    return _Touch(frozenset(reads), frozenset(adds), frozenset(dels), frozenset(num_reads),
-                  {k: frozenset(v) for k, v in writes.items()})
-
-
-_ADDITIVE = frozenset({"increase", "decrease"})
-
-
-def _interference(task: GroundTask, a: _Touch, b: _Touch) -> str | None:
-    """Why two events interfere (one of them named 'the first'), or None."""
-    for x, y, first, second in ((a, b, "the first", "the second"), (b, a, "the second", "the first")):
-        both = x.adds & y.reads
-        if both:
-            return f"{first} adds {_names(task, tuple(sorted(both)))}, which {second} tests"
-        both = x.dels & y.reads
-        if both:
-            return f"{first} deletes {_names(task, tuple(sorted(both)))}, which {second} tests"
-        both = x.adds & y.dels
-        if both:
-            return f"{first} adds {_names(task, tuple(sorted(both)))}, which {second} deletes"
-        both = set(x.num_writes) & y.num_reads
-        if both:
-            return (f"{first} changes {', '.join(task.fluent_name(i) for i in sorted(both))}, "
-                    f"which {second} reads")
-    for i in sorted(set(a.num_writes) & set(b.num_writes)):
-        if not (a.num_writes[i] | b.num_writes[i]) <= _ADDITIVE:
-            return f"both change {task.fluent_name(i)} and one of them assigns or scales it"
-    return None
+def _interference_words(task: GroundTask, why: Interference) -> str:
+    """An :class:`Interference` of two events in words ('the first ...')."""
+    if why.kind == "assigns":
+        return f"both change {task.fluent_name(why.items[0])} and one of them assigns or scales it"
+    names = (", ".join(task.fluent_name(i) for i in why.items) if why.kind == "changes-read"
+             else _names(task, why.items))
+    first, other = ("the first", "the second") if why.first == 0 else ("the second", "the first")
+    return f"{first} " + _INTERFERENCE[why.kind].format(items=names, other=other)
 
 
 def _duration_ok(action: GroundAction, d: float, values: np.ndarray, tol: float) -> list[str]:
@@ -355,9 +307,9 @@ def _metric(task: GroundTask, state: State, makespan: float) -> float | None:
     return None if v != v else v
 
 
-def _unknown_message(task: GroundTask, step: PlanStep, index: int, where: str,
+def _unknown_message(task: GroundTask, step: PlanStep, index: int, time: float | None,
                      diagnose: Callable[[str, tuple[str, ...]], str] | None) -> str:
-    base = f"Step {index + 1}{where}, {step.label}, is not an action of this problem"
+    base = f"{_step(index, step.label, time)}, is not an action of this problem"
     if diagnose is not None:
         try:
             why = diagnose(step.name, step.args)
@@ -381,7 +333,7 @@ def _unknown_message(task: GroundTask, step: PlanStep, index: int, where: str,
 
 def _entry(task: GroundTask, ev: _Event, happening: int, action: GroundAction, part: Part,
            state: State, un: semantics.Unsatisfied | None = None) -> TraceEntry:
-    cond = _condition_of(action, part)
+    cond = condition_of(action, part)
     un = un or semantics.unsatisfied(cond, state, ev.duration)
     return TraceEntry(
         happening=happening, step=ev.step, time=ev.time, label=action.label, part=part,
@@ -446,12 +398,10 @@ def validate(task: GroundTask, plan: Plan, *, tolerance: float = 0.01,
     index = task.action_index()
     for k, s in enumerate(plan.steps):
         if (s.name, s.args) not in index:
-            timed = plan.temporal and s.start is not None
-            where = f" (at time {_fmt_time(s.start)})" if timed and s.start is not None else ""
-            return ValidationResult(
-                False, FailureReason.UNKNOWN_ACTION,
-                _unknown_message(task, s, k, where, diagnose),
-                step=k, time=s.start if timed else None)
+            time = s.start if plan.temporal else None
+            return ValidationResult(False, FailureReason.UNKNOWN_ACTION,
+                                    _unknown_message(task, s, k, time, diagnose),
+                                    step=k, time=time)
     if plan.temporal:
         return _validate_temporal(task, plan, index, tolerance)
     return _validate_sequential(task, plan, index)
@@ -483,7 +433,7 @@ def _best_variant(task: GroundTask, variants: list[GroundAction], part: Part, st
                   duration: float) -> tuple[GroundAction, semantics.Unsatisfied, list[str]]:
     best = None
     for v in variants:
-        un, words = _why(task, _condition_of(v, part), state, duration)
+        un, words = _why(task, condition_of(v, part), state, duration)
         if best is None or un.count() < best[1].count():
             best = (v, un, words)
     assert best is not None
@@ -513,7 +463,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
         if any(v.durative for v in variants):
             return ValidationResult(
                 False, FailureReason.PLAN_FORM,
-                f"Step {k + 1}, {s.label}, is a durative action, so this domain needs a temporal plan: "
+                f"{_step(k, s.label)}, is a durative action, so this domain needs a temporal plan: "
                 f"write each step as 'time: {s.label} [duration]'.",
                 step=k, makespan=float(len(plan.steps)), trace=tuple(trace), final_state=state)
         ev = _Event(k, "instant", None, variants, float("nan"))
@@ -525,7 +475,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                 else FailureReason.PRECONDITION
             return ValidationResult(
                 False, reason,
-                f"Step {k + 1}, {s.label}, cannot be applied: its precondition fails because "
+                f"{_step(k, s.label)}, cannot be applied: its precondition fails because "
                 f"{_sentence(words)}.",
                 step=k, makespan=float(len(plan.steps)), trace=tuple(trace), final_state=state)
         after = semantics.apply(chosen.start_effect, state)
@@ -535,7 +485,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
         if fault:
             trace.append(entry)
             return ValidationResult(False, FailureReason.NUMERIC,
-                                    f"Step {k + 1}, {s.label}, fails: {fault}.", step=k,
+                                    f"{_step(k, s.label)}, fails: {fault}.", step=k,
                                     makespan=float(len(plan.steps)), trace=tuple(trace),
                                     final_state=state)
         state = after
@@ -543,23 +493,25 @@ def _validate_sequential(task: GroundTask, plan: Plan,
     return _goal_result(task, state, trace, float(len(plan.steps)), None)
 
 
-def _validate_temporal(task: GroundTask, plan: Plan,
-                       index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
-                       tolerance: float) -> ValidationResult:
+def _happenings(task: GroundTask, plan: Plan,
+                index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
+                tolerance: float) -> tuple[list[list[_Event]], float] | ValidationResult:
+    """The events of the plan grouped into happenings as VAL groups them,
+    and the makespan; a PLAN_FORM failure for a step without its times."""
     events: list[_Event] = []
     makespan = 0.0
     for k, s in enumerate(plan.steps):
         variants = [task.actions[i] for i in index[(s.name, s.args)]]
         if s.start is None:
             return ValidationResult(False, FailureReason.PLAN_FORM,
-                                    f"Step {k + 1}, {s.label}, has no start time in a temporal plan.",
+                                    f"{_step(k, s.label)}, has no start time in a temporal plan.",
                                     step=k)
         if variants[0].durative:
             if s.duration is None:
                 return ValidationResult(
                     False, FailureReason.PLAN_FORM,
-                    f"Step {k + 1}, {s.label} at time {_fmt_time(s.start)}, is a durative action "
-                    f"but the plan gives it no duration: write '{_fmt_time(s.start)}: {s.label} [d]'.",
+                    f"{_step(k, s.label, s.start)}, is a durative action but the plan gives it "
+                    f"no duration: write '{_fmt_time(s.start)}: {s.label} [d]'.",
                     step=k, time=s.start)
             events.append(_Event(k, "start", s.start, variants, s.duration))
             events.append(_Event(k, "end", s.start + s.duration, variants, s.duration))
@@ -567,142 +519,225 @@ def _validate_temporal(task: GroundTask, plan: Plan,
         else:
             events.append(_Event(k, "instant", s.start, variants, float("nan")))
             makespan = max(makespan, s.start)
-    order = sorted(range(len(events)), key=lambda i: (events[i].time, i))
     window = tolerance / 10
     groups: list[list[_Event]] = []
     first_time = -math.inf
-    for i in order:
-        ev = events[i]
+    for ev in sorted(events, key=lambda e: e.time):  # stable: plan order within a time
         assert ev.time is not None
         if groups and ev.time <= first_time + window:  # VAL's test, in doubles
             groups[-1].append(ev)
         else:
             groups.append([ev])
             first_time = ev.time
-    # Per durative step: the variants still alive, and its start/end happenings.
-    alive: dict[int, list[GroundAction]] = {}
-    start_h: dict[int, int] = {}
-    end_h: dict[int, int] = {}
+    return groups, makespan
+
+
+@dataclass
+class _Run:
+    """A temporal validation between its phases: the happenings, the state
+    before the current one, the trace so far, and per durative step the
+    variants still alive and its start/end happenings."""
+
+    task: GroundTask
+    plan: Plan
+    tolerance: float
+    groups: list[list[_Event]]
+    makespan: float
+    state: State
+    trace: list[TraceEntry] = field(default_factory=list)
+    alive: dict[int, list[GroundAction]] = field(default_factory=dict)
+    start_h: dict[int, int] = field(default_factory=dict)
+    end_h: dict[int, int] = field(default_factory=dict)
+
+    def fail(self, reason: FailureReason, msg: str, step: int | None,
+             time: float | None) -> ValidationResult:
+        return ValidationResult(False, reason, msg, step=step, time=time, makespan=self.makespan,
+                                trace=tuple(self.trace), final_state=self.state)
+
+
+def _validate_temporal(task: GroundTask, plan: Plan,
+                       index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
+                       tolerance: float) -> ValidationResult:
+    timed = _happenings(task, plan, index, tolerance)
+    if isinstance(timed, ValidationResult):
+        return timed
+    groups, makespan = timed
+    run = _Run(task, plan, tolerance, groups, makespan, _init_state(task))
     for h, group in enumerate(groups):
         for ev in group:
             if ev.part == "start":
-                start_h[ev.step] = h
+                run.start_h[ev.step] = h
             elif ev.part == "end":
-                end_h[ev.step] = h
-    state = _init_state(task)
-    trace: list[TraceEntry] = []
+                run.end_h[ev.step] = h
+    for h in range(len(groups)):
+        chosen = _conditions(run, h)
+        if isinstance(chosen, ValidationResult):
+            return chosen
+        fault = _mutex(run, h, chosen) or _effects(run, h, chosen) or _invariants(run, h)
+        if fault is not None:
+            return fault
+    return _goal_result(task, run.state, run.trace, makespan, makespan)
 
-    def fail(reason: FailureReason, msg: str, step: int | None, time: float | None) -> ValidationResult:
-        return ValidationResult(False, reason, msg, step=step, time=time, makespan=makespan,
-                                trace=tuple(trace), final_state=state)
 
-    for h, group in enumerate(groups):
-        t = group[0].time
-        assert t is not None
-        chosen: list[tuple[_Event, GroundAction]] = []
-        # 1. every condition in the state before the happening
-        for ev in group:
-            s = plan.steps[ev.step]
-            when = f"at time {_fmt_time(ev.time)}" if ev.time is not None else ""
-            if ev.part == "end":
-                cands = [v for v in alive.get(ev.step, ev.variants)
-                         if semantics.holds(v.end, state, ev.duration)]
+def _conditions(run: _Run, h: int) -> list[tuple[_Event, GroundAction]] | ValidationResult:
+    """Phase 1: every event's condition (and a start's duration) in the
+    state before happening ``h``; the variant each event applies."""
+    task, state = run.task, run.state
+    chosen: list[tuple[_Event, GroundAction]] = []
+    for ev in run.groups[h]:
+        s = run.plan.steps[ev.step]
+        pool = run.alive.get(ev.step, ev.variants) if ev.part == "end" else ev.variants
+        cands = [v for v in pool if semantics.holds(condition_of(v, ev.part), state, ev.duration)]
+        if not cands:
+            v, un, words = _best_variant(task, pool, ev.part, state, ev.duration)
+            run.trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
+            run.trace.append(_entry(task, ev, h, v, ev.part, state, un))
+            if un.numeric and _has_nan(condition_of(v, ev.part), state.values):
+                reason = FailureReason.NUMERIC
+            elif ev.part == "end":
+                reason = FailureReason.END_CONDITION
             else:
-                cands = [v for v in ev.variants if semantics.holds(v.start, state, ev.duration)]
-            if not cands:
-                pool = alive.get(ev.step, ev.variants) if ev.part == "end" else ev.variants
-                v, un, words = _best_variant(task, pool, ev.part, state, ev.duration)
-                trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
-                trace.append(_entry(task, ev, h, v, ev.part, state, un))
-                cond = _condition_of(v, ev.part)
-                if un.numeric and _has_nan(cond, state.values):
-                    reason = FailureReason.NUMERIC
-                elif ev.part == "end":
-                    reason = FailureReason.END_CONDITION
-                else:
-                    reason = FailureReason.PRECONDITION
-                what = {"start": "its at-start condition fails",
-                        "end": "its at-end condition fails",
-                        "instant": "its precondition fails"}[ev.part]
-                verb = "end" if ev.part == "end" else ("start" if ev.part == "start" else "be applied")
-                return fail(reason, f"Step {ev.step + 1}, {s.label}, cannot {verb} {when}: {what} "
-                                    f"because {_sentence(words)}.", ev.step, ev.time)
-            if ev.part == "start":
-                ok = [v for v in cands if not _duration_ok(v, ev.duration, state.values, tolerance)]
-                if not ok:
-                    bad = _duration_ok(cands[0], ev.duration, state.values, tolerance)
-                    trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
-                    trace.append(_entry(task, ev, h, cands[0], "start", state))
-                    return fail(FailureReason.DURATION,
-                                f"Step {ev.step + 1}, {s.label} {when}, has duration "
+                reason = FailureReason.PRECONDITION
+            what = {"start": "cannot start: its at-start condition fails",
+                    "end": "cannot end: its at-end condition fails",
+                    "instant": "cannot be applied: its precondition fails"}[ev.part]
+            return run.fail(reason, f"{_step(ev.step, s.label, ev.time)}, {what} because "
+                                    f"{_sentence(words)}.{_hint(run, h, ev, un)}",
+                            ev.step, ev.time)
+        if ev.part == "start":
+            ok = [v for v in cands if not _duration_ok(v, ev.duration, state.values, run.tolerance)]
+            if not ok:
+                bad = _duration_ok(cands[0], ev.duration, state.values, run.tolerance)
+                run.trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
+                run.trace.append(_entry(task, ev, h, cands[0], "start", state))
+                return run.fail(FailureReason.DURATION,
+                                f"{_step(ev.step, s.label, ev.time)}, has duration "
                                 f"{_fmt_num(ev.duration)}, but its duration must satisfy "
-                                f"{' and '.join(bad)} (within the tolerance {tolerance:g}).",
+                                f"{' and '.join(bad)} (within the tolerance {run.tolerance:g}).",
                                 ev.step, ev.time)
-                cands = ok
-                alive[ev.step] = cands
-            chosen.append((ev, cands[0]))
-        # 2. interference between the events of the happening
-        touches = [_touch(v, ev.part) for ev, v in chosen]
-        for i in range(len(chosen)):
-            for j in range(i + 1, len(chosen)):
-                (ei, vi), (ej, vj) = chosen[i], chosen[j]
-                if ei.step == ej.step:
+            cands = ok
+            run.alive[ev.step] = cands
+        chosen.append((ev, cands[0]))
+    return chosen
+
+
+def _hint(run: _Run, h: int, ev: _Event, un: semantics.Unsatisfied) -> str:
+    """Where VAL users stumble: a fact the failing event needs is made so by
+    another step in the same happening (whose events all see the state
+    before it), or by one less than the tolerance later."""
+    need_true, need_false = set(un.missing), set(un.present)
+    if not (need_true or need_false):
+        return ""
+    assert ev.time is not None
+    for g in range(h, len(run.groups)):
+        group = run.groups[g]
+        if g > h and group[0].time > ev.time + run.tolerance:
+            break
+        for e in group:
+            if e.step == ev.step:
+                continue
+            pool = run.alive.get(e.step, e.variants) if e.part == "end" else e.variants
+            for w in pool:
+                t = touch(w, e.part)
+                made = [f"makes {_names(run.task, tuple(sorted(fs)))} {word}"
+                        for fs, word in ((t.adds & need_true, "true"),
+                                         (t.dels & need_false, "false")) if fs]
+                if not made:
                     continue
-                why = _interference(task, touches[i], touches[j])
-                if why is not None:
-                    trace.append(_entry(task, ei, h, vi, ei.part, state))
-                    trace.append(_entry(task, ej, h, vj, ej.part, state))
-                    gap = abs((ej.time or 0.0) - (ei.time or 0.0))
-                    apart = ("at the same time" if gap == 0 else
-                             f"only {_fmt_num(gap)} apart, which counts as simultaneous "
-                             f"(events within tolerance/10 = {_fmt_num(window)} are one happening)")
-                    return fail(FailureReason.MUTEX,
-                                f"The {_part_word(ei.part)} of step {ei.step + 1}, {vi.label} "
-                                f"(time {_fmt_time(ei.time or 0.0)}), and the {_part_word(ej.part)} "
-                                f"of step {ej.step + 1}, {vj.label} (time {_fmt_time(ej.time or 0.0)}), "
-                                f"happen {apart} and interfere: {why}. Separate them by at least "
-                                f"the tolerance {tolerance:g}.",
-                                ej.step, ej.time)
-        # 3. apply every effect (non-interfering effects commute)
-        before = state
-        entries = []
-        new = before
-        for ev, v in chosen:
-            eff = _effect_of(v, ev.part)
-            one = semantics.apply(eff, before, ev.duration)
-            fault = _numeric_fault(task, eff, before, one, ev.duration)
-            entry = _with_effects(_entry(task, ev, h, v, ev.part, before), eff, before, one,
-                                  ev.duration)
-            if fault:
-                trace.extend(entries)
-                trace.append(entry)
-                return fail(FailureReason.NUMERIC,
-                            f"Step {ev.step + 1}, {plan.steps[ev.step].label}, fails at time "
-                            f"{_fmt_time(ev.time or 0.0)}: {fault}.", ev.step, ev.time)
-            new = semantics.apply(eff, new, ev.duration) if new is not before else one
-            entries.append(entry)
-        state = new
-        after_facts = _true_facts(state)
-        trace.extend(_replace(e, state_after=after_facts) for e in entries)
-        # 4. invariants of the actions running across this happening
-        for k in sorted(alive):
-            if start_h.get(k, -1) <= h < end_h.get(k, -1):
-                s = plan.steps[k]
-                d = s.duration if s.duration is not None else float("nan")
-                keep = [v for v in alive[k] if semantics.holds(v.overall, state, d)]
-                if not keep:
-                    ev = _Event(k, "overall", t, alive[k], d)
-                    v, un, words = _best_variant(task, alive[k], "overall", state, d)
-                    trace.append(_entry(task, ev, h, v, "overall", state, un))
-                    reason = (FailureReason.NUMERIC if un.numeric and _has_nan(v.overall, state.values)
-                              else FailureReason.INVARIANT)
-                    assert s.start is not None
-                    return fail(reason,
-                                f"Step {k + 1}, {s.label}, running from {_fmt_time(s.start)} to "
-                                f"{_fmt_time(s.start + d)}, needs its over-all condition throughout, "
-                                f"but after time {_fmt_time(t)} {_sentence(words)}.", k, t)
-                alive[k] = keep
-    return _goal_result(task, state, trace, makespan, makespan)
+                who = _step(e.step, w.label, e.time, first=False)
+                if e.part != "instant":
+                    who = f"the {e.part} of {who},"
+                assert e.time is not None
+                when = ("in the same happening, and the events of a happening all see the state "
+                        "before it" if g == h else
+                        f"only {_fmt_num(round(e.time - ev.time, 6))} later")
+                verb = {"start": "start", "end": "end"}.get(ev.part, "apply")
+                return (f" Hint: {who} {' and '.join(made)} {when}; {verb} this step at least "
+                        f"the tolerance {run.tolerance:g} after it.")
+    return ""
+
+
+def _mutex(run: _Run, h: int, chosen: list[tuple[_Event, GroundAction]]) -> ValidationResult | None:
+    """Phase 2: no two events of happening ``h`` (of different steps) may
+    interfere."""
+    touches = [touch(v, ev.part) for ev, v in chosen]
+    for i in range(len(chosen)):
+        for j in range(i + 1, len(chosen)):
+            (ei, vi), (ej, vj) = chosen[i], chosen[j]
+            if ei.step == ej.step:
+                continue
+            why = interference(touches[i], touches[j])
+            if why is None:
+                continue
+            run.trace.append(_entry(run.task, ei, h, vi, ei.part, run.state))
+            run.trace.append(_entry(run.task, ej, h, vj, ej.part, run.state))
+            gap = abs((ej.time or 0.0) - (ei.time or 0.0))
+            apart = ("at the same time" if gap == 0 else
+                     f"only {_fmt_num(gap)} apart, which counts as simultaneous "
+                     f"(events within tolerance/10 = {_fmt_num(run.tolerance / 10)} are one "
+                     "happening)")
+            one = _step(ei.step, vi.label, ei.time, first=False)
+            other = _step(ej.step, vj.label, ej.time, first=False)
+            return run.fail(FailureReason.MUTEX,
+                            f"The {_part_word(ei.part)} of {one}, and the {_part_word(ej.part)} "
+                            f"of {other}, happen {apart} and "
+                            f"interfere: {_interference_words(run.task, why)}. Separate them by at "
+                            f"least the tolerance {run.tolerance:g}.",
+                            ej.step, ej.time)
+    return None
+
+
+def _effects(run: _Run, h: int,
+             chosen: list[tuple[_Event, GroundAction]]) -> ValidationResult | None:
+    """Phase 3: apply every effect of happening ``h`` (they commute, since
+    no two interfere)."""
+    before = new = run.state
+    entries = []
+    for ev, v in chosen:
+        eff = effect_of(v, ev.part)
+        one = semantics.apply(eff, before, ev.duration)
+        fault = _numeric_fault(run.task, eff, before, one, ev.duration)
+        entry = _with_effects(_entry(run.task, ev, h, v, ev.part, before), eff, before, one,
+                              ev.duration)
+        if fault:
+            run.trace.extend(entries)
+            run.trace.append(entry)
+            return run.fail(FailureReason.NUMERIC,
+                            f"{_step(ev.step, run.plan.steps[ev.step].label, ev.time)}, fails: "
+                            f"{fault}.", ev.step, ev.time)
+        new = semantics.apply(eff, new, ev.duration) if new is not before else one
+        entries.append(entry)
+    run.state = new
+    after_facts = _true_facts(new)
+    run.trace.extend(_replace(e, state_after=after_facts) for e in entries)
+    return None
+
+
+def _invariants(run: _Run, h: int) -> ValidationResult | None:
+    """Phase 4: the over-all condition of every step running across
+    happening ``h``, in the state after it."""
+    t = run.groups[h][0].time
+    assert t is not None
+    for k in sorted(run.alive):
+        if not run.start_h.get(k, -1) <= h < run.end_h.get(k, -1):
+            continue
+        s = run.plan.steps[k]
+        d = s.duration if s.duration is not None else float("nan")
+        keep = [v for v in run.alive[k] if semantics.holds(v.overall, run.state, d)]
+        if keep:
+            run.alive[k] = keep
+            continue
+        v, un, words = _best_variant(run.task, run.alive[k], "overall", run.state, d)
+        run.trace.append(_entry(run.task, _Event(k, "overall", t, run.alive[k], d), h, v,
+                                "overall", run.state, un))
+        reason = (FailureReason.NUMERIC if un.numeric and _has_nan(v.overall, run.state.values)
+                  else FailureReason.INVARIANT)
+        assert s.start is not None
+        return run.fail(reason,
+                        f"{_step(k, s.label)}, running from {_fmt_time(s.start)} to "
+                        f"{_fmt_time(s.start + d)}, needs its over-all condition throughout, "
+                        f"but after time {_fmt_time(t)} {_sentence(words)}.", k, t)
+    return None
 
 
 def _part_word(part: Part) -> str:

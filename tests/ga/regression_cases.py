@@ -39,10 +39,10 @@ def run(domain: Path, problem: Path, fields: dict, seed: int) -> dict:
     from planner.plans.planfile import format_plan
 
     outcome = api.solve(api.load(domain, problem), GAConfig(**fields), seed=seed)
-    ev = outcome.evolution
+    ev, plan = outcome.evolution, outcome.scheduled
     return {"solved": outcome.solved, "makespan": outcome.validation.makespan,
-            "cost": ev.cost, "actions": len(ev.plan.steps), "generations": ev.generations,
-            "plan_sha1": hashlib.sha1(format_plan(ev.plan).encode()).hexdigest()}
+            "cost": ev.cost, "actions": len(plan.steps), "generations": ev.generations,
+            "plan_sha1": hashlib.sha1(format_plan(plan).encode()).hexdigest()}
 
 
 if __name__ == "__main__":

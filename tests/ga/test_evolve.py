@@ -8,6 +8,7 @@ import pytest
 
 from planner.ga import GAConfig, evolve
 from planner.plans.planfile import format_plan
+from planner.plans.schedule import schedule
 from planner.plans.validate import validate
 
 from ..conftest import instance
@@ -50,10 +51,10 @@ def test_multi_agent_task_is_solved_with_a_valid_plan():
     task = rover_task()
     res = evolve(task, GAConfig(population=100, generations=150), rng=np.random.default_rng(0))
     assert res.feasible
-    v = validate(task, res.plan)
+    plan = schedule(res.task, res.actions, res.step_agents)
+    v = validate(task, plan)
     assert v.valid, v.message
-    assert {s.agent for s in res.plan.steps} <= {"u1", "u2"}
-    assert res.makespan == pytest.approx(v.makespan, abs=1e-6)
+    assert {s.agent for s in plan.steps} <= {"u1", "u2"}
 
 
 def test_stopping_criteria():
@@ -101,8 +102,9 @@ def test_benchmark_instance_1_is_solved_and_val_accepts_the_plan(domain, val):
     res = evolve(task, GAConfig(population=200, generations=300, stop_when_feasible=True),
                  rng=np.random.default_rng(2))
     assert res.feasible, res.counts
-    assert validate(task, res.plan).valid
-    verdict = val(d, p, format_plan(res.plan))
+    plan = schedule(res.task, res.actions, res.step_agents)
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
 
 
@@ -127,10 +129,12 @@ def test_fitness_makespan_agrees_with_the_schedule():
         assert res.feasible
         model = prepare(task, cfg)
         fit = evaluate(model, res.chromosome[None, :])
+        scheduled = validate(task, schedule(res.task, res.actions, res.step_agents)).makespan
+        assert fit.makespan[0] == res.makespan
         if task.durative:
-            assert fit.makespan[0] == pytest.approx(res.makespan, abs=0.002 * len(res.actions))
+            assert res.makespan == pytest.approx(scheduled, abs=0.002 * len(res.actions))
         else:
-            assert fit.makespan[0] == res.makespan == parallel_layers(task, res.actions)
+            assert res.makespan == scheduled == parallel_layers(task, res.actions)
 
 
 # ------------------------------------------------------- interruption keeps the valid plan
@@ -161,7 +165,7 @@ def test_should_stop_returns_the_best_feasible_not_the_cheapest():
                  callback=lambda g, st: calls.append(st))
     assert res.stop_reason == "interrupted" and res.generations == 9
     assert res.feasible
-    assert validate(task, res.plan).valid
+    assert validate(task, schedule(res.task, res.actions, res.step_agents)).valid
     assert min(h.best_cost for h in res.history) < res.cost   # a cheaper invalid one existed
 
 
@@ -175,7 +179,7 @@ def test_ctrl_c_in_the_callback_keeps_the_best_valid_plan():
 
     res = evolve(task, cfg, rng=np.random.default_rng(3), callback=interrupt)
     assert res.stop_reason == "interrupted" and res.generations == 10
-    assert res.feasible and validate(task, res.plan).valid
+    assert res.feasible and validate(task, schedule(res.task, res.actions, res.step_agents)).valid
 
 
 def test_interrupted_before_any_feasible_plan_reports_infeasible():

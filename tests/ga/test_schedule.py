@@ -89,13 +89,13 @@ def test_scheduled_satellite_plans_are_valid_for_val(n, val):
     res = evolve(task, GAConfig(population=200, generations=400, stop_when_feasible=True),
                  rng=np.random.default_rng(n))
     assert res.feasible
-    plan = res.plan
+    plan = schedule(res.task, res.actions, res.step_agents)
     starts = [s.start for s in plan.steps]
     assert len(set(starts)) < len(starts) or len(plan) < 3   # some parallelism
     assert validate(task, plan).valid
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
-    assert verdict.value == pytest.approx(res.makespan, abs=0.002)
+    assert verdict.value == pytest.approx(validate(task, plan).makespan, abs=0.002)
 
 
 # ---------------------------------------------------------------- task parallelism

@@ -56,5 +56,7 @@ def test_to_json_is_json_serialisable():
     r = validate(numeric_task(), parse_plan("(go)\n(go)"))
     d = to_json(r)
     assert json.loads(json.dumps(d)) == d
-    assert d["valid"] is False and d["reason"] == "PRECONDITION" and d["step"] == 1
+    assert d["valid"] is False and d["reason"] == "PRECONDITION"
+    assert d["step"] == 2 and "Step 2" in d["message"]   # issue 11: counted as in the message
+    assert d["makespan"] is None                         # issue 11: an invalid plan has none
     assert set(d) == {"valid", "reason", "step", "time", "message", "metric", "makespan"}
