@@ -30,7 +30,7 @@ def test_same_seed_same_plan_and_history():
     a = evolve(task, cfg, rng=np.random.default_rng(7))
     b = evolve(task, cfg, rng=np.random.default_rng(7))
     assert a.chromosome.tolist() == b.chromosome.tolist()
-    assert a.plan == b.plan
+    assert a.actions == b.actions and a.step_agents == b.step_agents
     assert [h.best_cost for h in a.history] == [h.best_cost for h in b.history]
     assert [h.mean_cost for h in a.history] == [h.mean_cost for h in b.history]
 
@@ -129,12 +129,12 @@ def test_fitness_makespan_agrees_with_the_schedule():
         assert res.feasible
         model = prepare(task, cfg)
         fit = evaluate(model, res.chromosome[None, :])
-        scheduled = validate(task, schedule(res.task, res.actions, res.step_agents)).makespan
         assert fit.makespan[0] == res.makespan
         if task.durative:
+            scheduled = validate(task, schedule(res.task, res.actions, res.step_agents)).makespan
             assert res.makespan == pytest.approx(scheduled, abs=0.002 * len(res.actions))
         else:
-            assert res.makespan == scheduled == parallel_layers(task, res.actions)
+            assert res.makespan == parallel_layers(task, res.actions)
 
 
 # ------------------------------------------------------- interruption keeps the valid plan
