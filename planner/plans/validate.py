@@ -55,7 +55,10 @@ tolerance 0.01), and mirrored here:
   conditions take no part (an action may start in the happening that makes
   its invariant true, and may end in one that makes it false).
 - Conditions are checked before interference: a happening with a failed
-  condition and an interference is reported as the failed condition.
+  condition and an interference is reported as the failed condition.  When
+  another step makes the missing fact true in the same happening, or less
+  than the tolerance later, the message says so (the two slips of hand-timed
+  plans).
 - Duration constraints: ``=`` holds when ``|d - v| < tolerance`` (strict:
   ``[1.5]`` for a duration 1 fails with ``-t 0.5``), ``<=`` when
   ``d <= v + tolerance`` and ``>=`` when ``d >= v - tolerance`` (inclusive).
