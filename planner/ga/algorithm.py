@@ -44,12 +44,11 @@ from typing import Callable
 
 import numpy as np
 
-from planner.ga import crossover, mutation, selection
+from planner.ga import crossover, local, mutation, selection
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
 from planner.ga.fitness import COUNT_NAMES, FIELDS, Fitness, FitnessModel, evaluate, prepare
 from planner.ga.init import init_random
-from planner.ga.local import polish
 from planner.ga.simulate import simulate
 from planner.grounding.task import GroundTask
 from planner.plans.plan import Plan
@@ -362,15 +361,14 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         if float(feas[1].cost[0]) <= float(best_fit.cost[0]):
             best_row, best_fit = feas
         for row in [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1):
-            wide = row is best_row
-            x, fx, n_eval = polish(model, row, kicks=config.final_kicks if wide else 3,
-                                   width=config.final_width if wide else 3,
-                                   pairs=config.final_pairs and wide,
-                                   far=config.final_far and wide, rng=rng)
+            best = row is best_row
+            x, fx, n_eval = local.polish(model, row, rng=rng,
+                                   moves=local.STRUCTURAL if best else local.STANDARD,
+                                   budget=local.LONG if best else local.SHORT)
             evals += n_eval
             if bool(fx.feasible[0]) and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12:
                 best_row, best_fit = x, fx
-            elif row is best_row:
+            elif best:
                 best_row, best_fit = x, fx
     return _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
 
@@ -411,7 +409,7 @@ def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness, row: np.nda
     """Polish ``row`` (:func:`planner.ga.local.polish`) and put the result
     in the place of the worst individual (a memetic step: the population
     goes on from the local optimum)."""
-    x, fx, n_eval = polish(model, row, rng=rng)
+    x, fx, n_eval = local.polish(model, row, rng=rng)
     w = int(np.argmax(fit.cost))
     new = pop.copy()
     new[w] = 0

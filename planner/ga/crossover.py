@@ -48,11 +48,3 @@ def cx_one_point(a: np.ndarray, b: np.ndarray, *, rng: np.random.Generator,
     left = (np.arange(L)[None, :] < cut[:, None]) | ~crossed[:, None]
     return np.where(left, a, b), np.where(left, b, a)
 
-
-def cx_uniform(a: np.ndarray, b: np.ndarray, *, rng: np.random.Generator,
-               rate: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Uniform crossover (the paper tried it; one-point worked better)."""
-    a = np.asarray(a)
-    b = np.asarray(b)
-    take = (rng.random(a.shape) < 0.5) & (rng.random(a.shape[0]) < rate)[:, None]
-    return np.where(take, b, a), np.where(take, a, b)

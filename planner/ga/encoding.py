@@ -96,17 +96,47 @@ class Encoding:
             out.append(np.asarray(sorted(near), dtype=np.int32))
         return tuple(out)
 
-    def agent_gene(self, agent: int) -> int:
+    def agent_gene(self, agent):
+        """The gene of ``agent`` (an int or an int array)."""
         return agent + 1
 
-    def task_gene(self, task: int) -> int:
+    def task_gene(self, task):
+        """The gene of ``task`` (an int or an int array)."""
         return self.n_agents + 1 + task
+
+    def agent_of(self, gene):
+        """The agent of an agent gene (an int or an int array)."""
+        return gene - 1
+
+    def task_of(self, gene):
+        """The task of a task gene (an int or an int array)."""
+        return gene - self.n_agents - 1
 
     def is_agent_gene(self, g: np.ndarray) -> np.ndarray:
         return (g >= 1) & (g <= self.n_agents)
 
     def is_task_gene(self, g: np.ndarray) -> np.ndarray:
         return g > self.n_agents
+
+    def segments(self, genes: np.ndarray) -> np.ndarray:
+        """int32 like ``genes`` (one chromosome or a population): the agent
+        whose plan each gene is in, -1 before the first agent gene (an
+        agent gene is in its own agent's plan)."""
+        g = np.asarray(genes)
+        idx = np.broadcast_to(np.arange(g.shape[-1]), g.shape)
+        last = np.maximum.accumulate(np.where(self.is_agent_gene(g), idx, -1), axis=-1)
+        agent = self.agent_of(np.take_along_axis(g, np.maximum(last, 0), axis=-1))
+        return np.where(last >= 0, agent, -1).astype(np.int32)
+
+    def actions(self, genes: np.ndarray, seg: np.ndarray | None = None) -> np.ndarray:
+        """int32 like ``genes``: the grounded action each task gene becomes
+        for its segment's agent (``seg``, from :meth:`segments` when None),
+        -1 for agent and inactive genes, orphans and unbound tasks."""
+        g = np.asarray(genes)
+        seg = self.segments(g) if seg is None else seg
+        ok = self.is_task_gene(g) & (seg >= 0)
+        act = self.bind[np.where(ok, self.task_of(g), 0), np.maximum(seg, 0)]
+        return np.where(ok, act, -1).astype(np.int32)
 
 
 def build_encoding(task: GroundTask, agent_type: str | None = None) -> Encoding:
@@ -192,15 +222,7 @@ class DecodedStep:
 
 def decode(enc: Encoding, chromosome: np.ndarray) -> list[DecodedStep]:
     """Every task gene of ``chromosome`` in order, bound to its segment's agent."""
-    out: list[DecodedStep] = []
-    agent = -1
-    for pos, g in enumerate(np.asarray(chromosome).tolist()):
-        if g == 0:
-            continue
-        if g <= enc.n_agents:
-            agent = g - 1
-            continue
-        t = g - enc.n_agents - 1
-        a = int(enc.bind[t, agent]) if agent >= 0 else -1
-        out.append(DecodedStep(pos, agent, a))
-    return out
+    g = np.asarray(chromosome)
+    seg, act = enc.segments(g), enc.actions(g)
+    return [DecodedStep(int(pos), int(seg[pos]), int(act[pos]))
+            for pos in np.nonzero(enc.is_task_gene(g))[0]]

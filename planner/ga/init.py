@@ -15,7 +15,7 @@ def random_genes(enc: Encoding, shape: tuple[int, ...], *, rng: np.random.Genera
     agent = rng.random(shape) < agent_gene_rate if enc.n_tasks else np.ones(shape, bool)
     a = rng.integers(0, enc.n_agents, size=shape)
     t = rng.integers(0, max(enc.n_tasks, 1), size=shape)
-    return np.where(agent, a + 1, enc.n_agents + 1 + t).astype(np.int32)
+    return np.where(agent, enc.agent_gene(a), enc.task_gene(t)).astype(np.int32)
 
 
 def init_random(enc: Encoding, n: int, active: int, inactive: int, *,

@@ -4,30 +4,29 @@ The GA finds a feasible plan early and then improves it slowly: a plan that
 makes a detour (``goto a b``, ``goto b c`` where ``goto a c`` would do) or
 carries a step that does nothing for the goal costs makespan, but no single
 random mutation removes it without breaking the plan.  :func:`polish` is a
-best-improvement hill climb over small, plan-preserving edits, evaluated
-all at once with the fitness kernel (one population of neighbours per
-round, each walked from the chromosome's recorded state before its first
-edited gene: :func:`planner.ga.fitness.evaluate_near`)::
+best-improvement hill climb over small, plan-preserving edits (the *climb
+moves*), evaluated all at once with the fitness kernel (one population of
+neighbours per round, each walked from the chromosome's recorded state
+before its first edited gene: :func:`planner.ga.fitness.evaluate_near`)::
 
     x <- the chromosome (inactive genes dropped)
-    repeat until no neighbour is better (or max_rounds):
-        neighbours(x) =
-            drop one active gene                         (a redundant step)
-            drop two consecutive task genes of one agent (there and back)
-            replace a task gene by a task of its schema and agent whose
-                arguments differ in one place (Encoding.retargets)
-                                                          (another target)
-            drop a task gene and re-aim the agent's next one, where the
-                dropped step fed it                       (cut a detour)
-            swap two consecutive task genes of one agent  (another order,
-                                                           other overlaps)
-            two agents trade their whole plans            (heterogeneous
-                                                           agents: speeds)
+    repeat until no neighbour is better (or budget.rounds):
+        neighbours(x) = the candidates of every climb move:
+            drop      one gene (a redundant step), or two consecutive
+                      task genes of one agent (there and back)
+            retarget  a task gene -> a task of its schema and agent whose
+                      arguments differ in one place (Encoding.retargets)
+            cut       drop a task gene and re-aim the agent's next one,
+                      where the dropped step fed it (a detour)
+            reorder   swap two consecutive task genes of one agent
+            trade     two agents swap their whole plans (speeds differ)
+            far_drop, far_cut: the same across the agent's other steps
         y <- the feasible neighbour of lowest cost
         if cost(y) < cost(x): x <- y else stop
-    then kicks: main tasks handed to other agents, one or two at a time
-    (with the steps that use what they made), repaired, one start per new
-    assignment of the main tasks, cleaned up, the cheapest climbed again
+    then up to budget.kicks rounds of *kick moves*: work handed to other
+    agents (a block of tasks, one main task with the steps that use what it
+    made, two main tasks at once), repaired; each group's cheapest starts
+    climbed again; a round that improves nothing ends the polish
 
 The kicks are what re-balance a plan among heterogeneous agents: the
 makespan is the last agent's finish, and a local optimum of the climb is
@@ -37,10 +36,15 @@ another agent first shedding one of its own.
 Only feasible neighbours are taken, and the cost is the GA's own (eq. 2-5),
 so the result is never worse, by the GA's measure, than its input, and it
 is a plan the fitness calls valid; the planner validates the scheduled plan
-before reporting it in any case.
+before reporting it in any case.  docs/tuning.md has the measurements
+behind the move sets and budgets.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Callable
 
 import numpy as np
 
@@ -48,155 +52,274 @@ from planner.ga import kernel, mutation
 from planner.ga.fitness import Fitness, FitnessModel, evaluate, evaluate_near
 
 
-def _segments(enc, genes: np.ndarray) -> np.ndarray:
-    """int32[L]: the agent of each gene's segment (-1 before the first agent
-    gene; agent genes get their own agent)."""
-    out = np.full(len(genes), -1, dtype=np.int32)
-    agent = -1
-    for j, g in enumerate(genes.tolist()):
-        if 0 < g <= enc.n_agents:
-            agent = g - 1
-        out[j] = agent
-    return out
+# ----------------------------------------------------------------- budgets
+
+@dataclass(frozen=True)
+class Budget:
+    """How much work one :func:`polish` may do."""
+
+    rounds: int = 100     # rounds of one hill climb at most
+    batch: int = 4096     # neighbours evaluated in one kernel call
+    kicks: int = 3        # kick rounds at most
+    width: int = 3        # climbs from each kick group's cheapest starts
 
 
-def neighbours(model: FitnessModel, genes: np.ndarray, far: bool = False,
-               cleanup: bool = False) -> np.ndarray:
-    """The neighbours of an active-genes-only chromosome ``genes`` (int32[L])
-    as a population int32[M, L] (shorter ones padded with inactive genes).
-    With ``far``, also, across the agent's other steps: drop a task gene
-    and replace the agent's next task gene *of the same kind* (a schema
-    with the same parameter types: another move) by a similar task (a
-    detour cut, e.g. the return move of a transferred task), and drop it
-    together with any later task gene of that kind (there and back).
-    ``cleanup`` keeps only the drops and detour cuts (no retargets, swaps
-    or trades): what a repaired transfer needs before its cost means much."""
-    enc = model.encoding
-    nA = enc.n_agents
-    L = len(genes)
-    seg = _segments(enc, genes)
-    is_task = genes > nA
-    schema = enc.task_schema
-    bind = enc.bind
-    # each neighbour as (drop, drop, set position, set value, set position,
-    # set value), -1 = none: built at once below
-    spec: list[tuple[int, int, int, int, int, int]] = []
+@dataclass(frozen=True)
+class Repair:
+    """The repair of kicked chromosomes: ``rounds`` of re-evaluation and
+    achiever insertion, ``room`` inactive genes added for the insertions."""
 
-    # the next task gene of the same agent after each task gene
-    nxt = np.full(L, -1, dtype=np.int64)
-    last: dict[int, int] = {}
-    for j in range(L - 1, -1, -1):
-        if is_task[j] and seg[j] >= 0:
-            nxt[j] = last.get(int(seg[j]), -1)
-            last[int(seg[j])] = j
-    # the next task gene of the same agent and schema (the next move of a
-    # mover, however many other tasks lie between): a longer detour to cut
-    # (kind: the schema's parameter types, so that two move schemas such as
-    # goto-below-surface and goto-above-surface count as one)
-    nsame = np.full(L, -1, dtype=np.int64)
-    later: dict[int, list[int]] = {}
-    if far:
-        kinds = [tuple(tuple(t) for _, t in p) for p in model.task.schema_parameters]
-        kind = [kinds[int(schema[int(g) - nA - 1])] if g > nA else None for g in genes.tolist()]
-        lastk: dict[tuple, int] = {}
-        for j in range(L - 1, -1, -1):
-            if is_task[j] and seg[j] >= 0:
-                key = (int(seg[j]), kind[j])
-                nsame[j] = lastk.get(key, -1)
-                lastk[key] = j
-                k = nsame[j]
-                later[j] = []
-                while k >= 0:
-                    later[j].append(int(k))
-                    k = nsame[k]
-    alts: dict[tuple[int, int], np.ndarray] = {}
-    comp = model.compiled
+    rounds: int
+    room: int
 
-    def action(j: int) -> int:
-        return int(bind[int(genes[j]) - nA - 1, seg[j]]) if is_task[j] and seg[j] >= 0 else -1
 
-    made: dict[int, set[int]] = {}
-    needs: dict[int, set[int]] = {}
+SHORT = Budget(kicks=3, width=3)      # the memetic polish and the extra final starts
+LONG = Budget(kicks=6, width=8)       # the final polish of the best individual
+BLOCK_REPAIR = Repair(rounds=4, room=8)   # a block of tasks given to another agent
+SETTLE = Repair(rounds=10, room=10)       # one or two main tasks moved
 
-    def feeds(j: int, k: int) -> bool:
+
+# --------------------------------------------------------------- candidates
+
+@dataclass(frozen=True, eq=False)
+class Candidates:
+    """The chromosomes a move proposes.
+
+    rows: int32[M, W], active genes first, 0-padded.
+    order: int64[M] (climb moves): the neighbourhood is tried in this order,
+        ties in cost going to the first: the position of the gene the edit
+        starts from, then the kind of edit (:data:`KINDS`).
+    donors: int32[M, 2] (transfers, pairs): the agents work was taken
+        from, -1 padded.
+    evals: individuals simulated to make them (kicks repair their rows).
+    """
+
+    rows: np.ndarray
+    order: np.ndarray | None = None
+    donors: np.ndarray | None = None
+    evals: int = 0
+
+
+# The kinds of climb edit, in the order the neighbours of one gene are tried.
+KINDS = ("drop", "retarget", "there and back", "reorder", "cut", "far there and back",
+         "far cut")
+_DROP, _RETARGET, _BACK, _REORDER, _CUT, _FAR_BACK, _FAR_CUT = range(len(KINDS))
+
+
+class Steps:
+    """A chromosome as the climb moves read it, derived once per
+    neighbourhood and shared by its moves (each move deriving it again
+    tripled the neighbourhood's build time)."""
+
+    def __init__(self, model: FitnessModel, genes: np.ndarray) -> None:
+        enc = model.encoding
+        self.model, self.genes = model, genes
+        self.seg = enc.segments(genes)
+        self.action = enc.actions(genes, self.seg)
+        self.task = enc.is_task_gene(genes) & (self.seg >= 0)   # a task gene with an agent
+        self.next = self._next_by(self.seg.tolist())             # that agent's next task gene
+        self._alts: dict[tuple[int, int], np.ndarray] = {}
+        self._made: dict[int, set[int]] = {}
+        self._needs: dict[int, set[int]] = {}
+
+    def _next_by(self, key: list) -> np.ndarray:
+        """The next task gene with the same ``key`` after each task gene."""
+        out = np.full(len(self.genes), -1, dtype=np.int64)
+        last: dict = {}
+        for j in range(len(self.genes) - 1, -1, -1):
+            if self.task[j]:
+                out[j] = last.get(key[j], -1)
+                last[key[j]] = j
+        return out
+
+    @cached_property
+    def next_kind(self) -> np.ndarray:
+        """The agent's next task gene of the same *kind* (a schema's
+        parameter types, so that goto-below-surface and goto-above-surface
+        count as one): the next move of a mover, however many other tasks
+        lie between."""
+        enc, m = self.model.encoding, self.model
+        kinds = [tuple(tuple(t) for _, t in p) for p in m.task.schema_parameters]
+        schema = enc.task_schema[np.maximum(enc.task_of(self.genes), 0)].tolist()
+        return self._next_by([(a, kinds[s]) for a, s in zip(self.seg.tolist(), schema)])
+
+    def later_kind(self, j: int) -> list[int]:
+        """Every later task gene of ``j``'s agent and kind."""
+        out, k = [], int(self.next_kind[j])
+        while k >= 0:
+            out.append(k)
+            k = int(self.next_kind[k])
+        return out
+
+    def feeds(self, j: int, k: int) -> bool:
         """Does step j establish a fact step k starts from (so that with j
         gone, k must start elsewhere: a detour cut)?"""
-        a, b = action(j), action(k)
+        a, b = int(self.action[j]), int(self.action[k])
         if a < 0 or b < 0:
             return True
-        if a not in made:
+        comp = self.model.compiled
+        if a not in self._made:
             adds, dels = comp.add[a].ravel(), comp.delete[a].ravel()
-            made[a] = set(adds[adds >= 0].tolist()) - set(dels[dels >= 0].tolist())
-        if b not in needs:
+            self._made[a] = set(adds[adds >= 0].tolist()) - set(dels[dels >= 0].tolist())
+        if b not in self._needs:
             pre = comp.cond_pos[b, 0]
-            needs[b] = set(pre[pre >= 0].tolist())
-        return not made[a].isdisjoint(needs[b])
+            self._needs[b] = set(pre[pre >= 0].tolist())
+        return not self._made[a].isdisjoint(self._needs[b])
 
-    def alternatives(j: int) -> np.ndarray:
-        t, ag = int(genes[j]) - nA - 1, int(seg[j])
-        key = (t, ag)
-        if key not in alts:
-            near = enc.retargets[t]
-            alts[key] = near[bind[near, ag] >= 0] + nA + 1
-        return alts[key]
+    def alternatives(self, j: int) -> np.ndarray:
+        """The genes of the tasks similar to gene j's (Encoding.retargets)
+        that its agent can do."""
+        enc = self.model.encoding
+        key = (int(enc.task_of(self.genes[j])), int(self.seg[j]))
+        if key not in self._alts:
+            near = enc.retargets[key[0]]
+            self._alts[key] = enc.task_gene(near[enc.bind[near, key[1]] >= 0])
+        return self._alts[key]
 
-    for j in range(L):
-        spec.append((j, -1, -1, 0, -1, 0))
-        if not is_task[j] or seg[j] < 0:
-            continue
-        k = int(nxt[j])
-        for g in alternatives(j) if not cleanup else ():
-            spec.append((-1, -1, j, g, -1, 0))
-        if k >= 0:
-            spec.append((j, k, -1, 0, -1, 0))
-            if not cleanup:
-                spec.append((-1, -1, j, int(genes[k]), k, int(genes[j])))   # swap
-            for g in alternatives(k) if feeds(j, k) else ():
-                spec.append((j, -1, k, g, -1, 0))
-        for k3 in later.get(j, []):
-            if k3 != k:
-                spec.append((j, k3, -1, 0, -1, 0))   # there and back across other steps
-        k2 = int(nsame[j])
-        if k2 >= 0 and k2 != k and feeds(j, k2):
-            for g in alternatives(k2):
-                spec.append((j, -1, k2, g, -1, 0))
-    rows = [_apply_specs(genes, np.asarray(spec, dtype=np.int64).reshape(-1, 6))]
-    # two agents trade their whole plans (agent genes renamed): heterogeneous
-    # agents, so the faster one should take the longer tour
-    used = [y for y in range(nA) if (genes == y + 1).any()] if not cleanup else []
-    for x in range(nA):
-        for y in range(x + 1, nA):
+
+class _Edits:
+    """Edits of one chromosome, collected one by one: up to two genes
+    dropped and up to two genes set."""
+
+    def __init__(self, steps: Steps) -> None:
+        self.steps = steps
+        self.spec: list[tuple[int, int, int, int, int, int, int]] = []
+
+    def add(self, at: int, kind: int, drop: tuple[int, ...] = (),
+            put: tuple[tuple[int, int], ...] = ()) -> None:
+        d = (*drop, -1, -1)[:2]
+        p = (*put, (-1, 0), (-1, 0))[:2]
+        self.spec.append((at * len(KINDS) + kind, d[0], d[1], p[0][0], p[0][1], p[1][0], p[1][1]))
+
+    def candidates(self) -> Candidates:
+        """int32[M, L]: the edited rows, dropped genes closed up and padded
+        with inactive genes at the end."""
+        genes = np.asarray(self.steps.genes, dtype=np.int32)
+        spec = np.asarray(self.spec, dtype=np.int64).reshape(-1, 7)
+        out = np.tile(genes, (len(spec), 1))
+        rows = np.arange(len(spec))
+        for p, v in ((3, 4), (5, 6)):
+            on = spec[:, p] >= 0
+            out[rows[on], spec[on, p]] = spec[on, v]
+        for p in (1, 2):
+            on = spec[:, p] >= 0
+            out[rows[on], spec[on, p]] = -1
+        out = np.take_along_axis(out, np.argsort(out < 0, axis=1, kind="stable"), axis=1)
+        out[out < 0] = 0
+        return Candidates(out, spec[:, 0])
+
+
+# -------------------------------------------------------------- climb moves
+
+ClimbMove = Callable[[Steps], Candidates]
+
+
+def drop(s: Steps) -> Candidates:
+    """Drop one gene (a redundant step), or a task gene and its agent's
+    next one (there and back)."""
+    e = _Edits(s)
+    for j in range(len(s.genes)):
+        e.add(j, _DROP, drop=(j,))
+        if s.next[j] >= 0:
+            e.add(j, _BACK, drop=(j, int(s.next[j])))
+    return e.candidates()
+
+
+def retarget(s: Steps) -> Candidates:
+    """Replace a task gene by a similar task of its agent (another target)."""
+    e = _Edits(s)
+    for j in np.nonzero(s.task)[0].tolist():
+        for g in s.alternatives(j).tolist():
+            e.add(j, _RETARGET, put=((j, g),))
+    return e.candidates()
+
+
+def reorder(s: Steps) -> Candidates:
+    """Swap a task gene with its agent's next one (another order, other
+    overlaps)."""
+    e = _Edits(s)
+    for j in np.nonzero(s.next >= 0)[0].tolist():
+        k = int(s.next[j])
+        e.add(j, _REORDER, put=((j, int(s.genes[k])), (k, int(s.genes[j]))))
+    return e.candidates()
+
+
+def cut(s: Steps) -> Candidates:
+    """Drop a task gene and re-aim its agent's next one where the dropped
+    step fed it (a detour cut)."""
+    e = _Edits(s)
+    for j in np.nonzero(s.next >= 0)[0].tolist():
+        k = int(s.next[j])
+        if s.feeds(j, k):
+            for g in s.alternatives(k).tolist():
+                e.add(j, _CUT, drop=(j,), put=((k, g),))
+    return e.candidates()
+
+
+def far_drop(s: Steps) -> Candidates:
+    """Drop a task gene and a later one of its agent and kind (there and
+    back across other steps)."""
+    e = _Edits(s)
+    for j in np.nonzero(s.task)[0].tolist():
+        for k in s.later_kind(j):
+            if k != s.next[j]:
+                e.add(j, _FAR_BACK, drop=(j, k))
+    return e.candidates()
+
+
+def far_cut(s: Steps) -> Candidates:
+    """Drop a task gene and re-aim its agent's next task gene of the same
+    kind, where the dropped step fed it (e.g. the return move of a
+    transferred task)."""
+    e = _Edits(s)
+    for j in np.nonzero(s.task)[0].tolist():
+        k = int(s.next_kind[j])
+        if k >= 0 and k != s.next[j] and s.feeds(j, k):
+            for g in s.alternatives(k).tolist():
+                e.add(j, _FAR_CUT, drop=(j,), put=((k, g),))
+    return e.candidates()
+
+
+def trade(s: Steps) -> Candidates:
+    """Two agents, one of them with a plan, swap their whole plans (agent
+    genes renamed): with heterogeneous agents the faster one should take
+    the longer tour.  Tried after every edit."""
+    enc, genes = s.model.encoding, s.genes
+    used = {y for y in range(enc.n_agents) if (genes == enc.agent_gene(y)).any()}
+    rows = []
+    for x in range(enc.n_agents):
+        for y in range(x + 1, enc.n_agents):
             if x in used or y in used:
+                gx, gy = enc.agent_gene(x), enc.agent_gene(y)
                 r = genes.copy()
-                r[genes == x + 1] = y + 1
-                r[genes == y + 1] = x + 1
-                rows.append(r[None, :])
-    return np.ascontiguousarray(np.concatenate(rows), dtype=np.int32)
+                r[genes == gx], r[genes == gy] = gy, gx
+                rows.append(r)
+    out = np.asarray(rows, dtype=np.int32).reshape(-1, len(genes))
+    return Candidates(out, np.full(len(out), len(genes) * len(KINDS), dtype=np.int64))
 
 
-def _apply_specs(genes: np.ndarray, spec: np.ndarray) -> np.ndarray:
-    """int32[M, L]: ``genes`` edited by each row of ``spec`` (two drops and
-    two gene settings, -1 = none; see :func:`neighbours`), dropped genes
-    closed up and padded with inactive genes at the end."""
-    M = len(spec)
-    out = np.tile(np.asarray(genes, dtype=np.int32), (M, 1))
-    rows = np.arange(M)
-    for p, v in ((2, 3), (4, 5)):
-        on = spec[:, p] >= 0
-        out[rows[on], spec[on, p]] = spec[on, v]
-    for p in (0, 1):
-        on = spec[:, p] >= 0
-        out[rows[on], spec[on, p]] = -1
-    order = np.argsort(out < 0, axis=1, kind="stable")
-    out = np.take_along_axis(out, order, axis=1)
-    out[out < 0] = 0
-    return out
+CLIMB: tuple[ClimbMove, ...] = (drop, retarget, reorder, cut, trade)
+FAR: tuple[ClimbMove, ...] = CLIMB + (far_drop, far_cut)
+CLEANUP: tuple[ClimbMove, ...] = (drop, cut, far_drop, far_cut)   # what a repaired start needs
 
 
-def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
-           batch: int, far: bool = False, cleanup: bool = False,
-           memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
-    """Best-improvement hill climb by :func:`neighbours` (feasible ones only).
+def neighbours(model: FitnessModel, genes: np.ndarray,
+               moves: tuple[ClimbMove, ...] = CLIMB) -> np.ndarray:
+    """The candidates of ``moves`` for the active-genes-only chromosome
+    ``genes`` (int32[L]) as one population int32[M, L], in their
+    ``order``."""
+    s = Steps(model, genes)
+    parts = [move(s) for move in moves]
+    rows = np.concatenate([p.rows for p in parts])
+    order = np.argsort(np.concatenate([p.order for p in parts]), kind="stable")
+    return np.ascontiguousarray(rows[order], dtype=np.int32)
+
+
+def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMove, ...],
+           budget: Budget, memo: dict, late: Callable[[], bool]
+           ) -> tuple[np.ndarray, Fitness, int]:
+    """Best-improvement hill climb by :func:`neighbours` (feasible ones
+    only), until no neighbour is cheaper, ``budget.rounds`` or ``late()``.
 
     ``memo`` (one per :func:`polish`) maps every chromosome a climb passed
     through to where that climb ended: the climb is deterministic, and
@@ -204,18 +327,18 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
     the rest of such a climb is known without evaluating it."""
     evals = 0
     path = []
-    for _ in range(max_rounds):
-        key = (far, cleanup, x.tobytes())
-        if memo is not None and key in memo:
+    for _ in range(budget.rounds):
+        key = (moves, x.tobytes())
+        if key in memo:
             x, fx = memo[key]
             break
+        if late():
+            return x, fx, evals     # cut short: not where this climb ends
         path.append(key)
-        nb = neighbours(model, x, far, cleanup)
-        if len(nb) == 0:
-            break
+        nb = neighbours(model, x, moves)
         best_cost, best_row, best_fit = float(fx.cost[0]), None, None
-        for lo in range(0, len(nb), batch):
-            part = nb[lo:lo + batch]
+        for lo in range(0, len(nb), budget.batch):
+            part = nb[lo:lo + budget.batch]
             f = evaluate_near(model, x, part)
             evals += len(part)
             cost = np.where(f.feasible, f.cost, np.inf)
@@ -224,12 +347,19 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, max_rounds: int,
                 best_cost, best_row, best_fit = float(cost[b]), part[b], f.take(np.array([b]))
         if best_row is None:
             break
-        x = np.ascontiguousarray(best_row[best_row > 0])
-        fx = best_fit
-    if memo is not None:
-        for key in path:
-            memo[key] = (x, fx)
+        x, fx = _active(best_row), best_fit
+    for key in path:
+        memo[key] = (x, fx)
     return x, fx, evals
+
+
+def _active(row: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(row[row > 0], dtype=np.int32)
+
+
+# --------------------------------------------------------------- kick moves
+
+KickMove = Callable[[FitnessModel, np.ndarray, np.random.Generator], Candidates]
 
 
 def reassigned(model: FitnessModel, genes: np.ndarray, max_block: int = 4) -> np.ndarray:
@@ -238,21 +368,19 @@ def reassigned(model: FitnessModel, genes: np.ndarray, max_block: int = 4) -> np
     last tasks), the rest unchanged; they usually need repair (the other
     agent must first get there)."""
     enc = model.encoding
-    nA = enc.n_agents
-    seg = _segments(enc, genes)
+    seg = enc.segments(genes)
+    task = enc.is_task_gene(genes) & (seg >= 0)
     L = len(genes)
     rows = []
-    for j in range(L):
-        if genes[j] <= nA or seg[j] < 0:
-            continue
+    for j in np.nonzero(task)[0].tolist():
         for k in range(j, min(L, j + max_block)):
-            if genes[k] <= nA or seg[k] != seg[j]:
+            if not enc.is_task_gene(genes[k]) or seg[k] != seg[j]:
                 break
             block = genes[j:k + 1]
             rest = np.concatenate([genes[:j], genes[k + 1:]])
-            for y in range(nA):
+            for y in range(enc.n_agents):
                 if y != seg[j]:
-                    rows.append(np.concatenate([rest, [y + 1], block]).astype(np.int32))
+                    rows.append(np.concatenate([rest, [enc.agent_gene(y)], block]))
     if not rows:
         return np.zeros((0, L + 1), dtype=np.int32)
     return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
@@ -275,43 +403,33 @@ def _new_facts(model: FitnessModel, a: int) -> np.ndarray:
     return new[~c.init[new]]
 
 
-def _dependents(model: FitnessModel, genes: np.ndarray, seg: np.ndarray, j: int) -> list[int]:
+def _dependents(model: FitnessModel, seg: np.ndarray, act: np.ndarray, j: int) -> list[int]:
     """Positions of the later task genes of ``j``'s agent that need a fact
     only ``j``'s action makes: one it adds and neither deletes nor finds
     in the initial state (the survey's data, not the vehicle's free
     modem), so that a task moved to another agent takes them along (the
-    data is sent by whoever took it)."""
-    enc, c = model.encoding, model.compiled
-    nA = enc.n_agents
-    new = set(_new_facts(model, int(enc.bind[int(genes[j]) - nA - 1, seg[j]])).tolist())
+    data is sent by whoever took it).  ``seg``, ``act``: the chromosome's
+    segments and actions (Encoding.segments, Encoding.actions)."""
+    new = set(_new_facts(model, int(act[j])).tolist())
     out = []
-    for k in range(j + 1, len(genes)):
-        if genes[k] <= nA or seg[k] != seg[j]:
-            continue
-        b = int(enc.bind[int(genes[k]) - nA - 1, seg[k]])
-        if b >= 0:
-            conds = c.cond_pos[b, 0]
+    for k in range(j + 1, len(act)):
+        if act[k] >= 0 and seg[k] == seg[j]:
+            conds = model.compiled.cond_pos[act[k], 0]
             if new.intersection(conds[conds >= 0].tolist()):
                 out.append(k)
     return out
 
 
-def _main_positions(model: FitnessModel, genes: np.ndarray, seg: np.ndarray) -> list[int]:
-    """Positions of the *main tasks* of ``genes``: task genes whose action,
-    bound to their segment's agent, adds a goal atom (the paper's main
-    tasks are the goal)."""
-    enc = model.encoding
-    nA = enc.n_agents
+def _main_positions(model: FitnessModel, act: np.ndarray) -> list[int]:
+    """Positions of the *main tasks* (task genes whose action, bound to
+    their segment's agent, adds a goal atom: the paper's main tasks are the
+    goal) of a chromosome whose actions are ``act``."""
     goal = model.goal_mask[:model.compiled.num_facts]
     out = []
-    for j in range(len(genes)):
-        if genes[j] <= nA or seg[j] < 0:
-            continue
-        a = int(enc.bind[int(genes[j]) - nA - 1, seg[j]])
-        if a >= 0:
-            adds = model.compiled.add[a].ravel()
-            if goal[adds[adds >= 0]].any():
-                out.append(j)
+    for j in np.nonzero(act >= 0)[0].tolist():
+        adds = model.compiled.add[act[j]].ravel()
+        if goal[adds[adds >= 0]].any():
+            out.append(j)
     return out
 
 
@@ -321,51 +439,43 @@ def assignments(model: FitnessModel, pop: np.ndarray) -> list[bytes]:
     (int32[P, L]), as a key per row: plans with the same key are the same
     local optimum up to order and detours."""
     enc = model.encoding
-    nA = enc.n_agents
     pop = np.atleast_2d(np.asarray(pop, dtype=np.int32))
-    idx = np.arange(pop.shape[1])
-    is_agent = (pop >= 1) & (pop <= nA)
-    last = np.maximum.accumulate(np.where(is_agent, idx, -1), axis=1)
-    seg = np.where(last >= 0, np.take_along_axis(pop, np.maximum(last, 0), axis=1) - 1, -1)
-    task = pop - nA - 1
-    ok = (pop > nA) & (seg >= 0)
-    act = np.where(ok, enc.bind[np.where(ok, task, 0), np.maximum(seg, 0)], -1)
+    seg = enc.segments(pop)
+    act = enc.actions(pop, seg)
     add = model.compiled.add.reshape(model.compiled.add.shape[0], -1)
     goal = model.goal_mask[:model.compiled.num_facts]
     is_main = (np.where(add >= 0, goal[np.maximum(add, 0)], False)).any(axis=1)
     main = (act >= 0) & is_main[np.maximum(act, 0)]
-    code = np.where(main, pop.astype(np.int64) * (nA + 1) + seg, -1)
+    code = np.where(main, pop.astype(np.int64) * (enc.n_agents + 1) + seg, -1)
     return [np.unique(r[r >= 0]).tobytes() for r in code]
 
 
 def transferred(model: FitnessModel,
                 genes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Chromosomes in which one *main task* (a task gene whose action adds a
-    goal atom: the paper's main tasks are the goal) is taken from its agent
-    and appended to another agent's plan, bound to that agent, with the
-    donor's later steps that use what it made (:func:`_dependents`); the
-    donor agent of each row; and the facts given away (bool[M, F], see
-    :func:`_settle`).  The receiver is not yet where the task is, and other
-    steps of the donor may miss it: :func:`_settle` repairs both.
-    Domain-independent: only the encoding's agent and task structure and
-    the goal are read."""
+    """Chromosomes in which one *main task* (see :func:`assignments`) is
+    taken from its agent and appended to another agent's plan, bound to
+    that agent, with the donor's later steps that use what it made
+    (:func:`_dependents`); the donor agent of each row; and the facts given
+    away (bool[M, F], see :func:`_settle`).  The receiver is not yet where
+    the task is, and other steps of the donor may miss it: :func:`_settle`
+    repairs both.  Domain-independent: only the encoding's agent and task
+    structure and the goal are read."""
     enc = model.encoding
-    nA = enc.n_agents
-    seg = _segments(enc, genes)
+    seg = enc.segments(genes)
+    act = enc.actions(genes, seg)
     F = model.compiled.num_facts
     rows, donors, given = [], [], []
-    for j in _main_positions(model, genes, seg):
-        t = int(genes[j]) - nA - 1
-        a = int(enc.bind[t, seg[j]])
-        deps = _dependents(model, genes, seg, j)
-        for y in range(nA):
+    for j in _main_positions(model, act):
+        t = int(enc.task_of(genes[j]))
+        deps = _dependents(model, seg, act, j)
+        for y in range(enc.n_agents):
             if y != seg[j] and enc.bind[t, y] >= 0:
-                take = [j] + [k for k in deps if enc.bind[int(genes[k]) - nA - 1, y] >= 0]
+                take = [j] + [k for k in deps if enc.bind[enc.task_of(genes[k]), y] >= 0]
                 keep = np.ones(len(genes), dtype=bool)
                 keep[take] = False
-                rows.append(np.concatenate([genes[keep], [y + 1], genes[take]]).astype(np.int32))
+                rows.append(np.concatenate([genes[keep], [enc.agent_gene(y)], genes[take]]))
                 donors.append(int(seg[j]))
-                given.append(_new_facts(model, a))
+                given.append(_new_facts(model, int(act[j])))
     if not rows:
         return (np.zeros((0, len(genes) + 1), dtype=np.int32), np.zeros(0, dtype=np.int32),
                 np.zeros((0, F), dtype=bool))
@@ -379,9 +489,9 @@ def critical_agents(model: FitnessModel, genes: np.ndarray) -> list[int]:
     shorten it); every agent with a step when the task is not durative (no
     finish times to tell them apart)."""
     if not model.task.durative:
-        seg = _segments(model.encoding, genes)
-        return sorted({int(a) for a, g in zip(seg.tolist(), genes.tolist())
-                       if a >= 0 and g > model.encoding.n_agents})
+        enc = model.encoding
+        seg = enc.segments(genes)
+        return sorted(set(seg[enc.is_task_gene(genes) & (seg >= 0)].tolist()))
     f = evaluate(model, np.ascontiguousarray(genes, dtype=np.int32)[None, :])
     return [int(a) for a in np.nonzero(f.agent_end[0] >= float(f.makespan[0]) - 1e-6)[0]]
 
@@ -390,27 +500,26 @@ def paired(model: FitnessModel, genes: np.ndarray,
            critical: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Chromosomes in which two main tasks (see :func:`transferred`) move
     at once, their donor agents (int32[M, 2], -1 padded) and the facts
-    given away (bool[M, F]): a main task
-    of a critical agent goes to another agent and one of that agent's main
-    tasks comes back (a trade), or two main tasks of a critical agent go to
-    two different other agents.  Each moved task is appended to its
-    receiver's plan; :func:`_settle` repairs the rest.  These are the
-    re-assignments a single transfer cannot reach without first making the
-    plan worse (the receiver is already the busier agent)."""
+    given away (bool[M, F]): a main task of a critical agent goes to
+    another agent and one of that agent's main tasks comes back (a trade),
+    or two main tasks of a critical agent go to two different other agents.
+    Each moved task is appended to its receiver's plan; :func:`_settle`
+    repairs the rest.  These are the re-assignments a single transfer
+    cannot reach without first making the plan worse (the receiver is
+    already the busier agent)."""
     enc = model.encoding
-    nA = enc.n_agents
-    seg = _segments(enc, genes)
+    seg = enc.segments(genes)
+    act = enc.actions(genes, seg)
     F = model.compiled.num_facts
-    main = _main_positions(model, genes, seg)
+    main = _main_positions(model, act)
     L = len(genes)
-    rows, donors = [], []
+    rows, donors, given = [], [], []
 
     def can(j: int, y: int) -> bool:
-        return enc.bind[int(genes[j]) - nA - 1, y] >= 0
+        return enc.bind[enc.task_of(genes[j]), y] >= 0
 
-    deps = {j: _dependents(model, genes, seg, j) for j in main}
-    news = {j: _new_facts(model, int(enc.bind[int(genes[j]) - nA - 1, seg[j]])) for j in main}
-    given = []
+    deps = {j: _dependents(model, seg, act, j) for j in main}
+    news = {j: _new_facts(model, int(act[j])) for j in main}
 
     def moved(pairs: list[tuple[int, int]]) -> np.ndarray:
         keep = np.ones(L, dtype=bool)
@@ -418,7 +527,7 @@ def paired(model: FitnessModel, genes: np.ndarray,
         for j, y in pairs:
             take = [j] + [k for k in deps[j] if keep[k] and can(k, y)]
             keep[take] = False
-            tail += [y + 1] + [int(genes[k]) for k in take]
+            tail += [enc.agent_gene(y)] + [int(genes[k]) for k in take]
         given.append(np.concatenate([news[j] for j, _ in pairs]))
         return np.concatenate([genes[keep], tail]).astype(np.int32)
 
@@ -435,19 +544,23 @@ def paired(model: FitnessModel, genes: np.ndarray,
         for k in main:
             if k <= j or int(seg[k]) != c:
                 continue
-            for y1 in range(nA):
-                for y2 in range(nA):
+            for y1 in range(enc.n_agents):
+                for y2 in range(enc.n_agents):
                     if y1 != y2 and c not in (y1, y2) and can(j, y1) and can(k, y2):
                         rows.append(moved([(j, y1), (k, y2)]))
                         donors.append((c, -1))
     if not rows:
         return (np.zeros((0, L + 4), dtype=np.int32), np.zeros((0, 2), dtype=np.int32),
                 np.zeros((0, F), dtype=bool))
-    w = max(len(r) for r in rows)
-    out = np.zeros((len(rows), w), dtype=np.int32)
-    for i, r in enumerate(rows):
-        out[i, :len(r)] = r
-    return out, np.asarray(donors, dtype=np.int32), _fact_mask(given, F)
+    return _stack(rows), np.asarray(donors, dtype=np.int32), _fact_mask(given, F)
+
+
+def _stack(rows: list[np.ndarray]) -> np.ndarray:
+    """Rows (1-D or 2-D) of different widths, 0-padded to the widest, as one int32 matrix."""
+    rows = [np.atleast_2d(r) for r in rows]
+    w = max(r.shape[1] for r in rows)
+    return np.ascontiguousarray(np.concatenate([np.pad(r, ((0, 0), (0, w - r.shape[1])))
+                                                for r in rows]), dtype=np.int32)
 
 
 def _repair_setup(model: FitnessModel, pop: np.ndarray, room: int):
@@ -457,21 +570,22 @@ def _repair_setup(model: FitnessModel, pop: np.ndarray, room: int):
 
 
 def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.ndarray,
-            rounds: int, room: int, rng: np.random.Generator) -> tuple[np.ndarray, int]:
+            budget: Repair, rng: np.random.Generator) -> tuple[np.ndarray, int]:
     """Repair :func:`transferred` and :func:`paired` rows: a donor's step
     that fails for want of a fact in ``given`` (bool[M, F]: what only the
     moved tasks made) is dropped (it needed the task given away: cascade);
     any other failure, such as the moved task waiting for its new agent to
     get there, and any missing goal atom get an achiever inserted
     (load-balanced, see :func:`planner.ga.mutation.mut_insert_achiever`),
-    ``rounds`` times.  ``donor`` is int32[M] (one donor a row) or int32[M, k]
-    (several, -1 padded).  (A trade's agents are donors and receivers at
-    once: cascading on the agent alone dropped the task each received.)"""
+    ``budget.rounds`` times.  ``donor`` is int32[M] (one donor a row) or
+    int32[M, k] (several, -1 padded).  (A trade's agents are donors and
+    receivers at once: cascading on the agent alone dropped the task each
+    received.)"""
     donor = np.asarray(donor, dtype=np.int32)
     donor = donor[:, None] if donor.ndim == 1 else donor
-    ach, pop = _repair_setup(model, pop, room)
+    ach, pop = _repair_setup(model, pop, budget.room)
     evals = 0
-    for _ in range(rounds):
+    for _ in range(budget.rounds):
         f = evaluate(model, pop)
         evals += len(pop)
         if bool(f.feasible.all()):
@@ -491,13 +605,13 @@ def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.n
     return pop, evals
 
 
-def _repair(model: FitnessModel, pop: np.ndarray, rounds: int, room: int,
+def _repair(model: FitnessModel, pop: np.ndarray, budget: Repair,
             rng: np.random.Generator) -> tuple[np.ndarray, int]:
-    """``rounds`` of achiever insertion (the informed growth of
+    """``budget.rounds`` of achiever insertion (the informed growth of
     :mod:`planner.ga.mutation`, no exploration) on every row."""
-    ach, pop = _repair_setup(model, pop, room)
+    ach, pop = _repair_setup(model, pop, budget.room)
     evals = 0
-    for _ in range(rounds):
+    for _ in range(budget.rounds):
         f = evaluate(model, pop)
         evals += len(pop)
         pop = mutation.mut_insert_achiever(pop, rng=rng, enc=model.encoding, rate=1.0,
@@ -508,109 +622,196 @@ def _repair(model: FitnessModel, pop: np.ndarray, rounds: int, room: int,
     return np.ascontiguousarray(pop, dtype=np.int32), evals
 
 
-def polish(model: FitnessModel, chromosome: np.ndarray, *, max_rounds: int = 100,
-           batch: int = 4096, kicks: int = 3, width: int = 3,
-           transfer: bool = True, pairs: bool = False, far: bool = False,
-           rng: np.random.Generator | None = None) -> tuple[np.ndarray, Fitness, int]:
-    """Hill-climb ``chromosome`` (int32[L]) by :func:`neighbours`, then up to
-    ``kicks`` times hand a block of tasks to another agent
-    (:func:`reassigned`), repair the ``width`` cheapest feasible results and
-    climb from them, keeping any that ends cheaper.  With ``transfer``, the
-    kick candidates also include every main task given to another agent
-    (:func:`transferred`, repaired by :func:`_settle`): the move that
+def _donors(donor: np.ndarray) -> np.ndarray:
+    """int32[M, 2], -1 padded."""
+    d = np.asarray(donor, dtype=np.int32)
+    d = d[:, None] if d.ndim == 1 else d
+    return np.pad(d, ((0, 0), (0, 2 - d.shape[1])), constant_values=-1)
+
+
+def block(model: FitnessModel, genes: np.ndarray, rng: np.random.Generator) -> Candidates:
+    """Hand a block of up to 4 consecutive tasks to another agent
+    (:func:`reassigned`), repaired by achiever insertion."""
+    rows = reassigned(model, genes)
+    if not len(rows):
+        return Candidates(rows)
+    rows, n = _repair(model, rows, BLOCK_REPAIR, rng)
+    return Candidates(rows, evals=n)
+
+
+def transfer(model: FitnessModel, genes: np.ndarray, rng: np.random.Generator) -> Candidates:
+    """Give one main task, with the steps that use what it made, to another
+    agent (:func:`transferred`), settled (:func:`_settle`): the move that
     re-balances a plan in which one agent tours every site while others
-    idle.
+    idle."""
+    rows, donor, given = transferred(model, genes)
+    if not len(rows):
+        return Candidates(rows, donors=_donors(donor))
+    rows, n = _settle(model, rows, donor, given, SETTLE, rng)
+    return Candidates(rows, donors=_donors(donor), evals=n)
+
+
+def pair(model: FitnessModel, genes: np.ndarray, rng: np.random.Generator) -> Candidates:
+    """Move two main tasks at once, off a critical agent (:func:`paired`),
+    settled."""
+    rows, donor, given = paired(model, genes, critical_agents(model, genes))
+    if not len(rows):
+        return Candidates(rows, donors=donor)
+    rows, n = _settle(model, rows, donor, given, SETTLE, rng)
+    return Candidates(rows, donors=donor, evals=n)
+
+
+# ------------------------------------------------------------------- polish
+
+@dataclass(frozen=True)
+class Kick:
+    """One group of kick starts: the candidates of ``moves`` pooled, the
+    budget's ``width`` cheapest feasible ones climbed by ``climb``.  With
+    ``split``, those that take work off a critical agent
+    (:func:`critical_agents`: only that cuts the makespan) and the others
+    (they lower the other agents' finish times, which the cost counts too,
+    and free an agent for the next move off the critical one) are two
+    groups."""
+
+    moves: tuple[KickMove, ...]
+    climb: tuple[ClimbMove, ...] = CLIMB
+    split: bool = False
+
+
+@dataclass(frozen=True)
+class Moves:
+    """What :func:`polish` tries: a climb by ``climb``, then rounds of
+    ``kicks``.  ``cleanup`` (None: starts ranked by their repaired cost):
+    each group keeps one start per new assignment of the main tasks
+    (:func:`assignments`; most repaired rows are the plan again, or it with
+    a status step moved, and would fill the width), cleans the
+    ``2 x width`` cheapest up by a climb with these moves and ranks them by
+    the cleaned cost (repaired transfers carry detours that hide the good
+    ones)."""
+
+    climb: tuple[ClimbMove, ...] = CLIMB
+    kicks: tuple[Kick, ...] = (Kick((block, transfer)),)
+    cleanup: tuple[ClimbMove, ...] | None = None
+
+
+STANDARD = Moves()
+# the final polish of the best individual: detour cuts across other steps
+# after transfers, transfers split by critical donors, pairs, cleaned starts
+STRUCTURAL = Moves(kicks=(Kick((block,)), Kick((transfer,), FAR, split=True), Kick((pair,), FAR)),
+                   cleanup=CLEANUP)
+
+
+def _never() -> bool:
+    return False
+
+
+def polish(model: FitnessModel, chromosome: np.ndarray, *,
+           rng: np.random.Generator | None = None, moves: Moves = STANDARD,
+           budget: Budget = SHORT,
+           out_of_time: Callable[[], bool] | None = None) -> tuple[np.ndarray, Fitness, int]:
+    """Hill-climb ``chromosome`` (int32[L]) by ``moves.climb``, then up to
+    ``budget.kicks`` times make the kick groups' starts from it and climb
+    from each group's ``budget.width`` cheapest, keeping any that ends
+    cheaper; a round that improves nothing ends the polish.
 
     Returns the improved chromosome (active genes only), its fitness (one
     row) and the number of individuals evaluated.  A chromosome that is not
     feasible is returned as it is (compacted): polishing is for plans.
     ``rng`` breaks the repairs' ties (the GA passes its own generator; None:
-    a fixed seed, so that a direct call is repeatable).
+    a fixed seed, so that a direct call is repeatable).  ``out_of_time`` is
+    polled between climb rounds, kick moves and climbs: once it says True,
+    the best chromosome so far is returned.
     """
     rng = rng if rng is not None else np.random.default_rng(0)
-    x = np.asarray(chromosome, dtype=np.int32)
-    x = np.ascontiguousarray(x[x > 0])
+    late = out_of_time if out_of_time is not None else _never
+    x = _active(np.asarray(chromosome, dtype=np.int32))
     fx = evaluate(model, x[None, :])
     evals = 1
     if not bool(fx.feasible[0]) or len(x) == 0:
         return x, fx, evals
     memo: dict = {}
-    x, fx, n = _climb(model, x, fx, max_rounds, batch, memo=memo)
+    x, fx, n = _climb(model, x, fx, moves.climb, budget, memo, late)
     evals += n
-    for _ in range(kicks):
-        cand = reassigned(model, x)
-        if len(cand):
-            cand, n = _repair(model, cand, 4, 8, rng)
-            evals += n
-        extra = []
-        if transfer:
-            moved, donor, given = transferred(model, x)
-            if len(moved):
-                moved, n = _settle(model, moved, donor, given, 10, 10, rng)
-                evals += n
-                if far:
-                    # two groups: work taken off a critical agent (only
-                    # that cuts the makespan), and the rest (it lowers the
-                    # other agents' finish times, which the cost counts too,
-                    # and frees an agent for the next move off the critical
-                    # one: the chains of re-assignments a local optimum needs)
-                    crit = critical_agents(model, x)
-                    focus = np.isin(donor, crit)
-                    extra += [moved[m] for m in (focus, ~focus) if m.any()]
-                else:
-                    w = max(cand.shape[1], moved.shape[1]) if len(cand) else moved.shape[1]
-                    cand = np.concatenate([np.pad(c, ((0, 0), (0, w - c.shape[1])))
-                                           for c in (cand, moved) if len(c)])
-        groups = ([cand] if len(cand) else []) + extra
-        if pairs:
-            two, donor, given = paired(model, x, critical_agents(model, x))
-            if len(two):
-                two, n = _settle(model, two, donor, given, 10, 10, rng)
-                evals += n
-                groups.append(two)
+    for _ in range(budget.kicks):
+        groups, n = _kick_groups(model, x, moves.kicks, rng, late)
+        evals += n
         if not groups:
             break
         improved = False
-        for gi, cand in enumerate(groups):
-            # each group climbs from its own `width` cheapest feasible rows
+        for cand, climb in groups:
             cand = np.ascontiguousarray(cand, dtype=np.int32)
             f = evaluate(model, cand)
             evals += len(cand)
             ok = np.nonzero(f.feasible)[0]
             ok = ok[np.argsort(f.cost[ok], kind="stable")]
-            if far:
-                # one start per assignment of the main tasks, and none with
-                # x's: most repaired rows are x again, or x with a status
-                # step moved, and would fill the width
-                seen = set(assignments(model, x[None, :]))
-                keys = assignments(model, cand)
-                keep = []
-                for i in ok.tolist():
-                    key = keys[i]
-                    if key not in seen:
-                        seen.add(key)
-                        keep.append(i)
-                ok = np.asarray(keep, dtype=np.int64)[:2 * width]
-                # rank the starts by their cost once cleaned up (repaired
-                # transfers carry detours that hide the good ones)
-                clean = []
-                for i in ok.tolist():
-                    y = np.ascontiguousarray(cand[i][cand[i] > 0])
-                    y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch,
-                                      True, True, memo)
-                    evals += n + 1
-                    clean.append(float(fy.cost[0]))
-                    cand[i] = 0
-                    cand[i, :len(y)] = y
-                ok = ok[np.argsort(clean, kind="stable")]
-            for i in ok[:width].tolist():
-                y = np.ascontiguousarray(cand[i][cand[i] > 0])
-                # far cuts only after transfers (the costly neighbourhood)
-                y, fy, n = _climb(model, y, evaluate(model, y[None, :]), max_rounds, batch,
-                                  far and gi > 0, memo=memo)
+            if moves.cleanup is not None:
+                ok, n = _cleaned_starts(model, x, cand, ok, moves.cleanup, budget, memo, late)
+                evals += n
+            for i in ok[:budget.width].tolist():
+                if late():
+                    return x, fx, evals
+                y = _active(cand[i])
+                y, fy, n = _climb(model, y, evaluate(model, y[None, :]), climb, budget, memo,
+                                  late)
                 evals += n + 1
                 if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
                     x, fx, improved = y, fy, True
-        if not improved:
+        if not improved or late():
             break
     return x, fx, evals
+
+
+def _kick_groups(model: FitnessModel, x: np.ndarray, kicks: tuple[Kick, ...],
+                 rng: np.random.Generator, late: Callable[[], bool]
+                 ) -> tuple[list[tuple[np.ndarray, tuple[ClimbMove, ...]]], int]:
+    """The non-empty groups of kick starts from ``x`` (all made from the
+    same ``x``, before any is climbed) with their climb moves, and the
+    individuals simulated making them; none once ``late()``."""
+    groups, evals = [], 0
+    for kick in kicks:
+        made = []
+        for move in kick.moves:
+            if late():
+                return [], evals
+            c = move(model, x, rng)
+            evals += c.evals
+            if len(c.rows):
+                made.append(c)
+        if not made:
+            continue
+        rows = _stack([c.rows for c in made])
+        if kick.split:
+            focus = np.isin(np.concatenate([c.donors for c in made]),
+                            critical_agents(model, x)).any(axis=1)
+            groups += [(rows[m], kick.climb) for m in (focus, ~focus) if m.any()]
+        else:
+            groups.append((rows, kick.climb))
+    return groups, evals
+
+
+def _cleaned_starts(model: FitnessModel, x: np.ndarray, cand: np.ndarray, ok: np.ndarray,
+                    cleanup: tuple[ClimbMove, ...], budget: Budget, memo: dict,
+                    late: Callable[[], bool]) -> tuple[np.ndarray, int]:
+    """The rows ``ok`` of ``cand`` (feasible, cheapest first) reduced to one
+    per assignment of the main tasks other than ``x``'s, the ``2 x width``
+    cheapest cleaned up in place (a climb by ``cleanup``) and ranked by
+    their cleaned cost; and the individuals simulated."""
+    seen = set(assignments(model, x[None, :]))
+    keys = assignments(model, cand)
+    keep = []
+    for i in ok.tolist():
+        if keys[i] not in seen:
+            seen.add(keys[i])
+            keep.append(i)
+    ok = np.asarray(keep, dtype=np.int64)[:2 * budget.width]
+    clean, evals = [], 0
+    for i in ok.tolist():
+        if late():
+            return ok[:len(clean)][np.argsort(clean, kind="stable")], evals
+        y = _active(cand[i])
+        y, fy, n = _climb(model, y, evaluate(model, y[None, :]), cleanup, budget, memo, late)
+        evals += n + 1
+        clean.append(float(fy.cost[0]))
+        cand[i] = 0
+        cand[i, :len(y)] = y
+    return ok[np.argsort(clean, kind="stable")], evals

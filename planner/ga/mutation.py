@@ -69,10 +69,9 @@ def mut_replace(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,
     has, col = _random_position(out[rows] > 0, rng)
     rows, col = rows[has], col[has]
     old = out[rows, col]
-    agent = old <= enc.n_agents
-    new_agent = rng.integers(1, enc.n_agents + 1, size=len(rows))
-    new_task = enc.n_agents + 1 + rng.integers(0, max(enc.n_tasks, 1), size=len(rows))
-    out[rows, col] = np.where(agent, new_agent, new_task)
+    new_agent = enc.agent_gene(rng.integers(0, enc.n_agents, size=len(rows)))
+    new_task = enc.task_gene(rng.integers(0, max(enc.n_tasks, 1), size=len(rows)))
+    out[rows, col] = np.where(enc.is_agent_gene(old), new_agent, new_task)
     return out
 
 

@@ -25,14 +25,6 @@ def sel_rank(cost: np.ndarray, k: int, *, rng: np.random.Generator) -> np.ndarra
     return rng.choice(len(r), size=k, replace=True, p=r / r.sum()).astype(np.int64)
 
 
-def sel_tournament(cost: np.ndarray, k: int, *, rng: np.random.Generator,
-                   size: int = 2) -> np.ndarray:
-    """Tournament selection: the best of ``size`` random individuals, k times."""
-    cand = rng.integers(0, len(cost), size=(k, size))
-    best = np.argmin(np.asarray(cost)[cand], axis=1)
-    return cand[np.arange(k), best].astype(np.int64)
-
-
 def sel_elite(cost: np.ndarray, k: int, *, rng: np.random.Generator | None = None) -> np.ndarray:
     """The ``k`` best individuals (elitism), best first; deterministic."""
     return np.argsort(np.asarray(cost), kind="stable")[:k].astype(np.int64)

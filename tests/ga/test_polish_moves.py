@@ -7,8 +7,8 @@ from __future__ import annotations
 from planner.ga.fitness import evaluate
 import numpy as np
 
-from planner.ga.local import (_settle, assignments, critical_agents, neighbours, paired, polish,
-                              transferred)
+from planner.ga.local import (FAR, STRUCTURAL, Repair, _settle, assignments, critical_agents,
+                              neighbours, paired, polish, transferred)
 
 from .tasks import rover_model_and_genes as _model_and_genes
 
@@ -37,10 +37,10 @@ def test_far_neighbours_extend_the_plain_ones_and_polish_stays_valid():
     detour = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "navigate u2 p2 p1",
                    "navigate u2 p1 p2", "sample u2 p2")
     plain = {r[r > 0].tobytes() for r in neighbours(model, detour)}
-    far = {r[r > 0].tobytes() for r in neighbours(model, detour, far=True)}
+    far = {r[r > 0].tobytes() for r in neighbours(model, detour, FAR)}
     assert plain <= far
     f0 = evaluate(model, detour[None, :])
-    for kw in ({}, {"far": True, "pairs": True}):
+    for kw in ({}, {"moves": STRUCTURAL}):
         x, fx, _ = polish(model, detour, **kw)
         assert fx.feasible[0] and fx.cost[0] < f0.cost[0]
 
@@ -69,7 +69,8 @@ def test_settling_a_trade_keeps_the_tasks_each_agent_received():
     for rounds in (1, 10):
         # each received task fails at first (its new agent is elsewhere): it
         # gets a move inserted, and is not dropped as a donor's step would be
-        settled, _ = _settle(model, rows[i:i + 1], donors[i:i + 1], given[i:i + 1], rounds, 6,
+        settled, _ = _settle(model, rows[i:i + 1], donors[i:i + 1], given[i:i + 1],
+                             Repair(rounds=rounds, room=6),
                              np.random.default_rng(0))
         assert assignments(model, settled)[0] == swapped
 

@@ -32,8 +32,8 @@ def case_study():
 
 def test_neighbours_evaluate_alike(case_study):
     model, x = case_study
-    for far in (False, True):
-        nb = local.neighbours(model, x, far)
+    for moves in (local.CLIMB, local.FAR):
+        nb = local.neighbours(model, x, moves)
         _same(evaluate(model, nb), evaluate_near(model, x, nb))
 
 
@@ -57,5 +57,5 @@ def test_random_edits_of_failing_and_valid_bases_evaluate_alike(case_study):
 def test_rover_neighbours_evaluate_alike():
     model, genes = rover_model_and_genes()
     y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "sample u2 p2")
-    nb = local.neighbours(model, y, True)
+    nb = local.neighbours(model, y, local.FAR)
     _same(evaluate(model, nb), evaluate_near(model, y, nb))
