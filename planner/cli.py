@@ -140,6 +140,8 @@ def _progress_text(stats, durative: bool) -> str:
     text = f"best {stats.best_so_far:.2f} {'feasible' if stats.best_feasible else 'infeasible'}"
     if durative and stats.best_makespan == stats.best_makespan:   # not nan
         text += f", makespan {stats.best_makespan:.2f}"
+    if stats.phase == "polish":
+        text += ", polishing"
     return text
 
 
@@ -168,6 +170,8 @@ def _solve_json(outcome, loaded) -> dict:
         "generations": ev.generations,
         "evaluations": ev.evaluations,
         "seconds": round(ev.seconds, 3),
+        "search_seconds": round(ev.search_seconds, 3),
+        "polish_seconds": round(ev.polish_seconds, 3),
         "seed": outcome.seed,
         "stop_reason": ev.stop_reason,
         "objective": ev.objective,
@@ -203,7 +207,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
                    f"{len(ev.plan.steps)} actions, "
                    f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
-                   f"{ev.generations} generations ({ev.stop_reason}), {ev.seconds:.2f} s, "
+                   f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
                    f"seed {outcome.seed}")
         if outcome.solved:
             if outcome.validation.metric is not None:

@@ -391,7 +391,7 @@ class ExperimentOutcome:
 
 def meta_for(experiment: Experiment, job: Job) -> dict[str, Any]:
     """What ``meta.json`` records about an experiment."""
-    config = {k: v for k, v in asdict(job.config).items() if k not in ("population",
+    config = {k: v for k, v in job.config.as_dict().items() if k not in ("population",
                                                                          "generations")}
     return {"experiment": experiment.name, "varies": experiment.varies,
             "seed": experiment.seed, "runs": experiment.runs,

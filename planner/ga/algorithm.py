@@ -12,17 +12,15 @@
         [informed: some children are instead repaired copies of their
          parent: achievers inserted at the first failure, `repair_steps`
          times, or the failing gene dropped]
-        [compact_rate: some children lose their redundant agent genes
-         (mutation.mut_compact; same decoded plan, shorter chromosome)]
         population <- elite + children, width = longest active part + K
         evaluate the rows that changed
         [every `polish_every` generations: the best feasible individual,
          hill-climbed (local.polish), replaces the worst]
     best <- the best feasible individual seen (else the cheapest), polished
-    (with `polish`; not when interrupted: the best with `final_kicks` kicks
-    of `final_width` climbs, up to `polish_starts` - 1 other distinct
-    feasible individuals with 3 x 3, the cheapest result kept), then
-    scheduled
+    (with `polish`; not when interrupted: the best with local.STRUCTURAL
+    moves and the local.LONG budget, up to `polish_starts` - 1 other
+    distinct feasible individuals with local.STANDARD and local.SHORT, the
+    cheapest result kept), then scheduled
 
 Polishing only accepts feasible neighbours of lower cost, so it never turns
 a valid plan into an invalid one; the scheduled plan is validated before it
@@ -32,14 +30,16 @@ plan found so far whenever one was found.
 
 Stopping criteria: the number of generations (the paper's), a target cost,
 no improvement for ``patience`` generations, a time limit, the first
-feasible plan, ``should_stop()`` or Ctrl-C (both "interrupted").
+feasible plan, ``should_stop()`` or Ctrl-C (both "interrupted").  The time
+limit is a wall for the whole call: the polish checks it between climb
+rounds, kicks and starts, and returns the best it has.
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable
 
 import numpy as np
@@ -62,6 +62,12 @@ STOP_PATIENCE = "no improvement"
 STOP_TIME = "time limit"
 STOP_FEASIBLE = "feasible"
 STOP_INTERRUPTED = "interrupted"
+# the stop reasons in words, for people (the values above stay the JSON's)
+STOP_PHRASES = {STOP_GENERATIONS: "generation limit", STOP_TARGET: "target cost reached",
+                STOP_PATIENCE: "patience (no improvement)", STOP_TIME: "time limit",
+                STOP_FEASIBLE: "first feasible plan", STOP_INTERRUPTED: "interrupted"}
+PHASE_SEARCH = "search"
+PHASE_POLISH = "polish"
 
 
 @dataclass(frozen=True)
@@ -77,6 +83,7 @@ class GenerationStats:
     evaluations: int         # cumulative
     seconds: float           # since the start
     best_makespan: float = float("nan")   # of the best valid plan so far (before polishing)
+    phase: str = PHASE_SEARCH   # PHASE_POLISH: the final polish starts (told once, after the last)
 
 
 @dataclass(frozen=True, eq=False)
@@ -97,7 +104,9 @@ class EvolutionResult:
     objective: the resolved objective.  agent_names: the encoding's agents.
     history: one :class:`GenerationStats` per generation (0 = initial).
     generations: generations run; evaluations: individuals simulated;
-    seconds: wall time; stop_reason: see the module docstring.
+    seconds: wall time; search_seconds, polish_seconds: of it, the
+    generations and the final polish; stop_reason: see the module
+    docstring (STOP_* values; :attr:`stop_phrase` in words).
     """
 
     chromosome: np.ndarray
@@ -118,6 +127,13 @@ class EvolutionResult:
     evaluations: int
     seconds: float
     stop_reason: str
+    search_seconds: float = 0.0
+    polish_seconds: float = 0.0
+
+    @property
+    def stop_phrase(self) -> str:
+        """Why the run stopped, in words ("generation limit")."""
+        return STOP_PHRASES.get(self.stop_reason, self.stop_reason)
 
     def history_array(self) -> dict[str, np.ndarray]:
         """The history as columns (for plotting)."""
@@ -214,19 +230,20 @@ def _mutate(children: np.ndarray, enc: Encoding, rate: float, config: GAConfig, 
     return c
 
 
-def _stats(gen: int, fit: Fitness, best_cost: float, evals: int, t0: float,
+def _stats(gen: int, fit: Fitness, best_cost: float, evals: int, seconds: float,
            feas: tuple[np.ndarray, Fitness] | None) -> GenerationStats:
     b = int(np.argmin(fit.cost))
     return GenerationStats(gen, float(fit.cost[b]), float(fit.cost.mean()),
                            bool(fit.feasible[b]), int(fit.feasible.sum()), best_cost, evals,
-                           time.perf_counter() - t0,
+                           seconds,
                            float(feas[1].makespan[0]) if feas is not None else float("nan"))
 
 
 def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Generator,
            callback: Callable[[int, GenerationStats], None] | None = None,
            should_stop: Callable[[], bool] | None = None,
-           model: FitnessModel | None = None) -> EvolutionResult:
+           model: FitnessModel | None = None,
+           clock: Callable[[], float] = time.perf_counter) -> EvolutionResult:
     """Search a plan for ``task`` with the genetic algorithm of the paper.
 
     Parameters
@@ -235,11 +252,16 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     config: every parameter, see :class:`GAConfig`.
     rng: the only source of randomness; the same seed gives the same result.
     callback: called as ``callback(generation, stats)`` after every
-        generation (0 = the initial population), e.g. for a progress bar.
+        generation (0 = the initial population), e.g. for a progress bar;
+        once more with ``stats.phase == PHASE_POLISH`` when the final
+        polish starts.
     should_stop: polled once a generation; True ends the run
         ("interrupted").  Ctrl-C (KeyboardInterrupt) does the same and
         returns the best found so far.
     model: a prepared :class:`FitnessModel` to reuse across runs.
+    clock: seconds, for ``time_limit`` and the reported times (a test
+        passes a fake one).  The time limit is a wall for the whole call:
+        the polish, memetic and final, stops at it with the best so far.
 
     Returns
     -------
@@ -252,7 +274,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         conditional effects need too many variants) or an agent type
         without objects.
     """
-    t0 = time.perf_counter()
+    t0 = clock()
+    out_of_time = None if config.time_limit is None else (
+        lambda: clock() - t0 >= config.time_limit)
     model = model if model is not None else prepare(task, config)
     task = model.task  # conditional effects split into variants: the indices refer to it
     enc = model.encoding
@@ -269,7 +293,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     best_cost = float(fit.cost[b])
     feas = _best_feasible(pop, fit, None)
     polished_cost = np.inf
-    history = [_stats(0, fit, best_cost, evals, t0, feas)]
+    history = [_stats(0, fit, best_cost, evals, clock() - t0, feas)]
     if callback is not None:
         callback(0, history[-1])
     since = 0
@@ -288,7 +312,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             if config.patience is not None and since >= config.patience:
                 stop = STOP_PATIENCE
                 break
-            if config.time_limit is not None and time.perf_counter() - t0 >= config.time_limit:
+            if out_of_time is not None and out_of_time():
                 stop = STOP_TIME
                 break
             if should_stop is not None and should_stop():
@@ -317,9 +341,6 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                     evals += n_eval
                     children = _pad_to(children, sub.shape[1])
                     children[rep] = _pad_to(sub, children.shape[1])
-            if informed and config.compact_rate:
-                children = mutation.mut_compact(children, rng=rng, enc=enc,
-                                                rate=config.compact_rate)
             changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
             new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
             base = fit.take(np.concatenate([elite, parent]))
@@ -334,7 +355,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             feas = _best_feasible(pop, fit, feas)
             if (config.polish_every and feas is not None and gen % config.polish_every == 0
                     and feas[1].cost[0] < polished_cost - 1e-12):
-                pop, fit, n_eval = _polish_into(model, pop, fit, feas[0], rng=rng)
+                pop, fit, n_eval = _polish_into(model, pop, fit, feas[0], rng=rng,
+                                                out_of_time=out_of_time)
                 evals += n_eval
                 feas = _best_feasible(pop, fit, feas)
                 polished_cost = float(feas[1].cost[0])
@@ -349,7 +371,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                     and not bool(best_fit.feasible[0])):
                 pop, fit = _restart(model, pop, fit, task, config, rng=rng)
                 evals += P - E
-            history.append(_stats(gen, fit, best_cost, evals, t0, feas))
+            history.append(_stats(gen, fit, best_cost, evals, clock() - t0, feas))
             if callback is not None:
                 callback(gen, history[-1])
     except KeyboardInterrupt:
@@ -357,20 +379,53 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         log.info("interrupted at generation %d", gen)
     if feas is not None and not bool(best_fit.feasible[0]):
         best_row, best_fit = feas      # never trade a valid plan for a cheaper invalid one
+    search_end = clock()
+    polished = False
     if feas is not None and config.polish and stop != STOP_INTERRUPTED:
         if float(feas[1].cost[0]) <= float(best_fit.cost[0]):
             best_row, best_fit = feas
-        for row in [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1):
-            best = row is best_row
-            x, fx, n_eval = local.polish(model, row, rng=rng,
-                                   moves=local.STRUCTURAL if best else local.STANDARD,
-                                   budget=local.LONG if best else local.SHORT)
+        try:
+            if callback is not None:
+                callback(gen, replace(history[-1], phase=PHASE_POLISH))
+            best_row, best_fit, n_eval = _final_polish(model, pop, fit, best_row, best_fit,
+                                                       config, rng=rng, out_of_time=out_of_time)
             evals += n_eval
-            if bool(fx.feasible[0]) and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12:
-                best_row, best_fit = x, fx
-            elif best:
-                best_row, best_fit = x, fx
-    return _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
+            polished = True
+        except KeyboardInterrupt:
+            stop = STOP_INTERRUPTED
+            log.info("interrupted before the final polish")
+    if polished and out_of_time is not None and out_of_time():
+        stop = STOP_TIME        # the polish was cut at the wall
+    polish_end = clock()
+    result = _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
+    return replace(result, seconds=clock() - t0, search_seconds=search_end - t0,
+                   polish_seconds=polish_end - search_end)
+
+
+def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: np.ndarray,
+                  best_fit: Fitness, config: GAConfig, *, rng: np.random.Generator,
+                  out_of_time: Callable[[], bool] | None
+                  ) -> tuple[np.ndarray, Fitness, int]:
+    """Polish the best individual thoroughly (local.STRUCTURAL, local.LONG)
+    and up to ``polish_starts - 1`` other distinct feasible ones of the last
+    population briefly (their local optima may assign the tasks
+    differently); the cheapest result, and the individuals simulated.  The
+    best's polish result is kept even when it is not cheaper (it is the
+    same plan, compacted)."""
+    evals = 0
+    for row in [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1):
+        if out_of_time is not None and out_of_time():
+            break
+        best = row is best_row
+        x, fx, n_eval = local.polish(model, row, rng=rng,
+                                     moves=local.STRUCTURAL if best else local.STANDARD,
+                                     budget=local.LONG if best else local.SHORT,
+                                     out_of_time=out_of_time)
+        evals += n_eval
+        if best or (bool(fx.feasible[0])
+                    and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12):
+            best_row, best_fit = x, fx
+    return best_row, best_fit, evals
 
 
 def _best_feasible(pop: np.ndarray, fit: Fitness,
@@ -405,11 +460,12 @@ def _distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray
 
 
 def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness, row: np.ndarray, *,
-                 rng: np.random.Generator) -> tuple[np.ndarray, Fitness, int]:
+                 rng: np.random.Generator, out_of_time: Callable[[], bool] | None
+                 ) -> tuple[np.ndarray, Fitness, int]:
     """Polish ``row`` (:func:`planner.ga.local.polish`) and put the result
     in the place of the worst individual (a memetic step: the population
     goes on from the local optimum)."""
-    x, fx, n_eval = local.polish(model, row, rng=rng)
+    x, fx, n_eval = local.polish(model, row, rng=rng, out_of_time=out_of_time)
     w = int(np.argmax(fit.cost))
     new = pop.copy()
     new[w] = 0

@@ -262,18 +262,12 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             start if start is not None else np.zeros(P, dtype=np.int32), record,
             *(_snapshots(c, model.encoding.n_agents, pop.shape[1]) if record >= 0
               else model.no_snapshots))
-    return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends,
-                   genes=(pop > 0).sum(axis=1))
+    return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends)
 
 
 def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
-            fail_facts, agent_end, genes: np.ndarray | None = None) -> Fitness:
-    """Weigh the raw terms into the cost of eq. 5.
-
-    ``genes`` (int[P], the active genes of each row) adds the bloat term
-    ``gene_cost * genes`` of the informed operator set (see
-    :class:`GAConfig`); the paper's set has none.
-    """
+            fail_facts, agent_end) -> Fitness:
+    """Weigh the raw terms into the cost of eq. 5."""
     cfg = model.config
     k = counts.astype(np.float64)
     penalty = (cfg.p_precondition * k[:, 0] + cfg.p_postcondition * k[:, 1]
@@ -284,7 +278,5 @@ def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
     obj = model.w_time * f_t / model.time_scale + model.w_energy * energy / model.energy_scale
     award = cfg.award_feasible * feasible + cfg.award_agent * k[:, 9]
     cost = obj + penalty + cfg.p_idle_agent * k[:, 6] - award
-    if genes is not None and cfg.gene_cost and cfg.operators == "informed":
-        cost = cost + cfg.gene_cost * genes
     return Fitness(cost, penalty, feasible, counts, makespan, sat, energy, fail, final,
                    fail_facts, agent_end)

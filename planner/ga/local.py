@@ -177,36 +177,35 @@ class Steps:
         return self._alts[key]
 
 
-class _Edits:
-    """Edits of one chromosome, collected one by one: up to two genes
-    dropped and up to two genes set."""
-
-    def __init__(self, steps: Steps) -> None:
-        self.steps = steps
-        self.spec: list[tuple[int, int, int, int, int, int, int]] = []
-
-    def add(self, at: int, kind: int, drop: tuple[int, ...] = (),
-            put: tuple[tuple[int, int], ...] = ()) -> None:
-        d = (*drop, -1, -1)[:2]
-        p = (*put, (-1, 0), (-1, 0))[:2]
-        self.spec.append((at * len(KINDS) + kind, d[0], d[1], p[0][0], p[0][1], p[1][0], p[1][1]))
-
-    def candidates(self) -> Candidates:
-        """int32[M, L]: the edited rows, dropped genes closed up and padded
-        with inactive genes at the end."""
-        genes = np.asarray(self.steps.genes, dtype=np.int32)
-        spec = np.asarray(self.spec, dtype=np.int64).reshape(-1, 7)
-        out = np.tile(genes, (len(spec), 1))
-        rows = np.arange(len(spec))
-        for p, v in ((3, 4), (5, 6)):
-            on = spec[:, p] >= 0
-            out[rows[on], spec[on, p]] = spec[on, v]
-        for p in (1, 2):
-            on = spec[:, p] >= 0
-            out[rows[on], spec[on, p]] = -1
+def _edits(s: Steps, kind: int, at, drop=(), put=()) -> Candidates:
+    """Candidates of one kind: row i is ``s.genes`` with the genes at
+    ``drop[0][i]`` (and ``drop[1][i]``) dropped and gene ``put[n][1][i]``
+    set at ``put[n][0][i]``; ``at[i]``: the position the edit starts from.
+    Dropped genes are closed up, inactive genes pad the end."""
+    at = np.asarray(at, dtype=np.int64)
+    out = np.tile(np.asarray(s.genes, dtype=np.int32), (len(at), 1))
+    rows = np.arange(len(at))
+    for pos, gene in put:
+        out[rows, pos] = gene
+    for pos in drop:
+        out[rows, pos] = -1
+    if drop:
         out = np.take_along_axis(out, np.argsort(out < 0, axis=1, kind="stable"), axis=1)
         out[out < 0] = 0
-        return Candidates(out, spec[:, 0])
+    return Candidates(out, at * len(KINDS) + kind)
+
+
+def _join(*parts: Candidates) -> Candidates:
+    return Candidates(np.concatenate([p.rows for p in parts]),
+                      np.concatenate([p.order for p in parts]))
+
+
+def _each(js: list[int], alts) -> tuple[np.ndarray, np.ndarray]:
+    """Positions ``js`` repeated once per gene of ``alts(j)``, and those genes."""
+    genes = [alts(j) for j in js]
+    n = [len(g) for g in genes]
+    return (np.repeat(np.asarray(js, dtype=np.int64), n),
+            np.concatenate(genes).astype(np.int64) if genes else np.zeros(0, dtype=np.int64))
 
 
 # -------------------------------------------------------------- climb moves
@@ -217,67 +216,52 @@ ClimbMove = Callable[[Steps], Candidates]
 def drop(s: Steps) -> Candidates:
     """Drop one gene (a redundant step), or a task gene and its agent's
     next one (there and back)."""
-    e = _Edits(s)
-    for j in range(len(s.genes)):
-        e.add(j, _DROP, drop=(j,))
-        if s.next[j] >= 0:
-            e.add(j, _BACK, drop=(j, int(s.next[j])))
-    return e.candidates()
+    j = np.arange(len(s.genes))
+    k = np.nonzero(s.next >= 0)[0]
+    return _join(_edits(s, _DROP, j, drop=(j,)), _edits(s, _BACK, k, drop=(k, s.next[k])))
 
 
 def retarget(s: Steps) -> Candidates:
     """Replace a task gene by a similar task of its agent (another target)."""
-    e = _Edits(s)
-    for j in np.nonzero(s.task)[0].tolist():
-        for g in s.alternatives(j).tolist():
-            e.add(j, _RETARGET, put=((j, g),))
-    return e.candidates()
+    j, g = _each(np.nonzero(s.task)[0].tolist(), s.alternatives)
+    return _edits(s, _RETARGET, j, put=((j, g),))
 
 
 def reorder(s: Steps) -> Candidates:
     """Swap a task gene with its agent's next one (another order, other
     overlaps)."""
-    e = _Edits(s)
-    for j in np.nonzero(s.next >= 0)[0].tolist():
-        k = int(s.next[j])
-        e.add(j, _REORDER, put=((j, int(s.genes[k])), (k, int(s.genes[j]))))
-    return e.candidates()
+    j = np.nonzero(s.next >= 0)[0]
+    k = s.next[j]
+    return _edits(s, _REORDER, j, put=((j, s.genes[k]), (k, s.genes[j])))
+
+
+def _cut(s: Steps, kind: int, target: np.ndarray) -> Candidates:
+    """Drop task gene j and re-aim gene ``target[j]`` where j fed it."""
+    js = [j for j in np.nonzero(target >= 0)[0].tolist() if s.feeds(j, int(target[j]))]
+    j, g = _each(js, lambda j: s.alternatives(int(target[j])))
+    return _edits(s, kind, j, drop=(j,), put=((target[j], g),))
 
 
 def cut(s: Steps) -> Candidates:
     """Drop a task gene and re-aim its agent's next one where the dropped
     step fed it (a detour cut)."""
-    e = _Edits(s)
-    for j in np.nonzero(s.next >= 0)[0].tolist():
-        k = int(s.next[j])
-        if s.feeds(j, k):
-            for g in s.alternatives(k).tolist():
-                e.add(j, _CUT, drop=(j,), put=((k, g),))
-    return e.candidates()
+    return _cut(s, _CUT, s.next)
 
 
 def far_drop(s: Steps) -> Candidates:
     """Drop a task gene and a later one of its agent and kind (there and
     back across other steps)."""
-    e = _Edits(s)
-    for j in np.nonzero(s.task)[0].tolist():
-        for k in s.later_kind(j):
-            if k != s.next[j]:
-                e.add(j, _FAR_BACK, drop=(j, k))
-    return e.candidates()
+    pairs = [(j, k) for j in np.nonzero(s.task)[0].tolist() for k in s.later_kind(j)
+             if k != s.next[j]]
+    j, k = np.asarray(pairs, dtype=np.int64).reshape(-1, 2).T
+    return _edits(s, _FAR_BACK, j, drop=(j, k))
 
 
 def far_cut(s: Steps) -> Candidates:
     """Drop a task gene and re-aim its agent's next task gene of the same
     kind, where the dropped step fed it (e.g. the return move of a
     transferred task)."""
-    e = _Edits(s)
-    for j in np.nonzero(s.task)[0].tolist():
-        k = int(s.next_kind[j])
-        if k >= 0 and k != s.next[j] and s.feeds(j, k):
-            for g in s.alternatives(k).tolist():
-                e.add(j, _FAR_CUT, drop=(j,), put=((k, g),))
-    return e.candidates()
+    return _cut(s, _FAR_CUT, np.where(s.next_kind != s.next, s.next_kind, -1))
 
 
 def trade(s: Steps) -> Candidates:
@@ -705,6 +689,18 @@ def _never() -> bool:
     return False
 
 
+class _Latch:
+    """``out_of_time`` polled until it first says True, True from then on
+    without asking again."""
+
+    def __init__(self, poll: Callable[[], bool]) -> None:
+        self.poll, self.passed = poll, False
+
+    def __call__(self) -> bool:
+        self.passed = self.passed or bool(self.poll())
+        return self.passed
+
+
 def polish(model: FitnessModel, chromosome: np.ndarray, *,
            rng: np.random.Generator | None = None, moves: Moves = STANDARD,
            budget: Budget = SHORT,
@@ -720,10 +716,10 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
     ``rng`` breaks the repairs' ties (the GA passes its own generator; None:
     a fixed seed, so that a direct call is repeatable).  ``out_of_time`` is
     polled between climb rounds, kick moves and climbs: once it says True,
-    the best chromosome so far is returned.
+    the best chromosome so far is returned, without polling again.
     """
     rng = rng if rng is not None else np.random.default_rng(0)
-    late = out_of_time if out_of_time is not None else _never
+    late = _Latch(out_of_time) if out_of_time is not None else _never
     x = _active(np.asarray(chromosome, dtype=np.int32))
     fx = evaluate(model, x[None, :])
     evals = 1

@@ -16,9 +16,7 @@ about the row (its first failing step, its final state):
   that achieves the missing fact (or, when every step applies, one that
   achieves an unsatisfied goal atom at the end of its agent's plan): the
   case study's "GA generates Task 2 before Task 3";
-- :func:`mut_drop_failing` makes the first failing task gene inactive;
-- :func:`mut_compact` removes redundant agent genes (bloat control; the
-  decoded plan stays identical).
+- :func:`mut_drop_failing` makes the first failing task gene inactive.
 """
 
 from __future__ import annotations
@@ -238,54 +236,3 @@ def mut_drop_failing(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,
     out[rows[keep], pos[keep]] = 0
     return out
 
-
-def redundant_agent_genes(g: np.ndarray, n_agents: int) -> np.ndarray:
-    """bool[n, L]: the agent genes of ``g`` that change nothing in the
-    decoded plan: one whose next active gene is another agent gene or that
-    has none (it starts an empty segment), and one naming the agent already
-    current (a row all of whose agent genes are redundant keeps its first).
-    Removing them keeps every decoded step, hence the fitness,
-    except for the chromosome's length."""
-    act = g > 0
-    is_ag = act & (g <= n_agents)
-    n, L = g.shape
-    cols = np.broadcast_to(np.arange(L), (n, L))
-    # next active gene after each position: reverse running minimum of positions
-    pos = np.where(act, cols, L)
-    nxt_pos = np.minimum.accumulate(pos[:, ::-1], axis=1)[:, ::-1]
-    nxt_pos = np.concatenate([nxt_pos[:, 1:], np.full((n, 1), L)], axis=1)
-    padded = np.concatenate([g, np.zeros((n, 1), dtype=g.dtype)], axis=1)
-    nxt = np.take_along_axis(padded, nxt_pos, axis=1)
-    empty = (nxt == 0) | (nxt <= n_agents)
-    # the agent current before each position (0 = none yet)
-    last_ag = np.where(is_ag, cols, -1)
-    last_ag = np.maximum.accumulate(last_ag, axis=1)
-    prev_ag = np.concatenate([np.full((n, 1), -1), last_ag[:, :-1]], axis=1)
-    cur = np.where(prev_ag >= 0, np.take_along_axis(g, np.maximum(prev_ag, 0), axis=1), 0)
-    # a repeat of the current agent is redundant only when a task gene lies
-    # between the two (else the earlier one is the empty one, dropped above)
-    tc = np.cumsum(act & ~is_ag, axis=1)
-    before = np.concatenate([np.zeros((n, 1), dtype=tc.dtype), tc[:, :-1]], axis=1)
-    at_prev = np.where(prev_ag >= 0, np.take_along_axis(tc, np.maximum(prev_ag, 0), axis=1), 0)
-    same = (prev_ag >= 0) & (cur == g) & (before > at_prev)
-    red = is_ag & (empty | same)
-    # a row keeps at least one agent gene (else it would count as agentless)
-    lost = is_ag.any(axis=1) & ~(is_ag & ~red).any(axis=1)
-    first = np.argmax(is_ag, axis=1)
-    red[np.nonzero(lost)[0], first[lost]] = False
-    return red
-
-
-def mut_compact(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,
-                rate: float) -> np.ndarray:
-    """For each chosen row, make its redundant agent genes
-    (:func:`redundant_agent_genes`) inactive: a cleanup against bloat that
-    keeps the decoded plan identical (informed operators)."""
-    out = np.array(g, copy=True)
-    rows = _chosen(len(out), rate, rng)
-    if len(rows) == 0:
-        return out
-    sub = out[rows]
-    sub[redundant_agent_genes(sub, enc.n_agents)] = 0
-    out[rows] = sub
-    return out

@@ -35,6 +35,9 @@ def test_solve_json_reports_every_field(capsys):
                 "evaluations", "seconds", "seed", "stop_reason", "steps"):
         assert key in data
     assert data["actions"] == len(data["steps"]) > 0
+    assert data["stop_reason"] == "generations"                 # the machine value, stable
+    assert 0 < data["search_seconds"] and 0 <= data["polish_seconds"]
+    assert data["search_seconds"] + data["polish_seconds"] <= data["seconds"] + 0.002  # rounded
     first = data["steps"][0]
     assert set(first) == {"agent", "action", "start", "duration"}
     assert data["makespan"] == max(s["start"] + s["duration"] for s in data["steps"])

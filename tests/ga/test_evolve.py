@@ -184,3 +184,54 @@ def test_interrupted_before_any_feasible_plan_reports_infeasible():
                  should_stop=lambda: True)
     assert res.stop_reason == "interrupted" and res.generations == 0
     assert res.feasible == bool(res.history[0].best_feasible)
+
+
+# ------------------------------------------------------------- the time wall
+
+class _Ticks:
+    """A fake clock: every reading advances it by one "second", so the
+    readings count the deadline polls, and work that went on past the wall
+    would show as readings past it."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        self.now += 1.0
+        return self.now
+
+
+def _case_study():
+    from planner import api
+    from tests.conftest import ROOT
+    return api.load(ROOT / "domains" / "underwater.pddl",
+                    ROOT / "problems" / "underwater" / "case-study.pddl").task
+
+
+@pytest.mark.parametrize("limit", [40.0, 400.0])
+def test_the_time_limit_is_a_wall_for_the_polish_too(limit):
+    # the memetic polish every 5 generations polls the clock between climb
+    # rounds: the wall falls inside one (400) or in the search (40)
+    clock = _Ticks()
+    phases = []
+    cfg = GAConfig(population=30, generations=500, polish_every=5, time_limit=limit)
+    res = evolve(_case_study(), cfg, rng=np.random.default_rng(1), clock=clock,
+                 callback=lambda g, st: phases.append(st.phase))
+    assert res.stop_reason == "time limit" and res.stop_phrase == "time limit"
+    assert res.generations < 500
+    assert clock.now <= limit + 6          # a few readings after the wall, no more work
+    assert res.feasible == any(h.best_feasible for h in res.history)
+    if res.feasible:
+        assert validate(_case_study(), res.plan).valid
+    assert res.search_seconds + res.polish_seconds <= res.seconds + 1   # fake seconds
+
+
+def test_the_final_polish_is_announced_and_timed_apart():
+    phases = []
+    res = evolve(robots_task(), SMALL.with_(agent_type="robot"), rng=np.random.default_rng(0),
+                 callback=lambda g, st: phases.append((g, st.phase)))
+    assert phases[-1] == (SMALL.generations, "polish")          # once, after the last
+    assert [p for _, p in phases[:-1]] == ["search"] * (SMALL.generations + 1)
+    assert res.stop_phrase == "generation limit" and res.stop_reason == "generations"
+    assert 0 < res.search_seconds and 0 <= res.polish_seconds
+    assert res.search_seconds + res.polish_seconds <= res.seconds

@@ -83,3 +83,23 @@ def test_assignments_tell_who_does_which_main_task():
               "sample u2 p1")
     ka, kb, kc = assignments(model, np.stack([a, b]).astype(np.int32)) + assignments(model, c[None])
     assert ka == kb and ka != kc
+
+
+def test_polish_returns_its_best_at_the_first_poll_past_the_deadline():
+    from planner.ga.local import LONG
+    model, genes = _model_and_genes()
+    detour = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "navigate u2 p2 p1",
+                   "navigate u2 p1 p2", "sample u2 p2")
+    f0 = evaluate(model, detour[None, :])
+    for n in (0, 1, 3):
+        polls = []
+
+        def late() -> bool:
+            polls.append(1)
+            return len(polls) > n
+
+        x, fx, evals = polish(model, detour, moves=STRUCTURAL, budget=LONG, out_of_time=late)
+        assert len(polls) == n + 1                  # nothing polled (nor done) after it
+        assert fx.feasible[0] and fx.cost[0] <= f0.cost[0]
+        if n == 0:
+            assert x.tolist() == detour.tolist() and evals == 1
