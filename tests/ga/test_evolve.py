@@ -208,10 +208,11 @@ def _case_study():
                     ROOT / "problems" / "underwater" / "case-study.pddl").task
 
 
-@pytest.mark.parametrize("limit", [40.0, 400.0])
-def test_the_time_limit_is_a_wall_for_the_polish_too(limit):
+@pytest.mark.parametrize("limit, in_polish", [(40.0, False), (340.0, True)])
+def test_the_time_limit_is_a_wall_for_the_polish_too(limit, in_polish):
     # the memetic polish every 5 generations polls the clock between climb
-    # rounds: the wall falls inside one (400) or in the search (40)
+    # rounds: the wall falls in the search (40) or inside the first memetic
+    # polish (340; without a limit it reads the clock from 301 to 371)
     clock = _Ticks()
     phases = []
     cfg = GAConfig(population=30, generations=500, polish_every=5, time_limit=limit)
@@ -219,7 +220,10 @@ def test_the_time_limit_is_a_wall_for_the_polish_too(limit):
                  callback=lambda g, st: phases.append(st.phase))
     assert res.stop_reason == "time limit" and res.stop_phrase == "time limit"
     assert res.generations < 500
-    assert clock.now <= limit + 6          # a few readings after the wall, no more work
+    assert (res.generations % cfg.polish_every == 0) == in_polish   # stopped right after it
+    # after the wall only a fixed few readings (the poll that sees it, the
+    # loop's and the final polish's checks, the reported times), no more work
+    assert clock.now <= limit + 10
     assert res.feasible == any(h.best_feasible for h in res.history)
     if res.feasible:
         assert validate(_case_study(), res.plan).valid
