@@ -192,4 +192,59 @@ def test_interrupted_before_any_feasible_plan_reports_infeasible():
                  rng=np.random.default_rng(0), should_stop=lambda: True)
     assert res.stop_reason == "interrupted" and res.generations == 0
     assert not res.feasible and not res.history[0].best_feasible
-    assert not validate(loaded.task, res.plan).valid
+    assert not validate(loaded.task, schedule(res.task, res.actions, res.step_agents)).valid
+
+
+# ------------------------------------------------------------- the time wall
+
+class _Ticks:
+    """A fake clock: every reading advances it by one "second", so the
+    readings count the deadline polls, and work that went on past the wall
+    would show as readings past it."""
+
+    def __init__(self) -> None:
+        self.now = 0.0
+
+    def __call__(self) -> float:
+        self.now += 1.0
+        return self.now
+
+
+def _case_study():
+    from planner import api
+    from tests.conftest import ROOT
+    return api.load(ROOT / "domains" / "underwater.pddl",
+                    ROOT / "problems" / "underwater" / "case-study.pddl").task
+
+
+@pytest.mark.parametrize("limit, in_polish", [(40.0, False), (340.0, True)])
+def test_the_time_limit_is_a_wall_for_the_polish_too(limit, in_polish):
+    # the memetic polish every 5 generations polls the clock between climb
+    # rounds: the wall falls in the search (40) or inside the first memetic
+    # polish (340; without a limit it reads the clock from 301 to 371)
+    clock = _Ticks()
+    phases = []
+    cfg = GAConfig(population=30, generations=500, polish_every=5, time_limit=limit)
+    res = evolve(_case_study(), cfg, rng=np.random.default_rng(1), clock=clock,
+                 callback=lambda g, st: phases.append(st.phase))
+    assert res.stop_reason == "time limit" and res.stop_phrase == "time limit"
+    assert res.generations < 500
+    assert (res.generations % cfg.polish_every == 0) == in_polish   # stopped right after it
+    # after the wall only a fixed few readings (the poll that sees it, the
+    # loop's and the final polish's checks, the reported times), no more work
+    assert clock.now <= limit + 10
+    assert res.feasible == any(h.best_feasible for h in res.history)
+    if res.feasible:
+        assert validate(res.task, schedule(res.task, res.actions, res.step_agents)).valid
+    assert res.search_seconds + res.polish_seconds <= res.seconds + 1   # fake seconds
+
+
+def test_the_final_polish_is_announced_and_timed_apart():
+    phases = []
+    res = evolve(robots_task(), SMALL.with_(agent_type="robot"), rng=np.random.default_rng(0),
+                 callback=lambda g, st: phases.append((g, st.phase)))
+    assert phases[-1] == (SMALL.generations, "polish")          # once, after the last
+    assert [p for _, p in phases[:-1]] == ["search"] * (SMALL.generations + 1)
+    assert res.stop_phrase == "generation limit" and res.stop_reason == "generations"
+    assert 0 < res.search_seconds and 0 <= res.polish_seconds
+    assert res.search_seconds + res.polish_seconds <= res.seconds

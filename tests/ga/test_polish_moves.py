@@ -7,8 +7,8 @@ from __future__ import annotations
 from planner.ga.fitness import evaluate
 import numpy as np
 
-from planner.ga.local import (_settle, assignments, critical_agents, neighbours, paired, polish,
-                              transferred)
+from planner.ga.local import (FAR, STRUCTURAL, Repair, _settle, assignments, critical_agents,
+                              neighbours, paired, polish, transferred)
 
 from .tasks import rover_model_and_genes as _model_and_genes
 
@@ -37,10 +37,10 @@ def test_far_neighbours_extend_the_plain_ones_and_polish_stays_valid():
     detour = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "navigate u2 p2 p1",
                    "navigate u2 p1 p2", "sample u2 p2")
     plain = {r[r > 0].tobytes() for r in neighbours(model, detour)}
-    far = {r[r > 0].tobytes() for r in neighbours(model, detour, far=True)}
+    far = {r[r > 0].tobytes() for r in neighbours(model, detour, FAR)}
     assert plain <= far
     f0 = evaluate(model, detour[None, :])
-    for kw in ({}, {"far": True, "pairs": True}):
+    for kw in ({}, {"moves": STRUCTURAL}):
         x, fx, _ = polish(model, detour, **kw)
         assert fx.feasible[0] and fx.cost[0] < f0.cost[0]
 
@@ -69,7 +69,8 @@ def test_settling_a_trade_keeps_the_tasks_each_agent_received():
     for rounds in (1, 10):
         # each received task fails at first (its new agent is elsewhere): it
         # gets a move inserted, and is not dropped as a donor's step would be
-        settled, _ = _settle(model, rows[i:i + 1], donors[i:i + 1], given[i:i + 1], rounds, 6,
+        settled, _ = _settle(model, rows[i:i + 1], donors[i:i + 1], given[i:i + 1],
+                             Repair(rounds=rounds, room=6),
                              np.random.default_rng(0))
         assert assignments(model, settled)[0] == swapped
 
@@ -82,3 +83,23 @@ def test_assignments_tell_who_does_which_main_task():
               "sample u2 p1")
     ka, kb, kc = assignments(model, np.stack([a, b]).astype(np.int32)) + assignments(model, c[None])
     assert ka == kb and ka != kc
+
+
+def test_polish_returns_its_best_at_the_first_poll_past_the_deadline():
+    from planner.ga.local import LONG
+    model, genes = _model_and_genes()
+    detour = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "navigate u2 p2 p1",
+                   "navigate u2 p1 p2", "sample u2 p2")
+    f0 = evaluate(model, detour[None, :])
+    for n in (0, 1, 3):
+        polls = []
+
+        def late() -> bool:
+            polls.append(1)
+            return len(polls) > n
+
+        x, fx, evals = polish(model, detour, moves=STRUCTURAL, budget=LONG, out_of_time=late)
+        assert len(polls) == n + 1                  # nothing polled (nor done) after it
+        assert fx.feasible[0] and fx.cost[0] <= f0.cost[0]
+        if n == 0:
+            assert x.tolist() == detour.tolist() and evals == 1
