@@ -1,14 +1,24 @@
-"""Parse + ground speed on the largest benchmarks and on a depots-like domain.
+"""Parse + ground time and peak memory on large benchmarks.
 
-Run: ``python bench/bench_ground.py [runs]``.  Prints, per case, the median
-seconds of parsing, grounding and both, over ``runs`` runs (default 5), and
-the size of the grounded task.  The grounding's CPU time is printed too: on
-a shared machine the wall-clock time also counts the other processes.
+Run: ``python bench/bench_ground.py [runs] [case ...]``.  Each run of a case
+is a fresh subprocess (so that its peak memory is its own); the script
+prints, per case, the median over ``runs`` runs (default 3) of the seconds
+of parsing and grounding, the grounding's CPU time (on a shared machine the
+wall-clock time also counts the other processes) and the process's peak
+resident memory (``ru_maxrss``: the interpreter, the parsed model and the
+grounding), then the size of the grounded task.  Cases whose label contains
+one of the ``case`` words (``airport``, ``scanalyzer``, ``depots``, ...) are
+run; all of them without words.
 
 Cases:
 
 * satellite and logistics instance 20 of the shared benchmarks (skipped
   when the folder is absent);
+* IPC 2004 airport-nontemporal-adl instance 50 (14,807 actions): its
+  ``forall``/``when`` effects range over all 200 segments, of which a static
+  atom (``is-blocked``) keeps a few; IPC 2008 scanalyzer-3d instance 30
+  (207,360 actions over 156 facts): the most actions per fact of the
+  collection (both in ``../shared/ipc-extra``, skipped when absent);
 * ``depots-like P/H/S/T/C``: a depots domain generated here, with P places,
   H hoists, S pallets, T trucks and C crates.  Its schemas join several
   dynamic atoms (``(at ?x ?p) (at ?y ?p) (on ?y ?z)``), so a grounder that
@@ -22,8 +32,11 @@ Cases:
 
 from __future__ import annotations
 
+import json
 import os
+import resource
 import statistics
+import subprocess
 import sys
 import time
 from pathlib import Path
@@ -33,9 +46,9 @@ from planner.pddl import load
 from planner.pddl.parser import parse_domain, parse_problem
 
 ROOT = Path(__file__).resolve().parent.parent
-BENCHMARKS = ROOT.parent / "shared" / "benchmarks"
+BENCHMARKS = Path(os.environ.get("PLANNER_BENCHMARKS", ROOT.parent / "shared" / "benchmarks"))
+IPC_EXTRA = Path(os.environ.get("PLANNER_IPC_EXTRA", ROOT.parent / "shared" / "ipc-extra"))
 IPC = Path(os.environ.get("PLANNER_IPC", "/tmp/ipc")) / "2002-depots-numeric-hand-coded"
-CASES = [("satellite", 20), ("logistics", 20)]
 DEPOTS_SIZES = [(4, 4, 4, 4, 15), (20, 30, 30, 6, 20)]
 
 DEPOTS_DOMAIN = (ROOT / "domains" / "depots-like.pddl").read_text()
@@ -74,51 +87,75 @@ def depots_problem(places: int, hoists: int, pallets: int, trucks: int, crates: 
             f"  (:objects {objects})\n  (:init {' '.join(init)})\n  (:goal (and {goal})))")
 
 
-def _measure(label: str, parse, runs: int) -> None:
-    parse_t, ground_t, ground_cpu = [], [], []
-    task = None
-    for _ in range(runs):
-        task = None  # the previous run's task is freed here, not inside the timing
-        t0 = time.perf_counter()
-        dom, prob = parse()
-        t1 = time.perf_counter()
-        c1 = time.process_time()
-        task = ground(dom, prob)
-        t2 = time.perf_counter()
-        ground_cpu.append(time.process_time() - c1)
-        parse_t.append(t1 - t0)
-        ground_t.append(t2 - t1)
-    total = [a + b for a, b in zip(parse_t, ground_t)]
-    print(f"{label}: parse {statistics.median(parse_t):.3f} s, "
-          f"ground {statistics.median(ground_t):.3f} s "
-          f"(cpu {statistics.median(ground_cpu):.3f} s), "
-          f"parse+ground {statistics.median(total):.3f} s (median of {runs}); "
-          f"objects {len(task.objects)}, facts {task.num_facts}, "
-          f"fluents {task.num_fluents}, actions {task.num_actions}", flush=True)
+def _files(folder: Path, n: int) -> tuple[Path, Path]:
+    return folder / "domain.pddl", folder / "instances" / f"instance-{n}.pddl"
 
 
-def main(runs: int = 5) -> None:
-    for domain, n in CASES:
-        d = BENCHMARKS / domain / "domain.pddl"
-        p = BENCHMARKS / domain / "instances" / f"instance-{n}.pddl"
-        if not p.is_file():
-            print(f"{domain} instance-{n}: skipped, {p} not found")
-            continue
-        _measure(f"{domain} instance-{n}", lambda: load(d, p), runs)
+def cases() -> dict[str, object]:
+    """Label -> ``(domain file, problem file)`` or a function returning the
+    parsed pair (generated cases)."""
+    out: dict[str, object] = {}
+    for domain in ("satellite", "logistics"):
+        out[f"{domain} instance-20"] = _files(BENCHMARKS / domain, 20)
+    out["airport-nontemporal-adl instance-50"] = _files(
+        IPC_EXTRA / "ipc-2004" / "airport-nontemporal-adl", 50)
+    out["scanalyzer-3d instance-30"] = _files(
+        IPC_EXTRA / "ipc-2008" / "scanalyzer-3d-sequential-satisficing-strips", 30)
     for sizes in DEPOTS_SIZES:
-        problem_text = depots_problem(*sizes)
-
-        def parse():
+        def parse(sizes=sizes):
             dom = parse_domain(DEPOTS_DOMAIN)
-            return dom, parse_problem(problem_text, domain=dom)
-        _measure("depots-like " + "/".join(map(str, sizes)), parse, runs)
-    d, p = IPC / "domain.pddl", IPC / "instance-1.pddl"
-    if p.is_file() and d.is_file():
-        _measure("IPC 2002 depots numeric instance-1", lambda: load(d, p), runs)
-    else:
-        print(f"IPC 2002 depots numeric instance-1: skipped, {p} not found "
-              "(set PLANNER_IPC to the folder that holds 2002-depots-numeric-hand-coded)")
+            return dom, parse_problem(depots_problem(*sizes), domain=dom)
+        out["depots-like " + "/".join(map(str, sizes))] = parse
+    out["IPC 2002 depots numeric instance-1"] = (IPC / "domain.pddl", IPC / "instance-1.pddl")
+    return out
+
+
+def _child(label: str) -> None:
+    """One run of one case, in this process; prints its figures as JSON."""
+    case = cases()[label]
+    t0 = time.perf_counter()
+    dom, prob = case() if callable(case) else load(*case)
+    t1 = time.perf_counter()
+    c1 = time.process_time()
+    task = ground(dom, prob)
+    print(json.dumps({
+        "parse": t1 - t0, "ground": time.perf_counter() - t1,
+        "cpu": time.process_time() - c1,
+        "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        "size": f"objects {len(task.objects)}, facts {task.num_facts}, "
+                f"fluents {task.num_fluents}, actions {task.num_actions}"}))
+
+
+def _measure(label: str, runs: int) -> None:
+    results = []
+    for _ in range(runs):
+        out = subprocess.run([sys.executable, __file__, "--child", label], check=True,
+                             capture_output=True, text=True).stdout
+        results.append(json.loads(out.splitlines()[-1]))
+
+    def med(k: str) -> float:
+        return statistics.median(r[k] for r in results)
+    print(f"{label}: parse {med('parse'):.3f} s, ground {med('ground'):.3f} s "
+          f"(cpu {med('cpu'):.3f} s), peak {med('peak_mb'):.0f} MB (median of {runs}); "
+          f"{results[0]['size']}", flush=True)
+
+
+def main(runs: int = 3, words: list[str] | None = None) -> None:
+    for label, case in cases().items():
+        if words and not any(w in label for w in words):
+            continue
+        if not callable(case) and not all(p.is_file() for p in case):
+            print(f"{label}: skipped, {case[1]} not found"
+                  + (" (set PLANNER_IPC to the folder that holds "
+                     "2002-depots-numeric-hand-coded)" if "IPC 2002" in label else ""))
+            continue
+        _measure(label, runs)
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 5)
+    if sys.argv[1:2] == ["--child"]:
+        _child(sys.argv[2])
+    else:
+        args = sys.argv[1:]
+        n = int(args.pop(0)) if args and args[0].isdigit() else 3
+        main(n, args)

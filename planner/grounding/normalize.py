@@ -9,13 +9,13 @@ binding of the parameters, the grounder instantiates the NNF into a small
 constant comparisons are already evaluated, and :func:`dnf` turns it into a
 disjunction of conjunctions, each of which becomes one action variant.
 
-Ground formulas::
+Ground formulas (named tuples, told apart by their type)::
 
-    TRUE, FALSE
-    ("L", fact_key, positive)       a literal on a fluent fact
-    ("N", NumCond)                  a numeric comparison ``lin op 0``
-    ("S", text, positive, value)    a static literal kept for explanations
-    ("A", parts) / ("O", parts)     and / or
+    TRUE, FALSE                     the two constants (compare with ``is``)
+    Lit(key, positive)              a literal on a fluent fact
+    NumCond(op, lin, text)          a numeric comparison ``lin op 0``
+    StaticLit(text, positive, value)  a static literal kept for explanations
+    AllOf(parts) / AnyOf(parts)     and / or
 
 The DNF can grow exponentially; :func:`dnf` stops at ``limit`` terms.
 """
@@ -23,6 +23,7 @@ The DNF can grow exponentially; :func:`dnf` stops at ``limit`` terms.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple, Union
 
 from planner.grounding.linear import Key, Lin
 from planner.pddl.model import (And, Atom, Comparison, Exists, Forall, Formula, Imply, Not,
@@ -77,11 +78,32 @@ def conjuncts(f: Formula) -> list[Formula]:
 
 
 # ------------------------------------------------------------ ground formulas
-TRUE = ("T",)
-FALSE = ("F",)
+class Truth(NamedTuple):
+    """A constant ground formula: use the two instances :data:`TRUE` and :data:`FALSE`."""
+
+    value: bool
 
 
-@dataclass(frozen=True)
+TRUE = Truth(True)
+FALSE = Truth(False)
+
+
+class Lit(NamedTuple):
+    """A literal on a fluent fact."""
+
+    key: Key
+    positive: bool
+
+
+class StaticLit(NamedTuple):
+    """A static literal kept for explanations, with its truth ``value``."""
+
+    text: str
+    positive: bool
+    value: bool
+
+
+@dataclass(frozen=True, slots=True)
 class NumCond:
     """A ground numeric comparison ``lin op 0`` with its source text."""
 
@@ -90,45 +112,60 @@ class NumCond:
     text: str
 
 
-def g_and(parts: list) -> tuple:
+class AllOf(NamedTuple):
+    """The conjunction of ground formulas (two or more, none an ``AllOf``)."""
+
+    parts: tuple
+
+
+class AnyOf(NamedTuple):
+    """The disjunction of ground formulas (two or more, none an ``AnyOf``)."""
+
+    parts: tuple
+
+
+GroundFormula = Union[Truth, Lit, StaticLit, NumCond, AllOf, AnyOf]
+
+
+def g_and(parts: list) -> GroundFormula:
     """The conjunction of ground formulas, simplified."""
     kept = []
     for p in parts:
-        if p is FALSE or p == FALSE:
+        if p is FALSE:
             return FALSE
-        if p == TRUE:
+        if p is TRUE:
             continue
-        if p[0] == "A":
-            kept.extend(p[1])
+        if p.__class__ is AllOf:
+            kept.extend(p.parts)
         else:
             kept.append(p)
     if not kept:
         return TRUE
     if len(kept) == 1:
         return kept[0]
-    return ("A", tuple(kept))
+    return AllOf(tuple(kept))
 
 
-def g_or(parts: list) -> tuple:
+def g_or(parts: list) -> GroundFormula:
     """The disjunction of ground formulas, simplified."""
     kept = []
     for p in parts:
-        if p == TRUE:
+        if p is TRUE:
             return TRUE
-        if p == FALSE:
+        if p is FALSE:
             continue
-        if p[0] == "O":
-            kept.extend(p[1])
+        if p.__class__ is AnyOf:
+            kept.extend(p.parts)
         else:
             kept.append(p)
     if not kept:
         return FALSE
     if len(kept) == 1:
         return kept[0]
-    return ("O", tuple(kept))
+    return AnyOf(tuple(kept))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Conj:
     """A ground conjunction: facts true, facts false, numeric conditions,
     and (explanations only) static literals as ``(text, positive, value)``."""
@@ -165,40 +202,54 @@ class DNFTooLarge(Exception):
         self.size = size
 
 
-def _literal_conj(g: tuple) -> Conj:
-    kind = g[0]
-    if kind == "L":
-        return Conj(pos=frozenset((g[1],))) if g[2] else Conj(neg=frozenset((g[1],)))
-    if kind == "N":
-        return Conj(num=(g[1],))
-    return Conj(static=((g[1], g[2], g[3]),))
+_LITERALS = (Lit, NumCond, StaticLit)
 
 
-def dnf(g: tuple, limit: int = 10_000) -> list[Conj]:
+def _literals_conj(lits) -> Conj | None:
+    """The conjunction of literals, or None when it is contradictory."""
+    pos = []
+    neg = []
+    num = []
+    static = []
+    for g in lits:
+        cls = g.__class__
+        if cls is Lit:
+            (pos if g.positive else neg).append(g.key)
+        elif cls is NumCond:
+            num.append(g)
+        else:
+            static.append(tuple(g))
+    pos_s = frozenset(pos)
+    neg_s = frozenset(neg)
+    if not pos_s.isdisjoint(neg_s):
+        return None
+    return Conj(pos_s, neg_s, tuple(dict.fromkeys(num)), tuple(static))
+
+
+def dnf(g: GroundFormula, limit: int = 10_000) -> list[Conj]:
     """A ground formula as a list of conjunctions (empty list = false).
 
     Contradictory conjunctions are dropped, duplicates and conjunctions
     implied by a weaker one (absorption) are removed; the order is
     deterministic (it follows the formula).
     """
-    kind = g[0]
-    if kind == "T":
+    cls = g.__class__
+    if g is TRUE:
         return [EMPTY]
-    if kind == "F":
+    if g is FALSE:
         return []
-    if kind in ("L", "N", "S"):
-        return [_literal_conj(g)]
-    if kind == "A":
-        base = EMPTY
+    if cls in _LITERALS:
+        return [_literals_conj((g,))]
+    if cls is AllOf:
+        lits = []
         complex_parts = []
-        for p in g[1]:
-            if p[0] in ("L", "N", "S"):
-                merged = base.merge(_literal_conj(p))
-                if merged is None:
-                    return []
-                base = merged
-            else:
-                complex_parts.append(p)
+        for p in g.parts:
+            (lits if p.__class__ in _LITERALS else complex_parts).append(p)
+        base = _literals_conj(lits)
+        if base is None:
+            return []
+        if not complex_parts:
+            return [base]
         result = [base]
         for p in complex_parts:
             alts = dnf(p, limit)
@@ -208,9 +259,9 @@ def dnf(g: tuple, limit: int = 10_000) -> list[Conj]:
             if not result:
                 return []
         return _simplify(result)
-    if kind == "O":
+    if cls is AnyOf:
         result: list[Conj] = []
-        for p in g[1]:
+        for p in g.parts:
             result.extend(dnf(p, limit))
             if len(result) > limit:
                 raise DNFTooLarge(len(result))

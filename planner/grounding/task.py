@@ -33,13 +33,14 @@ import numpy as np
 DURATION = -1     # LinearExpr index that stands for ?duration
 TOTAL_TIME = -2   # LinearExpr index that stands for total-time (metrics only)
 
-_EMPTY_I = np.zeros(0, dtype=np.int32)
-_EMPTY_F = np.zeros(0, dtype=np.float64)
-
-
-def _ro(a: np.ndarray) -> np.ndarray:
+def readonly(a: np.ndarray) -> np.ndarray:
+    """``a``, made read-only: a task's arrays are shared, never changed."""
     a.setflags(write=False)
     return a
+
+
+EMPTY_INDEX = np.zeros(0, dtype=np.int32)   # shared by every empty fact set
+_EMPTY_F = np.zeros(0, dtype=np.float64)
 
 
 @dataclass(frozen=True, eq=False)
@@ -50,7 +51,7 @@ class LinearExpr:
     coef: float64[k].
     """
 
-    index: np.ndarray = field(default_factory=lambda: _EMPTY_I)
+    index: np.ndarray = field(default_factory=lambda: EMPTY_INDEX)
     coef: np.ndarray = field(default_factory=lambda: _EMPTY_F)
     const: float = 0.0
 
@@ -78,8 +79,8 @@ class Condition:
     """A conjunction: every fact in ``pos`` true, every fact in ``neg`` false,
     every numeric condition satisfied.  pos, neg: int32[k] fact indices."""
 
-    pos: np.ndarray = field(default_factory=lambda: _EMPTY_I)
-    neg: np.ndarray = field(default_factory=lambda: _EMPTY_I)
+    pos: np.ndarray = field(default_factory=lambda: EMPTY_INDEX)
+    neg: np.ndarray = field(default_factory=lambda: EMPTY_INDEX)
     numeric: tuple[NumericCondition, ...] = ()
 
     def is_empty(self) -> bool:
@@ -118,8 +119,8 @@ class Effect:
     """add, delete: int32[k] fact indices.  When a fact is both added and
     deleted by one happening, the add wins (PDDL semantics)."""
 
-    add: np.ndarray = field(default_factory=lambda: _EMPTY_I)
-    delete: np.ndarray = field(default_factory=lambda: _EMPTY_I)
+    add: np.ndarray = field(default_factory=lambda: EMPTY_INDEX)
+    delete: np.ndarray = field(default_factory=lambda: EMPTY_INDEX)
     numeric: tuple[NumericEffect, ...] = ()
     conditional: tuple[ConditionalEffect, ...] = ()
 

@@ -91,9 +91,9 @@ def test_depots_like_grounds_exactly_the_reachable_bindings(monkeypatch):
     built = []
     real = grounder.ground_binding
 
-    def counting(s, args, ctx, limits):
+    def counting(s, args):
         built.append((s.name, args))
-        return real(s, args, ctx, limits)
+        return real(s, args)
 
     monkeypatch.setattr(grounder, "ground_binding", counting)
     dom = parse_domain(DEPOTS)

@@ -1,0 +1,565 @@
+"""Instantiation: a schema's formulas and effects compiled once into templates.
+
+A template is a function of the *values*: a tuple holding the binding of the
+schema's parameters, in their order, followed by the values of the enclosing
+quantified variables.  Compiling once per schema means the per-binding work
+is only the part that depends on the values:
+
+* an atom's arguments are an *argument template* (per argument a position in
+  the values, ``int``, or a constant, ``str``), filled by ``itemgetter``;
+* static atoms, equality and constant comparisons are decided on the spot
+  (``:init`` is known), a fluent atom becomes a :class:`Lit`;
+* a numeric part is computed once per distinct value of the positions it
+  reads (a memo), which is all it depends on;
+* a quantifier (in a condition or an effect) whose body is decided by one
+  static atom over the quantified variable, such as airport's
+  ``(forall (?s - segment) (when (is-blocked ?s ?t ?s2 ?d2) ...))``, runs
+  over the values that make the atom true (an index of ``:init``), not over
+  the whole type: every other value gives nothing (``TRUE`` in a ``forall``,
+  ``FALSE`` in an ``exists``, a condition that never holds in an effect), so
+  the result is the same.
+
+:func:`instantiate` compiles and applies in one call, for the goal and for
+explanations.
+"""
+
+from __future__ import annotations
+
+import itertools
+import operator
+from dataclasses import dataclass, field
+from typing import Callable
+
+from planner.errors import GroundingError
+from planner.grounding.context import Context, fact_text
+from planner.grounding.linear import difference, linearize
+from planner.grounding.normalize import (EMPTY, FALSE, TRUE, Conj, GroundFormula, Lit,
+                                         NumCond, StaticLit, conjuncts, dnf, g_and, g_or,
+                                         nnf)
+from planner.grounding.semantics import compare
+from planner.pddl import model as M
+
+Values = tuple[str, ...]
+Template = Callable[[Values], GroundFormula]
+Positions = dict[str, int]   # variable name -> position in the values
+
+
+# ======================================================== argument templates
+def arg_template(terms, pos_of: Positions) -> tuple | None:
+    """Per term its position in the values (int) or a constant's name (str);
+    None when a variable is not bound by ``pos_of``."""
+    out = []
+    for t in terms:
+        if isinstance(t, M.Variable):
+            if t.name not in pos_of:
+                return None
+            out.append(pos_of[t.name])
+        else:
+            out.append(t.name)
+    return tuple(out)
+
+
+def filler(spec: tuple) -> Callable[[Values], tuple[str, ...]]:
+    """``values -> ground arguments`` of an argument template."""
+    if all(x.__class__ is int for x in spec):
+        if not spec:
+            return lambda values: ()
+        if len(spec) == 1:
+            i = spec[0]
+            return lambda values: (values[i],)
+        return operator.itemgetter(*spec)
+    return lambda values: tuple([values[x] if x.__class__ is int else x for x in spec])
+
+
+def _unbound(terms, pos_of: Positions) -> GroundingError:
+    t = next(t for t in terms if isinstance(t, M.Variable) and t.name not in pos_of)
+    return GroundingError(f"variable {t.name} is not bound here "
+                          "(not a parameter or quantified variable)", span=t.span)
+
+
+def _raising(error: GroundingError) -> Callable:
+    """A template for a term that cannot be grounded: it raises when used."""
+    def fail(*_):
+        raise error
+    return fail
+
+
+def resolver(pos_of: Positions, values: Values) -> Callable[[object], str]:
+    """``term -> object name`` under ``values`` (for :func:`linearize`)."""
+    def resolve(term) -> str:
+        if isinstance(term, M.Variable):
+            i = pos_of.get(term.name)
+            if i is None:
+                raise _unbound((term,), pos_of)
+            return values[i]
+        return term.name
+    return resolve
+
+
+def num_vars(expr, out: set[str]) -> set[str]:
+    """The variable names of a numeric expression (or comparison)."""
+    if isinstance(expr, M.FluentRef):
+        out.update(t.name for t in expr.args if isinstance(t, M.Variable))
+    elif isinstance(expr, (M.BinaryOp, M.Comparison)):
+        num_vars(expr.lhs, out)
+        num_vars(expr.rhs, out)
+    elif isinstance(expr, M.Negate):
+        num_vars(expr.arg, out)
+    return out
+
+
+def memoized(names: set[str], pos_of: Positions, make: Callable[[Values], object]):
+    """``make``, remembered per value of the positions of ``names`` (the only
+    ones it reads); ``make`` itself when a name is not bound (it raises)."""
+    if any(n not in pos_of for n in names):
+        return make
+    positions = tuple(sorted(pos_of[n] for n in names))
+    memo: dict = {}
+
+    def cached(values: Values):
+        key = tuple([values[i] for i in positions])
+        try:
+            return memo[key]
+        except KeyError:
+            value = memo[key] = make(values)
+            return value
+    return cached
+
+
+# ================================================================= formulas
+def compile_formula(f: M.Formula, pos_of: Positions, ctx: Context,
+                    keep_static: bool = False) -> Template:
+    """The template of NNF formula ``f``; ``pos_of`` gives the positions of its
+    free variables in the values.
+
+    Static atoms, equality and constant comparisons are evaluated (or, with
+    ``keep_static``, kept as :class:`StaticLit` for explanations).
+    """
+    if isinstance(f, M.Atom) or (isinstance(f, M.Not) and isinstance(f.arg, M.Atom)):
+        return _compile_literal(f, pos_of, ctx, keep_static)
+    if isinstance(f, (M.And, M.Or)):
+        parts = tuple(compile_formula(p, pos_of, ctx, keep_static) for p in f.parts)
+        return _junction(parts, isinstance(f, M.And))
+    if isinstance(f, (M.Exists, M.Forall)):
+        return _compile_quantifier(f, pos_of, ctx, keep_static)
+    if isinstance(f, M.Comparison):
+        return _compile_comparison(f, pos_of, ctx, keep_static)
+    raise GroundingError(f"unsupported formula {type(f).__name__}",
+                         span=getattr(f, "span", None))
+
+
+def _compile_literal(f, pos_of: Positions, ctx: Context, keep_static: bool) -> Template:
+    positive = isinstance(f, M.Atom)
+    atom = f if positive else f.arg
+    pred = atom.predicate
+    spec = arg_template(atom.args, pos_of)
+    if spec is None:
+        return _raising(_unbound(atom.args, pos_of))
+    fill = filler(spec)
+    if pred in ctx.fluent_preds:
+        intern = ctx.keys.setdefault
+
+        def fluent(values: Values) -> Lit:
+            k = (pred, fill(values))
+            return Lit(intern(k, k), positive)
+        return fluent
+    static_true = ctx.static_true
+
+    def value(args: tuple[str, ...]) -> bool:
+        if pred == "=":
+            return len(args) == 2 and args[0] == args[1]
+        return (pred, args) in static_true
+
+    if keep_static:
+        def kept(values: Values) -> StaticLit:
+            args = fill(values)
+            text = fact_text((pred, args))
+            return StaticLit(text if positive else f"(not {text})", positive, value(args))
+        return kept
+    return lambda values: TRUE if value(fill(values)) == positive else FALSE
+
+
+def _junction(parts: tuple[Template, ...], conjunction: bool) -> Template:
+    """``and`` (or ``or``) of the parts, stopping at the first FALSE (TRUE)."""
+    stop, combine = (FALSE, g_and) if conjunction else (TRUE, g_or)
+
+    def junction(values: Values) -> GroundFormula:
+        out = []
+        for part in parts:
+            g = part(values)
+            if g is stop:
+                return stop
+            out.append(g)
+        return combine(out)
+    return junction
+
+
+def _compile_quantifier(f, pos_of: Positions, ctx: Context, keep_static: bool) -> Template:
+    inner = _extend(pos_of, f.variables)
+    body = compile_formula(f.body, inner, ctx, keep_static)
+    forall = isinstance(f, M.Forall)
+    # the static atom that decides the body: false makes a forall's body TRUE
+    # (a negative disjunct), an exists' body FALSE (a positive conjunct)
+    decisive = None
+    if not keep_static:
+        if forall:
+            decisive = [p.arg for p in _disjuncts(f.body)
+                        if isinstance(p, M.Not) and isinstance(p.arg, M.Atom)]
+        else:
+            decisive = [p for p in conjuncts(f.body) if isinstance(p, M.Atom)]
+    values_of = _quantified_values(f.variables, decisive or (), pos_of, inner, ctx)
+    return _junction_over(body, values_of, forall)
+
+
+def _junction_over(body: Template, values_of, conjunction: bool) -> Template:
+    stop, combine = (FALSE, g_and) if conjunction else (TRUE, g_or)
+
+    def quantifier(values: Values) -> GroundFormula:
+        out = []
+        for extra in values_of(values):
+            g = body(values + extra)
+            if g is stop:
+                return stop
+            out.append(g)
+        return combine(out)
+    return quantifier
+
+
+def _disjuncts(f: M.Formula) -> list[M.Formula]:
+    if isinstance(f, M.Or):
+        return [q for p in f.parts for q in _disjuncts(p)]
+    return [f]
+
+
+def _extend(pos_of: Positions, variables) -> Positions:
+    """``pos_of`` with the quantified ``variables`` at the next positions."""
+    base = max(pos_of.values(), default=-1) + 1   # the length of the values
+    out = dict(pos_of)
+    for i, v in enumerate(variables):
+        out[v.name] = base + i
+    return out
+
+
+def _quantified_values(variables, decisive, pos_of: Positions, inner: Positions,
+                       ctx: Context) -> Callable[[Values], object]:
+    """``values -> the tuples of quantified values to visit``, in type order.
+
+    With one variable and a static atom in ``decisive`` that holds it once,
+    beside bound terms only, the visit is limited to the values that make
+    the atom true (looked up in an index of ``:init``, kept in type order).
+    """
+    domains = [ctx.objects.of_types(v.types) for v in variables]
+    if len(variables) == 1:
+        position = inner[variables[0].name]
+        for atom in decisive:
+            if atom.predicate == "=" or atom.predicate in ctx.fluent_preds:
+                continue
+            spec = arg_template(atom.args, inner)
+            if spec is None or spec.count(position) != 1:
+                continue
+            free = spec.index(position)
+            bound = tuple(j for j in range(len(spec)) if j != free)
+            index = ctx.static_index(atom.predicate, free, bound)
+            rank = {v: i for i, v in enumerate(domains[0])}
+            table = {k: tuple((v,) for v in sorted((v for v in vs if v in rank),
+                                                   key=rank.__getitem__))
+                     for k, vs in index.items()}
+            key_of = filler(tuple(spec[j] for j in bound))
+            return lambda values: table.get(key_of(values), ())
+    if len(domains) == 1:
+        single = tuple((v,) for v in domains[0])
+        return lambda values: single
+    return lambda values: itertools.product(*domains)
+
+
+def _compile_comparison(f: M.Comparison, pos_of: Positions, ctx: Context,
+                        keep_static: bool) -> Template:
+    def make(values: Values) -> GroundFormula:
+        resolve = resolver(pos_of, values)
+        a = linearize(f.lhs, resolve, ctx.static_value)
+        b = linearize(f.rhs, resolve, ctx.static_value)
+        text = f"({f.op} {a.text} {b.text})"
+        lin = difference(a, b)
+        if lin.is_constant():
+            value = compare(lin.const, f.op)
+            if keep_static:
+                return StaticLit(text, True, value)
+            return TRUE if value else FALSE
+        return NumCond(f.op, lin, text)
+    return memoized(num_vars(f, set()), pos_of, make)
+
+
+def instantiate(f: M.Formula, binding: dict[str, str], ctx: Context,
+                keep_static: bool = False) -> GroundFormula:
+    """The ground formula of NNF formula ``f`` under ``binding`` (compiled and
+    applied once; see :func:`compile_formula`)."""
+    pos_of = {name: i for i, name in enumerate(binding)}
+    return compile_formula(f, pos_of, ctx, keep_static)(tuple(binding.values()))
+
+
+def compile_condition(f: M.Formula, pos_of: Positions, ctx: Context,
+                      limit: int) -> Callable[[Values], list[Conj]]:
+    """``values -> the DNF of f`` (one conjunction per action variant).
+
+    A conjunction of fluent literals, the most common condition by far, is
+    compiled further: its one conjunction is built directly from the
+    argument templates, as :func:`dnf` would build it from the literals.
+    """
+    if isinstance(f, M.And) and not f.parts:
+        return lambda values: [EMPTY]
+    lits = _fluent_literals(conjuncts(f), pos_of, ctx)
+    if lits is None:
+        template = compile_formula(f, pos_of, ctx)
+        return lambda values: dnf(template(values), limit)
+    pos = tuple((pred, fill) for pred, fill, positive in lits if positive)
+    neg = tuple((pred, fill) for pred, fill, positive in lits if not positive)
+    intern = ctx.keys.setdefault
+
+    def keys(templates, values: Values) -> frozenset:
+        out = []
+        for pred, fill in templates:
+            k = (pred, fill(values))
+            out.append(intern(k, k))
+        return frozenset(out)
+
+    def conjunction(values: Values) -> list[Conj]:
+        p = keys(pos, values)
+        if not neg:
+            return [Conj(p)]
+        n = keys(neg, values)
+        return [Conj(p, n)] if p.isdisjoint(n) else []
+    return conjunction
+
+
+def _fluent_literals(parts, pos_of: Positions, ctx: Context) -> list | None:
+    """``(predicate, filler, positive)`` per part when every part is a literal
+    on a fluent predicate with its terms bound, else None."""
+    out = []
+    for c in parts:
+        positive = isinstance(c, M.Atom)
+        atom = c if positive else (c.arg if isinstance(c, M.Not) else None)
+        if not isinstance(atom, M.Atom) or atom.predicate not in ctx.fluent_preds:
+            return None
+        spec = arg_template(atom.args, pos_of)
+        if spec is None:
+            return None
+        out.append((atom.predicate, filler(spec), positive))
+    return out
+
+
+# ================================================================== effects
+@dataclass(slots=True)
+class Eff:
+    """A grounded effect while grounding (fact keys, not yet indices)."""
+
+    add: dict = field(default_factory=dict)      # ordered set of keys
+    delete: dict = field(default_factory=dict)
+    numeric: list = field(default_factory=list)  # (fluent key, op, Lin, text)
+    conditional: dict = field(default_factory=dict)  # tuple[Conj] -> Eff
+
+    def adds_all(self):
+        yield from self.add
+        for sub in self.conditional.values():
+            yield from sub.add
+
+
+NO_EFFECT = Eff()  # shared by every candidate without leaves: never changed
+
+
+#: the leaves of a grounded effect by timing ("start"/"end"), each
+#: ``(conditions, kind, payload)``: kind "add"/"del" with a fact key, or "num"
+#: with ``(key, op, Lin, text)``
+Leaves = dict[str, list[tuple]]
+EffectTemplate = Callable[[Values, str, tuple, Leaves], None]
+
+
+def prepare_effect(e, schema_name: str, timing: str | None = None):
+    """Effects with their conditions put into NNF once per schema."""
+    if isinstance(e, M.ConditionalEffect):
+        parts = [e.condition]
+        leaf_times = set(_leaf_timings(e.effects)) | ({timing} if timing else set())
+        for tf in e.timed_condition:
+            if tf.when != "all" and any(t != tf.when for t in leaf_times):
+                raise GroundingError(
+                    f"a conditional effect whose condition is 'at {tf.when}' but whose "
+                    "effect happens at another time is not supported", span=e.span,
+                    context=(f"action '{schema_name}'", "effect"))
+            parts.append(tf.formula)
+        cond = nnf(M.And(tuple(parts), span=e.span))
+        return M.ConditionalEffect(cond, tuple(prepare_effect(x, schema_name, timing)
+                                               for x in e.effects), (), span=e.span)
+    if isinstance(e, M.ForallEffect):
+        return M.ForallEffect(e.variables, tuple(prepare_effect(x, schema_name, timing)
+                                                 for x in e.effects), span=e.span)
+    if isinstance(e, M.TimedEffect):
+        return M.TimedEffect(e.when, prepare_effect(e.effect, schema_name, e.when),
+                             span=e.span)
+    return e
+
+
+def _leaf_timings(effects) -> list[str]:
+    out = []
+    for e in effects:
+        if isinstance(e, M.TimedEffect):
+            out.append(e.when)
+        elif isinstance(e, (M.ConditionalEffect, M.ForallEffect)):
+            out.extend(_leaf_timings(e.effects))
+    return out
+
+
+def compile_effects(effects, pos_of: Positions, ctx: Context,
+                    limit: int) -> Callable[[Values], tuple[Eff, Eff]]:
+    """``values -> (start effect, end effect)`` of prepared effects.
+
+    Effects without ``when`` and ``forall`` are compiled further: each
+    effect is filled in directly, as :func:`collect` would fill it from the
+    leaves.
+    """
+    plain = _plain_effects(effects, pos_of, ctx)
+    if plain is not None:
+        return plain
+    template = _leaf_templates(effects, pos_of, ctx)
+
+    def grounded(values: Values) -> tuple[Eff, Eff]:
+        leaves: Leaves = {"start": [], "end": []}
+        template(values, "start", (), leaves)
+        return collect(leaves["start"], limit), collect(leaves["end"], limit)
+    return grounded
+
+
+def _plain_effects(effects, pos_of: Positions, ctx: Context):
+    """The compiled form of unconditional effects (None when some effect has
+    a ``when`` or a ``forall``, or an unbound term)."""
+    parts: dict[str, tuple[list, list, list]] = {"start": ([], [], []), "end": ([], [], [])}
+    stack = [("start", e) for e in reversed(effects)]
+    while stack:
+        timing, e = stack.pop()
+        if isinstance(e, M.TimedEffect):
+            stack.append((e.when, e.effect))
+        elif isinstance(e, (M.AddEffect, M.DeleteEffect)):
+            spec = arg_template(e.atom.args, pos_of)
+            if spec is None:
+                return None
+            parts[timing][0 if isinstance(e, M.AddEffect) else 1].append(
+                (e.atom.predicate, filler(spec)))
+        elif isinstance(e, M.NumericEffect):
+            parts[timing][2].append(_numeric_payload(e, pos_of, ctx))
+        else:
+            return None
+    intern = ctx.keys.setdefault
+
+    def effect(adds, dels, nums, values: Values) -> Eff:
+        if not adds and not dels and not nums:
+            return NO_EFFECT
+        eff = Eff()
+        for pred, fill in adds:
+            k = (pred, fill(values))
+            eff.add[intern(k, k)] = None
+        for pred, fill in dels:
+            k = (pred, fill(values))
+            eff.delete[intern(k, k)] = None
+        for payload in nums:
+            eff.numeric.append(payload(values))
+        return eff
+    start, end = parts["start"], parts["end"]
+    return lambda values: (effect(*start, values), effect(*end, values))
+
+
+def _numeric_payload(e: M.NumericEffect, pos_of: Positions, ctx: Context):
+    """``values -> (fluent key, op, Lin, text)`` of a numeric effect."""
+    def make(values: Values):
+        resolve = resolver(pos_of, values)
+        key = (e.fluent.function, tuple(resolve(t) for t in e.fluent.args))
+        value = linearize(e.value, resolve, ctx.static_value)
+        return (key, e.op, value, f"({e.op} {fact_text(key)} {value.text})")
+    return memoized(num_vars(e.value, num_vars(e.fluent, set())), pos_of, make)
+
+
+def _leaf_templates(effects, pos_of: Positions, ctx: Context) -> EffectTemplate:
+    """The template of prepared effects: ``(values, timing, conditions, out)``
+    appends the leaves to ``out[timing]`` (conditions: the ground formulas of
+    the enclosing ``when``s)."""
+    parts = tuple(_compile_effect(e, pos_of, ctx) for e in effects)
+
+    def effects_template(values: Values, timing: str, conds: tuple, out: list) -> None:
+        for part in parts:
+            part(values, timing, conds, out)
+    return effects_template
+
+
+def _compile_effect(e, pos_of: Positions, ctx: Context) -> EffectTemplate:
+    if isinstance(e, (M.AddEffect, M.DeleteEffect)):
+        kind = "add" if isinstance(e, M.AddEffect) else "del"
+        pred = e.atom.predicate
+        spec = arg_template(e.atom.args, pos_of)
+        if spec is None:
+            return _raising(_unbound(e.atom.args, pos_of))
+        fill = filler(spec)
+        intern = ctx.keys.setdefault
+
+        def literal(values, timing, conds, out):
+            k = (pred, fill(values))
+            out[timing].append((conds, kind, intern(k, k)))
+        return literal
+    if isinstance(e, M.NumericEffect):
+        payload = _numeric_payload(e, pos_of, ctx)
+
+        def numeric(values, timing, conds, out):
+            out[timing].append((conds, "num", payload(values)))
+        return numeric
+    if isinstance(e, M.ConditionalEffect):
+        condition = compile_formula(e.condition, pos_of, ctx)
+        body = _leaf_templates(e.effects, pos_of, ctx)
+
+        def when(values, timing, conds, out):
+            g = condition(values)
+            if g is FALSE:
+                return
+            body(values, timing, conds if g is TRUE else conds + (g,), out)
+        return when
+    if isinstance(e, M.ForallEffect):
+        inner = _extend(pos_of, e.variables)
+        body = _leaf_templates(e.effects, inner, ctx)
+        # a value that makes a static conjunct of the (single) when false gives nothing
+        decisive = ()
+        if len(e.effects) == 1 and isinstance(e.effects[0], M.ConditionalEffect):
+            decisive = [p for p in conjuncts(e.effects[0].condition)
+                        if isinstance(p, M.Atom)]
+        values_of = _quantified_values(e.variables, decisive, pos_of, inner, ctx)
+
+        def forall(values, timing, conds, out):
+            for extra in values_of(values):
+                body(values + extra, timing, conds, out)
+        return forall
+    if isinstance(e, M.TimedEffect):
+        body = _compile_effect(e.effect, pos_of, ctx)
+        when_ = e.when
+
+        def timed(values, timing, conds, out):
+            body(values, when_, conds, out)
+        return timed
+    raise GroundingError(f"unsupported effect {type(e).__name__}",
+                         span=getattr(e, "span", None))
+
+
+def collect(leaves: list[tuple], limit: int) -> Eff:
+    """Leaves as one effect, conditional ones grouped by the DNF of their
+    conditions."""
+    if not leaves:
+        return NO_EFFECT
+    eff = Eff()
+    for conds, kind, payload in leaves:
+        target = eff
+        if conds:
+            alts = tuple(dnf(g_and(list(conds)), limit))
+            if not alts:
+                continue
+            if alts != (EMPTY,):
+                target = eff.conditional.setdefault(alts, Eff())
+        if kind == "add":
+            target.add[payload] = None
+        elif kind == "del":
+            target.delete[payload] = None
+        else:
+            target.numeric.append(payload)
+    return eff
