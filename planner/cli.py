@@ -177,12 +177,23 @@ def _solve_json(outcome, loaded) -> dict:
     }
 
 
+def _say_if_compiling() -> None:
+    """One line on stderr before a search that must compile the kernel first
+    (a fresh install, a new numba): otherwise the first run sits silent at 0."""
+    from planner.ga import kernel
+
+    if not kernel.in_cache():
+        print("planner: compiling the search kernel (first run only, about "
+              f"{kernel.COMPILE_SECONDS} s)", file=sys.stderr, flush=True)
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
     from planner import api
     from planner.plans.planfile import format_plan, write_plan
 
     config = _ga_config(args)
     loaded = api.load(args.domain, args.problem)
+    _say_if_compiling()
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
     try:

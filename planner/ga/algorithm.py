@@ -44,7 +44,7 @@ from typing import Callable
 
 import numpy as np
 
-from planner.ga import crossover, mutation, selection
+from planner.ga import crossover, kernel, mutation, selection
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
 from planner.ga.fitness import COUNT_NAMES, FIELDS, Fitness, FitnessModel, evaluate, prepare
@@ -455,7 +455,7 @@ def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness
         makespan = float(parallel_layers(task, sim.actions))
     cfg = model.config
     feasible = bool(fit.feasible[0])
-    award = cfg.award_feasible * feasible + cfg.award_agent * float(fit.counts[0, 9])
+    award = cfg.award_feasible * feasible + cfg.award_agent * float(fit.counts[0, kernel.C_USEFUL])
     counts = {n: int(v) for n, v in zip(COUNT_NAMES, fit.counts[0].tolist())}
     log.info("GA stopped (%s) after %d generations: cost %.3f, feasible %s", stop, gen,
              float(fit.cost[0]), feasible)

@@ -45,14 +45,18 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.errors import GroundingError
+from planner.ga import kernel
 from planner.grounding.task import (DURATION, TOTAL_TIME, Condition, GroundAction,
                                     GroundTask, LinearExpr)
 from planner.plans.schedule import commuting_fluents, reads_writes
 
-#: comparator codes of numeric conditions
-OPS = {">=": 0, ">": 1, "<=": 2, "<": 3, "=": 4}
-#: numeric effect codes
-EFFECT_OPS = {"assign": 0, "increase": 1, "decrease": 2, "scale-up": 3, "scale-down": 4}
+#: comparator codes of numeric conditions (the kernel's ``OP_*``)
+OPS = {">=": kernel.OP_GE, ">": kernel.OP_GT, "<=": kernel.OP_LE, "<": kernel.OP_LT,
+       "=": kernel.OP_EQ}
+#: numeric effect codes (the kernel's ``EFF_*``)
+EFFECT_OPS = {"assign": kernel.EFF_ASSIGN, "increase": kernel.EFF_INCREASE,
+              "decrease": kernel.EFF_DECREASE, "scale-up": kernel.EFF_SCALE_UP,
+              "scale-down": kernel.EFF_SCALE_DOWN}
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,29 @@
+"""Whether the search kernels must compile first: numba's cache is read, not guessed."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+from planner import api
+from planner.ga import GAConfig, kernel
+from tests.conftest import ROOT
+
+BW = (str(ROOT / "domains" / "blocksworld.pddl"), str(ROOT / "problems" / "blocksworld" / "p01.pddl"))
+
+
+def test_in_cache_once_a_search_has_run():
+    # the search compiles both kernels (or loads them): either way numba's cache holds them
+    api.solve(api.load(*BW), GAConfig(population=10, generations=3), seed=0)
+    assert kernel.evaluate_rows.signatures and kernel.insert_achievers.signatures
+    assert kernel.in_cache()
+
+
+def test_an_empty_cache_means_compiling(tmp_path):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path),
+               PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    out = subprocess.run([sys.executable, "-c",
+                          "from planner.ga import kernel; print(kernel.in_cache())"],
+                         env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
