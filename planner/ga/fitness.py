@@ -58,8 +58,7 @@ class FitnessModel:
     eps: float              # schedule separation used in the kernel
     config: GAConfig
     goal_mask: np.ndarray   # bool[F + N]
-    arrays: kernel.TaskArrays | None = None       # what the kernel reads, built once
-    no_snapshots: kernel.Snapshots | None = None  # its placeholders when nothing is recorded
+    no_snapshots: tuple = ()   # the kernel's placeholders when nothing is recorded
 
 
 @dataclass(frozen=True, eq=False)
@@ -179,30 +178,22 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
         goal_mask[g.neg] = True
         for nc in g.numeric:
             goal_mask[F + nc.expr.index[nc.expr.index >= 0]] = True
-    eps = float(config.epsilon) if task.durative else 0.0
+    eps = config.epsilon if task.durative else 0.0
     return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask,
-                        _task_arrays(comp, enc, goal_mask, eps),
-                        kernel.snapshots(F, N, enc.n_agents, 0))
+                        _snapshots(comp, enc.n_agents, 0))
 
 
-def _task_arrays(c: CompiledTask, enc: Encoding, goal_mask: np.ndarray,
-                 eps: float) -> kernel.TaskArrays:
-    """The kernel's task bundle; contiguous arrays and plain scalars, so that
-    every task has the same numba types (one compiled version)."""
-    arr = np.ascontiguousarray
-    return kernel.TaskArrays(
-        kernel.Steps(int(enc.n_agents), arr(enc.bind, dtype=np.int32), arr(c.init),
-                     arr(c.init_values), arr(c.dur_idx), arr(c.dur_coef), arr(c.dur_const),
-                     bool(c.durative), bool(c.energy_is_duration)),
-        kernel.Conditions(arr(c.cond_pos), arr(c.cond_neg), arr(c.ncond_idx), arr(c.ncond_coef),
-                          arr(c.ncond_const), arr(c.ncond_op), arr(c.ncond_n)),
-        kernel.Effects(arr(c.add), arr(c.delete), arr(c.neff_fluent), arr(c.neff_op),
-                       arr(c.neff_idx), arr(c.neff_coef), arr(c.neff_const), arr(c.neff_n),
-                       arr(c.energy_coef)),
-        kernel.Interference(arr(c.reads), arr(c.writes), arr(c.soft), float(eps)),
-        kernel.Conditions(arr(c.goal_pos), arr(c.goal_neg), arr(c.goal_nidx), arr(c.goal_ncoef),
-                          arr(c.goal_nconst), arr(c.goal_nop), arr(c.goal_nn)),
-        arr(goal_mask))
+def _snapshots(c: CompiledTask, nA: int, L: int) -> tuple:
+    """Arrays for the kernel's state before each of ``L`` genes (+ the end);
+    ``L`` = 0 gives the placeholders of a call that records none (built
+    once, in :func:`prepare`: the kernel only reads them then)."""
+    F, N = c.num_facts, len(c.init_values)
+    n = L + 1
+    return (np.zeros((n, F), dtype=np.bool_), np.zeros((n, N + 1)), np.zeros((n, F + N)),
+            np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32),
+            np.zeros((n, 3, nA)), np.zeros((n, kernel.N_COUNTS), dtype=np.int32),
+            np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32), np.zeros((n, 4)),
+            np.zeros((F + N, max(L, 1)), dtype=np.int32), np.zeros((2, max(L, 1))))
 
 
 def evaluate_near(model: FitnessModel, x: np.ndarray, pop: np.ndarray) -> Fitness:
@@ -261,12 +252,18 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         ffacts = np.zeros((P, c.num_facts), dtype=np.bool_)
         ends = np.zeros((P, model.encoding.n_agents))
     if len(rows):
-        snaps = (kernel.snapshots(c.num_facts, c.num_fluents, model.encoding.n_agents,
-                                  pop.shape[1]) if record >= 0 else model.no_snapshots)
         kernel.evaluate_rows(
-            model.arrays, pop, rows, start if start is not None else np.zeros(P, dtype=np.int32),
-            int(record), kernel.RowResults(counts, makespan, sat, energy, fail, final, ffacts, ends),
-            snaps)
+            pop, rows, model.encoding.n_agents, model.encoding.bind, c.init, c.init_values,
+            c.durative, c.cond_pos, c.cond_neg, c.add, c.delete,
+            c.ncond_idx, c.ncond_coef, c.ncond_const, c.ncond_op, c.ncond_n,
+            c.neff_fluent, c.neff_op, c.neff_idx, c.neff_coef, c.neff_const, c.neff_n,
+            c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft,
+            c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst, c.goal_nop,
+            c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
+            counts, makespan, sat, energy, fail, final, ffacts, ends,
+            start if start is not None else np.zeros(P, dtype=np.int32), record,
+            *(_snapshots(c, model.encoding.n_agents, pop.shape[1]) if record >= 0
+              else model.no_snapshots))
     return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends,
                    genes=(pop > 0).sum(axis=1))
 

@@ -22,8 +22,6 @@ tighter still, after checking with the validator).
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 from numba import njit
 
@@ -45,187 +43,8 @@ OP_GE, OP_GT, OP_LE, OP_LT, OP_EQ = range(5)
 # numeric effect codes ``fluent op= value``
 EFF_ASSIGN, EFF_INCREASE, EFF_DECREASE, EFF_SCALE_UP, EFF_SCALE_DOWN = range(5)
 
-# slots of the walk's scalar state (Walk.scal), also kept in snapshots
-S_AGENT, S_SEEN_AGENT, S_STEPS, S_ENERGY = range(4)
 
-
-# The kernel's arguments come in small named bundles: numba passes a tuple
-# argument as all its members, and each member of each bundle costs compile
-# time in every function that takes it (a 37-array bundle costs ~1.5 s a
-# function), so each stage takes only the bundles it reads.
-
-class Steps(NamedTuple):
-    """How genes become steps: the encoding's binding table, the initial
-    state, the duration expression of each action and the task's kind."""
-
-    n_agents: int
-    bind: np.ndarray          # int32[T, n_agents], grounded action or -1
-    init: np.ndarray          # bool[F]
-    init_values: np.ndarray   # float64[N]
-    dur_idx: np.ndarray
-    dur_coef: np.ndarray
-    dur_const: np.ndarray
-    durative: bool
-    energy_is_duration: bool
-
-
-class Conditions(NamedTuple):
-    """Conditions laid out by :mod:`planner.ga.compiled`: the actions' (indexed
-    by action and slot: start, over all, end) or the goal's alternatives."""
-
-    pos: np.ndarray
-    neg: np.ndarray
-    nidx: np.ndarray
-    ncoef: np.ndarray
-    nconst: np.ndarray
-    nop: np.ndarray     # OP_* codes
-    nn: np.ndarray
-
-
-class Effects(NamedTuple):
-    """The actions' effects by action and slot (start, end); ``energy_coef``
-    weighs the fluents' changes into the energy."""
-
-    add: np.ndarray
-    delete: np.ndarray
-    fluent: np.ndarray
-    op: np.ndarray      # EFF_* codes
-    idx: np.ndarray
-    coef: np.ndarray
-    const: np.ndarray
-    n: np.ndarray
-    energy_coef: np.ndarray
-
-
-class Interference(NamedTuple):
-    """What the scheduler reads: each action's reads and writes over facts
-    then fluents, the commuting ones (``soft``) and the separation."""
-
-    reads: np.ndarray
-    writes: np.ndarray
-    soft: np.ndarray
-    eps: float
-
-
-class TaskArrays(NamedTuple):
-    """The compiled task as the kernel reads it (built once a run)."""
-
-    steps: Steps
-    cond: Conditions
-    eff: Effects
-    inter: Interference
-    goal: Conditions
-    goal_mask: np.ndarray   # bool[F + N]: what a goal names
-
-
-class RowResults(NamedTuple):
-    """The kernel's outputs, row ``i`` = population row ``i``; see :func:`evaluate_rows`."""
-
-    counts: np.ndarray
-    makespan: np.ndarray
-    sum_agent_time: np.ndarray
-    energy: np.ndarray
-    fail: np.ndarray
-    final_facts: np.ndarray
-    fail_facts: np.ndarray
-    agent_ends: np.ndarray
-
-
-class Snapshots(NamedTuple):
-    """The walk's state before every gene ``j`` of one base row (row ``j``
-    of each array but the last two): facts, values, last write / access
-    times, producers, agents (end time, used, useful), counts, the commuting
-    fluents' ends and list lengths, the ``S_*`` scalars; and, at the end of
-    the row, the commuting fluents' step lists and the steps' start / end
-    times (lists only grow, so a prefix of them is the state at any gene)."""
-
-    facts: np.ndarray
-    values: np.ndarray
-    lw: np.ndarray
-    la: np.ndarray
-    producer: np.ndarray
-    agent: np.ndarray
-    counts: np.ndarray
-    soft_end: np.ndarray
-    soft_cnt: np.ndarray
-    scal: np.ndarray
-    soft_q: np.ndarray
-    st: np.ndarray
-
-
-def snapshots(F: int, N: int, n_agents: int, L: int) -> Snapshots:
-    """Arrays for the state before each of ``L`` genes (+ the end) of a task
-    with ``F`` facts and ``N`` fluents; ``L`` = 0 gives the placeholders of a
-    call that records none (the kernel only reads them then)."""
-    n = L + 1
-    return Snapshots(np.zeros((n, F), dtype=np.bool_), np.zeros((n, N + 1)), np.zeros((n, F + N)),
-                     np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32),
-                     np.zeros((n, 3, n_agents)), np.zeros((n, N_COUNTS), dtype=np.int32),
-                     np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32), np.zeros((n, 4)),
-                     np.zeros((F + N, max(L, 1)), dtype=np.int32), np.zeros((2, max(L, 1))))
-
-
-class State(NamedTuple):
-    """The walk's state."""
-
-    facts: np.ndarray      # bool[F]
-    values: np.ndarray     # float64[N + 1], values[N] = the current step's ?duration
-    first: np.ndarray      # int32[2]: kind and fact of a condition's first failure
-
-
-class Undo(NamedTuple):
-    """Scratch space of applying one effect slot, to take it back."""
-
-    tmp: np.ndarray        # float64[e], the slot's new values
-    f: np.ndarray          # int32 / bool: facts the slot wrote, old values
-    fv: np.ndarray
-    n: np.ndarray          # int32 / float64: fluents it wrote, old values
-    nv: np.ndarray
-
-
-class Times(NamedTuple):
-    """The walk's schedule: last write / access end of each fact and fluent,
-    its writer, the agents' ends, which are used and useful, ``S_*`` scalars."""
-
-    lw: np.ndarray         # float64[F + N]
-    la: np.ndarray         # float64[F + N]
-    producer: np.ndarray   # int32[F + N], agent of the last write (-1 none)
-    agent_end: np.ndarray  # float64[n_agents]
-    used: np.ndarray       # bool[n_agents]
-    useful: np.ndarray     # bool[n_agents]
-    scal: np.ndarray       # float64[4]: S_AGENT, S_SEEN_AGENT, S_STEPS, S_ENERGY
-
-
-class Soft(NamedTuple):
-    """The commuting fluents' ordered rule: the steps listed under each, their
-    latest end, the listed steps' start / end, and scratch to gather their events."""
-
-    q: np.ndarray          # int32[F + N, L]
-    cnt: np.ndarray        # int32[F + N]
-    end: np.ndarray        # float64[F + N] (-1 none)
-    st_start: np.ndarray   # float64[L]
-    st_end: np.ndarray     # float64[L]
-    seen_q: np.ndarray     # int64[L], stamps: a listed step gathered once per step
-    stamp: np.ndarray      # int64[1]
-    w_ev: np.ndarray       # float64[4L], the gathered events' windows
-    w_off: np.ndarray
-
-
-@njit(cache=True)
-def _copy(dst, src):
-    """dst[:len(src)] = src for 1-D arrays (an explicit loop: numba's slice
-    assignment costs seconds of compile time per use)."""
-    for i in range(src.shape[0]):
-        dst[i] = src[i]
-
-
-@njit(cache=True)
-def _fill(dst, v):
-    for i in range(dst.shape[0]):
-        dst[i] = v
-
-
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cmp(v, op):
     if v != v:
         return False
@@ -240,7 +59,7 @@ def _cmp(v, op):
     return abs(v) <= TOL
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _lin(idx, coef, const, values):
     t = const
     for k in range(idx.shape[0]):
@@ -251,14 +70,14 @@ def _lin(idx, coef, const, values):
     return t
 
 
-@njit(cache=True)
-def _unsat(facts, values, pos, neg, nidx, ncoef, nconst, nop, nn, first):
-    """Number of unsatisfied parts of one condition (facts ``pos`` true,
-    ``neg`` false, ``nn`` numeric conditions); first[0], first[1] receive
-    the kind and fact of the first failure."""
+@njit(cache=True, inline="always")
+def _unsat(a, s, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef, ncond_const,
+           ncond_op, ncond_n, first):
+    """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
+    first[0], first[1] receive the kind and fact of the first failure."""
     n = 0
-    for k in range(pos.shape[0]):
-        f = pos[k]
+    for k in range(cond_pos.shape[2]):
+        f = cond_pos[a, s, k]
         if f < 0:
             break
         if not facts[f]:
@@ -266,8 +85,8 @@ def _unsat(facts, values, pos, neg, nidx, ncoef, nconst, nop, nn, first):
                 first[0] = F_MISSING
                 first[1] = f
             n += 1
-    for k in range(neg.shape[0]):
-        f = neg[k]
+    for k in range(cond_neg.shape[2]):
+        f = cond_neg[a, s, k]
         if f < 0:
             break
         if facts[f]:
@@ -275,8 +94,9 @@ def _unsat(facts, values, pos, neg, nidx, ncoef, nconst, nop, nn, first):
                 first[0] = F_PRESENT
                 first[1] = f
             n += 1
-    for c in range(nn):
-        if not _cmp(_lin(nidx[c], ncoef[c], nconst[c], values), nop[c]):
+    for c in range(ncond_n[a, s]):
+        v = _lin(ncond_idx[a, s, c], ncond_coef[a, s, c], ncond_const[a, s, c], values)
+        if not _cmp(v, ncond_op[a, s, c]):
             if n == 0:
                 first[0] = F_NUMERIC
                 first[1] = -1
@@ -284,46 +104,38 @@ def _unsat(facts, values, pos, neg, nidx, ncoef, nconst, nop, nn, first):
     return n
 
 
-@njit(cache=True)
-def _slots_unsat(cond, state, a, s0, s1):
-    """:func:`_unsat` summed over condition slots ``s0..s1-1`` of action ``a``."""
-    n = 0
-    for s in range(s0, s1):
-        n += _unsat(state.facts, state.values, cond.pos[a, s], cond.neg[a, s], cond.nidx[a, s],
-                    cond.ncoef[a, s], cond.nconst[a, s], cond.nop[a, s], cond.nn[a, s],
-                    state.first)
-    return n
-
-
-@njit(cache=True)
-def _apply(eff, state, undo, a, s):
-    """Apply effect slot ``s`` (start, end) of action ``a``, the old values
-    kept in the undo arrays; returns the energy change and the numbers of
-    facts and fluents written (for :func:`_undo`)."""
-    facts = state.facts
-    values = state.values
+@njit(cache=True, inline="always")
+def _apply(a, s, facts, values, add, delete, neff_fluent, neff_op, neff_idx, neff_coef,
+           neff_const, neff_n, energy_coef, tmp, undo_f, undo_fv, undo_n, undo_nv, log):
+    """Apply effect slot ``s`` of action ``a``; returns the energy change.
+    When ``log`` the old values are recorded in the undo arrays; the counts
+    of recorded facts / fluents go to undo_f[0]... via the returned tuple."""
     nf = 0
-    for k in range(eff.delete.shape[2]):
-        f = eff.delete[a, s, k]
+    for k in range(delete.shape[2]):
+        f = delete[a, s, k]
         if f < 0:
             break
-        undo.f[nf] = f
-        undo.fv[nf] = facts[f]
-        nf += 1
+        if log:
+            undo_f[nf] = f
+            undo_fv[nf] = facts[f]
+            nf += 1
         facts[f] = False
-    for k in range(eff.add.shape[2]):
-        f = eff.add[a, s, k]
+    for k in range(add.shape[2]):
+        f = add[a, s, k]
         if f < 0:
             break
-        undo.f[nf] = f
-        undo.fv[nf] = facts[f]
-        nf += 1
+        if log:
+            undo_f[nf] = f
+            undo_fv[nf] = facts[f]
+            nf += 1
         facts[f] = True
-    m = eff.n[a, s]
+    m = neff_n[a, s]
+    de = 0.0
     for c in range(m):
-        rhs = _lin(eff.idx[a, s, c], eff.coef[a, s, c], eff.const[a, s, c], values)
-        old = values[eff.fluent[a, s, c]]
-        op = eff.op[a, s, c]
+        rhs = _lin(neff_idx[a, s, c], neff_coef[a, s, c], neff_const[a, s, c], values)
+        j = neff_fluent[a, s, c]
+        old = values[j]
+        op = neff_op[a, s, c]
         if op == EFF_ASSIGN:
             nv = rhs
         elif op == EFF_INCREASE:
@@ -334,422 +146,383 @@ def _apply(eff, state, undo, a, s):
             nv = old * rhs
         else:
             nv = old / rhs if rhs != 0 else np.nan
-        undo.tmp[c] = nv
-    de = 0.0
+        tmp[c] = nv
     for c in range(m):
-        j = eff.fluent[a, s, c]
-        undo.n[c] = j
-        undo.nv[c] = values[j]
-        de += eff.energy_coef[j] * (undo.tmp[c] - values[j])
-        values[j] = undo.tmp[c]
+        j = neff_fluent[a, s, c]
+        if log:
+            undo_n[c] = j
+            undo_nv[c] = values[j]
+        de += energy_coef[j] * (tmp[c] - values[j])
+        values[j] = tmp[c]
     return de, nf, m
 
 
 @njit(cache=True)
-def _undo(state, undo, nf, nn):
-    """Restore what the last :func:`_apply` wrote."""
-    for k in range(nn - 1, -1, -1):
-        state.values[undo.n[k]] = undo.nv[k]
-    for k in range(nf - 1, -1, -1):
-        state.facts[undo.f[k]] = undo.fv[k]
-
-
-@njit(cache=True)
-def _note_failure(fail, j, kind, fact, agent):
-    """Keep (position, kind, fact, agent) of a row's first failing gene."""
-    if fail[0] < 0:
-        fail[0] = j
-        fail[1] = kind
-        fail[2] = fact
-        fail[3] = agent
-
-
-@njit(cache=True)
-def _apply_step(steps, cond, eff, state, undo, a, j, agent, counts, fail, fail_facts):
-    """Check and apply the step of action ``a`` (gene ``j``, of ``agent``)
-    as the module docstring says; a failing step counts its penalties into
-    ``counts``, notes its failure in the row's ``fail`` and ``fail_facts``
-    and leaves the state as before.  Returns (applied, duration, energy)."""
-    d = _lin(steps.dur_idx[a], steps.dur_coef[a], steps.dur_const[a], state.values)
-    state.values[state.values.shape[0] - 1] = d
-    state.first[0] = F_NONE
-    state.first[1] = -1
-    n0 = _slots_unsat(cond, state, a, 0, 1)
-    if n0 > 0:
-        counts[C_PRE] += n0
-        if fail[0] < 0:
-            _note_failure(fail, j, state.first[0], state.first[1], agent)
-            _copy(fail_facts, state.facts)
-        return False, d, 0.0
-    de, nf, nn = _apply(eff, state, undo, a, 0)
-    if not steps.durative:
-        return True, d, de
-    n1 = _slots_unsat(cond, state, a, 1, 3)
-    if n1 > 0:
-        counts[C_POST] += n1
-        first_failure = fail[0] < 0
-        _note_failure(fail, j, state.first[0], state.first[1], agent)
-        _undo(state, undo, nf, nn)
-        if first_failure:
-            _copy(fail_facts, state.facts)
-        return False, d, 0.0
-    de2, nf, nn = _apply(eff, state, undo, a, 1)
-    return True, d, de + de2
-
-
-@njit(cache=True)
-def _soft_start(inter, soft, a, st, dd):
-    """The least start >= ``st`` of a step of action ``a`` lasting ``dd``
-    that keeps ``eps`` from every event of the earlier steps listed under a
-    commuting fluent it reads or writes.  Each event ev forbids the starts
-    within eps of ev - off (off = 0 for this step's start, dd for its end);
-    the events are gathered once (a step listed under two shared fluents
-    once), then st jumps past every window holding it until none does.
-    Linear in the steps on the same fluents (an agent's battery), not in all
-    earlier steps."""
-    eps = inter.eps
-    soft.stamp[0] += 1
-    stamp = soft.stamp[0]
-    nw = 0
-    for side in range(2):
-        ids = inter.reads[a] if side == 0 else inter.writes[a]
-        for k in range(ids.shape[0]):
-            i = ids[k]
-            if i < 0:
-                break
-            if not inter.soft[i]:
-                continue
-            for c in range(soft.cnt[i]):
-                q = soft.q[i, c]
-                if soft.seen_q[q] == stamp:
-                    continue
-                soft.seen_q[q] = stamp
-                for e in range(2):
-                    ev = soft.st_start[q] if e == 0 else soft.st_end[q]
-                    for o in range(2):
-                        off = 0.0 if o == 0 else dd
-                        if ev - off + eps > st:   # else st is past it for good
-                            soft.w_ev[nw] = ev
-                            soft.w_off[nw] = off
-                            nw += 1
-    moved = nw > 0
-    while moved:
-        moved = False
-        for q in range(nw):
-            if abs(st + soft.w_off[q] - soft.w_ev[q]) < eps - 1e-9:
-                st = soft.w_ev[q] + eps - soft.w_off[q]
-                moved = True
-    return st
-
-
-@njit(cache=True)
-def _earliest_start(inter, times, soft, a, agent, dd):
-    """The start of an applied step of action ``a`` lasting ``dd``: after
-    the latest end of the earlier steps it interferes with, plus ``eps``,
-    and after the commuting fluents' ordered rule; marks the agents whose
-    writes it reads as useful.  Also whether it touches a commuting fluent."""
-    eps = inter.eps
-    reads = inter.reads[a]
-    writes = inter.writes[a]
-    st = 0.0
-    has_soft = False
-    prev = -1.0
-    for k in range(reads.shape[0]):
-        i = reads[k]
-        if i < 0:
-            break
-        p = times.producer[i]
-        if p >= 0 and p != agent:
-            times.useful[p] = True
-        if inter.soft[i]:
-            has_soft = True
-            if soft.end[i] > prev:
-                prev = soft.end[i]
-            continue
-        if times.lw[i] > st:
-            st = times.lw[i]
-    for k in range(writes.shape[0]):
-        i = writes[k]
-        if i < 0:
-            break
-        if inter.soft[i]:
-            has_soft = True
-            if soft.end[i] > prev:
-                prev = soft.end[i]
-            continue
-        if times.la[i] > st:
-            st = times.la[i]
-    if st > 0.0:
-        st += eps
-    if has_soft:
-        if prev >= 0.0 and prev + eps - dd > st:
-            st = prev + eps - dd
-        st = _soft_start(inter, soft, a, st, dd)
-    return st, has_soft
-
-
-@njit(cache=True)
-def _schedule_step(inter, times, soft, a, agent, d):
-    """Schedule the applied step of action ``a`` (of ``agent``, lasting
-    ``d``) at :func:`_earliest_start`; it becomes the last access / write of
-    what it reads and writes, and a listed step of its commuting fluents."""
-    reads = inter.reads[a]
-    writes = inter.writes[a]
-    dd = d if d > inter.eps else inter.eps
-    st, has_soft = _earliest_start(inter, times, soft, a, agent, dd)
-    end = st + dd
-    if has_soft:
-        n_st = int(times.scal[S_STEPS])
-        soft.st_start[n_st] = st
-        soft.st_end[n_st] = end
-        for side in range(2):
-            ids = reads if side == 0 else writes
-            for k in range(ids.shape[0]):
-                i = ids[k]
-                if i < 0:
-                    break
-                if inter.soft[i]:
-                    m = soft.cnt[i]
-                    if m == 0 or soft.q[i, m - 1] != n_st:
-                        soft.q[i, m] = n_st
-                        soft.cnt[i] = m + 1
-        times.scal[S_STEPS] = n_st + 1
-    for k in range(reads.shape[0]):
-        i = reads[k]
-        if i < 0:
-            break
-        if inter.soft[i]:
-            if end > soft.end[i]:
-                soft.end[i] = end
-            continue
-        if end > times.la[i]:
-            times.la[i] = end
-    for k in range(writes.shape[0]):
-        i = writes[k]
-        if i < 0:
-            break
-        times.producer[i] = agent
-        if inter.soft[i]:
-            if end > soft.end[i]:
-                soft.end[i] = end
-            continue
-        if end > times.la[i]:
-            times.la[i] = end
-        if end > times.lw[i]:
-            times.lw[i] = end
-    if end > times.agent_end[agent]:
-        times.agent_end[agent] = end
-
-
-@njit(cache=True)
-def _goal_distance(goal, state):
-    """The fewest unsatisfied parts of any goal alternative in ``state``."""
-    best = 1 << 30
-    for gi in range(goal.pos.shape[0]):
-        n = _unsat(state.facts, state.values, goal.pos[gi], goal.neg[gi], goal.nidx[gi],
-                   goal.ncoef[gi], goal.nconst[gi], goal.nop[gi], goal.nn[gi], state.first)
-        if n < best:
-            best = n
-    return best
-
-
-@njit(cache=True)
-def _reset(steps, state, times, soft, counts):
-    """The walk's state at the initial state, before gene 0."""
-    N = steps.init_values.shape[0]
-    _copy(state.facts, steps.init)
-    _copy(state.values, steps.init_values)   # the first N; values[N] is ?duration
-    state.values[N] = np.nan
-    _fill(times.lw, 0.0)
-    _fill(times.la, 0.0)
-    _fill(times.producer, -1)
-    _fill(times.agent_end, 0.0)
-    _fill(times.used, False)
-    _fill(times.useful, False)
-    _fill(times.scal, 0.0)
-    times.scal[S_AGENT] = -1.0
-    _fill(counts, 0)
-    _fill(soft.end, -1.0)
-    _fill(soft.cnt, 0)
-
-
-@njit(cache=True)
-def _restore(state, times, soft, snaps, j, counts):
-    """The walk's state before gene ``j`` of the recorded base row."""
-    _copy(state.facts, snaps.facts[j])
-    _copy(state.values, snaps.values[j])
-    _copy(times.lw, snaps.lw[j])
-    _copy(times.la, snaps.la[j])
-    _copy(times.producer, snaps.producer[j])
-    _copy(times.agent_end, snaps.agent[j, 0])
-    for ag in range(times.used.shape[0]):
-        times.used[ag] = snaps.agent[j, 1, ag] > 0.5
-        times.useful[ag] = snaps.agent[j, 2, ag] > 0.5
-    _copy(times.scal, snaps.scal[j])
-    _copy(counts, snaps.counts[j])
-    _copy(soft.end, snaps.soft_end[j])
-    _copy(soft.cnt, snaps.soft_cnt[j])
-    for i in range(soft.cnt.shape[0]):
-        for c in range(soft.cnt[i]):
-            soft.q[i, c] = snaps.soft_q[i, c]
-    for q in range(int(times.scal[S_STEPS])):
-        soft.st_start[q] = snaps.st[0, q]
-        soft.st_end[q] = snaps.st[1, q]
-
-
-@njit(cache=True)
-def _record(state, times, soft, snaps, j, counts):
-    """Keep the walk's state before gene ``j`` (``j`` = L: the end)."""
-    _copy(snaps.facts[j], state.facts)
-    _copy(snaps.values[j], state.values)
-    _copy(snaps.lw[j], times.lw)
-    _copy(snaps.la[j], times.la)
-    _copy(snaps.producer[j], times.producer)
-    _copy(snaps.agent[j, 0], times.agent_end)
-    for ag in range(times.used.shape[0]):
-        snaps.agent[j, 1, ag] = 1.0 if times.used[ag] else 0.0
-        snaps.agent[j, 2, ag] = 1.0 if times.useful[ag] else 0.0
-    _copy(snaps.scal[j], times.scal)
-    _copy(snaps.counts[j], counts)
-    _copy(snaps.soft_end[j], soft.end)
-    _copy(snaps.soft_cnt[j], soft.cnt)
-
-
-@njit(cache=True)
-def _record_lists(soft, snaps):
-    """Keep the commuting fluents' step lists at the end of the base row."""
-    for i in range(soft.q.shape[0]):
-        _copy(snaps.soft_q[i], soft.q[i])
-    _copy(snaps.st[0], soft.st_start)
-    _copy(snaps.st[1], soft.st_end)
-
-
-@njit(cache=True)
-def _finish_row(goal, goal_mask, state, times, out, row):
-    """The mission level of a walked row: goal distance, useful agents (one
-    whose writes a goal names, or another agent read), agent counts, the
-    makespan, and the row's outputs."""
-    counts = out.counts[row]
-    counts[C_GOAL] = _goal_distance(goal, state)
-    for i in range(goal_mask.shape[0]):
-        if goal_mask[i] and times.producer[i] >= 0:
-            times.useful[times.producer[i]] = True
-    if times.scal[S_SEEN_AGENT] == 0.0:
-        counts[C_NO_AGENT] = 1
-    ms = 0.0
-    tot = 0.0
-    for ag in range(times.agent_end.shape[0]):
-        if times.used[ag]:
-            counts[C_USED] += 1
-            if times.useful[ag]:
-                counts[C_USEFUL] += 1
-            else:
-                counts[C_IDLE] += 1
-        tot += times.agent_end[ag]
-        if times.agent_end[ag] > ms:
-            ms = times.agent_end[ag]
-    out.makespan[row] = ms
-    out.sum_agent_time[row] = tot
-    _copy(out.agent_ends[row], times.agent_end)
-    out.energy[row] = times.scal[S_ENERGY]
-    _copy(out.final_facts[row], state.facts)
-    if out.fail[row, 0] < 0 or out.fail[row, 1] == F_STRUCT:
-        _copy(out.fail_facts[row], state.facts)
-
-
-@njit(cache=True)
-def _walk_state(F, N, nA, ne, ku, L):
-    """The walk's arrays for ``F`` facts, ``N`` fluents, ``nA`` agents, effect
-    slots of ``ne`` fluents and ``ku`` facts, rows of ``L`` genes (allocated
-    once a call; sizes, not bundles, to keep its compile short)."""
-    state = State(np.empty(F, dtype=np.bool_), np.empty(N + 1, dtype=np.float64),
-                  np.zeros(2, dtype=np.int32))
-    undo = Undo(np.empty(ne, dtype=np.float64), np.empty(ku, dtype=np.int32),
-                np.empty(ku, dtype=np.bool_), np.empty(ne, dtype=np.int32),
-                np.empty(ne, dtype=np.float64))
-    times = Times(np.empty(F + N, dtype=np.float64), np.empty(F + N, dtype=np.float64),
-                  np.empty(F + N, dtype=np.int32), np.empty(nA, dtype=np.float64),
-                  np.empty(nA, dtype=np.bool_), np.empty(nA, dtype=np.bool_),
-                  np.zeros(4, dtype=np.float64))
-    soft = Soft(np.empty((F + N, L), dtype=np.int32), np.zeros(F + N, dtype=np.int32),
-                np.empty(F + N, dtype=np.float64), np.empty(L, dtype=np.float64),
-                np.empty(L, dtype=np.float64), np.zeros(L, dtype=np.int64),
-                np.zeros(1, dtype=np.int64), np.empty(4 * L, dtype=np.float64),
-                np.empty(4 * L, dtype=np.float64))
-    return state, undo, times, soft
-
-
-@njit(cache=True)
-def evaluate_rows(t, pop, rows, start, record, out, snaps):
-    """Evaluate population rows ``rows`` of ``pop`` (int32[P, L]) for the
-    task ``t`` (:class:`TaskArrays`) into ``out`` (:class:`RowResults`, same
-    row index).
+def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
+                  cond_pos, cond_neg, add, delete,
+                  ncond_idx, ncond_coef, ncond_const, ncond_op, ncond_n,
+                  neff_fluent, neff_op, neff_idx, neff_coef, neff_const, neff_n,
+                  dur_idx, dur_coef, dur_const, reads, writes, soft,
+                  goal_pos, goal_neg, goal_nidx, goal_ncoef, goal_nconst, goal_nop, goal_nn,
+                  goal_mask, energy_coef, energy_is_duration, eps,
+                  counts, makespan, sum_agent_time, energy, fail, final_facts, fail_facts,
+                  agent_ends, start, record, snap_facts, snap_values, snap_lw, snap_la,
+                  snap_producer, snap_agent, snap_counts, snap_soft_end, snap_soft_cnt,
+                  snap_scal, base_soft_q, base_st):
+    """Evaluate population rows ``rows`` into the output arrays (same row index).
 
     counts: int32[P, N_COUNTS]; makespan, sum_agent_time, energy: float64[P];
     agent_ends: float64[P, n_agents], each agent's finish time ``A_i``;
     start: int32[P], the gene each row's walk begins at: with ``start[row]``
-    > 0 the state before that gene is restored from ``snaps``
-    (:class:`Snapshots`: the state before every gene of one base row,
-    recorded by a call with ``record`` = that row, -1 = none; valid for rows
-    whose genes before ``start`` are the base's and where the base has not
-    failed yet: the local search's neighbours share their prefix with the
-    chromosome); fail: int32[P, 4] = (position, kind, fact, agent) of the
-    first failing task gene (position -1 if none); final_facts: bool[P, F];
-    fail_facts: bool[P, F], the state before that failing step (the final
-    state if none).  ``t.inter.soft``: bool[F + N], the commuting fluents of
+    > 0 the state before that gene is restored from the ``snap_*`` arrays
+    (the state before every gene of one base row, recorded by a call with
+    ``record`` = that row, -1 = none; valid for rows whose genes before
+    ``start`` are the base's and where the base has not failed yet: the
+    local search's neighbours share their prefix with the chromosome);
+    fail: int32[P, 4] = (position, kind, fact, agent) of the first failing
+    task gene (position -1 if none); final_facts: bool[P, F]; fail_facts:
+    bool[P, F], the state before that failing step (the final state if none).
+    soft: bool[F + N], the commuting fluents of
     :func:`planner.plans.schedule.commuting_fluents` (the ordered rule of
     that module: steps sharing only those need not wait for each other, but
     their ends keep sequence order and their events stay ``eps`` apart).
     """
-    steps = t.steps
+    F = init.shape[0]
+    N = init_values.shape[0]
     L = pop.shape[1]
-    state, undo, times, soft = _walk_state(
-        steps.init.shape[0], steps.init_values.shape[0], steps.n_agents,
-        max(t.eff.fluent.shape[2], 1), t.eff.add.shape[2] + t.eff.delete.shape[2], L)
+    facts = np.empty(F, dtype=np.bool_)
+    values = np.empty(N + 1, dtype=np.float64)
+    lw = np.empty(F + N, dtype=np.float64)
+    la = np.empty(F + N, dtype=np.float64)
+    producer = np.empty(F + N, dtype=np.int32)
+    agent_end = np.empty(n_agents, dtype=np.float64)
+    used = np.empty(n_agents, dtype=np.bool_)
+    useful = np.empty(n_agents, dtype=np.bool_)
+    ne = max(neff_fluent.shape[2], 1)
+    tmp = np.empty(ne, dtype=np.float64)
+    ku = add.shape[2] + delete.shape[2]
+    undo_f = np.empty(ku, dtype=np.int32)
+    undo_fv = np.empty(ku, dtype=np.bool_)
+    undo_n = np.empty(ne, dtype=np.int32)
+    undo_nv = np.empty(ne, dtype=np.float64)
+    first = np.zeros(2, dtype=np.int32)
+    st_start = np.empty(L, dtype=np.float64)
+    st_end = np.empty(L, dtype=np.float64)
+    soft_q = np.empty((F + N, L), dtype=np.int32)
+    soft_cnt = np.zeros(F + N, dtype=np.int32)
+    soft_end = np.empty(F + N, dtype=np.float64)
+    seen_q = np.zeros(L, dtype=np.int64)
+    stamp = 0
+    w_ev = np.empty(4 * L, dtype=np.float64)
+    w_off = np.empty(4 * L, dtype=np.float64)
     for r in range(rows.shape[0]):
         row = rows[r]
-        counts = out.counts[row]
-        fail = out.fail[row]
         j0 = start[row]
-        if j0 > 0 and (snaps.counts[j0, C_PRE] + snaps.counts[j0, C_POST]
-                       + snaps.counts[j0, C_ORPHAN] + snaps.counts[j0, C_UNBOUND]) > 0:
+        if j0 > 0 and (snap_counts[j0, C_PRE] + snap_counts[j0, C_POST]
+                       + snap_counts[j0, C_ORPHAN] + snap_counts[j0, C_UNBOUND]) > 0:
             j0 = 0   # the base failed before j0: its state there is not kept whole
-        fail[0] = -1
-        fail[1] = F_NONE
-        fail[2] = -1
-        fail[3] = -1
+        fail[row, 0] = -1
+        fail[row, 1] = F_NONE
+        fail[row, 2] = -1
+        fail[row, 3] = -1
+        used[:] = False
+        useful[:] = False
         if j0 > 0:
-            _restore(state, times, soft, snaps, j0, counts)
+            facts[:] = snap_facts[j0]
+            values[:] = snap_values[j0]
+            lw[:] = snap_lw[j0]
+            la[:] = snap_la[j0]
+            producer[:] = snap_producer[j0]
+            agent_end[:] = snap_agent[j0, 0]
+            for ag in range(n_agents):
+                used[ag] = snap_agent[j0, 1, ag] > 0.5
+                useful[ag] = snap_agent[j0, 2, ag] > 0.5
+            counts[row, :] = snap_counts[j0]
+            soft_end[:] = snap_soft_end[j0]
+            soft_cnt[:] = snap_soft_cnt[j0]
+            for i in range(F + N):
+                for c in range(soft_cnt[i]):
+                    soft_q[i, c] = base_soft_q[i, c]
+            agent = int(snap_scal[j0, 0])
+            seen_agent = snap_scal[j0, 1] > 0.5
+            n_st = int(snap_scal[j0, 2])
+            en = snap_scal[j0, 3]
+            st_start[:n_st] = base_st[0, :n_st]
+            st_end[:n_st] = base_st[1, :n_st]
         else:
-            _reset(steps, state, times, soft, counts)
+            facts[:] = init
+            values[:N] = init_values
+            values[N] = np.nan
+            lw[:] = 0.0
+            la[:] = 0.0
+            producer[:] = -1
+            agent_end[:] = 0.0
+            for c in range(counts.shape[1]):
+                counts[row, c] = 0
+            soft_end[:] = -1.0
+            soft_cnt[:] = 0
+            n_st = 0
+            en = 0.0
+            agent = -1
+            seen_agent = False
         for j in range(j0, L + 1):
             if row == record:
-                _record(state, times, soft, snaps, j, counts)
+                snap_facts[j] = facts
+                snap_values[j] = values
+                snap_lw[j] = lw
+                snap_la[j] = la
+                snap_producer[j] = producer
+                snap_agent[j, 0] = agent_end
+                for ag in range(n_agents):
+                    snap_agent[j, 1, ag] = 1.0 if used[ag] else 0.0
+                    snap_agent[j, 2, ag] = 1.0 if useful[ag] else 0.0
+                snap_counts[j] = counts[row]
+                snap_soft_end[j] = soft_end
+                snap_soft_cnt[j] = soft_cnt
+                snap_scal[j, 0] = agent
+                snap_scal[j, 1] = 1.0 if seen_agent else 0.0
+                snap_scal[j, 2] = n_st
+                snap_scal[j, 3] = en
             if j == L:
                 break
             g = pop[row, j]
             if g == 0:
                 continue
-            if g <= steps.n_agents:
-                times.scal[S_AGENT] = g - 1
-                times.scal[S_SEEN_AGENT] = 1.0
+            if g <= n_agents:
+                agent = g - 1
+                seen_agent = True
                 continue
-            agent = int(times.scal[S_AGENT])
-            a = steps.bind[g - steps.n_agents - 1, agent] if agent >= 0 else -1
-            if a < 0:   # a task gene before any agent gene, or one its agent cannot do
-                counts[C_ORPHAN if agent < 0 else C_UNBOUND] += 1
-                _note_failure(fail, j, F_STRUCT, -1, agent)
+            t = g - n_agents - 1
+            if agent < 0:
+                counts[row, C_ORPHAN] += 1
+                if fail[row, 0] < 0:
+                    fail[row, 0] = j
+                    fail[row, 1] = F_STRUCT
                 continue
-            applied, d, de = _apply_step(steps, t.cond, t.eff, state, undo, a, j, agent, counts,
-                                         fail, out.fail_facts[row])
-            if applied:
-                times.scal[S_ENERGY] += d if steps.energy_is_duration else de
-                counts[C_APPLIED] += 1
-                times.used[agent] = True
-                _schedule_step(t.inter, times, soft, a, agent, d)
+            a = bind[t, agent]
+            if a < 0:
+                counts[row, C_UNBOUND] += 1
+                if fail[row, 0] < 0:
+                    fail[row, 0] = j
+                    fail[row, 1] = F_STRUCT
+                    fail[row, 3] = agent
+                continue
+            d = _lin(dur_idx[a], dur_coef[a], dur_const[a], values)
+            values[N] = d
+            first[0] = F_NONE
+            first[1] = -1
+            n0 = _unsat(a, 0, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef,
+                        ncond_const, ncond_op, ncond_n, first)
+            if n0 > 0:
+                counts[row, C_PRE] += n0
+                if fail[row, 0] < 0:
+                    fail[row, 0] = j
+                    fail[row, 1] = first[0]
+                    fail[row, 2] = first[1]
+                    fail[row, 3] = agent
+                    fail_facts[row, :] = facts
+                continue
+            if durative_task:
+                de, nf, nn = _apply(a, 0, facts, values, add, delete, neff_fluent, neff_op,
+                                    neff_idx, neff_coef, neff_const, neff_n, energy_coef, tmp,
+                                    undo_f, undo_fv, undo_n, undo_nv, True)
+                n1 = _unsat(a, 1, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef,
+                            ncond_const, ncond_op, ncond_n, first)
+                n1 += _unsat(a, 2, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef,
+                             ncond_const, ncond_op, ncond_n, first)
+                if n1 > 0:
+                    counts[row, C_POST] += n1
+                    if fail[row, 0] < 0:
+                        fail[row, 0] = j
+                        fail[row, 1] = first[0]
+                        fail[row, 2] = first[1]
+                        fail[row, 3] = agent
+                    for k in range(nn - 1, -1, -1):
+                        values[undo_n[k]] = undo_nv[k]
+                    for k in range(nf - 1, -1, -1):
+                        facts[undo_f[k]] = undo_fv[k]
+                    if fail[row, 0] == j:
+                        fail_facts[row, :] = facts
+                    continue
+                de2, nf, nn = _apply(a, 1, facts, values, add, delete, neff_fluent, neff_op,
+                                     neff_idx, neff_coef, neff_const, neff_n, energy_coef, tmp,
+                                     undo_f, undo_fv, undo_n, undo_nv, False)
+                de += de2
+            else:
+                de, nf, nn = _apply(a, 0, facts, values, add, delete, neff_fluent, neff_op,
+                                    neff_idx, neff_coef, neff_const, neff_n, energy_coef, tmp,
+                                    undo_f, undo_fv, undo_n, undo_nv, False)
+            if energy_is_duration:
+                en += d
+            else:
+                en += de
+            counts[row, C_APPLIED] += 1
+            used[agent] = True
+            # schedule: earliest start after every interfering earlier step
+            st = 0.0
+            has_soft = False
+            prev = -1.0
+            for k in range(reads.shape[1]):
+                i = reads[a, k]
+                if i < 0:
+                    break
+                p = producer[i]
+                if p >= 0 and p != agent:
+                    useful[p] = True
+                if soft[i]:
+                    has_soft = True
+                    if soft_end[i] > prev:
+                        prev = soft_end[i]
+                    continue
+                if lw[i] > st:
+                    st = lw[i]
+            for k in range(writes.shape[1]):
+                i = writes[a, k]
+                if i < 0:
+                    break
+                if soft[i]:
+                    has_soft = True
+                    if soft_end[i] > prev:
+                        prev = soft_end[i]
+                    continue
+                if la[i] > st:
+                    st = la[i]
+            if st > 0.0:
+                st += eps
+            dd = d if d > eps else eps
+            if has_soft:
+                if prev >= 0.0 and prev + eps - dd > st:
+                    st = prev + eps - dd
+                # keep eps from every event of an earlier step sharing a
+                # commuting fluent (per-fluent lists of those steps: linear
+                # in the steps on the same fluents, an agent's battery, not
+                # in all earlier steps): each event ev forbids the starts
+                # within eps of ev - off (off = 0 for this step's start, dd
+                # for its end); gathered once (a step listed under two shared
+                # fluents once), then st jumps past every window holding it
+                # until none does: the least allowed start >= st
+                stamp += 1
+                nw = 0
+                for side in range(2):
+                    width = reads.shape[1] if side == 0 else writes.shape[1]
+                    for k in range(width):
+                        i = reads[a, k] if side == 0 else writes[a, k]
+                        if i < 0:
+                            break
+                        if not soft[i]:
+                            continue
+                        for c in range(soft_cnt[i]):
+                            q = soft_q[i, c]
+                            if seen_q[q] == stamp:
+                                continue
+                            seen_q[q] = stamp
+                            for e in range(2):
+                                ev = st_start[q] if e == 0 else st_end[q]
+                                for o in range(2):
+                                    off = 0.0 if o == 0 else dd
+                                    if ev - off + eps > st:   # else st is past it for good
+                                        w_ev[nw] = ev
+                                        w_off[nw] = off
+                                        nw += 1
+                moved = nw > 0
+                while moved:
+                    moved = False
+                    for q in range(nw):
+                        if abs(st + w_off[q] - w_ev[q]) < eps - 1e-9:
+                            st = w_ev[q] + eps - w_off[q]
+                            moved = True
+            end = st + dd
+            if has_soft:
+                st_start[n_st] = st
+                st_end[n_st] = end
+                for side in range(2):
+                    width = reads.shape[1] if side == 0 else writes.shape[1]
+                    for k in range(width):
+                        i = reads[a, k] if side == 0 else writes[a, k]
+                        if i < 0:
+                            break
+                        if soft[i]:
+                            m = soft_cnt[i]
+                            if m == 0 or soft_q[i, m - 1] != n_st:
+                                soft_q[i, m] = n_st
+                                soft_cnt[i] = m + 1
+                n_st += 1
+            for k in range(reads.shape[1]):
+                i = reads[a, k]
+                if i < 0:
+                    break
+                if soft[i]:
+                    if end > soft_end[i]:
+                        soft_end[i] = end
+                    continue
+                if end > la[i]:
+                    la[i] = end
+            for k in range(writes.shape[1]):
+                i = writes[a, k]
+                if i < 0:
+                    break
+                producer[i] = agent
+                if soft[i]:
+                    if end > soft_end[i]:
+                        soft_end[i] = end
+                    continue
+                if end > la[i]:
+                    la[i] = end
+                if end > lw[i]:
+                    lw[i] = end
+            if end > agent_end[agent]:
+                agent_end[agent] = end
         if row == record:
-            _record_lists(soft, snaps)
-        _finish_row(t.goal, t.goal_mask, state, times, out, row)
+            base_soft_q[:, :] = soft_q
+            base_st[0, :] = st_start
+            base_st[1, :] = st_end
+        # mission level
+        best = 1 << 30
+        for gi in range(goal_pos.shape[0]):
+            n = 0
+            for k in range(goal_pos.shape[1]):
+                f = goal_pos[gi, k]
+                if f < 0:
+                    break
+                if not facts[f]:
+                    n += 1
+            for k in range(goal_neg.shape[1]):
+                f = goal_neg[gi, k]
+                if f < 0:
+                    break
+                if facts[f]:
+                    n += 1
+            for c in range(goal_nn[gi]):
+                v = _lin(goal_nidx[gi, c], goal_ncoef[gi, c], goal_nconst[gi, c], values)
+                if not _cmp(v, goal_nop[gi, c]):
+                    n += 1
+            if n < best:
+                best = n
+        counts[row, C_GOAL] = best
+        for i in range(F + N):
+            if goal_mask[i] and producer[i] >= 0:
+                useful[producer[i]] = True
+        if not seen_agent:
+            counts[row, C_NO_AGENT] = 1
+        ms = 0.0
+        tot = 0.0
+        for ag in range(n_agents):
+            if used[ag]:
+                counts[row, C_USED] += 1
+                if useful[ag]:
+                    counts[row, C_USEFUL] += 1
+                else:
+                    counts[row, C_IDLE] += 1
+            tot += agent_end[ag]
+            if agent_end[ag] > ms:
+                ms = agent_end[ag]
+        makespan[row] = ms
+        sum_agent_time[row] = tot
+        agent_ends[row, :] = agent_end
+        energy[row] = en
+        final_facts[row, :] = facts
+        if fail[row, 0] < 0 or fail[row, 1] == F_STRUCT:
+            fail_facts[row, :] = facts
 
 
 @njit(cache=True)

@@ -10,7 +10,8 @@ from planner import api
 from planner.ga import GAConfig, kernel
 from tests.conftest import ROOT
 
-BW = (str(ROOT / "domains" / "blocksworld.pddl"), str(ROOT / "problems" / "blocksworld" / "p01.pddl"))
+BW = (str(ROOT / "domains" / "blocksworld.pddl"),
+      str(ROOT / "problems" / "blocksworld" / "p01.pddl"))
 
 
 def test_in_cache_once_a_search_has_run():
