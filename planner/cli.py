@@ -206,6 +206,16 @@ def _solve_json(outcome, loaded) -> dict:
     }
 
 
+def _say_if_compiling() -> None:
+    """One line on stderr before a search that must compile the kernel first
+    (a fresh install, a new numba): otherwise the first run sits silent at 0."""
+    from planner.ga import kernel
+
+    if not kernel.in_cache():
+        print("planner: compiling the search kernel (first run only, about "
+              f"{kernel.COMPILE_SECONDS} s)", file=sys.stderr, flush=True)
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
     from planner import api
     from planner.plans.planfile import format_plan, write_plan
@@ -219,6 +229,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         from planner.ga.memory import check_memory
 
         check_memory(loaded.task, config)
+        _say_if_compiling()
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
     try:

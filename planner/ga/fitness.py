@@ -142,7 +142,9 @@ def _init_energy(c: CompiledTask) -> np.ndarray:
                 rhs = c.neff_const[a, s, k] + float(
                     (c.neff_coef[a, s, k][idx >= 0] * vals[idx[idx >= 0]]).sum())
                 op = c.neff_op[a, s, k]
-                delta = rhs - vals[j] if op == 0 else rhs if op == 1 else -rhs if op == 2 else 0.0
+                delta = (rhs - vals[j] if op == kernel.EFF_ASSIGN else rhs
+                         if op == kernel.EFF_INCREASE else -rhs if op == kernel.EFF_DECREASE
+                         else 0.0)
                 out[a] += c.energy_coef[j] * delta
     return out
 
@@ -270,13 +272,13 @@ def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
     """Weigh the raw terms into the cost of eq. 5."""
     cfg = model.config
     k = counts.astype(np.float64)
-    penalty = (cfg.p_precondition * k[:, 0] + cfg.p_postcondition * k[:, 1]
-               + cfg.p_goal * k[:, 2] + cfg.p_no_agent * k[:, 3] + cfg.p_orphan * k[:, 4]
-               + cfg.p_unbound * k[:, 5])
-    feasible = counts[:, :6].sum(axis=1) == 0
+    penalty = (cfg.p_precondition * k[:, kernel.C_PRE] + cfg.p_postcondition * k[:, kernel.C_POST]
+               + cfg.p_goal * k[:, kernel.C_GOAL] + cfg.p_no_agent * k[:, kernel.C_NO_AGENT]
+               + cfg.p_orphan * k[:, kernel.C_ORPHAN] + cfg.p_unbound * k[:, kernel.C_UNBOUND])
+    feasible = counts[:, :kernel.N_HARD].sum(axis=1) == 0
     f_t = makespan + cfg.w_agents * sat
     obj = model.w_time * f_t / model.time_scale + model.w_energy * energy / model.energy_scale
-    award = cfg.award_feasible * feasible + cfg.award_agent * k[:, 9]
-    cost = obj + penalty + cfg.p_idle_agent * k[:, 6] - award
+    award = cfg.award_feasible * feasible + cfg.award_agent * k[:, kernel.C_USEFUL]
+    cost = obj + penalty + cfg.p_idle_agent * k[:, kernel.C_IDLE] - award
     return Fitness(cost, penalty, feasible, counts, makespan, sat, energy, fail, final,
                    fail_facts, agent_end)

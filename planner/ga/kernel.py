@@ -26,26 +26,35 @@ import numpy as np
 from numba import njit
 
 TOL = 1e-9
+#: about how long a cold compile of the search kernels takes (seconds, a
+#: 2-core machine: ``python bench/bench_compile.py``), for the first run's notice
+COMPILE_SECONDS = 40
 
-# columns of the counts matrix
+# columns of the counts matrix; the first N_HARD are the hard penalties
 C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USED, C_USEFUL = range(10)
 N_COUNTS = 10
+N_HARD = 6
 
 # failure kinds
 F_NONE, F_MISSING, F_PRESENT, F_NUMERIC, F_STRUCT = 0, 1, 2, 3, 4
+
+# comparator codes of numeric conditions ``expr op 0``
+OP_GE, OP_GT, OP_LE, OP_LT, OP_EQ = range(5)
+# numeric effect codes ``fluent op= value``
+EFF_ASSIGN, EFF_INCREASE, EFF_DECREASE, EFF_SCALE_UP, EFF_SCALE_DOWN = range(5)
 
 
 @njit(cache=True, inline="always")
 def _cmp(v, op):
     if v != v:
         return False
-    if op == 0:
+    if op == OP_GE:
         return v >= -TOL
-    if op == 1:
+    if op == OP_GT:
         return v > TOL
-    if op == 2:
+    if op == OP_LE:
         return v <= TOL
-    if op == 3:
+    if op == OP_LT:
         return v < -TOL
     return abs(v) <= TOL
 
@@ -127,13 +136,13 @@ def _apply(a, s, facts, values, add, delete, neff_fluent, neff_op, neff_idx, nef
         j = neff_fluent[a, s, c]
         old = values[j]
         op = neff_op[a, s, c]
-        if op == 0:
+        if op == EFF_ASSIGN:
             nv = rhs
-        elif op == 1:
+        elif op == EFF_INCREASE:
             nv = old + rhs
-        elif op == 2:
+        elif op == EFF_DECREASE:
             nv = old - rhs
-        elif op == 3:
+        elif op == EFF_SCALE_UP:
             nv = old * rhs
         else:
             nv = old / rhs if rhs != 0 else np.nan
@@ -697,6 +706,7 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
     genes = np.zeros(3, dtype=np.int32)
     buf = np.zeros(L, dtype=np.int32)
     load = np.zeros(max(n_agents, 1))
+    no_agent = np.int32(-1)   # typed as fail[:, 3]: one compiled _pick
     for r in range(pop.shape[0]):
         row = pop[r]
         pos = fail[r, 0]
@@ -727,7 +737,7 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                         if agent >= 0:
                             genes[2] = agent + 1
                             k = 3
-                    if _insert_genes(row, pos, genes, k, buf):
+                    if _insert_genes(row, int(pos), genes, k, buf):
                         out[r, :] = buf
                         done = True
             elif kind == F_NUMERIC:
@@ -792,10 +802,10 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
         if a >= 0:
             pass
         elif need_add:
-            a = _pick(add_ptr[f], add_ptr[f + 1], add_idx, action_agent, -1, u[r, 3],
+            a = _pick(add_ptr[f], add_ptr[f + 1], add_idx, action_agent, no_agent, u[r, 3],
                       final_facts[r], cond_pos, cond_neg, level, u[r, 0] < explore_rate)
         else:
-            a = _pick(del_ptr[f], del_ptr[f + 1], del_idx, action_agent, -1, u[r, 3],
+            a = _pick(del_ptr[f], del_ptr[f + 1], del_idx, action_agent, no_agent, u[r, 3],
                       final_facts[r], cond_pos, cond_neg, level, u[r, 0] < explore_rate)
         if a < 0:
             continue
@@ -821,11 +831,28 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                 last_mine = j
         if last_mine >= 0:
             genes[0] = tg
-            ok = _insert_genes(row, last_mine + 1, genes, 1, buf)
+            at, k = last_mine + 1, 1
         else:
             genes[0] = (ag if ag >= 0 else 0) + 1
             genes[1] = tg
-            ok = _insert_genes(row, last_active + 1, genes, 2, buf)
-        if ok:
+            at, k = last_active + 1, 2
+        if _insert_genes(row, at, genes, k, buf):
             out[r, :] = buf
     return out
+
+
+def in_cache() -> bool:
+    """Whether numba's on-disk cache holds this machine's compiled search
+    kernels (:func:`evaluate_rows`, :func:`insert_achievers`) for the current
+    source; False means the first search of this process compiles them,
+    which takes tens of seconds.  Reads numba's cache index only (numba has
+    no public call for it); True when that cannot be read (JIT disabled, an
+    other numba), so that nothing is announced wrongly."""
+    try:
+        for disp in (evaluate_rows, insert_achievers):
+            magic = disp.targetctx.codegen().magic_tuple()
+            if not any(key[1] == magic for key in disp._cache._cache_file._load_index()):
+                return False
+    except (AttributeError, TypeError, IndexError):
+        return True
+    return True
