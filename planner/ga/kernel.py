@@ -27,8 +27,9 @@ from numba import njit
 
 TOL = 1e-9
 #: about how long a cold compile of the search kernels takes (seconds, a
-#: 2-core machine: ``python bench/bench_compile.py``), for the first run's notice
-COMPILE_SECONDS = 40
+#: 2-core machine: ``python bench/bench_compile.py``, 53-70 s whole process), for
+#: the first run's notice
+COMPILE_SECONDS = 60
 
 # columns of the counts matrix; the first N_HARD are the hard penalties
 C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USED, C_USEFUL = range(10)
