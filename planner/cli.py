@@ -26,10 +26,15 @@ def _print_json(data: object) -> None:
     print(json.dumps(data, indent=2, sort_keys=False))
 
 
-def _print_warnings(loaded) -> None:
-    """The files' warnings on stderr, one ``file:line:col: warning: ...`` a line."""
+def _load(args: argparse.Namespace, limits=None):
+    """Load the command's domain and problem, with the files' warnings on
+    stderr (one ``file:line:col: warning: ...`` a line), as every command does."""
+    from planner import api
+
+    loaded = api.load(args.domain, args.problem, limits)
     for w in loaded.warnings:
         print(w, file=sys.stderr)
+    return loaded
 
 
 def _report_unsolvable(args: argparse.Namespace, loaded) -> int:
@@ -43,12 +48,9 @@ def _report_unsolvable(args: argparse.Namespace, loaded) -> int:
 
 # ------------------------------------------------------------------ ground
 def cmd_ground(args: argparse.Namespace) -> int:
-    from planner import api
     from planner.grounding import GroundingLimits
 
-    loaded = api.load(args.domain, args.problem,
-                      GroundingLimits(max_actions=args.max_actions))
-    _print_warnings(loaded)
+    loaded = _load(args, GroundingLimits(max_actions=args.max_actions))
     task = loaded.task
     per_schema = Counter(a.name for a in task.actions)
     counts = {
@@ -83,11 +85,9 @@ def cmd_ground(args: argparse.Namespace) -> int:
 
 # --------------------------------------------------------- validate/explain
 def _validate(args: argparse.Namespace):
-    from planner import api
     from planner.plans.planfile import read_plan
 
-    loaded = api.load(args.domain, args.problem)
-    _print_warnings(loaded)
+    loaded = _load(args)
     plan = read_plan(args.plan)
     return loaded, plan, loaded.validate(plan, tolerance=args.tolerance)
 
@@ -221,8 +221,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     from planner.plans.planfile import format_plan, write_plan
 
     config = _ga_config(args)
-    loaded = api.load(args.domain, args.problem)
-    _print_warnings(loaded)
+    loaded = _load(args)
     if loaded.unsolvable:
         return _report_unsolvable(args, loaded)
     if loaded.task.num_actions:
@@ -269,12 +268,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
 
 def cmd_gantt(args: argparse.Namespace) -> int:
-    from planner import api
     from planner.plans.planfile import read_plan
     from planner.report import gantt
 
-    loaded = api.load(args.domain, args.problem)
-    _print_warnings(loaded)
+    loaded = _load(args)
     plan = read_plan(args.plan)
     result = loaded.validate(plan)
     if not result.valid:
