@@ -1,0 +1,248 @@
+"""One ``planner solve`` in a child process, measured: the shared part of
+``bench_scale.py`` and ``bench_ipc.py``.
+
+The child runs the command line a user runs (``planner.cli.main`` with
+``solve DOMAIN PROBLEM --json --time-limit L --seed S -o PLAN``), in a fresh
+interpreter, so the figures are those of whatever code the worktree holds.
+Around it the child wraps :func:`planner.api.solve` to see the GA's progress
+callback: the first :class:`~planner.ga.algorithm.GenerationStats` whose
+``best_makespan`` is finite or ``best_feasible`` is true is the first valid
+plan (its ``seconds`` are the search's own clock, from the start of
+``evolve``; the wrapper also notes the wall time since the child started).
+When the ``--json`` output carries ``first_plan_seconds`` (the anytime
+search adds it) that figure wins and ``first_plan_source`` says ``json``;
+else it is ``history``, or ``final`` when only the final polish made the
+plan valid (the search's whole time is then the first-plan time).
+
+The parent measures what the child cannot: wall time from spawn to exit,
+CPU time (user + system) and peak RSS from ``os.wait4``, and kills the
+child's process group ``grace`` seconds after the time limit.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+
+CHILD = r"""
+import contextlib, io, json, math, os, resource, sys, time
+T0 = time.monotonic()
+report_path, argv = sys.argv[1], sys.argv[2:]
+rec = {"first": None, "final_search_seconds": None}
+import planner.api as api
+_solve = api.solve
+
+def _valid_so_far(stats):
+    m = getattr(stats, "best_makespan", float("nan"))
+    return bool(getattr(stats, "best_feasible", False)) or (m == m and not math.isinf(m))
+
+def solve(*args, callback=None, **kw):
+    cpu0 = time.process_time()
+    rec["solve_called_wall"] = time.monotonic() - T0
+    def cb(gen, stats):
+        if rec["first"] is None and _valid_so_far(stats):
+            rec["first"] = {"generation": int(gen), "seconds": float(stats.seconds),
+                            "wall": time.monotonic() - T0,
+                            "cpu": time.process_time() - cpu0}
+        if callback is not None:
+            callback(gen, stats)
+    out = _solve(*args, callback=cb, **kw)
+    rec["final_search_seconds"] = float(out.evolution.seconds)
+    if rec["first"] is None:
+        for h in out.evolution.history:
+            if _valid_so_far(h):
+                rec["first"] = {"generation": int(h.generation), "seconds": float(h.seconds),
+                                "wall": None, "cpu": None}
+                break
+    rec["solve_returned_wall"] = time.monotonic() - T0
+    return out
+
+api.solve = solve
+from planner.cli import main
+buf = io.StringIO()
+with contextlib.redirect_stdout(buf):
+    code = main(argv)
+text = buf.getvalue()
+try:
+    data = json.loads(text)
+except ValueError:
+    data = None
+ru = resource.getrusage(resource.RUSAGE_SELF)
+report = {"exit": code, "json": data, "stdout_head": text[:300] if data is None else "",
+          "wall": time.monotonic() - T0, **rec}
+tmp = report_path + ".tmp"
+with open(tmp, "w") as fh:
+    json.dump(report, fh)
+os.replace(tmp, report_path)
+sys.stdout.flush()
+os._exit(code)   # skip interpreter teardown: it is not part of the run
+"""
+
+
+def _finite(x: Any) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *,
+              time_limit: float, seed: int = 0, plan_path: str | os.PathLike[str] | None = None,
+              extra: list[str] | None = None, grace: float = 60.0) -> dict[str, Any]:
+    """Solve one problem in a child process and measure it.
+
+    Returns a dict: ``status`` (solved / unsolved / bad input / error /
+    killed), ``exit``, ``wall_s`` (spawn to exit, as the parent sees it),
+    ``cpu_s`` (user + system of the child), ``rss_mb`` (its peak resident
+    set), ``first_plan_s`` and ``first_plan_source`` (see the module
+    docstring), ``first_plan_wall_s`` (since the child started; None when
+    only the history told), ``first_plan_cpu_s`` (CPU time of the child
+    from the call of ``api.solve`` to the first plan: the figure a loaded
+    machine disturbs least), ``start_s`` (wall time from the child's start
+    to the call of ``api.solve``: imports, parsing, grounding), ``makespan``, ``metric``, ``generations``,
+    ``stop_reason``, ``search_s`` and ``note``.  The plan, when solved, is
+    in ``plan_path``.
+    """
+    with tempfile.TemporaryDirectory(prefix="bench-solve-") as tmp:
+        report = Path(tmp) / "report.json"
+        plan = Path(plan_path) if plan_path is not None else Path(tmp) / "plan.txt"
+        if plan.exists():
+            plan.unlink()
+        argv = ["solve", str(domain), str(problem), "--json", "--quiet",
+                "--time-limit", repr(float(time_limit)), "--seed", str(int(seed)),
+                "-o", str(plan), *(extra or [])]
+        env = dict(os.environ)
+        env["PYTHONPATH"] = str(ROOT) + (os.pathsep + env["PYTHONPATH"]
+                                         if env.get("PYTHONPATH") else "")
+        err_path = Path(tmp) / "stderr.txt"
+        t0 = time.monotonic()
+        with open(err_path, "w") as err:
+            proc = subprocess.Popen([sys.executable, "-c", CHILD, str(report), *argv],
+                                    stdout=subprocess.DEVNULL, stderr=err, env=env,
+                                    start_new_session=True)
+            killed = False
+            deadline = t0 + time_limit + grace
+            while True:
+                pid, status, ru = os.wait4(proc.pid, os.WNOHANG)
+                if pid:
+                    break
+                if time.monotonic() > deadline:
+                    killed = True
+                    try:
+                        os.killpg(proc.pid, signal.SIGKILL)
+                    except ProcessLookupError:
+                        pass
+                    pid, status, ru = os.wait4(proc.pid, 0)
+                    break
+                time.sleep(0.02)
+            proc.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.monotonic() - t0
+        out: dict[str, Any] = {
+            "exit": proc.returncode, "wall_s": round(wall, 3),
+            "cpu_s": round(ru.ru_utime + ru.ru_stime, 3),
+            "rss_mb": round(ru.ru_maxrss / 1024, 1),  # Linux: kilobytes
+            "first_plan_s": None, "first_plan_source": None, "first_plan_wall_s": None,
+            "first_plan_cpu_s": None, "start_s": None,
+            "makespan": None, "metric": None, "generations": None, "stop_reason": None,
+            "search_s": None, "note": ""}
+        stderr = [ln for ln in err_path.read_text(errors="replace").splitlines()
+                  if ln.strip() and ": warning: " not in ln]
+        if killed:
+            out.update(status="killed", note=f"killed at {wall:.0f} s "
+                                             f"(time limit {time_limit:g} s + {grace:g} s)")
+            return out
+        if not report.is_file():
+            out.update(status="error", note=" | ".join(stderr[-3:])[:300])
+            return out
+        rep = json.loads(report.read_text())
+    data = rep.get("json") or {}
+    code = rep["exit"]
+    out["status"] = {0: "solved", 1: "unsolved", 2: "bad input"}.get(code, "error")
+    if not data:
+        out["note"] = (" | ".join(stderr[-2:]) or rep.get("stdout_head", ""))[:300]
+        return out
+    out.update(makespan=data.get("makespan"), metric=data.get("metric"),
+               generations=data.get("generations"), stop_reason=data.get("stop_reason"),
+               search_s=data.get("search_seconds", data.get("seconds")))
+    if _finite(data.get("first_plan_seconds")):
+        out.update(first_plan_s=data["first_plan_seconds"], first_plan_source="json")
+    elif rep.get("first"):
+        out.update(first_plan_s=round(rep["first"]["seconds"], 3), first_plan_source="history")
+    elif out["status"] == "solved" and _finite(rep.get("final_search_seconds")):
+        out.update(first_plan_s=round(rep["final_search_seconds"], 3),
+                   first_plan_source="final")
+    first = rep.get("first") or {}
+    if _finite(first.get("wall")):
+        out["first_plan_wall_s"] = round(first["wall"], 3)
+    if _finite(first.get("cpu")):
+        out["first_plan_cpu_s"] = round(first["cpu"], 3)
+    if _finite(rep.get("solve_called_wall")):
+        out["start_s"] = round(rep["solve_called_wall"], 3)
+    if out["status"] != "solved":
+        faults = data.get("faults") or []
+        out["note"] = (faults[0] if faults else data.get("reason", ""))[:200]
+    return out
+
+
+def val_check(domain: str | os.PathLike[str], problem: str | os.PathLike[str],
+              plan_text: str, tolerance: float | None = None) -> str:
+    """VAL's verdict on a plan: ``valid``, ``INVALID`` or ``absent`` (not installed)."""
+    from planner.compare.val import run_val
+
+    verdict = run_val(domain, problem, plan_text, timeout=300.0, tolerance=tolerance)
+    if verdict is None:
+        return "absent"
+    return "valid" if verdict.valid else "INVALID"
+
+
+def warm_up(domain: str | os.PathLike[str], problem: str | os.PathLike[str],
+            time_limit: float = 5.0) -> dict[str, Any]:
+    """One discarded solve, so that no measured run pays numba's one-time compilation."""
+    return run_solve(domain, problem, time_limit=time_limit, grace=600.0)
+
+
+def median(values: list[float | None], *, keep_inf: bool = False) -> float | None:
+    """The median of the finite values (and of +inf too with ``keep_inf``:
+    an unsolved run counts as infinitely slow); None when there are none."""
+    vals = sorted(v for v in values
+                  if _finite(v) or (keep_inf and isinstance(v, float) and v == math.inf))
+    if not vals:
+        return None
+    mid = len(vals) // 2
+    return vals[mid] if len(vals) % 2 else (vals[mid - 1] + vals[mid]) / 2
+
+
+def parse_range(text: str) -> list[int]:
+    """``1-5,8`` -> [1, 2, 3, 4, 5, 8]."""
+    out: list[int] = []
+    for part in text.split(","):
+        part = part.strip()
+        if not part:
+            continue
+        lo, _, hi = part.partition("-")
+        out.extend(range(int(lo), int(hi or lo) + 1))
+    return list(dict.fromkeys(out))
+
+
+def fmt(x: Any, digits: int = 2) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        return f"{x:.{digits}f}"
+    return str(x)
+
+
+def write_json(path: str | os.PathLike[str], data: Any) -> None:
+    """Write atomically (temp file + rename)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(json.dumps(data, indent=1))
+    os.replace(tmp, path)
