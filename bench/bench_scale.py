@@ -3,6 +3,7 @@
 
     python bench/bench_scale.py [--sizes 5x6,10x30] [--seeds 1-3] [--time-limit S]
                                 [--json FILE] [--plot FILE] [--solve-args "..."]
+    python bench/bench_scale.py --from-json A.json B.json   # table and plot of saved runs
 
 For each size and seed, ``planner generate underwater --agents A --tasks T
 --seed S --witness W`` writes a mission and its witness plan (the tour the
@@ -16,8 +17,10 @@ First-plan time: the ``first_plan_seconds`` of ``planner solve --json``
 when the planner reports it; else the ``seconds`` of the first GA
 generation whose best valid makespan is finite (the search's clock, from
 the start of ``evolve``, so parsing and grounding are not in it); the
-column ``src`` says which (json / history / final).  ``wall1`` is the same
-moment on the child process's clock (imports, parsing, grounding included).
+column ``src`` says which (json / history / final).  ``fcpu`` is the
+child's CPU time from the call of ``api.solve`` to that plan (what a loaded
+machine disturbs least), ``wall1`` the same moment on the child process's
+wall clock (imports, parsing, grounding included).
 
 Defaults (issue 10): 5 x 6 seeds 1-3 with 10 s; 10 x 30 seeds 1-5 with
 30 s; 20 x 60 seeds 1-3 with 120 s; 40 x 120 seeds 1-2 with 300 s.  The
@@ -105,6 +108,7 @@ def run_one(agents: int, tasks: int, seed: int, limit: float, folder: Path, *,
 
 
 HEADER = (f"{'size':>7} {'seed':>4} {'status':<9} {'VAL':<7} {'first':>7} {'src':<7} "
+          f"{'fcpu':>6} "
           f"{'wall1':>7} {'makespan':>9} {'witness':>9} {'ratio':>6} {'wall':>7} {'cpu':>7} "
           f"{'RSS MB':>7} {'gens':>5}  note")
 
@@ -113,6 +117,7 @@ def line(r: dict) -> str:
     f = measure.fmt
     return (f"{r['agents']:>3}x{r['tasks']:<3} {r['seed']:>4} {r['status']:<9} "
             f"{f(r['val']):<7} {f(r['first_plan_s']):>7} {f(r['first_plan_source']):<7} "
+            f"{f(r.get('first_plan_cpu_s')):>6} "
             f"{f(r['first_plan_wall_s']):>7} {f(r['makespan'], 1):>9} "
             f"{f(r['witness_makespan'], 1):>9} {f(r['ratio'], 3):>6} {f(r['wall_s'], 1):>7} "
             f"{f(r['cpu_s'], 1):>7} {f(r['rss_mb'], 0):>7} {f(r['generations']):>5}  "
@@ -129,6 +134,7 @@ def summarise(rows: list[dict]) -> list[dict]:
              "in_time": sum(r["in_time"] for r in ok),
              "below_witness": sum(1 for r in ok if r["ratio"] is not None and r["ratio"] < 1),
              "first_plan_s": measure.median([r["first_plan_s"] for r in ok]),
+             "first_plan_cpu_s": measure.median([r.get("first_plan_cpu_s") for r in ok]),
              "ratio": measure.median([r["ratio"] for r in ok]),
              "wall_s": measure.median([r["wall_s"] for r in rs]),
              "cpu_s": measure.median([r["cpu_s"] for r in rs]),
@@ -142,13 +148,13 @@ def summarise(rows: list[dict]) -> list[dict]:
 def print_summary(summary: list[dict]) -> None:
     f = measure.fmt
     print(f"\n{'size':>7} {'solved':>7} {'in time':>7} {'<witness':>8} {'first (med)':>11} "
-          f"{'ratio (med)':>11} {'wall (med)':>10} {'cpu (med)':>9} {'RSS max':>8}  target")
+          f"{'fcpu (med)':>10} {'ratio (med)':>11} {'wall (med)':>10} {'cpu (med)':>9} {'RSS max':>8}  target")
     for s in summary:
         target = ("" if "target_met" not in s else
                   "met" if s["target_met"] else "NOT met")
         print(f"{s['agents']:>3}x{s['tasks']:<3} {s['solved']:>3}/{s['runs']:<3} "
               f"{s['in_time']:>7} {s['below_witness']:>8} {f(s['first_plan_s']):>11} "
-              f"{f(s['ratio'], 3):>11} {f(s['wall_s'], 1):>10} {f(s['cpu_s'], 1):>9} "
+              f"{f(s['first_plan_cpu_s']):>10} {f(s['ratio'], 3):>11} {f(s['wall_s'], 1):>10} {f(s['cpu_s'], 1):>9} "
               f"{f(s['rss_mb_max'], 0):>8}  {target}")
 
 
@@ -220,7 +226,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-val", action="store_true", help="do not check plans with VAL")
     ap.add_argument("--no-warm-up", action="store_true",
                     help="skip the discarded first solve (the kernel is compiled already)")
+    ap.add_argument("--from-json", nargs="+", metavar="FILE",
+                    help="no runs: summarise and plot the runs of these --json files")
     args = ap.parse_args(argv)
+    if args.from_json:
+        import json
+
+        rows = [r for p in args.from_json for r in json.loads(Path(p).read_text())["runs"]]
+        rows.sort(key=lambda r: (r["tasks"], r["agents"], r["seed"]))
+        print(HEADER)
+        for r in rows:
+            print(line(r))
+        print_summary(summarise(rows))
+        if not args.no_plot:
+            plot(rows, Path(args.plot))
+            print(f"plot: {args.plot}")
+        return 0
     sizes = parse_sizes(args.sizes)
     extra = shlex.split(args.solve_args)
     with tempfile.TemporaryDirectory(prefix="bench-scale-") as tmp:

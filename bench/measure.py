@@ -34,59 +34,8 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 
-CHILD = r"""
-import contextlib, io, json, math, os, resource, sys, time
-T0 = time.monotonic()
-report_path, argv = sys.argv[1], sys.argv[2:]
-rec = {"first": None, "final_search_seconds": None}
-import planner.api as api
-_solve = api.solve
-
-def _valid_so_far(stats):
-    m = getattr(stats, "best_makespan", float("nan"))
-    return bool(getattr(stats, "best_feasible", False)) or (m == m and not math.isinf(m))
-
-def solve(*args, callback=None, **kw):
-    cpu0 = time.process_time()
-    rec["solve_called_wall"] = time.monotonic() - T0
-    def cb(gen, stats):
-        if rec["first"] is None and _valid_so_far(stats):
-            rec["first"] = {"generation": int(gen), "seconds": float(stats.seconds),
-                            "wall": time.monotonic() - T0,
-                            "cpu": time.process_time() - cpu0}
-        if callback is not None:
-            callback(gen, stats)
-    out = _solve(*args, callback=cb, **kw)
-    rec["final_search_seconds"] = float(out.evolution.seconds)
-    if rec["first"] is None:
-        for h in out.evolution.history:
-            if _valid_so_far(h):
-                rec["first"] = {"generation": int(h.generation), "seconds": float(h.seconds),
-                                "wall": None, "cpu": None}
-                break
-    rec["solve_returned_wall"] = time.monotonic() - T0
-    return out
-
-api.solve = solve
-from planner.cli import main
-buf = io.StringIO()
-with contextlib.redirect_stdout(buf):
-    code = main(argv)
-text = buf.getvalue()
-try:
-    data = json.loads(text)
-except ValueError:
-    data = None
-ru = resource.getrusage(resource.RUSAGE_SELF)
-report = {"exit": code, "json": data, "stdout_head": text[:300] if data is None else "",
-          "wall": time.monotonic() - T0, **rec}
-tmp = report_path + ".tmp"
-with open(tmp, "w") as fh:
-    json.dump(report, fh)
-os.replace(tmp, report_path)
-sys.stdout.flush()
-os._exit(code)   # skip interpreter teardown: it is not part of the run
-"""
+#: the child: bench/solve_child.py (a file, so that ``ps`` shows a short command)
+CHILD = Path(__file__).resolve().parent / "solve_child.py"
 
 
 def _finite(x: Any) -> bool:
@@ -106,7 +55,9 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
     only the history told), ``first_plan_cpu_s`` (CPU time of the child
     from the call of ``api.solve`` to the first plan: the figure a loaded
     machine disturbs least), ``start_s`` (wall time from the child's start
-    to the call of ``api.solve``: imports, parsing, grounding), ``makespan``, ``metric``, ``generations``,
+    to the call of ``api.solve``: imports, parsing, grounding), ``solve_end_s``
+    (to its return: the search, polishing, scheduling and validation;
+    ``wall_s`` minus this is the output and the exit), ``makespan``, ``metric``, ``generations``,
     ``stop_reason``, ``search_s`` and ``note``.  The plan, when solved, is
     in ``plan_path``.
     """
@@ -124,7 +75,7 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
         err_path = Path(tmp) / "stderr.txt"
         t0 = time.monotonic()
         with open(err_path, "w") as err:
-            proc = subprocess.Popen([sys.executable, "-c", CHILD, str(report), *argv],
+            proc = subprocess.Popen([sys.executable, str(CHILD), str(report), *argv],
                                     stdout=subprocess.DEVNULL, stderr=err, env=env,
                                     start_new_session=True)
             killed = False
@@ -149,7 +100,7 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
             "cpu_s": round(ru.ru_utime + ru.ru_stime, 3),
             "rss_mb": round(ru.ru_maxrss / 1024, 1),  # Linux: kilobytes
             "first_plan_s": None, "first_plan_source": None, "first_plan_wall_s": None,
-            "first_plan_cpu_s": None, "start_s": None,
+            "first_plan_cpu_s": None, "start_s": None, "solve_end_s": None,
             "makespan": None, "metric": None, "generations": None, "stop_reason": None,
             "search_s": None, "note": ""}
         stderr = [ln for ln in err_path.read_text(errors="replace").splitlines()
@@ -185,6 +136,8 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
         out["first_plan_cpu_s"] = round(first["cpu"], 3)
     if _finite(rep.get("solve_called_wall")):
         out["start_s"] = round(rep["solve_called_wall"], 3)
+    if _finite(rep.get("solve_returned_wall")):
+        out["solve_end_s"] = round(rep["solve_returned_wall"], 3)
     if out["status"] != "solved":
         faults = data.get("faults") or []
         out["note"] = (faults[0] if faults else data.get("reason", ""))[:200]

@@ -1,0 +1,91 @@
+"""The measuring scripts of issue 10 (bench/bench_ipc.py, bench/bench_scale.py).
+
+What the team relies on when it reads their tables: LPG-td's plans are read
+and judged correctly (else every comparison is wrong), and a run's row says
+what the run did (a plan it calls solved is VAL-valid, the measured fields
+are there).  Timing figures are never asserted here.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT, instance, run_val
+
+BENCH = ROOT / "bench"
+
+
+def _module(name: str):
+    sys.path.insert(0, str(BENCH))
+    spec = importlib.util.spec_from_file_location(name, BENCH / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+bench_ipc = _module("bench_ipc")
+bench_scale = _module("bench_scale")
+
+
+def _lpg() -> str:
+    exe = bench_ipc.find_lpg()
+    if exe is None:
+        pytest.skip("LPG-td (up-lpg) is not installed")
+    return exe
+
+
+@pytest.mark.parametrize("domain, n", [("satellite-time-simple", 1), ("blocks", 3)])
+def test_lpg_plans_are_read_as_lpg_meant_them(domain, n):
+    """LPG-td writes ``t: (ACT) [d])`` and numbers STRIPS steps by layer; the
+    converted plan of its best solution is valid for our validator and for
+    VAL at LPG's separation, with the makespan it states."""
+    d, p = instance(domain, n)
+    run = bench_ipc.run_lpg(_lpg(), d, p, n=1, cputime=5, seed=1)
+    assert run["status"] == "solved" and run["solutions"] == 1
+    judge = bench_ipc.Judge(d, p)
+    text = bench_ipc.lpg_plan_text(run["sol"], judge.durative)
+    quality, verdict = judge.quality(text, tolerance=bench_ipc.LPG_TOLERANCE)
+    assert verdict == "valid"
+    assert run_val(d, p, text, tolerance=bench_ipc.LPG_TOLERANCE).valid
+    stated = [ln for ln in run["sol"].splitlines() if ln.startswith(("; MakeSpan", "; NrActions"))]
+    assert stated and quality == pytest.approx(float(stated[0].split()[-1]), abs=0.01)
+
+
+def test_lpg_cache_is_reused(tmp_path):
+    d, p = instance("satellite-time-simple", 1)
+    cache = bench_ipc.LpgCache(tmp_path / "lpg.json")
+    first = cache.get(_lpg(), d, p, n=1, cputime=5, seed=1)
+    data = json.loads((tmp_path / "lpg.json").read_text())
+    assert len(data) == 1
+    again = bench_ipc.LpgCache(tmp_path / "lpg.json").get("/nonexistent/lpg", d, p, n=1,
+                                                          cputime=5, seed=1)
+    assert again == first   # read from the file: the missing binary is never run
+
+
+def test_a_maximised_metric_turns_the_ratio():
+    judge = object.__new__(bench_ipc.Judge)
+    judge.maximize = False
+    assert judge.ratio(50.0, 40.0) == 1.25
+    judge.maximize = True
+    assert judge.ratio(50.0, 40.0) == 0.8
+
+
+def test_smallest_scale_run_writes_a_row_per_seed(tmp_path):
+    """5 x 6, one seed, 2 s: the row has the witness, memory and, when the
+    planner says solved, VAL's agreement; the plot is written."""
+    out, png = tmp_path / "scale.json", tmp_path / "scale.png"
+    assert bench_scale.main(["--sizes", "5x6", "--seeds", "1", "--time-limit", "2",
+                             "--no-warm-up", "--json", str(out), "--plot", str(png)]) == 0
+    data = json.loads(out.read_text())
+    (row,) = data["runs"]
+    assert row["status"] in ("solved", "unsolved")
+    assert row["witness_makespan"] > 0 and row["rss_mb"] > 0 and row["cpu_s"] > 0
+    if row["status"] == "solved":
+        assert row["val"] == "valid" and row["ratio"] > 0
+    assert png.stat().st_size > 0
+    assert data["summary"][0]["runs"] == 1
