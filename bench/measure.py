@@ -105,14 +105,15 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
             "search_s": None, "note": ""}
         stderr = [ln for ln in err_path.read_text(errors="replace").splitlines()
                   if ln.strip() and ": warning: " not in ln]
+        rep = json.loads(report.read_text()) if report.is_file() else {}
         if killed:
             out.update(status="killed", note=f"killed at {wall:.0f} s "
                                              f"(time limit {time_limit:g} s + {grace:g} s)")
+            _timings(out, rep)
             return out
-        if not report.is_file():
+        if rep.get("partial", True):
             out.update(status="error", note=" | ".join(stderr[-3:])[:300])
             return out
-        rep = json.loads(report.read_text())
     data = rep.get("json") or {}
     code = rep["exit"]
     out["status"] = {0: "solved", 1: "unsolved", 2: "bad input"}.get(code, "error")
@@ -124,12 +125,22 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
                search_s=data.get("search_seconds", data.get("seconds")))
     if _finite(data.get("first_plan_seconds")):
         out.update(first_plan_s=data["first_plan_seconds"], first_plan_source="json")
-    elif rep.get("first"):
-        out.update(first_plan_s=round(rep["first"]["seconds"], 3), first_plan_source="history")
-    elif out["status"] == "solved" and _finite(rep.get("final_search_seconds")):
+    elif out["status"] == "solved" and not rep.get("first") \
+            and _finite(rep.get("final_search_seconds")):
         out.update(first_plan_s=round(rep["final_search_seconds"], 3),
                    first_plan_source="final")
+    _timings(out, rep)
+    if out["status"] != "solved":
+        faults = data.get("faults") or []
+        out["note"] = (faults[0] if faults else data.get("reason", ""))[:200]
+    return out
+
+
+def _timings(out: dict[str, Any], rep: dict[str, Any]) -> None:
+    """The child's own clocks (also those of a killed child's partial report)."""
     first = rep.get("first") or {}
+    if out["first_plan_s"] is None and _finite(first.get("seconds")):
+        out.update(first_plan_s=round(first["seconds"], 3), first_plan_source="history")
     if _finite(first.get("wall")):
         out["first_plan_wall_s"] = round(first["wall"], 3)
     if _finite(first.get("cpu")):
@@ -138,10 +149,6 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
         out["start_s"] = round(rep["solve_called_wall"], 3)
     if _finite(rep.get("solve_returned_wall")):
         out["solve_end_s"] = round(rep["solve_returned_wall"], 3)
-    if out["status"] != "solved":
-        faults = data.get("faults") or []
-        out["note"] = (faults[0] if faults else data.get("reason", ""))[:200]
-    return out
 
 
 def val_check(domain: str | os.PathLike[str], problem: str | os.PathLike[str],

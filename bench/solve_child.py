@@ -6,7 +6,8 @@ plan of the GA's progress callback.
 
 Writes REPORT.json (atomically): the exit status, the ``--json`` output,
 the first valid plan (generation, search seconds, child wall and CPU time)
-and the wall time at which ``api.solve`` was called and returned.
+and the wall time at which ``api.solve`` was called and returned; the
+partial record (``"partial": true``) as soon as each of these is known.
 """
 import time
 
@@ -26,6 +27,15 @@ import planner.api as api  # noqa: E402
 _solve = api.solve
 
 
+def _dump(**more):
+    """Write what is known so far (atomically): a run killed at its deadline
+    still tells when its search started and when it found its first plan."""
+    tmp = report_path + ".tmp"
+    with open(tmp, "w") as fh:
+        json.dump({**rec, **more}, fh)
+    os.replace(tmp, report_path)
+
+
 def _valid_so_far(stats):
     m = getattr(stats, "best_makespan", float("nan"))
     return bool(getattr(stats, "best_feasible", False)) or (m == m and not math.isinf(m))
@@ -34,12 +44,14 @@ def _valid_so_far(stats):
 def solve(*args, callback=None, **kw):
     cpu0 = time.process_time()
     rec["solve_called_wall"] = time.monotonic() - T0
+    _dump(partial=True)
 
     def cb(gen, stats):
         if rec["first"] is None and _valid_so_far(stats):
             rec["first"] = {"generation": int(gen), "seconds": float(stats.seconds),
                             "wall": time.monotonic() - T0,
                             "cpu": time.process_time() - cpu0}
+            _dump(partial=True)
         if callback is not None:
             callback(gen, stats)
     out = _solve(*args, callback=cb, **kw)
@@ -51,6 +63,7 @@ def solve(*args, callback=None, **kw):
                                 "wall": None, "cpu": None}
                 break
     rec["solve_returned_wall"] = time.monotonic() - T0
+    _dump(partial=True)
     return out
 
 
@@ -67,9 +80,6 @@ except ValueError:
     data = None
 report = {"exit": code, "json": data, "stdout_head": text[:300] if data is None else "",
           "wall": time.monotonic() - T0, **rec}
-tmp = report_path + ".tmp"
-with open(tmp, "w") as fh:
-    json.dump(report, fh)
-os.replace(tmp, report_path)
+_dump(**report, partial=False)
 sys.stdout.flush()
 os._exit(code)   # skip interpreter teardown: it is not part of the run

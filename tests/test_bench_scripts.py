@@ -75,6 +75,7 @@ def test_a_maximised_metric_turns_the_ratio():
     assert judge.ratio(50.0, 40.0) == 0.8
 
 
+@pytest.mark.slow
 def test_smallest_scale_run_writes_a_row_per_seed(tmp_path):
     """5 x 6, one seed, 2 s: the row has the witness, memory and, when the
     planner says solved, VAL's agreement; the plot is written."""
@@ -89,3 +90,22 @@ def test_smallest_scale_run_writes_a_row_per_seed(tmp_path):
         assert row["val"] == "valid" and row["ratio"] > 0
     assert png.stat().st_size > 0
     assert data["summary"][0]["runs"] == 1
+
+
+@pytest.mark.slow
+def test_smallest_ipc_run_judges_both_planners(tmp_path):
+    """Instance 1, one seed, 2 s: LPG-td's plan passes both validators, ours
+    too when the row says solved, and the summary names every target."""
+    d, _ = instance("satellite-time-simple", 1)
+    _lpg()
+    out = tmp_path / "ipc.json"
+    assert bench_ipc.main([str(d.parent), "--instances", "1", "--time-limit", "2",
+                           "--lpg-cputime", "1", "--no-warm-up", "--lpg-cache",
+                           str(tmp_path / "lpg.json"), "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    (row,) = data["rows"]
+    assert row["lpg_solved"] and row["lpg_val"] == "valid"
+    (run,) = row["runs"]
+    if run["status"] == "solved":
+        assert run["val"] == "valid" and run["ours_check"] == "valid"
+    assert any("first plan on 1-10" in t for t in data["summary"]["targets"])
