@@ -159,7 +159,8 @@ def print_summary(summary: list[dict]) -> None:
 
 
 def plot(rows: list[dict], path: Path) -> None:
-    """Four panels against the number of main tasks: every run a dot, medians a line."""
+    """Four panels against the problem size: every run a dot, medians a line;
+    the first panel says how many runs of each size found a plan."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -167,39 +168,47 @@ def plot(rows: list[dict], path: Path) -> None:
 
     sizes = list(dict.fromkeys((r["agents"], r["tasks"]) for r in rows))
     xs = [t for _, t in sizes]
-    panels = (("first_plan_s", "first valid plan (s, search clock)", True),
-              ("ratio", "final makespan / witness makespan", False),
-              ("rss_mb", "peak RSS (MB)", True),
-              ("wall_s", "whole run, wall (s)", True))
+    panels = (("first_plan_s", "first valid plan (s, search clock)"),
+              ("ratio", "final makespan / witness makespan"),
+              ("rss_mb", "peak RSS (MB)"),
+              ("wall_s", "whole run, wall (s)"))
     fig, axes = plt.subplots(1, 4, figsize=(16, 3.8))
-    for ax, (key, title, log) in zip(axes, panels):
-        meds = []
-        for (a, t) in sizes:
-            vals = [r[key] for r in rows if (r["agents"], r["tasks"]) == (a, t)
+    for ax, (key, title) in zip(axes, panels):
+        meds, every = [], []
+        for size in sizes:
+            vals = [r[key] for r in rows if (r["agents"], r["tasks"]) == size
                     and r[key] is not None and (key in ("rss_mb", "wall_s")
                                                 or r["status"] == "solved")]
-            ax.scatter([t] * len(vals), vals, s=14, alpha=0.6, color="tab:blue")
+            ax.scatter([size[1]] * len(vals), vals, s=14, alpha=0.6, color="tab:blue")
             meds.append(measure.median(vals))
+            every += vals
         pts = [(x, m) for x, m in zip(xs, meds) if m is not None]
         if pts:
             ax.plot(*zip(*pts), color="tab:red", marker="o", label="median")
-        unsolved = [t for (a, t) in sizes for r in rows
-                    if (r["agents"], r["tasks"]) == (a, t) and r["status"] != "solved"]
-        if key == "first_plan_s" and unsolved:
-            ax.scatter(unsolved, [max([m for _, m in pts] or [1.0])] * len(unsolved),
-                       marker="x", color="black", label="unsolved")
+            ax.legend(fontsize=8)
+        if key == "first_plan_s":
+            for size in sizes:
+                rs = [r for r in rows if (r["agents"], r["tasks"]) == size]
+                ok = sum(r["status"] == "solved" for r in rs)
+                ax.annotate(f"{ok}/{len(rs)}", (size[1], 1.0), xycoords=("data", "axes fraction"),
+                            xytext=(0, -12), textcoords="offset points", ha="center", fontsize=8)
         if key == "ratio":
             ax.axhline(1.0, color="grey", lw=0.8, ls="--")
+        if key == "wall_s":
+            limits = [max(r["time_limit"] for r in rows if (r["agents"], r["tasks"]) == size)
+                      for size in sizes]
+            ax.plot(xs, limits, color="grey", ls="--", marker="_", label="time limit")
+            ax.legend(fontsize=8)
         ax.set_xscale("log")
-        if log:
+        ax.set_xlim(min(xs) / 1.6, max(xs) * 1.6)
+        if every and min(every) > 0 and max(every) / min(every) > 20:
             ax.set_yscale("log")
         ax.set_xticks(xs, [f"{a}x{t}" for a, t in sizes])
         ax.minorticks_off()
         ax.set_title(title, fontsize=10)
-        ax.set_xlabel("AUVs x tasks")
-        if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=8)
-    fig.suptitle("planner on generated underwater missions (bench/bench_scale.py)", fontsize=11)
+        ax.set_xlabel("AUVs x main tasks")
+    fig.suptitle("planner on generated underwater missions (bench/bench_scale.py; "
+                 "first panel: runs solved)", fontsize=11)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(path.stem + ".tmp" + path.suffix)
