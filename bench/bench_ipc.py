@@ -336,15 +336,18 @@ def summarise(rows: list[dict], groups: list[tuple[str, list[int]]], limit: floa
              "cpu_s": measure.median([r["cpu_s"] for r in rs])}
         out["groups"].append(g)
     both = [r for r in rows if r["ratio"] is not None]
+    ours_cover = sum(r["solved"] == r["seeds"] for r in rows)
     targets = {
         f"every instance solved (every seed, VAL-valid, within {limit:g} s + 1 s)":
-            all(r["in_time"] == r["seeds"] for r in rows),
-        "median ratio ours / LPG-td's best of three at most 1 "
-        f"(over the {len(both)} instances both solved)":
-            bool(both) and measure.median([r["ratio"] for r in both]) <= 1.0,
-        "coverage at least LPG-td's":
-            sum(r["solved"] == r["seeds"] for r in rows) >= sum(r["lpg_solved"] for r in rows),
-    }
+            all(r["in_time"] == r["seeds"] for r in rows)}
+    if any(r["lpg"] for r in rows):
+        lpg_cover = sum(r["lpg_solved"] for r in rows)
+        ratio = measure.median([r["ratio"] for r in both])
+        targets[f"median ratio ours / LPG-td's best of three at most 1 (over the {len(both)} "
+                f"instances both solved: {measure.fmt(ratio, 3)})"] = (ratio is not None
+                                                                       and ratio <= 1.0)
+        targets[f"coverage at least LPG-td's ({ours_cover} vs {lpg_cover} of {len(rows)})"] = \
+            ours_cover >= lpg_cover
     for g in out["groups"]:
         if g["group"] in FIRST_PLAN_TARGET:
             t = FIRST_PLAN_TARGET[g["group"]]

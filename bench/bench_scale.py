@@ -31,10 +31,20 @@ time, makespan ratio, memory and run time against the size (``--plot``,
 default docs/bench-scale.png).  The first solve is a discarded warm-up
 (numba's one-time compilation).
 
-Measured 16 Dec 2026 (code of main at 14e0dfc; 2 cores shared by six
-sessions, load 4-6, so wall times are ~2x the CPU times), ``python
-bench/bench_scale.py --sizes 5x6,10x30 --seeds 1-2``: see the report of
-branch ``scale``; the first figures are in the docstring's last lines.
+First figures, 16 Dec 2026, code of main at 14e0dfc, on 2 cores shared with
+five other sessions (load average 9-11: CPU time was about a third of wall),
+``python bench/bench_scale.py --sizes 5x6,10x30,20x60`` (default seeds and
+limits) and ``--sizes 40x120 --seeds 1``:
+
+    size    solved  first (med)   fcpu  makespan/witness  wall (med)  cpu   RSS max
+    5x6     2/3     6.4 s         2.0   0.55              18 s (10)   6 s   171 MB
+    10x30   0/5     -             -     -                 57 s (30)   15 s  179 MB
+    20x60   0/3     -             -     -                 killed 180  52 s  249 MB
+    40x120  0/1     -             -     -                 killed 360  100 s 702 MB
+
+Every run overran its limit (10 x 30: 12 s before the search, 30 s of search,
+14 s after it; 40 x 120: 158 s of parsing and grounding before the search).
+Rerun on a quiet machine before quoting; the lead's figures go in README.
 """
 
 from __future__ import annotations
@@ -148,13 +158,15 @@ def summarise(rows: list[dict]) -> list[dict]:
 def print_summary(summary: list[dict]) -> None:
     f = measure.fmt
     print(f"\n{'size':>7} {'solved':>7} {'in time':>7} {'<witness':>8} {'first (med)':>11} "
-          f"{'fcpu (med)':>10} {'ratio (med)':>11} {'wall (med)':>10} {'cpu (med)':>9} {'RSS max':>8}  target")
+          f"{'fcpu (med)':>10} {'ratio (med)':>11} {'wall (med)':>10} {'cpu (med)':>9} "
+          f"{'RSS max':>8}  target")
     for s in summary:
         target = ("" if "target_met" not in s else
                   "met" if s["target_met"] else "NOT met")
         print(f"{s['agents']:>3}x{s['tasks']:<3} {s['solved']:>3}/{s['runs']:<3} "
               f"{s['in_time']:>7} {s['below_witness']:>8} {f(s['first_plan_s']):>11} "
-              f"{f(s['first_plan_cpu_s']):>10} {f(s['ratio'], 3):>11} {f(s['wall_s'], 1):>10} {f(s['cpu_s'], 1):>9} "
+              f"{f(s['first_plan_cpu_s']):>10} {f(s['ratio'], 3):>11} {f(s['wall_s'], 1):>10} "
+              f"{f(s['cpu_s'], 1):>9} "
               f"{f(s['rss_mb_max'], 0):>8}  {target}")
 
 
