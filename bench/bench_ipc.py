@@ -39,8 +39,19 @@ instance solved (every seed, VAL-valid, within the limit + 1 s); median
 first plan at most 1 s on 1-10 and 5 s on 11-20; median ratio at most 1;
 and coverage against LPG-td's.
 
-Measured 16 Dec 2026, see the report of branch ``scale`` (the figures move
-with the search; rerun rather than quote).
+First figures, 16 Dec 2026, code of main at 14e0dfc, 2 cores shared with five
+other sessions (load average 10-12: CPU time about a third of wall),
+``python bench/bench_ipc.py ../shared/benchmarks/satellite-time-simple
+--seeds 1 --time-limit 60 --lpg-cputime 10``:
+
+    group  solved  in time  first (med)  fcpu  wall1  LPG first  ratio  wall  cpu
+    1-10   10/10   10       2.78 s       0.80  7.4    0.03 s     1.061  20 s  6 s
+    11-20  10/10   1        7.93 s       2.24  13.5   0.12 s     0.763  66 s  19 s
+
+All 40 plans valid under both validators; median ratio over 1-20 0.849
+(ours better on 11 of 20; LPG-td on 1-4, 6, 10, 15, 19, 20); the eight
+runs stopped by the time limit overran it by 5-11 s.
+Rerun on a quiet machine before quoting; the lead's figures go in README.
 """
 
 from __future__ import annotations
