@@ -50,7 +50,9 @@ other sessions (load average 10-12: CPU time about a third of wall),
 
 All 40 plans valid under both validators; median ratio over 1-20 0.849
 (ours better on 11 of 20; LPG-td on 1-4, 6, 10, 15, 19, 20); the eight
-runs stopped by the time limit overran it by 5-11 s.
+runs stopped by the time limit overran it by 5-11 s.  Instances 1-10 with
+``--seeds 1-3``: 30 of 30 VAL-valid, 29 within the limit; median first plan
+3.93 s (fcpu 1.07 s), median ratio 1.061 (makespans equal over the seeds).
 Rerun on a quiet machine before quoting; the lead's figures go in README.
 """
 
