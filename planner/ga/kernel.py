@@ -45,6 +45,22 @@ OP_GE, OP_GT, OP_LE, OP_LT, OP_EQ = range(5)
 EFF_ASSIGN, EFF_INCREASE, EFF_DECREASE, EFF_SCALE_UP, EFF_SCALE_DOWN = range(5)
 
 
+@njit(cache=True)
+def _copy(dst, src):
+    """dst[:len(src)] = src as a loop: numba compiles a slice assignment with
+    its broadcasting and shape-error machinery, which made up about a fifth
+    of the kernel's cold compile."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@njit(cache=True)
+def _fill(dst, v):
+    """dst[:] = v as a loop (see :func:`_copy`)."""
+    for i in range(dst.shape[0]):
+        dst[i] = v
+
+
 @njit(cache=True, inline="always")
 def _cmp(v, op):
     if v != v:
@@ -226,21 +242,21 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
         fail[row, 1] = F_NONE
         fail[row, 2] = -1
         fail[row, 3] = -1
-        used[:] = False
-        useful[:] = False
+        _fill(used, False)
+        _fill(useful, False)
         if j0 > 0:
-            facts[:] = snap_facts[j0]
-            values[:] = snap_values[j0]
-            lw[:] = snap_lw[j0]
-            la[:] = snap_la[j0]
-            producer[:] = snap_producer[j0]
-            agent_end[:] = snap_agent[j0, 0]
+            _copy(facts, snap_facts[j0])
+            _copy(values, snap_values[j0])
+            _copy(lw, snap_lw[j0])
+            _copy(la, snap_la[j0])
+            _copy(producer, snap_producer[j0])
+            _copy(agent_end, snap_agent[j0, 0])
             for ag in range(n_agents):
                 used[ag] = snap_agent[j0, 1, ag] > 0.5
                 useful[ag] = snap_agent[j0, 2, ag] > 0.5
-            counts[row, :] = snap_counts[j0]
-            soft_end[:] = snap_soft_end[j0]
-            soft_cnt[:] = snap_soft_cnt[j0]
+            _copy(counts[row], snap_counts[j0])
+            _copy(soft_end, snap_soft_end[j0])
+            _copy(soft_cnt, snap_soft_cnt[j0])
             for i in range(F + N):
                 for c in range(soft_cnt[i]):
                     soft_q[i, c] = base_soft_q[i, c]
@@ -248,38 +264,38 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
             seen_agent = snap_scal[j0, 1] > 0.5
             n_st = int(snap_scal[j0, 2])
             en = snap_scal[j0, 3]
-            st_start[:n_st] = base_st[0, :n_st]
-            st_end[:n_st] = base_st[1, :n_st]
+            _copy(st_start[:n_st], base_st[0, :n_st])
+            _copy(st_end[:n_st], base_st[1, :n_st])
         else:
-            facts[:] = init
-            values[:N] = init_values
+            _copy(facts, init)
+            _copy(values[:N], init_values)
             values[N] = np.nan
-            lw[:] = 0.0
-            la[:] = 0.0
-            producer[:] = -1
-            agent_end[:] = 0.0
+            _fill(lw, 0.0)
+            _fill(la, 0.0)
+            _fill(producer, -1)
+            _fill(agent_end, 0.0)
             for c in range(counts.shape[1]):
                 counts[row, c] = 0
-            soft_end[:] = -1.0
-            soft_cnt[:] = 0
+            _fill(soft_end, -1.0)
+            _fill(soft_cnt, 0)
             n_st = 0
             en = 0.0
             agent = -1
             seen_agent = False
         for j in range(j0, L + 1):
             if row == record:
-                snap_facts[j] = facts
-                snap_values[j] = values
-                snap_lw[j] = lw
-                snap_la[j] = la
-                snap_producer[j] = producer
-                snap_agent[j, 0] = agent_end
+                _copy(snap_facts[j], facts)
+                _copy(snap_values[j], values)
+                _copy(snap_lw[j], lw)
+                _copy(snap_la[j], la)
+                _copy(snap_producer[j], producer)
+                _copy(snap_agent[j, 0], agent_end)
                 for ag in range(n_agents):
                     snap_agent[j, 1, ag] = 1.0 if used[ag] else 0.0
                     snap_agent[j, 2, ag] = 1.0 if useful[ag] else 0.0
-                snap_counts[j] = counts[row]
-                snap_soft_end[j] = soft_end
-                snap_soft_cnt[j] = soft_cnt
+                _copy(snap_counts[j], counts[row])
+                _copy(snap_soft_end[j], soft_end)
+                _copy(snap_soft_cnt[j], soft_cnt)
                 snap_scal[j, 0] = agent
                 snap_scal[j, 1] = 1.0 if seen_agent else 0.0
                 snap_scal[j, 2] = n_st
@@ -321,7 +337,7 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                     fail[row, 1] = first[0]
                     fail[row, 2] = first[1]
                     fail[row, 3] = agent
-                    fail_facts[row, :] = facts
+                    _copy(fail_facts[row], facts)
                 continue
             if durative_task:
                 de, nf, nn = _apply(a, 0, facts, values, add, delete, neff_fluent, neff_op,
@@ -343,7 +359,7 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                     for k in range(nf - 1, -1, -1):
                         facts[undo_f[k]] = undo_fv[k]
                     if fail[row, 0] == j:
-                        fail_facts[row, :] = facts
+                        _copy(fail_facts[row], facts)
                     continue
                 de2, nf, nn = _apply(a, 1, facts, values, add, delete, neff_fluent, neff_op,
                                      neff_idx, neff_coef, neff_const, neff_n, energy_coef, tmp,
@@ -474,9 +490,10 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
             if end > agent_end[agent]:
                 agent_end[agent] = end
         if row == record:
-            base_soft_q[:, :] = soft_q
-            base_st[0, :] = st_start
-            base_st[1, :] = st_end
+            for i in range(F + N):
+                _copy(base_soft_q[i], soft_q[i])
+            _copy(base_st[0], st_start)
+            _copy(base_st[1], st_end)
         # mission level
         best = 1 << 30
         for gi in range(goal_pos.shape[0]):
@@ -519,11 +536,11 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                 ms = agent_end[ag]
         makespan[row] = ms
         sum_agent_time[row] = tot
-        agent_ends[row, :] = agent_end
+        _copy(agent_ends[row], agent_end)
         energy[row] = en
-        final_facts[row, :] = facts
+        _copy(final_facts[row], facts)
         if fail[row, 0] < 0 or fail[row, 1] == F_STRUCT:
-            fail_facts[row, :] = facts
+            _copy(fail_facts[row], facts)
 
 
 @njit(cache=True)
@@ -739,7 +756,7 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                             genes[2] = agent + 1
                             k = 3
                     if _insert_genes(row, int(pos), genes, k, buf):
-                        out[r, :] = buf
+                        _copy(out[r], buf)
                         done = True
             elif kind == F_NUMERIC:
                 # a numeric condition fails (fuel, capacity): try the step
@@ -751,7 +768,7 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                 if pos - lo >= 1:
                     q = lo + int(u[r, 0] * (pos - lo))
                     g = row[pos]
-                    out[r, q + 1:pos + 1] = row[q:pos]
+                    _copy(out[r, q + 1:pos + 1], row[q:pos])
                     out[r, q] = g
                     done = True
             if not done:
@@ -786,7 +803,7 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                     target -= 1
         a = -1
         if need_add and n_agents > 1 and u[r, 4] < balance_rate and not u[r, 0] < explore_rate:
-            load[:] = 0.0
+            _fill(load, 0.0)
             cur = -1
             for j in range(L):
                 g = row[j]
@@ -838,7 +855,7 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
             genes[1] = tg
             at, k = last_active + 1, 2
         if _insert_genes(row, at, genes, k, buf):
-            out[r, :] = buf
+            _copy(out[r], buf)
     return out
 
 
