@@ -58,7 +58,8 @@ class FitnessModel:
     eps: float              # schedule separation used in the kernel
     config: GAConfig
     goal_mask: np.ndarray   # bool[F + N]
-    no_snapshots: tuple = ()   # the kernel's placeholders when nothing is recorded
+    bundles: tuple = ()     # the kernel's Conditions, Effects, Timing, Goal
+    no_snapshots: kernel.Snapshots | None = None   # placeholders when nothing is recorded
 
 
 @dataclass(frozen=True, eq=False)
@@ -180,20 +181,22 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
             goal_mask[F + nc.expr.index[nc.expr.index >= 0]] = True
     eps = config.epsilon if task.durative else 0.0
     return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask,
-                        _snapshots(comp, enc.n_agents, 0))
+                        _bundles(comp, goal_mask), _snapshots(comp, enc, 0))
 
 
-def _snapshots(c: CompiledTask, nA: int, L: int) -> tuple:
-    """Arrays for the kernel's state before each of ``L`` genes (+ the end);
-    ``L`` = 0 gives the placeholders of a call that records none (built
-    once, in :func:`prepare`: the kernel only reads them then)."""
-    F, N = c.num_facts, len(c.init_values)
-    n = L + 1
-    return (np.zeros((n, F), dtype=np.bool_), np.zeros((n, N + 1)), np.zeros((n, F + N)),
-            np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32),
-            np.zeros((n, 3, nA)), np.zeros((n, kernel.N_COUNTS), dtype=np.int32),
-            np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32), np.zeros((n, 4)),
-            np.zeros((F + N, max(L, 1)), dtype=np.int32), np.zeros((2, max(L, 1))))
+def _bundles(c: CompiledTask, goal_mask: np.ndarray) -> tuple:
+    """The kernel's named bundles of the task's arrays."""
+    return (kernel.Conditions(c.cond_pos, c.cond_neg, c.ncond_idx, c.ncond_coef, c.ncond_const,
+                              c.ncond_op, c.ncond_n),
+            kernel.Effects(c.add, c.delete, c.neff_fluent, c.neff_op, c.neff_idx, c.neff_coef,
+                           c.neff_const, c.neff_n, c.energy_coef),
+            kernel.Timing(c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft),
+            kernel.Goal(c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst,
+                        c.goal_nop, c.goal_nn, goal_mask))
+
+
+def _snapshots(model_task: CompiledTask, enc: Encoding, L: int) -> kernel.Snapshots:
+    return kernel.snapshots(model_task.num_facts, len(model_task.init_values), enc.n_agents, L)
 
 
 def evaluate_near(model: FitnessModel, x: np.ndarray, pop: np.ndarray) -> Fitness:
@@ -253,17 +256,11 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         ends = np.zeros((P, model.encoding.n_agents))
     if len(rows):
         kernel.evaluate_rows(
-            pop, rows, model.encoding.n_agents, model.encoding.bind, c.init, c.init_values,
-            c.durative, c.cond_pos, c.cond_neg, c.add, c.delete,
-            c.ncond_idx, c.ncond_coef, c.ncond_const, c.ncond_op, c.ncond_n,
-            c.neff_fluent, c.neff_op, c.neff_idx, c.neff_coef, c.neff_const, c.neff_n,
-            c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft,
-            c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst, c.goal_nop,
-            c.goal_nn, model.goal_mask, c.energy_coef, c.energy_is_duration, model.eps,
-            counts, makespan, sat, energy, fail, final, ffacts, ends,
+            pop, rows, model.encoding.bind, c.init, c.init_values, c.durative,
+            c.energy_is_duration, model.eps, *model.bundles,
+            kernel.Out(counts, makespan, sat, energy, fail, final, ffacts, ends),
             start if start is not None else np.zeros(P, dtype=np.int32), record,
-            *(_snapshots(c, model.encoding.n_agents, pop.shape[1]) if record >= 0
-              else model.no_snapshots))
+            _snapshots(c, model.encoding, pop.shape[1]) if record >= 0 else model.no_snapshots)
     return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends)
 
 

@@ -22,6 +22,8 @@ tighter still, after checking with the validator).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -45,7 +47,7 @@ OP_GE, OP_GT, OP_LE, OP_LT, OP_EQ = range(5)
 EFF_ASSIGN, EFF_INCREASE, EFF_DECREASE, EFF_SCALE_UP, EFF_SCALE_DOWN = range(5)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _copy(dst, src):
     """dst[:len(src)] = src as a loop: numba compiles a slice assignment with
     its broadcasting and shape-error machinery, which made up about a fifth
@@ -54,11 +56,146 @@ def _copy(dst, src):
         dst[i] = src[i]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _fill(dst, v):
     """dst[:] = v as a loop (see :func:`_copy`)."""
     for i in range(dst.shape[0]):
         dst[i] = v
+
+
+class Conditions(NamedTuple):
+    """The actions' conditions, slot 0 at start, 1 over all, 2 at end
+    (layout: :mod:`planner.ga.compiled`)."""
+
+    pos: np.ndarray      # int32[A, 3, k] facts that must hold
+    neg: np.ndarray      # int32[A, 3, k] facts that must not
+    nidx: np.ndarray     # int32[A, 3, c, k] numeric ``expr op 0``: fluent of each term
+    ncoef: np.ndarray    # float64[A, 3, c, k]
+    nconst: np.ndarray   # float64[A, 3, c]
+    nop: np.ndarray      # int8[A, 3, c] OP_*
+    nn: np.ndarray       # int32[A, 3] how many numeric conditions
+
+
+class Effects(NamedTuple):
+    """The actions' effects, slot 0 at start, 1 at end."""
+
+    add: np.ndarray      # int32[A, 2, k]
+    delete: np.ndarray   # int32[A, 2, k]
+    fluent: np.ndarray   # int32[A, 2, e] numeric ``fluent op= value``
+    op: np.ndarray       # int8[A, 2, e] EFF_*
+    idx: np.ndarray      # int32[A, 2, e, k] the value's terms
+    coef: np.ndarray     # float64[A, 2, e, k]
+    const: np.ndarray    # float64[A, 2, e]
+    n: np.ndarray        # int32[A, 2] how many numeric effects
+    energy_coef: np.ndarray   # float64[N]: energy = energy_coef . values
+
+
+class Timing(NamedTuple):
+    """Durations and interference, for scheduling each applied step."""
+
+    dur_idx: np.ndarray     # int32[A, k] the duration as a linear expression
+    dur_coef: np.ndarray    # float64[A, k]
+    dur_const: np.ndarray   # float64[A]
+    reads: np.ndarray       # int32[A, k] over facts 0..F-1, fluents F..F+N-1
+    writes: np.ndarray      # int32[A, k]
+    soft: np.ndarray        # bool[F + N] commuting fluents
+
+
+class Goal(NamedTuple):
+    """The goal as a DNF of alternatives (the fewest unmet parts count)."""
+
+    pos: np.ndarray      # int32[G, k]
+    neg: np.ndarray      # int32[G, k]
+    nidx: np.ndarray     # int32[G, c, k]
+    ncoef: np.ndarray    # float64[G, c, k]
+    nconst: np.ndarray   # float64[G, c]
+    nop: np.ndarray      # int8[G, c]
+    nn: np.ndarray       # int32[G]
+    mask: np.ndarray     # bool[F + N] facts and fluents a goal names
+
+
+class Out(NamedTuple):
+    """What :func:`evaluate_rows` writes, one row per population row."""
+
+    counts: np.ndarray          # int32[P, N_COUNTS]
+    makespan: np.ndarray        # float64[P]
+    sum_agent_time: np.ndarray  # float64[P]
+    energy: np.ndarray          # float64[P]
+    fail: np.ndarray            # int32[P, 4] (position, kind, fact, agent)
+    final_facts: np.ndarray     # bool[P, F]
+    fail_facts: np.ndarray      # bool[P, F]
+    agent_ends: np.ndarray      # float64[P, n_agents]
+
+
+class Snapshots(NamedTuple):
+    """The walk's state before each gene ``j`` of one base row (and after
+    the last), for the rows that share a prefix with it; :func:`snapshots`
+    allocates them."""
+
+    facts: np.ndarray       # bool[L + 1, F]
+    values: np.ndarray      # float64[L + 1, N + 1]
+    lw: np.ndarray          # float64[L + 1, F + N] last write end per fact / fluent
+    la: np.ndarray          # float64[L + 1, F + N] last access end
+    producer: np.ndarray    # int32[L + 1, F + N] agent of the last write
+    agent: np.ndarray       # float64[L + 1, 3, n_agents] end, used, useful
+    counts: np.ndarray      # int32[L + 1, N_COUNTS]
+    soft_end: np.ndarray    # float64[L + 1, F + N]
+    soft_cnt: np.ndarray    # int32[L + 1, F + N]
+    scal: np.ndarray        # float64[L + 1, 4] agent, seen an agent, steps, energy
+    soft_q: np.ndarray      # int32[F + N, L] the base's steps per commuting fluent
+    steps: np.ndarray       # float64[2, L] the base's step starts and ends
+
+
+def snapshots(F: int, N: int, n_agents: int, L: int) -> Snapshots:
+    """Room for the snapshots of an ``L``-gene base row; ``L`` = 0 gives the
+    placeholders of a call that records none (the kernel only reads them)."""
+    n = L + 1
+    return Snapshots(
+        np.zeros((n, F), dtype=np.bool_), np.zeros((n, N + 1)), np.zeros((n, F + N)),
+        np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32), np.zeros((n, 3, n_agents)),
+        np.zeros((n, N_COUNTS), dtype=np.int32), np.zeros((n, F + N)),
+        np.zeros((n, F + N), dtype=np.int32), np.zeros((n, 4)),
+        np.zeros((F + N, max(L, 1)), dtype=np.int32), np.zeros((2, max(L, 1))))
+
+
+class Work(NamedTuple):
+    """One row's walk state (reused from row to row)."""
+
+    facts: np.ndarray       # bool[F]
+    values: np.ndarray      # float64[N + 1], the last one ``?duration``
+    lw: np.ndarray          # float64[F + N] end of the last step writing it
+    la: np.ndarray          # float64[F + N] end of the last step touching it
+    producer: np.ndarray    # int32[F + N] agent of its last writer
+    agent_end: np.ndarray   # float64[n_agents]
+    used: np.ndarray        # bool[n_agents] has an applied step
+    useful: np.ndarray      # bool[n_agents] some other agent or the goal needs it
+    tmp: np.ndarray         # float64[e] new fluent values of one effect
+    undo_f: np.ndarray      # int32[k] facts a start effect changed
+    undo_fv: np.ndarray     # bool[k] their old values
+    undo_n: np.ndarray      # int32[e] fluents it changed
+    undo_nv: np.ndarray     # float64[e] their old values
+    first: np.ndarray       # int32[2] kind and fact of the first failing part
+    st_start: np.ndarray    # float64[L] start of each step on a commuting fluent
+    st_end: np.ndarray      # float64[L] its end
+    soft_q: np.ndarray      # int32[F + N, L] those steps, per commuting fluent
+    soft_cnt: np.ndarray    # int32[F + N] how many
+    soft_end: np.ndarray    # float64[F + N] the latest end among them
+    seen_q: np.ndarray      # int64[L] stamp of the last gathering that saw a step
+    w_ev: np.ndarray        # float64[4 L] eps windows: event times
+    w_off: np.ndarray       # float64[4 L] and offsets
+
+
+@njit(cache=True, no_cpython_wrapper=True)
+def _work(F, N, L, n_agents, n_eff, n_undo):
+    return Work(np.empty(F, dtype=np.bool_), np.empty(N + 1), np.empty(F + N),
+                np.empty(F + N), np.empty(F + N, dtype=np.int32), np.empty(n_agents),
+                np.empty(n_agents, dtype=np.bool_), np.empty(n_agents, dtype=np.bool_),
+                np.empty(n_eff), np.empty(n_undo, dtype=np.int32),
+                np.empty(n_undo, dtype=np.bool_), np.empty(n_eff, dtype=np.int32),
+                np.empty(n_eff), np.zeros(2, dtype=np.int32), np.empty(L), np.empty(L),
+                np.empty((F + N, L), dtype=np.int32), np.zeros(F + N, dtype=np.int32),
+                np.empty(F + N), np.zeros(L, dtype=np.int64), np.empty(4 * L),
+                np.empty(4 * L))
 
 
 @njit(cache=True, inline="always")
@@ -88,71 +225,72 @@ def _lin(idx, coef, const, values):
 
 
 @njit(cache=True, inline="always")
-def _unsat(a, s, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef, ncond_const,
-           ncond_op, ncond_n, first):
+def _unsat(a, s, w, cond):
     """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
-    first[0], first[1] receive the kind and fact of the first failure."""
+    w.first receives the kind and fact of the first failure."""
+    facts = w.facts
     n = 0
-    for k in range(cond_pos.shape[2]):
-        f = cond_pos[a, s, k]
+    for k in range(cond.pos.shape[2]):
+        f = cond.pos[a, s, k]
         if f < 0:
             break
         if not facts[f]:
             if n == 0:
-                first[0] = F_MISSING
-                first[1] = f
+                w.first[0] = F_MISSING
+                w.first[1] = f
             n += 1
-    for k in range(cond_neg.shape[2]):
-        f = cond_neg[a, s, k]
+    for k in range(cond.neg.shape[2]):
+        f = cond.neg[a, s, k]
         if f < 0:
             break
         if facts[f]:
             if n == 0:
-                first[0] = F_PRESENT
-                first[1] = f
+                w.first[0] = F_PRESENT
+                w.first[1] = f
             n += 1
-    for c in range(ncond_n[a, s]):
-        v = _lin(ncond_idx[a, s, c], ncond_coef[a, s, c], ncond_const[a, s, c], values)
-        if not _cmp(v, ncond_op[a, s, c]):
+    for c in range(cond.nn[a, s]):
+        v = _lin(cond.nidx[a, s, c], cond.ncoef[a, s, c], cond.nconst[a, s, c], w.values)
+        if not _cmp(v, cond.nop[a, s, c]):
             if n == 0:
-                first[0] = F_NUMERIC
-                first[1] = -1
+                w.first[0] = F_NUMERIC
+                w.first[1] = -1
             n += 1
     return n
 
 
 @njit(cache=True, inline="always")
-def _apply(a, s, facts, values, add, delete, neff_fluent, neff_op, neff_idx, neff_coef,
-           neff_const, neff_n, energy_coef, tmp, undo_f, undo_fv, undo_n, undo_nv, log):
-    """Apply effect slot ``s`` of action ``a``; returns the energy change.
-    When ``log`` the old values are recorded in the undo arrays; the counts
-    of recorded facts / fluents go to undo_f[0]... via the returned tuple."""
+def _apply(a, s, w, eff, log):
+    """Apply effect slot ``s`` of action ``a``; returns the energy change and
+    how many facts and fluents were recorded in the undo arrays (when
+    ``log``)."""
+    facts = w.facts
+    values = w.values
     nf = 0
-    for k in range(delete.shape[2]):
-        f = delete[a, s, k]
+    for k in range(eff.delete.shape[2]):
+        f = eff.delete[a, s, k]
         if f < 0:
             break
         if log:
-            undo_f[nf] = f
-            undo_fv[nf] = facts[f]
+            w.undo_f[nf] = f
+            w.undo_fv[nf] = facts[f]
             nf += 1
         facts[f] = False
-    for k in range(add.shape[2]):
-        f = add[a, s, k]
+    for k in range(eff.add.shape[2]):
+        f = eff.add[a, s, k]
         if f < 0:
             break
         if log:
-            undo_f[nf] = f
-            undo_fv[nf] = facts[f]
+            w.undo_f[nf] = f
+            w.undo_fv[nf] = facts[f]
             nf += 1
         facts[f] = True
-    m = neff_n[a, s]
+    m = eff.n[a, s]
     de = 0.0
     for c in range(m):
-        rhs = _lin(neff_idx[a, s, c], neff_coef[a, s, c], neff_const[a, s, c], values)
-        j = neff_fluent[a, s, c]
+        rhs = _lin(eff.idx[a, s, c], eff.coef[a, s, c], eff.const[a, s, c], values)
+        j = eff.fluent[a, s, c]
         old = values[j]
-        op = neff_op[a, s, c]
+        op = eff.op[a, s, c]
         if op == EFF_ASSIGN:
             nv = rhs
         elif op == EFF_INCREASE:
@@ -163,143 +301,357 @@ def _apply(a, s, facts, values, add, delete, neff_fluent, neff_op, neff_idx, nef
             nv = old * rhs
         else:
             nv = old / rhs if rhs != 0 else np.nan
-        tmp[c] = nv
+        w.tmp[c] = nv
     for c in range(m):
-        j = neff_fluent[a, s, c]
+        j = eff.fluent[a, s, c]
         if log:
-            undo_n[c] = j
-            undo_nv[c] = values[j]
-        de += energy_coef[j] * (tmp[c] - values[j])
-        values[j] = tmp[c]
+            w.undo_n[c] = j
+            w.undo_nv[c] = values[j]
+        de += eff.energy_coef[j] * (w.tmp[c] - values[j])
+        values[j] = w.tmp[c]
     return de, nf, m
 
 
-@njit(cache=True)
-def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
-                  cond_pos, cond_neg, add, delete,
-                  ncond_idx, ncond_coef, ncond_const, ncond_op, ncond_n,
-                  neff_fluent, neff_op, neff_idx, neff_coef, neff_const, neff_n,
-                  dur_idx, dur_coef, dur_const, reads, writes, soft,
-                  goal_pos, goal_neg, goal_nidx, goal_ncoef, goal_nconst, goal_nop, goal_nn,
-                  goal_mask, energy_coef, energy_is_duration, eps,
-                  counts, makespan, sum_agent_time, energy, fail, final_facts, fail_facts,
-                  agent_ends, start, record, snap_facts, snap_values, snap_lw, snap_la,
-                  snap_producer, snap_agent, snap_counts, snap_soft_end, snap_soft_cnt,
-                  snap_scal, base_soft_q, base_st):
-    """Evaluate population rows ``rows`` into the output arrays (same row index).
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _step(a, w, cond, eff, durative):
+    """Apply action ``a`` to the state in ``w`` (the semantics of the module
+    docstring): returns (unsatisfied start conditions, unsatisfied over-all
+    and end conditions, energy change); a step that fails leaves the state
+    as it was, and w.first says why."""
+    w.first[0] = F_NONE
+    w.first[1] = -1
+    n0 = _unsat(a, 0, w, cond)
+    if n0 > 0:
+        return n0, 0, 0.0
+    de, nf, nn = _apply(a, 0, w, eff, durative)
+    if not durative:
+        return 0, 0, de
+    n1 = 0
+    for s in range(1, 3):
+        n1 += _unsat(a, s, w, cond)
+    if n1 > 0:
+        for k in range(nn - 1, -1, -1):
+            w.values[w.undo_n[k]] = w.undo_nv[k]
+        for k in range(nf - 1, -1, -1):
+            w.facts[w.undo_f[k]] = w.undo_fv[k]
+        return 0, n1, 0.0
+    de2, _, _ = _apply(a, 1, w, eff, False)
+    return 0, 0, de + de2
 
-    counts: int32[P, N_COUNTS]; makespan, sum_agent_time, energy: float64[P];
-    agent_ends: float64[P, n_agents], each agent's finish time ``A_i``;
-    start: int32[P], the gene each row's walk begins at: with ``start[row]``
-    > 0 the state before that gene is restored from the ``snap_*`` arrays
-    (the state before every gene of one base row, recorded by a call with
-    ``record`` = that row, -1 = none; valid for rows whose genes before
-    ``start`` are the base's and where the base has not failed yet: the
-    local search's neighbours share their prefix with the chromosome);
-    fail: int32[P, 4] = (position, kind, fact, agent) of the first failing
-    task gene (position -1 if none); final_facts: bool[P, F]; fail_facts:
-    bool[P, F], the state before that failing step (the final state if none).
-    soft: bool[F + N], the commuting fluents of
-    :func:`planner.grounding.interference.commuting_fluents` (the ordered rule of
-    the scheduler: steps sharing only those need not wait for each other, but
-    their ends keep sequence order and their events stay ``eps`` apart).
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _gather_windows(a, st, dd, eps, w, tm, stamp):
+    """The eps windows around the events of the earlier steps that share a
+    commuting fluent with ``a`` (each once) that can still hold a start at
+    or after ``st``: each event ev forbids the starts within eps of
+    ev - off (off = 0 for this step's start, dd for its end); returns how
+    many (in w.w_ev, w.w_off)."""
+    nw = 0
+    for side in range(2):
+        width = tm.reads.shape[1] if side == 0 else tm.writes.shape[1]
+        for k in range(width):
+            i = tm.reads[a, k] if side == 0 else tm.writes[a, k]
+            if i < 0:
+                break
+            if not tm.soft[i]:
+                continue
+            for c in range(w.soft_cnt[i]):
+                q = w.soft_q[i, c]
+                if w.seen_q[q] == stamp:
+                    continue
+                w.seen_q[q] = stamp
+                for e in range(2):
+                    ev = w.st_start[q] if e == 0 else w.st_end[q]
+                    for o in range(2):
+                        off = 0.0 if o == 0 else dd
+                        if ev - off + eps > st:   # else st is past it for good
+                            w.w_ev[nw] = ev
+                            w.w_off[nw] = off
+                            nw += 1
+    return nw
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _earliest_start(a, d, agent, w, tm, eps, stamp):
+    """The start of applied step ``a`` (duration ``d``, of ``agent``) by the
+    ordered rule: after every earlier step it interferes with, plus eps;
+    steps sharing only commuting fluents overlap, their ends in sequence
+    order and their events eps apart.  Returns (start, the step's length,
+    whether it touches a commuting fluent, the new stamp)."""
+    st = 0.0
+    has_soft = False
+    prev = -1.0
+    for k in range(tm.reads.shape[1]):
+        i = tm.reads[a, k]
+        if i < 0:
+            break
+        p = w.producer[i]
+        if p >= 0 and p != agent:
+            w.useful[p] = True
+        if tm.soft[i]:
+            has_soft = True
+            if w.soft_end[i] > prev:
+                prev = w.soft_end[i]
+            continue
+        if w.lw[i] > st:
+            st = w.lw[i]
+    for k in range(tm.writes.shape[1]):
+        i = tm.writes[a, k]
+        if i < 0:
+            break
+        if tm.soft[i]:
+            has_soft = True
+            if w.soft_end[i] > prev:
+                prev = w.soft_end[i]
+            continue
+        if w.la[i] > st:
+            st = w.la[i]
+    if st > 0.0:
+        st += eps
+    dd = d if d > eps else eps
+    if has_soft:
+        if prev >= 0.0 and prev + eps - dd > st:
+            st = prev + eps - dd
+        # jump past every window holding st until none does: the least
+        # allowed start >= st (per-fluent lists of the earlier steps keep
+        # this linear in the steps on the same fluents, not in all steps)
+        stamp += 1
+        nw = _gather_windows(a, st, dd, eps, w, tm, stamp)
+        moved = nw > 0
+        while moved:
+            moved = False
+            for q in range(nw):
+                if abs(st + w.w_off[q] - w.w_ev[q]) < eps - 1e-9:
+                    st = w.w_ev[q] + eps - w.w_off[q]
+                    moved = True
+    return st, dd, has_soft, stamp
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _book(a, agent, st, end, has_soft, n_st, w, tm):
+    """Record applied step ``a`` (``st`` to ``end``, of ``agent``) in the
+    schedule state; returns the new count of steps on commuting fluents."""
+    if has_soft:
+        w.st_start[n_st] = st
+        w.st_end[n_st] = end
+        for side in range(2):
+            width = tm.reads.shape[1] if side == 0 else tm.writes.shape[1]
+            for k in range(width):
+                i = tm.reads[a, k] if side == 0 else tm.writes[a, k]
+                if i < 0:
+                    break
+                if tm.soft[i]:
+                    m = w.soft_cnt[i]
+                    if m == 0 or w.soft_q[i, m - 1] != n_st:
+                        w.soft_q[i, m] = n_st
+                        w.soft_cnt[i] = m + 1
+        n_st += 1
+    for k in range(tm.reads.shape[1]):
+        i = tm.reads[a, k]
+        if i < 0:
+            break
+        if tm.soft[i]:
+            if end > w.soft_end[i]:
+                w.soft_end[i] = end
+            continue
+        if end > w.la[i]:
+            w.la[i] = end
+    for k in range(tm.writes.shape[1]):
+        i = tm.writes[a, k]
+        if i < 0:
+            break
+        w.producer[i] = agent
+        if tm.soft[i]:
+            if end > w.soft_end[i]:
+                w.soft_end[i] = end
+            continue
+        if end > w.la[i]:
+            w.la[i] = end
+        if end > w.lw[i]:
+            w.lw[i] = end
+    if end > w.agent_end[agent]:
+        w.agent_end[agent] = end
+    return n_st
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _reset(w, init, init_values, counts_row):
+    """The state before the first gene."""
+    N = init_values.shape[0]
+    _copy(w.facts, init)
+    _copy(w.values[:N], init_values)
+    w.values[N] = np.nan
+    _fill(w.lw, 0.0)
+    _fill(w.la, 0.0)
+    _fill(w.producer, -1)
+    _fill(w.agent_end, 0.0)
+    _fill(w.used, False)
+    _fill(w.useful, False)
+    _fill(counts_row, 0)
+    _fill(w.soft_end, -1.0)
+    _fill(w.soft_cnt, 0)
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _restore(w, snap, j, counts_row):
+    """The base row's state before gene ``j``; returns its scalars (agent,
+    seen an agent, steps on commuting fluents, energy)."""
+    _copy(w.facts, snap.facts[j])
+    _copy(w.values, snap.values[j])
+    _copy(w.lw, snap.lw[j])
+    _copy(w.la, snap.la[j])
+    _copy(w.producer, snap.producer[j])
+    _copy(w.agent_end, snap.agent[j, 0])
+    for ag in range(w.used.shape[0]):
+        w.used[ag] = snap.agent[j, 1, ag] > 0.5
+        w.useful[ag] = snap.agent[j, 2, ag] > 0.5
+    _copy(counts_row, snap.counts[j])
+    _copy(w.soft_end, snap.soft_end[j])
+    _copy(w.soft_cnt, snap.soft_cnt[j])
+    for i in range(w.soft_cnt.shape[0]):
+        for c in range(w.soft_cnt[i]):
+            w.soft_q[i, c] = snap.soft_q[i, c]
+    n_st = int(snap.scal[j, 2])
+    _copy(w.st_start, snap.steps[0, :n_st])
+    _copy(w.st_end, snap.steps[1, :n_st])
+    return int(snap.scal[j, 0]), snap.scal[j, 1] > 0.5, n_st, snap.scal[j, 3]
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _record(w, snap, j, counts_row, agent, seen_agent, n_st, en):
+    """Keep the state before gene ``j`` (see :func:`_restore`)."""
+    _copy(snap.facts[j], w.facts)
+    _copy(snap.values[j], w.values)
+    _copy(snap.lw[j], w.lw)
+    _copy(snap.la[j], w.la)
+    _copy(snap.producer[j], w.producer)
+    _copy(snap.agent[j, 0], w.agent_end)
+    for ag in range(w.used.shape[0]):
+        snap.agent[j, 1, ag] = 1.0 if w.used[ag] else 0.0
+        snap.agent[j, 2, ag] = 1.0 if w.useful[ag] else 0.0
+    _copy(snap.counts[j], counts_row)
+    _copy(snap.soft_end[j], w.soft_end)
+    _copy(snap.soft_cnt[j], w.soft_cnt)
+    snap.scal[j, 0] = agent
+    snap.scal[j, 1] = 1.0 if seen_agent else 0.0
+    snap.scal[j, 2] = n_st
+    snap.scal[j, 3] = en
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _unmet_goal(w, goal):
+    """The fewest unmet parts over the goal's alternatives."""
+    best = 1 << 30
+    for gi in range(goal.pos.shape[0]):
+        n = 0
+        for k in range(goal.pos.shape[1]):
+            f = goal.pos[gi, k]
+            if f < 0:
+                break
+            if not w.facts[f]:
+                n += 1
+        for k in range(goal.neg.shape[1]):
+            f = goal.neg[gi, k]
+            if f < 0:
+                break
+            if w.facts[f]:
+                n += 1
+        for c in range(goal.nn[gi]):
+            v = _lin(goal.nidx[gi, c], goal.ncoef[gi, c], goal.nconst[gi, c], w.values)
+            if not _cmp(v, goal.nop[gi, c]):
+                n += 1
+        if n < best:
+            best = n
+    return best
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _finish(row, w, goal, out, seen_agent, en):
+    """The mission-level terms of ``row``: goal, agents, makespan, energy."""
+    counts = out.counts
+    counts[row, C_GOAL] = _unmet_goal(w, goal)
+    for i in range(goal.mask.shape[0]):
+        if goal.mask[i] and w.producer[i] >= 0:
+            w.useful[w.producer[i]] = True
+    if not seen_agent:
+        counts[row, C_NO_AGENT] = 1
+    ms = 0.0
+    tot = 0.0
+    for ag in range(w.agent_end.shape[0]):
+        if w.used[ag]:
+            counts[row, C_USED] += 1
+            if w.useful[ag]:
+                counts[row, C_USEFUL] += 1
+            else:
+                counts[row, C_IDLE] += 1
+        tot += w.agent_end[ag]
+        if w.agent_end[ag] > ms:
+            ms = w.agent_end[ag]
+    out.makespan[row] = ms
+    out.sum_agent_time[row] = tot
+    _copy(out.agent_ends[row], w.agent_end)
+    out.energy[row] = en
+    _copy(out.final_facts[row], w.facts)
+    if out.fail[row, 0] < 0 or out.fail[row, 1] == F_STRUCT:
+        _copy(out.fail_facts[row], w.facts)
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _fail_at(out, row, j, kind, fact, agent):
+    """Note the first failing gene of ``row`` (later ones only count)."""
+    if out.fail[row, 0] < 0:
+        out.fail[row, 0] = j
+        out.fail[row, 1] = kind
+        out.fail[row, 2] = fact
+        out.fail[row, 3] = agent
+        return True
+    return False
+
+
+@njit(cache=True)
+def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_duration, eps,
+                  cond, eff, tm, goal, out, start, record, snap):
+    """Evaluate population rows ``rows`` into ``out`` (same row index).
+
+    ``bind``: int32[T, n_agents], the grounded action of task t for agent i
+    (-1: none; :class:`planner.ga.encoding.Encoding`); ``cond``, ``eff``,
+    ``tm``, ``goal``: the task's :class:`Conditions`, :class:`Effects`,
+    :class:`Timing` and :class:`Goal`.  ``start``: int32[P], the gene each
+    row's walk begins at: with ``start[row]`` > 0 the state before that gene
+    is restored from ``snap`` (recorded by a call with ``record`` = that
+    base row, -1 = none; valid for rows whose genes before ``start`` are
+    the base's and where the base has not failed yet: the local search's
+    neighbours share their prefix with the chromosome).  out.fail: the
+    (position, kind, fact, agent) of each row's first failing task gene
+    (position -1 if none); out.fail_facts: the state before it (the final
+    state if none).
     """
+    n_agents = bind.shape[1]
     F = init.shape[0]
     N = init_values.shape[0]
     L = pop.shape[1]
-    facts = np.empty(F, dtype=np.bool_)
-    values = np.empty(N + 1, dtype=np.float64)
-    lw = np.empty(F + N, dtype=np.float64)
-    la = np.empty(F + N, dtype=np.float64)
-    producer = np.empty(F + N, dtype=np.int32)
-    agent_end = np.empty(n_agents, dtype=np.float64)
-    used = np.empty(n_agents, dtype=np.bool_)
-    useful = np.empty(n_agents, dtype=np.bool_)
-    ne = max(neff_fluent.shape[2], 1)
-    tmp = np.empty(ne, dtype=np.float64)
-    ku = add.shape[2] + delete.shape[2]
-    undo_f = np.empty(ku, dtype=np.int32)
-    undo_fv = np.empty(ku, dtype=np.bool_)
-    undo_n = np.empty(ne, dtype=np.int32)
-    undo_nv = np.empty(ne, dtype=np.float64)
-    first = np.zeros(2, dtype=np.int32)
-    st_start = np.empty(L, dtype=np.float64)
-    st_end = np.empty(L, dtype=np.float64)
-    soft_q = np.empty((F + N, L), dtype=np.int32)
-    soft_cnt = np.zeros(F + N, dtype=np.int32)
-    soft_end = np.empty(F + N, dtype=np.float64)
-    seen_q = np.zeros(L, dtype=np.int64)
+    w = _work(F, N, L, n_agents, max(eff.fluent.shape[2], 1),
+              eff.add.shape[2] + eff.delete.shape[2])
     stamp = 0
-    w_ev = np.empty(4 * L, dtype=np.float64)
-    w_off = np.empty(4 * L, dtype=np.float64)
     for r in range(rows.shape[0]):
         row = rows[r]
+        counts = out.counts[row]
         j0 = start[row]
-        if j0 > 0 and (snap_counts[j0, C_PRE] + snap_counts[j0, C_POST]
-                       + snap_counts[j0, C_ORPHAN] + snap_counts[j0, C_UNBOUND]) > 0:
+        if j0 > 0 and (snap.counts[j0, C_PRE] + snap.counts[j0, C_POST]
+                       + snap.counts[j0, C_ORPHAN] + snap.counts[j0, C_UNBOUND]) > 0:
             j0 = 0   # the base failed before j0: its state there is not kept whole
-        fail[row, 0] = -1
-        fail[row, 1] = F_NONE
-        fail[row, 2] = -1
-        fail[row, 3] = -1
-        _fill(used, False)
-        _fill(useful, False)
+        out.fail[row, 0] = -1
+        out.fail[row, 1] = F_NONE
+        out.fail[row, 2] = -1
+        out.fail[row, 3] = -1
         if j0 > 0:
-            _copy(facts, snap_facts[j0])
-            _copy(values, snap_values[j0])
-            _copy(lw, snap_lw[j0])
-            _copy(la, snap_la[j0])
-            _copy(producer, snap_producer[j0])
-            _copy(agent_end, snap_agent[j0, 0])
-            for ag in range(n_agents):
-                used[ag] = snap_agent[j0, 1, ag] > 0.5
-                useful[ag] = snap_agent[j0, 2, ag] > 0.5
-            _copy(counts[row], snap_counts[j0])
-            _copy(soft_end, snap_soft_end[j0])
-            _copy(soft_cnt, snap_soft_cnt[j0])
-            for i in range(F + N):
-                for c in range(soft_cnt[i]):
-                    soft_q[i, c] = base_soft_q[i, c]
-            agent = int(snap_scal[j0, 0])
-            seen_agent = snap_scal[j0, 1] > 0.5
-            n_st = int(snap_scal[j0, 2])
-            en = snap_scal[j0, 3]
-            _copy(st_start[:n_st], base_st[0, :n_st])
-            _copy(st_end[:n_st], base_st[1, :n_st])
+            agent, seen_agent, n_st, en = _restore(w, snap, j0, counts)
         else:
-            _copy(facts, init)
-            _copy(values[:N], init_values)
-            values[N] = np.nan
-            _fill(lw, 0.0)
-            _fill(la, 0.0)
-            _fill(producer, -1)
-            _fill(agent_end, 0.0)
-            for c in range(counts.shape[1]):
-                counts[row, c] = 0
-            _fill(soft_end, -1.0)
-            _fill(soft_cnt, 0)
-            n_st = 0
-            en = 0.0
-            agent = -1
-            seen_agent = False
+            _reset(w, init, init_values, counts)
+            agent, seen_agent, n_st, en = -1, False, 0, 0.0
         for j in range(j0, L + 1):
             if row == record:
-                _copy(snap_facts[j], facts)
-                _copy(snap_values[j], values)
-                _copy(snap_lw[j], lw)
-                _copy(snap_la[j], la)
-                _copy(snap_producer[j], producer)
-                _copy(snap_agent[j, 0], agent_end)
-                for ag in range(n_agents):
-                    snap_agent[j, 1, ag] = 1.0 if used[ag] else 0.0
-                    snap_agent[j, 2, ag] = 1.0 if useful[ag] else 0.0
-                _copy(snap_counts[j], counts[row])
-                _copy(snap_soft_end[j], soft_end)
-                _copy(snap_soft_cnt[j], soft_cnt)
-                snap_scal[j, 0] = agent
-                snap_scal[j, 1] = 1.0 if seen_agent else 0.0
-                snap_scal[j, 2] = n_st
-                snap_scal[j, 3] = en
+                _record(w, snap, j, counts, agent, seen_agent, n_st, en)
             if j == L:
                 break
             g = pop[row, j]
@@ -309,238 +661,35 @@ def evaluate_rows(pop, rows, n_agents, bind, init, init_values, durative_task,
                 agent = g - 1
                 seen_agent = True
                 continue
-            t = g - n_agents - 1
             if agent < 0:
-                counts[row, C_ORPHAN] += 1
-                if fail[row, 0] < 0:
-                    fail[row, 0] = j
-                    fail[row, 1] = F_STRUCT
+                counts[C_ORPHAN] += 1
+                _fail_at(out, row, j, F_STRUCT, -1, -1)
                 continue
-            a = bind[t, agent]
+            a = bind[g - n_agents - 1, agent]
             if a < 0:
-                counts[row, C_UNBOUND] += 1
-                if fail[row, 0] < 0:
-                    fail[row, 0] = j
-                    fail[row, 1] = F_STRUCT
-                    fail[row, 3] = agent
+                counts[C_UNBOUND] += 1
+                _fail_at(out, row, j, F_STRUCT, -1, agent)
                 continue
-            d = _lin(dur_idx[a], dur_coef[a], dur_const[a], values)
-            values[N] = d
-            first[0] = F_NONE
-            first[1] = -1
-            n0 = _unsat(a, 0, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef,
-                        ncond_const, ncond_op, ncond_n, first)
-            if n0 > 0:
-                counts[row, C_PRE] += n0
-                if fail[row, 0] < 0:
-                    fail[row, 0] = j
-                    fail[row, 1] = first[0]
-                    fail[row, 2] = first[1]
-                    fail[row, 3] = agent
-                    _copy(fail_facts[row], facts)
+            d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
+            w.values[N] = d
+            n_pre, n_post, de = _step(a, w, cond, eff, durative)
+            if n_pre + n_post > 0:
+                counts[C_PRE] += n_pre
+                counts[C_POST] += n_post
+                if _fail_at(out, row, j, w.first[0], w.first[1], agent):
+                    _copy(out.fail_facts[row], w.facts)
                 continue
-            if durative_task:
-                de, nf, nn = _apply(a, 0, facts, values, add, delete, neff_fluent, neff_op,
-                                    neff_idx, neff_coef, neff_const, neff_n, energy_coef, tmp,
-                                    undo_f, undo_fv, undo_n, undo_nv, True)
-                n1 = _unsat(a, 1, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef,
-                            ncond_const, ncond_op, ncond_n, first)
-                n1 += _unsat(a, 2, facts, values, cond_pos, cond_neg, ncond_idx, ncond_coef,
-                             ncond_const, ncond_op, ncond_n, first)
-                if n1 > 0:
-                    counts[row, C_POST] += n1
-                    if fail[row, 0] < 0:
-                        fail[row, 0] = j
-                        fail[row, 1] = first[0]
-                        fail[row, 2] = first[1]
-                        fail[row, 3] = agent
-                    for k in range(nn - 1, -1, -1):
-                        values[undo_n[k]] = undo_nv[k]
-                    for k in range(nf - 1, -1, -1):
-                        facts[undo_f[k]] = undo_fv[k]
-                    if fail[row, 0] == j:
-                        _copy(fail_facts[row], facts)
-                    continue
-                de2, nf, nn = _apply(a, 1, facts, values, add, delete, neff_fluent, neff_op,
-                                     neff_idx, neff_coef, neff_const, neff_n, energy_coef, tmp,
-                                     undo_f, undo_fv, undo_n, undo_nv, False)
-                de += de2
-            else:
-                de, nf, nn = _apply(a, 0, facts, values, add, delete, neff_fluent, neff_op,
-                                    neff_idx, neff_coef, neff_const, neff_n, energy_coef, tmp,
-                                    undo_f, undo_fv, undo_n, undo_nv, False)
-            if energy_is_duration:
-                en += d
-            else:
-                en += de
-            counts[row, C_APPLIED] += 1
-            used[agent] = True
-            # schedule: earliest start after every interfering earlier step
-            st = 0.0
-            has_soft = False
-            prev = -1.0
-            for k in range(reads.shape[1]):
-                i = reads[a, k]
-                if i < 0:
-                    break
-                p = producer[i]
-                if p >= 0 and p != agent:
-                    useful[p] = True
-                if soft[i]:
-                    has_soft = True
-                    if soft_end[i] > prev:
-                        prev = soft_end[i]
-                    continue
-                if lw[i] > st:
-                    st = lw[i]
-            for k in range(writes.shape[1]):
-                i = writes[a, k]
-                if i < 0:
-                    break
-                if soft[i]:
-                    has_soft = True
-                    if soft_end[i] > prev:
-                        prev = soft_end[i]
-                    continue
-                if la[i] > st:
-                    st = la[i]
-            if st > 0.0:
-                st += eps
-            dd = d if d > eps else eps
-            if has_soft:
-                if prev >= 0.0 and prev + eps - dd > st:
-                    st = prev + eps - dd
-                # keep eps from every event of an earlier step sharing a
-                # commuting fluent (per-fluent lists of those steps: linear
-                # in the steps on the same fluents, an agent's battery, not
-                # in all earlier steps): each event ev forbids the starts
-                # within eps of ev - off (off = 0 for this step's start, dd
-                # for its end); gathered once (a step listed under two shared
-                # fluents once), then st jumps past every window holding it
-                # until none does: the least allowed start >= st
-                stamp += 1
-                nw = 0
-                for side in range(2):
-                    width = reads.shape[1] if side == 0 else writes.shape[1]
-                    for k in range(width):
-                        i = reads[a, k] if side == 0 else writes[a, k]
-                        if i < 0:
-                            break
-                        if not soft[i]:
-                            continue
-                        for c in range(soft_cnt[i]):
-                            q = soft_q[i, c]
-                            if seen_q[q] == stamp:
-                                continue
-                            seen_q[q] = stamp
-                            for e in range(2):
-                                ev = st_start[q] if e == 0 else st_end[q]
-                                for o in range(2):
-                                    off = 0.0 if o == 0 else dd
-                                    if ev - off + eps > st:   # else st is past it for good
-                                        w_ev[nw] = ev
-                                        w_off[nw] = off
-                                        nw += 1
-                moved = nw > 0
-                while moved:
-                    moved = False
-                    for q in range(nw):
-                        if abs(st + w_off[q] - w_ev[q]) < eps - 1e-9:
-                            st = w_ev[q] + eps - w_off[q]
-                            moved = True
-            end = st + dd
-            if has_soft:
-                st_start[n_st] = st
-                st_end[n_st] = end
-                for side in range(2):
-                    width = reads.shape[1] if side == 0 else writes.shape[1]
-                    for k in range(width):
-                        i = reads[a, k] if side == 0 else writes[a, k]
-                        if i < 0:
-                            break
-                        if soft[i]:
-                            m = soft_cnt[i]
-                            if m == 0 or soft_q[i, m - 1] != n_st:
-                                soft_q[i, m] = n_st
-                                soft_cnt[i] = m + 1
-                n_st += 1
-            for k in range(reads.shape[1]):
-                i = reads[a, k]
-                if i < 0:
-                    break
-                if soft[i]:
-                    if end > soft_end[i]:
-                        soft_end[i] = end
-                    continue
-                if end > la[i]:
-                    la[i] = end
-            for k in range(writes.shape[1]):
-                i = writes[a, k]
-                if i < 0:
-                    break
-                producer[i] = agent
-                if soft[i]:
-                    if end > soft_end[i]:
-                        soft_end[i] = end
-                    continue
-                if end > la[i]:
-                    la[i] = end
-                if end > lw[i]:
-                    lw[i] = end
-            if end > agent_end[agent]:
-                agent_end[agent] = end
+            en += d if energy_is_duration else de
+            counts[C_APPLIED] += 1
+            w.used[agent] = True
+            st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, eps, stamp)
+            n_st = _book(a, agent, st, st + dd, has_soft, n_st, w, tm)
         if row == record:
             for i in range(F + N):
-                _copy(base_soft_q[i], soft_q[i])
-            _copy(base_st[0], st_start)
-            _copy(base_st[1], st_end)
-        # mission level
-        best = 1 << 30
-        for gi in range(goal_pos.shape[0]):
-            n = 0
-            for k in range(goal_pos.shape[1]):
-                f = goal_pos[gi, k]
-                if f < 0:
-                    break
-                if not facts[f]:
-                    n += 1
-            for k in range(goal_neg.shape[1]):
-                f = goal_neg[gi, k]
-                if f < 0:
-                    break
-                if facts[f]:
-                    n += 1
-            for c in range(goal_nn[gi]):
-                v = _lin(goal_nidx[gi, c], goal_ncoef[gi, c], goal_nconst[gi, c], values)
-                if not _cmp(v, goal_nop[gi, c]):
-                    n += 1
-            if n < best:
-                best = n
-        counts[row, C_GOAL] = best
-        for i in range(F + N):
-            if goal_mask[i] and producer[i] >= 0:
-                useful[producer[i]] = True
-        if not seen_agent:
-            counts[row, C_NO_AGENT] = 1
-        ms = 0.0
-        tot = 0.0
-        for ag in range(n_agents):
-            if used[ag]:
-                counts[row, C_USED] += 1
-                if useful[ag]:
-                    counts[row, C_USEFUL] += 1
-                else:
-                    counts[row, C_IDLE] += 1
-            tot += agent_end[ag]
-            if agent_end[ag] > ms:
-                ms = agent_end[ag]
-        makespan[row] = ms
-        sum_agent_time[row] = tot
-        _copy(agent_ends[row], agent_end)
-        energy[row] = en
-        _copy(final_facts[row], facts)
-        if fail[row, 0] < 0 or fail[row, 1] == F_STRUCT:
-            _copy(fail_facts[row], facts)
+                _copy(snap.soft_q[i], w.soft_q[i])
+            _copy(snap.steps[0], w.st_start)
+            _copy(snap.steps[1], w.st_end)
+        _finish(row, w, goal, out, seen_agent, en)
 
 
 @njit(cache=True)
