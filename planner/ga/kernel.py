@@ -483,13 +483,13 @@ def _reset(w, init, init_values, counts_row):
     w.values[N] = np.nan
     _fill(w.lw, 0.0)
     _fill(w.la, 0.0)
-    _fill(w.producer, -1)
+    _fill(w.producer, np.int32(-1))
     _fill(w.agent_end, 0.0)
-    _fill(w.used, False)
-    _fill(w.useful, False)
-    _fill(counts_row, 0)
+    _fill(w.used, np.bool_(False))
+    _fill(w.useful, np.bool_(False))
+    _fill(counts_row, np.int32(0))
     _fill(w.soft_end, -1.0)
-    _fill(w.soft_cnt, 0)
+    _fill(w.soft_cnt, np.int32(0))
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
@@ -632,7 +632,7 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
     L = pop.shape[1]
     w = _work(F, N, L, n_agents, max(eff.fluent.shape[2], 1),
               eff.add.shape[2] + eff.delete.shape[2])
-    stamp = 0
+    stamp = np.int64(0)
     for r in range(rows.shape[0]):
         row = rows[r]
         counts = out.counts[row]
@@ -663,12 +663,12 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
                 continue
             if agent < 0:
                 counts[C_ORPHAN] += 1
-                _fail_at(out, row, j, F_STRUCT, -1, -1)
+                _fail_at(out, row, j, np.int32(F_STRUCT), np.int32(-1), np.int32(-1))
                 continue
             a = bind[g - n_agents - 1, agent]
             if a < 0:
                 counts[C_UNBOUND] += 1
-                _fail_at(out, row, j, F_STRUCT, -1, agent)
+                _fail_at(out, row, j, np.int32(F_STRUCT), np.int32(-1), np.int32(agent))
                 continue
             d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
             w.values[N] = d
@@ -676,7 +676,7 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
             if n_pre + n_post > 0:
                 counts[C_PRE] += n_pre
                 counts[C_POST] += n_post
-                if _fail_at(out, row, j, w.first[0], w.first[1], agent):
+                if _fail_at(out, row, j, w.first[0], w.first[1], np.int32(agent)):
                     _copy(out.fail_facts[row], w.facts)
                 continue
             en += d if energy_is_duration else de
@@ -692,7 +692,7 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
         _finish(row, w, goal, out, seen_agent, en)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _insert_genes(row, pos, genes, k, out):
     """out = row with genes[:k] inserted before pos, consuming k inactive
     genes (nearest after pos first, then nearest before); False if too few."""
@@ -739,7 +739,7 @@ def _insert_genes(row, pos, genes, k, out):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _applicable(a, facts, cond_pos, cond_neg):
     for k in range(cond_pos.shape[2]):
         f = cond_pos[a, 0, k]
@@ -756,7 +756,7 @@ def _applicable(a, facts, cond_pos, cond_neg):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg, level, explore):
     """A random achiever from ``idx[p0:p1]`` (-1 if none).
 
@@ -802,7 +802,7 @@ def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg, level,
     return idx[p0]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def _pick_balanced(p0, p1, idx, action_agent, facts, cond_pos, cond_neg, add_ptr, add_idx,
                    load, dur, u):
     """The achiever in ``idx[p0:p1]`` that its agent would finish first
