@@ -22,10 +22,31 @@ tighter still, after checking with the validator).
 
 from __future__ import annotations
 
+import sys
 from typing import NamedTuple
 
 import numpy as np
 from numba import njit
+
+
+def _load_numba_without_blas() -> None:
+    """Load numba's array library with scipy's BLAS hidden.  Numba imports
+    ``scipy.linalg`` when it first compiles or loads a cached function, only
+    to offer ``np.dot`` and kin, which no kernel here uses; that import is
+    about a second of every run's start (when scipy is installed, as
+    unified-planning's engines install it).  Nothing changes for a process
+    that imported either module already, and scipy imports normally later."""
+    blas = "scipy.linalg.cython_blas"
+    if blas in sys.modules or "numba.np.arraymath" in sys.modules:
+        return
+    sys.modules[blas] = None   # makes ``import scipy.linalg.cython_blas`` fail
+    try:
+        import numba.np.arraymath  # noqa: F401
+    finally:
+        del sys.modules[blas]
+
+
+_load_numba_without_blas()
 
 TOL = 1e-9
 #: about how long a cold compile of the search kernels takes (seconds, a

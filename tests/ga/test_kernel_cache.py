@@ -6,6 +6,8 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from planner import api
 from planner.ga import GAConfig, kernel
 from tests.conftest import ROOT
@@ -28,3 +30,15 @@ def test_an_empty_cache_means_compiling(tmp_path):
                           "from planner.ga import kernel; print(kernel.in_cache())"],
                          env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_scipy_still_imports_after_the_kernel_hid_its_blas():
+    # the kernel loads numba without scipy's BLAS (a second of every start);
+    # scipy itself, which the comparison engines use, must be untouched
+    pytest.importorskip("scipy")
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    code = ("import planner.ga.kernel, numpy as np, scipy.linalg\n"
+            "print(scipy.linalg.solve(np.eye(2), np.ones(2)).tolist())")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, check=True)
+    assert out.stdout.strip() == "[1.0, 1.0]"
