@@ -713,10 +713,11 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
         _finish(row, w, goal, out, seen_agent, en)
 
 
-@njit(cache=True, no_cpython_wrapper=True)
-def _insert_genes(row, pos, genes, k, out):
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _insert_genes(row, pos, genes, k, out, drop):
     """out = row with genes[:k] inserted before pos, consuming k inactive
-    genes (nearest after pos first, then nearest before); False if too few."""
+    genes (nearest after pos first, then nearest before); False if too few.
+    ``drop``: bool[L] room for the consumed genes."""
     L = row.shape[0]
     zeros = 0
     for i in range(L):
@@ -724,7 +725,7 @@ def _insert_genes(row, pos, genes, k, out):
             zeros += 1
     if zeros < k:
         return False
-    drop = np.zeros(L, dtype=np.bool_)
+    _fill(drop, np.bool_(False))
     need = k
     for i in range(pos, L):
         if need == 0:
@@ -877,6 +878,129 @@ def _pick_balanced(p0, p1, idx, action_agent, facts, cond_pos, cond_neg, add_ptr
     return -1
 
 
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _repair_failure(r, row, pos, kind, fact, agent, out, u, fail_facts, add_ptr, add_idx,
+                    del_ptr, del_idx, action_agent, action_task, n_agents, cond_pos, cond_neg,
+                    level, explore_rate, genes, buf, drop):
+    """Row ``r`` fails at gene ``pos``: insert an achiever of the missing
+    (deleter of the present) fact before it, move a step failing a numeric
+    condition earlier in its agent's plan, else drop the gene."""
+    if kind == F_MISSING or kind == F_PRESENT:
+        if kind == F_MISSING:
+            a = _pick(add_ptr[fact], add_ptr[fact + 1], add_idx, action_agent, agent,
+                      u[r, 1], fail_facts[r], cond_pos, cond_neg, level,
+                      u[r, 2] < explore_rate)
+        else:
+            a = _pick(del_ptr[fact], del_ptr[fact + 1], del_idx, action_agent, agent,
+                      u[r, 1], fail_facts[r], cond_pos, cond_neg, level,
+                      u[r, 2] < explore_rate)
+        if a >= 0:
+            ag = action_agent[a]
+            tg = n_agents + 1 + action_task[a]
+            if ag < 0 or ag == agent:
+                genes[0] = tg
+                k = 1
+            else:
+                genes[0] = ag + 1
+                genes[1] = tg
+                k = 2
+                if agent >= 0:
+                    genes[2] = agent + 1
+                    k = 3
+            if _insert_genes(row, pos, genes, k, buf, drop):
+                _copy(out[r], buf)
+                return
+    elif kind == F_NUMERIC:
+        # a numeric condition fails (fuel, capacity): try the step
+        # earlier in its agent's plan, where the resource may suffice
+        start = pos - 1
+        while start >= 0 and not (row[start] >= 1 and row[start] <= n_agents):
+            start -= 1
+        lo = start + 1
+        if pos - lo >= 1:
+            q = lo + int(u[r, 0] * (pos - lo))
+            g = row[pos]
+            _copy(out[r, q + 1:pos + 1], row[q:pos])
+            out[r, q] = g
+            return
+    out[r, pos] = 0
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _unmet_goal_atom(r, u, final_facts, goal_pos, goal_neg):
+    """A random goal atom that row ``r``'s final state misses (-1 if none),
+    and whether it must be made true (else false)."""
+    nmiss = 0
+    for k in range(goal_pos.shape[0]):
+        if not final_facts[r, goal_pos[k]]:
+            nmiss += 1
+    for k in range(goal_neg.shape[0]):
+        if final_facts[r, goal_neg[k]]:
+            nmiss += 1
+    if nmiss == 0:
+        return -1, True
+    target = int(u[r, 2] * nmiss)
+    for k in range(goal_pos.shape[0]):
+        if not final_facts[r, goal_pos[k]]:
+            if target == 0:
+                return goal_pos[k], True
+            target -= 1
+    for k in range(goal_neg.shape[0]):
+        if final_facts[r, goal_neg[k]]:
+            if target == 0:
+                return goal_neg[k], False
+            target -= 1
+    return -1, True
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _agent_loads(row, n_agents, bind, dur, load):
+    """load[i] = the summed durations of agent i's steps in ``row``."""
+    _fill(load, 0.0)
+    cur = -1
+    for j in range(row.shape[0]):
+        g = row[j]
+        if g == 0:
+            continue
+        if g <= n_agents:
+            cur = g - 1
+        elif cur >= 0:
+            b = bind[g - n_agents - 1, cur]
+            if b >= 0:
+                load[cur] += dur[b]
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf, drop):
+    """Append achiever ``a`` to its agent's segment of row ``r`` (a new
+    segment after the last active gene if the agent has none)."""
+    ag = action_agent[a]
+    tg = n_agents + 1 + action_task[a]
+    cur = -1
+    last_mine = -1
+    last_active = -1
+    for j in range(row.shape[0]):
+        g = row[j]
+        if g == 0:
+            continue
+        last_active = j
+        if g <= n_agents:
+            cur = g - 1
+        if ag < 0 and cur >= 0:
+            last_mine = j  # an agent-free task: the last segment will do
+        elif cur == ag:
+            last_mine = j
+    if last_mine >= 0:
+        genes[0] = tg
+        at, k = last_mine + 1, 1
+    else:
+        genes[0] = (ag if ag >= 0 else 0) + 1
+        genes[1] = tg
+        at, k = last_active + 1, 2
+    if _insert_genes(row, at, genes, k, buf, drop):
+        _copy(out[r], buf)
+
+
 @njit(cache=True)
 def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
                      del_idx, action_agent, action_task, goal_pos, goal_neg, n_agents,
@@ -893,98 +1017,24 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
     L = pop.shape[1]
     genes = np.zeros(3, dtype=np.int32)
     buf = np.zeros(L, dtype=np.int32)
+    drop = np.zeros(L, dtype=np.bool_)
     load = np.zeros(max(n_agents, 1))
     no_agent = np.int32(-1)   # typed as fail[:, 3]: one compiled _pick
     for r in range(pop.shape[0]):
         row = pop[r]
-        pos = fail[r, 0]
-        kind = fail[r, 1]
-        fact = fail[r, 2]
-        agent = fail[r, 3]
-        if pos >= 0:
-            done = False
-            if kind == F_MISSING or kind == F_PRESENT:
-                if kind == F_MISSING:
-                    a = _pick(add_ptr[fact], add_ptr[fact + 1], add_idx, action_agent, agent,
-                              u[r, 1], fail_facts[r], cond_pos, cond_neg, level,
-                              u[r, 2] < explore_rate)
-                else:
-                    a = _pick(del_ptr[fact], del_ptr[fact + 1], del_idx, action_agent, agent,
-                              u[r, 1], fail_facts[r], cond_pos, cond_neg, level,
-                              u[r, 2] < explore_rate)
-                if a >= 0:
-                    ag = action_agent[a]
-                    tg = n_agents + 1 + action_task[a]
-                    if ag < 0 or ag == agent:
-                        genes[0] = tg
-                        k = 1
-                    else:
-                        genes[0] = ag + 1
-                        genes[1] = tg
-                        k = 2
-                        if agent >= 0:
-                            genes[2] = agent + 1
-                            k = 3
-                    if _insert_genes(row, int(pos), genes, k, buf):
-                        _copy(out[r], buf)
-                        done = True
-            elif kind == F_NUMERIC:
-                # a numeric condition fails (fuel, capacity): try the step
-                # earlier in its agent's plan, where the resource may suffice
-                start = pos - 1
-                while start >= 0 and not (row[start] >= 1 and row[start] <= n_agents):
-                    start -= 1
-                lo = start + 1
-                if pos - lo >= 1:
-                    q = lo + int(u[r, 0] * (pos - lo))
-                    g = row[pos]
-                    _copy(out[r, q + 1:pos + 1], row[q:pos])
-                    out[r, q] = g
-                    done = True
-            if not done:
-                out[r, pos] = 0
+        if fail[r, 0] >= 0:
+            _repair_failure(r, row, int(fail[r, 0]), fail[r, 1], fail[r, 2], fail[r, 3], out, u,
+                            fail_facts, add_ptr, add_idx, del_ptr, del_idx, action_agent,
+                            action_task, n_agents, cond_pos, cond_neg, level, explore_rate,
+                            genes, buf, drop)
             continue
         # every step applies: work on an unsatisfied goal atom
-        nmiss = 0
-        for k in range(goal_pos.shape[0]):
-            if not final_facts[r, goal_pos[k]]:
-                nmiss += 1
-        for k in range(goal_neg.shape[0]):
-            if final_facts[r, goal_neg[k]]:
-                nmiss += 1
-        if nmiss == 0:
-            continue
-        target = int(u[r, 2] * nmiss)
-        f = -1
-        need_add = True
-        for k in range(goal_pos.shape[0]):
-            if not final_facts[r, goal_pos[k]]:
-                if target == 0:
-                    f = goal_pos[k]
-                    break
-                target -= 1
+        f, need_add = _unmet_goal_atom(r, u, final_facts, goal_pos, goal_neg)
         if f < 0:
-            need_add = False
-            for k in range(goal_neg.shape[0]):
-                if final_facts[r, goal_neg[k]]:
-                    if target == 0:
-                        f = goal_neg[k]
-                        break
-                    target -= 1
+            continue
         a = -1
         if need_add and n_agents > 1 and u[r, 4] < balance_rate and not u[r, 0] < explore_rate:
-            _fill(load, 0.0)
-            cur = -1
-            for j in range(L):
-                g = row[j]
-                if g == 0:
-                    continue
-                if g <= n_agents:
-                    cur = g - 1
-                elif cur >= 0:
-                    b = bind[g - n_agents - 1, cur]
-                    if b >= 0:
-                        load[cur] += dur[b]
+            _agent_loads(row, n_agents, bind, dur, load)
             a = _pick_balanced(add_ptr[f], add_ptr[f + 1], add_idx, action_agent, final_facts[r],
                                cond_pos, cond_neg, add_ptr, add_idx, load, dur, u[r, 3])
         if a >= 0:
@@ -995,37 +1045,8 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
         else:
             a = _pick(del_ptr[f], del_ptr[f + 1], del_idx, action_agent, no_agent, u[r, 3],
                       final_facts[r], cond_pos, cond_neg, level, u[r, 0] < explore_rate)
-        if a < 0:
-            continue
-        ag = action_agent[a]
-        tg = n_agents + 1 + action_task[a]
-        # segment agents; last position of ag's segment, last active position
-        cur = -1
-        last_mine = -1
-        last_active = -1
-        first_agent = -1
-        for j in range(L):
-            g = row[j]
-            if g == 0:
-                continue
-            last_active = j
-            if g <= n_agents:
-                cur = g - 1
-                if first_agent < 0:
-                    first_agent = cur
-            if ag < 0 and cur >= 0:
-                last_mine = j  # an agent-free task: the last segment will do
-            elif cur == ag:
-                last_mine = j
-        if last_mine >= 0:
-            genes[0] = tg
-            at, k = last_mine + 1, 1
-        else:
-            genes[0] = (ag if ag >= 0 else 0) + 1
-            genes[1] = tg
-            at, k = last_active + 1, 2
-        if _insert_genes(row, at, genes, k, buf):
-            _copy(out[r], buf)
+        if a >= 0:
+            _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf, drop)
     return out
 
 
