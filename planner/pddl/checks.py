@@ -113,6 +113,8 @@ _FEATURES: dict[str, tuple[str, tuple[str, ...]]] = {
     "durative": ("a durative action", ("durative-actions",)),
     "inequality": ("a duration inequality", ("duration-inequalities",)),
     "numeric": ("a numeric function", ("numeric-fluents", "fluents", "action-costs")),
+    "derived": ("a derived predicate (:derived)", ("derived-predicates",)),
+    "timed": ("a timed initial literal ('(at t ...)' in :init)", ("timed-initial-literals",)),
 }
 
 
@@ -162,6 +164,7 @@ class _Names:
     objects: Mapping[str, tuple[str, ...]]        # constants (and objects) -> types
     # (an object is of every type it is declared with, as the grounder reads it)
     object_word: str                              # "constant" or "object"
+    derived: frozenset[str] = frozenset()         # predicates defined by :derived rules
 
     def ancestors(self, t: str) -> set[str]:
         seen = {t}
@@ -475,6 +478,11 @@ class _Checker:
         if isinstance(e, (m.AddEffect, m.DeleteEffect)):
             if e.atom.predicate == "=":
                 raise _error("'=' cannot be changed by an effect", e.span, self.ctx)
+            if e.atom.predicate in self.names.derived:
+                raise _error(f"'{e.atom.predicate}' is a derived predicate: an effect cannot "
+                             "change it", e.span, self.ctx,
+                             "its truth follows from its :derived rules; change the facts "
+                             "they read", name=e.atom.predicate)
             self.atom(e.atom, scope)
         elif isinstance(e, m.NumericEffect):
             if e.fluent.function in self.names.predicates:
@@ -543,7 +551,28 @@ def _domain_names(domain: m.Domain, report: _Report) -> _Names:
     preds, funcs = _declarations(domain, parents, report)
     _check_typed_list(domain.constants, parents, "constant", ("constants",), report)
     consts = {c.name: c.types for c in domain.constants}
-    return _Names(parents, preds, funcs, consts, "constant")
+    return _Names(parents, preds, funcs, consts, "constant",
+                  frozenset(r.predicate for r in domain.derived))
+
+
+def _check_derived(rule: m.DerivedRule, names: _Names, report: _Report) -> None:
+    """A rule's head names a declared predicate over distinct variables, and
+    its body is a formula over them."""
+    ctx = (f"derived predicate '{rule.predicate}'",)
+    report.use("derived", rule.span, ctx)
+    pred = names.predicates.get(rule.predicate)
+    if pred is None:
+        raise _error(f"undefined predicate '{rule.predicate}' (head of a :derived rule)",
+                     rule.span, ctx, _hint(rule.predicate, names.predicates)
+                     or "declare it in :predicates", name=rule.predicate)
+    chk = _Checker(names, ctx, report)
+    chk._arity("predicate", rule.predicate, pred.parameters, len(rule.parameters), rule.span)
+    _check_typed_list(rule.parameters, names.types, "variable", ctx, report)
+    scope = {v.name: v.types for v in rule.parameters}
+    chk.terms(tuple(m.Variable(v.name, v.span) for v in rule.parameters), scope,
+              tuple(p.types for p in pred.parameters), rule.predicate, rule.span,
+              pred.parameters)
+    chk.at("body").formula(rule.body, scope)
 
 
 def check_domain(domain: m.Domain) -> tuple[PlannerWarning, ...]:
@@ -568,11 +597,36 @@ def check_domain(domain: m.Domain) -> tuple[PlannerWarning, ...]:
                          name=a.name)
         seen.add(a.name)
         _check_action(a, names, report)
+    for r in domain.derived:
+        _check_derived(r, names, report)
+    if domain.derived:
+        from planner.pddl.strata import derived_strata
+        derived_strata(domain)
     report.requirement_warnings(domain.requirements)
     return tuple(report.warnings)
 
 
 # ------------------------------------------------------------------ problem
+def _check_timed(t: m.TimedLiteral, names: _Names, report: _Report) -> None:
+    """A timed initial literal: a ground atom of a predicate that is not
+    derived, at a time that is not negative (PDDL 2.2)."""
+    ctx = ("init", f"timed literal at {t.time:g}")
+    report.use("timed", t.span, ctx[:1])
+    if not t.time >= 0:  # NaN too
+        raise _error(f"a timed initial literal at the negative time {t.time:g}", t.span, ctx,
+                     "a timed literal happens at a time >= 0 (0 is the start of the plan)")
+    a = t.atom
+    if a.predicate == "=":
+        raise _error("'=' is built in and cannot be set by a timed literal", a.span, ctx)
+    if any(isinstance(x, m.Variable) for x in a.args):
+        raise _error("variables cannot appear in a timed literal", a.span, ctx)
+    _Checker(names, ctx, report).atom(a, {})
+    if a.predicate in names.derived:
+        raise _error(f"'{a.predicate}' is a derived predicate: a timed literal cannot set it",
+                     a.span, ctx, "its truth follows from its :derived rules",
+                     name=a.predicate)
+
+
 def check_problem(domain: m.Domain, problem: m.Problem) -> tuple[PlannerWarning, ...]:
     """Check a problem against its domain; raise the first fault found.
 
@@ -598,7 +652,8 @@ def check_problem(domain: m.Domain, problem: m.Problem) -> tuple[PlannerWarning,
         old = mine.get(o.name, ())
         mine[o.name] = old + tuple(t for t in o.types if t not in old)
     objects.update(mine)
-    names = _Names(dnames.types, dnames.predicates, dnames.functions, objects, "object")
+    names = _Names(dnames.types, dnames.predicates, dnames.functions, objects, "object",
+                   dnames.derived)
 
     chk = _Checker(names, ("init",), report)
     for a in problem.init:
@@ -607,6 +662,12 @@ def check_problem(domain: m.Domain, problem: m.Problem) -> tuple[PlannerWarning,
         if any(isinstance(t, m.Variable) for t in a.args):
             raise _error("variables cannot appear in :init", a.span, chk.ctx)
         chk.atom(a, {})
+        if a.predicate in names.derived:
+            raise _error(f"'{a.predicate}' is a derived predicate: :init cannot set it", a.span,
+                         chk.ctx, "its truth follows from its :derived rules",
+                         name=a.predicate)
+    for t in problem.timed_init:
+        _check_timed(t, names, report)
     values: dict[m.FluentRef, m.NumericInit] = {}
     for n in problem.numeric_init:
         chk.fluent(n.fluent, {})

@@ -292,6 +292,23 @@ class DurativeAction:
 Schema = Union[Action, DurativeAction]
 
 
+@dataclass(frozen=True)
+class DerivedRule:
+    """``(:derived (p ?x ?y) body)`` (PDDL 2.2): ``(p a b)`` holds in a state
+    exactly when some rule for ``p`` has its body true there (least fixpoint,
+    stratum by stratum; see :mod:`planner.pddl.strata`).
+
+    ``parameters`` are the head's variables with their types (the
+    predicate's, unless the head writes its own); several rules may share a
+    head predicate (their bodies are alternatives).
+    """
+
+    predicate: str
+    parameters: tuple[TypedName, ...]
+    body: Formula
+    span: Span = _span()
+
+
 # ---------------------------------------------------------- domain, problem
 @dataclass(frozen=True)
 class Predicate:
@@ -327,6 +344,7 @@ class Domain:
     actions: tuple[Schema, ...]
     span: Span = _span()
     warnings: tuple[PlannerWarning, ...] = _warnings()
+    derived: tuple[DerivedRule, ...] = ()   # PDDL 2.2 derived predicates, in file order
 
 
 @dataclass(frozen=True)
@@ -335,6 +353,18 @@ class NumericInit:
 
     fluent: FluentRef
     value: float
+    span: Span = _span()
+
+
+@dataclass(frozen=True)
+class TimedLiteral:
+    """``(at 10 (p a))`` or ``(at 10 (not (p a)))`` in ``:init`` (PDDL 2.2):
+    at ``time`` the ground atom becomes true (``positive``) or false,
+    whatever the plan does."""
+
+    time: float
+    atom: Atom
+    positive: bool = True
     span: Span = _span()
 
 
@@ -358,3 +388,4 @@ class Problem:
     span: Span = _span()
     domain_span: Span = _span()  # where ``(:domain name)`` names the domain
     warnings: tuple[PlannerWarning, ...] = _warnings()
+    timed_init: tuple[TimedLiteral, ...] = ()  # PDDL 2.2 timed initial literals, in file order

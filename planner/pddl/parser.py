@@ -44,14 +44,13 @@ SUPPORTED_REQUIREMENTS = frozenset({
     "equality", "existential-preconditions", "universal-preconditions",
     "quantified-preconditions", "conditional-effects", "adl", "durative-actions",
     "duration-inequalities", "numeric-fluents", "fluents", "action-costs",
+    "derived-predicates", "timed-initial-literals",
 })
 
 #: requirements accepted where they are named, whose features are refused
 #: where they are *used* (with the feature's position): a file that names one
 #: and never uses it (IPC-1998 logistics names :domain-axioms) is plain PDDL
 REFUSED_WHERE_USED = {
-    "derived-predicates": "derived predicates",
-    "timed-initial-literals": "timed initial literals",
     "continuous-effects": "continuous effects",
     "preferences": "preferences",
     "constraints": "state trajectory constraints",
@@ -84,7 +83,6 @@ REFUSED_REQUIREMENTS = {
 
 #: sections refused by keyword, with the feature's name
 _REFUSED_SECTIONS = {
-    ":derived": "derived predicates (:derived) are",
     ":constraints": "state trajectory constraints (:constraints) are",
     ":situation": "initial situations (:situation) are",
     ":process": "processes (:process) are",
@@ -284,6 +282,17 @@ class _Bare:
         self.span = span
 
 
+class _NegInit:
+    """``(not (p a))`` in ``:init``: nothing new in the closed world, but the
+    deleted atom of a timed literal ``(at 10 (not (p a)))``."""
+
+    __slots__ = ("atom", "span")
+
+    def __init__(self, atom: m.Atom, span: SourceSpan | None) -> None:
+        self.atom = atom
+        self.span = span
+
+
 class _TypeSep:
     """A ``- type`` marker of a typed list: the types and the span of ``-``."""
 
@@ -439,21 +448,30 @@ class _ToModel(Transformer):
 
     unsupported_part = unsupported_section  # ":vars" inside an action
 
+    def derived(self, meta, ch):
+        _kw, name, params, body = ch
+        return m.DerivedRule(name.lower(), self._typed(params[1], "variable"), body,
+                             self._span(meta))
+
     def domain(self, meta, ch):
         ch = _strip(ch)
         name = ch[0]
         sections: dict[str, list] = {k: [] for k in (
             "requirements", "types", "constants", "predicates", "functions", "actions")}
+        derived: list[m.DerivedRule] = []
         for it in ch[1:]:
             if isinstance(it, (m.Action, m.DurativeAction)):
                 sections["actions"].append(it)
+            elif isinstance(it, m.DerivedRule):
+                derived.append(it)
             else:
                 sections[it[0]].extend(it[1])
         return m.Domain(
             name=name.lower(), requirements=tuple(dict.fromkeys(sections["requirements"])),
             types=tuple(sections["types"]), constants=tuple(sections["constants"]),
             predicates=tuple(sections["predicates"]), functions=tuple(sections["functions"]),
-            actions=tuple(sections["actions"]), span=self._span(meta))
+            actions=tuple(sections["actions"]), span=self._span(meta),
+            derived=_typed_heads(derived, sections["predicates"]))
 
     # ----------------------------------------------------------- actions
     def parameters(self, meta, ch):
@@ -716,7 +734,9 @@ class _ToModel(Transformer):
                       self._span(meta))
 
     def init_not(self, meta, ch):
-        return None  # closed world: a negative literal in :init says nothing new
+        # closed world: a negative literal in :init says nothing new, except
+        # inside a timed literal
+        return _NegInit(_strip(ch)[0], self._span(meta))
 
     def init_numeric(self, meta, ch):
         _eq, fluent, value = ch
@@ -726,11 +746,20 @@ class _ToModel(Transformer):
         return m.NumericInit(fluent, float(value), self._span(meta))
 
     def init_timed(self, meta, ch):
-        raise self._unsupported("timed initial literals are", self._span(meta),
-                                hint="write the fact into :init or drop it")
+        _at, number, literal = ch
+        span = self._span(meta)
+        if isinstance(literal, m.NumericInit):
+            raise self._unsupported("timed numeric values ('(at t (= f v))') are", span,
+                                    hint="timed initial literals set facts only")
+        if isinstance(literal, m.TimedLiteral):
+            raise self._syntax("a timed literal inside a timed literal", literal.span)
+        if isinstance(literal, _NegInit):
+            return m.TimedLiteral(float(number), literal.atom, False, span)
+        return m.TimedLiteral(float(number), literal, True, span)
 
     def init(self, meta, ch):
-        return ("init", [c for c in ch if c is not None], self._span(meta))
+        return ("init", [c for c in ch if c is not None and not isinstance(c, _NegInit)],
+                self._span(meta))
 
     def goal(self, meta, ch):
         return ("goal", ch[0], self._span(meta))
@@ -777,8 +806,25 @@ class _ToModel(Transformer):
             raise self._syntax(f"problem '{name}' has no (:goal ...)", span)
         atoms = tuple(x for x in lists["init"] if isinstance(x, m.Atom))
         numeric = tuple(x for x in lists["init"] if isinstance(x, m.NumericInit))
+        timed = tuple(x for x in lists["init"] if isinstance(x, m.TimedLiteral))
         return m.Problem(name=name.lower(), domain_name=domain_name,
                          requirements=tuple(dict.fromkeys(lists["requirements"])),
                          objects=tuple(lists["objects"]), init=atoms, numeric_init=numeric,
                          goal=found["goal"], metric=found.get("metric"), span=span,
-                         domain_span=domain_span)
+                         domain_span=domain_span, timed_init=timed)
+
+
+def _typed_heads(rules: list[m.DerivedRule], predicates: list[m.Predicate]
+                 ) -> tuple[m.DerivedRule, ...]:
+    """Give an untyped head variable the type of its predicate's argument
+    (PDDL 2.2 heads are usually written without types)."""
+    decl = {p.name: p for p in predicates}
+    out = []
+    for r in rules:
+        p = decl.get(r.predicate)
+        if p is not None and len(p.parameters) == len(r.parameters):
+            params = tuple(replace(v, types=q.types) if v.types == (m.OBJECT,) else v
+                           for v, q in zip(r.parameters, p.parameters))
+            r = replace(r, parameters=params)
+        out.append(r)
+    return tuple(out)
