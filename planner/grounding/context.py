@@ -101,6 +101,10 @@ def build_context(domain: M.Domain, problem: M.Problem) -> Context:
                 fluent_funcs.add(leaf.fluent.function)
             else:
                 fluent_preds.add(leaf.atom.predicate)
+    # PDDL 2.2: a derived predicate changes with the facts its rules read, a
+    # timed literal's predicate at its time
+    fluent_preds.update(r.predicate for r in domain.derived)
+    fluent_preds.update(t.atom.predicate for t in problem.timed_init)
     objects = build_objects(domain, problem)
     static_true: set[Key] = set()
     init_facts: set[Key] = set()

@@ -52,6 +52,7 @@ import numpy as np
 from planner.errors import GroundingError
 from planner.grounding import task as T
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
+from planner.grounding.derived import build_rules, close, rule_schemas
 from planner.grounding.fixpoint import relaxed_fixpoint
 from planner.grounding.instantiate import instantiate, resolver
 from planner.grounding.linear import Key, linearize
@@ -59,10 +60,14 @@ from planner.grounding.normalize import DNFTooLarge, dnf, nnf
 from planner.grounding.numbering import Numbering, cand_fluents, lin_keys
 from planner.grounding.schemas import (Cand, Schema, ground_binding, prepare_schema,
                                        relaxed_pre, schema_rule)
+from planner.grounding.semantics import State
+from planner.grounding.timed import timed_adds, timed_literals
 from planner.pddl import model as M
+from planner.pddl.strata import derived_strata
 
-def _ground_reachable(schemas: list[Schema], ctx: Context,
-                      limits: GroundingLimits) -> tuple[list[Cand], set[Key]]:
+def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimits,
+                      extra_facts: frozenset[Key] = frozenset()
+                      ) -> tuple[list[Cand], set[Key]]:
     """The candidates that can fire and the facts that can hold (relaxed).
 
     Grounding is driven by reachability (see :mod:`fixpoint`): a binding is
@@ -103,7 +108,7 @@ def _ground_reachable(schemas: list[Schema], ctx: Context,
 
     cands, fired, reached = relaxed_fixpoint(
         rules, sorted(ctx.static_true),
-        ctx.init_facts, produce)
+        ctx.init_facts | extra_facts, produce)
     return [c for c, f in zip(cands, fired) if f], reached
 
 
@@ -165,8 +170,13 @@ def _gc_paused():
 
 def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.GroundTask:
     ctx = build_context(domain, problem)
-    schemas = [prepare_schema(i, s, ctx, limits) for i, s in enumerate(domain.actions)]
-    kept, reached = _ground_reachable(schemas, ctx, limits)
+    n_actions = len(domain.actions)
+    # derived rules ground as pseudo schemas after the actions (derived.py)
+    lifted = list(domain.actions) + rule_schemas(domain)
+    schemas = [prepare_schema(i, s, ctx, limits) for i, s in enumerate(lifted)]
+    kept, reached = _ground_reachable(schemas, ctx, limits, frozenset(timed_adds(problem)))
+    rule_cands = [c for c in kept if c.schema >= n_actions]
+    kept = [c for c in kept if c.schema < n_actions]
     kept.sort(key=lambda c: (c.name, c.args))  # stable: variants keep their order
 
     # the goal, with its facts kept even when unreachable
@@ -218,6 +228,13 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     init = np.zeros(len(facts), dtype=bool)
     for k in ctx.init_facts:
         init[num.fact_id[k]] = True
+    derived = None
+    if domain.derived:
+        derived = build_rules(
+            [(c.schema - n_actions, c.args, num.fact_id[next(iter(c.start_effect.add))],
+              num.condition(c.start)) for c in rule_cands],
+            derived_strata(domain), domain, len(facts))
+        init = close(derived, State(init, np.zeros(0))).facts
     init_values = np.array([ctx.fluent_init.get(k, math.nan) for k in fluents],
                            dtype=np.float64)
     metric = None
@@ -240,4 +257,6 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
         metric=metric,
         durative=any(isinstance(s, M.DurativeAction) for s in domain.actions),
         static_facts=tuple(sorted(fact_text(k) for k in ctx.static_true)),
+        timed=timed_literals(problem, num.fact_id),
+        derived=derived,
     )

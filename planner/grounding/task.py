@@ -170,6 +170,79 @@ class Metric:
 
 
 @dataclass(frozen=True, eq=False)
+class TimedLiterals:
+    """PDDL 2.2 timed initial literals, as events sorted by time.
+
+    At ``time[k]`` fact ``fact[k]`` becomes true (``add[k]``) or false,
+    whatever the plan does; events at one time keep the file's order (they
+    happen together, as one happening, see ``plans/validate.py``).  Adds of
+    timed facts count as reachable when grounding; a delete of a fact that
+    can never be true is dropped.
+
+    time: float64[K] ascending; fact: int32[K]; add: bool[K].
+    text: tuple[str], K entries, ``(at 10 (not (p a)))`` for messages.
+    """
+
+    time: np.ndarray
+    fact: np.ndarray
+    add: np.ndarray
+    text: tuple[str, ...]
+
+    def __len__(self) -> int:
+        return len(self.time)
+
+
+@dataclass(frozen=True, eq=False)
+class GroundRule:
+    """One grounded :derived rule (one disjunct of its body): ``head`` holds
+    when ``body`` does.  ``source`` indexes ``Domain.derived`` (the lifted
+    rule), ``binding`` the values of its head's variables (and of nothing
+    else: an ``exists`` in a body grounds into alternatives)."""
+
+    head: int
+    body: Condition
+    stratum: int
+    source: int
+    binding: tuple[str, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class DerivedRules:
+    """PDDL 2.2 derived predicates, grounded, as arrays a kernel can run.
+
+    The derived facts of a state are the least fixpoint of the rules over
+    its other facts, computed stratum by stratum (a stratum reads lower
+    strata negatively and itself only positively); see
+    :func:`planner.grounding.derived.close` for the reference.
+
+    Attributes
+    ----------
+    rules: tuple[GroundRule], R entries, sorted by (stratum, head).
+    head: int32[R], the fact each rule makes true.
+    strata: int32[S + 1]; the rules of stratum s are ``strata[s]:strata[s+1]``.
+    pos_start, neg_start: int32[R + 1], CSR offsets into pos / neg.
+    pos, neg: int32[*], the facts rule r needs true:
+        ``pos[pos_start[r]:pos_start[r + 1]]`` (neg: false).
+    numeric: bool[R], rule r also has numeric conditions (``rules[r].body``).
+    derived: bool[F], which facts are derived (set only by rules: a state's
+        value for them is recomputed after every happening).
+    """
+
+    rules: tuple[GroundRule, ...]
+    head: np.ndarray
+    strata: np.ndarray
+    pos_start: np.ndarray
+    pos: np.ndarray
+    neg_start: np.ndarray
+    neg: np.ndarray
+    numeric: np.ndarray
+    derived: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.rules)
+
+
+@dataclass(frozen=True, eq=False)
 class GroundTask:
     """The grounded planning task.
 
@@ -190,6 +263,10 @@ class GroundTask:
     domain_name, problem_name: for messages and plan headers.
     static_facts: tuple[str, ...], display names of the static facts that
         were true initially and folded away (for explanations).
+    timed: the timed initial literals (PDDL 2.2), or None when there are none.
+    derived: the grounded derived-predicate rules (PDDL 2.2), or None. With
+        rules, ``init`` holds the derived facts of the initial state too, and
+        no action adds or deletes a derived fact.
     """
 
     domain_name: str
@@ -206,6 +283,8 @@ class GroundTask:
     metric: Metric | None = None
     durative: bool = False
     static_facts: tuple[str, ...] = ()
+    timed: TimedLiterals | None = None
+    derived: DerivedRules | None = None
 
     # ---------------------------------------------------------------- names
     def fact_name(self, i: int) -> str:

@@ -65,6 +65,11 @@ tolerance 0.01), and mirrored here:
 - A numbered sequential plan (``0: (a)``, ``1: (b)``) is a plan of timed
   instantaneous steps for VAL: equal numbers are simultaneous (see
   :mod:`planner.plans.planfile`, which keeps such files temporal).
+- PDDL 2.2 timed initial literals are events of their own (see
+  :mod:`planner.plans.timed_events`); derived facts are recomputed from the
+  other facts after every happening and in the initial state
+  (:func:`planner.grounding.derived.close`), so every condition reads them
+  as the rules define them.
 - Where VAL and this validator differ on purpose: a sequential plan for a
   durative domain is refused here with PLAN_FORM (VAL gives each step
   duration 0, which fails every ``=`` constraint, so the verdicts agree for
@@ -81,12 +86,14 @@ from enum import Enum
 import numpy as np
 
 from planner.grounding import semantics
+from planner.grounding.derived import close
 from planner.grounding.interference import (Interference, Part, condition_of, effect_of,
                                             interference, touch)
 from planner.grounding.semantics import State
 from planner.grounding.task import (DURATION, Condition, Effect, GroundAction,
                                     GroundTask, LinearExpr, NumericCondition)
 from planner.plans.plan import Plan, PlanStep
+from planner.plans.timed_events import timed_actions
 
 class FailureReason(Enum):
     """Why a plan is invalid (NONE for a valid plan)."""
@@ -122,10 +129,12 @@ class TraceEntry:
     Attributes
     ----------
     happening: index of the happening (sequential plans: the step index).
-    step: index of the plan step.
+    step: index of the plan step (for a timed initial literal, part "timed",
+        its index in ``task.timed``).
     time: the happening's time (temporal plans) or None.
     label: ``(name args...)``.
-    part: "instant", "start", "end", or "overall" (an invariant check).
+    part: "instant", "start", "end", "overall" (an invariant check) or
+        "timed" (a timed initial literal happening).
     required, forbidden: facts the checked condition needs true / false.
     numeric_required: the numeric conditions, as text.
     missing, present: the required facts that were false, the forbidden ones
@@ -141,7 +150,7 @@ class TraceEntry:
     step: int
     time: float | None
     label: str
-    part: Part
+    part: Part | str
     required: tuple[int, ...] = ()
     forbidden: tuple[int, ...] = ()
     numeric_required: tuple[str, ...] = ()
@@ -461,6 +470,12 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                          index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]]) -> ValidationResult:
     state = _init_state(task)
     trace: list[TraceEntry] = []
+    if task.timed is not None and len(task.timed):
+        return ValidationResult(
+            False, FailureReason.PLAN_FORM,
+            f"This problem has timed initial literals (the first is "
+            f"{task.timed.text[0]}), so it needs a temporal plan: write each step as "
+            "'time: (action args)'.", makespan=float(len(plan.steps)), final_state=state)
     for k, s in enumerate(plan.steps):
         variants = [task.actions[i] for i in index[(s.name, s.args)]]
         if any(v.durative for v in variants):
@@ -491,7 +506,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                                     f"{_step(k, s.label)}, fails: {fault}.", step=k,
                                     makespan=float(len(plan.steps)), trace=tuple(trace),
                                     final_state=state)
-        state = after
+        state = close(task.derived, after)
         trace.append(_replace(entry, state_after=_true_facts(state)))
     return _goal_result(task, state, trace, float(len(plan.steps)), None)
 
@@ -522,6 +537,9 @@ def _happenings(task: GroundTask, plan: Plan,
         else:
             events.append(_Event(k, "instant", s.start, variants, float("nan")))
             makespan = max(makespan, s.start)
+    n = len(plan.steps)  # a timed literal's event has step n + its index
+    events.extend(_Event(n + k, "instant", t, [a], float("nan"))
+                  for k, (t, a) in enumerate(timed_actions(task)))
     window = tolerance / 10
     groups: list[list[_Event]] = []
     first_time = -math.inf
@@ -554,8 +572,27 @@ class _Run:
 
     def fail(self, reason: FailureReason, msg: str, step: int | None,
              time: float | None) -> ValidationResult:
+        if step is not None and step >= len(self.plan.steps):
+            step = None  # a timed literal is not a step of the plan
         return ValidationResult(False, reason, msg, step=step, time=time, makespan=self.makespan,
                                 trace=tuple(self.trace), final_state=self.state)
+
+    def timed(self, ev: "_Event") -> bool:
+        """Whether ``ev`` is a timed initial literal's event."""
+        return ev.step >= len(self.plan.steps)
+
+    def who(self, ev: "_Event", action: GroundAction, *, first: bool = False) -> str:
+        """How a message names the event's step or timed literal."""
+        if self.timed(ev):
+            return f"{'The' if first else 'the'} timed initial literal {action.label}"
+        return _step(ev.step, action.label, ev.time, first=first)
+
+    def entry(self, ev: "_Event", h: int, action: GroundAction, part: Part, state: State,
+              un: semantics.Unsatisfied | None = None) -> TraceEntry:
+        e = _entry(self.task, ev, h, action, part, state, un)
+        if self.timed(ev):
+            e = _replace(e, part="timed", step=ev.step - len(self.plan.steps))
+        return e
 
 
 def _validate_temporal(task: GroundTask, plan: Plan,
@@ -588,12 +625,15 @@ def _conditions(run: _Run, h: int) -> list[tuple[_Event, GroundAction]] | Valida
     task, state = run.task, run.state
     chosen: list[tuple[_Event, GroundAction]] = []
     for ev in run.groups[h]:
+        if run.timed(ev):  # no condition
+            chosen.append((ev, ev.variants[0]))
+            continue
         s = run.plan.steps[ev.step]
         pool = run.alive.get(ev.step, ev.variants) if ev.part == "end" else ev.variants
         cands = [v for v in pool if semantics.holds(condition_of(v, ev.part), state, ev.duration)]
         if not cands:
             v, un, words = _best_variant(task, pool, ev.part, state, ev.duration)
-            run.trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
+            run.trace.extend(run.entry(e, h, w, e.part, state) for e, w in chosen)
             run.trace.append(_entry(task, ev, h, v, ev.part, state, un))
             if un.numeric and _has_nan(condition_of(v, ev.part), state.values):
                 reason = FailureReason.NUMERIC
@@ -611,7 +651,7 @@ def _conditions(run: _Run, h: int) -> list[tuple[_Event, GroundAction]] | Valida
             ok = [v for v in cands if not _duration_ok(v, ev.duration, state.values, run.tolerance)]
             if not ok:
                 bad = _duration_ok(cands[0], ev.duration, state.values, run.tolerance)
-                run.trace.extend(_entry(task, e, h, w, e.part, state) for e, w in chosen)
+                run.trace.extend(run.entry(e, h, w, e.part, state) for e, w in chosen)
                 run.trace.append(_entry(task, ev, h, cands[0], "start", state))
                 return run.fail(FailureReason.DURATION,
                                 f"{_step(ev.step, s.label, ev.time)}, has duration "
@@ -647,7 +687,7 @@ def _hint(run: _Run, h: int, ev: _Event, un: semantics.Unsatisfied) -> str:
                                          (t.dels & need_false, "false")) if fs]
                 if not made:
                     continue
-                who = _step(e.step, w.label, e.time, first=False)
+                who = run.who(e, w)
                 if e.part != "instant":
                     who = f"the {e.part} of {who},"
                 assert e.time is not None
@@ -672,21 +712,28 @@ def _mutex(run: _Run, h: int, chosen: list[tuple[_Event, GroundAction]]) -> Vali
             why = interference(touches[i], touches[j])
             if why is None:
                 continue
-            run.trace.append(_entry(run.task, ei, h, vi, ei.part, run.state))
-            run.trace.append(_entry(run.task, ej, h, vj, ej.part, run.state))
+            run.trace.append(run.entry(ei, h, vi, ei.part, run.state))
+            run.trace.append(run.entry(ej, h, vj, ej.part, run.state))
             gap = abs((ej.time or 0.0) - (ei.time or 0.0))
             apart = ("at the same time" if gap == 0 else
                      f"only {_fmt_num(gap)} apart, which counts as simultaneous "
                      f"(events within tolerance/10 = {_fmt_num(run.tolerance / 10)} are one "
                      "happening)")
-            one = _step(ei.step, vi.label, ei.time, first=False)
-            other = _step(ej.step, vj.label, ej.time, first=False)
+            one = (run.who(ei, vi) if run.timed(ei) else
+                   f"the {_part_word(ei.part)} of {run.who(ei, vi)},")
+            other = (run.who(ej, vj) if run.timed(ej) else
+                     f"the {_part_word(ej.part)} of {run.who(ej, vj)},")
+            fault = ei if run.timed(ej) else ej
+            advice = ("Move the step at least the tolerance "
+                      f"{run.tolerance:g} away from the literal's time."
+                      if run.timed(ei) or run.timed(ej) else
+                      f"Separate them by at least the tolerance {run.tolerance:g}.")
+            if run.timed(ei) and run.timed(ej):
+                advice = "Two timed literals at one time must not contradict each other."
             return run.fail(FailureReason.MUTEX,
-                            f"The {_part_word(ei.part)} of {one}, and the {_part_word(ej.part)} "
-                            f"of {other}, happen {apart} and "
-                            f"interfere: {_interference_words(run.task, why)}. Separate them by at "
-                            f"least the tolerance {run.tolerance:g}.",
-                            ej.step, ej.time)
+                            f"{one[0].upper() + one[1:]} and {other} happen {apart} and "
+                            f"interfere: {_interference_words(run.task, why)}. {advice}",
+                            fault.step, fault.time)
     return None
 
 
@@ -700,7 +747,7 @@ def _effects(run: _Run, h: int,
         eff = effect_of(v, ev.part)
         one = semantics.apply(eff, before, ev.duration)
         fault = _numeric_fault(run.task, eff, before, one, ev.duration)
-        entry = _with_effects(_entry(run.task, ev, h, v, ev.part, before), eff, before, one,
+        entry = _with_effects(run.entry(ev, h, v, ev.part, before), eff, before, one,
                               ev.duration)
         if fault:
             run.trace.extend(entries)
@@ -710,7 +757,7 @@ def _effects(run: _Run, h: int,
                             f"{fault}.", ev.step, ev.time)
         new = semantics.apply(eff, new, ev.duration) if new is not before else one
         entries.append(entry)
-    run.state = new
+    run.state = close(run.task.derived, new)
     after_facts = _true_facts(new)
     run.trace.extend(_replace(e, state_after=after_facts) for e in entries)
     return None
