@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from planner.errors import PlannerWarning
+from planner.errors import PlannerWarning, UnsupportedRequirementError
 from planner.grounding import GroundingLimits, GroundTask, diagnose_instance, ground
 from planner.grounding.conditional import TooManyVariants
 from planner.grounding.diagnose import grounding_warnings, unsolvable_reason
@@ -66,6 +66,28 @@ def load(domain_path: str | Path, problem_path: str | Path,
     return Loaded(domain, problem, task, warnings, unsolvable_reason(task))
 
 
+def search_support(loaded: Loaded) -> UnsupportedRequirementError | None:
+    """Why the genetic search cannot run on ``loaded`` yet, or None.
+
+    The grounder, the validator, ``explain`` and the Gantt charts handle
+    PDDL 2.2 timed initial literals and derived predicates; the search (its
+    kernel and its operators) does not yet, so a plan it found could be
+    wrong: refused with the position of the first one.
+    """
+    p, d = loaded.problem, loaded.domain
+    if p.timed_init:
+        return UnsupportedRequirementError(
+            "the genetic search does not support timed initial literals yet", p.timed_init[0].span,
+            hint="'planner validate', 'explain' and 'gantt' handle them; the search needs "
+                 "a problem without '(at t ...)' in :init")
+    if d.derived:
+        return UnsupportedRequirementError(
+            "the genetic search does not support derived predicates yet", d.derived[0].span,
+            hint="'planner validate', 'explain' and 'gantt' handle them; the search needs "
+                 "a domain without :derived rules")
+    return None
+
+
 def validate_files(domain_path: str | Path, problem_path: str | Path, plan_path: str | Path,
                    *, tolerance: float = 0.01) -> ValidationResult:
     """Validate a plan file against a domain and problem file."""
@@ -110,6 +132,9 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     from planner.ga import GAConfig, evolve
 
     config = config if config is not None else GAConfig()
+    refusal = search_support(loaded)
+    if refusal is not None:
+        raise refusal
     if loaded.task.num_actions == 0:
         return _without_actions(loaded, config, seed)
     try:

@@ -222,6 +222,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
     config = _ga_config(args)
     loaded = _load(args)
+    refusal = api.search_support(loaded)
+    if refusal is not None:
+        raise refusal
     if loaded.unsolvable:
         return _report_unsolvable(args, loaded)
     if loaded.task.num_actions:

@@ -76,7 +76,9 @@ def build_rules(ground: Sequence[tuple[int, tuple[str, ...], int, T.Condition]],
         rules=tuple(rules), head=T.readonly(np.array([r.head for r in rules], dtype=np.int32)),
         strata=T.readonly(bounds), pos_start=pos_start, pos=pos, neg_start=neg_start, neg=neg,
         numeric=T.readonly(np.array([bool(r.body.numeric) for r in rules], dtype=bool)),
-        derived=T.readonly(derived))
+        derived=T.readonly(derived),
+        sources=tuple(f"{r.span.file}:{r.span.line}" if r.span is not None else
+                      f"rule {i + 1}" for i, r in enumerate(domain.derived)))
 
 
 def close(rules: T.DerivedRules | None, state: State) -> State:

@@ -43,11 +43,18 @@ def _effects(task: GroundTask):
 
 
 def _ids(task: GroundTask, part: str) -> np.ndarray:
-    """bool[F]: the facts some effect of the task adds (or deletes)."""
+    """bool[F]: the facts some effect of the task adds (or deletes); with
+    PDDL 2.2, a timed literal's too, and every derived fact (its rules may
+    make it true or false; the grounder kept only those they can reach)."""
     out = np.zeros(task.num_facts, dtype=bool)
     chunks = [getattr(e, part) for e in _effects(task)]
     if chunks:
         out[np.concatenate(chunks).astype(np.intp)] = True
+    if task.timed is not None:
+        want = task.timed.add if part == "add" else ~task.timed.add
+        out[task.timed.fact[want]] = True
+    if task.derived is not None:
+        out |= task.derived.derived
     return out
 
 

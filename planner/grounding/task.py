@@ -226,6 +226,8 @@ class DerivedRules:
     numeric: bool[R], rule r also has numeric conditions (``rules[r].body``).
     derived: bool[F], which facts are derived (set only by rules: a state's
         value for them is recomputed after every happening).
+    sources: tuple[str], per lifted rule (``GroundRule.source``) where it is
+        written, ``domain.pddl:12``, for explanations.
     """
 
     rules: tuple[GroundRule, ...]
@@ -237,6 +239,7 @@ class DerivedRules:
     neg: np.ndarray
     numeric: np.ndarray
     derived: np.ndarray
+    sources: tuple[str, ...] = ()
 
     def __len__(self) -> int:
         return len(self.rules)

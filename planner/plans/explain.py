@@ -13,7 +13,10 @@ from the trace :func:`~planner.plans.validate.validate` records::
       state    (clear a) (clear c) (holding b) (ontable a) (ontable c)
 
 At the first fault it shows the failing condition where it failed, and then
-the goal check.  The text is deterministic (facts in index order, which the
+the goal check.  PDDL 2.2: a timed initial literal shows as a happening of
+its own (``t=34.000 timed literal: (at 34 (blocked s1))``); a derived fact
+that a condition misses (or must not have) is explained by its rules: the
+rule that makes it true, or per rule the facts that keep it false.  The text is deterministic (facts in index order, which the
 grounder sorts), so it can be compared in tests and diffed by students.
 """
 
@@ -21,7 +24,11 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 from planner.grounding import semantics
+from planner.grounding.derived import support
+from planner.grounding.semantics import State
 from planner.grounding.task import GroundTask
 from planner.plans.plan import Plan
 from planner.plans.validate import FailureReason, TraceEntry, ValidationResult, validate
@@ -50,7 +57,41 @@ def _wrap(label: str, items: list[str], indent: str = "  ") -> list[str]:
     return out
 
 
-def _entry_lines(task: GroundTask, e: TraceEntry) -> list[str]:
+def _rule_text(task: GroundTask, rule) -> str:
+    assert task.derived is not None
+    return f"the rule for {task.fact_name(rule.head)} at {task.derived.sources[rule.source]}"
+
+
+def _derived_lines(task: GroundTask, facts: np.ndarray | None, fact: int) -> list[str]:
+    """Why derived ``fact`` has its value in the state ``facts`` (bool[F])."""
+    if task.derived is None or facts is None or not task.derived.derived[fact]:
+        return []
+    state = State(facts, task.init_values)
+    rule, failing = support(task.derived, state, fact)
+    name = task.fact_name(fact)
+    if rule is not None:
+        body = [task.fact_name(i) for i in rule.body.pos.tolist()] + \
+            [f"(not {task.fact_name(i)})" for i in rule.body.neg.tolist()]
+        return _wrap("derived", [f"{name} is true by {_rule_text(task, rule)}:"] + body)
+    if not failing:
+        return [f"  derived  {name} is false: no rule for it can ever hold"]
+    out = []
+    for r, un in failing[:3]:
+        why = [task.fact_name(i) for i in un.missing] + \
+            [f"(not {task.fact_name(i)})" for i in un.present] + [c.text for c in un.numeric]
+        out += _wrap("derived", [f"{name} is false: {_rule_text(task, r)} misses"] + why)
+    if len(failing) > 3:
+        out.append(f"  derived  ... and {len(failing) - 3} more rule(s) for {name}, none holds")
+    return out
+
+
+def _entry_lines(task: GroundTask, e: TraceEntry, before: np.ndarray | None = None
+                 ) -> list[str]:
+    if e.part == "timed":
+        lines = [f"t={e.time:.3f} timed literal: {e.label}"]
+        lines += _wrap("adds", [task.fact_name(i) for i in e.added])
+        lines += _wrap("deletes", [task.fact_name(i) for i in e.deleted])
+        return lines
     # steps count from 1 in what people read, as the lines of the plan file do
     where = f"step {e.step + 1}" if e.time is None else f"t={e.time:.3f} step {e.step + 1}"
     part = {"instant": "", "start": " start", "end": " end", "overall": " (over all)"}[e.part]
@@ -63,6 +104,8 @@ def _entry_lines(task: GroundTask, e: TraceEntry) -> list[str]:
     needs += [f"{t} {'FAILS' if t in failed_text else 'ok'}" for t in e.numeric_required]
     label = {"overall": "keeps", "end": "needs"}.get(e.part, "needs")
     lines += _wrap(label, [n + "," for n in needs[:-1]] + needs[-1:])
+    for i in e.missing + e.present:
+        lines += _derived_lines(task, before, i)
     if not e.satisfied:
         for t in e.numeric_failed:
             lines.append(f"  because  {t}")
@@ -101,6 +144,7 @@ def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None
         out += _wrap("values", vals, indent="")
     out.append("")
     entries = result.trace
+    before = task.init.copy()   # the state before the current happening
     i = 0
     while i < len(entries):
         e = entries[i]
@@ -111,11 +155,17 @@ def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None
             j += 1
         if plan.temporal and (i == 0 or entries[i - 1].happening != e.happening):
             out.append(f"happening {e.happening + 1} at time {e.time:.3f}")
+        after = next((x.state_after for x in entries[i:j + 1] if x.state_after is not None),
+                     None)
         for k in range(i, j + 1):
-            out += _entry_lines(task, entries[k])
+            # an over-all check reads the state after its happening
+            seen = _facts(task, after) if entries[k].part == "overall" and after is not None \
+                else before
+            out += _entry_lines(task, entries[k], seen)
         last = entries[j]
         if last.state_after is not None and last.part != "overall":
             out += _wrap("state", [task.fact_name(f) for f in last.state_after])
+            before = _facts(task, last.state_after)
         out.append("")
         i = j + 1
     if result.valid:
@@ -134,12 +184,20 @@ def explain(task: GroundTask, plan: Plan, result: ValidationResult | None = None
                       for i in alt.neg.tolist()]
             items += [f"{c.text} {'FAILS' if c in un.numeric else 'ok'}" for c in alt.numeric]
             out += _wrap("goal", [s + "," for s in items[:-1]] + items[-1:])
+            for i in un.missing + un.present:
+                out += _derived_lines(task, state.facts, i)
     if result.metric is not None and task.metric is not None:
         out.append(f"metric   {task.metric.sense} {task.metric.text or 'metric'} = "
                    f"{_num(result.metric)}")
     if result.valid:   # an invalid plan has no makespan: it does not run to its end
         out.append(f"makespan {_num(result.makespan)}")
     return "\n".join(out) + "\n"
+
+
+def _facts(task: GroundTask, true: tuple[int, ...]) -> np.ndarray:
+    facts = np.zeros(task.num_facts, dtype=bool)
+    facts[list(true)] = True
+    return facts
 
 
 def to_json(result: ValidationResult) -> dict[str, Any]:

@@ -53,10 +53,11 @@ def corruptions(plan: Plan, objects: list[str]) -> dict[str, Plan]:
         out["swap"] = _steps(plan, s[:mid - 1] + [s[mid], s[mid - 1]] + s[mid + 1:])
     # a wrong argument: the first argument of the middle step replaced by another object
     step = s[mid]
-    other = next(o for o in objects if o not in step.args)
-    out["wrong-arg"] = _steps(plan, s[:mid] + [replace(step, args=(other,) + step.args[1:])]
-                              + s[mid + 1:])
-    same_kind = next((o for o in reversed(objects) if o != step.args[-1]
+    other = next((o for o in objects if o not in step.args), None)
+    if other is not None and step.args:  # (grounded STRIPS files have no objects)
+        out["wrong-arg"] = _steps(plan, s[:mid] + [replace(step, args=(other,) + step.args[1:])]
+                                  + s[mid + 1:])
+    same_kind = next((o for o in reversed(objects) if step.args and o != step.args[-1]
                       and o[:4] == step.args[-1][:4]), None)
     if same_kind:
         out["similar-arg"] = _steps(plan, s[:mid] + [replace(step, args=step.args[:-1] + (same_kind,))]
