@@ -30,6 +30,11 @@ Energy
     time comes from replaying the plan with :mod:`planner.grounding.semantics`
     (at-start effects at the start, at-end effects at the end; sequential
     steps at their end), so it is the level the validator sees.
+Timed initial literals (PDDL 2.2)
+    A window of a fact (added, then deleted) is a shaded band on the row of
+    the agent the fact names, or on a row "timed literals" of its own; a
+    lone literal is a dotted line at its time (see
+    :mod:`planner.report.timed_marks`).  The time axis reaches the last one.
 """
 
 from __future__ import annotations
@@ -48,6 +53,7 @@ from planner.errors import PlannerError
 from planner.grounding import semantics as sem
 from planner.grounding.task import GroundAction, GroundTask
 from planner.plans.plan import Plan, PlanStep
+from planner.report.timed_marks import TIMED_ROW, TimedMark, timed_marks
 
 #: energy function names tried, in order, when none is given
 ENERGY_NAMES = ("battery", "energy", "fuel", "charge")
@@ -112,6 +118,7 @@ class Chart:
     end: float
     agent_type: str | None = None
     action_names: tuple[str, ...] = ()   # every action schema of the domain
+    timed: tuple[TimedMark, ...] = ()    # timed initial literals, by row
 
 
 # ------------------------------------------------------------------ rows
@@ -264,7 +271,13 @@ def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None
         fluent = f"({efn} {name})" if name in curves else None
         rows.append(Row(name, tuple(bars), n, fluent, tuple(curves.get(name, ()))))
     end = max((e for _, e in times), default=0.0)
-    return Chart(tuple(rows), by_agent, plan.temporal, end, agent_type, tuple(task.schemas))
+    marks = timed_marks(task, agent_set) if plan.temporal else ()
+    if any(m.row == TIMED_ROW for m in marks):
+        lanes = 1 + max(m.lane for m in marks if m.row == TIMED_ROW)
+        rows.insert(0, Row(TIMED_ROW, (), lanes))
+    end = max([end] + [m.end for m in marks])
+    return Chart(tuple(rows), by_agent, plan.temporal, end, agent_type, tuple(task.schemas),
+                 marks)
 
 
 def color_slots(names: Sequence[str], size: int = PALETTE_SIZE) -> dict[str, int]:
@@ -358,6 +371,7 @@ def _draw(chart: Chart, title: str | None, fmt: str, out) -> None:
                     ax.text(b.start + w / 2, y, text, ha="center", va="center", fontsize=7,
                             zorder=3, clip_on=True)
                     break
+        _draw_marks(ax, [m for m in chart.timed if m.row == row.name], row, n, per_char)
         ax.set_ylim(-0.6, n - 0.4 + (0.45 if row.energy else 0.0))
         ax.set_yticks([])
         ax.set_ylabel(row.name, rotation=0, ha="right", va="center", fontsize=9)
@@ -392,6 +406,44 @@ def _draw(chart: Chart, title: str | None, fmt: str, out) -> None:
                    fontsize=8, frameon=False)
     fig.suptitle(title or "Plan", fontsize=11)
     fig.savefig(out, format=fmt, dpi=110)
+
+
+def _draw_marks(ax, marks: list[TimedMark], row: Row, n: int, per_char: float) -> None:
+    """Timed literals: on the literals' own row a band per window in its
+    lane, on an agent's row a shaded span behind the bars (one per time
+    span, naming its first fact and how many more share it); lone literals
+    as dotted lines."""
+    if row.name == TIMED_ROW and not row.bars:
+        for m in marks:
+            y = n - 1 - m.lane
+            if m.end > m.start:
+                ax.barh(y, m.end - m.start, left=m.start, height=0.7, color="#f6e3a1",
+                        edgecolor="#b8962e", hatch="//", linewidth=0.6, zorder=2)
+                if m.end - m.start > per_char * (len(m.fact) + 1):
+                    ax.text((m.start + m.end) / 2, y, m.fact, ha="center", va="center",
+                            fontsize=7, zorder=3, clip_on=True)
+            else:
+                ax.plot([m.start, m.start], [y - 0.35, y + 0.35], color="#b8962e", lw=2,
+                        zorder=2)
+                ax.text(m.start, y, (" +" if m.kind == "add" else " -") + m.fact,
+                        ha="left", va="center", fontsize=6.5, zorder=3, clip_on=True)
+        return
+    groups: dict[tuple[float, float, str], list[str]] = {}
+    for m in marks:
+        groups.setdefault((m.start, m.end, m.kind), []).append(m.fact)
+    at_x: dict[float, int] = {}   # labels that start at one time stack upwards
+    for (start, end, kind), facts in sorted(groups.items(), key=lambda g: (g[0][0], -g[0][1])):
+        level = at_x[start] = at_x.get(start, -1) + 1
+        text = " " + facts[0] + (f" (+{len(facts) - 1} more)" if len(facts) > 1 else "")
+        if end > start:
+            ax.axvspan(start, end, color="#f2d66b", alpha=0.3, zorder=1, lw=0)
+            ax.axvline(start, color="#b8962e", lw=0.8, zorder=1)
+            ax.axvline(end, color="#b8962e", lw=0.8, zorder=1)
+        else:
+            ax.axvline(start, color="#b8962e", ls=":", lw=1.2, zorder=1)
+            text = (" +" if kind == "add" else " -") + text[1:]
+        ax.text(start, -0.58 + 0.28 * level, text, ha="left", va="bottom", fontsize=6,
+                color="#6b5408", zorder=3, clip_on=True)
 
 
 def gantt(task: GroundTask, plan: Plan, path: str | os.PathLike[str], *,
