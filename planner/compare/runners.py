@@ -223,6 +223,10 @@ def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
         return _child_report(RunStatus.UNSUPPORTED, reason=err.render())
     except PlannerError as err:
         return _child_report(RunStatus.ERROR, reason=err.render())
+    refusal = api.search_support(loaded)  # PDDL 2.2 features the search lacks yet
+    if refusal is not None:
+        where = f" (first at {refusal.span.file}:{refusal.span.line})" if refusal.span else ""
+        return _child_report(RunStatus.UNSUPPORTED, reason=refusal.message + where)
     t0 = time.monotonic()
     outcome = api.solve(loaded, GAConfig(**{**options, "time_limit": time_limit}), seed=seed)
     seconds = time.monotonic() - t0
@@ -259,6 +263,11 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
     try:
         up_problem = PDDLReader(env).parse_problem(domain, problem)
     except Exception as exc:  # UP's reader raises builtin errors for what it cannot read
+        derived = _derived_rule(domain)
+        if derived is not None:
+            return _child_report(RunStatus.UNSUPPORTED,
+                                 reason="unified-planning 1.3 has no derived predicates "
+                                        f"(the domain's first :derived rule is at {derived})")
         return _child_report(RunStatus.ERROR, reason=f"unified-planning cannot read the files: "
                                                      f"{type(exc).__name__}: {exc}")
     engine_cls = env.factory.engine(engine_name)
@@ -282,6 +291,22 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
         except TypeError as exc:
             return _child_report(RunStatus.ERROR, seconds, reason=str(exc))
     return _child_report(status, seconds, plan, reason)
+
+
+def _derived_rule(domain: str) -> str | None:
+    """``file:line`` of the domain's first :derived rule, or None (also when
+    our parser cannot read the file: then UP's error is the better one)."""
+    from planner.errors import PlannerError
+    from planner.pddl import parse_domain_file
+
+    try:
+        rules = parse_domain_file(domain, check=False).derived
+    except PlannerError:
+        return None
+    if not rules:
+        return None
+    span = rules[0].span
+    return f"{span.file}:{span.line}" if span is not None else domain
 
 
 def _run_callable(spec: str, domain: str, problem: str, time_limit: float,
