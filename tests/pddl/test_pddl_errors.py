@@ -157,21 +157,14 @@ def test_durative_domain_and_problem_parse():
 
 # ------------------------------------------------------------ unsupported
 UNSUPPORTED = [
-    ("derived-section", "domain",
-     _d("  (:action stack", "  (:derived (free ?x - block) (clear ?x))\n  (:action stack"),
-     "derived predicates (:derived)", 7, 4),
-    ("derived-used-with-its-requirement", "domain",
-     _d("  (:action stack", "  (:derived (free ?x - block) (clear ?x))\n  (:action stack",
-        _d(":typing", ":typing :derived-predicates")),
-     "derived predicates (:derived)", 7, 4),
     ("pddl12-axiom", "domain",
      _d("  (:action stack", "  (:axiom :vars (?x - block) :context (clear ?x) :implies (handempty))"
         "\n  (:action stack", _d(":typing", ":typing :domain-axioms")),
      "domain axioms (:axiom)", 7, 4),
     ("goal-utilities", "domain", _d(":typing", ":typing :goal-utilities"),
      "requirement ':goal-utilities' (net-benefit goal utilities (PDDL 3", 2, 34),
-    ("timed-initial-literal", "problem", _p("(handempty)", "(at 10 (handempty))"),
-     "timed initial literals", 4, 30),
+    ("timed-numeric-value", "problem", _p("(= (moves) 0)", "(at 10 (= (moves) 0))"),
+     "timed numeric values", 4, 42),
     ("continuous-effect", "domain",
      _d("(at end (decrease (energy ?r) ?duration))",
         "(decrease (energy ?r) (* #t 2))", DURATIVE),

@@ -84,17 +84,14 @@ def test_in_package_is_skipped_and_vars_refused_where_used():
     assert (info.value.span.line, info.value.span.column) == (18, 8)
 
 
-@pytest.mark.parametrize("variant,fragment,in_problem,line,column", [
-    ("ipc-2004/psr-middle-derived-predicates-strips", "derived predicates (:derived)",
-     False, 1158, 2),
-    ("ipc-2004/pipesworld-no-tankage-temporal-deadlines-strips", "timed initial literals",
-     True, 25, 7),
-], ids=["derived", "timed-initial-literals"])
-def test_refused_where_the_feature_is_used(variant, fragment, in_problem, line, column):
+@pytest.mark.parametrize("variant,derived,timed", [
+    ("ipc-2004/psr-middle-derived-predicates-strips", 503, 0),
+    ("ipc-2004/promela-optical-telegraph-derived-predicates-strips", 160, 0),
+    ("ipc-2004/pipesworld-no-tankage-temporal-deadlines-strips", 0, 2),
+    ("ipc-2004/airport-temporal-time-windows-strips", 0, 28),
+], ids=["psr-derived", "promela-derived", "pipesworld-deadlines", "airport-windows"])
+def test_pddl22_files_load(variant, derived, timed):
+    """Derived predicates and timed initial literals (once refused) load."""
     d, p = ipc_extra(variant)
-    with pytest.raises(UnsupportedRequirementError) as info:
-        load(d, p)
-    err = info.value
-    assert fragment in err.message
-    assert (err.span.file, err.span.line, err.span.column) == (str(p if in_problem else d),
-                                                              line, column)
+    domain, problem = load(d, p)
+    assert (len(domain.derived), len(problem.timed_init)) == (derived, timed)
