@@ -191,3 +191,41 @@ def test_the_battery_label_says_it_is_the_end_level(case, tmp_path):
     svg = gantt(loaded.task, plan, tmp_path / "case.svg").read_text()
     final = chart_rows(loaded.task, plan).rows[0].energy_final
     assert f"end level {final:.0f} (" in svg
+
+
+# --------------------------------------------------- timed initial literals
+def _ipc_chart(variant: str):
+    from tests.conftest import ipc_extra
+    d, p = ipc_extra(f"ipc-2004/{variant}")
+    loaded = load(d, p)
+    plan = read_plan(ROOT / "tests" / "fixtures" / "plans" / f"{variant}-1.plan")
+    return loaded.task, chart_rows(loaded.task, plan)
+
+
+def test_a_window_of_an_agent_is_a_band_on_its_row():
+    task, chart = _ipc_chart("satellite-complex-time-windows-strips")
+    (mark,) = chart.timed
+    assert (mark.fact, mark.row, mark.kind) == ("(active window0 satellite0)", "satellite0",
+                                                "window")
+    assert (mark.start, mark.end) == (143.0, 223.04)
+    assert [r.name for r in chart.rows] == ["satellite0"]
+
+
+def test_deadlines_without_an_agent_get_a_row_of_their_own():
+    task, chart = _ipc_chart("pipesworld-no-tankage-temporal-deadlines-strips")
+    assert chart.rows[0].name == "timed literals" and chart.rows[0].lanes == 2
+    assert {(m.fact, m.kind, m.start, m.end, m.lane) for m in chart.timed} == {
+        ("(deliverable b2)", "deadline", 0.0, 6.12, 0), ("(deliverable b5)", "deadline", 0.0, 6.12, 1)}
+    assert chart.end >= 6.12
+
+
+def test_airport_windows_and_lone_literals(tmp_path):
+    task, chart = _ipc_chart("airport-temporal-time-windows-strips")
+    kinds = {(m.kind, m.start, m.end) for m in chart.timed}
+    assert ("window", 34.0, 64.0) in kinds      # (blocked ... dummy_landing_airplane)
+    assert {m.row for m in chart.timed} == {"dummy_landing_airplane"}
+    pytest.importorskip("matplotlib")
+    from planner.plans.planfile import read_plan as rp
+    plan = rp(ROOT / "tests" / "fixtures" / "plans" / "airport-temporal-time-windows-strips-1.plan")
+    out = gantt(task, plan, tmp_path / "c.svg")
+    assert "dummy_landing_airplane" in out.read_text()

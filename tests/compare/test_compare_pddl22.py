@@ -1,0 +1,30 @@
+"""`planner compare` on PDDL 2.2 files: rows that say why, not errors."""
+
+from __future__ import annotations
+
+import pytest
+
+from planner.compare.runners import _run_engine, _run_genetic
+from tests.conftest import ROOT
+
+FIX = ROOT / "tests" / "fixtures" / "pddl22"
+
+
+def test_up_engines_say_unified_planning_has_no_derived_predicates():
+    pytest.importorskip("unified_planning")
+    pytest.importorskip("up_pyperplan")
+    report = _run_engine("pyperplan", str(FIX / "lights-domain.pddl"),
+                         str(FIX / "lights-p01.pddl"), 10.0)
+    assert report["status"] == "unsupported"
+    assert report["reason"].startswith("unified-planning 1.3 has no derived predicates "
+                                       "(the domain's first :derived rule is at ")
+    assert report["reason"].endswith("lights-domain.pddl:6)")
+
+
+@pytest.mark.parametrize("name, feature", [("lights", "derived predicates"),
+                                           ("window", "timed initial literals")])
+def test_the_genetic_row_is_unsupported_with_the_position(name, feature):
+    report = _run_genetic(str(FIX / f"{name}-domain.pddl"), str(FIX / f"{name}-p01.pddl"),
+                          10.0, 1, {})
+    assert report["status"] == "unsupported"
+    assert f"the genetic search does not support {feature} yet (first at " in report["reason"]
