@@ -435,6 +435,10 @@ def _goal_result(task: GroundTask, state: State, trace: list[TraceEntry], makesp
         best = (semantics.Unsatisfied((), (), ()), ["the goal is false by construction"])
     un, words = best
     when = "after the last step" if time is None else f"at the end of the plan (time {_fmt_time(time)})"
+    if time is not None and task.timed is not None and len(task.timed) and \
+            task.timed.time[-1] > time:
+        when = (f"after the plan and its last timed literal (time "
+                f"{_fmt_time(float(task.timed.time[-1]))})")
     msg = f"The goal is not reached {when}: {_sentence(words)}."
     return ValidationResult(False, FailureReason.GOAL, msg, metric=None, makespan=makespan,
                             trace=tuple(trace), final_state=state,

@@ -94,6 +94,7 @@ def test_two_literals_that_contradict_are_a_mutex():
 def test_the_goal_is_checked_after_the_last_literal():
     ours = _check("window", "p03-goal-after", "15: (work-start) [2]", False)
     assert ours.reason is FailureReason.GOAL and "(open) is false" in ours.message
+    assert "after the plan and its last timed literal (time 20.000)" in ours.message
     ours = _check("window", "p01", "15: (work-start) [2]", True)
     assert ours.makespan == 17.0   # total-time ends with the plan, not the literal at 20
 
