@@ -64,6 +64,11 @@ def cmd_ground(args: argparse.Namespace) -> int:
         "per_schema": {s: per_schema.get(s, 0) for s in task.schemas},
         "durative": task.durative,
     }
+    if task.timed is not None:   # PDDL 2.2, only where the files use it
+        counts["timed_literals"] = len(task.timed)
+    if task.derived is not None:
+        counts["derived_rules"] = len(task.derived)
+        counts["derived_facts"] = int(task.derived.derived.sum())
     if args.json:
         if args.list:
             counts["grounded_actions"] = sorted({a.label for a in task.actions})
@@ -73,6 +78,13 @@ def cmd_ground(args: argparse.Namespace) -> int:
           f"{' (durative)' if task.durative else ''}")
     for key in ("objects", "facts", "fluents", "actions"):
         print(f"  {key:<8} {counts[key]}")
+    if task.timed is not None:
+        t = task.timed.time
+        span = f", from time {t[0]:g} to {t[-1]:g}" if len(t) else ""
+        print(f"  timed    {len(task.timed)} timed initial literals{span}")
+    if task.derived is not None:
+        print(f"  derived  {len(task.derived)} rules for {counts['derived_facts']} derived facts, "
+              f"{len(task.derived.strata) - 1} strata")
     if task.num_actions != counts["actions"]:
         print(f"  ({task.num_actions} variants: disjunctive conditions split into conjunctions)")
     for schema, n in counts["per_schema"].items():

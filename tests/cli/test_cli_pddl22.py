@@ -42,3 +42,13 @@ def test_validate_explain_and_gantt_work_on_the_ipc_files(variant, tmp_path):
         png = tmp_path / "chart.png"
         proc = planner("gantt", str(d), str(p), str(plan), "-o", str(png))
         assert proc.returncode == 0 and png.stat().st_size > 1000, proc.stderr
+
+
+def test_ground_counts_timed_literals_and_derived_rules():
+    proc = planner("ground", str(FIX / "pddl22" / "lights-domain.pddl"),
+                   str(FIX / "pddl22" / "lights-p01.pddl"))
+    assert proc.returncode == 0, proc.stderr
+    assert "  derived  8 rules for 8 derived facts, 2 strata\n" in proc.stdout
+    proc = planner("ground", str(FIX / "pddl22" / "window-domain.pddl"),
+                   str(FIX / "pddl22" / "window-p01.pddl"), "--json")
+    assert '"timed_literals": 2' in proc.stdout and "derived" not in proc.stdout
