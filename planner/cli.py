@@ -84,7 +84,7 @@ def cmd_ground(args: argparse.Namespace) -> int:
         print(f"  timed    {len(task.timed)} timed initial literals{span}")
     if task.derived is not None:
         print(f"  derived  {len(task.derived)} rules for {counts['derived_facts']} derived facts, "
-              f"{len(task.derived.strata) - 1} strata")
+              f"{len(task.derived.strata) - 1} strat{'um' if len(task.derived.strata) == 2 else 'a'}")
     if task.num_actions != counts["actions"]:
         print(f"  ({task.num_actions} variants: disjunctive conditions split into conjunctions)")
     for schema, n in counts["per_schema"].items():
