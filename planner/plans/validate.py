@@ -70,6 +70,8 @@ tolerance 0.01), and mirrored here:
   other facts after every happening and in the initial state
   (:func:`planner.grounding.derived.close`), so every condition reads them
   as the rules define them.
+- With timed initial literals, step ``k`` of a sequential plan happens at
+  time ``k + 1`` (0-based ``k``), as VAL runs it.
 - Where VAL and this validator differ on purpose: a sequential plan for a
   durative domain is refused here with PLAN_FORM (VAL gives each step
   duration 0, which fails every ``=`` constraint, so the verdicts agree for
@@ -414,6 +416,12 @@ def validate(task: GroundTask, plan: Plan, *, tolerance: float = 0.01,
             return ValidationResult(False, FailureReason.UNKNOWN_ACTION,
                                     _unknown_message(task, s, k, time, diagnose),
                                     step=k, time=time)
+    if not plan.temporal and task.timed is not None and len(task.timed):
+        # VAL runs step k of a sequential plan at time k + 1 when the problem
+        # has timed initial literals (found by running it)
+        from dataclasses import replace
+        plan = Plan(tuple(replace(s, start=float(k + 1)) for k, s in enumerate(plan.steps)),
+                    temporal=True)
     if plan.temporal:
         return _validate_temporal(task, plan, index, tolerance)
     return _validate_sequential(task, plan, index)
@@ -474,12 +482,6 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                          index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]]) -> ValidationResult:
     state = _init_state(task)
     trace: list[TraceEntry] = []
-    if task.timed is not None and len(task.timed):
-        return ValidationResult(
-            False, FailureReason.PLAN_FORM,
-            f"This problem has timed initial literals (the first is "
-            f"{task.timed.text[0]}), so it needs a temporal plan: write each step as "
-            "'time: (action args)'.", makespan=float(len(plan.steps)), final_state=state)
     for k, s in enumerate(plan.steps):
         variants = [task.actions[i] for i in index[(s.name, s.args)]]
         if any(v.durative for v in variants):

@@ -109,10 +109,13 @@ def test_messages_name_the_literal_and_hint():
     assert "the timed initial literal (at 20 (not (open)))" in ours.message
 
 
-def test_a_sequential_plan_for_timed_literals_is_refused():
-    _, _, task = _task("window", "p01")
-    ours = validate(task, parse_plan("(set-flag)"))
-    assert ours.reason is FailureReason.PLAN_FORM and "(at 10 (open))" in ours.message
+@pytest.mark.parametrize("text, expected", [("(prep)\n(work)", True), ("(work)", False),
+                                            ("0: (prep)\n1: (work)", True)])
+def test_a_sequential_plan_runs_step_k_at_time_k_plus_1(text, expected):
+    # (open) comes at 0.5: VAL runs (prep) at 1 and (work) at 2
+    ours = _check("seq", "p01", text, expected)
+    if not expected:
+        assert "at time 1.000" in ours.message and "(ready) is false" in ours.message
 
 
 def test_explain_shows_timed_happenings():
