@@ -16,15 +16,17 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
-from tests.conftest import run_val  # noqa: E402
-from tests.plans.test_pddl22_against_val import (FIXTURES, SLOW, TIMED, DERIVED,  # noqa: E402
+from planner.compare.val import run_val  # noqa: E402
+from tests.plans.test_pddl22_against_val import (FIXTURES, TIMED, DERIVED,  # noqa: E402
                                                  _load, all_corruptions)
 from planner.plans import format_plan, parse_plan, read_plan, validate  # noqa: E402
 
 
 def main() -> None:
+    only = sys.argv[1:]  # variant-n names, e.g. psr-middle-derived-predicates-strips-2
     cases = sorted((p.stem.rsplit("-", 1)[0], int(p.stem.rsplit("-", 1)[1]))
-                   for p in FIXTURES.glob("*.plan") if p.stem.rsplit("-", 1)[0] in TIMED + DERIVED)
+                   for p in FIXTURES.glob("*.plan") if p.stem.rsplit("-", 1)[0] in TIMED + DERIVED
+                   and (not only or p.stem in only))
     total = rejected = disagree = 0
     for variant, n in cases:
         d, p, dom, prob, task = _load(variant, n)
@@ -34,7 +36,10 @@ def main() -> None:
         r = 0
         for what, x in rows:
             text = format_plan(x)
-            ours, theirs = validate(task, parse_plan(text)), run_val(d, p, text)
+            # VAL needs up to a minute per run on psr-middle on a loaded machine
+            ours, theirs = validate(task, parse_plan(text)), run_val(d, p, text, timeout=1800)
+            if "did not finish" in theirs.output:
+                print(f"  {what}: VAL timed out", flush=True)
             r += not theirs.valid
             if ours.valid != theirs.valid:
                 bad.append(what)
