@@ -2,6 +2,7 @@
 
     python bench/bench_ga.py              # speed: 500 generations x 200
     python bench/bench_ga.py --compare    # paper vs informed operators
+    python bench/bench_ga.py --fitness    # (a) only: the kernel's speed
 
 Speed: for satellite-time-simple instance 3, a synthetic AUV mission of
 the paper's case-study size (5 AUVs, ~600 grounded actions) and the
@@ -115,7 +116,7 @@ def benchmark_task(domain: str, n: int):
     return ground(*load(folder / "domain.pddl", folder / "instances" / f"instance-{n}.pddl"))
 
 
-def speed(name: str, task, runs: int) -> None:
+def speed(name: str, task, runs: int, fitness_only: bool = False) -> None:
     cfg = GAConfig(population=200, generations=500)
     model = prepare(task, cfg)
     enc = model.encoding
@@ -134,7 +135,9 @@ def speed(name: str, task, runs: int) -> None:
     print(f"{name}: A={task.num_actions} F={task.num_facts} N={task.num_fluents} "
           f"agents={enc.n_agents} tasks={enc.n_tasks}")
     print(f"  fitness of 200 x {pop.shape[1]} genes: {per_gen * 1e3:.3f} ms "
-          f"({200 / per_gen:,.0f} evaluations/s)")
+          f"({200 / per_gen:,.0f} evaluations/s)", flush=True)
+    if fitness_only:
+        return
     variants = {"polish off": cfg.with_(polish=False, polish_every=None), "default": cfg}
     for label, c in variants.items():
         runs_t, feas, ms, evals = [], [], [], []
@@ -179,14 +182,16 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--compare", action="store_true")
+    ap.add_argument("--fitness", action="store_true", help="only the fitness speed (a)")
     args = ap.parse_args()
     if args.compare:
         compare(args.runs)
         return
-    speed("satellite-time-simple 3", benchmark_task("satellite-time-simple", 3), args.runs)
-    speed("synthetic AUV case study", auv_task(), args.runs)
+    speed("satellite-time-simple 3", benchmark_task("satellite-time-simple", 3), args.runs,
+          args.fitness)
+    speed("synthetic AUV case study", auv_task(), args.runs, args.fitness)
     if CASE_STUDY[1].exists():
-        speed("underwater case study", ground(*load(*CASE_STUDY)), args.runs)
+        speed("underwater case study", ground(*load(*CASE_STUDY)), args.runs, args.fitness)
 
 
 if __name__ == "__main__":
