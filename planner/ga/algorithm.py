@@ -305,6 +305,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     since = 0
     gen = 0
     stop = STOP_GENERATIONS
+    reserve = 0.0              # seconds the last epoch's polish took (kept for the final one)
+    epoch_cost = np.inf        # the cost the last epoch's polish reached
     n_off = P - E
     pairs = (n_off + 1) // 2
     try:
@@ -325,10 +327,21 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 stop = STOP_INTERRUPTED
                 break
             if gen >= config.generations:
-                stop = STOP_GENERATIONS
-                break
+                if not _extends(config, feas is not None, clock() - t0, reserve):
+                    stop = (STOP_GENERATIONS if gen == config.generations else
+                            STOP_FEASIBLE if config.extend == "plan" else STOP_TIME)
+                    break
+                if gen % config.generations == 0:
+                    t_epoch = clock()
+                    pop, fit, epoch_cost, n_eval = _next_epoch(model, pop, fit, feas, task, config,
+                                                               rng=rng, out_of_time=out_of_time)
+                    evals += n_eval
+                    reserve = clock() - t_epoch if feas is not None else 0.0
+                    polished_cost = min(polished_cost, epoch_cost)
+                    feas = _best_feasible(pop, fit, feas)
+                    since = 0
             gen += 1
-            rate = config.mutation_rate(gen - 1)
+            rate = config.mutation_rate((gen - 1) % max(config.generations, 1))
             elite = selection.sel_elite(fit.cost, E)
             ma, pa = selection.sel_parent_groups(fit.cost, pairs, rng=rng)
             A, B = pop[ma], pop[pa]
@@ -387,7 +400,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         best_row, best_fit = feas      # never trade a valid plan for a cheaper invalid one
     search_end = clock()
     polished = False
-    if feas is not None and config.polish and stop != STOP_INTERRUPTED:
+    if (feas is not None and config.polish and stop != STOP_INTERRUPTED
+            and float(feas[1].cost[0]) < epoch_cost - 1e-12):   # else polished already
         if float(feas[1].cost[0]) <= float(best_fit.cost[0]):
             best_row, best_fit = feas
         try:
@@ -472,15 +486,55 @@ def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness, row: np.nda
     in the place of the worst individual (a memetic step: the population
     goes on from the local optimum)."""
     x, fx, n_eval = local.polish(model, row, rng=rng, out_of_time=out_of_time)
+    return (*_insert(pop, fit, x, fx), n_eval)
+
+
+def _insert(pop: np.ndarray, fit: Fitness, x: np.ndarray, fx: Fitness
+            ) -> tuple[np.ndarray, Fitness]:
+    """``x`` (fitness ``fx``) in the place of the worst individual (the
+    population widened if ``x`` is longer)."""
     w = int(np.argmax(fit.cost))
-    new = pop.copy()
+    new = _pad_to(pop, len(x)).copy()
     new[w] = 0
     new[w, :len(x)] = x[:new.shape[1]]
     idx = np.arange(len(pop))
     out = fit.take(idx)
     for f in FIELDS:
         getattr(out, f)[w] = getattr(fx, f)[0]
-    return new, out, n_eval
+    return new, out
+
+
+def _extends(config: GAConfig, planned: bool, elapsed: float, reserve: float) -> bool:
+    """Does the search go on past ``config.generations``?  Only with a time
+    limit (``config.extend``): while no valid plan is found, or ("limit")
+    also with one, as long as the time left exceeds ``reserve`` (what the
+    last epoch's polish took: the final polish needs as much)."""
+    if config.time_limit is None or config.extend == "none" or config.generations == 0:
+        return False
+    if planned and config.extend == "plan":
+        return False
+    return elapsed + (reserve if planned else 0.0) < config.time_limit
+
+
+def _next_epoch(model: FitnessModel, pop: np.ndarray, fit: Fitness,
+                feas: tuple[np.ndarray, Fitness] | None, task: GroundTask, config: GAConfig, *,
+                rng: np.random.Generator, out_of_time: Callable[[], bool] | None
+                ) -> tuple[np.ndarray, Fitness, float, int]:
+    """The start of another ``generations`` past the planned ones (time
+    left, see :func:`_extends`): with a valid plan, the best is polished as
+    at the end (:func:`_final_polish`) and the population restarts from the
+    elite, which holds it, and fresh chromosomes (restarts seeded with the
+    best, as LPG-td's); without, a restart (:func:`_restart`).  The new
+    population, its fitness, the polished cost (inf: none) and the
+    individuals simulated."""
+    evals, cost = 0, np.inf
+    if feas is not None and config.polish:
+        x, fx, evals = _final_polish(model, pop, fit, feas[0], feas[1], config, rng=rng,
+                                     out_of_time=out_of_time)
+        pop, fit = _insert(pop, fit, x, fx)
+        cost = float(fx.cost[0])
+    pop, fit = _restart(model, pop, fit, task, config, rng=rng)
+    return pop, fit, cost, evals + config.population - config.elite
 
 
 def _restart(model: FitnessModel, pop: np.ndarray, fit: Fitness, task: GroundTask,

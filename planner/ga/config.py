@@ -16,6 +16,10 @@ from typing import Any, Literal
 
 Objective = Literal["auto", "makespan", "energy", "weighted"]
 OperatorSet = Literal["paper", "informed"]
+# With a time limit, does the search go on past ``generations``?  "none": no
+# (the generations are the bound); "plan": while no valid plan is found;
+# "limit": also then, improving it, until the limit (docs/tuning.md).
+Extend = Literal["none", "plan", "limit"]
 
 
 def _rates(group: Any, *names: str) -> None:
@@ -127,10 +131,13 @@ class Stopping:
     patience: int | None = None        # this many generations without improvement
     time_limit: float | None = None    # seconds: a wall for the whole run, the final polish too
     stop_when_feasible: bool = False   # the first feasible individual
+    extend: Extend = "limit"           # with time_limit, past `generations`: see Extend
 
     def __post_init__(self) -> None:
         if self.generations < 0:
             raise ValueError("generations must be >= 0")
+        if self.extend not in ("none", "plan", "limit"):
+            raise ValueError(f"unknown extend {self.extend!r}")
 
 
 _GROUPS: dict[str, type] = {"search": Search, "informed": Informed, "costs": Costs,
