@@ -331,12 +331,12 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                     stop = (STOP_GENERATIONS if gen == config.generations else
                             STOP_FEASIBLE if config.extend == "plan" else STOP_TIME)
                     break
-                if gen % config.generations == 0:
+                if gen % config.generations == 0 and feas is not None:
                     t_epoch = clock()
                     pop, fit, epoch_cost, n_eval = _next_epoch(model, pop, fit, feas, task, config,
                                                                rng=rng, out_of_time=out_of_time)
                     evals += n_eval
-                    reserve = clock() - t_epoch if feas is not None else 0.0
+                    reserve = clock() - t_epoch
                     polished_cost = min(polished_cost, epoch_cost)
                     feas = _best_feasible(pop, fit, feas)
                     since = 0
@@ -517,18 +517,19 @@ def _extends(config: GAConfig, planned: bool, elapsed: float, reserve: float) ->
 
 
 def _next_epoch(model: FitnessModel, pop: np.ndarray, fit: Fitness,
-                feas: tuple[np.ndarray, Fitness] | None, task: GroundTask, config: GAConfig, *,
+                feas: tuple[np.ndarray, Fitness], task: GroundTask, config: GAConfig, *,
                 rng: np.random.Generator, out_of_time: Callable[[], bool] | None
                 ) -> tuple[np.ndarray, Fitness, float, int]:
-    """The start of another ``generations`` past the planned ones (time
-    left, see :func:`_extends`): with a valid plan, the best is polished as
-    at the end (:func:`_final_polish`) and the population restarts from the
+    """The start of another ``generations`` past the planned ones with a
+    valid plan and time left (:func:`_extends`): the best is polished as at
+    the end (:func:`_final_polish`) and the population restarts from the
     elite, which holds it, and fresh chromosomes (restarts seeded with the
-    best, as LPG-td's); without, a restart (:func:`_restart`).  The new
-    population, its fitness, the polished cost (inf: none) and the
-    individuals simulated."""
+    best, as LPG-td's).  The new population, its fitness, the polished cost
+    (inf: not polished) and the individuals simulated.  (Without a plan the
+    search just goes on: ``restart_after`` already redraws a stuck
+    population, and a restart every epoch measured worse, docs/tuning.md.)"""
     evals, cost = 0, np.inf
-    if feas is not None and config.polish:
+    if config.polish:
         x, fx, evals = _final_polish(model, pop, fit, feas[0], feas[1], config, rng=rng,
                                      out_of_time=out_of_time)
         pop, fit = _insert(pop, fit, x, fx)

@@ -107,3 +107,18 @@ def test_progress_bar_shows_the_best_valid_makespan_of_temporal_tasks():
     assert "makespan" not in _progress_text(last, durative=False)
     none_yet = dataclasses.replace(last, best_makespan=float("nan"))
     assert "makespan" not in _progress_text(none_yet, durative=True)
+
+
+def test_solve_uses_the_time_limit_and_keeps_it(capsys):
+    # 3 generations of 10 find no plan here; --time-limit makes the search go
+    # on, and the run ends at the limit (generous bound: a loaded machine)
+    import time
+    d = str(ROOT / "domains" / "underwater.pddl")
+    p = str(ROOT / "problems" / "underwater" / "case-study.pddl")
+    start = time.perf_counter()
+    code, out, _ = run(capsys, "solve", d, p, "--population", "10", "--generations", "3",
+                       "--seed", "2", "--time-limit", "8", "--json")
+    wall = time.perf_counter() - start
+    data = json.loads(out)
+    assert data["generations"] > 3 and data["seconds"] <= 8 + 3 and wall <= 8 + 20
+    assert (code, data["status"]) in ((0, "solved"), (1, "unsolved"))

@@ -248,3 +248,36 @@ def test_the_final_polish_is_announced_and_timed_apart():
     assert res.stop_phrase == "generation limit" and res.stop_reason == "generations"
     assert 0 < res.search_seconds and 0 <= res.polish_seconds
     assert res.search_seconds + res.polish_seconds <= res.seconds
+
+
+# ------------------------------------------------- the time given is used
+
+def test_with_a_time_limit_a_run_without_a_plan_goes_on_until_it_finds_one(val):
+    # 2 generations of 10 find no plan for the case study; with a time limit
+    # (fake seconds: one a clock reading) the search goes on until it does
+    from planner import api
+    from tests.conftest import ROOT
+    d, p = ROOT / "domains" / "underwater.pddl", ROOT / "problems" / "underwater" / "case-study.pddl"
+    loaded = api.load(d, p)
+    cfg = GAConfig(population=10, generations=2, polish=False)
+    plain = evolve(loaded.task, cfg, rng=np.random.default_rng(2), clock=_Ticks())
+    assert not plain.feasible and plain.generations == 2 and plain.stop_reason == "generations"
+    res = evolve(loaded.task, cfg.with_(time_limit=1e6, extend="plan"),
+                 rng=np.random.default_rng(2), clock=_Ticks())
+    assert res.feasible and res.generations > 2 and res.stop_reason == "feasible"
+    plan = schedule(res.task, res.actions, res.step_agents)
+    assert loaded.validate(plan).valid and val(d, p, format_plan(plan)).valid
+    # the generations before the limit are the same as without it
+    assert [h.best_cost for h in res.history[:3]] == [h.best_cost for h in plain.history]
+
+
+def test_with_a_plan_the_search_goes_on_improving_until_the_wall():
+    clock = _Ticks()
+    cfg = GAConfig(population=10, generations=5, polish_every=None)
+    plain = evolve(_case_study(), cfg, rng=np.random.default_rng(2), clock=_Ticks())
+    res = evolve(_case_study(), cfg.with_(time_limit=3000.0), rng=np.random.default_rng(2),
+                 clock=clock)
+    assert res.stop_reason == "time limit" and res.generations > 5
+    assert clock.now <= 3000 + 10                     # no work after the wall
+    assert res.feasible and res.cost <= plain.cost
+    assert validate(res.task, schedule(res.task, res.actions, res.step_agents)).valid
