@@ -7,7 +7,7 @@
 Runs the genetic planner on problems/underwater/case-study.pddl for seeds
 FIRST..FIRST+N-1 (in ``--jobs`` processes), checks every plan with the project's
 validator and with VAL, and prints per seed (feasible, VAL, makespan,
-steps, seconds) and the summary the acceptance asks for: feasible count,
+steps, seconds of the run, its CPU seconds and its final polish's) and the summary the acceptance asks for: feasible count,
 median and best makespan, median within 10 % of the best, time per run.
 """
 
@@ -19,6 +19,7 @@ import statistics
 import subprocess
 import sys
 import tempfile
+import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -59,12 +60,15 @@ def _run(args: tuple[int, int, int, str, dict]) -> dict:
     seed, population, generations, problem, changes = args
     loaded = api.load(DOMAIN, problem)
     config = GAConfig(population=population, generations=generations, **changes)
+    cpu = time.process_time()
     out = api.solve(loaded, config, seed=seed)
+    cpu = time.process_time() - cpu
     ev = out.evolution
     ok_val = _val(Path(problem), format_plan(out.scheduled)) if out.solved else False
     return dict(seed=seed, feasible=out.solved, val=ok_val, plan=format_plan(out.scheduled),
                 makespan=out.validation.makespan if out.solved else None,
-                steps=len(out.scheduled.steps), seconds=ev.seconds, generations=ev.generations)
+                steps=len(out.scheduled.steps), seconds=ev.seconds, generations=ev.generations,
+                cpu=cpu, polish=ev.polish_seconds)
 
 
 def main() -> None:
@@ -92,7 +96,7 @@ def main() -> None:
         ms = f"{r['makespan']:.3f}" if r["makespan"] is not None else "-"
         print(f"seed {r['seed']:2d}  feasible {r['feasible']!s:5}  VAL {r['val']!s:5}  "
               f"makespan {ms:>9}  steps {r['steps']:3d}  gens {r['generations']:3d}  "
-              f"{r['seconds']:.2f} s")
+              f"{r['seconds']:.2f} s (cpu {r['cpu']:.2f} s, final polish {r['polish']:.2f} s)")
     ms = [r["makespan"] for r in rows if r["feasible"] and r["val"]]
     n_ok = len(ms)
     print(f"feasible+VAL: {n_ok}/{len(rows)}")
@@ -101,7 +105,9 @@ def main() -> None:
         print(f"makespan median {med:.3f}  best {best:.3f}  worst {max(ms):.3f}  "
               f"median/best {med / best:.3f}  (<= 1.10: {med <= 1.1 * best})")
     print(f"seconds per run: median {statistics.median(r['seconds'] for r in rows):.2f}  "
-          f"max {max(r['seconds'] for r in rows):.2f}")
+          f"max {max(r['seconds'] for r in rows):.2f}  cpu median "
+          f"{statistics.median(r['cpu'] for r in rows):.2f}  final polish median "
+          f"{statistics.median(r['polish'] for r in rows):.2f}")
     print(f"steps: median {statistics.median(r['steps'] for r in rows)}")
 
 

@@ -95,7 +95,9 @@ class GeneticPlanner(Engine, OneshotPlannerMixin):
     seed: int, the random seed (default 0): the same seed gives the same plan.
     Any other key is a field of :class:`planner.ga.GAConfig` (``population``,
     ``generations``, ``objective``, ``patience``, ...).  ``solve(timeout=S)``
-    sets ``GAConfig.time_limit`` to what is left of ``S`` after grounding.
+    sets ``GAConfig.time_limit`` to what is left of ``S`` after grounding,
+    and ``extend="plan"`` (the search goes on past its generations until it
+    finds a plan, not on to improve it) unless ``extend`` is given.
     """
 
     def __init__(self, seed: int = 0, **options: Any) -> None:
@@ -109,6 +111,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin):
                 f"unknown parameter(s) {', '.join(unknown)} for the genetic planner; "
                 f"known: seed, {', '.join(GAConfig.field_names())}")
         self._seed = int(seed)
+        self._options = dict(options)
         self._config = GAConfig(**options)
 
     @property
@@ -154,7 +157,9 @@ class GeneticPlanner(Engine, OneshotPlannerMixin):
             if left <= 0:
                 return self._result(Status.TIMEOUT, "the time ran out while grounding")
             limit = left if config.time_limit is None else min(left, config.time_limit)
-            config = config.with_(time_limit=limit)
+            # a one-shot answer: the time is a bound, not a budget to spend
+            # improving a plan (unless the caller chose ``extend``)
+            config = config.with_(time_limit=limit, extend=self._options.get("extend", "plan"))
         outcome = api.solve(loaded, config, seed=self._seed)
         ev = outcome.evolution
         metrics = {"generations": str(ev.generations), "evaluations": str(ev.evaluations),

@@ -62,6 +62,7 @@ class Budget:
     batch: int = 4096     # neighbours evaluated in one kernel call
     kicks: int = 3        # kick rounds at most
     width: int = 3        # climbs from each kick group's cheapest starts
+    cleaned: int = 6      # starts cleaned up to rank them (Moves.cleanup), per group
 
 
 @dataclass(frozen=True)
@@ -74,7 +75,7 @@ class Repair:
 
 
 SHORT = Budget(kicks=3, width=3)      # the memetic polish and the extra final starts
-LONG = Budget(kicks=6, width=8)       # the final polish of the best individual
+LONG = Budget(kicks=6, width=8, cleaned=16)   # the final polish of the best individual
 BLOCK_REPAIR = Repair(rounds=4, room=8)   # a block of tasks given to another agent
 SETTLE = Repair(rounds=10, room=10)       # one or two main tasks moved
 
@@ -669,7 +670,7 @@ class Moves:
     each group keeps one start per new assignment of the main tasks
     (:func:`assignments`; most repaired rows are the plan again, or it with
     a status step moved, and would fill the width), cleans the
-    ``2 x width`` cheapest up by a climb with these moves and ranks them by
+    ``budget.cleaned`` cheapest up by a climb with these moves and ranks them by
     the cleaned cost (repaired transfers carry detours that hide the good
     ones)."""
 
@@ -789,7 +790,7 @@ def _cleaned_starts(model: FitnessModel, x: np.ndarray, cand: np.ndarray, ok: np
                     cleanup: tuple[ClimbMove, ...], budget: Budget, memo: dict,
                     late: Callable[[], bool]) -> tuple[np.ndarray, int]:
     """The rows ``ok`` of ``cand`` (feasible, cheapest first) reduced to one
-    per assignment of the main tasks other than ``x``'s, the ``2 x width``
+    per assignment of the main tasks other than ``x``'s, the ``budget.cleaned``
     cheapest cleaned up in place (a climb by ``cleanup``) and ranked by
     their cleaned cost; and the individuals simulated."""
     seen = set(assignments(model, x[None, :]))
@@ -799,7 +800,7 @@ def _cleaned_starts(model: FitnessModel, x: np.ndarray, cand: np.ndarray, ok: np
         if keys[i] not in seen:
             seen.add(keys[i])
             keep.append(i)
-    ok = np.asarray(keep, dtype=np.int64)[:2 * budget.width]
+    ok = np.asarray(keep, dtype=np.int64)[:budget.cleaned]
     clean, evals = [], 0
     for i in ok.tolist():
         if late():

@@ -34,7 +34,7 @@ def test_sweep_csv_summary_and_resume(tmp_path, monkeypatch):
     root, out = _folder(tmp_path), tmp_path / "out"
     events = []
     runs = bm.run_benchmark(root, planners, out, time_limit=30, use_val=False,
-                            ga_options={"population": 60, "generations": 150},
+                            ga_options={"population": 60, "generations": 150, "extend": "plan"},
                             progress=lambda r, skipped: events.append(skipped))
     assert len(runs) == 8 and events == [False] * 8
     with open(out / "runs.csv", newline="") as fh:
@@ -74,7 +74,7 @@ def test_sweep_csv_summary_and_resume(tmp_path, monkeypatch):
     (out / "runs.csv").write_text("".join(lines[:-1]))
     events.clear()
     bm.run_benchmark(root, planners, out, time_limit=30, use_val=False,
-                     ga_options={"population": 60, "generations": 150},
+                     ga_options={"population": 60, "generations": 150, "extend": "plan"},
                      progress=lambda r, skipped: events.append(skipped))
     assert events.count(False) == 1
     assert len(bm.read_runs(out / "runs.csv")) == 8

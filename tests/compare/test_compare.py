@@ -11,7 +11,7 @@ from planner.compare.table import format_markdown, format_text, row_from_record,
 from planner.compare.val import find_val
 from tests.conftest import ROOT, instance
 
-FAST_GA = {"population": 60, "generations": 150}
+FAST_GA = {"population": 60, "generations": 150, "extend": "plan"}   # no improving to the limit
 
 
 def _engines(*names: str) -> list[str]:
