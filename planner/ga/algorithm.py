@@ -36,6 +36,13 @@ no improvement for ``patience`` generations, a time limit, the first
 feasible plan, ``should_stop()`` or Ctrl-C (both "interrupted").  The time
 limit is a wall for the whole call: the polish checks it between climb
 rounds, kicks and starts, and returns the best it has.
+
+With a time limit the generations are not the bound (``extend``, see
+:func:`_extends`): a run without a valid plan goes on until it finds one
+(``restart_after`` redraws a stuck population), and one with a plan goes
+on in epochs of ``generations``, each starting with the best polished as at
+the end and the population restarted from it (:func:`_next_epoch`), until
+the time left is what the last such polish took.
 """
 
 from __future__ import annotations
