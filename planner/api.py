@@ -12,9 +12,13 @@ exit status 2.
 
 from __future__ import annotations
 
+import dataclasses
+import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
+
+from planner.anytime import PlanImprovement, Reporter
 
 from planner.errors import PlannerWarning
 from planner.grounding import GroundingLimits, GroundTask, diagnose_instance, ground
@@ -82,12 +86,22 @@ class SolveOutcome:
     ``validation`` is the verdict on it, so that a failure can be explained.
     ``plan`` is ``scheduled`` only when the validator accepted it: a plan
     that fails validation is never returned as a solution.
+    ``improvements`` are the valid plans the anytime run reported, each
+    better than the one before, the final plan last (empty unless the run
+    was anytime); ``anytime_seconds`` the time their validation took.
     """
 
     evolution: "EvolutionResult"
     validation: ValidationResult
     seed: int
     scheduled: Plan
+    improvements: tuple[PlanImprovement, ...] = ()
+    anytime_seconds: float = 0.0
+
+    @property
+    def first_plan_seconds(self) -> float | None:
+        """When the first valid plan was found (anytime runs), else None."""
+        return self.improvements[0].seconds if self.improvements else None
 
     @property
     def solved(self) -> bool:
@@ -98,30 +112,75 @@ class SolveOutcome:
         return self.scheduled if self.validation.valid else None
 
 
+#: seconds a ``deadline`` keeps free after the search for the final
+#: scheduling and validation (0.1-0.2 s on the case study)
+FINISH_RESERVE = 0.3
+
+
 def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
-          callback=None, should_stop=None) -> SolveOutcome:
+          callback=None, should_stop=None,
+          on_plan: Callable[[PlanImprovement], None] | None = None,
+          anytime: bool | None = None, deadline: float | None = None,
+          started: float | None = None) -> SolveOutcome:
     """Run the genetic planner on a loaded task, schedule its best individual
     and validate the plan.
 
-    The same ``seed`` (with the same config) gives the same plan.
+    The same ``seed`` (with the same config) gives the same plan, anytime
+    or not.  ``anytime`` (default: when ``on_plan`` is given) reports the
+    valid plans as the search finds them: the search's improvements are
+    scheduled and validated on the throttle of :mod:`planner.anytime`, and
+    each valid one better than the last is recorded in
+    ``outcome.improvements`` and passed to ``on_plan`` (the final plan too,
+    when it is better).  ``deadline``, a ``time.monotonic()`` instant: the
+    search and its polish stop :data:`FINISH_RESERVE` seconds before it
+    (``GAConfig.time_limit`` lowered to what is left), for the final
+    scheduling and validation.  ``started`` (``time.monotonic()``, default
+    now) is what the improvements' seconds count from.
     """
     import numpy as np
 
     from planner.ga import GAConfig, evolve
 
+    started = time.monotonic() if started is None else started
     config = config if config is not None else GAConfig()
     if loaded.task.num_actions == 0:
-        return _without_actions(loaded, config, seed)
+        outcome = _without_actions(loaded, config, seed)
+        if outcome.solved and (anytime if anytime is not None else on_plan is not None):
+            reporter = Reporter(loaded, config.epsilon, on_plan, started)
+            reporter.record(0, 0.0, 0.0, outcome.scheduled, outcome.validation)
+            outcome = dataclasses.replace(outcome, improvements=tuple(reporter.improvements))
+        return outcome
+    if deadline is not None:
+        left = max(1e-3, deadline - time.monotonic() - FINISH_RESERVE)
+        if config.time_limit is None or left < config.time_limit:
+            config = config.with_(time_limit=left)
+    reporter = Reporter(loaded, config.epsilon, on_plan, started) \
+        if (anytime if anytime is not None else on_plan is not None) else None
+    tick = callback
+    if reporter is not None:
+        def tick(generation, stats):
+            reporter.tick()
+            if callback is not None:
+                callback(generation, stats)
     try:
         result = evolve(loaded.task, config, rng=np.random.default_rng(seed),
-                        callback=callback, should_stop=should_stop)
+                        callback=tick, should_stop=should_stop,
+                        on_improvement=None if reporter is None else reporter.offer)
     except TooManyVariants as exc:  # the task has no positions; the domain has
         schema = loaded.domain.actions[exc.schema]
         raise TooManyVariants(exc.message, exc.schema, span=schema.span,
                               context=(f"action '{schema.name}'",), hint=exc.hint) from None
     plan = schedule(result.task, result.actions, result.step_agents, epsilon=config.epsilon)
     verdict = loaded.validate(plan)  # VAL's default tolerance, as VAL would check it
-    return SolveOutcome(result, verdict, seed, plan)
+    if reporter is None:
+        return SolveOutcome(result, verdict, seed, plan)
+    reporter.record(result.generations, result.cost, result.energy, plan, verdict)
+    if not verdict.valid and reporter.improvements:
+        # the final plan failed where an earlier one passed: answer with that one
+        best = reporter.improvements[-1]
+        plan, verdict = best.plan, best.validation
+    return SolveOutcome(result, verdict, seed, plan, tuple(reporter.improvements),
+                        reporter.seconds)
 
 
 def _without_actions(loaded: Loaded, config: "GAConfig", seed: int) -> SolveOutcome:

@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import threading
+import time
 from collections import Counter
 from pathlib import Path
 from typing import Callable, Sequence
@@ -118,8 +121,9 @@ def cmd_explain(args: argparse.Namespace) -> int:
 def _ga_config(args: argparse.Namespace):
     from planner.ga import GAConfig
 
+    # --time-limit is a wall for the whole process (cmd_solve's deadline), not a GAConfig field
     fields = dict(population=args.population, generations=args.generations,
-                  time_limit=args.time_limit, objective=args.objective,
+                  objective=args.objective,
                   agent_type=args.agent_type, inactive_genes=args.inactive_genes,
                   elite=args.elite, operators=args.operators, patience=args.patience,
                   target_cost=args.target_cost, w_time=args.w_time, w_energy=args.w_energy,
@@ -132,34 +136,50 @@ def _ga_config(args: argparse.Namespace):
 
 
 class _Progress:
-    """A tqdm bar over generations, on a terminal only."""
+    """A tqdm bar over generations, on a terminal only; it also shows the
+    best valid plan reported so far (:meth:`plan`)."""
 
     def __init__(self, total: int, enabled: bool, durative: bool = False) -> None:
         self.durative = durative
         self.bar = None
+        self.best = None
+        self.stats = None
         if enabled:
             from tqdm import tqdm
 
             self.bar = tqdm(total=total, unit="gen", file=sys.stderr, leave=False)
 
     def __call__(self, generation: int, stats) -> None:
+        self.stats = stats
         if self.bar is None:
             return
         self.bar.n = generation
-        self.bar.set_postfix_str(_progress_text(stats, self.durative), refresh=False)
+        self.bar.set_postfix_str(_progress_text(stats, self.durative, self.best), refresh=False)
         self.bar.refresh()
+
+    def plan(self, improvement) -> None:
+        """A better valid plan was reported (the anytime hook)."""
+        self.best = improvement
+        if self.stats is not None:
+            self(self.stats.generation, self.stats)
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
 
 
-def _progress_text(stats, durative: bool) -> str:
-    """The progress bar's postfix: best cost, feasibility, and the makespan
-    of the best valid plan so far (temporal tasks)."""
+def _progress_text(stats, durative: bool, plan=None) -> str:
+    """The progress bar's postfix: best cost, feasibility, the makespan of
+    the best feasible individual so far (temporal tasks) and the last valid
+    plan reported (``plan``, a PlanImprovement: its makespan or metric and
+    when it was found)."""
     text = f"best {stats.best_so_far:.2f} {'feasible' if stats.best_feasible else 'infeasible'}"
     if durative and stats.best_makespan == stats.best_makespan:   # not nan
         text += f", makespan {stats.best_makespan:.2f}"
+    if plan is not None:
+        value = (f"metric {plan.metric:g}" if plan.metric is not None and not durative else
+                 f"makespan {plan.makespan:g}")
+        text += f", valid plan: {value} at {plan.seconds:.1f} s"
     if stats.phase == "polish":
         text += ", polishing"
     return text
@@ -202,6 +222,9 @@ def _solve_json(outcome, loaded) -> dict:
         "objective": ev.objective,
         "durative": task.durative,
         "faults": [] if outcome.solved else _faults(outcome),
+        "first_plan_seconds": (None if outcome.first_plan_seconds is None
+                               else round(outcome.first_plan_seconds, 3)),
+        "improvements": [r.as_json() for r in outcome.improvements],
         "steps": steps,
     }
 
@@ -216,55 +239,226 @@ def _say_if_compiling() -> None:
               f"{kernel.COMPILE_SECONDS} s)", file=sys.stderr, flush=True)
 
 
+def _process_start() -> float:
+    """``time.monotonic()`` when this process started (Linux: its start
+    time in /proc, so that the interpreter's start counts against
+    ``--time-limit``); now where that cannot be read."""
+    now = time.monotonic()
+    try:
+        with open("/proc/self/stat") as fh:
+            ticks = int(fh.read().rsplit(")", 1)[1].split()[19])   # field 22, starttime
+        age = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return now
+    return now - age if 0 <= age < 60 else now
+
+
+PHASE_LOADING = "parsing and grounding"
+PHASE_COMPILING = "compiling the search kernel"
+PHASE_SEARCHING = "searching"
+PHASE_FINISHING = "polishing, scheduling and validating the final plan"
+
+
+class _SolveRun:
+    """What ``planner solve`` has reported so far, and its hard time limit.
+
+    Every valid plan the anytime search reports is written to ``-o`` at once
+    (atomically) and kept as :attr:`best`.  With ``--time-limit S`` a timer
+    thread fires at S seconds after the process started: unless the run has
+    answered by then (it is given up to :data:`GRACE` more seconds when it is
+    past its search, i.e. validating the final plan), the timer removes any
+    output file still being written, prints the answer for the best plan
+    already validated (exit 0) or says that none was found and in which
+    phase the time ran out (exit 1), and ends the process.  That is how
+    the limit also bounds what cannot be interrupted, such as the first
+    run's compile of the kernel.  :attr:`lock` makes each output (a plan
+    file written, the final answer printed) happen whole, by one thread.
+    """
+
+    GRACE = 0.5
+
+    def __init__(self, args: argparse.Namespace, started: float) -> None:
+        self.args, self.started = args, started
+        self.lock = threading.Lock()
+        self.answered = False
+        self.records: list = []          # the PlanImprovements reported, best last
+        self.stats = None                # the last GenerationStats
+        self.phase = PHASE_LOADING
+        self.search_started: float | None = None
+        self.durative = False
+        self._finished = threading.Event()
+        self.deadline = None if args.time_limit is None else started + args.time_limit
+        if self.deadline is not None:
+            timer = threading.Timer(max(0.0, self.deadline - time.monotonic()), self._wall)
+            timer.daemon = True
+            timer.start()
+
+    def on_plan(self, improvement) -> None:
+        """A better valid plan: write it to ``-o`` now, so that a killed run
+        leaves it behind."""
+        from planner.plans.planfile import write_plan
+
+        with self.lock:
+            if self.answered:
+                return
+            if self.args.output:
+                write_plan(improvement.plan, self.args.output)
+            self.records.append(improvement)
+
+    def on_generation(self, generation: int, stats) -> None:
+        self.stats = stats
+        self.phase = PHASE_FINISHING if stats.phase == "polish" else PHASE_SEARCHING
+
+    def answer(self, output: Callable[[], int]) -> int:
+        """Give the final answer (``output`` writes it and returns the exit
+        status), unless the time limit has already answered."""
+        with self.lock:
+            if self.answered:       # the timer is ending the process
+                threading.Event().wait()
+            self.answered = True
+            self._finished.set()
+            return output()
+
+    def _wall(self) -> None:
+        if self.phase not in (PHASE_LOADING, PHASE_COMPILING):
+            self._finished.wait(self.GRACE)
+        with self.lock:
+            if self.answered:
+                return
+            self.answered = True
+            from planner.fileio import remove_unfinished
+
+            remove_unfinished()
+            try:
+                code = self._answer_at_the_wall()
+            except BaseException:  # noqa: BLE001 - the process must end now, whatever happens
+                code = EXIT_NEGATIVE
+            try:
+                sys.stdout.flush()
+                sys.stderr.flush()
+            finally:
+                os._exit(code)
+
+    def _answer_at_the_wall(self) -> int:
+        from planner.plans.planfile import format_plan
+
+        args, st = self.args, self.stats
+        best = self.records[-1] if self.records else None
+        limit = f"time limit of {args.time_limit:g} s"
+        why = f"the {limit} came while {self.phase}"
+        seconds = (time.monotonic() - self.search_started) if self.search_started else 0.0
+        if args.json:
+            steps = [] if best is None else [
+                {"agent": s.agent, "action": s.label, "start": s.start, "duration": s.duration}
+                for s in best.plan.steps]
+            _print_json({
+                "status": "solved" if best else "unsolved", "valid": best is not None,
+                "makespan": best.makespan if best else None,
+                "energy": best.energy if best else None, "cost": best.cost if best else None,
+                "metric": best.metric if best else None, "actions": len(steps),
+                "agents_used": len({s["agent"] for s in steps if s["agent"] is not None}),
+                "generations": st.generation if st else 0,
+                "evaluations": st.evaluations if st else 0,
+                "seconds": round(seconds, 3), "search_seconds": None, "polish_seconds": None,
+                "seed": args.seed, "stop_reason": "time limit", "objective": None,
+                "durative": self.durative,
+                "faults": [] if best else [f"no valid plan found: {why}"],
+                "first_plan_seconds": None if best is None else round(self.records[0].seconds, 3),
+                "improvements": [r.as_json() for r in self.records], "steps": steps})
+        elif best is None:
+            print(f"; no valid plan found: {why}")
+            if self.phase == PHASE_COMPILING:
+                print("; the kernel is compiled once, on the first run, and cached only when "
+                      "that compile completes: run once with a longer --time-limit")
+        else:
+            metric = "" if best.metric is None else f", metric {best.metric:g}"
+            summary = (f"; solved: {len(best.plan.steps)} actions, makespan {best.makespan:g}, "
+                       f"cost {best.cost:.3f}, {st.generation if st else 0} generations, "
+                       f"stopped: {limit} ({why}), {seconds:.2f} s, seed {args.seed}{metric}")
+            if args.output:
+                print(summary + f"; plan written to {args.output}")
+            else:
+                print(summary)
+                print(format_plan(best.plan), end="")
+        return EXIT_OK if best is not None else EXIT_NEGATIVE
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
+    run = _SolveRun(args, getattr(args, "started", None) or time.monotonic())  # the clock first
     from planner import api
     from planner.plans.planfile import format_plan, write_plan
 
     config = _ga_config(args)
     loaded = _load(args)
+    run.durative = loaded.task.durative
     if loaded.unsolvable:
-        return _report_unsolvable(args, loaded)
+        return run.answer(lambda: _report_unsolvable(args, loaded))
     if loaded.task.num_actions:
+        from planner.ga import kernel
         from planner.ga.memory import check_memory
 
         check_memory(loaded.task, config)
         _say_if_compiling()
+        run.phase = PHASE_SEARCHING if kernel.in_cache() else PHASE_COMPILING
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
+    def on_plan(improvement) -> None:
+        run.on_plan(improvement)
+        progress.plan(improvement)
+
+    def on_generation(generation: int, stats) -> None:
+        run.on_generation(generation, stats)
+        progress(generation, stats)
+
+    run.search_started = time.monotonic()
     try:
-        outcome = api.solve(loaded, config, seed=args.seed, callback=progress)
+        outcome = api.solve(loaded, config, seed=args.seed, callback=on_generation,
+                            on_plan=on_plan, deadline=run.deadline, started=run.started)
     finally:
         progress.close()
-    ev = outcome.evolution
-    if outcome.solved and args.output:
-        write_plan(outcome.scheduled, args.output)
+    run.phase = PHASE_FINISHING
     if outcome.solved and args.gantt:
         from planner.report import gantt
 
         gantt(loaded.task, outcome.scheduled, args.gantt, energy_fluent=config.energy_fluent,
               agent_type=config.agent_type, title=f"{loaded.task.problem_name}: genetic planner")
+
+    def output() -> int:
+        if outcome.solved and args.output:
+            write_plan(outcome.scheduled, args.output)
+        _print_solved(args, outcome, loaded, format_plan)
+        return EXIT_OK if outcome.solved else EXIT_NEGATIVE
+
+    return run.answer(output)
+
+
+def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan) -> None:
+    """The answer of ``planner solve``: JSON, or the summary line and the plan."""
+    ev = outcome.evolution
     if args.json:
         _print_json(_solve_json(outcome, loaded))
-    else:
-        summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
-                   f"{len(outcome.scheduled.steps)} actions, "
-                   f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
-                   f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
-                   f"seed {outcome.seed}")
-        summary += _energy_text(ev)
-        if outcome.solved:
-            if outcome.validation.metric is not None:
-                summary += f", metric {outcome.validation.metric:g}"
-            if args.output:
-                print(summary + f"; plan written to {args.output}")
-            else:
-                print(summary)
-                print(format_plan(outcome.scheduled), end="")
+        return
+    summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
+               f"{len(outcome.scheduled.steps)} actions, "
+               f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
+               f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
+               f"seed {outcome.seed}")
+    summary += _energy_text(ev)
+    if outcome.solved:
+        if len(outcome.improvements) > 1:
+            summary += (f", first valid plan at {outcome.first_plan_seconds:.2f} s "
+                        f"({len(outcome.improvements)} in all)")
+        if outcome.validation.metric is not None:
+            summary += f", metric {outcome.validation.metric:g}"
+        if args.output:
+            print(summary + f"; plan written to {args.output}")
         else:
             print(summary)
-            for line in _faults(outcome):
-                print("; " + line)
-    return EXIT_OK if outcome.solved else EXIT_NEGATIVE
+            print(format_plan(outcome.scheduled), end="")
+    else:
+        print(summary)
+        for line in _faults(outcome):
+            print("; " + line)
 
 
 def cmd_gantt(args: argparse.Namespace) -> int:
@@ -324,7 +518,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=t.SEED, default=0, help="random seed (default 0)")
     p.add_argument("--population", type=t.POPULATION, help="individuals (default 200)")
     p.add_argument("--generations", type=t.GENERATIONS, help="generations (default 500)")
-    p.add_argument("--time-limit", type=t.SECONDS, help="seconds of search at most")
+    p.add_argument("--time-limit", type=t.SECONDS,
+                   help="seconds for the whole run at most (parsing to the written plan): "
+                        "the best valid plan so far when it comes, else exit 1")
     p.add_argument("--patience", type=t.int_range(1),
                    help="stop after N generations without improvement")
     p.add_argument("--target-cost", type=t.float_range(),
@@ -369,8 +565,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    # the command line's clock starts with the process; a call from Python, now
+    started = _process_start() if argv is None else time.monotonic()
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.started = started
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)

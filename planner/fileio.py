@@ -6,6 +6,9 @@ Every file the project writes (plans, charts, generated problems, tables)
 goes through :func:`atomic_output`: the content is written to a temporary
 file in the same folder, flushed to disk and renamed over the target, so an
 interrupted run leaves the old file or the new one, never half of one.
+A process that must end at once (``planner solve``'s time limit, from
+another thread) first calls :func:`remove_unfinished`, which deletes the
+temporary files of the writes still under way.
 """
 
 from __future__ import annotations
@@ -18,6 +21,8 @@ from pathlib import Path
 from typing import IO
 
 from planner.errors import InputFileError, OutputFileError
+
+_UNFINISHED: set[str] = set()   # temporary files of the writes under way
 
 
 def read_text(path: str | os.PathLike[str], what: str = "text file") -> str:
@@ -57,6 +62,7 @@ def atomic_output(path: str | os.PathLike[str], mode: str = "w") -> Iterator[IO]
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
     except OSError as exc:
         raise OutputFileError(f"cannot write '{target}': {exc.strerror or exc}") from exc
+    _UNFINISHED.add(tmp)
     try:
         # mkstemp makes the file private (0600): give it the old file's mode,
         # or the usual 0644 of a new file
@@ -72,6 +78,19 @@ def atomic_output(path: str | os.PathLike[str], mode: str = "w") -> Iterator[IO]
         except OSError:
             pass
         raise
+    finally:
+        _UNFINISHED.discard(tmp)
+
+
+def remove_unfinished() -> None:
+    """Delete the temporary files of the atomic writes under way (before the
+    process ends without unwinding, ``os._exit``): their targets keep their
+    old content, or do not appear."""
+    for tmp in list(_UNFINISHED):
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:

@@ -30,9 +30,10 @@ import time
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from planner.plans.plan import Plan, PlanStep
+if TYPE_CHECKING:   # imported where used: building the command line's parser reads
+    from planner.plans.plan import Plan   # KNOWN_PLANNERS, and must stay quick
 
 GENETIC = "genetic"
 
@@ -113,6 +114,8 @@ def parse_planners(text: str | None) -> list[str]:
 
 # ------------------------------------------------------------------ parent
 def _plan_from_json(data: dict[str, Any] | None) -> Plan | None:
+    from planner.plans.plan import Plan, PlanStep
+
     if not data:
         return None
     steps = tuple(PlanStep(s["name"], tuple(s["args"]), start=s.get("start"),

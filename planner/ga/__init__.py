@@ -13,11 +13,11 @@ Modules: :mod:`~planner.ga.encoding` (agents, tasks, genes),
 :mod:`~planner.ga.algorithm` (the loop), :mod:`~planner.ga.config`.
 """
 
-from planner.ga.algorithm import EvolutionResult, GenerationStats, evolve
+from planner.ga.algorithm import EvolutionResult, GenerationStats, Improvement, evolve
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding, build_encoding, decode, infer_agent_type
 from planner.ga.fitness import Fitness, FitnessModel, evaluate, prepare
 
 __all__ = ["Encoding", "EvolutionResult", "Fitness", "FitnessModel", "GAConfig",
-           "GenerationStats", "build_encoding", "decode", "evaluate", "evolve",
+           "GenerationStats", "Improvement", "build_encoding", "decode", "evaluate", "evolve",
            "infer_agent_type", "prepare"]

@@ -36,6 +36,13 @@ no improvement for ``patience`` generations, a time limit, the first
 feasible plan, ``should_stop()`` or Ctrl-C (both "interrupted").  The time
 limit is a wall for the whole call: the polish checks it between climb
 rounds, kicks and starts, and returns the best it has.
+
+Anytime: ``on_improvement`` is told every strictly cheaper feasible
+individual as soon as a generation (or a start of the final polish) finds
+it, as an :class:`Improvement`; :func:`planner.api.solve` schedules and
+validates some of them (this layer cannot) and so reports the first valid
+plan at once and the better ones as they come.  Telling draws no random
+number: a run with the hook gives the same result as one without.
 """
 
 from __future__ import annotations
@@ -85,6 +92,54 @@ class GenerationStats:
     seconds: float           # since the start
     best_makespan: float = float("nan")   # of the best valid plan so far (before polishing)
     phase: str = PHASE_SEARCH   # PHASE_POLISH: the final polish starts (told once, after the last)
+
+
+@dataclass(frozen=True, eq=False)
+class Improvement:
+    """A strictly cheaper feasible individual, as the search found it (not
+    yet scheduled nor validated).
+
+    generation: when (0 = the initial population; the last generation for
+    the final polish); seconds: since :func:`evolve` started; cost,
+    makespan, energy: its fitness (the makespan of the ordered rule, the
+    scheduled plan's may be shorter); chromosome: its genes.
+    :meth:`steps` decodes it, on demand, since only the improvements that
+    are validated need it.
+    """
+
+    generation: int
+    seconds: float
+    cost: float
+    makespan: float
+    energy: float
+    chromosome: np.ndarray
+    model: FitnessModel
+
+    @property
+    def task(self) -> GroundTask:
+        """The task the action indices of :meth:`steps` refer to."""
+        return self.model.task
+
+    def steps(self) -> tuple[tuple[int, ...], tuple[str | None, ...]]:
+        """Its applied actions and the name of each one's agent (None when
+        the agents are implicit), as :class:`EvolutionResult` gives them."""
+        enc = self.model.encoding
+        sim = simulate(self.model.task, enc, self.chromosome)
+        return sim.actions, tuple(None if enc.implicit_agent else enc.agents[a]
+                                  for a in sim.agents)
+
+
+def _tell(on_improvement: "Callable[[Improvement], None] | None", model: FitnessModel,
+          feas: tuple[np.ndarray, Fitness] | None, told: float, gen: int,
+          seconds: float) -> float:
+    """Tell ``on_improvement`` the best feasible individual when it is
+    cheaper than the last one told (cost ``told``); the cost told last."""
+    if on_improvement is None or feas is None or not float(feas[1].cost[0]) < told - 1e-12:
+        return told
+    row, f = feas
+    on_improvement(Improvement(gen, seconds, float(f.cost[0]), float(f.makespan[0]),
+                               float(f.energy[0]), row.copy(), model))
+    return float(f.cost[0])
 
 
 @dataclass(frozen=True, eq=False)
@@ -248,7 +303,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
            callback: Callable[[int, GenerationStats], None] | None = None,
            should_stop: Callable[[], bool] | None = None,
            model: FitnessModel | None = None,
-           clock: Callable[[], float] = time.perf_counter) -> EvolutionResult:
+           clock: Callable[[], float] = time.perf_counter,
+           on_improvement: Callable[[Improvement], None] | None = None) -> EvolutionResult:
     """Search a plan for ``task`` with the genetic algorithm of the paper.
 
     Parameters
@@ -267,6 +323,10 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     clock: seconds, for ``time_limit`` and the reported times (a test
         passes a fake one).  The time limit is a wall for the whole call:
         the polish, memetic and final, stops at it with the best so far.
+    on_improvement: called with an :class:`Improvement` whenever the best
+        feasible individual gets strictly cheaper (after the generation
+        that found it, before ``callback``; and after each start of the
+        final polish that finds a cheaper plan).
 
     Returns
     -------
@@ -300,6 +360,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     feas = _best_feasible(pop, fit, None)
     polished_cost = np.inf
     history = [_stats(0, fit, best_cost, evals, clock() - t0, feas)]
+    told = _tell(on_improvement, model, feas, np.inf, 0, clock() - t0)
     if callback is not None:
         callback(0, history[-1])
     since = 0
@@ -378,6 +439,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 pop, fit = _restart(model, pop, fit, task, config, rng=rng)
                 evals += P - E
             history.append(_stats(gen, fit, best_cost, evals, clock() - t0, feas))
+            told = _tell(on_improvement, model, feas, told, gen, clock() - t0)
             if callback is not None:
                 callback(gen, history[-1])
     except KeyboardInterrupt:
@@ -393,8 +455,11 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         try:
             if callback is not None:
                 callback(gen, replace(history[-1], phase=PHASE_POLISH))
+            tell = None if on_improvement is None else (
+                lambda row, f: _tell(on_improvement, model, (row, f), told, gen, clock() - t0))
             best_row, best_fit, n_eval = _final_polish(model, pop, fit, best_row, best_fit,
-                                                       config, rng=rng, out_of_time=out_of_time)
+                                                       config, rng=rng, out_of_time=out_of_time,
+                                                       tell=tell)
             evals += n_eval
             polished = True
         except KeyboardInterrupt:
@@ -410,16 +475,19 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
 
 def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: np.ndarray,
                   best_fit: Fitness, config: GAConfig, *, rng: np.random.Generator,
-                  out_of_time: Callable[[], bool] | None
+                  out_of_time: Callable[[], bool] | None,
+                  tell: Callable[[np.ndarray, Fitness], float] | None = None
                   ) -> tuple[np.ndarray, Fitness, int]:
     """Polish the best individual thoroughly (local.STRUCTURAL, local.LONG)
     and up to ``polish_starts - 1`` other distinct feasible ones of the last
     population briefly (their local optima may assign the tasks
     differently); the cheapest result, and the individuals simulated.  The
     best's polish result is kept even when it is not cheaper (it is the
-    same plan, compacted)."""
+    same plan, compacted).  ``tell`` is called with each cheaper feasible
+    result but the last start's (the anytime hook)."""
     evals = 0
-    for row in [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1):
+    rows = [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1)
+    for k, row in enumerate(rows):
         if out_of_time is not None and out_of_time():
             break
         best = row is best_row
@@ -431,6 +499,8 @@ def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: 
         if best or (bool(fx.feasible[0])
                     and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12):
             best_row, best_fit = x, fx
+            if tell is not None and bool(fx.feasible[0]) and k < len(rows) - 1:
+                tell(x, fx)     # (the last start's result is the run's answer anyway)
     return best_row, best_fit, evals
 
 

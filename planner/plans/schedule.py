@@ -182,7 +182,7 @@ def parallel_layers(task: GroundTask, action_indices) -> int:
 
 
 def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 0.01,
-             commuting: bool = True) -> Plan:
+             commuting: bool = True, verify: bool = True) -> Plan:
     """The plan of an action sequence (grounded action indices, in order).
 
     Parameters
@@ -195,6 +195,11 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
         treats events more than 0.001 apart as distinct happenings).
     commuting: let steps that share only :func:`commuting_fluents` overlap
         (checked by the validator; the strict rule if that fails).
+    verify: also try the starts that ignore the order of the commuting
+        changes (:func:`earliest_start`), each checked by the validator on
+        the plan so far: a shorter makespan, at the price of a validation
+        per such step (seconds on a plan of 70 steps); False: the ordered
+        rule, checked once (what an anytime run's intermediate plans use).
 
     Returns
     -------
@@ -210,7 +215,8 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
                       for i, g in zip(idx, ags))
         return Plan(steps, temporal=False)
     plan = _temporal(task, idx, ags, earliest_start(task, idx, epsilon=epsilon,
-                                                    commuting=commuting, verify=commuting))
+                                                    commuting=commuting,
+                                                    verify=commuting and verify))
     if commuting and commuting_fluents(task):
         strict = _temporal(task, idx, ags, earliest_start(task, idx, epsilon=epsilon,
                                                           commuting=False))
