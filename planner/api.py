@@ -170,8 +170,7 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
         schema = loaded.domain.actions[exc.schema]
         raise TooManyVariants(exc.message, exc.schema, span=schema.span,
                               context=(f"action '{schema.name}'",), hint=exc.hint) from None
-    plan = schedule(result.task, result.actions, result.step_agents, epsilon=config.epsilon)
-    verdict = loaded.validate(plan)  # VAL's default tolerance, as VAL would check it
+    plan, verdict = _final_plan(loaded, result, config.epsilon, deadline)
     if reporter is None:
         return SolveOutcome(result, verdict, seed, plan)
     reporter.record(result.generations, result.cost, result.energy, plan, verdict)
@@ -181,6 +180,30 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
         plan, verdict = best.plan, best.validation
     return SolveOutcome(result, verdict, seed, plan, tuple(reporter.improvements),
                         reporter.seconds)
+
+
+def _final_plan(loaded: Loaded, result: "EvolutionResult", epsilon: float,
+                deadline: float | None) -> tuple[Plan, ValidationResult]:
+    """Schedule and validate the search's answer (VAL's default tolerance,
+    as VAL would check it).  Under a deadline the full schedule, which
+    validates once per step that shares a commuting fluent (seconds on a
+    long plan), is made only when the time left allows it by the cost of
+    the ordered rule's schedule and validation, made first; else that one
+    is the answer."""
+    args = (result.task, result.actions, result.step_agents)
+    if deadline is None:
+        plan = schedule(*args, epsilon=epsilon)
+        return plan, loaded.validate(plan)
+    t = time.monotonic()
+    quick = schedule(*args, epsilon=epsilon, verify=False)
+    verdict = loaded.validate(quick)
+    if deadline - time.monotonic() > (time.monotonic() - t) * (len(result.actions) + 2):
+        plan = schedule(*args, epsilon=epsilon)
+        if plan != quick:
+            full = loaded.validate(plan)
+            if full.valid or not verdict.valid:
+                return plan, full
+    return quick, verdict
 
 
 def _without_actions(loaded: Loaded, config: "GAConfig", seed: int) -> SolveOutcome:

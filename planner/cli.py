@@ -254,6 +254,7 @@ def _process_start() -> float:
 
 
 PHASE_LOADING = "parsing and grounding"
+PHASE_STARTING = "loading the search kernel"
 PHASE_COMPILING = "compiling the search kernel"
 PHASE_SEARCHING = "searching"
 PHASE_FINISHING = "polishing, scheduling and validating the final plan"
@@ -263,7 +264,7 @@ class _SolveRun:
     """What ``planner solve`` has reported so far, and its hard time limit.
 
     Every valid plan the anytime search reports is written to ``-o`` at once
-    (atomically) and kept as :attr:`best`.  With ``--time-limit S`` a timer
+    (atomically) and kept in :attr:`records`.  With ``--time-limit S`` a timer
     thread fires at S seconds after the process started: unless the run has
     answered by then (it is given up to :data:`GRACE` more seconds when it is
     past its search, i.e. validating the final plan), the timer removes any
@@ -288,10 +289,11 @@ class _SolveRun:
         self.durative = False
         self._finished = threading.Event()
         self.deadline = None if args.time_limit is None else started + args.time_limit
+        self._timer = None
         if self.deadline is not None:
-            timer = threading.Timer(max(0.0, self.deadline - time.monotonic()), self._wall)
-            timer.daemon = True
-            timer.start()
+            self._timer = threading.Timer(max(0.0, self.deadline - time.monotonic()), self._wall)
+            self._timer.daemon = True
+            self._timer.start()
 
     def on_plan(self, improvement) -> None:
         """A better valid plan: write it to ``-o`` now, so that a killed run
@@ -317,10 +319,22 @@ class _SolveRun:
                 threading.Event().wait()
             self.answered = True
             self._finished.set()
+            self.cancel()
             return output()
 
+    def cancel(self) -> None:
+        """Stop the timer (the run has answered)."""
+        if self._timer is not None:
+            self._timer.cancel()
+
+    def close(self) -> None:
+        """The run is over, answered or not: the timer does nothing now."""
+        with self.lock:
+            self.answered = True
+            self.cancel()
+
     def _wall(self) -> None:
-        if self.phase not in (PHASE_LOADING, PHASE_COMPILING):
+        if self.phase not in (PHASE_LOADING, PHASE_STARTING, PHASE_COMPILING):
             self._finished.wait(self.GRACE)
         with self.lock:
             if self.answered:
@@ -333,11 +347,7 @@ class _SolveRun:
                 code = self._answer_at_the_wall()
             except BaseException:  # noqa: BLE001 - the process must end now, whatever happens
                 code = EXIT_NEGATIVE
-            try:
-                sys.stdout.flush()
-                sys.stderr.flush()
-            finally:
-                os._exit(code)
+            _exit_now(code)
 
     def _answer_at_the_wall(self) -> int:
         from planner.plans.planfile import format_plan
@@ -385,6 +395,13 @@ class _SolveRun:
 
 def cmd_solve(args: argparse.Namespace) -> int:
     run = _SolveRun(args, getattr(args, "started", None) or time.monotonic())  # the clock first
+    try:
+        return _solve(args, run)
+    finally:
+        run.close()     # whatever ended the run (bad input, Ctrl-C): the timer must not fire
+
+
+def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     from planner import api
     from planner.plans.planfile import format_plan, write_plan
 
@@ -394,6 +411,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if loaded.unsolvable:
         return run.answer(lambda: _report_unsolvable(args, loaded))
     if loaded.task.num_actions:
+        run.phase = PHASE_STARTING
         from planner.ga import kernel
         from planner.ga.memory import check_memory
 
@@ -402,6 +420,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         run.phase = PHASE_SEARCHING if kernel.in_cache() else PHASE_COMPILING
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
+
     def on_plan(improvement) -> None:
         run.on_plan(improvement)
         progress.plan(improvement)
@@ -445,9 +464,6 @@ def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan) -> Non
                f"seed {outcome.seed}")
     summary += _energy_text(ev)
     if outcome.solved:
-        if len(outcome.improvements) > 1:
-            summary += (f", first valid plan at {outcome.first_plan_seconds:.2f} s "
-                        f"({len(outcome.improvements)} in all)")
         if outcome.validation.metric is not None:
             summary += f", metric {outcome.validation.metric:g}"
         if args.output:
@@ -570,6 +586,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     args.started = started
+    code = _run(args)
+    if argv is None and args.command == "solve" and args.time_limit is not None:
+        # the limit bounds the process: its answer is out, so skip the interpreter's
+        # teardown (seconds on a loaded machine, after numba and the search)
+        _exit_now(code)
+    return code
+
+
+def _run(args: argparse.Namespace) -> int:
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)
@@ -581,6 +606,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return EXIT_OK
+
+
+def _exit_now(code: int) -> None:
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except OSError:      # a closed pipe: nothing more can be said
+        pass
+    os._exit(code)
 
 
 if __name__ == "__main__":

@@ -8,6 +8,14 @@ Once registered, a unified-planning user calls it like any other planner::
     >>> with OneshotPlanner(name="genetic", params={"seed": 1}) as p:   # doctest: +SKIP
     ...     result = p.solve(problem, timeout=10)
 
+and as an anytime planner, which yields each better valid plan as the
+search finds it (status ``INTERMEDIATE``), then the final answer::
+
+    >>> from unified_planning.shortcuts import AnytimePlanner
+    >>> with AnytimePlanner(name="genetic", params={"seed": 1}) as p:  # doctest: +SKIP
+    ...     for result in p.get_solutions(problem, timeout=10):
+    ...         print(result.status, result.plan)
+
 unified-planning 1.3 discovers engines only from its built-in table, from
 ``Factory.add_engine`` and from an ``up.ini`` file (section
 ``[engine genetic]`` with ``module_name: planner.compare.engine`` and
@@ -24,16 +32,19 @@ the writer renames what is not a valid PDDL name.
 
 from __future__ import annotations
 
+import queue
 import tempfile
+import threading
 import time
 import warnings
 from pathlib import Path
-from typing import IO, Any, Callable, Optional
+from typing import IO, Any, Callable, Iterator, Optional
 
 import unified_planning as up
 from unified_planning.engines import Engine, LogLevel, LogMessage, PlanGenerationResult
 from unified_planning.engines import PlanGenerationResultStatus as Status
-from unified_planning.engines.mixins import OneshotPlannerMixin
+from unified_planning.engines.mixins import AnytimePlannerMixin, OneshotPlannerMixin
+from unified_planning.engines.mixins.anytime_planner import AnytimeGuarantee
 from unified_planning.model import ProblemKind
 
 from planner.compare.convert import plan_to_up
@@ -87,20 +98,32 @@ def unsupported_features(problem_kind: ProblemKind, supported: ProblemKind) -> l
     return sorted(set(problem_kind.features) - set(supported.features))
 
 
-class GeneticPlanner(Engine, OneshotPlannerMixin):
-    """The project's genetic planner behind UP's OneshotPlanner interface.
+class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
+    """The project's genetic planner behind UP's OneshotPlanner and
+    AnytimePlanner interfaces.
 
     Parameters (``OneshotPlanner(name="genetic", params={...})``)
     ----------
     seed: int, the random seed (default 0): the same seed gives the same plan.
     Any other key is a field of :class:`planner.ga.GAConfig` (``population``,
     ``generations``, ``objective``, ``patience``, ...).  ``solve(timeout=S)``
-    sets ``GAConfig.time_limit`` to what is left of ``S`` after grounding.
+    and ``get_solutions(timeout=S)`` stop the search so that the answer
+    comes about ``S`` seconds after the call (grounding included; the
+    first run's compile of the kernel cannot be cut short).
+
+    ``get_solutions`` yields a result of status ``INTERMEDIATE`` for each
+    valid plan better than the last (the throttle of
+    :mod:`planner.anytime`: the first at once), then the final result, as
+    ``solve`` would return it; closing the iterator early stops the search
+    at the end of its generation.  Each plan is checked by the project's
+    validator first; the quality guarantee is INCREASING_QUALITY (by the
+    planner's cost: the makespan or metric it minimises).
     """
 
     def __init__(self, seed: int = 0, **options: Any) -> None:
         Engine.__init__(self)
         OneshotPlannerMixin.__init__(self)
+        AnytimePlannerMixin.__init__(self)
         from planner.ga import GAConfig
 
         unknown = sorted(set(options) - set(GAConfig.field_names()))
@@ -123,12 +146,55 @@ class GeneticPlanner(Engine, OneshotPlannerMixin):
     def supports(problem_kind: ProblemKind) -> bool:
         return problem_kind <= _KIND
 
+    @staticmethod
+    def ensures(anytime_guarantee: AnytimeGuarantee) -> bool:
+        return anytime_guarantee == AnytimeGuarantee.INCREASING_QUALITY
+
     def _solve(self, problem: "up.model.AbstractProblem",
                heuristic: Optional[Callable[["up.model.state.State"], Optional[float]]] = None,
                timeout: Optional[float] = None,
                output_stream: Optional[IO[str]] = None) -> PlanGenerationResult:
         if heuristic is not None:
             warnings.warn("the genetic planner does not use a heuristic; ignored", UserWarning)
+        return self._run(problem, timeout, output_stream)
+
+    def _get_solutions(self, problem: "up.model.AbstractProblem",
+                       timeout: Optional[float] = None,
+                       output_stream: Optional[IO[str]] = None
+                       ) -> Iterator[PlanGenerationResult]:
+        """The search runs in a thread; its valid plans come through a queue."""
+        results: queue.Queue = queue.Queue()
+        stop = threading.Event()
+        final: list[PlanGenerationResult] = []
+
+        def work() -> None:
+            try:
+                final.append(self._run(problem, timeout, output_stream, on_result=results.put,
+                                       should_stop=stop.is_set))
+            except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+                final.append(exc)   # type: ignore[arg-type]
+            finally:
+                results.put(None)
+
+        thread = threading.Thread(target=work, name="genetic-anytime", daemon=True)
+        thread.start()
+        try:
+            while (item := results.get()) is not None:
+                yield item
+            thread.join()
+            if isinstance(final[0], BaseException):
+                raise final[0]
+            yield final[0]
+        finally:
+            stop.set()
+            thread.join()
+
+    def _run(self, problem: "up.model.AbstractProblem", timeout: Optional[float],
+             output_stream: Optional[IO[str]],
+             on_result: Callable[[PlanGenerationResult], None] | None = None,
+             should_stop: Callable[[], bool] | None = None) -> PlanGenerationResult:
+        """Solve ``problem`` (``solve`` and ``get_solutions``); ``on_result``
+        receives an INTERMEDIATE result for each better valid plan."""
         if output_stream is not None:
             warnings.warn("the genetic planner writes no output stream; ignored", UserWarning)
         started = time.monotonic()
@@ -148,14 +214,23 @@ class GeneticPlanner(Engine, OneshotPlannerMixin):
             except PlannerError as err:
                 # the grounder's refusals (non-linear expressions, limits)
                 return self._result(Status.UNSUPPORTED_PROBLEM, err.render())
-        config = self._config
+        deadline = None
         if timeout is not None:
-            left = float(timeout) - (time.monotonic() - started)
-            if left <= 0:
+            deadline = started + float(timeout)
+            if time.monotonic() >= deadline:
                 return self._result(Status.TIMEOUT, "the time ran out while grounding")
-            limit = left if config.time_limit is None else min(left, config.time_limit)
-            config = config.with_(time_limit=limit)
-        outcome = api.solve(loaded, config, seed=self._seed)
+        lookup = _lookup(writer, problem)
+        on_plan = None
+        if on_result is not None:
+            def on_plan(improvement) -> None:
+                metrics = {"seconds": f"{improvement.seconds:.3f}",
+                           "generation": str(improvement.generation),
+                           "cost": repr(improvement.cost)}
+                on_result(PlanGenerationResult(
+                    Status.INTERMEDIATE, plan_to_up(improvement.plan, lookup, problem),
+                    self.name, metrics=metrics))
+        outcome = api.solve(loaded, self._config, seed=self._seed, on_plan=on_plan,
+                            should_stop=should_stop, deadline=deadline, started=started)
         ev = outcome.evolution
         metrics = {"generations": str(ev.generations), "evaluations": str(ev.evaluations),
                    "cost": repr(ev.cost), "seconds": f"{time.monotonic() - started:.3f}",
@@ -165,7 +240,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin):
                 Status.UNSOLVABLE_INCOMPLETELY
             return self._result(status, f"no valid plan found: {outcome.validation.message}",
                                 metrics)
-        up_plan = plan_to_up(outcome.plan, _lookup(writer, problem), problem)
+        up_plan = plan_to_up(outcome.plan, lookup, problem)
         return PlanGenerationResult(Status.SOLVED_SATISFICING, up_plan, self.name,
                                     metrics=metrics)
 

@@ -1,4 +1,4 @@
-"""The genetic planner through unified-planning's OneshotPlanner."""
+"""The genetic planner through unified-planning's OneshotPlanner and AnytimePlanner."""
 
 from __future__ import annotations
 
@@ -10,9 +10,10 @@ from unified_planning.engines import PlanGenerationResultStatus as Status  # noq
 from unified_planning.engines import ValidationResultStatus  # noqa: E402
 from unified_planning.io import PDDLReader  # noqa: E402
 from unified_planning.plans import SequentialPlan, TimeTriggeredPlan  # noqa: E402
-from unified_planning.shortcuts import (BoolType, Fluent, InstantaneousAction, Object,  # noqa: E402
-                                        OneshotPlanner, PlanValidator, Problem, RealType,
-                                        UserType)
+from unified_planning.engines.mixins.anytime_planner import AnytimeGuarantee  # noqa: E402
+from unified_planning.shortcuts import (AnytimePlanner, BoolType, Fluent,  # noqa: E402
+                                        InstantaneousAction, Object, OneshotPlanner,
+                                        PlanValidator, Problem, RealType, UserType)
 
 from planner.compare.engine import GeneticPlanner, register  # noqa: E402
 from tests.conftest import instance  # noqa: E402
@@ -118,3 +119,29 @@ def test_nonlinear_problem_is_unsupported_not_a_crash():
 def test_unknown_parameter_is_refused():
     with pytest.raises(up.exceptions.UPUsageError, match="unknown parameter"):
         GeneticPlanner(populaton=10)
+
+
+def test_anytime_planner_yields_each_better_valid_plan_then_the_answer():
+    d, p = instance("satellite-time-simple", 3)
+    pb = PDDLReader().parse_problem(str(d), str(p))
+    with AnytimePlanner(name="genetic", params={"seed": 1, **FAST},
+                        anytime_guarantee=AnytimeGuarantee.INCREASING_QUALITY) as planner:
+        results = list(planner.get_solutions(pb, timeout=120))
+    *intermediate, final = results
+    assert intermediate and all(r.status is Status.INTERMEDIATE for r in intermediate)
+    assert final.status is Status.SOLVED_SATISFICING
+    costs = [float(r.metrics["cost"]) for r in results]
+    assert costs[:-1] == sorted(costs[:-1], reverse=True) and costs[-1] <= costs[-2]
+    with PlanValidator(problem_kind=pb.kind, plan_kind=final.plan.kind) as validator:
+        for r in results:
+            assert validator.validate(pb, r.plan).status is ValidationResultStatus.VALID
+
+
+def test_anytime_planner_stops_when_the_caller_stops_reading():
+    d, p = instance("satellite-time-simple", 3)
+    pb = PDDLReader().parse_problem(str(d), str(p))
+    with AnytimePlanner(name="genetic", params={"seed": 1, "generations": 10**7}) as planner:
+        solutions = planner.get_solutions(pb, timeout=600)
+        first = next(solutions)
+        assert first.status is Status.INTERMEDIATE and first.plan is not None
+        solutions.close()        # the search ends at its generation, not after 600 s

@@ -1,0 +1,159 @@
+"""Issue 10 items 1 and 4 as a user meets them: `planner solve` reports each
+better valid plan (written to -o at once, in --json), a killed run leaves
+its best plan on disk, and --time-limit bounds the whole process."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import pytest
+
+from planner.cli import main
+from tests.cli.shell import planner
+from tests.conftest import ROOT, instance
+
+CASE = (str(ROOT / "domains" / "underwater.pddl"),
+        str(ROOT / "problems" / "underwater" / "case-study.pddl"))
+FOREVER = ("--generations", "1000000")   # a run that only a limit or a signal ends
+
+
+def _leftovers(folder: Path) -> list[str]:
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".tmp"))
+
+
+def test_json_reports_the_first_plan_and_each_improvement(capsys):
+    d, p = instance("satellite-time-simple", 3)
+    code = main(["solve", str(d), str(p), "--seed", "1", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert code == 0 and data["valid"]
+    imps = data["improvements"]
+    assert imps and data["first_plan_seconds"] == imps[0]["seconds"] > 0
+    for a, b in zip(imps, imps[1:]):         # each better than the one before, later
+        assert b["seconds"] >= a["seconds"] and b["generation"] >= a["generation"]
+        assert b["cost"] < a["cost"] or b["makespan"] < a["makespan"]
+    assert set(imps[0]) == {"seconds", "generation", "makespan", "metric", "cost"}
+    assert imps[-1]["makespan"] == data["makespan"]   # the answer is the last one
+    assert imps[-1]["generation"] <= data["generations"]
+    assert imps[0]["seconds"] <= data["seconds"] + 1.0
+
+
+def test_a_killed_run_leaves_its_best_plan_on_disk_and_val_accepts_it(tmp_path, val):
+    d, p = instance("satellite-time-simple", 3)
+    out = tmp_path / "best.plan"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "planner", "solve", str(d), str(p),
+                             "--seed", "1", "-o", str(out), *FOREVER], cwd=ROOT, env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        t0 = time.monotonic()
+        while not out.exists() and proc.poll() is None and time.monotonic() - t0 < 240:
+            time.sleep(0.1)
+        assert out.exists(), "no plan written within 240 s"
+        time.sleep(1.0)                      # let it write a few improvements more
+        assert proc.poll() is None, "the run should still be searching"
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    verdict = val(d, p, out.read_text())
+    assert verdict.valid, verdict.output
+
+
+def test_time_limit_bounds_the_whole_process(tmp_path, val):
+    out = tmp_path / "case.plan"
+    t0 = time.monotonic()
+    proc = planner("solve", *CASE, "--seed", "1", "-o", str(out), "--time-limit", "2",
+                   "--json", *FOREVER, timeout=120)
+    wall = time.monotonic() - t0
+    assert wall < 2 + 3, wall                # the issue's S + 1 s, generously for a loaded machine
+    assert "Traceback" not in proc.stderr
+    data = json.loads(proc.stdout)
+    assert data["stop_reason"] == "time limit"
+    assert _leftovers(tmp_path) == []
+    if proc.returncode == 0:                 # a plan in time: on disk, valid
+        assert data["valid"] and val(*CASE, out.read_text()).valid
+    else:                                    # none: exit 1, and says where the time went
+        assert proc.returncode == 1 and not data["valid"] and not out.exists()
+        assert "time limit of 2 s" in data["faults"][0]
+
+
+def test_time_limit_gives_the_best_plan_so_far_with_exit_0(tmp_path, val):
+    out = tmp_path / "p01.plan"
+    bw = (str(ROOT / "domains" / "blocksworld.pddl"),
+          str(ROOT / "problems" / "blocksworld" / "p01.pddl"))
+    t0 = time.monotonic()
+    proc = planner("solve", *bw, "--seed", "1", "-o", str(out), "--time-limit", "20",
+                   *FOREVER, timeout=120)
+    wall = time.monotonic() - t0
+    assert wall < 20 + 3, wall
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "stopped: time limit" in proc.stdout and "plan written to" in proc.stdout
+    assert val(*bw, out.read_text()).valid
+
+
+def test_time_limit_during_the_first_compile_exits_1_and_says_so(tmp_path):
+    """A cold numba cache (a fresh install): the compile takes about a minute
+    and cannot be interrupted, so the wall comes while it runs."""
+    out = tmp_path / "never.plan"
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_CACHE_DIR": cache}
+        t0 = time.monotonic()
+        proc = subprocess.run([sys.executable, "-m", "planner", "solve", *CASE, "-o", str(out),
+                               "--time-limit", "3"], capture_output=True, text=True, cwd=ROOT,
+                              env=env, timeout=120)
+        wall = time.monotonic() - t0
+    assert wall < 3 + 3, wall
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert "time limit of 3 s" in proc.stdout
+    if "compiling the search kernel" in proc.stdout:      # (unless loading took all 3 s)
+        assert "longer --time-limit" in proc.stdout
+    assert not out.exists() and _leftovers(tmp_path) == []
+
+
+def test_the_answer_at_the_wall_has_the_fields_of_the_usual_answer(capsys, tmp_path):
+    """What the timer prints (it then ends the process, so it is called here
+    without that): the same JSON keys as a finished run, the best plan."""
+    from planner import api
+    from planner.cli import PHASE_SEARCHING, _SolveRun, build_parser
+    from planner.ga import GAConfig
+
+    d, p = instance("satellite-time-simple", 1)
+    argv = ["solve", str(d), str(p), "--seed", "1", "--json", "--generations", "40"]
+    assert main(argv) == 0
+    usual = json.loads(capsys.readouterr().out)
+    args = build_parser().parse_args(argv + ["--time-limit", "600"])
+    run = _SolveRun(args, time.monotonic())
+    loaded = api.load(d, p)
+    outcome = api.solve(loaded, GAConfig(generations=40), seed=1, on_plan=run.on_plan,
+                        callback=run.on_generation)
+    run.phase = PHASE_SEARCHING
+    assert run._answer_at_the_wall() == 0
+    wall = json.loads(capsys.readouterr().out)
+    assert set(wall) == set(usual)
+    assert wall["valid"] and wall["stop_reason"] == "time limit"
+    assert wall["makespan"] == outcome.improvements[-1].makespan
+    assert wall["actions"] == len(wall["steps"]) > 0
+    run.cancel()
+
+
+@pytest.mark.parametrize("flag", ["--json", None])
+def test_no_plan_at_the_wall_is_exit_1_with_the_phase(capsys, flag):
+    from planner.cli import PHASE_LOADING, _SolveRun, build_parser
+
+    d, p = CASE
+    args = build_parser().parse_args(["solve", d, p, "--time-limit", "600"]
+                                     + ([flag] if flag else []))
+    run = _SolveRun(args, time.monotonic())
+    run.phase = PHASE_LOADING
+    assert run._answer_at_the_wall() == 1
+    out = capsys.readouterr().out
+    text = json.loads(out)["faults"][0] if flag else out
+    assert "no valid plan found" in text and "while parsing and grounding" in text
+    run.cancel()
