@@ -239,6 +239,22 @@ def _say_if_compiling() -> None:
               f"{kernel.COMPILE_SECONDS} s)", file=sys.stderr, flush=True)
 
 
+def _compile_in_background(args: argparse.Namespace) -> "subprocess.Popen":
+    """Start a child process that compiles the search kernel into numba's
+    cache (a one-generation solve of the same files, in its own session, so
+    that it outlives this process): under a time limit the first run waits
+    for it rather than compiling itself, so that a compile the wall cuts
+    short still completes and the next run finds it cached."""
+    import subprocess
+
+    cmd = [sys.executable, "-m", "planner", "solve", args.domain, args.problem, "--quiet",
+           "--generations", "1", "--population", "10"]
+    if args.agent_type:
+        cmd += ["--agent-type", args.agent_type]
+    return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+
+
 def _process_start() -> float:
     """``time.monotonic()`` when this process started (Linux: its start
     time in /proc, so that the interpreter's start counts against
@@ -253,7 +269,7 @@ def _process_start() -> float:
     return now - age if 0 <= age < 60 else now
 
 
-PHASE_LOADING = "parsing and grounding"
+PHASE_LOADING = "starting (imports, parsing, grounding)"
 PHASE_STARTING = "loading the search kernel"
 PHASE_COMPILING = "compiling the search kernel"
 PHASE_SEARCHING = "searching"
@@ -272,7 +288,8 @@ class _SolveRun:
     already validated (exit 0) or says that none was found and in which
     phase the time ran out (exit 1), and ends the process.  That is how
     the limit also bounds what cannot be interrupted, such as the first
-    run's compile of the kernel.  :attr:`lock` makes each output (a plan
+    run's compile of the kernel (made by a child process that outlives this
+    one, :func:`_compile_in_background`, so that it is not lost).  :attr:`lock` makes each output (a plan
     file written, the final answer printed) happen whole, by one thread.
     """
 
@@ -287,6 +304,7 @@ class _SolveRun:
         self.phase = PHASE_LOADING
         self.search_started: float | None = None
         self.durative = False
+        self.compiler = None             # the child compiling the kernel, if any
         self._finished = threading.Event()
         self.deadline = None if args.time_limit is None else started + args.time_limit
         self._timer = None
@@ -377,9 +395,9 @@ class _SolveRun:
                 "improvements": [r.as_json() for r in self.records], "steps": steps})
         elif best is None:
             print(f"; no valid plan found: {why}")
-            if self.phase == PHASE_COMPILING:
-                print("; the kernel is compiled once, on the first run, and cached only when "
-                      "that compile completes: run once with a longer --time-limit")
+            if self.phase == PHASE_COMPILING and self.compiler is not None:
+                print(f"; the search kernel goes on compiling in the background (process "
+                      f"{self.compiler.pid}, first run only, about 60 s): the next run uses it")
         else:
             metric = "" if best.metric is None else f", metric {best.metric:g}"
             summary = (f"; solved: {len(best.plan.steps)} actions, makespan {best.makespan:g}, "
@@ -418,6 +436,11 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
         check_memory(loaded.task, config)
         _say_if_compiling()
         run.phase = PHASE_SEARCHING if kernel.in_cache() else PHASE_COMPILING
+        if run.phase == PHASE_COMPILING and run.deadline is not None:
+            run.compiler = _compile_in_background(args)
+            while not kernel.in_cache() and run.compiler.poll() is None:
+                time.sleep(0.2)     # (if the child failed, the compile happens here)
+            run.phase = PHASE_SEARCHING
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
 

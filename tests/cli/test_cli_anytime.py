@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -97,24 +97,35 @@ def test_time_limit_gives_the_best_plan_so_far_with_exit_0(tmp_path, val):
     assert val(*bw, out.read_text()).valid
 
 
-def test_time_limit_during_the_first_compile_exits_1_and_says_so(tmp_path):
+def test_time_limit_during_the_first_compile_exits_1_and_the_compile_goes_on(tmp_path):
     """A cold numba cache (a fresh install): the compile takes about a minute
-    and cannot be interrupted, so the wall comes while it runs."""
+    and cannot be interrupted, so the wall comes while it runs; it runs in a
+    child that outlives the run, so that the next run finds it cached."""
     out = tmp_path / "never.plan"
-    with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_CACHE_DIR": cache}
-        t0 = time.monotonic()
-        proc = subprocess.run([sys.executable, "-m", "planner", "solve", *CASE, "-o", str(out),
-                               "--time-limit", "3"], capture_output=True, text=True, cwd=ROOT,
-                              env=env, timeout=120)
-        wall = time.monotonic() - t0
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "NUMBA_CACHE_DIR": str(tmp_path / "cache")}
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-m", "planner", "solve", *CASE, "-o", str(out),
+                           "--time-limit", "3"], capture_output=True, text=True, cwd=ROOT,
+                          env=env, timeout=120)
+    wall = time.monotonic() - t0
+    child = re.search(r"in the background \(process (\d+)", proc.stdout)
+    if child:
+        pid = int(child[1])
+        try:
+            assert "--generations 1 " in _cmdline(pid)       # our compile, still going
+        finally:
+            os.killpg(pid, signal.SIGKILL)      # not to load the machine further
     assert wall < 3 + 3, wall
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "Traceback" not in proc.stderr
     assert "time limit of 3 s" in proc.stdout
-    if "compiling the search kernel" in proc.stdout:      # (unless loading took all 3 s)
-        assert "longer --time-limit" in proc.stdout
+    if "while compiling the search kernel" in proc.stdout:    # (unless loading took 3 s)
+        assert child, proc.stdout
     assert not out.exists() and _leftovers(tmp_path) == []
+
+
+def _cmdline(pid: int) -> str:
+    return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
 
 
 def test_the_answer_at_the_wall_has_the_fields_of_the_usual_answer(capsys, tmp_path):
@@ -155,5 +166,5 @@ def test_no_plan_at_the_wall_is_exit_1_with_the_phase(capsys, flag):
     assert run._answer_at_the_wall() == 1
     out = capsys.readouterr().out
     text = json.loads(out)["faults"][0] if flag else out
-    assert "no valid plan found" in text and "while parsing and grounding" in text
+    assert "no valid plan found" in text and "while starting (imports, parsing, grounding)" in text
     run.cancel()
