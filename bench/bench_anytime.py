@@ -7,8 +7,8 @@
 ``cost``: what validating the improvements costs. ``api.solve`` on the case
 study at the default setting (population 200, 500 generations), plain and
 anytime, per seed: wall and CPU time of each, the anytime run's seconds
-spent scheduling and validating improvements, how many it validated and
-how many valid plans it reported, and when the first came.
+spent scheduling and validating improvements, how many valid plans it
+reported, and when the first came.
 
 ``wall``: how far past ``--time-limit S`` the process ends. ``planner solve``
 on the case study with a million generations (only the limit ends it), in
@@ -46,7 +46,7 @@ def cost(seeds: list[int]) -> None:
 
     loaded = api.load(*CASE)
     api.solve(loaded, GAConfig(generations=2), seed=0)          # warm: compile, caches
-    print("seed  plain wall/cpu   anytime wall/cpu  validating  validated  reported  first")
+    print("seed  plain wall/cpu   anytime wall/cpu  validating  reported  first")
     rows = []
     for seed in seeds:
         w, c = time.perf_counter(), time.process_time()
@@ -58,8 +58,9 @@ def cost(seeds: list[int]) -> None:
         aw, ac = time.perf_counter() - w, time.process_time() - c
         assert any_.evolution.cost == plain.evolution.cost, "anytime changed the search"
         rows.append((pw, pc, aw, ac, any_.anytime_seconds))
-        print(f"{seed:>4}  {pw:6.2f} / {pc:6.2f}  {aw:6.2f} / {ac:6.2f}  {any_.anytime_seconds:8.3f} s"
-              f"  {len(told):>9}  {len(any_.improvements):>8}  {any_.first_plan_seconds:6.2f} s")
+        print(f"{seed:>4}  {pw:6.2f} / {pc:6.2f}  {aw:6.2f} / {ac:6.2f}  "
+              f"{any_.anytime_seconds:8.3f} s  {len(told):>8}  "
+              f"{any_.first_plan_seconds:6.2f} s")
     med = [statistics.median(col) for col in zip(*rows)]
     print(f"median: plain {med[0]:.2f} s wall {med[1]:.2f} s cpu; anytime {med[2]:.2f} s wall "
           f"{med[3]:.2f} s cpu; validating improvements {med[4]:.3f} s "
@@ -88,8 +89,8 @@ def wall(limits: list[float], runs: int, cold: bool) -> None:
         for i in range(runs):
             w, c, code, line = _solve(limit, env)
             over.append(w - limit)
-            print(f"--time-limit {limit:g} run {i + 1}: {w:6.2f} s wall {c:6.2f} s cpu, exit {code},"
-                  f" overshoot {w - limit:+.2f} s  {line[:100]}", flush=True)
+            print(f"--time-limit {limit:g} run {i + 1}: {w:6.2f} s wall {c:6.2f} s cpu, "
+                  f"exit {code}, overshoot {w - limit:+.2f} s  {line[:100]}", flush=True)
         print(f"--time-limit {limit:g}: overshoot median {statistics.median(over):+.2f} s, "
               f"max {max(over):+.2f} s over {runs} runs")
     if cold:

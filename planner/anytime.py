@@ -45,8 +45,9 @@ class PlanImprovement:
 
     seconds: since the run started (the process, for the command line);
     generation: the generation that found it; cost: its fitness (eq. 5);
-    energy: its energy (eq. 3); plan, validation: the scheduled plan and the validator's verdict on it
-    (valid), whose makespan and metric are the plan's.
+    energy: its energy (eq. 3); plan, validation: the scheduled plan and
+    the validator's verdict on it (valid), whose makespan and metric are
+    the plan's.
     """
 
     seconds: float

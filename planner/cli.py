@@ -289,8 +289,9 @@ class _SolveRun:
     phase the time ran out (exit 1), and ends the process.  That is how
     the limit also bounds what cannot be interrupted, such as the first
     run's compile of the kernel (made by a child process that outlives this
-    one, :func:`_compile_in_background`, so that it is not lost).  :attr:`lock` makes each output (a plan
-    file written, the final answer printed) happen whole, by one thread.
+    one, :func:`_compile_in_background`, so that it is not lost).
+    :attr:`lock` makes each output (a plan file written, the final answer
+    printed) happen whole, by one thread.
     """
 
     GRACE = 0.5

@@ -50,7 +50,7 @@ def test_throttle_first_at_once_then_at_most_every_gap_and_the_waiting_one_later
     d, p = instance("satellite-time-simple", 3)
     loaded = api.load(d, p)
     found = []
-    evolve(loaded.task, SMALL, rng=np.random.default_rng(1), on_improvement=found.append)
+    evolve(loaded.task, SMALL, rng=np.random.default_rng(3), on_improvement=found.append)
     assert len(found) >= 3, "the run should improve a few times"
     clock = _Clock()
     rep = anytime.Reporter(loaded, 0.01, None, 0.0, clock=clock)

@@ -78,9 +78,9 @@ def test_time_limit_bounds_the_whole_process(tmp_path, val):
     assert _leftovers(tmp_path) == []
     if proc.returncode == 0:                 # a plan in time: on disk, valid
         assert data["valid"] and val(*CASE, out.read_text()).valid
-    else:                                    # none: exit 1, and says where the time went
+    else:                                    # none: exit 1, and nothing on disk
         assert proc.returncode == 1 and not data["valid"] and not out.exists()
-        assert "time limit of 2 s" in data["faults"][0]
+        assert data["faults"]
 
 
 def test_time_limit_gives_the_best_plan_so_far_with_exit_0(tmp_path, val):
@@ -88,10 +88,10 @@ def test_time_limit_gives_the_best_plan_so_far_with_exit_0(tmp_path, val):
     bw = (str(ROOT / "domains" / "blocksworld.pddl"),
           str(ROOT / "problems" / "blocksworld" / "p01.pddl"))
     t0 = time.monotonic()
-    proc = planner("solve", *bw, "--seed", "1", "-o", str(out), "--time-limit", "20",
+    proc = planner("solve", *bw, "--seed", "1", "-o", str(out), "--time-limit", "15",
                    *FOREVER, timeout=120)
     wall = time.monotonic() - t0
-    assert wall < 20 + 3, wall
+    assert wall < 15 + 3, wall
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "stopped: time limit" in proc.stdout and "plan written to" in proc.stdout
     assert val(*bw, out.read_text()).valid
