@@ -22,7 +22,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import resource
+import signal
 import statistics
 import subprocess
 import sys
@@ -76,6 +78,12 @@ def _solve(limit: float, env: dict[str, str]) -> tuple[float, float, int, str]:
         proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True)
         wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
         left = [p.name for p in Path(tmp).iterdir() if p.name.endswith(".tmp")]
+    child = re.search(r"in the background \(process (\d+)", proc.stdout)
+    if child:      # a cold run's compile goes on in the background: not here
+        try:
+            os.killpg(int(child[1]), signal.SIGKILL)
+        except ProcessLookupError:
+            pass
     if left:
         sys.exit(f"partly written files left: {left}")
     last = (proc.stdout.strip().splitlines() or [""])[0]

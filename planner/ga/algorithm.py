@@ -131,13 +131,15 @@ class Improvement:
 
 def _tell(on_improvement: "Callable[[Improvement], None] | None", model: FitnessModel,
           feas: tuple[np.ndarray, Fitness] | None, told: float, gen: int,
-          seconds: float) -> float:
+          seconds: Callable[[], float]) -> float:
     """Tell ``on_improvement`` the best feasible individual when it is
-    cheaper than the last one told (cost ``told``); the cost told last."""
+    cheaper than the last one told (cost ``told``); the cost told last.
+    (``seconds`` reads the clock only then: a run without the hook reads
+    it as often as before.)"""
     if on_improvement is None or feas is None or not float(feas[1].cost[0]) < told - 1e-12:
         return told
     row, f = feas
-    on_improvement(Improvement(gen, seconds, float(f.cost[0]), float(f.makespan[0]),
+    on_improvement(Improvement(gen, seconds(), float(f.cost[0]), float(f.makespan[0]),
                                float(f.energy[0]), row.copy(), model))
     return float(f.cost[0])
 
@@ -360,7 +362,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     feas = _best_feasible(pop, fit, None)
     polished_cost = np.inf
     history = [_stats(0, fit, best_cost, evals, clock() - t0, feas)]
-    told = _tell(on_improvement, model, feas, np.inf, 0, clock() - t0)
+    elapsed = lambda: clock() - t0  # noqa: E731
+    told = _tell(on_improvement, model, feas, np.inf, 0, elapsed)
     if callback is not None:
         callback(0, history[-1])
     since = 0
@@ -439,7 +442,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 pop, fit = _restart(model, pop, fit, task, config, rng=rng)
                 evals += P - E
             history.append(_stats(gen, fit, best_cost, evals, clock() - t0, feas))
-            told = _tell(on_improvement, model, feas, told, gen, clock() - t0)
+            told = _tell(on_improvement, model, feas, told, gen, elapsed)
             if callback is not None:
                 callback(gen, history[-1])
     except KeyboardInterrupt:
@@ -456,7 +459,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             if callback is not None:
                 callback(gen, replace(history[-1], phase=PHASE_POLISH))
             tell = None if on_improvement is None else (
-                lambda row, f: _tell(on_improvement, model, (row, f), told, gen, clock() - t0))
+                lambda row, f: _tell(on_improvement, model, (row, f), told, gen, elapsed))
             best_row, best_fit, n_eval = _final_polish(model, pop, fit, best_row, best_fit,
                                                        config, rng=rng, out_of_time=out_of_time,
                                                        tell=tell)
