@@ -21,6 +21,7 @@ from typing import Callable, Sequence
 from planner import __version__
 from planner import argtypes as t
 from planner.errors import PlannerError
+from planner.fileio import remove_unfinished   # here: the timer thread must import nothing
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -282,11 +283,12 @@ class _SolveRun:
     Every valid plan the anytime search reports is written to ``-o`` at once
     (atomically) and kept in :attr:`records`.  With ``--time-limit S`` a timer
     thread fires at S seconds after the process started: unless the run has
-    answered by then (it is given up to :data:`GRACE` more seconds when it is
-    past its search, i.e. validating the final plan), the timer removes any
-    output file still being written, prints the answer for the best plan
-    already validated (exit 0) or says that none was found and in which
-    phase the time ran out (exit 1), and ends the process.  That is how
+    answered by then (it is given up to :data:`GRACE` more seconds when a
+    valid plan exists: it is most likely validating its final one), the
+    timer removes any output file still being written, prints the answer
+    for the best plan already validated (exit 0) or says that none was
+    found and in which phase the time ran out (exit 1), and ends the
+    process.  That is how
     the limit also bounds what cannot be interrupted, such as the first
     run's compile of the kernel (made by a child process that outlives this
     one, :func:`_compile_in_background`, so that it is not lost).
@@ -353,14 +355,12 @@ class _SolveRun:
             self.cancel()
 
     def _wall(self) -> None:
-        if self.phase not in (PHASE_LOADING, PHASE_STARTING, PHASE_COMPILING):
+        if self.records:    # a valid plan exists: let the run finish its better one
             self._finished.wait(self.GRACE)
         with self.lock:
             if self.answered:
                 return
             self.answered = True
-            from planner.fileio import remove_unfinished
-
             remove_unfinished()
             try:
                 code = self._answer_at_the_wall()
@@ -369,8 +369,9 @@ class _SolveRun:
             _exit_now(code)
 
     def _answer_at_the_wall(self) -> int:
-        from planner.plans.planfile import format_plan
-
+        """Print the answer at the wall; the exit status.  (It imports
+        nothing: the main thread may be importing the same modules, which
+        another thread would see half made.)"""
         args, st = self.args, self.stats
         best = self.records[-1] if self.records else None
         limit = f"time limit of {args.time_limit:g} s"
@@ -407,13 +408,42 @@ class _SolveRun:
             if args.output:
                 print(summary + f"; plan written to {args.output}")
             else:
+                # a plan was reported, so the plans layer was imported whole long ago
+                from planner.plans.planfile import format_plan
+
                 print(summary)
                 print(format_plan(best.plan), end="")
         return EXIT_OK if best is not None else EXIT_NEGATIVE
 
 
+def _early_wall(argv: Sequence[str] | None, started: float) -> _SolveRun | None:
+    """The wall of ``planner solve --time-limit S``, armed before the parser
+    is built (that imports much of the project: seconds on a loaded
+    machine), from a quick look at the words; None when they hold no solve
+    with a usable limit (the parser then has its say)."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    if not words or words[0] != "solve":
+        return None
+    limit = None
+    for i, word in enumerate(words):
+        value = (word.split("=", 1)[1] if word.startswith("--time-limit=") else
+                 words[i + 1] if word == "--time-limit" and i + 1 < len(words) else None)
+        if value is not None:
+            try:
+                limit = float(value)
+            except ValueError:
+                return None
+    if limit is None or not 0 < limit < float("inf"):
+        return None
+    return _SolveRun(argparse.Namespace(time_limit=limit, json="--json" in words, output=None,
+                                        seed=0), started)
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
-    run = _SolveRun(args, getattr(args, "started", None) or time.monotonic())  # the clock first
+    run = getattr(args, "wall", None)       # armed by main, before the parser was built
+    if run is None:
+        run = _SolveRun(args, getattr(args, "started", None) or time.monotonic())
+    run.args = args
     try:
         return _solve(args, run)
     finally:
@@ -607,9 +637,17 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     # the command line's clock starts with the process; a call from Python, now
     started = _process_start() if argv is None else time.monotonic()
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    args.started = started
+    wall = _early_wall(argv, started)
+    try:
+        args = build_parser().parse_args(argv)
+    except BaseException:       # bad options (SystemExit), Ctrl-C: no wall any more
+        if wall is not None:
+            wall.close()
+        raise
+    if wall is not None and args.time_limit != wall.args.time_limit:
+        wall.close()            # (an abbreviated option: cmd_solve arms its own)
+        wall = None
+    args.started, args.wall = started, wall
     code = _run(args)
     if argv is None and args.command == "solve" and args.time_limit is not None:
         # the limit bounds the process: its answer is out, so skip the interpreter's
