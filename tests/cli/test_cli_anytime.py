@@ -168,3 +168,18 @@ def test_no_plan_at_the_wall_is_exit_1_with_the_phase(capsys, flag):
     text = json.loads(out)["faults"][0] if flag else out
     assert "no valid plan found" in text and "while starting (imports, parsing, grounding)" in text
     run.cancel()
+
+
+def test_the_wall_is_armed_from_the_words_before_the_parser_is_built():
+    from planner.cli import _early_wall
+
+    now = time.monotonic()
+    for words in (["solve", "d", "p", "--time-limit", "3"], ["solve", "d", "p", "--time-limit=3"]):
+        run = _early_wall(words, now)
+        try:
+            assert run is not None and run.deadline == now + 3 and not run.args.json
+        finally:
+            run.close()
+    for words in (["solve", "d", "p"], ["compare", "d", "p", "--time-limit", "3"],
+                  ["solve", "d", "p", "--time-limit", "0"], ["solve", "--time-limit", "x"]):
+        assert _early_wall(words, now) is None     # (the parser refuses the bad ones)
