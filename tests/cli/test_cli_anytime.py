@@ -87,12 +87,16 @@ def test_time_limit_gives_the_best_plan_so_far_with_exit_0(tmp_path, val):
     out = tmp_path / "p01.plan"
     bw = (str(ROOT / "domains" / "blocksworld.pddl"),
           str(ROOT / "problems" / "blocksworld" / "p01.pddl"))
+    # how long this machine, now, takes to a first plan (from the process start)
+    first = json.loads(planner("solve", *bw, "--seed", "1", "--json", "--generations", "20",
+                               timeout=300).stdout)["first_plan_seconds"]
+    limit = round(max(5.0, 3 * first + 3))
     t0 = time.monotonic()
-    proc = planner("solve", *bw, "--seed", "1", "-o", str(out), "--time-limit", "15",
-                   *FOREVER, timeout=120)
+    proc = planner("solve", *bw, "--seed", "1", "-o", str(out), "--time-limit", str(limit),
+                   *FOREVER, timeout=limit + 120)
     wall = time.monotonic() - t0
-    assert wall < 15 + 3, wall
-    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert wall < limit + 3, (wall, limit)
+    assert proc.returncode == 0, (limit, proc.stdout + proc.stderr)
     assert "stopped: time limit" in proc.stdout and "plan written to" in proc.stdout
     assert val(*bw, out.read_text()).valid
 
