@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import threading
+import time
 from collections import Counter
 from pathlib import Path
 from typing import Callable, Sequence
@@ -18,6 +21,7 @@ from typing import Callable, Sequence
 from planner import __version__
 from planner import argtypes as t
 from planner.errors import PlannerError
+from planner.fileio import remove_unfinished   # here: the timer thread must import nothing
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -130,8 +134,9 @@ def cmd_explain(args: argparse.Namespace) -> int:
 def _ga_config(args: argparse.Namespace):
     from planner.ga import GAConfig
 
+    # --time-limit is a wall for the whole process (cmd_solve's deadline), not a GAConfig field
     fields = dict(population=args.population, generations=args.generations,
-                  time_limit=args.time_limit, objective=args.objective,
+                  objective=args.objective,
                   agent_type=args.agent_type, inactive_genes=args.inactive_genes,
                   elite=args.elite, operators=args.operators, patience=args.patience,
                   target_cost=args.target_cost, w_time=args.w_time, w_energy=args.w_energy,
@@ -144,34 +149,50 @@ def _ga_config(args: argparse.Namespace):
 
 
 class _Progress:
-    """A tqdm bar over generations, on a terminal only."""
+    """A tqdm bar over generations, on a terminal only; it also shows the
+    best valid plan reported so far (:meth:`plan`)."""
 
     def __init__(self, total: int, enabled: bool, durative: bool = False) -> None:
         self.durative = durative
         self.bar = None
+        self.best = None
+        self.stats = None
         if enabled:
             from tqdm import tqdm
 
             self.bar = tqdm(total=total, unit="gen", file=sys.stderr, leave=False)
 
     def __call__(self, generation: int, stats) -> None:
+        self.stats = stats
         if self.bar is None:
             return
         self.bar.n = generation
-        self.bar.set_postfix_str(_progress_text(stats, self.durative), refresh=False)
+        self.bar.set_postfix_str(_progress_text(stats, self.durative, self.best), refresh=False)
         self.bar.refresh()
+
+    def plan(self, improvement) -> None:
+        """A better valid plan was reported (the anytime hook)."""
+        self.best = improvement
+        if self.stats is not None:
+            self(self.stats.generation, self.stats)
 
     def close(self) -> None:
         if self.bar is not None:
             self.bar.close()
 
 
-def _progress_text(stats, durative: bool) -> str:
-    """The progress bar's postfix: best cost, feasibility, and the makespan
-    of the best valid plan so far (temporal tasks)."""
+def _progress_text(stats, durative: bool, plan=None) -> str:
+    """The progress bar's postfix: best cost, feasibility, the makespan of
+    the best feasible individual so far (temporal tasks) and the last valid
+    plan reported (``plan``, a PlanImprovement: its makespan or metric and
+    when it was found)."""
     text = f"best {stats.best_so_far:.2f} {'feasible' if stats.best_feasible else 'infeasible'}"
     if durative and stats.best_makespan == stats.best_makespan:   # not nan
         text += f", makespan {stats.best_makespan:.2f}"
+    if plan is not None:
+        value = (f"metric {plan.metric:g}" if plan.metric is not None and not durative else
+                 f"makespan {plan.makespan:g}")
+        text += f", valid plan: {value} at {plan.seconds:.1f} s"
     if stats.phase == "polish":
         text += ", polishing"
     return text
@@ -214,6 +235,9 @@ def _solve_json(outcome, loaded) -> dict:
         "objective": ev.objective,
         "durative": task.durative,
         "faults": [] if outcome.solved else _faults(outcome),
+        "first_plan_seconds": (None if outcome.first_plan_seconds is None
+                               else round(outcome.first_plan_seconds, 3)),
+        "improvements": [r.as_json() for r in outcome.improvements],
         "steps": steps,
     }
 
@@ -228,7 +252,217 @@ def _say_if_compiling() -> None:
               f"{kernel.COMPILE_SECONDS} s)", file=sys.stderr, flush=True)
 
 
+def _compile_in_background(args: argparse.Namespace) -> "subprocess.Popen":
+    """Start a child process that compiles the search kernel into numba's
+    cache (a one-generation solve of the same files, in its own session, so
+    that it outlives this process): under a time limit the first run waits
+    for it rather than compiling itself, so that a compile the wall cuts
+    short still completes and the next run finds it cached."""
+    import subprocess
+
+    cmd = [sys.executable, "-m", "planner", "solve", args.domain, args.problem, "--quiet",
+           "--generations", "1", "--population", "10"]
+    if args.agent_type:
+        cmd += ["--agent-type", args.agent_type]
+    return subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _process_start() -> float:
+    """``time.monotonic()`` when this process started (Linux: its start
+    time in /proc, so that the interpreter's start counts against
+    ``--time-limit``); now where that cannot be read."""
+    now = time.monotonic()
+    try:
+        with open("/proc/self/stat") as fh:
+            ticks = int(fh.read().rsplit(")", 1)[1].split()[19])   # field 22, starttime
+        age = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return now
+    return now - age if 0 <= age < 60 else now
+
+
+PHASE_LOADING = "starting (imports, parsing, grounding)"
+PHASE_STARTING = "loading the search kernel"
+PHASE_COMPILING = "compiling the search kernel"
+PHASE_SEARCHING = "searching"
+PHASE_FINISHING = "polishing, scheduling and validating the final plan"
+
+
+class _SolveRun:
+    """What ``planner solve`` has reported so far, and its hard time limit.
+
+    Every valid plan the anytime search reports is written to ``-o`` at once
+    (atomically) and kept in :attr:`records`.  With ``--time-limit S`` a timer
+    thread fires at S seconds after the process started: unless the run has
+    answered by then (it is given up to :data:`GRACE` more seconds when a
+    valid plan exists: it is most likely validating its final one), the
+    timer removes any output file still being written, prints the answer
+    for the best plan already validated (exit 0) or says that none was
+    found and in which phase the time ran out (exit 1), and ends the
+    process.  That is how
+    the limit also bounds what cannot be interrupted, such as the first
+    run's compile of the kernel (made by a child process that outlives this
+    one, :func:`_compile_in_background`, so that it is not lost).
+    :attr:`lock` makes each output (a plan file written, the final answer
+    printed) happen whole, by one thread.
+    """
+
+    GRACE = 0.5
+
+    def __init__(self, args: argparse.Namespace, started: float) -> None:
+        self.args, self.started = args, started
+        self.lock = threading.Lock()
+        self.answered = False
+        self.records: list = []          # the PlanImprovements reported, best last
+        self.stats = None                # the last GenerationStats
+        self.phase = PHASE_LOADING
+        self.search_started: float | None = None
+        self.durative = False
+        self.compiler = None             # the child compiling the kernel, if any
+        self._finished = threading.Event()
+        self.deadline = None if args.time_limit is None else started + args.time_limit
+        self._timer = None
+        if self.deadline is not None:
+            self._timer = threading.Timer(max(0.0, self.deadline - time.monotonic()), self._wall)
+            self._timer.daemon = True
+            self._timer.start()
+
+    def on_plan(self, improvement) -> None:
+        """A better valid plan: write it to ``-o`` now, so that a killed run
+        leaves it behind."""
+        from planner.plans.planfile import write_plan
+
+        with self.lock:
+            if self.answered:
+                return
+            if self.args.output:
+                write_plan(improvement.plan, self.args.output)
+            self.records.append(improvement)
+
+    def on_generation(self, generation: int, stats) -> None:
+        self.stats = stats
+        self.phase = PHASE_FINISHING if stats.phase == "polish" else PHASE_SEARCHING
+
+    def answer(self, output: Callable[[], int]) -> int:
+        """Give the final answer (``output`` writes it and returns the exit
+        status), unless the time limit has already answered."""
+        with self.lock:
+            if self.answered:       # the timer is ending the process
+                threading.Event().wait()
+            self.answered = True
+            self._finished.set()
+            self.cancel()
+            return output()
+
+    def cancel(self) -> None:
+        """Stop the timer (the run has answered)."""
+        if self._timer is not None:
+            self._timer.cancel()
+
+    def close(self) -> None:
+        """The run is over, answered or not: the timer does nothing now."""
+        with self.lock:
+            self.answered = True
+            self.cancel()
+
+    def _wall(self) -> None:
+        if self.records:    # a valid plan exists: let the run finish its better one
+            self._finished.wait(self.GRACE)
+        with self.lock:
+            if self.answered:
+                return
+            self.answered = True
+            remove_unfinished()
+            try:
+                code = self._answer_at_the_wall()
+            except BaseException:  # noqa: BLE001 - the process must end now, whatever happens
+                code = EXIT_NEGATIVE
+            _exit_now(code)
+
+    def _answer_at_the_wall(self) -> int:
+        """Print the answer at the wall; the exit status.  (It imports
+        nothing: the main thread may be importing the same modules, which
+        another thread would see half made.)"""
+        args, st = self.args, self.stats
+        best = self.records[-1] if self.records else None
+        limit = f"time limit of {args.time_limit:g} s"
+        why = f"the {limit} came while {self.phase}"
+        seconds = (time.monotonic() - self.search_started) if self.search_started else 0.0
+        if args.json:
+            steps = [] if best is None else [
+                {"agent": s.agent, "action": s.label, "start": s.start, "duration": s.duration}
+                for s in best.plan.steps]
+            _print_json({
+                "status": "solved" if best else "unsolved", "valid": best is not None,
+                "makespan": best.makespan if best else None,
+                "energy": best.energy if best else None, "cost": best.cost if best else None,
+                "metric": best.metric if best else None, "actions": len(steps),
+                "agents_used": len({s["agent"] for s in steps if s["agent"] is not None}),
+                "generations": st.generation if st else 0,
+                "evaluations": st.evaluations if st else 0,
+                "seconds": round(seconds, 3), "search_seconds": None, "polish_seconds": None,
+                "seed": args.seed, "stop_reason": "time limit", "objective": None,
+                "durative": self.durative,
+                "faults": [] if best else [f"no valid plan found: {why}"],
+                "first_plan_seconds": None if best is None else round(self.records[0].seconds, 3),
+                "improvements": [r.as_json() for r in self.records], "steps": steps})
+        elif best is None:
+            print(f"; no valid plan found: {why}")
+            if self.phase == PHASE_COMPILING and self.compiler is not None:
+                print(f"; the search kernel goes on compiling in the background (process "
+                      f"{self.compiler.pid}, first run only, about 60 s): the next run uses it")
+        else:
+            metric = "" if best.metric is None else f", metric {best.metric:g}"
+            summary = (f"; solved: {len(best.plan.steps)} actions, makespan {best.makespan:g}, "
+                       f"cost {best.cost:.3f}, {st.generation if st else 0} generations, "
+                       f"stopped: {limit} ({why}), {seconds:.2f} s, seed {args.seed}{metric}")
+            if args.output:
+                print(summary + f"; plan written to {args.output}")
+            else:
+                # a plan was reported, so the plans layer was imported whole long ago
+                from planner.plans.planfile import format_plan
+
+                print(summary)
+                print(format_plan(best.plan), end="")
+        return EXIT_OK if best is not None else EXIT_NEGATIVE
+
+
+def _early_wall(argv: Sequence[str] | None, started: float) -> _SolveRun | None:
+    """The wall of ``planner solve --time-limit S``, armed before the parser
+    is built (that imports much of the project: seconds on a loaded
+    machine), from a quick look at the words; None when they hold no solve
+    with a usable limit (the parser then has its say)."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    if not words or words[0] != "solve":
+        return None
+    limit = None
+    for i, word in enumerate(words):
+        value = (word.split("=", 1)[1] if word.startswith("--time-limit=") else
+                 words[i + 1] if word == "--time-limit" and i + 1 < len(words) else None)
+        if value is not None:
+            try:
+                limit = float(value)
+            except ValueError:
+                return None
+    if limit is None or not 0 < limit < float("inf"):
+        return None
+    return _SolveRun(argparse.Namespace(time_limit=limit, json="--json" in words, output=None,
+                                        seed=0), started)
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
+    run = getattr(args, "wall", None)       # armed by main, before the parser was built
+    if run is None:
+        run = _SolveRun(args, getattr(args, "started", None) or time.monotonic())
+    run.args = args
+    try:
+        return _solve(args, run)
+    finally:
+        run.close()     # whatever ended the run (bad input, Ctrl-C): the timer must not fire
+
+
+def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     from planner import api
     from planner.plans.planfile import format_plan, write_plan
 
@@ -237,49 +471,79 @@ def cmd_solve(args: argparse.Namespace) -> int:
     refusal = api.search_support(loaded)
     if refusal is not None:
         raise refusal
+    run.durative = loaded.task.durative
     if loaded.unsolvable:
-        return _report_unsolvable(args, loaded)
+        return run.answer(lambda: _report_unsolvable(args, loaded))
     if loaded.task.num_actions:
+        run.phase = PHASE_STARTING
+        from planner.ga import kernel
         from planner.ga.memory import check_memory
 
         check_memory(loaded.task, config)
         _say_if_compiling()
+        run.phase = PHASE_SEARCHING if kernel.in_cache() else PHASE_COMPILING
+        if run.phase == PHASE_COMPILING and run.deadline is not None:
+            run.compiler = _compile_in_background(args)
+            while not kernel.in_cache() and run.compiler.poll() is None:
+                time.sleep(0.2)     # (if the child failed, the compile happens here)
+            run.phase = PHASE_SEARCHING
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
+
+    def on_plan(improvement) -> None:
+        run.on_plan(improvement)
+        progress.plan(improvement)
+
+    def on_generation(generation: int, stats) -> None:
+        run.on_generation(generation, stats)
+        progress(generation, stats)
+
+    run.search_started = time.monotonic()
     try:
-        outcome = api.solve(loaded, config, seed=args.seed, callback=progress)
+        outcome = api.solve(loaded, config, seed=args.seed, callback=on_generation,
+                            on_plan=on_plan, deadline=run.deadline, started=run.started)
     finally:
         progress.close()
-    ev = outcome.evolution
-    if outcome.solved and args.output:
-        write_plan(outcome.scheduled, args.output)
+    run.phase = PHASE_FINISHING
     if outcome.solved and args.gantt:
         from planner.report import gantt
 
         gantt(loaded.task, outcome.scheduled, args.gantt, energy_fluent=config.energy_fluent,
               agent_type=config.agent_type, title=f"{loaded.task.problem_name}: genetic planner")
+
+    def output() -> int:
+        if outcome.solved and args.output:
+            write_plan(outcome.scheduled, args.output)
+        _print_solved(args, outcome, loaded, format_plan)
+        return EXIT_OK if outcome.solved else EXIT_NEGATIVE
+
+    return run.answer(output)
+
+
+def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan) -> None:
+    """The answer of ``planner solve``: JSON, or the summary line and the plan."""
+    ev = outcome.evolution
     if args.json:
         _print_json(_solve_json(outcome, loaded))
-    else:
-        summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
-                   f"{len(outcome.scheduled.steps)} actions, "
-                   f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
-                   f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
-                   f"seed {outcome.seed}")
-        summary += _energy_text(ev)
-        if outcome.solved:
-            if outcome.validation.metric is not None:
-                summary += f", metric {outcome.validation.metric:g}"
-            if args.output:
-                print(summary + f"; plan written to {args.output}")
-            else:
-                print(summary)
-                print(format_plan(outcome.scheduled), end="")
+        return
+    summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
+               f"{len(outcome.scheduled.steps)} actions, "
+               f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
+               f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
+               f"seed {outcome.seed}")
+    summary += _energy_text(ev)
+    if outcome.solved:
+        if outcome.validation.metric is not None:
+            summary += f", metric {outcome.validation.metric:g}"
+        if args.output:
+            print(summary + f"; plan written to {args.output}")
         else:
             print(summary)
-            for line in _faults(outcome):
-                print("; " + line)
-    return EXIT_OK if outcome.solved else EXIT_NEGATIVE
+            print(format_plan(outcome.scheduled), end="")
+    else:
+        print(summary)
+        for line in _faults(outcome):
+            print("; " + line)
 
 
 def cmd_gantt(args: argparse.Namespace) -> int:
@@ -339,7 +603,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=t.SEED, default=0, help="random seed (default 0)")
     p.add_argument("--population", type=t.POPULATION, help="individuals (default 200)")
     p.add_argument("--generations", type=t.GENERATIONS, help="generations (default 500)")
-    p.add_argument("--time-limit", type=t.SECONDS, help="seconds of search at most")
+    p.add_argument("--time-limit", type=t.SECONDS,
+                   help="seconds for the whole run at most (parsing to the written plan): "
+                        "the best valid plan so far when it comes, else exit 1")
     p.add_argument("--patience", type=t.int_range(1),
                    help="stop after N generations without improvement")
     p.add_argument("--target-cost", type=t.float_range(),
@@ -384,8 +650,28 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    # the command line's clock starts with the process; a call from Python, now
+    started = _process_start() if argv is None else time.monotonic()
+    wall = _early_wall(argv, started)
+    try:
+        args = build_parser().parse_args(argv)
+    except BaseException:       # bad options (SystemExit), Ctrl-C: no wall any more
+        if wall is not None:
+            wall.close()
+        raise
+    if wall is not None and args.time_limit != wall.args.time_limit:
+        wall.close()            # (an abbreviated option: cmd_solve arms its own)
+        wall = None
+    args.started, args.wall = started, wall
+    code = _run(args)
+    if argv is None and args.command == "solve" and args.time_limit is not None:
+        # the limit bounds the process: its answer is out, so skip the interpreter's
+        # teardown (seconds on a loaded machine, after numba and the search)
+        _exit_now(code)
+    return code
+
+
+def _run(args: argparse.Namespace) -> int:
     func: Callable[[argparse.Namespace], int] = args.func
     try:
         return func(args)
@@ -397,6 +683,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 130
     except BrokenPipeError:
         return EXIT_OK
+
+
+def _exit_now(code: int) -> None:
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except OSError:      # a closed pipe: nothing more can be said
+        pass
+    os._exit(code)
 
 
 if __name__ == "__main__":
