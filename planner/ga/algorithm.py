@@ -2,7 +2,8 @@
 
 ::
 
-    population <- random chromosomes                      (init.init_random)
+    population <- random chromosomes                      (init.init_population;
+                  [informed: a few constructed ones]       construct.constructed)
     evaluate all                                          (fitness.evaluate)
     repeat until a stopping criterion:
         elite  <- the `elite` best, unchanged             (selection.sel_elite)
@@ -51,7 +52,7 @@ from planner.ga import crossover, kernel, local, mutation, selection
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
 from planner.ga.fitness import COUNT_NAMES, FIELDS, Fitness, FitnessModel, evaluate, prepare
-from planner.ga.init import init_random
+from planner.ga.init import init_population, init_random
 from planner.ga.simulate import simulate
 from planner.grounding.task import GroundTask
 
@@ -289,8 +290,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     P, E, K = config.population, config.elite, config.inactive_genes
     informed = config.operators == "informed"
     ach = mutation.build_achievers(model.compiled, task.goal) if informed else None
-    pop = init_random(enc, P, _initial_length(task, enc, config), K, rng=rng,
-                      agent_gene_rate=config.agent_gene_rate)
+    pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng)
     pop, _ = resize(pop, K)
     fit = evaluate(model, pop)
     evals = P

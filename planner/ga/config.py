@@ -39,6 +39,7 @@ class Search:
     mutation_schedule: Literal["linear", "constant"] = "linear"   # "constant": mutation_start only
     agent_gene_rate: float = 0.15      # chance that a random new active gene is an agent gene
     operators: OperatorSet = "informed"  # "paper": its operators; "informed": also repairs
+    seed_fraction: float = 0.05        # informed: share of the first population constructed (construct.py)
     restart_after: int | None = 30     # no plan yet: redraw all but the elite after N idle gens.
     agent_type: str | None = None      # the type whose objects are the agents; None: inferred
 
@@ -49,7 +50,8 @@ class Search:
             raise ValueError("elite must be in [0, population)")
         if self.inactive_genes < 0:
             raise ValueError("inactive_genes must be >= 0")
-        _rates(self, "crossover_rate", "mutation_start", "mutation_end", "agent_gene_rate")
+        _rates(self, "crossover_rate", "mutation_start", "mutation_end", "agent_gene_rate",
+               "seed_fraction")
         if self.operators not in ("paper", "informed"):
             raise ValueError(f"unknown operator set {self.operators!r}")
 

@@ -1,5 +1,6 @@
-"""The initial population: completely random, as the paper's (feasibility is
-not required; the fitness sorts it out)."""
+"""The initial population: random, as the paper's (feasibility is not
+required; the fitness sorts it out); with the informed operators a small
+share is constructed instead (:mod:`planner.ga.construct`)."""
 
 from __future__ import annotations
 
@@ -30,3 +31,31 @@ def init_random(enc: Encoding, n: int, active: int, inactive: int, *,
     genes = random_genes(enc, (n, L), rng=rng, agent_gene_rate=agent_gene_rate)
     dummy = rng.random((n, L)) < inactive / L
     return np.where(dummy, 0, genes).astype(np.int32)
+
+
+def init_population(model, config, n: int, active: int, inactive: int, *,
+                    rng: np.random.Generator) -> np.ndarray:
+    """The first population of ``model``'s task (a FitnessModel) under
+    ``config`` (a GAConfig): :func:`init_random` for the
+    paper's operators (exactly its random start, the same draws); with the
+    informed ones, ``seed_fraction`` of the rows (at least 1 when it is
+    positive) are constructed chromosomes
+    (:func:`planner.ga.construct.constructed`) and the rest random.  The
+    rows are as wide as the longest plus ``inactive`` genes."""
+    from planner.ga.construct import constructed
+
+    enc = model.encoding
+    k = 0
+    if config.operators == "informed" and config.seed_fraction > 0 and model.task.goal:
+        k = min(n, max(1, int(round(config.seed_fraction * n))))
+    pop = init_random(enc, n - k, active, inactive, rng=rng,
+                      agent_gene_rate=config.agent_gene_rate)
+    if k == 0:
+        return pop
+    rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=rng)
+    width = max(pop.shape[1], max(len(r) for r in rows) + inactive)
+    out = np.zeros((n, width), dtype=np.int32)
+    out[:n - k, :pop.shape[1]] = pop
+    for i, r in enumerate(rows):
+        out[n - k + i, :len(r)] = r
+    return out

@@ -1,0 +1,283 @@
+"""Constructed chromosomes for part of the initial population.
+
+A random start needs many generations before its repairs chain the achievers
+of every goal atom together (satellite-time-simple 15: over a minute).  A
+constructed chromosome starts with such a chain: for each goal atom in a
+random order, the agent that would finish it first (its plan's duration so
+far + the h_add estimate of the achiever from the current state) gets the
+achiever, whose start facts are reached first by recursion, the costliest
+first (cheap facts such as a pointing direction are the ones a later step
+clobbers, so they are reached last, just before the step that needs them).
+That is means-ends analysis guided by the delete relaxation, simulated on
+the real state (deletes, negative conditions), linearised into the
+encoding's agent and task genes.  Numeric conditions are left to the fitness
+and the informed repair, and a goal atom the construction cannot reach is
+left to the search.  Noise on the achiever estimates and the random goal
+order make the constructed individuals differ.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from planner.ga.compiled import CompiledTask
+from planner.ga.encoding import Encoding
+from planner.ga.fitness import initial_durations
+
+INF = np.inf
+
+
+@njit(cache=True)
+def _h_add(pre, adds, cost, h, ha):
+    """The h_add fixpoint in place: ``h`` float[F + 1] (0 for true facts and
+    the padding slot F, inf else) and ``ha`` float[A], each action's cost
+    plus the sum of its preconditions' (``pre`` padded with F; ``adds``
+    padded with -1)."""
+    A = pre.shape[0]
+    changed = True
+    while changed:
+        changed = False
+        for a in range(A):
+            s = cost[a]
+            for j in range(pre.shape[1]):
+                s += h[pre[a, j]]
+            ha[a] = s
+            if s == np.inf:
+                continue
+            for j in range(adds.shape[1]):
+                f = adds[a, j]
+                if f >= 0 and s < h[f]:
+                    h[f] = s
+                    changed = True
+
+
+class Constructor:
+    """The grounded task's arrays in the form the construction reads, built
+    once per population."""
+
+    def __init__(self, compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray) -> None:
+        c = compiled
+        F = c.num_facts
+        A = c.cond_pos.shape[0]
+        self.F, self.A, self.enc = F, A, enc
+        self.init = np.asarray(c.init, dtype=bool)
+        self.goal = np.asarray(goal_pos, dtype=np.int64)
+        dur = np.nan_to_num(initial_durations(c), nan=1.0)
+        dur = np.maximum(dur, 0.0)
+        pos_mean = float(dur[dur > 0].mean()) if (dur > 0).any() else 1.0
+        # h_add cost of an action: its duration, plus a little so that
+        # zero-duration steps still count
+        self.cost = dur + 0.1 * pos_mean
+        self.dur = dur
+        # relaxed preconditions: every positive condition (start, over all, end
+        # except what the start itself adds); slot F stands for padding
+        pre = c.cond_pos.astype(np.int64).copy()
+        start_add = c.add[:, 0, :]
+        for a in np.nonzero((pre[:, 2] >= 0).any(axis=1) & (start_add >= 0).any(axis=1))[0]:
+            pre[a, 2][np.isin(pre[a, 2], start_add[a])] = -1
+        pre = pre.reshape(A, -1)
+        # compact: the valid conditions first, as few columns as the longest needs
+        pre = np.take_along_axis(pre, np.argsort(pre < 0, axis=1, kind="stable"), axis=1)
+        pre = pre[:, :max(int((pre >= 0).sum(axis=1).max(initial=0)), 1)]
+        self.pre = np.ascontiguousarray(np.where(pre < 0, F, pre))
+        add = c.add.reshape(A, -1).astype(np.int64)
+        pairs = np.unique(np.stack([add[add >= 0], np.nonzero(add >= 0)[0]], axis=1), axis=0)
+        self.ach_fact, self.ach_act = pairs[:, 0], pairs[:, 1]
+        starts = np.searchsorted(self.ach_fact, np.arange(F + 1))
+        self.ach_ptr = starts
+        self.has_adder = np.diff(starts) > 0
+        self.nonempty = np.nonzero(self.has_adder)[0]
+        self.adds = np.ascontiguousarray(add)
+        self.cond_pos, self.cond_neg = c.cond_pos, c.cond_neg
+        self.add, self.delete = c.add, c.delete
+        self.agent = enc.action_agent
+        self.task = enc.action_task
+        # each action's relaxed preconditions as a small array (recursion order)
+        self.pre_list = [np.unique(pre[a][pre[a] >= 0]) for a in range(A)]
+        # compiled adds as one array of (fact, action) pairs sorted by fact
+
+    # ------------------------------------------------------------ relaxation
+    def h_add(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(fact cost float[F + 1], action cost float[A]) of the additive
+        heuristic from ``state``: 0 for true facts, else the cheapest
+        achiever's cost, an action costing its own plus its preconditions'."""
+        h = np.full(self.F + 1, INF)
+        h[:self.F][state] = 0.0
+        h[self.F] = 0.0
+        ha = np.empty(self.A)
+        _h_add(self.pre, self.adds, self.cost, h, ha)
+        return h, ha
+
+    def adders(self, f: int) -> np.ndarray:
+        return self.ach_act[self.ach_ptr[f]:self.ach_ptr[f + 1]]
+
+    # ------------------------------------------------------------- execution
+    def applicable(self, a: int, state: np.ndarray) -> bool:
+        """Every positive and negative condition of ``a`` holds when its start
+        effects are applied after the start (the compressed sequential step)."""
+        for s in (0, 1):
+            p, n = self.cond_pos[a, s], self.cond_neg[a, s]
+            if not state[p[p >= 0]].all() or state[n[n >= 0]].any():
+                return False
+        after = self.apply_part(a, 0, state.copy())
+        p, n = self.cond_pos[a, 2], self.cond_neg[a, 2]
+        return bool(after[p[p >= 0]].all() and not after[n[n >= 0]].any())
+
+    def apply_part(self, a: int, s: int, state: np.ndarray) -> np.ndarray:
+        d, ad = self.delete[a, s], self.add[a, s]
+        state[d[d >= 0]] = False
+        state[ad[ad >= 0]] = True
+        return state
+
+    def apply(self, a: int, state: np.ndarray) -> None:
+        self.apply_part(a, 0, state)
+        self.apply_part(a, 1, state)
+
+    # ---------------------------------------------------------- construction
+    def plan(self, rng: np.random.Generator, noise: float = 0.3,
+             max_steps: int | None = None) -> list[int]:
+        """A sequence of grounded actions that reaches as many goal atoms as
+        the construction can (see the module docstring)."""
+        run = _Run(self, rng, noise)
+        limit = max_steps if max_steps is not None else 20 * len(self.goal) + 200
+        goals = [int(g) for g in self.goal]
+        for _round in range(3):
+            todo = [goals[i] for i in rng.permutation(len(goals)) if not run.state[goals[i]]]
+            if not todo:
+                break
+            for g in todo:
+                if run.state[g] or len(run.steps) >= limit:
+                    continue
+                run.refresh()
+                if np.isfinite(run.h[g]):
+                    run.achieve(g, -1, True, limit)
+        return run.steps
+
+    def chromosome(self, steps: list[int]) -> np.ndarray:
+        """The genes of a sequence of grounded actions: an agent gene whenever
+        the agent changes, then the step's task gene."""
+        enc = self.enc
+        genes: list[int] = []
+        current = -1
+        for a in steps:
+            ag = int(self.agent[a])
+            if ag < 0:
+                ag = current if current >= 0 else 0
+            if ag != current:
+                genes.append(int(enc.agent_gene(ag)))
+                current = ag
+            genes.append(int(enc.task_gene(int(self.task[a]))))
+        if not genes:
+            genes.append(int(enc.agent_gene(0)))
+        return np.asarray(genes, dtype=np.int32)
+
+
+class _Run:
+    """One construction: the simulated state, the steps so far, each agent's
+    plan duration, and the h_add estimates (recomputed lazily when a step
+    made a fact false that they counted as free)."""
+
+    def __init__(self, con: Constructor, rng: np.random.Generator, noise: float) -> None:
+        self.con = con
+        self.state = con.init.copy()
+        self.ready = np.zeros(max(con.enc.n_agents, 1))
+        self.steps: list[int] = []
+        self.stack: set[int] = set()
+        self.jitter = 1.0 + noise * rng.random(con.A)
+        self.h = self.ha = None
+        self.changed = True
+
+    def refresh(self, force: bool = False) -> None:
+        if self.changed or force:
+            self.h, ha = self.con.h_add(self.state)
+            self.ha = ha * self.jitter
+            self.changed = False
+
+    def choose(self, f: int, agent: int, top: bool, skip: set[int]) -> int:
+        """The achiever of ``f`` to use: of the least estimate from the state
+        now (plus the agent's plan duration so far for a goal atom, i.e. the
+        agent that would finish it first; for a precondition, the consumer's
+        own agent's achievers when it has any)."""
+        con = self.con
+        cand = con.adders(f)
+        if skip:
+            cand = cand[~np.isin(cand, list(skip))]
+        if len(cand) == 0:
+            return -1
+        pre = con.pre[cand]
+        false_now = ~np.append(self.state, True)[pre]
+        if self.changed and (false_now & (self.h[pre] == 0)).any():
+            self.refresh()      # a step made a fact false that the estimates counted free
+        est = np.where(false_now, self.h[pre], 0.0).sum(axis=1) + con.cost[cand]
+        est = est * self.jitter[cand]
+        ok = np.isfinite(est)
+        if not ok.any():
+            return -1
+        cand, est = cand[ok], est[ok]
+        ag = con.agent[cand]
+        wait = np.where(ag >= 0, self.ready[np.maximum(ag, 0)], 0.0)
+        if top:
+            est = est + wait
+        elif agent >= 0:
+            mine = (ag == agent) | (ag < 0)
+            if mine.any():
+                cand, est = cand[mine], est[mine]
+            else:
+                est = est + wait
+        return int(cand[int(np.argmin(est))])
+
+    def achieve(self, f: int, agent: int, top: bool, limit: int) -> bool:
+        """Make fact ``f`` true (appending to the steps); False if it could not."""
+        if self.state[f]:
+            return True
+        if f in self.stack or len(self.steps) >= limit or len(self.stack) > 50:
+            return False
+        self.stack.add(f)
+        try:
+            tried: set[int] = set()
+            for _choice in range(2):
+                a = self.choose(f, agent, top, tried)
+                if a < 0:
+                    return False
+                if self._do(a, agent, limit):
+                    return True
+                if self.state[f]:
+                    return True
+                tried.add(a)
+            return False
+        finally:
+            self.stack.discard(f)
+
+    def _do(self, a: int, agent: int, limit: int) -> bool:
+        con = self.con
+        ag = int(con.agent[a])
+        me = ag if ag >= 0 else agent
+        for _attempt in range(2):
+            pre = con.pre_list[a]
+            missing = pre[~self.state[pre]]
+            if len(missing) == 0:
+                break
+            if self.changed:
+                self.refresh()
+            # the costliest first: cheap facts are reached last, just before use
+            for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+                if not self.achieve(p, me, False, limit):
+                    return False
+        if not con.applicable(a, self.state):
+            return False
+        con.apply(a, self.state)
+        self.changed = True
+        self.steps.append(a)
+        if ag >= 0:
+            self.ready[ag] += con.dur[a]
+        return True
+
+
+def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
+                rng: np.random.Generator) -> list[np.ndarray]:
+    """``n`` constructed chromosomes (active genes only), see the module docstring."""
+    if n <= 0:
+        return []
+    con = Constructor(compiled, enc, goal_pos)
+    return [con.chromosome(con.plan(rng)) for _ in range(n)]
