@@ -12,9 +12,10 @@ or ``DOMAIN PROBLEM`` paths.  ``--seeding F`` sets ``GAConfig.seed_fraction``
 (0 = the random start of before).
 
 Without ``--full`` a run stops at its first valid plan (``stop_when_feasible``,
-no polish) or at ``--time-limit``; the figure is the seconds from the start of
+no polish) or at ``--time-limit``; the figures are the seconds from the start of
 :func:`planner.ga.evolve` (prepare, initial population, generations) to the
-first generation with a valid individual, wall and CPU.  With ``--full`` the
+first generation with a valid individual, wall and CPU (the CPU time of the
+whole process: on a loaded machine the honest one), and that plan's makespan.  With ``--full`` the
 run is the default one (``api.solve``, the given time limit) and the final
 plan's makespan (VAL-equivalent validation of the project) is reported too;
 generated missions also print their witness plan's makespan.  Grounding and
@@ -89,8 +90,8 @@ def cases(name: str) -> list[tuple[str, Path, Path, Path | None]]:
     raise SystemExit(f"unknown case set {name!r}")
 
 
-def first_plan(loaded, config: GAConfig, seed: int) -> tuple[float, float, bool]:
-    """(wall s, cpu s, solved) to the first valid individual."""
+def first_plan(loaded, config: GAConfig, seed: int) -> tuple[float, float, bool, float]:
+    """(wall s, cpu s, solved, makespan of that first plan, scheduled and validated)."""
     got: list[tuple[float, float]] = []
     c0 = time.process_time()
 
@@ -98,9 +99,10 @@ def first_plan(loaded, config: GAConfig, seed: int) -> tuple[float, float, bool]
         if not got and stats.best_makespan == stats.best_makespan:   # not NaN
             got.append((stats.seconds, time.process_time() - c0))
 
-    evolve(loaded.task, config.with_(stop_when_feasible=True, polish=False),
-           rng=np.random.default_rng(seed), callback=cb)
-    return (*got[0], True) if got else (float("nan"), float("nan"), False)
+    out = api.solve(loaded, config.with_(stop_when_feasible=True, polish=False), seed=seed,
+                    callback=cb)
+    ms = out.validation.makespan if out.solved else float("nan")
+    return (*got[0], out.solved, ms) if got else (float("nan"), float("nan"), False, ms)
 
 
 def full_run(loaded, config: GAConfig, seed: int) -> tuple[float, float, bool, float, float]:
@@ -170,9 +172,10 @@ def main() -> None:
         line = (f"{key:34s} A={loaded.task.num_actions:6d} solved {sum(r[2] for r in rows)}/"
                 f"{len(rows)}  first wall {' '.join(f'{x:6.2f}' for x in fw)}  "
                 f"med {med(fw):6.2f}  cpu med {med([r[1] for r in rows]):6.2f}")
+        line += (f"  makespan {' '.join(f'{r[3]:.1f}' for r in rows)} med "
+                 f"{med([r[3] for r in rows]):.1f}")
         if args.full:
-            line += (f"  makespan {' '.join(f'{r[3]:.1f}' for r in rows)} med "
-                     f"{med([r[3] for r in rows]):.1f}  wall med {med([r[4] for r in rows]):.1f}")
+            line += f"  wall med {med([r[4] for r in rows]):.1f}"
         print(line + wit, flush=True)
     print(f"TOTAL solved {solved}/{total}; median first-plan wall {med(firsts):.2f} s "
           f"(unsolved excluded)")

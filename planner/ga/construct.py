@@ -21,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from planner.ga import kernel
 from planner.ga.compiled import CompiledTask
 from planner.ga.encoding import Encoding
 from planner.ga.fitness import initial_durations
@@ -28,28 +29,135 @@ from planner.ga.fitness import initial_durations
 INF = np.inf
 
 
+def _lin(idx: np.ndarray, coef: np.ndarray, const: float, values: np.ndarray) -> float:
+    m = idx >= 0
+    return float(const + (coef[m] * values[idx[m]]).sum())
+
+
+def _cmp(v: float, op: int) -> bool:
+    """``v op 0`` with the kernel's tolerance (:func:`planner.ga.kernel._cmp`)."""
+    if v != v:
+        return False
+    if op == kernel.OP_GE:
+        return v >= -kernel.TOL
+    if op == kernel.OP_GT:
+        return v > kernel.TOL
+    if op == kernel.OP_LE:
+        return v <= kernel.TOL
+    if op == kernel.OP_LT:
+        return v < -kernel.TOL
+    return abs(v) <= kernel.TOL
+
+
+def _effect_value(op: int, old: float, rhs: float) -> float:
+    if op == kernel.EFF_ASSIGN:
+        return rhs
+    if op == kernel.EFF_INCREASE:
+        return old + rhs
+    if op == kernel.EFF_DECREASE:
+        return old - rhs
+    if op == kernel.EFF_SCALE_UP:
+        return old * rhs
+    return old / rhs if rhs != 0 else np.nan
+
+
 @njit(cache=True)
-def _h_add(pre, adds, cost, h, ha):
-    """The h_add fixpoint in place: ``h`` float[F + 1] (0 for true facts and
-    the padding slot F, inf else) and ``ha`` float[A], each action's cost
-    plus the sum of its preconditions' (``pre`` padded with F; ``adds``
-    padded with -1)."""
-    A = pre.shape[0]
-    changed = True
-    while changed:
-        changed = False
-        for a in range(A):
-            s = cost[a]
-            for j in range(pre.shape[1]):
-                s += h[pre[a, j]]
-            ha[a] = s
-            if s == np.inf:
-                continue
-            for j in range(adds.shape[1]):
-                f = adds[a, j]
-                if f >= 0 and s < h[f]:
-                    h[f] = s
-                    changed = True
+def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
+    """The h_add costs by a generalised Dijkstra, in place: ``h`` float[F + 1]
+    holds 0 for the true facts (and the padding slot F), inf for the others;
+    ``ha`` float[A] receives each action's cost plus its preconditions' (inf
+    if unreachable).  ``pre_ptr/pre_act``: CSR of the actions each fact is a
+    precondition of; ``n_pre``: each action's number of preconditions;
+    ``add_ptr/add_fact``: CSR of each action's added facts."""
+    F = h.shape[0] - 1
+    A = ha.shape[0]
+    left = n_pre.copy()
+    acc = np.zeros(A)
+    done = np.zeros(F + 1, dtype=np.bool_)
+    heap_c = np.empty(F + add_fact.shape[0] + 1)
+    heap_f = np.empty(F + add_fact.shape[0] + 1, dtype=np.int64)
+    n = 0
+    for f in range(F):
+        if h[f] == 0.0:
+            heap_c[n] = 0.0
+            heap_f[n] = f
+            n += 1
+    for a in range(A):
+        ha[a] = np.inf
+        if left[a] == 0:    # no precondition: reachable at its own cost
+            ha[a] = cost[a]
+            for k in range(add_ptr[a], add_ptr[a + 1]):
+                g = add_fact[k]
+                if cost[a] < h[g]:
+                    h[g] = cost[a]
+                    # push (sift up)
+                    i = n
+                    n += 1
+                    while i > 0 and heap_c[(i - 1) // 2] > cost[a]:
+                        heap_c[i] = heap_c[(i - 1) // 2]
+                        heap_f[i] = heap_f[(i - 1) // 2]
+                        i = (i - 1) // 2
+                    heap_c[i] = cost[a]
+                    heap_f[i] = g
+    # the initial entries were appended unordered: heapify
+    for start in range(n // 2 - 1, -1, -1):
+        i = start
+        c0, f0 = heap_c[i], heap_f[i]
+        while True:
+            j = 2 * i + 1
+            if j >= n:
+                break
+            if j + 1 < n and heap_c[j + 1] < heap_c[j]:
+                j += 1
+            if heap_c[j] >= c0:
+                break
+            heap_c[i] = heap_c[j]
+            heap_f[i] = heap_f[j]
+            i = j
+        heap_c[i] = c0
+        heap_f[i] = f0
+    while n > 0:
+        c, f = heap_c[0], heap_f[0]
+        n -= 1
+        # pop: move the last to the root and sift down
+        c0, f0 = heap_c[n], heap_f[n]
+        i = 0
+        while True:
+            j = 2 * i + 1
+            if j >= n:
+                break
+            if j + 1 < n and heap_c[j + 1] < heap_c[j]:
+                j += 1
+            if heap_c[j] >= c0:
+                break
+            heap_c[i] = heap_c[j]
+            heap_f[i] = heap_f[j]
+            i = j
+        if n > 0:
+            heap_c[i] = c0
+            heap_f[i] = f0
+        if done[f] or c > h[f]:
+            continue
+        done[f] = True
+        for k in range(pre_ptr[f], pre_ptr[f + 1]):
+            a = pre_act[k]
+            acc[a] += c
+            left[a] -= 1
+            if left[a] == 0:
+                ca = acc[a] + cost[a]
+                ha[a] = ca
+                for q in range(add_ptr[a], add_ptr[a + 1]):
+                    g = add_fact[q]
+                    if ca < h[g]:
+                        h[g] = ca
+                        i = n
+                        n += 1
+                        while i > 0 and heap_c[(i - 1) // 2] > ca:
+                            heap_c[i] = heap_c[(i - 1) // 2]
+                            heap_f[i] = heap_f[(i - 1) // 2]
+                            i = (i - 1) // 2
+                        heap_c[i] = ca
+                        heap_f[i] = g
 
 
 class Constructor:
@@ -89,13 +197,25 @@ class Constructor:
         self.has_adder = np.diff(starts) > 0
         self.nonempty = np.nonzero(self.has_adder)[0]
         self.adds = np.ascontiguousarray(add)
-        self.cond_pos, self.cond_neg = c.cond_pos, c.cond_neg
-        self.add, self.delete = c.add, c.delete
+        self.c = c
+        self.durative = bool(c.durative)
+        self.init_values = np.append(np.asarray(c.init_values, dtype=np.float64), np.nan)
         self.agent = enc.action_agent
         self.task = enc.action_task
         # each action's relaxed preconditions as a small array (recursion order)
         self.pre_list = [np.unique(pre[a][pre[a] >= 0]) for a in range(A)]
-        # compiled adds as one array of (fact, action) pairs sorted by fact
+        # the Dijkstra's tables: fact -> actions it is a precondition of, and
+        # action -> facts it adds (each without repeats)
+        n_pre = np.array([len(x) for x in self.pre_list], dtype=np.int64)
+        acts = np.repeat(np.arange(A), n_pre)
+        facts = np.concatenate(self.pre_list + [np.zeros(0, np.int64)]).astype(np.int64)
+        order = np.argsort(facts, kind="stable")
+        self.pre_act = acts[order]
+        self.pre_ptr = np.searchsorted(facts[order], np.arange(F + 2)).astype(np.int64)
+        self.n_pre = n_pre
+        by_act = np.lexsort((self.ach_fact, self.ach_act))
+        self.add_fact = self.ach_fact[by_act].astype(np.int64)
+        self.add_ptr = np.searchsorted(self.ach_act[by_act], np.arange(A + 1)).astype(np.int64)
 
     # ------------------------------------------------------------ relaxation
     def h_add(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -106,33 +226,69 @@ class Constructor:
         h[:self.F][state] = 0.0
         h[self.F] = 0.0
         ha = np.empty(self.A)
-        _h_add(self.pre, self.adds, self.cost, h, ha)
+        _h_add(self.pre_ptr, self.pre_act, self.n_pre, self.add_ptr, self.add_fact, self.cost,
+               h, ha)
         return h, ha
 
     def adders(self, f: int) -> np.ndarray:
         return self.ach_act[self.ach_ptr[f]:self.ach_ptr[f + 1]]
 
     # ------------------------------------------------------------- execution
-    def applicable(self, a: int, state: np.ndarray) -> bool:
-        """Every positive and negative condition of ``a`` holds when its start
-        effects are applied after the start (the compressed sequential step)."""
-        for s in (0, 1):
-            p, n = self.cond_pos[a, s], self.cond_neg[a, s]
-            if not state[p[p >= 0]].all() or state[n[n >= 0]].any():
-                return False
-        after = self.apply_part(a, 0, state.copy())
-        p, n = self.cond_pos[a, 2], self.cond_neg[a, 2]
-        return bool(after[p[p >= 0]].all() and not after[n[n >= 0]].any())
+    # The compressed sequential step, as the fitness kernel simulates it: the
+    # duration from the values at the start, the start condition, the start
+    # effects, the over-all and end conditions, the end effects.
+    def applicable(self, a: int, state: np.ndarray, values: np.ndarray) -> bool:
+        """Whether step ``a`` applies in (``state``, ``values``)."""
+        if not self._holds(a, 0, state, values):
+            return False
+        if not self.durative:
+            return True
+        st, vs = state.copy(), values.copy()
+        self._effect(a, 0, st, vs)
+        return self._holds(a, 1, st, vs) and self._holds(a, 2, st, vs)
 
-    def apply_part(self, a: int, s: int, state: np.ndarray) -> np.ndarray:
-        d, ad = self.delete[a, s], self.add[a, s]
+    def apply(self, a: int, state: np.ndarray, values: np.ndarray) -> None:
+        self._set_duration(a, values)
+        self._effect(a, 0, state, values)
+        if self.durative:
+            self._effect(a, 1, state, values)
+
+    def _set_duration(self, a: int, values: np.ndarray) -> None:
+        c = self.c
+        values[-1] = _lin(c.dur_idx[a], c.dur_coef[a], c.dur_const[a], values)
+
+    def _holds(self, a: int, s: int, state: np.ndarray, values: np.ndarray) -> bool:
+        c = self.c
+        p, n = c.cond_pos[a, s], c.cond_neg[a, s]
+        if not state[p[p >= 0]].all() or state[n[n >= 0]].any():
+            return False
+        if c.ncond_n[a, s]:
+            if s == 0:
+                self._set_duration(a, values)
+            for k in range(c.ncond_n[a, s]):
+                v = _lin(c.ncond_idx[a, s, k], c.ncond_coef[a, s, k], c.ncond_const[a, s, k],
+                         values)
+                if not _cmp(v, int(c.ncond_op[a, s, k])):
+                    return False
+        return True
+
+    def _effect(self, a: int, s: int, state: np.ndarray, values: np.ndarray) -> None:
+        c = self.c
+        d, ad = c.delete[a, s], c.add[a, s]
         state[d[d >= 0]] = False
         state[ad[ad >= 0]] = True
-        return state
-
-    def apply(self, a: int, state: np.ndarray) -> None:
-        self.apply_part(a, 0, state)
-        self.apply_part(a, 1, state)
+        m = int(c.neff_n[a, s])
+        if m:
+            if s == 0:
+                self._set_duration(a, values)
+            new = []
+            for k in range(m):
+                rhs = _lin(c.neff_idx[a, s, k], c.neff_coef[a, s, k], c.neff_const[a, s, k],
+                           values)
+                j = int(c.neff_fluent[a, s, k])
+                new.append((j, _effect_value(int(c.neff_op[a, s, k]), values[j], rhs)))
+            for j, v in new:
+                values[j] = v
 
     # ---------------------------------------------------------- construction
     def plan(self, rng: np.random.Generator, noise: float = 0.3,
@@ -181,6 +337,7 @@ class _Run:
     def __init__(self, con: Constructor, rng: np.random.Generator, noise: float) -> None:
         self.con = con
         self.state = con.init.copy()
+        self.values = con.init_values.copy()
         self.ready = np.zeros(max(con.enc.n_agents, 1))
         self.steps: list[int] = []
         self.stack: set[int] = set()
@@ -228,7 +385,9 @@ class _Run:
         return int(cand[int(np.argmin(est))])
 
     def achieve(self, f: int, agent: int, top: bool, limit: int) -> bool:
-        """Make fact ``f`` true (appending to the steps); False if it could not."""
+        """Make fact ``f`` true (appending to the steps); False if it could
+        not, with everything as it was (a failed achiever's steps are taken
+        back: they may have spent an agent's battery)."""
         if self.state[f]:
             return True
         if f in self.stack or len(self.steps) >= limit or len(self.stack) > 50:
@@ -236,14 +395,17 @@ class _Run:
         self.stack.add(f)
         try:
             tried: set[int] = set()
-            for _choice in range(2):
+            for _choice in range(4 if top else 2):
                 a = self.choose(f, agent, top, tried)
                 if a < 0:
                     return False
+                saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
+                         len(self.steps))
                 if self._do(a, agent, limit):
                     return True
-                if self.state[f]:
-                    return True
+                self.state, self.values, self.ready = saved[0], saved[1], saved[2]
+                del self.steps[saved[3]:]
+                self.changed = True
                 tried.add(a)
             return False
         finally:
@@ -264,9 +426,9 @@ class _Run:
             for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
                 if not self.achieve(p, me, False, limit):
                     return False
-        if not con.applicable(a, self.state):
+        if not con.applicable(a, self.state, self.values):
             return False
-        con.apply(a, self.state)
+        con.apply(a, self.state, self.values)
         self.changed = True
         self.steps.append(a)
         if ag >= 0:

@@ -1,0 +1,102 @@
+"""The constructed part of the first population (planner.ga.construct).
+
+Issue 10 item 2: with the informed operators a few chromosomes of the first
+population are constructed (an h_add-guided achiever chain per goal atom, given
+to the agent that would finish it first), so that a first valid plan is there
+before the first generation; ``operators="paper"`` keeps exactly the paper's
+random start.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.ga import GAConfig, evolve
+from planner.ga.construct import constructed
+from planner.ga.fitness import evaluate, prepare
+from planner.ga.init import init_population, init_random
+from planner.grounding import ground
+from planner.pddl import load
+from planner.plans.planfile import format_plan
+from planner.plans.schedule import schedule
+from planner.plans.validate import validate
+
+from ..conftest import ROOT, instance
+
+
+def _task(domain: str, n: int):
+    d, p = instance(domain, n)
+    return d, p, ground(*load(d, p))
+
+
+def test_seeded_start_has_a_valid_plan_where_random_start_has_none(val):
+    """satellite-time-simple 12 (the issue's 25 s from a random start): the
+    first population already holds a valid plan, which VAL accepts; the
+    random start (seed_fraction 0) has none in its first population."""
+    d, p, task = _task("satellite-time-simple", 12)
+    first = GAConfig(generations=0, polish=False)
+    seeded = evolve(task, first, rng=np.random.default_rng(1))
+    random = evolve(task, first.with_(seed_fraction=0.0), rng=np.random.default_rng(1))
+    assert not random.feasible
+    assert seeded.feasible, seeded.counts
+    plan = schedule(seeded.task, seeded.actions, seeded.step_agents)
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
+
+
+def test_case_study_is_solved_from_the_first_population(val):
+    """The paper's underwater case study (numeric batteries, durative
+    actions, population 100): a constructed chromosome is valid (VAL)."""
+    d = ROOT / "domains" / "underwater.pddl"
+    p = ROOT / "problems" / "underwater" / "case-study.pddl"
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(generations=0, polish=False, population=100),
+                 rng=np.random.default_rng(3))
+    assert res.feasible, res.counts
+    plan = schedule(res.task, res.actions, res.step_agents)
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
+
+
+@pytest.mark.parametrize("domain,n", [("logistics", 4), ("satellite", 5), ("gripper", 3),
+                                      ("satellite-time", 4)])
+def test_constructed_rows_reach_every_goal_atom(domain, n):
+    """On STRIPS and temporal benchmarks the construction alone reaches the
+    whole goal (numeric conditions aside, these have none that bind)."""
+    _, _, task = _task(domain, n)
+    model = prepare(task, GAConfig())
+    rows = constructed(model.compiled, model.encoding, model.task.goal[0].pos, 3,
+                       rng=np.random.default_rng(0))
+    pop = np.zeros((3, max(len(r) for r in rows)), dtype=np.int32)
+    for i, r in enumerate(rows):
+        pop[i, :len(r)] = r
+    fit = evaluate(model, pop)
+    assert fit.feasible.all(), fit.counts
+
+
+def test_paper_operators_keep_the_random_start():
+    """``operators="paper"`` draws exactly init_random's population, and leaves
+    the generator where init_random leaves it (the later draws are the same)."""
+    _, _, task = _task("satellite-time-simple", 3)
+    config = GAConfig.paper()
+    model = prepare(task, config)
+    r1, r2 = np.random.default_rng(7), np.random.default_rng(7)
+    a = init_population(model, config, 100, 12, 10, rng=r1)
+    b = init_random(model.encoding, 100, 12, 10, rng=r2,
+                    agent_gene_rate=config.agent_gene_rate)
+    assert np.array_equal(a, b)
+    assert r1.random() == r2.random()
+
+
+def test_seeded_start_is_deterministic_and_keeps_most_rows_random():
+    _, _, task = _task("satellite-time-simple", 5)
+    config = GAConfig(seed_fraction=0.05)
+    model = prepare(task, config)
+    a = init_population(model, config, 200, 12, 10, rng=np.random.default_rng(4))
+    b = init_population(model, config, 200, 12, 10, rng=np.random.default_rng(4))
+    assert np.array_equal(a, b)
+    fit = evaluate(model, a)
+    assert 1 <= fit.feasible.sum() <= 10           # the 10 constructed rows
+    assert fit.feasible[-10:].any() and not fit.feasible[:190].any()
