@@ -9,11 +9,14 @@ achiever, whose start facts are reached first by recursion, the costliest
 first (cheap facts such as a pointing direction are the ones a later step
 clobbers, so they are reached last, just before the step that needs them).
 That is means-ends analysis guided by the delete relaxation, simulated on
-the real state (deletes, negative conditions), linearised into the
-encoding's agent and task genes.  Numeric conditions are left to the fitness
-and the informed repair, and a goal atom the construction cannot reach is
-left to the search.  Noise on the achiever estimates and the random goal
-order make the constructed individuals differ.
+the real state as the fitness kernel simulates it (deletes, negative and
+numeric conditions, numeric effects), linearised into the encoding's agent
+and task genes; a goal atom the construction cannot reach is left to the
+search.  A goal atom's achiever must leave every goal atom made
+false so far reachable again (a vehicle that left its base must still have
+the battery to return): checked on a copy, else the next agent's achiever is
+tried.  Noise on the achiever estimates and the random goal order make the
+constructed individuals differ.
 """
 
 from __future__ import annotations
@@ -307,7 +310,7 @@ class Constructor:
                     continue
                 run.refresh()
                 if np.isfinite(run.h[g]):
-                    run.achieve(g, -1, True, limit)
+                    run.achieve_protected(g, goals, limit)
         return run.steps
 
     def chromosome(self, steps: list[int]) -> np.ndarray:
@@ -344,6 +347,14 @@ class _Run:
         self.jitter = 1.0 + noise * rng.random(con.A)
         self.h = self.ha = None
         self.changed = True
+        # a bound on the work: failed branches are taken back, so the step
+        # limit alone does not bound the recursion
+        self.calls = 0
+        self.banned: set[int] = set()   # goal achievers that failed achieve_protected
+        # goal atoms made false, to be made true again: the agent that did it
+        # in the last check (-1: none or unknown)
+        self.owed: dict[int, int] = {}
+        self.budget = 40 * len(con.goal) + 400
 
     def refresh(self, force: bool = False) -> None:
         if self.changed or force:
@@ -358,6 +369,7 @@ class _Run:
         own agent's achievers when it has any)."""
         con = self.con
         cand = con.adders(f)
+        skip = skip | self.banned if top and self.banned else skip
         if skip:
             cand = cand[~np.isin(cand, list(skip))]
         if len(cand) == 0:
@@ -384,13 +396,70 @@ class _Run:
                 est = est + wait
         return int(cand[int(np.argmin(est))])
 
+    def save(self) -> tuple:
+        return (self.state.copy(), self.values.copy(), self.ready.copy(), len(self.steps),
+                set(self.banned))
+
+    def restore(self, saved: tuple) -> None:
+        self.state, self.values, self.ready = saved[0].copy(), saved[1].copy(), saved[2].copy()
+        del self.steps[saved[3]:]
+        self.banned = set(saved[4])
+        self.changed = True
+
+    def achieve_protected(self, g: int, goals: list[int], limit: int) -> bool:
+        """Achieve goal atom ``g`` such that the goal atoms made false so far
+        (a vehicle that left its base) can still be made true again
+        afterwards (every battery still takes its vehicle back): tried on a
+        copy and forgotten; an achiever that fails the check is banned and
+        the next agent's tried."""
+        for _try in range(3):
+            self.calls = 0
+            held = [x for x in goals if self.state[x] and x != g]
+            before = self.save()
+            if not self.achieve(g, -1, True, limit):
+                self.restore(before)
+                return False
+            lost = [x for x in held if not self.state[x]]
+            # the owed atoms this attempt may have made harder: those whose
+            # last check used an agent that acted now (or none)
+            acted = {int(self.con.agent[a]) for a in self.steps[before[3]:]}
+            check = [x for x in sorted(set(self.owed) | set(lost)) if not self.state[x]
+                     and (x in lost or self.owed.get(x, -1) < 0 or self.owed[x] in acted)]
+            if not check:
+                return True
+            after = self.save()
+            back = True
+            users = {}
+            for x in check:
+                self.calls = 0
+                self.refresh()
+                n = len(self.steps)
+                if not self.achieve(x, -1, True, limit):
+                    back = False
+                    break
+                users[x] = int(self.con.agent[self.steps[-1]]) if len(self.steps) > n else -1
+            self.restore(after)
+            if back:
+                for x in lost:
+                    self.owed.setdefault(x, -1)
+                self.owed.update(users)
+                return True
+            used = self.steps[-1] if len(self.steps) > before[3] else -1
+            self.restore(before)
+            if used < 0:
+                return False
+            self.banned.add(used)
+        return False
+
     def achieve(self, f: int, agent: int, top: bool, limit: int) -> bool:
         """Make fact ``f`` true (appending to the steps); False if it could
         not, with everything as it was (a failed achiever's steps are taken
         back: they may have spent an agent's battery)."""
         if self.state[f]:
             return True
-        if f in self.stack or len(self.steps) >= limit or len(self.stack) > 50:
+        self.calls += 1
+        if (f in self.stack or len(self.steps) >= limit or len(self.stack) > 50
+                or self.calls > self.budget):
             return False
         self.stack.add(f)
         try:

@@ -37,8 +37,8 @@ def _affordable(model) -> int:
     """How many chromosomes to construct at most: a construction costs about
     goal atoms x grounded actions (one h_add per goal atom, Python steps
     per action); about 10 on satellite-time-simple 20 (41 atoms, 4437
-    actions: 0.1 s each), 2 on a 20 x 60 mission (156 atoms, 14880
-    actions: 0.9 s each)."""
+    actions: 0.08 s CPU each), 2 on a 20 x 60 mission (156 atoms, 14880
+    actions: 1.5 s each)."""
     goal = max(len(model.task.goal[0].pos), 1)
     return max(2, int(3000 / (goal * (1.0 + model.task.num_actions / 1000.0))))
 
@@ -56,7 +56,8 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
 
     enc = model.encoding
     k = 0
-    if config.operators == "informed" and config.seed_fraction > 0 and model.task.goal:
+    if (config.operators == "informed" and config.seed_fraction > 0 and model.task.goal
+            and len(model.task.goal[0].pos)):
         k = min(n, max(1, int(round(config.seed_fraction * n))), _affordable(model))
     pop = init_random(enc, n - k, active, inactive, rng=rng,
                       agent_gene_rate=config.agent_gene_rate)
