@@ -50,7 +50,8 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     paper's operators (exactly its random start, the same draws); with the
     informed ones, ``seed_fraction`` of the rows (at least 1 when it is
     positive) are constructed chromosomes
-    (:func:`planner.ga.construct.constructed`) and the rest random.  The
+    (:func:`planner.ga.construct.constructed`; those that miss more than 5 %
+    of the goal atoms are replaced by random ones) and the rest random.  The
     rows are as wide as the longest plus ``inactive`` genes."""
     from planner.ga.construct import constructed
 
@@ -63,10 +64,30 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
                       agent_gene_rate=config.agent_gene_rate)
     if k == 0:
         return pop
+    from planner.ga import kernel
+    from planner.ga.fitness import evaluate
+
     rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=rng)
-    width = max(pop.shape[1], max(len(r) for r in rows) + inactive)
-    out = np.zeros((n, width), dtype=np.int32)
-    out[:n - k, :pop.shape[1]] = pop
+    built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
-        out[n - k + i, :len(r)] = r
+        built[i, :len(r)] = r
+    # keep the valid ones and those that miss at most 5 % of the goal atoms;
+    # a construction that missed more was misled (resources: fuel, batteries)
+    # and would only draw the search to its neighbourhood
+    fit = evaluate(model, built)
+    missed = fit.counts[:, kernel.C_GOAL]
+    ok = fit.feasible | (missed <= 0.05 * len(model.task.goal[0].pos))
+    built = built[ok]
+    if len(built) < k:
+        more = init_random(enc, k - len(built), active, inactive, rng=rng,
+                           agent_gene_rate=config.agent_gene_rate)
+        pop = np.concatenate([_widen(pop, more.shape[1]), _widen(more, pop.shape[1])])
+    width = max(pop.shape[1], built.shape[1] + inactive)
+    out = np.zeros((n, width), dtype=np.int32)
+    out[:len(pop), :pop.shape[1]] = pop
+    out[len(pop):, :built.shape[1]] = built
     return out
+
+
+def _widen(pop: np.ndarray, width: int) -> np.ndarray:
+    return np.pad(pop, ((0, 0), (0, width - pop.shape[1]))) if pop.shape[1] < width else pop
