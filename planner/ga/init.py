@@ -51,23 +51,24 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     informed ones, ``seed_fraction`` of the rows (at least 1 when it is
     positive) are constructed chromosomes
     (:func:`planner.ga.construct.constructed`; those that miss more than 5 %
-    of the goal atoms are replaced by random ones) and the rest random.  The
+    of the goal atoms are not kept) in place of the last random rows.  The
     rows are as wide as the longest plus ``inactive`` genes."""
-    from planner.ga.construct import constructed
-
     enc = model.encoding
+    pop = init_random(enc, n, active, inactive, rng=rng, agent_gene_rate=config.agent_gene_rate)
     k = 0
     if (config.operators == "informed" and config.seed_fraction > 0 and model.task.goal
             and len(model.task.goal[0].pos)):
         k = min(n, max(1, int(round(config.seed_fraction * n))), _affordable(model))
-    pop = init_random(enc, n - k, active, inactive, rng=rng,
-                      agent_gene_rate=config.agent_gene_rate)
     if k == 0:
         return pop
     from planner.ga import kernel
+    from planner.ga.construct import constructed
     from planner.ga.fitness import evaluate
 
-    rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=rng)
+    # the construction draws from a child of ``rng`` (spawning leaves the
+    # parent's stream as it is): without a kept construction the run is the
+    # random start's, draw for draw
+    rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng))
     built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
         built[i, :len(r)] = r
@@ -75,18 +76,22 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     # a construction that missed more was misled (resources: fuel, batteries)
     # and would only draw the search to its neighbourhood
     fit = evaluate(model, built)
-    missed = fit.counts[:, kernel.C_GOAL]
-    ok = fit.feasible | (missed <= 0.05 * len(model.task.goal[0].pos))
+    ok = fit.feasible | (fit.counts[:, kernel.C_GOAL] <= 0.05 * len(model.task.goal[0].pos))
     built = built[ok]
-    if len(built) < k:
-        more = init_random(enc, k - len(built), active, inactive, rng=rng,
-                           agent_gene_rate=config.agent_gene_rate)
-        pop = np.concatenate([_widen(pop, more.shape[1]), _widen(more, pop.shape[1])])
+    if len(built) == 0:
+        return pop
     width = max(pop.shape[1], built.shape[1] + inactive)
-    out = np.zeros((n, width), dtype=np.int32)
-    out[:len(pop), :pop.shape[1]] = pop
-    out[len(pop):, :built.shape[1]] = built
+    out = _widen(pop, width).copy()
+    out[n - len(built):] = 0
+    out[n - len(built):, :built.shape[1]] = built
     return out
+
+
+def _child(rng: np.random.Generator) -> np.random.Generator:
+    try:
+        return rng.spawn(1)[0]
+    except (AttributeError, TypeError, ValueError):   # a generator without a seed sequence
+        return np.random.default_rng(rng.integers(2 ** 63))
 
 
 def _widen(pop: np.ndarray, width: int) -> np.ndarray:

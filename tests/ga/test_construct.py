@@ -100,3 +100,19 @@ def test_seeded_start_is_deterministic_and_keeps_most_rows_random():
     fit = evaluate(model, a)
     assert 1 <= fit.feasible.sum() <= 10           # the 10 constructed rows
     assert fit.feasible[-10:].any() and not fit.feasible[:190].any()
+
+
+def test_without_a_kept_construction_the_start_is_the_random_one():
+    """satellite-numeric 2: every construction runs out of fuel and misses
+    more than 5 % of the goal, none is kept, and the population and the
+    generator's later draws are the random start's (the construction draws
+    from a spawned child generator)."""
+    _, _, task = _task("satellite-numeric", 2)
+    config = GAConfig()
+    model = prepare(task, config)
+    r1, r2 = np.random.default_rng(1), np.random.default_rng(1)
+    a = init_population(model, config, 200, 12, 10, rng=r1)
+    b = init_random(model.encoding, 200, 12, 10, rng=r2,
+                    agent_gene_rate=config.agent_gene_rate)
+    assert np.array_equal(a, b)
+    assert r1.random() == r2.random()
