@@ -221,10 +221,12 @@ def _case_study():
 def test_the_time_limit_is_a_wall_for_the_polish_too(limit, in_polish):
     # the memetic polish every 5 generations polls the clock between climb
     # rounds: the wall falls in the search (40) or inside the first memetic
-    # polish (340; without a limit it reads the clock from 301 to 371)
+    # polish (340; without a limit it reads the clock from 301 to 371); the
+    # random start (seed_fraction 0) keeps the trajectory these readings count
     clock = _Ticks()
     phases = []
-    cfg = GAConfig(population=30, generations=500, polish_every=5, time_limit=limit)
+    cfg = GAConfig(population=30, generations=500, polish_every=5, time_limit=limit,
+                   seed_fraction=0.0)
     res = evolve(_case_study(), cfg, rng=np.random.default_rng(1), clock=clock,
                  callback=lambda g, st: phases.append(st.phase))
     assert res.stop_reason == "time limit" and res.stop_phrase == "time limit"
