@@ -1,5 +1,6 @@
-"""The initial population: completely random, as the paper's (feasibility is
-not required; the fitness sorts it out)."""
+"""The initial population: random, as the paper's (feasibility is not
+required; the fitness sorts it out); with the informed operators a small
+share is constructed instead (:mod:`planner.ga.construct`)."""
 
 from __future__ import annotations
 
@@ -30,3 +31,68 @@ def init_random(enc: Encoding, n: int, active: int, inactive: int, *,
     genes = random_genes(enc, (n, L), rng=rng, agent_gene_rate=agent_gene_rate)
     dummy = rng.random((n, L)) < inactive / L
     return np.where(dummy, 0, genes).astype(np.int32)
+
+
+def _affordable(model) -> int:
+    """How many chromosomes to construct at most: a construction costs about
+    goal atoms x grounded actions (one h_add per goal atom, Python steps
+    per action); about 10 on satellite-time-simple 20 (41 atoms, 4437
+    actions: 0.08 s CPU each), 2 on a 20 x 60 mission (156 atoms, 14880
+    actions: 1.5 s each)."""
+    goal = max(len(model.task.goal[0].pos), 1)
+    return max(2, int(3000 / (goal * (1.0 + model.task.num_actions / 1000.0))))
+
+
+def init_population(model, config, n: int, active: int, inactive: int, *,
+                    rng: np.random.Generator) -> np.ndarray:
+    """The first population of ``model``'s task (a FitnessModel) under
+    ``config`` (a GAConfig): :func:`init_random` for the
+    paper's operators (exactly its random start, the same draws); with the
+    informed ones, ``seed_fraction`` of the rows (at least 1 when it is
+    positive) are constructed chromosomes
+    (:func:`planner.ga.construct.constructed`; those that miss more than 5 %
+    of the goal atoms are not kept) in place of the last random rows.  The
+    rows are as wide as the longest plus ``inactive`` genes."""
+    enc = model.encoding
+    pop = init_random(enc, n, active, inactive, rng=rng, agent_gene_rate=config.agent_gene_rate)
+    k = 0
+    if (config.operators == "informed" and config.seed_fraction > 0 and model.task.goal
+            and len(model.task.goal[0].pos)):
+        k = min(n, max(1, int(round(config.seed_fraction * n))), _affordable(model))
+    if k == 0:
+        return pop
+    from planner.ga import kernel
+    from planner.ga.construct import constructed
+    from planner.ga.fitness import evaluate
+
+    # the construction draws from a child of ``rng`` (spawning leaves the
+    # parent's stream as it is): without a kept construction the run is the
+    # random start's, draw for draw
+    rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng))
+    built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
+    for i, r in enumerate(rows):
+        built[i, :len(r)] = r
+    # keep the valid ones and those that miss at most 5 % of the goal atoms;
+    # a construction that missed more was misled (resources: fuel, batteries)
+    # and would only draw the search to its neighbourhood
+    fit = evaluate(model, built)
+    ok = fit.feasible | (fit.counts[:, kernel.C_GOAL] <= 0.05 * len(model.task.goal[0].pos))
+    built = built[ok]
+    if len(built) == 0:
+        return pop
+    width = max(pop.shape[1], built.shape[1] + inactive)
+    out = _widen(pop, width).copy()
+    out[n - len(built):] = 0
+    out[n - len(built):, :built.shape[1]] = built
+    return out
+
+
+def _child(rng: np.random.Generator) -> np.random.Generator:
+    try:
+        return rng.spawn(1)[0]
+    except (AttributeError, TypeError, ValueError):   # a generator without a seed sequence
+        return np.random.default_rng(rng.integers(2 ** 63))
+
+
+def _widen(pop: np.ndarray, width: int) -> np.ndarray:
+    return np.pad(pop, ((0, 0), (0, width - pop.shape[1]))) if pop.shape[1] < width else pop

@@ -1,0 +1,514 @@
+"""Constructed chromosomes for part of the initial population.
+
+A random start needs many generations before its repairs chain the achievers
+of every goal atom together (satellite-time-simple 15: over a minute).  A
+constructed chromosome starts with such a chain: for each goal atom in a
+random order, the agent that would finish it first (its plan's duration so
+far + the h_add estimate of the achiever from the current state) gets the
+achiever, whose start facts are reached first by recursion, the costliest
+first (cheap facts such as a pointing direction are the ones a later step
+clobbers, so they are reached last, just before the step that needs them).
+That is means-ends analysis guided by the delete relaxation, simulated on
+the real state as the fitness kernel simulates it (deletes, negative and
+numeric conditions, numeric effects), linearised into the encoding's agent
+and task genes; a goal atom the construction cannot reach is left to the
+search.  A goal atom's achiever must leave every goal atom made
+false so far reachable again (a vehicle that left its base must still have
+the battery to return): checked on a copy, else the next agent's achiever is
+tried.  Noise on the achiever estimates and the random goal order make the
+constructed individuals differ.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from planner.ga import kernel
+from planner.ga.compiled import CompiledTask
+from planner.ga.encoding import Encoding
+from planner.ga.fitness import initial_durations
+
+INF = np.inf
+
+
+def _lin(idx: np.ndarray, coef: np.ndarray, const: float, values: np.ndarray) -> float:
+    m = idx >= 0
+    return float(const + (coef[m] * values[idx[m]]).sum())
+
+
+def _cmp(v: float, op: int) -> bool:
+    """``v op 0`` with the kernel's tolerance (:func:`planner.ga.kernel._cmp`)."""
+    if v != v:
+        return False
+    if op == kernel.OP_GE:
+        return v >= -kernel.TOL
+    if op == kernel.OP_GT:
+        return v > kernel.TOL
+    if op == kernel.OP_LE:
+        return v <= kernel.TOL
+    if op == kernel.OP_LT:
+        return v < -kernel.TOL
+    return abs(v) <= kernel.TOL
+
+
+def _effect_value(op: int, old: float, rhs: float) -> float:
+    if op == kernel.EFF_ASSIGN:
+        return rhs
+    if op == kernel.EFF_INCREASE:
+        return old + rhs
+    if op == kernel.EFF_DECREASE:
+        return old - rhs
+    if op == kernel.EFF_SCALE_UP:
+        return old * rhs
+    return old / rhs if rhs != 0 else np.nan
+
+
+@njit(cache=True)
+def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
+    """The h_add costs by a generalised Dijkstra, in place: ``h`` float[F + 1]
+    holds 0 for the true facts (and the padding slot F), inf for the others;
+    ``ha`` float[A] receives each action's cost plus its preconditions' (inf
+    if unreachable).  ``pre_ptr/pre_act``: CSR of the actions each fact is a
+    precondition of; ``n_pre``: each action's number of preconditions;
+    ``add_ptr/add_fact``: CSR of each action's added facts."""
+    F = h.shape[0] - 1
+    A = ha.shape[0]
+    left = n_pre.copy()
+    acc = np.zeros(A)
+    done = np.zeros(F + 1, dtype=np.bool_)
+    heap_c = np.empty(F + add_fact.shape[0] + 1)
+    heap_f = np.empty(F + add_fact.shape[0] + 1, dtype=np.int64)
+    n = 0
+    for f in range(F):
+        if h[f] == 0.0:
+            heap_c[n] = 0.0
+            heap_f[n] = f
+            n += 1
+    for a in range(A):
+        ha[a] = np.inf
+        if left[a] == 0:    # no precondition: reachable at its own cost
+            ha[a] = cost[a]
+            for k in range(add_ptr[a], add_ptr[a + 1]):
+                g = add_fact[k]
+                if cost[a] < h[g]:
+                    h[g] = cost[a]
+                    # push (sift up)
+                    i = n
+                    n += 1
+                    while i > 0 and heap_c[(i - 1) // 2] > cost[a]:
+                        heap_c[i] = heap_c[(i - 1) // 2]
+                        heap_f[i] = heap_f[(i - 1) // 2]
+                        i = (i - 1) // 2
+                    heap_c[i] = cost[a]
+                    heap_f[i] = g
+    # the initial entries were appended unordered: heapify
+    for start in range(n // 2 - 1, -1, -1):
+        i = start
+        c0, f0 = heap_c[i], heap_f[i]
+        while True:
+            j = 2 * i + 1
+            if j >= n:
+                break
+            if j + 1 < n and heap_c[j + 1] < heap_c[j]:
+                j += 1
+            if heap_c[j] >= c0:
+                break
+            heap_c[i] = heap_c[j]
+            heap_f[i] = heap_f[j]
+            i = j
+        heap_c[i] = c0
+        heap_f[i] = f0
+    while n > 0:
+        c, f = heap_c[0], heap_f[0]
+        n -= 1
+        # pop: move the last to the root and sift down
+        c0, f0 = heap_c[n], heap_f[n]
+        i = 0
+        while True:
+            j = 2 * i + 1
+            if j >= n:
+                break
+            if j + 1 < n and heap_c[j + 1] < heap_c[j]:
+                j += 1
+            if heap_c[j] >= c0:
+                break
+            heap_c[i] = heap_c[j]
+            heap_f[i] = heap_f[j]
+            i = j
+        if n > 0:
+            heap_c[i] = c0
+            heap_f[i] = f0
+        if done[f] or c > h[f]:
+            continue
+        done[f] = True
+        for k in range(pre_ptr[f], pre_ptr[f + 1]):
+            a = pre_act[k]
+            acc[a] += c
+            left[a] -= 1
+            if left[a] == 0:
+                ca = acc[a] + cost[a]
+                ha[a] = ca
+                for q in range(add_ptr[a], add_ptr[a + 1]):
+                    g = add_fact[q]
+                    if ca < h[g]:
+                        h[g] = ca
+                        i = n
+                        n += 1
+                        while i > 0 and heap_c[(i - 1) // 2] > ca:
+                            heap_c[i] = heap_c[(i - 1) // 2]
+                            heap_f[i] = heap_f[(i - 1) // 2]
+                            i = (i - 1) // 2
+                        heap_c[i] = ca
+                        heap_f[i] = g
+
+
+class Constructor:
+    """The grounded task's arrays in the form the construction reads, built
+    once per population."""
+
+    def __init__(self, compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray) -> None:
+        c = compiled
+        F = c.num_facts
+        A = c.cond_pos.shape[0]
+        self.F, self.A, self.enc = F, A, enc
+        self.init = np.asarray(c.init, dtype=bool)
+        self.goal = np.asarray(goal_pos, dtype=np.int64)
+        dur = np.nan_to_num(initial_durations(c), nan=1.0)
+        dur = np.maximum(dur, 0.0)
+        pos_mean = float(dur[dur > 0].mean()) if (dur > 0).any() else 1.0
+        # h_add cost of an action: its duration, plus a little so that
+        # zero-duration steps still count
+        self.cost = dur + 0.1 * pos_mean
+        self.dur = dur
+        # relaxed preconditions: every positive condition (start, over all, end
+        # except what the start itself adds); slot F stands for padding
+        pre = c.cond_pos.astype(np.int64).copy()
+        start_add = c.add[:, 0, :]
+        for a in np.nonzero((pre[:, 2] >= 0).any(axis=1) & (start_add >= 0).any(axis=1))[0]:
+            pre[a, 2][np.isin(pre[a, 2], start_add[a])] = -1
+        pre = pre.reshape(A, -1)
+        # compact: the valid conditions first, as few columns as the longest needs
+        pre = np.take_along_axis(pre, np.argsort(pre < 0, axis=1, kind="stable"), axis=1)
+        pre = pre[:, :max(int((pre >= 0).sum(axis=1).max(initial=0)), 1)]
+        self.pre = np.ascontiguousarray(np.where(pre < 0, F, pre))
+        add = c.add.reshape(A, -1).astype(np.int64)
+        pairs = np.unique(np.stack([add[add >= 0], np.nonzero(add >= 0)[0]], axis=1), axis=0)
+        self.ach_fact, self.ach_act = pairs[:, 0], pairs[:, 1]
+        starts = np.searchsorted(self.ach_fact, np.arange(F + 1))
+        self.ach_ptr = starts
+        self.has_adder = np.diff(starts) > 0
+        self.nonempty = np.nonzero(self.has_adder)[0]
+        self.adds = np.ascontiguousarray(add)
+        self.c = c
+        self.durative = bool(c.durative)
+        self.init_values = np.append(np.asarray(c.init_values, dtype=np.float64), np.nan)
+        self.agent = enc.action_agent
+        self.task = enc.action_task
+        # each action's relaxed preconditions as a small array (recursion order)
+        self.pre_list = [np.unique(pre[a][pre[a] >= 0]) for a in range(A)]
+        # the Dijkstra's tables: fact -> actions it is a precondition of, and
+        # action -> facts it adds (each without repeats)
+        n_pre = np.array([len(x) for x in self.pre_list], dtype=np.int64)
+        acts = np.repeat(np.arange(A), n_pre)
+        facts = np.concatenate(self.pre_list + [np.zeros(0, np.int64)]).astype(np.int64)
+        order = np.argsort(facts, kind="stable")
+        self.pre_act = acts[order]
+        self.pre_ptr = np.searchsorted(facts[order], np.arange(F + 2)).astype(np.int64)
+        self.n_pre = n_pre
+        by_act = np.lexsort((self.ach_fact, self.ach_act))
+        self.add_fact = self.ach_fact[by_act].astype(np.int64)
+        self.add_ptr = np.searchsorted(self.ach_act[by_act], np.arange(A + 1)).astype(np.int64)
+
+    # ------------------------------------------------------------ relaxation
+    def h_add(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(fact cost float[F + 1], action cost float[A]) of the additive
+        heuristic from ``state``: 0 for true facts, else the cheapest
+        achiever's cost, an action costing its own plus its preconditions'."""
+        h = np.full(self.F + 1, INF)
+        h[:self.F][state] = 0.0
+        h[self.F] = 0.0
+        ha = np.empty(self.A)
+        _h_add(self.pre_ptr, self.pre_act, self.n_pre, self.add_ptr, self.add_fact, self.cost,
+               h, ha)
+        return h, ha
+
+    def adders(self, f: int) -> np.ndarray:
+        return self.ach_act[self.ach_ptr[f]:self.ach_ptr[f + 1]]
+
+    # ------------------------------------------------------------- execution
+    # The compressed sequential step, as the fitness kernel simulates it: the
+    # duration from the values at the start, the start condition, the start
+    # effects, the over-all and end conditions, the end effects.
+    def applicable(self, a: int, state: np.ndarray, values: np.ndarray) -> bool:
+        """Whether step ``a`` applies in (``state``, ``values``)."""
+        if not self._holds(a, 0, state, values):
+            return False
+        if not self.durative:
+            return True
+        st, vs = state.copy(), values.copy()
+        self._effect(a, 0, st, vs)
+        return self._holds(a, 1, st, vs) and self._holds(a, 2, st, vs)
+
+    def apply(self, a: int, state: np.ndarray, values: np.ndarray) -> None:
+        self._set_duration(a, values)
+        self._effect(a, 0, state, values)
+        if self.durative:
+            self._effect(a, 1, state, values)
+
+    def _set_duration(self, a: int, values: np.ndarray) -> None:
+        c = self.c
+        values[-1] = _lin(c.dur_idx[a], c.dur_coef[a], c.dur_const[a], values)
+
+    def _holds(self, a: int, s: int, state: np.ndarray, values: np.ndarray) -> bool:
+        c = self.c
+        p, n = c.cond_pos[a, s], c.cond_neg[a, s]
+        if not state[p[p >= 0]].all() or state[n[n >= 0]].any():
+            return False
+        if c.ncond_n[a, s]:
+            if s == 0:
+                self._set_duration(a, values)
+            for k in range(c.ncond_n[a, s]):
+                v = _lin(c.ncond_idx[a, s, k], c.ncond_coef[a, s, k], c.ncond_const[a, s, k],
+                         values)
+                if not _cmp(v, int(c.ncond_op[a, s, k])):
+                    return False
+        return True
+
+    def _effect(self, a: int, s: int, state: np.ndarray, values: np.ndarray) -> None:
+        c = self.c
+        d, ad = c.delete[a, s], c.add[a, s]
+        state[d[d >= 0]] = False
+        state[ad[ad >= 0]] = True
+        m = int(c.neff_n[a, s])
+        if m:
+            if s == 0:
+                self._set_duration(a, values)
+            new = []
+            for k in range(m):
+                rhs = _lin(c.neff_idx[a, s, k], c.neff_coef[a, s, k], c.neff_const[a, s, k],
+                           values)
+                j = int(c.neff_fluent[a, s, k])
+                new.append((j, _effect_value(int(c.neff_op[a, s, k]), values[j], rhs)))
+            for j, v in new:
+                values[j] = v
+
+    # ---------------------------------------------------------- construction
+    def plan(self, rng: np.random.Generator, noise: float = 0.3,
+             max_steps: int | None = None) -> list[int]:
+        """A sequence of grounded actions that reaches as many goal atoms as
+        the construction can (see the module docstring)."""
+        run = _Run(self, rng, noise)
+        limit = max_steps if max_steps is not None else 20 * len(self.goal) + 200
+        goals = [int(g) for g in self.goal]
+        for _round in range(3):
+            todo = [goals[i] for i in rng.permutation(len(goals)) if not run.state[goals[i]]]
+            if not todo:
+                break
+            for g in todo:
+                if run.state[g] or len(run.steps) >= limit:
+                    continue
+                run.refresh()
+                if np.isfinite(run.h[g]):
+                    run.achieve_protected(g, goals, limit)
+        return run.steps
+
+    def chromosome(self, steps: list[int]) -> np.ndarray:
+        """The genes of a sequence of grounded actions: an agent gene whenever
+        the agent changes, then the step's task gene."""
+        enc = self.enc
+        genes: list[int] = []
+        current = -1
+        for a in steps:
+            ag = int(self.agent[a])
+            if ag < 0:
+                ag = current if current >= 0 else 0
+            if ag != current:
+                genes.append(int(enc.agent_gene(ag)))
+                current = ag
+            genes.append(int(enc.task_gene(int(self.task[a]))))
+        if not genes:
+            genes.append(int(enc.agent_gene(0)))
+        return np.asarray(genes, dtype=np.int32)
+
+
+class _Run:
+    """One construction: the simulated state, the steps so far, each agent's
+    plan duration, and the h_add estimates (recomputed lazily when a step
+    made a fact false that they counted as free)."""
+
+    def __init__(self, con: Constructor, rng: np.random.Generator, noise: float) -> None:
+        self.con = con
+        self.state = con.init.copy()
+        self.values = con.init_values.copy()
+        self.ready = np.zeros(max(con.enc.n_agents, 1))
+        self.steps: list[int] = []
+        self.stack: set[int] = set()
+        self.jitter = 1.0 + noise * rng.random(con.A)
+        self.h = self.ha = None
+        self.changed = True
+        # a bound on the work: failed branches are taken back, so the step
+        # limit alone does not bound the recursion
+        self.calls = 0
+        self.banned: set[int] = set()   # goal achievers that failed achieve_protected
+        # goal atoms made false, to be made true again: the agent that did it
+        # in the last check (-1: none or unknown)
+        self.owed: dict[int, int] = {}
+        self.budget = 40 * len(con.goal) + 400
+
+    def refresh(self, force: bool = False) -> None:
+        if self.changed or force:
+            self.h, ha = self.con.h_add(self.state)
+            self.ha = ha * self.jitter
+            self.changed = False
+
+    def choose(self, f: int, agent: int, top: bool, skip: set[int]) -> int:
+        """The achiever of ``f`` to use: of the least estimate from the state
+        now (plus the agent's plan duration so far for a goal atom, i.e. the
+        agent that would finish it first; for a precondition, the consumer's
+        own agent's achievers when it has any)."""
+        con = self.con
+        cand = con.adders(f)
+        skip = skip | self.banned if top and self.banned else skip
+        if skip:
+            cand = cand[~np.isin(cand, list(skip))]
+        if len(cand) == 0:
+            return -1
+        pre = con.pre[cand]
+        false_now = ~np.append(self.state, True)[pre]
+        if self.changed and (false_now & (self.h[pre] == 0)).any():
+            self.refresh()      # a step made a fact false that the estimates counted free
+        est = np.where(false_now, self.h[pre], 0.0).sum(axis=1) + con.cost[cand]
+        est = est * self.jitter[cand]
+        ok = np.isfinite(est)
+        if not ok.any():
+            return -1
+        cand, est = cand[ok], est[ok]
+        ag = con.agent[cand]
+        wait = np.where(ag >= 0, self.ready[np.maximum(ag, 0)], 0.0)
+        if top:
+            est = est + wait
+        elif agent >= 0:
+            mine = (ag == agent) | (ag < 0)
+            if mine.any():
+                cand, est = cand[mine], est[mine]
+            else:
+                est = est + wait
+        return int(cand[int(np.argmin(est))])
+
+    def save(self) -> tuple:
+        return (self.state.copy(), self.values.copy(), self.ready.copy(), len(self.steps),
+                set(self.banned))
+
+    def restore(self, saved: tuple) -> None:
+        self.state, self.values, self.ready = saved[0].copy(), saved[1].copy(), saved[2].copy()
+        del self.steps[saved[3]:]
+        self.banned = set(saved[4])
+        self.changed = True
+
+    def achieve_protected(self, g: int, goals: list[int], limit: int) -> bool:
+        """Achieve goal atom ``g`` such that the goal atoms made false so far
+        (a vehicle that left its base) can still be made true again
+        afterwards (every battery still takes its vehicle back): tried on a
+        copy and forgotten; an achiever that fails the check is banned and
+        the next agent's tried."""
+        for _try in range(3):
+            self.calls = 0
+            held = [x for x in goals if self.state[x] and x != g]
+            before = self.save()
+            if not self.achieve(g, -1, True, limit):
+                self.restore(before)
+                return False
+            lost = [x for x in held if not self.state[x]]
+            # the owed atoms this attempt may have made harder: those whose
+            # last check used an agent that acted now (or none)
+            acted = {int(self.con.agent[a]) for a in self.steps[before[3]:]}
+            check = [x for x in sorted(set(self.owed) | set(lost)) if not self.state[x]
+                     and (x in lost or self.owed.get(x, -1) < 0 or self.owed[x] in acted)]
+            if not check:
+                return True
+            after = self.save()
+            back = True
+            users = {}
+            for x in check:
+                self.calls = 0
+                self.refresh()
+                n = len(self.steps)
+                if not self.achieve(x, -1, True, limit):
+                    back = False
+                    break
+                users[x] = int(self.con.agent[self.steps[-1]]) if len(self.steps) > n else -1
+            self.restore(after)
+            if back:
+                for x in lost:
+                    self.owed.setdefault(x, -1)
+                self.owed.update(users)
+                return True
+            used = self.steps[-1] if len(self.steps) > before[3] else -1
+            self.restore(before)
+            if used < 0:
+                return False
+            self.banned.add(used)
+        return False
+
+    def achieve(self, f: int, agent: int, top: bool, limit: int) -> bool:
+        """Make fact ``f`` true (appending to the steps); False if it could
+        not, with everything as it was (a failed achiever's steps are taken
+        back: they may have spent an agent's battery)."""
+        if self.state[f]:
+            return True
+        self.calls += 1
+        if (f in self.stack or len(self.steps) >= limit or len(self.stack) > 50
+                or self.calls > self.budget):
+            return False
+        self.stack.add(f)
+        try:
+            tried: set[int] = set()
+            for _choice in range(4 if top else 2):
+                a = self.choose(f, agent, top, tried)
+                if a < 0:
+                    return False
+                saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
+                         len(self.steps))
+                if self._do(a, agent, limit):
+                    return True
+                self.state, self.values, self.ready = saved[0], saved[1], saved[2]
+                del self.steps[saved[3]:]
+                self.changed = True
+                tried.add(a)
+            return False
+        finally:
+            self.stack.discard(f)
+
+    def _do(self, a: int, agent: int, limit: int) -> bool:
+        con = self.con
+        ag = int(con.agent[a])
+        me = ag if ag >= 0 else agent
+        for _attempt in range(2):
+            pre = con.pre_list[a]
+            missing = pre[~self.state[pre]]
+            if len(missing) == 0:
+                break
+            if self.changed:
+                self.refresh()
+            # the costliest first: cheap facts are reached last, just before use
+            for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+                if not self.achieve(p, me, False, limit):
+                    return False
+        if not con.applicable(a, self.state, self.values):
+            return False
+        con.apply(a, self.state, self.values)
+        self.changed = True
+        self.steps.append(a)
+        if ag >= 0:
+            self.ready[ag] += con.dur[a]
+        return True
+
+
+def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
+                rng: np.random.Generator) -> list[np.ndarray]:
+    """``n`` constructed chromosomes (active genes only), see the module docstring."""
+    if n <= 0:
+        return []
+    con = Constructor(compiled, enc, goal_pos)
+    return [con.chromosome(con.plan(rng)) for _ in range(n)]
