@@ -47,6 +47,7 @@ Instantaneous domains get a sequential plan in order;
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,6 +56,7 @@ from planner.grounding import semantics as sem
 from planner.grounding.interference import commuting_fluents, duration_expr, reads_writes
 from planner.grounding.task import GroundTask
 from planner.plans.plan import Plan, PlanStep
+from planner.plans.validate import StepsApply
 
 _Q = 1000  # plan-file precision: 3 decimals
 
@@ -86,6 +88,48 @@ def _separate(t: float, span: float, events, epsilon: float) -> float:
     return t
 
 
+@dataclass
+class _TaskData:
+    """What scheduling needs of a task beyond a step, computed once per task
+    (:func:`_task_data`): the commuting fluents, each action's reads and
+    writes, its duration expression, and the validator's action index."""
+
+    task: GroundTask
+    soft: frozenset[int]                      # commuting fluents, as F + i
+    rw: dict[int, tuple[frozenset[int], frozenset[int]]]
+    dur: dict[int, object]
+    index: dict | None = None
+
+    def reads_writes(self, ai: int) -> tuple[frozenset[int], frozenset[int]]:
+        got = self.rw.get(ai)
+        if got is None:
+            a = self.task.actions[ai]
+            r, w = reads_writes(self.task, a)
+            got = self.rw[ai] = (frozenset(r), frozenset(w))
+            self.dur[ai] = duration_expr(a) if a.durative else None
+        return got
+
+    def checker(self, epsilon: float) -> StepsApply:
+        if self.index is None:
+            self.index = self.task.action_index()
+        return StepsApply(self.task, tolerance=min(0.01, epsilon), index=self.index)
+
+
+_CACHE: list[tuple[weakref.ref, _TaskData]] = []   # the last few tasks scheduled
+
+
+def _task_data(task: GroundTask) -> _TaskData:
+    """The :class:`_TaskData` of ``task``, kept for the last few tasks (the
+    planner schedules one task again and again)."""
+    for ref, data in _CACHE:
+        if ref() is task:
+            return data
+    F = task.num_facts
+    data = _TaskData(task, frozenset(F + i for i in commuting_fluents(task)), {}, {})
+    _CACHE[:] = [(r, d) for r, d in _CACHE if r() is not None][-3:] + [(weakref.ref(task), data)]
+    return data
+
+
 def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
                    unit: bool = False, commuting: bool = True,
                    verify: bool = False) -> Timing:
@@ -101,28 +145,37 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
     the module docstring's argument rules out for a valid sequence), the
     strict start is used.
     """
+    data = _task_data(task)
+    return _earliest(task, [int(i) for i in action_indices], data,
+                     data.checker(epsilon) if verify else None,
+                     epsilon=epsilon, unit=unit, commuting=commuting)
+
+
+def _earliest(task: GroundTask, idx: list[int], data: _TaskData, check: StepsApply | None, *,
+              epsilon: float, unit: bool, commuting: bool) -> Timing:
+    """:func:`earliest_start`; ``check`` (for ``verify``) tells whether the
+    steps placed so far apply."""
     state = sem.State(np.asarray(task.init, dtype=bool).copy(),
                       np.asarray(task.init_values, dtype=float).copy())
-    F = task.num_facts
-    soft = ({F + i for i in commuting_fluents(task)}
-            if commuting and not unit else set())
+    soft = data.soft if commuting and not unit else frozenset()
     last_write: dict[int, float] = {}
     last_access: dict[int, float] = {}
     soft_end: dict[int, float] = {}
     soft_events: dict[int, set[float]] = {}
     starts, durs = [], []
+    placed: list[PlanStep] = []     # the steps so far, for ``check``
     makespan = 0.0
-    for ai in action_indices:
-        a = task.actions[int(ai)]
+    for ai in idx:
+        a = task.actions[ai]
+        r, w = data.reads_writes(ai)
         if unit:
             d = 1.0
         else:
-            expr = duration_expr(a) if a.durative else None
+            expr = data.dur[ai]
             d = sem.evaluate(expr, state.values) if expr is not None else math.nan
             if not math.isfinite(d) or d < 0:
                 d = epsilon if a.durative else 0.0
             d = round(d * _Q) / _Q if a.durative else d
-        r, w = reads_writes(task, a)
         mine = (r | w) & soft
         r, w = r - soft, w - soft
         t = max([last_write.get(i, -1.0) for i in r] + [last_access.get(i, -1.0) for i in w]
@@ -140,10 +193,9 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
             ordered = _separate(max(t, _up(prev + epsilon - span)) if prev > -math.inf else t,
                                 span, events, epsilon)
             chosen = ordered
-            if verify:
+            if check is not None:
                 free = _separate(t, span, events, epsilon)
-                ok = lambda x: _prefix_executes(task, action_indices, starts + [x],  # noqa: E731
-                                                durs + [d], epsilon)
+                ok = lambda x: check(placed + [_timed(a, x, d)])  # noqa: E731
                 if free < ordered and ok(free):
                     chosen = free
                 elif not ok(ordered):
@@ -162,6 +214,8 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
         makespan = max(makespan, end)
         starts.append(t)
         durs.append(d)
+        if check is not None:
+            placed.append(_timed(a, t, d))
         if a.durative:
             state = sem.apply(a.end_effect, sem.apply(a.start_effect, state, d), d)
         else:
@@ -169,10 +223,11 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
     return Timing(np.asarray(starts, dtype=float), np.asarray(durs, dtype=float), makespan)
 
 
-def _prefix_executes(task: GroundTask, action_indices, starts, durs, epsilon: float) -> bool:
-    idx = [int(i) for i in action_indices][:len(starts)]
-    tm = Timing(np.asarray(starts, dtype=float), np.asarray(durs, dtype=float), 0.0)
-    return _executes(task, _temporal(task, idx, [None] * len(idx), tm), epsilon)
+def _timed(a, start: float, d: float, agent=None) -> PlanStep:
+    """The plan step of action ``a`` at ``start`` lasting ``d``, as
+    :func:`_temporal` writes it."""
+    return PlanStep(a.name, a.args, start=float(start),
+                    duration=float(d) if a.durative else None, agent=agent)
 
 
 def parallel_layers(task: GroundTask, action_indices) -> int:
@@ -209,30 +264,30 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
         steps = tuple(PlanStep(task.actions[i].name, task.actions[i].args, agent=g)
                       for i, g in zip(idx, ags))
         return Plan(steps, temporal=False)
-    plan = _temporal(task, idx, ags, earliest_start(task, idx, epsilon=epsilon,
-                                                    commuting=commuting, verify=commuting))
-    if commuting and commuting_fluents(task):
-        strict = _temporal(task, idx, ags, earliest_start(task, idx, epsilon=epsilon,
-                                                          commuting=False))
-        if strict.steps != plan.steps and not _executes(task, plan, epsilon):
+    data = _task_data(task)
+    check = data.checker(epsilon) if commuting else None
+    steps = _in_sequence(task, idx, ags, _earliest(task, idx, data, check, epsilon=epsilon,
+                                                   unit=False, commuting=commuting))
+    plan = _sorted(steps)
+    if check is not None and data.soft:
+        strict = _temporal(task, idx, ags, _earliest(task, idx, data, None, epsilon=epsilon,
+                                                     unit=False, commuting=False))
+        if strict.steps != plan.steps and not check(steps):
             return strict
     return plan
 
 
 def _temporal(task: GroundTask, idx: list[int], ags: list, tm: Timing) -> Plan:
-    steps = []
-    for i, g, s, d in zip(idx, ags, tm.start.tolist(), tm.duration.tolist()):
-        a = task.actions[i]
-        steps.append(PlanStep(a.name, a.args, start=float(s),
-                              duration=float(d) if a.durative else None, agent=g))
+    return _sorted(_in_sequence(task, idx, ags, tm))
+
+
+def _in_sequence(task: GroundTask, idx: list[int], ags: list, tm: Timing) -> list[PlanStep]:
+    """The timed steps in sequence order (the order :class:`StepsApply`
+    numbers them by)."""
+    return [_timed(task.actions[i], s, d, g)
+            for i, g, s, d in zip(idx, ags, tm.start.tolist(), tm.duration.tolist())]
+
+
+def _sorted(steps: list[PlanStep]) -> Plan:
     order = sorted(range(len(steps)), key=lambda k: (steps[k].start, k))
     return Plan(tuple(steps[k] for k in order), temporal=True)
-
-
-def _executes(task: GroundTask, plan: Plan, epsilon: float) -> bool:
-    """Every step of ``plan`` applies (the goal may be unreached: the GA also
-    schedules its best infeasible individual)."""
-    from planner.plans.validate import FailureReason, validate
-
-    v = validate(task, plan, tolerance=min(0.01, epsilon))
-    return v.valid or v.reason is FailureReason.GOAL

@@ -498,12 +498,16 @@ def _validate_sequential(task: GroundTask, plan: Plan,
 
 def _happenings(task: GroundTask, plan: Plan,
                 index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
-                tolerance: float) -> tuple[list[list[_Event]], float] | ValidationResult:
+                tolerance: float, ids: list[int] | None = None,
+                ) -> tuple[list[list[_Event]], float] | ValidationResult:
     """The events of the plan grouped into happenings as VAL groups them,
-    and the makespan; a PLAN_FORM failure for a step without its times."""
+    and the makespan; a PLAN_FORM failure for a step without its times.
+    ``ids``: the step number each event carries, per plan step (default
+    its position)."""
     events: list[_Event] = []
     makespan = 0.0
-    for k, s in enumerate(plan.steps):
+    for j, s in enumerate(plan.steps):
+        k = j if ids is None else ids[j]
         variants = [task.actions[i] for i in index[(s.name, s.args)]]
         if s.start is None:
             return ValidationResult(False, FailureReason.PLAN_FORM,
@@ -551,6 +555,17 @@ class _Run:
     alive: dict[int, list[GroundAction]] = field(default_factory=dict)
     start_h: dict[int, int] = field(default_factory=dict)
     end_h: dict[int, int] = field(default_factory=dict)
+    tracing: bool = True      # False: no trace of the passing events (a verdict only)
+
+    def index_happenings(self) -> None:
+        self.start_h.clear()
+        self.end_h.clear()
+        for h, group in enumerate(self.groups):
+            for ev in group:
+                if ev.part == "start":
+                    self.start_h[ev.step] = h
+                elif ev.part == "end":
+                    self.end_h[ev.step] = h
 
     def fail(self, reason: FailureReason, msg: str, step: int | None,
              time: float | None) -> ValidationResult:
@@ -566,20 +581,91 @@ def _validate_temporal(task: GroundTask, plan: Plan,
         return timed
     groups, makespan = timed
     run = _Run(task, plan, tolerance, groups, makespan, _init_state(task))
-    for h, group in enumerate(groups):
-        for ev in group:
-            if ev.part == "start":
-                run.start_h[ev.step] = h
-            elif ev.part == "end":
-                run.end_h[ev.step] = h
-    for h in range(len(groups)):
+    run.index_happenings()
+    fault = _run_happenings(run, 0)
+    if fault is not None:
+        return fault
+    return _goal_result(task, run.state, run.trace, makespan, makespan)
+
+
+def _run_happenings(run: _Run, first: int,
+                    before: Callable[[int], None] | None = None) -> ValidationResult | None:
+    """The four phases for happenings ``first`` onwards; the first fault or
+    None.  ``before(h)`` is called before happening ``h``.  A step is
+    dropped from ``run.alive`` after its end happening (no phase looks at
+    it again), so the invariant phase costs the steps running, not all."""
+    for h in range(first, len(run.groups)):
+        if before is not None:
+            before(h)
         chosen = _conditions(run, h)
         if isinstance(chosen, ValidationResult):
             return chosen
         fault = _mutex(run, h, chosen) or _effects(run, h, chosen) or _invariants(run, h)
         if fault is not None:
             return fault
-    return _goal_result(task, run.state, run.trace, makespan, makespan)
+        for k in [k for k in run.alive if run.end_h.get(k, -1) <= h]:
+            del run.alive[k]
+    return None
+
+
+class StepsApply:
+    """Whether every step of a temporal plan applies (:func:`validate`'s
+    verdict is valid or GOAL), for a plan checked again and again as it
+    grows or as a few steps move, as the scheduler does.
+
+    Each call groups the events as :func:`validate` does, and simulates
+    only from the first happening that differs from the previous call's,
+    starting from the state kept before it; a call whose happenings agree
+    with the previous one's up to its failure fails again there.  No trace
+    is built.  The verdict is that of ``validate(task, Plan(sorted steps))``
+    (the tests compare them); the steps are given in a fixed order (the
+    scheduler's sequence order) and carry that number as their identity.
+    """
+
+    def __init__(self, task: GroundTask, *, tolerance: float = 0.01,
+                 index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]] | None = None) -> None:
+        if tolerance <= 0:
+            raise ValueError("tolerance must be positive")
+        self.task = task
+        self.tolerance = tolerance
+        self.index = task.action_index() if index is None else index
+        self._keys: list[tuple] = []     # per happening of the last call: its events
+        self._saved: list[tuple[State, dict[int, list[GroundAction]]]] = []  # state before it
+        self._failed_at: int | None = None
+
+    def __call__(self, steps: list[PlanStep]) -> bool:
+        """``steps``: timed plan steps, in their fixed order."""
+        order = sorted(range(len(steps)), key=lambda k: (steps[k].start, k))
+        for s in steps:
+            if (s.name, s.args) not in self.index:
+                return False
+        timed = _happenings(self.task, Plan(tuple(steps[k] for k in order), temporal=True),
+                            self.index, self.tolerance, ids=order)
+        if isinstance(timed, ValidationResult):
+            return False
+        groups, makespan = timed
+        keys = [tuple((e.step, e.part, e.time, e.duration, steps[e.step].name,
+                       steps[e.step].args) for e in g) for g in groups]
+        same = 0
+        while same < min(len(keys), len(self._keys)) and keys[same] == self._keys[same]:
+            same += 1
+        if self._failed_at is not None and same > self._failed_at:
+            return False
+        first = min(same, len(self._saved) - 1) if self._saved else 0
+        state, alive = self._saved[first] if self._saved else (_init_state(self.task), {})
+        del self._saved[first:]
+        run = _Run(self.task, Plan(tuple(steps), temporal=True), self.tolerance, groups,
+                   makespan, state, alive=dict(alive), tracing=False)
+        run.index_happenings()
+        self._keys = keys
+        fault = _run_happenings(run, first,
+                                lambda h: self._saved.append((run.state, dict(run.alive))))
+        if fault is not None:
+            self._failed_at = len(self._saved) - 1
+            return False
+        self._failed_at = None
+        self._saved.append((run.state, dict(run.alive)))
+        return True
 
 
 def _conditions(run: _Run, h: int) -> list[tuple[_Event, GroundAction]] | ValidationResult:
@@ -700,8 +786,9 @@ def _effects(run: _Run, h: int,
         eff = effect_of(v, ev.part)
         one = semantics.apply(eff, before, ev.duration)
         fault = _numeric_fault(run.task, eff, before, one, ev.duration)
-        entry = _with_effects(_entry(run.task, ev, h, v, ev.part, before), eff, before, one,
-                              ev.duration)
+        if run.tracing or fault:
+            entry = _with_effects(_entry(run.task, ev, h, v, ev.part, before), eff, before, one,
+                                  ev.duration)
         if fault:
             run.trace.extend(entries)
             run.trace.append(entry)
@@ -709,10 +796,12 @@ def _effects(run: _Run, h: int,
                             f"{_step(ev.step, run.plan.steps[ev.step].label, ev.time)}, fails: "
                             f"{fault}.", ev.step, ev.time)
         new = semantics.apply(eff, new, ev.duration) if new is not before else one
-        entries.append(entry)
+        if run.tracing:
+            entries.append(entry)
     run.state = new
-    after_facts = _true_facts(new)
-    run.trace.extend(_replace(e, state_after=after_facts) for e in entries)
+    if run.tracing:
+        after_facts = _true_facts(new)
+        run.trace.extend(_replace(e, state_after=after_facts) for e in entries)
     return None
 
 
@@ -747,4 +836,5 @@ def _part_word(part: Part) -> str:
     return {"start": "start", "end": "end", "instant": "action", "overall": "invariant"}[part]
 
 
-__all__ = ["FailureReason", "NumericChange", "TraceEntry", "ValidationResult", "validate"]
+__all__ = ["FailureReason", "NumericChange", "StepsApply", "TraceEntry", "ValidationResult",
+           "validate"]
