@@ -26,9 +26,17 @@ Commuting fluents (task parallelism on a shared resource level)
     applied are a subset of those the sequence applied before ``j`` (so
     every favourable-side condition still holds), and at ``j``'s end they
     are exactly those (so its end condition sees the sequence's value).  As
-    a safety net :func:`schedule` runs the project's validator on the
-    result whenever the relaxation moved a step, and falls back to the
-    strict rule if a step fails.
+    a safety net the project's validator checks the steps placed so far
+    whenever the relaxation moves a step (the ordered start is used if the
+    unordered one fails, the strict start if both do), and :func:`schedule`
+    falls back to the strict rule for the whole plan if a step of the
+    result fails.  These checks go through
+    :class:`planner.plans.validate.StepsApply`, which simulates only from
+    the first happening that changed since its previous call (the verdicts
+    of :func:`~planner.plans.validate.validate`), so scheduling costs about
+    linear time in the plan length; the task's commuting fluents, each
+    action's reads and writes and the action index are computed once per
+    task (:func:`_task_data`, kept for the last few tasks).
 
 Durations come from the duration constraints evaluated in that sequential
 state at the step's start: the ``=`` value, else the first lower bound

@@ -32,6 +32,10 @@ Temporal plans (PDDL 2.1, as VAL implements it), in phases
     start happening and after every happening strictly inside, not at the
     end happening.
 
+    :class:`StepsApply` runs the same phases for the scheduler, which asks
+    again and again whether a slowly changing plan still applies: it
+    resumes from the state before the first happening that changed.
+
 What VAL does, found by running it (VAL 4, ``Validate -t tol``, default
 tolerance 0.01), and mirrored here:
 
