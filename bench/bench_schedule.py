@@ -15,20 +15,20 @@ counts once in the first run); the median wall and CPU seconds are
 printed.  ``--profile`` prints a cProfile of the longest case.
 
 Figures, 16 Dec 2026, ``python bench/bench_schedule.py --repeat 3``, on 2
-cores shared with five other sessions (CPU time is a fifth to a seventh of
+cores shared with five other sessions (CPU time was a third to a seventh of
 wall: read the CPU column).  Before: main at 3a46712 (every prefix
 re-validated from scratch); after: the incremental ``StepsApply``.  The
 schedules are identical (38 generated cases compared, 10 x 60 included).
 
-    plan            order         before wall / cpu    after wall / cpu
-    10x30  16 steps start order     1.27 s / 0.37 s      0.30 s / 0.04 s
-    10x30  16 steps interleaved     1.59 s / 0.46 s      0.33 s / 0.05 s
-    10x30  38 steps start order     5.06 s / 1.49 s      1.10 s / 0.16 s
-    10x30  38 steps interleaved     5.61 s / 1.43 s      1.38 s / 0.19 s
-    10x30 102 steps start order    28.8 s  / 7.16 s      3.66 s / 0.50 s
-    10x30 102 steps interleaved    30.7 s  / 7.81 s      4.82 s / 0.72 s
-    10x60 186 steps start order    (not run)             5.66 s / 0.94 s
-    10x60 186 steps interleaved    (not run)             9.17 s / 1.82 s
+    plan            order          before wall / cpu  after wall / cpu
+    10x30  16 steps start order     1.27 s / 0.37 s    0.14 s / 0.04 s
+    10x30  16 steps interleaved     1.59 s / 0.46 s    0.13 s / 0.04 s
+    10x30  38 steps start order     5.06 s / 1.49 s    0.35 s / 0.12 s
+    10x30  38 steps interleaved     5.61 s / 1.43 s    0.42 s / 0.14 s
+    10x30 102 steps start order    28.8 s  / 7.16 s    1.38 s / 0.46 s
+    10x30 102 steps interleaved    30.7 s  / 7.81 s    1.89 s / 0.60 s
+    10x60 186 steps start order    (not run)           3.13 s / 0.88 s
+    10x60 186 steps interleaved    (not run)           6.36 s / 1.57 s
 """
 
 from __future__ import annotations

@@ -753,6 +753,8 @@ def _hint(run: _Run, h: int, ev: _Event, un: semantics.Unsatisfied) -> str:
 def _mutex(run: _Run, h: int, chosen: list[tuple[_Event, GroundAction]]) -> ValidationResult | None:
     """Phase 2: no two events of happening ``h`` (of different steps) may
     interfere."""
+    if len({ev.step for ev, _ in chosen}) < 2:
+        return None
     touches = [touch(v, ev.part) for ev, v in chosen]
     for i in range(len(chosen)):
         for j in range(i + 1, len(chosen)):
