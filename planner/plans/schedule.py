@@ -100,27 +100,27 @@ def _separate(t: float, span: float, events, epsilon: float) -> float:
 class _TaskData:
     """What scheduling needs of a task beyond a step, computed once per task
     (:func:`_task_data`): the commuting fluents, each action's reads and
-    writes, its duration expression, and the validator's action index."""
+    writes, its duration expression, and the validator's action index.
+    It holds no reference to the task (the cache's is weak)."""
 
-    task: GroundTask
     soft: frozenset[int]                      # commuting fluents, as F + i
     rw: dict[int, tuple[frozenset[int], frozenset[int]]]
     dur: dict[int, object]
     index: dict | None = None
 
-    def reads_writes(self, ai: int) -> tuple[frozenset[int], frozenset[int]]:
+    def reads_writes(self, task: GroundTask, ai: int) -> tuple[frozenset[int], frozenset[int]]:
         got = self.rw.get(ai)
         if got is None:
-            a = self.task.actions[ai]
-            r, w = reads_writes(self.task, a)
+            a = task.actions[ai]
+            r, w = reads_writes(task, a)
             got = self.rw[ai] = (frozenset(r), frozenset(w))
             self.dur[ai] = duration_expr(a) if a.durative else None
         return got
 
-    def checker(self, epsilon: float) -> StepsApply:
+    def checker(self, task: GroundTask, epsilon: float) -> StepsApply:
         if self.index is None:
-            self.index = self.task.action_index()
-        return StepsApply(self.task, tolerance=min(0.01, epsilon), index=self.index)
+            self.index = task.action_index()
+        return StepsApply(task, tolerance=min(0.01, epsilon), index=self.index)
 
 
 _CACHE: list[tuple[weakref.ref, _TaskData]] = []   # the last few tasks scheduled
@@ -133,7 +133,7 @@ def _task_data(task: GroundTask) -> _TaskData:
         if ref() is task:
             return data
     F = task.num_facts
-    data = _TaskData(task, frozenset(F + i for i in commuting_fluents(task)), {}, {})
+    data = _TaskData(frozenset(F + i for i in commuting_fluents(task)), {}, {})
     _CACHE[:] = [(r, d) for r, d in _CACHE if r() is not None][-3:] + [(weakref.ref(task), data)]
     return data
 
@@ -155,7 +155,7 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
     """
     data = _task_data(task)
     return _earliest(task, [int(i) for i in action_indices], data,
-                     data.checker(epsilon) if verify else None,
+                     data.checker(task, epsilon) if verify else None,
                      epsilon=epsilon, unit=unit, commuting=commuting)
 
 
@@ -175,7 +175,7 @@ def _earliest(task: GroundTask, idx: list[int], data: _TaskData, check: StepsApp
     makespan = 0.0
     for ai in idx:
         a = task.actions[ai]
-        r, w = data.reads_writes(ai)
+        r, w = data.reads_writes(task, ai)
         if unit:
             d = 1.0
         else:
@@ -273,7 +273,7 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
                       for i, g in zip(idx, ags))
         return Plan(steps, temporal=False)
     data = _task_data(task)
-    check = data.checker(epsilon) if commuting else None
+    check = data.checker(task, epsilon) if commuting else None
     steps = _in_sequence(task, idx, ags, _earliest(task, idx, data, check, epsilon=epsilon,
                                                    unit=False, commuting=commuting))
     plan = _sorted(steps)
