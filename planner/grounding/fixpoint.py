@@ -234,7 +234,9 @@ def _finish(rule: Rule, assign: list, emit: Callable[[tuple[str, ...]], None]) -
 
 def relaxed_fixpoint(rules: Sequence[Rule | None],
                      static_facts: Iterable[Fact], init_facts: Iterable[Fact],
-                     produce: Callable[[int, tuple[str, ...]], list]):
+                     produce: Callable[[int, tuple[str, ...]], list],
+                     produce_batch: Callable[[int, list[tuple[str, ...]]], list[Fact]]
+                     | None = None, batched: Sequence[bool] = ()):
     """Ground and reach together; see the module docstring.
 
     Parameters
@@ -247,12 +249,18 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
         ``produce(schema, binding)`` -> a list of ``(candidate, preconditions,
         adds)``: the facts that must be reached before the candidate fires,
         and those it adds.  Called once per binding.
+    produce_batch, batched:
+        For the schemas marked in ``batched`` (the bulk form, :mod:`bulk`),
+        ``produce_batch(schema, bindings)`` is called instead, once per join
+        with the new bindings it found, and returns the facts their
+        candidates add (in the order ``produce`` would give them): those
+        candidates fire at once, their preconditions being body atoms.
 
     Returns
     -------
     (candidates, fired, reached)
-        Every candidate built, in the order built; whether each fired; the
-        set of reached dynamic facts (initial ones included).
+        Every candidate built by ``produce``, in the order built; whether
+        each fired; the set of reached dynamic facts (initial ones included).
     """
     store = FactStore()
     for pred, args in static_facts:
@@ -271,11 +279,21 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
     fired: list[bool] = []
     missing: list[int] = []
     waiting: dict[Fact, list[int]] = {}
-    ready: deque[int] = deque()
+    ready: deque = deque()          # candidate numbers, or the adds of a batch (a list)
     seen: list[set] = [set() for _ in rules]
+    pending: list[list] = [[] for _ in rules]
+    batch = [bool(b) for b in batched] + [False] * (len(rules) - len(batched))
 
     def emitter(si: int):
         seen_s = seen[si]
+        if batch[si]:
+            pending_s = pending[si]
+
+            def collect(binding: tuple[str, ...]) -> None:
+                if binding not in seen_s:
+                    seen_s.add(binding)
+                    pending_s.append(binding)
+            return collect
 
         def emit(binding: tuple[str, ...]) -> None:
             if binding in seen_s:
@@ -296,12 +314,21 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
         return emit
 
     emits = [emitter(si) for si in range(len(rules))]
+
+    def join(si: int, steps: tuple[_Step, ...], assign: list) -> None:
+        _join(rules[si], steps, store, assign, emits[si])
+        if pending[si]:
+            adds = produce_batch(si, pending[si])
+            pending[si].clear()
+            if adds:
+                ready.append(adds)
+
     # delta plans: predicate -> [(schema, atom index, spec, steps)]
     by_pred: dict[str, list] = {}
     for si, rule in enumerate(rules):
         if rule is None:
             continue
-        _join(rule, _plan(rule, None, store), store, [None] * rule.n_params, emits[si])
+        join(si, _plan(rule, None, store), [None] * rule.n_params)
         for ai, (pred, spec) in enumerate(rule.atoms):
             if rule.dynamic[ai]:
                 by_pred.setdefault(pred, []).append((si, spec, _plan(rule, ai, store)))
@@ -309,6 +336,12 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
     while ready or fact_queue:
         if ready:
             ci = ready.popleft()
+            if ci.__class__ is list:
+                for f in ci:
+                    if f not in known:
+                        known.add(f)
+                        fact_queue.append(f)
+                continue
             if fired[ci]:
                 continue
             fired[ci] = True
@@ -329,5 +362,5 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
             rule = rules[si]
             assign = [None] * rule.n_params
             if _match(spec, args, assign, rule.domains):
-                _join(rule, steps, store, assign, emits[si])
+                join(si, steps, assign)
     return cands, fired, reached

@@ -52,6 +52,7 @@ import numpy as np
 from planner.errors import GroundingError
 from planner.grounding import task as T
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
+from planner.grounding.bulk import Block, FactTables, Ranks, bulk_form
 from planner.grounding.fixpoint import relaxed_fixpoint
 from planner.grounding.instantiate import instantiate, resolver
 from planner.grounding.linear import Key, linearize
@@ -61,9 +62,10 @@ from planner.grounding.schemas import (Cand, Schema, ground_binding, prepare_sch
                                        relaxed_pre, schema_rule)
 from planner.pddl import model as M
 
-def _ground_reachable(schemas: list[Schema], ctx: Context,
-                      limits: GroundingLimits) -> tuple[list[Cand], set[Key]]:
-    """The candidates that can fire and the facts that can hold (relaxed).
+def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimits
+                      ) -> tuple[list[Cand], dict[int, Block], set[Key]]:
+    """The candidates that can fire, the schemas in bulk form with their
+    bindings, and the facts that can hold (relaxed).
 
     Grounding is driven by reachability (see :mod:`fixpoint`): a binding is
     built only once its positive precondition facts are all reached.
@@ -71,40 +73,70 @@ def _ground_reachable(schemas: list[Schema], ctx: Context,
     rules = [schema_rule(s, ctx, limits) for s in schemas]
     built = [0] * len(schemas)
     total = [0]
+    ranks = Ranks(name for name, _ in ctx.objects.objects)
+    blocks: dict[int, Block] = {}
+    if len({s.name for s in schemas}) == len(schemas):  # the actions are sorted by name
+        for s in schemas:
+            form = bulk_form(s, ranks)
+            if form is not None:
+                blocks[s.index] = Block(form, ranks)
+
+    def count(si: int, counts) -> None:
+        """Count the candidates of ``si`` (``counts``, binding by binding)
+        against the limit."""
+        for n in counts:
+            built[si] += n
+            total[0] += n
+            if total[0] > limits.max_actions:
+                # the schema with the most candidates so far (first in domain order)
+                worst = schemas[max(range(len(schemas)), key=lambda i: (built[i], -i))]
+                raise GroundingError(
+                    f"grounding makes more than {limits.max_actions:,} actions, "
+                    f"{built[worst.index]:,} of them from schema '{worst.name}' "
+                    f"(limit max_actions={limits.max_actions:,})",
+                    span=worst.schema.span, context=worst.context(),
+                    hint="raise GroundingLimits.max_actions")
 
     def produce(si: int, args: tuple[str, ...]) -> list:
         s = schemas[si]
-        try:
+        with _schema_errors(s, limits):
             cands = ground_binding(s, args)
-        except DNFTooLarge as exc:
-            raise GroundingError(
-                f"the condition of schema '{s.name}' expands into at least {exc.size:,} "
-                f"disjuncts, more than the limit of {limits.max_dnf_terms:,}",
-                span=s.schema.span, context=s.context(),
-                hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction"
-            ) from None
-        except GroundingError as exc:
-            if not exc.context:
-                exc.context = s.context()
-            raise
-        built[si] += len(cands)
-        total[0] += len(cands)
-        if total[0] > limits.max_actions:
-            # the schema with the most candidates so far (first in domain order)
-            worst = schemas[max(range(len(schemas)), key=lambda i: (built[i], -i))]
-            raise GroundingError(
-                f"grounding makes more than {limits.max_actions:,} actions, "
-                f"{built[worst.index]:,} of them from schema '{worst.name}' "
-                f"(limit max_actions={limits.max_actions:,})",
-                span=worst.schema.span, context=worst.context(),
-                hint="raise GroundingLimits.max_actions")
+        count(si, (len(cands),))
         return [(c, relaxed_pre(c), list(c.start_effect.adds_all())
                  + list(c.end_effect.adds_all())) for c in cands]
 
+    def produce_batch(si: int, bindings: list[tuple[str, ...]]) -> list[Key]:
+        block = blocks[si]
+        R, mask = block.keep(bindings)
+        if total[0] + int(mask.sum()) > limits.max_actions:
+            count(si, mask.tolist())
+        built[si] += int(mask.sum())
+        total[0] += int(mask.sum())
+        with _schema_errors(schemas[si], limits):
+            return block.add(bindings, R, mask)
+
     cands, fired, reached = relaxed_fixpoint(
-        rules, sorted(ctx.static_true),
-        ctx.init_facts, produce)
-    return [c for c, f in zip(cands, fired) if f], reached
+        rules, sorted(ctx.static_true), ctx.init_facts, produce, produce_batch,
+        [i in blocks for i in range(len(schemas))])
+    return [c for c, f in zip(cands, fired) if f], blocks, reached
+
+
+@contextlib.contextmanager
+def _schema_errors(s: Schema, limits: GroundingLimits):
+    """Grounding errors of a binding of ``s`` name the schema."""
+    try:
+        yield
+    except DNFTooLarge as exc:
+        raise GroundingError(
+            f"the condition of schema '{s.name}' expands into at least {exc.size:,} "
+            f"disjuncts, more than the limit of {limits.max_dnf_terms:,}",
+            span=s.schema.span, context=s.context(),
+            hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction"
+        ) from None
+    except GroundingError as exc:
+        if not exc.context:
+            exc.context = s.context()
+        raise
 
 
 # ==================================================================== ground
@@ -166,7 +198,8 @@ def _gc_paused():
 def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.GroundTask:
     ctx = build_context(domain, problem)
     schemas = [prepare_schema(i, s, ctx, limits) for i, s in enumerate(domain.actions)]
-    kept, reached = _ground_reachable(schemas, ctx, limits)
+    kept, blocks, reached = _ground_reachable(schemas, ctx, limits)
+    ranks = next(iter(blocks.values())).ranks if blocks else None
     kept.sort(key=lambda c: (c.name, c.args))  # stable: variants keep their order
 
     # the goal, with its facts kept even when unreachable
@@ -197,6 +230,10 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     fluent_set: set[Key] = set(ctx.fluent_init)
     for c in kept:
         fluent_set.update(cand_fluents(c))
+    for si, block in blocks.items():
+        with _schema_errors(schemas[si], limits):
+            block.finish()
+        fluent_set.update(block.fluent_keys())
     for a in goal_alts:
         for n in a.num:
             fluent_set.update(lin_keys(n.lin))
@@ -205,15 +242,24 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     fluents = sorted(fluent_set)
 
     num = Numbering(facts, fluents, reached)
-    actions = []
-    for c in kept:
-        actions.append(T.GroundAction(
-            name=c.name, args=c.args, schema=c.schema, durative=schemas[c.schema].durative,
-            start=num.condition(c.start), overall=num.condition(c.overall),
-            end=num.condition(c.end), start_effect=num.effect(c.start_effect),
-            end_effect=num.effect(c.end_effect),
-            duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)
-            if c.duration else ()))
+    actions = [T.GroundAction(
+        name=c.name, args=c.args, schema=c.schema, durative=schemas[c.schema].durative,
+        start=num.condition(c.start), overall=num.condition(c.overall),
+        end=num.condition(c.end), start_effect=num.effect(c.start_effect),
+        end_effect=num.effect(c.end_effect),
+        duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)
+        if c.duration else ()) for c in kept]
+    if blocks:
+        # sorted by (name, args): each schema's actions are sorted by args,
+        # and the names differ (the bulk form is used only then)
+        by_schema: dict[int, list[T.GroundAction]] = {}
+        for a in actions:
+            by_schema.setdefault(a.schema, []).append(a)
+        tables = FactTables(num, ranks)
+        for si, block in blocks.items():
+            by_schema[si] = block.actions(num, tables)
+        actions = [a for s in sorted(schemas, key=lambda s: s.name)
+                   for a in by_schema.get(s.index, ())]
 
     init = np.zeros(len(facts), dtype=bool)
     for k in ctx.init_facts:

@@ -123,6 +123,7 @@ def memoized(names: set[str], pos_of: Positions, make: Callable[[Values], object
         except KeyError:
             value = memo[key] = make(values)
             return value
+    cached.positions = positions   # what it reads: the bulk form evaluates it once per value
     return cached
 
 
@@ -302,38 +303,55 @@ def compile_condition(f: M.Formula, pos_of: Positions, ctx: Context,
     """``values -> the DNF of f`` (one conjunction per action variant).
 
     A conjunction of fluent literals, the most common condition by far, is
-    compiled further: its one conjunction is built directly from the
-    argument templates, as :func:`dnf` would build it from the literals.
+    compiled further into a :class:`PlainCondition`.
     """
     if isinstance(f, M.And) and not f.parts:
-        return lambda values: [EMPTY]
+        return PlainCondition((), ctx)
     lits = _fluent_literals(conjuncts(f), pos_of, ctx)
     if lits is None:
         template = compile_formula(f, pos_of, ctx)
         return lambda values: dnf(template(values), limit)
-    pos = tuple((pred, fill) for pred, fill, positive in lits if positive)
-    neg = tuple((pred, fill) for pred, fill, positive in lits if not positive)
-    intern = ctx.keys.setdefault
+    return PlainCondition(lits, ctx)
 
-    def keys(templates, values: Values) -> frozenset:
+
+class PlainCondition:
+    """A conjunction of fluent literals, compiled: ``values -> [Conj]``, its
+    one conjunction built directly from the argument templates, as
+    :func:`dnf` would build it from the literals (none when a fact is both
+    required and excluded).  ``pos`` and ``neg`` hold the literals as
+    ``(predicate, argument template)``: the bulk form (:mod:`bulk`) applies
+    the same templates to arrays of bindings."""
+
+    __slots__ = ("pos", "neg", "_pos", "_neg", "_intern")
+
+    def __init__(self, lits, ctx: Context) -> None:
+        self.pos = tuple((pred, spec) for pred, spec, positive in lits if positive)
+        self.neg = tuple((pred, spec) for pred, spec, positive in lits if not positive)
+        self._pos = tuple((pred, filler(spec)) for pred, spec in self.pos)
+        self._neg = tuple((pred, filler(spec)) for pred, spec in self.neg)
+        self._intern = ctx.keys.setdefault
+
+    def _keys(self, templates, values: Values) -> frozenset:
+        intern = self._intern
         out = []
         for pred, fill in templates:
             k = (pred, fill(values))
             out.append(intern(k, k))
         return frozenset(out)
 
-    def conjunction(values: Values) -> list[Conj]:
-        p = keys(pos, values)
-        if not neg:
+    def __call__(self, values: Values) -> list[Conj]:
+        if not self.pos and not self.neg:
+            return [EMPTY]
+        p = self._keys(self._pos, values)
+        if not self._neg:
             return [Conj(p)]
-        n = keys(neg, values)
+        n = self._keys(self._neg, values)
         return [Conj(p, n)] if p.isdisjoint(n) else []
-    return conjunction
 
 
 def _fluent_literals(parts, pos_of: Positions, ctx: Context) -> list | None:
-    """``(predicate, filler, positive)`` per part when every part is a literal
-    on a fluent predicate with its terms bound, else None."""
+    """``(predicate, argument template, positive)`` per part when every part
+    is a literal on a fluent predicate with its terms bound, else None."""
     out = []
     for c in parts:
         positive = isinstance(c, M.Atom)
@@ -343,7 +361,7 @@ def _fluent_literals(parts, pos_of: Positions, ctx: Context) -> list | None:
         spec = arg_template(atom.args, pos_of)
         if spec is None:
             return None
-        out.append((atom.predicate, filler(spec), positive))
+        out.append((atom.predicate, spec, positive))
     return out
 
 
@@ -427,7 +445,7 @@ def compile_effects(effects, pos_of: Positions, ctx: Context,
     return grounded
 
 
-def _plain_effects(effects, pos_of: Positions, ctx: Context):
+def _plain_effects(effects, pos_of: Positions, ctx: Context) -> "PlainEffects | None":
     """The compiled form of unconditional effects (None when some effect has
     a ``when`` or a ``forall``, or an unbound term)."""
     parts: dict[str, tuple[list, list, list]] = {"start": ([], [], []), "end": ([], [], [])}
@@ -441,16 +459,36 @@ def _plain_effects(effects, pos_of: Positions, ctx: Context):
             if spec is None:
                 return None
             parts[timing][0 if isinstance(e, M.AddEffect) else 1].append(
-                (e.atom.predicate, filler(spec)))
+                (e.atom.predicate, spec))
         elif isinstance(e, M.NumericEffect):
             parts[timing][2].append(_numeric_payload(e, pos_of, ctx))
         else:
             return None
-    intern = ctx.keys.setdefault
+    return PlainEffects(*(tuple(map(tuple, parts[t])) for t in ("start", "end")), ctx=ctx)
 
-    def effect(adds, dels, nums, values: Values) -> Eff:
+
+class PlainEffects:
+    """Unconditional effects, compiled: ``values -> (start Eff, end Eff)``,
+    each effect filled in directly, as :func:`collect` would fill it from
+    the leaves.  ``start`` and ``end`` hold ``(adds, deletes, numeric)``:
+    the literals as ``(predicate, argument template)`` and the numeric
+    payload templates, which the bulk form (:mod:`bulk`) also applies."""
+
+    __slots__ = ("start", "end", "_start", "_end", "_intern")
+
+    def __init__(self, start: tuple, end: tuple, ctx: Context) -> None:
+        self.start, self.end = start, end
+
+        def fillers(adds, dels, nums):
+            return (tuple((p, filler(sp)) for p, sp in adds),
+                    tuple((p, filler(sp)) for p, sp in dels), nums)
+        self._start, self._end = fillers(*start), fillers(*end)
+        self._intern = ctx.keys.setdefault
+
+    def _effect(self, adds, dels, nums, values: Values) -> Eff:
         if not adds and not dels and not nums:
             return NO_EFFECT
+        intern = self._intern
         eff = Eff()
         for pred, fill in adds:
             k = (pred, fill(values))
@@ -461,8 +499,9 @@ def _plain_effects(effects, pos_of: Positions, ctx: Context):
         for payload in nums:
             eff.numeric.append(payload(values))
         return eff
-    start, end = parts["start"], parts["end"]
-    return lambda values: (effect(*start, values), effect(*end, values))
+
+    def __call__(self, values: Values) -> tuple[Eff, Eff]:
+        return self._effect(*self._start, values), self._effect(*self._end, values)
 
 
 def _numeric_payload(e: M.NumericEffect, pos_of: Positions, ctx: Context):

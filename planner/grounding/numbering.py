@@ -15,8 +15,8 @@ from planner.grounding.linear import DURATION_KEY, TOTAL_TIME_KEY, Key, Lin
 from planner.grounding.normalize import EMPTY, Conj, NumCond
 from planner.grounding.schemas import Cand
 
-_EMPTY_COND = T.Condition()
-_EMPTY_EFFECT = T.Effect()
+EMPTY_CONDITION = T.Condition()
+EMPTY_EFFECT = T.Effect()
 
 
 class Numbering:
@@ -65,13 +65,13 @@ class Numbering:
         """The condition of a conjunction; with ``fold_neg``, negative facts
         that can never be reached (always false) are left out."""
         if c is EMPTY:
-            return _EMPTY_COND
+            return EMPTY_CONDITION
         if not c.neg:
             neg = ()
         else:
             neg = [k for k in c.neg if k in self.reached] if fold_neg else list(c.neg)
         if not c.pos and not neg and not c.num:
-            return _EMPTY_COND
+            return EMPTY_CONDITION
         return T.Condition(self.ids(c.pos), self.ids(neg),
                            tuple(map(self._numeric_condition, c.num)) if c.num else ())
 
@@ -107,7 +107,7 @@ class Numbering:
         reached = self.reached
         delete = [k for k in e.delete if k in reached] if e.delete else ()
         if not e.add and not delete and not numeric and not conditional:
-            return _EMPTY_EFFECT
+            return EMPTY_EFFECT
         return T.Effect(self.ids(e.add), self.ids(delete), numeric, tuple(conditional))
 
 

@@ -163,7 +163,7 @@ def _static_domains(s: Schema, ctx: Context, limits: GroundingLimits):
     return domains, checks
 
 
-def _start_add_predicates(effects, timing: str = "start") -> set[str]:
+def start_add_predicates(effects, timing: str = "start") -> set[str]:
     """Predicates that an effect of the schema may add at its start."""
     out: set[str] = set()
     for e in effects:
@@ -171,9 +171,9 @@ def _start_add_predicates(effects, timing: str = "start") -> set[str]:
             if timing == "start":
                 out.add(e.atom.predicate)
         elif isinstance(e, (M.ConditionalEffect, M.ForallEffect)):
-            out |= _start_add_predicates(e.effects, timing)
+            out |= start_add_predicates(e.effects, timing)
         elif isinstance(e, M.TimedEffect):
-            out |= _start_add_predicates((e.effect,), e.when)
+            out |= start_add_predicates((e.effect,), e.when)
     return out
 
 
@@ -189,7 +189,7 @@ def schema_rule(s: Schema, ctx: Context, limits: GroundingLimits) -> Rule | None
         return None
     domains, checks = found
     pos_of = {p: i for i, p in enumerate(s.params)}
-    self_added = _start_add_predicates(s.effects) if s.durative else set()
+    self_added = start_add_predicates(s.effects) if s.durative else set()
     atoms: list[tuple[str, tuple]] = []
     for when in WHENS:
         for c in conjuncts(s.conditions[when]):
