@@ -279,8 +279,8 @@ def _per_value(template, R: np.ndarray, bindings: list, radix: int) -> tuple[lis
 
 def _per_row(values: list[list], inverses: list[np.ndarray], n: int) -> list[tuple]:
     """Per row the tuple of each part's value (parts: ``values[k][inverses[k]]``)."""
-    if not values:
-        return [()] * n
+    if all(len(vals) == 1 for vals in values):   # one value each: one tuple for all
+        return [tuple(vals[0] for vals in values)] * n
     columns = [[vals[i] for i in inv.tolist()] for vals, inv in zip(values, inverses)]
     return list(zip(*columns))
 

@@ -173,16 +173,18 @@ def _join(rule: Rule, steps: tuple[_Step, ...], store: FactStore, assign: list,
     reference cycle, which would keep the whole grounding alive until the
     cyclic collector (paused while grounding) runs.
     """
+    if not steps:
+        _finish(rule, assign, emit)
+        return
     tables = [store.index(pred, kp) if kp else None for pred, kp, _, _, _ in steps]
     rows = [store.rows(pred) for pred, _, _, _, _ in steps]
     _extend(0, (steps, tables, rows, rule, assign, emit))
 
 
 def _extend(k: int, job: tuple) -> None:
+    """Join step ``k`` (of at least one) and the ones after it."""
     steps, tables, rows, rule, assign, emit = job
-    if k == len(steps):
-        _finish(rule, assign, emit)
-        return
+    last = k == len(steps) - 1
     domains = rule.domains
     _, kp, ks, new, same = steps[k]
     table = tables[k]
@@ -207,7 +209,10 @@ def _extend(k: int, job: tuple) -> None:
                     ok = False
                     break
             if ok:
-                _extend(k + 1, job)
+                if last:
+                    _finish(rule, assign, emit)
+                else:
+                    _extend(k + 1, job)
     for _, x in new:
         assign[x] = None
 
@@ -216,7 +221,9 @@ def _finish(rule: Rule, assign: list, emit: Callable[[tuple[str, ...]], None]) -
     """Emit the bindings of ``assign`` with the parameters in no body atom
     taken from their domains, when they pass the rule's remaining test."""
     accept = rule.accept
-    if rule.free:
+    if accept is None and not rule.free:
+        emit(tuple(assign))
+    elif rule.free:
         positions = [p for p, _ in rule.free]
         for combo in itertools.product(*(vals for _, vals in rule.free)):
             for p, v in zip(positions, combo):

@@ -16,7 +16,7 @@ import pytest
 
 from planner.errors import GroundingError
 from planner.grounding import GroundingLimits, ground
-from planner.grounding import grounder
+from planner.grounding import bulk, grounder
 from planner.pddl import model as M
 from planner.pddl.parser import parse_domain, parse_problem
 from tests.conftest import ROOT
@@ -89,13 +89,18 @@ def oracle(dom: M.Domain, prob: M.Problem, task) -> set[tuple[str, tuple[str, ..
 
 def test_depots_like_grounds_exactly_the_reachable_bindings(monkeypatch):
     built = []
-    real = grounder.ground_binding
+    real, real_batch = grounder.ground_binding, bulk.Block.keep
 
     def counting(s, args):
         built.append((s.name, args))
         return real(s, args)
 
+    def counting_batch(block, bindings):    # the bulk form: a join's bindings at once
+        built.extend((block.form.schema.name, args) for args in bindings)
+        return real_batch(block, bindings)
+
     monkeypatch.setattr(grounder, "ground_binding", counting)
+    monkeypatch.setattr(bulk.Block, "keep", counting_batch)
     dom = parse_domain(DEPOTS)
     prob = parse_problem(depots_problem(places=4, trucks=2, crates=5), domain=dom)
     task = ground(dom, prob)
