@@ -25,6 +25,8 @@ the reachability step)::
         per candidate                     fires when all its positive fact
                                           preconditions are reached (deletes and
                                           numbers ignored); its adds are reached
+        plain schemas in bulk             (bulk.py) the same templates applied to
+                                          all the bindings of a join at once
     numbering                             (numbering.py) facts, fluents,
                                           actions sorted by name
 
