@@ -63,7 +63,8 @@ def load(domain_path: str | Path, problem_path: str | Path,
     domain, problem = load_model(domain_path, problem_path)
     task = ground(domain, problem, limits)
     warnings = domain.warnings + problem.warnings + grounding_warnings(domain, problem, task)
-    return Loaded(domain, problem, task, warnings, unsolvable_reason(task))
+    return Loaded(domain, problem, task, warnings,
+                  unsolvable_reason(task, domain, problem))
 
 
 def validate_files(domain_path: str | Path, problem_path: str | Path, plan_path: str | Path,

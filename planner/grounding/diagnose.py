@@ -171,17 +171,23 @@ def _goal_faults(task: GroundTask) -> list[list[_GoalFault]]:
     return out
 
 
-def unsolvable_reason(task: GroundTask) -> str | None:
+def unsolvable_reason(task: GroundTask, domain: M.Domain | None = None,
+                      problem: M.Problem | None = None) -> str | None:
     """Why no plan can reach the goal of ``task``, or None when one may.
 
     Sound, not complete: it only looks at each goal literal alone, in the
     relaxation that ignores deletes (the one the grounder computed), so
-    ``None`` does not promise a plan.
+    ``None`` does not promise a plan.  With the model, a goal that a false
+    static literal decides is named by that literal.
 
     >>> unsolvable_reason(task)  # doctest: +SKIP
     'unsolvable: the goal atom (at p1 l2) is unreachable even ignoring deletes'
     """
     if not task.goal:
+        static = _false_static_goal(domain, problem) if problem is not None else None
+        if static is not None:
+            return (f"unsolvable: the static goal {static} is false (static facts are "
+                    "fixed by :init and no action changes them)")
         return ("unsolvable: the goal is false in every state (a static goal atom is false "
                 "initially, or the goal contradicts itself)")
     faults = _goal_faults(task)
@@ -197,6 +203,21 @@ def unsolvable_reason(task: GroundTask) -> str | None:
         return f"unsolvable: {first.why()}{tail}"
     return ("unsolvable: every alternative of the goal needs a literal that is "
             "unreachable even ignoring deletes: " + "; ".join(f[0].text() for f in faults))
+
+
+def _false_static_goal(domain: M.Domain, problem: M.Problem) -> str | None:
+    """The first false static literal of the goal when every alternative of
+    the goal has one (``(key hall)``, ``(not (road a b))``), else None."""
+    try:
+        alts = dnf(instantiate(nnf(problem.goal), {}, build_context(domain, problem),
+                               keep_static=True))
+    except DNFTooLarge:
+        return None
+    false = [[text for text, positive, value in alt.static if value != positive]
+             for alt in alts]
+    if not false or not all(false):
+        return None
+    return false[0][0]
 
 
 def _atom_span(f: M.Formula, key: Key) -> SourceSpan | None:

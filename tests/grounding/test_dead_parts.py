@@ -83,8 +83,21 @@ def test_a_negative_goal_that_nothing_deletes(files, tmp_path):
         "unsolvable: the goal (not (open hall)) cannot hold: (open hall) is true initially "
         "and no action deletes it")
     p.write_text(PROBLEM.replace("(and (open hall) (done r))", "(not (in r hall))"))
-    assert api.load(files[0], p).unsolvable.startswith(  # (in ...) is static
-        "unsolvable: the goal is false in every state")
+    assert api.load(files[0], p).unsolvable == (  # (in ...) is static
+        "unsolvable: the static goal (not (in r hall)) is false (static facts are fixed "
+        "by :init and no action changes them)")
+
+
+def test_a_false_static_goal_atom_is_named(files, tmp_path, capsys):
+    p = tmp_path / "static.pddl"
+    p.write_text(PROBLEM.replace("(and (open hall) (done r))", "(and (open hall) (key hall))"))
+    assert main(["solve", files[0], str(p), "--quiet"]) == 1
+    assert capsys.readouterr().out == (
+        "unsolvable: the static goal (key hall) is false (static facts are fixed by :init "
+        "and no action changes them)\n")
+    # an alternative without a false static atom: not called unsolvable for that
+    p.write_text(PROBLEM.replace("(and (open hall) (done r))", "(or (open hall) (key hall))"))
+    assert api.load(files[0], p).unsolvable is None
 
 
 def test_swapped_arguments_are_refused_where_they_are(files, tmp_path, capsys):
