@@ -143,7 +143,14 @@ def compare(domain: str | os.PathLike[str], problem: str | os.PathLike[str],
     limit (see :func:`planner.compare.runners.run_planner`); a planner that is
     missing, refuses the problem, crashes or hangs gets a row saying so.
     """
+    planners = list(planners)
     judge = Judge(domain, problem, use_val=use_val)
+    if "genetic" in planners and judge.loaded is not None and judge.loaded.task.num_actions:
+        # refuse a population that cannot fit before any planner runs
+        from planner.ga import GAConfig
+        from planner.ga.memory import check_memory
+
+        check_memory(judge.loaded.task, GAConfig(**(ga_options or {})))
     return [judge.row(run_planner(p, domain, problem, time_limit=time_limit, seed=seed,
                                   ga_options=ga_options))
             for p in planners]

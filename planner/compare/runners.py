@@ -223,8 +223,16 @@ def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
         return _child_report(RunStatus.UNSUPPORTED, reason=err.render())
     except PlannerError as err:
         return _child_report(RunStatus.ERROR, reason=err.render())
+    config = GAConfig(**{**options, "time_limit": time_limit})
+    if loaded.task.num_actions:
+        from planner.ga.memory import check_memory
+
+        try:
+            check_memory(loaded.task, config)   # as `planner solve` does
+        except PlannerError as err:
+            return _child_report(RunStatus.ERROR, reason=err.render())
     t0 = time.monotonic()
-    outcome = api.solve(loaded, GAConfig(**{**options, "time_limit": time_limit}), seed=seed)
+    outcome = api.solve(loaded, config, seed=seed)
     seconds = time.monotonic() - t0
     ev = outcome.evolution
     note = f"{ev.generations} generations, stopped by {ev.stop_reason}"

@@ -442,11 +442,15 @@ def run_experiment(experiment: Experiment, job: Job, folder: str | os.PathLike[s
 
     Raises
     ------
-    PlannerError: bad input (the problem does not parse or ground), or a
-        folder holding another experiment's runs.
+    PlannerError: bad input (the problem does not parse or ground), a
+        folder holding another experiment's runs, or (OptionError) runs that
+        need more memory than is available, local workers all at once.
     """
-    job.load()  # bad input fails here, with its message, not in a worker
+    loaded = job.load()  # bad input fails here, with its message, not in a worker
     specs = experiment.specs()
+    workers = workers or os.cpu_count() or 1
+    if specs and scheduler is None and loaded.task.num_actions:
+        _check_memory(loaded.task, job.config, specs, min(workers, len(specs)))
     interrupted = False
     with ResultStore(folder, meta_for(experiment, job)) as store:
         todo = [s for s in specs if s.key not in store.done]
@@ -469,7 +473,7 @@ def run_experiment(experiment: Experiment, job: Job, folder: str | os.PathLike[s
         try:
             if todo:
                 if scheduler is None:
-                    _run_local(job, todo, workers or os.cpu_count() or 1, finished)
+                    _run_local(job, todo, workers, finished)
                 else:
                     _run_dask(job, todo, scheduler, finished)
         except KeyboardInterrupt:
@@ -481,6 +485,17 @@ def run_experiment(experiment: Experiment, job: Job, folder: str | os.PathLike[s
         results = tuple(done[s.key] for s in specs if s.key in done)
         return ExperimentOutcome(experiment, results, len(done) - before, interrupted,
                                  Path(folder))
+
+
+def _check_memory(task, config: GAConfig, specs: list[RunSpec], workers: int) -> None:
+    """Refuse before any worker starts (and before the results folder is
+    touched) when the largest population of the runs, in every local worker
+    at once, cannot fit in memory (OptionError)."""
+    from planner.ga.memory import check_memory
+
+    largest = max(specs, key=lambda s: s.population)
+    check_memory(task, config.with_(population=largest.population,
+                                    generations=largest.generations), workers=workers)
 
 
 def _context():

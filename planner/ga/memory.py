@@ -88,19 +88,23 @@ def _size(n: float) -> str:
     raise AssertionError  # pragma: no cover
 
 
-def check_memory(task: GroundTask, config: GAConfig, available: int | None = None) -> int:
-    """The estimate for ``config`` on ``task``; :class:`OptionError` when it
+def check_memory(task: GroundTask, config: GAConfig, available: int | None = None,
+                 workers: int = 1) -> int:
+    """The estimate for ``config`` on ``task`` (for ``workers`` runs at once,
+    as an experiment's worker processes do); :class:`OptionError` when it
     exceeds the memory available (``available`` bytes, default
     :func:`available_bytes`)."""
     width, agents = initial_width(task, config)
-    need = estimate_bytes(config.population, width, task.num_facts, agents)
+    need = workers * estimate_bytes(config.population, width, task.num_facts, agents)
     have = available_bytes() if available is None else available
     if have is not None and need > have:
         fits = config.population * have // need
         fits = max(2, int(float(f"{fits:.2g}")))   # two significant digits
+        runs = f" ({workers} runs at once)" if workers > 1 else ""
         raise OptionError(
-            f"population {config.population} needs at least {_size(need)} of memory "
-            f"({width} genes a chromosome, {task.num_facts} facts), but {_size(have)} "
-            "is available",
-            hint=f"use --population {fits} or fewer")
+            f"population {config.population} needs at least {_size(need)} of memory"
+            f"{runs} ({width} genes a chromosome, {task.num_facts} facts), but "
+            f"{_size(have)} is available",
+            hint=f"use --population {fits} or fewer"
+            + (", or fewer workers" if workers > 1 else ""))
     return need

@@ -27,6 +27,28 @@ def test_compare_prints_markdown_and_writes_csv(tmp_path, monkeypatch, capsys):
     assert csv_path.read_text().startswith("planner,status,valid,val_valid,seconds")
 
 
+def test_a_population_too_large_for_memory_is_refused_before_any_run(capsys):
+    from planner.cli import main
+
+    d, p = instance("blocks", 1)
+    assert main(["compare", str(d), str(p), "--planners", "genetic",
+                 "--population", "1000000000"]) == 2
+    captured = capsys.readouterr()
+    assert "population 1000000000 needs at least" in captured.err
+    assert "of memory" in captured.err and captured.out == ""
+
+
+def test_a_child_run_refuses_a_population_too_large_for_memory(monkeypatch):
+    from planner.compare import runners
+    from planner.ga import memory
+
+    monkeypatch.setattr(memory, "available_bytes", lambda: 2**20)
+    d, p = instance("blocks", 1)
+    report = runners._run_genetic(str(d), str(p), 5.0, 0, {"population": 100_000})
+    assert report["status"] == "error"
+    assert "population 100000 needs at least" in report["reason"]
+
+
 def test_benchmark_options():
     args = _parse(["benchmark", "somewhere", "--planners", "genetic,aries", "--instances", "1-3",
                    "--time-limit", "7", "--out", "res"])

@@ -91,6 +91,20 @@ def test_a_folder_of_another_experiment_is_refused(job, local_two):
         runner.run_experiment(TINY, other, local_two.folder, workers=1)
 
 
+def test_a_population_too_large_for_the_workers_is_refused_before_they_start(
+        job, tmp_path, monkeypatch):
+    from planner.ga import memory
+
+    monkeypatch.setattr(memory, "available_bytes", lambda: 8 * 2**20)
+    big = Experiment("population", "population", (Setting(10, 6), Setting(20_000, 6)),
+                     runs=2, seed=5)
+    with pytest.raises(PlannerError, match=r"population 20000 needs at least .* of memory "
+                                           r"\(2 runs at once\)") as err:
+        runner.run_experiment(big, job, tmp_path / "out", workers=2)
+    assert "fewer workers" in err.value.hint
+    assert not (tmp_path / "out").exists()
+
+
 def test_bad_problem_is_reported_before_any_worker_starts(tmp_path):
     bad = tmp_path / "bad.pddl"
     bad.write_text("(define (problem x) (:domain underwater) (:objects a - nothing))")
