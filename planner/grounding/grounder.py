@@ -83,39 +83,45 @@ def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimi
             if form is not None:
                 blocks[s.index] = Block(form, ranks)
 
-    def count(si: int, counts) -> None:
-        """Count the candidates of ``si`` (``counts``, binding by binding)
-        against the limit."""
-        for n in counts:
-            built[si] += n
-            total[0] += n
-            if total[0] > limits.max_actions:
-                # the schema with the most candidates so far (first in domain order)
-                worst = schemas[max(range(len(schemas)), key=lambda i: (built[i], -i))]
-                raise GroundingError(
-                    f"grounding makes more than {limits.max_actions:,} actions, "
-                    f"{built[worst.index]:,} of them from schema '{worst.name}' "
-                    f"(limit max_actions={limits.max_actions:,})",
-                    span=worst.schema.span, context=worst.context(),
-                    hint="raise GroundingLimits.max_actions")
+    def too_many() -> GroundingError:
+        # the schema with the most candidates so far (first in domain order)
+        worst = schemas[max(range(len(schemas)), key=lambda i: (built[i], -i))]
+        return GroundingError(
+            f"grounding makes more than {limits.max_actions:,} actions, "
+            f"{built[worst.index]:,} of them from schema '{worst.name}' "
+            f"(limit max_actions={limits.max_actions:,})",
+            span=worst.schema.span, context=worst.context(),
+            hint="raise GroundingLimits.max_actions")
 
     def produce(si: int, args: tuple[str, ...]) -> list:
         s = schemas[si]
-        with _schema_errors(s, limits):
+        try:
             cands = ground_binding(s, args)
-        count(si, (len(cands),))
+        except (DNFTooLarge, GroundingError) as exc:
+            raise _schema_error(s, exc, limits) from None
+        built[si] += len(cands)
+        total[0] += len(cands)
+        if total[0] > limits.max_actions:
+            raise too_many()
         return [(c, relaxed_pre(c), list(c.start_effect.adds_all())
                  + list(c.end_effect.adds_all())) for c in cands]
 
     def produce_batch(si: int, bindings: list[tuple[str, ...]]) -> list[Key]:
         block = blocks[si]
         R, mask = block.keep(bindings)
-        if total[0] + int(mask.sum()) > limits.max_actions:
-            count(si, mask.tolist())
-        built[si] += int(mask.sum())
-        total[0] += int(mask.sum())
-        with _schema_errors(schemas[si], limits):
+        n = int(mask.sum())
+        if total[0] + n > limits.max_actions:
+            # counted binding by binding, as they come, up to the one over the limit
+            over = limits.max_actions - total[0] + 1
+            built[si] += over
+            total[0] += over
+            raise too_many()
+        built[si] += n
+        total[0] += n
+        try:
             return block.add(bindings, R, mask)
+        except GroundingError as exc:
+            raise _schema_error(schemas[si], exc, limits) from None
 
     cands, fired, reached = relaxed_fixpoint(
         rules, sorted(ctx.static_true), ctx.init_facts, produce, produce_batch,
@@ -123,22 +129,17 @@ def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimi
     return [c for c, f in zip(cands, fired) if f], blocks, reached
 
 
-@contextlib.contextmanager
-def _schema_errors(s: Schema, limits: GroundingLimits):
-    """Grounding errors of a binding of ``s`` name the schema."""
-    try:
-        yield
-    except DNFTooLarge as exc:
-        raise GroundingError(
+def _schema_error(s: Schema, exc: Exception, limits: GroundingLimits) -> GroundingError:
+    """A grounding error of a binding of ``s``, naming the schema."""
+    if isinstance(exc, DNFTooLarge):
+        return GroundingError(
             f"the condition of schema '{s.name}' expands into at least {exc.size:,} "
             f"disjuncts, more than the limit of {limits.max_dnf_terms:,}",
             span=s.schema.span, context=s.context(),
-            hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction"
-        ) from None
-    except GroundingError as exc:
-        if not exc.context:
-            exc.context = s.context()
-        raise
+            hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction")
+    if not exc.context:
+        exc.context = s.context()
+    return exc
 
 
 # ==================================================================== ground
@@ -233,8 +234,10 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     for c in kept:
         fluent_set.update(cand_fluents(c))
     for si, block in blocks.items():
-        with _schema_errors(schemas[si], limits):
+        try:
             block.finish()
+        except GroundingError as exc:
+            raise _schema_error(schemas[si], exc, limits) from None
         fluent_set.update(block.fluent_keys())
     for a in goal_alts:
         for n in a.num:
