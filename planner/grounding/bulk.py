@@ -232,7 +232,7 @@ class Block:
                 continue
             pos = rows.of(tables.ids(R, c.pos, require=True))
             neg = rows.of(tables.ids(R, c.neg, require=False))
-            conds.append([T.Condition(p, q, ()) if len(p) or len(q) else EMPTY_CONDITION
+            conds.append([T.bulk_condition(p, q, ()) if len(p) or len(q) else EMPTY_CONDITION
                           for p, q in zip(pos, neg)])
         effects = []
         for (adds, dels, _), numeric in zip((self.form.effects.start, self.form.effects.end),
@@ -244,12 +244,12 @@ class Block:
             delete = rows.of(tables.ids(R, dels, require=False))
             nums = _per_row([[num._numeric_effect(p) for p in results]
                              for results, _ in numeric], [inv for _, inv in numeric], n)
-            effects.append([T.Effect(a, d, m, ()) if len(a) or len(d) or m else EMPTY_EFFECT
+            effects.append([T.bulk_effect(a, d, m, ()) if len(a) or len(d) or m else EMPTY_EFFECT
                             for a, d, m in zip(add, delete, nums)])
         duration = _per_row([[T.DurationConstraint(op, num.lin(lin)) for op, lin in results]
                              for results, _ in self.duration],
                             [inv for _, inv in self.duration], n)
-        GA = T.GroundAction
+        GA = T.bulk_action
         name, index, durative = s.name, s.index, s.durative
         return [GA(name, args, index, durative, a, b, c, d, e, dur)
                 for args, a, b, c, d, e, dur in zip(self.args, *conds, *effects, duration)]

@@ -234,3 +234,52 @@ class GroundTask:
     @property
     def num_actions(self) -> int:
         return len(self.actions)
+
+
+# ------------------------------------------------------- bulk constructors
+# A frozen dataclass's __init__ sets each field through object.__setattr__:
+# the 207,360 actions of scanalyzer-3d instance 30 took 1.4 s to build that
+# way, their GroundAction objects alone (0.5 s so).  Grounding in bulk
+# (grounding/bulk.py) builds its objects with these instead: they fill the
+# same fields, in the same order (tests/grounding/test_bulk.py checks that
+# they stay in step with the classes); the objects stay frozen.
+_new = object.__new__
+
+
+def bulk_condition(pos: np.ndarray, neg: np.ndarray,
+                   numeric: tuple[NumericCondition, ...]) -> Condition:
+    c = _new(Condition)
+    d = c.__dict__
+    d["pos"] = pos
+    d["neg"] = neg
+    d["numeric"] = numeric
+    return c
+
+
+def bulk_effect(add: np.ndarray, delete: np.ndarray, numeric: tuple[NumericEffect, ...],
+                conditional: tuple[ConditionalEffect, ...]) -> Effect:
+    e = _new(Effect)
+    d = e.__dict__
+    d["add"] = add
+    d["delete"] = delete
+    d["numeric"] = numeric
+    d["conditional"] = conditional
+    return e
+
+
+def bulk_action(name: str, args: tuple[str, ...], schema: int, durative: bool,
+                start: Condition, overall: Condition, end: Condition, start_effect: Effect,
+                end_effect: Effect, duration: tuple[DurationConstraint, ...]) -> GroundAction:
+    a = _new(GroundAction)
+    d = a.__dict__
+    d["name"] = name
+    d["args"] = args
+    d["schema"] = schema
+    d["durative"] = durative
+    d["start"] = start
+    d["overall"] = overall
+    d["end"] = end
+    d["start_effect"] = start_effect
+    d["end_effect"] = end_effect
+    d["duration"] = duration
+    return a

@@ -136,3 +136,21 @@ def test_the_action_limit_counts_bulk_candidates_one_by_one(monkeypatch):
             messages.append(str(err.value))
     assert messages[0] == messages[1]
     assert "more than 50 actions" in messages[0]
+
+
+def test_the_bulk_constructors_fill_every_field_of_their_classes():
+    import dataclasses
+    import inspect
+
+    from planner.grounding import task as T
+
+    for make, cls in ((T.bulk_condition, T.Condition), (T.bulk_effect, T.Effect),
+                      (T.bulk_action, T.GroundAction)):
+        names = [f.name for f in dataclasses.fields(cls)]
+        assert list(inspect.signature(make).parameters) == names
+        assert not hasattr(cls, "__post_init__")
+        values = [object() for _ in names]
+        built, real = make(*values), cls(*values)
+        assert type(built) is cls and vars(built) == vars(real)
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(built, names[0], None)
