@@ -18,7 +18,11 @@ Cases:
   ``forall``/``when`` effects range over all 200 segments, of which a static
   atom (``is-blocked``) keeps a few; IPC 2008 scanalyzer-3d instance 30
   (207,360 actions over 156 facts): the most actions per fact of the
-  collection (both in ``../shared/ipc-extra``, skipped when absent);
+  collection (both in ``../shared/ipc-extra``, skipped when absent).
+  Measured 2026-12-16 on the shared 2-core machine (load 5-6), median of
+  5: scanalyzer 2.6 s CPU, 5.0 s wall, 283 MB (17 s CPU, 434 MB before
+  the bulk form, grounding/bulk.py); airport 4.6 s CPU, 123 MB under that
+  load, the same as before the change when run alternately with it;
 * ``depots-like P/H/S/T/C``: a depots domain generated here, with P places,
   H hoists, S pallets, T trucks and C crates.  Its schemas join several
   dynamic atoms (``(at ?x ?p) (at ?y ?p) (on ?y ?z)``), so a grounder that
