@@ -25,6 +25,8 @@ the reachability step)::
         per candidate                     fires when all its positive fact
                                           preconditions are reached (deletes and
                                           numbers ignored); its adds are reached
+        plain schemas in bulk             (bulk.py) the same templates applied to
+                                          all the bindings of a join at once
     numbering                             (numbering.py) facts, fluents,
                                           actions sorted by name
 
@@ -51,6 +53,7 @@ import numpy as np
 
 from planner.errors import GroundingError
 from planner.grounding import task as T
+from planner.grounding.bulk import Block, FactTables, Ranks, bulk_form
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
 from planner.grounding.derived import build_rules, close, rule_schemas
 from planner.grounding.fixpoint import relaxed_fixpoint
@@ -66,9 +69,13 @@ from planner.pddl import model as M
 from planner.pddl.strata import derived_strata
 
 def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimits,
-                      extra_facts: frozenset[Key] = frozenset()
-                      ) -> tuple[list[Cand], set[Key]]:
-    """The candidates that can fire and the facts that can hold (relaxed).
+                      extra_facts: frozenset[Key] = frozenset(), n_actions: int | None = None
+                      ) -> tuple[list[Cand], dict[int, Block], set[Key]]:
+    """The candidates that can fire, the schemas in bulk form with their
+    bindings, and the facts that can hold (relaxed).  ``extra_facts`` are
+    reachable besides the initial ones (timed literals); only the first
+    ``n_actions`` schemas (the actions, not the derived rules after them)
+    may take the bulk form.
 
     Grounding is driven by reachability (see :mod:`fixpoint`): a binding is
     built only once its positive precondition facts are all reached.
@@ -76,40 +83,72 @@ def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimi
     rules = [schema_rule(s, ctx, limits) for s in schemas]
     built = [0] * len(schemas)
     total = [0]
+    ranks = Ranks(name for name, _ in ctx.objects.objects)
+    blocks: dict[int, Block] = {}
+    actions = schemas[:n_actions]
+    if len({s.name for s in actions}) == len(actions):  # the actions are sorted by name
+        for s in actions:
+            form = bulk_form(s, ranks)
+            if form is not None:
+                blocks[s.index] = Block(form, ranks)
+
+    def too_many() -> GroundingError:
+        # the schema with the most candidates so far (first in domain order)
+        worst = schemas[max(range(len(schemas)), key=lambda i: (built[i], -i))]
+        return GroundingError(
+            f"grounding makes more than {limits.max_actions:,} actions, "
+            f"{built[worst.index]:,} of them from schema '{worst.name}' "
+            f"(limit max_actions={limits.max_actions:,})",
+            span=worst.schema.span, context=worst.context(),
+            hint="raise GroundingLimits.max_actions")
 
     def produce(si: int, args: tuple[str, ...]) -> list:
         s = schemas[si]
         try:
             cands = ground_binding(s, args)
-        except DNFTooLarge as exc:
-            raise GroundingError(
-                f"the condition of schema '{s.name}' expands into at least {exc.size:,} "
-                f"disjuncts, more than the limit of {limits.max_dnf_terms:,}",
-                span=s.schema.span, context=s.context(),
-                hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction"
-            ) from None
-        except GroundingError as exc:
-            if not exc.context:
-                exc.context = s.context()
-            raise
+        except (DNFTooLarge, GroundingError) as exc:
+            raise _schema_error(s, exc, limits) from None
         built[si] += len(cands)
         total[0] += len(cands)
         if total[0] > limits.max_actions:
-            # the schema with the most candidates so far (first in domain order)
-            worst = schemas[max(range(len(schemas)), key=lambda i: (built[i], -i))]
-            raise GroundingError(
-                f"grounding makes more than {limits.max_actions:,} actions, "
-                f"{built[worst.index]:,} of them from schema '{worst.name}' "
-                f"(limit max_actions={limits.max_actions:,})",
-                span=worst.schema.span, context=worst.context(),
-                hint="raise GroundingLimits.max_actions")
+            raise too_many()
         return [(c, relaxed_pre(c), list(c.start_effect.adds_all())
                  + list(c.end_effect.adds_all())) for c in cands]
 
+    def produce_batch(si: int, bindings: list[tuple[str, ...]]) -> list[Key]:
+        block = blocks[si]
+        R, mask = block.keep(bindings)
+        n = int(mask.sum())
+        if total[0] + n > limits.max_actions:
+            # counted binding by binding, as they come, up to the one over the limit
+            over = limits.max_actions - total[0] + 1
+            built[si] += over
+            total[0] += over
+            raise too_many()
+        built[si] += n
+        total[0] += n
+        try:
+            return block.add(bindings, R, mask)
+        except GroundingError as exc:
+            raise _schema_error(schemas[si], exc, limits) from None
+
     cands, fired, reached = relaxed_fixpoint(
-        rules, sorted(ctx.static_true),
-        ctx.init_facts | extra_facts, produce)
-    return [c for c, f in zip(cands, fired) if f], reached
+        rules, sorted(ctx.static_true), ctx.init_facts | extra_facts, produce, produce_batch,
+        [i in blocks for i in range(len(schemas))])
+    return [c for c, f in zip(cands, fired) if f], blocks, reached
+
+
+def _schema_error(s: Schema, exc: Exception, limits: GroundingLimits) -> GroundingError:
+    """A grounding error of a binding of ``s``, naming the schema."""
+    if isinstance(exc, DNFTooLarge):
+        return GroundingError(
+            f"the condition of schema '{s.name}' expands into at least {exc.size:,} "
+            f"disjuncts, more than the limit of {limits.max_dnf_terms:,}",
+            span=s.schema.span, context=s.context(),
+            hint="raise GroundingLimits.max_dnf_terms or simplify the disjunction")
+    if not exc.context:
+        exc.context = s.context()
+    return exc
 
 
 # ==================================================================== ground
@@ -174,7 +213,9 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     # derived rules ground as pseudo schemas after the actions (derived.py)
     lifted = list(domain.actions) + rule_schemas(domain)
     schemas = [prepare_schema(i, s, ctx, limits) for i, s in enumerate(lifted)]
-    kept, reached = _ground_reachable(schemas, ctx, limits, frozenset(timed_adds(problem)))
+    kept, blocks, reached = _ground_reachable(schemas, ctx, limits,
+                                              frozenset(timed_adds(problem)), n_actions)
+    ranks = next(iter(blocks.values())).ranks if blocks else None
     rule_cands = [c for c in kept if c.schema >= n_actions]
     kept = [c for c in kept if c.schema < n_actions]
     kept.sort(key=lambda c: (c.name, c.args))  # stable: variants keep their order
@@ -207,6 +248,12 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     fluent_set: set[Key] = set(ctx.fluent_init)
     for c in kept:
         fluent_set.update(cand_fluents(c))
+    for si, block in blocks.items():
+        try:
+            block.finish()
+        except GroundingError as exc:
+            raise _schema_error(schemas[si], exc, limits) from None
+        fluent_set.update(block.fluent_keys())
     for a in goal_alts:
         for n in a.num:
             fluent_set.update(lin_keys(n.lin))
@@ -215,15 +262,24 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     fluents = sorted(fluent_set)
 
     num = Numbering(facts, fluents, reached)
-    actions = []
-    for c in kept:
-        actions.append(T.GroundAction(
-            name=c.name, args=c.args, schema=c.schema, durative=schemas[c.schema].durative,
-            start=num.condition(c.start), overall=num.condition(c.overall),
-            end=num.condition(c.end), start_effect=num.effect(c.start_effect),
-            end_effect=num.effect(c.end_effect),
-            duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)
-            if c.duration else ()))
+    actions = [T.GroundAction(
+        name=c.name, args=c.args, schema=c.schema, durative=schemas[c.schema].durative,
+        start=num.condition(c.start), overall=num.condition(c.overall),
+        end=num.condition(c.end), start_effect=num.effect(c.start_effect),
+        end_effect=num.effect(c.end_effect),
+        duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)
+        if c.duration else ()) for c in kept]
+    if blocks:
+        # sorted by (name, args): each schema's actions are sorted by args,
+        # and the names differ (the bulk form is used only then)
+        by_schema: dict[int, list[T.GroundAction]] = {}
+        for a in actions:
+            by_schema.setdefault(a.schema, []).append(a)
+        tables = FactTables(num, ranks)
+        for si, block in blocks.items():
+            by_schema[si] = block.actions(num, tables)
+        actions = [a for s in sorted(schemas, key=lambda s: s.name)
+                   for a in by_schema.get(s.index, ())]
 
     init = np.zeros(len(facts), dtype=bool)
     for k in ctx.init_facts:
