@@ -255,13 +255,14 @@ def test_the_final_polish_is_announced_and_timed_apart():
 # ------------------------------------------------- the time given is used
 
 def test_with_a_time_limit_a_run_without_a_plan_goes_on_until_it_finds_one(val):
-    # 2 generations of 10 find no plan for the case study; with a time limit
-    # (fake seconds: one a clock reading) the search goes on until it does
+    # 2 generations of 10 from the random start find no plan for the case
+    # study; with a time limit (fake seconds: one a clock reading) the search
+    # goes on until it does (the constructed start would find one at once)
     from planner import api
     from tests.conftest import ROOT
     d, p = ROOT / "domains" / "underwater.pddl", ROOT / "problems" / "underwater" / "case-study.pddl"
     loaded = api.load(d, p)
-    cfg = GAConfig(population=10, generations=2, polish=False)
+    cfg = GAConfig(population=10, generations=2, polish=False, seed_fraction=0.0)
     plain = evolve(loaded.task, cfg, rng=np.random.default_rng(2), clock=_Ticks())
     assert not plain.feasible and plain.generations == 2 and plain.stop_reason == "generations"
     res = evolve(loaded.task, cfg.with_(time_limit=1e6, extend="plan"),
