@@ -111,6 +111,18 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
                                              f"(time limit {time_limit:g} s + {grace:g} s)")
             _timings(out, rep)
             return out
+        if rep.get("partial", True) and proc.returncode in (0, 1) and rep:
+            # the time-limit wall answered and ended the child (planner/cli.py):
+            # the plan it names is on disk when the exit is 0
+            solved = proc.returncode == 0 and plan.is_file()
+            out.update(status="solved" if solved else "unsolved",
+                       note="answered by the time-limit wall")
+            if solved:
+                from planner.compare.rows import plan_makespan
+                from planner.plans.planfile import read_plan
+                out["makespan"] = plan_makespan(read_plan(plan))
+            _timings(out, rep)
+            return out
         if rep.get("partial", True):
             out.update(status="error", note=" | ".join(stderr[-3:])[:300])
             return out

@@ -12,7 +12,7 @@ from planner.ga import GAConfig, evolve
 from planner.plans.planfile import format_plan
 from tests.conftest import ROOT, instance
 
-SMALL = GAConfig(population=60, generations=150)
+SMALL = GAConfig(population=60, generations=150, seed_fraction=0.0)   # the random start improves often
 
 
 @pytest.mark.parametrize("files", [
