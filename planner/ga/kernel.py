@@ -50,9 +50,10 @@ _load_numba_without_blas()
 
 TOL = 1e-9
 #: about how long a cold compile of the search kernels takes (seconds, a
-#: 2-core machine: ``python bench/bench_compile.py``, 53-70 s whole process), for
+#: 2-core machine: ``python bench/bench_compile.py``, 46 s whole process with
+#: the other core busy, 2026-12-16; 53-70 s before the kernel was staged), for
 #: the first run's notice
-COMPILE_SECONDS = 60
+COMPILE_SECONDS = 45
 
 # columns of the counts matrix; the first N_HARD are the hard penalties
 C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USED, C_USEFUL = range(10)
