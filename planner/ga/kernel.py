@@ -18,6 +18,14 @@ other reads or writes), plus ``eps``; steps that share only commuting
 fluents (an AUV's battery) overlap, their ends in sequence order — the
 ordered rule of the scheduler of the plans layer (whose final schedule may be
 tighter still, after checking with the validator).
+
+:func:`evaluate_rows` walks the genes and calls small stages over named
+bundles of arrays (:class:`Conditions`, :class:`Effects`, :class:`Timing`,
+:class:`Goal` in, :class:`Out` out, :class:`Snapshots`, :class:`Work`).  The
+stages allocate nothing and are compiled without reference counting or a
+Python wrapper (``_nrt=False``, ``no_cpython_wrapper``): a call then costs
+nothing (LLVM inlines them), and numba compiles each stage once; see
+docs/design.md for what made the compile and the staged calls slow.
 """
 
 from __future__ import annotations
