@@ -143,7 +143,7 @@ def test_ctrl_c_keeps_finished_runs_and_a_restart_resumes(tmp_path):
         pytest.fail("the quick runs did not finish in time")
     time.sleep(0.5)  # the slow run is under way
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=20)
+    _, err = proc.communicate(timeout=90)   # 0.7 s when quiet; a loaded CI machine took over 20
     assert proc.returncode == 130, err
     assert "2 of 4 runs kept" in err
     kept = runner.read_runs(out)
