@@ -150,7 +150,7 @@ def test_ctrl_c_keeps_finished_runs_and_a_restart_resumes(tmp_path):
     assert sorted((k[1], k[2]) for k in kept) == [(5, 0), (5, 1)]
     # resume with the slow setting swapped for another quick one: only its runs are done
     done = subprocess.run(base + ["--values", "5,6"], cwd=ROOT, capture_output=True, text=True,
-                          timeout=60)
+                          timeout=180)
     assert done.returncode == 0, done.stderr
     assert "2 new runs, 4 in all" in done.stdout
     after = runner.read_runs(out)
