@@ -130,8 +130,11 @@ def test_ctrl_c_keeps_finished_runs_and_a_restart_resumes(tmp_path):
             "--population", "10", "--runs", "2", "--workers", "1", "--out", str(out),
             "--no-plots", "--quiet"]
     # two quick runs (5 generations), then two that take far longer than the test waits
+    # a shell's background job (a CI runner's) ignores SIGINT, and so would the child:
+    # give it the default disposition, so that Python turns SIGINT into Ctrl-C
     proc = subprocess.Popen(base + ["--values", "5,200000"], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     csv = out / runner.RUNS_CSV
     deadline = time.monotonic() + 90  # generous: numba may compile on a loaded machine
     while time.monotonic() < deadline:
@@ -143,7 +146,7 @@ def test_ctrl_c_keeps_finished_runs_and_a_restart_resumes(tmp_path):
         pytest.fail("the quick runs did not finish in time")
     time.sleep(0.5)  # the slow run is under way
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=90)   # 0.7 s when quiet; a loaded CI machine took over 20
+    _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "2 of 4 runs kept" in err
     kept = runner.read_runs(out)
