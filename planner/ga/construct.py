@@ -64,6 +64,40 @@ def _effect_value(op: int, old: float, rhs: float) -> float:
     return old / rhs if rhs != 0 else np.nan
 
 
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _push(heap_c, heap_f, n, c, f):
+    """Add (c, f) to the binary min-heap of the first ``n`` entries (sift
+    up); returns its new size."""
+    i = n
+    while i > 0 and heap_c[(i - 1) // 2] > c:
+        heap_c[i] = heap_c[(i - 1) // 2]
+        heap_f[i] = heap_f[(i - 1) // 2]
+        i = (i - 1) // 2
+    heap_c[i] = c
+    heap_f[i] = f
+    return n + 1
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def _sift_down(heap_c, heap_f, i, n, c0, f0):
+    """Put (c0, f0) at slot ``i`` of the heap of the first ``n`` entries and
+    move it down until both children are no cheaper (a slot past ``n`` is
+    scratch: the popped root's)."""
+    while True:
+        j = 2 * i + 1
+        if j >= n:
+            break
+        if j + 1 < n and heap_c[j + 1] < heap_c[j]:
+            j += 1
+        if heap_c[j] >= c0:
+            break
+        heap_c[i] = heap_c[j]
+        heap_f[i] = heap_f[j]
+        i = j
+    heap_c[i] = c0
+    heap_f[i] = f0
+
+
 @njit(cache=True)
 def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
     """The h_add costs by a generalised Dijkstra, in place: ``h`` float[F + 1]
@@ -93,52 +127,15 @@ def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
                 g = add_fact[k]
                 if cost[a] < h[g]:
                     h[g] = cost[a]
-                    # push (sift up)
-                    i = n
-                    n += 1
-                    while i > 0 and heap_c[(i - 1) // 2] > cost[a]:
-                        heap_c[i] = heap_c[(i - 1) // 2]
-                        heap_f[i] = heap_f[(i - 1) // 2]
-                        i = (i - 1) // 2
-                    heap_c[i] = cost[a]
-                    heap_f[i] = g
+                    n = _push(heap_c, heap_f, n, cost[a], g)
     # the initial entries were appended unordered: heapify
     for start in range(n // 2 - 1, -1, -1):
-        i = start
-        c0, f0 = heap_c[i], heap_f[i]
-        while True:
-            j = 2 * i + 1
-            if j >= n:
-                break
-            if j + 1 < n and heap_c[j + 1] < heap_c[j]:
-                j += 1
-            if heap_c[j] >= c0:
-                break
-            heap_c[i] = heap_c[j]
-            heap_f[i] = heap_f[j]
-            i = j
-        heap_c[i] = c0
-        heap_f[i] = f0
+        _sift_down(heap_c, heap_f, start, n, heap_c[start], heap_f[start])
     while n > 0:
         c, f = heap_c[0], heap_f[0]
         n -= 1
         # pop: move the last to the root and sift down
-        c0, f0 = heap_c[n], heap_f[n]
-        i = 0
-        while True:
-            j = 2 * i + 1
-            if j >= n:
-                break
-            if j + 1 < n and heap_c[j + 1] < heap_c[j]:
-                j += 1
-            if heap_c[j] >= c0:
-                break
-            heap_c[i] = heap_c[j]
-            heap_f[i] = heap_f[j]
-            i = j
-        if n > 0:
-            heap_c[i] = c0
-            heap_f[i] = f0
+        _sift_down(heap_c, heap_f, 0, n, heap_c[n], heap_f[n])
         if done[f] or c > h[f]:
             continue
         done[f] = True
@@ -153,14 +150,7 @@ def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
                     g = add_fact[q]
                     if ca < h[g]:
                         h[g] = ca
-                        i = n
-                        n += 1
-                        while i > 0 and heap_c[(i - 1) // 2] > ca:
-                            heap_c[i] = heap_c[(i - 1) // 2]
-                            heap_f[i] = heap_f[(i - 1) // 2]
-                            i = (i - 1) // 2
-                        heap_c[i] = ca
-                        heap_f[i] = g
+                        n = _push(heap_c, heap_f, n, ca, g)
 
 
 class Constructor:
