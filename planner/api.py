@@ -33,6 +33,7 @@ from planner.plans.validate import ValidationResult, validate
 
 if TYPE_CHECKING:
     from planner.ga import EvolutionResult, GAConfig
+    from planner.replan import ReplanOutcome
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,12 @@ def load(domain_path: str | Path, problem_path: str | Path,
          limits: GroundingLimits | None = None) -> Loaded:
     """Parse, check and ground a domain and problem file."""
     domain, problem = load_model(domain_path, problem_path)
+    return load_models(domain, problem, limits)
+
+
+def load_models(domain: Domain, problem: Problem,
+                limits: GroundingLimits | None = None) -> Loaded:
+    """Ground an already parsed (and checked) domain and problem."""
     task = ground(domain, problem, limits)
     warnings = domain.warnings + problem.warnings + grounding_warnings(domain, problem, task)
     return Loaded(domain, problem, task, warnings,
@@ -144,7 +151,8 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
           callback=None, should_stop=None,
           on_plan: Callable[[PlanImprovement], None] | None = None,
           anytime: bool | None = None, deadline: float | None = None,
-          started: float | None = None) -> SolveOutcome:
+          started: float | None = None,
+          seeds: "list[list[tuple[str, tuple[str, ...]]]] | None" = None) -> SolveOutcome:
     """Run the genetic planner on a loaded task, schedule its best individual
     and validate the plan.
 
@@ -158,7 +166,9 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     search and its polish stop :data:`FINISH_RESERVE` seconds before it
     (``GAConfig.time_limit`` lowered to what is left), for the final
     scheduling and validation.  ``started`` (``time.monotonic()``, default
-    now) is what the improvements' seconds count from.
+    now) is what the improvements' seconds count from.  ``seeds``: plans
+    (``(name, args)`` steps) put into the first population, a warm start
+    (:mod:`planner.ga.seeds`; :func:`replan` seeds the old plan's rest).
     """
     import numpy as np
 
@@ -191,7 +201,8 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     try:
         result = evolve(loaded.task, config, rng=np.random.default_rng(seed),
                         callback=tick, should_stop=should_stop,
-                        on_improvement=None if reporter is None else reporter.offer)
+                        on_improvement=None if reporter is None else reporter.offer,
+                        seeds=seeds)
     except TooManyVariants as exc:  # the task has no positions; the domain has
         schema = loaded.domain.actions[exc.schema]
         raise TooManyVariants(exc.message, exc.schema, span=schema.span,
@@ -256,3 +267,12 @@ def _without_actions(loaded: Loaded, config: "GAConfig", seed: int) -> SolveOutc
         agent_names=(), history=(), generations=0, evaluations=0, seconds=0.0,
         stop_reason="no actions to search")
     return SolveOutcome(evolution, verdict, seed, plan)
+
+
+def replan(loaded: Loaded, plan: Plan, at: float, **options) -> "ReplanOutcome":
+    """Re-plan ``plan`` (for ``loaded``) at time ``at``: see
+    :func:`planner.replan.replan` for the options (``event``,
+    ``abort_running``, ``config``, ``seed``, ``on_plan``...)."""
+    from planner.replan import replan as _replan
+
+    return _replan(loaded, plan, at, **options)

@@ -58,7 +58,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, replace
-from typing import Callable
+from typing import Callable, Sequence
 
 import numpy as np
 
@@ -314,7 +314,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
            should_stop: Callable[[], bool] | None = None,
            model: FitnessModel | None = None,
            clock: Callable[[], float] = time.perf_counter,
-           on_improvement: Callable[[Improvement], None] | None = None) -> EvolutionResult:
+           on_improvement: Callable[[Improvement], None] | None = None,
+           seeds: "Sequence[Sequence[tuple[str, tuple[str, ...]]]] | None" = None
+           ) -> EvolutionResult:
     """Search a plan for ``task`` with the genetic algorithm of the paper.
 
     Parameters
@@ -337,6 +339,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         feasible individual gets strictly cheaper (after the generation
         that found it, before ``callback``; and after each start of the
         final polish that finds a cheaper plan).
+    seeds: plans to start from (a warm start: a re-plan seeds the old plan's
+        remaining steps), each a sequence of ``(name, args)`` steps; they
+        enter the first population (:mod:`planner.ga.seeds`).
 
     Returns
     -------
@@ -359,7 +364,12 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     P, E, K = config.population, config.elite, config.inactive_genes
     informed = config.operators == "informed"
     ach = mutation.build_achievers(model.compiled, task.goal) if informed else None
-    pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng)
+    rows = None
+    if seeds:
+        from planner.ga.seeds import seed_chromosome
+        rows = [seed_chromosome(task, enc, s) for s in seeds]
+    pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng,
+                          seeds=rows)
     pop, _ = resize(pop, K)
     fit = evaluate(model, pop)
     evals = P

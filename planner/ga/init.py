@@ -44,7 +44,21 @@ def _affordable(model) -> int:
 
 
 def init_population(model, config, n: int, active: int, inactive: int, *,
-                    rng: np.random.Generator) -> np.ndarray:
+                    rng: np.random.Generator, seeds=None) -> np.ndarray:
+    """The first population (:func:`_first_population`), with the ``seeds``
+    (chromosomes, :mod:`planner.ga.seeds`) in its first rows: each in
+    ``max(1, seed_fraction * n)`` rows.  Without seeds, exactly the
+    population of a run without them."""
+    pop = _first_population(model, config, n, active, inactive, rng=rng)
+    if not seeds:
+        return pop
+    from planner.ga.seeds import place_seeds
+
+    return place_seeds(pop, seeds, int(round(config.seed_fraction * n)), inactive)
+
+
+def _first_population(model, config, n: int, active: int, inactive: int, *,
+                      rng: np.random.Generator) -> np.ndarray:
     """The first population of ``model``'s task (a FitnessModel) under
     ``config`` (a GAConfig): :func:`init_random` for the
     paper's operators (exactly its random start, the same draws); with the

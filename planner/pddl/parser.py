@@ -110,7 +110,7 @@ _TERMINAL_WORDS = {
 def _lark() -> Lark:
     """The compiled grammar, built once per process (compiling takes ~0.1 s)."""
     return Lark(GRAMMAR_FILE.read_text(encoding="utf-8"), parser="lalr",
-                lexer="contextual", start=["domain", "problem"],
+                lexer="contextual", start=["domain", "problem", "event"],
                 propagate_positions=True, maybe_placeholders=False)
 
 
@@ -180,7 +180,7 @@ def read_source(path: str | Path) -> str:
 
 
 # ------------------------------------------------------------------ parsing
-def _parse(text: str, file: str, start: str) -> Any:
+def _parse(text: str, file: str, start: str, transformer: "type[_ToModel] | None" = None) -> Any:
     if "\x00" in text:
         raise InputFileError(f"{file} is not a text file (it contains NUL bytes)")
     try:
@@ -188,7 +188,7 @@ def _parse(text: str, file: str, start: str) -> Any:
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text, file, start) from None
     try:
-        return _ToModel(file, text).transform(tree)
+        return (transformer or _ToModel)(file, text).transform(tree)
     except VisitError as exc:
         # the transformer raises our errors; lark wraps them, so unwrap
         raise exc.orig_exc from None

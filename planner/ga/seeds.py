@@ -1,0 +1,61 @@
+"""Seed chromosomes from given plans: the warm start of a re-plan.
+
+A re-plan (``planner replan``) starts its search from the old plan's
+remaining steps: they are written as a chromosome (an agent gene whenever the
+agent changes, then the step's task gene, as :mod:`planner.ga.construct`
+writes its constructions) and put into the first population, where the
+informed repairs fix what the event broke.  Steps are named by
+``(name, args)`` (the ga layer knows no plan files); a step the task does
+not ground (an action of a lost vehicle, say) is left out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from planner.ga.encoding import Encoding
+from planner.grounding.task import GroundTask
+
+#: a step of a seed plan: (action name, arguments), lower-case
+Step = tuple[str, tuple[str, ...]]
+
+
+def seed_chromosome(task: GroundTask, enc: Encoding, steps: Sequence[Step]) -> np.ndarray:
+    """The genes of ``steps`` in order (the first variant of each action)."""
+    index = task.action_index()
+    genes: list[int] = []
+    current = -1
+    for key in steps:
+        found = index.get((key[0].lower(), tuple(a.lower() for a in key[1])))
+        if not found:
+            continue
+        a = found[0]
+        ag = int(enc.action_agent[a])
+        if ag < 0:
+            ag = current if current >= 0 else 0
+        if ag != current:
+            genes.append(int(enc.agent_gene(ag)))
+            current = ag
+        genes.append(int(enc.task_gene(int(enc.action_task[a]))))
+    if not genes:
+        genes.append(int(enc.agent_gene(0)))
+    return np.asarray(genes, dtype=np.int32)
+
+
+def place_seeds(pop: np.ndarray, rows: Sequence[np.ndarray], copies: int,
+                inactive: int) -> np.ndarray:
+    """``pop`` with its first rows replaced by ``copies`` copies of each seed
+    (at most half the population), widened to the longest seed plus
+    ``inactive`` genes.  Draws no random number."""
+    n = pop.shape[0]
+    todo = [r for r in rows for _ in range(max(1, copies))][:max(1, n // 2)]
+    if not todo:
+        return pop
+    width = max(pop.shape[1], max(len(r) for r in todo) + inactive)
+    out = np.pad(pop, ((0, 0), (0, width - pop.shape[1]))) if width > pop.shape[1] else pop.copy()
+    for i, r in enumerate(todo):
+        out[i] = 0
+        out[i, :len(r)] = r
+    return out

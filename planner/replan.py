@@ -1,0 +1,170 @@
+"""Re-planning: the mission changed while it ran; a new plan from now on.
+
+The data flow (``planner replan``, :func:`planner.api.replan`, the
+unified-planning engine's :meth:`~planner.compare.engine.GeneticPlanner.replan`)::
+
+    old plan, T ──► plans/execute.py: the state at T (finished steps done,
+                    running ones finished, or aborted with their start
+                    effects kept), the remaining steps shifted by -T
+                ──► pddl/event.py: the event's changes (facts, fluents,
+                    objects, goals) applied to that state, checked
+                ──► pddl/writer.py: the state as a problem file (--state-out),
+                    parsed back and grounded: what is searched is what is written
+                ──► the remaining steps still valid there? returned unchanged
+                    (validated, no search)
+                ──► else the genetic search, its first population seeded with
+                    the remaining steps (ga/seeds.py): a warm start
+                ──► steps of an agent still busy with a running step moved
+                    after its end; validated; times relative to the state (0 = T)
+
+Times: the new plan's times count from the state file's start (time 0 is
+the re-planning time T), which is what VAL checks against the state file:
+``Validate DOMAIN STATE NEWPLAN``.  Add T for mission time (the Gantt chart
+does).  Running steps that finish are in the state as done (their effects
+counted at T, a commitment: their energy is already spent); so that the new
+plan stays physically right, no step of their agent starts before their end.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Callable
+
+from planner.api import Loaded, SolveOutcome, load_models, search_support, solve
+from planner.pddl.event import Event, apply_event
+from planner.pddl.parser import parse_problem
+from planner.pddl.writer import problem_text
+from planner.plans.execute import Execution, execute, state_problem
+from planner.plans.plan import Plan, PlanStep
+from planner.plans.validate import ValidationResult
+
+if TYPE_CHECKING:
+    from planner.anytime import PlanImprovement
+    from planner.ga import GAConfig
+
+#: seconds between a busy agent's running step's end and its next step
+HOLD_EPSILON = 0.01
+
+
+@dataclass(frozen=True)
+class ReplanOutcome:
+    """A re-plan's answer.
+
+    ``state`` is the state at T as a loaded problem (``state_text`` is its
+    file); ``plan`` the new plan from that state when it is valid there
+    (``validation``), else None.  ``unchanged``: the old plan's remaining
+    steps were still valid, returned without a search.  ``first_plan_seconds``
+    counts from the call's start (state, grounding and search included).
+    """
+
+    execution: Execution
+    state: Loaded
+    state_text: str
+    scheduled: Plan
+    validation: ValidationResult
+    unchanged: bool
+    seconds: float
+    first_plan_seconds: float | None
+    search: SolveOutcome | None = None
+
+    @property
+    def solved(self) -> bool:
+        return self.validation.valid
+
+    @property
+    def plan(self) -> Plan | None:
+        return self.scheduled if self.validation.valid else None
+
+
+def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
+             abort_running: bool = False, file: str = "<state>",
+             tolerance: float = 0.01) -> tuple[Execution, Loaded, str]:
+    """The execution of ``plan`` until ``at``, the state there (with the
+    event) as a loaded problem, and that problem's PDDL text.  The problem
+    is parsed back from the text (under the name ``file``), so that the
+    search, the validator and VAL read the same thing."""
+    ex = execute(loaded.task, plan, at, abort_running=abort_running, tolerance=tolerance)
+    problem = state_problem(loaded.problem, loaded.task, ex.state, at=at)
+    if event is not None and not event.empty:
+        problem = apply_event(loaded.domain, problem, event)
+    running = "aborted (start effects kept)" if abort_running else "finished (effects counted)"
+    header = (f"The state of problem {loaded.problem.name} at time {at:g} of "
+              f"{plan.source or 'a plan'}:\n{len(ex.finished)} step(s) done, "
+              f"{len(ex.running)} running {running}, {len(ex.remaining)} remaining."
+              + ("\nWith the changes of an event." if event is not None and not event.empty
+                 else "")
+              + "\nA new plan's times count from this state (time 0 = the re-planning time).")
+    text = problem_text(problem, header=header)
+    reread = parse_problem(text, file, domain=loaded.domain)
+    return ex, load_models(loaded.domain, reread), text
+
+
+def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
+           abort_running: bool = False, config: "GAConfig | None" = None, seed: int = 0,
+           callback=None, on_plan: "Callable[[PlanImprovement], None] | None" = None,
+           deadline: float | None = None, state_file: str = "<state>",
+           tolerance: float = 0.01, warm: bool = True) -> ReplanOutcome:
+    """Re-plan ``plan`` at time ``at`` (see the module docstring).
+
+    ``warm=False`` searches without the old plan as seed (a cold solve of the
+    state, for measuring the warm start).  ``on_plan`` receives each better
+    valid plan as the search finds it (anytime, as :func:`planner.api.solve`).
+    """
+    started = time.monotonic()
+    ex, state, text = state_at(loaded, plan, at, event=event, abort_running=abort_running,
+                               file=state_file, tolerance=tolerance)
+    rest = ex.remaining
+    verdict = state.validate(rest, tolerance=tolerance)
+    if verdict.valid:
+        seconds = time.monotonic() - started
+        return ReplanOutcome(ex, state, text, rest, verdict, True, seconds, seconds)
+    refusal = search_support(state)
+    if refusal is not None:
+        raise refusal
+    seeds = None
+    if warm and rest.steps:
+        order = sorted(rest.steps, key=lambda s: (s.start or 0.0))
+        seeds = [[(s.name, s.args) for s in order]]
+    outcome = solve(state, config, seed=seed, callback=callback, on_plan=on_plan,
+                    anytime=True, deadline=deadline, started=started, seeds=seeds)
+    new, verdict = _held(state, outcome.scheduled, outcome.validation, ex.busy, tolerance)
+    return ReplanOutcome(ex, state, text, new, verdict, False, time.monotonic() - started,
+                         outcome.first_plan_seconds, outcome)
+
+
+def _agent(s: PlanStep) -> str | None:
+    return s.agent or (s.args[0] if s.args else None)
+
+
+def _held(state: Loaded, plan: Plan, verdict: ValidationResult,
+          busy: tuple[tuple[str | None, float], ...], tolerance: float
+          ) -> tuple[Plan, ValidationResult]:
+    """``plan`` with every step of an agent still busy (a running step that
+    finishes) moved so that the agent's first step starts after the busy
+    step's end; if that breaks the plan (agents that depend on each other),
+    the whole plan moved by the longest hold, which keeps it valid."""
+    if not verdict.valid or not plan.temporal or not busy:
+        return plan, verdict
+    until: dict[str | None, float] = {}
+    for agent, end in busy:
+        until[agent] = max(until.get(agent, 0.0), end + HOLD_EPSILON)
+    first: dict[str | None, float] = {}
+    for s in plan.steps:
+        a = _agent(s)
+        first[a] = min(first.get(a, float("inf")), s.start or 0.0)
+    delay = {a: max(0.0, until[a] - first[a]) for a in until if a in first}
+    if not any(delay.values()):
+        return plan, verdict
+    moved = Plan(tuple(sorted((dataclasses.replace(s, start=(s.start or 0.0)
+                                                   + delay.get(_agent(s), 0.0))
+                               for s in plan.steps), key=lambda s: s.start)),
+                 temporal=True, source=plan.source)
+    check = state.validate(moved, tolerance=tolerance)
+    if check.valid:
+        return moved, check
+    shift = max(delay.values())
+    moved = Plan(tuple(dataclasses.replace(s, start=(s.start or 0.0) + shift)
+                       for s in plan.steps), temporal=True, source=plan.source)
+    return moved, state.validate(moved, tolerance=tolerance)
