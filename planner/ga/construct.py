@@ -285,11 +285,19 @@ class Constructor:
 
     # ---------------------------------------------------------- construction
     def plan(self, rng: np.random.Generator, noise: float = 0.3,
-             max_steps: int | None = None) -> list[int]:
+             max_steps: int | None = None, prefix: list[int] | None = None) -> list[int]:
         """A sequence of grounded actions that reaches as many goal atoms as
-        the construction can (see the module docstring)."""
+        the construction can (see the module docstring).  ``prefix``: actions
+        to start with (a warm start: an old plan's steps), each kept when it
+        applies in the state the ones before reached, else left out."""
         run = _Run(self, rng, noise)
         limit = max_steps if max_steps is not None else 20 * len(self.goal) + 200
+        for a in prefix or ():
+            if self.applicable(a, run.state, run.values):
+                self.apply(a, run.state, run.values)
+                run.steps.append(a)
+                if self.agent[a] >= 0:
+                    run.ready[self.agent[a]] += self.dur[a]
         goals = [int(g) for g in self.goal]
         for _round in range(3):
             todo = [goals[i] for i in rng.permutation(len(goals)) if not run.state[goals[i]]]
@@ -496,9 +504,13 @@ class _Run:
 
 
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
-                rng: np.random.Generator) -> list[np.ndarray]:
-    """``n`` constructed chromosomes (active genes only), see the module docstring."""
+                rng: np.random.Generator, prefixes: list[list[int]] | None = None
+                ) -> list[np.ndarray]:
+    """``n`` constructed chromosomes (active genes only), see the module
+    docstring; with ``prefixes`` (warm starts), each completes one of them
+    in turn."""
     if n <= 0:
         return []
     con = Constructor(compiled, enc, goal_pos)
-    return [con.chromosome(con.plan(rng)) for _ in range(n)]
+    return [con.chromosome(con.plan(rng, prefix=prefixes[i % len(prefixes)] if prefixes
+                                    else None)) for i in range(n)]

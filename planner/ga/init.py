@@ -45,20 +45,22 @@ def _affordable(model) -> int:
 
 def init_population(model, config, n: int, active: int, inactive: int, *,
                     rng: np.random.Generator, seeds=None) -> np.ndarray:
-    """The first population (:func:`_first_population`), with the ``seeds``
-    (chromosomes, :mod:`planner.ga.seeds`) in its first rows: each in
-    ``max(1, seed_fraction * n)`` rows.  Without seeds, exactly the
-    population of a run without them."""
-    pop = _first_population(model, config, n, active, inactive, rng=rng)
+    """The first population (:func:`_first_population`); with ``seeds``
+    (``(actions, chromosome)`` pairs, :mod:`planner.ga.seeds`), a warm start:
+    the constructed rows complete the seeds' actions (those that apply, then
+    achiever chains for the goal atoms still missing) instead of starting
+    from nothing, and each seed itself is in one of the first rows.
+    Without seeds, exactly the population of a run without them."""
+    pop = _first_population(model, config, n, active, inactive, rng=rng, seeds=seeds)
     if not seeds:
         return pop
     from planner.ga.seeds import place_seeds
 
-    return place_seeds(pop, seeds, int(round(config.seed_fraction * n)), inactive)
+    return place_seeds(pop, [s[1] for s in seeds], 1, inactive)
 
 
 def _first_population(model, config, n: int, active: int, inactive: int, *,
-                      rng: np.random.Generator) -> np.ndarray:
+                      rng: np.random.Generator, seeds=None) -> np.ndarray:
     """The first population of ``model``'s task (a FitnessModel) under
     ``config`` (a GAConfig): :func:`init_random` for the
     paper's operators (exactly its random start, the same draws); with the
@@ -82,7 +84,8 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     # the construction draws from a child of ``rng`` (spawning leaves the
     # parent's stream as it is): without a kept construction the run is the
     # random start's, draw for draw
-    rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng))
+    rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng),
+                       prefixes=[list(s[0]) for s in seeds] if seeds else None)
     built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
         built[i, :len(r)] = r

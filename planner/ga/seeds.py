@@ -4,7 +4,9 @@ A re-plan (``planner replan``) starts its search from the old plan's
 remaining steps: they are written as a chromosome (an agent gene whenever the
 agent changes, then the step's task gene, as :mod:`planner.ga.construct`
 writes its constructions) and put into the first population, where the
-informed repairs fix what the event broke.  Steps are named by
+constructed rows complete them (:func:`planner.ga.construct.constructed`
+with ``prefixes``: the steps that still apply, then achiever chains for the
+goal atoms missing), and the informed repairs fix what is left.  Steps are named by
 ``(name, args)`` (the ga layer knows no plan files); a step the task does
 not ground (an action of a lost vehicle, say) is left out.
 """
@@ -22,16 +24,25 @@ from planner.grounding.task import GroundTask
 Step = tuple[str, tuple[str, ...]]
 
 
-def seed_chromosome(task: GroundTask, enc: Encoding, steps: Sequence[Step]) -> np.ndarray:
-    """The genes of ``steps`` in order (the first variant of each action)."""
+def seed_actions(task: GroundTask, steps: Sequence[Step]) -> list[int]:
+    """The grounded actions of ``steps`` (the first variant of each; a step
+    the task does not ground is left out)."""
     index = task.action_index()
-    genes: list[int] = []
-    current = -1
+    out = []
     for key in steps:
         found = index.get((key[0].lower(), tuple(a.lower() for a in key[1])))
-        if not found:
-            continue
-        a = found[0]
+        if found:
+            out.append(found[0])
+    return out
+
+
+def seed_chromosome(task: GroundTask, enc: Encoding, steps: Sequence[Step]
+                    ) -> tuple[list[int], np.ndarray]:
+    """The actions of ``steps`` and their genes in order."""
+    actions = seed_actions(task, steps)
+    genes: list[int] = []
+    current = -1
+    for a in actions:
         ag = int(enc.action_agent[a])
         if ag < 0:
             ag = current if current >= 0 else 0
@@ -41,7 +52,7 @@ def seed_chromosome(task: GroundTask, enc: Encoding, steps: Sequence[Step]) -> n
         genes.append(int(enc.task_gene(int(enc.action_task[a]))))
     if not genes:
         genes.append(int(enc.agent_gene(0)))
-    return np.asarray(genes, dtype=np.int32)
+    return actions, np.asarray(genes, dtype=np.int32)
 
 
 def place_seeds(pop: np.ndarray, rows: Sequence[np.ndarray], copies: int,

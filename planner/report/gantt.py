@@ -335,7 +335,8 @@ def bar_colors(chart: Chart) -> dict[str, tuple[float, float, float, float]]:
     return {n: palette(slots[n]) for n in sorted(names)}
 
 
-def _draw(chart: Chart, title: str | None, fmt: str, out) -> None:
+def _draw(chart: Chart, title: str | None, fmt: str, out, now: float | None = None) -> None:
+    """``now``: a time to mark with a vertical line on every row (a re-plan's T)."""
     # a bare Figure renders with the Agg (or SVG) canvas and leaves pyplot
     # and the process-wide backend alone
     from matplotlib.figure import Figure
@@ -372,6 +373,8 @@ def _draw(chart: Chart, title: str | None, fmt: str, out) -> None:
                             zorder=3, clip_on=True)
                     break
         _draw_marks(ax, [m for m in chart.timed if m.row == row.name], row, n, per_char)
+        if now is not None:
+            ax.axvline(now, color="#c0392b", lw=1.4, zorder=5)
         ax.set_ylim(-0.6, n - 0.4 + (0.45 if row.energy else 0.0))
         ax.set_yticks([])
         ax.set_ylabel(row.name, rotation=0, ha="right", va="center", fontsize=9)

@@ -1,0 +1,73 @@
+"""The chart of a re-plan: the old plan, the re-planning time T and the new
+plan, in one figure.
+
+Each agent gets two rows: ``auv1 · old`` (the whole old plan, so that what
+was given up after T stays visible) and ``auv1 · new`` (the new plan, moved
+to mission time: its times count from the state at T, so T is added), with
+a red vertical line at T on every row.  The new rows' energy curves start at
+T (before it, the state file's levels would mean nothing).  Rows, lanes and
+colours are those of :func:`planner.report.gantt.chart_rows`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from pathlib import Path
+
+from planner.errors import PlannerError
+from planner.fileio import atomic_output
+from planner.grounding.task import GroundTask
+from planner.plans.plan import Plan
+from planner.report.gantt import FORMATS, Chart, _draw, chart_rows
+
+
+def replan_chart(old_task: GroundTask, old_plan: Plan, new_task: GroundTask, new_plan: Plan,
+                 at: float, *, energy_fluent: str | None = None,
+                 agent_type: str | None = None) -> Chart:
+    """The merged chart: per agent its old row, then its new row."""
+    moved = Plan(tuple(dataclasses.replace(s, start=(s.start or 0.0) + at)
+                       for s in new_plan.steps), temporal=new_plan.temporal)
+    old = chart_rows(old_task, old_plan, energy_fluent=energy_fluent, agent_type=agent_type)
+    new = chart_rows(new_task, moved, energy_fluent=energy_fluent, agent_type=agent_type)
+    by_name = {r.name: r for r in new.rows}
+    rows = []
+    for r in old.rows:
+        rows.append(dataclasses.replace(r, name=f"{r.name} · old"))
+        n = by_name.pop(r.name, None)
+        if n is not None:
+            rows.append(_from(n, at))
+    rows.extend(_from(n, at) for n in by_name.values())
+    return dataclasses.replace(old, rows=tuple(rows), end=max(old.end, new.end, at),
+                               action_names=tuple(dict.fromkeys(old.action_names
+                                                                + new.action_names)),
+                               timed=())
+
+
+def _from(row, at: float):
+    # the level at T holds from T: the points before it collapse onto T
+    clipped = [(max(t, at), v) for t, v in row.energy]
+    energy = tuple(e for i, e in enumerate(clipped)
+                   if i + 1 >= len(clipped) or clipped[i + 1][0] > e[0])
+    return dataclasses.replace(row, name=f"{row.name} · new", energy=energy)
+
+
+def replan_gantt(old_task: GroundTask, old_plan: Plan, new_task: GroundTask, new_plan: Plan,
+                 at: float, path: str | os.PathLike[str], *, title: str | None = None,
+                 energy_fluent: str | None = None, agent_type: str | None = None) -> Path:
+    """Draw :func:`replan_chart` into ``path`` (.png or .svg), atomically."""
+    out = Path(path)
+    fmt = FORMATS.get(out.suffix.lower())
+    if fmt is None:
+        raise PlannerError(f"cannot write a chart to '{out}': unknown format '{out.suffix}'",
+                           hint="use a file name ending in .png or .svg")
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as exc:
+        raise PlannerError("drawing a chart needs matplotlib",
+                           hint="pip install 'planner[plots]'") from exc
+    chart = replan_chart(old_task, old_plan, new_task, new_plan, at,
+                         energy_fluent=energy_fluent, agent_type=agent_type)
+    with atomic_output(out, "wb") as fh:
+        _draw(chart, title, fmt, fh, now=at)
+    return out
