@@ -32,6 +32,7 @@ the writer renames what is not a valid PDDL name.
 
 from __future__ import annotations
 
+import dataclasses
 import queue
 import tempfile
 import threading
@@ -48,6 +49,8 @@ from unified_planning.engines.mixins.anytime_planner import AnytimeGuarantee
 from unified_planning.model import ProblemKind
 
 from planner.compare.convert import plan_to_up
+from planner.plans.plan import Plan, PlanStep
+from planner.plans.planfile import format_plan
 from planner.errors import PlannerError, UnsupportedRequirementError
 
 ENGINE_NAME = "genetic"
@@ -253,10 +256,71 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         return PlanGenerationResult(Status.SOLVED_SATISFICING, up_plan, self.name,
                                     metrics=metrics)
 
+    def replan(self, problem: "up.model.AbstractProblem", plan: Any, at: float, *,
+               event: "str | Path | None" = None, abort_running: bool = False,
+               timeout: Optional[float] = None) -> PlanGenerationResult:
+        """Re-plan ``plan`` (a UP ``TimeTriggeredPlan`` of ``problem``) at time
+        ``at``, after the changes of ``event`` (an event file, see
+        :mod:`planner.pddl.event`): :func:`planner.replan.replan` on the
+        problem as PDDL.  The result's plan counts its times from ``at``
+        (0 = the re-planning time); its metrics say ``unchanged`` (the rest
+        of the old plan was still valid, returned without a search),
+        ``first_plan_seconds`` and ``state_pddl`` (the state at ``at`` as a
+        PDDL problem, to check the plan against).  Objects that the event
+        adds are not in ``problem``: a plan that uses them is returned as
+        the state's (status SOLVED_SATISFICING, plan None, metrics say so)."""
+        from unified_planning.io import PDDLWriter
+
+        from planner import api
+        from planner.compare.convert import plan_from_up
+        from planner.pddl.event import read_event
+
+        writer = PDDLWriter(problem)
+        with tempfile.TemporaryDirectory(prefix="genetic-up-") as tmp:
+            dom, prob = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
+            writer.write_domain(str(dom))
+            writer.write_problem(str(prob))
+            try:
+                loaded = api.load(dom, prob)
+            except PlannerError as err:
+                return self._result(Status.UNSUPPORTED_PROBLEM, err.render())
+        names = {}
+        for item in list(problem.actions) + list(problem.all_objects):
+            try:
+                names[item.name.lower()] = writer.get_pddl_name(item).lower()
+            except up.exceptions.UPException:
+                continue
+        ours = plan_from_up(plan)
+        ours = Plan(tuple(_renamed(s, names) for s in ours.steps), temporal=ours.temporal)
+        config = self._config if timeout is None else self._config.with_(time_limit=timeout)
+        outcome = api.replan(loaded, ours, at, event=read_event(event) if event else None,
+                             abort_running=abort_running, config=config, seed=self._seed)
+        metrics = {"unchanged": str(outcome.unchanged), "seconds": f"{outcome.seconds:.3f}",
+                   "first_plan_seconds": f"{outcome.first_plan_seconds or 0.0:.3f}",
+                   "state_pddl": outcome.state_text}
+        if not outcome.solved:
+            return self._result(Status.UNSOLVABLE_INCOMPLETELY,
+                                f"no valid plan found: {outcome.validation.message}", metrics)
+        try:
+            up_plan = plan_to_up(outcome.plan, _lookup(writer, problem), problem)
+        except KeyError as err:
+            metrics["plan_pddl"] = format_plan(outcome.plan)
+            return self._result(Status.SOLVED_SATISFICING,
+                                f"the new plan uses {err}, which the event added: see "
+                                "metrics['plan_pddl']", metrics)
+        return PlanGenerationResult(Status.SOLVED_SATISFICING, up_plan, self.name,
+                                    metrics=metrics)
+
     def _result(self, status: Status, message: str,
                 metrics: dict[str, str] | None = None) -> PlanGenerationResult:
         return PlanGenerationResult(status, None, self.name, metrics=metrics,
                                     log_messages=[LogMessage(LogLevel.INFO, message)])
+
+
+def _renamed(step: PlanStep, names: dict[str, str]) -> PlanStep:
+    """A step of a UP plan with the PDDL writer's names."""
+    return dataclasses.replace(step, name=names.get(step.name, step.name),
+                               args=tuple(names.get(a, a) for a in step.args))
 
 
 def _lookup(writer: Any, problem: Any) -> Callable[[str], Any]:

@@ -1,0 +1,132 @@
+"""Re-planning (planner replan, api.replan): the state at T, events, the
+warm-started search, the unchanged plan, bad event files.  Every new plan
+is checked with VAL against the state file written for it."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner import api
+from planner.cli import main
+from planner.ga import GAConfig
+from planner.pddl.event import parse_event, read_event
+from planner.plans.planfile import format_plan, read_plan
+from planner.replan import HOLD_EPSILON, replan, state_at
+from tests.conftest import ROOT, run_val
+
+DOMAIN = ROOT / "domains" / "underwater.pddl"
+PROBLEM = ROOT / "problems" / "underwater" / "case-study.pddl"
+PLAN = ROOT / "problems" / "underwater" / "case-study.plan"
+EVENTS = ROOT / "problems" / "underwater" / "events"
+SMALL = GAConfig(population=30, generations=15)
+MID = 1000.0     # mid-mission: 4 steps done, 7 running, 16 to come (makespan 2838)
+
+
+@pytest.fixture(scope="module")
+def loaded():
+    return api.load(DOMAIN, PROBLEM)
+
+
+@pytest.fixture(scope="module")
+def plan():
+    return read_plan(PLAN)
+
+
+def _val_on_state(outcome, tmp_path):
+    state = tmp_path / "state.pddl"
+    state.write_text(outcome.state_text)
+    return run_val(DOMAIN, state, format_plan(outcome.scheduled))
+
+
+def test_unchanged_plan_is_returned_at_once(loaded, plan, tmp_path):
+    out = replan(loaded, plan, MID)
+    assert out.unchanged and out.solved and out.search is None
+    assert len(out.scheduled.steps) == 16 and min(s.start for s in out.scheduled.steps) >= 0
+    # the same steps as the old plan's rest, moved by -T
+    rest = [(s.name, s.args, round(s.start - MID, 3)) for s in plan.steps if s.start >= MID]
+    assert [(s.name, s.args, round(s.start, 3)) for s in out.scheduled.steps] == rest
+    assert _val_on_state(out, tmp_path).valid
+
+
+def test_at_zero_keeps_the_whole_plan(loaded, plan):
+    ex, state, _text = state_at(loaded, plan, 0.0)
+    assert not ex.finished and not ex.running and len(ex.remaining) == len(plan)
+    assert np.array_equal(state.task.init, loaded.task.init)
+    assert replan(loaded, plan, 0.0).unchanged
+
+
+def test_beyond_the_makespan_the_goal_holds(loaded, plan, tmp_path):
+    out = replan(loaded, plan, 5000.0)
+    assert out.unchanged and out.solved and not out.scheduled.steps
+    assert len(out.execution.finished) == len(plan)
+    assert _val_on_state(out, tmp_path).valid
+
+
+def test_abort_running_keeps_start_effects(loaded, plan):
+    ex, state, text = state_at(loaded, plan, MID, abort_running=True)
+    text = text.split("(:goal")[0]
+    assert len(ex.running) == 7 and ex.aborted and not ex.busy
+    # auv1 was half-way through its scan of area-a: the scan's start took its
+    # motion, its end never came
+    assert "(motion-free auv1)" not in text and "(scanned area-a)" not in text
+    finished = state_at(loaded, plan, MID)[2].split("(:goal")[0]
+    assert "(scanned area-a)" in finished and "(motion-free auv1)" in finished
+
+
+def test_auv_lost_mid_mission_cli(tmp_path):
+    out, state, chart = tmp_path / "new.plan", tmp_path / "state.pddl", tmp_path / "chart.png"
+    code = main(["replan", str(DOMAIN), str(PROBLEM), str(PLAN), "--at", str(MID),
+                 "--event", str(EVENTS / "auv-lost.pddl"), "-o", str(out),
+                 "--state-out", str(state), "--gantt", str(chart),
+                 "--population", "30", "--generations", "15", "--seed", "1"])
+    assert code == 0
+    new = read_plan(out)
+    assert new.steps and not any("auv2" in s.args for s in new.steps)
+    assert "(at auv2 base)" not in state.read_text().split("(:goal")[1]
+    assert run_val(DOMAIN, state, out.read_text()).valid
+    assert chart.stat().st_size > 0
+
+
+def test_battery_lower_new_plan_is_valid(loaded, plan, tmp_path):
+    ex, _state, _t = state_at(loaded, plan, MID)
+    out = replan(loaded, plan, MID, event=read_event(EVENTS / "battery-low.pddl"),
+                 config=SMALL, seed=1)
+    level = float(ex.state.values[loaded.task.fluents.index(("battery", ("auv1",)))])
+    assert f"(= (battery auv1) {round(0.7 * level, 6)!r}" in out.state_text or \
+        f"(= (battery auv1) {0.7 * level!r})" in out.state_text
+    assert out.solved and _val_on_state(out, tmp_path).valid
+
+
+def test_new_take_image_task(loaded, plan, tmp_path):
+    out = replan(loaded, plan, MID, event=read_event(EVENTS / "new-target.pddl"),
+                 config=SMALL, seed=1)
+    assert not out.unchanged and out.solved
+    assert any(s.name == "take-image" and "pipe-b" in s.args for s in out.scheduled.steps)
+    assert _val_on_state(out, tmp_path).valid
+    # agents busy at T (their running steps finish) start nothing before those end
+    for agent, end in out.execution.busy:
+        starts = [s.start for s in out.scheduled.steps if (s.agent or s.args[0]) == agent]
+        assert all(t >= end + HOLD_EPSILON - 1e-6 for t in starts)
+
+
+def test_bad_event_file_position_and_exit_2(tmp_path, capsys):
+    bad = tmp_path / "bad.pddl"
+    bad.write_text("(:event\n  (not (motion-free auv1))\n  (= (battery auv9) 40))\n")
+    code = main(["replan", str(DOMAIN), str(PROBLEM), str(PLAN), "--at", "10",
+                 "--event", str(bad), "-o", str(tmp_path / "x.plan"),
+                 "--state-out", str(tmp_path / "s.pddl")])
+    err = capsys.readouterr().err
+    assert code == 2 and f"{bad}:3:15: undefined object 'auv9'" in err
+    assert "Traceback" not in err and not list(tmp_path.glob("*.plan"))
+    assert not (tmp_path / "s.pddl").exists()
+    bad.write_text("(:event\n  (:remove-goal (at auv1 site-a)))\n")
+    assert main(["replan", str(DOMAIN), str(PROBLEM), str(PLAN), "--at", "10",
+                 "--event", str(bad)]) == 2
+    assert f"{bad}:2:17: the goal has no conjunct (at auv1 site-a)" in capsys.readouterr().err
+
+
+def test_event_syntax_error_has_its_position():
+    with pytest.raises(Exception) as exc:
+        parse_event("(:event\n  (at 10 (motion-free auv1)))", "ev.pddl")
+    assert str(exc.value).startswith("ev.pddl:2:3:")
