@@ -79,7 +79,7 @@ def test_auv_lost_mid_mission_cli(tmp_path):
     code = main(["replan", str(DOMAIN), str(PROBLEM), str(PLAN), "--at", str(MID),
                  "--event", str(EVENTS / "auv-lost.pddl"), "-o", str(out),
                  "--state-out", str(state), "--gantt", str(chart),
-                 "--population", "30", "--generations", "15", "--seed", "1"])
+                 "--population", "20", "--generations", "8", "--seed", "1"])
     assert code == 0
     new = read_plan(out)
     assert new.steps and not any("auv2" in s.args for s in new.steps)

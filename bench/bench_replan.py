@@ -1,0 +1,115 @@
+"""Warm against cold re-planning: seconds to the first valid re-plan (not a test).
+
+    python bench/bench_replan.py                      # the case study, 3 events, 3 seeds
+    python bench/bench_replan.py --at 1400 --seeds 1 2 3 4 5
+    python bench/bench_replan.py --generated 8 24     # a generated 8-AUV, 24-task mission
+
+For each event (``problems/underwater/events``: auv-lost, battery-low,
+new-target) the case-study plan (``problems/underwater/case-study.plan``,
+or for ``--generated`` the mission's witness plan, with auv-lost only) is re-planned
+at ``--at`` twice per seed: *warm* (``planner.replan.replan``: the first
+population seeded with the old plan's remaining steps, its constructions
+completing them) and *cold* (``warm=False``: the same state, the search
+from the random and constructed start of ``planner solve``).  Reported: the
+seconds from the call's start (state, grounding, search, scheduling,
+validation) to the first valid plan, wall and the CPU time of that interval
+(``time.process_time`` of the process, measured at the plan's report), the
+generation that found it, and the final makespans.  The search stops at
+its first valid plan (``stop_when_feasible``), as only the first is
+measured.  A warm-up re-plan compiles/loads the kernel first.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from planner import api  # noqa: E402
+from planner.ga import GAConfig  # noqa: E402
+from planner.pddl.event import parse_event, read_event  # noqa: E402
+from planner.plans.planfile import read_plan  # noqa: E402
+from planner.replan import replan  # noqa: E402
+
+EVENTS = ROOT / "problems" / "underwater" / "events"
+
+
+def _generated(agents: int, tasks: int, tmp: Path):
+    """A random mission (seed 1) and its witness plan (planner/generate.py)."""
+    import numpy as np
+
+    from planner.generate import mission_pddl, random_mission, witness_plan
+    from planner.plans.planfile import parse_plan
+
+    mission = random_mission(agents, tasks, rng=np.random.default_rng(1))
+    prob = tmp / f"gen-{agents}x{tasks}.pddl"
+    prob.write_text(mission_pddl(mission))
+    loaded = api.load(ROOT / "domains" / "underwater.pddl", prob)
+    plan = parse_plan(witness_plan(mission), "witness")
+    assert loaded.validate(plan).valid
+    auv = sorted(n for n, types in loaded.task.objects if "auv" in types)[1]
+    events = {"auv-lost": parse_event(
+        f"(:event (not (motion-free {auv})) (not (acoustic-free {auv})) "
+        f"(not (payload-free {auv})) (:remove-goal (at {auv} base)))", "auv-lost")}
+    return loaded, plan, events
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--at", type=float, default=None, help="default: half the makespan")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--population", type=int, default=100)
+    ap.add_argument("--generated", type=int, nargs=2, metavar=("AGENTS", "TASKS"))
+    args = ap.parse_args()
+    if args.generated:
+        import tempfile
+        tmp = Path(tempfile.mkdtemp(prefix="bench-replan-"))
+        loaded, plan, events = _generated(*args.generated, tmp)
+    else:
+        loaded = api.load(ROOT / "domains" / "underwater.pddl",
+                          ROOT / "problems" / "underwater" / "case-study.pddl")
+        plan = read_plan(ROOT / "problems" / "underwater" / "case-study.plan")
+        events = {p.stem: read_event(p) for p in sorted(EVENTS.glob("*.pddl"))}
+    makespan = max(s.start + s.duration for s in plan.steps)
+    at = args.at if args.at is not None else round(makespan / 2, 3)
+    config = GAConfig(population=args.population, stop_when_feasible=True, polish=False)
+    replan(loaded, plan, at, event=next(iter(events.values())), config=config, seed=0)  # warm-up
+    print(f"re-planning at {at:g} of a plan of makespan {makespan:g}, population "
+          f"{args.population}, seeds {args.seeds}")
+    print(f"{'event':12} {'start':5} {'wall s':>7} {'cpu s':>6} {'gen':>4} {'makespan':>9}")
+    for name, event in events.items():
+        for warm in (True, False):
+            walls, cpus, gens, spans = [], [], [], []
+            for seed in args.seeds:
+                cpu0 = time.process_time()
+                marks = []
+                out = replan(loaded, plan, at, event=event, config=config, seed=seed, warm=warm,
+                             on_plan=lambda i: marks.append(time.process_time()))
+                if out.unchanged:
+                    walls.append(out.seconds)
+                    cpus.append(time.process_time() - cpu0)
+                    gens.append(0)
+                    spans.append(out.validation.makespan)
+                    continue
+                if out.first_plan_seconds is None:
+                    continue
+                walls.append(out.first_plan_seconds)
+                cpus.append((marks[0] if marks else time.process_time()) - cpu0)
+                gens.append(out.search.improvements[0].generation)
+                spans.append(out.validation.makespan)
+            if not walls:
+                print(f"{name:12} {'warm' if warm else 'cold':5} no plan")
+                continue
+            tag = " (unchanged)" if out.unchanged else ""
+            print(f"{name:12} {'warm' if warm else 'cold':5} {statistics.median(walls):7.2f} "
+                  f"{statistics.median(cpus):6.2f} {statistics.median(gens):4.0f} "
+                  f"{statistics.median(spans):9.1f}{tag}")
+
+
+if __name__ == "__main__":
+    main()
