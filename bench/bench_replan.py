@@ -55,7 +55,7 @@ def _generated(agents: int, tasks: int, tmp: Path):
     auv = sorted(n for n, types in loaded.task.objects if "auv" in types)[1]
     events = {"auv-lost": parse_event(
         f"(:event (not (motion-free {auv})) (not (acoustic-free {auv})) "
-        f"(not (payload-free {auv})) (:remove-goal (at {auv} base)))", "auv-lost")}
+        f"(not (payload-free {auv})) (:remove-goal (at {auv} base) (status-reported {auv})))", "auv-lost")}
     return loaded, plan, events
 
 

@@ -123,6 +123,10 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
     refusal = search_support(state)
     if refusal is not None:
         raise refusal
+    if state.unsolvable:
+        seconds = time.monotonic() - started
+        verdict = dataclasses.replace(verdict, message=state.unsolvable)
+        return ReplanOutcome(ex, state, text, rest, verdict, False, seconds, None)
     seeds = None
     if warm and rest.steps:
         order = sorted(rest.steps, key=lambda s: (s.start or 0.0))

@@ -145,3 +145,21 @@ def test_anytime_planner_stops_when_the_caller_stops_reading():
         first = next(solutions)
         assert first.status is Status.INTERMEDIATE and first.plan is not None
         solutions.close()        # the search ends at its generation, not after 600 s
+
+
+def test_replan_method_returns_the_unchanged_rest():
+    """GeneticPlanner.replan: a UP problem and plan (the Sussman anomaly's
+    6 steps), re-planned after 2 steps without an event: the 4 steps left,
+    returned unchanged, and the state as PDDL."""
+    from tests.conftest import ROOT
+
+    reader = PDDLReader()
+    problem = reader.parse_problem(str(ROOT / "domains" / "blocksworld.pddl"),
+                                   str(ROOT / "problems" / "blocksworld" / "p01.pddl"))
+    plan = reader.parse_plan(problem, str(ROOT / "problems" / "blocksworld" / "p01.plan"))
+    result = GeneticPlanner(seed=1).replan(problem, plan, 2)
+    assert result.status is Status.SOLVED_SATISFICING
+    assert result.metrics["unchanged"] == "True"
+    assert isinstance(result.plan, SequentialPlan)
+    assert [str(a) for a in result.plan.actions] == [str(a) for a in plan.actions[2:]]
+    assert "(define (problem" in result.metrics["state_pddl"]
