@@ -130,3 +130,18 @@ def test_event_syntax_error_has_its_position():
     with pytest.raises(Exception) as exc:
         parse_event("(:event\n  (at 10 (motion-free auv1)))", "ev.pddl")
     assert str(exc.value).startswith("ev.pddl:2:3:")
+
+
+def test_written_problem_reads_back_the_same(loaded):
+    from planner.pddl.parser import parse_problem
+    from planner.pddl.writer import problem_text
+
+    p = loaded.problem
+    back = parse_problem(problem_text(p), "back.pddl", domain=loaded.domain)
+    assert {(a.predicate, tuple(t.name for t in a.args)) for a in back.init} == \
+        {(a.predicate, tuple(t.name for t in a.args)) for a in p.init}
+    assert sorted((n.fluent.function, tuple(t.name for t in n.fluent.args), n.value)
+                  for n in back.numeric_init) == \
+        sorted((n.fluent.function, tuple(t.name for t in n.fluent.args), n.value)
+               for n in p.numeric_init)
+    assert problem_text(back) == problem_text(p)

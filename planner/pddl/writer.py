@@ -13,10 +13,14 @@ from planner.pddl import model as m
 
 
 def _num(x: float) -> str:
-    """A number as PDDL reads it: integers without a point, else repr's digits."""
+    """A number as PDDL reads it: integers without a point, else the shortest
+    digits that read back as the same double, positional (VAL reads no
+    exponents)."""
+    import numpy as np
+
     if float(x).is_integer() and abs(x) < 1e15:
         return str(int(x))
-    return repr(float(x))
+    return np.format_float_positional(float(x), trim="-")
 
 
 def term_text(t: m.Term) -> str:
