@@ -610,10 +610,11 @@ def cmd_replan(args: argparse.Namespace) -> int:
             "message": outcome.validation.message})
     else:
         summary = (f"; {how} at {args.at:g}: {len(ex.finished)} done, {len(ex.running)} "
-                   f"{'aborted' if ex.aborted else 'running'}, {len(ex.remaining)} remaining; "
-                   f"{len(outcome.scheduled.steps)} actions, makespan "
-                   f"{outcome.validation.makespan:g} from the state (time 0 = {args.at:g}), "
-                   f"{outcome.seconds:.2f} s")
+                   f"{'aborted' if ex.aborted else 'running'}, {len(ex.remaining)} remaining; ")
+        if outcome.solved:
+            summary += (f"{len(outcome.scheduled.steps)} actions, makespan "
+                        f"{outcome.validation.makespan:g} from the state (time 0 = {args.at:g}), ")
+        summary += f"{outcome.seconds:.2f} s"
         if outcome.first_plan_seconds is not None and not outcome.unchanged:
             summary += f", first valid plan at {outcome.first_plan_seconds:.2f} s"
         if args.state_out:
