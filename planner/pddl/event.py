@@ -31,7 +31,7 @@ from lark import v_args
 from planner.errors import PDDLSemanticError, PDDLSyntaxError, SourceSpan
 from planner.pddl import model as m
 from planner.pddl.parser import _NegInit, _parse, _strip, _ToModel, read_source
-from planner.pddl.writer import formula_text
+from planner.pddl.writer import fluent_text, formula_text
 
 #: the numeric operators of an event; ``=`` is ``assign``
 CHANGE_OPS = ("assign", "increase", "decrease", "scale-up", "scale-down")
@@ -126,15 +126,13 @@ def _changed(op: str, old: float | None, value: float, span: SourceSpan | None,
     if op == "assign":
         return value
     if old is None:
-        raise PDDLSemanticError(f"'{op}' of {formula_text_fluent(fluent)}, which has no value "
+        raise PDDLSemanticError(f"'{op}' of {fluent_text(fluent)}, which has no value "
                                 "at the re-planning time", span,
                                 hint="give its value with '(= ...)'")
+    if op == "scale-down" and value == 0:
+        raise PDDLSemanticError("'scale-down' by 0", span)
     return {"increase": old + value, "decrease": old - value,
-            "scale-up": old * value, "scale-down": old / value if value else float("nan")}[op]
-
-
-def formula_text_fluent(f: m.FluentRef) -> str:
-    return "(" + " ".join((f.function,) + tuple(t.name for t in f.args)) + ")"
+            "scale-up": old * value, "scale-down": old / value if value else 0.0}[op]
 
 
 def goal_parts(goal: m.Formula) -> tuple[m.Formula, ...]:
