@@ -20,7 +20,7 @@ from typing import Callable, Sequence
 
 from planner import __version__
 from planner import argtypes as t
-from planner.errors import PlannerError
+from planner.errors import OptionError, PlannerError
 from planner.fileio import remove_unfinished   # here: the timer thread must import nothing
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
@@ -136,7 +136,7 @@ def _ga_config(args: argparse.Namespace):
 
     # --time-limit is a wall for the whole process (cmd_solve's deadline), not a GAConfig field
     fields = dict(population=args.population, generations=args.generations,
-                  objective=args.objective,
+                  objective=None if args.objective == "pareto" else args.objective,
                   agent_type=args.agent_type, inactive_genes=args.inactive_genes,
                   elite=args.elite, operators=args.operators, patience=args.patience,
                   target_cost=args.target_cost, w_time=args.w_time, w_energy=args.w_energy,
@@ -466,6 +466,7 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     from planner import api
     from planner.plans.planfile import format_plan, write_plan
 
+    _check_front_options(args)
     config = _ga_config(args)
     loaded = _load(args)
     refusal = api.search_support(loaded)
@@ -489,6 +490,10 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
             run.phase = PHASE_SEARCHING
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
+    if args.objective == "pareto":
+        from planner.cli_front import solve_front
+
+        return solve_front(args, run, loaded, config, progress)
 
     def on_plan(improvement) -> None:
         run.on_plan(improvement)
@@ -518,6 +523,15 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
         return EXIT_OK if outcome.solved else EXIT_NEGATIVE
 
     return run.answer(output)
+
+
+def _check_front_options(args: argparse.Namespace) -> None:
+    """The front's options need ``--objective pareto``."""
+    if args.objective == "pareto":
+        return
+    for name in ("objectives", "front_size", "front_plot", "weighted_points"):
+        if getattr(args, name) is not None:
+            raise OptionError(f"--{name.replace('_', '-')} needs --objective pareto")
 
 
 def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan) -> None:
@@ -610,8 +624,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop after N generations without improvement")
     p.add_argument("--target-cost", type=t.float_range(),
                    help="stop when the best cost is at most this")
-    p.add_argument("--objective", choices=["auto", "makespan", "energy", "weighted"],
-                   help="what to minimise (default auto: from the problem's :metric)")
+    p.add_argument("--objective", choices=["auto", "makespan", "energy", "weighted", "pareto"],
+                   help="what to minimise (default auto: from the problem's :metric); "
+                        "pareto: a front of plans, written as PLAN-1, PLAN-2, ...")
+    p.add_argument("--objectives", metavar="A,B[,C]",
+                   help="pareto: two or three of makespan, energy and numeric fluents "
+                        "(final value, minimised; default makespan,energy)")
+    p.add_argument("--front-size", type=t.int_range(1),
+                   help="pareto: plans written at most, spread along the front (default 20)")
+    p.add_argument("--front-plot", metavar="FILE", help="pareto: draw the front (.png or .svg)")
+    p.add_argument("--weighted-points", nargs="?", const="", metavar="WT:WE,...",
+                   help="pareto: also run --objective weighted for these weight pairs (default "
+                        "1:0,0.75:0.25,0.5:0.5,0.25:0.75,0:1), same settings and seed; "
+                        "their plans are tabled, compared and drawn beside the front")
     p.add_argument("--agent-type", help="the type whose objects are the agents (default inferred)")
     p.add_argument("--inactive-genes", type=t.int_range(0),
                    help="K inactive genes per chromosome (default 10)")

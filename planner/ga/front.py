@@ -1,0 +1,366 @@
+"""The multi-objective search: a Pareto front of plans (NSGA-II selection).
+
+The paper's future work (its section VIII; issue 13): minimise makespan,
+energy and optionally the final value of a numeric fluent (a risk counter,
+say) at once, and hand the user the trade-offs rather than one weighted
+sum.  Only selection changes; the loop is :func:`planner.ga.evolve`'s
+generation step with the same operators (crossover, the four mutations,
+the informed repairs, restarts while no plan is found):
+
+- the parents are drawn by the paper's rank selection over
+  :func:`planner.ga.pareto.order` (valid plans by non-dominated rank, then
+  crowding distance; invalid ones after, by their penalties);
+- elitism keeps the population's front of valid plans (one per distinct
+  objective vector, at most half the population, thinned by crowding),
+  not a fixed number of best;
+- at the end the front's members best at a few weightings of makespan and
+  energy are polished (:func:`planner.ga.local.polish` under a weighted
+  model), since a polished weighted-sum run would otherwise beat the
+  front where it aims; what they give joins the front.
+
+This is a loop of its own rather than a mode of ``evolve`` so that the
+single-objective path stays exactly as it was (the regression net).
+Objective values are the fitness's: the ordered rule's makespan (the
+scheduled plan's may be shorter; :func:`planner.front.solve_front`
+reports the validated one), eq. 3's energy, and a fluent's final value
+(the sum over its ground instances), from a second kernel pass whose
+"energy" is that fluent's increase.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from planner.errors import OptionError
+from planner.ga import crossover, local, mutation, pareto, selection
+from planner.ga.algorithm import (STOP_GENERATIONS, STOP_INTERRUPTED, STOP_TIME, GenerationStats,
+                                  _informed, _initial_length, _insert, _mutate, _pad_to, _restart, _stats,
+                                  resize)
+from planner.ga.config import GAConfig
+from planner.ga.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
+from planner.ga.init import init_population
+from planner.ga.simulate import simulate
+from planner.grounding.task import GroundTask
+
+MAKESPAN, ENERGY = "makespan", "energy"
+#: weights of makespan (the rest: energy), over the front's ranges, of the final polishes
+POLISH_WEIGHTS = (1.0, 0.75, 0.5, 0.25, 0.0)
+#: passes of the final polish over POLISH_WEIGHTS (the second starts from the first's front)
+FINAL_ROUNDS = 2
+#: share of a time limit the generations may use (the rest: the final polish)
+SEARCH_SHARE = 0.7
+
+
+@dataclass(frozen=True, eq=False)
+class FrontMember:
+    """One plan of the front: its genes, applied actions (gene order), the
+    agent name of each step and its objective values (in the order of
+    :attr:`FrontResult.objectives`)."""
+
+    chromosome: np.ndarray
+    actions: tuple[int, ...]
+    step_agents: tuple[str | None, ...]
+    values: tuple[float, ...]
+
+
+@dataclass(frozen=True, eq=False)
+class FrontResult:
+    """What :func:`evolve_front` found: the mutually non-dominated valid
+    plans (sorted by the first objective; empty when no valid plan was
+    found), the task their action indices refer to, the run's history and
+    counts as :class:`planner.ga.EvolutionResult` has them."""
+
+    members: tuple[FrontMember, ...]
+    objectives: tuple[str, ...]
+    task: GroundTask
+    history: tuple[GenerationStats, ...]
+    generations: int
+    evaluations: int
+    seconds: float
+    stop_reason: str
+    polish_seconds: float = 0.0
+
+
+def check_objectives(task: GroundTask, names: tuple[str, ...]) -> tuple[str, ...]:
+    """The objectives, lower-cased and checked: two or three distinct names,
+    each ``makespan``, ``energy`` or a numeric fluent of the task (a function
+    that some action changes); :class:`OptionError` otherwise."""
+    names = tuple(n.strip().lower() for n in names)
+    fluents = sorted({f for f, _ in task.fluents})
+    hint = f"makespan, energy or a numeric fluent: {', '.join(fluents) or '(none)'}"
+    if not 2 <= len(names) <= 3 or len(set(names)) != len(names) or "" in names:
+        raise OptionError(f"--objectives needs two or three distinct names, got "
+                          f"{','.join(names)!r}", hint=hint)
+    for n in names:
+        if n not in (MAKESPAN, ENERGY) and n not in fluents:
+            raise OptionError(f"unknown objective {n!r}: not makespan, energy nor a numeric "
+                              f"fluent of the task (a static function is not one)", hint=hint)
+    return names
+
+
+def _fluent_model(model: FitnessModel, name: str) -> tuple[FitnessModel, float]:
+    """A copy of ``model`` whose "energy" is the increase of every ground
+    instance of function ``name``, and their initial sum: the fluent's final
+    value is the sum plus that increase."""
+    c = model.compiled
+    idx = [i for i, (f, _) in enumerate(model.task.fluents) if f == name]
+    coef = np.zeros(c.num_fluents)
+    coef[idx] = 1.0
+    comp = dataclasses.replace(c, energy_coef=coef, energy_is_duration=False)
+    return (dataclasses.replace(model, compiled=comp, bundles=_bundles(comp, model.goal_mask)),
+            float(np.nan_to_num(c.init_values[idx]).sum()))
+
+
+class _Objectives:
+    """The objective matrix of a population, with the extra kernel pass of
+    each fluent objective (only for the rows that changed)."""
+
+    def __init__(self, model: FitnessModel, names: tuple[str, ...]) -> None:
+        self.names = names
+        self.extra = {n: _fluent_model(model, n) for n in names if n not in (MAKESPAN, ENERGY)}
+
+    def of(self, fit: Fitness, pop: np.ndarray, rows: np.ndarray | None,
+           base: np.ndarray | None) -> np.ndarray:
+        """float64[P, m] for ``pop`` (fitness ``fit``); ``rows`` changed,
+        the others are copied from ``base`` (None: all rows computed)."""
+        P = len(pop)
+        out = np.empty((P, len(self.names))) if base is None else base.copy()
+        rows = np.arange(P) if rows is None or base is None else rows
+        for k, n in enumerate(self.names):
+            if n == MAKESPAN:
+                out[:, k] = fit.makespan
+            elif n == ENERGY:
+                out[:, k] = fit.energy
+            elif len(rows):
+                m, init = self.extra[n]
+                out[rows, k] = init + evaluate(m, pop[rows]).energy
+        return out
+
+
+def _elite(F: np.ndarray, fit: Fitness, cap: int, fallback: int) -> np.ndarray:
+    """The rows kept unchanged: the valid plans of the front (one per
+    distinct objective vector, thinned to ``cap`` by crowding), else, while
+    no plan is valid, the ``fallback`` cheapest as in the single-objective
+    search."""
+    ok = np.nonzero(fit.feasible)[0]
+    if len(ok) == 0:
+        return selection.sel_elite(fit.cost, fallback)
+    front = ok[pareto.non_dominated(F[ok])]
+    _, first = np.unique(F[front], axis=0, return_index=True)
+    front = front[np.sort(first)]
+    if len(front) > cap:
+        front = front[pareto.thin(F[front], cap)]
+    return front.astype(np.int64)
+
+
+def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENERGY),
+                 config: GAConfig = GAConfig(), *, rng: np.random.Generator,
+                 callback: Callable[[int, GenerationStats], None] | None = None,
+                 should_stop: Callable[[], bool] | None = None,
+                 clock: Callable[[], float] = time.perf_counter) -> FrontResult:
+    """Search a Pareto front of plans for ``task``.
+
+    ``objectives``: two or three of makespan, energy and numeric fluents
+    (checked by :func:`check_objectives`).  ``config`` as for
+    :func:`planner.ga.evolve`: the population, generations, operators,
+    restarts, ``time_limit`` (the generations stop at
+    :data:`SEARCH_SHARE` of it, or at ``generations`` whichever first; the
+    final polish takes the rest), ``polish`` (the final polishes);
+    its objective weights only order the invalid plans.  ``rng``: the only
+    source of randomness.  Ctrl-C or ``should_stop`` end the search with
+    the front so far (no polish).
+    """
+    t0 = clock()
+    model = prepare(task, config.with_(objective="weighted"))
+    task = model.task
+    names = check_objectives(task, objectives)
+    obj = _Objectives(model, names)
+    enc = model.encoding
+    P, K = config.population, config.inactive_genes
+    cap = max(1, P // 2)
+    informed = config.operators == "informed"
+    ach = mutation.build_achievers(model.compiled, task.goal) if informed else None
+    search_end = None if config.time_limit is None else t0 + SEARCH_SHARE * config.time_limit
+    out_of_time = None if config.time_limit is None else (
+        lambda: clock() - t0 >= config.time_limit)
+    polishing = config.polish and {MAKESPAN, ENERGY} <= set(names)
+    pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng)
+    pop, _ = resize(pop, K)
+    fit = evaluate(model, pop)
+    F = obj.of(fit, pop, None, None)
+    evals = P
+    best_cost = float(fit.cost.min())
+    history = [_stats(0, fit, best_cost, evals, clock() - t0, None)]
+    if callback is not None:
+        callback(0, history[-1])
+    gen, since, stop = 0, 0, STOP_GENERATIONS
+    try:
+        while gen < config.generations:
+            if search_end is not None and clock() >= search_end:
+                stop = STOP_TIME
+                break
+            if should_stop is not None and should_stop():
+                stop = STOP_INTERRUPTED
+                break
+            gen += 1
+            rate = config.mutation_rate(gen - 1)
+            elite = _elite(F, fit, cap, config.elite)
+            rank_cost = pareto.order(F, fit.feasible, fit.cost)
+            n_off = P - len(elite)
+            pairs = (n_off + 1) // 2
+            ma, pa = selection.sel_parent_groups(rank_cost, pairs, rng=rng)
+            c1, c2 = crossover.cx_one_point(pop[ma], pop[pa], rng=rng, rate=config.crossover_rate)
+            parent = np.concatenate([ma, pa])[:n_off]
+            children = crossover.fix_first_agent(np.concatenate([c1, c2])[:n_off], enc.n_agents)
+            children = _mutate(children, enc, rate, config, rng=rng)
+            if informed:
+                rep = np.nonzero(rng.random(n_off) < config.informed_rate)[0]
+                if len(rep):
+                    src = parent[rep]
+                    sub, n_eval = _informed(model, pop[src], fit.take(src), ach,
+                                            config.repair_steps, rng=rng,
+                                            balance=config.balance_rate)
+                    evals += n_eval
+                    children = _pad_to(children, sub.shape[1])
+                    children[rep] = _pad_to(sub, children.shape[1])
+            changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
+            new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
+            keep = np.concatenate([elite, parent])
+            base, baseF = fit.take(keep), F[keep]
+            dirty = np.concatenate([np.zeros(len(elite), dtype=bool), changed])
+            new, moved = resize(new, K)
+            if moved:
+                dirty[:] = True
+            rows = np.nonzero(dirty)[0]
+            pop = np.ascontiguousarray(new, dtype=np.int32)
+            fit = evaluate(model, pop, rows, base)
+            F = obj.of(fit, pop, rows, baseF)
+            evals += len(rows)
+            if (polishing and config.polish_every and gen % config.polish_every == 0
+                    and fit.feasible.any()):
+                fr = _elite(F, fit, cap, 0)
+                a = POLISH_WEIGHTS[(gen // config.polish_every) % len(POLISH_WEIGHTS)]
+                got, n_eval = _polish_at(model, obj, [pop[i] for i in fr], F[fr], names, a,
+                                         rng=rng, out_of_time=out_of_time)
+                evals += n_eval
+                for x, fx, fv in got:
+                    w = int(np.argmax(fit.cost))
+                    pop, fit = _insert(pop, fit, x, fx)
+                    F = F.copy()
+                    F[w] = fv[0]
+            if fit.cost.min() < best_cost - 1e-12:
+                best_cost, since = float(fit.cost.min()), 0
+            else:
+                since += 1
+            if (config.restart_after is not None and since and since % config.restart_after == 0
+                    and not fit.feasible.any()):
+                pop, fit = _restart(model, pop, fit, task, config, rng=rng)
+                F = obj.of(fit, pop, None, None)
+                evals += P - config.elite
+            history.append(_stats(gen, fit, best_cost, evals, clock() - t0, None))
+            if callback is not None:
+                callback(gen, history[-1])
+    except KeyboardInterrupt:
+        stop = STOP_INTERRUPTED
+    t_polish = clock()
+    rows_f, F_f = _front_rows(pop, fit, F, cap)
+    if polishing and stop != STOP_INTERRUPTED and len(rows_f):
+        rows_f, F_f, n_eval = _polish_front(model, obj, rows_f, F_f, names, config.polish_starts,
+                                            rng=rng, out_of_time=out_of_time)
+        evals += n_eval
+    order = np.lexsort(F_f.T[::-1]) if len(F_f) else np.zeros(0, dtype=np.int64)
+    members = tuple(_member(task, enc, rows_f[i], F_f[i]) for i in order)
+    end = clock()
+    return FrontResult(members, names, task, tuple(history), gen, evals, end - t0, stop,
+                       end - t_polish)
+
+
+def _front_rows(pop: np.ndarray, fit: Fitness, F: np.ndarray, cap: int
+                ) -> tuple[list[np.ndarray], np.ndarray]:
+    """The valid front of the last population (distinct objective vectors,
+    at most ``cap``): its rows and objective values."""
+    if not fit.feasible.any():
+        return [], np.zeros((0, F.shape[1]))
+    idx = _elite(F, fit, cap, 0)
+    return [pop[i].copy() for i in idx], F[idx]
+
+
+def _direction(model: FitnessModel, F: np.ndarray, names: tuple[str, ...], a: float
+               ) -> tuple[FitnessModel, np.ndarray]:
+    """The weighted model of ``a`` x makespan + (1 - a) x energy, each over
+    the front ``F``'s range, and the front's scores under it."""
+    im, ie = names.index(MAKESPAN), names.index(ENERGY)
+    span = F.max(axis=0) - F.min(axis=0)
+    span = np.where(span > 1e-9, span, np.maximum(np.abs(F).mean(axis=0), 1e-9))
+    # the fitness's units: cost = w_t * f_t / time_scale + w_e * energy / energy_scale
+    m = dataclasses.replace(model, w_time=a * model.time_scale / span[im],
+                            w_energy=(1 - a) * model.energy_scale / span[ie])
+    return m, a * F[:, im] / span[im] + (1 - a) * F[:, ie] / span[ie]
+
+
+def _polish_at(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F: np.ndarray,
+               names: tuple[str, ...], a: float, *, rng: np.random.Generator,
+               out_of_time: Callable[[], bool] | None, starts: int = 1, far: bool = False
+               ) -> tuple[list[tuple[np.ndarray, Fitness, np.ndarray]], int]:
+    """Polish the ``starts`` front members best at direction ``a``
+    (:func:`_direction`) under its weighted model: the first with
+    local.STRUCTURAL moves and the LONG budget when ``far``, the others
+    with STANDARD, SHORT (as the single-objective final polish does).  Each
+    polished row with its fitness under the search's model and objective
+    values, and the individuals simulated."""
+    m, score = _direction(model, F, names, a)
+    out, evals = [], 0
+    for k, i in enumerate(np.argsort(score, kind="stable")[:starts].tolist()):
+        if out_of_time is not None and out_of_time():
+            break
+        thorough = far and k == 0
+        x, _, n = local.polish(m, rows[i], rng=rng,
+                               moves=local.STRUCTURAL if thorough else local.STANDARD,
+                               budget=local.LONG if thorough else local.SHORT,
+                               out_of_time=out_of_time)
+        fx = evaluate(model, x[None, :])
+        out.append((x, fx, obj.of(fx, x[None, :], None, None)))
+        evals += n + 1
+    return out, evals
+
+
+def _polish_front(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F: np.ndarray,
+                  names: tuple[str, ...], starts: int, *, rng: np.random.Generator,
+                  out_of_time: Callable[[], bool] | None
+                  ) -> tuple[list[np.ndarray], np.ndarray, int]:
+    """:func:`_polish_at` thoroughly, from ``starts`` members, for each
+    weight of :data:`POLISH_WEIGHTS`, each direction starting from the
+    front the previous ones improved: the new front (rows, values) and the
+    individuals simulated."""
+    evals = 0
+    for a in POLISH_WEIGHTS * FINAL_ROUNDS:
+        if out_of_time is not None and out_of_time():
+            break
+        got, n = _polish_at(model, obj, rows, F, names, a, rng=rng, out_of_time=out_of_time,
+                            starts=starts, far=True)
+        evals += n
+        got = [(x, fv) for x, fx, fv in got if bool(fx.feasible[0])]
+        if got:
+            rows, F = _merge(rows + [x for x, _ in got], np.vstack([F] + [fv for _, fv in got]))
+    return rows, F, evals
+
+
+def _merge(rows: list[np.ndarray], F: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:
+    """The non-dominated rows, one per distinct objective vector."""
+    keep = pareto.non_dominated(F)
+    _, first = np.unique(F[keep], axis=0, return_index=True)
+    idx = np.nonzero(keep)[0][np.sort(first)]
+    return [rows[i] for i in idx], F[idx]
+
+
+def _member(task: GroundTask, enc, row: np.ndarray, values: np.ndarray) -> FrontMember:
+    active = np.nonzero(row > 0)[0]
+    chrom = row[:int(active[-1]) + 1].copy() if len(active) else row[:0].copy()
+    sim = simulate(task, enc, chrom)
+    names = tuple(None if enc.implicit_agent else enc.agents[a] for a in sim.agents)
+    return FrontMember(chrom, sim.actions, names, tuple(float(v) for v in values))

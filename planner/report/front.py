@@ -1,0 +1,68 @@
+"""The chart of a Pareto front (``planner solve --objective pareto --front-plot``).
+
+The front's plans as points joined by the staircase they dominate, each
+labelled with its plan file's number so a user can pick one; with a third
+objective its value is the points' colour.  Weighted-sum plans, when given,
+are drawn as crosses labelled with their weights.  Written atomically
+(.png or .svg), as the Gantt charts are.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Sequence
+
+from planner.errors import PlannerError
+from planner.fileio import atomic_output
+from planner.report.gantt import FORMATS
+
+
+def front_plot(names: Sequence[str], front: Sequence[Sequence[float]],
+               path: str | os.PathLike[str], *,
+               weighted: Sequence[tuple[str, Sequence[float]]] = (),
+               title: str | None = None) -> Path:
+    """Draw the front (points, in the order of ``names``) into ``path``;
+    ``weighted``: (label, values) pairs drawn beside it.  Raises
+    PlannerError for an unknown suffix or without matplotlib."""
+    out = Path(path)
+    fmt = FORMATS.get(out.suffix.lower())
+    if fmt is None:
+        raise PlannerError(f"cannot write a chart to '{out}': unknown format '{out.suffix}'",
+                           hint="use a file name ending in .png or .svg")
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:
+        raise PlannerError("drawing a chart needs matplotlib",
+                           hint="pip install 'planner[plots]'") from exc
+    fig = Figure(figsize=(7.0, 4.6), layout="constrained")
+    ax = fig.add_subplot()
+    pts = sorted((tuple(p), k + 1) for k, p in enumerate(front))
+    if pts:
+        xs = [p[0] for p, _ in pts]
+        ys = [p[1] for p, _ in pts]
+        ax.step(xs, ys, where="post", color="0.6", lw=1.0, zorder=1)
+        if len(names) > 2:
+            sc = ax.scatter(xs, ys, c=[p[2] for p, _ in pts], cmap="viridis", s=40,
+                            edgecolor="0.15", zorder=3, label="Pareto front")
+            fig.colorbar(sc, ax=ax, label=names[2])
+        else:
+            ax.scatter(xs, ys, color="tab:blue", s=40, edgecolor="0.15", zorder=3,
+                       label="Pareto front")
+        for (p, k) in pts:
+            ax.annotate(f"{k}", (p[0], p[1]), textcoords="offset points", xytext=(5, 4),
+                        fontsize=8, color="tab:blue")
+    if weighted:
+        ax.scatter([v[0] for _, v in weighted], [v[1] for _, v in weighted], marker="x",
+                   color="tab:red", s=50, zorder=4, label="weighted sum (w_time:w_energy)")
+        for label, v in weighted:
+            ax.annotate(label, (v[0], v[1]), textcoords="offset points", xytext=(5, -10),
+                        fontsize=7, color="tab:red")
+    ax.set_xlabel(names[0])
+    ax.set_ylabel(names[1])
+    ax.grid(True, color="0.9")
+    ax.legend(fontsize=8, frameon=False)
+    ax.set_title(title or "Pareto front", fontsize=11)
+    with atomic_output(out, "wb") as fh:
+        fig.savefig(fh, format=fmt, dpi=110)
+    return out
