@@ -10,7 +10,8 @@ Modules: :mod:`~planner.ga.encoding` (agents, tasks, genes),
 (compiled simulation), :mod:`~planner.ga.fitness` (eq. 2-5),
 :mod:`~planner.ga.init`, :mod:`~planner.ga.selection`,
 :mod:`~planner.ga.crossover`, :mod:`~planner.ga.mutation` (operators),
-:mod:`~planner.ga.algorithm` (the loop), :mod:`~planner.ga.config`.
+:mod:`~planner.ga.algorithm` (the loop), :mod:`~planner.ga.config`;
+:mod:`~planner.ga.pareto` and :mod:`~planner.ga.front` (a Pareto front of plans).
 """
 
 from planner.ga.algorithm import EvolutionResult, GenerationStats, Improvement, evolve

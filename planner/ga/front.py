@@ -13,10 +13,15 @@ the informed repairs, restarts while no plan is found):
 - elitism keeps the population's front of valid plans (one per distinct
   objective vector, at most half the population, thinned by crowding),
   not a fixed number of best;
-- at the end the front's members best at a few weightings of makespan and
-  energy are polished (:func:`planner.ga.local.polish` under a weighted
-  model), since a polished weighted-sum run would otherwise beat the
-  front where it aims; what they give joins the front.
+- every ``polish_every`` generations the front's member best at one of
+  :data:`POLISH_WEIGHTS` (in turn) is polished under that weighting
+  (:func:`planner.ga.local.polish`, a weighted model over the front's
+  ranges) and replaces the worst individual, as the single-objective
+  memetic step does; at the end every weighting is polished thoroughly
+  from ``polish_starts`` members, :data:`FINAL_ROUNDS` times, and what
+  they give joins the front.  Without the polishes a weighted-sum run,
+  which has them, beats the front where it aims (measured: the population
+  alone found 1-4 distinct valid plans on the case study).
 
 This is a loop of its own rather than a mode of ``evolve`` so that the
 single-objective path stays exactly as it was (the regression net).
