@@ -107,6 +107,7 @@ def main() -> None:
         front_plot(NAMES, fronts[0]["front"], a.plot,
                    weighted=[(f"{wt:g}:{we:g}", v) for wt, we, v, _ in w["points"]
                              if v is not None],
+                   labels=("makespan (s)", "energy: battery drain (kJ)"),
                    title=f"case study: Pareto front (seed {a.seeds[0]}, population "
                          f"{a.population}) and five weighted-sum runs")
         print(f"wrote {a.plot}")

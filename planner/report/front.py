@@ -21,9 +21,10 @@ from planner.report.gantt import FORMATS
 def front_plot(names: Sequence[str], front: Sequence[Sequence[float]],
                path: str | os.PathLike[str], *,
                weighted: Sequence[tuple[str, Sequence[float]]] = (),
-               title: str | None = None) -> Path:
+               title: str | None = None, labels: Sequence[str] | None = None) -> Path:
     """Draw the front (points, in the order of ``names``) into ``path``;
-    ``weighted``: (label, values) pairs drawn beside it.  Raises
+    ``weighted``: (label, values) pairs drawn beside it; ``labels``: the
+    axes' (default: the names).  Raises
     PlannerError for an unknown suffix or without matplotlib."""
     out = Path(path)
     fmt = FORMATS.get(out.suffix.lower())
@@ -35,6 +36,7 @@ def front_plot(names: Sequence[str], front: Sequence[Sequence[float]],
     except ImportError as exc:
         raise PlannerError("drawing a chart needs matplotlib",
                            hint="pip install 'planner[plots]'") from exc
+    axes = list(labels) if labels is not None else list(names)
     fig = Figure(figsize=(7.0, 4.6), layout="constrained")
     ax = fig.add_subplot()
     pts = sorted((tuple(p), k + 1) for k, p in enumerate(front))
@@ -45,7 +47,7 @@ def front_plot(names: Sequence[str], front: Sequence[Sequence[float]],
         if len(names) > 2:
             sc = ax.scatter(xs, ys, c=[p[2] for p, _ in pts], cmap="viridis", s=40,
                             edgecolor="0.15", zorder=3, label="Pareto front")
-            fig.colorbar(sc, ax=ax, label=names[2])
+            fig.colorbar(sc, ax=ax, label=axes[2])
         else:
             ax.scatter(xs, ys, color="tab:blue", s=40, edgecolor="0.15", zorder=3,
                        label="Pareto front")
@@ -55,11 +57,14 @@ def front_plot(names: Sequence[str], front: Sequence[Sequence[float]],
     if weighted:
         ax.scatter([v[0] for _, v in weighted], [v[1] for _, v in weighted], marker="x",
                    color="tab:red", s=50, zorder=4, label="weighted sum (w_time:w_energy)")
-        for label, v in weighted:
-            ax.annotate(label, (v[0], v[1]), textcoords="offset points", xytext=(5, -10),
+        at: dict[tuple[float, float], list[str]] = {}
+        for label, v in weighted:         # runs that found the same plan share one label
+            at.setdefault((v[0], v[1]), []).append(label)
+        for (x, y), labels in at.items():
+            ax.annotate(", ".join(labels), (x, y), textcoords="offset points", xytext=(5, -10),
                         fontsize=7, color="tab:red")
-    ax.set_xlabel(names[0])
-    ax.set_ylabel(names[1])
+    ax.set_xlabel(axes[0])
+    ax.set_ylabel(axes[1])
     ax.grid(True, color="0.9")
     ax.legend(fontsize=8, frameon=False)
     ax.set_title(title or "Pareto front", fontsize=11)
