@@ -13,8 +13,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from pathlib import Path
 
 from planner.errors import OptionError
+from planner.report.gantt import FORMATS
 
 DEFAULT_FRONT_SIZE = 20
 
@@ -52,15 +54,13 @@ def solve_front(args: argparse.Namespace, run, loaded, config, progress) -> int:
 
     names = check_objectives(loaded.task, tuple((args.objectives or "makespan,energy").split(",")))
     weights = _weights(args.weighted_points) if args.weighted_points is not None else ()
-    if args.front_plot:
-        from planner.report.gantt import FORMATS
-        from pathlib import Path
-
-        if Path(args.front_plot).suffix.lower() not in FORMATS:
-            raise OptionError(f"cannot write a chart to '{args.front_plot}': use .png or .svg")
+    if args.front_plot and Path(args.front_plot).suffix.lower() not in FORMATS:
+        raise OptionError(f"cannot write a chart to '{args.front_plot}': use .png or .svg")
     if run.deadline is not None:
-        # the front's plans are scheduled and validated after the search: keep 15 % for them
-        left = max(1e-3, 0.85 * (run.deadline - time.monotonic()) - 0.3)
+        # 15 % is kept for scheduling and validating the plans after the searches; the
+        # front and each weighted run share the rest equally.  (Should the wall still
+        # come first, it answers as for one plan: none reported, exit 1.)
+        left = max(1e-3, (0.85 * (run.deadline - time.monotonic()) - 0.3) / (1 + len(weights)))
         config = config.with_(time_limit=left if config.time_limit is None
                               else min(left, config.time_limit))
     run.search_started = time.monotonic()
