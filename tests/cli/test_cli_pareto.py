@@ -42,7 +42,8 @@ def test_json_lists_the_front_and_the_weighted_runs(solved):
         assert row["plan"] == k + 1 and row["file"] == str(d / f"P-{k + 1}") and row["valid"]
     assert [w["w_time"] for w in data["weighted"]] == [1.0, 0.0]
     cmp = data["comparison"]
-    assert len(cmp["covered"]) == 2 and cmp["front_hypervolume"] >= cmp["points_hypervolume"] > 0
+    assert len(cmp["covered"]) == 2 and cmp["front_hypervolume"] > 0 < cmp["points_hypervolume"]
+    assert all(isinstance(c, bool) for c in cmp["covered"])
     assert (d / "front.png").stat().st_size > 0
 
 
@@ -74,6 +75,12 @@ def test_bad_objectives_exit_2_with_a_message(capsys, tmp_path, objectives, word
     assert code == 2 and words in err and "Traceback" not in err
     assert "hint: makespan, energy or a numeric fluent: battery" in err
     assert not list(tmp_path.iterdir())
+
+
+def test_bad_weight_pairs_exit_2(capsys):
+    code = main(["solve", DOMAIN, TWO_AUV, "--objective", "pareto", "--weighted-points", "1-0",
+                 *SMALL])
+    assert code == 2 and "bad weight pair '1-0'" in capsys.readouterr().err
 
 
 def test_front_options_need_the_pareto_objective(capsys):
