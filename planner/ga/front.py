@@ -43,9 +43,10 @@ import numpy as np
 
 from planner.errors import OptionError
 from planner.ga import crossover, local, mutation, pareto, selection
+# the generation step's helpers, shared so that both loops vary a population alike
 from planner.ga.algorithm import (STOP_GENERATIONS, STOP_INTERRUPTED, STOP_TIME, GenerationStats,
-                                  _informed, _initial_length, _insert, _mutate, _pad_to, _restart, _stats,
-                                  resize)
+                                  _informed, _initial_length, _insert, _mutate, _pad_to,
+                                  _restart, _stats, resize)
 from planner.ga.config import GAConfig
 from planner.ga.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
 from planner.ga.init import init_population
