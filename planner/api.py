@@ -72,24 +72,30 @@ def load(domain_path: str | Path, problem_path: str | Path,
 
 
 def search_support(loaded: Loaded) -> UnsupportedRequirementError | None:
-    """Why the genetic search cannot run on ``loaded`` yet, or None.
+    """Why the genetic search cannot run on ``loaded``, or None.
 
-    The grounder, the validator, ``explain`` and the Gantt charts handle
-    PDDL 2.2 timed initial literals and derived predicates; the search (its
-    kernel and its operators) does not yet, so a plan it found could be
-    wrong: refused with the position of the first one.
+    PDDL 2.2 timed initial literals and derived predicates are searched
+    (:mod:`planner.ga.kernel22`), with two exceptions refused with their
+    position: timed literals in a domain without durative actions (VAL runs
+    step k of such a plan at time k + 1, a clock the search does not model)
+    and derived rules with numeric conditions.
     """
+    import numpy as np
+
     p, d = loaded.problem, loaded.domain
-    if p.timed_init:
+    task = loaded.task
+    if p.timed_init and not task.durative:
         return UnsupportedRequirementError(
-            "the genetic search does not support timed initial literals yet", p.timed_init[0].span,
-            hint="'planner validate', 'explain' and 'gantt' handle them; the search needs "
-                 "a problem without '(at t ...)' in :init")
-    if d.derived:
+            "the genetic search supports timed initial literals only with durative actions",
+            p.timed_init[0].span,
+            hint="'planner validate', 'explain' and 'gantt' handle them")
+    dr = task.derived
+    if d.derived and dr is not None and len(dr) and bool(dr.numeric.any()):
+        k = int(dr.rules[int(np.flatnonzero(dr.numeric)[0])].source)
         return UnsupportedRequirementError(
-            "the genetic search does not support derived predicates yet", d.derived[0].span,
-            hint="'planner validate', 'explain' and 'gantt' handle them; the search needs "
-                 "a domain without :derived rules")
+            "the genetic search does not support numeric conditions in derived rules",
+            d.derived[k].span,
+            hint="'planner validate', 'explain' and 'gantt' handle them")
     return None
 
 

@@ -65,7 +65,8 @@ import numpy as np
 from planner.ga import crossover, kernel, local, mutation, selection
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
-from planner.ga.fitness import COUNT_NAMES, FIELDS, Fitness, FitnessModel, evaluate, prepare
+from planner.ga.fitness import (COUNT_NAMES, FIELDS, Fitness, FitnessModel, applied_steps,
+                                evaluate, prepare)
 from planner.ga.init import init_population, init_random
 from planner.ga.simulate import simulate
 from planner.grounding.task import GroundTask
@@ -132,9 +133,8 @@ class Improvement:
         """Its applied actions and the name of each one's agent (None when
         the agents are implicit), as :class:`EvolutionResult` gives them."""
         enc = self.model.encoding
-        sim = simulate(self.model.task, enc, self.chromosome)
-        return sim.actions, tuple(None if enc.implicit_agent else enc.agents[a]
-                                  for a in sim.agents)
+        actions, agents = _applied(self.model, self.chromosome)
+        return actions, tuple(None if enc.implicit_agent else enc.agents[a] for a in agents)
 
 
 def _tell(on_improvement: "Callable[[Improvement], None] | None", model: FitnessModel,
@@ -358,7 +358,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     enc = model.encoding
     P, E, K = config.population, config.elite, config.inactive_genes
     informed = config.operators == "informed"
-    ach = mutation.build_achievers(model.compiled, task.goal) if informed else None
+    ach = mutation.build_achievers(model.compiled, task.goal,
+                                   task if model.ext is not None else None) if informed else None
     pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng)
     pop, _ = resize(pop, K)
     fit = evaluate(model, pop)
@@ -635,14 +636,23 @@ def _restart(model: FitnessModel, pop: np.ndarray, fit: Fitness, task: GroundTas
     return new, evaluate(model, new, rows, base)
 
 
+def _applied(model: FitnessModel, chrom: np.ndarray) -> tuple[tuple[int, ...], tuple[int, ...]]:
+    """The applied steps of ``chrom``: the readable oracle's, or the kernel's
+    for a PDDL 2.2 task (:func:`planner.ga.fitness.applied_steps`)."""
+    if model.ext is not None:
+        return applied_steps(model, chrom)
+    sim = simulate(model.task, model.encoding, chrom)
+    return sim.actions, sim.agents
+
+
 def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness,
             history: list[GenerationStats], gen: int, evals: int, t0: float,
             stop: str) -> EvolutionResult:
     enc = model.encoding
     active = np.nonzero(row > 0)[0]
     chrom = row[:int(active[-1]) + 1].copy() if len(active) else row[:0].copy()
-    sim = simulate(task, enc, chrom)
-    names = tuple(None if enc.implicit_agent else enc.agents[a] for a in sim.agents)
+    actions, agents = _applied(model, chrom)
+    names = tuple(None if enc.implicit_agent else enc.agents[a] for a in agents)
     cfg = model.config
     feasible = bool(fit.feasible[0])
     award = cfg.award_feasible * feasible + cfg.award_agent * float(fit.counts[0, kernel.C_USEFUL])
@@ -650,7 +660,7 @@ def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness
     log.info("GA stopped (%s) after %d generations: cost %.3f, feasible %s", stop, gen,
              float(fit.cost[0]), feasible)
     return EvolutionResult(
-        chromosome=chrom, task=task, actions=sim.actions, agents=sim.agents, step_agents=names,
+        chromosome=chrom, task=task, actions=actions, agents=agents, step_agents=names,
         cost=float(fit.cost[0]), penalty=float(fit.penalty[0]), award=award, feasible=feasible,
         makespan=float(fit.makespan[0]), energy=float(fit.energy[0]), counts=counts,
         objective=model.objective, agent_names=enc.agents, history=tuple(history), generations=gen, evaluations=evals,

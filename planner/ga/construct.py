@@ -157,7 +157,8 @@ class Constructor:
     """The grounded task's arrays in the form the construction reads, built
     once per population."""
 
-    def __init__(self, compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray) -> None:
+    def __init__(self, compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray,
+                 task=None) -> None:
         c = compiled
         F = c.num_facts
         A = c.cond_pos.shape[0]
@@ -209,6 +210,53 @@ class Constructor:
         by_act = np.lexsort((self.ach_fact, self.ach_act))
         self.add_fact = self.ach_fact[by_act].astype(np.int64)
         self.add_ptr = np.searchsorted(self.ach_act[by_act], np.arange(A + 1)).astype(np.int64)
+        self._pddl22(task)
+
+    def _pddl22(self, task) -> None:
+        """PDDL 2.2: a fact a timed literal adds costs nothing (it is reached
+        by waiting; the kernel's scheduler waits) and conditions on timed
+        facts are left to the scheduler; a derived fact is reached through
+        its rules, which join the relaxation as actions of cost 0."""
+        F, A = self.F, self.A
+        self.free = np.zeros(F, dtype=bool)
+        self.timed = np.zeros(F + 1, dtype=bool)
+        self.rules = None
+        if task is None:
+            return
+        tl, dr = task.timed, task.derived
+        if tl is not None and len(tl):
+            self.free[np.asarray(tl.fact)[np.asarray(tl.add)]] = True
+            self.timed[np.asarray(tl.fact)] = True
+        if dr is None or not len(dr):
+            return
+        self.rules = dr
+        self.is_derived = np.asarray(dr.derived)
+        bodies = [np.unique(dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]]).astype(np.int64)
+                  for r in range(len(dr.head))]
+        self.rule_body = bodies
+        self.rules_of: dict[int, list[int]] = {}
+        for r, h in enumerate(dr.head.tolist()):
+            self.rules_of.setdefault(h, []).append(r)
+        R = len(bodies)
+        pre_lists = self.pre_list + bodies
+        n_pre = np.array([len(x) for x in pre_lists], dtype=np.int64)
+        acts = np.repeat(np.arange(A + R), n_pre)
+        facts = np.concatenate(pre_lists + [np.zeros(0, np.int64)]).astype(np.int64)
+        order = np.argsort(facts, kind="stable")
+        self.pre_act = acts[order]
+        self.pre_ptr = np.searchsorted(facts[order], np.arange(F + 2)).astype(np.int64)
+        self.n_pre = n_pre
+        heads = np.asarray(dr.head, dtype=np.int64)
+        self.add_fact = np.concatenate([self.add_fact, heads])
+        self.add_ptr = np.concatenate([self.add_ptr, self.add_ptr[-1] + np.arange(1, R + 1)])
+        self.h_cost = np.concatenate([self.cost, np.zeros(R)])
+
+    def close(self, state: np.ndarray, values: np.ndarray) -> None:
+        """Recompute the derived facts of ``state`` in place."""
+        if self.rules is not None:
+            from planner.grounding.derived import close
+            from planner.grounding.semantics import State
+            state[:] = close(self.rules, State(state, values[:-1])).facts
 
     # ------------------------------------------------------------ relaxation
     def h_add(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -217,11 +265,17 @@ class Constructor:
         achiever's cost, an action costing its own plus its preconditions'."""
         h = np.full(self.F + 1, INF)
         h[:self.F][state] = 0.0
+        h[:self.F][self.free] = 0.0
         h[self.F] = 0.0
-        ha = np.empty(self.A)
-        _h_add(self.pre_ptr, self.pre_act, self.n_pre, self.add_ptr, self.add_fact, self.cost,
-               h, ha)
-        return h, ha
+        if self.rules is None:
+            ha = np.empty(self.A)
+            _h_add(self.pre_ptr, self.pre_act, self.n_pre, self.add_ptr, self.add_fact,
+                   self.cost, h, ha)
+            return h, ha
+        ha = np.empty(self.A + len(self.rule_body))
+        _h_add(self.pre_ptr, self.pre_act, self.n_pre, self.add_ptr, self.add_fact,
+               self.h_cost, h, ha)
+        return h, ha[:self.A]
 
     def adders(self, f: int) -> np.ndarray:
         return self.ach_act[self.ach_ptr[f]:self.ach_ptr[f + 1]]
@@ -238,6 +292,7 @@ class Constructor:
             return True
         st, vs = state.copy(), values.copy()
         self._effect(a, 0, st, vs)
+        self.close(st, vs)
         return self._holds(a, 1, st, vs) and self._holds(a, 2, st, vs)
 
     def apply(self, a: int, state: np.ndarray, values: np.ndarray) -> None:
@@ -245,6 +300,7 @@ class Constructor:
         self._effect(a, 0, state, values)
         if self.durative:
             self._effect(a, 1, state, values)
+        self.close(state, values)
 
     def _set_duration(self, a: int, values: np.ndarray) -> None:
         c = self.c
@@ -253,7 +309,8 @@ class Constructor:
     def _holds(self, a: int, s: int, state: np.ndarray, values: np.ndarray) -> bool:
         c = self.c
         p, n = c.cond_pos[a, s], c.cond_neg[a, s]
-        if not state[p[p >= 0]].all() or state[n[n >= 0]].any():
+        p, n = p[(p >= 0) & ~self.timed[p]], n[(n >= 0) & ~self.timed[n]]
+        if not state[p].all() or state[n].any():
             return False
         if c.ncond_n[a, s]:
             if s == 0:
@@ -445,8 +502,10 @@ class _Run:
         """Make fact ``f`` true (appending to the steps); False if it could
         not, with everything as it was (a failed achiever's steps are taken
         back: they may have spent an agent's battery)."""
-        if self.state[f]:
+        if self.state[f] or self.con.free[f]:
             return True
+        if self.con.rules is not None and self.con.is_derived[f]:
+            return self._derive(f, agent, limit)
         self.calls += 1
         if (f in self.stack or len(self.steps) >= limit or len(self.stack) > 50
                 or self.calls > self.budget):
@@ -466,6 +525,34 @@ class _Run:
                 del self.steps[saved[3]:]
                 self.changed = True
                 tried.add(a)
+            return False
+        finally:
+            self.stack.discard(f)
+
+    def _derive(self, f: int, agent: int, limit: int) -> bool:
+        """Make derived fact ``f`` true through one of its rules: the one whose
+        false body facts are cheapest, its body reached the costliest first."""
+        con = self.con
+        self.calls += 1
+        if f in self.stack or self.calls > self.budget:
+            return False
+        self.stack.add(f)
+        try:
+            if self.changed:
+                self.refresh()
+            rules = sorted(con.rules_of.get(f, []), key=lambda r: float(
+                self.h[con.rule_body[r][~self.state[con.rule_body[r]]]].sum()))
+            for r in rules[:2]:
+                body = con.rule_body[r]
+                if not np.isfinite(self.h[body]).all():
+                    continue
+                saved = self.save()
+                for p in body[np.argsort(-self.h[body], kind="stable")].tolist():
+                    if not self.achieve(p, agent, False, limit):
+                        break
+                if self.state[f]:
+                    return True
+                self.restore(saved)
             return False
         finally:
             self.stack.discard(f)
@@ -496,9 +583,10 @@ class _Run:
 
 
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
-                rng: np.random.Generator) -> list[np.ndarray]:
-    """``n`` constructed chromosomes (active genes only), see the module docstring."""
+                rng: np.random.Generator, task=None) -> list[np.ndarray]:
+    """``n`` constructed chromosomes (active genes only), see the module
+    docstring; ``task`` for PDDL 2.2 (timed literals, derived rules)."""
     if n <= 0:
         return []
-    con = Constructor(compiled, enc, goal_pos)
+    con = Constructor(compiled, enc, goal_pos, task)
     return [con.chromosome(con.plan(rng)) for _ in range(n)]

@@ -34,6 +34,7 @@ import numpy as np
 
 from planner.ga import kernel
 from planner.ga.compiled import CompiledTask, compile_task
+from planner.ga.compiled22 import ext_bundle
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding, build_encoding
 from planner.grounding.conditional import split_conditional_effects
@@ -60,6 +61,7 @@ class FitnessModel:
     goal_mask: np.ndarray   # bool[F + N]
     bundles: tuple = ()     # the kernel's Conditions, Effects, Timing, Goal
     no_snapshots: kernel.Snapshots | None = None   # placeholders when nothing is recorded
+    ext: object = None      # kernel22.Ext of a PDDL 2.2 task, else None (the plain kernel)
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,7 +183,8 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
             goal_mask[F + nc.expr.index[nc.expr.index >= 0]] = True
     eps = config.epsilon if task.durative else 0.0
     return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask,
-                        _bundles(comp, goal_mask), _snapshots(comp, enc, 0))
+                        _bundles(comp, goal_mask), _snapshots(comp, enc, 0),
+                        ext_bundle(task, comp))
 
 
 def _bundles(c: CompiledTask, goal_mask: np.ndarray) -> tuple:
@@ -260,7 +263,8 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             c.energy_is_duration, model.eps, *model.bundles,
             kernel.Out(counts, makespan, sat, energy, fail, final, ffacts, ends),
             start if start is not None else np.zeros(P, dtype=np.int32), record,
-            _snapshots(c, model.encoding, pop.shape[1]) if record >= 0 else model.no_snapshots)
+            _snapshots(c, model.encoding, pop.shape[1]) if record >= 0 else model.no_snapshots,
+            model.ext)
     return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends)
 
 
@@ -279,3 +283,24 @@ def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
     cost = obj + penalty + cfg.p_idle_agent * k[:, kernel.C_IDLE] - award
     return Fitness(cost, penalty, feasible, counts, makespan, sat, energy, fail, final,
                    fail_facts, agent_end)
+
+
+def applied_steps(model: FitnessModel, chromosome: np.ndarray) -> tuple[tuple[int, ...],
+                                                                         tuple[int, ...]]:
+    """The applied steps of ``chromosome`` (grounded actions, agents) as the
+    kernel walks it, for a PDDL 2.2 task (``model.ext``), whose timed
+    literals and derived facts the readable oracle
+    (:func:`planner.ga.simulate.simulate`) does not model: the failing genes
+    are made inactive one by one (a failing step changes no state), then
+    the rest decode to the applied steps."""
+    from planner.ga.encoding import decode
+
+    row = np.array(chromosome, dtype=np.int32)[None, :]
+    for _ in range(row.shape[1] + 1):
+        f = evaluate(model, row)
+        j = int(f.fail[0, 0])
+        if j < 0:
+            break
+        row[0, j] = 0
+    steps = [s for s in decode(model.encoding, row[0]) if s.agent >= 0 and s.action >= 0]
+    return tuple(s.action for s in steps), tuple(s.agent for s in steps)

@@ -68,7 +68,8 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     # the construction draws from a child of ``rng`` (spawning leaves the
     # parent's stream as it is): without a kept construction the run is the
     # random start's, draw for draw
-    rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng))
+    rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng),
+                       task=model.task if model.ext is not None else None)
     built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
         built[i, :len(r)] = r

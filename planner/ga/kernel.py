@@ -640,7 +640,7 @@ def _fail_at(out, row, j, kind, fact, agent):
 
 @njit(cache=True)
 def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_duration, eps,
-                  cond, eff, tm, goal, out, start, record, snap):
+                  cond, eff, tm, goal, out, start, record, snap, ext=None):
     """Evaluate population rows ``rows`` into ``out`` (same row index).
 
     ``bind``: int32[T, n_agents], the grounded action of task t for agent i
@@ -654,7 +654,8 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
     neighbours share their prefix with the chromosome).  out.fail: the
     (position, kind, fact, agent) of each row's first failing task gene
     (position -1 if none); out.fail_facts: the state before it (the final
-    state if none).
+    state if none).  ``ext``: the PDDL 2.2 tables (:class:`kernel22.Ext`),
+    None for a task without timed literals or derived predicates.
     """
     n_agents = bind.shape[1]
     F = init.shape[0]
@@ -702,7 +703,11 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
                 continue
             d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
             w.values[N] = d
-            n_pre, n_post, de = _step(a, w, cond, eff, durative)
+            if ext is None:
+                n_pre, n_post, de = _step(a, w, cond, eff, durative)
+            else:
+                st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, eps, stamp)
+                n_pre, n_post, de, st = kernel22.step(a, st, dd, eps, w, cond, eff, durative, ext)
             if n_pre + n_post > 0:
                 counts[C_PRE] += n_pre
                 counts[C_POST] += n_post
@@ -712,13 +717,16 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
             en += d if energy_is_duration else de
             counts[C_APPLIED] += 1
             w.used[agent] = True
-            st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, eps, stamp)
+            if ext is None:
+                st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, eps, stamp)
             n_st = _book(a, agent, st, st + dd, has_soft, n_st, w, tm)
         if row == record:
             for i in range(F + N):
                 _copy(snap.soft_q[i], w.soft_q[i])
             _copy(snap.steps[0], w.st_start)
             _copy(snap.steps[1], w.st_end)
+        if ext is not None:
+            kernel22.finish(w, ext)
         _finish(row, w, goal, out, seen_agent, en)
 
 
@@ -1074,3 +1082,6 @@ def in_cache() -> bool:
     except (AttributeError, TypeError, IndexError):
         return True
     return True
+
+
+from planner.ga import kernel22  # noqa: E402  (its stages use this module's)

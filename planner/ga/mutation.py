@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.ga import kernel
+from planner.ga.compiled22 import derived_sources, timed_adds
 from planner.ga.encoding import Encoding
 from planner.ga.init import random_genes
 
@@ -136,9 +137,25 @@ def _csr(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
     return np.cumsum(ptr), pairs[:, 1].astype(np.int32)
 
 
-def relaxed_levels(compiled) -> np.ndarray:
+def _close_relaxed(reached: np.ndarray, task) -> None:
+    """Add the derived facts whose rules' positive bodies hold (in place)."""
+    dr = task.derived if task is not None else None
+    if dr is None or not len(dr):
+        return
+    changed = True
+    while changed:
+        changed = False
+        for r in range(len(dr.head)):
+            h = dr.head[r]
+            if not reached[h] and reached[dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]]].all():
+                reached[h] = changed = True
+
+
+def relaxed_levels(compiled, task=None) -> np.ndarray:
     """int32[A]: the relaxed planning graph layer where each action first
-    applies (deletes, negative and numeric conditions ignored)."""
+    applies (deletes, negative and numeric conditions ignored; with ``task``,
+    timed literals' adds reached from the start and derived facts through
+    their rules)."""
     F = compiled.num_facts
     A = compiled.cond_pos.shape[0]
     pre = compiled.cond_pos.reshape(A, -1)
@@ -146,6 +163,9 @@ def relaxed_levels(compiled) -> np.ndarray:
     reached = np.zeros(F + 1, dtype=bool)   # slot F stands for the -1 padding
     reached[:F] = compiled.init
     reached[F] = True
+    if task is not None:
+        reached[:F] |= timed_adds(task)
+        _close_relaxed(reached, task)
     level = np.full(A, 1 << 20, dtype=np.int32)
     pre_i = np.where(pre < 0, F, pre)
     add_i = np.where(adds < 0, F, adds)
@@ -157,23 +177,45 @@ def relaxed_levels(compiled) -> np.ndarray:
         level[new] = k
         before = reached.sum()
         reached[add_i[new].ravel()] = True
+        _close_relaxed(reached, task)
         if reached.sum() == before and not (reached[pre_i].all(axis=1) & (level == 1 << 20)).any():
             break
     return level
 
 
-def build_achievers(compiled, goal) -> Achievers:
-    """Achiever tables of a compiled task (``goal`` = GroundTask.goal)."""
+def _through_rules(ptr: np.ndarray, idx: np.ndarray, sources: list[list[int]]
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """The CSR table with each derived fact's entries the union of those of
+    the basic facts its rules need (a derived fact is reached through them)."""
+    rows = [idx[ptr[f]:ptr[f + 1]] if not src else
+            np.unique(np.concatenate([idx[ptr[g]:ptr[g + 1]] for g in src]))
+            for f, src in enumerate(sources)]
+    out = np.zeros(len(rows) + 1, dtype=np.int64)
+    out[1:] = np.cumsum([len(r) for r in rows])
+    flat = np.concatenate(rows).astype(np.int32) if rows else np.zeros(0, np.int32)
+    return out, flat
+
+
+def build_achievers(compiled, goal, task=None) -> Achievers:
+    """Achiever tables of a compiled task (``goal`` = GroundTask.goal).
+    With ``task`` (PDDL 2.2), a derived fact's achievers (and deleters) are
+    those of the basic facts its rules need
+    (:func:`planner.ga.compiled22.derived_sources`); a fact only a timed
+    literal adds has none: it is reached by waiting."""
     F = compiled.num_facts
     ap, ai = _csr(compiled.add, F)
     dp, di = _csr(compiled.delete, F)
+    sources = derived_sources(task) if task is not None else None
+    if sources is not None:
+        ap, ai = _through_rules(ap, ai, sources)
+        dp, di = _through_rules(dp, di, sources)
     from planner.ga.fitness import initial_durations
 
     g0 = goal[0] if goal else None
     empty = np.zeros(0, dtype=np.int32)
     dur = np.ascontiguousarray(np.nan_to_num(initial_durations(compiled)), dtype=np.float64)
     return Achievers(ap, ai, dp, di, g0.pos if g0 is not None else empty,
-                     g0.neg if g0 is not None else empty, relaxed_levels(compiled), dur)
+                     g0.neg if g0 is not None else empty, relaxed_levels(compiled, task), dur)
 
 
 def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,

@@ -11,6 +11,8 @@ literals are kept on the task as events sorted by time
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from planner.grounding import task as T
@@ -18,7 +20,7 @@ from planner.grounding.context import fact_text
 from planner.grounding.linear import Key
 from planner.pddl import model as M
 
-__all__ = ["timed_adds", "timed_literals", "timed_text"]
+__all__ = ["timed_adds", "timed_literals", "timed_text", "window_start"]
 
 
 def _key(t: M.TimedLiteral) -> Key:
@@ -48,3 +50,77 @@ def timed_literals(problem: M.Problem, fact_id: dict[Key, int]) -> T.TimedLitera
         fact=T.readonly(np.array([fact_id[_key(x)] for _, _, x in kept], dtype=np.int32)),
         add=T.readonly(np.array([x.positive for _, _, x in kept], dtype=bool)),
         text=tuple(timed_text(t, fact_text(_key(x)), x.positive) for t, _, x in kept))
+
+
+def _events_by_fact(tl: T.TimedLiterals) -> dict[int, list[tuple[float, bool]]]:
+    out: dict[int, list[tuple[float, bool]]] = {}
+    for t, f, a in zip(tl.time.tolist(), tl.fact.tolist(), tl.add.tolist()):
+        out.setdefault(f, []).append((t, a))
+    return out
+
+
+def window_start(task: T.GroundTask, a: T.GroundAction, t0: float, span: float, eps: float,
+                 facts: np.ndarray, last_write: dict[int, float]) -> float | None:
+    """The earliest start ``>= t0`` of ``a`` (lasting ``span``) at which its
+    conditions on timed facts hold and its events are ``eps`` away from the
+    literals on them; None when there is none.
+
+    ``facts`` and ``last_write`` are what the plan's steps made of each fact
+    and when (the end of the last step writing it): a timed fact's value at
+    time t is that of its last literal after that write and before t.  The
+    rule of :mod:`planner.ga.kernel22` (the search schedules by it too).
+    """
+    tl = task.timed
+    if tl is None or not len(tl):
+        return t0
+    by_fact = getattr(tl, "_by_fact", None)
+    if by_fact is None:
+        by_fact = _events_by_fact(tl)
+        object.__setattr__(tl, "_by_fact", by_fact)
+    need: list[tuple[int, int, bool]] = []   # (slot, fact, wanted value)
+    for s, c in enumerate((a.start, a.overall, a.end)):
+        need += [(s, int(f), True) for f in c.pos.tolist() if int(f) in by_fact]
+        need += [(s, int(f), False) for f in c.neg.tolist() if int(f) in by_fact]
+    touched = {f for _, f, _ in need}
+    for e in (a.start_effect, a.end_effect):
+        touched |= {int(f) for f in np.concatenate([e.add, e.delete]).tolist() if int(f) in by_fact}
+    if not touched:
+        return t0
+
+    def value(f: int, t: float) -> bool:
+        v = bool(facts[f])
+        lw = max(last_write.get(f, 0.0), 0.0)
+        for te, add in by_fact[f]:
+            if te >= t:
+                break
+            if te > lw:
+                v = add
+        return v
+
+    def fits(st: float) -> bool:
+        for f in touched:
+            for te, _ in by_fact[f]:
+                if abs(te - st) < eps - 1e-9 or abs(te - st - span) < eps - 1e-9:
+                    return False
+        for s, f, want in need:
+            if s == 0 and value(f, st) != want:
+                return False
+            if s == 2 and value(f, st + span) != want:
+                return False
+            if s == 1:
+                if value(f, st + 1e-9) != want:
+                    return False
+                lw = max(last_write.get(f, 0.0), 0.0)
+                if any(st < te < st + span and te > lw and add != want for te, add in by_fact[f]):
+                    return False
+        return True
+
+    if fits(t0):
+        return t0
+    cands = sorted({c for f in touched for te, _ in by_fact[f]
+                    for c in (math.ceil((te + eps - off) * 1000 - 1e-6) / 1000
+                              for off in (0.0, span)) if c > t0})
+    for c in cands:
+        if fits(c):
+            return c
+    return None

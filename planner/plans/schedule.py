@@ -63,6 +63,7 @@ import numpy as np
 from planner.grounding import semantics as sem
 from planner.grounding.interference import commuting_fluents, duration_expr, reads_writes
 from planner.grounding.task import GroundTask
+from planner.grounding.timed import window_start
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.validate import StepsApply
 
@@ -210,6 +211,9 @@ def _earliest(task: GroundTask, idx: list[int], data: _TaskData, check: StepsApp
                     strict = max([prev + epsilon] + [t]) if prev > -math.inf else t
                     chosen = _separate(_up(strict), span, events, epsilon)
             t = chosen
+        if task.timed is not None and not unit:   # wait for a window of its timed facts
+            tw = window_start(task, a, t, span, epsilon, state.facts, last_write)
+            t = t if tw is None else tw
         end = t + span
         for i in r:
             last_access[i] = max(last_access.get(i, -1.0), end)

@@ -1,0 +1,110 @@
+"""The PDDL 2.2 tables of a grounded task for the fitness kernel
+(:class:`planner.ga.kernel22.Ext`), and the informed operators' view of them.
+
+A task without timed literals or derived predicates has no :class:`Ext`
+(``None``): its kernel is the plain one.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.ga.compiled import CompiledTask
+from planner.ga.kernel22 import Ext
+from planner.grounding.task import GroundTask
+
+
+def _csr(lists: list[list[int]], dtype=np.int64) -> tuple[np.ndarray, np.ndarray]:
+    ptr = np.zeros(len(lists) + 1, dtype=dtype)
+    ptr[1:] = np.cumsum([len(x) for x in lists])
+    flat = np.array([v for x in lists for v in x], dtype=np.int32)
+    return ptr, flat
+
+
+def ext_bundle(task: GroundTask, c: CompiledTask) -> Ext | None:
+    """The :class:`Ext` of ``task`` (compiled as ``c``), None when it has
+    neither timed literals nor derived rules."""
+    tl, dr = task.timed, task.derived
+    has_tl = tl is not None and len(tl) > 0
+    has_dr = dr is not None and len(dr) > 0
+    if not has_tl and not has_dr:
+        return None
+    F = c.num_facts
+    A = c.cond_pos.shape[0]
+    if has_tl:
+        ev_time = np.asarray(tl.time, dtype=np.float64)
+        ev_add = np.asarray(tl.add, dtype=np.bool_)
+        per_fact: list[list[int]] = [[] for _ in range(F)]
+        for e, f in enumerate(np.asarray(tl.fact).tolist()):
+            per_fact[f].append(e)
+        timed_mask = np.zeros(F + 1, dtype=bool)
+        timed_mask[np.asarray(tl.fact)] = True
+    else:
+        ev_time, ev_add = np.zeros(0), np.zeros(0, dtype=np.bool_)
+        per_fact = [[] for _ in range(F)]
+        timed_mask = np.zeros(F + 1, dtype=bool)
+    fev_ptr, fev = _csr(per_fact)
+    touched = np.concatenate([c.cond_pos.reshape(A, -1), c.cond_neg.reshape(A, -1),
+                              c.add.reshape(A, -1), c.delete.reshape(A, -1)], axis=1)
+    tf_lists = []
+    for a in range(A):
+        row = touched[a]
+        row = np.unique(row[row >= 0])
+        tf_lists.append(row[timed_mask[row]].tolist())
+    tf_ptr, tf = _csr(tf_lists)
+    longest = max([sum(len(per_fact[f]) for f in x) for x in tf_lists] + [0])
+    if has_dr:
+        r_head = np.asarray(dr.head, dtype=np.int32)
+        r_strata = np.asarray(dr.strata, dtype=np.int32)
+        r_pos_ptr, r_pos = (np.asarray(dr.pos_start, dtype=np.int32),
+                            np.asarray(dr.pos, dtype=np.int32))
+        r_neg_ptr, r_neg = (np.asarray(dr.neg_start, dtype=np.int32),
+                            np.asarray(dr.neg, dtype=np.int32))
+        derived = np.nonzero(np.asarray(dr.derived))[0].astype(np.int32)
+    else:
+        r_head = np.zeros(0, np.int32)
+        r_strata = np.zeros(1, np.int32)
+        r_pos_ptr = r_neg_ptr = np.zeros(1, np.int32)
+        r_pos = r_neg = derived = np.zeros(0, np.int32)
+    return Ext(ev_time, ev_add, fev_ptr, fev, tf_ptr, tf,
+               np.nonzero(timed_mask[:F])[0].astype(np.int32), np.zeros(F, dtype=np.bool_),
+               np.zeros(2 * longest + 1), r_head, r_strata, r_pos_ptr, r_pos, r_neg_ptr, r_neg,
+               derived)
+
+
+def timed_adds(task: GroundTask) -> np.ndarray:
+    """bool[F]: facts some timed literal makes true (reached by waiting)."""
+    out = np.zeros(task.num_facts, dtype=bool)
+    tl = task.timed
+    if tl is not None and len(tl):
+        out[np.asarray(tl.fact)[np.asarray(tl.add)]] = True
+    return out
+
+
+def derived_sources(task: GroundTask) -> list[list[int]] | None:
+    """Per fact, the basic (not derived) facts that some rule chain to it
+    needs true (the facts to reach to make a derived fact true); None
+    without rules.  Follows derived body facts through their own rules."""
+    dr = task.derived
+    if dr is None or not len(dr):
+        return None
+    F = task.num_facts
+    is_d = np.asarray(dr.derived)
+    body: dict[int, set[int]] = {}
+    for r in range(len(dr.head)):
+        h = int(dr.head[r])
+        body.setdefault(h, set()).update(int(f) for f in dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]])
+    out: list[list[int]] = [[] for _ in range(F)]
+    for h in body:
+        seen, todo, basic = {h}, [h], set()
+        while todo:
+            g = todo.pop()
+            for f in body.get(g, ()):
+                if is_d[f]:
+                    if f not in seen:
+                        seen.add(f)
+                        todo.append(f)
+                else:
+                    basic.add(f)
+        out[h] = sorted(basic)
+    return out
