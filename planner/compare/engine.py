@@ -54,8 +54,9 @@ ENGINE_NAME = "genetic"
 
 #: features of UP's ProblemKind the pipeline handles (checked by the tests
 #: against our parser and grounder).  Conditional effects are searched as
-#: action variants (planner.grounding.conditional).  Left out on purpose: object fluents,
-#: timed effects/goals (timed initial literals), intermediate conditions,
+#: action variants (planner.grounding.conditional); timed effects are PDDL 2.2's
+#: timed initial literals (planner.ga.kernel22; with durative actions).  Left out
+#: on purpose: object fluents, timed goals, intermediate conditions,
 #: processes/events, self-overlap, trajectory constraints, oversubscription,
 #: hierarchical and multi-agent problem classes.  Numeric expressions must
 #: be linear (a product needs a constant or static side): a problem of the
@@ -64,7 +65,7 @@ ENGINE_NAME = "genetic"
 SUPPORTED_FEATURES: dict[str, tuple[str, ...]] = {
     "PROBLEM_CLASS": ("ACTION_BASED",),
     "PROBLEM_TYPE": ("SIMPLE_NUMERIC_PLANNING", "GENERAL_NUMERIC_PLANNING"),
-    "TIME": ("CONTINUOUS_TIME", "DURATION_INEQUALITIES"),
+    "TIME": ("CONTINUOUS_TIME", "DURATION_INEQUALITIES", "TIMED_EFFECTS"),
     "EXPRESSION_DURATION": ("STATIC_FLUENTS_IN_DURATIONS", "FLUENTS_IN_DURATIONS",
                             "INT_TYPE_DURATIONS", "REAL_TYPE_DURATIONS"),
     "CONDITIONS_KIND": ("NEGATIVE_CONDITIONS", "DISJUNCTIVE_CONDITIONS", "EQUALITIES",

@@ -81,30 +81,35 @@ def timed_adds(task: GroundTask) -> np.ndarray:
     return out
 
 
-def derived_sources(task: GroundTask) -> list[list[int]] | None:
-    """Per fact, the basic (not derived) facts that some rule chain to it
-    needs true (the facts to reach to make a derived fact true); None
-    without rules.  Follows derived body facts through their own rules."""
+def derived_sources(task: GroundTask) -> list[list[tuple[int, bool]]] | None:
+    """Per fact, the basic (not derived) facts a rule chain to it reads, each
+    with True when making it true helps make the fact true (a positive body
+    literal, or a negative one under a negation) and False when making it
+    false does; empty for a basic fact, None without rules.  Follows
+    derived body facts through their own rules."""
     dr = task.derived
     if dr is None or not len(dr):
         return None
     F = task.num_facts
     is_d = np.asarray(dr.derived)
-    body: dict[int, set[int]] = {}
+    body: dict[int, list[tuple[int, bool]]] = {}
     for r in range(len(dr.head)):
         h = int(dr.head[r])
-        body.setdefault(h, set()).update(int(f) for f in dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]])
-    out: list[list[int]] = [[] for _ in range(F)]
+        lits = body.setdefault(h, [])
+        lits += [(int(f), True) for f in dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]]]
+        lits += [(int(f), False) for f in dr.neg[dr.neg_start[r]:dr.neg_start[r + 1]]]
+    out: list[list[tuple[int, bool]]] = [[] for _ in range(F)]
     for h in body:
-        seen, todo, basic = {h}, [h], set()
+        seen, todo, basic = {(h, True)}, [(h, True)], set()
         while todo:
-            g = todo.pop()
-            for f in body.get(g, ()):
+            g, sign = todo.pop()
+            for f, pos in body.get(g, ()):
+                lit = (f, pos == sign)
                 if is_d[f]:
-                    if f not in seen:
-                        seen.add(f)
-                        todo.append(f)
+                    if lit not in seen:
+                        seen.add(lit)
+                        todo.append(lit)
                 else:
-                    basic.add(f)
+                    basic.add(lit)
         out[h] = sorted(basic)
     return out

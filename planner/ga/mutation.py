@@ -183,13 +183,18 @@ def relaxed_levels(compiled, task=None) -> np.ndarray:
     return level
 
 
-def _through_rules(ptr: np.ndarray, idx: np.ndarray, sources: list[list[int]]
-                   ) -> tuple[np.ndarray, np.ndarray]:
-    """The CSR table with each derived fact's entries the union of those of
-    the basic facts its rules need (a derived fact is reached through them)."""
-    rows = [idx[ptr[f]:ptr[f + 1]] if not src else
-            np.unique(np.concatenate([idx[ptr[g]:ptr[g + 1]] for g in src]))
-            for f, src in enumerate(sources)]
+def _through_rules(ptr: np.ndarray, idx: np.ndarray, other_ptr: np.ndarray,
+                   other_idx: np.ndarray, sources) -> tuple[np.ndarray, np.ndarray]:
+    """The CSR table (adders, say) with each derived fact's entries those of
+    the basic facts its rules read: their adders where making them true
+    helps, their deleters (``other_*``) where making them false does."""
+    def row(f):
+        if not sources[f]:
+            return idx[ptr[f]:ptr[f + 1]]
+        parts = [idx[ptr[g]:ptr[g + 1]] if up else other_idx[other_ptr[g]:other_ptr[g + 1]]
+                 for g, up in sources[f]]
+        return np.unique(np.concatenate(parts + [np.zeros(0, np.int32)]))
+    rows = [row(f) for f in range(len(sources))]
     out = np.zeros(len(rows) + 1, dtype=np.int64)
     out[1:] = np.cumsum([len(r) for r in rows])
     flat = np.concatenate(rows).astype(np.int32) if rows else np.zeros(0, np.int32)
@@ -207,8 +212,8 @@ def build_achievers(compiled, goal, task=None) -> Achievers:
     dp, di = _csr(compiled.delete, F)
     sources = derived_sources(task) if task is not None else None
     if sources is not None:
-        ap, ai = _through_rules(ap, ai, sources)
-        dp, di = _through_rules(dp, di, sources)
+        ap, ai, dp, di = (*_through_rules(ap, ai, dp, di, sources),
+                          *_through_rules(dp, di, ap, ai, sources))
     from planner.ga.fitness import initial_durations
 
     g0 = goal[0] if goal else None

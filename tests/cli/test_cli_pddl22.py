@@ -10,20 +10,12 @@ from tests.conftest import ROOT, ipc_extra
 FIX = ROOT / "tests" / "fixtures"
 
 
-def test_solve_refuses_timed_literals_with_their_position():
-    d, p = ipc_extra("ipc-2004/satellite-complex-time-windows-strips")
-    proc = planner("solve", str(d), str(p), "--seed", "1")
-    assert_bad_input(proc, f"{p}:89:9: the genetic search does not support timed initial "
-                           "literals yet", "(at 143.00 (active window0 satellite0))")
-    assert proc.stdout == ""
-
-
-def test_solve_refuses_derived_predicates_with_their_position(tmp_path):
+def test_solve_refuses_timed_literals_without_durative_actions(tmp_path):
     out = tmp_path / "plan.txt"
-    proc = planner("solve", str(FIX / "pddl22" / "lights-domain.pddl"),
-                   str(FIX / "pddl22" / "lights-p01.pddl"), "-o", str(out))
-    assert_bad_input(proc, "lights-domain.pddl:6:2: the genetic search does not support "
-                           "derived predicates yet")
+    proc = planner("solve", str(FIX / "pddl22" / "seq-domain.pddl"),
+                   str(FIX / "pddl22" / "seq-p01.pddl"), "-o", str(out))
+    assert_bad_input(proc, "seq-p01.pddl:2:10: the genetic search supports timed initial "
+                           "literals only with durative actions")
     assert not out.exists()
 
 

@@ -1,0 +1,66 @@
+"""Issue 12 item 3: the search on PDDL 2.2 tasks (timed initial literals and
+derived predicates): plans VAL accepts, steps placed in their windows."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner import api
+from planner.ga import GAConfig
+from planner.ga.fitness import evaluate, prepare
+from planner.grounding.derived import close
+from planner.grounding.semantics import State
+from planner.plans.planfile import format_plan
+from tests.conftest import ROOT, ipc_extra, run_val
+
+FIX = ROOT / "tests" / "fixtures" / "pddl22"
+SMALL = GAConfig(population=30, generations=60, patience=20)
+
+
+def _solve(d, p, config=SMALL, seed=0):
+    loaded = api.load(d, p)
+    out = api.solve(loaded, config, seed=seed)
+    assert out.solved, out.validation.message
+    verdict = run_val(d, p, format_plan(out.plan))
+    assert verdict.valid, verdict.output
+    return out
+
+
+def test_a_step_needing_a_window_starts_in_it_and_val_accepts():
+    out = _solve(FIX / "window-domain.pddl", FIX / "window-p01.pddl")
+    (step,) = [s for s in out.plan.steps if s.name.startswith("work")]
+    assert 10.0 < step.start and step.start + step.duration < 20.0
+
+
+def test_derived_goal_reached_through_its_rules_and_val_accepts():
+    out = _solve(FIX / "lights-domain.pddl", FIX / "lights-p01.pddl")
+    assert out.plan.steps
+
+
+def test_kernel_recomputes_derived_facts_after_each_step():
+    loaded = api.load(FIX / "lights-domain.pddl", FIX / "lights-p01.pddl")
+    model = prepare(loaded.task, SMALL)
+    assert model.ext is not None
+    rng = np.random.default_rng(3)
+    pop = rng.integers(0, model.encoding.n_genes, size=(40, 8)).astype(np.int32)
+    fit = evaluate(model, pop)
+    task = model.task
+    for row in range(len(pop)):
+        facts = fit.final_facts[row]
+        closed = close(task.derived, State(facts.copy(), np.asarray(task.init_values))).facts
+        assert (closed == facts).all()
+
+
+def test_plain_tasks_use_the_plain_kernel():
+    loaded = api.load(ROOT / "domains" / "blocksworld.pddl",
+                      ROOT / "problems" / "blocksworld" / "p01.pddl")
+    assert prepare(loaded.task, SMALL).ext is None
+
+
+@pytest.mark.parametrize("variant", ["ipc-2004/satellite-complex-time-windows-strips"])
+def test_ipc_time_windows_instance_solved_and_val_accepts(variant):
+    d, p = ipc_extra(variant)
+    out = _solve(d, p, GAConfig(population=40, generations=40, patience=15))
+    sends = [s for s in out.plan.steps if s.name == "send_image"]
+    assert sends and all(143.0 < s.start and s.start + s.duration < 223.04 for s in sends)
