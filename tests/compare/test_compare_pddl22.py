@@ -21,10 +21,15 @@ def test_up_engines_say_unified_planning_has_no_derived_predicates():
     assert report["reason"].endswith("lights-domain.pddl:6)")
 
 
-@pytest.mark.parametrize("name, feature", [("lights", "derived predicates"),
-                                           ("window", "timed initial literals")])
-def test_the_genetic_row_is_unsupported_with_the_position(name, feature):
+@pytest.mark.parametrize("name", ["lights", "window"])
+def test_the_genetic_row_solves_derived_predicates_and_timed_literals(name):
     report = _run_genetic(str(FIX / f"{name}-domain.pddl"), str(FIX / f"{name}-p01.pddl"),
-                          10.0, 1, {})
-    assert report["status"] == "unsupported"
-    assert f"the genetic search does not support {feature} yet (first at " in report["reason"]
+                          3.0, 1, {})
+    assert report["status"] == "solved", report
+
+
+def test_the_engine_declares_timed_effects():
+    pytest.importorskip("unified_planning")
+    from planner.compare.engine import GeneticPlanner
+
+    assert GeneticPlanner.supported_kind().has_timed_effects()
