@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from planner.ga.kernel import F_MISSING, F_NONE, F_PRESENT, _apply, _unsat
+from planner.ga.kernel import F_NONE, F_NUMERIC, _apply, _unsat
 
 
 class Ext(NamedTuple):
@@ -195,7 +195,10 @@ def step(a, st0, dd, eps, w, cond, eff, durative, x):
             x.saved[x.timed[k]] = w.facts[x.timed[k]]
         st, bad = _window(a, st0, dd, eps, w, cond, x)
         if st < 0:
-            w.first[0] = F_PRESENT if _need(a, 0, bad, cond) == 2 else F_MISSING
+            # no window left after its ordered start: waiting cannot help, so
+            # it fails as a step short of a resource does (the repair moves
+            # it earlier in its agent's plan, where a window may still come)
+            w.first[0] = F_NUMERIC
             w.first[1] = bad
             return 1, 0, 0.0, st0
         for k in range(x.tf_ptr[a], x.tf_ptr[a + 1]):
