@@ -54,22 +54,64 @@ def ext_bundle(task: GroundTask, c: CompiledTask) -> Ext | None:
     tf_ptr, tf = _csr(tf_lists)
     longest = max([sum(len(per_fact[f]) for f in x) for x in tf_lists] + [0])
     if has_dr:
-        r_head = np.asarray(dr.head, dtype=np.int32)
+        order, r_back = _rule_order(dr)
+        r_head = np.asarray(dr.head, dtype=np.int32)[order]
         r_strata = np.asarray(dr.strata, dtype=np.int32)
-        r_pos_ptr, r_pos = (np.asarray(dr.pos_start, dtype=np.int32),
-                            np.asarray(dr.pos, dtype=np.int32))
-        r_neg_ptr, r_neg = (np.asarray(dr.neg_start, dtype=np.int32),
-                            np.asarray(dr.neg, dtype=np.int32))
+        pos = [dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]].tolist() for r in order]
+        neg = [dr.neg[dr.neg_start[r]:dr.neg_start[r + 1]].tolist() for r in order]
+        (r_pos_ptr, r_pos), (r_neg_ptr, r_neg) = _csr(pos, np.int32), _csr(neg, np.int32)
         derived = np.nonzero(np.asarray(dr.derived))[0].astype(np.int32)
     else:
         r_head = np.zeros(0, np.int32)
         r_strata = np.zeros(1, np.int32)
         r_pos_ptr = r_neg_ptr = np.zeros(1, np.int32)
         r_pos = r_neg = derived = np.zeros(0, np.int32)
+        r_back = np.zeros(0, dtype=np.bool_)
     return Ext(ev_time, ev_add, fev_ptr, fev, tf_ptr, tf,
                np.nonzero(timed_mask[:F])[0].astype(np.int32), np.zeros(F, dtype=np.bool_),
                np.zeros(2 * longest + 1), r_head, r_strata, r_pos_ptr, r_pos, r_neg_ptr, r_neg,
-               derived)
+               derived, r_back)
+
+
+def _rule_order(dr) -> tuple[np.ndarray, np.ndarray]:
+    """The rules of each stratum in dependency order (a rule after the rules
+    of the derived facts its body reads, where there is no cycle), and per
+    rule in that order whether a rule not after it reads its head: only then
+    can its firing call for another pass of the fixpoint."""
+    order: list[int] = []
+    for s in range(len(dr.strata) - 1):
+        rules = list(range(int(dr.strata[s]), int(dr.strata[s + 1])))
+        heads = {int(dr.head[r]) for r in rules}
+        needs = {r: {int(f) for f in dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]]} & heads
+                 for r in rules}
+        left: dict[int, int] = {}
+        for r in rules:
+            left[int(dr.head[r])] = left.get(int(dr.head[r]), 0) + 1
+        done: set[int] = set()
+        todo = rules
+        while todo:
+            ready = [r for r in todo if needs[r] <= done]
+            if not ready:   # a cycle: the rest in their order
+                order += todo
+                break
+            order += ready
+            for r in ready:
+                h = int(dr.head[r])
+                left[h] -= 1
+                if left[h] == 0:
+                    done.add(h)
+            taken = set(ready)
+            todo = [r for r in todo if r not in taken]
+    back = np.zeros(len(order), dtype=np.bool_)
+    start = 0
+    for s in range(len(dr.strata) - 1):
+        n = int(dr.strata[s + 1] - dr.strata[s])
+        read: set[int] = set()
+        for i, r in enumerate(order[start:start + n]):
+            read |= {int(f) for f in dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]]}
+            back[start + i] = int(dr.head[r]) in read
+        start += n
+    return np.asarray(order, dtype=np.int64), back
 
 
 def timed_adds(task: GroundTask) -> np.ndarray:

@@ -57,6 +57,7 @@ class Ext(NamedTuple):
     r_neg_ptr: np.ndarray   # int32[R + 1]
     r_neg: np.ndarray       # int32[*]
     derived: np.ndarray     # int32[D] every derived fact
+    r_back: np.ndarray      # bool[R] a rule not after r reads r's head (another pass)
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
@@ -86,7 +87,8 @@ def close(facts, x):
                             break
                 if ok:
                     facts[h] = True
-                    changed = True
+                    if x.r_back[r]:
+                        changed = True
 
 
 @njit(cache=True, inline="always")
