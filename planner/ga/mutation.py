@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.ga import kernel
+from planner.ga.compiled22 import derived_sources, timed_adds
 from planner.ga.encoding import Encoding
 from planner.ga.init import random_genes
 
@@ -136,9 +137,25 @@ def _csr(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
     return np.cumsum(ptr), pairs[:, 1].astype(np.int32)
 
 
-def relaxed_levels(compiled) -> np.ndarray:
+def _close_relaxed(reached: np.ndarray, task) -> None:
+    """Add the derived facts whose rules' positive bodies hold (in place)."""
+    dr = task.derived if task is not None else None
+    if dr is None or not len(dr):
+        return
+    changed = True
+    while changed:
+        changed = False
+        for r in range(len(dr.head)):
+            h = dr.head[r]
+            if not reached[h] and reached[dr.pos[dr.pos_start[r]:dr.pos_start[r + 1]]].all():
+                reached[h] = changed = True
+
+
+def relaxed_levels(compiled, task=None) -> np.ndarray:
     """int32[A]: the relaxed planning graph layer where each action first
-    applies (deletes, negative and numeric conditions ignored)."""
+    applies (deletes, negative and numeric conditions ignored; with ``task``,
+    timed literals' adds reached from the start and derived facts through
+    their rules)."""
     F = compiled.num_facts
     A = compiled.cond_pos.shape[0]
     pre = compiled.cond_pos.reshape(A, -1)
@@ -146,6 +163,9 @@ def relaxed_levels(compiled) -> np.ndarray:
     reached = np.zeros(F + 1, dtype=bool)   # slot F stands for the -1 padding
     reached[:F] = compiled.init
     reached[F] = True
+    if task is not None:
+        reached[:F] |= timed_adds(task)
+        _close_relaxed(reached, task)
     level = np.full(A, 1 << 20, dtype=np.int32)
     pre_i = np.where(pre < 0, F, pre)
     add_i = np.where(adds < 0, F, adds)
@@ -157,23 +177,50 @@ def relaxed_levels(compiled) -> np.ndarray:
         level[new] = k
         before = reached.sum()
         reached[add_i[new].ravel()] = True
+        _close_relaxed(reached, task)
         if reached.sum() == before and not (reached[pre_i].all(axis=1) & (level == 1 << 20)).any():
             break
     return level
 
 
-def build_achievers(compiled, goal) -> Achievers:
-    """Achiever tables of a compiled task (``goal`` = GroundTask.goal)."""
+def _through_rules(ptr: np.ndarray, idx: np.ndarray, other_ptr: np.ndarray,
+                   other_idx: np.ndarray, sources) -> tuple[np.ndarray, np.ndarray]:
+    """The CSR table (adders, say) with each derived fact's entries those of
+    the basic facts its rules read: their adders where making them true
+    helps, their deleters (``other_*``) where making them false does."""
+    def row(f):
+        if not sources[f]:
+            return idx[ptr[f]:ptr[f + 1]]
+        parts = [idx[ptr[g]:ptr[g + 1]] if up else other_idx[other_ptr[g]:other_ptr[g + 1]]
+                 for g, up in sources[f]]
+        return np.unique(np.concatenate(parts + [np.zeros(0, np.int32)]))
+    rows = [row(f) for f in range(len(sources))]
+    out = np.zeros(len(rows) + 1, dtype=np.int64)
+    out[1:] = np.cumsum([len(r) for r in rows])
+    flat = np.concatenate(rows).astype(np.int32) if rows else np.zeros(0, np.int32)
+    return out, flat
+
+
+def build_achievers(compiled, goal, task=None) -> Achievers:
+    """Achiever tables of a compiled task (``goal`` = GroundTask.goal).
+    With ``task`` (PDDL 2.2), a derived fact's achievers (and deleters) are
+    those of the basic facts its rules need
+    (:func:`planner.ga.compiled22.derived_sources`); a fact only a timed
+    literal adds has none: it is reached by waiting."""
     F = compiled.num_facts
     ap, ai = _csr(compiled.add, F)
     dp, di = _csr(compiled.delete, F)
+    sources = derived_sources(task) if task is not None else None
+    if sources is not None:
+        ap, ai, dp, di = (*_through_rules(ap, ai, dp, di, sources),
+                          *_through_rules(dp, di, ap, ai, sources))
     from planner.ga.fitness import initial_durations
 
     g0 = goal[0] if goal else None
     empty = np.zeros(0, dtype=np.int32)
     dur = np.ascontiguousarray(np.nan_to_num(initial_durations(compiled)), dtype=np.float64)
     return Achievers(ap, ai, dp, di, g0.pos if g0 is not None else empty,
-                     g0.neg if g0 is not None else empty, relaxed_levels(compiled), dur)
+                     g0.neg if g0 is not None else empty, relaxed_levels(compiled, task), dur)
 
 
 def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,
