@@ -504,11 +504,11 @@ class _Run:
 
 
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
-                rng: np.random.Generator, prefixes: list[list[int]] | None = None
+                rng: np.random.Generator, prefixes: list[list[int] | None] | None = None
                 ) -> list[np.ndarray]:
     """``n`` constructed chromosomes (active genes only), see the module
-    docstring; with ``prefixes`` (warm starts), each completes one of them
-    in turn."""
+    docstring; with ``prefixes`` (warm starts), chromosome ``i`` completes
+    ``prefixes[i % len(prefixes)]`` (None: starts from nothing)."""
     if n <= 0:
         return []
     con = Constructor(compiled, enc, goal_pos)

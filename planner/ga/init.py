@@ -47,9 +47,11 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
                     rng: np.random.Generator, seeds=None) -> np.ndarray:
     """The first population (:func:`_first_population`); with ``seeds``
     (``(actions, chromosome)`` pairs, :mod:`planner.ga.seeds`), a warm start:
-    the constructed rows complete the seeds' actions (those that apply, then
-    achiever chains for the goal atoms still missing) instead of starting
-    from nothing, and each seed itself is in one of the first rows.
+    the constructed rows take turns: one completes a seed's actions (those
+    that apply, then achiever chains for the goal atoms still missing), the
+    next starts from nothing (an old plan can be a poor start: a generated
+    mission's witness plan, measured), and each seed itself is in one of the
+    first rows.
     Without seeds, exactly the population of a run without them."""
     pop = _first_population(model, config, n, active, inactive, rng=rng, seeds=seeds)
     if not seeds:
@@ -85,7 +87,7 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     # parent's stream as it is): without a kept construction the run is the
     # random start's, draw for draw
     rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng),
-                       prefixes=[list(s[0]) for s in seeds] if seeds else None)
+                       prefixes=[list(s[0]) for s in seeds] + [None] if seeds else None)
     built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
         built[i, :len(r)] = r
