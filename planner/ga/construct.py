@@ -591,11 +591,12 @@ class _Run:
 
 
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
-                rng: np.random.Generator, prefixes: list[list[int]] | None = None,
+                rng: np.random.Generator, prefixes: list[list[int] | None] | None = None,
                 task=None) -> list[np.ndarray]:
     """``n`` constructed chromosomes (active genes only), see the module
-    docstring; with ``prefixes`` (warm starts), each completes one of them
-    in turn; ``task`` for PDDL 2.2 (timed literals, derived rules)."""
+    docstring; with ``prefixes`` (warm starts), chromosome ``i`` completes
+    ``prefixes[i % len(prefixes)]`` (None: starts from nothing); ``task`` for
+    PDDL 2.2 (timed literals, derived rules)."""
     if n <= 0:
         return []
     con = Constructor(compiled, enc, goal_pos, task)
