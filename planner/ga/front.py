@@ -339,16 +339,18 @@ def _polish_front(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray],
                   names: tuple[str, ...], starts: int, *, rng: np.random.Generator,
                   out_of_time: Callable[[], bool] | None
                   ) -> tuple[list[np.ndarray], np.ndarray, int]:
-    """:func:`_polish_at` thoroughly, from ``starts`` members, for each
-    weight of :data:`POLISH_WEIGHTS`, each direction starting from the
-    front the previous ones improved: the new front (rows, values) and the
+    """:func:`_polish_at` thoroughly, from ``starts`` members (two more at
+    the two ends: measured, seed 4 of the case study then reached the best
+    makespan of a makespan-only run), for each weight of
+    :data:`POLISH_WEIGHTS`, each direction starting from the front the
+    previous ones improved: the new front (rows, values) and the
     individuals simulated."""
     evals = 0
     for a in POLISH_WEIGHTS * FINAL_ROUNDS:
         if out_of_time is not None and out_of_time():
             break
         got, n = _polish_at(model, obj, rows, F, names, a, rng=rng, out_of_time=out_of_time,
-                            starts=starts, far=True)
+                            starts=starts + 2 * (a in (0.0, 1.0)), far=True)
         evals += n
         got = [(x, fv) for x, fx, fv in got if bool(fx.feasible[0])]
         if got:
