@@ -62,7 +62,7 @@ from typing import Callable
 
 import numpy as np
 
-from planner.ga import crossover, kernel, local, mutation, selection
+from planner.ga import crossover, kernel, local, mutation, selection, warmup
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
 from planner.ga.fitness import COUNT_NAMES, FIELDS, Fitness, FitnessModel, evaluate, prepare
@@ -359,6 +359,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     P, E, K = config.population, config.elite, config.inactive_genes
     informed = config.operators == "informed"
     ach = mutation.build_achievers(model.compiled, task.goal) if informed else None
+    warmup.start(model, ach)    # a cold numba cache: compile on two cores
     pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng)
     pop, _ = resize(pop, K)
     fit = evaluate(model, pop)

@@ -64,7 +64,7 @@ def _effect_value(op: int, old: float, rhs: float) -> float:
     return old / rhs if rhs != 0 else np.nan
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _push(heap_c, heap_f, n, c, f):
     """Add (c, f) to the binary min-heap of the first ``n`` entries (sift
     up); returns its new size."""
@@ -78,7 +78,7 @@ def _push(heap_c, heap_f, n, c, f):
     return n + 1
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _sift_down(heap_c, heap_f, i, n, c0, f0):
     """Put (c0, f0) at slot ``i`` of the heap of the first ``n`` entries and
     move it down until both children are no cheaper (a slot past ``n`` is
@@ -98,7 +98,7 @@ def _sift_down(heap_c, heap_f, i, n, c0, f0):
     heap_f[i] = f0
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
     """The h_add costs by a generalised Dijkstra, in place: ``h`` float[F + 1]
     holds 0 for the true facts (and the padding slot F), inf for the others;
@@ -113,7 +113,7 @@ def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
     done = np.zeros(F + 1, dtype=np.bool_)
     heap_c = np.empty(F + add_fact.shape[0] + 1)
     heap_f = np.empty(F + add_fact.shape[0] + 1, dtype=np.int64)
-    n = 0
+    n = np.int64(0)   # not the literal 0: one compiled _push and _sift_down, not three
     for f in range(F):
         if h[f] == 0.0:
             heap_c[n] = 0.0
@@ -135,7 +135,7 @@ def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
         c, f = heap_c[0], heap_f[0]
         n -= 1
         # pop: move the last to the root and sift down
-        _sift_down(heap_c, heap_f, 0, n, heap_c[n], heap_f[n])
+        _sift_down(heap_c, heap_f, np.int64(0), n, heap_c[n], heap_f[n])
         if done[f] or c > h[f]:
             continue
         done[f] = True

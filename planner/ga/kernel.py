@@ -77,7 +77,7 @@ OP_GE, OP_GT, OP_LE, OP_LT, OP_EQ = range(5)
 EFF_ASSIGN, EFF_INCREASE, EFF_DECREASE, EFF_SCALE_UP, EFF_SCALE_DOWN = range(5)
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _copy(dst, src):
     """dst[:len(src)] = src as a loop: numba compiles a slice assignment with
     its broadcasting and shape-error machinery, which made up about a fifth
@@ -86,7 +86,7 @@ def _copy(dst, src):
         dst[i] = src[i]
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _fill(dst, v):
     """dst[:] = v as a loop (see :func:`_copy`)."""
     for i in range(dst.shape[0]):
@@ -215,7 +215,7 @@ class Work(NamedTuple):
     w_off: np.ndarray       # float64[4 L] and offsets
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
 def _work(F, N, L, n_agents, n_eff, n_undo):
     return Work(np.empty(F, dtype=np.bool_), np.empty(N + 1), np.empty(F + N),
                 np.empty(F + N), np.empty(F + N, dtype=np.int32), np.empty(n_agents),
@@ -228,7 +228,7 @@ def _work(F, N, L, n_agents, n_eff, n_undo):
                 np.empty(4 * L))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _cmp(v, op):
     if v != v:
         return False
@@ -243,7 +243,7 @@ def _cmp(v, op):
     return abs(v) <= TOL
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _lin(idx, coef, const, values):
     t = const
     for k in range(idx.shape[0]):
@@ -254,7 +254,7 @@ def _lin(idx, coef, const, values):
     return t
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _unsat(a, s, w, cond):
     """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
     w.first receives the kind and fact of the first failure."""
@@ -288,7 +288,7 @@ def _unsat(a, s, w, cond):
     return n
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _apply(a, s, w, eff, log):
     """Apply effect slot ``s`` of action ``a``; returns the energy change and
     how many facts and fluents were recorded in the undo arrays (when
@@ -342,7 +342,7 @@ def _apply(a, s, w, eff, log):
     return de, nf, m
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _step(a, w, cond, eff, durative):
     """Apply action ``a`` to the state in ``w`` (the semantics of the module
     docstring): returns (unsatisfied start conditions, unsatisfied over-all
@@ -369,7 +369,7 @@ def _step(a, w, cond, eff, durative):
     return 0, 0, de + de2
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _gather_windows(a, st, dd, eps, w, tm, stamp):
     """The eps windows around the events of the earlier steps that share a
     commuting fluent with ``a`` (each once) that can still hold a start at
@@ -401,7 +401,7 @@ def _gather_windows(a, st, dd, eps, w, tm, stamp):
     return nw
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _earliest_start(a, d, agent, w, tm, eps, stamp):
     """The start of applied step ``a`` (duration ``d``, of ``agent``) by the
     ordered rule: after every earlier step it interferes with, plus eps;
@@ -457,7 +457,7 @@ def _earliest_start(a, d, agent, w, tm, eps, stamp):
     return st, dd, has_soft, stamp
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _book(a, agent, st, end, has_soft, n_st, w, tm):
     """Record applied step ``a`` (``st`` to ``end``, of ``agent``) in the
     schedule state; returns the new count of steps on commuting fluents."""
@@ -504,7 +504,7 @@ def _book(a, agent, st, end, has_soft, n_st, w, tm):
     return n_st
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _reset(w, init, init_values, counts_row):
     """The state before the first gene."""
     N = init_values.shape[0]
@@ -522,7 +522,7 @@ def _reset(w, init, init_values, counts_row):
     _fill(w.soft_cnt, np.int32(0))
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _restore(w, snap, j, counts_row):
     """The base row's state before gene ``j``; returns its scalars (agent,
     seen an agent, steps on commuting fluents, energy)."""
@@ -547,7 +547,7 @@ def _restore(w, snap, j, counts_row):
     return int(snap.scal[j, 0]), snap.scal[j, 1] > 0.5, n_st, snap.scal[j, 3]
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _record(w, snap, j, counts_row, agent, seen_agent, n_st, en):
     """Keep the state before gene ``j`` (see :func:`_restore`)."""
     _copy(snap.facts[j], w.facts)
@@ -568,7 +568,7 @@ def _record(w, snap, j, counts_row, agent, seen_agent, n_st, en):
     snap.scal[j, 3] = en
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _unmet_goal(w, goal):
     """The fewest unmet parts over the goal's alternatives."""
     best = 1 << 30
@@ -595,7 +595,7 @@ def _unmet_goal(w, goal):
     return best
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _finish(row, w, goal, out, seen_agent, en):
     """The mission-level terms of ``row``: goal, agents, makespan, energy."""
     counts = out.counts
@@ -626,7 +626,7 @@ def _finish(row, w, goal, out, seen_agent, en):
         _copy(out.fail_facts[row], w.facts)
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _fail_at(out, row, j, kind, fact, agent):
     """Note the first failing gene of ``row`` (later ones only count)."""
     if out.fail[row, 0] < 0:
@@ -638,7 +638,7 @@ def _fail_at(out, row, j, kind, fact, agent):
     return False
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_duration, eps,
                   cond, eff, tm, goal, out, start, record, snap):
     """Evaluate population rows ``rows`` into ``out`` (same row index).
@@ -722,7 +722,7 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
         _finish(row, w, goal, out, seen_agent, en)
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _insert_genes(row, pos, genes, k, out, drop):
     """out = row with genes[:k] inserted before pos, consuming k inactive
     genes (nearest after pos first, then nearest before); False if too few.
@@ -770,7 +770,7 @@ def _insert_genes(row, pos, genes, k, out, drop):
     return True
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _applicable(a, facts, cond_pos, cond_neg):
     for k in range(cond_pos.shape[2]):
         f = cond_pos[a, 0, k]
@@ -787,7 +787,7 @@ def _applicable(a, facts, cond_pos, cond_neg):
     return True
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg, level, explore):
     """A random achiever from ``idx[p0:p1]`` (-1 if none).
 
@@ -833,7 +833,7 @@ def _pick(p0, p1, idx, action_agent, agent, u, facts, cond_pos, cond_neg, level,
     return idx[p0]
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _pick_balanced(p0, p1, idx, action_agent, facts, cond_pos, cond_neg, add_ptr, add_idx,
                    load, dur, u):
     """The achiever in ``idx[p0:p1]`` that its agent would finish first
@@ -887,7 +887,7 @@ def _pick_balanced(p0, p1, idx, action_agent, facts, cond_pos, cond_neg, add_ptr
     return -1
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _repair_failure(r, row, pos, kind, fact, agent, out, u, fail_facts, add_ptr, add_idx,
                     del_ptr, del_idx, action_agent, action_task, n_agents, cond_pos, cond_neg,
                     level, explore_rate, genes, buf, drop):
@@ -916,7 +916,7 @@ def _repair_failure(r, row, pos, kind, fact, agent, out, u, fail_facts, add_ptr,
                 if agent >= 0:
                     genes[2] = agent + 1
                     k = 3
-            if _insert_genes(row, pos, genes, k, buf, drop):
+            if _insert_genes(row, np.int64(pos), genes, k, buf, drop):   # one compile
                 _copy(out[r], buf)
                 return
     elif kind == F_NUMERIC:
@@ -935,7 +935,7 @@ def _repair_failure(r, row, pos, kind, fact, agent, out, u, fail_facts, add_ptr,
     out[r, pos] = 0
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _unmet_goal_atom(r, u, final_facts, goal_pos, goal_neg):
     """A random goal atom that row ``r``'s final state misses (-1 if none),
     and whether it must be made true (else false)."""
@@ -962,7 +962,7 @@ def _unmet_goal_atom(r, u, final_facts, goal_pos, goal_neg):
     return -1, True
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _agent_loads(row, n_agents, bind, dur, load):
     """load[i] = the summed durations of agent i's steps in ``row``."""
     _fill(load, 0.0)
@@ -979,7 +979,7 @@ def _agent_loads(row, n_agents, bind, dur, load):
                 load[cur] += dur[b]
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf, drop):
     """Append achiever ``a`` to its agent's segment of row ``r`` (a new
     segment after the last active gene if the agent has none)."""
@@ -1010,7 +1010,7 @@ def _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf
         _copy(out[r], buf)
 
 
-@njit(cache=True)
+@njit(cache=True, no_cfunc_wrapper=True)
 def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
                      del_idx, action_agent, action_task, goal_pos, goal_neg, n_agents,
                      cond_pos, cond_neg, level, explore_rate, bind, dur, balance_rate):

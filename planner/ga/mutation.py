@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.ga import kernel
+from planner.ga import kernel, warmup
 from planner.ga.encoding import Encoding
 from planner.ga.init import random_genes
 
@@ -216,6 +216,7 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
         cpos = cneg = np.full((A, 1, 1), -1, dtype=np.int32)
     else:
         cpos, cneg = compiled.cond_pos, compiled.cond_neg
+    warmup.join()   # a child compiling insert_achievers: wait for it, not compile it too
     out[rows] = kernel.insert_achievers(
         np.ascontiguousarray(out[rows], dtype=np.int32), np.ascontiguousarray(fail[rows]),
         np.ascontiguousarray(final_facts[rows]), np.ascontiguousarray(ff[rows]), u,

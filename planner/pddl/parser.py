@@ -27,6 +27,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Iterable
 
+import lark
 from lark import Lark, Token, Transformer, v_args
 from lark.exceptions import (UnexpectedCharacters, UnexpectedEOF, UnexpectedInput,
                              UnexpectedToken, VisitError)
@@ -106,12 +107,23 @@ _TERMINAL_WORDS = {
 }
 
 
+#: lark's analysed grammar, kept next to the bytecode (lark checks the
+#: grammar's hash on load and rebuilds on a mismatch or an unreadable file)
+GRAMMAR_CACHE = GRAMMAR_FILE.with_name("__pycache__") / f"grammar.lark-{lark.__version__}.cache"
+
+
 @lru_cache(maxsize=1)
 def _lark() -> Lark:
-    """The compiled grammar, built once per process (compiling takes ~0.1 s)."""
+    """The compiled grammar, built once per process: building it takes about
+    0.6 s, loading lark's cache of it (written by the first run) 0.05 s."""
+    try:
+        GRAMMAR_CACHE.parent.mkdir(exist_ok=True)
+        cache: str | bool = str(GRAMMAR_CACHE)
+    except OSError:
+        cache = False   # a read-only install: build it every time
     return Lark(GRAMMAR_FILE.read_text(encoding="utf-8"), parser="lalr",
                 lexer="contextual", start=["domain", "problem"],
-                propagate_positions=True, maybe_placeholders=False)
+                propagate_positions=True, maybe_placeholders=False, cache=cache)
 
 
 # ---------------------------------------------------------------- public API

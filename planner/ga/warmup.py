@@ -1,0 +1,118 @@
+"""The first search's cold compile on two cores.
+
+On an empty numba cache the first search compiles the kernels one after the
+other, on one core, for most of its run.  :func:`start` forks a child that
+compiles part of them (:data:`ASIDE`: some stages of
+:func:`planner.ga.kernel.evaluate_rows`, then
+:func:`planner.ga.kernel.insert_achievers`) into numba's on-disk cache while
+this process compiles the rest in its natural order; a dispatcher reads the
+cache whenever it meets a signature it has not compiled, so this process
+loads what the child has written by then.  Nothing else changes: the
+machine code is numba's either way, and a child that is slow, fails, or
+predicts a signature wrongly only costs its own work (this process then
+compiles that part itself).  :func:`join` waits for the child before this
+process would compile insert_achievers itself.
+
+Only from a single-threaded process on Linux (a fork copies one thread; a
+lock another thread holds would never be released in the child), and only
+when the cache lacks the kernels (:func:`planner.ga.kernel.in_cache`).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import threading
+import time
+
+import numpy as np
+
+from planner.ga import kernel
+
+#: the stages of evaluate_rows the child compiles first, in this order: the
+#: costliest two of those this process reaches late (its typing of
+#: evaluate_rows meets _work, _restore, _reset, _record and _fail_at first,
+#: about 4 s, and compiles the h_add kernel before that); then
+#: insert_achievers, which this process needs only after its own share
+ASIDE = ("_step", "_earliest_start")
+#: at most this long :func:`join` waits for the child (seconds), then
+#: stops it and compiles on its own
+JOIN_TIMEOUT = 120.0
+
+_child: int | None = None
+
+
+def start(model, achievers) -> None:
+    """Fork the compiling child for ``model`` (a
+    :class:`planner.ga.fitness.FitnessModel`) and ``achievers`` (the
+    informed operators', None without them) when the kernels are not
+    cached; otherwise (or where a fork is unsafe) do nothing."""
+    global _child
+    if (_child is not None or not sys.platform.startswith("linux")
+            or threading.active_count() != 1 or kernel.in_cache()):
+        return
+    try:
+        pid = os.fork()
+    except OSError:
+        return
+    if pid:
+        _child = pid
+        return
+    code = 1
+    try:      # the child: quiet, then compile, then leave without cleanup
+        null = os.open(os.devnull, os.O_RDWR)
+        for fd in (0, 1, 2):
+            os.dup2(null, fd)
+        _compile_aside(model, achievers)
+        code = 0
+    finally:
+        os._exit(code)
+
+
+def join() -> None:
+    """Wait (a bounded time) for the child :func:`start` forked, if any."""
+    global _child
+    if _child is None:
+        return
+    pid, _child = _child, None
+    deadline = time.monotonic() + JOIN_TIMEOUT
+    try:
+        while os.waitpid(pid, os.WNOHANG) == (0, 0):
+            if time.monotonic() > deadline:
+                os.kill(pid, 9)
+                os.waitpid(pid, 0)
+                return
+            time.sleep(0.05)
+    except ChildProcessError:
+        pass
+
+
+def aside_signatures(model) -> dict:
+    """The signatures evaluate_rows calls the :data:`ASIDE` stages with, for
+    ``model``'s bundles (a test checks them against numba's cache)."""
+    from numba import types, typeof
+
+    i64, i32, f64, b1 = types.int64, types.int32, types.float64, types.boolean
+    # the Work bundle's type as _work returns it: its Python body gives numpy
+    # arrays of the same dtypes and dimensions
+    work = typeof(kernel._work.py_func(1, 1, 1, 1, 1, 1))
+    cond, eff, tm, _ = (typeof(b) for b in model.bundles)
+    return {"_step": (i32, work, cond, eff, b1),
+            "_earliest_start": (i32, f64, i64, work, tm, f64, i64)}
+
+
+def _compile_aside(model, achievers) -> None:
+    """Compile :data:`ASIDE` with the signatures evaluate_rows calls them
+    with, then insert_achievers by a call like the search's."""
+    from planner.ga import mutation
+
+    sigs = aside_signatures(model)
+    for name in ASIDE:
+        getattr(kernel, name).compile(sigs[name])
+    if achievers is not None:
+        enc, c = model.encoding, model.compiled
+        pop = np.zeros((1, 4), dtype=np.int32)
+        mutation.mut_insert_achiever(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
+                                     fail=np.full((1, 4), -1, dtype=np.int32),
+                                     final_facts=np.zeros((1, c.num_facts), dtype=np.bool_),
+                                     achievers=achievers, compiled=c)
