@@ -5,7 +5,8 @@ other, on one core, for most of its run.  :func:`start` forks a child that
 compiles part of them (:data:`ASIDE`: some stages of
 :func:`planner.ga.kernel.evaluate_rows`, then
 :func:`planner.ga.kernel.insert_achievers`) into numba's on-disk cache while
-this process compiles the rest in its natural order; a dispatcher reads the
+this process compiles the rest (:data:`HERE` first, then in its natural
+order); a dispatcher reads the
 cache whenever it meets a signature it has not compiled, so this process
 loads what the child has written by then.  Nothing else changes: the
 machine code is numba's either way, and a child that is slow, fails, or
@@ -29,12 +30,17 @@ import numpy as np
 
 from planner.ga import kernel
 
-#: the stages of evaluate_rows the child compiles first, in this order: the
-#: costliest two of those this process reaches late (its typing of
-#: evaluate_rows meets _work, _restore, _reset, _record and _fail_at first,
-#: about 4 s, and compiles the h_add kernel before that); then
-#: insert_achievers, which this process needs only after its own share
+#: the stages of evaluate_rows the child compiles first, in this order:
+#: the costliest of those this process's typing of evaluate_rows reaches
+#: late; then insert_achievers, which this process needs only after its
+#: own share
 ASIDE = ("_step", "_earliest_start")
+#: the stages this process compiles first, before the h_add kernel and
+#: evaluate_rows: ones it would compile anyway, late in its typing of
+#: evaluate_rows; compiled first they give the child a lead of some
+#: seconds on the stages it compiles (else it may lose the race by a
+#: fraction of a second on a loaded machine, and both compile _step)
+HERE = ("_finish", "_book")
 #: at most this long :func:`join` waits for the child (seconds), then
 #: stops it and compiles on its own
 JOIN_TIMEOUT = 120.0
@@ -57,6 +63,9 @@ def start(model, achievers) -> None:
         return
     if pid:
         _child = pid
+        sigs = signatures(model)
+        for name in HERE:
+            getattr(kernel, name).compile(sigs[name])
         return
     code = 1
     try:      # the child: quiet, then compile, then leave without cleanup
@@ -87,18 +96,25 @@ def join() -> None:
         pass
 
 
-def aside_signatures(model) -> dict:
-    """The signatures evaluate_rows calls the :data:`ASIDE` stages with, for
-    ``model``'s bundles (a test checks them against numba's cache)."""
+def signatures(model) -> dict:
+    """The signatures evaluate_rows calls the :data:`ASIDE` and :data:`HERE`
+    stages with, for ``model``'s bundles (a test checks them against
+    numba's cache)."""
     from numba import types, typeof
 
     i64, i32, f64, b1 = types.int64, types.int32, types.float64, types.boolean
     # the Work bundle's type as _work returns it: its Python body gives numpy
     # arrays of the same dtypes and dimensions
     work = typeof(kernel._work.py_func(1, 1, 1, 1, 1, 1))
-    cond, eff, tm, _ = (typeof(b) for b in model.bundles)
+    cond, eff, tm, goal = (typeof(b) for b in model.bundles)
+    # as planner.ga.fitness.evaluate makes it
+    out = typeof(kernel.Out(np.zeros((1, kernel.N_COUNTS), np.int32), np.zeros(1), np.zeros(1),
+                            np.zeros(1), np.zeros((1, 4), np.int32), np.zeros((1, 1), np.bool_),
+                            np.zeros((1, 1), np.bool_), np.zeros((1, 1))))
     return {"_step": (i32, work, cond, eff, b1),
-            "_earliest_start": (i32, f64, i64, work, tm, f64, i64)}
+            "_earliest_start": (i32, f64, i64, work, tm, f64, i64),
+            "_finish": (i64, work, goal, out, b1, f64),
+            "_book": (i32, i64, f64, f64, b1, i64, work, tm)}
 
 
 def _compile_aside(model, achievers) -> None:
@@ -106,7 +122,7 @@ def _compile_aside(model, achievers) -> None:
     with, then insert_achievers by a call like the search's."""
     from planner.ga import mutation
 
-    sigs = aside_signatures(model)
+    sigs = signatures(model)
     for name in ASIDE:
         getattr(kernel, name).compile(sigs[name])
     if achievers is not None:

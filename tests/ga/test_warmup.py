@@ -21,8 +21,8 @@ def test_the_child_compiles_the_signatures_the_search_uses():
     loaded = api.load(*BW)
     api.solve(loaded, GAConfig(population=10, generations=2), seed=0)   # fills the cache
     model = prepare(loaded.task, GAConfig())
-    predicted = warmup.aside_signatures(model)
-    assert set(predicted) == set(warmup.ASIDE)
+    predicted = warmup.signatures(model)
+    assert set(predicted) == set(warmup.ASIDE + warmup.HERE)
     for name, sig in predicted.items():
         # a wrong prediction would leave two entries (the child's and the search's)
         assert _cached_signatures(getattr(kernel, name)) == [sig], name
