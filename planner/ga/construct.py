@@ -99,20 +99,18 @@ def _sift_down(heap_c, heap_f, i, n, c0, f0):
 
 
 @njit(cache=True, no_cfunc_wrapper=True)
-def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
+def _h_add(pre_ptr, pre_act, add_ptr, add_fact, cost, h, ha, left, acc, done, heap_c, heap_f):
     """The h_add costs by a generalised Dijkstra, in place: ``h`` float[F + 1]
     holds 0 for the true facts (and the padding slot F), inf for the others;
     ``ha`` float[A] receives each action's cost plus its preconditions' (inf
     if unreachable).  ``pre_ptr/pre_act``: CSR of the actions each fact is a
-    precondition of; ``n_pre``: each action's number of preconditions;
-    ``add_ptr/add_fact``: CSR of each action's added facts."""
+    precondition of; ``add_ptr/add_fact``: CSR of each action's added facts.
+    Scratch, allocated by the caller (numba compiles each allocation's own
+    code, a cost of the first run): ``left`` int64[A] each action's number of
+    preconditions, ``acc`` zero float[A], ``done`` False bool[F + 1] and the
+    heap ``heap_c`` float, ``heap_f`` int64, both [F + len(add_fact) + 1]."""
     F = h.shape[0] - 1
     A = ha.shape[0]
-    left = n_pre.copy()
-    acc = np.zeros(A)
-    done = np.zeros(F + 1, dtype=np.bool_)
-    heap_c = np.empty(F + add_fact.shape[0] + 1)
-    heap_f = np.empty(F + add_fact.shape[0] + 1, dtype=np.int64)
     n = np.int64(0)   # not the literal 0: one compiled _push and _sift_down, not three
     for f in range(F):
         if h[f] == 0.0:
@@ -219,8 +217,10 @@ class Constructor:
         h[:self.F][state] = 0.0
         h[self.F] = 0.0
         ha = np.empty(self.A)
-        _h_add(self.pre_ptr, self.pre_act, self.n_pre, self.add_ptr, self.add_fact, self.cost,
-               h, ha)
+        m = self.F + len(self.add_fact) + 1
+        _h_add(self.pre_ptr, self.pre_act, self.add_ptr, self.add_fact, self.cost, h, ha,
+               self.n_pre.copy(), np.zeros(self.A), np.zeros(self.F + 1, dtype=np.bool_),
+               np.empty(m), np.empty(m, dtype=np.int64))
         return h, ha
 
     def adders(self, f: int) -> np.ndarray:

@@ -54,6 +54,12 @@ def start(model, achievers) -> None:
     informed operators', None without them) when the kernels are not
     cached; otherwise (or where a fork is unsafe) do nothing."""
     global _child
+    if _child is not None:    # a search that never needed insert_achievers
+        try:
+            if os.waitpid(_child, os.WNOHANG) != (0, 0):
+                _child = None
+        except ChildProcessError:
+            _child = None
     if (_child is not None or not sys.platform.startswith("linux")
             or threading.active_count() != 1 or kernel.in_cache()):
         return
@@ -63,9 +69,12 @@ def start(model, achievers) -> None:
         return
     if pid:
         _child = pid
-        sigs = signatures(model)
-        for name in HERE:
-            getattr(kernel, name).compile(sigs[name])
+        try:
+            sigs = signatures(model)
+            for name in HERE:
+                getattr(kernel, name).compile(sigs[name])
+        except Exception:   # a speed-up only: the search compiles them anyway
+            pass
         return
     code = 1
     try:      # the child: quiet, then compile, then leave without cleanup
