@@ -411,7 +411,7 @@ class _SolveRun:
             print(f"; no valid plan found: {why}")
             if self.phase == PHASE_COMPILING and self.compiler is not None:
                 print(f"; the search kernel goes on compiling in the background (process "
-                      f"{self.compiler.pid}, first run only, about 45 s): the next run uses it")
+                      f"{self.compiler.pid}, first run only, about 25 s): the next run uses it")
         else:
             metric = "" if best.metric is None else f", metric {best.metric:g}"
             summary = (f"; solved: {len(best.plan.steps)} actions, makespan {best.makespan:g}, "

@@ -260,8 +260,16 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
             c.energy_is_duration, model.eps, *model.bundles,
             kernel.Out(counts, makespan, sat, energy, fail, final, ffacts, ends),
             start if start is not None else np.zeros(P, dtype=np.int32), record,
-            _snapshots(c, model.encoding, pop.shape[1]) if record >= 0 else model.no_snapshots)
+            _snapshots(c, model.encoding, pop.shape[1]) if record >= 0 else model.no_snapshots,
+            _work(model, pop.shape[1]))
     return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends)
+
+
+def _work(model: FitnessModel, L: int) -> kernel.Work:
+    """The kernel's room for walking ``L``-gene rows (:func:`kernel.work`)."""
+    c, eff = model.compiled, model.bundles[1]
+    return kernel.work(c.init.shape[0], c.init_values.shape[0], L, model.encoding.bind.shape[1],
+                       max(eff.fluent.shape[2], 1), eff.add.shape[2] + eff.delete.shape[2])
 
 
 def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,

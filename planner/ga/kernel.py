@@ -57,11 +57,14 @@ def _load_numba_without_blas() -> None:
 _load_numba_without_blas()
 
 TOL = 1e-9
-#: about how long a cold compile of the search kernels takes (seconds, a
-#: 2-core machine: ``python bench/bench_compile.py``, 46 s whole process with
-#: the other core busy, 2026-12-16; 53-70 s before the kernel was staged), for
-#: the first run's notice
-COMPILE_SECONDS = 45
+#: about how long a cold compile of the search kernels takes (seconds), for
+#: the first run's notice: ``python bench/bench_compile.py``, 2026-12-21, the
+#: whole first run on a 2-core machine is 25 s of processor time (median of
+#: 3), shared by the run and the child compiling on the second core
+#: (:mod:`planner.ga.warmup`; the run's own share about 13 s); so about 25 s
+#: with the other core busy, as 46 s was before (53-70 s before the kernel
+#: was staged)
+COMPILE_SECONDS = 25
 
 # columns of the counts matrix; the first N_HARD are the hard penalties
 C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USED, C_USEFUL = range(10)
@@ -215,8 +218,12 @@ class Work(NamedTuple):
     w_off: np.ndarray       # float64[4 L] and offsets
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True)
-def _work(F, N, L, n_agents, n_eff, n_undo):
+def work(F: int, N: int, L: int, n_agents: int, n_eff: int, n_undo: int) -> Work:
+    """Room for :func:`evaluate_rows`'s walk of ``L``-gene rows (``n_eff``:
+    the most numeric effects of an action slot, at least 1; ``n_undo``: the
+    most facts one effect slot changes).  Allocated in Python, not in the
+    kernel: numba compiles each allocation's own code, a second of the first
+    run's compile."""
     return Work(np.empty(F, dtype=np.bool_), np.empty(N + 1), np.empty(F + N),
                 np.empty(F + N), np.empty(F + N, dtype=np.int32), np.empty(n_agents),
                 np.empty(n_agents, dtype=np.bool_), np.empty(n_agents, dtype=np.bool_),
@@ -640,7 +647,7 @@ def _fail_at(out, row, j, kind, fact, agent):
 
 @njit(cache=True, no_cfunc_wrapper=True)
 def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_duration, eps,
-                  cond, eff, tm, goal, out, start, record, snap):
+                  cond, eff, tm, goal, out, start, record, snap, w):
     """Evaluate population rows ``rows`` into ``out`` (same row index).
 
     ``bind``: int32[T, n_agents], the grounded action of task t for agent i
@@ -654,14 +661,12 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
     neighbours share their prefix with the chromosome).  out.fail: the
     (position, kind, fact, agent) of each row's first failing task gene
     (position -1 if none); out.fail_facts: the state before it (the final
-    state if none).
+    state if none).  ``w``: room for the walk (:func:`work`).
     """
     n_agents = bind.shape[1]
     F = init.shape[0]
     N = init_values.shape[0]
     L = pop.shape[1]
-    w = _work(F, N, L, n_agents, max(eff.fluent.shape[2], 1),
-              eff.add.shape[2] + eff.delete.shape[2])
     stamp = np.int64(0)
     for r in range(rows.shape[0]):
         row = rows[r]

@@ -112,9 +112,7 @@ def signatures(model) -> dict:
     from numba import types, typeof
 
     i64, i32, f64, b1 = types.int64, types.int32, types.float64, types.boolean
-    # the Work bundle's type as _work returns it: its Python body gives numpy
-    # arrays of the same dtypes and dimensions
-    work = typeof(kernel._work.py_func(1, 1, 1, 1, 1, 1))
+    work = typeof(kernel.work(1, 1, 1, 1, 1, 1))
     cond, eff, tm, goal = (typeof(b) for b in model.bundles)
     # as planner.ga.fitness.evaluate makes it
     out = typeof(kernel.Out(np.zeros((1, kernel.N_COUNTS), np.int32), np.zeros(1), np.zeros(1),
