@@ -62,7 +62,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from planner.ga import crossover, kernel, local, mutation, selection
+from planner.ga import crossover, kernel, local, mutation, selection, warmup
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
 from planner.ga.fitness import (COUNT_NAMES, FIELDS, Fitness, FitnessModel, applied_steps,
@@ -365,6 +365,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     informed = config.operators == "informed"
     ach = mutation.build_achievers(model.compiled, task.goal,
                                    task if model.ext is not None else None) if informed else None
+    warmup.start(model, ach)    # a cold numba cache: compile on two cores
     rows = None
     if seeds:
         from planner.ga.seeds import seed_chromosome

@@ -64,7 +64,7 @@ def _effect_value(op: int, old: float, rhs: float) -> float:
     return old / rhs if rhs != 0 else np.nan
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _push(heap_c, heap_f, n, c, f):
     """Add (c, f) to the binary min-heap of the first ``n`` entries (sift
     up); returns its new size."""
@@ -78,7 +78,7 @@ def _push(heap_c, heap_f, n, c, f):
     return n + 1
 
 
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _sift_down(heap_c, heap_f, i, n, c0, f0):
     """Put (c0, f0) at slot ``i`` of the heap of the first ``n`` entries and
     move it down until both children are no cheaper (a slot past ``n`` is
@@ -98,22 +98,20 @@ def _sift_down(heap_c, heap_f, i, n, c0, f0):
     heap_f[i] = f0
 
 
-@njit(cache=True)
-def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
+@njit(cache=True, no_cfunc_wrapper=True)
+def _h_add(pre_ptr, pre_act, add_ptr, add_fact, cost, h, ha, left, acc, done, heap_c, heap_f):
     """The h_add costs by a generalised Dijkstra, in place: ``h`` float[F + 1]
     holds 0 for the true facts (and the padding slot F), inf for the others;
     ``ha`` float[A] receives each action's cost plus its preconditions' (inf
     if unreachable).  ``pre_ptr/pre_act``: CSR of the actions each fact is a
-    precondition of; ``n_pre``: each action's number of preconditions;
-    ``add_ptr/add_fact``: CSR of each action's added facts."""
+    precondition of; ``add_ptr/add_fact``: CSR of each action's added facts.
+    Scratch, allocated by the caller (numba compiles each allocation's own
+    code, a cost of the first run): ``left`` int64[A] each action's number of
+    preconditions, ``acc`` zero float[A], ``done`` False bool[F + 1] and the
+    heap ``heap_c`` float, ``heap_f`` int64, both [F + len(add_fact) + 1]."""
     F = h.shape[0] - 1
     A = ha.shape[0]
-    left = n_pre.copy()
-    acc = np.zeros(A)
-    done = np.zeros(F + 1, dtype=np.bool_)
-    heap_c = np.empty(F + add_fact.shape[0] + 1)
-    heap_f = np.empty(F + add_fact.shape[0] + 1, dtype=np.int64)
-    n = 0
+    n = np.int64(0)   # not the literal 0: one compiled _push and _sift_down, not three
     for f in range(F):
         if h[f] == 0.0:
             heap_c[n] = 0.0
@@ -135,7 +133,7 @@ def _h_add(pre_ptr, pre_act, n_pre, add_ptr, add_fact, cost, h, ha):
         c, f = heap_c[0], heap_f[0]
         n -= 1
         # pop: move the last to the root and sift down
-        _sift_down(heap_c, heap_f, 0, n, heap_c[n], heap_f[n])
+        _sift_down(heap_c, heap_f, np.int64(0), n, heap_c[n], heap_f[n])
         if done[f] or c > h[f]:
             continue
         done[f] = True
@@ -267,14 +265,13 @@ class Constructor:
         h[:self.F][state] = 0.0
         h[:self.F][self.free] = 0.0
         h[self.F] = 0.0
-        if self.rules is None:
-            ha = np.empty(self.A)
-            _h_add(self.pre_ptr, self.pre_act, self.n_pre, self.add_ptr, self.add_fact,
-                   self.cost, h, ha)
-            return h, ha
-        ha = np.empty(self.A + len(self.rule_body))
-        _h_add(self.pre_ptr, self.pre_act, self.n_pre, self.add_ptr, self.add_fact,
-               self.h_cost, h, ha)
+        n = self.A if self.rules is None else self.A + len(self.rule_body)
+        ha = np.empty(n)
+        m = self.F + len(self.add_fact) + 1
+        _h_add(self.pre_ptr, self.pre_act, self.add_ptr, self.add_fact,
+               self.cost if self.rules is None else self.h_cost, h, ha, self.n_pre.copy(),
+               np.zeros(n), np.zeros(self.F + 1, dtype=np.bool_), np.empty(m),
+               np.empty(m, dtype=np.int64))
         return h, ha[:self.A]
 
     def adders(self, f: int) -> np.ndarray:
