@@ -361,6 +361,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     ach = mutation.build_achievers(model.compiled, task.goal) if informed else None
     pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng)
     pop, _ = resize(pop, K)
+    memo: dict = {}            # where the polishes' climbs end (local.polish), for the run
     fit = evaluate(model, pop)
     evals = P
     b = int(np.argmin(fit.cost))
@@ -405,7 +406,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 if gen % config.generations == 0 and feas is not None:
                     t_epoch = clock()
                     pop, fit, epoch_cost, n_eval = _next_epoch(model, pop, fit, feas, task, config,
-                                                               rng=rng, out_of_time=out_of_time)
+                                                               rng=rng, out_of_time=out_of_time,
+                                                               memo=memo)
                     evals += n_eval
                     reserve = clock() - t_epoch
                     polished_cost = min(polished_cost, epoch_cost)
@@ -446,7 +448,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             if (config.polish_every and feas is not None and gen % config.polish_every == 0
                     and feas[1].cost[0] < polished_cost - 1e-12):
                 pop, fit, n_eval = _polish_into(model, pop, fit, feas[0], rng=rng,
-                                                out_of_time=out_of_time)
+                                                out_of_time=out_of_time, memo=memo)
                 evals += n_eval
                 feas = _best_feasible(pop, fit, feas)
                 polished_cost = float(feas[1].cost[0])
@@ -483,7 +485,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 lambda row, f: _tell(on_improvement, model, (row, f), told, gen, elapsed))
             best_row, best_fit, n_eval = _final_polish(model, pop, fit, best_row, best_fit,
                                                        config, rng=rng, out_of_time=out_of_time,
-                                                       tell=tell)
+                                                       tell=tell, memo=memo)
             evals += n_eval
             polished = True
         except KeyboardInterrupt:
@@ -500,8 +502,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
 def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: np.ndarray,
                   best_fit: Fitness, config: GAConfig, *, rng: np.random.Generator,
                   out_of_time: Callable[[], bool] | None,
-                  tell: Callable[[np.ndarray, Fitness], float] | None = None
-                  ) -> tuple[np.ndarray, Fitness, int]:
+                  tell: Callable[[np.ndarray, Fitness], float] | None = None,
+                  memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
     """Polish the best individual thoroughly (local.STRUCTURAL, local.LONG)
     and up to ``polish_starts - 1`` other distinct feasible ones of the last
     population briefly (their local optima may assign the tasks
@@ -518,7 +520,7 @@ def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: 
         x, fx, n_eval = local.polish(model, row, rng=rng,
                                      moves=local.STRUCTURAL if best else local.STANDARD,
                                      budget=local.LONG if best else local.SHORT,
-                                     out_of_time=out_of_time)
+                                     out_of_time=out_of_time, memo=memo)
         evals += n_eval
         if best or (bool(fx.feasible[0])
                     and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12):
@@ -560,12 +562,12 @@ def _distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray
 
 
 def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness, row: np.ndarray, *,
-                 rng: np.random.Generator, out_of_time: Callable[[], bool] | None
-                 ) -> tuple[np.ndarray, Fitness, int]:
+                 rng: np.random.Generator, out_of_time: Callable[[], bool] | None,
+                 memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
     """Polish ``row`` (:func:`planner.ga.local.polish`) and put the result
     in the place of the worst individual (a memetic step: the population
     goes on from the local optimum)."""
-    x, fx, n_eval = local.polish(model, row, rng=rng, out_of_time=out_of_time)
+    x, fx, n_eval = local.polish(model, row, rng=rng, out_of_time=out_of_time, memo=memo)
     return (*_insert(pop, fit, x, fx), n_eval)
 
 
@@ -598,8 +600,8 @@ def _extends(config: GAConfig, planned: bool, elapsed: float, reserve: float) ->
 
 def _next_epoch(model: FitnessModel, pop: np.ndarray, fit: Fitness,
                 feas: tuple[np.ndarray, Fitness], task: GroundTask, config: GAConfig, *,
-                rng: np.random.Generator, out_of_time: Callable[[], bool] | None
-                ) -> tuple[np.ndarray, Fitness, float, int]:
+                rng: np.random.Generator, out_of_time: Callable[[], bool] | None,
+                memo: dict | None = None) -> tuple[np.ndarray, Fitness, float, int]:
     """The start of another ``generations`` past the planned ones with a
     valid plan and time left (:func:`_extends`): the best is polished as at
     the end (:func:`_final_polish`) and the population restarts from the
@@ -611,7 +613,7 @@ def _next_epoch(model: FitnessModel, pop: np.ndarray, fit: Fitness,
     evals, cost = 0, np.inf
     if config.polish:
         x, fx, evals = _final_polish(model, pop, fit, feas[0], feas[1], config, rng=rng,
-                                     out_of_time=out_of_time)
+                                     out_of_time=out_of_time, memo=memo)
         pop, fit = _insert(pop, fit, x, fx)
         cost = float(fx.cost[0])
     pop, fit = _restart(model, pop, fit, task, config, rng=rng)

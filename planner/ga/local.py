@@ -45,6 +45,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Callable
+from weakref import WeakKeyDictionary
 
 import numpy as np
 
@@ -107,6 +108,32 @@ KINDS = ("drop", "retarget", "there and back", "reorder", "cut", "far there and 
 _DROP, _RETARGET, _BACK, _REORDER, _CUT, _FAR_BACK, _FAR_CUT = range(len(KINDS))
 
 
+class _Tables:
+    """What the climb moves look up per action or task of one model: the
+    facts an action makes and needs (:meth:`Steps.feeds`) and a task's
+    alternatives for an agent (:meth:`Steps.alternatives`).  Kept per model
+    (:func:`_tables`), not per neighbourhood: a polish builds hundreds of
+    neighbourhoods of nearly the same chromosome, and deriving these again
+    for each was a quarter of its Python time."""
+
+    def __init__(self) -> None:
+        self.alts: dict[tuple[int, int], np.ndarray] = {}
+        self.made: dict[int, set[int]] = {}
+        self.needs: dict[int, set[int]] = {}
+        self.feeds: dict[tuple[int, int], bool] = {}
+        self.kinds: list | None = None
+
+
+_TABLES: "WeakKeyDictionary[FitnessModel, _Tables]" = WeakKeyDictionary()
+
+
+def _tables(model: FitnessModel) -> _Tables:
+    t = _TABLES.get(model)
+    if t is None:
+        t = _TABLES[model] = _Tables()
+    return t
+
+
 class Steps:
     """A chromosome as the climb moves read it, derived once per
     neighbourhood and shared by its moves (each move deriving it again
@@ -119,9 +146,7 @@ class Steps:
         self.action = enc.actions(genes, self.seg)
         self.task = enc.is_task_gene(genes) & (self.seg >= 0)   # a task gene with an agent
         self.next = self._next_by(self.seg.tolist())             # that agent's next task gene
-        self._alts: dict[tuple[int, int], np.ndarray] = {}
-        self._made: dict[int, set[int]] = {}
-        self._needs: dict[int, set[int]] = {}
+        self._t = _tables(model)
 
     def _next_by(self, key: list) -> np.ndarray:
         """The next task gene with the same ``key`` after each task gene."""
@@ -140,7 +165,9 @@ class Steps:
         count as one): the next move of a mover, however many other tasks
         lie between."""
         enc, m = self.model.encoding, self.model
-        kinds = [tuple(tuple(t) for _, t in p) for p in m.task.schema_parameters]
+        if self._t.kinds is None:
+            self._t.kinds = [tuple(tuple(t) for _, t in p) for p in m.task.schema_parameters]
+        kinds = self._t.kinds
         schema = enc.task_schema[np.maximum(enc.task_of(self.genes), 0)].tolist()
         return self._next_by([(a, kinds[s]) for a, s in zip(self.seg.tolist(), schema)])
 
@@ -158,24 +185,29 @@ class Steps:
         a, b = int(self.action[j]), int(self.action[k])
         if a < 0 or b < 0:
             return True
-        comp = self.model.compiled
-        if a not in self._made:
-            adds, dels = comp.add[a].ravel(), comp.delete[a].ravel()
-            self._made[a] = set(adds[adds >= 0].tolist()) - set(dels[dels >= 0].tolist())
-        if b not in self._needs:
-            pre = comp.cond_pos[b, 0]
-            self._needs[b] = set(pre[pre >= 0].tolist())
-        return not self._made[a].isdisjoint(self._needs[b])
+        t = self._t
+        hit = t.feeds.get((a, b))
+        if hit is None:
+            comp = self.model.compiled
+            if a not in t.made:
+                adds, dels = comp.add[a].ravel(), comp.delete[a].ravel()
+                t.made[a] = set(adds[adds >= 0].tolist()) - set(dels[dels >= 0].tolist())
+            if b not in t.needs:
+                pre = comp.cond_pos[b, 0]
+                t.needs[b] = set(pre[pre >= 0].tolist())
+            hit = t.feeds[(a, b)] = not t.made[a].isdisjoint(t.needs[b])
+        return hit
 
     def alternatives(self, j: int) -> np.ndarray:
         """The genes of the tasks similar to gene j's (Encoding.retargets)
         that its agent can do."""
         enc = self.model.encoding
         key = (int(enc.task_of(self.genes[j])), int(self.seg[j]))
-        if key not in self._alts:
+        alts = self._t.alts
+        if key not in alts:
             near = enc.retargets[key[0]]
-            self._alts[key] = enc.task_gene(near[enc.bind[near, key[1]] >= 0])
-        return self._alts[key]
+            alts[key] = enc.task_gene(near[enc.bind[near, key[1]] >= 0])
+        return alts[key]
 
 
 def _edits(s: Steps, kind: int, at, drop=(), put=()) -> Candidates:
@@ -313,7 +345,7 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMo
     evals = 0
     path = []
     for _ in range(budget.rounds):
-        key = (moves, x.tobytes())
+        key = (moves, budget.rounds, budget.batch, x.tobytes())
         if key in memo:
             x, fx = memo[key]
             break
@@ -347,25 +379,33 @@ def _active(row: np.ndarray) -> np.ndarray:
 KickMove = Callable[[FitnessModel, np.ndarray, np.random.Generator], Candidates]
 
 
-def reassigned(model: FitnessModel, genes: np.ndarray, max_block: int = 4) -> np.ndarray:
+MAX_BLOCKS = 4096   # block kicks made at most (then a random sample of them)
+
+
+def reassigned(model: FitnessModel, genes: np.ndarray, max_block: int = 4,
+               rng: np.random.Generator | None = None) -> np.ndarray:
     """Chromosomes in which a block of up to ``max_block`` consecutive task
     genes of one agent is handed to another agent (appended as that agent's
     last tasks), the rest unchanged; they usually need repair (the other
-    agent must first get there)."""
+    agent must first get there).  Past :data:`MAX_BLOCKS` (tasks x block
+    sizes x agents: 64,000 rows, 170 MB, at 40 AUVs x 120 tasks) a sample
+    of that many, drawn with ``rng``."""
     enc = model.encoding
     seg = enc.segments(genes)
     task = enc.is_task_gene(genes) & (seg >= 0)
     L = len(genes)
-    rows = []
+    moves = []
     for j in np.nonzero(task)[0].tolist():
         for k in range(j, min(L, j + max_block)):
             if not enc.is_task_gene(genes[k]) or seg[k] != seg[j]:
                 break
-            block = genes[j:k + 1]
-            rest = np.concatenate([genes[:j], genes[k + 1:]])
-            for y in range(enc.n_agents):
-                if y != seg[j]:
-                    rows.append(np.concatenate([rest, [enc.agent_gene(y)], block]))
+            moves += [(j, k, y) for y in range(enc.n_agents) if y != seg[j]]
+    if len(moves) > MAX_BLOCKS:
+        rng = rng if rng is not None else np.random.default_rng(0)
+        keep = np.sort(rng.choice(len(moves), MAX_BLOCKS, replace=False))
+        moves = [moves[i] for i in keep.tolist()]
+    rows = [np.concatenate([genes[:j], genes[k + 1:], [enc.agent_gene(y)], genes[j:k + 1]])
+            for j, k, y in moves]
     if not rows:
         return np.zeros((0, L + 1), dtype=np.int32)
     return np.ascontiguousarray(np.stack(rows), dtype=np.int32)
@@ -554,8 +594,40 @@ def _repair_setup(model: FitnessModel, pop: np.ndarray, room: int):
     return ach, np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
 
 
+# Kick rows evaluated at once at most, in rows x facts: a fitness holds two
+# bool[M, F] states, and at 40 AUVs x 120 tasks (F about 6,000, tens of
+# thousands of block rows) one call's states were 800 MB.  Below it (the
+# case study, IPC instances) everything is one call, as before.
+CHUNK_CELLS = 1 << 23
+
+
+def _chunks(model: FitnessModel, n: int) -> list[slice]:
+    """Row blocks of at most :data:`CHUNK_CELLS` cells of state each."""
+    step = max(1, CHUNK_CELLS // max(1, model.compiled.num_facts))
+    return [slice(lo, min(n, lo + step)) for lo in range(0, max(n, 1), step)] if n > step \
+        else [slice(0, n)]
+
+
+def _ranked(model: FitnessModel, pop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(feasible, cost) of every row, evaluated block by block (:func:`_chunks`)."""
+    parts = [evaluate(model, pop[c]) for c in _chunks(model, len(pop))]
+    return (np.concatenate([f.feasible for f in parts]),
+            np.concatenate([f.cost for f in parts]))
+
+
 def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.ndarray,
             budget: Repair, rng: np.random.Generator) -> tuple[np.ndarray, int]:
+    """:func:`_settle_rows` block by block (:func:`_chunks`)."""
+    parts, evals = [], 0
+    for c in _chunks(model, len(pop)):
+        rows, n = _settle_rows(model, pop[c], donor[c], given[c], budget, rng)
+        parts.append(rows)
+        evals += n
+    return (parts[0], evals) if len(parts) == 1 else (_stack(parts), evals)
+
+
+def _settle_rows(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.ndarray,
+                 budget: Repair, rng: np.random.Generator) -> tuple[np.ndarray, int]:
     """Repair :func:`transferred` and :func:`paired` rows: a donor's step
     that fails for want of a fact in ``given`` (bool[M, F]: what only the
     moved tasks made) is dropped (it needed the task given away: cascade);
@@ -592,6 +664,17 @@ def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.n
 
 def _repair(model: FitnessModel, pop: np.ndarray, budget: Repair,
             rng: np.random.Generator) -> tuple[np.ndarray, int]:
+    """:func:`_repair_rows` block by block (:func:`_chunks`)."""
+    parts, evals = [], 0
+    for c in _chunks(model, len(pop)):
+        rows, n = _repair_rows(model, pop[c], budget, rng)
+        parts.append(rows)
+        evals += n
+    return (parts[0], evals) if len(parts) == 1 else (_stack(parts), evals)
+
+
+def _repair_rows(model: FitnessModel, pop: np.ndarray, budget: Repair,
+                 rng: np.random.Generator) -> tuple[np.ndarray, int]:
     """``budget.rounds`` of achiever insertion (the informed growth of
     :mod:`planner.ga.mutation`, no exploration) on every row."""
     ach, pop = _repair_setup(model, pop, budget.room)
@@ -617,7 +700,7 @@ def _donors(donor: np.ndarray) -> np.ndarray:
 def block(model: FitnessModel, genes: np.ndarray, rng: np.random.Generator) -> Candidates:
     """Hand a block of up to 4 consecutive tasks to another agent
     (:func:`reassigned`), repaired by achiever insertion."""
-    rows = reassigned(model, genes)
+    rows = reassigned(model, genes, rng=rng)
     if not len(rows):
         return Candidates(rows)
     rows, n = _repair(model, rows, BLOCK_REPAIR, rng)
@@ -686,6 +769,9 @@ STRUCTURAL = Moves(kicks=(Kick((block,)), Kick((transfer,), FAR, split=True), Ki
                    cleanup=CLEANUP)
 
 
+_MEMO_MAX = 100_000     # chromosomes a shared memo holds at most (then it starts afresh)
+
+
 def _never() -> bool:
     return False
 
@@ -705,7 +791,8 @@ class _Latch:
 def polish(model: FitnessModel, chromosome: np.ndarray, *,
            rng: np.random.Generator | None = None, moves: Moves = STANDARD,
            budget: Budget = SHORT,
-           out_of_time: Callable[[], bool] | None = None) -> tuple[np.ndarray, Fitness, int]:
+           out_of_time: Callable[[], bool] | None = None,
+           memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
     """Hill-climb ``chromosome`` (int32[L]) by ``moves.climb``, then up to
     ``budget.kicks`` times make the kick groups' starts from it and climb
     from each group's ``budget.width`` cheapest, keeping any that ends
@@ -718,6 +805,9 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
     a fixed seed, so that a direct call is repeatable).  ``out_of_time`` is
     polled between climb rounds, kick moves and climbs: once it says True,
     the best chromosome so far is returned, without polling again.
+    ``memo``: where climbs end (see :func:`_climb`), shared by the polishes
+    of one run (a climb is a function of its start, its moves and the
+    budget's rounds and batch); None: this polish's own.
     """
     rng = rng if rng is not None else np.random.default_rng(0)
     late = _Latch(out_of_time) if out_of_time is not None else _never
@@ -726,7 +816,9 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
     evals = 1
     if not bool(fx.feasible[0]) or len(x) == 0:
         return x, fx, evals
-    memo: dict = {}
+    memo = {} if memo is None else memo
+    if len(memo) > _MEMO_MAX:
+        memo.clear()
     x, fx, n = _climb(model, x, fx, moves.climb, budget, memo, late)
     evals += n
     for _ in range(budget.kicks):
@@ -737,10 +829,10 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
         improved = False
         for cand, climb in groups:
             cand = np.ascontiguousarray(cand, dtype=np.int32)
-            f = evaluate(model, cand)
+            feasible, cost = _ranked(model, cand)
             evals += len(cand)
-            ok = np.nonzero(f.feasible)[0]
-            ok = ok[np.argsort(f.cost[ok], kind="stable")]
+            ok = np.nonzero(feasible)[0]
+            ok = ok[np.argsort(cost[ok], kind="stable")]
             if moves.cleanup is not None:
                 ok, n = _cleaned_starts(model, x, cand, ok, moves.cleanup, budget, memo, late)
                 evals += n
