@@ -103,3 +103,27 @@ def test_polish_returns_its_best_at_the_first_poll_past_the_deadline():
         assert fx.feasible[0] and fx.cost[0] <= f0.cost[0]
         if n == 0:
             assert x.tolist() == detour.tolist() and evals == 1
+
+
+def test_block_kicks_past_the_cap_are_a_sample_of_the_full_set(monkeypatch):
+    from planner.ga import local
+    model, genes = _model_and_genes()
+    y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2", "sample u2 p2")
+    full = {r.tobytes() for r in local.reassigned(model, y)}
+    monkeypatch.setattr(local, "MAX_BLOCKS", 2)
+    some = local.reassigned(model, y, rng=np.random.default_rng(1))
+    assert len(full) > 2 and len(some) == 2
+    assert {r.tobytes() for r in some} <= full
+
+
+def test_kick_repairs_in_blocks_keep_every_row(monkeypatch):
+    from planner.ga import local
+    model, genes = _model_and_genes()
+    y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2", "sample u2 p2")
+    rows = local.reassigned(model, y)
+    monkeypatch.setattr(local, "CHUNK_CELLS", 1)      # one row a block
+    out, evals = local._repair(model, rows, local.BLOCK_REPAIR, np.random.default_rng(0))
+    assert len(out) == len(rows) and evals == len(rows) * local.BLOCK_REPAIR.rounds
+    feasible, cost = local._ranked(model, out)
+    f = evaluate(model, out)
+    assert (feasible == f.feasible).all() and np.allclose(cost, f.cost)
