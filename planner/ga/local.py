@@ -76,7 +76,7 @@ class Repair:
 
 
 SHORT = Budget(kicks=3, width=3)      # the memetic polish and the extra final starts
-LONG = Budget(kicks=6, width=8, cleaned=16)   # the final polish of the best individual
+LONG = Budget(kicks=6, width=2, cleaned=4)    # the final polish of the best individual
 BLOCK_REPAIR = Repair(rounds=4, room=8)   # a block of tasks given to another agent
 SETTLE = Repair(rounds=10, room=10)       # one or two main tasks moved
 
