@@ -75,6 +75,14 @@ class Repair:
     room: int
 
 
+# Kick rows, or neighbours, evaluated at once at most, in rows x facts: a fitness holds two
+# bool[M, F] states, and at 40 AUVs x 120 tasks (F about 6,000, tens of
+# thousands of block rows) one call's states were 800 MB.  Below it (the
+# case study, IPC instances) everything is one call, as before
+# (neighbours: budget.batch).
+CHUNK_CELLS = 1 << 23
+
+
 SHORT = Budget(kicks=3, width=3)      # the memetic polish and the extra final starts
 LONG = Budget(kicks=6, width=2, cleaned=4)    # the final polish of the best individual
 BLOCK_REPAIR = Repair(rounds=4, room=8)   # a block of tasks given to another agent
@@ -216,15 +224,21 @@ def _edits(s: Steps, kind: int, at, drop=(), put=()) -> Candidates:
     set at ``put[n][0][i]``; ``at[i]``: the position the edit starts from.
     Dropped genes are closed up, inactive genes pad the end."""
     at = np.asarray(at, dtype=np.int64)
+    L = len(s.genes)
     out = np.tile(np.asarray(s.genes, dtype=np.int32), (len(at), 1))
     rows = np.arange(len(at))
     for pos, gene in put:
         out[rows, pos] = gene
-    for pos in drop:
-        out[rows, pos] = -1
     if drop:
-        out = np.take_along_axis(out, np.argsort(out < 0, axis=1, kind="stable"), axis=1)
-        out[out < 0] = 0
+        # every row drops the same number of genes: keep the others in order,
+        # pad at the end (a bool mask, where a sort of the rows took 3 x the
+        # rows' memory)
+        keep = np.ones(out.shape, dtype=bool)
+        for pos in drop:
+            keep[rows, pos] = False
+        closed = out[keep].reshape(len(at), L - len(drop))
+        out[:, :L - len(drop)] = closed
+        out[:, L - len(drop):] = 0
     return Candidates(out, at * len(KINDS) + kind)
 
 
@@ -327,9 +341,15 @@ def neighbours(model: FitnessModel, genes: np.ndarray,
     ``order``."""
     s = Steps(model, genes)
     parts = [move(s) for move in moves]
-    rows = np.concatenate([p.rows for p in parts])
     order = np.argsort(np.concatenate([p.order for p in parts]), kind="stable")
-    return np.ascontiguousarray(rows[order], dtype=np.int32)
+    where = np.empty_like(order)
+    where[order] = np.arange(len(order))     # each row's place in the result
+    out = np.empty((len(order), len(genes)), dtype=np.int32)
+    lo = 0
+    for p in parts:                          # (one copy of the rows, not two)
+        out[where[lo:lo + len(p.rows)]] = p.rows
+        lo += len(p.rows)
+    return out
 
 
 def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMove, ...],
@@ -354,8 +374,9 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMo
         path.append(key)
         nb = neighbours(model, x, moves)
         best_cost, best_row, best_fit = float(fx.cost[0]), None, None
-        for lo in range(0, len(nb), budget.batch):
-            part = nb[lo:lo + budget.batch]
+        batch = min(budget.batch, max(1, CHUNK_CELLS // max(1, model.compiled.num_facts)))
+        for lo in range(0, len(nb), batch):
+            part = nb[lo:lo + batch]
             f = evaluate_near(model, x, part)
             evals += len(part)
             cost = np.where(f.feasible, f.cost, np.inf)
@@ -592,13 +613,6 @@ def _repair_setup(model: FitnessModel, pop: np.ndarray, room: int):
     """The achiever tables, and ``pop`` with ``room`` inactive genes more."""
     ach = mutation.build_achievers(model.compiled, model.task.goal)
     return ach, np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
-
-
-# Kick rows evaluated at once at most, in rows x facts: a fitness holds two
-# bool[M, F] states, and at 40 AUVs x 120 tasks (F about 6,000, tens of
-# thousands of block rows) one call's states were 800 MB.  Below it (the
-# case study, IPC instances) everything is one call, as before.
-CHUNK_CELLS = 1 << 23
 
 
 def _chunks(model: FitnessModel, n: int) -> list[slice]:
