@@ -45,6 +45,25 @@ limits) and ``--sizes 40x120 --seeds 1``:
 Every run overran its limit (10 x 30: 12 s before the search, 30 s of search,
 14 s after it; 40 x 120: 158 s of parsing and grounding before the search).
 Rerun on a quiet machine before quoting; the lead's figures go in README.
+
+21 Dec 2026, branch scale (constructed seeds, anytime search, hard wall, the
+cut final polish), load 6-15 on 2 cores (wall about 5 x CPU), the same two
+commands, plot regenerated from both (``--from-json``):
+
+    size    solved  first (med)  fcpu  makespan/witness  wall (med)   cpu    RSS max
+    5x6     3/3     9.4 s        0.61  0.56              13.5 s (10)  2.1 s  159 MB
+    10x30   5/5     10.0 s       1.64  0.44 (0.40-0.63)  33.1 s (30)  6.3 s  184 MB
+    20x60   3/3     16.6 s       4.32  0.41 (0.30-0.46)  123.6 s (120) 28 s  318 MB
+    40x120  1/1     105 s        27.0  0.33              313 s (300)  67 s   1043 MB
+
+Every mission solved, every makespan well below the witness's; every run
+overran its limit by 1.5-13 s of wall at this load (the ``in time`` column:
+0), with 2-67 s of CPU.  At 40 x 120 the peak is mostly before the search:
+parsing and grounding 94,520 actions peak at 616 MB RSS (the heap stays that
+size after); the polish's kicks held up to two bool[64000, 6169] states
+before they were evaluated in blocks, and its neighbourhoods three copies
+of their rows (now one: +173 MB instead of +258 MB, measured after this
+run).
 """
 
 from __future__ import annotations
