@@ -783,7 +783,7 @@ STRUCTURAL = Moves(kicks=(Kick((block,)), Kick((transfer,), FAR, split=True), Ki
                    cleanup=CLEANUP)
 
 
-_MEMO_MAX = 100_000     # chromosomes a shared memo holds at most (then it starts afresh)
+_MEMO_GENES = 4_000_000   # genes a shared memo's keys hold at most (then it starts afresh)
 
 
 def _never() -> bool:
@@ -831,7 +831,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
     if not bool(fx.feasible[0]) or len(x) == 0:
         return x, fx, evals
     memo = {} if memo is None else memo
-    if len(memo) > _MEMO_MAX:
+    if len(memo) * max(len(x), 1) > _MEMO_GENES:
         memo.clear()
     x, fx, n = _climb(model, x, fx, moves.climb, budget, memo, late)
     evals += n
