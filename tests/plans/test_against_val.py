@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import instance
+from tests.conftest import instance, run_val_many
 from planner.grounding import diagnose_instance, ground
 from planner.pddl import load
 from planner.plans import FailureReason, Plan, format_plan, parse_plan, read_plan, validate
@@ -90,24 +90,27 @@ def corruptions(plan: Plan, objects: list[str]) -> dict[str, Plan]:
 
 
 @pytest.mark.parametrize("domain, n", CASES)
-def test_verdicts_match_val(domain, n, val):
+def test_verdicts_match_val(domain, n):
     d, p, dom, prob, task = _load(domain, n)
     path = FIXTURES / f"{domain}-{n}.plan"
     plan = read_plan(path)
+    objects = sorted(name for name, _ in task.objects)
+    texts = {what: format_plan(bad)  # both validators judge the same text
+             for what, bad in corruptions(plan, objects).items()}
+    # the fixture and every corruption: one VAL run
+    theirs, *rest = run_val_many(d, p, [path.read_text(), *texts.values()])
+    verdicts = dict(zip(texts, rest))
     ours = validate(task, plan)
-    theirs = val(d, p, path.read_text())
     assert ours.valid and theirs.valid, ours.message
     if task.metric is not None and theirs.value is not None:
         assert ours.metric == pytest.approx(theirs.value, abs=1e-3)
-    objects = sorted(name for name, _ in task.objects)
 
     def diagnose(name, args):
         return diagnose_instance(dom, prob, task, name, args)
     disagreements = []
-    for what, bad in corruptions(plan, objects).items():
-        text = format_plan(bad)  # both validators judge the same text
+    for what, text in texts.items():
         ours = validate(task, parse_plan(text), diagnose=diagnose)
-        theirs = val(d, p, text)
+        theirs = verdicts[what]
         assert ours.message
         if ours.valid != theirs.valid:
             disagreements.append(f"{what}: ours {ours.valid} ({ours.message}) vs VAL {theirs.valid}")
