@@ -278,9 +278,10 @@ def test_with_a_plan_the_search_goes_on_improving_until_the_wall():
     clock = _Ticks()
     cfg = GAConfig(population=10, generations=5, polish_every=None)
     plain = evolve(_case_study(), cfg, rng=np.random.default_rng(2), clock=_Ticks())
-    res = evolve(_case_study(), cfg.with_(time_limit=3000.0), rng=np.random.default_rng(2),
+    # (1000 readings: 6 generations; 3000 ran 41 to the same cost in 4x the CPU)
+    res = evolve(_case_study(), cfg.with_(time_limit=1000.0), rng=np.random.default_rng(2),
                  clock=clock)
     assert res.stop_reason == "time limit" and res.generations > 5
-    assert clock.now <= 3000 + 10                     # no work after the wall
+    assert clock.now <= 1000 + 10                     # no work after the wall
     assert res.feasible and res.cost <= plain.cost
     assert validate(res.task, schedule(res.task, res.actions, res.step_agents)).valid
