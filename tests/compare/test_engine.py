@@ -124,7 +124,10 @@ def test_unknown_parameter_is_refused():
 def test_anytime_planner_yields_each_better_valid_plan_then_the_answer():
     d, p = instance("satellite-time-simple", 3)
     pb = PDDLReader().parse_problem(str(d), str(p))
-    with AnytimePlanner(name="genetic", params={"seed": 1, **FAST},
+    # extend "plan": stop at the generations once a plan is found; by default
+    # (extend "limit") an anytime run with a timeout spends all of it improving,
+    # and this test waited the whole 120 s for the answer
+    with AnytimePlanner(name="genetic", params={"seed": 1, **FAST, "extend": "plan"},
                         anytime_guarantee=AnytimeGuarantee.INCREASING_QUALITY) as planner:
         results = list(planner.get_solutions(pb, timeout=120))
     *intermediate, final = results
