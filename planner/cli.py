@@ -410,8 +410,10 @@ class _SolveRun:
         elif best is None:
             print(f"; no valid plan found: {why}")
             if self.phase == PHASE_COMPILING and self.compiler is not None:
+                from planner.ga.kernel import COMPILE_SECONDS
                 print(f"; the search kernel goes on compiling in the background (process "
-                      f"{self.compiler.pid}, first run only, about 25 s): the next run uses it")
+                      f"{self.compiler.pid}, first run only, about {COMPILE_SECONDS} s): "
+                      "the next run uses it")
         else:
             metric = "" if best.metric is None else f", metric {best.metric:g}"
             summary = (f"; solved: {len(best.plan.steps)} actions, makespan {best.makespan:g}, "

@@ -57,14 +57,13 @@ def _load_numba_without_blas() -> None:
 _load_numba_without_blas()
 
 TOL = 1e-9
-#: about how long a cold compile of the search kernels takes (seconds), for
-#: the first run's notice: ``python bench/bench_compile.py``, 2026-12-21, the
-#: whole first run on a 2-core machine is 25 s of processor time (median of
-#: 3), shared by the run and the child compiling on the second core
-#: (:mod:`planner.ga.warmup`; the run's own share about 13 s); so about 25 s
-#: with the other core busy, as 46 s was before (53-70 s before the kernel
-#: was staged)
-COMPILE_SECONDS = 25
+#: about how long a cold compile of the search kernels takes (seconds of
+#: wall time), for the first run's notice: ``python bench/bench_compile.py``,
+#: 2026-12-21, quiet 2-core machine: the whole first run 13-15 s wall, 25 s of
+#: processor time (the run and the child compiling on the second core,
+#: :mod:`planner.ga.warmup`, share it; 28.5 s wall before the child); with the
+#: other core busy it is nearer 25 s
+COMPILE_SECONDS = 15
 
 # columns of the counts matrix; the first N_HARD are the hard penalties
 C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USED, C_USEFUL = range(10)
