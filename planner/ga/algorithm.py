@@ -309,6 +309,34 @@ def _stats(gen: int, fit: Fitness, best_cost: float, evals: int, seconds: float,
                            float(feas[1].makespan[0]) if feas is not None else float("nan"))
 
 
+
+def offspring(model: FitnessModel, pop: np.ndarray, fit: Fitness, cost: np.ndarray, n_off: int,
+              ach, rate: float, config: GAConfig, *, rng: np.random.Generator
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """One generation's ``n_off`` children of parents drawn by rank on
+    ``cost`` (single-point crossover, the first-agent fix, mutation, and with
+    ``ach`` the informed repairs), shared by :func:`evolve` and the Pareto
+    loop so that both vary a population alike.  Returns the children, their
+    parent rows, which children differ from their parent, and the kernel
+    evaluations spent."""
+    enc = model.encoding
+    ma, pa = selection.sel_parent_groups(cost, (n_off + 1) // 2, rng=rng)
+    c1, c2 = crossover.cx_one_point(pop[ma], pop[pa], rng=rng, rate=config.crossover_rate)
+    parent = np.concatenate([ma, pa])[:n_off]
+    children = crossover.fix_first_agent(np.concatenate([c1, c2])[:n_off], enc.n_agents)
+    children = _mutate(children, enc, rate, config, rng=rng)
+    evals = 0
+    if ach is not None:
+        rep = np.nonzero(rng.random(n_off) < config.informed_rate)[0]
+        if len(rep):
+            src = parent[rep]
+            sub, evals = _informed(model, pop[src], fit.take(src), ach, config.repair_steps,
+                                   rng=rng, balance=config.balance_rate)
+            children = _pad_to(children, sub.shape[1])
+            children[rep] = _pad_to(sub, children.shape[1])
+    changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
+    return children, parent, changed, evals
+
 def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Generator,
            callback: Callable[[int, GenerationStats], None] | None = None,
            should_stop: Callable[[], bool] | None = None,
@@ -428,24 +456,9 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             gen += 1
             rate = config.mutation_rate((gen - 1) % max(config.generations, 1))
             elite = selection.sel_elite(fit.cost, E)
-            ma, pa = selection.sel_parent_groups(fit.cost, pairs, rng=rng)
-            A, B = pop[ma], pop[pa]
-            c1, c2 = crossover.cx_one_point(A, B, rng=rng, rate=config.crossover_rate)
-            parent = np.concatenate([ma, pa])[:n_off]
-            children = np.concatenate([c1, c2])[:n_off]
-            children = crossover.fix_first_agent(children, enc.n_agents)
-            children = _mutate(children, enc, rate, config, rng=rng)
-            if informed:
-                rep = np.nonzero(rng.random(n_off) < config.informed_rate)[0]
-                if len(rep):
-                    src = parent[rep]
-                    sub, n_eval = _informed(model, pop[src], fit.take(src), ach,
-                                            config.repair_steps, rng=rng,
-                                            balance=config.balance_rate)
-                    evals += n_eval
-                    children = _pad_to(children, sub.shape[1])
-                    children[rep] = _pad_to(sub, children.shape[1])
-            changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
+            children, parent, changed, n_eval = offspring(model, pop, fit, fit.cost, n_off, ach,
+                                                          rate, config, rng=rng)
+            evals += n_eval
             new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
             base = fit.take(np.concatenate([elite, parent]))
             dirty = np.concatenate([np.zeros(E, dtype=bool), changed])

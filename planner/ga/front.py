@@ -42,11 +42,11 @@ from typing import Callable
 import numpy as np
 
 from planner.errors import OptionError
-from planner.ga import crossover, local, mutation, pareto, selection
+from planner.ga import local, mutation, pareto, selection
 # the generation step's helpers, shared so that both loops vary a population alike
 from planner.ga.algorithm import (STOP_GENERATIONS, STOP_INTERRUPTED, STOP_TIME, GenerationStats,
-                                  _informed, _initial_length, _insert, _mutate, _pad_to,
-                                  _restart, _stats, resize)
+                                  _initial_length, _insert, _pad_to, _restart, _stats,
+                                  offspring, resize)
 from planner.ga.config import GAConfig
 from planner.ga.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
 from planner.ga.init import init_population
@@ -189,8 +189,9 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
     enc = model.encoding
     P, K = config.population, config.inactive_genes
     cap = max(1, P // 2)
-    informed = config.operators == "informed"
-    ach = mutation.build_achievers(model.compiled, task.goal) if informed else None
+    ach = (mutation.build_achievers(model.compiled, task.goal,
+                                    task if model.ext is not None else None)
+           if config.operators == "informed" else None)
     search_end = None if config.time_limit is None else t0 + SEARCH_SHARE * config.time_limit
     out_of_time = None if config.time_limit is None else (
         lambda: clock() - t0 >= config.time_limit)
@@ -218,23 +219,9 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
             elite = _elite(F, fit, cap, config.elite)
             rank_cost = pareto.order(F, fit.feasible, fit.cost)
             n_off = P - len(elite)
-            pairs = (n_off + 1) // 2
-            ma, pa = selection.sel_parent_groups(rank_cost, pairs, rng=rng)
-            c1, c2 = crossover.cx_one_point(pop[ma], pop[pa], rng=rng, rate=config.crossover_rate)
-            parent = np.concatenate([ma, pa])[:n_off]
-            children = crossover.fix_first_agent(np.concatenate([c1, c2])[:n_off], enc.n_agents)
-            children = _mutate(children, enc, rate, config, rng=rng)
-            if informed:
-                rep = np.nonzero(rng.random(n_off) < config.informed_rate)[0]
-                if len(rep):
-                    src = parent[rep]
-                    sub, n_eval = _informed(model, pop[src], fit.take(src), ach,
-                                            config.repair_steps, rng=rng,
-                                            balance=config.balance_rate)
-                    evals += n_eval
-                    children = _pad_to(children, sub.shape[1])
-                    children[rep] = _pad_to(sub, children.shape[1])
-            changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
+            children, parent, changed, n_eval = offspring(model, pop, fit, rank_cost, n_off, ach,
+                                                          rate, config, rng=rng)
+            evals += n_eval
             new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
             keep = np.concatenate([elite, parent])
             base, baseF = fit.take(keep), F[keep]

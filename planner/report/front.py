@@ -13,9 +13,8 @@ import os
 from pathlib import Path
 from typing import Sequence
 
-from planner.errors import PlannerError
 from planner.fileio import atomic_output
-from planner.report.gantt import FORMATS
+from planner.report.gantt import chart_target
 
 
 def front_plot(names: Sequence[str], front: Sequence[Sequence[float]],
@@ -26,16 +25,8 @@ def front_plot(names: Sequence[str], front: Sequence[Sequence[float]],
     ``weighted``: (label, values) pairs drawn beside it; ``labels``: the
     axes' (default: the names).  Raises
     PlannerError for an unknown suffix or without matplotlib."""
-    out = Path(path)
-    fmt = FORMATS.get(out.suffix.lower())
-    if fmt is None:
-        raise PlannerError(f"cannot write a chart to '{out}': unknown format '{out.suffix}'",
-                           hint="use a file name ending in .png or .svg")
-    try:
-        from matplotlib.figure import Figure
-    except ImportError as exc:
-        raise PlannerError("drawing a chart needs matplotlib",
-                           hint="pip install 'planner[plots]'") from exc
+    out, fmt = chart_target(path)
+    from matplotlib.figure import Figure
     axes = list(labels) if labels is not None else list(names)
     fig = Figure(figsize=(7.0, 4.6), layout="constrained")
     ax = fig.add_subplot()

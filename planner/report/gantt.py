@@ -449,6 +449,23 @@ def _draw_marks(ax, marks: list[TimedMark], row: Row, n: int, per_char: float) -
                 color="#6b5408", zorder=3, clip_on=True)
 
 
+
+def chart_target(path: str | os.PathLike[str]) -> tuple[Path, str]:
+    """The chart file and its matplotlib format; checked before any drawing,
+    so a bad name or a missing matplotlib fails at once.  Raises PlannerError
+    for a suffix other than .png or .svg, or when matplotlib is missing."""
+    out = Path(path)
+    fmt = FORMATS.get(out.suffix.lower())
+    if fmt is None:
+        raise PlannerError(f"cannot write a chart to '{out}': unknown format '{out.suffix}'",
+                           hint="use a file name ending in .png or .svg")
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as exc:
+        raise PlannerError("drawing a chart needs matplotlib",
+                           hint="pip install 'planner[plots]'") from exc
+    return out, fmt
+
 def gantt(task: GroundTask, plan: Plan, path: str | os.PathLike[str], *,
           energy_fluent: str | None = None, title: str | None = None,
           agent_type: str | None = None) -> Path:
@@ -463,16 +480,7 @@ def gantt(task: GroundTask, plan: Plan, path: str | os.PathLike[str], *,
     PlannerError
         For a suffix other than .png or .svg, or when matplotlib is missing.
     """
-    out = Path(path)
-    fmt = FORMATS.get(out.suffix.lower())
-    if fmt is None:
-        raise PlannerError(f"cannot write a chart to '{out}': unknown format '{out.suffix}'",
-                           hint="use a file name ending in .png or .svg")
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError as exc:
-        raise PlannerError("drawing a chart needs matplotlib",
-                           hint="pip install 'planner[plots]'") from exc
+    out, fmt = chart_target(path)
     chart = chart_rows(task, plan, energy_fluent=energy_fluent, agent_type=agent_type)
     with atomic_output(out, "wb") as fh:
         _draw(chart, title, fmt, fh)

@@ -15,11 +15,10 @@ import dataclasses
 import os
 from pathlib import Path
 
-from planner.errors import PlannerError
 from planner.fileio import atomic_output
 from planner.grounding.task import GroundTask
 from planner.plans.plan import Plan
-from planner.report.gantt import FORMATS, Chart, _draw, chart_rows
+from planner.report.gantt import Chart, _draw, chart_rows, chart_target
 
 
 def replan_chart(old_task: GroundTask, old_plan: Plan, new_task: GroundTask, new_plan: Plan,
@@ -56,16 +55,7 @@ def replan_gantt(old_task: GroundTask, old_plan: Plan, new_task: GroundTask, new
                  at: float, path: str | os.PathLike[str], *, title: str | None = None,
                  energy_fluent: str | None = None, agent_type: str | None = None) -> Path:
     """Draw :func:`replan_chart` into ``path`` (.png or .svg), atomically."""
-    out = Path(path)
-    fmt = FORMATS.get(out.suffix.lower())
-    if fmt is None:
-        raise PlannerError(f"cannot write a chart to '{out}': unknown format '{out.suffix}'",
-                           hint="use a file name ending in .png or .svg")
-    try:
-        import matplotlib  # noqa: F401
-    except ImportError as exc:
-        raise PlannerError("drawing a chart needs matplotlib",
-                           hint="pip install 'planner[plots]'") from exc
+    out, fmt = chart_target(path)
     chart = replan_chart(old_task, old_plan, new_task, new_plan, at,
                          energy_fluent=energy_fluent, agent_type=agent_type)
     with atomic_output(out, "wb") as fh:
