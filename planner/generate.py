@@ -45,6 +45,8 @@ _PREFIX = {"scan-area": "area", "take-image": "poi", "follow-pipe": "pipe",
 STATUS_SIZE = 16          # kbit, one status message (as in the case study)
 MONITOR_TIME = 60         # s, one progress check
 SEPARATION = 0.01         # s between consecutive tasks of the witness plan
+WINDOW_SLACK = 60         # s, a window's margin beyond its step's duration (--windows)
+DOMAIN_NAMES = {False: "underwater", True: "underwater-windows"}  # by --windows
 
 
 @dataclass(frozen=True)
@@ -306,18 +308,96 @@ def _round_trip_energy(v: Vehicle, distances: np.ndarray) -> float:
     return v.energy_rate * d + _POWER["comm"] * v.energy_rate * STATUS_SIZE / v.modem_rate
 
 
-def witness_plan(mission: Mission) -> str:
-    """A plan (IPC temporal format) that solves ``mission``: each vehicle does
-    its witness tour, one task after the other, all vehicles at once."""
-    lines = [f"; witness plan of {mission.name}: each vehicle tours its tasks in turn"]
+def witness_schedule(mission: Mission) -> list[tuple[float, str, float]]:
+    """The witness plan's steps as (start, action text, duration), rounded as
+    the plan file states them: each vehicle does its witness tour, one task
+    after the other, all vehicles at once."""
+    out: list[tuple[float, str, float]] = []
     for v, tour in zip(mission.vehicles, mission.assignment):
         t = 0.0
         for text, d, _ in _steps(v, [mission.tasks[i] for i in tour], mission.sites,
                                  mission.distances):
             d = round(d, 3)
-            lines.append(f"{t:.3f}: {text} [{d:.3f}]")
+            out.append((t, text, d))
             t = round(t + d + SEPARATION, 3)
+    return out
+
+
+def witness_plan(mission: Mission) -> str:
+    """A plan (IPC temporal format) that solves ``mission`` (with or without
+    its windows, which :func:`mission_windows` derives from this plan)."""
+    lines = [f"; witness plan of {mission.name}: each vehicle tours its tasks in turn"]
+    lines += [f"{t:.3f}: {text} [{d:.3f}]" for t, text, d in witness_schedule(mission)]
     return "\n".join(lines) + "\n"
+
+
+# ------------------------------------------------------------------ windows
+def _merge(spans: list[tuple[int, int]]) -> tuple[tuple[int, int], ...]:
+    """Sorted, disjoint windows: overlapping or touching spans are one window
+    (a fact added and deleted at one instant would be a TIL clash)."""
+    out: list[list[int]] = []
+    for lo, hi in sorted(spans):
+        if out and lo <= out[-1][1] + 1:
+            out[-1][1] = max(out[-1][1], hi)
+        else:
+            out.append([lo, hi])
+    return tuple((lo, hi) for lo, hi in out)
+
+
+def schedule_windows(schedule: list[tuple[float, str, float]]
+                     ) -> dict[str, tuple[tuple[int, int], ...]]:
+    """The time windows a schedule respects, keyed by the fact they make true:
+    ``(comm-window AUV)`` around every comm-send-data of AUV and
+    ``(area-open AREA)`` around every scan-area of AREA.
+
+    Each window is the step widened by its own duration plus
+    :data:`WINDOW_SLACK` on both sides and rounded outwards to whole seconds
+    (clipped at 0: a window open from the start is a plain fact of :init),
+    so the schedule is strictly inside and another plan has room to shift the
+    step; windows of one fact that overlap are merged.
+    """
+    spans: dict[str, list[tuple[int, int]]] = {}
+    for start, text, d in schedule:
+        words = text.strip("()").split()
+        if words[0] == "comm-send-data":
+            fact = f"(comm-window {words[1]})"
+        elif words[0] == "scan-area":
+            fact = f"(area-open {words[2]})"
+        else:
+            continue
+        slack = d + WINDOW_SLACK
+        spans.setdefault(fact, []).append(
+            (max(0, math.floor(start - slack)), math.ceil(start + d + slack)))
+    return {fact: _merge(s) for fact, s in sorted(spans.items())}
+
+
+def mission_windows(mission: Mission) -> dict[str, tuple[tuple[int, int], ...]]:
+    """The windows of ``mission`` (see :func:`schedule_windows`), derived from
+    its witness schedule, so the mission with windows stays solvable.
+
+    Raises
+    ------
+    ValueError: when the mission has nothing to window (no data to send and
+        no area to survey, e.g. measurements only).
+    """
+    found = schedule_windows(witness_schedule(mission))
+    if not found:
+        raise ValueError("--windows needs data to send or an area to survey, and this "
+                         "mission has neither (its kinds: "
+                         + ", ".join(sorted({t.kind for t in mission.tasks})) + ")")
+    return found
+
+
+def windows_pddl(windows: dict[str, tuple[tuple[int, int], ...]]) -> list[str]:
+    """The :init lines (facts and timed initial literals) stating ``windows``."""
+    out = []
+    for fact, spans in windows.items():
+        parts = []
+        for lo, hi in spans:
+            parts.append(fact if lo == 0 else f"(at {lo} {fact})")
+            parts.append(f"(at {hi} (not {fact}))")
+        out.append("    " + " ".join(parts))
+    return out
 
 
 # ---------------------------------------------------------------- PDDL text
@@ -325,16 +405,25 @@ def _num(x: float) -> str:
     return str(int(x)) if float(x).is_integer() else repr(round(float(x), 6))
 
 
-def mission_pddl(mission: Mission, *, header: str = "") -> str:
-    """The problem file of ``mission`` for ``domains/underwater.pddl``."""
+def mission_pddl(mission: Mission, *, header: str = "", windows: bool = False) -> str:
+    """The problem file of ``mission`` for ``domains/underwater.pddl``, or with
+    ``windows`` for ``domains/underwater-windows.pddl``: communication and
+    area windows as timed initial literals (:func:`mission_windows`; raises
+    its ValueError)."""
     m = mission
+    spans = mission_windows(m) if windows else {}
     out = [f"; {line}" if line else ";" for line in header.splitlines()]
     out += [f"; {m.name}: {len(m.vehicles)} AUVs, {len(m.tasks)} main tasks, "
             f"{len(m.sites) - 1} sites, generated"
             + ("" if m.seed is None else f" with seed {m.seed}") + ".",
             "; Solvable: every battery covers a witness tour of the vehicle's share of the",
             "; tasks (see planner.generate) with a margin of 30-100 %.",
-            f"(define (problem {m.name})", "  (:domain underwater)", "  (:objects"]
+            *(["; Windows: comm-send-data of an AUV only while (comm-window AUV), scan-area",
+               "; of an area only while (area-open AREA), around the witness's steps with",
+               f"; a slack of the step's duration + {WINDOW_SLACK} s each side."]
+              if windows else []),
+            f"(define (problem {m.name})", f"  (:domain {DOMAIN_NAMES[windows]})",
+            "  (:objects"]
     out.append("    " + " ".join(v.name for v in m.vehicles) + " - auv")
     out.append("    " + " ".join(s.name for s in m.sites) + " - location")
     for kind, typ in (("scan-area", "area"), ("take-image", "poi"), ("follow-pipe", "pipe"),
@@ -377,6 +466,7 @@ def mission_pddl(mission: Mission, *, header: str = "") -> str:
             if i != j:
                 out.append(f"    (= (distance {m.sites[i].name} {m.sites[j].name}) "
                            f"{int(m.distances[i, j])})")
+    out += windows_pddl(spans)
     out += [f"    (= (status-size) {STATUS_SIZE}))", "  (:goal (and"]
     for t in m.tasks:
         what = t.target if t.target is not None else m.sites[t.site].name
