@@ -691,8 +691,10 @@ class StepsApply:
         if isinstance(timed, ValidationResult):
             return False
         groups, makespan = timed
-        keys = [tuple((e.step, e.part, e.time, e.duration, steps[e.step].name,
-                       steps[e.step].args) for e in g) for g in groups]
+        n = len(steps)  # events from n on are timed literals, the same on every call
+        keys = [tuple((e.step, e.part, e.time, e.duration)
+                      + ((steps[e.step].name, steps[e.step].args) if e.step < n else ())
+                      for e in g) for g in groups]
         same = 0
         while same < min(len(keys), len(self._keys)) and keys[same] == self._keys[same]:
             same += 1
