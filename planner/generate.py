@@ -344,14 +344,14 @@ def _merge(spans: list[tuple[int, int]]) -> tuple[tuple[int, int], ...]:
     return tuple((lo, hi) for lo, hi in out)
 
 
-def schedule_windows(schedule: list[tuple[float, str, float]]
-                     ) -> dict[str, tuple[tuple[int, int], ...]]:
+def schedule_windows(schedule: list[tuple[float, str, float]], *,
+                     slack: float = WINDOW_SLACK) -> dict[str, tuple[tuple[int, int], ...]]:
     """The time windows a schedule respects, keyed by the fact they make true:
     ``(comm-window AUV)`` around every comm-send-data of AUV and
     ``(area-open AREA)`` around every scan-area of AREA.
 
-    Each window is the step widened by its own duration plus
-    :data:`WINDOW_SLACK` on both sides and rounded outwards to whole seconds
+    Each window is the step widened by its own duration plus ``slack``
+    seconds on both sides and rounded outwards to whole seconds
     (clipped at 0: a window open from the start is a plain fact of :init),
     so the schedule is strictly inside and another plan has room to shift the
     step; windows of one fact that overlap are merged.
@@ -365,9 +365,9 @@ def schedule_windows(schedule: list[tuple[float, str, float]]
             fact = f"(area-open {words[2]})"
         else:
             continue
-        slack = d + WINDOW_SLACK
+        margin = d + slack
         spans.setdefault(fact, []).append(
-            (max(0, math.floor(start - slack)), math.ceil(start + d + slack)))
+            (max(0, math.floor(start - margin)), math.ceil(start + d + margin)))
     return {fact: _merge(s) for fact, s in sorted(spans.items())}
 
 
