@@ -347,27 +347,34 @@ def _merge(spans: list[tuple[int, int]]) -> tuple[tuple[int, int], ...]:
 def schedule_windows(schedule: list[tuple[float, str, float]], *,
                      slack: float = WINDOW_SLACK) -> dict[str, tuple[tuple[int, int], ...]]:
     """The time windows a schedule respects, keyed by the fact they make true:
-    ``(comm-window AUV)`` around every comm-send-data of AUV and
-    ``(area-open AREA)`` around every scan-area of AREA.
+    ``(area-open AREA)`` around every scan-area of AREA, and
+    ``(comm-window AUV)`` around every comm-send-data of any vehicle.
 
     Each window is the step widened by its own duration plus ``slack``
-    seconds on both sides and rounded outwards to whole seconds
-    (clipped at 0: a window open from the start is a plain fact of :init),
-    so the schedule is strictly inside and another plan has room to shift the
-    step; windows of one fact that overlap are merged.
+    seconds on both sides and rounded outwards to whole seconds (clipped at
+    0: a window open from the start is a plain fact of :init), so the
+    schedule is strictly inside and another plan has room to shift the step;
+    windows of one fact that overlap are merged.  The communication windows
+    are the support ship's passes, when it is in range of the whole work
+    site: every vehicle of the schedule gets all of them (windows derived
+    per vehicle would tie each target's data, hence its survey, to the
+    witness's vehicle, and the search then rarely finds a plan).
     """
     spans: dict[str, list[tuple[int, int]]] = {}
+    passes: list[tuple[int, int]] = []
+    agents: list[str] = []
     for start, text, d in schedule:
         words = text.strip("()").split()
-        if words[0] == "comm-send-data":
-            fact = f"(comm-window {words[1]})"
-        elif words[0] == "scan-area":
-            fact = f"(area-open {words[2]})"
-        else:
-            continue
+        if words[1] not in agents:   # every action's first parameter is its vehicle
+            agents.append(words[1])
         margin = d + slack
-        spans.setdefault(fact, []).append(
-            (max(0, math.floor(start - margin)), math.ceil(start + d + margin)))
+        span = (max(0, math.floor(start - margin)), math.ceil(start + d + margin))
+        if words[0] == "comm-send-data":
+            passes.append(span)
+        elif words[0] == "scan-area":
+            spans.setdefault(f"(area-open {words[2]})", []).append(span)
+    if passes:
+        spans.update({f"(comm-window {a})": passes for a in agents})
     return {fact: _merge(s) for fact, s in sorted(spans.items())}
 
 
@@ -420,7 +427,8 @@ def mission_pddl(mission: Mission, *, header: str = "", windows: bool = False) -
             "; tasks (see planner.generate) with a margin of 30-100 %.",
             *(["; Windows: comm-send-data of an AUV only while (comm-window AUV), scan-area",
                "; of an area only while (area-open AREA), around the witness's steps with",
-               f"; a slack of the step's duration + {WINDOW_SLACK} s each side."]
+               f"; a slack of the step's duration + {WINDOW_SLACK} s each side (the comm",
+               "; windows are the ship's passes, the same for every AUV)."]
               if windows else []),
             f"(define (problem {m.name})", f"  (:domain {DOMAIN_NAMES[windows]})",
             "  (:objects"]

@@ -6,7 +6,9 @@
 ; around the steps of the reference plan problems/underwater/case-study.plan
 ; (planner.generate.schedule_windows: each step widened by its duration plus
 ; 60 s on both sides, whole seconds, overlapping windows merged), so
-; that plan, shipped again as case-study-windows.plan, respects them.
+; that plan, shipped again as case-study-windows.plan, respects them.  The
+; comm windows are the ship's passes over the work site, the same for every
+; vehicle: one pass, 571-2369 s, around the transfers of the reference plan.
 ;
 ; The case study of section VII of the paper: five heterogeneous AUVs and six
 ; main tasks, three side-scan surveys (scan-area, Task 3) and three images
@@ -129,11 +131,11 @@
     (at 234 (area-open area-a)) (at 2355 (not (area-open area-a)))
     (at 362 (area-open area-b)) (at 1983 (not (area-open area-b)))
     (at 205 (area-open area-c)) (at 2634 (not (area-open area-c)))
-    (at 1368 (comm-window auv1)) (at 2369 (not (comm-window auv1)))
-    (at 1212 (comm-window auv2)) (at 1783 (not (comm-window auv2)))
-    (at 1493 (comm-window auv3)) (at 2364 (not (comm-window auv3)))
-    (at 880 (comm-window auv4)) (at 1451 (not (comm-window auv4)))
-    (at 571 (comm-window auv5)) (at 1412 (not (comm-window auv5)))
+    (at 571 (comm-window auv1)) (at 2369 (not (comm-window auv1)))
+    (at 571 (comm-window auv2)) (at 2369 (not (comm-window auv2)))
+    (at 571 (comm-window auv3)) (at 2369 (not (comm-window auv3)))
+    (at 571 (comm-window auv4)) (at 2369 (not (comm-window auv4)))
+    (at 571 (comm-window auv5)) (at 2369 (not (comm-window auv5)))
     (= (status-size) 16))
 
   (:goal (and
