@@ -68,11 +68,13 @@ def solve(*args, callback=None, **kw):
 
 
 api.solve = solve
-from planner.cli import main  # noqa: E402
+from planner.cli import main, process_start  # noqa: E402
 
 buf = io.StringIO()
 with contextlib.redirect_stdout(buf):
-    code = main(argv)
+    # the limit's clock starts with this process, as for ``planner solve``
+    # (not at this call, after the imports: seconds on a loaded machine)
+    code = main(argv, started=process_start())
 text = buf.getvalue()
 try:
     data = json.loads(text)

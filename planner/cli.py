@@ -268,7 +268,7 @@ def _compile_in_background(args: argparse.Namespace) -> "subprocess.Popen":
                             stderr=subprocess.DEVNULL, start_new_session=True)
 
 
-def _process_start() -> float:
+def process_start() -> float:
     """``time.monotonic()`` when this process started (Linux: its start
     time in /proc, so that the interpreter's start counts against
     ``--time-limit``); now where that cannot be read."""
@@ -766,9 +766,14 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    # the command line's clock starts with the process; a call from Python, now
-    started = _process_start() if argv is None else time.monotonic()
+def main(argv: Sequence[str] | None = None, *, started: float | None = None) -> int:
+    """The command line.  ``started`` (``time.monotonic()``) is when the
+    clock of ``--time-limit`` starts: by default the process's start for
+    the command line (``argv`` None), now for a call from Python (a wrapper
+    that is the process, as bench/solve_child.py is, passes
+    :func:`process_start`)."""
+    if started is None:
+        started = process_start() if argv is None else time.monotonic()
     wall = _early_wall(argv, started)
     try:
         args = build_parser().parse_args(argv)

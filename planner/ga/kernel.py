@@ -645,7 +645,7 @@ def _fail_at(out, row, j, kind, fact, agent):
     return False
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True)
 def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_duration, eps,
                   cond, eff, tm, goal, out, start, record, snap, w, ext=None):
     """Evaluate population rows ``rows`` into ``out`` (same row index).
@@ -1024,7 +1024,7 @@ def _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf
         _copy(out[r], buf)
 
 
-@njit(cache=True, no_cfunc_wrapper=True)
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True)
 def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
                      del_idx, action_agent, action_task, goal_pos, goal_neg, n_agents,
                      cond_pos, cond_neg, level, explore_rate, bind, dur, balance_rate):
