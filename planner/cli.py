@@ -9,6 +9,7 @@ never shows a Python traceback.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import sys
@@ -341,6 +342,9 @@ class _SolveRun:
             self.records.append(improvement)
 
     def on_generation(self, generation: int, stats) -> None:
+        if self.stats is None:      # the first: see _solve
+            gc.freeze()
+            gc.enable()
         self.stats = stats
         self.phase = PHASE_FINISHING if stats.phase == "polish" else PHASE_SEARCHING
 
@@ -456,10 +460,14 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if run is None:
         run = _SolveRun(args, getattr(args, "started", None) or time.monotonic())
     run.args = args
+    collecting = gc.isenabled()
     try:
         return _solve(args, run)
     finally:
         run.close()     # whatever ended the run (bad input, Ctrl-C): the timer must not fire
+        gc.unfreeze()   # (a caller from Python gets its collector back as it was)
+        if collecting:
+            gc.enable()
 
 
 def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
@@ -469,6 +477,13 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     _check_front_options(args)
     config = _ga_config(args)
     loaded = _load(args)
+    # The wall's timer needs the GIL, which a full collection holds for as
+    # long as it walks the heap (0.7-1.7 s a time on a 20 x 60 mission at
+    # load): the parsed and grounded task, then what numba and the search make
+    # before the first generation (on_generation), live to the end, so they
+    # are put out of the collector's sight; under a wall nothing is collected
+    # in between (below).
+    gc.freeze()
     refusal = api.search_support(loaded)
     if refusal is not None:
         raise refusal
@@ -503,6 +518,8 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
         run.on_generation(generation, stats)
         progress(generation, stats)
 
+    if run.deadline is not None:
+        gc.disable()            # until the first generation (run.on_generation)
     run.search_started = time.monotonic()
     try:
         outcome = api.solve(loaded, config, seed=args.seed, callback=on_generation,
