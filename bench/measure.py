@@ -123,6 +123,11 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
                 out["makespan"] = plan_makespan(read_plan(plan))
             _timings(out, rep)
             return out
+        if not rep and proc.returncode == 1 and not any("Traceback" in ln for ln in stderr):
+            # the wall came before the search started (the clock runs from the
+            # child's start: its imports count): no plan, exit 1
+            out.update(status="unsolved", note="answered by the time-limit wall before the search")
+            return out
         if rep.get("partial", True):
             out.update(status="error", note=" | ".join(stderr[-3:])[:300])
             return out
