@@ -16,7 +16,25 @@ file that VAL accepts, or exit 1 with no plan file; no temporary file left
 in the folder.  A table (median and max overshoot per size and load) is
 printed; ``--json`` saves the runs.
 
-Figures: see the module's git log and the report of issue 10.
+Figures, 21 Dec 2026, two cores at load 6-8 (CPU time a third to all of
+wall), ``python bench/bench_wall.py`` (defaults), before (main at 9ee0c43)
+and after the kernels released the GIL and the CLI froze the loaded task
+out of the collector (overshoot in s, median / max of 3):
+
+    size   busy   before        after
+    10x30  0      0.55 / 0.58   0.52 / 0.54
+    10x30  1      0.58 / 0.58   0.53 / 0.54
+    20x60  0      0.11 / 0.20   0.39 / 0.53   (before: no plan in 20 s, no grace)
+    20x60  1      0.63 / 0.90   0.58 / 0.58
+
+At 20 s the loaded machine rarely reaches the polish, where the long
+calls were; the GIL holds themselves (a watcher thread in the CLI's
+process, 20 x 60, ``--time-limit 40``, busy other core) were 1.1-1.9 s
+(full collections, kernel calls of the polish) before, at most 0.25 s
+(collections) and 0.4-0.8 s (one-off deallocation at the end of grounding,
+a numpy call) after; those two runs ended 2.41 and 0.51 s after the limit
+before, 0.16 and 0.17 s after.  The 0.5 s of a run with a plan is the
+wall's grace (``cli._SolveRun.GRACE``) for the run's final plan.
 """
 
 from __future__ import annotations
