@@ -33,7 +33,10 @@ process, 20 x 60, ``--time-limit 40``, busy other core) were 1.1-1.9 s
 (full collections, kernel calls of the polish) before, at most 0.25 s
 (collections) and 0.4-0.8 s (one-off deallocation at the end of grounding,
 a numpy call) after; those two runs ended 2.41 and 0.51 s after the limit
-before, 0.16 and 0.17 s after.  The 0.5 s of a run with a plan is the
+before, 0.16 and 0.17 s after.  Without the busy process, ``--time-limit
+45`` (the polish reached): holds of 0.8-1.4 s in the polish's
+``evaluate_near`` before, none above 0.27 s after; the same plan (207
+actions, makespan 12049.2, VAL-valid) at 0.80 and 0.57 s over.  The 0.5 s of a run with a plan is the
 wall's grace (``cli._SolveRun.GRACE``) for the run's final plan.
 """
 
