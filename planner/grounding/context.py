@@ -44,6 +44,9 @@ class Context:
     #: ``keys.setdefault(k, k)``): hundreds of thousands of candidates name
     #: the same few facts, 0.4 GB of copies on scanalyzer-3d instance 30
     keys: dict[Key, Key] = field(default_factory=dict)
+    #: equal numeric comparisons share one object in the same way (an
+    #: action's at-start and at-end checks are often the same comparison)
+    numconds: dict = field(default_factory=dict)
     _index: dict = field(default_factory=dict)
 
     def static_value(self, key: Key) -> float | None:

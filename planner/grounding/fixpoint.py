@@ -356,6 +356,7 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
                 if f not in known:
                     known.add(f)
                     fact_queue.append(f)
+            adds_of[ci] = None      # needed no more: freed as the fixpoint runs
             continue
         f = fact_queue.popleft()
         reached.add(f)

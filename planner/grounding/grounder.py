@@ -151,6 +151,28 @@ def _schema_error(s: Schema, exc: Exception, limits: GroundingLimits) -> Groundi
     return exc
 
 
+def _number_actions(kept: list[Cand], num: Numbering,
+                    schemas: list[Schema]) -> list[T.GroundAction]:
+    """The ground actions of ``kept``, in its order; ``kept`` is emptied as
+    they are built.  Each candidate is dropped once numbered, so its memory
+    is reused by the actions that follow instead of being held to the end:
+    at 40 AUVs x 120 tasks (94,520 actions) both at once was the grounding
+    peak, and the freed candidates left the heap fragmented."""
+    actions = []
+    for i in range(len(kept)):
+        c = kept[i]
+        kept[i] = None
+        actions.append(T.GroundAction(
+            name=c.name, args=c.args, schema=c.schema, durative=schemas[c.schema].durative,
+            start=num.condition(c.start), overall=num.condition(c.overall),
+            end=num.condition(c.end), start_effect=num.effect(c.start_effect),
+            end_effect=num.effect(c.end_effect),
+            duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)
+            if c.duration else ()))
+    kept.clear()
+    return actions
+
+
 # ==================================================================== ground
 def ground(domain: M.Domain, problem: M.Problem,
            limits: GroundingLimits | None = None) -> T.GroundTask:
@@ -262,13 +284,7 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     fluents = sorted(fluent_set)
 
     num = Numbering(facts, fluents, reached)
-    actions = [T.GroundAction(
-        name=c.name, args=c.args, schema=c.schema, durative=schemas[c.schema].durative,
-        start=num.condition(c.start), overall=num.condition(c.overall),
-        end=num.condition(c.end), start_effect=num.effect(c.start_effect),
-        end_effect=num.effect(c.end_effect),
-        duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)
-        if c.duration else ()) for c in kept]
+    actions = _number_actions(kept, num, schemas)
     if blocks:
         # sorted by (name, args): each schema's actions are sorted by args,
         # and the names differ (the bulk form is used only then)

@@ -286,7 +286,9 @@ def _compile_comparison(f: M.Comparison, pos_of: Positions, ctx: Context,
             if keep_static:
                 return StaticLit(text, True, value)
             return TRUE if value else FALSE
-        return NumCond(f.op, lin, text)
+        n = NumCond(f.op, lin, text)
+        return intern(n, n)
+    intern = ctx.numconds.setdefault
     return memoized(num_vars(f, set()), pos_of, make)
 
 

@@ -203,6 +203,7 @@ class DNFTooLarge(Exception):
 
 
 _LITERALS = (Lit, NumCond, StaticLit)
+_NO_KEYS: frozenset = frozenset()
 
 
 def _literals_conj(lits) -> Conj | None:
@@ -219,8 +220,9 @@ def _literals_conj(lits) -> Conj | None:
             num.append(g)
         else:
             static.append(tuple(g))
-    pos_s = frozenset(pos)
-    neg_s = frozenset(neg)
+    # one shared empty set: most conjunctions have no negative fact (216 bytes each)
+    pos_s = frozenset(pos) if pos else _NO_KEYS
+    neg_s = frozenset(neg) if neg else _NO_KEYS
     if not pos_s.isdisjoint(neg_s):
         return None
     return Conj(pos_s, neg_s, tuple(dict.fromkeys(num)), tuple(static))
