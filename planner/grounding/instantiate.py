@@ -490,17 +490,19 @@ class PlainEffects:
     def _effect(self, adds, dels, nums, values: Values) -> Eff:
         if not adds and not dels and not nums:
             return NO_EFFECT
+        # the parts it has no leaf of are NO_EFFECT's empty (never changed)
+        # containers: 64 bytes each, two effects per candidate, 10^5 candidates
         intern = self._intern
-        eff = Eff()
+        add = {} if adds else NO_EFFECT.add
         for pred, fill in adds:
             k = (pred, fill(values))
-            eff.add[intern(k, k)] = None
+            add[intern(k, k)] = None
+        delete = {} if dels else NO_EFFECT.delete
         for pred, fill in dels:
             k = (pred, fill(values))
-            eff.delete[intern(k, k)] = None
-        for payload in nums:
-            eff.numeric.append(payload(values))
-        return eff
+            delete[intern(k, k)] = None
+        numeric = [payload(values) for payload in nums] if nums else NO_EFFECT.numeric
+        return Eff(add, delete, numeric, NO_EFFECT.conditional)
 
     def __call__(self, values: Values) -> tuple[Eff, Eff]:
         return self._effect(*self._start, values), self._effect(*self._end, values)
