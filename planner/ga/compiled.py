@@ -193,6 +193,27 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
     fl, fo = [], []
     durs = []
     reads, writes = [], []
+    # The per-action lists are held until the arrays are padded at the end:
+    # equal parts share one entry (numbering shares the numeric conditions
+    # and effects, keyed here by identity; index sets by value): on a 40 x 120
+    # mission (94,520 actions) the lists took 170 MB, now 90 MB (peak RSS of
+    # compiling 541 -> 463 MB).  The arrays are the same.
+    terms: dict = {}
+    index_sets: dict = {}
+
+    def numeric_terms(x, expr: LinearExpr, op: int, where: str) -> tuple:
+        t = terms.get(id(x))
+        if t is None:
+            t = terms[id(x)] = (*_lin_terms(expr, N, where), expr.const, op)
+        return t
+
+    def index_set(values) -> np.ndarray:
+        key = tuple(sorted(values))
+        arr = index_sets.get(key)
+        if arr is None:
+            arr = index_sets[key] = np.array(key, dtype=np.int32)
+        return arr
+
     for a in acts:
         conds = _conditions(a)
         effs = (a.start_effect, a.end_effect)
@@ -205,15 +226,14 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         cneg.append([c.neg for c in conds])
         adds.append([e.add for e in effs])
         dels.append([e.delete for e in effs])
-        ncond_lists.append([[(*_lin_terms(nc.expr, N, "a condition"), nc.expr.const, OPS[nc.op])
+        ncond_lists.append([[numeric_terms(nc, nc.expr, OPS[nc.op], "a condition")
                              for nc in c.numeric] for c in conds])
         per_eff = []
         fl_a, fo_a = [], []
         for e in effs:
             items, fls, ops = [], [], []
             for ne in e.numeric:
-                items.append((*_lin_terms(ne.value, N, "an effect"), ne.value.const,
-                              EFFECT_OPS[ne.op]))
+                items.append(numeric_terms(ne, ne.value, EFFECT_OPS[ne.op], "an effect"))
                 fls.append(ne.fluent)
                 ops.append(EFFECT_OPS[ne.op])
             per_eff.append(items)
@@ -225,8 +245,8 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         d = sequential_duration(a, bool(task.durative))
         durs.append((*_lin_terms(d, N, "a duration"), d.const))
         r, w = reads_writes(task, a)
-        reads.append(np.array(sorted(r), dtype=np.int32))
-        writes.append(np.array(sorted(w), dtype=np.int32))
+        reads.append(index_set(r))
+        writes.append(index_set(w))
 
     def pad3(lists, slots):
         k = max([len(x) for per in lists for x in per] + [1])
