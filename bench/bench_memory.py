@@ -114,7 +114,7 @@ def solve(size: str, time_limit: float) -> None:
         print(f"solve {size} --time-limit {time_limit:g}: exit {proc.returncode}, peak RSS "
               f"{after.ru_maxrss / 1024:.0f} MB, CPU {cpu:.1f} s, wall {wall:.1f} s")
         if proc.returncode:
-            print(proc.stderr.strip()[-2000:])
+            print((proc.stdout + proc.stderr).strip()[-2000:])
 
 
 def main() -> None:
