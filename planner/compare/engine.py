@@ -206,22 +206,15 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         if output_stream is not None:
             warnings.warn("the genetic planner writes no output stream; ignored", UserWarning)
         started = time.monotonic()
-        from unified_planning.io import PDDLWriter
-
         from planner import api
 
-        writer = PDDLWriter(problem)
-        with tempfile.TemporaryDirectory(prefix="genetic-up-") as tmp:
-            dom, prob = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
-            writer.write_domain(str(dom))
-            writer.write_problem(str(prob))
-            try:
-                loaded = api.load(dom, prob)
-            except UnsupportedRequirementError as err:
-                return self._result(Status.UNSUPPORTED_PROBLEM, str(err))
-            except PlannerError as err:
-                # the grounder's refusals (non-linear expressions, limits)
-                return self._result(Status.UNSUPPORTED_PROBLEM, err.render())
+        try:
+            writer, loaded = _load_up(problem)
+        except UnsupportedRequirementError as err:
+            return self._result(Status.UNSUPPORTED_PROBLEM, str(err))
+        except PlannerError as err:
+            # the grounder's refusals (non-linear expressions, limits)
+            return self._result(Status.UNSUPPORTED_PROBLEM, err.render())
         config = self._config
         deadline = None
         if timeout is not None:
@@ -270,21 +263,14 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         PDDL problem, to check the plan against).  Objects that the event
         adds are not in ``problem``: a plan that uses them is returned as
         the state's (status SOLVED_SATISFICING, plan None, metrics say so)."""
-        from unified_planning.io import PDDLWriter
-
         from planner import api
         from planner.compare.convert import plan_from_up
         from planner.pddl.event import read_event
 
-        writer = PDDLWriter(problem)
-        with tempfile.TemporaryDirectory(prefix="genetic-up-") as tmp:
-            dom, prob = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
-            writer.write_domain(str(dom))
-            writer.write_problem(str(prob))
-            try:
-                loaded = api.load(dom, prob)
-            except PlannerError as err:
-                return self._result(Status.UNSUPPORTED_PROBLEM, err.render())
+        try:
+            writer, loaded = _load_up(problem)
+        except PlannerError as err:
+            return self._result(Status.UNSUPPORTED_PROBLEM, err.render())
         names = {}
         for item in list(problem.actions) + list(problem.all_objects):
             try:
@@ -317,6 +303,21 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         return PlanGenerationResult(status, None, self.name, metrics=metrics,
                                     log_messages=[LogMessage(LogLevel.INFO, message)])
 
+
+def _load_up(problem: Any) -> tuple[Any, Any]:
+    """A UP problem through our own loader: written as PDDL by UP's writer
+    (whose names map our plans back to UP objects) and read back.  Returns
+    the writer and the loaded task; raises PlannerError as the loader does."""
+    from unified_planning.io import PDDLWriter
+
+    from planner import api
+
+    writer = PDDLWriter(problem)
+    with tempfile.TemporaryDirectory(prefix="genetic-up-") as tmp:
+        dom, prob = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
+        writer.write_domain(str(dom))
+        writer.write_problem(str(prob))
+        return writer, api.load(dom, prob)
 
 def _renamed(step: PlanStep, names: dict[str, str]) -> PlanStep:
     """A step of a UP plan with the PDDL writer's names."""
