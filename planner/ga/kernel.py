@@ -348,6 +348,16 @@ def _apply(a, s, w, eff, log):
     return de, nf, m
 
 
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def _undo(w, nf, nn):
+    """Take back the ``nf`` facts and ``nn`` fluents that :func:`_apply`
+    recorded (a step whose later conditions fail leaves the state as it was)."""
+    for k in range(nn - 1, -1, -1):
+        w.values[w.undo_n[k]] = w.undo_nv[k]
+    for k in range(nf - 1, -1, -1):
+        w.facts[w.undo_f[k]] = w.undo_fv[k]
+
+
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _step(a, w, cond, eff, durative):
     """Apply action ``a`` to the state in ``w`` (the semantics of the module
@@ -366,10 +376,7 @@ def _step(a, w, cond, eff, durative):
     for s in range(1, 3):
         n1 += _unsat(a, s, w, cond)
     if n1 > 0:
-        for k in range(nn - 1, -1, -1):
-            w.values[w.undo_n[k]] = w.undo_nv[k]
-        for k in range(nf - 1, -1, -1):
-            w.facts[w.undo_f[k]] = w.undo_fv[k]
+        _undo(w, nf, nn)
         return 0, n1, 0.0
     de2, _, _ = _apply(a, 1, w, eff, False)
     return 0, 0, de + de2

@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from planner.ga.kernel import F_NONE, F_NUMERIC, _apply, _unsat
+from planner.ga.kernel import F_NONE, F_NUMERIC, _apply, _undo, _unsat
 
 
 class Ext(NamedTuple):
@@ -220,10 +220,7 @@ def step(a, st0, dd, eps, w, cond, eff, durative, x):
     for s in range(1, 3):
         n1 += _unsat(a, s, w, cond)
     if n1 > 0:
-        for k in range(nn - 1, -1, -1):
-            w.values[w.undo_n[k]] = w.undo_nv[k]
-        for k in range(nf - 1, -1, -1):
-            w.facts[w.undo_f[k]] = w.undo_fv[k]
+        _undo(w, nf, nn)
         _unmaterialize(a, w, eff, x, False)
         close(w.facts, x)
         return 0, n1, 0.0, st
