@@ -477,6 +477,8 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     from planner.plans.planfile import format_plan, write_plan
 
     _check_front_options(args)
+    _check_chart(args.gantt)
+    _check_chart(args.front_plot)
     config = _ga_config(args)
     loaded = _load(args)
     # The wall's timer needs the GIL, which a full collection holds for as
@@ -544,6 +546,15 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     return run.answer(output)
 
 
+def _check_chart(path: str | None) -> None:
+    """A chart option's file name (and matplotlib) is checked before the
+    search, so a typo does not cost the user the whole run."""
+    if path:
+        from planner.report.gantt import chart_target
+
+        chart_target(path)
+
+
 def _check_front_options(args: argparse.Namespace) -> None:
     """The front's options need ``--objective pareto``."""
     if args.objective == "pareto":
@@ -604,6 +615,7 @@ def cmd_replan(args: argparse.Namespace) -> int:
     from planner.pddl.event import read_event
     from planner.plans.planfile import format_plan, read_plan, write_plan
 
+    _check_chart(args.gantt)
     config = _ga_config(args)
     if args.time_limit is not None:
         config = config.with_(time_limit=args.time_limit)

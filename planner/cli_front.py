@@ -13,10 +13,8 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
 from planner.errors import OptionError
-from planner.report.gantt import FORMATS
 
 DEFAULT_FRONT_SIZE = 20
 
@@ -54,8 +52,6 @@ def solve_front(args: argparse.Namespace, run, loaded, config, progress) -> int:
 
     names = check_objectives(loaded.task, tuple((args.objectives or "makespan,energy").split(",")))
     weights = _weights(args.weighted_points) if args.weighted_points is not None else ()
-    if args.front_plot and Path(args.front_plot).suffix.lower() not in FORMATS:
-        raise OptionError(f"cannot write a chart to '{args.front_plot}': use .png or .svg")
     if run.deadline is not None:
         # 15 % is kept for scheduling and validating the plans after the searches; the
         # front and each weighted run share the rest equally.  (Should the wall still

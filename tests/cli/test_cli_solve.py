@@ -122,3 +122,26 @@ def test_solve_uses_the_time_limit_and_keeps_it(capsys):
     data = json.loads(out)
     assert data["generations"] > 3 and data["seconds"] <= 8 + 3 and wall <= 8 + 20
     assert (code, data["status"]) in ((0, "solved"), (1, "unsolved"))
+
+
+def test_a_bad_chart_name_is_refused_before_the_search(capsys, tmp_path: Path, monkeypatch):
+    """--gantt x.gif (and the front's --front-plot) fail at once, not after the run."""
+    import planner.api
+
+    def no_search(*args, **kwargs):
+        raise AssertionError("the search ran before the chart name was checked")
+
+    monkeypatch.setattr(planner.api, "solve", no_search)
+    monkeypatch.setattr(planner.api, "replan", no_search)
+    out_plan = tmp_path / "p.plan"
+    for argv in (("solve", BW_DOMAIN, BW_P01, "-o", str(out_plan), "--gantt", "x.gif"),
+                 ("solve", BW_DOMAIN, BW_P01, "--objective", "pareto", "-o", str(out_plan),
+                  "--front-plot", "front.jpeg")):
+        code, _, err = run(capsys, *argv)
+        assert code == 2 and "unknown format" in err, err
+    uw = ROOT / "domains" / "underwater.pddl"
+    case = ROOT / "problems" / "underwater" / "case-study.pddl"
+    code, _, err = run(capsys, "replan", str(uw), str(case), str(case.with_suffix(".plan")),
+                       "--at", "100", "-o", str(out_plan), "--gantt", "chart.bmp")
+    assert code == 2 and "unknown format" in err, err
+    assert not out_plan.exists()
