@@ -33,6 +33,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
 from planner.api import Loaded, SolveOutcome, load_models, search_support, solve
+from planner.grounding.diagnose import grounding_warnings
+from planner.grounding.restate import restate
 from planner.pddl.event import Event, apply_event
 from planner.pddl.parser import parse_problem
 from planner.pddl.writer import problem_text
@@ -80,11 +82,17 @@ class ReplanOutcome:
 
 def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
              abort_running: bool = False, file: str = "<state>",
-             tolerance: float = 0.01) -> tuple[Execution, Loaded, str]:
+             tolerance: float = 0.01, reuse: bool = True) -> tuple[Execution, Loaded, str]:
     """The execution of ``plan`` until ``at``, the state there (with the
-    event) as a loaded problem, and that problem's PDDL text.  The problem
-    is parsed back from the text (under the name ``file``), so that the
-    search, the validator and VAL read the same thing."""
+    event) as a loaded problem, and that problem's PDDL text.
+
+    ``reuse``: the old task with the state's initial facts, values and goal
+    (:func:`planner.grounding.restate.restate`: same actions, no grounding)
+    when the event allows it, else the state problem grounded; in both
+    cases the problem is the one the text is written from (the writer reads
+    back exactly, tests/test_replan.py checks it).  ``reuse=False``: the
+    text parsed back (under the name ``file``) and grounded, as
+    ``planner solve DOMAIN STATE`` would (a cold solve's start)."""
     ex = execute(loaded.task, plan, at, abort_running=abort_running, tolerance=tolerance)
     problem = state_problem(loaded.problem, loaded.task, ex.state, at=at)
     if event is not None and not event.empty:
@@ -97,6 +105,13 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
                  else "")
               + "\nA new plan's times count from this state (time 0 = the re-planning time).")
     text = problem_text(problem, header=header)
+    if reuse:
+        task = restate(loaded.task, loaded.domain, loaded.problem, problem)
+        if task is None:
+            return ex, load_models(loaded.domain, problem), text
+        d = loaded.domain
+        return ex, Loaded(d, problem, task, d.warnings + problem.warnings
+                          + grounding_warnings(d, problem, task)), text
     reread = parse_problem(text, file, domain=loaded.domain)
     return ex, load_models(loaded.domain, reread), text
 
@@ -105,16 +120,20 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
            abort_running: bool = False, config: "GAConfig | None" = None, seed: int = 0,
            callback=None, on_plan: "Callable[[PlanImprovement], None] | None" = None,
            deadline: float | None = None, state_file: str = "<state>",
-           tolerance: float = 0.01, warm: bool = True) -> ReplanOutcome:
+           tolerance: float = 0.01, warm: bool = True, reuse: bool | None = None
+           ) -> ReplanOutcome:
     """Re-plan ``plan`` at time ``at`` (see the module docstring).
 
     ``warm=False`` searches without the old plan as seed (a cold solve of the
-    state, for measuring the warm start).  ``on_plan`` receives each better
+    state, for measuring the warm start).  ``reuse`` (default: ``warm``):
+    the old task restated when the event allows it (:func:`state_at`).
+    ``on_plan`` receives each better
     valid plan as the search finds it (anytime, as :func:`planner.api.solve`).
     """
     started = time.monotonic()
     ex, state, text = state_at(loaded, plan, at, event=event, abort_running=abort_running,
-                               file=state_file, tolerance=tolerance)
+                               file=state_file, tolerance=tolerance,
+                               reuse=warm if reuse is None else reuse)
     rest = ex.remaining
     verdict = state.validate(rest, tolerance=tolerance)
     if verdict.valid:
