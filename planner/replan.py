@@ -33,7 +33,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
 from planner.api import Loaded, SolveOutcome, load_models, search_support, solve
-from planner.grounding.diagnose import grounding_warnings
 from planner.grounding.restate import restate
 from planner.pddl.event import Event, apply_event
 from planner.pddl.parser import parse_problem
@@ -109,9 +108,10 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
         task = restate(loaded.task, loaded.domain, loaded.problem, problem)
         if task is None:
             return ex, load_models(loaded.domain, problem), text
+        # the grounder's warnings (dead schemas, unreachable goals) are the
+        # old task's; restate checked that the goal is reachable
         d = loaded.domain
-        return ex, Loaded(d, problem, task, d.warnings + problem.warnings
-                          + grounding_warnings(d, problem, task)), text
+        return ex, Loaded(d, problem, task, d.warnings + problem.warnings), text
     reread = parse_problem(text, file, domain=loaded.domain)
     return ex, load_models(loaded.domain, reread), text
 

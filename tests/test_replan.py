@@ -145,3 +145,104 @@ def test_written_problem_reads_back_the_same(loaded):
         sorted((n.fluent.function, tuple(t.name for t in n.fluent.args), n.value)
                for n in p.numeric_init)
     assert problem_text(back) == problem_text(p)
+
+
+# ------------------------------------------------- the restated task (reuse)
+def _names(state):
+    """The state task's initial facts, values and goal, by name."""
+    t = state.task
+    return ({t.facts[i] for i in np.flatnonzero(t.init)},
+            {t.fluents[i]: v for i, v in enumerate(t.init_values) if v == v},
+            [sorted(t.facts[i] for i in g.pos) for g in t.goal],
+            [sorted(t.facts[i] for i in g.neg) for g in t.goal])
+
+
+@pytest.mark.parametrize("event", [None, "auv-lost", "battery-low"])
+def test_restated_task_is_the_grounded_state(loaded, plan, event):
+    """Without a new object, the state task is the old one restated (the
+    same actions), with the initial state and goal the written state file
+    grounds to; a plan valid on one is valid on the other (an invalid one may
+    fail for another reason: the restated task keeps actions that can no
+    longer apply, where the grounded one has no such action)."""
+    ev = read_event(EVENTS / f"{event}.pddl") if event else None
+    ex, fast, text = state_at(loaded, plan, MID, event=ev)
+    _, slow, text2 = state_at(loaded, plan, MID, event=ev, reuse=False)
+    assert fast.task.actions is loaded.task.actions and slow.task.actions is not fast.task.actions
+    assert text == text2 and _names(fast) == _names(slow)
+    assert fast.unsolvable is None and slow.unsolvable is None
+    for p in (ex.remaining, plan):
+        a, b = fast.validate(p), slow.validate(p)
+        assert a.valid == b.valid
+        if a.valid:
+            assert round(a.makespan, 6) == round(b.makespan, 6)
+
+
+def test_an_event_with_a_new_object_grounds_again(loaded, plan):
+    _, state, _ = state_at(loaded, plan, MID, event=read_event(EVENTS / "new-target.pddl"))
+    assert state.task.actions is not loaded.task.actions
+    assert any(a.name == "take-image" and "pipe-b" in a.args for a in state.task.actions)
+
+
+@pytest.mark.parametrize("text", [
+    "(:event (not (poi-at rock-d site-d)))",           # a static fact false
+    "(:event (= (velocity auv1) 1))",                   # a static value changed
+    "(:event (submerged auv1) (at auv1 site-e))",       # maybe unreachable facts: checked
+])
+def test_a_changed_static_grounds_again(loaded, plan, text):
+    """A static fact or value the grounder folded away is not restated: the
+    state is grounded (its actions differ); facts that are reachable are."""
+    from planner.grounding.restate import restate
+
+    ev = parse_event(text, "ev.pddl")
+    ex, state, _ = state_at(loaded, plan, MID, event=ev)
+    _, slow, _ = state_at(loaded, plan, MID, event=ev, reuse=False)
+    if "poi-at" in text or "velocity" in text:
+        assert state.task.actions is not loaded.task.actions
+        assert restate(loaded.task, loaded.domain, loaded.problem, state.problem) is None
+    assert _names(state) == _names(slow)
+
+
+def test_restated_kernel_arrays_are_compiled_arrays(loaded, plan):
+    """The kept arrays with a restated task's state and goal are those
+    compile_task lays out for it."""
+    from planner.ga.compiled import compile_task
+    from planner.ga.restated import with_state
+
+    _, a, _ = state_at(loaded, plan, MID, event=read_event(EVENTS / "auv-lost.pddl"))
+    _, b, _ = state_at(loaded, plan, 1800.0, event=read_event(EVENTS / "battery-low.pddl"))
+    assert a.task.actions is b.task.actions
+    got, want = with_state(compile_task(a.task), b.task, None), compile_task(b.task)
+    for f in vars(want):
+        x, y = getattr(got, f), getattr(want, f)
+        assert (np.array_equal(x, y, equal_nan=True) if isinstance(y, np.ndarray)
+                else x == y), f
+
+
+def test_warm_replan_on_the_restated_task_is_val_valid(loaded, plan, tmp_path):
+    """The warm re-plan searches the restated task, stops at its first
+    valid plan from the seeds (no population built), and that plan is
+    valid for VAL against the written state file and on the grounded one."""
+    cfg = GAConfig(population=60, generations=10, stop_when_feasible=True, polish=False)
+    ev = read_event(EVENTS / "auv-lost.pddl")
+    out = replan(loaded, plan, MID, event=ev, config=cfg, seed=2)
+    assert out.state.task.actions is loaded.task.actions
+    assert out.solved and not out.unchanged and out.first_plan_seconds is not None
+    assert out.search.evolution.evaluations < cfg.population      # seeds and repair only
+    assert not any("auv2" in s.args for s in out.scheduled.steps)
+    assert _val_on_state(out, tmp_path).valid
+    _, slow, _ = state_at(loaded, plan, MID, event=ev, reuse=False)
+    assert slow.validate(out.scheduled).valid
+    cold = replan(loaded, plan, MID, event=ev, config=cfg, seed=2, warm=False)
+    assert cold.state.task.actions is not loaded.task.actions
+    assert cold.solved and _val_on_state(cold, tmp_path).valid
+
+
+def test_warm_replan_keeps_improving_when_asked(loaded, plan, tmp_path):
+    """Without stop_when_feasible the seeds' first plan is reported at once
+    and the run goes on with the whole population."""
+    cfg = GAConfig(population=30, generations=6, polish=False)
+    seen = []
+    out = replan(loaded, plan, MID, event=read_event(EVENTS / "auv-lost.pddl"), config=cfg,
+                 seed=3, on_plan=seen.append)
+    assert seen and seen[0].generation == 0 and out.search.evolution.generations == 6
+    assert out.solved and _val_on_state(out, tmp_path).valid

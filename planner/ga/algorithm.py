@@ -368,7 +368,10 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         that found it, before ``callback``; and after each start of the
         final polish that finds a cheaper plan).
     seeds: plans to start from (a warm start: a re-plan seeds the old plan's
-        remaining steps), each a sequence of ``(name, args)`` steps; they
+        remaining steps), each a sequence of ``(name, args)`` steps.  Each
+        and its repair (:func:`planner.ga.seeds.seed_rows`) are evaluated
+        first, the best valid one told to ``on_improvement`` at once; with
+        ``stop_when_feasible`` and a valid one, the run ends there, else they
         enter the first population (:mod:`planner.ga.seeds`).
 
     Returns
@@ -394,24 +397,42 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     ach = mutation.build_achievers(model.compiled, task.goal,
                                    task if model.ext is not None else None) if informed else None
     warmup.start(model, ach)    # a cold numba cache: compile on two cores
-    rows = None
+    elapsed = lambda: clock() - t0  # noqa: E731
+    evals = 0
+    told = np.inf
+    seeded = None
     if seeds:
-        from planner.ga.seeds import seed_chromosome
+        # a warm start: the seeds and their repairs are evaluated before the
+        # rest of the population is built, and a valid one is told at once
+        # (the completions only when the seeds themselves are not enough)
+        from planner.ga.seeds import repairs, seed_chromosome, seed_rows
         rows = [seed_chromosome(task, enc, s) for s in seeds]
-    pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng,
-                          seeds=rows)
-    pop, _ = resize(pop, K)
+        chroms = [r[1] for r in rows]
+        seeded = seed_rows(chroms, K)
+        sfit = evaluate(model, seeded)
+        if informed and not (config.stop_when_feasible and bool(sfit.feasible.any())):
+            chroms += repairs(model, rows, rng=rng)
+            seeded = seed_rows(chroms, K)
+            sfit = evaluate(model, seeded)
+        evals += len(seeded)
+        told = _tell(on_improvement, model, _best_feasible(seeded, sfit, None), told, 0, elapsed)
+    if seeded is not None and config.stop_when_feasible and bool(sfit.feasible.any()):
+        ok = np.nonzero(sfit.feasible)[0]   # enough: the rest of the population is never built
+        pop, fit = seeded[ok], sfit.take(ok)
+    else:
+        pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng,
+                              seeds=None if seeded is None else list(seeded))
+        pop, _ = resize(pop, K)
+        fit = evaluate(model, pop)
+        evals += P
     memo: dict = {}            # where the polishes' climbs end (local.polish), for the run
-    fit = evaluate(model, pop)
-    evals = P
     b = int(np.argmin(fit.cost))
     best_row, best_fit = pop[b].copy(), fit.take(np.array([b]))
     best_cost = float(fit.cost[b])
     feas = _best_feasible(pop, fit, None)
     polished_cost = np.inf
     history = [_stats(0, fit, best_cost, evals, clock() - t0, feas)]
-    elapsed = lambda: clock() - t0  # noqa: E731
-    told = _tell(on_improvement, model, feas, np.inf, 0, elapsed)
+    told = _tell(on_improvement, model, feas, told, 0, elapsed)
     if callback is not None:
         callback(0, history[-1])
     since = 0

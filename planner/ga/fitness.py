@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.ga import kernel
+from planner.ga import kernel, restated
 from planner.ga.compiled import CompiledTask, compile_task
 from planner.ga.compiled22 import ext_bundle
 from planner.ga.config import GAConfig
@@ -168,7 +168,10 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
     """
     task = split_conditional_effects(task)
     enc = encoding if encoding is not None else build_encoding(task, config.agent_type)
-    comp = compile_task(task, config.energy_fluent)
+    comp = restated.lookup(task, (config.energy_fluent,))   # a re-plan's restated task
+    if comp is None:
+        comp = compile_task(task, config.energy_fluent)
+        restated.keep(task, (config.energy_fluent,), comp)
     objective = resolve_objective(task, config)
     w_t, w_e = {"makespan": (1.0, 0.0), "energy": (0.0, 1.0),
                 "weighted": (config.w_time, config.w_energy)}[objective]

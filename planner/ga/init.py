@@ -46,19 +46,18 @@ def _affordable(model) -> int:
 def init_population(model, config, n: int, active: int, inactive: int, *,
                     rng: np.random.Generator, seeds=None) -> np.ndarray:
     """The first population (:func:`_first_population`); with ``seeds``
-    (``(actions, chromosome)`` pairs, :mod:`planner.ga.seeds`), a warm start:
-    the constructed rows take turns: one completes a seed's actions (those
-    that apply, then achiever chains for the goal atoms still missing), the
-    next starts from nothing (an old plan can be a poor start: a generated
-    mission's witness plan, measured), and each seed itself is in one of the
-    first rows.
+    (chromosomes: a warm start's seeds and their completions, evaluated
+    already, :mod:`planner.ga.seeds`), those in the first rows: the
+    constructed rows start from nothing (an old plan can be a poor start: a
+    generated mission's witness plan, measured).
     Without seeds, exactly the population of a run without them."""
-    pop = _first_population(model, config, n, active, inactive, rng=rng, seeds=seeds)
+    pop = _first_population(model, config, n, active, inactive, rng=rng)
     if not seeds:
         return pop
     from planner.ga.seeds import place_seeds
 
-    return place_seeds(pop, [s[1] for s in seeds], 1, inactive)
+    return place_seeds(pop, [np.trim_zeros(np.asarray(s, dtype=np.int32), "b")
+                             for s in seeds], 1, inactive)
 
 
 def _first_population(model, config, n: int, active: int, inactive: int, *,

@@ -6,7 +6,11 @@ agent changes, then the step's task gene, as :mod:`planner.ga.construct`
 writes its constructions) and put into the first population, where the
 constructed rows complete them (:func:`planner.ga.construct.constructed`
 with ``prefixes``: the steps that still apply, then achiever chains for the
-goal atoms missing), and the informed repairs fix what is left.  Steps are named by
+goal atoms missing), and the informed repairs fix what is left.  The
+seeds and their completions are evaluated before the rest of the first
+population is built (:func:`planner.ga.evolve`): when one is valid, the
+first plan is told at once, and a run that stops at its first valid plan
+builds nothing more.  Steps are named by
 ``(name, args)`` (the ga layer knows no plan files); a step the task does
 not ground (an action of a lost vehicle, say) is left out.
 """
@@ -53,6 +57,32 @@ def seed_chromosome(task: GroundTask, enc: Encoding, steps: Sequence[Step]
     if not genes:
         genes.append(int(enc.agent_gene(0)))
     return actions, np.asarray(genes, dtype=np.int32)
+
+
+def seed_rows(chromosomes: Sequence[np.ndarray], inactive: int) -> np.ndarray:
+    """The chromosomes as a population int32[n, longest + ``inactive``]."""
+    width = max([len(c) for c in chromosomes] + [1]) + inactive
+    out = np.zeros((len(chromosomes), width), dtype=np.int32)
+    for i, c in enumerate(chromosomes):
+        out[i, :len(c)] = c
+    return out
+
+
+def repairs(model, seeds: Sequence[tuple[list[int], np.ndarray]], *,
+            rng: np.random.Generator) -> list[np.ndarray]:
+    """Each seed completed by the constructor (:func:`planner.ga.construct.constructed`
+    with the seed's actions as prefix: the steps that still apply, then
+    achiever chains for the goal atoms missing), drawing from a child of
+    ``rng``; none for a task without positive goal atoms."""
+    task = model.task
+    if not seeds or not task.goal or not len(task.goal[0].pos):
+        return []
+    from planner.ga.construct import constructed
+    from planner.ga.init import _child
+
+    return constructed(model.compiled, model.encoding, task.goal[0].pos, len(seeds),
+                       rng=_child(rng), prefixes=[list(s[0]) for s in seeds],
+                       task=task if model.ext is not None else None)
 
 
 def place_seeds(pop: np.ndarray, rows: Sequence[np.ndarray], copies: int,

@@ -63,6 +63,19 @@ class _Reach:
 
 
 _REACH: "weakref.WeakKeyDictionary[T.GroundTask, _Reach]" = weakref.WeakKeyDictionary()
+#: root task (one :func:`restate` started from) -> what is kept for its actions
+_ROOTS: "weakref.WeakKeyDictionary[T.GroundTask, dict]" = weakref.WeakKeyDictionary()
+
+
+def shared(task: T.GroundTask) -> dict | None:
+    """A dict for what depends only on ``task``'s actions (the kernel's
+    arrays, the scheduler's data), shared by every task restated from one
+    root and kept while the root lives; None for a task with actions of its
+    own (then nothing is kept: a task that is not re-planned keeps nothing)."""
+    for root, per in list(_ROOTS.items()):
+        if root.actions is task.actions:
+            return per
+    return None
 
 
 def _effect_facts(e: T.Effect, which: str) -> list[int]:
@@ -175,8 +188,13 @@ def restate(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem
     if not goal or not any(bool(reached[g.pos].all()) and not bool(
             (init[g.neg] & ~r.deletable[g.neg]).any()) for g in goal):
         return None
-    return dataclasses.replace(task, problem_name=new.name, init=T.readonly(init),
-                               init_values=T.readonly(values), goal=goal, metric=metric)
+    if shared(task) is None:
+        _ROOTS[task] = {}
+    out = dataclasses.replace(task, problem_name=new.name, init=T.readonly(init),
+                              init_values=T.readonly(values), goal=goal, metric=metric)
+    if "_action_index" in task.__dict__:
+        out.__dict__["_action_index"] = task.__dict__["_action_index"]
+    return out
 
 
 def _same(a: float, b: float) -> bool:

@@ -299,11 +299,22 @@ class GroundTask:
         return "(" + " ".join((fn,) + args) + ")"
 
     def action_index(self) -> dict[tuple[str, tuple[str, ...]], tuple[int, ...]]:
-        """(name, args) -> indices of its variants; names lower-case."""
+        """(name, args) -> indices of its variants; names lower-case.
+
+        Built once per ``actions`` tuple and kept (the validator, the
+        scheduler and a re-plan's execution each ask: 0.04 s a time on a
+        10 x 30 mission); a task restated with the same actions
+        (:mod:`planner.grounding.restate`) is given the same dict.  Do not
+        change the dict."""
+        got = self.__dict__.get("_action_index")
+        if got is not None and got[0] is self.actions:
+            return got[1]
         table: dict[tuple[str, tuple[str, ...]], list[int]] = {}
         for i, a in enumerate(self.actions):
             table.setdefault((a.name, a.args), []).append(i)
-        return {k: tuple(v) for k, v in table.items()}
+        index = {k: tuple(v) for k, v in table.items()}
+        self.__dict__["_action_index"] = (self.actions, index)   # a cache, not state
+        return index
 
     @property
     def num_facts(self) -> int:

@@ -62,6 +62,7 @@ import numpy as np
 
 from planner.grounding import semantics as sem
 from planner.grounding.interference import commuting_fluents, duration_expr, reads_writes
+from planner.grounding.restate import shared
 from planner.grounding.task import GroundTask
 from planner.grounding.timed import window_start
 from planner.plans.plan import Plan, PlanStep
@@ -133,8 +134,13 @@ def _task_data(task: GroundTask) -> _TaskData:
     for ref, data in _CACHE:
         if ref() is task:
             return data
+    per = shared(task)     # a re-plan's restated task: the data of its actions is kept
+    if per is not None and "schedule" in per:
+        return per["schedule"]
     F = task.num_facts
     data = _TaskData(frozenset(F + i for i in commuting_fluents(task)), {}, {})
+    if per is not None:
+        per["schedule"] = data
     _CACHE[:] = [(r, d) for r, d in _CACHE if r() is not None][-3:] + [(weakref.ref(task), data)]
     return data
 

@@ -1,0 +1,65 @@
+"""The kernel's arrays of a restated task: compiled once, reused by re-plans.
+
+A re-plan's state task is often the old task restated
+(:func:`planner.grounding.restate.restate`): the same ``actions`` tuple,
+another initial state and goal.  Laying out the actions as padded arrays
+(:func:`planner.ga.compiled.compile_task`) is then the same work each time
+(2.4 s of 13 s CPU of a 10 x 30 mission's re-plan, profiled), so the
+arrays are kept with the *root* task, the task the restated ones come from
+(:func:`planner.grounding.restate.shared`, held weakly: the arrays go with
+it), and a restated task gets them with its own initial state, goal and energy
+coefficients (:func:`with_state`).  Nothing is kept for a task that is not
+restated from a registered root: ``planner solve`` keeps no arrays.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from planner.ga.compiled import (OPS, CompiledTask, _lin_terms, _numeric_block, _pad,
+                                 energy_coefficients)
+from planner.grounding.restate import shared
+from planner.grounding.task import GroundTask
+
+
+def lookup(task: GroundTask, key: tuple) -> CompiledTask | None:
+    """The kept arrays of ``task``'s actions (``key``: what else they depend
+    on), with ``task``'s state and goal, or None."""
+    per = shared(task)
+    got = None if per is None else per.get(("compiled",) + key)
+    return None if got is None else with_state(got, task, key[0])
+
+
+def keep(task: GroundTask, key: tuple, comp: CompiledTask) -> None:
+    """Keep ``comp`` for ``task``'s actions when they are a restated root's."""
+    per = shared(task)
+    if per is not None:
+        per[("compiled",) + key] = comp
+
+
+def with_state(comp: CompiledTask, task: GroundTask, energy_fluent: str | None
+               ) -> CompiledTask:
+    """``comp`` (compiled from a task with ``task``'s actions) with
+    ``task``'s initial state, goal and energy coefficients, the parts of
+    :func:`~planner.ga.compiled.compile_task` that depend on them, laid out
+    as it does."""
+    if comp.num_facts != task.num_facts or comp.num_fluents != task.num_fluents:
+        raise ValueError("the compiled arrays are of another task")
+    N, F = task.num_fluents, task.num_facts
+    goal = task.goal
+    gnum = _numeric_block([[[(*_lin_terms(nc.expr, N, "the goal"), nc.expr.const, OPS[nc.op])
+                             for nc in g.numeric]] for g in goal] or [[[]]], 1)
+    goal_facts = np.zeros(F, dtype=bool)
+    for g in goal:
+        goal_facts[g.pos] = True
+    ecoef, by_dur = energy_coefficients(task, energy_fluent)
+    return dataclasses.replace(
+        comp, init=np.asarray(task.init, dtype=np.bool_).copy(),
+        init_values=np.asarray(task.init_values, dtype=np.float64).copy(),
+        goal_pos=_pad([g.pos for g in goal] or [np.zeros(0, np.int32)]),
+        goal_neg=_pad([g.neg for g in goal] or [np.zeros(0, np.int32)]),
+        goal_nidx=gnum[0][:, 0], goal_ncoef=gnum[1][:, 0], goal_nconst=gnum[2][:, 0],
+        goal_nop=gnum[3][:, 0], goal_nn=gnum[4][:, 0],
+        goal_facts=goal_facts, energy_coef=ecoef, energy_is_duration=by_dur)
