@@ -7,16 +7,27 @@
 For each event (``problems/underwater/events``: auv-lost, battery-low,
 new-target) the case-study plan (``problems/underwater/case-study.plan``,
 or for ``--generated`` the mission's witness plan, with auv-lost only) is re-planned
-at ``--at`` twice per seed: *warm* (``planner.replan.replan``: the first
-population seeded with the old plan's remaining steps, its constructions
-completing them) and *cold* (``warm=False``: the same state, the search
-from the random and constructed start of ``planner solve``).  Reported: the
+at ``--at`` once per seed in each of these ways:
+
+- *warm* (``planner.replan.replan``): the old task restated for the state
+  when the event adds no object (``planner/grounding/restate.py``; else the
+  state grounded), its kernel arrays kept from an earlier re-plan of the
+  same loaded problem (the warm-up), the old plan's remaining steps and
+  their repair evaluated first;
+- *warm1*: the same, with nothing kept (the first re-plan of a loaded
+  problem, as one ``planner replan`` command runs: the arrays compiled);
+- *cold* (``warm=False``): the written state file parsed back, grounded
+  and searched from the random and constructed start of ``planner solve``;
+- *cold-r* (``warm=False, reuse=True``): the restated task without seeds
+  (what the reuse alone gives).
+
+Reported: the
 seconds from the call's start (state, grounding, search, scheduling,
 validation) to the first valid plan, wall and the CPU time of that interval
 (``time.process_time`` of the process, measured at the plan's report), the
-generation that found it, and the final makespans.  The search stops at
-its first valid plan (``stop_when_feasible``), as only the first is
-measured.  A warm-up re-plan compiles/loads the kernel first.
+generation that found it, and the final makespans; medians over the seeds.
+The search stops at its first valid plan (``stop_when_feasible``), as only
+the first is measured.  A warm-up re-plan compiles/loads the kernel first.
 """
 
 from __future__ import annotations
@@ -81,15 +92,21 @@ def main() -> None:
     replan(loaded, plan, at, event=next(iter(events.values())), config=config, seed=0)  # warm-up
     print(f"re-planning at {at:g} of a plan of makespan {makespan:g}, population "
           f"{args.population}, seeds {args.seeds}")
-    print(f"{'event':12} {'start':5} {'wall s':>7} {'cpu s':>6} {'gen':>4} {'makespan':>9}")
+    print(f"{'event':12} {'start':6} {'wall s':>7} {'cpu s':>6} {'gen':>4} {'makespan':>9}")
+    from planner.grounding.restate import forget
+
+    modes = (("warm", dict(warm=True), False), ("warm1", dict(warm=True), True),
+             ("cold", dict(warm=False), False), ("cold-r", dict(warm=False, reuse=True), False))
     for name, event in events.items():
-        for warm in (True, False):
+        for label, how, fresh in modes:
             walls, cpus, gens, spans = [], [], [], []
             for seed in args.seeds:
+                if fresh:
+                    forget(loaded.task)
                 cpu0 = time.process_time()
                 marks = []
-                out = replan(loaded, plan, at, event=event, config=config, seed=seed, warm=warm,
-                             on_plan=lambda i: marks.append(time.process_time()))
+                out = replan(loaded, plan, at, event=event, config=config, seed=seed,
+                             on_plan=lambda i: marks.append(time.process_time()), **how)
                 if out.unchanged:
                     walls.append(out.seconds)
                     cpus.append(time.process_time() - cpu0)
@@ -103,13 +120,13 @@ def main() -> None:
                 gens.append(out.search.improvements[0].generation)
                 spans.append(out.validation.makespan)
             if not walls:
-                print(f"{name:12} {'warm' if warm else 'cold':5} no plan")
+                print(f"{name:12} {label:6} no plan")
                 continue
             tag = " (unchanged)" if out.unchanged else ""
-            print(f"{name:12} {'warm' if warm else 'cold':5} {statistics.median(walls):7.2f} "
+            tag += "" if out.state.task.actions is not loaded.task.actions else " (restated)"
+            print(f"{name:12} {label:6} {statistics.median(walls):7.2f} "
                   f"{statistics.median(cpus):6.2f} {statistics.median(gens):4.0f} "
                   f"{statistics.median(spans):9.1f}{tag}")
-
 
 if __name__ == "__main__":
     main()

@@ -9,11 +9,21 @@ unified-planning engine's :meth:`~planner.compare.engine.GeneticPlanner.replan`)
                 ──► pddl/event.py: the event's changes (facts, fluents,
                     objects, goals) applied to that state, checked
                 ──► pddl/writer.py: the state as a problem file (--state-out),
-                    parsed back and grounded: what is searched is what is written
+                    written from the problem that is searched (the writer
+                    reads back exactly)
+                ──► grounding/restate.py: the old task with the state's facts,
+                    values and goal (the same actions, no grounding; its
+                    kernel arrays kept for the next re-plans, ga/restated.py)
+                    when the event adds no object and changes no static;
+                    else the state problem grounded
                 ──► the remaining steps still valid there? returned unchanged
                     (validated, no search)
-                ──► else the genetic search, its first population seeded with
-                    the remaining steps (ga/seeds.py): a warm start
+                ──► else the genetic search, warm-started (ga/seeds.py): the
+                    remaining steps and their repair (achiever chains for
+                    the goals they miss) evaluated first, a valid one
+                    reported at once (anytime), then the population built
+                    around them (not at all when the run stops at its
+                    first plan)
                 ──► steps of an agent still busy with a running step moved
                     after its end; validated; times relative to the state (0 = T)
 

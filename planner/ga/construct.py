@@ -151,6 +151,19 @@ def _h_add(pre_ptr, pre_act, add_ptr, add_fact, cost, h, ha, left, acc, done, he
                         n = _push(heap_c, heap_f, n, ca, g)
 
 
+def _row_sets(rows: np.ndarray) -> list[np.ndarray]:
+    """Each row's non-negative values, sorted, without repeats: the
+    ``np.unique`` of each row, in one sort (a list comprehension of
+    ``np.unique`` took 1 s of CPU on a 20 x 60 mission, 14,880 actions)."""
+    if rows.shape[0] == 0:
+        return []
+    big = np.iinfo(np.int64).max
+    srt = np.sort(np.where(rows >= 0, rows, big).astype(np.int64), axis=1)
+    keep = srt != big
+    keep[:, 1:] &= srt[:, 1:] != srt[:, :-1]
+    return np.split(srt[keep], np.cumsum(keep.sum(axis=1))[:-1])
+
+
 class Constructor:
     """The grounded task's arrays in the form the construction reads, built
     once per population."""
@@ -195,7 +208,7 @@ class Constructor:
         self.agent = enc.action_agent
         self.task = enc.action_task
         # each action's relaxed preconditions as a small array (recursion order)
-        self.pre_list = [np.unique(pre[a][pre[a] >= 0]) for a in range(A)]
+        self.pre_list = _row_sets(pre)
         # the Dijkstra's tables: fact -> actions it is a precondition of, and
         # action -> facts it adds (each without repeats)
         n_pre = np.array([len(x) for x in self.pre_list], dtype=np.int64)

@@ -36,7 +36,7 @@ from planner.ga import kernel, restated
 from planner.ga.compiled import CompiledTask, compile_task
 from planner.ga.compiled22 import ext_bundle
 from planner.ga.config import GAConfig
-from planner.ga.encoding import Encoding, build_encoding
+from planner.ga.encoding import Encoding
 from planner.grounding.conditional import split_conditional_effects
 from planner.grounding.task import TOTAL_TIME, GroundTask
 
@@ -167,7 +167,7 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
     ``encoding`` must be built on it).
     """
     task = split_conditional_effects(task)
-    enc = encoding if encoding is not None else build_encoding(task, config.agent_type)
+    enc = encoding if encoding is not None else restated.encoding(task, config.agent_type)
     comp = restated.lookup(task, (config.energy_fluent,))   # a re-plan's restated task
     if comp is None:
         comp = compile_task(task, config.energy_fluent)

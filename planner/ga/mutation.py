@@ -131,10 +131,13 @@ def _csr(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
     a_idx = np.repeat(np.arange(A, dtype=np.int32), flat.shape[1])
     f_idx = flat.ravel()
     keep = f_idx >= 0
-    pairs = np.unique(np.stack([f_idx[keep], a_idx[keep]], axis=1), axis=0)
+    # the (fact, action) pairs sorted and unique, as one int64 key each (a
+    # 2-column np.unique sorts rows as records: 0.15 s on 14,880 actions)
+    key = np.unique(f_idx[keep].astype(np.int64) * max(A, 1) + a_idx[keep])
+    f, a = np.divmod(key, max(A, 1))
     ptr = np.zeros(F + 1, dtype=np.int64)
-    np.add.at(ptr, pairs[:, 0] + 1, 1)
-    return np.cumsum(ptr), pairs[:, 1].astype(np.int32)
+    np.add.at(ptr, f + 1, 1)
+    return np.cumsum(ptr), a.astype(np.int32)
 
 
 def _close_relaxed(reached: np.ndarray, task) -> None:

@@ -1,4 +1,4 @@
-"""The kernel's arrays of a restated task: compiled once, reused by re-plans.
+"""The kernel's arrays (and encoding) of a restated task: built once, reused by re-plans.
 
 A re-plan's state task is often the old task restated
 (:func:`planner.grounding.restate.restate`): the same ``actions`` tuple,
@@ -20,6 +20,7 @@ import numpy as np
 
 from planner.ga.compiled import (OPS, CompiledTask, _lin_terms, _numeric_block, _pad,
                                  energy_coefficients)
+from planner.ga.encoding import Encoding, build_encoding
 from planner.grounding.restate import shared
 from planner.grounding.task import GroundTask
 
@@ -37,6 +38,18 @@ def keep(task: GroundTask, key: tuple, comp: CompiledTask) -> None:
     per = shared(task)
     if per is not None:
         per[("compiled",) + key] = comp
+
+
+def encoding(task: GroundTask, agent_type: str | None) -> Encoding:
+    """:func:`~planner.ga.encoding.build_encoding` of ``task``, kept for a
+    restated root's actions (it reads only the actions and objects)."""
+    per = shared(task)
+    got = None if per is None else per.get(("encoding", agent_type))
+    if got is None:
+        got = build_encoding(task, agent_type)
+        if per is not None:
+            per[("encoding", agent_type)] = got
+    return got
 
 
 def with_state(comp: CompiledTask, task: GroundTask, energy_fluent: str | None

@@ -200,7 +200,19 @@ def _amount_sign(value: LinearExpr) -> int:
 def commuting_fluents(task: GroundTask) -> frozenset[int]:
     """The fluents (indices ``0..N-1``) whose changes commute with the
     conditions on them (see the module docstring); empty for instantaneous
-    tasks."""
+    tasks.  Computed once per ``actions`` tuple and kept with the task (the
+    kernel's arrays and the scheduler each ask: 0.5 s a time on 14,880
+    actions); a restated task (:mod:`planner.grounding.restate`) is given
+    it too."""
+    got = task.__dict__.get("_commuting")
+    if got is not None and got[0] is task.actions:
+        return got[1]
+    out = _commuting_fluents(task)
+    task.__dict__["_commuting"] = (task.actions, out)   # a cache, not state
+    return out
+
+
+def _commuting_fluents(task: GroundTask) -> frozenset[int]:
     if not task.durative or task.num_fluents == 0:
         return frozenset()
     N = task.num_fluents

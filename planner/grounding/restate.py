@@ -78,6 +78,17 @@ def shared(task: T.GroundTask) -> dict | None:
     return None
 
 
+def forget(task: T.GroundTask) -> None:
+    """Drop what is kept for ``task``'s actions (the relaxed reachability
+    data, the shared dict, the action index): the next re-plan starts as
+    the first one did (for measuring it, ``bench/bench_replan.py``)."""
+    for d in (_REACH, _ROOTS):
+        for k in [k for k in list(d.keys()) if k.actions is task.actions]:
+            del d[k]
+    task.__dict__.pop("_action_index", None)
+    task.__dict__.pop("_commuting", None)
+
+
 def _effect_facts(e: T.Effect, which: str) -> list[int]:
     out = list(getattr(e, which).tolist())
     for ce in e.conditional:
@@ -192,8 +203,9 @@ def restate(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem
         _ROOTS[task] = {}
     out = dataclasses.replace(task, problem_name=new.name, init=T.readonly(init),
                               init_values=T.readonly(values), goal=goal, metric=metric)
-    if "_action_index" in task.__dict__:
-        out.__dict__["_action_index"] = task.__dict__["_action_index"]
+    for memo in ("_action_index", "_commuting"):     # kept per actions tuple
+        if memo in task.__dict__:
+            out.__dict__[memo] = task.__dict__[memo]
     return out
 
 
