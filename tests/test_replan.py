@@ -246,3 +246,26 @@ def test_warm_replan_keeps_improving_when_asked(loaded, plan, tmp_path):
                  seed=3, on_plan=seen.append)
     assert seen and seen[0].generation == 0 and out.search.evolution.generations == 6
     assert out.solved and _val_on_state(out, tmp_path).valid
+
+
+def test_a_replan_of_a_replan_restates_the_first_task(loaded, plan, tmp_path):
+    """The state of a re-plan, re-planned later (a second event): restated
+    from the same actions again, and its plan VAL-valid against the second
+    state file."""
+    cfg = GAConfig(population=30, generations=8, polish=False)
+    first = replan(loaded, plan, MID, event=read_event(EVENTS / "auv-lost.pddl"), config=cfg,
+                   seed=1)
+    assert first.solved
+    again = replan(first.state, first.scheduled, 300.0,
+                   event=read_event(EVENTS / "battery-low.pddl"), config=cfg, seed=1)
+    assert again.state.task.actions is loaded.task.actions
+    assert again.solved and _val_on_state(again, tmp_path).valid
+
+
+def test_nothing_is_kept_for_a_task_never_restated():
+    """Only a re-planned task keeps its kernel arrays: a solve keeps none."""
+    from planner.grounding.restate import shared
+
+    fresh = api.load(DOMAIN, PROBLEM)
+    api.solve(fresh, GAConfig(population=10, generations=1, polish=False))
+    assert shared(fresh.task) is None
