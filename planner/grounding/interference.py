@@ -146,7 +146,41 @@ def interference(a: Touch, b: Touch) -> Interference | None:
 def reads_writes(task: GroundTask, a: GroundAction) -> tuple[set[int], set[int]]:
     """The facts (``i``) and fluents (``F + i``) an action reads and writes
     in any of its events: two steps interfere for the scheduler when one
-    writes what the other reads or writes."""
+    writes what the other reads or writes.  (The union of :func:`touch` of
+    its start, end and over-all events, gathered directly: compiling the
+    kernel's arrays asks it for every action, 14,880 on a 20 x 60 mission.)"""
+    F = task.num_facts
+    r: set[int] = set()
+    w: set[int] = set()
+
+    def read(c: Condition) -> None:
+        r.update(c.pos.tolist())
+        r.update(c.neg.tolist())
+        for nc in c.numeric:
+            r.update(F + i for i in _fluents(nc.expr))
+
+    for c in (a.start, a.overall, a.end):
+        read(c)
+    for dc in a.duration:
+        r.update(F + i for i in _fluents(dc.value))
+    for eff in (a.start_effect, a.end_effect):
+        effects = [eff]
+        for ce in eff.conditional:
+            for alt in ce.condition:
+                read(alt)
+            effects.append(ce.effect)
+        for e in effects:
+            w.update(e.add.tolist())
+            w.update(e.delete.tolist())
+            for n in e.numeric:
+                w.add(F + n.fluent)
+                r.update(F + i for i in _fluents(n.value))
+    return r, w
+
+
+def _reads_writes_by_touch(task: GroundTask, a: GroundAction) -> tuple[set[int], set[int]]:
+    """:func:`reads_writes` from :func:`touch` (its definition; the tests
+    check that the two agree)."""
     F = task.num_facts
     r: set[int] = set()
     w: set[int] = set()
