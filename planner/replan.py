@@ -137,8 +137,9 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
     ``warm=False`` searches without the old plan as seed (a cold solve of the
     state, for measuring the warm start).  ``reuse`` (default: ``warm``):
     the old task restated when the event allows it (:func:`state_at`).
-    ``on_plan`` receives each better
-    valid plan as the search finds it (anytime, as :func:`planner.api.solve`).
+    ``on_plan`` receives each better valid plan as the search finds it
+    (anytime, as :func:`planner.api.solve`): with a warm start the first one
+    comes from the old plan's rest, before the population is built.
     """
     started = time.monotonic()
     ex, state, text = state_at(loaded, plan, at, event=event, abort_running=abort_running,

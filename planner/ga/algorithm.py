@@ -368,8 +368,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         that found it, before ``callback``; and after each start of the
         final polish that finds a cheaper plan).
     seeds: plans to start from (a warm start: a re-plan seeds the old plan's
-        remaining steps), each a sequence of ``(name, args)`` steps.  Each
-        and its repair (:func:`planner.ga.seeds.seed_rows`) are evaluated
+        remaining steps), each a sequence of ``(name, args)`` steps.  They
+        and their repairs (:func:`planner.ga.seeds.repairs`) are evaluated
         first, the best valid one told to ``on_improvement`` at once; with
         ``stop_when_feasible`` and a valid one, the run ends there, else they
         enter the first population (:mod:`planner.ga.seeds`).

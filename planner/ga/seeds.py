@@ -3,14 +3,15 @@
 A re-plan (``planner replan``) starts its search from the old plan's
 remaining steps: they are written as a chromosome (an agent gene whenever the
 agent changes, then the step's task gene, as :mod:`planner.ga.construct`
-writes its constructions) and put into the first population, where the
-constructed rows complete them (:func:`planner.ga.construct.constructed`
-with ``prefixes``: the steps that still apply, then achiever chains for the
-goal atoms missing), and the informed repairs fix what is left.  The
-seeds and their completions are evaluated before the rest of the first
+writes its constructions) and completed by the constructor
+(:func:`repairs`: :func:`planner.ga.construct.constructed` with the steps
+as prefix: those that still apply, then achiever chains for the goal atoms
+missing); the informed repairs of the search fix what is left.  The seeds
+and their completions are evaluated before the rest of the first
 population is built (:func:`planner.ga.evolve`): when one is valid, the
 first plan is told at once, and a run that stops at its first valid plan
-builds nothing more.  Steps are named by
+builds nothing more; else they take the first rows of a population whose
+constructed rows start from nothing.  Steps are named by
 ``(name, args)`` (the ga layer knows no plan files); a step the task does
 not ground (an action of a lost vehicle, say) is left out.
 """
