@@ -116,7 +116,7 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
         energy = m.values[names.index("energy")] if "energy" in names else 0.0
         plans.append(FrontPlan(plan, verdict, _values(loaded, names, verdict, energy)))
     if plans:
-        F = np.array([p.values for p in plans])
+        F = pareto.snap(np.array([p.values for p in plans]))
         keep = pareto.non_dominated(F)
         _, first = np.unique(F[keep], axis=0, return_index=True)
         idx = np.nonzero(keep)[0][np.sort(first)]
@@ -155,7 +155,9 @@ def comparison(front: np.ndarray, points: np.ndarray) -> dict:
     both = np.vstack([front, points])
     lo, hi = both.min(axis=0), both.max(axis=0)
     ref = hi + 0.1 * np.maximum(hi - lo, 1e-9)
-    covered = [bool((front <= p).all(axis=1).any()) for p in points]
+    # equal up to the last bits of a sum (pareto.snap) counts as equal
+    sf, sp = pareto.snap(front), pareto.snap(points)
+    covered = [bool((sf <= p).all(axis=1).any()) for p in sp]
     return {"reference": ref.tolist(),
             "front_hypervolume": pareto.hypervolume(front, ref),
             "points_hypervolume": pareto.hypervolume(points, ref),

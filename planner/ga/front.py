@@ -18,10 +18,18 @@ the informed repairs, restarts while no plan is found):
   (:func:`planner.ga.local.polish`, a weighted model over the front's
   ranges) and replaces the worst individual, as the single-objective
   memetic step does; at the end every weighting is polished thoroughly
-  from ``polish_starts`` members, :data:`FINAL_ROUNDS` times, and what
-  they give joins the front.  Without the polishes a weighted-sum run,
-  which has them, beats the front where it aims (measured: the population
-  alone found 1-4 distinct valid plans on the case study).
+  (the first start with the :data:`FINAL` budget) from ``polish_starts``
+  members, :data:`FINAL_ROUNDS` times, and what they give joins the
+  front.  Without the polishes a weighted-sum run, which has them, beats
+  the front where it aims (measured: the population alone found 1-4
+  distinct valid plans on the case study).  The two ends of the
+  weightings keep :data:`END_TIE` of the other objective, a tie-break;
+- the final front starts from an archive of every valid non-dominated plan
+  seen (:class:`_Archive`), not only the last population's.
+
+Objective values are snapped to 12 significant digits
+(:func:`planner.ga.pareto.snap`): one plan's energy summed in two orders
+would otherwise be two points of the front.
 
 This is a loop of its own rather than a mode of ``evolve`` so that the
 single-objective path stays exactly as it was (the regression net).
@@ -60,6 +68,18 @@ POLISH_WEIGHTS = (1.0, 0.75, 0.5, 0.25, 0.0)
 FINAL_ROUNDS = 2
 #: share of a time limit the generations may use (the rest: the final polish)
 SEARCH_SHARE = 0.7
+#: the weight the other objective keeps at the two ends of POLISH_WEIGHTS: a
+#: tie-break (plans of one energy differ in makespan, on the case study
+#: 9425.525 and 9425.535 s at 725.5 kJ, and a pure-energy polish may stop at
+#: the longer, which then does not equal a weighted run's plan)
+END_TIE = 0.01
+#: the budget of the final polish's first start of each direction, twice
+#: local.LONG's width and cleaned starts: the front's polishes stand in for
+#: five weighted runs' final polishes (measured on the case study: with
+#: local.LONG two of three seeds' fronts missed the least-energy plan, 725.5 kJ,
+#: that each seed's weighted 0.5:0.5 run reaches; 8 and 16 cost half as much
+#: again for the same fronts)
+FINAL = local.Budget(kicks=6, width=4, cleaned=8)
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +165,7 @@ class _Objectives:
             elif len(rows):
                 m, init = self.extra[n]
                 out[rows, k] = init + evaluate(m, pop[rows]).energy
-        return out
+        return pareto.snap(out)
 
 
 def _elite(F: np.ndarray, fit: Fitness, cap: int, fallback: int) -> np.ndarray:
@@ -162,6 +182,42 @@ def _elite(F: np.ndarray, fit: Fitness, cap: int, fallback: int) -> np.ndarray:
     if len(front) > cap:
         front = front[pareto.thin(F[front], cap)]
     return front.astype(np.int64)
+
+
+class _Archive:
+    """Every valid non-dominated plan the search has seen (one per distinct
+    objective vector, at most ``cap``, thinned by crowding): the final front
+    starts from it rather than from the last population, which may have
+    lost an end (a polished plan replaces the worst individual and the
+    elite is thinned)."""
+
+    def __init__(self, cap: int) -> None:
+        self.cap = cap
+        self.rows: list[np.ndarray] = []
+        self.F: np.ndarray | None = None
+
+    def add(self, pop: np.ndarray, fit: Fitness, F: np.ndarray) -> None:
+        """Merge the valid front of ``pop`` (fitness ``fit``, values ``F``)."""
+        if not fit.feasible.any():
+            return
+        idx = _elite(F, fit, self.cap, 0)
+        if self.F is not None:
+            # only the points no archived plan dominates or equals are news
+            new = [i for i in idx.tolist() if not (self.F <= F[i]).all(axis=1).any()]
+            if not new:
+                return
+            idx = np.asarray(new, dtype=np.int64)
+        rows = self.rows + [pop[i].copy() for i in idx]
+        allF = F[idx] if self.F is None else np.vstack([self.F, F[idx]])
+        rows, allF = _merge(rows, allF)
+        if len(rows) > self.cap:
+            keep = pareto.thin(allF, self.cap)
+            rows, allF = [rows[i] for i in keep], allF[keep]
+        self.rows, self.F = rows, allF
+
+    def front(self, m: int) -> tuple[list[np.ndarray], np.ndarray]:
+        """The archived rows and their values (float64[n, m]; n = 0: none)."""
+        return (list(self.rows), self.F.copy()) if self.F is not None else ([], np.zeros((0, m)))
 
 
 def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENERGY),
@@ -200,6 +256,8 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
     pop, _ = resize(pop, K)
     fit = evaluate(model, pop)
     F = obj.of(fit, pop, None, None)
+    archive = _Archive(cap)
+    archive.add(pop, fit, F)
     evals = P
     best_cost = float(fit.cost.min())
     history = [_stats(0, fit, best_cost, evals, clock() - t0, None)]
@@ -255,13 +313,14 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
                 pop, fit = _restart(model, pop, fit, task, config, rng=rng)
                 F = obj.of(fit, pop, None, None)
                 evals += P - config.elite
+            archive.add(pop, fit, F)
             history.append(_stats(gen, fit, best_cost, evals, clock() - t0, None))
             if callback is not None:
                 callback(gen, history[-1])
     except KeyboardInterrupt:
         stop = STOP_INTERRUPTED
     t_polish = clock()
-    rows_f, F_f = _front_rows(pop, fit, F, cap)
+    rows_f, F_f = archive.front(len(names))
     if polishing and stop != STOP_INTERRUPTED and len(rows_f):
         rows_f, F_f, n_eval = _polish_front(model, obj, rows_f, F_f, names, config.polish_starts,
                                             rng=rng, out_of_time=out_of_time)
@@ -273,21 +332,13 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
                        end - t_polish)
 
 
-def _front_rows(pop: np.ndarray, fit: Fitness, F: np.ndarray, cap: int
-                ) -> tuple[list[np.ndarray], np.ndarray]:
-    """The valid front of the last population (distinct objective vectors,
-    at most ``cap``): its rows and objective values."""
-    if not fit.feasible.any():
-        return [], np.zeros((0, F.shape[1]))
-    idx = _elite(F, fit, cap, 0)
-    return [pop[i].copy() for i in idx], F[idx]
-
-
 def _direction(model: FitnessModel, F: np.ndarray, names: tuple[str, ...], a: float
                ) -> tuple[FitnessModel, np.ndarray]:
     """The weighted model of ``a`` x makespan + (1 - a) x energy, each over
-    the front ``F``'s range, and the front's scores under it."""
+    the front ``F``'s range, and the front's scores under it (``a`` kept
+    :data:`END_TIE` from the ends)."""
     im, ie = names.index(MAKESPAN), names.index(ENERGY)
+    a = min(max(a, END_TIE), 1.0 - END_TIE)
     span = F.max(axis=0) - F.min(axis=0)
     span = np.where(span > 1e-9, span, np.maximum(np.abs(F).mean(axis=0), 1e-9))
     # the fitness's units: cost = w_t * f_t / time_scale + w_e * energy / energy_scale
@@ -302,7 +353,7 @@ def _polish_at(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F:
                ) -> tuple[list[tuple[np.ndarray, Fitness, np.ndarray]], int]:
     """Polish the ``starts`` front members best at direction ``a``
     (:func:`_direction`) under its weighted model: the first with
-    local.STRUCTURAL moves and the LONG budget when ``far``, the others
+    local.STRUCTURAL moves and the :data:`FINAL` budget when ``far``, the others
     with STANDARD, SHORT (as the single-objective final polish does).  Each
     polished row with its fitness under the search's model and objective
     values, and the individuals simulated."""
@@ -314,7 +365,7 @@ def _polish_at(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F:
         thorough = far and k == 0
         x, _, n = local.polish(m, rows[i], rng=rng,
                                moves=local.STRUCTURAL if thorough else local.STANDARD,
-                               budget=local.LONG if thorough else local.SHORT,
+                               budget=FINAL if thorough else local.SHORT,
                                out_of_time=out_of_time)
         fx = evaluate(model, x[None, :])
         out.append((x, fx, obj.of(fx, x[None, :], None, None)))

@@ -14,6 +14,22 @@ from __future__ import annotations
 import numpy as np
 
 
+#: significant digits an objective value keeps (:func:`snap`)
+DIGITS = 12
+
+
+def snap(F: np.ndarray, digits: int = DIGITS) -> np.ndarray:
+    """``F`` rounded to ``digits`` significant digits: one plan's energy
+    summed in another order differs in its last bits (measured on the case
+    study: 1266.9448038628032 and ...803), and those copies would count as
+    two non-dominated points, or a plan as not equalling its copy."""
+    F = np.asarray(F, dtype=np.float64)
+    ok = np.isfinite(F) & (F != 0)
+    x = np.where(ok, F, 1.0)
+    q = 10.0 ** (np.floor(np.log10(np.abs(x))) - (digits - 1))
+    return np.where(ok, np.round(x / q) * q, F)
+
+
 def dominates(F: np.ndarray) -> np.ndarray:
     """bool[n, n]: ``D[i, j]`` when point i dominates point j (no worse in
     every objective, better in one)."""

@@ -8,9 +8,13 @@ import itertools
 import numpy as np
 import pytest
 
+from types import SimpleNamespace
+
 from planner import api
+from planner import front as fr
 from planner.errors import OptionError
 from planner.ga import GAConfig, pareto
+from planner.ga import front as gfront
 from planner.ga.front import evolve_front
 from tests.conftest import ROOT
 
@@ -70,6 +74,52 @@ def test_thin_keeps_the_extremes():
     F = np.array([[float(i), 10.0 - i] for i in range(11)])
     keep = pareto.thin(F, 4)
     assert len(keep) == 4 and {0, 10} <= set(keep.tolist())
+
+
+def test_snap_makes_a_sum_in_another_order_equal():
+    # one plan's energy from two summation orders (measured on the case study)
+    F = np.array([[3196.674, 1266.9448038628032], [3196.674, 1266.944803862803],
+                  [3196.684, 1266.944803862803]])
+    S = pareto.snap(F)
+    assert S[0, 1] == S[1, 1] == S[2, 1]
+    assert pareto.non_dominated(S).tolist() == [True, True, False]
+    assert pareto.snap(np.array([0.0, -1.5, np.inf])).tolist() == [0.0, -1.5, np.inf]
+    # a weighted plan equal to a front plan but for the last bits is covered
+    cmp = fr.comparison(F[1:2], F[0:1])
+    assert cmp["covered"] == [True]
+
+
+def _pop(F, feasible=None):
+    F = np.asarray(F, dtype=np.float64)
+    ok = np.ones(len(F), dtype=bool) if feasible is None else np.asarray(feasible)
+    pop = np.arange(1, len(F) + 1, dtype=np.int32)[:, None]
+    return pop, SimpleNamespace(feasible=ok, cost=F.sum(axis=1)), F
+
+
+def test_archive_keeps_an_end_the_population_lost():
+    arch = gfront._Archive(cap=4)
+    arch.add(*_pop([[1.0, 9.0], [9.0, 1.0], [5.0, 5.0]]))
+    arch.add(*_pop([[4.0, 4.0], [10.0, 10.0]]))          # the ends gone from the population
+    assert sorted(map(tuple, arch.F.tolist())) == [(1.0, 9.0), (4.0, 4.0), (9.0, 1.0)]
+    arch.add(*_pop([[0.5, 9.5], [0.5, 9.5]], feasible=[False, True]))
+    arch.add(*_pop([[2.0, 1.0]], feasible=[False]))      # invalid plans never enter
+    assert sorted(map(tuple, arch.F.tolist())) == [(0.5, 9.5), (1.0, 9.0), (4.0, 4.0),
+                                                    (9.0, 1.0)]
+    arch.add(*_pop([[3.0, 6.0]]))                         # over the cap: thinned, ends kept
+    assert len(arch.rows) == 4 and {(0.5, 9.5), (9.0, 1.0)} <= set(map(tuple, arch.F.tolist()))
+
+
+def test_end_directions_break_ties_by_the_other_objective(loaded):
+    from planner.ga.fitness import prepare
+
+    model = prepare(loaded.task, GAConfig(objective="weighted", energy_fluent="battery"))
+    F = np.array([[900.0, 50.0], [800.0, 50.0], [100.0, 90.0], [100.0, 95.0]])
+    names = ("makespan", "energy")
+    _, s0 = gfront._direction(model, F, names, 0.0)
+    _, s1 = gfront._direction(model, F, names, 1.0)
+    assert int(np.argmin(s0)) == 1 and int(np.argmin(s1)) == 2
+    m0, _ = gfront._direction(model, F, names, 0.0)
+    assert 0 < m0.w_time < m0.w_energy
 
 
 @pytest.fixture(scope="module")
