@@ -260,7 +260,7 @@ def _lin(idx, coef, const, values):
     return t
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _unsat(a, s, w, cond):
     """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
     w.first receives the kind and fact of the first failure."""
@@ -294,7 +294,7 @@ def _unsat(a, s, w, cond):
     return n
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _apply(a, s, w, eff, log):
     """Apply effect slot ``s`` of action ``a``; returns the energy change and
     how many facts and fluents were recorded in the undo arrays (when
@@ -348,7 +348,7 @@ def _apply(a, s, w, eff, log):
     return de, nf, m
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _undo(w, nf, nn):
     """Take back the ``nf`` facts and ``nn`` fluents that :func:`_apply`
     recorded (a step whose later conditions fail leaves the state as it was)."""
@@ -366,10 +366,10 @@ def _step(a, w, cond, eff, durative):
     as it was, and w.first says why."""
     w.first[0] = F_NONE
     w.first[1] = -1
-    n0 = _unsat(a, 0, w, cond)
+    n0 = _unsat(a, np.int64(0), w, cond)
     if n0 > 0:
         return n0, 0, 0.0
-    de, nf, nn = _apply(a, 0, w, eff, durative)
+    de, nf, nn = _apply(a, np.int64(0), w, eff, durative)
     if not durative:
         return 0, 0, de
     n1 = 0
@@ -378,7 +378,7 @@ def _step(a, w, cond, eff, durative):
     if n1 > 0:
         _undo(w, nf, nn)
         return 0, n1, 0.0
-    de2, _, _ = _apply(a, 1, w, eff, False)
+    de2, _, _ = _apply(a, np.int64(1), w, eff, np.bool_(False))
     return 0, 0, de + de2
 
 

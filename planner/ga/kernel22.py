@@ -206,11 +206,11 @@ def step(a, st0, dd, eps, w, cond, eff, durative, x):
         for k in range(x.tf_ptr[a], x.tf_ptr[a + 1]):
             f = x.tf[k]
             w.facts[f] = _value(f, st, w, x)
-    n0 = _unsat(a, 0, w, cond)
+    n0 = _unsat(a, np.int64(0), w, cond)
     if n0 > 0:
         _unmaterialize(a, w, eff, x, False)
         return n0, 0, 0.0, st
-    de, nf, nn = _apply(a, 0, w, eff, durative)
+    de, nf, nn = _apply(a, np.int64(0), w, eff, durative)
     close(w.facts, x)
     if not durative:
         _unmaterialize(a, w, eff, x, True)
@@ -224,7 +224,7 @@ def step(a, st0, dd, eps, w, cond, eff, durative, x):
         _unmaterialize(a, w, eff, x, False)
         close(w.facts, x)
         return 0, n1, 0.0, st
-    de2, _, _ = _apply(a, 1, w, eff, False)
+    de2, _, _ = _apply(a, np.int64(1), w, eff, np.bool_(False))
     _unmaterialize(a, w, eff, x, True)
     close(w.facts, x)
     return 0, 0, de + de2, st
