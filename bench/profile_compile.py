@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--child", action="store_true", help="keep warmup's compiling child")
+    ap.add_argument("--passes", action="store_true", help="also each compiler pass's own CPU")
     args = ap.parse_args()
     cache = tempfile.mkdtemp(prefix="numba-cold-")
     os.environ["NUMBA_CACHE_DIR"] = cache
@@ -57,6 +58,49 @@ def main() -> None:
                 stack[-1][2] += total
 
     ev.register("numba:compile", Listener())
+    passes: dict[str, float] = defaultdict(float)
+    pstack: list[list] = []   # [pass name, cpu at start, nested cpu]
+
+    class Passes(ev.Listener):
+        def on_start(self, event):
+            pstack.append([event.data["name"].split(" [")[0], time.process_time(), 0.0])
+
+        def on_end(self, event):
+            name, start, inner = pstack.pop()
+            total = time.process_time() - start
+            passes[name] += total - inner
+            if pstack:
+                pstack[-1][2] += total
+
+    if args.passes:
+        ev.register("numba:run_pass", Passes())
+    llvm: dict[str, float] = defaultdict(float)
+    if args.passes:   # LLVM's own work inside numba's lowering
+        from numba.core import codegen
+
+        def timed(cls, name):
+            f = getattr(cls, name)
+
+            def wrapper(*a, **k):
+                c = time.process_time()
+                try:
+                    return f(*a, **k)
+                finally:
+                    llvm[name] += time.process_time() - c
+            setattr(cls, name, wrapper)
+        for name in ("_optimize_functions", "_optimize_final_module"):
+            timed(codegen.CPUCodeLibrary, name)
+        timed(codegen.JITCodeLibrary, "_finalize_specific")
+        import llvmlite.binding as llb
+        f_parse = llb.parse_assembly
+
+        def parse(*a, **k):
+            c = time.process_time()
+            try:
+                return f_parse(*a, **k)
+            finally:
+                llvm["parse_assembly"] += time.process_time() - c
+        codegen.ll.parse_assembly = parse
     if not args.child:
         from planner.ga import warmup
         warmup.start = lambda model, achievers: None
@@ -76,6 +120,10 @@ def main() -> None:
         if len(sl) > 1 and not name.startswith("ol_"):
             print(f"{name}: " + " | ".join(", ".join(str(t)[:40] for t in a) for a in sl),
                   file=sys.stderr)
+    for name, t in sorted(passes.items(), key=lambda kv: -kv[1])[:12]:
+        print(f"pass {name:40s} {t:6.2f}", file=sys.stderr)
+    for name, t in llvm.items():
+        print(f"llvm {name:40s} {t:6.2f}", file=sys.stderr)
     print(f"{'all compiles':28s} {sum(own.values()):9.2f}", file=sys.stderr)
     print(f"this process: {cpu:.1f} s cpu ({c_imp:.1f} s importing the CLI), {wall:.1f} s wall",
           file=sys.stderr)

@@ -651,7 +651,7 @@ def _fail_at(out, row, j, kind, fact, agent):
     return False
 
 
-@njit(cache=True, no_cfunc_wrapper=True, nogil=True)
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
 def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_duration, eps,
                   cond, eff, tm, goal, out, start, record, snap, w, ext=None):
     """Evaluate population rows ``rows`` into ``out`` (same row index).
@@ -1030,24 +1030,37 @@ def _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf
         _copy(out[r], buf)
 
 
-@njit(cache=True, no_cfunc_wrapper=True, nogil=True)
-def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
+class Scratch(NamedTuple):
+    """:func:`insert_achievers`' room, allocated by :func:`scratch`."""
+
+    genes: np.ndarray    # int32[3] the genes one insertion adds
+    buf: np.ndarray      # int32[L] a row being rewritten
+    drop: np.ndarray     # bool[L] the inactive genes it consumes
+    load: np.ndarray     # float64[max(n_agents, 1)] each agent's summed durations
+
+
+def scratch(L: int, n_agents: int) -> Scratch:
+    """Room for :func:`insert_achievers` on ``L``-gene rows, allocated in
+    Python (so that the kernel allocates nothing and compiles without
+    reference counting, a second less of its compile)."""
+    return Scratch(np.zeros(3, dtype=np.int32), np.zeros(L, dtype=np.int32),
+                   np.zeros(L, dtype=np.bool_), np.zeros(max(n_agents, 1)))
+
+
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
+def insert_achievers(pop, out, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
                      del_idx, action_agent, action_task, goal_pos, goal_neg, n_agents,
-                     cond_pos, cond_neg, level, explore_rate, bind, dur, balance_rate):
-    """Informed growth of every row of ``pop`` (a copy is returned); see
-    :func:`planner.ga.mutation.mut_insert_achiever`.  ``u``: float64[n, 5]
+                     cond_pos, cond_neg, level, explore_rate, bind, dur, balance_rate, room):
+    """Informed growth of every row of ``pop`` into ``out`` (a copy of
+    ``pop``); see :func:`planner.ga.mutation.mut_insert_achiever`.  ``room``:
+    :func:`scratch`.  ``u``: float64[n, 5]
     uniform numbers drawn by the caller's generator; ``level``: int32[A]
     relaxed levels; ``explore_rate``: chance of a uniform achiever choice;
     ``bind``, ``dur``: the encoding's binding table and the actions'
     durations, for ``balance_rate``, the chance that a goal atom's achiever
     is chosen by :func:`_pick_balanced` (the agent that would finish it
     first)."""
-    out = pop.copy()
-    L = pop.shape[1]
-    genes = np.zeros(3, dtype=np.int32)
-    buf = np.zeros(L, dtype=np.int32)
-    drop = np.zeros(L, dtype=np.bool_)
-    load = np.zeros(max(n_agents, 1))
+    genes, buf, drop, load = room.genes, room.buf, room.drop, room.load
     no_agent = np.int32(-1)   # typed as fail[:, 3]: one compiled _pick
     for r in range(pop.shape[0]):
         row = pop[r]
@@ -1076,7 +1089,6 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                       final_facts[r], cond_pos, cond_neg, level, u[r, 0] < explore_rate)
         if a >= 0:
             _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf, drop)
-    return out
 
 
 def in_cache() -> bool:

@@ -264,12 +264,16 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     else:
         cpos, cneg = compiled.cond_pos, compiled.cond_neg
     warmup.join()   # a child compiling insert_achievers: wait for it, not compile it too
-    out[rows] = kernel.insert_achievers(
-        np.ascontiguousarray(out[rows], dtype=np.int32), np.ascontiguousarray(fail[rows]),
+    pop = np.ascontiguousarray(out[rows], dtype=np.int32)
+    grown = pop.copy()
+    kernel.insert_achievers(
+        pop, grown, np.ascontiguousarray(fail[rows]),
         np.ascontiguousarray(final_facts[rows]), np.ascontiguousarray(ff[rows]), u,
         ach.add_ptr, ach.add_idx, ach.del_ptr, ach.del_idx, enc.action_agent, enc.action_task,
         ach.goal_pos.astype(np.int32), ach.goal_neg.astype(np.int32), enc.n_agents, cpos, cneg,
-        ach.level, explore, enc.bind, ach.duration, balance)
+        ach.level, explore, enc.bind, ach.duration, balance,
+        kernel.scratch(pop.shape[1], enc.n_agents))
+    out[rows] = grown
     return out
 
 
