@@ -101,9 +101,21 @@ def main() -> None:
             finally:
                 llvm["parse_assembly"] += time.process_time() - c
         codegen.ll.parse_assembly = parse
+    from planner.ga import warmup
+    joined: list[float] = []
     if not args.child:
-        from planner.ga import warmup
         warmup.start = lambda model, achievers: None
+    else:   # how long this process waits for the child, and when
+        join = warmup.join
+
+        def timed_join():
+            if warmup._child is not None:
+                w0 = time.perf_counter()
+                join()
+                joined.extend((w0 - t0, time.perf_counter() - w0))
+        warmup.join = timed_join
+        import planner.ga.mutation as mutation
+        mutation.warmup = warmup
     from planner import cli
 
     c_imp = time.process_time() - c0
@@ -125,6 +137,8 @@ def main() -> None:
     for name, t in llvm.items():
         print(f"llvm {name:40s} {t:6.2f}", file=sys.stderr)
     print(f"{'all compiles':28s} {sum(own.values()):9.2f}", file=sys.stderr)
+    if joined:
+        print(f"waited {joined[1]:.1f} s for the child from {joined[0]:.1f} s on", file=sys.stderr)
     print(f"this process: {cpu:.1f} s cpu ({c_imp:.1f} s importing the CLI), {wall:.1f} s wall",
           file=sys.stderr)
 

@@ -98,7 +98,7 @@ def _sift_down(heap_c, heap_f, i, n, c0, f0):
     heap_f[i] = f0
 
 
-@njit(cache=True, no_cfunc_wrapper=True, nogil=True)
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
 def _h_add(pre_ptr, pre_act, add_ptr, add_fact, cost, h, ha, left, acc, done, heap_c, heap_f):
     """The h_add costs by a generalised Dijkstra, in place: ``h`` float[F + 1]
     holds 0 for the true facts (and the padding slot F), inf for the others;
