@@ -59,10 +59,13 @@ _load_numba_without_blas()
 TOL = 1e-9
 #: about how long a cold compile of the search kernels takes (seconds of
 #: wall time), for the first run's notice: ``python bench/bench_compile.py``,
-#: 2026-12-21, quiet 2-core machine: the whole first run 13-15 s wall, 25 s of
-#: processor time (the run and the child compiling on the second core,
-#: :mod:`planner.ga.warmup`, share it; 28.5 s wall before the child); with the
-#: other core busy it is nearer 25 s
+#: 2026-12-21, 2-core machine with other jobs running (load about 4): the
+#: whole first run 13-19 s wall (median 15.6 s), 13.6 s of processor time
+#: (the run and the child compiling on the second core,
+#: :mod:`planner.ga.warmup`, share it; the run itself 7.8 s, by
+#: ``bench/profile_compile.py --child``); in the same alternating runs, 22.7 s
+#: wall and 16.7 s of processor time before _unsat/_apply were stages and the
+#: entry points compiled without reference counting
 COMPILE_SECONDS = 15
 
 # columns of the counts matrix; the first N_HARD are the hard penalties
