@@ -59,10 +59,13 @@ _load_numba_without_blas()
 TOL = 1e-9
 #: about how long a cold compile of the search kernels takes (seconds of
 #: wall time), for the first run's notice: ``python bench/bench_compile.py``,
-#: 2026-12-21, quiet 2-core machine: the whole first run 13-15 s wall, 25 s of
-#: processor time (the run and the child compiling on the second core,
-#: :mod:`planner.ga.warmup`, share it; 28.5 s wall before the child); with the
-#: other core busy it is nearer 25 s
+#: 2026-12-21, 2-core machine with other jobs running (load about 4): the
+#: whole first run 13-19 s wall (median 15.6 s), 13.6 s of processor time
+#: (the run and the child compiling on the second core,
+#: :mod:`planner.ga.warmup`, share it; the run itself 7.8 s, by
+#: ``bench/profile_compile.py --child``); in the same alternating runs, 22.7 s
+#: wall and 16.7 s of processor time before _unsat/_apply were stages and the
+#: entry points compiled without reference counting
 COMPILE_SECONDS = 15
 
 # columns of the counts matrix; the first N_HARD are the hard penalties
@@ -260,7 +263,7 @@ def _lin(idx, coef, const, values):
     return t
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _unsat(a, s, w, cond):
     """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
     w.first receives the kind and fact of the first failure."""
@@ -294,7 +297,7 @@ def _unsat(a, s, w, cond):
     return n
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _apply(a, s, w, eff, log):
     """Apply effect slot ``s`` of action ``a``; returns the energy change and
     how many facts and fluents were recorded in the undo arrays (when
@@ -348,7 +351,7 @@ def _apply(a, s, w, eff, log):
     return de, nf, m
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _undo(w, nf, nn):
     """Take back the ``nf`` facts and ``nn`` fluents that :func:`_apply`
     recorded (a step whose later conditions fail leaves the state as it was)."""
@@ -366,10 +369,10 @@ def _step(a, w, cond, eff, durative):
     as it was, and w.first says why."""
     w.first[0] = F_NONE
     w.first[1] = -1
-    n0 = _unsat(a, 0, w, cond)
+    n0 = _unsat(a, np.int64(0), w, cond)
     if n0 > 0:
         return n0, 0, 0.0
-    de, nf, nn = _apply(a, 0, w, eff, durative)
+    de, nf, nn = _apply(a, np.int64(0), w, eff, durative)
     if not durative:
         return 0, 0, de
     n1 = 0
@@ -378,7 +381,7 @@ def _step(a, w, cond, eff, durative):
     if n1 > 0:
         _undo(w, nf, nn)
         return 0, n1, 0.0
-    de2, _, _ = _apply(a, 1, w, eff, False)
+    de2, _, _ = _apply(a, np.int64(1), w, eff, np.bool_(False))
     return 0, 0, de + de2
 
 
@@ -651,7 +654,7 @@ def _fail_at(out, row, j, kind, fact, agent):
     return False
 
 
-@njit(cache=True, no_cfunc_wrapper=True, nogil=True)
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
 def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_duration, eps,
                   cond, eff, tm, goal, out, start, record, snap, w, ext=None):
     """Evaluate population rows ``rows`` into ``out`` (same row index).
@@ -1030,24 +1033,37 @@ def _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf
         _copy(out[r], buf)
 
 
-@njit(cache=True, no_cfunc_wrapper=True, nogil=True)
-def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
+class Scratch(NamedTuple):
+    """:func:`insert_achievers`' room, allocated by :func:`scratch`."""
+
+    genes: np.ndarray    # int32[3] the genes one insertion adds
+    buf: np.ndarray      # int32[L] a row being rewritten
+    drop: np.ndarray     # bool[L] the inactive genes it consumes
+    load: np.ndarray     # float64[max(n_agents, 1)] each agent's summed durations
+
+
+def scratch(L: int, n_agents: int) -> Scratch:
+    """Room for :func:`insert_achievers` on ``L``-gene rows, allocated in
+    Python (so that the kernel allocates nothing and compiles without
+    reference counting, a second less of its compile)."""
+    return Scratch(np.zeros(3, dtype=np.int32), np.zeros(L, dtype=np.int32),
+                   np.zeros(L, dtype=np.bool_), np.zeros(max(n_agents, 1)))
+
+
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
+def insert_achievers(pop, out, fail, final_facts, fail_facts, u, add_ptr, add_idx, del_ptr,
                      del_idx, action_agent, action_task, goal_pos, goal_neg, n_agents,
-                     cond_pos, cond_neg, level, explore_rate, bind, dur, balance_rate):
-    """Informed growth of every row of ``pop`` (a copy is returned); see
-    :func:`planner.ga.mutation.mut_insert_achiever`.  ``u``: float64[n, 5]
+                     cond_pos, cond_neg, level, explore_rate, bind, dur, balance_rate, room):
+    """Informed growth of every row of ``pop`` into ``out`` (a copy of
+    ``pop``); see :func:`planner.ga.mutation.mut_insert_achiever`.  ``room``:
+    :func:`scratch`.  ``u``: float64[n, 5]
     uniform numbers drawn by the caller's generator; ``level``: int32[A]
     relaxed levels; ``explore_rate``: chance of a uniform achiever choice;
     ``bind``, ``dur``: the encoding's binding table and the actions'
     durations, for ``balance_rate``, the chance that a goal atom's achiever
     is chosen by :func:`_pick_balanced` (the agent that would finish it
     first)."""
-    out = pop.copy()
-    L = pop.shape[1]
-    genes = np.zeros(3, dtype=np.int32)
-    buf = np.zeros(L, dtype=np.int32)
-    drop = np.zeros(L, dtype=np.bool_)
-    load = np.zeros(max(n_agents, 1))
+    genes, buf, drop, load = room.genes, room.buf, room.drop, room.load
     no_agent = np.int32(-1)   # typed as fail[:, 3]: one compiled _pick
     for r in range(pop.shape[0]):
         row = pop[r]
@@ -1076,7 +1092,6 @@ def insert_achievers(pop, fail, final_facts, fail_facts, u, add_ptr, add_idx, de
                       final_facts[r], cond_pos, cond_neg, level, u[r, 0] < explore_rate)
         if a >= 0:
             _append_step(r, row, a, out, action_agent, action_task, n_agents, genes, buf, drop)
-    return out
 
 
 def in_cache() -> bool:
