@@ -250,17 +250,89 @@ class Constructor:
         self.h_cost = np.concatenate([self.cost, np.zeros(R)])
 
     def close(self, state: np.ndarray, values: np.ndarray) -> None:
-        """Recompute the derived facts of ``state`` in place."""
-        if self.rules is not None:
+        """Recompute the derived facts of ``state`` in place (rules without
+        numeric conditions: vectorised, each pass fires every rule whose body
+        holds; else :func:`planner.grounding.derived.close`, the reference)."""
+        if self.rules is None:
+            return
+        dr = self.rules
+        if np.asarray(dr.numeric).any():
             from planner.grounding.derived import close
             from planner.grounding.semantics import State
-            state[:] = close(self.rules, State(state, values[:-1])).facts
+            state[:] = close(dr, State(state, values[:-1])).facts
+            return
+        state[self.is_derived] = False
+        pos, neg = np.asarray(dr.pos, dtype=np.int64), np.asarray(dr.neg, dtype=np.int64)
+        ps, ns = np.asarray(dr.pos_start), np.asarray(dr.neg_start)
+        head = np.asarray(dr.head, dtype=np.int64)
+        for s in range(len(dr.strata) - 1):
+            lo, hi = int(dr.strata[s]), int(dr.strata[s + 1])
+            if hi <= lo:
+                continue
+            p0, p1, n0, n1 = int(ps[lo]), int(ps[hi]), int(ns[lo]), int(ns[hi])
+            pcut, ncut = ps[lo:hi + 1] - p0, ns[lo:hi + 1] - n0
+            # negative bodies read lower strata only: final before the passes
+            cn = np.concatenate([[0], np.cumsum(state[neg[n0:n1]])])
+            ok_neg = (cn[ncut[1:]] - cn[ncut[:-1]]) == 0
+            need = np.diff(pcut)
+            h = head[lo:hi]
+            while True:
+                cp = np.concatenate([[0], np.cumsum(state[pos[p0:p1]])])
+                fire = ok_neg & ((cp[pcut[1:]] - cp[pcut[:-1]]) == need) & ~state[h]
+                if not fire.any():
+                    break
+                state[h[fire]] = True
 
     # ------------------------------------------------------------ relaxation
     def h_add(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(fact cost float[F + 1], action cost float[A]) of the additive
         heuristic from ``state``: 0 for true facts, else the cheapest
         achiever's cost, an action costing its own plus its preconditions'."""
+        h, ha = self._h_add_all(state)
+        return h, ha[:self.A]
+
+    def h_ff(self, state: np.ndarray) -> tuple[float, list[int]]:
+        """(cost, actions) of a relaxed plan from ``state`` to the goal atoms:
+        each false fact's cheapest achiever under h_add (an action or a
+        derived rule, which costs nothing), their preconditions in turn.
+        The actions are the plan's (a rule is not listed); inf if a goal atom
+        is unreachable even so."""
+        h, ha = self._h_add_all(state)
+        if not np.isfinite(h[self.goal]).all():
+            return INF, []
+        A = self.A
+        done = np.zeros(self.F + 1, dtype=bool)
+        done[:self.F] = state | self.free
+        done[self.F] = True
+        todo = [int(g) for g in self.goal if not done[g]]
+        acts: list[int] = []
+        total = 0.0
+        while todo:
+            f = todo.pop()
+            if done[f]:
+                continue
+            done[f] = True
+            cand = self.adders(f)
+            best, bc = -1, INF
+            if len(cand):
+                k = int(np.argmin(ha[cand]))
+                best, bc = int(cand[k]), float(ha[cand[k]])
+            if self.rules is not None:
+                for r in self.rules_of.get(f, ()):
+                    if ha[A + r] < bc or (ha[A + r] == bc and best < A):
+                        best, bc = A + r, float(ha[A + r])
+            if best < 0 or not np.isfinite(bc):
+                return INF, []
+            if best < A:
+                acts.append(best)
+                total += float(self.cost[best])
+                body = self.pre_list[best]
+            else:
+                body = self.rule_body[best - A]
+            todo.extend(int(p) for p in body if not done[p])
+        return total, acts
+
+    def _h_add_all(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         h = np.full(self.F + 1, INF)
         h[:self.F][state] = 0.0
         h[:self.F][self.free] = 0.0
@@ -272,7 +344,7 @@ class Constructor:
                self.cost if self.rules is None else self.h_cost, h, ha, self.n_pre.copy(),
                np.zeros(n), np.zeros(self.F + 1, dtype=np.bool_), np.empty(m),
                np.empty(m, dtype=np.int64))
-        return h, ha[:self.A]
+        return h, ha
 
     def adders(self, f: int) -> np.ndarray:
         return self.ach_act[self.ach_ptr[f]:self.ach_ptr[f + 1]]
@@ -587,6 +659,94 @@ class _Run:
         return True
 
 
+def best_first(con: Constructor, max_expansions: int = 4000) -> list[int] | None:
+    """A plan that reaches every goal atom, from a greedy best-first search
+    over the real states (the construction's sequential simulation), guided
+    by the relaxed plan of :meth:`Constructor.h_ff` (derived rules free in
+    it), with a second queue of the states its actions reach (preferred
+    operators, popped in turn with the first); None if ``max_expansions``
+    states were expanded without one.
+
+    Why: a goal of derived facts may hold only in a state that no one goal
+    atom's achiever chain leads to (every line of a power network fed and
+    no breaker affected; every process of a protocol blocked): the
+    construction reaches all but one and the search then sits on that
+    plateau.  Deterministic (ties: fewer steps, then the first generated)."""
+    import heapq
+
+    c = con.c
+    A = con.A
+    goal = con.goal
+    pos0 = np.where(c.cond_pos[:, 0, :] >= 0, c.cond_pos[:, 0, :], con.F).astype(np.int64)
+    neg0 = np.where(c.cond_neg[:, 0, :] >= 0, c.cond_neg[:, 0, :], con.F).astype(np.int64)
+    # conditions on timed facts are the scheduler's, as in _holds
+    pos0[con.timed[pos0]] = con.F
+    neg0[con.timed[neg0]] = con.F
+
+    state = con.init.copy()
+    values = con.init_values.copy()
+    con.close(state, values)
+    h0, pref0 = con.h_ff(state)
+    if not np.isfinite(h0):
+        return None
+    seen = {state.tobytes() + values.tobytes()}
+    # per node: (state, values, parent node, action, preferred actions)
+    nodes: list[tuple] = [(state, values, -1, -1, set(pref0))]
+    depth = [0]
+    queues: list[list] = [[(h0, 0, 0)], [(h0, 0, 0)]]
+    expanded = 0
+    turn = 0
+    while (queues[0] or queues[1]) and expanded < max_expansions:
+        turn ^= 1
+        q = queues[turn] if queues[turn] else queues[turn ^ 1]
+        _h, _d, i = heapq.heappop(q)
+        if nodes[i][4] is None:        # expanded from the other queue already
+            continue
+        st, vs, _p, _a, pref = nodes[i]
+        if st[goal].all():
+            steps = []
+            while nodes[i][2] >= 0:
+                steps.append(nodes[i][3])
+                i = nodes[i][2]
+            return steps[::-1]
+        nodes[i] = (st, vs, nodes[i][2], nodes[i][3], None)
+        expanded += 1
+        ext_t = np.append(st, True)
+        ext_f = np.append(st, False)
+        cand = np.nonzero(ext_t[pos0].all(axis=1) & ~ext_f[neg0].any(axis=1))[0]
+        for a in cand.tolist():
+            if a >= A or not con.applicable(a, st, vs):
+                continue
+            s2, v2 = st.copy(), vs.copy()
+            con.apply(a, s2, v2)
+            key = s2.tobytes() + v2.tobytes()
+            if key in seen:
+                continue
+            seen.add(key)
+            h2, pref2 = con.h_ff(s2)
+            if not np.isfinite(h2):
+                continue
+            nodes.append((s2, v2, i, a, set(pref2)))
+            depth.append(depth[i] + 1)
+            entry = (h2, depth[-1], len(nodes) - 1)
+            heapq.heappush(queues[0], entry)
+            if a in pref:
+                heapq.heappush(queues[1], entry)
+    return None
+
+
+def reaches_goal(con: Constructor, steps: list[int]) -> bool:
+    """Whether ``steps`` apply one after the other and end with every goal
+    atom true (the construction's simulation)."""
+    state, values = con.init.copy(), con.init_values.copy()
+    con.close(state, values)
+    for a in steps:
+        if not con.applicable(a, state, values):
+            return False
+        con.apply(a, state, values)
+    return bool(state[con.goal].all())
+
+
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
                 rng: np.random.Generator, prefixes: list[list[int] | None] | None = None,
                 task=None) -> list[np.ndarray]:
@@ -597,5 +757,12 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     if n <= 0:
         return []
     con = Constructor(compiled, enc, goal_pos, task)
-    return [con.chromosome(con.plan(rng, prefix=prefixes[i % len(prefixes)] if prefixes
-                                    else None)) for i in range(n)]
+    plans = [con.plan(rng, prefix=prefixes[i % len(prefixes)] if prefixes else None)
+             for i in range(n)]
+    if con.rules is not None and not any(reaches_goal(con, p) for p in plans):
+        # derived goals: none of the constructions reached them all; a
+        # best-first search over the states takes the first row's place
+        found = best_first(con)
+        if found is not None:
+            plans[0] = found
+    return [con.chromosome(p) for p in plans]
