@@ -759,9 +759,10 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     con = Constructor(compiled, enc, goal_pos, task)
     plans = [con.plan(rng, prefix=prefixes[i % len(prefixes)] if prefixes else None)
              for i in range(n)]
-    if con.rules is not None and not any(reaches_goal(con, p) for p in plans):
-        # derived goals: none of the constructions reached them all; a
-        # best-first search over the states takes the first row's place
+    if task is not None and not any(reaches_goal(con, p) for p in plans):
+        # PDDL 2.2 (derived goals, time windows): none of the constructions
+        # reached every goal atom; a best-first search over the states takes
+        # the first row's place
         found = best_first(con)
         if found is not None:
             plans[0] = found

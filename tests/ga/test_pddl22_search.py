@@ -64,3 +64,41 @@ def test_ipc_time_windows_instance_solved_and_val_accepts(variant):
     out = _solve(d, p, GAConfig(population=40, generations=40, patience=15))
     sends = [s for s in out.plan.steps if s.name == "send_image"]
     assert sends and all(143.0 < s.start and s.start + s.duration < 223.04 for s in sends)
+
+
+@pytest.mark.parametrize("variant, n", [
+    # derived goals on a plateau of the per-goal construction: every line fed
+    # and no breaker affected (psr), every process blocked (promela)
+    ("ipc-2004/psr-middle-derived-predicates-strips", 3),
+    ("ipc-2004/promela-optical-telegraph-derived-predicates-strips", 1),
+    # one airplane's long taxi to a runway a landing blocks for a window:
+    # the per-goal construction runs out of its budget on the chain
+    ("ipc-2004/airport-temporal-time-windows-strips", 4),
+])
+def test_best_first_start_solves_what_the_construction_misses_and_val_accepts(variant, n):
+    from planner.ga.construct import Constructor, best_first, reaches_goal
+
+    d, p = ipc_extra(variant, n)
+    loaded = api.load(d, p)
+    model = prepare(loaded.task, SMALL)
+    con = Constructor(model.compiled, model.encoding, model.task.goal[0].pos, model.task)
+    steps = best_first(con)
+    assert steps is not None and reaches_goal(con, steps)
+    fit = evaluate(model, con.chromosome(steps)[None, :])
+    assert fit.feasible[0]
+    _solve(d, p, GAConfig(population=20, generations=3, patience=3))
+
+
+def test_constructor_closure_is_the_reference_closure():
+    from planner.ga.construct import Constructor
+
+    loaded = api.load(FIX / "lights-domain.pddl", FIX / "lights-p01.pddl")
+    model = prepare(loaded.task, SMALL)
+    con = Constructor(model.compiled, model.encoding, model.task.goal[0].pos, model.task)
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        facts = rng.random(con.F) < 0.5
+        mine = facts.copy()
+        con.close(mine, con.init_values.copy())
+        ref = close(model.task.derived, State(facts, con.init_values[:-1])).facts
+        assert (mine == ref).all()
