@@ -151,6 +151,35 @@ def _h_add(pre_ptr, pre_act, add_ptr, add_fact, cost, h, ha, left, acc, done, he
                         n = _push(heap_c, heap_f, n, ca, g)
 
 
+@njit(cache=True, nogil=True)
+def _close(facts, derived, strata, head, pos_ptr, pos, neg_ptr, neg):
+    """The derived facts of ``facts`` recomputed in place, stratum by stratum
+    to the least fixpoint (:func:`planner.grounding.derived.close`'s
+    semantics, rules without numeric conditions)."""
+    for k in range(derived.shape[0]):
+        facts[derived[k]] = False
+    for s in range(strata.shape[0] - 1):
+        changed = True
+        while changed:
+            changed = False
+            for r in range(strata[s], strata[s + 1]):
+                if facts[head[r]]:
+                    continue
+                ok = True
+                for k in range(pos_ptr[r], pos_ptr[r + 1]):
+                    if not facts[pos[k]]:
+                        ok = False
+                        break
+                if ok:
+                    for k in range(neg_ptr[r], neg_ptr[r + 1]):
+                        if facts[neg[k]]:
+                            ok = False
+                            break
+                if ok:
+                    facts[head[r]] = True
+                    changed = True
+
+
 class Constructor:
     """The grounded task's arrays in the form the construction reads, built
     once per population."""
@@ -219,6 +248,7 @@ class Constructor:
         self.free = np.zeros(F, dtype=bool)
         self.timed = np.zeros(F + 1, dtype=bool)
         self.rules = None
+        self.close_args = None
         if task is None:
             return
         tl, dr = task.timed, task.derived
@@ -248,40 +278,25 @@ class Constructor:
         self.add_fact = np.concatenate([self.add_fact, heads])
         self.add_ptr = np.concatenate([self.add_ptr, self.add_ptr[-1] + np.arange(1, R + 1)])
         self.h_cost = np.concatenate([self.cost, np.zeros(R)])
+        self.close_args = None if np.asarray(dr.numeric).any() else (
+            np.nonzero(self.is_derived)[0].astype(np.int64),
+            np.asarray(dr.strata, dtype=np.int64), heads,
+            np.asarray(dr.pos_start, dtype=np.int64), np.asarray(dr.pos, dtype=np.int64),
+            np.asarray(dr.neg_start, dtype=np.int64), np.asarray(dr.neg, dtype=np.int64))
 
     def close(self, state: np.ndarray, values: np.ndarray) -> None:
         """Recompute the derived facts of ``state`` in place (rules without
-        numeric conditions: vectorised, each pass fires every rule whose body
-        holds; else :func:`planner.grounding.derived.close`, the reference)."""
+        numeric conditions: :func:`_close`; else
+        :func:`planner.grounding.derived.close`, the reference)."""
         if self.rules is None:
             return
         dr = self.rules
-        if np.asarray(dr.numeric).any():
+        if self.close_args is None:
             from planner.grounding.derived import close
             from planner.grounding.semantics import State
             state[:] = close(dr, State(state, values[:-1])).facts
             return
-        state[self.is_derived] = False
-        pos, neg = np.asarray(dr.pos, dtype=np.int64), np.asarray(dr.neg, dtype=np.int64)
-        ps, ns = np.asarray(dr.pos_start), np.asarray(dr.neg_start)
-        head = np.asarray(dr.head, dtype=np.int64)
-        for s in range(len(dr.strata) - 1):
-            lo, hi = int(dr.strata[s]), int(dr.strata[s + 1])
-            if hi <= lo:
-                continue
-            p0, p1, n0, n1 = int(ps[lo]), int(ps[hi]), int(ns[lo]), int(ns[hi])
-            pcut, ncut = ps[lo:hi + 1] - p0, ns[lo:hi + 1] - n0
-            # negative bodies read lower strata only: final before the passes
-            cn = np.concatenate([[0], np.cumsum(state[neg[n0:n1]])])
-            ok_neg = (cn[ncut[1:]] - cn[ncut[:-1]]) == 0
-            need = np.diff(pcut)
-            h = head[lo:hi]
-            while True:
-                cp = np.concatenate([[0], np.cumsum(state[pos[p0:p1]])])
-                fire = ok_neg & ((cp[pcut[1:]] - cp[pcut[:-1]]) == need) & ~state[h]
-                if not fire.any():
-                    break
-                state[h[fire]] = True
+        _close(state, *self.close_args)
 
     # ------------------------------------------------------------ relaxation
     def h_add(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -659,13 +674,15 @@ class _Run:
         return True
 
 
-def best_first(con: Constructor, max_expansions: int = 4000) -> list[int] | None:
+def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
     """A plan that reaches every goal atom, from a greedy best-first search
     over the real states (the construction's sequential simulation), guided
     by the relaxed plan of :meth:`Constructor.h_ff` (derived rules free in
     it), with a second queue of the states its actions reach (preferred
-    operators, popped in turn with the first); None if ``max_expansions``
-    states were expanded without one.
+    operators, popped in turn with the first); None if ``max_states``
+    states were evaluated without one (a bound on the work that does not
+    depend on the machine: about a millisecond a state on IPC 2004's psr
+    and promela).
 
     Why: a goal of derived facts may hold only in a state that no one goal
     atom's achiever chain leads to (every line of a power network fed and
@@ -694,9 +711,8 @@ def best_first(con: Constructor, max_expansions: int = 4000) -> list[int] | None
     nodes: list[tuple] = [(state, values, -1, -1, set(pref0))]
     depth = [0]
     queues: list[list] = [[(h0, 0, 0)], [(h0, 0, 0)]]
-    expanded = 0
     turn = 0
-    while (queues[0] or queues[1]) and expanded < max_expansions:
+    while (queues[0] or queues[1]) and len(nodes) < max_states:
         turn ^= 1
         q = queues[turn] if queues[turn] else queues[turn ^ 1]
         _h, _d, i = heapq.heappop(q)
@@ -710,7 +726,6 @@ def best_first(con: Constructor, max_expansions: int = 4000) -> list[int] | None
                 i = nodes[i][2]
             return steps[::-1]
         nodes[i] = (st, vs, nodes[i][2], nodes[i][3], None)
-        expanded += 1
         ext_t = np.append(st, True)
         ext_f = np.append(st, False)
         cand = np.nonzero(ext_t[pos0].all(axis=1) & ~ext_f[neg0].any(axis=1))[0]
