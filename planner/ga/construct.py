@@ -17,6 +17,14 @@ false so far reachable again (a vehicle that left its base must still have
 the battery to return): checked on a copy, else the next agent's achiever is
 tried.  Noise on the achiever estimates and the random goal order make the
 constructed individuals differ.
+
+PDDL 2.2 tasks: when no construction reaches every goal atom (derived goals
+that hold only in one joint configuration, such as every line of a power
+network fed with no breaker affected, or every process of a protocol
+blocked; a long chain such as an airplane's taxi to its runway, past the
+recursion's budget), a greedy best-first search over the simulated states
+(:func:`best_first`, guided by a relaxed plan in which derived rules are
+free actions) supplies the first row instead.  Plain tasks never run it.
 """
 
 from __future__ import annotations
