@@ -102,3 +102,19 @@ def test_constructor_closure_is_the_reference_closure():
         con.close(mine, con.init_values.copy())
         ref = close(model.task.derived, State(facts, con.init_values[:-1])).facts
         assert (mine == ref).all()
+
+
+def test_derived_goal_no_construction_reaches_gets_the_best_first_start_and_val_accepts():
+    # (tower a b c) from the Sussman anomaly: the construction reaches a
+    # derived fact's body fact by fact, and either order undoes the other
+    from planner.ga.construct import Constructor, constructed, reaches_goal
+
+    d, p = FIX / "sussman-domain.pddl", FIX / "sussman-p01.pddl"
+    model = prepare(api.load(d, p).task, SMALL)
+    con = Constructor(model.compiled, model.encoding, model.task.goal[0].pos, model.task)
+    assert not any(reaches_goal(con, con.plan(np.random.default_rng(s))) for s in range(5))
+    rows = constructed(model.compiled, model.encoding, model.task.goal[0].pos, 3,
+                       rng=np.random.default_rng(0), task=model.task)
+    assert evaluate(model, rows[0][None, :]).feasible[0]
+    out = _solve(d, p, GAConfig(population=10, generations=1, patience=1))
+    assert [s.name for s in out.plan.steps][-1] == "stack"
