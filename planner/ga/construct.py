@@ -780,13 +780,19 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     if n <= 0:
         return []
     con = Constructor(compiled, enc, goal_pos, task)
-    plans = [con.plan(rng, prefix=prefixes[i % len(prefixes)] if prefixes else None)
-             for i in range(n)]
-    if task is not None and not any(reaches_goal(con, p) for p in plans):
-        # PDDL 2.2 (derived goals, time windows): none of the constructions
-        # reached every goal atom; a best-first search over the states takes
-        # the first row's place
-        found = best_first(con)
-        if found is not None:
-            plans[0] = found
+    plans = []
+    for i in range(n):
+        prefix = prefixes[i % len(prefixes)] if prefixes else None
+        plans.append(con.plan(rng, prefix=prefix))
+        if i == 0 and task is not None and not reaches_goal(con, plans[0]):
+            # PDDL 2.2 (derived goals, time windows): the construction missed
+            # a goal atom (it does so for every row of such a task: its
+            # misses come from the task, not the noise); a best-first search
+            # over the states takes its place, and the other rows start from
+            # its plan where they would start from nothing (they would miss
+            # too)
+            found = best_first(con)
+            if found is not None:
+                plans[0] = found
+                prefixes = [q if q is not None else found for q in prefixes or [None]]
     return [con.chromosome(p) for p in plans]
