@@ -17,6 +17,14 @@ false so far reachable again (a vehicle that left its base must still have
 the battery to return): checked on a copy, else the next agent's achiever is
 tried.  Noise on the achiever estimates and the random goal order make the
 constructed individuals differ.
+
+PDDL 2.2 tasks: when no construction reaches every goal atom (derived goals
+that hold only in one joint configuration, such as every line of a power
+network fed with no breaker affected, or every process of a protocol
+blocked; a long chain such as an airplane's taxi to its runway, past the
+recursion's budget), a greedy best-first search over the simulated states
+(:func:`best_first`, guided by a relaxed plan in which derived rules are
+free actions) supplies the first row instead.  Plain tasks never run it.
 """
 
 from __future__ import annotations
@@ -164,6 +172,35 @@ def _row_sets(rows: np.ndarray) -> list[np.ndarray]:
     return np.split(srt[keep], np.cumsum(keep.sum(axis=1))[:-1])
 
 
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
+def _close(facts, derived, strata, head, pos_ptr, pos, neg_ptr, neg):
+    """The derived facts of ``facts`` recomputed in place, stratum by stratum
+    to the least fixpoint (:func:`planner.grounding.derived.close`'s
+    semantics, rules without numeric conditions)."""
+    for k in range(derived.shape[0]):
+        facts[derived[k]] = False
+    for s in range(strata.shape[0] - 1):
+        changed = True
+        while changed:
+            changed = False
+            for r in range(strata[s], strata[s + 1]):
+                if facts[head[r]]:
+                    continue
+                ok = True
+                for k in range(pos_ptr[r], pos_ptr[r + 1]):
+                    if not facts[pos[k]]:
+                        ok = False
+                        break
+                if ok:
+                    for k in range(neg_ptr[r], neg_ptr[r + 1]):
+                        if facts[neg[k]]:
+                            ok = False
+                            break
+                if ok:
+                    facts[head[r]] = True
+                    changed = True
+
+
 class Constructor:
     """The grounded task's arrays in the form the construction reads, built
     once per population."""
@@ -232,6 +269,7 @@ class Constructor:
         self.free = np.zeros(F, dtype=bool)
         self.timed = np.zeros(F + 1, dtype=bool)
         self.rules = None
+        self.close_args = None
         if task is None:
             return
         tl, dr = task.timed, task.derived
@@ -261,19 +299,76 @@ class Constructor:
         self.add_fact = np.concatenate([self.add_fact, heads])
         self.add_ptr = np.concatenate([self.add_ptr, self.add_ptr[-1] + np.arange(1, R + 1)])
         self.h_cost = np.concatenate([self.cost, np.zeros(R)])
+        self.close_args = None if np.asarray(dr.numeric).any() else (
+            np.nonzero(self.is_derived)[0].astype(np.int64),
+            np.asarray(dr.strata, dtype=np.int64), heads,
+            np.asarray(dr.pos_start, dtype=np.int64), np.asarray(dr.pos, dtype=np.int64),
+            np.asarray(dr.neg_start, dtype=np.int64), np.asarray(dr.neg, dtype=np.int64))
 
     def close(self, state: np.ndarray, values: np.ndarray) -> None:
-        """Recompute the derived facts of ``state`` in place."""
-        if self.rules is not None:
+        """Recompute the derived facts of ``state`` in place (rules without
+        numeric conditions: :func:`_close`; else
+        :func:`planner.grounding.derived.close`, the reference)."""
+        if self.rules is None:
+            return
+        dr = self.rules
+        if self.close_args is None:
             from planner.grounding.derived import close
             from planner.grounding.semantics import State
-            state[:] = close(self.rules, State(state, values[:-1])).facts
+            state[:] = close(dr, State(state, values[:-1])).facts
+            return
+        _close(state, *self.close_args)
 
     # ------------------------------------------------------------ relaxation
     def h_add(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(fact cost float[F + 1], action cost float[A]) of the additive
         heuristic from ``state``: 0 for true facts, else the cheapest
         achiever's cost, an action costing its own plus its preconditions'."""
+        h, ha = self._h_add_all(state)
+        return h, ha[:self.A]
+
+    def h_ff(self, state: np.ndarray) -> tuple[float, list[int]]:
+        """(cost, actions) of a relaxed plan from ``state`` to the goal atoms:
+        each false fact's cheapest achiever under h_add (an action or a
+        derived rule, which costs nothing), their preconditions in turn.
+        The actions are the plan's (a rule is not listed); inf if a goal atom
+        is unreachable even so."""
+        h, ha = self._h_add_all(state)
+        if not np.isfinite(h[self.goal]).all():
+            return INF, []
+        A = self.A
+        done = np.zeros(self.F + 1, dtype=bool)
+        done[:self.F] = state | self.free
+        done[self.F] = True
+        todo = [int(g) for g in self.goal if not done[g]]
+        acts: list[int] = []
+        total = 0.0
+        while todo:
+            f = todo.pop()
+            if done[f]:
+                continue
+            done[f] = True
+            cand = self.adders(f)
+            best, bc = -1, INF
+            if len(cand):
+                k = int(np.argmin(ha[cand]))
+                best, bc = int(cand[k]), float(ha[cand[k]])
+            if self.rules is not None:
+                for r in self.rules_of.get(f, ()):
+                    if ha[A + r] < bc or (ha[A + r] == bc and best < A):
+                        best, bc = A + r, float(ha[A + r])
+            if best < 0 or not np.isfinite(bc):
+                return INF, []
+            if best < A:
+                acts.append(best)
+                total += float(self.cost[best])
+                body = self.pre_list[best]
+            else:
+                body = self.rule_body[best - A]
+            todo.extend(int(p) for p in body if not done[p])
+        return total, acts
+
+    def _h_add_all(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         h = np.full(self.F + 1, INF)
         h[:self.F][state] = 0.0
         h[:self.F][self.free] = 0.0
@@ -285,7 +380,7 @@ class Constructor:
                self.cost if self.rules is None else self.h_cost, h, ha, self.n_pre.copy(),
                np.zeros(n), np.zeros(self.F + 1, dtype=np.bool_), np.empty(m),
                np.empty(m, dtype=np.int64))
-        return h, ha[:self.A]
+        return h, ha
 
     def adders(self, f: int) -> np.ndarray:
         return self.ach_act[self.ach_ptr[f]:self.ach_ptr[f + 1]]
@@ -600,6 +695,94 @@ class _Run:
         return True
 
 
+def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
+    """A plan that reaches every goal atom, from a greedy best-first search
+    over the real states (the construction's sequential simulation), guided
+    by the relaxed plan of :meth:`Constructor.h_ff` (derived rules free in
+    it), with a second queue of the states its actions reach (preferred
+    operators, popped in turn with the first); None if ``max_states``
+    states were evaluated without one (a bound on the work that does not
+    depend on the machine: about a millisecond a state on IPC 2004's psr
+    and promela).
+
+    Why: a goal of derived facts may hold only in a state that no one goal
+    atom's achiever chain leads to (every line of a power network fed and
+    no breaker affected; every process of a protocol blocked): the
+    construction reaches all but one and the search then sits on that
+    plateau.  Deterministic (ties: fewer steps, then the first generated)."""
+    import heapq
+
+    c = con.c
+    A = con.A
+    goal = con.goal
+    pos0 = np.where(c.cond_pos[:, 0, :] >= 0, c.cond_pos[:, 0, :], con.F).astype(np.int64)
+    neg0 = np.where(c.cond_neg[:, 0, :] >= 0, c.cond_neg[:, 0, :], con.F).astype(np.int64)
+    # conditions on timed facts are the scheduler's, as in _holds
+    pos0[con.timed[pos0]] = con.F
+    neg0[con.timed[neg0]] = con.F
+
+    state = con.init.copy()
+    values = con.init_values.copy()
+    con.close(state, values)
+    h0, pref0 = con.h_ff(state)
+    if not np.isfinite(h0):
+        return None
+    seen = {state.tobytes() + values.tobytes()}
+    # per node: (state, values, parent node, action, preferred actions)
+    nodes: list[tuple] = [(state, values, -1, -1, set(pref0))]
+    depth = [0]
+    queues: list[list] = [[(h0, 0, 0)], [(h0, 0, 0)]]
+    turn = 0
+    while (queues[0] or queues[1]) and len(nodes) < max_states:
+        turn ^= 1
+        q = queues[turn] if queues[turn] else queues[turn ^ 1]
+        _h, _d, i = heapq.heappop(q)
+        if nodes[i][4] is None:        # expanded from the other queue already
+            continue
+        st, vs, _p, _a, pref = nodes[i]
+        if st[goal].all():
+            steps = []
+            while nodes[i][2] >= 0:
+                steps.append(nodes[i][3])
+                i = nodes[i][2]
+            return steps[::-1]
+        nodes[i] = (st, vs, nodes[i][2], nodes[i][3], None)
+        ext_t = np.append(st, True)
+        ext_f = np.append(st, False)
+        cand = np.nonzero(ext_t[pos0].all(axis=1) & ~ext_f[neg0].any(axis=1))[0]
+        for a in cand.tolist():
+            if a >= A or not con.applicable(a, st, vs):
+                continue
+            s2, v2 = st.copy(), vs.copy()
+            con.apply(a, s2, v2)
+            key = s2.tobytes() + v2.tobytes()
+            if key in seen:
+                continue
+            seen.add(key)
+            h2, pref2 = con.h_ff(s2)
+            if not np.isfinite(h2):
+                continue
+            nodes.append((s2, v2, i, a, set(pref2)))
+            depth.append(depth[i] + 1)
+            entry = (h2, depth[-1], len(nodes) - 1)
+            heapq.heappush(queues[0], entry)
+            if a in pref:
+                heapq.heappush(queues[1], entry)
+    return None
+
+
+def reaches_goal(con: Constructor, steps: list[int]) -> bool:
+    """Whether ``steps`` apply one after the other and end with every goal
+    atom true (the construction's simulation)."""
+    state, values = con.init.copy(), con.init_values.copy()
+    con.close(state, values)
+    for a in steps:
+        if not con.applicable(a, state, values):
+            return False
+        con.apply(a, state, values)
+    return bool(state[con.goal].all())
+
+
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
                 rng: np.random.Generator, prefixes: list[list[int] | None] | None = None,
                 task=None) -> list[np.ndarray]:
@@ -610,5 +793,19 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     if n <= 0:
         return []
     con = Constructor(compiled, enc, goal_pos, task)
-    return [con.chromosome(con.plan(rng, prefix=prefixes[i % len(prefixes)] if prefixes
-                                    else None)) for i in range(n)]
+    plans = []
+    for i in range(n):
+        prefix = prefixes[i % len(prefixes)] if prefixes else None
+        plans.append(con.plan(rng, prefix=prefix))
+        if i == 0 and task is not None and not reaches_goal(con, plans[0]):
+            # PDDL 2.2 (derived goals, time windows): the construction missed
+            # a goal atom (it does so for every row of such a task: its
+            # misses come from the task, not the noise); a best-first search
+            # over the states takes its place, and the other rows start from
+            # its plan where they would start from nothing (they would miss
+            # too)
+            found = best_first(con)
+            if found is not None:
+                plans[0] = found
+                prefixes = [q if q is not None else found for q in prefixes or [None]]
+    return [con.chromosome(p) for p in plans]
