@@ -46,9 +46,10 @@ import numpy as np
 
 from planner.errors import GroundingError
 from planner.ga import kernel
-from planner.grounding.interference import commuting_fluents, reads_writes, sequential_duration
-from planner.grounding.task import (DURATION, TOTAL_TIME, Condition, GroundAction,
-                                    GroundTask, LinearExpr)
+from planner.grounding.interference import (commuting_fluents, reads_writes_table,
+                                            sequential_duration)
+from planner.grounding.task import (DURATION, TOTAL_TIME, GroundAction, GroundTask,
+                                    LinearExpr, NumericCondition, NumericEffect)
 
 #: comparator codes of numeric conditions (the kernel's ``OP_*``)
 OPS = {">=": kernel.OP_GE, ">": kernel.OP_GT, "<=": kernel.OP_LE, "<": kernel.OP_LT,
@@ -106,15 +107,6 @@ class CompiledTask:
                                np.zeros(self.num_facts + self.num_fluents, dtype=np.bool_))
 
 
-def _pad(rows: list[np.ndarray], width: int | None = None, fill: int = -1,
-         dtype=np.int32) -> np.ndarray:
-    w = max([len(r) for r in rows] + [1]) if width is None else width
-    out = np.full((len(rows), w), fill, dtype=dtype)
-    for i, r in enumerate(rows):
-        out[i, :len(r)] = r
-    return out
-
-
 def _lin_terms(expr: LinearExpr, n: int, where: str) -> tuple[list[int], list[float]]:
     idx, coef = [], []
     for i, c in zip(expr.index.tolist(), expr.coef.tolist()):
@@ -125,30 +117,136 @@ def _lin_terms(expr: LinearExpr, n: int, where: str) -> tuple[list[int], list[fl
     return idx, coef
 
 
-def _conditions(a: GroundAction) -> tuple[Condition, Condition, Condition]:
-    return a.start, a.overall, a.end
+def _check_unconditional(actions: tuple[GroundAction, ...]) -> None:
+    for a in actions:
+        if a.start_effect.conditional or a.end_effect.conditional:
+            raise GroundingError(
+                f"action {a.label} has conditional effects, which the genetic planner's "
+                "fitness does not support")
 
 
-def _numeric_block(lists: list[list[list[tuple[list[int], list[float], float, int]]]],
-                   slots: int):
-    """Pad nested lists [action][slot][item] of (idx, coef, const, op)."""
-    A = len(lists)
-    c = max([len(s) for per in lists for s in per] + [1])
-    k = max([len(it[0]) for per in lists for s in per for it in s] + [1])
-    idx = np.full((A, slots, c, k), -1, dtype=np.int32)
-    coef = np.zeros((A, slots, c, k), dtype=np.float64)
-    const = np.zeros((A, slots, c), dtype=np.float64)
-    op = np.zeros((A, slots, c), dtype=np.int8)
-    n = np.zeros((A, slots), dtype=np.int32)
-    for a, per in enumerate(lists):
-        for s, items in enumerate(per):
-            n[a, s] = len(items)
-            for j, (ii, cc, k0, o) in enumerate(items):
-                idx[a, s, j, :len(ii)] = ii
-                coef[a, s, j, :len(cc)] = cc
-                const[a, s, j] = k0
-                op[a, s, j] = o
-    return idx, coef, const, op, n
+def _ragged_rows(counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(row, col)`` of each item of rows holding ``counts[i]`` items each,
+    items numbered row by row: where a flat array of them lands when padded."""
+    counts = np.asarray(counts, dtype=np.int64)
+    row = np.repeat(np.arange(len(counts)), counts)
+    starts = np.cumsum(counts) - counts
+    return row, np.arange(len(row)) - starts[row]
+
+
+def _pad_slots(slots: list[list[np.ndarray]]) -> np.ndarray:
+    """``int32[A, S, k]``: ``slots[s][a]`` (a fact set) padded with -1.
+
+    Each slot's sets are joined into one flat array and scattered at once,
+    so no per-action row is built in Python (94,520 actions: this and the
+    tables below replaced per-action lists of 90 MB, see compile_task)."""
+    A, S = len(slots[0]), len(slots)
+    counts = [np.fromiter(map(len, col), dtype=np.int64, count=A) for col in slots]
+    k = max([int(c.max()) for c in counts if len(c)] + [1])
+    out = np.full((A, S, k), -1, dtype=np.int32)
+    for s, (col, c) in enumerate(zip(slots, counts)):
+        if c.sum():
+            row, j = _ragged_rows(c)
+            out[row, s, j] = np.concatenate(col)
+    return out
+
+
+class _Terms:
+    """The distinct linear terms of a task's numeric conditions, effects or
+    durations, each laid out once: items are keyed by identity (grounding
+    shares equal ones between actions, and the task keeps them alive while
+    it is compiled), the actions then gather their rows from the table.
+    Only references are kept per item; the table is built from the
+    expressions' arrays joined (per-item lists of Python numbers took
+    ~50 MB on a 40 x 120 mission)."""
+
+    def __init__(self, num_fluents: int, where: str) -> None:
+        self.N, self.where = num_fluents, where
+        self._row: dict[int, int] = {}
+        self._exprs: list[LinearExpr] = []
+        self._ops: list[int] = []
+        self._fluents: list[int] = []
+
+    def row(self, x, expr: LinearExpr, op: int = 0, fluent: int = -1) -> int:
+        """The table row of item ``x`` (its value ``expr``), added on first sight."""
+        r = self._row.get(id(x))
+        if r is None:
+            r = self._row[id(x)] = len(self._exprs)
+            self._exprs.append(expr)
+            self._ops.append(op)
+            self._fluents.append(fluent)
+        return r
+
+    def table(self) -> tuple[np.ndarray, ...]:
+        """``idx int32[U, k]`` (-1 padded; ``?duration`` is ``N``), ``coef
+        float64[U, k]``, ``const``, ``op int8[U]``, ``fluent int32[U]`` of
+        the ``U`` distinct items."""
+        exprs, U = self._exprs, len(self._exprs)
+        counts = np.fromiter((len(e.index) for e in exprs), dtype=np.int64, count=U)
+        k = max(int(counts.max()) if U else 0, 1)
+        idx = np.full((U, k), -1, dtype=np.int32)
+        coef = np.zeros((U, k), dtype=np.float64)
+        if counts.sum():
+            flat = np.concatenate([e.index for e in exprs]).astype(np.int64)
+            if (flat == TOTAL_TIME).any():
+                raise GroundingError(f"total-time cannot appear in {self.where}")
+            flat[flat == DURATION] = self.N
+            row, j = _ragged_rows(counts)
+            idx[row, j] = flat
+            coef[row, j] = np.concatenate([e.coef for e in exprs])
+        const = np.fromiter((e.const for e in exprs), dtype=np.float64, count=U)
+        return (idx, coef, const, np.array(self._ops, dtype=np.int8),
+                np.array(self._fluents, dtype=np.int32))
+
+
+def _numeric_slots(slots: list[list[tuple]], terms: _Terms, item_row) -> tuple[np.ndarray, ...]:
+    """Pad ``slots[s][a]`` (the numeric conditions or effects of action
+    ``a`` in slot ``s``): ``idx int32[A, S, c, k]``, ``coef``, ``const
+    float64[A, S, c]``, ``op int8[A, S, c]``, ``n int32[A, S]`` and
+    ``fluent int32[A, S, c]`` (-1 padded); ``item_row(terms, x)`` is the
+    table row of item ``x``."""
+    A, S = len(slots[0]), len(slots)
+    n = np.zeros((A, S), dtype=np.int32)
+    rows = []
+    for s, col in enumerate(slots):
+        n[:, s] = np.fromiter(map(len, col), dtype=np.int32, count=A)
+        rows.append(np.array([item_row(terms, x) for items in col for x in items],
+                             dtype=np.int64))
+    t_idx, t_coef, t_const, t_op, t_fluent = terms.table()
+    c, k = max(int(n.max()) if n.size else 0, 1), t_idx.shape[1]
+    idx = np.full((A, S, c, k), -1, dtype=np.int32)
+    coef = np.zeros((A, S, c, k), dtype=np.float64)
+    const = np.zeros((A, S, c), dtype=np.float64)
+    op = np.zeros((A, S, c), dtype=np.int8)
+    fluent = np.full((A, S, c), -1, dtype=np.int32)
+    for s, r in enumerate(rows):
+        if len(r):
+            a, j = _ragged_rows(n[:, s])
+            idx[a, s, j] = t_idx[r]
+            coef[a, s, j] = t_coef[r]
+            const[a, s, j] = t_const[r]
+            op[a, s, j] = t_op[r]
+            fluent[a, s, j] = t_fluent[r]
+    return idx, coef, const, op, n, fluent
+
+
+def _condition_row(terms: _Terms, nc: NumericCondition) -> int:
+    return terms.row(nc, nc.expr, OPS[nc.op])
+
+
+def _effect_row(terms: _Terms, ne: NumericEffect) -> int:
+    return terms.row(ne, ne.value, EFFECT_OPS[ne.op], ne.fluent)
+
+
+def _durations(task: GroundTask) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``dur_idx int32[A, k]``, ``dur_coef``, ``dur_const float64[A]``: the
+    duration of each action in the compressed sequential plan."""
+    terms = _Terms(task.num_fluents, "a duration")
+    durative = bool(task.durative)
+    rows = np.array([terms.row(d, d) for d in
+                     (sequential_duration(a, durative) for a in task.actions)], dtype=np.int64)
+    idx, coef, const, _, _ = terms.table()
+    return idx[rows], coef[rows], const[rows]
 
 
 def energy_coefficients(task: GroundTask, energy_fluent: str | None) -> tuple[np.ndarray, bool]:
@@ -185,97 +283,31 @@ def energy_coefficients(task: GroundTask, energy_fluent: str | None) -> tuple[np
 
 
 def compile_task(task: GroundTask, energy_fluent: str | None = None) -> CompiledTask:
-    """Lay out ``task`` as padded arrays (see the module docstring)."""
+    """Lay out ``task`` as padded arrays (see the module docstring).
+
+    Built slot by slot from flat arrays and tables of distinct numeric
+    items, never per-action Python lists (on a 40 x 120 mission, 94,520
+    actions, those lists and index sets peaked at ~200 MB of heap)."""
     F, N = task.num_facts, task.num_fluents
     acts = task.actions
-    cpos, cneg, adds, dels = [], [], [], []
-    ncond_lists, neff_lists = [], []
-    fl, fo = [], []
-    durs = []
-    reads, writes = [], []
-    # The per-action lists are held until the arrays are padded at the end:
-    # equal parts share one entry (numbering shares the numeric conditions
-    # and effects, keyed here by identity; index sets by value): on a 40 x 120
-    # mission (94,520 actions) the lists took 170 MB, now 90 MB (peak RSS of
-    # compiling 541 -> 463 MB).  The arrays are the same.
-    terms: dict = {}
-    index_sets: dict = {}
-
-    def numeric_terms(x, expr: LinearExpr, op: int, where: str) -> tuple:
-        t = terms.get(id(x))
-        if t is None:
-            t = terms[id(x)] = (*_lin_terms(expr, N, where), expr.const, op)
-        return t
-
-    def index_set(values) -> np.ndarray:
-        key = tuple(sorted(values))
-        arr = index_sets.get(key)
-        if arr is None:
-            arr = index_sets[key] = np.array(key, dtype=np.int32)
-        return arr
-
-    for a in acts:
-        conds = _conditions(a)
-        effs = (a.start_effect, a.end_effect)
-        for e in effs:
-            if e.conditional:
-                raise GroundingError(
-                    f"action {a.label} has conditional effects, which the genetic planner's "
-                    "fitness does not support")
-        cpos.append([c.pos for c in conds])
-        cneg.append([c.neg for c in conds])
-        adds.append([e.add for e in effs])
-        dels.append([e.delete for e in effs])
-        ncond_lists.append([[numeric_terms(nc, nc.expr, OPS[nc.op], "a condition")
-                             for nc in c.numeric] for c in conds])
-        per_eff = []
-        fl_a, fo_a = [], []
-        for e in effs:
-            items, fls, ops = [], [], []
-            for ne in e.numeric:
-                items.append(numeric_terms(ne, ne.value, EFFECT_OPS[ne.op], "an effect"))
-                fls.append(ne.fluent)
-                ops.append(EFFECT_OPS[ne.op])
-            per_eff.append(items)
-            fl_a.append(fls)
-            fo_a.append(ops)
-        neff_lists.append(per_eff)
-        fl.append(fl_a)
-        fo.append(fo_a)
-        d = sequential_duration(a, bool(task.durative))
-        durs.append((*_lin_terms(d, N, "a duration"), d.const))
-        r, w = reads_writes(task, a)
-        reads.append(index_set(r))
-        writes.append(index_set(w))
-
-    def pad3(lists, slots):
-        k = max([len(x) for per in lists for x in per] + [1])
-        out = np.full((len(lists), slots, k), -1, dtype=np.int32)
-        for i, per in enumerate(lists):
-            for s, x in enumerate(per):
-                out[i, s, :len(x)] = x
-        return out
-
-    A = len(acts)
-    ncond = _numeric_block(ncond_lists, 3)
-    neff = _numeric_block(neff_lists, 2)
-    e = neff[0].shape[2]
-    neff_fluent = np.full((A, 2, e), -1, dtype=np.int32)
-    for i in range(A):
-        for s in range(2):
-            neff_fluent[i, s, :len(fl[i][s])] = fl[i][s]
-    kd = max([len(d[0]) for d in durs] + [1])
-    dur_idx = np.full((A, kd), -1, dtype=np.int32)
-    dur_coef = np.zeros((A, kd))
-    dur_const = np.zeros(A)
-    for i, (ii, cc, k0) in enumerate(durs):
-        dur_idx[i, :len(ii)] = ii
-        dur_coef[i, :len(cc)] = cc
-        dur_const[i] = k0
+    _check_unconditional(acts)
+    conds = [[a.start for a in acts], [a.overall for a in acts], [a.end for a in acts]]
+    effs = [[a.start_effect for a in acts], [a.end_effect for a in acts]]
+    cond_pos = _pad_slots([[c.pos for c in col] for col in conds])
+    cond_neg = _pad_slots([[c.neg for c in col] for col in conds])
+    add = _pad_slots([[e.add for e in col] for col in effs])
+    delete = _pad_slots([[e.delete for e in col] for col in effs])
+    ncond = _numeric_slots([[c.numeric for c in col] for col in conds],
+                           _Terms(N, "a condition"), _condition_row)
+    neff = _numeric_slots([[e.numeric for e in col] for col in effs],
+                          _Terms(N, "an effect"), _effect_row)
+    del conds, effs
+    dur_idx, dur_coef, dur_const = _durations(task)
+    reads, writes = reads_writes_table(task)
 
     goal = task.goal
-    gnum = _numeric_block([[[(*_lin_terms(nc.expr, N, "the goal"), nc.expr.const, OPS[nc.op])
-                             for nc in g.numeric]] for g in goal] or [[[]]], 1)
+    gnum = _numeric_slots([[g.numeric for g in goal] or [()]], _Terms(N, "the goal"),
+                          _condition_row)
     goal_facts = np.zeros(F, dtype=bool)
     for g in goal:
         goal_facts[g.pos] = True
@@ -286,15 +318,15 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         num_facts=F, num_fluents=N, durative=bool(task.durative),
         init=np.asarray(task.init, dtype=np.bool_).copy(),
         init_values=np.asarray(task.init_values, dtype=np.float64).copy(),
-        cond_pos=pad3(cpos, 3), cond_neg=pad3(cneg, 3), add=pad3(adds, 2), delete=pad3(dels, 2),
+        cond_pos=cond_pos, cond_neg=cond_neg, add=add, delete=delete,
         ncond_idx=ncond[0], ncond_coef=ncond[1], ncond_const=ncond[2], ncond_op=ncond[3],
         ncond_n=ncond[4],
-        neff_fluent=neff_fluent, neff_op=neff[3], neff_idx=neff[0], neff_coef=neff[1],
+        neff_fluent=neff[5], neff_op=neff[3], neff_idx=neff[0], neff_coef=neff[1],
         neff_const=neff[2], neff_n=neff[4],
         dur_idx=dur_idx, dur_coef=dur_coef, dur_const=dur_const,
-        reads=_pad(reads), writes=_pad(writes),
-        goal_pos=_pad([g.pos for g in goal] or [np.zeros(0, np.int32)]),
-        goal_neg=_pad([g.neg for g in goal] or [np.zeros(0, np.int32)]),
+        reads=reads, writes=writes,
+        goal_pos=_pad_slots([[g.pos for g in goal] or [np.zeros(0, np.int32)]])[:, 0],
+        goal_neg=_pad_slots([[g.neg for g in goal] or [np.zeros(0, np.int32)]])[:, 0],
         goal_nidx=gnum[0][:, 0], goal_ncoef=gnum[1][:, 0], goal_nconst=gnum[2][:, 0],
         goal_nop=gnum[3][:, 0], goal_nn=gnum[4][:, 0],
         goal_facts=goal_facts, energy_coef=ecoef, energy_is_duration=by_dur, soft=soft)

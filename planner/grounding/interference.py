@@ -36,7 +36,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from operator import attrgetter
 from typing import Literal
+
+import numpy as np
 
 from planner.grounding.task import (DURATION, Condition, Effect, GroundAction,
                                     GroundTask, LinearExpr)
@@ -162,6 +165,67 @@ def reads_writes(task: GroundTask, a: GroundAction) -> tuple[set[int], set[int]]
     return r, w
 
 
+def reads_writes_table(task: GroundTask) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`reads_writes` of every action at once, as the kernel's
+    ``reads, writes: int32[A, k]`` (each row sorted, padded with -1).
+
+    Built from the actions' index arrays joined, one (action, index) pair
+    per entry: per-action sets took two thirds of compiling a 40 x 120
+    mission's 94,520 actions, and their index sets ~85 MB.  For tasks
+    without conditional effects (the GA compiles those into variants
+    first); ``tests/grounding/test_interference.py`` checks it against
+    :func:`reads_writes`."""
+    acts, F = task.actions, task.num_facts
+    if any(a.start_effect.conditional or a.end_effect.conditional for a in acts):
+        raise ValueError("reads_writes_table: conditional effects are not supported")
+    value, expr = attrgetter("value"), attrgetter("expr")
+    reads = [_owned([get(a) for a in acts]) for get in map(attrgetter, (
+        "start.pos", "start.neg", "overall.pos", "overall.neg", "end.pos", "end.neg"))]
+    reads += [_fluents_read(acts, F, attrgetter(items), of) for items, of in (
+        ("start.numeric", expr), ("overall.numeric", expr), ("end.numeric", expr),
+        ("duration", value), ("start_effect.numeric", value), ("end_effect.numeric", value))]
+    writes = [_owned([get(a) for a in acts]) for get in map(attrgetter, (
+        "start_effect.add", "start_effect.delete", "end_effect.add", "end_effect.delete"))]
+    for items in ("start_effect.numeric", "end_effect.numeric"):
+        per = [attrgetter(items)(a) for a in acts]
+        owner = np.repeat(np.arange(len(acts)), np.fromiter(map(len, per), np.int64, len(per)))
+        writes.append((owner, F + np.array([ne.fluent for it in per for ne in it], np.int64)))
+    width = F + task.num_fluents
+    return _sorted_rows(len(acts), width, reads), _sorted_rows(len(acts), width, writes)
+
+
+def _owned(arrays: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """``(owner, values)``: every entry of ``arrays`` joined, with the index
+    of the array it came from."""
+    counts = np.fromiter(map(len, arrays), dtype=np.int64, count=len(arrays))
+    owner = np.repeat(np.arange(len(arrays)), counts)
+    values = np.concatenate(arrays).astype(np.int64) if len(owner) else owner
+    return owner, values
+
+
+def _fluents_read(acts, F: int, items, of) -> tuple[np.ndarray, np.ndarray]:
+    """``(action, F + fluent)`` of every fluent that the linear expressions
+    ``of(x)`` read, for ``x`` in ``items(a)`` of every action ``a``."""
+    per = [items(a) for a in acts]
+    owner = np.repeat(np.arange(len(acts)), np.fromiter(map(len, per), np.int64, len(per)))
+    which, index = _owned([of(x).index for it in per for x in it])
+    keep = index >= 0                       # not ?duration, not total-time
+    return owner[which[keep]], F + index[keep]
+
+
+def _sorted_rows(n: int, width: int, pairs: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """``int32[n, k]``: row ``i`` the sorted distinct values paired with
+    ``i`` in ``pairs`` (``(rows, values)`` each), padded with -1."""
+    keys = np.concatenate([rows * width + values for rows, values in pairs])
+    keys.sort()                 # np.unique's hashing is 10x slower here
+    keys = keys[np.concatenate([[True], keys[1:] != keys[:-1]])] if len(keys) else keys
+    row, value = np.divmod(keys, width)
+    counts = np.bincount(row, minlength=n)
+    out = np.full((n, max(int(counts.max()) if n else 0, 1)), -1, dtype=np.int32)
+    out[row, np.arange(len(keys)) - (np.cumsum(counts) - counts)[row]] = value
+    return out
+
+
 def duration_expr(a: GroundAction) -> LinearExpr | None:
     """The duration a step of ``a`` is given: the ``=`` constraint's value,
     else the first lower bound, else the first upper bound (the shortest
@@ -179,9 +243,14 @@ def sequential_duration(a: GroundAction, durative_task: bool) -> LinearExpr:
     constraint; an instantaneous action lasts 1 (a unit layer) in an
     instantaneous task and 0 in a durative one."""
     if not a.durative:
-        return LinearExpr(const=0.0 if durative_task else 1.0)
+        return _ZERO if durative_task else _UNIT
     expr = duration_expr(a)
-    return expr if expr is not None else LinearExpr(const=1.0)
+    return expr if expr is not None else _UNIT
+
+
+# shared constant durations: one object for every action that has them
+# (the kernel compiler keys the durations it lays out by identity)
+_ZERO, _UNIT = LinearExpr(const=0.0), LinearExpr(const=1.0)
 
 
 def _amount_sign(value: LinearExpr) -> int:
@@ -257,5 +326,6 @@ def commuting_fluents(task: GroundTask) -> frozenset[int]:
 
 
 __all__ = ["ADDITIVE", "Interference", "Part", "Touch", "commuting_fluents", "condition_of",
-           "duration_expr", "effect_of", "interference", "reads_writes", "sequential_duration",
+           "duration_expr", "effect_of", "interference", "reads_writes", "reads_writes_table",
+           "sequential_duration",
            "touch"]
