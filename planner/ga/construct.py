@@ -151,6 +151,17 @@ def _h_add(pre_ptr, pre_act, add_ptr, add_fact, cost, h, ha, left, acc, done, he
                         n = _push(heap_c, heap_f, n, ca, g)
 
 
+def _row_sets(m: np.ndarray) -> list[np.ndarray]:
+    """Per row of ``m`` (int64, -1 padded) its distinct entries, sorted
+    (``np.unique`` of each row, done for all rows at once)."""
+    if len(m) == 0:
+        return []
+    s = np.sort(m, axis=1)
+    keep = s >= 0
+    keep[:, 1:] &= s[:, 1:] != s[:, :-1]
+    return np.split(s[keep], np.cumsum(keep.sum(axis=1))[:-1])
+
+
 class Constructor:
     """The grounded task's arrays in the form the construction reads, built
     once per population."""
@@ -173,9 +184,10 @@ class Constructor:
         # relaxed preconditions: every positive condition (start, over all, end
         # except what the start itself adds); slot F stands for padding
         pre = c.cond_pos.astype(np.int64).copy()
+        # (all rows at once: a loop of np.isin took ~2 s at 94,520 actions; a
+        # padding -1 matching a padding -1 changes nothing)
         start_add = c.add[:, 0, :]
-        for a in np.nonzero((pre[:, 2] >= 0).any(axis=1) & (start_add >= 0).any(axis=1))[0]:
-            pre[a, 2][np.isin(pre[a, 2], start_add[a])] = -1
+        pre[:, 2][(pre[:, 2, :, None] == start_add[:, None, :]).any(axis=2)] = -1
         pre = pre.reshape(A, -1)
         # compact: the valid conditions first, as few columns as the longest needs
         pre = np.take_along_axis(pre, np.argsort(pre < 0, axis=1, kind="stable"), axis=1)
@@ -195,7 +207,7 @@ class Constructor:
         self.agent = enc.action_agent
         self.task = enc.action_task
         # each action's relaxed preconditions as a small array (recursion order)
-        self.pre_list = [np.unique(pre[a][pre[a] >= 0]) for a in range(A)]
+        self.pre_list = _row_sets(pre)
         # the Dijkstra's tables: fact -> actions it is a precondition of, and
         # action -> facts it adds (each without repeats)
         n_pre = np.array([len(x) for x in self.pre_list], dtype=np.int64)

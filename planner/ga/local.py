@@ -339,17 +339,39 @@ def neighbours(model: FitnessModel, genes: np.ndarray,
     """The candidates of ``moves`` for the active-genes-only chromosome
     ``genes`` (int32[L]) as one population int32[M, L], in their
     ``order``."""
-    s = Steps(model, genes)
-    parts = [move(s) for move in moves]
-    order = np.argsort(np.concatenate([p.order for p in parts]), kind="stable")
-    where = np.empty_like(order)
-    where[order] = np.arange(len(order))     # each row's place in the result
-    out = np.empty((len(order), len(genes)), dtype=np.int32)
-    lo = 0
-    for p in parts:                          # (one copy of the rows, not two)
-        out[where[lo:lo + len(p.rows)]] = p.rows
-        lo += len(p.rows)
-    return out
+    nb = _Neighbourhood(model, genes, moves)
+    return nb.rows(0, len(nb))
+
+
+class _Neighbourhood:
+    """:func:`neighbours`, kept as the moves made their rows and handed out
+    a block at a time in the neighbourhood's order: the climb evaluates it
+    in blocks anyway, and putting the rows in order in one matrix held them
+    twice (at 40 x 120 the climbs' peak, +240 MB over the search's)."""
+
+    def __init__(self, model: FitnessModel, genes: np.ndarray,
+                 moves: tuple[ClimbMove, ...]) -> None:
+        s = Steps(model, genes)
+        parts = [move(s) for move in moves]
+        self.parts = [p.rows for p in parts]
+        # row k of the neighbourhood is row source[k] of the parts, joined
+        self.source = np.argsort(np.concatenate([p.order for p in parts]), kind="stable")
+        sizes = np.array([len(r) for r in self.parts], dtype=np.int64)
+        self.starts = np.cumsum(sizes) - sizes
+        self.width = len(genes)
+
+    def __len__(self) -> int:
+        return len(self.source)
+
+    def rows(self, lo: int, hi: int) -> np.ndarray:
+        """Rows ``lo:hi`` of the neighbourhood, int32[hi - lo, L]."""
+        src = self.source[lo:hi]
+        part = np.searchsorted(self.starts, src, side="right") - 1  # (empty parts: skipped)
+        out = np.empty((len(src), self.width), dtype=np.int32)
+        for p in np.unique(part).tolist():
+            m = part == p
+            out[m] = self.parts[p][src[m] - self.starts[p]]
+        return out
 
 
 def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMove, ...],
@@ -372,17 +394,18 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMo
         if late():
             return x, fx, evals     # cut short: not where this climb ends
         path.append(key)
-        nb = neighbours(model, x, moves)
+        nb = _Neighbourhood(model, x, moves)
         best_cost, best_row, best_fit = float(fx.cost[0]), None, None
         batch = min(budget.batch, max(1, CHUNK_CELLS // max(1, model.compiled.num_facts)))
         for lo in range(0, len(nb), batch):
-            part = nb[lo:lo + batch]
+            part = nb.rows(lo, lo + batch)
             f = evaluate_near(model, x, part)
             evals += len(part)
             cost = np.where(f.feasible, f.cost, np.inf)
             b = int(np.argmin(cost))
             if cost[b] < best_cost - 1e-9:
                 best_cost, best_row, best_fit = float(cost[b]), part[b], f.take(np.array([b]))
+        del nb                 # not alive while the next neighbourhood is built
         if best_row is None:
             break
         x, fx = _active(best_row), best_fit
