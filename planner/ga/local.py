@@ -95,7 +95,8 @@ SETTLE = Repair(rounds=10, room=10)       # one or two main tasks moved
 class Candidates:
     """The chromosomes a move proposes.
 
-    rows: int32[M, W], active genes first, 0-padded.
+    rows: int32[M, W], active genes first, 0-padded (a climb move's: an
+        :class:`_Edited` or :class:`_Joined`, its rows made by index, ``rows[i]``).
     order: int64[M] (climb moves): the neighbourhood is tried in this order,
         ties in cost going to the first: the position of the gene the edit
         starts from, then the kind of edit (:data:`KINDS`).
@@ -222,28 +223,72 @@ def _edits(s: Steps, kind: int, at, drop=(), put=()) -> Candidates:
     """Candidates of one kind: row i is ``s.genes`` with the genes at
     ``drop[0][i]`` (and ``drop[1][i]``) dropped and gene ``put[n][1][i]``
     set at ``put[n][0][i]``; ``at[i]``: the position the edit starts from.
-    Dropped genes are closed up, inactive genes pad the end."""
+    Dropped genes are closed up, inactive genes pad the end.  The rows are
+    made when asked for (:class:`_Edited`)."""
     at = np.asarray(at, dtype=np.int64)
-    L = len(s.genes)
-    out = np.tile(np.asarray(s.genes, dtype=np.int32), (len(at), 1))
-    rows = np.arange(len(at))
-    for pos, gene in put:
-        out[rows, pos] = gene
-    if drop:
-        # every row drops the same number of genes: keep the others in order,
-        # pad at the end (a bool mask, where a sort of the rows took 3 x the
-        # rows' memory)
-        keep = np.ones(out.shape, dtype=bool)
-        for pos in drop:
-            keep[rows, pos] = False
-        closed = out[keep].reshape(len(at), L - len(drop))
-        out[:, :L - len(drop)] = closed
-        out[:, L - len(drop):] = 0
-    return Candidates(out, at * len(KINDS) + kind)
+    return Candidates(_Edited(s.genes, len(at), drop, put), at * len(KINDS) + kind)
 
 
-def _join(*parts: Candidates) -> Candidates:
-    return Candidates(np.concatenate([p.rows for p in parts]),
+class _Edited:
+    """The rows of one kind of climb edit, made only for the indices asked
+    (``rows[i]``, ``i`` an index array), so that a neighbourhood holds its
+    edits, not its rows: the climb evaluates them a block at a time, and at
+    40 x 120 the neighbourhoods' rows were the search's memory peak."""
+
+    def __init__(self, genes: np.ndarray, n: int, drop, put) -> None:
+        self.genes, self.n = np.asarray(genes, dtype=np.int32), n
+        self.drop = [np.broadcast_to(np.asarray(pos, dtype=np.int64), (n,)) for pos in drop]
+        self.put = [(np.broadcast_to(np.asarray(pos, dtype=np.int64), (n,)),
+                     np.broadcast_to(np.asarray(gene), (n,))) for pos, gene in put]
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, i: np.ndarray) -> np.ndarray:
+        i = np.asarray(i, dtype=np.int64)
+        L = len(self.genes)
+        out = np.tile(self.genes, (len(i), 1))
+        rows = np.arange(len(i))
+        for pos, gene in self.put:
+            out[rows, pos[i]] = gene[i]
+        if self.drop:
+            # every row drops the same number of genes: keep the others in order,
+            # pad at the end (a bool mask, where a sort of the rows took 3 x the
+            # rows' memory)
+            keep = np.ones(out.shape, dtype=bool)
+            for pos in self.drop:
+                keep[rows, pos[i]] = False
+            closed = out[keep].reshape(len(i), L - len(self.drop))
+            out[:, :L - len(self.drop)] = closed
+            out[:, L - len(self.drop):] = 0
+        return out
+
+
+class _Joined:
+    """Row sources (matrices, :class:`_Edited`) one after the other, rows
+    taken by index (``rows[i]``) from the source each index falls in."""
+
+    def __init__(self, parts: list, width: int) -> None:
+        self.parts, self.width = parts, width
+        sizes = np.array([len(p) for p in parts], dtype=np.int64)
+        self.starts = np.cumsum(sizes) - sizes
+        self.n = int(sizes.sum())
+
+    def __len__(self) -> int:
+        return self.n
+
+    def __getitem__(self, i: np.ndarray) -> np.ndarray:
+        i = np.asarray(i, dtype=np.int64)
+        part = np.searchsorted(self.starts, i, side="right") - 1   # (empty parts: skipped)
+        out = np.empty((len(i), self.width), dtype=np.int32)
+        for p in np.unique(part).tolist():
+            m = part == p
+            out[m] = self.parts[p][i[m] - self.starts[p]]
+        return out
+
+
+def _join(width: int, *parts: Candidates) -> Candidates:
+    return Candidates(_Joined([p.rows for p in parts], width),
                       np.concatenate([p.order for p in parts]))
 
 
@@ -265,7 +310,8 @@ def drop(s: Steps) -> Candidates:
     next one (there and back)."""
     j = np.arange(len(s.genes))
     k = np.nonzero(s.next >= 0)[0]
-    return _join(_edits(s, _DROP, j, drop=(j,)), _edits(s, _BACK, k, drop=(k, s.next[k])))
+    return _join(len(s.genes), _edits(s, _DROP, j, drop=(j,)),
+                 _edits(s, _BACK, k, drop=(k, s.next[k])))
 
 
 def retarget(s: Steps) -> Candidates:
@@ -344,34 +390,26 @@ def neighbours(model: FitnessModel, genes: np.ndarray,
 
 
 class _Neighbourhood:
-    """:func:`neighbours`, kept as the moves made their rows and handed out
-    a block at a time in the neighbourhood's order: the climb evaluates it
-    in blocks anyway, and putting the rows in order in one matrix held them
-    twice (at 40 x 120 the climbs' peak, +240 MB over the search's)."""
+    """:func:`neighbours`, kept as the moves made it (their edits, not their
+    rows: :class:`_Edited`) and handed out a block at a time in the
+    neighbourhood's order: the climb evaluates it in blocks anyway, and the
+    whole neighbourhood as one matrix (twice, once put in order) was the
+    search's memory peak at 40 x 120 (+240 MB)."""
 
     def __init__(self, model: FitnessModel, genes: np.ndarray,
                  moves: tuple[ClimbMove, ...]) -> None:
         s = Steps(model, genes)
         parts = [move(s) for move in moves]
-        self.parts = [p.rows for p in parts]
+        self.joined = _Joined([p.rows for p in parts], len(genes))
         # row k of the neighbourhood is row source[k] of the parts, joined
         self.source = np.argsort(np.concatenate([p.order for p in parts]), kind="stable")
-        sizes = np.array([len(r) for r in self.parts], dtype=np.int64)
-        self.starts = np.cumsum(sizes) - sizes
-        self.width = len(genes)
 
     def __len__(self) -> int:
         return len(self.source)
 
     def rows(self, lo: int, hi: int) -> np.ndarray:
         """Rows ``lo:hi`` of the neighbourhood, int32[hi - lo, L]."""
-        src = self.source[lo:hi]
-        part = np.searchsorted(self.starts, src, side="right") - 1  # (empty parts: skipped)
-        out = np.empty((len(src), self.width), dtype=np.int32)
-        for p in np.unique(part).tolist():
-            m = part == p
-            out[m] = self.parts[p][src[m] - self.starts[p]]
-        return out
+        return self.joined[self.source[lo:hi]]
 
 
 def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMove, ...],
