@@ -223,9 +223,10 @@ class Constructor:
         # relaxed preconditions: every positive condition (start, over all, end
         # except what the start itself adds); slot F stands for padding
         pre = c.cond_pos.astype(np.int64).copy()
+        # (all rows at once: a loop of np.isin took ~2 s at 94,520 actions; a
+        # padding -1 matching a padding -1 changes nothing)
         start_add = c.add[:, 0, :]
-        for a in np.nonzero((pre[:, 2] >= 0).any(axis=1) & (start_add >= 0).any(axis=1))[0]:
-            pre[a, 2][np.isin(pre[a, 2], start_add[a])] = -1
+        pre[:, 2][(pre[:, 2, :, None] == start_add[:, None, :]).any(axis=2)] = -1
         pre = pre.reshape(A, -1)
         # compact: the valid conditions first, as few columns as the longest needs
         pre = np.take_along_axis(pre, np.argsort(pre < 0, axis=1, kind="stable"), axis=1)
