@@ -304,7 +304,24 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
     del conds, effs
     dur_idx, dur_coef, dur_const = _durations(task)
     reads, writes = reads_writes_table(task)
+    soft = np.zeros(F + N, dtype=np.bool_)
+    soft[[F + i for i in sorted(commuting_fluents(task))]] = True
+    return CompiledTask(
+        num_facts=F, num_fluents=N, durative=bool(task.durative),
+        cond_pos=cond_pos, cond_neg=cond_neg, add=add, delete=delete,
+        ncond_idx=ncond[0], ncond_coef=ncond[1], ncond_const=ncond[2], ncond_op=ncond[3],
+        ncond_n=ncond[4],
+        neff_fluent=neff[5], neff_op=neff[3], neff_idx=neff[0], neff_coef=neff[1],
+        neff_const=neff[2], neff_n=neff[4],
+        dur_idx=dur_idx, dur_coef=dur_coef, dur_const=dur_const,
+        reads=reads, writes=writes, soft=soft, **state_fields(task, energy_fluent))
 
+
+def state_fields(task: GroundTask, energy_fluent: str | None) -> dict[str, object]:
+    """The fields of :class:`CompiledTask` that depend on ``task``'s initial
+    state, goal and metric rather than on its actions: a re-plan's restated
+    task (:mod:`planner.ga.restated`) swaps only these."""
+    F, N = task.num_facts, task.num_fluents
     goal = task.goal
     gnum = _numeric_slots([[g.numeric for g in goal] or [()]], _Terms(N, "the goal"),
                           _condition_row)
@@ -312,21 +329,11 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
     for g in goal:
         goal_facts[g.pos] = True
     ecoef, by_dur = energy_coefficients(task, energy_fluent)
-    soft = np.zeros(F + N, dtype=np.bool_)
-    soft[[F + i for i in sorted(commuting_fluents(task))]] = True
-    return CompiledTask(
-        num_facts=F, num_fluents=N, durative=bool(task.durative),
+    return dict(
         init=np.asarray(task.init, dtype=np.bool_).copy(),
         init_values=np.asarray(task.init_values, dtype=np.float64).copy(),
-        cond_pos=cond_pos, cond_neg=cond_neg, add=add, delete=delete,
-        ncond_idx=ncond[0], ncond_coef=ncond[1], ncond_const=ncond[2], ncond_op=ncond[3],
-        ncond_n=ncond[4],
-        neff_fluent=neff[5], neff_op=neff[3], neff_idx=neff[0], neff_coef=neff[1],
-        neff_const=neff[2], neff_n=neff[4],
-        dur_idx=dur_idx, dur_coef=dur_coef, dur_const=dur_const,
-        reads=reads, writes=writes,
         goal_pos=_pad_slots([[g.pos for g in goal] or [np.zeros(0, np.int32)]])[:, 0],
         goal_neg=_pad_slots([[g.neg for g in goal] or [np.zeros(0, np.int32)]])[:, 0],
         goal_nidx=gnum[0][:, 0], goal_ncoef=gnum[1][:, 0], goal_nconst=gnum[2][:, 0],
         goal_nop=gnum[3][:, 0], goal_nn=gnum[4][:, 0],
-        goal_facts=goal_facts, energy_coef=ecoef, energy_is_duration=by_dur, soft=soft)
+        goal_facts=goal_facts, energy_coef=ecoef, energy_is_duration=by_dur)

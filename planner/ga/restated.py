@@ -16,10 +16,8 @@ from __future__ import annotations
 
 import dataclasses
 
-import numpy as np
 
-from planner.ga.compiled import (OPS, CompiledTask, _lin_terms, _numeric_block, _pad,
-                                 energy_coefficients)
+from planner.ga.compiled import CompiledTask, state_fields
 from planner.ga.encoding import Encoding, build_encoding
 from planner.grounding.restate import shared
 from planner.grounding.task import GroundTask
@@ -60,19 +58,4 @@ def with_state(comp: CompiledTask, task: GroundTask, energy_fluent: str | None
     as it does."""
     if comp.num_facts != task.num_facts or comp.num_fluents != task.num_fluents:
         raise ValueError("the compiled arrays are of another task")
-    N, F = task.num_fluents, task.num_facts
-    goal = task.goal
-    gnum = _numeric_block([[[(*_lin_terms(nc.expr, N, "the goal"), nc.expr.const, OPS[nc.op])
-                             for nc in g.numeric]] for g in goal] or [[[]]], 1)
-    goal_facts = np.zeros(F, dtype=bool)
-    for g in goal:
-        goal_facts[g.pos] = True
-    ecoef, by_dur = energy_coefficients(task, energy_fluent)
-    return dataclasses.replace(
-        comp, init=np.asarray(task.init, dtype=np.bool_).copy(),
-        init_values=np.asarray(task.init_values, dtype=np.float64).copy(),
-        goal_pos=_pad([g.pos for g in goal] or [np.zeros(0, np.int32)]),
-        goal_neg=_pad([g.neg for g in goal] or [np.zeros(0, np.int32)]),
-        goal_nidx=gnum[0][:, 0], goal_ncoef=gnum[1][:, 0], goal_nconst=gnum[2][:, 0],
-        goal_nop=gnum[3][:, 0], goal_nn=gnum[4][:, 0],
-        goal_facts=goal_facts, energy_coef=ecoef, energy_is_duration=by_dur)
+    return dataclasses.replace(comp, **state_fields(task, energy_fluent))
