@@ -58,15 +58,13 @@ _load_numba_without_blas()
 
 TOL = 1e-9
 #: about how long a cold compile of the search kernels takes (seconds of
-#: wall time), for the first run's notice: ``python bench/bench_compile.py``,
-#: 2026-12-21, 2-core machine with other jobs running (load about 4): the
-#: whole first run 13-19 s wall (median 15.6 s), 13.6 s of processor time
-#: (the run and the child compiling on the second core,
-#: :mod:`planner.ga.warmup`, share it; the run itself 7.8 s, by
-#: ``bench/profile_compile.py --child``); in the same alternating runs, 22.7 s
-#: wall and 16.7 s of processor time before _unsat/_apply were stages and the
-#: entry points compiled without reference counting
-COMPILE_SECONDS = 15
+#: wall time), for the first run's notice: ``python bench/bench_compile.py
+#: --runs 5``, 2026-12-21, quiet 2-core machine (load 1): the whole first
+#: run 8.3-9.3 s wall (median 8.8 s), 15.1 s of processor time (the run and
+#: the child compiling on the second core, :mod:`planner.ga.warmup`, share
+#: it); 15.0 s wall before _unsat/_apply/_undo were stages and the entry
+#: points compiled without reference counting
+COMPILE_SECONDS = 10
 
 # columns of the counts matrix; the first N_HARD are the hard penalties
 C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USED, C_USEFUL = range(10)
