@@ -337,6 +337,27 @@ def offspring(model: FitnessModel, pop: np.ndarray, fit: Fitness, cost: np.ndarr
     changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
     return children, parent, changed, evals
 
+def _evaluated_seeds(model: FitnessModel, seeds, width: int, config: GAConfig, informed: bool,
+                     *, rng: np.random.Generator) -> tuple[np.ndarray, Fitness]:
+    """A warm start's seeds as rows ``width`` inactive genes wide, and their
+    fitness, evaluated before the rest of the population is built so that a
+    valid one is told at once; their repairs
+    (:func:`planner.ga.seeds.repairs`) join them only when the seeds
+    themselves are not enough."""
+    from planner.ga.seeds import repairs, seed_chromosome, seed_rows
+
+    task = model.task
+    rows = [seed_chromosome(task, model.encoding, s) for s in seeds]
+    chroms = [r[1] for r in rows]
+    seeded = seed_rows(chroms, width)
+    sfit = evaluate(model, seeded)
+    if informed and not (config.stop_when_feasible and bool(sfit.feasible.any())):
+        chroms += repairs(model, rows, rng=rng)
+        seeded = seed_rows(chroms, width)
+        sfit = evaluate(model, seeded)
+    return seeded, sfit
+
+
 def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Generator,
            callback: Callable[[int, GenerationStats], None] | None = None,
            should_stop: Callable[[], bool] | None = None,
@@ -402,18 +423,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     told = np.inf
     seeded = None
     if seeds:
-        # a warm start: the seeds and their repairs are evaluated before the
-        # rest of the population is built, and a valid one is told at once
-        # (the completions only when the seeds themselves are not enough)
-        from planner.ga.seeds import repairs, seed_chromosome, seed_rows
-        rows = [seed_chromosome(task, enc, s) for s in seeds]
-        chroms = [r[1] for r in rows]
-        seeded = seed_rows(chroms, K)
-        sfit = evaluate(model, seeded)
-        if informed and not (config.stop_when_feasible and bool(sfit.feasible.any())):
-            chroms += repairs(model, rows, rng=rng)
-            seeded = seed_rows(chroms, K)
-            sfit = evaluate(model, seeded)
+        seeded, sfit = _evaluated_seeds(model, seeds, K, config, informed, rng=rng)
         evals += len(seeded)
         told = _tell(on_improvement, model, _best_feasible(seeded, sfit, None), told, 0, elapsed)
     if seeded is not None and config.stop_when_feasible and bool(sfit.feasible.any()):
