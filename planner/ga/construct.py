@@ -201,6 +201,17 @@ def _close(facts, derived, strata, head, pos_ptr, pos, neg_ptr, neg):
                     changed = True
 
 
+def _by_fact(pre_lists: list[np.ndarray], F: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The h_add Dijkstra's table of preconditions by fact: ``pre_act`` and
+    ``pre_ptr`` (the CSR of the actions each fact, and the padding slot F,
+    is a precondition of) and ``n_pre``, each action's number of them."""
+    n_pre = np.array([len(x) for x in pre_lists], dtype=np.int64)
+    acts = np.repeat(np.arange(len(pre_lists)), n_pre)
+    facts = np.concatenate(pre_lists + [np.zeros(0, np.int64)]).astype(np.int64)
+    order = np.argsort(facts, kind="stable")
+    return acts[order], np.searchsorted(facts[order], np.arange(F + 2)).astype(np.int64), n_pre
+
+
 class Constructor:
     """The grounded task's arrays in the form the construction reads, built
     once per population."""
@@ -249,13 +260,7 @@ class Constructor:
         self.pre_list = _row_sets(pre)
         # the Dijkstra's tables: fact -> actions it is a precondition of, and
         # action -> facts it adds (each without repeats)
-        n_pre = np.array([len(x) for x in self.pre_list], dtype=np.int64)
-        acts = np.repeat(np.arange(A), n_pre)
-        facts = np.concatenate(self.pre_list + [np.zeros(0, np.int64)]).astype(np.int64)
-        order = np.argsort(facts, kind="stable")
-        self.pre_act = acts[order]
-        self.pre_ptr = np.searchsorted(facts[order], np.arange(F + 2)).astype(np.int64)
-        self.n_pre = n_pre
+        self.pre_act, self.pre_ptr, self.n_pre = _by_fact(self.pre_list, F)
         by_act = np.lexsort((self.ach_fact, self.ach_act))
         self.add_fact = self.ach_fact[by_act].astype(np.int64)
         self.add_ptr = np.searchsorted(self.ach_act[by_act], np.arange(A + 1)).astype(np.int64)
@@ -266,7 +271,7 @@ class Constructor:
         by waiting; the kernel's scheduler waits) and conditions on timed
         facts are left to the scheduler; a derived fact is reached through
         its rules, which join the relaxation as actions of cost 0."""
-        F, A = self.F, self.A
+        F = self.F
         self.free = np.zeros(F, dtype=bool)
         self.timed = np.zeros(F + 1, dtype=bool)
         self.rules = None
@@ -288,14 +293,8 @@ class Constructor:
         for r, h in enumerate(dr.head.tolist()):
             self.rules_of.setdefault(h, []).append(r)
         R = len(bodies)
-        pre_lists = self.pre_list + bodies
-        n_pre = np.array([len(x) for x in pre_lists], dtype=np.int64)
-        acts = np.repeat(np.arange(A + R), n_pre)
-        facts = np.concatenate(pre_lists + [np.zeros(0, np.int64)]).astype(np.int64)
-        order = np.argsort(facts, kind="stable")
-        self.pre_act = acts[order]
-        self.pre_ptr = np.searchsorted(facts[order], np.arange(F + 2)).astype(np.int64)
-        self.n_pre = n_pre
+        # the rules join the Dijkstra's tables as actions A, A + 1, ...
+        self.pre_act, self.pre_ptr, self.n_pre = _by_fact(self.pre_list + bodies, F)
         heads = np.asarray(dr.head, dtype=np.int64)
         self.add_fact = np.concatenate([self.add_fact, heads])
         self.add_ptr = np.concatenate([self.add_ptr, self.add_ptr[-1] + np.arange(1, R + 1)])
@@ -475,22 +474,8 @@ class Constructor:
         return run.steps
 
     def chromosome(self, steps: list[int]) -> np.ndarray:
-        """The genes of a sequence of grounded actions: an agent gene whenever
-        the agent changes, then the step's task gene."""
-        enc = self.enc
-        genes: list[int] = []
-        current = -1
-        for a in steps:
-            ag = int(self.agent[a])
-            if ag < 0:
-                ag = current if current >= 0 else 0
-            if ag != current:
-                genes.append(int(enc.agent_gene(ag)))
-                current = ag
-            genes.append(int(enc.task_gene(int(self.task[a]))))
-        if not genes:
-            genes.append(int(enc.agent_gene(0)))
-        return np.asarray(genes, dtype=np.int32)
+        """The genes of a sequence of grounded actions (:meth:`Encoding.chromosome`)."""
+        return self.enc.chromosome(steps)
 
 
 class _Run:
@@ -714,7 +699,6 @@ def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
     import heapq
 
     c = con.c
-    A = con.A
     goal = con.goal
     pos0 = np.where(c.cond_pos[:, 0, :] >= 0, c.cond_pos[:, 0, :], con.F).astype(np.int64)
     neg0 = np.where(c.cond_neg[:, 0, :] >= 0, c.cond_neg[:, 0, :], con.F).astype(np.int64)
@@ -752,7 +736,7 @@ def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
         ext_f = np.append(st, False)
         cand = np.nonzero(ext_t[pos0].all(axis=1) & ~ext_f[neg0].any(axis=1))[0]
         for a in cand.tolist():
-            if a >= A or not con.applicable(a, st, vs):
+            if not con.applicable(a, st, vs):
                 continue
             s2, v2 = st.copy(), vs.copy()
             con.apply(a, s2, v2)

@@ -128,6 +128,24 @@ class Encoding:
         agent = self.agent_of(np.take_along_axis(g, np.maximum(last, 0), axis=-1))
         return np.where(last >= 0, agent, -1).astype(np.int32)
 
+    def chromosome(self, actions) -> np.ndarray:
+        """The genes of a sequence of grounded ``actions``: an agent gene
+        whenever the agent changes, then the step's task gene (an action of
+        no agent stays with the current one, the first agent at the start)."""
+        genes: list[int] = []
+        current = -1
+        for a in actions:
+            ag = int(self.action_agent[a])
+            if ag < 0:
+                ag = current if current >= 0 else 0
+            if ag != current:
+                genes.append(int(self.agent_gene(ag)))
+                current = ag
+            genes.append(int(self.task_gene(int(self.action_task[a]))))
+        if not genes:
+            genes.append(int(self.agent_gene(0)))
+        return np.asarray(genes, dtype=np.int32)
+
     def actions(self, genes: np.ndarray, seg: np.ndarray | None = None) -> np.ndarray:
         """int32 like ``genes``: the grounded action each task gene becomes
         for its segment's agent (``seg``, from :meth:`segments` when None),

@@ -61,7 +61,7 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
 
 
 def _first_population(model, config, n: int, active: int, inactive: int, *,
-                      rng: np.random.Generator, seeds=None) -> np.ndarray:
+                      rng: np.random.Generator) -> np.ndarray:
     """The first population of ``model``'s task (a FitnessModel) under
     ``config`` (a GAConfig): :func:`init_random` for the
     paper's operators (exactly its random start, the same draws); with the
@@ -86,7 +86,6 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     # parent's stream as it is): without a kept construction the run is the
     # random start's, draw for draw
     rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng),
-                       prefixes=[list(s[0]) for s in seeds] + [None] if seeds else None,
                        task=model.task if model.ext is not None else None)
     built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):

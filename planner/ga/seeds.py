@@ -45,19 +45,7 @@ def seed_chromosome(task: GroundTask, enc: Encoding, steps: Sequence[Step]
                     ) -> tuple[list[int], np.ndarray]:
     """The actions of ``steps`` and their genes in order."""
     actions = seed_actions(task, steps)
-    genes: list[int] = []
-    current = -1
-    for a in actions:
-        ag = int(enc.action_agent[a])
-        if ag < 0:
-            ag = current if current >= 0 else 0
-        if ag != current:
-            genes.append(int(enc.agent_gene(ag)))
-            current = ag
-        genes.append(int(enc.task_gene(int(enc.action_task[a]))))
-    if not genes:
-        genes.append(int(enc.agent_gene(0)))
-    return actions, np.asarray(genes, dtype=np.int32)
+    return actions, enc.chromosome(actions)
 
 
 def seed_rows(chromosomes: Sequence[np.ndarray], inactive: int) -> np.ndarray:
