@@ -113,8 +113,26 @@ def validate_files(domain_path: str | Path, problem_path: str | Path, plan_path:
     return loaded.validate(read_plan(plan_path), tolerance=tolerance)
 
 
+class CheckedPlan:
+    """What an answer with a ``scheduled`` plan and the validator's
+    ``validation`` of it offers (:class:`SolveOutcome`,
+    :class:`planner.replan.ReplanOutcome`): ``plan`` is ``scheduled`` only
+    when the validator accepted it."""
+
+    scheduled: Plan
+    validation: ValidationResult
+
+    @property
+    def solved(self) -> bool:
+        return self.validation.valid
+
+    @property
+    def plan(self) -> Plan | None:
+        return self.scheduled if self.validation.valid else None
+
+
 @dataclass(frozen=True)
-class SolveOutcome:
+class SolveOutcome(CheckedPlan):
     """The genetic planner's answer, after the project's validator checked it.
 
     ``scheduled`` is the best individual's applied steps as a plan (temporal
@@ -139,13 +157,6 @@ class SolveOutcome:
         """When the first valid plan was found (anytime runs), else None."""
         return self.improvements[0].seconds if self.improvements else None
 
-    @property
-    def solved(self) -> bool:
-        return self.validation.valid
-
-    @property
-    def plan(self) -> Plan | None:
-        return self.scheduled if self.validation.valid else None
 
 
 #: seconds a ``deadline`` keeps free after the search for the final

@@ -42,7 +42,7 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
-from planner.api import Loaded, SolveOutcome, load_models, search_support, solve
+from planner.api import CheckedPlan, Loaded, SolveOutcome, load_models, search_support, solve
 from planner.grounding.restate import restate
 from planner.pddl.event import Event, apply_event
 from planner.pddl.parser import parse_problem
@@ -60,7 +60,7 @@ HOLD_EPSILON = 0.01
 
 
 @dataclass(frozen=True)
-class ReplanOutcome:
+class ReplanOutcome(CheckedPlan):
     """A re-plan's answer.
 
     ``state`` is the state at T as a loaded problem (``state_text`` is its
@@ -79,14 +79,6 @@ class ReplanOutcome:
     seconds: float
     first_plan_seconds: float | None
     search: SolveOutcome | None = None
-
-    @property
-    def solved(self) -> bool:
-        return self.validation.valid
-
-    @property
-    def plan(self) -> Plan | None:
-        return self.scheduled if self.validation.valid else None
 
 
 def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
