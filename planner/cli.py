@@ -142,7 +142,7 @@ def _ga_config(args: argparse.Namespace):
                   elite=args.elite, operators=args.operators, patience=args.patience,
                   target_cost=args.target_cost, w_time=args.w_time, w_energy=args.w_energy,
                   w_agents=args.w_agents, energy_fluent=args.energy_fluent,
-                  epsilon=args.epsilon)
+                  epsilon=args.epsilon, threads=args.threads)
     try:
         return GAConfig(**{k: v for k, v in fields.items() if v is not None})
     except ValueError as err:
@@ -723,6 +723,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="stop after N generations without improvement")
     p.add_argument("--target-cost", type=t.float_range(),
                    help="stop when the best cost is at most this")
+    p.add_argument("--threads", type=t.int_range(1),
+                   help="threads simulating the population (default: the usable cores, at "
+                        "most 4); the plan does not depend on it")
     p.add_argument("--objective", choices=["auto", "makespan", "energy", "weighted", "pareto"],
                    help="what to minimise (default auto: from the problem's :metric); "
                         "pareto: a front of plans, written as PLAN-1, PLAN-2, ...")
@@ -784,7 +787,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--time-limit", type=t.SECONDS, help="seconds for the search")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     for name in ("objective", "agent_type", "inactive_genes", "elite", "operators", "patience",
-                 "target_cost", "w_time", "w_energy", "w_agents", "energy_fluent", "epsilon"):
+                 "target_cost", "w_time", "w_energy", "w_agents", "energy_fluent", "epsilon",
+                 "threads"):
         p.set_defaults(**{name: None})
     p.set_defaults(func=cmd_replan)
 

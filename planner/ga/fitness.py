@@ -37,6 +37,8 @@ from planner.ga.compiled import CompiledTask, compile_task
 from planner.ga.compiled22 import ext_bundle
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
+from planner.ga.lanes import Lanes
+from planner.ga.memo import FitnessMemo
 from planner.grounding.conditional import split_conditional_effects
 from planner.grounding.task import TOTAL_TIME, GroundTask
 
@@ -62,6 +64,7 @@ class FitnessModel:
     bundles: tuple = ()     # the kernel's Conditions, Effects, Timing, Goal
     no_snapshots: kernel.Snapshots | None = None   # placeholders when nothing is recorded
     ext: object = None      # kernel22.Ext of a PDDL 2.2 task, else None (the plain kernel)
+    lanes: Lanes = Lanes(1)  # the threads that walk a batch (planner.ga.lanes)
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,7 +190,7 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
     eps = config.epsilon if task.durative else 0.0
     return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask,
                         _bundles(comp, goal_mask), _snapshots(comp, enc, 0),
-                        ext_bundle(task, comp))
+                        ext_bundle(task, comp), Lanes.for_threads(config.threads))
 
 
 def _bundles(c: CompiledTask, goal_mask: np.ndarray) -> tuple:
@@ -228,12 +231,15 @@ def evaluate_near(model: FitnessModel, x: np.ndarray, pop: np.ndarray) -> Fitnes
 
 def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = None,
              base: Fitness | None = None, *, start: np.ndarray | None = None,
-             record: int = -1) -> Fitness:
+             record: int = -1, memo: FitnessMemo | None = None) -> Fitness:
     """The fitness of population ``pop`` (int32[P, L]).
 
     Only ``rows`` are simulated (all when None); the other rows are copied
     from ``base`` (the caller's already known fitness of identical rows).
-    ``start`` and ``record``: see :func:`evaluate_near`.
+    ``start`` and ``record``: see :func:`evaluate_near`.  With ``memo``,
+    rows it knows are copied from it, a row equal to an earlier one of
+    ``rows`` is copied from that one, and the rows simulated are kept in it
+    (the same results, fewer walks).
     """
     pop = np.ascontiguousarray(pop, dtype=np.int32)
     P = pop.shape[0]
@@ -260,15 +266,41 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         final = np.zeros((P, c.num_facts), dtype=np.bool_)
         ffacts = np.zeros((P, c.num_facts), dtype=np.bool_)
         ends = np.zeros((P, model.encoding.n_agents))
+    raw = (counts, makespan, sat, energy, fail, final, ffacts, ends)
+    if memo is not None and start is None and record < 0 and len(rows):
+        keys = memo.keys_of(pop, rows)
+        known, slots, rows, same, keys = memo.split(keys, rows)
+        memo.recall(raw, known, slots)
+    else:
+        memo = None
     if len(rows):
-        kernel.evaluate_rows(
-            pop, rows, model.encoding.bind, c.init, c.init_values, c.durative,
-            c.energy_is_duration, model.eps, *model.bundles,
-            kernel.Out(counts, makespan, sat, energy, fail, final, ffacts, ends),
-            start if start is not None else np.zeros(P, dtype=np.int32), record,
-            _snapshots(c, model.encoding, pop.shape[1]) if record >= 0 else model.no_snapshots,
-            _work(model, pop.shape[1]), model.ext)
+        _walk(model, pop, rows, kernel.Out(*raw),
+              start if start is not None else np.zeros(P, dtype=np.int32), record)
+    if memo is not None:
+        for a in raw:
+            a[same[0]] = a[same[1]]
+        memo.keep(raw, rows, keys)
     return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends)
+
+
+def _walk(model: FitnessModel, pop: np.ndarray, rows: np.ndarray, out: kernel.Out,
+          start: np.ndarray, record: int) -> None:
+    """The kernel's walk of ``rows`` into ``out``, on the model's lanes.  A
+    recorded base row is walked first, alone: the others restore its
+    snapshots."""
+    c, L = model.compiled, pop.shape[1]
+    snap = _snapshots(c, model.encoding, L) if record >= 0 else model.no_snapshots
+
+    def walk(part: np.ndarray, record: int = -1) -> None:
+        kernel.evaluate_rows(pop, part, model.encoding.bind, c.init, c.init_values, c.durative,
+                             c.energy_is_duration, model.eps, *model.bundles, out, start,
+                             record, snap, _work(model, L), model.ext)
+
+    if record >= 0:
+        first = rows == record
+        walk(rows[first], record)
+        rows = rows[~first]
+    model.lanes.run(walk, rows)
 
 
 def _work(model: FitnessModel, L: int) -> kernel.Work:

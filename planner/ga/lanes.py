@@ -1,0 +1,61 @@
+"""Threads that walk one batch of rows side by side.
+
+The fitness kernel (:func:`planner.ga.kernel.evaluate_rows`) releases the
+GIL and writes only the rows it is given, so a batch split into
+interleaved parts can be walked by several threads at once with the same
+results as one walk.  Most of a run's time is that walk (the case study:
+about three quarters), so a second core nearly halves it.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable
+
+import numpy as np
+
+#: threads at most when the user does not say (batches are tens to hundreds of rows)
+MAX_AUTO = 4
+#: a batch smaller than this is walked by one thread (a hand-over costs about 30 us)
+MIN_ROWS_PER_LANE = 8
+
+
+def usable_cores() -> int:
+    """The cores this process may run on (its affinity, not the machine's count)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
+
+
+class Lanes:
+    """``n`` threads for :meth:`run`: the caller's own and ``n - 1`` workers,
+    started on first use (and again in a forked child, whose copy of the
+    pool has no threads)."""
+
+    def __init__(self, n: int) -> None:
+        self.n = max(1, int(n))
+        self._pool: ThreadPoolExecutor | None = None
+        self._pid = 0
+
+    @classmethod
+    def for_threads(cls, threads: int | None) -> "Lanes":
+        """``threads`` lanes; None: the usable cores, at most :data:`MAX_AUTO`."""
+        return cls(min(usable_cores(), MAX_AUTO) if threads is None else threads)
+
+    def run(self, walk: Callable[[np.ndarray], None], rows: np.ndarray) -> None:
+        """``walk(part)`` for interleaved parts of ``rows``, side by side
+        (rows of one part are spread over the batch: neighbouring rows of a
+        batch tend to cost alike)."""
+        k = min(self.n, len(rows) // MIN_ROWS_PER_LANE)
+        if k < 2:
+            walk(rows)
+            return
+        if self._pool is None or self._pid != os.getpid():
+            self._pool = ThreadPoolExecutor(self.n - 1, thread_name_prefix="planner-lane")
+            self._pid = os.getpid()
+        done = [self._pool.submit(walk, rows[i::k]) for i in range(1, k)]
+        walk(rows[0::k])
+        for d in done:
+            d.result()

@@ -1,0 +1,106 @@
+"""Copied and side-by-side walks give the fitness of a single plain walk.
+
+The memo (:mod:`planner.ga.memo`) copies a known chromosome's result, and
+the lanes (:mod:`planner.ga.lanes`) split a batch over threads; both only
+save time, so every field of the fitness must equal the plain walk's.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from planner.ga import GAConfig, evaluate, prepare
+from planner.ga.fitness import evaluate_near
+from planner.ga.init import init_random
+from planner.ga.lanes import Lanes
+from planner.ga.memo import FitnessMemo
+
+from .tasks import rover_task
+
+FIELDS = ("cost", "penalty", "feasible", "counts", "makespan", "sum_agent_time", "energy",
+          "fail", "final_facts", "fail_facts", "agent_end")
+
+
+def _same(a, b) -> None:
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+
+
+@pytest.fixture(scope="module")
+def rover():
+    model = prepare(rover_task(), GAConfig(threads=1))
+    rng = np.random.default_rng(3)
+    pop = init_random(model.encoding, 120, 12, 4, rng=rng, agent_gene_rate=0.2)
+    pop[:60, 0] = rng.integers(1, model.encoding.n_agents + 1, size=60)
+    return model, pop
+
+
+def _memo(model, capacity=None) -> FitnessMemo:
+    return FitnessMemo(10, model.compiled.num_facts, model.encoding.n_agents, capacity)
+
+
+def test_the_memo_copies_repeated_and_known_rows_exactly(rover):
+    model, pop = rover
+    pop = np.concatenate([pop, pop[::3], pop[5:9]])        # repeats inside one batch
+    plain = evaluate(model, pop)
+    memo = _memo(model)
+    _same(evaluate(model, pop, memo=memo), plain)
+    assert len(memo.slot) == len({r.tobytes() for r in pop})
+    # a second batch of the same rows, widened by inactive genes, is all recalled
+    wide = np.pad(pop, ((0, 0), (0, 5)))
+    keys = memo.keys_of(wide, np.arange(len(wide)))
+    known, _, todo, _, _ = memo.split(keys, np.arange(len(wide)))
+    assert len(known) == len(wide) and len(todo) == 0
+    _same(evaluate(model, wide, memo=memo), evaluate(model, wide))
+
+
+def test_a_full_memo_forgets_the_oldest_and_stays_exact(rover):
+    model, pop = rover
+    memo = _memo(model, capacity=25)
+    for lo in range(0, len(pop), 20):
+        batch = pop[lo:lo + 40]
+        _same(evaluate(model, batch, memo=memo), evaluate(model, batch))
+        assert len(memo.slot) <= 25
+    # only copies of rows the memo still holds; the rest are walked
+    rows = np.arange(len(pop))
+    known, _, todo, _, _ = memo.split(memo.keys_of(pop, rows), rows)
+    assert 0 < len(known) <= 25 and len(todo) >= len(pop) - 25
+
+
+def test_rows_given_with_a_base_are_the_only_ones_looked_up(rover):
+    model, pop = rover
+    memo = _memo(model)
+    base = evaluate(model, pop)
+    changed = pop.copy()
+    changed[::4, -1] = 0
+    rows = np.arange(0, len(pop), 4)
+    _same(evaluate(model, changed, rows, base, memo=memo), evaluate(model, changed))
+
+
+@pytest.mark.parametrize("threads", [2, 3])
+def test_lanes_give_the_single_walks_result(rover, threads):
+    model, pop = rover
+    lanes = dataclasses.replace(model, lanes=Lanes(threads))
+    _same(evaluate(lanes, pop), evaluate(model, pop))
+    # the local search's neighbours restore the base row's recorded walk
+    x = pop[3]
+    near = np.repeat(x[None], 40, axis=0)
+    near[np.arange(40), np.arange(40) % pop.shape[1]] = pop[7, :1]
+    _same(evaluate_near(lanes, x, near), evaluate_near(model, x, near))
+
+
+def test_small_batches_stay_on_the_callers_thread():
+    seen = []
+    Lanes(4).run(lambda part: seen.append(part.tolist()), np.arange(10))
+    assert seen == [list(range(10))]
+    parts = []
+    Lanes(2).run(lambda part: parts.append(sorted(part.tolist())), np.arange(20))
+    assert sorted(parts) == [list(range(0, 20, 2)), list(range(1, 20, 2))]
+
+
+def test_threads_must_be_positive():
+    with pytest.raises(ValueError, match="threads"):
+        GAConfig(threads=0)
