@@ -68,7 +68,6 @@ from planner.ga.encoding import Encoding
 from planner.ga.fitness import (COUNT_NAMES, FIELDS, Fitness, FitnessModel, applied_steps,
                                 evaluate, prepare)
 from planner.ga.init import init_population, init_random
-from planner.ga.memo import FitnessMemo
 from planner.ga.simulate import simulate
 from planner.grounding.task import GroundTask
 
@@ -258,8 +257,7 @@ def _pad_to(pop: np.ndarray, width: int) -> np.ndarray:
 
 
 def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, steps: int, *,
-              rng: np.random.Generator, balance: float = 0.0,
-              memo: FitnessMemo | None = None) -> tuple[np.ndarray, int]:
+              rng: np.random.Generator, balance: float = 0.0) -> tuple[np.ndarray, int]:
     """Informed variation of every row of ``pop`` (whose fitness is ``fit``):
     with probability 0.2 drop the first failing gene, else ``steps`` rounds
     of achiever insertion (re-evaluating in between, so a chain of missing
@@ -280,7 +278,7 @@ def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, steps: in
         if step:
             # only rows the last insertion changed need simulating again
             again = np.nonzero(np.any(sub != _pad_to(prev, sub.shape[1]), axis=1))[0]
-            sf = evaluate(model, sub, again, sf, memo=memo)
+            sf = evaluate(model, sub, again, sf)
             evals += len(again)
         prev = sub
         sub = mutation.mut_insert_achiever(_room(sub, 3), rng=rng, enc=enc, rate=1.0,
@@ -313,8 +311,7 @@ def _stats(gen: int, fit: Fitness, best_cost: float, evals: int, seconds: float,
 
 
 def offspring(model: FitnessModel, pop: np.ndarray, fit: Fitness, cost: np.ndarray, n_off: int,
-              ach, rate: float, config: GAConfig, *, rng: np.random.Generator,
-              memo: FitnessMemo | None = None
+              ach, rate: float, config: GAConfig, *, rng: np.random.Generator
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """One generation's ``n_off`` children of parents drawn by rank on
     ``cost`` (single-point crossover, the first-agent fix, mutation, and with
@@ -334,7 +331,7 @@ def offspring(model: FitnessModel, pop: np.ndarray, fit: Fitness, cost: np.ndarr
         if len(rep):
             src = parent[rep]
             sub, evals = _informed(model, pop[src], fit.take(src), ach, config.repair_steps,
-                                   rng=rng, balance=config.balance_rate, memo=memo)
+                                   rng=rng, balance=config.balance_rate)
             children = _pad_to(children, sub.shape[1])
             children[rep] = _pad_to(sub, children.shape[1])
     changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
@@ -439,7 +436,6 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         fit = evaluate(model, pop)
         evals += P
     memo: dict = {}            # where the polishes' climbs end (local.polish), for the run
-    seen = FitnessMemo(kernel.N_COUNTS, model.compiled.num_facts, enc.n_agents)
     b = int(np.argmin(fit.cost))
     best_row, best_fit = pop[b].copy(), fit.take(np.array([b]))
     best_cost = float(fit.cost[b])
@@ -492,7 +488,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
             rate = config.mutation_rate((gen - 1) % max(config.generations, 1))
             elite = selection.sel_elite(fit.cost, E)
             children, parent, changed, n_eval = offspring(model, pop, fit, fit.cost, n_off, ach,
-                                                          rate, config, rng=rng, memo=seen)
+                                                          rate, config, rng=rng)
             evals += n_eval
             new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
             base = fit.take(np.concatenate([elite, parent]))
@@ -502,7 +498,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                 dirty[:] = True
             rows = np.nonzero(dirty)[0]
             pop = np.ascontiguousarray(new, dtype=np.int32)
-            fit = evaluate(model, pop, rows, base, memo=seen)
+            fit = evaluate(model, pop, rows, base)
             evals += len(rows)
             feas = _best_feasible(pop, fit, feas)
             if (config.polish_every and feas is not None and gen % config.polish_every == 0

@@ -28,7 +28,7 @@ decoded plan is valid under :mod:`planner.grounding.semantics`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -65,6 +65,13 @@ class FitnessModel:
     no_snapshots: kernel.Snapshots | None = None   # placeholders when nothing is recorded
     ext: object = None      # kernel22.Ext of a PDDL 2.2 task, else None (the plain kernel)
     lanes: Lanes = Lanes(1)  # the threads that walk a batch (planner.ga.lanes)
+    # the results of the chromosomes walked (planner.ga.memo): each model its
+    # own, also a dataclasses.replace'd one (other arrays, other results)
+    memo: FitnessMemo = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "memo", FitnessMemo(kernel.N_COUNTS, self.compiled.num_facts,
+                                                     self.encoding.n_agents))
 
 
 @dataclass(frozen=True, eq=False)
@@ -231,15 +238,15 @@ def evaluate_near(model: FitnessModel, x: np.ndarray, pop: np.ndarray) -> Fitnes
 
 def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = None,
              base: Fitness | None = None, *, start: np.ndarray | None = None,
-             record: int = -1, memo: FitnessMemo | None = None) -> Fitness:
+             record: int = -1) -> Fitness:
     """The fitness of population ``pop`` (int32[P, L]).
 
     Only ``rows`` are simulated (all when None); the other rows are copied
     from ``base`` (the caller's already known fitness of identical rows).
-    ``start`` and ``record``: see :func:`evaluate_near`.  With ``memo``,
-    rows it knows are copied from it, a row equal to an earlier one of
-    ``rows`` is copied from that one, and the rows simulated are kept in it
-    (the same results, fewer walks).
+    ``start`` and ``record``: see :func:`evaluate_near`.  Of ``rows``, those
+    the model's memo knows are copied from it, and a row equal to an earlier
+    one is copied from that one; the rows walked are kept in the memo (the
+    same results, fewer walks: :mod:`planner.ga.memo`).
     """
     pop = np.ascontiguousarray(pop, dtype=np.int32)
     P = pop.shape[0]
@@ -267,19 +274,17 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         ffacts = np.zeros((P, c.num_facts), dtype=np.bool_)
         ends = np.zeros((P, model.encoding.n_agents))
     raw = (counts, makespan, sat, energy, fail, final, ffacts, ends)
-    if memo is not None and start is None and record < 0 and len(rows):
-        keys = memo.keys_of(pop, rows)
-        known, slots, rows, same, keys = memo.split(keys, rows)
-        memo.recall(raw, known, slots)
-    else:
-        memo = None
+    memo = model.memo
+    look = rows if record < 0 else rows[rows != record]   # the recorded base is walked
+    known, slots, todo, same, keys = memo.split(memo.keys_of(pop, look), look)
+    memo.recall(raw, known, slots)
+    rows = todo if record < 0 else np.concatenate([rows[rows == record], todo])
     if len(rows):
         _walk(model, pop, rows, kernel.Out(*raw),
               start if start is not None else np.zeros(P, dtype=np.int32), record)
-    if memo is not None:
-        for a in raw:
-            a[same[0]] = a[same[1]]
-        memo.keep(raw, rows, keys)
+    for a in raw:
+        a[same[0]] = a[same[1]]
+    memo.keep(raw, todo, keys)
     return combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends)
 
 

@@ -38,58 +38,83 @@ def rover():
     return model, pop
 
 
-def _memo(model, capacity=None) -> FitnessMemo:
-    return FitnessMemo(10, model.compiled.num_facts, model.encoding.n_agents, capacity)
+def _fresh(model, capacity=None):
+    """A copy of ``model`` with an empty memo (of ``capacity`` rows)."""
+    m = dataclasses.replace(model)
+    if capacity is not None:
+        object.__setattr__(m, "memo", FitnessMemo(10, m.compiled.num_facts,
+                                                  m.encoding.n_agents, capacity))
+    return m
+
+
+def _plain(model, pop, *args):
+    """The fitness by walking every row (a fresh model, so nothing is recalled)."""
+    return evaluate(_fresh(model), pop, *args)
 
 
 def test_the_memo_copies_repeated_and_known_rows_exactly(rover):
     model, pop = rover
     pop = np.concatenate([pop, pop[::3], pop[5:9]])        # repeats inside one batch
-    plain = evaluate(model, pop)
-    memo = _memo(model)
-    _same(evaluate(model, pop, memo=memo), plain)
-    assert len(memo.slot) == len({r.tobytes() for r in pop})
+    m = _fresh(model)
+    _same(evaluate(m, pop), _plain(model, pop))
+    assert len(m.memo.slot) == len({r.tobytes() for r in pop})
     # a second batch of the same rows, widened by inactive genes, is all recalled
     wide = np.pad(pop, ((0, 0), (0, 5)))
-    keys = memo.keys_of(wide, np.arange(len(wide)))
-    known, _, todo, _, _ = memo.split(keys, np.arange(len(wide)))
+    rows = np.arange(len(wide))
+    known, _, todo, _, _ = m.memo.split(m.memo.keys_of(wide, rows), rows)
     assert len(known) == len(wide) and len(todo) == 0
-    _same(evaluate(model, wide, memo=memo), evaluate(model, wide))
+    _same(evaluate(m, wide), _plain(model, wide))
 
 
 def test_a_full_memo_forgets_the_oldest_and_stays_exact(rover):
     model, pop = rover
-    memo = _memo(model, capacity=25)
+    m = _fresh(model, capacity=25)
     for lo in range(0, len(pop), 20):
         batch = pop[lo:lo + 40]
-        _same(evaluate(model, batch, memo=memo), evaluate(model, batch))
-        assert len(memo.slot) <= 25
+        _same(evaluate(m, batch), _plain(model, batch))
+        assert len(m.memo.slot) <= 25
     # only copies of rows the memo still holds; the rest are walked
     rows = np.arange(len(pop))
-    known, _, todo, _, _ = memo.split(memo.keys_of(pop, rows), rows)
+    known, _, todo, _, _ = m.memo.split(m.memo.keys_of(pop, rows), rows)
     assert 0 < len(known) <= 25 and len(todo) >= len(pop) - 25
 
 
 def test_rows_given_with_a_base_are_the_only_ones_looked_up(rover):
     model, pop = rover
-    memo = _memo(model)
-    base = evaluate(model, pop)
+    m = _fresh(model)
+    base = evaluate(m, pop)
     changed = pop.copy()
     changed[::4, -1] = 0
     rows = np.arange(0, len(pop), 4)
-    _same(evaluate(model, changed, rows, base, memo=memo), evaluate(model, changed))
+    _same(evaluate(m, changed, rows, base), _plain(model, changed))
+
+
+def test_a_replaced_model_has_its_own_memo(rover):
+    model, _ = rover
+    assert dataclasses.replace(model).memo is not model.memo
+
+
+def test_the_local_searchs_neighbours_are_recalled_exactly(rover):
+    model, pop = rover
+    m = _fresh(model)
+    x = pop[3]
+    near = np.repeat(x[None], 40, axis=0)
+    near[np.arange(40), np.arange(40) % pop.shape[1]] = pop[7, :1]
+    first = evaluate_near(m, x, near)
+    _same(first, evaluate_near(_fresh(model), x, near))
+    _same(evaluate_near(m, x, near[::-1]), first.take(np.arange(39, -1, -1)))
 
 
 @pytest.mark.parametrize("threads", [2, 3])
 def test_lanes_give_the_single_walks_result(rover, threads):
     model, pop = rover
     lanes = dataclasses.replace(model, lanes=Lanes(threads))
-    _same(evaluate(lanes, pop), evaluate(model, pop))
+    _same(evaluate(lanes, pop), _plain(model, pop))
     # the local search's neighbours restore the base row's recorded walk
     x = pop[3]
     near = np.repeat(x[None], 40, axis=0)
     near[np.arange(40), np.arange(40) % pop.shape[1]] = pop[7, :1]
-    _same(evaluate_near(lanes, x, near), evaluate_near(model, x, near))
+    _same(evaluate_near(lanes, x, near), evaluate_near(_fresh(model), x, near))
 
 
 def test_small_batches_stay_on_the_callers_thread():
