@@ -821,9 +821,10 @@ def main(argv: Sequence[str] | None = None, *, started: float | None = None) -> 
         wall = None
     args.started, args.wall = started, wall
     code = _run(args)
-    if argv is None and args.command == "solve" and args.time_limit is not None:
-        # the limit bounds the process: its answer is out, so skip the interpreter's
-        # teardown (seconds on a loaded machine, after numba and the search)
+    if argv is None and args.command == "solve":
+        # the answer is out (a plan file is renamed into place, closed): skip the
+        # interpreter's teardown, which a time limit would have to count too
+        # (seconds on a loaded machine, after numba and the search)
         _exit_now(code)
     return code
 
