@@ -129,3 +129,27 @@ def test_small_batches_stay_on_the_callers_thread():
 def test_threads_must_be_positive():
     with pytest.raises(ValueError, match="threads"):
         GAConfig(threads=0)
+
+
+@pytest.mark.parametrize("files", [
+    ("domains/underwater-windows.pddl", "problems/underwater/case-study-windows.pddl"),
+    ("tests/fixtures/pddl22/lights-domain.pddl", "tests/fixtures/pddl22/lights-p01.pddl")],
+    ids=["timed-literals", "derived"])
+def test_pddl22_walks_are_the_same_on_lanes_and_from_the_memo(files):
+    from pathlib import Path
+
+    from planner import api
+
+    root = Path(__file__).resolve().parents[2]
+    loaded = api.load(root / files[0], root / files[1])
+    model = prepare(loaded.task, GAConfig(threads=1))
+    assert model.ext is not None        # the PDDL 2.2 kernel
+    rng = np.random.default_rng(5)
+    pop = init_random(model.encoding, 80, 10, 4, rng=rng, agent_gene_rate=0.2)
+    pop[:40, 0] = rng.integers(1, model.encoding.n_agents + 1, size=40)
+    pop = np.concatenate([pop, pop[::2]])
+    plain = [evaluate(_fresh(model), pop[i:i + 1]) for i in range(len(pop))]
+    both = dataclasses.replace(model, lanes=Lanes(2))
+    got = evaluate(both, pop)
+    for i, f in enumerate(plain):
+        _same(got.take(np.array([i])), f)
