@@ -6,12 +6,14 @@
 
 For each event (``problems/underwater/events``: auv-lost, battery-low,
 new-target) the case-study plan (``problems/underwater/case-study.plan``,
-or for ``--generated`` the mission's witness plan, with auv-lost only) is re-planned
+or for ``--generated`` the mission's witness plan, with an AUV lost and a new
+image target) is re-planned
 at ``--at`` once per seed in each of these ways:
 
 - *warm* (``planner.replan.replan``): the old task restated for the state
-  when the event adds no object (``planner/grounding/restate.py``; else the
-  state grounded), its kernel arrays kept from an earlier re-plan of the
+  when the event adds no object (``planner/grounding/restate.py``), extended
+  by the bindings of the new objects when it adds some
+  (``planner/grounding/extend.py``), its kernel arrays kept from an earlier re-plan of the
   same loaded problem (the warm-up), the old plan's remaining steps and
   their repair evaluated first;
 - *warm1*: the same, with nothing kept (the first re-plan of a loaded
@@ -67,6 +69,12 @@ def _generated(agents: int, tasks: int, tmp: Path):
     events = {"auv-lost": parse_event(
         f"(:event (not (motion-free {auv})) (not (acoustic-free {auv})) "
         f"(not (payload-free {auv})) (:remove-goal (at {auv} base) (status-reported {auv})))", "auv-lost")}
+    # as problems/underwater/events/new-target.pddl: a new object to image and report
+    site = sorted(n for n, types in loaded.task.objects if "location" in types and n != "base")[2]
+    events["new-target"] = parse_event(
+        f"(:event (:objects poi-new - poi) (poi-at poi-new {site}) (= (image-time poi-new) 100) "
+        f"(= (data-size poi-new) 160) (:add-goal (imaged poi-new) (data-sent poi-new)))",
+        "new-target")
     return loaded, plan, events
 
 

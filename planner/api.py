@@ -70,9 +70,13 @@ def load(domain_path: str | Path, problem_path: str | Path,
 
 
 def load_models(domain: Domain, problem: Problem,
-                limits: GroundingLimits | None = None) -> Loaded:
-    """Ground an already parsed (and checked) domain and problem."""
-    task = ground(domain, problem, limits)
+                limits: GroundingLimits | None = None, *,
+                task: GroundTask | None = None) -> Loaded:
+    """Ground an already parsed (and checked) domain and problem; ``task``:
+    the problem grounded already (incrementally, by a re-plan), as
+    :func:`~planner.grounding.ground` would have grounded it."""
+    if task is None:
+        task = ground(domain, problem, limits)
     warnings = domain.warnings + problem.warnings + grounding_warnings(domain, problem, task)
     return Loaded(domain, problem, task, warnings,
                   unsolvable_reason(task, domain, problem))

@@ -15,7 +15,10 @@ unified-planning engine's :meth:`~planner.compare.engine.GeneticPlanner.replan`)
                     values and goal (the same actions, no grounding; its
                     kernel arrays kept for the next re-plans, ga/restated.py)
                     when the event adds no object and changes no static;
-                    else the state problem grounded
+                    grounding/extend.py: the old task extended by the
+                    bindings of the objects an event adds (the task
+                    grounding the state gives, most of it not grounded
+                    again); else the state problem grounded
                 ──► the remaining steps still valid there? returned unchanged
                     (validated, no search)
                 ──► else the genetic search, warm-started (ga/seeds.py): the
@@ -43,6 +46,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
 from planner.api import CheckedPlan, Loaded, SolveOutcome, load_models, search_support, solve
+from planner.grounding.extend import extend
 from planner.grounding.restate import restate
 from planner.pddl.event import Event, apply_event
 from planner.pddl.parser import parse_problem
@@ -89,7 +93,9 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
 
     ``reuse``: the old task with the state's initial facts, values and goal
     (:func:`planner.grounding.restate.restate`: same actions, no grounding)
-    when the event allows it, else the state problem grounded; in both
+    when the event allows it, else the old task extended by the event's new
+    objects (:func:`planner.grounding.extend.extend`) when that is sound,
+    else the state problem grounded; in all
     cases the problem is the one the text is written from (the writer reads
     back exactly, tests/test_replan.py checks it).  ``reuse=False``: the
     text parsed back (under the name ``file``) and grounded, as
@@ -109,7 +115,10 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
     if reuse:
         task = restate(loaded.task, loaded.domain, loaded.problem, problem)
         if task is None:
-            return ex, load_models(loaded.domain, problem), text
+            # new objects: the old task extended by their bindings (the same
+            # task as grounding the state); else the state grounded
+            grown = extend(loaded.task, loaded.domain, loaded.problem, problem)
+            return ex, load_models(loaded.domain, problem, task=grown), text
         # the grounder's warnings (dead schemas, unreachable goals) are the
         # old task's; restate checked that the goal is reachable
         d = loaded.domain

@@ -4,6 +4,8 @@ is checked with VAL against the state file written for it."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -177,10 +179,53 @@ def test_restated_task_is_the_grounded_state(loaded, plan, event):
             assert round(a.makespan, 6) == round(b.makespan, 6)
 
 
-def test_an_event_with_a_new_object_grounds_again(loaded, plan):
-    _, state, _ = state_at(loaded, plan, MID, event=read_event(EVENTS / "new-target.pddl"))
-    assert state.task.actions is not loaded.task.actions
+def test_an_event_with_a_new_object_extends_the_old_task(loaded, plan):
+    """A new object: the old task extended by its bindings
+    (grounding/extend.py), the task the written state file grounds to,
+    warnings and diagnosis included."""
+    from tests.grounding.test_bulk import assert_same
+
+    ev = read_event(EVENTS / "new-target.pddl")
+    _, state, text = state_at(loaded, plan, MID, event=ev)
+    _, slow, text2 = state_at(loaded, plan, MID, event=ev, reuse=False)
+    assert state.task.actions is not loaded.task.actions and text == text2
     assert any(a.name == "take-image" and "pipe-b" in a.args for a in state.task.actions)
+    assert_same(dataclasses.replace(state.task, problem_name="x"),
+                dataclasses.replace(slow.task, problem_name="x"))
+    assert [w.message for w in state.warnings] == [w.message for w in slow.warnings]
+    assert state.unsolvable == slow.unsolvable
+
+
+def test_new_target_on_a_generated_mission_is_val_valid(tmp_path):
+    """A generated mission's witness plan re-planned after a new target:
+    the state task is extended, not grounded again, and the first plan
+    (warm, from the old plan's rest) is VAL-valid against the written state."""
+    from planner.generate import mission_pddl, random_mission, witness_plan
+    from planner.grounding import grounder
+    from planner.plans.planfile import parse_plan
+
+    mission = random_mission(6, 14, rng=np.random.default_rng(3))
+    prob = tmp_path / "gen.pddl"
+    prob.write_text(mission_pddl(mission))
+    gen = api.load(DOMAIN, prob)
+    old = parse_plan(witness_plan(mission), "witness")
+    ev = parse_event("(:event (:objects poi-new - poi) (poi-at poi-new site2)"
+                     " (= (image-time poi-new) 100) (= (data-size poi-new) 160)"
+                     " (:add-goal (imaged poi-new) (data-sent poi-new)))", "new")
+    at = max(s.start + s.duration for s in old.steps) / 2
+    calls = []
+    real = grounder._ground
+    grounder._ground = lambda *a: calls.append(a) or real(*a)
+    try:
+        out = replan(gen, old, at, event=ev, config=GAConfig(
+            population=40, generations=10, stop_when_feasible=True, polish=False), seed=1)
+    finally:
+        grounder._ground = real
+    assert not calls and out.solved and not out.unchanged
+    assert any("poi-new" in s.args for s in out.scheduled.steps)
+    state = tmp_path / "state.pddl"
+    state.write_text(out.state_text)
+    assert run_val(DOMAIN, state, format_plan(out.scheduled)).valid
 
 
 @pytest.mark.parametrize("text", [

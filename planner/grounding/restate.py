@@ -78,11 +78,31 @@ def shared(task: T.GroundTask) -> dict | None:
     return None
 
 
+#: more per-task memos that :func:`forget` drops (grounding/extend.py's)
+MEMOS: "list[weakref.WeakKeyDictionary]" = []
+
+
+def register_root(task: T.GroundTask) -> None:
+    """Keep what depends on ``task``'s actions (:func:`shared`) from now on:
+    for a task that re-plans will be given again (an extended task,
+    grounding/extend.py)."""
+    if shared(task) is None:
+        _ROOTS[task] = {}
+
+
+def copy_memos(source: T.GroundTask, target: T.GroundTask) -> None:
+    """Give ``target`` (with ``source``'s actions) the memos kept per actions tuple."""
+    for memo in ("_action_index", "_commuting"):
+        if memo in source.__dict__:
+            target.__dict__[memo] = source.__dict__[memo]
+
+
 def forget(task: T.GroundTask) -> None:
     """Drop what is kept for ``task``'s actions (the relaxed reachability
-    data, the shared dict, the action index): the next re-plan starts as
-    the first one did (for measuring it, ``bench/bench_replan.py``)."""
-    for d in (_REACH, _ROOTS):
+    data, the shared dict, the action index, an extended task): the next
+    re-plan starts as the first one did (for measuring it,
+    ``bench/bench_replan.py``)."""
+    for d in (_REACH, _ROOTS, *MEMOS):
         for k in [k for k in list(d.keys()) if k.actions is task.actions]:
             del d[k]
     task.__dict__.pop("_action_index", None)
@@ -199,13 +219,10 @@ def restate(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem
     if not goal or not any(bool(reached[g.pos].all()) and not bool(
             (init[g.neg] & ~r.deletable[g.neg]).any()) for g in goal):
         return None
-    if shared(task) is None:
-        _ROOTS[task] = {}
+    register_root(task)
     out = dataclasses.replace(task, problem_name=new.name, init=T.readonly(init),
                               init_values=T.readonly(values), goal=goal, metric=metric)
-    for memo in ("_action_index", "_commuting"):     # kept per actions tuple
-        if memo in task.__dict__:
-            out.__dict__[memo] = task.__dict__[memo]
+    copy_memos(task, out)
     return out
 
 
