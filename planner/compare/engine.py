@@ -141,6 +141,8 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         self._seed = int(seed)
         self._options = dict(options)
         self._config = GAConfig(**options)
+        #: the last problem's loaded task, keyed by its PDDL text (_load_up)
+        self._kept: list = []
 
     @property
     def name(self) -> str:
@@ -209,7 +211,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         from planner import api
 
         try:
-            writer, loaded = _load_up(problem)
+            writer, loaded = _load_up(problem, self._kept)
         except UnsupportedRequirementError as err:
             return self._result(Status.UNSUPPORTED_PROBLEM, str(err))
         except PlannerError as err:
@@ -262,13 +264,19 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         ``first_plan_seconds`` and ``state_pddl`` (the state at ``at`` as a
         PDDL problem, to check the plan against).  Objects that the event
         adds are not in ``problem``: a plan that uses them is returned as
-        the state's (status SOLVED_SATISFICING, plan None, metrics say so)."""
+        the state's (status SOLVED_SATISFICING, plan None, metrics say so).
+
+        The engine keeps the last problem's loaded task (keyed by its PDDL
+        text, so a changed problem is loaded anew): a second re-plan of the
+        same problem restates or extends that task instead of grounding
+        again, and reuses its kernel arrays, as :func:`planner.api.replan`
+        does for one loaded problem."""
         from planner import api
         from planner.compare.convert import plan_from_up
         from planner.pddl.event import read_event
 
         try:
-            writer, loaded = _load_up(problem)
+            writer, loaded = _load_up(problem, self._kept)
         except PlannerError as err:
             return self._result(Status.UNSUPPORTED_PROBLEM, err.render())
         names = {}
@@ -304,20 +312,33 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
                                     log_messages=[LogMessage(LogLevel.INFO, message)])
 
 
-def _load_up(problem: Any) -> tuple[Any, Any]:
+def _load_up(problem: Any, kept: list | None = None) -> tuple[Any, Any]:
     """A UP problem through our own loader: written as PDDL by UP's writer
     (whose names map our plans back to UP objects) and read back.  Returns
-    the writer and the loaded task; raises PlannerError as the loader does."""
+    the writer and the loaded task; raises PlannerError as the loader does.
+
+    ``kept`` (an engine's, ``[key, loaded]`` or empty): the loaded task of
+    the last problem, reused when the problem writes to the same PDDL text
+    (so a second re-plan starts from the same task: restated, its kernel
+    arrays kept, :mod:`planner.grounding.restate`).  The key is the text, not
+    the UP object, which can change in place; the writer is always this
+    call's, so plans map back to this problem's objects."""
     from unified_planning.io import PDDLWriter
 
     from planner import api
 
     writer = PDDLWriter(problem)
+    key = (writer.get_domain(), writer.get_problem())
+    if kept and kept[0] == key:
+        return writer, kept[1]
     with tempfile.TemporaryDirectory(prefix="genetic-up-") as tmp:
         dom, prob = Path(tmp) / "domain.pddl", Path(tmp) / "problem.pddl"
-        writer.write_domain(str(dom))
-        writer.write_problem(str(prob))
-        return writer, api.load(dom, prob)
+        dom.write_text(key[0])
+        prob.write_text(key[1])
+        loaded = api.load(dom, prob)
+    if kept is not None:
+        kept[:] = [key, loaded]
+    return writer, loaded
 
 def _renamed(step: PlanStep, names: dict[str, str]) -> PlanStep:
     """A step of a UP plan with the PDDL writer's names."""

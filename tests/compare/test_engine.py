@@ -166,3 +166,48 @@ def test_replan_method_returns_the_unchanged_rest():
     assert isinstance(result.plan, SequentialPlan)
     assert [str(a) for a in result.plan.actions] == [str(a) for a in plan.actions[2:]]
     assert "(define (problem" in result.metrics["state_pddl"]
+
+
+def test_a_second_replan_of_the_same_problem_is_warm(monkeypatch, tmp_path):
+    """The engine keeps the last problem's loaded task: a second re-plan of
+    the same problem (or of an equal one) loads nothing and searches the
+    kept task restated (its kernel arrays kept); a problem changed in place
+    is loaded again, so no answer comes from a stale task."""
+    from planner import api
+    from planner.grounding.restate import shared
+    from tests.conftest import ROOT
+
+    reader = PDDLReader()
+    paths = (str(ROOT / "domains" / "blocksworld.pddl"),
+             str(ROOT / "problems" / "blocksworld" / "p01.pddl"))
+    plan_file = str(ROOT / "problems" / "blocksworld" / "p01.plan")
+    problem = reader.parse_problem(*paths)
+    plan = reader.parse_plan(problem, plan_file)
+    event = tmp_path / "event.pddl"      # b lands on a: (pick-up b) no longer applies
+    event.write_text("(:event (on b a) (not (ontable b)) (not (clear a)))")
+    loads, outcomes = [], []
+    real_load, real_replan = api.load, api.replan
+    monkeypatch.setattr(api, "load", lambda *a, **k: loads.append(a) or real_load(*a, **k))
+    monkeypatch.setattr(api, "replan",
+                        lambda *a, **k: outcomes.append(real_replan(*a, **k)) or outcomes[-1])
+    engine = GeneticPlanner(seed=1, population=30, generations=20)
+    first = engine.replan(problem, plan, 2, event=event)
+    second = engine.replan(problem, plan, 2, event=event)
+    assert first.status is second.status is Status.SOLVED_SATISFICING
+    assert first.metrics["unchanged"] == "False" and len(loads) == 1
+    kept = engine._kept[1].task
+    assert outcomes[0].state.task.actions is outcomes[1].state.task.actions is kept.actions
+    assert any(k[0] == "compiled" for k in shared(kept))       # the arrays, kept
+    assert first.metrics["state_pddl"] == second.metrics["state_pddl"]
+    assert str(first.plan) == str(second.plan)
+
+    twin = reader.parse_problem(*paths)              # equal text: kept, mapped to its objects
+    third = engine.replan(twin, reader.parse_plan(twin, plan_file), 2, event=event)
+    assert len(loads) == 1 and third.status is Status.SOLVED_SATISFICING
+    ours = {id(a) for a in twin.actions}
+    assert third.plan.actions and all(id(a.action) in ours for a in third.plan.actions)
+
+    problem.set_initial_value(problem.fluent("clear")(problem.object("b")), False)
+    fourth = engine.replan(problem, plan, 2, event=event)  # changed in place: loaded again
+    assert len(loads) == 2 and engine._kept[1].task is not kept
+    assert fourth.metrics["state_pddl"] != first.metrics["state_pddl"]
