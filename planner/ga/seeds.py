@@ -57,20 +57,30 @@ def seed_rows(chromosomes: Sequence[np.ndarray], inactive: int) -> np.ndarray:
     return out
 
 
+#: completions per seed: with one, the construction's noise (which achiever
+#: and vehicle it tries) left the new goals unreached for 2 of 3 seeds after a
+#: new target on a 10 x 30 mission, and the population was then built as in
+#: a cold start (0.2 s against 0.07 s CPU to the first plan); with three, 6
+#: seeds of 6 had their first plan from a repair, at a few ms a construction
+REPAIRS = 3
+
+
 def repairs(model, seeds: Sequence[tuple[list[int], np.ndarray]], *,
             rng: np.random.Generator) -> list[np.ndarray]:
-    """Each seed completed by the constructor (:func:`planner.ga.construct.constructed`
-    with the seed's actions as prefix: the steps that still apply, then
-    achiever chains for the goal atoms missing), drawing from a child of
-    ``rng``; none for a task without positive goal atoms."""
+    """Each seed completed :data:`REPAIRS` times by the constructor
+    (:func:`planner.ga.construct.constructed` with the seed's actions as
+    prefix: the steps that still apply, then achiever chains for the goal
+    atoms missing), drawing from a child of ``rng``; none for a task without
+    positive goal atoms."""
     task = model.task
     if not seeds or not task.goal or not len(task.goal[0].pos):
         return []
     from planner.ga.construct import constructed
     from planner.ga.init import _child
 
-    return constructed(model.compiled, model.encoding, task.goal[0].pos, len(seeds),
-                       rng=_child(rng), prefixes=[list(s[0]) for s in seeds],
+    return constructed(model.compiled, model.encoding, task.goal[0].pos,
+                       REPAIRS * len(seeds), rng=_child(rng),
+                       prefixes=[list(s[0]) for s in seeds],
                        task=task if model.ext is not None else None)
 
 
