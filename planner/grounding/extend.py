@@ -206,7 +206,9 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
     fluent_set: set[Key] = set(ctx.fluent_init)
     for c in kept_new:
         fluent_set.update(cand_fluents(c))
-    fluent_set.update(task.fluents[j] for j in _fluents_of(task.actions[i] for i in kept_old))
+    if not all(k in fluent_set for k in task.fluents):     # else they are all in already
+        fluent_set.update(task.fluents[j]
+                          for j in _fluents_of(task.actions[i] for i in kept_old))
     for a in goal_alts:
         for n in a.num:
             fluent_set.update(lin_keys(n.lin))
@@ -291,19 +293,19 @@ class _Renumber:
         self.fluent = np.array([num.fluent_id.get(k, -1) for k in task.fluents] + [-2, -1],
                                dtype=np.int32)    # DURATION (-1), TOTAL_TIME (-2) kept
         self.same_fluents = tuple(num.fluent_id) == task.fluents
-        self._arrays: dict = {}
+        self._arrays: tuple[dict, dict] = ({}, {})      # by id: kept as is, folded
         self._numeric: dict = {}
 
     def _ids(self, a: np.ndarray, fold: bool) -> np.ndarray:
         if not len(a):
             return T.EMPTY_INDEX
-        got = self._arrays.get((id(a), fold))
+        memo = self._arrays[fold]
+        got = memo.get(id(a))
         if got is None:
             b = self.fact[a]
             if fold:
                 b = b[self.reached[b]]
-            got = T.EMPTY_INDEX if not len(b) else T.readonly(b)
-            self._arrays[(id(a), fold)] = got
+            got = memo[id(a)] = T.EMPTY_INDEX if not len(b) else T.readonly(b)
         return got
 
     def _lin(self, e: T.LinearExpr) -> T.LinearExpr:
@@ -329,6 +331,8 @@ class _Renumber:
         return got
 
     def condition(self, c: T.Condition) -> T.Condition:
+        if c is EMPTY_CONDITION:
+            return c
         pos, neg = self._ids(c.pos, False), self._ids(c.neg, True)
         numeric = tuple(map(self._num, c.numeric))
         if not len(pos) and not len(neg) and not numeric:
@@ -336,6 +340,8 @@ class _Renumber:
         return T.bulk_condition(pos, neg, numeric)
 
     def effect(self, e: T.Effect) -> T.Effect:
+        if e is EMPTY_EFFECT:
+            return e
         add, delete = self._ids(e.add, False), self._ids(e.delete, True)
         numeric = tuple(map(self._num, e.numeric))
         if not len(add) and not len(delete) and not numeric:

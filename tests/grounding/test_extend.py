@@ -19,7 +19,7 @@ from planner.pddl.parser import parse_domain, parse_problem
 from planner.plans.execute import execute, state_problem
 from planner.plans.planfile import parse_plan, read_plan
 from tests.conftest import ROOT
-from tests.grounding.test_bulk import assert_same
+from tests.grounding.test_bulk import assert_same as _assert_same
 
 DOMAIN = ROOT / "domains" / "underwater.pddl"
 EVENTS = ROOT / "problems" / "underwater" / "events"
@@ -27,6 +27,14 @@ NEW_AUV = ("(:event (:objects auv9 - auv) (at auv9 base) (submerged auv9) (motio
            " (acoustic-free auv9) (payload-free auv9) (= (velocity auv9) 1.5) (= (swath auv9) 60)"
            " (= (energy-rate auv9) 0.1) (= (battery auv9) 2000) (= (modem-rate auv9) 1.0)"
            " (= (monitor-time auv9) 60) (:add-goal (at auv9 base)))")
+
+
+def assert_same(a, b) -> None:
+    """test_bulk's field by field comparison, undefined (NaN) values equal."""
+    assert np.array_equal(a.init_values, b.init_values, equal_nan=True)
+    zero = np.zeros(0)
+    _assert_same(dataclasses.replace(a, init_values=zero),
+                 dataclasses.replace(b, init_values=zero))
 
 
 @pytest.fixture(scope="module")
@@ -103,11 +111,14 @@ def test_a_changed_old_static_or_no_new_object_is_not_extended(case_study, text)
 ROADS = dedent("""\
     (define (domain roads)
       (:requirements :strips)
-      (:predicates (at ?x) (link ?x ?y) (seen ?x))
+      (:predicates (at ?x) (link ?x ?y) (seen ?x) (broken ?x) (hammer))
       (:action move :parameters (?from ?to)
-        :precondition (and (at ?from) (link ?from ?to) (not (seen ?to)))
+        :precondition (and (at ?from) (link ?from ?to) (not (seen ?to)) (not (broken ?to)))
         :effect (and (at ?to) (not (at ?from))))
-      (:action look :parameters (?x) :precondition (at ?x) :effect (seen ?x)))""")
+      (:action look :parameters (?x) :precondition (at ?x)
+        :effect (and (seen ?x) (not (hammer))))
+      (:action break :parameters (?x) :precondition (and (at ?x) (hammer))
+        :effect (and (broken ?x) (not (hammer)))))""")
 
 
 def _roads(objects: str, init: str):
@@ -136,9 +147,54 @@ def test_new_objects_that_reach_old_facts():
     assert ground(d, new).facts != loaded.task.facts
 
 
+def test_facts_no_longer_reached_are_folded():
+    """The hammer is gone in the new state: nothing can be broken any more,
+    and the old moves' conditions (not (broken ?to)) are folded away, as
+    grounding the new problem folds them."""
+    d, old = _roads("a b c", "(at a) (hammer) (link a b) (link b c)")
+    loaded = api.load_models(d, old)
+    assert ("broken", ("b",)) in loaded.task.facts
+    _, new = _roads("a b c d", "(at a) (link a b) (link b c) (link a d)")
+    got = extend(loaded.task, d, old, new)
+    assert got is not None and ("broken", ("b",)) not in got.facts
+    assert_same(got, ground(d, new))
+
+
 def test_conditional_effects_are_not_extended():
-    loaded = api.load(ROOT / "domains" / "briefcase.pddl", ROOT / "problems" / "briefcase" / "p01.pddl")
+    """The grounder reaches a dropped conditional effect's adds: left to it."""
+    loaded = api.load(ROOT / "domains" / "briefcase.pddl",
+                      ROOT / "problems" / "briefcase" / "p01.pddl")
     p = loaded.problem
     kind = p.objects[-1]
     new = dataclasses.replace(p, objects=p.objects + (dataclasses.replace(kind, name="extra-x"),))
     assert extend(loaded.task, loaded.domain, p, new) is None
+
+
+FUEL = dedent("""\
+    (define (domain fuel)
+      (:requirements :strips :numeric-fluents)
+      (:predicates (at ?x) (link ?x ?y))
+      (:functions (fuel ?x))
+      (:action move :parameters (?from ?to)
+        :precondition (and (at ?from) (link ?from ?to) (>= (fuel ?from) 1))
+        :effect (and (at ?to) (not (at ?from)) (decrease (fuel ?from) 1))))""")
+
+
+def test_fluents_without_a_value_are_the_kept_actions():
+    """A fluent with no initial value is in the task when a kept action
+    reads it (the old actions' fluents collected, the fluents renumbered)."""
+    d = parse_domain(FUEL, "fuel.pddl")
+
+    def problem(objects: str, init: str):
+        return parse_problem(f"(define (problem f) (:domain fuel) (:objects {objects}) "
+                             f"(:init {init}) (:goal (at c)))", "f.pddl", domain=d)
+
+    old = problem("a b c", "(at a) (link a b) (link b c) (= (fuel a) 5)")
+    loaded = api.load_models(d, old)
+    assert ("fuel", ("b",)) in loaded.task.fluents
+    new = problem("a b c d", "(at a) (link a b) (link b c) (link a d) (= (fuel a) 5) "
+                             "(= (fuel d) 2)")
+    got = extend(loaded.task, d, old, new)
+    assert got is not None and got.fluents == (("fuel", ("a",)), ("fuel", ("b",)),
+                                               ("fuel", ("d",)))
+    assert_same(got, ground(d, new))
