@@ -3,6 +3,7 @@
     python bench/bench_replan.py                      # the case study, 3 events, 3 seeds
     python bench/bench_replan.py --at 1400 --seeds 1 2 3 4 5
     python bench/bench_replan.py --generated 8 24     # a generated 8-AUV, 24-task mission
+    python bench/bench_replan.py --up 20              # the UP engine, satellite-time-simple 20
 
 For each event (``problems/underwater/events``: auv-lost, battery-low,
 new-target) the case-study plan (``problems/underwater/case-study.plan``,
@@ -78,13 +79,58 @@ def _generated(agents: int, tasks: int, tmp: Path):
     return loaded, plan, events
 
 
+def _up(instance: int, seeds: list[int]) -> None:
+    """The unified-planning engine's replan, first call against the next ones
+    (the engine keeps the loaded task, planner/compare/engine.py): a
+    benchmark instance of satellite-time-simple (``PLANNER_BENCHMARKS``)
+    solved, then re-planned at half its makespan after every instrument
+    lost its calibration; CPU seconds of the whole call (the problem written
+    by UP's writer, loaded or not, re-planned), per seed a fresh engine."""
+    import os
+    import tempfile
+
+    import unified_planning as up
+    from unified_planning.io import PDDLReader
+
+    from planner.compare.engine import GeneticPlanner
+
+    up.environment.get_environment().credits_stream = None
+    benchmarks = os.environ.get("PLANNER_BENCHMARKS", ROOT.parent / "shared" / "benchmarks")
+    folder = Path(benchmarks) / "satellite-time-simple"
+    problem = PDDLReader().parse_problem(str(folder / "domain.pddl"),
+                                         str(folder / "instances" / f"instance-{instance}.pddl"))
+    event = Path(tempfile.mkdtemp(prefix="bench-replan-")) / "decalibrated.pddl"
+    event.write_text("(:event " + " ".join(
+        f"(not (calibrated {o.name}))" for o in problem.all_objects
+        if o.type.name == "instrument") + ")")
+    first, later = [], []
+    for seed in seeds:
+        engine = GeneticPlanner(seed=seed, population=60, stop_when_feasible=True, polish=False)
+        plan = engine.solve(problem).plan
+        at = max(float(t) + float(d or 0) for t, _, d in plan.timed_actions) / 2
+        engine._kept.clear()                     # the first replan loads the problem
+        for k in range(3):
+            cpu0 = time.process_time()
+            result = engine.replan(problem, plan, at, event=event)
+            assert result.status.name == "SOLVED_SATISFICING", result
+            (first if k == 0 else later).append(time.process_time() - cpu0)
+    print(f"UP engine replan, satellite-time-simple {instance}, seeds {seeds}: CPU s "
+          f"first {statistics.median(first):.3f}, next {statistics.median(later):.3f} "
+          "(medians)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--at", type=float, default=None, help="default: half the makespan")
     ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
     ap.add_argument("--population", type=int, default=100)
     ap.add_argument("--generated", type=int, nargs=2, metavar=("AGENTS", "TASKS"))
+    ap.add_argument("--up", type=int, metavar="INSTANCE",
+                    help="the UP engine's first and next replans instead")
     args = ap.parse_args()
+    if args.up:
+        _up(args.up, args.seeds)
+        return
     if args.generated:
         import tempfile
         tmp = Path(tempfile.mkdtemp(prefix="bench-replan-"))
