@@ -125,6 +125,10 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
     at the end of its generation.  Each plan is checked by the project's
     validator first; the quality guarantee is INCREASING_QUALITY (by the
     planner's cost: the makespan or metric it minimises).
+
+    An engine keeps the last problem's loaded (grounded) task, keyed by the
+    problem's PDDL text (:func:`_load_up`): asked again about the same
+    problem, ``solve`` and ``replan`` do not load it again.
     """
 
     def __init__(self, seed: int = 0, **options: Any) -> None:
