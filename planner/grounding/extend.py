@@ -2,9 +2,9 @@
 
 A re-plan's state problem (:mod:`planner.replan`) after an event that adds
 an object (a new target) has every object of the old problem and a few more.
-Grounding it from scratch costs most of such a re-plan (1.2 s of 1.6 s CPU
-on a 10 x 30 mission, profiled): nearly every binding is one the old task
-already grounded.  :func:`extend` grounds only the bindings with at least
+Grounding it from scratch cost half of such a re-plan (1.0 s of 1.9 s CPU
+to the first plan on a 20 x 60 mission; extending costs 0.15 s), and nearly
+every binding is one the old task already grounded.  :func:`extend` grounds only the bindings with at least
 one new object and takes the rest from the old task, so that the result is
 the task :func:`~planner.grounding.grounder.ground` builds for the new
 problem: the same facts, fluents and actions, numbered and ordered the same
@@ -37,10 +37,17 @@ sound or not known to be:
 - a quantifier (``forall``/``exists``, in a condition or an effect) over a
   type with a new object (old bindings would ground differently);
 - another static fact or static function value over old objects;
-- an initial fact over old objects that the old grounding never reached,
-  or one that the new bindings reach (old bindings the old grounding did
-  not build could fire);
+- a fact over old objects, initial or reached through the new bindings,
+  that the old grounding never reached (old bindings it did not build
+  could fire);
 - a grounding error or a size limit on the way (the grounder reports it).
+
+The last extension is kept with the old task: when the next one has the
+same numbering, reached facts and new objects' statics (a second re-plan
+after the same event, at the same or another time), it has the same
+actions, and gets the same actions tuple with its own initial state and
+goal, so that what is kept per actions tuple (the kernel's arrays,
+:func:`planner.grounding.restate.shared`) is reused.
 """
 
 from __future__ import annotations
