@@ -30,7 +30,9 @@ validation) to the first valid plan, wall and the CPU time of that interval
 (``time.process_time`` of the process, measured at the plan's report), the
 generation that found it, and the final makespans; medians over the seeds.
 The search stops at its first valid plan (``stop_when_feasible``), as only
-the first is measured.  A warm-up re-plan compiles/loads the kernel first.
+the first is measured.  A warm-up re-plan compiles/loads the kernel first,
+and one per event, just before its runs, leaves *warm* what an earlier
+re-plan keeps (the kernel's arrays; for a new object, the last extension).
 """
 
 from __future__ import annotations
@@ -152,6 +154,7 @@ def main() -> None:
     modes = (("warm", dict(warm=True), False), ("warm1", dict(warm=True), True),
              ("cold", dict(warm=False), False), ("cold-r", dict(warm=False, reuse=True), False))
     for name, event in events.items():
+        replan(loaded, plan, at, event=event, config=config, seed=0)   # what warm finds kept
         for label, how, fresh in modes:
             walls, cpus, gens, spans = [], [], [], []
             for seed in args.seeds:
