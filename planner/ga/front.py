@@ -17,11 +17,23 @@ the informed repairs, restarts while no plan is found):
   :data:`POLISH_WEIGHTS` (in turn) is polished under that weighting
   (:func:`planner.ga.local.polish`, a weighted model over the front's
   ranges) and replaces the worst individual, as the single-objective
-  memetic step does; at the end every weighting is polished thoroughly
-  (the first start with the :data:`FINAL` budget) from ``polish_starts``
-  members, :data:`FINAL_ROUNDS` times, and what they give joins the
-  front.  Without the polishes a weighted-sum run, which has them, beats
-  the front where it aims (measured: the population alone found 1-4
+  memetic step does;
+- after the generations, :data:`SUB_RUNS` short single-objective runs
+  (:func:`planner.ga.evolve`, weighted as ``--objective weighted`` weighs,
+  without their final polish) add their best plans to the archive: the
+  NSGA-II population keeps few distinct valid plans (measured on the case
+  study: two at generation 400), and a population converged under one
+  weighting reaches low-energy basins that a polish from the front's
+  middle does not;
+- at the end every weighting is polished thoroughly (the first start with
+  the :data:`FINAL` budget) from ``polish_starts`` members,
+  :data:`FINAL_ROUNDS` times, and what they give joins the front, with
+  every valid local optimum their climbs reached (``local.polish``'s
+  ``seen``): a plan one weighting rejects may still be a trade-off, and
+  these fill the front's middle (measured on the case study: 8-11 plans
+  rather than 5-7, the plans between 5800 s and 9000 s that the weighted
+  runs found covered).  Without the polishes a weighted-sum run, which
+  has them, beats the front where it aims (measured: the population alone found 1-4
   distinct valid plans on the case study).  The two ends of the
   weightings keep :data:`END_TIE` of the other objective, a tie-break;
 - the final front starts from an archive of every valid non-dominated plan
@@ -54,7 +66,7 @@ from planner.ga import local, mutation, pareto, selection
 # the generation step's helpers, shared so that both loops vary a population alike
 from planner.ga.algorithm import (STOP_GENERATIONS, STOP_INTERRUPTED, STOP_TIME, GenerationStats,
                                   _initial_length, _insert, _pad_to, _restart, _stats,
-                                  offspring, resize)
+                                  evolve, offspring, resize)
 from planner.ga.config import GAConfig
 from planner.ga.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
 from planner.ga.init import init_population
@@ -64,8 +76,18 @@ from planner.grounding.task import GroundTask
 MAKESPAN, ENERGY = "makespan", "energy"
 #: weights of makespan (the rest: energy), over the front's ranges, of the final polishes
 POLISH_WEIGHTS = (1.0, 0.75, 0.5, 0.25, 0.0)
-#: passes of the final polish over POLISH_WEIGHTS (the second starts from the first's front)
-FINAL_ROUNDS = 2
+#: passes of the final polish over POLISH_WEIGHTS (one: its CPU went to SUB_RUNS; measured on
+#: the case study, seeds 4-6, with the runs a second pass covered no more weighted plans)
+FINAL_ROUNDS = 1
+#: the (makespan weight, generations) of each independent single-objective run, in the
+#: fitness's units (``--objective weighted``; the rest of the weight on energy).  On the case
+#: study these weightings favour energy (its scale is 1 kJ, the time's a mean duration), the
+#: end the NSGA-II population reaches worst.  Measured (seeds 4-6, with the harvest of the
+#: final polish's climbs): two runs of 500 generations or four of 250 with one final pass,
+#: 14/15 and 13/15 weighted plans covered, against 12/15 before at about the same CPU
+SUB_RUNS = ((0.5, 250), (0.25, 250), (0.5, 250), (0.25, 250))
+#: share of the generations' time (with a time limit) that SUB_RUNS take
+SUB_SHARE = 0.5
 #: share of a time limit the generations may use (the rest: the final polish)
 SEARCH_SHARE = 0.7
 #: the weight the other objective keeps at the two ends of POLISH_WEIGHTS: a
@@ -230,9 +252,10 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
     ``objectives``: two or three of makespan, energy and numeric fluents
     (checked by :func:`check_objectives`).  ``config`` as for
     :func:`planner.ga.evolve`: the population, generations, operators,
-    restarts, ``time_limit`` (the generations stop at
-    :data:`SEARCH_SHARE` of it, or at ``generations`` whichever first; the
-    final polish takes the rest), ``polish`` (the final polishes);
+    restarts, ``time_limit`` (the generations and :data:`SUB_RUNS` stop at
+    :data:`SEARCH_SHARE` of it, the runs taking :data:`SUB_SHARE` of that,
+    or at ``generations`` whichever first; the final polish takes the
+    rest), ``polish`` (the runs and the final polishes);
     its objective weights only order the invalid plans.  ``rng``: the only
     source of randomness.  Ctrl-C or ``should_stop`` end the search with
     the front so far (no polish).
@@ -248,10 +271,12 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
     ach = (mutation.build_achievers(model.compiled, task.goal,
                                     task if model.ext is not None else None)
            if config.operators == "informed" else None)
+    polishing = config.polish and {MAKESPAN, ENERGY} <= set(names)
     search_end = None if config.time_limit is None else t0 + SEARCH_SHARE * config.time_limit
+    gen_end = None if search_end is None else (
+        t0 + (1 - SUB_SHARE * polishing) * (search_end - t0))
     out_of_time = None if config.time_limit is None else (
         lambda: clock() - t0 >= config.time_limit)
-    polishing = config.polish and {MAKESPAN, ENERGY} <= set(names)
     pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng)
     pop, _ = resize(pop, K)
     fit = evaluate(model, pop)
@@ -266,7 +291,7 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
     gen, since, stop = 0, 0, STOP_GENERATIONS
     try:
         while gen < config.generations:
-            if search_end is not None and clock() >= search_end:
+            if gen_end is not None and clock() >= gen_end:
                 stop = STOP_TIME
                 break
             if should_stop is not None and should_stop():
@@ -319,6 +344,9 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
                 callback(gen, history[-1])
     except KeyboardInterrupt:
         stop = STOP_INTERRUPTED
+    if polishing and stop != STOP_INTERRUPTED:
+        evals += _sub_runs(task, model, obj, archive, config, K, rng=rng, clock=clock,
+                           end=search_end, should_stop=should_stop)
     t_polish = clock()
     rows_f, F_f = archive.front(len(names))
     if polishing and stop != STOP_INTERRUPTED and len(rows_f):
@@ -330,6 +358,30 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
     end = clock()
     return FrontResult(members, names, task, tuple(history), gen, evals, end - t0, stop,
                        end - t_polish)
+
+
+def _sub_runs(task: GroundTask, model: FitnessModel, obj: _Objectives, archive: _Archive,
+              config: GAConfig, K: int, *, rng: np.random.Generator, clock: Callable[[], float],
+              end: float | None, should_stop: Callable[[], bool] | None) -> int:
+    """Run :data:`SUB_RUNS` (each its share of the time to ``end``, if
+    any) and add each one's best valid plan to ``archive``; the individuals
+    simulated."""
+    evals = 0
+    for k, (w, gens) in enumerate(SUB_RUNS):
+        limit = None if end is None else (end - clock()) / (len(SUB_RUNS) - k)
+        if (limit is not None and limit <= 0) or (should_stop is not None and should_stop()):
+            break
+        sub = evolve(task, config.with_(objective="weighted", w_time=w, w_energy=1.0 - w,
+                                        generations=gens, polish=False, time_limit=limit),
+                     rng=rng, should_stop=should_stop, clock=clock)
+        evals += sub.evaluations
+        if not sub.feasible:
+            continue
+        x, _ = resize(np.ascontiguousarray(sub.chromosome, dtype=np.int32)[None, :], K)
+        fx = evaluate(model, x)
+        evals += 1
+        archive.add(x, fx, obj.of(fx, x, None, None))
+    return evals
 
 
 def _direction(model: FitnessModel, F: np.ndarray, names: tuple[str, ...], a: float
@@ -349,7 +401,8 @@ def _direction(model: FitnessModel, F: np.ndarray, names: tuple[str, ...], a: fl
 
 def _polish_at(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F: np.ndarray,
                names: tuple[str, ...], a: float, *, rng: np.random.Generator,
-               out_of_time: Callable[[], bool] | None, starts: int = 1, far: bool = False
+               out_of_time: Callable[[], bool] | None, starts: int = 1, far: bool = False,
+               seen: Callable[[np.ndarray], None] | None = None
                ) -> tuple[list[tuple[np.ndarray, Fitness, np.ndarray]], int]:
     """Polish the ``starts`` front members best at direction ``a``
     (:func:`_direction`) under its weighted model: the first with
@@ -366,7 +419,7 @@ def _polish_at(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F:
         x, _, n = local.polish(m, rows[i], rng=rng,
                                moves=local.STRUCTURAL if thorough else local.STANDARD,
                                budget=FINAL if thorough else local.SHORT,
-                               out_of_time=out_of_time)
+                               out_of_time=out_of_time, seen=seen)
         fx = evaluate(model, x[None, :])
         out.append((x, fx, obj.of(fx, x[None, :], None, None)))
         evals += n + 1
@@ -387,13 +440,29 @@ def _polish_front(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray],
     for a in POLISH_WEIGHTS * FINAL_ROUNDS:
         if out_of_time is not None and out_of_time():
             break
+        ends: list[np.ndarray] = []
         got, n = _polish_at(model, obj, rows, F, names, a, rng=rng, out_of_time=out_of_time,
-                            starts=starts + 2 * (a in (0.0, 1.0)), far=True)
+                            starts=starts + 2 * (a in (0.0, 1.0)), far=True,
+                            seen=ends.append)
         evals += n
         got = [(x, fv) for x, fx, fv in got if bool(fx.feasible[0])]
+        if ends:
+            E = _pad_rows(ends)
+            fe = evaluate(model, E)
+            evals += len(E)
+            fv = obj.of(fe, E, None, None)
+            got += [(E[i][E[i] > 0], fv[i:i + 1]) for i in np.nonzero(fe.feasible)[0]]
         if got:
             rows, F = _merge(rows + [x for x, _ in got], np.vstack([F] + [fv for _, fv in got]))
     return rows, F, evals
+
+
+def _pad_rows(rows: list[np.ndarray]) -> np.ndarray:
+    """int32[n, L]: ``rows`` padded with inactive genes to the longest."""
+    out = np.zeros((len(rows), max(len(r) for r in rows)), dtype=np.int32)
+    for i, r in enumerate(rows):
+        out[i, :len(r)] = r
+    return out
 
 
 def _merge(rows: list[np.ndarray], F: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:

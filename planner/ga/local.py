@@ -867,7 +867,9 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
            rng: np.random.Generator | None = None, moves: Moves = STANDARD,
            budget: Budget = SHORT,
            out_of_time: Callable[[], bool] | None = None,
-           memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
+           memo: dict | None = None,
+           seen: Callable[[np.ndarray], None] | None = None
+           ) -> tuple[np.ndarray, Fitness, int]:
     """Hill-climb ``chromosome`` (int32[L]) by ``moves.climb``, then up to
     ``budget.kicks`` times make the kick groups' starts from it and climb
     from each group's ``budget.width`` cheapest, keeping any that ends
@@ -882,7 +884,10 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
     the best chromosome so far is returned, without polling again.
     ``memo``: where climbs end (see :func:`_climb`), shared by the polishes
     of one run (a climb is a function of its start, its moves and the
-    budget's rounds and batch); None: this polish's own.
+    budget's rounds and batch); None: this polish's own.  ``seen`` is
+    called with every feasible climb's end, kept or not: the Pareto search
+    collects them, as a plan this weighting rejects may be a trade-off of
+    the front.
     """
     rng = rng if rng is not None else np.random.default_rng(0)
     late = _Latch(out_of_time) if out_of_time is not None else _never
@@ -896,6 +901,8 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
         memo.clear()
     x, fx, n = _climb(model, x, fx, moves.climb, budget, memo, late)
     evals += n
+    if seen is not None:
+        seen(x)
     for _ in range(budget.kicks):
         groups, n = _kick_groups(model, x, moves.kicks, rng, late)
         evals += n
@@ -918,6 +925,8 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
                 y, fy, n = _climb(model, y, evaluate(model, y[None, :]), climb, budget, memo,
                                   late)
                 evals += n + 1
+                if seen is not None and bool(fy.feasible[0]):
+                    seen(y)
                 if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
                     x, fx, improved = y, fy, True
         if not improved or late():

@@ -146,3 +146,43 @@ def test_unknown_objective_is_refused_with_the_fluents(loaded):
     with pytest.raises(OptionError, match="two or three"):
         evolve_front(loaded.task, ("makespan",), GAConfig(population=10),
                      rng=np.random.default_rng(0))
+
+
+def test_sub_runs_add_their_best_plan_to_the_archive(loaded, monkeypatch):
+    # a single-objective run of the same rng gives the plan that joins the archive
+    import time
+
+    from planner.ga import evolve
+    from planner.ga.fitness import prepare
+
+    config = GAConfig(population=20, generations=8, energy_fluent="battery")
+    model = prepare(loaded.task, config.with_(objective="weighted"))
+    monkeypatch.setattr(gfront, "SUB_RUNS", ((0.25, 8),))
+    arch = gfront._Archive(cap=10)
+    obj = gfront._Objectives(model, ("makespan", "energy"))
+    gfront._sub_runs(model.task, model, obj, arch, config, config.inactive_genes,
+                     rng=np.random.default_rng(3), clock=time.perf_counter, end=None,
+                     should_stop=None)
+    ref = evolve(model.task, config.with_(objective="weighted", w_time=0.25, w_energy=0.75,
+                                          polish=False), rng=np.random.default_rng(3))
+    assert ref.feasible and len(arch.rows) == 1
+    assert arch.F[0].tolist() == pytest.approx([ref.makespan, ref.energy], rel=1e-12)
+
+
+def test_polish_reports_its_climbs_ends_and_returns_the_same_plan(loaded):
+    # the harvest of the final polish: every end seen is a valid plan, the answer one of them
+    from planner.ga import evolve, local
+    from planner.ga.fitness import evaluate, prepare
+
+    config = GAConfig(population=20, generations=30, energy_fluent="battery",
+                      objective="weighted", polish=False)
+    model = prepare(loaded.task, config)
+    start = evolve(model.task, config, rng=np.random.default_rng(1))
+    assert start.feasible
+    x0 = start.chromosome
+    ends = []
+    x, fx, _ = local.polish(model, x0, rng=np.random.default_rng(2), seen=ends.append)
+    y, fy, _ = local.polish(model, x0, rng=np.random.default_rng(2))
+    assert np.array_equal(x, y) and float(fx.cost[0]) == float(fy.cost[0])
+    assert ends and evaluate(model, gfront._pad_rows(ends)).feasible.all()
+    assert any(np.array_equal(e, x) for e in ends)
