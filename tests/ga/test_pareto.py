@@ -15,6 +15,7 @@ from planner import front as fr
 from planner.errors import OptionError
 from planner.ga import GAConfig, pareto
 from planner.ga import front as gfront
+from planner.ga.algorithm import STOP_TIME
 from planner.ga.front import evolve_front
 from tests.conftest import ROOT
 
@@ -186,3 +187,11 @@ def test_polish_reports_its_climbs_ends_and_returns_the_same_plan(loaded):
     assert np.array_equal(x, y) and float(fx.cost[0]) == float(fy.cost[0])
     assert ends and evaluate(model, gfront._pad_rows(ends)).feasible.all()
     assert any(np.array_equal(e, x) for e in ends)
+
+
+def test_time_limit_bounds_the_generations_runs_and_polish(loaded):
+    # the generations, the short weighted runs and the final polish share the limit
+    config = GAConfig(population=20, generations=10**6, energy_fluent="battery", time_limit=3.0)
+    r = evolve_front(loaded.task, ("makespan", "energy"), config, rng=np.random.default_rng(0))
+    assert r.stop_reason == STOP_TIME and r.members
+    assert r.seconds < 3.0 + 1.5
