@@ -18,6 +18,14 @@ the battery to return): checked on a copy, else the next agent's achiever is
 tried.  Noise on the achiever estimates and the random goal order make the
 constructed individuals differ.
 
+A step's negative conditions are made true too: each fact it forbids is
+made false by the cheapest step that deletes it, of any agent (a package
+that rode along by a conditional effect is unloaded before it is loaded
+again).  Failing that, the variant of the same action that applies in the
+state reached is taken (a split conditional effect's variant also says
+which other effects do not fire).  A precondition's achiever is first the
+consumer's agent's, then any agent's (the plane's package comes by truck).
+
 PDDL 2.2 tasks: when no construction reaches every goal atom (derived goals
 that hold only in one joint configuration, such as every line of a power
 network fed with no breaker affected, or every process of a protocol
@@ -201,6 +209,23 @@ def _close(facts, derived, strata, head, pos_ptr, pos, neg_ptr, neg):
                     changed = True
 
 
+def _siblings(enc: Encoding) -> dict[int, list[int]]:
+    """The other variants of each grounded action that has some (the same
+    name, arguments and agent: a disjunctive condition or a split
+    conditional effect, :mod:`planner.grounding.conditional`), empty when
+    no action has any.  Why: the construction reaches a variant's positive
+    conditions only, and a split conditional effect's variant also says
+    which other effects do not fire (no other package in the truck); in the
+    state reached, the variant that applies is the step to take."""
+    labels = enc.task_labels
+    if len(set(labels)) == len(labels):
+        return {}
+    groups: dict[tuple[str, int], list[int]] = {}
+    for a, (t, ag) in enumerate(zip(enc.action_task.tolist(), enc.action_agent.tolist())):
+        groups.setdefault((labels[t], ag), []).append(a)
+    return {a: [b for b in g if b != a] for g in groups.values() if len(g) > 1 for a in g}
+
+
 def _by_fact(pre_lists: list[np.ndarray], F: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The h_add Dijkstra's table of preconditions by fact: ``pre_act`` and
     ``pre_ptr`` (the CSR of the actions each fact, and the padding slot F,
@@ -264,7 +289,9 @@ class Constructor:
         by_act = np.lexsort((self.ach_fact, self.ach_act))
         self.add_fact = self.ach_fact[by_act].astype(np.int64)
         self.add_ptr = np.searchsorted(self.ach_act[by_act], np.arange(A + 1)).astype(np.int64)
+        self.siblings = _siblings(enc)
         self._pddl22(task)
+        self._negative_conditions()
 
     def _pddl22(self, task) -> None:
         """PDDL 2.2: a fact a timed literal adds costs nothing (it is reached
@@ -304,6 +331,30 @@ class Constructor:
             np.asarray(dr.strata, dtype=np.int64), heads,
             np.asarray(dr.pos_start, dtype=np.int64), np.asarray(dr.pos, dtype=np.int64),
             np.asarray(dr.neg_start, dtype=np.int64), np.asarray(dr.neg, dtype=np.int64))
+
+    def _negative_conditions(self) -> None:
+        """Each action's negative start and over-all conditions (those on
+        timed facts are the scheduler's; an over-all one the start itself
+        deletes holds anyway) and, per fact, the actions that delete it:
+        what the construction needs to make a fact false before a step that
+        forbids it (unload before loading again).  Empty when no action has
+        a negative condition."""
+        c, F, A = self.c, self.F, self.A
+        neg = c.cond_neg[:, :2, :].astype(np.int64).copy()
+        start_del = c.delete[:, 0, :]
+        neg[:, 1][(neg[:, 1, :, None] == start_del[:, None, :]).any(axis=2)] = -1
+        neg = neg.reshape(A, -1)
+        neg[(neg >= 0) & self.timed[np.maximum(neg, 0)]] = -1
+        self.neg_list = _row_sets(neg) if (neg >= 0).any() else None
+        if self.neg_list is None:
+            return
+        dele = c.delete.reshape(A, -1).astype(np.int64)
+        pairs = np.unique(np.stack([dele[dele >= 0], np.nonzero(dele >= 0)[0]], axis=1), axis=0)
+        self.del_act = pairs[:, 1]
+        self.del_ptr = np.searchsorted(pairs[:, 0], np.arange(F + 1))
+
+    def deleters(self, f: int) -> np.ndarray:
+        return self.del_act[self.del_ptr[f]:self.del_ptr[f + 1]]
 
     def close(self, state: np.ndarray, values: np.ndarray) -> None:
         """Recompute the derived facts of ``state`` in place (rules without
@@ -508,13 +559,15 @@ class _Run:
             self.ha = ha * self.jitter
             self.changed = False
 
-    def choose(self, f: int, agent: int, top: bool, skip: set[int]) -> int:
+    def choose(self, f: int, agent: int, top: bool, skip: set[int],
+               cand: np.ndarray | None = None) -> int:
         """The achiever of ``f`` to use: of the least estimate from the state
         now (plus the agent's plan duration so far for a goal atom, i.e. the
         agent that would finish it first; for a precondition, the consumer's
-        own agent's achievers when it has any)."""
+        own agent's achievers when it has any); of ``cand`` when given (the
+        deleters of a fact to make false)."""
         con = self.con
-        cand = con.adders(f)
+        cand = con.adders(f) if cand is None else cand
         skip = skip | self.banned if top and self.banned else skip
         if skip:
             cand = cand[~np.isin(cand, list(skip))]
@@ -612,13 +665,18 @@ class _Run:
         self.stack.add(f)
         try:
             tried: set[int] = set()
-            for _choice in range(4 if top else 2):
-                a = self.choose(f, agent, top, tried)
+            # for a precondition, the consumer's agent's two best achievers,
+            # then the best of any agent (a package the plane cannot reach
+            # comes by truck)
+            for choice in range(4 if top else 3):
+                if choice == 2 and not top and agent < 0:
+                    return False
+                a = self.choose(f, -1 if choice == 2 else agent, top, tried)
                 if a < 0:
                     return False
                 saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
                          len(self.steps))
-                if self._do(a, agent, limit):
+                if self._do(a, f, agent, limit):
                     return True
                 self.state, self.values, self.ready = saved[0], saved[1], saved[2]
                 del self.steps[saved[3]:]
@@ -627,6 +685,52 @@ class _Run:
             return False
         finally:
             self.stack.discard(f)
+
+    def falsify(self, f: int, agent: int, limit: int) -> bool:
+        """Make fact ``f`` false by one of the steps that delete it (the
+        cheapest to reach, as :meth:`choose` estimates it, of any agent;
+        ``agent`` does the steps its conditions need); False, with
+        everything as it was, if none could."""
+        if not self.state[f]:
+            return True
+        self.calls += 1
+        key = -1 - f     # the stack holds facts to make true as f, false as -1 - f
+        if (key in self.stack or len(self.steps) >= limit or len(self.stack) > 50
+                or self.calls > self.budget):
+            return False
+        self.stack.add(key)
+        try:
+            tried: set[int] = set()
+            for _choice in range(2):
+                # any agent's: the step that frees a thing is seldom the
+                # consumer's (the truck unloads what the plane will load)
+                a = self.choose(f, -1, False, tried, cand=self.con.deleters(f))
+                if a < 0:
+                    return False
+                saved = self.save()
+                if self._do(a, -1, agent, limit) and not self.state[f]:
+                    return True
+                self.restore(saved)
+                tried.add(a)
+            return False
+        finally:
+            self.stack.discard(key)
+
+    def _allow(self, a: int, agent: int, limit: int) -> bool:
+        """Make the facts step ``a`` forbids false, then its positive
+        conditions true again."""
+        con = self.con
+        forbidden = con.neg_list[a]
+        for n in forbidden[self.state[forbidden]].tolist():
+            if not self.falsify(n, agent, limit):
+                return False
+        missing = con.pre_list[a][~self.state[con.pre_list[a]]]
+        if self.changed and len(missing):
+            self.refresh()
+        for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+            if not self.achieve(p, agent, False, limit):
+                return False
+        return True
 
     def _derive(self, f: int, agent: int, limit: int) -> bool:
         """Make derived fact ``f`` true through one of its rules: the one whose
@@ -656,7 +760,7 @@ class _Run:
         finally:
             self.stack.discard(f)
 
-    def _do(self, a: int, agent: int, limit: int) -> bool:
+    def _do(self, a: int, f: int, agent: int, limit: int) -> bool:
         con = self.con
         ag = int(con.agent[a])
         me = ag if ag >= 0 else agent
@@ -672,7 +776,24 @@ class _Run:
                 if not self.achieve(p, me, False, limit):
                     return False
         if not con.applicable(a, self.state, self.values):
-            return False
+            # the facts it forbids made false first (unload before loading
+            # again; a delete may undo one of its conditions: reached again);
+            # else the variant that applies here, if it too makes ``f`` true
+            # (any, for a step taken for its deletes: f < 0)
+            b = -1
+            if con.neg_list is not None:
+                saved = self.save()
+                if self._allow(a, me, limit) and con.applicable(a, self.state, self.values):
+                    b = a
+                else:
+                    self.restore(saved)
+            if b < 0:
+                b = next((b for b in con.siblings.get(a, ())
+                          if con.applicable(b, self.state, self.values)
+                          and (f < 0 or f in con.adds[b])), -1)
+            if b < 0:
+                return False
+            a = b
         con.apply(a, self.state, self.values)
         self.changed = True
         self.steps.append(a)

@@ -22,7 +22,7 @@ from planner.plans.planfile import format_plan
 from planner.plans.schedule import schedule
 from planner.plans.validate import validate
 
-from ..conftest import ROOT, instance
+from ..conftest import ROOT, instance, ipc_extra
 
 
 def _task(domain: str, n: int):
@@ -116,3 +116,21 @@ def test_without_a_kept_construction_the_start_is_the_random_one():
                     agent_gene_rate=config.agent_gene_rate)
     assert np.array_equal(a, b)
     assert r1.random() == r2.random()
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_construction_makes_facts_false_and_takes_the_variant_that_applies(val, n):
+    """IPC-1998 logistics (ADL): a package rides along by a conditional
+    effect and must be unloaded (a delete-only step) before it can be loaded
+    again; the constructed start reaches every goal atom only by making such
+    facts false and by taking the split conditional effect's variant that
+    applies in the state reached.  The first population holds a valid plan
+    (VAL); before, none of its rows did, and instance 1 was unsolved in 30 s."""
+    d, p = ipc_extra("ipc-1998/logistics-round-1-adl", n)
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
+    assert res.feasible, res.counts
+    plan = schedule(res.task, res.actions, res.step_agents)
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
