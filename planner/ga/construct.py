@@ -26,13 +26,14 @@ state reached is taken (a split conditional effect's variant also says
 which other effects do not fire).  A precondition's achiever is first the
 consumer's agent's, then any agent's (the plane's package comes by truck).
 
-PDDL 2.2 tasks: when no construction reaches every goal atom (derived goals
-that hold only in one joint configuration, such as every line of a power
-network fed with no breaker affected, or every process of a protocol
-blocked; a long chain such as an airplane's taxi to its runway, past the
-recursion's budget), a greedy best-first search over the simulated states
-(:func:`best_first`, guided by a relaxed plan in which derived rules are
-free actions) supplies the first row instead.  Plain tasks never run it.
+When no construction reaches every goal atom (derived goals that hold
+only in one joint configuration, such as every line of a power network fed
+with no breaker affected, or every process of a protocol blocked, with
+derived predicates or without; a long chain such as an airplane's taxi to
+its runway, past the recursion's budget; a resource misjudged), a greedy
+best-first search over the simulated states (:func:`best_first`, guided by
+a relaxed plan in which derived rules are free actions, its work bounded
+by the task's size) supplies the first row instead.
 """
 
 from __future__ import annotations
@@ -46,6 +47,11 @@ from planner.ga.encoding import Encoding
 from planner.ga.fitness import initial_durations
 
 INF = np.inf
+#: the share of the goal atoms a constructed row of a plain task may miss and
+#: still be kept (:func:`planner.ga.init._first_population`): the search
+#: completes it; a row that misses more was lost, and the best-first search
+#: starts the population instead
+LOST = 0.05
 
 
 def _lin(idx: np.ndarray, coef: np.ndarray, const: float, values: np.ndarray) -> float:
@@ -877,16 +883,30 @@ def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
     return None
 
 
+def _states_affordable(con: Constructor) -> int:
+    """How many states :func:`best_first` may evaluate: each costs about a
+    pass over the actions (their conditions, then the relaxed plan), so the
+    work is bounded as states x actions (5,000 states up to 400 actions,
+    about 0.3 ms each on promela's 446; 234 at 15,000 actions)."""
+    return min(5000, 100 + 2_000_000 // max(con.A, 1))
+
+
 def reaches_goal(con: Constructor, steps: list[int]) -> bool:
     """Whether ``steps`` apply one after the other and end with every goal
     atom true (the construction's simulation)."""
+    return missed(con, steps) == 0
+
+
+def missed(con: Constructor, steps: list[int]) -> int:
+    """How many goal atoms are false after ``steps`` (all of them if a
+    step does not apply), in the construction's simulation."""
     state, values = con.init.copy(), con.init_values.copy()
     con.close(state, values)
     for a in steps:
         if not con.applicable(a, state, values):
-            return False
+            return len(con.goal)
         con.apply(a, state, values)
-    return bool(state[con.goal].all())
+    return int((~state[con.goal]).sum())
 
 
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
@@ -903,14 +923,17 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     for i in range(n):
         prefix = prefixes[i % len(prefixes)] if prefixes else None
         plans.append(con.plan(rng, prefix=prefix))
-        if i == 0 and task is not None and not reaches_goal(con, plans[0]):
-            # PDDL 2.2 (derived goals, time windows): the construction missed
-            # a goal atom (it does so for every row of such a task: its
-            # misses come from the task, not the noise); a best-first search
-            # over the states takes its place, and the other rows start from
-            # its plan where they would start from nothing (they would miss
-            # too)
-            found = best_first(con)
+        if i == 0 and missed(con, plans[0]) > (0 if task is not None else LOST * len(con.goal)):
+            # the construction missed a goal atom of a PDDL 2.2 task (derived
+            # goals, time windows; it does so for every row of such a task:
+            # its misses come from the task, not the noise), or more than
+            # the share of a plain task's that the search is left to
+            # complete (:data:`LOST`: a goal that holds only in one joint
+            # configuration, such as every process of a protocol blocked);
+            # a best-first search over the states takes its place, and the
+            # other rows start from its plan where they would start from
+            # nothing (they would miss too)
+            found = best_first(con, max_states=_states_affordable(con))
             if found is not None:
                 plans[0] = found
                 prefixes = [q if q is not None else found for q in prefixes or [None]]

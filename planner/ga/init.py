@@ -79,7 +79,7 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     if k == 0:
         return pop
     from planner.ga import kernel
-    from planner.ga.construct import constructed
+    from planner.ga.construct import LOST, constructed
     from planner.ga.fitness import evaluate
 
     # the construction draws from a child of ``rng`` (spawning leaves the
@@ -94,7 +94,7 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     # a construction that missed more was misled (resources: fuel, batteries)
     # and would only draw the search to its neighbourhood
     fit = evaluate(model, built)
-    ok = fit.feasible | (fit.counts[:, kernel.C_GOAL] <= 0.05 * len(model.task.goal[0].pos))
+    ok = fit.feasible | (fit.counts[:, kernel.C_GOAL] <= LOST * len(model.task.goal[0].pos))
     built = built[ok]
     if len(built) == 0:
         return pop

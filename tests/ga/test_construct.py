@@ -134,3 +134,22 @@ def test_construction_makes_facts_false_and_takes_the_variant_that_applies(val, 
     assert validate(task, plan).valid
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_plain_task_the_construction_loses_gets_the_best_first_start(val, n):
+    """IPC-2004 promela optical telegraph, the STRIPS variant (no derived
+    predicates): the goal, every process blocked, holds only in one joint
+    configuration that no goal atom's achiever chain leads to.  The
+    best-first start, before only for PDDL 2.2 tasks, now starts a plain
+    task whose construction misses more than :data:`LOST` of the goal
+    atoms: the first population holds a valid plan (VAL), where before
+    instances 1 and 2 were unsolved in 30 s."""
+    d, p = ipc_extra("ipc-2004/promela-optical-telegraph-strips", n)
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
+    assert res.feasible, res.counts
+    plan = schedule(res.task, res.actions, res.step_agents)
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
