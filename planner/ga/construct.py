@@ -25,6 +25,9 @@ again).  Failing that, the variant of the same action that applies in the
 state reached is taken (a split conditional effect's variant also says
 which other effects do not fire).  A precondition's achiever is first the
 consumer's agent's, then any agent's (the plane's package comes by truck).
+Where the goal has numeric conditions (houses to build), a numeric condition
+the achievers cannot meet is made true by repeating the step that moves it
+the right way (fell timber until there are two), and so are the goal's own.
 
 When no construction reaches every goal atom (derived goals that hold
 only in one joint configuration, such as every line of a power network fed
@@ -298,6 +301,7 @@ class Constructor:
         self.siblings = _siblings(enc)
         self._pddl22(task)
         self._negative_conditions()
+        self._producers()
 
     def _pddl22(self, task) -> None:
         """PDDL 2.2: a fact a timed literal adds costs nothing (it is reached
@@ -358,6 +362,56 @@ class Constructor:
         pairs = np.unique(np.stack([dele[dele >= 0], np.nonzero(dele >= 0)[0]], axis=1), axis=0)
         self.del_act = pairs[:, 1]
         self.del_ptr = np.searchsorted(pairs[:, 0], np.arange(F + 1))
+
+    def _producers(self) -> None:
+        """Per numeric fluent, the actions with an effect on it (start or
+        end): what the construction may repeat to make a numeric condition
+        true (fell timber until there are two).  Only for a goal with
+        numeric conditions (houses to build), which nothing else reaches;
+        where numbers are only spent on the way (batteries), changing the
+        agent was measured better than producing: the case study's seeded
+        runs got longer with it (8 of 10 changed, s1 2491 -> 3026).  None
+        otherwise, or when no action has a numeric effect."""
+        c = self.c
+        self.producers = None
+        if not (np.asarray(c.neff_n).any() and int(c.goal_nn[0]) > 0):
+            return
+        fl = np.asarray(c.neff_fluent)
+        a, _s, _e = np.nonzero(fl >= 0)
+        out: dict[int, np.ndarray] = {}
+        pairs = np.unique(np.stack([fl[a, _s, _e], a], axis=1), axis=0)
+        for j in np.unique(pairs[:, 0]).tolist():
+            out[int(j)] = pairs[pairs[:, 0] == j, 1]
+        self.producers = out
+
+    def change(self, b: int, idx: np.ndarray, coef: np.ndarray, values: np.ndarray) -> float:
+        """How much step ``b``'s numeric effects change ``sum coef * value``
+        of the fluents ``idx`` (read from ``values``, the step's duration
+        among them)."""
+        c = self.c
+        vs = values.copy()
+        self._set_duration(b, vs)
+        out = 0.0
+        for s in range(2 if self.durative else 1):
+            for k in range(int(c.neff_n[b, s])):
+                j = int(c.neff_fluent[b, s, k])
+                hit = np.nonzero(idx == j)[0]
+                if not len(hit):
+                    continue
+                rhs = _lin(c.neff_idx[b, s, k], c.neff_coef[b, s, k], c.neff_const[b, s, k], vs)
+                new = _effect_value(int(c.neff_op[b, s, k]), vs[j], rhs)
+                out += float(coef[hit].sum()) * (new - vs[j])
+        return out
+
+    def numeric_ok(self, a: int, values: np.ndarray) -> bool:
+        """Whether step ``a``'s numeric start conditions hold on ``values``."""
+        c = self.c
+        if not c.ncond_n[a, 0]:
+            return True
+        vs = values.copy()
+        self._set_duration(a, vs)
+        return all(_cmp(_lin(c.ncond_idx[a, 0, k], c.ncond_coef[a, 0, k], c.ncond_const[a, 0, k],
+                             vs), int(c.ncond_op[a, 0, k])) for k in range(c.ncond_n[a, 0]))
 
     def deleters(self, f: int) -> np.ndarray:
         return self.del_act[self.del_ptr[f]:self.del_ptr[f + 1]]
@@ -528,6 +582,7 @@ class Constructor:
                 run.refresh()
                 if np.isfinite(run.h[g]):
                     run.achieve_protected(g, goals, limit)
+        run.numeric_goals(limit)
         return run.steps
 
     def chromosome(self, steps: list[int]) -> np.ndarray:
@@ -558,6 +613,10 @@ class _Run:
         # in the last check (-1: none or unknown)
         self.owed: dict[int, int] = {}
         self.budget = 40 * len(con.goal) + 400
+        # numeric conditions made true by repeated producers: only once the
+        # achievers that need none have failed (a battery's vehicle is
+        # changed before it is recharged)
+        self.produce = False
 
     def refresh(self, force: bool = False) -> None:
         if self.changed or force:
@@ -670,27 +729,132 @@ class _Run:
             return False
         self.stack.add(f)
         try:
-            tried: set[int] = set()
-            # for a precondition, the consumer's agent's two best achievers,
-            # then the best of any agent (a package the plane cannot reach
-            # comes by truck)
-            for choice in range(4 if top else 3):
-                if choice == 2 and not top and agent < 0:
-                    return False
-                a = self.choose(f, -1 if choice == 2 else agent, top, tried)
-                if a < 0:
-                    return False
-                saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
-                         len(self.steps))
-                if self._do(a, f, agent, limit):
-                    return True
-                self.state, self.values, self.ready = saved[0], saved[1], saved[2]
-                del self.steps[saved[3]:]
-                self.changed = True
-                tried.add(a)
-            return False
+            if self._achieve_by(f, agent, top, limit):
+                return True
+            if self.con.producers is None or self.produce:
+                return False
+            self.produce = True
+            try:
+                return self._achieve_by(f, agent, top, limit)
+            finally:
+                self.produce = False
         finally:
             self.stack.discard(f)
+
+    def _achieve_by(self, f: int, agent: int, top: bool, limit: int) -> bool:
+        tried: set[int] = set()
+        # for a precondition, the consumer's agent's two best achievers, then
+        # the best of any agent (a package the plane cannot reach comes by
+        # truck)
+        for choice in range(4 if top else 3):
+            if choice == 2 and not top and agent < 0:
+                return False
+            a = self.choose(f, -1 if choice == 2 else agent, top, tried)
+            if a < 0:
+                return False
+            saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
+                     len(self.steps))
+            if self._do(a, f, agent, limit):
+                return True
+            self.state, self.values, self.ready = saved[0], saved[1], saved[2]
+            del self.steps[saved[3]:]
+            self.changed = True
+            tried.add(a)
+        return False
+
+    def make_numeric(self, key, idx: np.ndarray, coef: np.ndarray, const: float, op: int,
+                     agent: int, limit: int) -> bool:
+        """Make ``sum coef * value + const op 0`` true by repeating the step
+        that moves it the right way at the least estimate (its own
+        conditions reached first), at most 12 steps; False, with everything
+        as it was, if it could not.  ``key`` names the condition on the
+        recursion's stack."""
+        con = self.con
+        m = idx >= 0
+        idx, coef = idx[m], coef[m]
+        if key in self.stack or self.calls > self.budget:
+            return False
+        self.stack.add(key)
+        saved = self.save()
+        try:
+            for _rep in range(12):
+                v = _lin(idx, coef, const, self.values)
+                if _cmp(v, op):
+                    return True
+                if len(self.steps) >= limit or v != v:
+                    break
+                want = 1.0 if op in (kernel.OP_GE, kernel.OP_GT) else (
+                    -1.0 if op in (kernel.OP_LE, kernel.OP_LT) else -np.sign(v))
+                cand = np.unique(np.concatenate(
+                    [con.producers.get(int(j), np.zeros(0, np.int64)) for j in idx] or
+                    [np.zeros(0, np.int64)])).astype(np.int64)
+                cand = np.asarray([b for b in cand.tolist()
+                                   if want * con.change(b, idx, coef, self.values) > 0],
+                                  dtype=np.int64)
+                if self.changed:
+                    self.refresh()
+                # the producers whose own numeric conditions hold now first
+                # (fell timber where a cabin can stand, before unloading a
+                # cart that carries none)
+                ready = np.asarray([con.numeric_ok(b, self.values) for b in cand.tolist()],
+                                   dtype=bool)
+                done = False
+                tried: set[int] = set()
+                for choice in range(3):
+                    pool = cand[ready] if choice < 2 and ready.any() else cand
+                    b = self.choose(-1, agent, False, tried, cand=pool)
+                    if b < 0:
+                        break
+                    before = self.save()
+                    self.calls += 1
+                    if self._do(b, -1, agent, limit) and \
+                            want * (_lin(idx, coef, const, self.values) - v) > 0:
+                        done = True
+                        break
+                    self.restore(before)
+                    tried.add(b)
+                if not done:
+                    break
+            if _cmp(_lin(idx, coef, const, self.values), op):
+                return True
+            self.restore(saved)
+            return False
+        finally:
+            self.stack.discard(key)
+
+    def _numeric_conditions(self, a: int, agent: int, limit: int) -> bool:
+        """Make step ``a``'s numeric start conditions true, then its fact
+        conditions again."""
+        con, c = self.con, self.con.c
+        vs = self.values.copy()
+        con._set_duration(a, vs)
+        for k in range(int(c.ncond_n[a, 0])):
+            idx, coef, const = c.ncond_idx[a, 0, k], c.ncond_coef[a, 0, k], c.ncond_const[a, 0, k]
+            op = int(c.ncond_op[a, 0, k])
+            if (idx >= len(self.values) - 1).any():
+                continue     # reads ?duration: the step's own, not a state's
+            if not self.make_numeric(("n", a, k), idx, coef, float(const), op, agent, limit):
+                return False
+        missing = con.pre_list[a][~self.state[con.pre_list[a]]]
+        if self.changed and len(missing):
+            self.refresh()
+        for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+            if not self.achieve(p, agent, False, limit):
+                return False
+        return True
+
+    def numeric_goals(self, limit: int) -> None:
+        """Make the goal's numeric conditions true where the construction
+        can (houses built until there are two)."""
+        c = self.con.c
+        if self.con.producers is None:
+            return
+        self.produce = True
+        for k in range(int(c.goal_nn[0])):
+            self.calls = 0
+            self.make_numeric(("g", k), c.goal_nidx[0, k], c.goal_ncoef[0, k],
+                              float(c.goal_nconst[0, k]), int(c.goal_nop[0, k]), -1, limit)
+        self.produce = False
 
     def falsify(self, f: int, agent: int, limit: int) -> bool:
         """Make fact ``f`` false by one of the steps that delete it (the
@@ -790,6 +954,13 @@ class _Run:
             if con.neg_list is not None:
                 saved = self.save()
                 if self._allow(a, me, limit) and con.applicable(a, self.state, self.values):
+                    b = a
+                else:
+                    self.restore(saved)
+            if b < 0 and self.produce and con.producers is not None and con.c.ncond_n[a, 0]:
+                saved = self.save()
+                if (self._numeric_conditions(a, me, limit)
+                        and con.applicable(a, self.state, self.values)):
                     b = a
                 else:
                     self.restore(saved)

@@ -153,3 +153,22 @@ def test_plain_task_the_construction_loses_gets_the_best_first_start(val, n):
     assert validate(task, plan).valid
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
+
+
+@pytest.mark.parametrize("variant", ["ipc-2004/settlers-strips",
+                                     "ipc-2002/settlers-numeric-automatic"])
+def test_numeric_goal_is_reached_by_repeating_its_producers(val, variant):
+    """Settlers 2: the goal asks for houses (``(>= (housing l) 2)``) and each
+    step on the way for amounts (a sawmill takes two timber, a house wood
+    and stone).  The construction repeats the step that moves such a
+    condition the right way (fell timber, saw wood, break stone), its own
+    conditions first: the first population holds a valid plan (VAL), where
+    before the run was unsolved in 30 s."""
+    d, p = ipc_extra(variant, 2)
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
+    assert res.feasible, res.counts
+    plan = schedule(res.task, res.actions, res.step_agents)
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
