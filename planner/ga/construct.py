@@ -18,13 +18,25 @@ the battery to return): checked on a copy, else the next agent's achiever is
 tried.  Noise on the achiever estimates and the random goal order make the
 constructed individuals differ.
 
-PDDL 2.2 tasks: when no construction reaches every goal atom (derived goals
-that hold only in one joint configuration, such as every line of a power
-network fed with no breaker affected, or every process of a protocol
-blocked; a long chain such as an airplane's taxi to its runway, past the
-recursion's budget), a greedy best-first search over the simulated states
-(:func:`best_first`, guided by a relaxed plan in which derived rules are
-free actions) supplies the first row instead.  Plain tasks never run it.
+A step's negative conditions are made true too: each fact it forbids is
+made false by the cheapest step that deletes it, of any agent (a package
+that rode along by a conditional effect is unloaded before it is loaded
+again).  Failing that, the variant of the same action that applies in the
+state reached is taken (a split conditional effect's variant also says
+which other effects do not fire).  A precondition's achiever is first the
+consumer's agent's, then any agent's (the plane's package comes by truck).
+Where the goal has numeric conditions (houses to build), a numeric condition
+the achievers cannot meet is made true by repeating the step that moves it
+the right way (fell timber until there are two), and so are the goal's own.
+
+When no construction reaches every goal atom (derived goals that hold
+only in one joint configuration, such as every line of a power network fed
+with no breaker affected, or every process of a protocol blocked, with
+derived predicates or without; a long chain such as an airplane's taxi to
+its runway, past the recursion's budget; a resource misjudged), a greedy
+best-first search over the simulated states (:func:`best_first`, guided by
+a relaxed plan in which derived rules are free actions, its work bounded
+by the task's size) supplies the first row instead.
 """
 
 from __future__ import annotations
@@ -38,6 +50,11 @@ from planner.ga.encoding import Encoding
 from planner.ga.fitness import initial_durations
 
 INF = np.inf
+#: the share of the goal atoms a constructed row of a plain task may miss and
+#: still be kept (:func:`planner.ga.init._first_population`): the search
+#: completes it; a row that misses more was lost, and the best-first search
+#: starts the population instead
+LOST = 0.05
 
 
 def _lin(idx: np.ndarray, coef: np.ndarray, const: float, values: np.ndarray) -> float:
@@ -201,6 +218,23 @@ def _close(facts, derived, strata, head, pos_ptr, pos, neg_ptr, neg):
                     changed = True
 
 
+def _siblings(enc: Encoding) -> dict[int, list[int]]:
+    """The other variants of each grounded action that has some (the same
+    name, arguments and agent: a disjunctive condition or a split
+    conditional effect, :mod:`planner.grounding.conditional`), empty when
+    no action has any.  Why: the construction reaches a variant's positive
+    conditions only, and a split conditional effect's variant also says
+    which other effects do not fire (no other package in the truck); in the
+    state reached, the variant that applies is the step to take."""
+    labels = enc.task_labels
+    if len(set(labels)) == len(labels):
+        return {}
+    groups: dict[tuple[str, int], list[int]] = {}
+    for a, (t, ag) in enumerate(zip(enc.action_task.tolist(), enc.action_agent.tolist())):
+        groups.setdefault((labels[t], ag), []).append(a)
+    return {a: [b for b in g if b != a] for g in groups.values() if len(g) > 1 for a in g}
+
+
 def _by_fact(pre_lists: list[np.ndarray], F: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The h_add Dijkstra's table of preconditions by fact: ``pre_act`` and
     ``pre_ptr`` (the CSR of the actions each fact, and the padding slot F,
@@ -264,7 +298,10 @@ class Constructor:
         by_act = np.lexsort((self.ach_fact, self.ach_act))
         self.add_fact = self.ach_fact[by_act].astype(np.int64)
         self.add_ptr = np.searchsorted(self.ach_act[by_act], np.arange(A + 1)).astype(np.int64)
+        self.siblings = _siblings(enc)
         self._pddl22(task)
+        self._negative_conditions()
+        self._producers()
 
     def _pddl22(self, task) -> None:
         """PDDL 2.2: a fact a timed literal adds costs nothing (it is reached
@@ -304,6 +341,80 @@ class Constructor:
             np.asarray(dr.strata, dtype=np.int64), heads,
             np.asarray(dr.pos_start, dtype=np.int64), np.asarray(dr.pos, dtype=np.int64),
             np.asarray(dr.neg_start, dtype=np.int64), np.asarray(dr.neg, dtype=np.int64))
+
+    def _negative_conditions(self) -> None:
+        """Each action's negative start and over-all conditions (those on
+        timed facts are the scheduler's; an over-all one the start itself
+        deletes holds anyway) and, per fact, the actions that delete it:
+        what the construction needs to make a fact false before a step that
+        forbids it (unload before loading again).  Empty when no action has
+        a negative condition."""
+        c, F, A = self.c, self.F, self.A
+        neg = c.cond_neg[:, :2, :].astype(np.int64).copy()
+        start_del = c.delete[:, 0, :]
+        neg[:, 1][(neg[:, 1, :, None] == start_del[:, None, :]).any(axis=2)] = -1
+        neg = neg.reshape(A, -1)
+        neg[(neg >= 0) & self.timed[np.maximum(neg, 0)]] = -1
+        self.neg_list = _row_sets(neg) if (neg >= 0).any() else None
+        if self.neg_list is None:
+            return
+        dele = c.delete.reshape(A, -1).astype(np.int64)
+        pairs = np.unique(np.stack([dele[dele >= 0], np.nonzero(dele >= 0)[0]], axis=1), axis=0)
+        self.del_act = pairs[:, 1]
+        self.del_ptr = np.searchsorted(pairs[:, 0], np.arange(F + 1))
+
+    def _producers(self) -> None:
+        """Per numeric fluent, the actions with an effect on it (start or
+        end): what the construction may repeat to make a numeric condition
+        true (fell timber until there are two).  Only for a goal with
+        numeric conditions (houses to build), which nothing else reaches;
+        where numbers are only spent on the way (batteries), changing the
+        agent was measured better than producing: the case study's seeded
+        runs got longer with it (8 of 10 changed, s1 2491 -> 3026).  None
+        otherwise, or when no action has a numeric effect."""
+        c = self.c
+        self.producers = None
+        if not (np.asarray(c.neff_n).any() and int(c.goal_nn[0]) > 0):
+            return
+        fl = np.asarray(c.neff_fluent)
+        a, _s, _e = np.nonzero(fl >= 0)
+        out: dict[int, np.ndarray] = {}
+        pairs = np.unique(np.stack([fl[a, _s, _e], a], axis=1), axis=0)
+        for j in np.unique(pairs[:, 0]).tolist():
+            out[int(j)] = pairs[pairs[:, 0] == j, 1]
+        self.producers = out
+
+    def change(self, b: int, idx: np.ndarray, coef: np.ndarray, values: np.ndarray) -> float:
+        """How much step ``b``'s numeric effects change ``sum coef * value``
+        of the fluents ``idx`` (read from ``values``, the step's duration
+        among them)."""
+        c = self.c
+        vs = values.copy()
+        self._set_duration(b, vs)
+        out = 0.0
+        for s in range(2 if self.durative else 1):
+            for k in range(int(c.neff_n[b, s])):
+                j = int(c.neff_fluent[b, s, k])
+                hit = np.nonzero(idx == j)[0]
+                if not len(hit):
+                    continue
+                rhs = _lin(c.neff_idx[b, s, k], c.neff_coef[b, s, k], c.neff_const[b, s, k], vs)
+                new = _effect_value(int(c.neff_op[b, s, k]), vs[j], rhs)
+                out += float(coef[hit].sum()) * (new - vs[j])
+        return out
+
+    def numeric_ok(self, a: int, values: np.ndarray) -> bool:
+        """Whether step ``a``'s numeric start conditions hold on ``values``."""
+        c = self.c
+        if not c.ncond_n[a, 0]:
+            return True
+        vs = values.copy()
+        self._set_duration(a, vs)
+        return all(_cmp(_lin(c.ncond_idx[a, 0, k], c.ncond_coef[a, 0, k], c.ncond_const[a, 0, k],
+                             vs), int(c.ncond_op[a, 0, k])) for k in range(c.ncond_n[a, 0]))
+
+    def deleters(self, f: int) -> np.ndarray:
+        return self.del_act[self.del_ptr[f]:self.del_ptr[f + 1]]
 
     def close(self, state: np.ndarray, values: np.ndarray) -> None:
         """Recompute the derived facts of ``state`` in place (rules without
@@ -471,6 +582,7 @@ class Constructor:
                 run.refresh()
                 if np.isfinite(run.h[g]):
                     run.achieve_protected(g, goals, limit)
+        run.numeric_goals(limit)
         return run.steps
 
     def chromosome(self, steps: list[int]) -> np.ndarray:
@@ -501,6 +613,10 @@ class _Run:
         # in the last check (-1: none or unknown)
         self.owed: dict[int, int] = {}
         self.budget = 40 * len(con.goal) + 400
+        # numeric conditions made true by repeated producers: only once the
+        # achievers that need none have failed (a battery's vehicle is
+        # changed before it is recharged)
+        self.produce = False
 
     def refresh(self, force: bool = False) -> None:
         if self.changed or force:
@@ -508,13 +624,15 @@ class _Run:
             self.ha = ha * self.jitter
             self.changed = False
 
-    def choose(self, f: int, agent: int, top: bool, skip: set[int]) -> int:
+    def choose(self, f: int, agent: int, top: bool, skip: set[int],
+               cand: np.ndarray | None = None) -> int:
         """The achiever of ``f`` to use: of the least estimate from the state
         now (plus the agent's plan duration so far for a goal atom, i.e. the
         agent that would finish it first; for a precondition, the consumer's
-        own agent's achievers when it has any)."""
+        own agent's achievers when it has any); of ``cand`` when given (the
+        deleters of a fact to make false)."""
         con = self.con
-        cand = con.adders(f)
+        cand = con.adders(f) if cand is None else cand
         skip = skip | self.banned if top and self.banned else skip
         if skip:
             cand = cand[~np.isin(cand, list(skip))]
@@ -611,22 +729,178 @@ class _Run:
             return False
         self.stack.add(f)
         try:
+            if self._achieve_by(f, agent, top, limit):
+                return True
+            if self.con.producers is None or self.produce:
+                return False
+            self.produce = True
+            try:
+                return self._achieve_by(f, agent, top, limit)
+            finally:
+                self.produce = False
+        finally:
+            self.stack.discard(f)
+
+    def _achieve_by(self, f: int, agent: int, top: bool, limit: int) -> bool:
+        tried: set[int] = set()
+        # for a precondition, the consumer's agent's two best achievers, then
+        # the best of any agent (a package the plane cannot reach comes by
+        # truck)
+        for choice in range(4 if top else 3):
+            if choice == 2 and not top and agent < 0:
+                return False
+            a = self.choose(f, -1 if choice == 2 else agent, top, tried)
+            if a < 0:
+                return False
+            saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
+                     len(self.steps))
+            if self._do(a, f, agent, limit):
+                return True
+            self.state, self.values, self.ready = saved[0], saved[1], saved[2]
+            del self.steps[saved[3]:]
+            self.changed = True
+            tried.add(a)
+        return False
+
+    def make_numeric(self, key, idx: np.ndarray, coef: np.ndarray, const: float, op: int,
+                     agent: int, limit: int) -> bool:
+        """Make ``sum coef * value + const op 0`` true by repeating the step
+        that moves it the right way at the least estimate (its own
+        conditions reached first), at most 12 steps; False, with everything
+        as it was, if it could not.  ``key`` names the condition on the
+        recursion's stack."""
+        con = self.con
+        m = idx >= 0
+        idx, coef = idx[m], coef[m]
+        if key in self.stack or self.calls > self.budget:
+            return False
+        self.stack.add(key)
+        saved = self.save()
+        try:
+            for _rep in range(12):
+                v = _lin(idx, coef, const, self.values)
+                if _cmp(v, op):
+                    return True
+                if len(self.steps) >= limit or v != v:
+                    break
+                want = 1.0 if op in (kernel.OP_GE, kernel.OP_GT) else (
+                    -1.0 if op in (kernel.OP_LE, kernel.OP_LT) else -np.sign(v))
+                cand = np.unique(np.concatenate(
+                    [con.producers.get(int(j), np.zeros(0, np.int64)) for j in idx] or
+                    [np.zeros(0, np.int64)])).astype(np.int64)
+                cand = np.asarray([b for b in cand.tolist()
+                                   if want * con.change(b, idx, coef, self.values) > 0],
+                                  dtype=np.int64)
+                if self.changed:
+                    self.refresh()
+                # the producers whose own numeric conditions hold now first
+                # (fell timber where a cabin can stand, before unloading a
+                # cart that carries none)
+                ready = np.asarray([con.numeric_ok(b, self.values) for b in cand.tolist()],
+                                   dtype=bool)
+                done = False
+                tried: set[int] = set()
+                for choice in range(3):
+                    pool = cand[ready] if choice < 2 and ready.any() else cand
+                    b = self.choose(-1, agent, False, tried, cand=pool)
+                    if b < 0:
+                        break
+                    before = self.save()
+                    self.calls += 1
+                    if self._do(b, -1, agent, limit) and \
+                            want * (_lin(idx, coef, const, self.values) - v) > 0:
+                        done = True
+                        break
+                    self.restore(before)
+                    tried.add(b)
+                if not done:
+                    break
+            if _cmp(_lin(idx, coef, const, self.values), op):
+                return True
+            self.restore(saved)
+            return False
+        finally:
+            self.stack.discard(key)
+
+    def _numeric_conditions(self, a: int, agent: int, limit: int) -> bool:
+        """Make step ``a``'s numeric start conditions true, then its fact
+        conditions again."""
+        con, c = self.con, self.con.c
+        vs = self.values.copy()
+        con._set_duration(a, vs)
+        for k in range(int(c.ncond_n[a, 0])):
+            idx, coef, const = c.ncond_idx[a, 0, k], c.ncond_coef[a, 0, k], c.ncond_const[a, 0, k]
+            op = int(c.ncond_op[a, 0, k])
+            if (idx >= len(self.values) - 1).any():
+                continue     # reads ?duration: the step's own, not a state's
+            if not self.make_numeric(("n", a, k), idx, coef, float(const), op, agent, limit):
+                return False
+        missing = con.pre_list[a][~self.state[con.pre_list[a]]]
+        if self.changed and len(missing):
+            self.refresh()
+        for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+            if not self.achieve(p, agent, False, limit):
+                return False
+        return True
+
+    def numeric_goals(self, limit: int) -> None:
+        """Make the goal's numeric conditions true where the construction
+        can (houses built until there are two)."""
+        c = self.con.c
+        if self.con.producers is None:
+            return
+        self.produce = True
+        for k in range(int(c.goal_nn[0])):
+            self.calls = 0
+            self.make_numeric(("g", k), c.goal_nidx[0, k], c.goal_ncoef[0, k],
+                              float(c.goal_nconst[0, k]), int(c.goal_nop[0, k]), -1, limit)
+        self.produce = False
+
+    def falsify(self, f: int, agent: int, limit: int) -> bool:
+        """Make fact ``f`` false by one of the steps that delete it (the
+        cheapest to reach, as :meth:`choose` estimates it, of any agent;
+        ``agent`` does the steps its conditions need); False, with
+        everything as it was, if none could."""
+        if not self.state[f]:
+            return True
+        self.calls += 1
+        key = -1 - f     # the stack holds facts to make true as f, false as -1 - f
+        if (key in self.stack or len(self.steps) >= limit or len(self.stack) > 50
+                or self.calls > self.budget):
+            return False
+        self.stack.add(key)
+        try:
             tried: set[int] = set()
-            for _choice in range(4 if top else 2):
-                a = self.choose(f, agent, top, tried)
+            for _choice in range(2):
+                # any agent's: the step that frees a thing is seldom the
+                # consumer's (the truck unloads what the plane will load)
+                a = self.choose(f, -1, False, tried, cand=self.con.deleters(f))
                 if a < 0:
                     return False
-                saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
-                         len(self.steps))
-                if self._do(a, agent, limit):
+                saved = self.save()
+                if self._do(a, -1, agent, limit) and not self.state[f]:
                     return True
-                self.state, self.values, self.ready = saved[0], saved[1], saved[2]
-                del self.steps[saved[3]:]
-                self.changed = True
+                self.restore(saved)
                 tried.add(a)
             return False
         finally:
-            self.stack.discard(f)
+            self.stack.discard(key)
+
+    def _allow(self, a: int, agent: int, limit: int) -> bool:
+        """Make the facts step ``a`` forbids false, then its positive
+        conditions true again."""
+        con = self.con
+        forbidden = con.neg_list[a]
+        for n in forbidden[self.state[forbidden]].tolist():
+            if not self.falsify(n, agent, limit):
+                return False
+        missing = con.pre_list[a][~self.state[con.pre_list[a]]]
+        if self.changed and len(missing):
+            self.refresh()
+        for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+            if not self.achieve(p, agent, False, limit):
+                return False
+        return True
 
     def _derive(self, f: int, agent: int, limit: int) -> bool:
         """Make derived fact ``f`` true through one of its rules: the one whose
@@ -656,7 +930,7 @@ class _Run:
         finally:
             self.stack.discard(f)
 
-    def _do(self, a: int, agent: int, limit: int) -> bool:
+    def _do(self, a: int, f: int, agent: int, limit: int) -> bool:
         con = self.con
         ag = int(con.agent[a])
         me = ag if ag >= 0 else agent
@@ -672,7 +946,31 @@ class _Run:
                 if not self.achieve(p, me, False, limit):
                     return False
         if not con.applicable(a, self.state, self.values):
-            return False
+            # the facts it forbids made false first (unload before loading
+            # again; a delete may undo one of its conditions: reached again);
+            # else the variant that applies here, if it too makes ``f`` true
+            # (any, for a step taken for its deletes: f < 0)
+            b = -1
+            if con.neg_list is not None:
+                saved = self.save()
+                if self._allow(a, me, limit) and con.applicable(a, self.state, self.values):
+                    b = a
+                else:
+                    self.restore(saved)
+            if b < 0 and self.produce and con.producers is not None and con.c.ncond_n[a, 0]:
+                saved = self.save()
+                if (self._numeric_conditions(a, me, limit)
+                        and con.applicable(a, self.state, self.values)):
+                    b = a
+                else:
+                    self.restore(saved)
+            if b < 0:
+                b = next((b for b in con.siblings.get(a, ())
+                          if con.applicable(b, self.state, self.values)
+                          and (f < 0 or f in con.adds[b])), -1)
+            if b < 0:
+                return False
+            a = b
         con.apply(a, self.state, self.values)
         self.changed = True
         self.steps.append(a)
@@ -756,16 +1054,30 @@ def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
     return None
 
 
+def _states_affordable(con: Constructor) -> int:
+    """How many states :func:`best_first` may evaluate: each costs about a
+    pass over the actions (their conditions, then the relaxed plan), so the
+    work is bounded as states x actions (5,000 states up to 400 actions,
+    about 0.3 ms each on promela's 446; 234 at 15,000 actions)."""
+    return min(5000, 100 + 2_000_000 // max(con.A, 1))
+
+
 def reaches_goal(con: Constructor, steps: list[int]) -> bool:
     """Whether ``steps`` apply one after the other and end with every goal
     atom true (the construction's simulation)."""
+    return missed(con, steps) == 0
+
+
+def missed(con: Constructor, steps: list[int]) -> int:
+    """How many goal atoms are false after ``steps`` (all of them if a
+    step does not apply), in the construction's simulation."""
     state, values = con.init.copy(), con.init_values.copy()
     con.close(state, values)
     for a in steps:
         if not con.applicable(a, state, values):
-            return False
+            return len(con.goal)
         con.apply(a, state, values)
-    return bool(state[con.goal].all())
+    return int((~state[con.goal]).sum())
 
 
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
@@ -782,14 +1094,17 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     for i in range(n):
         prefix = prefixes[i % len(prefixes)] if prefixes else None
         plans.append(con.plan(rng, prefix=prefix))
-        if i == 0 and task is not None and not reaches_goal(con, plans[0]):
-            # PDDL 2.2 (derived goals, time windows): the construction missed
-            # a goal atom (it does so for every row of such a task: its
-            # misses come from the task, not the noise); a best-first search
-            # over the states takes its place, and the other rows start from
-            # its plan where they would start from nothing (they would miss
-            # too)
-            found = best_first(con)
+        if i == 0 and missed(con, plans[0]) > (0 if task is not None else LOST * len(con.goal)):
+            # the construction missed a goal atom of a PDDL 2.2 task (derived
+            # goals, time windows; it does so for every row of such a task:
+            # its misses come from the task, not the noise), or more than
+            # the share of a plain task's that the search is left to
+            # complete (:data:`LOST`: a goal that holds only in one joint
+            # configuration, such as every process of a protocol blocked);
+            # a best-first search over the states takes its place, and the
+            # other rows start from its plan where they would start from
+            # nothing (they would miss too)
+            found = best_first(con, max_states=_states_affordable(con))
             if found is not None:
                 plans[0] = found
                 prefixes = [q if q is not None else found for q in prefixes or [None]]
