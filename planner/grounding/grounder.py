@@ -60,9 +60,10 @@ from planner.grounding.fixpoint import relaxed_fixpoint
 from planner.grounding.instantiate import instantiate, resolver
 from planner.grounding.linear import Key, linearize
 from planner.grounding.normalize import DNFTooLarge, dnf, nnf
-from planner.grounding.numbering import Numbering, cand_fluents, lin_keys
-from planner.grounding.schemas import (Cand, Schema, ground_binding, prepare_schema,
-                                       relaxed_pre, schema_rule)
+from planner.grounding.numbering import Numbering, lin_keys
+from planner.grounding.packed import CandStore
+from planner.grounding.schemas import (Schema, ground_binding, prepare_schema, relaxed_pre,
+                                       schema_rule)
 from planner.grounding.semantics import State
 from planner.grounding.timed import timed_adds, timed_literals
 from planner.pddl import model as M
@@ -70,9 +71,9 @@ from planner.pddl.strata import derived_strata
 
 def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimits,
                       extra_facts: frozenset[Key] = frozenset(), n_actions: int | None = None
-                      ) -> tuple[list[Cand], dict[int, Block], set[Key]]:
-    """The candidates that can fire, the schemas in bulk form with their
-    bindings, and the facts that can hold (relaxed).  ``extra_facts`` are
+                      ) -> tuple[CandStore, list[int], dict[int, Block], set[Key]]:
+    """The candidates built, the numbers of those that can fire, the schemas
+    in bulk form with their bindings, and the facts that can hold (relaxed).  ``extra_facts`` are
     reachable besides the initial ones (timed literals); only the first
     ``n_actions`` schemas (the actions, not the derived rules after them)
     may take the bulk form.
@@ -85,7 +86,9 @@ def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimi
     total = [0]
     ranks = Ranks(name for name, _ in ctx.objects.objects)
     blocks: dict[int, Block] = {}
+    store = CandStore()
     actions = schemas[:n_actions]
+    n_actions = len(actions)
     if len({s.name for s in actions}) == len(actions):  # the actions are sorted by name
         for s in actions:
             form = bulk_form(s, ranks)
@@ -112,8 +115,10 @@ def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimi
         total[0] += len(cands)
         if total[0] > limits.max_actions:
             raise too_many()
-        return [(c, relaxed_pre(c), list(c.start_effect.adds_all())
-                 + list(c.end_effect.adds_all())) for c in cands]
+        # packed as they come: only the numbers stay (packed.py)
+        return [(store.add(c, whole=si >= n_actions), relaxed_pre(c),
+                 list(c.start_effect.adds_all()) + list(c.end_effect.adds_all()))
+                for c in cands]
 
     def produce_batch(si: int, bindings: list[tuple[str, ...]]) -> list[Key]:
         block = blocks[si]
@@ -135,7 +140,7 @@ def _ground_reachable(schemas: list[Schema], ctx: Context, limits: GroundingLimi
     cands, fired, reached = relaxed_fixpoint(
         rules, sorted(ctx.static_true), ctx.init_facts | extra_facts, produce, produce_batch,
         [i in blocks for i in range(len(schemas))])
-    return [c for c, f in zip(cands, fired) if f], blocks, reached
+    return store, [c for c, f in zip(cands, fired) if f], blocks, reached
 
 
 def _schema_error(s: Schema, exc: Exception, limits: GroundingLimits) -> GroundingError:
@@ -149,28 +154,6 @@ def _schema_error(s: Schema, exc: Exception, limits: GroundingLimits) -> Groundi
     if not exc.context:
         exc.context = s.context()
     return exc
-
-
-def _number_actions(kept: list[Cand], num: Numbering,
-                    schemas: list[Schema]) -> list[T.GroundAction]:
-    """The ground actions of ``kept``, in its order; ``kept`` is emptied as
-    they are built.  Each candidate is dropped once numbered, so its memory
-    is reused by the actions that follow instead of being held to the end:
-    at 40 AUVs x 120 tasks (94,520 actions) both at once was the grounding
-    peak, and the freed candidates left the heap fragmented."""
-    actions = []
-    for i in range(len(kept)):
-        c = kept[i]
-        kept[i] = None
-        actions.append(T.GroundAction(
-            name=c.name, args=c.args, schema=c.schema, durative=schemas[c.schema].durative,
-            start=num.condition(c.start), overall=num.condition(c.overall),
-            end=num.condition(c.end), start_effect=num.effect(c.start_effect),
-            end_effect=num.effect(c.end_effect),
-            duration=tuple(T.DurationConstraint(op, num.lin(lin)) for op, lin in c.duration)
-            if c.duration else ()))
-    kept.clear()
-    return actions
 
 
 # ==================================================================== ground
@@ -235,12 +218,16 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     # derived rules ground as pseudo schemas after the actions (derived.py)
     lifted = list(domain.actions) + rule_schemas(domain)
     schemas = [prepare_schema(i, s, ctx, limits) for i, s in enumerate(lifted)]
-    kept, blocks, reached = _ground_reachable(schemas, ctx, limits,
-                                              frozenset(timed_adds(problem)), n_actions)
+    store, kept, blocks, reached = _ground_reachable(schemas, ctx, limits,
+                                                     frozenset(timed_adds(problem)), n_actions)
     ranks = next(iter(blocks.values())).ranks if blocks else None
-    rule_cands = [c for c in kept if c.schema >= n_actions]
-    kept = [c for c in kept if c.schema < n_actions]
-    kept.sort(key=lambda c: (c.name, c.args))  # stable: variants keep their order
+    for s in schemas:
+        if s.index not in blocks:      # a bulk form still applies its templates
+            s.release()
+    rule_cands = [store.whole(i) for i in kept if store.schema[i] >= n_actions]
+    kept = [i for i in kept if store.schema[i] < n_actions]
+    names, args = [s.name for s in schemas], store.args
+    kept.sort(key=lambda i: (names[store.schema[i]], args[i]))  # stable: variants keep their order
 
     # the goal, with its facts kept even when unreachable
     try:
@@ -268,8 +255,8 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     if problem.metric is not None:
         metric_lin = linearize(problem.metric.expr, resolver({}, ()), ctx.static_value)
     fluent_set: set[Key] = set(ctx.fluent_init)
-    for c in kept:
-        fluent_set.update(cand_fluents(c))
+    for i in kept:
+        fluent_set.update(store.fluents(i))
     for si, block in blocks.items():
         try:
             block.finish()
@@ -284,7 +271,8 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     fluents = sorted(fluent_set)
 
     num = Numbering(facts, fluents, reached)
-    actions = _number_actions(kept, num, schemas)
+    actions = store.actions(kept, num, schemas)
+    del store, kept
     if blocks:
         # sorted by (name, args): each schema's actions are sorted by args,
         # and the names differ (the bulk form is used only then)

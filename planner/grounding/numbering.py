@@ -2,7 +2,9 @@
 
 Facts and fluents are numbered in sorted order (so the same input always
 gives the same arrays); equal index sets, linear expressions and numeric
-parts are built once and shared (they are immutable).
+parts are built once and shared (they are immutable), and so are equal
+conditions, effects and durations: equal parts are the same objects, so
+they are keyed by identity (the caches keep them alive).
 """
 
 from __future__ import annotations
@@ -29,16 +31,73 @@ class Numbering:
         self._lin_cache: dict[Lin, T.LinearExpr] = {}
         self._ids_cache: dict[tuple[int, ...], np.ndarray] = {}
         self._num_cache: dict = {}   # equal numeric parts share one (immutable) object
+        # equal conditions, effects, durations and tuples of numeric parts
+        self._conditions: dict = {}
+        self._effects: dict = {}
+        self._durations: dict = {}
+        self._parts: dict = {}
 
     def ids(self, keys) -> np.ndarray:
         """Sorted fact indices as a read-only int32 array (equal sets share one)."""
         if not keys:
             return T.EMPTY_INDEX
-        t = tuple(sorted(map(self.fact_id.__getitem__, keys)))
+        return self.index(list(map(self.fact_id.__getitem__, keys)))
+
+    def index(self, ids: list[int]) -> np.ndarray:
+        """Fact indices ``ids`` sorted, as a read-only int32 array (equal
+        sets share one)."""
+        if not ids:
+            return T.EMPTY_INDEX
+        t = tuple(sorted(ids))
         arr = self._ids_cache.get(t)
         if arr is None:
             arr = self._ids_cache[t] = T.readonly(np.array(t, dtype=np.int32))
         return arr
+
+    def action(self, c: Cand, durative: bool) -> T.GroundAction:
+        """The ground action of candidate ``c``."""
+        return T.GroundAction(
+            name=c.name, args=c.args, schema=c.schema, durative=durative,
+            start=self.condition(c.start), overall=self.condition(c.overall),
+            end=self.condition(c.end), start_effect=self.effect(c.start_effect),
+            end_effect=self.effect(c.end_effect),
+            duration=self.duration(c.duration))
+
+    def duration(self, duration: tuple) -> tuple[T.DurationConstraint, ...]:
+        """The duration constraints of ``((op, Lin), ...)``."""
+        if not duration:
+            return ()
+        parts = tuple((op, self.lin(lin)) for op, lin in duration)
+        got = self._durations.get(parts)
+        if got is None:
+            got = self._durations[parts] = tuple(T.DurationConstraint(op, e) for op, e in parts)
+        return got
+
+    def make_condition(self, pos: np.ndarray, neg: np.ndarray, nums) -> T.Condition:
+        """The condition of index arrays ``pos``, ``neg`` (from :meth:`index`)
+        and grounded numeric comparisons ``nums``."""
+        numeric = self._part_tuple(map(self._numeric_condition, nums)) if nums else ()
+        key = (id(pos), id(neg), numeric)
+        got = self._conditions.get(key)
+        if got is None:
+            got = self._conditions[key] = T.Condition(pos, neg, numeric)
+        return got
+
+    def make_effect(self, add: np.ndarray, delete: np.ndarray, numeric: tuple,
+                    conditional: tuple = ()) -> T.Effect:
+        """The effect of index arrays ``add``, ``delete``, numeric effects
+        and conditional ones (from this numbering)."""
+        if conditional:
+            return T.Effect(add, delete, numeric, conditional)
+        key = (id(add), id(delete), numeric)
+        got = self._effects.get(key)
+        if got is None:
+            got = self._effects[key] = T.Effect(add, delete, numeric, ())
+        return got
+
+    def _part_tuple(self, parts) -> tuple:
+        t = tuple(parts)
+        return self._parts.setdefault(t, t)
 
     def lin(self, lin: Lin) -> T.LinearExpr:
         cached = self._lin_cache.get(lin)
@@ -72,8 +131,7 @@ class Numbering:
             neg = [k for k in c.neg if k in self.reached] if fold_neg else list(c.neg)
         if not c.pos and not neg and not c.num:
             return EMPTY_CONDITION
-        return T.Condition(self.ids(c.pos), self.ids(neg),
-                           tuple(map(self._numeric_condition, c.num)) if c.num else ())
+        return self.make_condition(self.ids(c.pos), self.ids(neg), c.num)
 
     def _numeric_condition(self, n: NumCond) -> T.NumericCondition:
         cached = self._num_cache.get(n)
@@ -92,7 +150,7 @@ class Numbering:
     def effect(self, e: Eff, top: bool = True) -> T.Effect:
         """The effect; deletes of facts never reached and conditional effects
         whose conditions can never hold are left out."""
-        numeric = tuple(map(self._numeric_effect, e.numeric)) if e.numeric else ()
+        numeric = self._part_tuple(map(self._numeric_effect, e.numeric)) if e.numeric else ()
         conditional = []
         if top and e.conditional:
             for alts, sub in e.conditional.items():
@@ -108,7 +166,7 @@ class Numbering:
         delete = [k for k in e.delete if k in reached] if e.delete else ()
         if not e.add and not delete and not numeric and not conditional:
             return EMPTY_EFFECT
-        return T.Effect(self.ids(e.add), self.ids(delete), numeric, tuple(conditional))
+        return self.make_effect(self.ids(e.add), self.ids(delete), numeric, tuple(conditional))
 
 
 def lin_keys(lin: Lin):

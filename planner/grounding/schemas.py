@@ -50,6 +50,12 @@ class Schema:
         kind = "durative action" if self.durative else "action"
         return (f"{kind} '{self.name}'",)
 
+    def release(self) -> None:
+        """Drop the templates once every binding is built: their memos (one
+        entry per distinct value read, 25 MB at 40 AUVs x 120 tasks) are freed
+        before the actions are built, which then reuse that memory."""
+        self.residual = self.effect = self.duration = None
+
 
 def _static_literal(c: M.Formula, ctx: Context, params: set[str]) -> tuple | None:
     """``(atom, positive)`` when ``c`` is a static or equality literal over

@@ -43,7 +43,7 @@ EMPTY_INDEX = np.zeros(0, dtype=np.int32)   # shared by every empty fact set
 _EMPTY_F = np.zeros(0, dtype=np.float64)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class LinearExpr:
     """``const + sum(coef[i] * x[index[i]])``.
 
@@ -62,7 +62,7 @@ class LinearExpr:
 Comparator = Literal[">=", ">", "<=", "<", "="]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class NumericCondition:
     """``expr op 0``; e.g. ``(>= (fuel s) 5)`` becomes ``fuel[s] - 5 >= 0``.
 
@@ -74,7 +74,7 @@ class NumericCondition:
     text: str = ""
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class Condition:
     """A conjunction: every fact in ``pos`` true, every fact in ``neg`` false,
     every numeric condition satisfied.  pos, neg: int32[k] fact indices."""
@@ -90,7 +90,7 @@ class Condition:
 NumericOp = Literal["assign", "increase", "decrease", "scale-up", "scale-down"]
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class NumericEffect:
     """``(op fluent value)``; ``value`` is evaluated in the state before the
     happening, as PDDL 2.1 requires."""
@@ -101,7 +101,7 @@ class NumericEffect:
     text: str = ""
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class ConditionalEffect:
     """``(when condition effect)`` after grounding.
 
@@ -114,7 +114,7 @@ class ConditionalEffect:
     effect: "Effect"
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class Effect:
     """add, delete: int32[k] fact indices.  When a fact is both added and
     deleted by one happening, the add wins (PDDL semantics)."""
@@ -129,7 +129,7 @@ class Effect:
                 and not self.conditional)
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class DurationConstraint:
     """``?duration op value``, value evaluated in the state at the start."""
 
@@ -137,7 +137,7 @@ class DurationConstraint:
     value: LinearExpr
 
 
-@dataclass(frozen=True, eq=False)
+@dataclass(frozen=True, eq=False, slots=True)
 class GroundAction:
     """One grounded action (or one variant of it, see the module docstring).
 
@@ -334,29 +334,41 @@ class GroundTask:
 # the 207,360 actions of scanalyzer-3d instance 30 took 1.4 s to build that
 # way, their GroundAction objects alone (0.5 s so).  Grounding in bulk
 # (grounding/bulk.py) builds its objects with these instead: they fill the
-# same fields, in the same order (tests/grounding/test_bulk.py checks that
-# they stay in step with the classes); the objects stay frozen.
+# same fields, in the same order, through the slots' own setters
+# (tests/grounding/test_bulk.py checks that they stay in step with the
+# classes); the objects stay frozen.  The per-action classes have slots, no
+# ``__dict__`` per object: the 94,520 actions of a 40 x 120 mission held
+# 65 MB of them.
 _new = object.__new__
+
+
+def _setters(cls: type) -> tuple:
+    return tuple(getattr(cls, name).__set__ for name in cls.__dataclass_fields__)
+
+
+_CONDITION = _setters(Condition)
+_EFFECT = _setters(Effect)
+_ACTION = _setters(GroundAction)
 
 
 def bulk_condition(pos: np.ndarray, neg: np.ndarray,
                    numeric: tuple[NumericCondition, ...]) -> Condition:
     c = _new(Condition)
-    d = c.__dict__
-    d["pos"] = pos
-    d["neg"] = neg
-    d["numeric"] = numeric
+    s_pos, s_neg, s_numeric = _CONDITION
+    s_pos(c, pos)
+    s_neg(c, neg)
+    s_numeric(c, numeric)
     return c
 
 
 def bulk_effect(add: np.ndarray, delete: np.ndarray, numeric: tuple[NumericEffect, ...],
                 conditional: tuple[ConditionalEffect, ...]) -> Effect:
     e = _new(Effect)
-    d = e.__dict__
-    d["add"] = add
-    d["delete"] = delete
-    d["numeric"] = numeric
-    d["conditional"] = conditional
+    s_add, s_delete, s_numeric, s_conditional = _EFFECT
+    s_add(e, add)
+    s_delete(e, delete)
+    s_numeric(e, numeric)
+    s_conditional(e, conditional)
     return e
 
 
@@ -364,15 +376,15 @@ def bulk_action(name: str, args: tuple[str, ...], schema: int, durative: bool,
                 start: Condition, overall: Condition, end: Condition, start_effect: Effect,
                 end_effect: Effect, duration: tuple[DurationConstraint, ...]) -> GroundAction:
     a = _new(GroundAction)
-    d = a.__dict__
-    d["name"] = name
-    d["args"] = args
-    d["schema"] = schema
-    d["durative"] = durative
-    d["start"] = start
-    d["overall"] = overall
-    d["end"] = end
-    d["start_effect"] = start_effect
-    d["end_effect"] = end_effect
-    d["duration"] = duration
+    s_name, s_args, s_schema, s_durative, s_start, s_overall, s_end, s_se, s_ee, s_dur = _ACTION
+    s_name(a, name)
+    s_args(a, args)
+    s_schema(a, schema)
+    s_durative(a, durative)
+    s_start(a, start)
+    s_overall(a, overall)
+    s_end(a, end)
+    s_se(a, start_effect)
+    s_ee(a, end_effect)
+    s_dur(a, duration)
     return a

@@ -151,6 +151,7 @@ def test_the_bulk_constructors_fill_every_field_of_their_classes():
         assert not hasattr(cls, "__post_init__")
         values = [object() for _ in names]
         built, real = make(*values), cls(*values)
-        assert type(built) is cls and vars(built) == vars(real)
+        assert type(built) is cls
+        assert [getattr(built, n) for n in names] == [getattr(real, n) for n in names]
         with pytest.raises(dataclasses.FrozenInstanceError):
             setattr(built, names[0], None)
