@@ -115,9 +115,11 @@ def memoized(names: set[str], pos_of: Positions, make: Callable[[Values], object
         return make
     positions = tuple(sorted(pos_of[n] for n in names))
     memo: dict = {}
+    # the key: the values at positions (a bare value for one position)
+    key_of = operator.itemgetter(*positions) if positions else (lambda values: ())
 
     def cached(values: Values):
-        key = tuple([values[i] for i in positions])
+        key = key_of(values)
         try:
             return memo[key]
         except KeyError:

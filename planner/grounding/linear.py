@@ -38,7 +38,7 @@ def fmt_number(v: float) -> str:
     return repr(float(v))
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Lin:
     """``const + sum(coef * key)``; ``terms`` sorted by key, no zero coefficient."""
 
@@ -112,9 +112,9 @@ def linearize(expr: NumExpr, resolve: Callable[[object], str],
     if isinstance(expr, BinaryOp):
         a = linearize(expr.lhs, resolve, static_value)
         b = linearize(expr.rhs, resolve, static_value)
-        text = f"({expr.op} {a.text} {b.text})"
-        if a.is_constant() and b.is_constant():
+        if not a.terms and not b.terms:     # folded: its own text is the number's
             return _const(_fold(expr.op, a.const, b.const))
+        text = f"({expr.op} {a.text} {b.text})"
         if expr.op == "+":
             return _combine(a, b, 1.0, text)
         if expr.op == "-":

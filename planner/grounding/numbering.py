@@ -80,7 +80,7 @@ class Numbering:
         key = (id(pos), id(neg), numeric)
         got = self._conditions.get(key)
         if got is None:
-            got = self._conditions[key] = T.Condition(pos, neg, numeric)
+            got = self._conditions[key] = T.bulk_condition(pos, neg, numeric)
         return got
 
     def make_effect(self, add: np.ndarray, delete: np.ndarray, numeric: tuple,
@@ -92,7 +92,7 @@ class Numbering:
         key = (id(add), id(delete), numeric)
         got = self._effects.get(key)
         if got is None:
-            got = self._effects[key] = T.Effect(add, delete, numeric, ())
+            got = self._effects[key] = T.bulk_effect(add, delete, numeric, ())
         return got
 
     def _part_tuple(self, parts) -> tuple:

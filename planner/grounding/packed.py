@@ -18,6 +18,9 @@ are the derived rules' pseudo candidates (read back by the grounder).
 from __future__ import annotations
 
 from array import array
+from itertools import accumulate, chain
+
+import numpy as np
 
 from planner.grounding import task as T
 from planner.grounding.linear import Key
@@ -28,22 +31,25 @@ from planner.grounding.schemas import Cand, Schema
 SEGMENTS = 10   # start/overall/end pos and neg, start/end add and delete
 
 
-def _segments(c: Cand) -> tuple:
-    s, o, e, se, ee = c.start, c.overall, c.end, c.start_effect, c.end_effect
-    return (s.pos, s.neg, o.pos, o.neg, e.pos, e.neg, se.add, se.delete, ee.add, ee.delete)
+class _Numbers(dict):
+    """Fact key -> provisional number, a new key numbered on first lookup."""
 
+    def __init__(self) -> None:
+        super().__init__()
+        self.keys: list[Key] = []
 
-def _packable(c: Cand) -> bool:
-    return (not c.start.static and not c.overall.static and not c.end.static
-            and not c.start_effect.conditional and not c.end_effect.conditional)
+    def __missing__(self, key: Key) -> int:
+        p = self[key] = len(self.keys)
+        self.keys.append(key)
+        return p
 
 
 class CandStore:
     """Candidates by number, in the order added (see the module docstring)."""
 
     def __init__(self) -> None:
-        self._pid: dict[Key, int] = {}     # fact key -> provisional number
-        self._keys: list[Key] = []
+        self._pid = _Numbers()
+        self._number = self._pid.__getitem__
         self._ids = array("I")             # every packed candidate's segments in turn
         self._ends = array("I", [0])       # SEGMENTS ends into _ids per candidate
         self.schema = array("i")
@@ -61,23 +67,23 @@ class CandStore:
         i = len(self.args)
         self.schema.append(c.schema)
         self.args.append(c.args)
-        ids, ends = self._ids, self._ends
-        if whole or not _packable(c):
+        ends = self._ends
+        s, o, e, se, ee = c.start, c.overall, c.end, c.start_effect, c.end_effect
+        if whole or s.static or o.static or e.static or se.conditional or ee.conditional:
             self._rest.append(c)
-            ends.extend([len(ids)] * SEGMENTS)
+            ends.extend([ends[-1]] * SEGMENTS)
             return i
-        pid, keys = self._pid, self._keys
-        for part in _segments(c):
-            for k in part:
-                p = pid.get(k)
-                if p is None:
-                    p = pid[k] = len(keys)
-                    keys.append(k)
-                ids.append(p)
-            ends.append(len(ids))
-        rest = (c.start.num, c.overall.num, c.end.num, tuple(c.start_effect.numeric),
-                tuple(c.end_effect.numeric), c.duration)
-        self._rest.append(rest if any(rest) else None)
+        segments = (s.pos, s.neg, o.pos, o.neg, e.pos, e.neg, se.add, se.delete, ee.add,
+                    ee.delete)
+        self._ids.extend(map(self._number, chain.from_iterable(segments)))
+        at = accumulate(map(len, segments), initial=ends[-1])
+        next(at)
+        ends.extend(at)
+        if s.num or o.num or e.num or se.numeric or ee.numeric or c.duration:
+            self._rest.append((s.num, o.num, e.num, tuple(se.numeric), tuple(ee.numeric),
+                               c.duration))
+        else:
+            self._rest.append(None)
         return i
 
     def whole(self, i: int) -> Cand | None:
@@ -108,48 +114,62 @@ class CandStore:
                 schemas: list[Schema]) -> list[T.GroundAction]:
         """The ground actions of candidates ``kept``, in its order, as
         :meth:`Numbering.action` makes them from the candidates (whole
-        candidates are dropped from the store as they are built)."""
-        fid = [num.fact_id.get(k, -1) for k in self._keys]
+        candidates and every candidate's numeric parts are dropped from the
+        store as they are built)."""
+        keys = self._pid.keys
+        fid = [num.fact_id.get(k, -1) for k in keys].__getitem__
         reached = num.reached
-        live = [k in reached for k in self._keys]
+        live = [k in reached for k in keys].__getitem__
         ids, ends = self._ids, self._ends
         index = num.index
 
-        def facts(j: int, only_reached: bool) -> list[int]:
-            seg = ids[ends[j]:ends[j + 1]]
-            if only_reached:
-                return [fid[p] for p in seg if live[p]]
-            return [fid[p] for p in seg]
+        def pair(j: int) -> tuple[np.ndarray, np.ndarray] | None:
+            """Segments j (all facts) and j + 1 (the reached ones), as index
+            arrays; None when both are empty."""
+            a, b, c = ends[j], ends[j + 1], ends[j + 2]
+            if a == c:
+                return None
+            first = index(list(map(fid, ids[a:b]))) if a < b else T.EMPTY_INDEX
+            if b == c:
+                return first, T.EMPTY_INDEX
+            second = ids[b:c]
+            if not all(map(live, second)):
+                second = [p for p in second if live(p)]
+            return first, index(list(map(fid, second)))
 
         def condition(j: int, nums: tuple) -> T.Condition:
-            pos, neg = facts(j, False), facts(j + 1, True)
-            if not pos and not neg and not nums:
-                return EMPTY_CONDITION
-            return num.make_condition(index(pos), index(neg), nums)
+            got = pair(j)
+            if got is None or (not len(got[0]) and not len(got[1])):
+                if not nums:
+                    return EMPTY_CONDITION
+                got = (T.EMPTY_INDEX, T.EMPTY_INDEX)
+            return num.make_condition(got[0], got[1], nums)
 
         def effect(j: int, numeric: tuple) -> T.Effect:
             numeric = num._part_tuple(map(num._numeric_effect, numeric)) if numeric else ()
-            add, delete = facts(j, False), facts(j + 1, True)
-            if not add and not delete and not numeric:
-                return EMPTY_EFFECT
-            return num.make_effect(index(add), index(delete), numeric)
+            got = pair(j)
+            if got is None or (not len(got[0]) and not len(got[1])):
+                if not numeric:
+                    return EMPTY_EFFECT
+                got = (T.EMPTY_INDEX, T.EMPTY_INDEX)
+            return num.make_effect(got[0], got[1], numeric)
 
         out = []
         no_rest = ((),) * 6
+        action = T.bulk_action
         for i in kept:
             rest = self._rest[i]
-            self._rest[i] = None    # a whole candidate is freed once built
+            self._rest[i] = None    # freed once built: the actions reuse its memory
             if rest.__class__ is Cand:
                 out.append(num.action(rest, schemas[rest.schema].durative))
                 continue
             s_num, o_num, e_num, s_eff, e_eff, duration = rest or no_rest
             si = self.schema[i]
             b = SEGMENTS * i
-            out.append(T.GroundAction(
-                name=schemas[si].name, args=self.args[i], schema=si,
-                durative=schemas[si].durative, start=condition(b, s_num),
-                overall=condition(b + 2, o_num), end=condition(b + 4, e_num),
-                start_effect=effect(b + 6, s_eff), end_effect=effect(b + 8, e_eff),
-                duration=num.duration(duration)))
+            s = schemas[si]
+            out.append(action(s.name, self.args[i], si, s.durative, condition(b, s_num),
+                              condition(b + 2, o_num), condition(b + 4, e_num),
+                              effect(b + 6, s_eff), effect(b + 8, e_eff),
+                              num.duration(duration)))
         return out
 
