@@ -63,7 +63,7 @@ from planner.errors import GroundingError
 from planner.grounding import task as T
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
 from planner.grounding.fixpoint import Rule, relaxed_fixpoint
-from planner.grounding.grounder import _gc_paused, _number_actions
+from planner.grounding.grounder import _gc_paused
 from planner.grounding.instantiate import instantiate, resolver
 from planner.grounding.linear import Key, linearize
 from planner.grounding.normalize import DNFTooLarge, dnf, nnf
@@ -249,7 +249,7 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
     renumber = _Renumber(task, num)
     actions = [renumber.action(task.actions[i]) for i in kept_old]
     kept_new.sort(key=lambda c: (c.name, c.args))      # stable: variants keep their order
-    actions += _number_actions(kept_new, num, schemas)
+    actions += [num.action(c, schemas[c.schema].durative) for c in kept_new]
     actions.sort(key=lambda a: (a.name, a.args))      # no binding is old and new
     out = T.GroundTask(
         domain_name=task.domain_name, facts=tuple(facts), fluents=tuple(fluents),
