@@ -835,13 +835,7 @@ class _Run:
                 continue     # reads ?duration: the step's own, not a state's
             if not self.make_numeric(("n", a, k), idx, coef, float(const), op, agent, limit):
                 return False
-        missing = con.pre_list[a][~self.state[con.pre_list[a]]]
-        if self.changed and len(missing):
-            self.refresh()
-        for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
-            if not self.achieve(p, agent, False, limit):
-                return False
-        return True
+        return self._achieve_missing(a, agent, limit)
 
     def numeric_goals(self, limit: int) -> None:
         """Make the goal's numeric conditions true where the construction
@@ -886,6 +880,18 @@ class _Run:
         finally:
             self.stack.discard(key)
 
+    def _achieve_missing(self, a: int, agent: int, limit: int) -> bool:
+        """Make step ``a``'s false positive conditions true, the costliest
+        (by h_add) first, by ``agent`` where it can."""
+        con = self.con
+        missing = con.pre_list[a][~self.state[con.pre_list[a]]]
+        if self.changed and len(missing):
+            self.refresh()
+        for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+            if not self.achieve(p, agent, False, limit):
+                return False
+        return True
+
     def _allow(self, a: int, agent: int, limit: int) -> bool:
         """Make the facts step ``a`` forbids false, then its positive
         conditions true again."""
@@ -894,13 +900,7 @@ class _Run:
         for n in forbidden[self.state[forbidden]].tolist():
             if not self.falsify(n, agent, limit):
                 return False
-        missing = con.pre_list[a][~self.state[con.pre_list[a]]]
-        if self.changed and len(missing):
-            self.refresh()
-        for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
-            if not self.achieve(p, agent, False, limit):
-                return False
-        return True
+        return self._achieve_missing(a, agent, limit)
 
     def _derive(self, f: int, agent: int, limit: int) -> bool:
         """Make derived fact ``f`` true through one of its rules: the one whose

@@ -63,12 +63,12 @@ from planner.errors import GroundingError
 from planner.grounding import task as T
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
 from planner.grounding.fixpoint import Rule, relaxed_fixpoint
-from planner.grounding.grounder import _gc_paused
+from planner.grounding.grounder import _all_fluents, _gc_paused, initial_facts
 from planner.grounding.instantiate import instantiate, resolver
 from planner.grounding.linear import Key, linearize
 from planner.grounding.normalize import DNFTooLarge, dnf, nnf
 from planner.grounding.numbering import (EMPTY_CONDITION, EMPTY_EFFECT, Numbering,
-                                         cand_fluents, lin_keys)
+                                         cand_fluents)
 from planner.grounding.restate import (MEMOS, _reach, _same, copy_memos, register_root,
                                        relaxed_reachable)
 from planner.grounding.schemas import ground_binding, prepare_schema, relaxed_pre, schema_rule
@@ -216,17 +216,10 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
     if not all(k in fluent_set for k in task.fluents):     # else they are all in already
         fluent_set.update(task.fluents[j]
                           for j in _fluents_of(task.actions[i] for i in kept_old))
-    for a in goal_alts:
-        for n in a.num:
-            fluent_set.update(lin_keys(n.lin))
-    if metric_lin is not None:
-        fluent_set.update(lin_keys(metric_lin))
-    fluents = sorted(fluent_set)
+    fluents = _all_fluents(fluent_set, goal_alts, metric_lin)
 
     num = Numbering(facts, fluents, reached)
-    init = np.zeros(len(facts), dtype=bool)
-    for k in ctx.init_facts:
-        init[num.fact_id[k]] = True
+    init = initial_facts(num, ctx)
     metric = None if metric_lin is None else T.Metric(
         new.metric.sense, num.lin(metric_lin), f"({new.metric.sense} {metric_lin.text})")
     state = dict(

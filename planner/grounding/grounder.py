@@ -156,6 +156,25 @@ def _schema_error(s: Schema, exc: Exception, limits: GroundingLimits) -> Groundi
     return exc
 
 
+def _all_fluents(fluent_set: set[Key], goal_alts, metric_lin) -> list[Key]:
+    """The task's fluents, sorted: ``fluent_set`` (the initial values' and the
+    actions') and those the goal's numeric conditions and the metric read."""
+    for a in goal_alts:
+        for n in a.num:
+            fluent_set.update(lin_keys(n.lin))
+    if metric_lin is not None:
+        fluent_set.update(lin_keys(metric_lin))
+    return sorted(fluent_set)
+
+
+def initial_facts(num: Numbering, ctx: Context) -> np.ndarray:
+    """bool[F]: the facts of the initial state, numbered by ``num``."""
+    init = np.zeros(len(num.fact_id), dtype=bool)
+    for k in ctx.init_facts:
+        init[num.fact_id[k]] = True
+    return init
+
+
 # ==================================================================== ground
 def ground(domain: M.Domain, problem: M.Problem,
            limits: GroundingLimits | None = None) -> T.GroundTask:
@@ -263,12 +282,7 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
         except GroundingError as exc:
             raise _schema_error(schemas[si], exc, limits) from None
         fluent_set.update(block.fluent_keys())
-    for a in goal_alts:
-        for n in a.num:
-            fluent_set.update(lin_keys(n.lin))
-    if metric_lin is not None:
-        fluent_set.update(lin_keys(metric_lin))
-    fluents = sorted(fluent_set)
+    fluents = _all_fluents(fluent_set, goal_alts, metric_lin)
 
     num = Numbering(facts, fluents, reached)
     actions = store.actions(kept, num, schemas)
@@ -285,9 +299,7 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
         actions = [a for s in sorted(schemas, key=lambda s: s.name)
                    for a in by_schema.get(s.index, ())]
 
-    init = np.zeros(len(facts), dtype=bool)
-    for k in ctx.init_facts:
-        init[num.fact_id[k]] = True
+    init = initial_facts(num, ctx)
     derived = None
     if domain.derived:
         derived = build_rules(

@@ -118,53 +118,32 @@ def test_without_a_kept_construction_the_start_is_the_random_one():
     assert r1.random() == r2.random()
 
 
-@pytest.mark.parametrize("n", [1, 2])
-def test_construction_makes_facts_false_and_takes_the_variant_that_applies(val, n):
-    """IPC-1998 logistics (ADL): a package rides along by a conditional
-    effect and must be unloaded (a delete-only step) before it can be loaded
-    again; the constructed start reaches every goal atom only by making such
-    facts false and by taking the split conditional effect's variant that
-    applies in the state reached.  The first population holds a valid plan
-    (VAL); before, none of its rows did, and instance 1 was unsolved in 30 s."""
-    d, p = ipc_extra("ipc-1998/logistics-round-1-adl", n)
-    task = ground(*load(d, p))
-    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
-    assert res.feasible, res.counts
-    plan = schedule(res.task, res.actions, res.step_agents)
-    assert validate(task, plan).valid
-    verdict = val(d, p, format_plan(plan))
-    assert verdict.valid, verdict.output
+@pytest.mark.parametrize("variant, n", [
+    ("ipc-1998/logistics-round-1-adl", 1), ("ipc-1998/logistics-round-1-adl", 2),
+    ("ipc-2004/promela-optical-telegraph-strips", 1),
+    ("ipc-2004/promela-optical-telegraph-strips", 2),
+    ("ipc-2004/settlers-strips", 2), ("ipc-2002/settlers-numeric-automatic", 2)])
+def test_the_first_population_holds_a_valid_plan(val, variant, n):
+    """The constructed start, where before no row of the first population
+    was valid and instances 1 were unsolved in 30 s (VAL checks the plan):
 
-
-@pytest.mark.parametrize("n", [1, 2])
-def test_plain_task_the_construction_loses_gets_the_best_first_start(val, n):
-    """IPC-2004 promela optical telegraph, the STRIPS variant (no derived
-    predicates): the goal, every process blocked, holds only in one joint
-    configuration that no goal atom's achiever chain leads to.  The
-    best-first start, before only for PDDL 2.2 tasks, now starts a plain
-    task whose construction misses more than :data:`LOST` of the goal
-    atoms: the first population holds a valid plan (VAL), where before
-    instances 1 and 2 were unsolved in 30 s."""
-    d, p = ipc_extra("ipc-2004/promela-optical-telegraph-strips", n)
-    task = ground(*load(d, p))
-    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
-    assert res.feasible, res.counts
-    plan = schedule(res.task, res.actions, res.step_agents)
-    assert validate(task, plan).valid
-    verdict = val(d, p, format_plan(plan))
-    assert verdict.valid, verdict.output
-
-
-@pytest.mark.parametrize("variant", ["ipc-2004/settlers-strips",
-                                     "ipc-2002/settlers-numeric-automatic"])
-def test_numeric_goal_is_reached_by_repeating_its_producers(val, variant):
-    """Settlers 2: the goal asks for houses (``(>= (housing l) 2)``) and each
-    step on the way for amounts (a sawmill takes two timber, a house wood
-    and stone).  The construction repeats the step that moves such a
-    condition the right way (fell timber, saw wood, break stone), its own
-    conditions first: the first population holds a valid plan (VAL), where
-    before the run was unsolved in 30 s."""
-    d, p = ipc_extra(variant, 2)
+    - IPC-1998 logistics (ADL): a package rides along by a conditional
+      effect and must be unloaded (a delete-only step) before it can be
+      loaded again; every goal atom is reached only by making such facts
+      false and by taking the split conditional effect's variant that
+      applies in the state reached;
+    - IPC-2004 promela optical telegraph, the STRIPS variant (no derived
+      predicates): the goal, every process blocked, holds only in one joint
+      configuration that no goal atom's achiever chain leads to; the
+      best-first start, before only for PDDL 2.2 tasks, now starts a plain
+      task whose construction misses more than :data:`LOST` of the goal
+      atoms;
+    - settlers 2, both variants: the goal asks for houses (``(>= (housing
+      l) 2)``) and each step on the way for amounts (a sawmill takes two
+      timber, a house wood and stone); the construction repeats the step
+      that moves such a condition the right way (fell timber, saw wood,
+      break stone), its own conditions first."""
+    d, p = ipc_extra(variant, n)
     task = ground(*load(d, p))
     res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
     assert res.feasible, res.counts
