@@ -724,8 +724,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target-cost", type=t.float_range(),
                    help="stop when the best cost is at most this")
     p.add_argument("--threads", type=t.int_range(1),
-                   help="threads simulating the population (default: the usable cores, at "
-                        "most 4); the plan does not depend on it")
+                   help="threads simulating a batch of the population side by side "
+                        "(default 1); the plan does not depend on it")
     p.add_argument("--objective", choices=["auto", "makespan", "energy", "weighted", "pareto"],
                    help="what to minimise (default auto: from the problem's :metric); "
                         "pareto: a front of plans, written as PLAN-1, PLAN-2, ...")

@@ -30,7 +30,7 @@ import signal
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
@@ -473,10 +473,9 @@ def run_experiment(experiment: Experiment, job: Job, folder: str | os.PathLike[s
         try:
             if todo:
                 if scheduler is None:
-                    _run_local(_one_lane_each(job, min(workers, len(todo))), todo, workers,
-                               finished)
-                else:   # a Dask worker runs a task per thread already
-                    _run_dask(_one_lane_each(job, None), todo, scheduler, finished)
+                    _run_local(job, todo, workers, finished)
+                else:
+                    _run_dask(job, todo, scheduler, finished)
         except KeyboardInterrupt:
             interrupted = True
         finally:
@@ -486,18 +485,6 @@ def run_experiment(experiment: Experiment, job: Job, folder: str | os.PathLike[s
         results = tuple(done[s.key] for s in specs if s.key in done)
         return ExperimentOutcome(experiment, results, len(done) - before, interrupted,
                                  Path(folder))
-
-
-def _one_lane_each(job: Job, workers: int | None) -> Job:
-    """``job`` with the cores shared out: runs side by side would otherwise
-    each walk their batches on every core (``threads``; the results do not
-    depend on it).  ``workers`` None: one thread per run."""
-    if job.config.threads is not None:
-        return job
-    from planner.ga.lanes import usable_cores
-
-    threads = 1 if workers is None else max(1, usable_cores() // max(workers, 1))
-    return replace(job, config=job.config.with_(threads=threads))
 
 
 def _check_memory(task, config: GAConfig, specs: list[RunSpec], workers: int) -> None:

@@ -46,8 +46,8 @@ class Search:
     seed_fraction: float = 0.05        # informed: share of the first population constructed (construct.py)
     restart_after: int | None = 30     # no plan yet: redraw all but the elite after N idle gens.
     agent_type: str | None = None      # the type whose objects are the agents; None: inferred
-    threads: int | None = None         # threads walking a batch; None: usable cores (<= 4).
-                                       # Results do not depend on it (planner.ga.lanes)
+    threads: int = 1                   # threads walking a batch side by side (planner.ga.lanes);
+                                       # results do not depend on it
 
     def __post_init__(self) -> None:
         if self.population < 2:
@@ -56,7 +56,7 @@ class Search:
             raise ValueError("elite must be in [0, population)")
         if self.inactive_genes < 0:
             raise ValueError("inactive_genes must be >= 0")
-        if self.threads is not None and self.threads < 1:
+        if self.threads < 1:
             raise ValueError("threads must be at least 1")
         _rates(self, "crossover_rate", "mutation_start", "mutation_end", "agent_gene_rate",
                "seed_fraction")

@@ -197,7 +197,7 @@ def prepare(task: GroundTask, config: GAConfig, encoding: Encoding | None = None
     eps = config.epsilon if task.durative else 0.0
     return FitnessModel(task, enc, comp, objective, w_t, w_e, ts, es, eps, config, goal_mask,
                         _bundles(comp, goal_mask), _snapshots(comp, enc, 0),
-                        ext_bundle(task, comp), Lanes.for_threads(config.threads))
+                        ext_bundle(task, comp), Lanes(config.threads))
 
 
 def _bundles(c: CompiledTask, goal_mask: np.ndarray) -> tuple:

@@ -4,7 +4,10 @@ The fitness kernel (:func:`planner.ga.kernel.evaluate_rows`) releases the
 GIL and writes only the rows it is given, so a batch split into
 interleaved parts can be walked by several threads at once with the same
 results as one walk.  Most of a run's time is that walk (the case study:
-about three quarters), so a second core nearly halves it.
+about three quarters).  It is not the default: on the two vCPUs of this
+project's machines two CPU-bound threads each run at about half speed
+(1.14 times one's throughput in all), so the lanes gained nothing there
+and cost a second walk's scratch (README, "Speed").
 """
 
 from __future__ import annotations
@@ -15,18 +18,8 @@ from typing import Callable
 
 import numpy as np
 
-#: threads at most when the user does not say (batches are tens to hundreds of rows)
-MAX_AUTO = 4
 #: a batch smaller than this is walked by one thread (a hand-over costs about 30 us)
 MIN_ROWS_PER_LANE = 8
-
-
-def usable_cores() -> int:
-    """The cores this process may run on (its affinity, not the machine's count)."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except (AttributeError, OSError):
-        return os.cpu_count() or 1
 
 
 class Lanes:
@@ -38,11 +31,6 @@ class Lanes:
         self.n = max(1, int(n))
         self._pool: ThreadPoolExecutor | None = None
         self._pid = 0
-
-    @classmethod
-    def for_threads(cls, threads: int | None) -> "Lanes":
-        """``threads`` lanes; None: the usable cores, at most :data:`MAX_AUTO`."""
-        return cls(min(usable_cores(), MAX_AUTO) if threads is None else threads)
 
     def run(self, walk: Callable[[np.ndarray], None], rows: np.ndarray) -> None:
         """``walk(part)`` for interleaved parts of ``rows``, side by side
