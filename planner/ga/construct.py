@@ -235,6 +235,17 @@ def _siblings(enc: Encoding) -> dict[int, list[int]]:
     return {a: [b for b in g if b != a] for g in groups.values() if len(g) > 1 for a in g}
 
 
+def _acting_on(slots: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The actions by item of ``slots`` (int[A, ...], each action's items,
+    -1 padded: the facts it adds or deletes, the fluents it changes): the
+    sorted (item, action) pairs without repeats, ``item`` and ``act``, and
+    ``ptr`` (int[n + 1]) where each item's actions start."""
+    flat = slots.reshape(len(slots), -1).astype(np.int64)
+    on = flat >= 0
+    pairs = np.unique(np.stack([flat[on], np.nonzero(on)[0]], axis=1), axis=0)
+    return pairs[:, 0], pairs[:, 1], np.searchsorted(pairs[:, 0], np.arange(n + 1))
+
+
 def _by_fact(pre_lists: list[np.ndarray], F: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The h_add Dijkstra's table of preconditions by fact: ``pre_act`` and
     ``pre_ptr`` (the CSR of the actions each fact, and the padding slot F,
@@ -278,9 +289,7 @@ class Constructor:
         pre = pre[:, :max(int((pre >= 0).sum(axis=1).max(initial=0)), 1)]
         self.pre = np.ascontiguousarray(np.where(pre < 0, F, pre))
         add = c.add.reshape(A, -1).astype(np.int64)
-        pairs = np.unique(np.stack([add[add >= 0], np.nonzero(add >= 0)[0]], axis=1), axis=0)
-        self.ach_fact, self.ach_act = pairs[:, 0], pairs[:, 1]
-        starts = np.searchsorted(self.ach_fact, np.arange(F + 1))
+        self.ach_fact, self.ach_act, starts = _acting_on(add, F)
         self.ach_ptr = starts
         self.has_adder = np.diff(starts) > 0
         self.nonempty = np.nonzero(self.has_adder)[0]
@@ -358,10 +367,7 @@ class Constructor:
         self.neg_list = _row_sets(neg) if (neg >= 0).any() else None
         if self.neg_list is None:
             return
-        dele = c.delete.reshape(A, -1).astype(np.int64)
-        pairs = np.unique(np.stack([dele[dele >= 0], np.nonzero(dele >= 0)[0]], axis=1), axis=0)
-        self.del_act = pairs[:, 1]
-        self.del_ptr = np.searchsorted(pairs[:, 0], np.arange(F + 1))
+        _, self.del_act, self.del_ptr = _acting_on(c.delete, F)
 
     def _producers(self) -> None:
         """Per numeric fluent, the actions with an effect on it (start or
@@ -376,13 +382,8 @@ class Constructor:
         self.producers = None
         if not (np.asarray(c.neff_n).any() and int(c.goal_nn[0]) > 0):
             return
-        fl = np.asarray(c.neff_fluent)
-        a, _s, _e = np.nonzero(fl >= 0)
-        out: dict[int, np.ndarray] = {}
-        pairs = np.unique(np.stack([fl[a, _s, _e], a], axis=1), axis=0)
-        for j in np.unique(pairs[:, 0]).tolist():
-            out[int(j)] = pairs[pairs[:, 0] == j, 1]
-        self.producers = out
+        fluent, act, ptr = _acting_on(np.asarray(c.neff_fluent), c.num_fluents)
+        self.producers = {j: act[ptr[j]:ptr[j + 1]] for j in np.unique(fluent).tolist()}
 
     def change(self, b: int, idx: np.ndarray, coef: np.ndarray, values: np.ndarray) -> float:
         """How much step ``b``'s numeric effects change ``sum coef * value``

@@ -70,6 +70,7 @@ from planner.ga.algorithm import (STOP_GENERATIONS, STOP_INTERRUPTED, STOP_TIME,
 from planner.ga.config import GAConfig
 from planner.ga.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
 from planner.ga.init import init_population
+from planner.ga.seeds import seed_rows
 from planner.ga.simulate import simulate
 from planner.grounding.task import GroundTask
 
@@ -447,7 +448,7 @@ def _polish_front(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray],
         evals += n
         got = [(x, fv) for x, fx, fv in got if bool(fx.feasible[0])]
         if ends:
-            E = _pad_rows(ends)
+            E = seed_rows(ends, 0)
             fe = evaluate(model, E)
             evals += len(E)
             fv = obj.of(fe, E, None, None)
@@ -455,14 +456,6 @@ def _polish_front(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray],
         if got:
             rows, F = _merge(rows + [x for x, _ in got], np.vstack([F] + [fv for _, fv in got]))
     return rows, F, evals
-
-
-def _pad_rows(rows: list[np.ndarray]) -> np.ndarray:
-    """int32[n, L]: ``rows`` padded with inactive genes to the longest."""
-    out = np.zeros((len(rows), max(len(r) for r in rows)), dtype=np.int32)
-    for i, r in enumerate(rows):
-        out[i, :len(r)] = r
-    return out
 
 
 def _merge(rows: list[np.ndarray], F: np.ndarray) -> tuple[list[np.ndarray], np.ndarray]:

@@ -63,7 +63,7 @@ from planner.errors import GroundingError
 from planner.grounding import task as T
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
 from planner.grounding.fixpoint import Rule, relaxed_fixpoint
-from planner.grounding.grounder import _all_fluents, _gc_paused, initial_facts
+from planner.grounding.grounder import _all_facts, _all_fluents, _gc_paused, initial_facts
 from planner.grounding.instantiate import instantiate, resolver
 from planner.grounding.linear import Key, linearize
 from planner.grounding.normalize import DNFTooLarge, dnf, nnf
@@ -201,11 +201,7 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
         return None
 
     goal_alts = dnf(instantiate(nnf(new.goal), {}, ctx), limits.max_dnf_terms)
-    fact_set = set(reached)
-    for a in goal_alts:
-        fact_set.update(a.pos)
-        fact_set.update(a.neg)
-    facts = sorted(fact_set)
+    facts = _all_facts(reached, goal_alts)
     if len(facts) > limits.max_facts:
         return None
     metric_lin = (None if new.metric is None else

@@ -156,6 +156,16 @@ def _schema_error(s: Schema, exc: Exception, limits: GroundingLimits) -> Groundi
     return exc
 
 
+def _all_facts(reached, goal_alts) -> list[Key]:
+    """The task's facts, sorted: those reached and the goal's, kept even when
+    unreachable (the goal then names them)."""
+    fact_set = set(reached)
+    for a in goal_alts:
+        fact_set.update(a.pos)
+        fact_set.update(a.neg)
+    return sorted(fact_set)
+
+
 def _all_fluents(fluent_set: set[Key], goal_alts, metric_lin) -> list[Key]:
     """The task's fluents, sorted: ``fluent_set`` (the initial values' and the
     actions') and those the goal's numeric conditions and the metric read."""
@@ -255,11 +265,7 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
         raise GroundingError(f"the goal expands into at least {exc.size:,} disjuncts, more than "
                              f"the limit of {limits.max_dnf_terms:,}",
                              span=problem.goal.span) from None
-    fact_set = set(reached)
-    for a in goal_alts:
-        fact_set.update(a.pos)
-        fact_set.update(a.neg)
-    facts = sorted(fact_set)
+    facts = _all_facts(reached, goal_alts)
     if len(facts) > limits.max_facts:
         counts: dict[str, int] = {}
         for p, _ in facts:

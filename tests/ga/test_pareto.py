@@ -174,6 +174,7 @@ def test_polish_reports_its_climbs_ends_and_returns_the_same_plan(loaded):
     # the harvest of the final polish: every end seen is a valid plan, the answer one of them
     from planner.ga import evolve, local
     from planner.ga.fitness import evaluate, prepare
+    from planner.ga.seeds import seed_rows
 
     config = GAConfig(population=20, generations=30, energy_fluent="battery",
                       objective="weighted", polish=False)
@@ -185,7 +186,7 @@ def test_polish_reports_its_climbs_ends_and_returns_the_same_plan(loaded):
     x, fx, _ = local.polish(model, x0, rng=np.random.default_rng(2), seen=ends.append)
     y, fy, _ = local.polish(model, x0, rng=np.random.default_rng(2))
     assert np.array_equal(x, y) and float(fx.cost[0]) == float(fy.cost[0])
-    assert ends and evaluate(model, gfront._pad_rows(ends)).feasible.all()
+    assert ends and evaluate(model, seed_rows(ends, 0)).feasible.all()
     assert any(np.array_equal(e, x) for e in ends)
 
 
