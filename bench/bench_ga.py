@@ -24,6 +24,7 @@ import statistics
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -126,9 +127,10 @@ def speed(name: str, task, runs: int, fitness_only: bool = False) -> None:
     evaluate(model, pop)  # compile / load the kernel
     times = []
     for _ in range(runs):
+        fresh = [replace(model) for _ in range(20)]   # each its own empty memo: walks, not recalls
         t0 = time.perf_counter()
-        for _ in range(20):
-            evaluate(model, pop)
+        for m in fresh:
+            evaluate(m, pop)
         times.append((time.perf_counter() - t0) / 20)
     per_gen = statistics.median(times)
     evolve(task, cfg.with_(generations=3), rng=np.random.default_rng(0), model=model)

@@ -23,9 +23,11 @@ tighter still, after checking with the validator).
 bundles of arrays (:class:`Conditions`, :class:`Effects`, :class:`Timing`,
 :class:`Goal` in, :class:`Out` out, :class:`Snapshots`, :class:`Work`).  The
 stages allocate nothing and are compiled without reference counting or a
-Python wrapper (``_nrt=False``, ``no_cpython_wrapper``): a call then costs
-nothing (LLVM inlines them), and numba compiles each stage once; see
-docs/design.md for what made the compile and the staged calls slow.
+Python wrapper (``_nrt=False``, ``no_cpython_wrapper``), and numba compiles
+each stage once.  A call copies its bundles' array descriptors, so the
+helpers called several times per step (:func:`_unsat`, :func:`_apply`,
+:func:`_undo`) are inlined; see docs/design.md for what made the compile
+and the staged calls slow.
 """
 
 from __future__ import annotations
@@ -261,7 +263,7 @@ def _lin(idx, coef, const, values):
     return t
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _unsat(a, s, w, cond):
     """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
     w.first receives the kind and fact of the first failure."""
@@ -295,7 +297,7 @@ def _unsat(a, s, w, cond):
     return n
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _apply(a, s, w, eff, log):
     """Apply effect slot ``s`` of action ``a``; returns the energy change and
     how many facts and fluents were recorded in the undo arrays (when
@@ -349,7 +351,7 @@ def _apply(a, s, w, eff, log):
     return de, nf, m
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _undo(w, nf, nn):
     """Take back the ``nf`` facts and ``nn`` fluents that :func:`_apply`
     recorded (a step whose later conditions fail leaves the state as it was)."""
