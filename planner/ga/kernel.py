@@ -25,9 +25,9 @@ bundles of arrays (:class:`Conditions`, :class:`Effects`, :class:`Timing`,
 stages allocate nothing and are compiled without reference counting or a
 Python wrapper (``_nrt=False``, ``no_cpython_wrapper``), and numba compiles
 each stage once.  A call copies its bundles' array descriptors, so the
-helpers called several times per step (:func:`_unsat`, :func:`_apply`,
-:func:`_undo`) are inlined; see docs/design.md for what made the compile
-and the staged calls slow.
+step (:func:`_step`) and the helpers it calls several times
+(:func:`_unsat`, :func:`_apply`, :func:`_undo`) are inlined; see
+docs/design.md for what made the compile and the staged calls slow.
 """
 
 from __future__ import annotations
@@ -61,12 +61,12 @@ _load_numba_without_blas()
 TOL = 1e-9
 #: about how long a cold compile of the search kernels takes (seconds of
 #: wall time), for the first run's notice: ``python bench/bench_compile.py
-#: --runs 5``, 2026-12-21, quiet 2-core machine (load 1): the whole first
-#: run 8.3-9.3 s wall (median 8.8 s), 15.1 s of processor time (the run and
-#: the child compiling on the second core, :mod:`planner.ga.warmup`, share
-#: it); 15.0 s wall before _unsat/_apply/_undo were stages and the entry
-#: points compiled without reference counting
-COMPILE_SECONDS = 10
+#: --runs 3``, 2026-12-24, quiet 2-core machine (load 1): the whole first
+#: run 5.4-5.5 s wall, 8.0 s of processor time (the run and the child
+#: compiling on the second core, :mod:`planner.ga.warmup`, share it); 3.9 s
+#: before the step was inlined into evaluate_rows (whose walk it made 1.8
+#: times faster on a 20 x 60 mission), 8.8 s on 2026-12-21
+COMPILE_SECONDS = 6
 
 # columns of the counts matrix; the first N_HARD are the hard penalties
 C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USED, C_USEFUL = range(10)
@@ -361,7 +361,7 @@ def _undo(w, nf, nn):
         w.facts[w.undo_f[k]] = w.undo_fv[k]
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _step(a, w, cond, eff, durative):
     """Apply action ``a`` to the state in ``w`` (the semantics of the module
     docstring): returns (unsatisfied start conditions, unsatisfied over-all

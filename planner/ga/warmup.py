@@ -34,12 +34,14 @@ from planner.ga import kernel
 #: the costliest of those this process's typing of evaluate_rows reaches
 #: late; then insert_achievers, which this process needs only after its
 #: own share
-ASIDE = ("_step", "_earliest_start")
+ASIDE = ("_earliest_start", "_restore")
 #: the stages this process compiles first, before the h_add kernel and
 #: evaluate_rows: ones it would compile anyway, late in its typing of
 #: evaluate_rows; compiled first they give the child a lead of some
 #: seconds on the stages it compiles (else it may lose the race by a
-#: fraction of a second on a loaded machine, and both compile _step)
+#: fraction of a second on a loaded machine, and both compile the same
+#: stage); the step itself (``_step``, ``_unsat``, ``_apply``) is inlined
+#: into evaluate_rows, so it is compiled with it, here
 HERE = ("_finish", "_book")
 #: at most this long :func:`join` waits for the child (seconds), then
 #: stops it and compiles on its own
@@ -114,11 +116,13 @@ def signatures(model) -> dict:
     i64, i32, f64, b1 = types.int64, types.int32, types.float64, types.boolean
     work = typeof(kernel.work(1, 1, 1, 1, 1, 1))
     cond, eff, tm, goal = (typeof(b) for b in model.bundles)
+    snap = typeof(kernel.snapshots(1, 1, 1, 0))
+    counts_row = types.Array(i32, 1, "C")
     # as planner.ga.fitness.evaluate makes it
     out = typeof(kernel.Out(np.zeros((1, kernel.N_COUNTS), np.int32), np.zeros(1), np.zeros(1),
                             np.zeros(1), np.zeros((1, 4), np.int32), np.zeros((1, 1), np.bool_),
                             np.zeros((1, 1), np.bool_), np.zeros((1, 1))))
-    return {"_step": (i32, work, cond, eff, b1),
+    return {"_restore": (work, snap, i64, counts_row),
             "_earliest_start": (i32, f64, i64, work, tm, f64, i64),
             "_finish": (i64, work, goal, out, b1, f64),
             "_book": (i32, i64, f64, f64, b1, i64, work, tm)}
