@@ -75,8 +75,12 @@ from planner.ga.simulate import simulate
 from planner.grounding.task import GroundTask
 
 MAKESPAN, ENERGY = "makespan", "energy"
-#: weights of makespan (the rest: energy), over the front's ranges, of the final polishes
-POLISH_WEIGHTS = (1.0, 0.75, 0.5, 0.25, 0.0)
+#: weights of makespan (the rest: energy), over the front's ranges, of the polishes (the
+#: memetic ones in turn, every final one).  Nine rather than five: measured on the case study
+#: (bench_pareto's settings, seeds 1-18, with SUB_RUNS below), the front dominated or equalled
+#: 81 of the 90 weighted plans against 66 of 90 with five; seeds 1 and 3 with five missed the
+#: low-energy end (954 and 947 kJ against 725.5), which a direction between reaches
+POLISH_WEIGHTS = (1.0, 0.875, 0.75, 0.625, 0.5, 0.375, 0.25, 0.125, 0.0)
 #: passes of the final polish over POLISH_WEIGHTS (one: its CPU went to SUB_RUNS; measured on
 #: the case study, seeds 4-6, with the runs a second pass covered no more weighted plans)
 FINAL_ROUNDS = 1
@@ -85,8 +89,10 @@ FINAL_ROUNDS = 1
 #: study these weightings favour energy (its scale is 1 kJ, the time's a mean duration), the
 #: end the NSGA-II population reaches worst.  Measured (seeds 4-6, with the harvest of the
 #: final polish's climbs): two runs of 500 generations or four of 250 with one final pass,
-#: 14/15 and 13/15 weighted plans covered, against 12/15 before at about the same CPU
-SUB_RUNS = ((0.5, 250), (0.25, 250), (0.5, 250), (0.25, 250))
+#: 14/15 and 13/15 weighted plans covered, against 12/15 before at about the same CPU; 200
+#: generations each since the polishes take nine directions (the run's CPU then about the
+#: five weighted runs': 3.4-4.0 s against 3.1-4.3 s, seeds 1-18)
+SUB_RUNS = ((0.5, 200), (0.25, 200), (0.5, 200), (0.25, 200))
 #: share of the generations' time (with a time limit) that SUB_RUNS take
 SUB_SHARE = 0.5
 #: share of a time limit the generations may use (the rest: the final polish)
