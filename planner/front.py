@@ -35,6 +35,7 @@ if TYPE_CHECKING:
     from planner.api import Loaded
     from planner.ga import GAConfig
     from planner.ga.front import FrontResult
+    from planner.grounding.task import GroundTask
 
 #: the weight pairs (w_time, w_energy) of ``--weighted-points`` without a value
 DEFAULT_WEIGHTS = ((1.0, 0.0), (0.75, 0.25), (0.5, 0.5), (0.25, 0.75), (0.0, 1.0))
@@ -140,7 +141,7 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
     return FrontOutcome(tuple(plans), names, result, seed, dropped)
 
 
-def _tighten(loaded: "Loaded", task, fp: FrontPlan, actions: list[int], agents: list,
+def _tighten(loaded: "Loaded", task: "GroundTask", fp: FrontPlan, actions: list[int], agents: list,
              k: int, epsilon: float, deadline: float) -> FrontPlan:
     """``fp`` with one agent's own steps in another order when that schedules
     shorter (objective ``k``, the makespan) and changes nothing else: the

@@ -91,7 +91,8 @@ FINAL_ROUNDS = 1
 #: final polish's climbs): two runs of 500 generations or four of 250 with one final pass,
 #: 14/15 and 13/15 weighted plans covered, against 12/15 before at about the same CPU; 200
 #: generations each since the polishes take nine directions (the run's CPU then about the
-#: five weighted runs': 3.4-4.0 s against 3.1-4.3 s, seeds 1-18)
+#: five weighted runs': 3.4-4.0 s against 3.1-4.3 s, seeds 1-18; 3.7-4.3 s with
+#: planner.front's tightening of the front's ends)
 SUB_RUNS = ((0.5, 200), (0.25, 200), (0.5, 200), (0.25, 200))
 #: share of the generations' time (with a time limit) that SUB_RUNS take
 SUB_SHARE = 0.5
