@@ -125,12 +125,12 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
     if plans and "makespan" in names and result.task.durative:
         budget = TIGHTEN_SECONDS if config.time_limit is None else min(
             TIGHTEN_SECONDS, TIGHTEN_SHARE * config.time_limit)
-        deadline = time.perf_counter() + budget
-        k = names.index("makespan")
-        for i in sorted({min(range(len(plans)), key=lambda j: plans[j].values[c])
-                         for c in range(len(names))}):
+        start, k = time.perf_counter(), names.index("makespan")
+        ends = sorted({min(range(len(plans)), key=lambda j: plans[j].values[c])
+                       for c in range(len(names))})
+        for n, i in enumerate(ends):   # each end its share of the budget (the rest carries)
             plans[i] = _tighten(loaded, result.task, plans[i], *steps[i], k, config.epsilon,
-                                deadline)
+                                start + budget * (n + 1) / len(ends))
     if plans:
         F = pareto.snap(np.array([p.values for p in plans]))
         keep = pareto.non_dominated(F)
