@@ -215,6 +215,12 @@ def _snapshots(model_task: CompiledTask, enc: Encoding, L: int) -> kernel.Snapsh
     return kernel.snapshots(model_task.num_facts, len(model_task.init_values), enc.n_agents, L)
 
 
+#: the most (genes + 1) x (facts + fluents) cells whose snapshots evaluate_near keeps
+#: (about 37 bytes a cell): past it, plain walks (the same results).  Measured at
+#: 40 x 120 (about 600 genes, 6,000 facts): 4 M cells let one call hold 133 MB
+SNAPSHOT_CELLS = 1_500_000
+
+
 def evaluate_near(model: FitnessModel, x: np.ndarray, pop: np.ndarray) -> Fitness:
     """:func:`evaluate` of ``pop``, whose rows are edits of the chromosome
     ``x`` (the local search's neighbours): ``x`` is simulated first, its
@@ -225,7 +231,7 @@ def evaluate_near(model: FitnessModel, x: np.ndarray, pop: np.ndarray) -> Fitnes
     x = np.asarray(x, dtype=np.int32)
     W = max(pop.shape[1], len(x))
     c = model.compiled
-    if len(pop) < 2 or (W + 1) * (c.num_facts + len(c.init_values)) > 4_000_000:
+    if len(pop) < 2 or (W + 1) * (c.num_facts + len(c.init_values)) > SNAPSHOT_CELLS:
         return evaluate(model, pop)
     both = np.zeros((len(pop) + 1, W), dtype=np.int32)
     both[0, :len(x)] = x

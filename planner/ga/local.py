@@ -684,10 +684,12 @@ def _chunks(model: FitnessModel, n: int) -> list[slice]:
 
 
 def _ranked(model: FitnessModel, pop: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(feasible, cost) of every row, evaluated block by block (:func:`_chunks`)."""
-    parts = [evaluate(model, pop[c]) for c in _chunks(model, len(pop))]
-    return (np.concatenate([f.feasible for f in parts]),
-            np.concatenate([f.cost for f in parts]))
+    """(feasible, cost) of every row, evaluated block by block (:func:`_chunks`);
+    of each block's fitness only those two are kept (its two states are 16 MB
+    at 40 x 120)."""
+    parts = [(f.feasible, f.cost)
+             for f in (evaluate(model, pop[c]) for c in _chunks(model, len(pop)))]
+    return np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
 
 
 def _settle(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given: np.ndarray,
