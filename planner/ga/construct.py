@@ -48,6 +48,7 @@ from planner.ga import kernel
 from planner.ga.compiled import CompiledTask
 from planner.ga.encoding import Encoding
 from planner.ga.fitness import initial_durations
+from planner.ga.mutation import actions_by_item
 
 INF = np.inf
 #: the share of the goal atoms a constructed row of a plain task may miss and
@@ -236,14 +237,12 @@ def _siblings(enc: Encoding) -> dict[int, list[int]]:
 
 
 def _acting_on(slots: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The actions by item of ``slots`` (int[A, ...], each action's items,
-    -1 padded: the facts it adds or deletes, the fluents it changes): the
-    sorted (item, action) pairs without repeats, ``item`` and ``act``, and
-    ``ptr`` (int[n + 1]) where each item's actions start."""
-    flat = slots.reshape(len(slots), -1).astype(np.int64)
-    on = flat >= 0
-    pairs = np.unique(np.stack([flat[on], np.nonzero(on)[0]], axis=1), axis=0)
-    return pairs[:, 0], pairs[:, 1], np.searchsorted(pairs[:, 0], np.arange(n + 1))
+    """:func:`planner.ga.mutation.actions_by_item` of ``slots`` with the item
+    of each pair: the sorted (item, action) pairs without repeats, ``item``
+    and ``act`` (int64), and ``ptr`` (int64[n + 1]) where each item's
+    actions start."""
+    ptr, act = actions_by_item(np.asarray(slots), n)
+    return np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr)), act.astype(np.int64), ptr
 
 
 def _by_fact(pre_lists: list[np.ndarray], F: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -125,7 +125,11 @@ class Achievers:
         return self.del_idx[self.del_ptr[f]:self.del_ptr[f + 1]]
 
 
-def _csr(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
+def actions_by_item(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
+    """The actions by item of ``table`` (int[A, ...], each action's items,
+    -1 padded: the facts it adds or deletes, the fluents it changes), as a
+    CSR: ``ptr`` (int64[F + 1]) where each item's actions start in ``act``
+    (int32, each item's ascending, no repeats)."""
     A = table.shape[0]
     flat = table.reshape(A, -1)
     a_idx = np.repeat(np.arange(A, dtype=np.int32), flat.shape[1])
@@ -211,8 +215,8 @@ def build_achievers(compiled, goal, task=None) -> Achievers:
     (:func:`planner.ga.compiled22.derived_sources`); a fact only a timed
     literal adds has none: it is reached by waiting."""
     F = compiled.num_facts
-    ap, ai = _csr(compiled.add, F)
-    dp, di = _csr(compiled.delete, F)
+    ap, ai = actions_by_item(compiled.add, F)
+    dp, di = actions_by_item(compiled.delete, F)
     sources = derived_sources(task) if task is not None else None
     if sources is not None:
         ap, ai, dp, di = (*_through_rules(ap, ai, dp, di, sources),
