@@ -58,7 +58,8 @@ ENGINE_NAME = "genetic"
 #: features of UP's ProblemKind the pipeline handles (checked by the tests
 #: against our parser and grounder).  Conditional effects are searched as
 #: action variants (planner.grounding.conditional); timed effects are PDDL 2.2's
-#: timed initial literals (planner.ga.kernel22; with durative actions).  Left out
+#: timed initial literals (planner.ga.kernel22; with durative actions and
+#: without numeric fluents: supports() narrows the kind).  Left out
 #: on purpose: object fluents, timed goals, intermediate conditions,
 #: processes/events, self-overlap, trajectory constraints, oversubscription,
 #: hierarchical and multi-agent problem classes.  Numeric expressions must
@@ -97,9 +98,39 @@ def _supported_kind() -> ProblemKind:
 _KIND = _supported_kind()
 
 
+#: a durative action always sets one of these (UP's update_action_duration)
+_DURATIVE = frozenset({"INT_TYPE_DURATIONS", "REAL_TYPE_DURATIONS"})
+_NUMERIC_FLUENTS = frozenset({"INT_FLUENTS", "REAL_FLUENTS"})
+
+
+def _timed_effects_searchable(problem_kind: ProblemKind) -> bool:
+    """Whether the timed effects of a problem of this kind (if any) are ones
+    the search and the validator run: timed literals, with durative actions.
+
+    A timed effect is searched as a PDDL 2.2 timed initial literal, which
+    sets a fact; a timed value of a numeric fluent (UP's writer then names
+    ``:timed-initial-effects``) is neither searched nor validated, and timed
+    literals without durative actions have no clock in the search
+    (:func:`planner.api.search_support`).  UP's kind has one TIMED_EFFECTS
+    feature for both, so a kind with numeric fluents is refused too: the
+    factory then picks another engine rather than one that answers
+    UNSUPPORTED_PROBLEM (``skip_checks`` lets a user try such a problem)."""
+    features = set(problem_kind.features)
+    if "TIMED_EFFECTS" not in features:
+        return True
+    return bool(features & _DURATIVE) and not features & _NUMERIC_FLUENTS
+
+
 def unsupported_features(problem_kind: ProblemKind, supported: ProblemKind) -> list[str]:
-    """The features of ``problem_kind`` that ``supported`` lacks, sorted."""
-    return sorted(set(problem_kind.features) - set(supported.features))
+    """The features of ``problem_kind`` that ``supported`` lacks, sorted; for
+    timed effects that the search cannot run (:func:`_timed_effects_searchable`),
+    TIMED_EFFECTS with what it comes with."""
+    missing = set(problem_kind.features) - set(supported.features)
+    if not _timed_effects_searchable(problem_kind):
+        features = set(problem_kind.features)
+        missing.add("TIMED_EFFECTS (with numeric fluents)" if features & _NUMERIC_FLUENTS
+                    else "TIMED_EFFECTS (without durative actions)")
+    return sorted(missing)
 
 
 class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
@@ -158,7 +189,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
 
     @staticmethod
     def supports(problem_kind: ProblemKind) -> bool:
-        return problem_kind <= _KIND
+        return problem_kind <= _KIND and _timed_effects_searchable(problem_kind)
 
     @staticmethod
     def ensures(anytime_guarantee: AnytimeGuarantee) -> bool:
@@ -214,6 +245,9 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         started = time.monotonic()
         from planner import api
 
+        timed_value = _timed_value(problem)
+        if timed_value is not None:
+            return self._result(Status.UNSUPPORTED_PROBLEM, timed_value)
         try:
             writer, loaded = _load_up(problem, self._kept)
         except UnsupportedRequirementError as err:
@@ -343,6 +377,17 @@ def _load_up(problem: Any, kept: list | None = None) -> tuple[Any, Any]:
     if kept is not None:
         kept[:] = [key, loaded]
     return writer, loaded
+
+def _timed_value(problem: Any) -> str | None:
+    """Why a timed effect of ``problem`` cannot be searched (a value of a
+    numeric fluent at a time: PDDL 2.2 has timed literals only), or None."""
+    for timing, effects in getattr(problem, "timed_effects", {}).items():
+        for e in effects:
+            if not e.fluent.type.is_bool_type():
+                return (f"the timed effect {e} at {timing} sets a numeric fluent: the "
+                        "genetic search and its validator have timed literals (facts) only")
+    return None
+
 
 def _renamed(step: PlanStep, names: dict[str, str]) -> PlanStep:
     """A step of a UP plan with the PDDL writer's names."""
