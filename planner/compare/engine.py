@@ -52,6 +52,7 @@ from planner.compare.convert import plan_to_up
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.planfile import format_plan
 from planner.errors import PlannerError, UnsupportedRequirementError
+from planner.grounding.bounds import with_bounds
 
 ENGINE_NAME = "genetic"
 
@@ -83,6 +84,9 @@ SUPPORTED_FEATURES: dict[str, tuple[str, ...]] = {
     "ACTIONS_COST_KIND": ("STATIC_FLUENTS_IN_ACTIONS_COST", "FLUENTS_IN_ACTIONS_COST",
                           "INT_NUMBERS_IN_ACTIONS_COST", "REAL_NUMBERS_IN_ACTIONS_COST"),
     "INITIAL_STATE": ("UNDEFINED_INITIAL_NUMERIC",),
+    # a bound is an invariant of every state: passed alongside the PDDL
+    # (which cannot write it) into the grounded task (_bounds)
+    "NUMBERS": ("BOUNDED_TYPES",),
 }
 
 
@@ -374,9 +378,29 @@ def _load_up(problem: Any, kept: list | None = None) -> tuple[Any, Any]:
         dom.write_text(key[0])
         prob.write_text(key[1])
         loaded = api.load(dom, prob)
+    bounds = _bounds(problem, writer)
+    if bounds:
+        loaded = dataclasses.replace(loaded, task=with_bounds(loaded.task, bounds))
     if kept is not None:
         kept[:] = [key, loaded]
     return writer, loaded
+
+def _bounds(problem: Any, writer: Any) -> dict[str, tuple[float | None, float | None]]:
+    """The bounds of the problem's bounded numeric fluents (``IntType(0, 10)``),
+    by the lower-case function name the writer gave them: the PDDL it
+    writes drops them."""
+    out: dict[str, tuple[float | None, float | None]] = {}
+    for f in problem.fluents:
+        t = f.type
+        if not (t.is_int_type() or t.is_real_type()):
+            continue
+        lo, hi = t.lower_bound, t.upper_bound
+        if lo is None and hi is None:
+            continue
+        out[writer.get_pddl_name(f).lower()] = (None if lo is None else float(lo),
+                                                None if hi is None else float(hi))
+    return out
+
 
 def _timed_value(problem: Any) -> str | None:
     """Why a timed effect of ``problem`` cannot be searched (a value of a

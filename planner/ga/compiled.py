@@ -15,7 +15,10 @@ Layout (``A`` actions, ``F`` facts, ``N`` fluents)
 - Numeric conditions ``expr op 0``: ``ncond_idx: int32[A, 3, c, k]`` with the
   fluent of each term (``N`` stands for ``?duration``), ``ncond_coef``,
   ``ncond_const: float64[A, 3, c]``, ``ncond_op: int8[A, 3, c]`` (:data:`OPS`),
-  ``ncond_n: int32[A, 3]`` how many.
+  ``ncond_n: int32[A, 3]`` how many.  A task with bounded fluents
+  (``GroundTask.bounds``) has their derived conditions here too
+  (:func:`planner.grounding.bounds.bound_conditions`): the kernel keeps the
+  bounds as it keeps any numeric condition, with no stage of its own.
 - Numeric effects ``fluent op= value``: ``neff_fluent: int32[A, 2, e]``,
   ``neff_op: int8[A, 2, e]`` (:data:`EFFECT_OPS`), ``neff_idx/neff_coef`` the
   linear value, ``neff_const``, ``neff_n: int32[A, 2]``.
@@ -46,6 +49,7 @@ import numpy as np
 
 from planner.errors import GroundingError
 from planner.ga import kernel
+from planner.grounding.bounds import bound_conditions
 from planner.grounding.interference import (commuting_fluents, reads_writes_table,
                                             sequential_duration)
 from planner.grounding.task import (DURATION, TOTAL_TIME, GroundAction, GroundTask,
@@ -282,6 +286,22 @@ def energy_coefficients(task: GroundTask, energy_fluent: str | None) -> tuple[np
     return coef, True
 
 
+def _with_bound_conditions(task: GroundTask, conds: list[list]) -> list[list[tuple]]:
+    """The numeric conditions per slot and action, with the derived
+    conditions that keep ``task.bounds`` (:mod:`planner.grounding.bounds`):
+    a start effect's in slot 0, an end effect's in slot 2, each checked in
+    the walk's state before that effect.  A task without bounds gets its
+    own conditions, the same objects (its arrays are the same)."""
+    numeric = [[c.numeric for c in col] for col in conds]
+    if task.bounds is None:
+        return numeric
+    for i, a in enumerate(task.actions):
+        numeric[0][i] = numeric[0][i] + bound_conditions(task, a.start_effect)
+        if a.durative:
+            numeric[2][i] = numeric[2][i] + bound_conditions(task, a.end_effect)
+    return numeric
+
+
 def compile_task(task: GroundTask, energy_fluent: str | None = None) -> CompiledTask:
     """Lay out ``task`` as padded arrays (see the module docstring).
 
@@ -297,7 +317,7 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
     cond_neg = _pad_slots([[c.neg for c in col] for col in conds])
     add = _pad_slots([[e.add for e in col] for col in effs])
     delete = _pad_slots([[e.delete for e in col] for col in effs])
-    ncond = _numeric_slots([[c.numeric for c in col] for col in conds],
+    ncond = _numeric_slots(_with_bound_conditions(task, conds),
                            _Terms(N, "a condition"), _condition_row)
     neff = _numeric_slots([[e.numeric for e in col] for col in effs],
                           _Terms(N, "an effect"), _effect_row)

@@ -3,7 +3,8 @@
 The same walk as the compiled kernel (:mod:`planner.ga.kernel`), written
 with :mod:`planner.grounding.semantics` one step at a time.  It is how the
 best chromosome is turned into its applied action sequence, and the
-reference the kernel is tested against.
+reference the kernel is tested against.  A step that would take a bounded
+fluent outside its bounds fails, as a step whose condition fails does.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ import numpy as np
 from planner.ga.encoding import Encoding, decode
 from planner.grounding import semantics as sem
 from planner.grounding.interference import sequential_duration
-from planner.grounding.task import GroundTask
+from planner.grounding.bounds import bound_conditions
+from planner.grounding.task import Condition, Effect, GroundTask
 
 
 @dataclass(frozen=True)
@@ -40,6 +42,15 @@ class Simulation:
     state: sem.State
 
 
+def _unkept(task: GroundTask, effect: Effect, state: sem.State, d: float) -> int:
+    """How many of the conditions that keep the task's bounds through
+    ``effect`` fail in ``state``: a step leaving a bound fails, as in the
+    kernel, which has them among its conditions (planner.grounding.bounds)."""
+    if task.bounds is None:
+        return 0
+    return sem.unsatisfied(Condition(numeric=bound_conditions(task, effect)), state, d).count()
+
+
 def simulate(task: GroundTask, enc: Encoding, chromosome: np.ndarray) -> Simulation:
     """Run the decoded steps of ``chromosome`` (skipping failing ones)."""
     state = sem.State(np.asarray(task.init, dtype=bool).copy(),
@@ -55,13 +66,14 @@ def simulate(task: GroundTask, enc: Encoding, chromosome: np.ndarray) -> Simulat
             continue
         a = task.actions[step.action]
         d = sem.evaluate(sequential_duration(a, bool(task.durative)), state.values)
-        n0 = sem.unsatisfied(a.start, state, d).count()
+        n0 = sem.unsatisfied(a.start, state, d).count() + _unkept(task, a.start_effect, state, d)
         if n0:
             pre += n0
             continue
         if a.durative:
             s1 = sem.apply(a.start_effect, state, d)
-            n1 = sem.unsatisfied(a.overall, s1, d).count() + sem.unsatisfied(a.end, s1, d).count()
+            n1 = (sem.unsatisfied(a.overall, s1, d).count() + sem.unsatisfied(a.end, s1, d).count()
+                  + _unkept(task, a.end_effect, s1, d))
             if n1:
                 post += n1
                 continue

@@ -8,6 +8,8 @@ return new arrays and never change their arguments.
 Numeric semantics follow PDDL 2.1: every right-hand side is evaluated in the
 state before the happening; a comparison that involves an undefined (NaN)
 fluent is false; add effects win over delete effects of the same happening.
+A fluent with bounds (:class:`~planner.grounding.task.FluentBounds`) must
+lie within them in every state: :func:`outside_bounds`.
 """
 
 from __future__ import annotations
@@ -16,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.grounding.task import (DURATION, TOTAL_TIME, Condition, Effect, LinearExpr,
-                                    NumericCondition, NumericEffect)
+from planner.grounding.task import (DURATION, TOTAL_TIME, Condition, Effect, FluentBounds,
+                                    LinearExpr, NumericCondition, NumericEffect)
 
 #: numeric comparisons use this absolute tolerance, as VAL does for equality
 NUMERIC_TOLERANCE = 1e-9
@@ -139,3 +141,15 @@ def apply(effect: Effect, state: State, duration: float = float("nan")) -> State
         for n in numeric:
             values[n.fluent] = new_value(n, state.values, duration)
     return State(facts, values)
+
+
+def outside_bounds(bounds: FluentBounds | None, values: np.ndarray) -> int:
+    """The position in ``bounds`` of the first fluent whose value lies
+    outside its bounds (with the comparisons' tolerance), or -1.  An
+    undefined (NaN) value is not outside: it has no value to keep."""
+    if bounds is None or not len(bounds):
+        return -1
+    v = values[bounds.fluent]
+    bad = (v < bounds.lower - NUMERIC_TOLERANCE) | (v > bounds.upper + NUMERIC_TOLERANCE)
+    hit = np.flatnonzero(bad)
+    return int(hit[0]) if len(hit) else -1

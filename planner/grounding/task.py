@@ -193,6 +193,26 @@ class TimedLiterals:
 
 
 @dataclass(frozen=True, eq=False)
+class FluentBounds:
+    """Bounds that numeric fluents must keep in every state of a plan: an
+    invariant, not a condition of one action.  PDDL has no bounded numbers;
+    unified-planning's ``IntType(0, 10)`` and ``RealType(0, 1)`` have, and
+    its PDDL writer drops them, so they come alongside the files
+    (:func:`planner.grounding.bounds.with_bounds`).
+
+    fluent: int32[B] fluent ids, ascending, each once.
+    lower, upper: float64[B], inclusive; -inf / inf where a side is open.
+    """
+
+    fluent: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.fluent)
+
+
+@dataclass(frozen=True, eq=False)
 class GroundRule:
     """One grounded :derived rule (one disjunct of its body): ``head`` holds
     when ``body`` does.  ``source`` indexes ``Domain.derived`` (the lifted
@@ -270,6 +290,8 @@ class GroundTask:
     derived: the grounded derived-predicate rules (PDDL 2.2), or None. With
         rules, ``init`` holds the derived facts of the initial state too, and
         no action adds or deletes a derived fact.
+    bounds: the bounds fluents keep in every state (unified-planning's
+        bounded types), or None: no PDDL file has them.
     """
 
     domain_name: str
@@ -288,6 +310,7 @@ class GroundTask:
     static_facts: tuple[str, ...] = ()
     timed: TimedLiterals | None = None
     derived: DerivedRules | None = None
+    bounds: FluentBounds | None = None
 
     # ---------------------------------------------------------------- names
     def fact_name(self, i: int) -> str:

@@ -28,6 +28,12 @@ Temporal plans (PDDL 2.1, as VAL implements it), in phases
             invariants: the over-all condition of every action running
             across H                                            _invariants
 
+    Bounded fluents (``GroundTask.bounds``, unified-planning's bounded
+    types; PDDL has none) are an invariant of every state: the initial
+    state, the state after each sequential step and after each happening
+    (checked at the end of the effects phase); a state outside a bound
+    fails with BOUND, naming the fluent, its value and the bound.
+
     Over-all conditions hold on the open interval: in the state after the
     start happening and after every happening strictly inside, not at the
     end happening.
@@ -92,6 +98,7 @@ from enum import Enum
 import numpy as np
 
 from planner.grounding import semantics
+from planner.grounding.bounds import bound_text
 from planner.grounding.derived import close
 from planner.grounding.interference import (Interference, Part, condition_of, effect_of,
                                             interference, touch)
@@ -114,6 +121,7 @@ class FailureReason(Enum):
     MUTEX = "mutex"                          # interfering events in one happening
     DURATION = "duration"                    # duration constraint violated
     NUMERIC = "numeric"                      # undefined fluent, division by zero
+    BOUND = "bound"                          # a fluent outside its bounds (UP's bounded types)
 
 
 @dataclass(frozen=True)
@@ -386,6 +394,19 @@ def _init_state(task: GroundTask) -> State:
     return State(task.init.copy(), task.init_values.astype(np.float64, copy=True))
 
 
+def _bound_fault(task: GroundTask, state: State) -> tuple[int, str] | None:
+    """The fluent of ``state`` outside its bound, and what a message says of
+    it (``(counter c1) = 11, outside its bound 0 <= (counter c1) <= 10``),
+    or None."""
+    k = semantics.outside_bounds(task.bounds, state.values)
+    if k < 0:
+        return None
+    assert task.bounds is not None
+    j = int(task.bounds.fluent[k])
+    return j, (f"{task.fluent_name(j)} = {_fmt_num(float(state.values[j]))}, outside its "
+               f"bound {bound_text(task, k)}")
+
+
 # --------------------------------------------------------------- validator
 def validate(task: GroundTask, plan: Plan, *, tolerance: float = 0.01,
              diagnose: Callable[[str, tuple[str, ...]], str] | None = None) -> ValidationResult:
@@ -414,6 +435,10 @@ def validate(task: GroundTask, plan: Plan, *, tolerance: float = 0.01,
     if tolerance <= 0:
         raise ValueError("tolerance must be positive")
     index = task.action_index()
+    bad = _bound_fault(task, _init_state(task))
+    if bad is not None:
+        return ValidationResult(False, FailureReason.BOUND,
+                                f"The initial state has {bad[1]}.", final_state=_init_state(task))
     for k, s in enumerate(plan.steps):
         if (s.name, s.args) not in index:
             time = s.start if plan.temporal else None
@@ -518,6 +543,12 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                                     final_state=state)
         state = close(task.derived, after)
         trace.append(_replace(entry, state_after=_true_facts(state)))
+        bad = _bound_fault(task, state)
+        if bad is not None:
+            return ValidationResult(False, FailureReason.BOUND,
+                                    f"{_step(k, s.label)}, leaves {bad[1]}.", step=k,
+                                    makespan=float(len(plan.steps)), trace=tuple(trace),
+                                    final_state=state)
     return _goal_result(task, state, trace, float(len(plan.steps)), None)
 
 
@@ -863,6 +894,18 @@ def _effects(run: _Run, h: int,
     if run.tracing:
         after_facts = _true_facts(new)
         run.trace.extend(_replace(e, state_after=after_facts) for e in entries)
+    bad = _bound_fault(run.task, run.state)
+    if bad is not None:
+        # the step to blame: the first event of the happening that changes it
+        ev = next((ev for ev, v in chosen
+                   if any(n.fluent == bad[0] for n in effect_of(v, ev.part).numeric)),
+                  chosen[0][0])
+        if run.timed(ev):
+            return run.fail(FailureReason.BOUND, f"The happening at time "
+                            f"{_fmt_time(ev.time or 0.0)} leaves {bad[1]}.", None, ev.time)
+        return run.fail(FailureReason.BOUND,
+                        f"{_step(ev.step, run.plan.steps[ev.step].label, ev.time)}, leaves "
+                        f"{bad[1]}.", ev.step, ev.time)
     return None
 
 

@@ -12,11 +12,11 @@ up = pytest.importorskip("unified_planning")
 
 from unified_planning.engines import PlanGenerationResultStatus as Status  # noqa: E402
 from unified_planning.engines import ValidationResultStatus  # noqa: E402
-from unified_planning.plans import SequentialPlan  # noqa: E402
-from unified_planning.shortcuts import OneshotPlanner, PlanValidator  # noqa: E402
+from unified_planning.shortcuts import OneshotPlanner  # noqa: E402
 from unified_planning.test.examples import get_example_problems  # noqa: E402
 
 from planner.compare.engine import GeneticPlanner, register  # noqa: E402
+from tests.compare.up_check import up_validates  # noqa: E402
 
 EXAMPLES = get_example_problems()
 ACCEPTED = sorted(n for n, e in EXAMPLES.items() if GeneticPlanner.supports(e.problem.kind))
@@ -30,17 +30,6 @@ TIMEOUT = 5.0
 def _registered():
     up.environment.get_environment().credits_stream = None
     register()
-
-
-def up_validates(problem, plan) -> ValidationResultStatus:
-    """UP's own validator's verdict.  By name: none of UP's validators
-    declares UNDEFINED_INITIAL_NUMERIC (basic_undef_numeric), so the factory
-    would find none by kind; its checks are skipped, its simulation is not."""
-    name = ("sequential_plan_validator" if isinstance(plan, SequentialPlan)
-            else "up_time_triggered_validator")
-    with PlanValidator(name=name) as validator:
-        validator.skip_checks = True
-        return validator.validate(problem, plan).status
 
 
 def test_the_accepted_examples_include_timed_literals_and_refuse_timed_values():

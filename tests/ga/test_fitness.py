@@ -168,3 +168,24 @@ def test_unknown_agent_type_is_a_planner_error():
     from planner.errors import GroundingError
     with pytest.raises(GroundingError, match="no objects"):
         build_encoding(robots_task(), "submarine")
+
+
+def test_fitness_keeps_fluent_bounds_as_the_oracle_does():
+    # "used" grows by each navigate's distance: bounded to 20, the walk must
+    # skip the navigate that would pass it (the kernel by its derived
+    # conditions, the oracle by the same conditions on its state)
+    from planner.grounding.bounds import with_bounds
+
+    plain = rover_task()
+    task = with_bounds(plain, {"used": (None, 20.0)})
+    assert task.bounds is not None and len(task.bounds) == 1
+    assert with_bounds(plain, {"speed-of-light": (0.0, 1.0)}) is plain
+    _check_against_oracle(task, GAConfig(), active=10)
+    model, model0 = prepare(task, GAConfig()), prepare(plain, GAConfig())
+    rng = np.random.default_rng(3)
+    pop = init_random(model.encoding, 150, 10, 4, rng=rng, agent_gene_rate=0.2)
+    bounded, free = evaluate(model, pop), evaluate(model0, pop)
+    assert (bounded.count("applied") < free.count("applied")).any()
+    for i in range(len(pop)):
+        assert simulate(task, model.encoding, pop[i]).state.values[
+            plain.fluents.index(("used", ()))] <= 20.0
