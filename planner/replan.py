@@ -46,6 +46,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
 from planner.api import CheckedPlan, Loaded, SolveOutcome, load_models, search_support, solve
+from planner.grounding.bounds import bounded_like
 from planner.grounding.extend import extend
 from planner.grounding.restate import restate
 from planner.pddl.event import Event, apply_event
@@ -117,14 +118,18 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
         if task is None:
             # new objects: the old task extended by their bindings (the same
             # task as grounding the state); else the state grounded
-            grown = extend(loaded.task, loaded.domain, loaded.problem, problem)
+            grown = bounded_like(extend(loaded.task, loaded.domain, loaded.problem, problem),
+                                 loaded.task)
             return ex, load_models(loaded.domain, problem, task=grown), text
         # the grounder's warnings (dead schemas, unreachable goals) are the
         # old task's; restate checked that the goal is reachable
         d = loaded.domain
         return ex, Loaded(d, problem, task, d.warnings + problem.warnings), text
     reread = parse_problem(text, file, domain=loaded.domain)
-    return ex, load_models(loaded.domain, reread), text
+    fresh = load_models(loaded.domain, reread)
+    if loaded.task.bounds is not None:   # the state file cannot write them either
+        fresh = dataclasses.replace(fresh, task=bounded_like(fresh.task, loaded.task))
+    return ex, fresh, text
 
 
 def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,

@@ -43,8 +43,17 @@ def with_bounds(task: GroundTask,
     fluent, lower, upper = zip(*rows)
     bounds = FluentBounds(readonly(np.array(fluent, dtype=np.int32)),
                           readonly(np.array(lower, dtype=np.float64)),
-                          readonly(np.array(upper, dtype=np.float64)))
+                          readonly(np.array(upper, dtype=np.float64)),
+                          tuple((fn, lo, hi) for fn, (lo, hi) in sorted(by_function.items())))
     return dataclasses.replace(task, bounds=bounds)
+
+
+def bounded_like(task: GroundTask, old: GroundTask) -> GroundTask:
+    """``task`` (grounded again from ``old``'s problem: a re-plan's state,
+    its fluents numbered anew) with ``old``'s bounds."""
+    if old.bounds is None or task.bounds is not None:
+        return task
+    return with_bounds(task, {fn: (lo, hi) for fn, lo, hi in old.bounds.functions})
 
 
 def bound_text(task: GroundTask, k: int) -> str:

@@ -202,11 +202,15 @@ class FluentBounds:
 
     fluent: int32[B] fluent ids, ascending, each once.
     lower, upper: float64[B], inclusive; -inf / inf where a side is open.
+    functions: the bounds by function name, as given (``(name, lower,
+        upper)``, None for an open side): what a task grounded again (a
+        re-plan's state) is bounded by.
     """
 
     fluent: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
+    functions: tuple[tuple[str, float | None, float | None], ...] = ()
 
     def __len__(self) -> int:
         return len(self.fluent)
