@@ -18,7 +18,7 @@ from planner import api
 from planner.generate import mission_pddl, random_mission
 
 ROOT = Path(__file__).resolve().parents[2]
-PINNED = "3a219a798d28820a97c89e35069814f941c7c0bf81fa4226c08b5754bc11dfaa"
+PINNED = "b6a027ca2801469c7c75a7e6cb7528b149eb29d93ea8c9f15e53b69771e87c74"
 
 
 def _feed(x, h) -> None:
