@@ -70,9 +70,10 @@ def solve_front(args: argparse.Namespace, run, loaded, config, progress) -> int:
     got = [p for p in points if p.values is not None]
     cmp = fr.comparison(F, [p.values for p in got]) if F and got else None
     if args.front_plot and F:
-        from planner.report.front import front_plot
+        from planner.report.front import front_plot, objective_labels
 
         front_plot(names, F, args.front_plot,
+                   labels=objective_labels(loaded.task, names, config.energy_fluent),
                    weighted=[(f"{p.w_time:g}:{p.w_energy:g}", p.values) for p in got],
                    title=f"{loaded.task.problem_name}: Pareto front, seed {args.seed}")
     files = [f"{args.output}-{k + 1}" if args.output else None for k in range(len(out.plans))]

@@ -14,7 +14,33 @@ from pathlib import Path
 from typing import Sequence
 
 from planner.fileio import atomic_output
+from planner.grounding.task import GroundTask
 from planner.report.gantt import chart_target
+
+
+def objective_labels(task: GroundTask, names: Sequence[str],
+                     energy_fluent: str | None = None) -> tuple[str, ...]:
+    """The axis label of each objective, with its unit: PDDL states none,
+    so the unit is the one the problem's numbers are in, named by what
+    carries it (the plan's time, the energy fluent), so that a reader
+    knows what a value of the axis is a quantity of."""
+    from planner.ga.compiled import energy_coefficients
+
+    out = []
+    for n in names:
+        if n == "makespan":
+            out.append("makespan (time units of the plan)")
+        elif n == "energy":
+            if energy_fluent is not None:
+                out.append(f"energy: drain of ({energy_fluent.lower()} ...), summed "
+                           f"(units of {energy_fluent.lower()})")
+            elif energy_coefficients(task, None)[1]:
+                out.append("energy: sum of the step durations (time units)")
+            else:
+                out.append("energy: the :metric's fluents (their units)")
+        else:
+            out.append(f"final ({n} ...), summed (units of {n})")
+    return tuple(out)
 
 
 def front_plot(names: Sequence[str], front: Sequence[Sequence[float]],

@@ -90,6 +90,12 @@ class Row:
     ``energy`` is the step curve of the row's energy fluent, ``(time,
     level)`` pairs, the level holding from its time to the next (empty when
     the row has no energy fluent); ``energy_fluent`` names it.
+    ``energy_reference`` is the level a percentage is of: the level at the
+    mission's start (PDDL has no capacity; a re-plan's new rows keep the
+    old plan's, so that 50 % means the same on every row); None: the
+    curve's first level.  ``energy_span``: the (lowest, highest) levels the
+    energy axis spans, when rows are to be compared on one scale (a
+    re-plan's old and new row of an agent); None: the curve's own.
     """
 
     name: str
@@ -97,6 +103,8 @@ class Row:
     lanes: int
     energy_fluent: str | None = None
     energy: tuple[tuple[float, float], ...] = ()
+    energy_reference: float | None = None
+    energy_span: tuple[float, float] | None = None
 
     @property
     def energy_initial(self) -> float | None:
@@ -105,6 +113,15 @@ class Row:
     @property
     def energy_final(self) -> float | None:
         return self.energy[-1][1] if self.energy else None
+
+    @property
+    def energy_fraction(self) -> float | None:
+        """The final level as a fraction of :attr:`energy_reference` (None
+        without energy or with a reference that is not positive)."""
+        ref = self.energy_reference if self.energy_reference is not None else self.energy_initial
+        if not self.energy or ref is None or ref <= 0:
+            return None
+        return self.energy[-1][1] / ref
 
 
 @dataclass(frozen=True)
@@ -269,7 +286,8 @@ def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None
             rest = tuple(a for a in s.args if a != name) if name in agent_set else s.args
             bars.append(Bar(k, s.name, " ".join((s.name,) + rest), times[k][0], times[k][1], ln))
         fluent = f"({efn} {name})" if name in curves else None
-        rows.append(Row(name, tuple(bars), n, fluent, tuple(curves.get(name, ()))))
+        curve = tuple(curves.get(name, ()))
+        rows.append(Row(name, tuple(bars), n, fluent, curve, curve[0][1] if curve else None))
     end = max((e for _, e in times), default=0.0)
     marks = timed_marks(task, agent_set) if plan.temporal else ()
     if any(m.row == TIMED_ROW for m in marks):
@@ -307,10 +325,13 @@ def _fmt(x: float) -> str:
     return f"{x:.0f}" if abs(x) >= 100 else f"{x:.3g}"
 
 
-def _battery_icon(ax, fraction: float | None, text: str) -> None:
-    """A battery glyph with ``fraction`` filled, in the axes' top-left corner."""
+def _battery_icon(ax, fraction: float | None, text: str, y: float, h: float) -> None:
+    """A battery glyph with ``fraction`` filled at the axes' right end, from
+    ``y`` to ``y + h`` (axes fractions), ``text`` to its left: the energy
+    curve starts at the top-left and, draining, ends low on the right."""
     from matplotlib.patches import Rectangle
-    x, y, w, h = 0.006, 0.74, 0.028, 0.2
+    w = 0.026
+    x = 0.994 - w * 1.12
     kw = dict(transform=ax.transAxes, clip_on=False, zorder=5)
     ax.add_patch(Rectangle((x, y), w, h, facecolor="white", edgecolor="0.2", lw=0.8, **kw))
     ax.add_patch(Rectangle((x + w, y + h * 0.3), w * 0.12, h * 0.4, facecolor="0.2", lw=0, **kw))
@@ -319,9 +340,62 @@ def _battery_icon(ax, fraction: float | None, text: str) -> None:
         color = "#2ca02c" if f > 0.5 else "#ff9f0e" if f > 0.2 else "#d62728"
         ax.add_patch(Rectangle((x + w * 0.08, y + h * 0.15), w * 0.84 * f, h * 0.7,
                                facecolor=color, lw=0, **kw))
-    ax.text(x + w * 1.25, y + h / 2, text, transform=ax.transAxes, va="center", ha="left",
-            fontsize=7.5, zorder=5, bbox=dict(facecolor="white", edgecolor="none", alpha=0.8,
-                                               pad=0.5))
+    ax.text(x - 0.004, y + h / 2, text, transform=ax.transAxes, va="center", ha="right",
+            fontsize=7.5, zorder=5, gid="energy-label",
+            bbox=dict(facecolor="white", edgecolor="none", alpha=0.8, pad=0.5))
+
+
+#: height, in lanes, of the band above the bars that holds a row's energy curve
+ENERGY_BAND = 1.0
+
+
+def _energy_limits(levels: Sequence[float], lanes: int) -> tuple[float, float]:
+    """The energy axis' limits that put the curve's lowest level at the foot
+    of the band above the bars and its highest near the band's top, so that
+    each drop shows (on an axis from 0 the curve stayed at the top, where a
+    few per cent are a pixel) and no bar is drawn over."""
+    lo, hi = min(levels), max(levels)
+    if hi - lo <= 1e-9 * max(1.0, abs(hi)):     # a flat curve sits mid-band
+        pad = 0.1 * max(1.0, abs(hi))
+        lo, hi = lo - pad, hi + pad
+    y0, y1 = -0.6, lanes - 0.4 + ENERGY_BAND    # the bars' axis limits
+    f_lo = (lanes - 0.3 - y0) / (y1 - y0)
+    f_hi = (y1 - 0.12 - y0) / (y1 - y0)
+    span = (hi - lo) / (f_hi - f_lo)
+    bottom = lo - f_lo * span
+    return bottom, bottom + span
+
+
+def _bar_labels(ax, row: Row, n: int, per_char: float, xmax: float) -> None:
+    """Each bar's text: its label (the action and its arguments but the
+    agent) inside when it fits, else the action's name inside, else the
+    name beside the bar where its lane is free; a bar with no room at all
+    is known by its colour in the legend.  Never the arguments alone: every
+    text on a bar names its action."""
+    by_lane: dict[int, list[Bar]] = {}
+    for b in row.bars:
+        by_lane.setdefault(b.lane, []).append(b)
+    for lane_bars in by_lane.values():
+        lane_bars.sort(key=lambda b: (b.start, b.end))
+        for j, b in enumerate(lane_bars):
+            y = n - 1 - b.lane
+            w = b.end - b.start
+            text = next((t for t in (b.label, b.name) if w > per_char * (len(t) + 1)), None)
+            if text is not None:
+                ax.text(b.start + w / 2, y, text, ha="center", va="center", fontsize=7,
+                        zorder=3, clip_on=True, gid=f"bar-label-{b.step}")
+                continue
+            need = per_char * (len(b.name) + 1.5)
+            right = lane_bars[j + 1].start if j + 1 < len(lane_bars) else xmax
+            left = lane_bars[j - 1].end if j > 0 else 0.0
+            if right - b.end >= need:
+                ax.text(b.end + per_char * 0.4, y, b.name, ha="left", va="center",
+                        fontsize=7, color="0.2", zorder=3, clip_on=True,
+                        gid=f"bar-label-{b.step}")
+            elif b.start - left >= need:
+                ax.text(b.start - per_char * 0.4, y, b.name, ha="right", va="center",
+                        fontsize=7, color="0.2", zorder=3, clip_on=True,
+                        gid=f"bar-label-{b.step}")
 
 
 def bar_colors(chart: Chart) -> dict[str, tuple[float, float, float, float]]:
@@ -335,8 +409,13 @@ def bar_colors(chart: Chart) -> dict[str, tuple[float, float, float, float]]:
     return {n: palette(slots[n]) for n in sorted(names)}
 
 
-def _draw(chart: Chart, title: str | None, fmt: str, out, now: float | None = None) -> None:
-    """``now``: a time to mark with a vertical line on every row (a re-plan's T)."""
+def figure(chart: Chart, title: str | None = None, now: float | None = None):
+    """The matplotlib Figure of ``chart`` (what :func:`gantt` saves).
+
+    ``now``: a time to mark with a vertical line on every row (a re-plan's
+    T).  Bars carry the gid ``bar-K`` and their texts ``bar-label-K`` (K the
+    plan step), the energy texts ``energy-label``, so that tests can read
+    the picture's objects."""
     # a bare Figure renders with the Agg (or SVG) canvas and leaves pyplot
     # and the process-wide backend alone
     from matplotlib.figure import Figure
@@ -345,7 +424,8 @@ def _draw(chart: Chart, title: str | None, fmt: str, out, now: float | None = No
     names = sorted(color)
     rows = chart.rows or (Row("(empty plan)", (), 1),)
     lane_h = 0.42
-    heights = [max(r.lanes, 1) * lane_h + 0.35 for r in rows]
+    heights = [max(r.lanes, 1) * lane_h + 0.35 + (ENERGY_BAND * lane_h if r.energy else 0.0)
+               for r in rows]
     width = 13.0
     fig = Figure(figsize=(width, sum(heights) + 1.5), layout="constrained")
     gs = fig.add_gridspec(len(rows), 1, height_ratios=heights)
@@ -363,19 +443,16 @@ def _draw(chart: Chart, title: str | None, fmt: str, out, now: float | None = No
             w = b.end - b.start
             if w > 0:
                 ax.barh(y, w, left=b.start, height=0.8, color=color[b.name], edgecolor="0.15",
-                        linewidth=0.5, zorder=2)
+                        linewidth=0.5, zorder=2, gid=f"bar-{b.step}")
             else:
                 ax.plot([b.start, b.start], [y - 0.4, y + 0.4], color=color[b.name], lw=2,
-                        zorder=2)
-            for text in (b.label, b.name, b.label.partition(" ")[2]):
-                if w > per_char * (len(text) + 1):
-                    ax.text(b.start + w / 2, y, text, ha="center", va="center", fontsize=7,
-                            zorder=3, clip_on=True)
-                    break
+                        zorder=2, gid=f"bar-{b.step}")
+        _bar_labels(ax, row, n, per_char, xmax)
         _draw_marks(ax, [m for m in chart.timed if m.row == row.name], row, n, per_char)
         if now is not None:
             ax.axvline(now, color="#c0392b", lw=1.4, zorder=5)
-        ax.set_ylim(-0.6, n - 0.4 + (0.45 if row.energy else 0.0))
+        top = n - 0.4 + (ENERGY_BAND if row.energy else 0.0)
+        ax.set_ylim(-0.6, top)
         ax.set_yticks([])
         ax.set_ylabel(row.name, rotation=0, ha="right", va="center", fontsize=9)
         ax.set_xlim(0, xmax)
@@ -384,18 +461,23 @@ def _draw(chart: Chart, title: str | None, fmt: str, out, now: float | None = No
         if i < len(rows) - 1:
             ax.tick_params(labelbottom=False)
         if row.energy:
-            e0, e1 = row.energy_initial, row.energy_final
             tw = ax.twinx()
+            tw.set_gid("energy-axis")
             ts = [t for t, _ in row.energy] + [xmax]
             vs = [v for _, v in row.energy] + [row.energy[-1][1]]
-            tw.step(ts, vs, where="post", color="0.2", lw=1.0, ls="--", alpha=0.8, zorder=4)
-            top = max(max(vs), 0.0) * 1.08 or 1.0
-            tw.set_ylim(min(0.0, min(vs)), top)
+            tw.step(ts, vs, where="post", color="0.2", lw=1.1, ls="--", zorder=4)
+            levels = list(row.energy_span or ()) + vs
+            tw.set_ylim(*_energy_limits(levels, n))
+            ticks = sorted({min(levels), max(levels)})   # the band's foot and top
+            tw.set_yticks(ticks, [_fmt(v) for v in ticks])
             tw.tick_params(axis="y", labelsize=6.5, colors="0.35")
             tw.set_ylabel(row.energy_fluent or "", fontsize=6.5, color="0.35")
-            frac = e1 / e0 if e0 and e0 > 0 else None
-            pct = f" ({100 * frac:.0f}%)" if frac is not None else ""
-            _battery_icon(ax, frac, f"end level {_fmt(e1)}{pct}")
+            frac = row.energy_fraction
+            ref = row.energy_reference if row.energy_reference is not None else row.energy_initial
+            pct = f" ({100 * frac:.0f}% of {_fmt(ref)} at start)" if frac is not None else ""
+            band = ENERGY_BAND / (top + 0.6)
+            _battery_icon(ax, frac, f"end level {_fmt(row.energy_final)}{pct}",
+                          1 - band * 0.62, band * 0.5)
     last.set_xlabel("time" if chart.temporal else "step", fontsize=9)
     if not chart.temporal:
         last.xaxis.get_major_locator().set_params(integer=True)
@@ -403,12 +485,17 @@ def _draw(chart: Chart, title: str | None, fmt: str, out, now: float | None = No
     handles = [Patch(facecolor=color[n], edgecolor="0.15", label=n) for n in names]
     if any(r.energy for r in rows):
         from matplotlib.lines import Line2D
-        handles.append(Line2D([], [], color="0.25", ls="--", label="energy level"))
+        handles.append(Line2D([], [], color="0.25", ls="--",
+                              label="energy level (right axis: lowest and highest)"))
     if handles:
         fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 6),
                    fontsize=8, frameon=False)
     fig.suptitle(title or "Plan", fontsize=11)
-    fig.savefig(out, format=fmt, dpi=110)
+    return fig
+
+
+def _draw(chart: Chart, title: str | None, fmt: str, out, now: float | None = None) -> None:
+    figure(chart, title, now).savefig(out, format=fmt, dpi=110)
 
 
 def _draw_marks(ax, marks: list[TimedMark], row: Row, n: int, per_char: float) -> None:

@@ -5,7 +5,11 @@ Each agent gets two rows: ``auv1 · old`` (the whole old plan, so that what
 was given up after T stays visible) and ``auv1 · new`` (the new plan, moved
 to mission time: its times count from the state at T, so T is added), with
 a red vertical line at T on every row.  The new rows' energy curves start at
-T (before it, the state file's levels would mean nothing).  Rows, lanes and
+T (before it, the state file's levels would mean nothing), and their
+percentages are of the old row's level at the mission's start, as the old
+row's are: of the level at T, a battery drained to half before T read 100 %.
+An agent's two energy axes span the same levels, so that a drop is as
+tall on both.  Rows, lanes and
 colours are those of :func:`planner.report.gantt.chart_rows`.
 """
 
@@ -34,21 +38,30 @@ def replan_chart(old_task: GroundTask, old_plan: Plan, new_task: GroundTask, new
     for r in old.rows:
         rows.append(dataclasses.replace(r, name=f"{r.name} · old"))
         n = by_name.pop(r.name, None)
-        if n is not None:
-            rows.append(_from(n, at))
-    rows.extend(_from(n, at) for n in by_name.values())
+        if n is None:
+            continue
+        n = _from(n, at, r.energy_reference)
+        if r.energy and n.energy:
+            # one scale for the agent's two rows, so that a drop reads the same on both
+            levels = [v for _, v in r.energy + n.energy]
+            span = (min(levels), max(levels))
+            rows[-1] = dataclasses.replace(rows[-1], energy_span=span)
+            n = dataclasses.replace(n, energy_span=span)
+        rows.append(n)
+    rows.extend(_from(n, at, n.energy_reference) for n in by_name.values())
     return dataclasses.replace(old, rows=tuple(rows), end=max(old.end, new.end, at),
                                action_names=tuple(dict.fromkeys(old.action_names
                                                                 + new.action_names)),
                                timed=())
 
 
-def _from(row, at: float):
+def _from(row, at: float, reference: float | None):
     # the level at T holds from T: the points before it collapse onto T
     clipped = [(max(t, at), v) for t, v in row.energy]
     energy = tuple(e for i, e in enumerate(clipped)
                    if i + 1 >= len(clipped) or clipped[i + 1][0] > e[0])
-    return dataclasses.replace(row, name=f"{row.name} · new", energy=energy)
+    return dataclasses.replace(row, name=f"{row.name} · new", energy=energy,
+                               energy_reference=reference)
 
 
 def replan_gantt(old_task: GroundTask, old_plan: Plan, new_task: GroundTask, new_plan: Plan,

@@ -229,3 +229,108 @@ def test_airport_windows_and_lone_literals(tmp_path):
     plan = rp(ROOT / "tests" / "fixtures" / "plans" / "airport-temporal-time-windows-strips-1.plan")
     out = gantt(task, plan, tmp_path / "c.svg")
     assert "dummy_landing_airplane" in out.read_text()
+
+
+# ------------------------------------------------- what the picture says
+def _texts(fig, gid_prefix: str) -> dict[str, str]:
+    return {t.get_gid(): t.get_text() for ax in fig.axes for t in ax.texts
+            if (t.get_gid() or "").startswith(gid_prefix)}
+
+
+def test_every_bar_text_names_its_action_and_every_action_is_in_the_legend(case, satellite):
+    """A box reads as its action: its text (inside, or beside a box too
+    short for it) starts with the action's name, never the arguments
+    alone; a box with no room for any text is known by its legend colour."""
+    from planner.report.gantt import figure
+
+    for loaded, plan in (case, satellite):
+        chart = chart_rows(loaded.task, plan)
+        fig = figure(chart)
+        texts = _texts(fig, "bar-label-")
+        for row in chart.rows:
+            for b in row.bars:
+                text = texts.get(f"bar-label-{b.step}")
+                assert text is None or text == b.name or text.startswith(b.name + " "), \
+                    (b, text)
+        legend = {t.get_text() for t in fig.legends[0].get_texts()}
+        assert {b.name for r in chart.rows for b in r.bars} <= legend
+
+
+def test_short_steps_are_labelled_beside_their_box(case):
+    """The case study's status reports (30 s of a 2838 s plan) are slivers:
+    where their lane is free they are named beside the box."""
+    from planner.report.gantt import figure
+
+    loaded, plan = case
+    chart = chart_rows(loaded.task, plan)
+    texts = _texts(figure(chart), "bar-label-")
+    reports = [b for r in chart.rows for b in r.bars if b.name == "comm-status-report"]
+    assert reports and all(texts.get(f"bar-label-{b.step}") == "comm-status-report"
+                           for b in reports)
+
+
+def test_the_energy_axis_spans_the_levels_so_drops_show(case):
+    """The energy curve fills the band above the bars from its lowest to
+    its highest level (on an axis from 0, auv1's 9 % drain was a pixel)
+    and the axis' ticks are those levels."""
+    from planner.report.gantt import figure
+
+    loaded, plan = case
+    chart = chart_rows(loaded.task, plan)
+    fig = figure(chart)
+    twins = [ax for ax in fig.axes if ax.get_gid() == "energy-axis"]
+    assert len(twins) == len(chart.rows) == 5
+    for row, tw in zip(chart.rows, twins):
+        levels = [v for _, v in row.energy]
+        lo, hi = tw.get_ylim()
+        assert (max(levels) - min(levels)) / (hi - lo) > 0.2      # auv1: 3600 -> 3287
+        assert lo < min(levels) < max(levels) < hi
+        assert list(tw.get_yticks()) == [min(levels), max(levels)]
+        # the curve is drawn above the bars: its lowest level above every bar's top
+        bar_axes = next(ax for ax in fig.axes if tw.bbox.bounds == ax.bbox.bounds
+                        and ax is not tw)
+        bar_top = max(p.get_y() + p.get_height() for p in bar_axes.patches
+                      if (p.get_gid() or "").startswith("bar-"))
+        to_display = tw.transData.transform((0, min(levels)))[1]
+        assert to_display > bar_axes.transData.transform((0, bar_top))[1]
+
+
+def test_battery_percentages_are_of_the_level_at_the_start(case):
+    from planner.report.gantt import figure
+
+    loaded, plan = case
+    fig = figure(chart_rows(loaded.task, plan))
+    labels = sorted(_texts_all(fig, "energy-label"))
+    # auv1 starts at 3600 and ends at 3287.15: 91 %
+    assert "end level 3287 (91% of 3600 at start)" in labels
+
+
+def _texts_all(fig, gid: str) -> list[str]:
+    return [t.get_text() for ax in fig.axes for t in ax.texts if t.get_gid() == gid]
+
+
+def test_replan_chart_percentages_are_of_the_missions_start_on_both_rows(case):
+    """After the battery event (auv1 at 0.7 of its level at T = 1000), the
+    new row's percentage is of the 3600 the mission started with, as the
+    old row's is, not of the level at T; both rows share one energy scale."""
+    from planner import api
+    from planner.pddl.event import read_event
+    from planner.report.gantt import figure
+    from planner.report.replan_chart import replan_chart
+
+    loaded, plan = case
+    event = read_event(ROOT / "problems" / "underwater" / "events" / "battery-low.pddl")
+    out = api.replan(loaded, plan, 1000.0, event=event, seed=1)
+    assert out.solved
+    chart = replan_chart(loaded.task, plan, out.state.task, out.scheduled, 1000.0)
+    old, new = chart.rows[0], chart.rows[1]
+    assert (old.name, new.name) == ("auv1 · old", "auv1 · new")
+    assert old.energy_reference == new.energy_reference == 3600.0
+    assert new.energy_fraction == pytest.approx(new.energy_final / 3600.0)
+    assert round(100 * new.energy_fraction) == 63     # 95 % of its level at T
+    fig = figure(chart, now=1000.0)
+    labels = _texts_all(fig, "energy-label")
+    assert f"end level {new.energy_final:.0f} ({100 * new.energy_final / 3600:.0f}% of 3600 " \
+           f"at start)" in labels
+    twins = [ax for ax in fig.axes if ax.get_gid() == "energy-axis"]
+    assert twins[0].get_ylim() == twins[1].get_ylim()
