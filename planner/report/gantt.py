@@ -348,6 +348,10 @@ def _battery_icon(ax, fraction: float | None, text: str, y: float, h: float) -> 
 #: height, in lanes, of the band above the bars that holds a row's energy curve
 ENERGY_BAND = 1.0
 
+#: the least span of an energy axis, as a fraction of the level: a smaller
+#: drain fills the band only in proportion (a 0.01 % drain is not a full drop)
+ENERGY_MIN_SPAN = 0.05
+
 
 def _energy_limits(levels: Sequence[float], lanes: int) -> tuple[float, float]:
     """The energy axis' limits that put the curve's lowest level at the foot
@@ -355,9 +359,10 @@ def _energy_limits(levels: Sequence[float], lanes: int) -> tuple[float, float]:
     each drop shows (on an axis from 0 the curve stayed at the top, where a
     few per cent are a pixel) and no bar is drawn over."""
     lo, hi = min(levels), max(levels)
-    if hi - lo <= 1e-9 * max(1.0, abs(hi)):     # a flat curve sits mid-band
-        pad = 0.1 * max(1.0, abs(hi))
-        lo, hi = lo - pad, hi + pad
+    least = ENERGY_MIN_SPAN * max(abs(lo), abs(hi), 1e-9)
+    if hi - lo < least:      # a drain of a few per mille stays a small step
+        mid = (hi + lo) / 2 if hi - lo <= 1e-9 * least else hi - least / 2
+        lo, hi = mid - least / 2, mid + least / 2
     y0, y1 = -0.6, lanes - 0.4 + ENERGY_BAND    # the bars' axis limits
     f_lo = (lanes - 0.3 - y0) / (y1 - y0)
     f_hi = (y1 - 0.12 - y0) / (y1 - y0)
@@ -469,6 +474,8 @@ def figure(chart: Chart, title: str | None = None, now: float | None = None):
             levels = list(row.energy_span or ()) + vs
             tw.set_ylim(*_energy_limits(levels, n))
             ticks = sorted({min(levels), max(levels)})   # the band's foot and top
+            if ticks[-1] - ticks[0] < 0.5 * ENERGY_MIN_SPAN * max(map(abs, ticks)):
+                ticks = ticks[-1:]                         # two labels would overlap
             tw.set_yticks(ticks, [_fmt(v) for v in ticks])
             tw.tick_params(axis="y", labelsize=6.5, colors="0.35")
             tw.set_ylabel(row.energy_fluent or "", fontsize=6.5, color="0.35")
