@@ -2,9 +2,11 @@
 
 The chart of the paper's Fig. 7: a row per agent, a bar per task over time,
 tasks that overlap on one agent stacked in sub-lanes so that the overlap is
-visible, and the agent's energy level, as a line over time on a secondary
-axis and as a battery icon with the level at the end.  Each action name has
-one colour in every chart of its domain (:func:`color_slots`).
+visible, and the agent's energy level, as a line over time in a band above
+the bars (its axis from the lowest level to the highest, so that each drop
+shows) and as a battery icon with the level at the end, a percentage of the
+level at the start.  Each action name has one colour in every chart of its
+domain (:func:`color_slots`); every text on a bar names its action.
 
 Two layers: :func:`chart_rows` computes what is drawn (rows, lanes, energy
 curves) from the task and the plan and needs nothing else; :func:`gantt`
