@@ -249,8 +249,10 @@ def _say_if_compiling() -> None:
     from planner.ga import kernel
 
     if not kernel.in_cache():
+        # the figure is an idle machine's: under load the compile takes several times it
         print("planner: compiling the search kernel (first run only, about "
-              f"{kernel.COMPILE_SECONDS} s)", file=sys.stderr, flush=True)
+              f"{kernel.COMPILE_SECONDS} s on two idle cores, longer on a busy machine)",
+              file=sys.stderr, flush=True)
 
 
 def _compile_in_background(args: argparse.Namespace) -> "subprocess.Popen":
