@@ -47,6 +47,7 @@ import zlib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -56,6 +57,9 @@ from planner.grounding import semantics as sem
 from planner.grounding.task import GroundAction, GroundTask
 from planner.plans.plan import Plan, PlanStep
 from planner.report.timed_marks import TIMED_ROW, TimedMark, timed_marks
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: energy function names tried, in order, when none is given
 ENERGY_NAMES = ("battery", "energy", "fuel", "charge")
@@ -416,7 +420,7 @@ def bar_colors(chart: Chart) -> dict[str, tuple[float, float, float, float]]:
     return {n: palette(slots[n]) for n in sorted(names)}
 
 
-def figure(chart: Chart, title: str | None = None, now: float | None = None):
+def figure(chart: Chart, title: str | None = None, now: float | None = None) -> "Figure":
     """The matplotlib Figure of ``chart`` (what :func:`gantt` saves).
 
     ``now``: a time to mark with a vertical line on every row (a re-plan's
