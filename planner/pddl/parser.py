@@ -234,6 +234,23 @@ def _expected_words(expected: Iterable[str]) -> str:
     return ", ".join(words[:-1]) + " or " + words[-1]
 
 
+def _keyword_hint(word: str, expected: Iterable[str]) -> str | None:
+    """"did you mean ':precondition'?" for a misspelt section or part keyword
+    (``:precondtion``, ``:paramters``, ``(:requirments``, ``(:inti``), or one
+    written without its colon: the nearest keyword among those the parser
+    could take at that point, so the hint never names a keyword that would
+    fail there too; None when no keyword is near (then the token may be
+    right and a ')' before it missing)."""
+    keywords = sorted({w[1:-1] for w in map(_describe_terminal, expected)
+                       if w.startswith("':")})
+    word = word.lower()
+    if not keywords or word in keywords:
+        return None
+    probe = word if word.startswith(":") else ":" + word
+    close = difflib.get_close_matches(probe, keywords, n=1, cutoff=0.75)
+    return f"did you mean '{close[0]}'?" if close else None
+
+
 def _syntax_error(exc: UnexpectedInput, text: str, file: str, start: str) -> PDDLSyntaxError:
     """Translate a lark parse failure into a positioned PDDLSyntaxError."""
     if isinstance(exc, UnexpectedEOF) or (
@@ -262,7 +279,9 @@ def _syntax_error(exc: UnexpectedInput, text: str, file: str, start: str) -> PDD
         if str(tok).lower() in ("domain", "problem") or (
                 tok.type in ("DOMAIN", "PROBLEM") and tok.line <= 2):
             hint = f"this file is parsed as a {start}; is it the other file?"
-        elif tok.type == "REQUIREMENT" and exc.expected and "REQUIREMENT" not in exc.expected:
+        elif (close := _keyword_hint(str(tok), exc.expected)) is not None:
+            hint = close
+        elif str(tok).startswith(":") and exc.expected and "REQUIREMENT" not in exc.expected:
             hint = "a section such as (:requirements ...) may be missing its ')'"
         return PDDLSyntaxError(msg, span, hint=hint)
     if isinstance(exc, UnexpectedCharacters):
