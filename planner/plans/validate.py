@@ -425,14 +425,19 @@ def validate(task: GroundTask, plan: Plan, *, tolerance: float = 0.01,
         # has timed initial literals (found by running it)
         from dataclasses import replace
         plan = Plan(tuple(replace(s, start=float(k + 1)) for k, s in enumerate(plan.steps)),
-                    temporal=True)
+                    temporal=True, source=plan.source)
     if plan.temporal:
         return _validate_temporal(task, plan, index, tolerance)
     return _validate_sequential(task, plan, index)
 
 
 def _goal_result(task: GroundTask, state: State, trace: list[TraceEntry], makespan: float,
-                 time: float | None) -> ValidationResult:
+                 time: float | None, *, empty: bool = False,
+                 source: str | None = None) -> ValidationResult:
+    """The verdict at the end of the plan.  ``empty``: the plan has no
+    steps (an empty file, comments only), which the message says first:
+    "the goal is not reached after the last step" would hide it; ``source``
+    the plan's file, named when there is one."""
     best: tuple[semantics.Unsatisfied, list[str]] | None = None
     for alt in task.goal:
         if semantics.holds(alt, state):
@@ -452,6 +457,13 @@ def _goal_result(task: GroundTask, state: State, trace: list[TraceEntry], makesp
         when = (f"after the plan and its last timed literal (time "
                 f"{_fmt_time(float(task.timed.time[-1]))})")
     msg = f"The goal is not reached {when}: {_sentence(words)}."
+    if empty:
+        timed = task.timed is not None and len(task.timed) > 0
+        when = (f"after the last timed literal (time {_fmt_time(float(task.timed.time[-1]))})"
+                if timed else "in the initial state")
+        where = f" ({source} holds no step line)" if source and source[0] != "<" else ""
+        msg = (f"The plan has no steps{where}, and the goal does not hold {when}: "
+               f"{_sentence(words)}.")
     return ValidationResult(False, FailureReason.GOAL, msg, metric=None, makespan=makespan,
                             trace=tuple(trace), final_state=state,
                             goal_missing=un.missing, goal_present=un.present)
@@ -518,7 +530,8 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                                     final_state=state)
         state = close(task.derived, after)
         trace.append(_replace(entry, state_after=_true_facts(state)))
-    return _goal_result(task, state, trace, float(len(plan.steps)), None)
+    return _goal_result(task, state, trace, float(len(plan.steps)), None, empty=not plan.steps,
+                        source=plan.source)
 
 
 def _happenings(task: GroundTask, plan: Plan,
@@ -632,7 +645,8 @@ def _validate_temporal(task: GroundTask, plan: Plan,
     fault = _run_happenings(run, 0)
     if fault is not None:
         return fault
-    return _goal_result(task, run.state, run.trace, makespan, makespan)
+    return _goal_result(task, run.state, run.trace, makespan, makespan, empty=not plan.steps,
+                        source=plan.source)
 
 
 def _run_happenings(run: _Run, first: int,

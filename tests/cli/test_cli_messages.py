@@ -105,3 +105,26 @@ def test_a_missing_paren_before_a_right_keyword_keeps_its_hint(tmp_path: Path):
     with pytest.raises(PlannerError) as err:
         parse_domain_file(domain)
     assert err.value.hint == "a section such as (:requirements ...) may be missing its ')'"
+
+
+# ------------------------------------------------------ an empty plan
+@pytest.mark.parametrize("command", ["validate", "explain"])
+@pytest.mark.parametrize("text", ["", "; a plan file with comments only\n\n"])
+def test_an_empty_plan_file_says_the_plan_has_no_steps(command: str, text: str, tmp_path: Path):
+    plan = tmp_path / "empty.plan"
+    plan.write_text(text)
+    proc = planner(command, str(BW), str(BW_P01), str(plan))
+    assert proc.returncode == 1, proc.stderr
+    assert (f"The plan has no steps ({plan} holds no step line), and the goal does not hold "
+            "in the initial state: the facts (on a b), (on b c) are false.") in proc.stdout
+
+
+def test_an_empty_plan_with_timed_literals_says_when_the_goal_is_checked(tmp_path: Path):
+    plan = tmp_path / "empty.plan"
+    plan.write_text("")
+    proc = planner("validate", str(ROOT / "domains" / "underwater-windows.pddl"),
+                   str(ROOT / "problems" / "underwater" / "case-study-windows.pddl"), str(plan))
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stdout.startswith(f"INVALID: The plan has no steps ({plan} holds no step line), "
+                                  "and the goal does not hold after the last timed literal "
+                                  "(time 2634.000): the facts (data-sent ")
