@@ -37,9 +37,19 @@ def _load(args: argparse.Namespace, limits=None):
     from planner import api
 
     loaded = api.load(args.domain, args.problem, limits)
-    for w in loaded.warnings:
-        print(w, file=sys.stderr)
+    _print_warnings(args, loaded.warnings)
     return loaded
+
+
+def _print_warnings(args: argparse.Namespace, warnings) -> None:
+    """Warnings on stderr; notes (``PlannerWarning.note``: the files are
+    right, e.g. a domain action no object of this problem takes part in)
+    only for ``planner ground`` and with ``--verbose``: on every solve of
+    the project's own case study they were noise."""
+    verbose = getattr(args, "command", None) == "ground" or getattr(args, "verbose", False)
+    for w in warnings:
+        if verbose or not w.note:
+            print(w, file=sys.stderr)
 
 
 def _report_unsolvable(args: argparse.Namespace, loaded) -> int:
@@ -626,9 +636,7 @@ def cmd_replan(args: argparse.Namespace) -> int:
                          config=config, seed=args.seed, tolerance=args.tolerance,
                          state_file=args.state_out or f"<state at {args.at:g}>")
     seen = {str(w) for w in loaded.warnings}
-    for w in outcome.state.warnings:
-        if str(w) not in seen:
-            print(w, file=sys.stderr)
+    _print_warnings(args, [w for w in outcome.state.warnings if str(w) not in seen])
     if args.state_out:
         write_text_atomic(args.state_out, outcome.state_text)
     if outcome.solved and args.output:
@@ -652,8 +660,10 @@ def cmd_replan(args: argparse.Namespace) -> int:
             "first_plan_seconds": None if outcome.first_plan_seconds is None
             else round(outcome.first_plan_seconds, 3),
             "state": args.state_out, "plan": args.output if outcome.solved else None,
-            "message": outcome.validation.message})
+            "message": outcome.validation.message, "notes": list(outcome.notes)})
     else:
+        for note in outcome.notes:     # e.g. T after the plan's end
+            print("; " + note)
         summary = (f"; {how} at {args.at:g}: {len(ex.finished)} done, {len(ex.running)} "
                    f"{'aborted' if ex.aborted else 'running'}, {len(ex.remaining)} remaining; ")
         if outcome.solved:
@@ -679,6 +689,9 @@ def cmd_replan(args: argparse.Namespace) -> int:
 def _add_files(p: argparse.ArgumentParser, plan: bool = False) -> None:
     p.add_argument("domain", help="PDDL domain file")
     p.add_argument("problem", help="PDDL problem file")
+    p.add_argument("--verbose", action="store_true",
+                   help="also print the notes on the files (such as domain actions no object "
+                        "of this problem takes part in; 'planner ground' always does)")
     if plan:
         p.add_argument("plan", help="plan file (IPC format, sequential or temporal)")
         p.add_argument("--tolerance", type=t.float_range(positive=True), default=0.01,

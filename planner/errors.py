@@ -64,16 +64,26 @@ class PlannerWarning:
 
     ``str(w)`` gives ``file:line:col: warning: message (breadcrumbs)``, the
     form compilers print, so that editors can jump to it.
+
+    ``note``: a remark on a file that is right as written, such as a domain
+    action no object of this problem can take part in (a general domain
+    used for a small problem, as the project's own case study does);
+    printed as ``note:``, by ``planner ground`` and with ``--verbose`` only.
+    A warning proper is printed by every command: it says that the files
+    may not mean what their author meant (an undeclared parent type, a
+    feature without its requirement, an action whose conditions no
+    reachable fact matches, a goal atom no action adds).
     """
 
     message: str
     span: SourceSpan | None = None
     context: tuple[str, ...] = ()
+    note: bool = False
 
     def __str__(self) -> str:
         where = f"{self.span}: " if self.span is not None else ""
         crumbs = f" ({' > '.join(self.context)})" if self.context else ""
-        return f"{where}warning: {self.message}{crumbs}"
+        return f"{where}{'note' if self.note else 'warning'}: {self.message}{crumbs}"
 
 
 class PlannerError(Exception):

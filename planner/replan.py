@@ -45,6 +45,8 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
+import numpy as np
+
 from planner.api import CheckedPlan, Loaded, SolveOutcome, load_models, search_support, solve
 from planner.grounding.extend import extend
 from planner.grounding.restate import restate
@@ -72,6 +74,7 @@ class ReplanOutcome(CheckedPlan):
     (``validation``), else None.  ``unchanged``: the old plan's remaining
     steps were still valid, returned without a search.  ``first_plan_seconds``
     counts from the call's start (state, grounding and search included).
+    ``notes``: what the numbers alone would hide (T after the plan's end).
     """
 
     execution: Execution
@@ -83,6 +86,7 @@ class ReplanOutcome(CheckedPlan):
     seconds: float
     first_plan_seconds: float | None
     search: SolveOutcome | None = None
+    notes: tuple[str, ...] = ()
 
 
 def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
@@ -118,13 +122,23 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
             # new objects: the old task extended by their bindings (the same
             # task as grounding the state); else the state grounded
             grown = extend(loaded.task, loaded.domain, loaded.problem, problem)
-            return ex, load_models(loaded.domain, problem, task=grown), text
+            return ex, _state_notes(load_models(loaded.domain, problem, task=grown)), text
         # the grounder's warnings (dead schemas, unreachable goals) are the
         # old task's; restate checked that the goal is reachable
         d = loaded.domain
         return ex, Loaded(d, problem, task, d.warnings + problem.warnings), text
     reread = parse_problem(text, file, domain=loaded.domain)
-    return ex, load_models(loaded.domain, reread), text
+    return ex, _state_notes(load_models(loaded.domain, reread)), text
+
+
+def _state_notes(state: Loaded) -> Loaded:
+    """``state`` with what its grounding found (actions a held fact blocks,
+    goal atoms out of reach) as notes: the state file is the re-plan's own,
+    and the answer says why no plan exists (:func:`_unsolvable_message`);
+    the checks' warnings on the files stay warnings."""
+    files = set(state.domain.warnings + state.problem.warnings)
+    return dataclasses.replace(state, warnings=tuple(
+        w if w in files else dataclasses.replace(w, note=True) for w in state.warnings))
 
 
 def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
@@ -148,16 +162,17 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
                                reuse=warm if reuse is None else reuse)
     rest = ex.remaining
     verdict = state.validate(rest, tolerance=tolerance)
+    notes = after_end(plan, ex, verdict.valid and (event is None or event.empty), tolerance)
     if verdict.valid:
         seconds = time.monotonic() - started
-        return ReplanOutcome(ex, state, text, rest, verdict, True, seconds, seconds)
+        return ReplanOutcome(ex, state, text, rest, verdict, True, seconds, seconds, notes=notes)
     refusal = search_support(state)
     if refusal is not None:
         raise refusal
     if state.unsolvable:
         seconds = time.monotonic() - started
-        verdict = dataclasses.replace(verdict, message=state.unsolvable)
-        return ReplanOutcome(ex, state, text, rest, verdict, False, seconds, None)
+        verdict = dataclasses.replace(verdict, message=_unsolvable_message(loaded, ex, state))
+        return ReplanOutcome(ex, state, text, rest, verdict, False, seconds, None, notes=notes)
     seeds = None
     if warm and rest.steps:
         order = sorted(rest.steps, key=lambda s: (s.start or 0.0))
@@ -166,7 +181,91 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
                     anytime=True, deadline=deadline, started=started, seeds=seeds)
     new, verdict = _held(state, outcome.scheduled, outcome.validation, ex.busy, tolerance)
     return ReplanOutcome(ex, state, text, new, verdict, False, time.monotonic() - started,
-                         outcome.first_plan_seconds, outcome)
+                         outcome.first_plan_seconds, outcome, notes)
+
+
+def _time(x: float) -> str:
+    """A plan time as plan files write it (3 decimals), without trailing zeros."""
+    return f"{x:.3f}".rstrip("0").rstrip(".")
+
+
+def after_end(plan: Plan, ex: Execution, over: bool, tolerance: float = 0.01
+              ) -> tuple[str, ...]:
+    """A note when ``ex.at`` is at or after the end of ``plan`` (or after its
+    last start): every step is done, so "unchanged, 0 actions" would read as
+    a re-plan that found nothing to do; it says when the plan ended.
+    ``over``: the goal holds and no event changed the state, so nothing is
+    left to re-plan; ``tolerance``: VAL's, within a tenth of which T is the
+    end itself."""
+    if not plan.steps or ex.remaining.steps:
+        return ()
+    n = len(plan.steps)
+    end = max((s.start or 0.0) + (s.duration or 0.0) for s in plan.steps) if plan.temporal else 0
+    if ex.running:
+        k = len(ex.running)
+        return (f"no step of the plan starts after {_time(ex.at)}: {k} running "
+                f"{'were aborted' if ex.aborted else 'finish by ' + _time(end)}, "
+                f"the other {n - k} are done.",)
+    if plan.temporal:
+        at_end = ex.at <= end + tolerance / 10
+        when = (f"{_time(ex.at)} is {'at' if at_end else 'after'} the end of the plan "
+                f"(its last step ends at {_time(end)})")
+    else:
+        when = (f"{_time(ex.at)} counts past the plan's last step (it has {n} steps, "
+                "T counts steps)")
+    done = f"all {n} steps are done" if n > 1 else "its step is done"
+    return (f"{when}: {done}" + (", and the goal holds: nothing is left to re-plan" if over
+                                 else "") + ".",)
+
+
+def held(loaded: Loaded, ex: Execution
+         ) -> list[tuple[PlanStep, tuple[str, ...], tuple[str, ...]]]:
+    """What each aborted step holds at ``ex.at``: per step, the facts its
+    start deleted and its end would have added back (still false: a
+    vehicle's ``(motion-free auv1)``), and those its start added and its end
+    would have deleted (still true); steps that hold nothing are left out."""
+    if not ex.aborted:
+        return []
+    task = loaded.task
+    index = task.action_index()
+    out = []
+    for s in ex.running:
+        variants = index.get((s.name, s.args), ())
+        if not variants:
+            continue
+        a = task.actions[variants[0]]
+        taken = [int(i) for i in np.intersect1d(a.start_effect.delete, a.end_effect.add)
+                 if not ex.state.facts[int(i)]]
+        kept = [int(i) for i in np.intersect1d(a.start_effect.add, a.end_effect.delete)
+                if ex.state.facts[int(i)]]
+        if taken or kept:
+            out.append((s, tuple(task.fact_name(i) for i in taken),
+                        tuple(task.fact_name(i) for i in kept)))
+    return out
+
+
+def _unsolvable_message(loaded: Loaded, ex: Execution, state: Loaded) -> str:
+    """Why the state at T has no plan; after aborted steps, what they hold
+    first (the grounder's reason alone, a goal atom out of reach, does not
+    say that the abort took a vehicle's freedom to move)."""
+    assert state.unsolvable is not None
+    holding = held(loaded, ex)
+    if not holding:
+        return state.unsolvable
+    parts = []
+    for s, taken, kept in holding:
+        agent = _agent(s)
+        whose = f"{agent}'s " if agent else ""
+        facts = ", ".join(taken + tuple(f"{f} (true)" for f in kept))
+        parts.append(f"{s.label} holds {whose}{facts}")
+    give_back = " ".join(dict.fromkeys(f for _, taken, _ in holding for f in taken))
+    n = len(ex.running)
+    return (f"unsolvable after aborting {n} running step{'s' if n != 1 else ''} at {ex.at:g}: "
+            "an aborted step keeps what its start took and only its end gives back: "
+            + ", ".join(parts) + f"; so {state.unsolvable.removeprefix('unsolvable: ')}. "
+            "Let the running steps finish (no abort)"
+            + (f", or give the facts back with an event: (:event {give_back})" if give_back
+               else "") + ".")
 
 
 def _agent(s: PlanStep) -> str | None:

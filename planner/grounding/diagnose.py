@@ -289,31 +289,36 @@ def _matches(atom: M.Atom, params: dict[str, tuple[str, ...]], facts: dict[str, 
 
 
 def _why_no_action(schema: M.Schema, task: GroundTask, facts: dict[str, list]
-                   ) -> tuple[str, SourceSpan | None]:
-    """Why ``schema`` grounds to no action, and where."""
+                   ) -> tuple[str, SourceSpan | None, bool]:
+    """Why ``schema`` grounds to no action, where, and whether that is only
+    a note: a parameter type without objects means that the domain serves
+    more problems than this one; a condition no reachable fact matches, that
+    the files may not say what their author meant (a warning)."""
     types_of = dict(task.objects)
     params = {p.name: p.types for p in schema.parameters}
     for p in schema.parameters:
         if not any(any(t in own for t in p.types) for own in types_of.values()):
             want = " or ".join(f"'{t}'" for t in p.types)
-            return f"no object of the problem is of type {want} (parameter {p.name})", p.span
+            return (f"no object of the problem is of type {want} (parameter {p.name})",
+                    p.span, True)
     for where, f in _conditions(schema):
         for atom in _top_atoms(f):
             if not _matches(atom, params, facts, types_of):
                 text = "(" + " ".join((atom.predicate,) + tuple(t.name for t in atom.args)) + ")"
                 return (f"its {where} {text} matches no fact that is true initially or "
-                        "added by a reachable action"), atom.span
+                        "added by a reachable action"), atom.span, False
     return ("its conditions never hold together in a state reachable ignoring deletes",
-            schema.span)
+            schema.span, False)
 
 
 def grounding_warnings(domain: M.Domain, problem: M.Problem, task: GroundTask
                        ) -> tuple[PlannerWarning, ...]:
     """Dead parts found by grounding, each at its place in the files.
 
-    * a schema that grounds to no action (and the first reason found: a
-      parameter type without objects, a condition atom no reachable fact
-      matches);
+    * a schema that grounds to no action, with the first reason found: a
+      parameter type without objects (a note, ``PlannerWarning.note``: the
+      domain serves more problems than this one), a condition atom no
+      reachable fact matches (a warning);
     * a goal literal no state reachable ignoring deletes satisfies (no
       achiever), even when another alternative of the goal may hold.
     """
@@ -325,17 +330,20 @@ def grounding_warnings(domain: M.Domain, problem: M.Problem, task: GroundTask
         for pred, args in _reachable_names(task) | {
                 (a.predicate, tuple(t.name for t in a.args)) for a in problem.init}:
             facts.setdefault(pred, []).append(args)
-        for i in dead[:_MAX_DEAD]:
-            schema = domain.actions[i]
-            kind = "durative action" if isinstance(schema, M.DurativeAction) else "action"
-            why, span = _why_no_action(schema, task, facts)
-            out.append(PlannerWarning(f"{kind} '{schema.name}' grounds to no action: {why}",
-                                      span or schema.span))
-        if len(dead) > _MAX_DEAD:
-            rest = [domain.actions[i].name for i in dead[_MAX_DEAD:]]
-            names = ", ".join(rest[:3]) + (", ..." if len(rest) > 3 else "")
-            out.append(PlannerWarning(f"{len(rest)} more schemas ground to no action "
-                                      f"({names})", domain.actions[dead[_MAX_DEAD]].span))
+        found = [(i, *_why_no_action(domain.actions[i], task, facts)) for i in dead]
+        for note in (False, True):
+            group = [f for f in found if f[3] is note]
+            for i, why, span, _ in group[:_MAX_DEAD]:
+                schema = domain.actions[i]
+                kind = "durative action" if isinstance(schema, M.DurativeAction) else "action"
+                out.append(PlannerWarning(f"{kind} '{schema.name}' grounds to no action: {why}",
+                                          span or schema.span, note=note))
+            if len(group) > _MAX_DEAD:
+                rest = [domain.actions[f[0]].name for f in group[_MAX_DEAD:]]
+                names = ", ".join(rest[:3]) + (", ..." if len(rest) > 3 else "")
+                out.append(PlannerWarning(f"{len(rest)} more schemas ground to no action "
+                                          f"({names})", domain.actions[group[_MAX_DEAD][0]].span,
+                                          note=note))
     said: set[tuple[Key, bool]] = set()
     for alt in _goal_faults(task):
         for fault in alt:

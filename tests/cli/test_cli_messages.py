@@ -128,3 +128,98 @@ def test_an_empty_plan_with_timed_literals_says_when_the_goal_is_checked(tmp_pat
     assert proc.stdout.startswith(f"INVALID: The plan has no steps ({plan} holds no step line), "
                                   "and the goal does not hold after the last timed literal "
                                   "(time 2634.000): the facts (data-sent ")
+
+
+# --------------------------------------------------- re-plan messages
+UW_PLAN = ROOT / "problems" / "underwater" / "case-study.plan"
+
+
+@pytest.mark.parametrize("at, word", [("100000", "after"), ("2838.481", "at")])
+def test_replan_after_the_plan_says_when_it_ended(at: str, word: str):
+    proc = planner("replan", str(UW), str(UW_CASE), str(UW_PLAN), "--at", at)
+    assert proc.returncode == 0, proc.stderr
+    first = proc.stdout.splitlines()[0]
+    assert first == (f"; {at} is {word} the end of the plan (its last step ends at 2838.481): "
+                     "all 27 steps are done, and the goal holds: nothing is left to re-plan.")
+
+
+def test_replan_after_the_last_start_says_what_still_runs():
+    proc = planner("replan", str(UW), str(UW_CASE), str(UW_PLAN), "--at", "2084.05", "--json")
+    assert proc.returncode == 0, proc.stderr
+    import json
+    assert json.loads(proc.stdout)["notes"] == [
+        "no step of the plan starts after 2084.05: 4 running finish by 2838.481, "
+        "the other 23 are done."]
+
+
+def test_a_sequential_replan_past_its_last_step_says_so():
+    proc = planner("replan", str(BW), str(BW_P01), str(ROOT / "problems" / "blocksworld" /
+                                                    "p01.plan"), "--at", "10")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("; 10 counts past the plan's last step (it has 6 steps, "
+                                  "T counts steps): all 6 steps are done")
+
+
+def test_an_abort_that_leaves_no_plan_names_what_the_aborted_steps_hold(tmp_path: Path):
+    """At 50 the five vehicles are on their first moves: aborted, each keeps
+    its (motion-free ?a) false, so nothing can move again; the answer says
+    so, not six warnings about dead actions of the state."""
+    proc = planner("replan", str(UW), str(UW_CASE), str(UW_PLAN), "--at", "50",
+                   "--abort-running")
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr == "", proc.stderr      # the state's dead actions are notes
+    said = proc.stdout.splitlines()[1]
+    assert said.startswith(
+        "; unsolvable after aborting 5 running steps at 50: an aborted step keeps what its "
+        "start took and only its end gives back: (goto-below-surface auv1 base site-a) holds "
+        "auv1's (motion-free auv1), (goto-below-surface auv2 base site-b) holds auv2's "
+        "(motion-free auv2), "), said
+    assert "; so the goal atom (data-sent anchor-e) is unreachable" in said
+    assert said.endswith("or give the facts back with an event: (:event (motion-free auv1) "
+                         "(motion-free auv2) (motion-free auv3) (motion-free auv4) "
+                         "(motion-free auv5)).")
+    verbose = planner("replan", str(UW), str(UW_CASE), str(UW_PLAN), "--at", "50",
+                      "--abort-running", "--verbose")
+    assert "note: durative action 'goto-below-surface' grounds to no action: its at start " \
+           "(motion-free ?a) matches no fact" in verbose.stderr
+    # the event the answer proposes gives the vehicles back: a valid new plan
+    event = tmp_path / "back.event"
+    event.write_text(said.rsplit("event: ", 1)[1].rstrip("."))
+    new = tmp_path / "new.plan"
+    state = tmp_path / "state.pddl"
+    fixed = planner("replan", str(UW), str(UW_CASE), str(UW_PLAN), "--at", "50",
+                    "--abort-running", "--event", str(event), "--generations", "5",
+                    "-o", str(new), "--state-out", str(state))
+    assert fixed.returncode == 0, fixed.stdout + fixed.stderr
+    assert planner("validate", str(UW), str(state), str(new)).returncode == 0
+
+
+# ------------------------------------------ notes on the shipped files
+def test_a_solve_of_the_case_study_prints_no_notes_ground_and_verbose_do(tmp_path: Path):
+    plan = tmp_path / "case.plan"
+    proc = planner("solve", str(UW), str(UW_CASE), "--generations", "3", "--quiet",
+                   "-o", str(plan))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "follow-pipe" not in proc.stderr and "warning" not in proc.stderr, proc.stderr
+    note = (f"{UW}:311:27: note: durative action 'follow-pipe' grounds to no action: no "
+            "object of the problem is of type 'pipe' (parameter ?p)")
+    assert note in planner("ground", str(UW), str(UW_CASE)).stderr
+    verbose = planner("validate", "--verbose", str(UW), str(UW_CASE), str(plan))
+    assert verbose.returncode == 0 and note in verbose.stderr
+
+
+def test_a_dead_action_the_files_did_not_mean_is_still_a_warning(tmp_path: Path):
+    """An action whose precondition no reachable fact matches (a predicate
+    nothing makes true) may be why a problem fails: every command prints it."""
+    text = BW.read_text().replace("(holding ?x - block))",
+                                  "(holding ?x - block)\n    (polished ?x - block))")
+    text = text.rstrip().removesuffix(")") + (
+        "\n  (:action dust :parameters (?x - block) :precondition (polished ?x)"
+        " :effect (clear ?x)))\n")
+    domain = tmp_path / "domain.pddl"
+    domain.write_text(text)
+    proc = planner("validate", str(domain), str(BW_P01),
+                   str(ROOT / "problems" / "blocksworld" / "p01.plan"))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "warning: action 'dust' grounds to no action: its precondition (polished ?x) " \
+           "matches no fact" in proc.stderr, proc.stderr
