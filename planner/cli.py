@@ -223,7 +223,10 @@ def _energy_text(ev) -> str:
     return f", energy {ev.energy:g}" if ev.objective in ("energy", "weighted") else ""
 
 
-def _solve_json(outcome, loaded) -> dict:
+def _solve_json(outcome, loaded, seconds: float) -> dict:
+    """``seconds``: since the process started, the origin of every time in
+    it (``first_plan_seconds``, the improvements', ``--time-limit``);
+    ``search_seconds`` and ``polish_seconds`` are the spans of its parts."""
     ev, task, plan = outcome.evolution, loaded.task, outcome.scheduled
     steps = [{"agent": s.agent, "action": s.label, "start": s.start,
               "duration": s.duration} for s in plan.steps] if outcome.solved else []
@@ -238,7 +241,7 @@ def _solve_json(outcome, loaded) -> dict:
         "agents_used": len({s.agent for s in plan.steps if s.agent is not None}),
         "generations": ev.generations,
         "evaluations": ev.evaluations,
-        "seconds": round(ev.seconds, 3),
+        "seconds": round(seconds, 3),
         "search_seconds": round(ev.search_seconds, 3),
         "polish_seconds": round(ev.polish_seconds, 3),
         "seed": outcome.seed,
@@ -402,7 +405,7 @@ class _SolveRun:
         best = self.records[-1] if self.records else None
         limit = f"time limit of {args.time_limit:g} s"
         why = f"the {limit} came while {self.phase}"
-        seconds = (time.monotonic() - self.search_started) if self.search_started else 0.0
+        seconds = time.monotonic() - self.started   # the origin of every time it prints
         if args.json:
             steps = [] if best is None else [
                 {"agent": s.agent, "action": s.label, "start": s.start, "duration": s.duration}
@@ -550,7 +553,7 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     def output() -> int:
         if outcome.solved and args.output:
             write_plan(outcome.scheduled, args.output)
-        _print_solved(args, outcome, loaded, format_plan)
+        _print_solved(args, outcome, loaded, format_plan, time.monotonic() - run.started)
         return EXIT_OK if outcome.solved else EXIT_NEGATIVE
 
     return run.answer(output)
@@ -574,16 +577,18 @@ def _check_front_options(args: argparse.Namespace) -> None:
             raise OptionError(f"--{name.replace('_', '-')} needs --objective pareto")
 
 
-def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan) -> None:
-    """The answer of ``planner solve``: JSON, or the summary line and the plan."""
+def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan,
+                  seconds: float) -> None:
+    """The answer of ``planner solve``: JSON, or the summary line and the
+    plan; ``seconds`` since the process started, as the anytime plans'."""
     ev = outcome.evolution
     if args.json:
-        _print_json(_solve_json(outcome, loaded))
+        _print_json(_solve_json(outcome, loaded, seconds))
         return
     summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
                f"{len(outcome.scheduled.steps)} actions, "
                f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
-               f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
+               f"{ev.generations} generations, stopped: {ev.stop_phrase}, {seconds:.2f} s, "
                f"seed {outcome.seed}")
     summary += _energy_text(ev)
     if outcome.solved:

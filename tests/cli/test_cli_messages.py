@@ -223,3 +223,21 @@ def test_a_dead_action_the_files_did_not_mean_is_still_a_warning(tmp_path: Path)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "warning: action 'dust' grounds to no action: its precondition (polished ?x) " \
            "matches no fact" in proc.stderr, proc.stderr
+
+
+# ------------------------------------------------------- one clock
+def test_every_time_solve_prints_counts_from_the_process_start():
+    """``seconds`` was the search's own clock (0.901) while
+    ``first_plan_seconds`` counted from the process start (1.024): now the
+    whole run is ``seconds``, so no plan is found after the run ended."""
+    import json
+
+    proc = planner("solve", str(UW), str(UW_CASE), "--generations", "20", "--json")
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    times = [r["seconds"] for r in data["improvements"]]
+    assert times and data["first_plan_seconds"] == times[0]
+    assert times == sorted(times) and times[-1] <= data["seconds"]
+    assert data["search_seconds"] + data["polish_seconds"] <= data["seconds"]
+    text = planner("solve", str(UW), str(UW_CASE), "--generations", "20", "--quiet")
+    assert re.search(r"stopped: [^,]+, (\d+\.\d\d) s, seed 0", text.stdout), text.stdout
