@@ -211,8 +211,8 @@ def after_end(plan: Plan, ex: Execution, over: bool, tolerance: float = 0.01
         when = (f"{_time(ex.at)} is {'at' if at_end else 'after'} the end of the plan "
                 f"(its last step ends at {_time(end)})")
     else:
-        when = (f"{_time(ex.at)} counts past the plan's last step (it has {n} steps, "
-                "T counts steps)")
+        when = (f"{_time(ex.at)} is {'at' if ex.at < n + 1 else 'past'} the end of the plan "
+                f"(it has {n} steps; a sequential plan's T counts the steps done)")
     done = f"all {n} steps are done" if n > 1 else "its step is done"
     return (f"{when}: {done}" + (", and the goal holds: nothing is left to re-plan" if over
                                  else "") + ".",)

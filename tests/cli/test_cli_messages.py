@@ -156,8 +156,9 @@ def test_a_sequential_replan_past_its_last_step_says_so():
     proc = planner("replan", str(BW), str(BW_P01), str(ROOT / "problems" / "blocksworld" /
                                                     "p01.plan"), "--at", "10")
     assert proc.returncode == 0, proc.stderr
-    assert proc.stdout.startswith("; 10 counts past the plan's last step (it has 6 steps, "
-                                  "T counts steps): all 6 steps are done")
+    assert proc.stdout.startswith("; 10 is past the end of the plan (it has 6 steps; a "
+                                  "sequential plan's T counts the steps done): all 6 steps "
+                                  "are done, and the goal holds")
 
 
 def test_an_abort_that_leaves_no_plan_names_what_the_aborted_steps_hold(tmp_path: Path):
