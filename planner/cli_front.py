@@ -81,16 +81,20 @@ def solve_front(args: argparse.Namespace, run, loaded, config, progress) -> int:
         for p, f in zip(out.plans, files):
             if f:
                 write_plan(p.plan, f)
+        seconds = time.monotonic() - run.started    # solve's clock: from the process start
         if args.json:
-            _json(out, names, files, points, cmp)
+            _json(out, names, files, points, cmp, seconds)
         else:
-            _table(out, names, files, points, cmp, format_plan)
+            _table(out, names, files, points, cmp, format_plan, seconds)
         return 0 if out.solved else 1
 
     return run.answer(output)
 
 
-def _json(out, names, files, points, cmp) -> None:
+def _json(out, names, files, points, cmp, seconds: float) -> None:
+    """``seconds``: the whole run, from the process start (as ``solve``'s);
+    ``search_seconds``, ``polish_seconds`` and a weighted run's ``seconds``
+    are lengths."""
     import json
 
     s = out.search
@@ -102,7 +106,9 @@ def _json(out, names, files, points, cmp) -> None:
                   for k, (p, f) in enumerate(zip(out.plans, files))],
         "dropped": out.dropped,
         "generations": s.generations, "evaluations": s.evaluations,
-        "seconds": round(s.seconds, 3), "polish_seconds": round(s.polish_seconds, 3),
+        "seconds": round(seconds, 3),
+        "search_seconds": round(s.seconds - s.polish_seconds, 3),
+        "polish_seconds": round(s.polish_seconds, 3),
         "seed": out.seed, "stop_reason": s.stop_reason,
     }
     if points:
@@ -115,10 +121,10 @@ def _json(out, names, files, points, cmp) -> None:
     print(json.dumps(data, indent=2))
 
 
-def _table(out, names, files, points, cmp, format_plan) -> None:
+def _table(out, names, files, points, cmp, format_plan, seconds: float) -> None:
     s = out.search
     print(f"; pareto front of {', '.join(names)}: {len(out.plans)} valid plans, "
-          f"{s.generations} generations, {s.seconds:.2f} s, seed {out.seed}"
+          f"{s.generations} generations, {seconds:.2f} s, seed {out.seed}"
           + (f" ({out.dropped} refused by the validator, not reported)" if out.dropped else ""))
     head = ["plan"] + list(names) + ["actions"] + (["file"] if files and files[0] else [])
     rows = [[str(k + 1)] + [_fmt(v) for v in p.values] + [str(len(p.plan.steps))]
