@@ -37,9 +37,19 @@ def _load(args: argparse.Namespace, limits=None):
     from planner import api
 
     loaded = api.load(args.domain, args.problem, limits)
-    for w in loaded.warnings:
-        print(w, file=sys.stderr)
+    _print_warnings(args, loaded.warnings)
     return loaded
+
+
+def _print_warnings(args: argparse.Namespace, warnings) -> None:
+    """Warnings on stderr; notes (``PlannerWarning.note``: the files are
+    right, e.g. a domain action no object of this problem takes part in)
+    only for ``planner ground`` and with ``--verbose``: on every solve of
+    the project's own case study they were noise."""
+    verbose = getattr(args, "command", None) == "ground" or getattr(args, "verbose", False)
+    for w in warnings:
+        if verbose or not w.note:
+            print(w, file=sys.stderr)
 
 
 def _report_unsolvable(args: argparse.Namespace, loaded) -> int:
@@ -213,7 +223,10 @@ def _energy_text(ev) -> str:
     return f", energy {ev.energy:g}" if ev.objective in ("energy", "weighted") else ""
 
 
-def _solve_json(outcome, loaded) -> dict:
+def _solve_json(outcome, loaded, seconds: float) -> dict:
+    """``seconds``: since the process started, the origin of every time in
+    it (``first_plan_seconds``, the improvements', ``--time-limit``);
+    ``search_seconds`` and ``polish_seconds`` are the spans of its parts."""
     ev, task, plan = outcome.evolution, loaded.task, outcome.scheduled
     steps = [{"agent": s.agent, "action": s.label, "start": s.start,
               "duration": s.duration} for s in plan.steps] if outcome.solved else []
@@ -228,7 +241,7 @@ def _solve_json(outcome, loaded) -> dict:
         "agents_used": len({s.agent for s in plan.steps if s.agent is not None}),
         "generations": ev.generations,
         "evaluations": ev.evaluations,
-        "seconds": round(ev.seconds, 3),
+        "seconds": round(seconds, 3),
         "search_seconds": round(ev.search_seconds, 3),
         "polish_seconds": round(ev.polish_seconds, 3),
         "seed": outcome.seed,
@@ -394,7 +407,7 @@ class _SolveRun:
         best = self.records[-1] if self.records else None
         limit = f"time limit of {args.time_limit:g} s"
         why = f"the {limit} came while {self.phase}"
-        seconds = (time.monotonic() - self.search_started) if self.search_started else 0.0
+        seconds = time.monotonic() - self.started   # the origin of every time it prints
         if args.json:
             steps = [] if best is None else [
                 {"agent": s.agent, "action": s.label, "start": s.start, "duration": s.duration}
@@ -542,7 +555,7 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     def output() -> int:
         if outcome.solved and args.output:
             write_plan(outcome.scheduled, args.output)
-        _print_solved(args, outcome, loaded, format_plan)
+        _print_solved(args, outcome, loaded, format_plan, time.monotonic() - run.started)
         return EXIT_OK if outcome.solved else EXIT_NEGATIVE
 
     return run.answer(output)
@@ -566,16 +579,18 @@ def _check_front_options(args: argparse.Namespace) -> None:
             raise OptionError(f"--{name.replace('_', '-')} needs --objective pareto")
 
 
-def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan) -> None:
-    """The answer of ``planner solve``: JSON, or the summary line and the plan."""
+def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan,
+                  seconds: float) -> None:
+    """The answer of ``planner solve``: JSON, or the summary line and the
+    plan; ``seconds`` since the process started, as the anytime plans'."""
     ev = outcome.evolution
     if args.json:
-        _print_json(_solve_json(outcome, loaded))
+        _print_json(_solve_json(outcome, loaded, seconds))
         return
     summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
                f"{len(outcome.scheduled.steps)} actions, "
                f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
-               f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
+               f"{ev.generations} generations, stopped: {ev.stop_phrase}, {seconds:.2f} s, "
                f"seed {outcome.seed}")
     summary += _energy_text(ev)
     if outcome.solved:
@@ -628,9 +643,7 @@ def cmd_replan(args: argparse.Namespace) -> int:
                          config=config, seed=args.seed, tolerance=args.tolerance,
                          state_file=args.state_out or f"<state at {args.at:g}>")
     seen = {str(w) for w in loaded.warnings}
-    for w in outcome.state.warnings:
-        if str(w) not in seen:
-            print(w, file=sys.stderr)
+    _print_warnings(args, [w for w in outcome.state.warnings if str(w) not in seen])
     if args.state_out:
         write_text_atomic(args.state_out, outcome.state_text)
     if outcome.solved and args.output:
@@ -654,8 +667,10 @@ def cmd_replan(args: argparse.Namespace) -> int:
             "first_plan_seconds": None if outcome.first_plan_seconds is None
             else round(outcome.first_plan_seconds, 3),
             "state": args.state_out, "plan": args.output if outcome.solved else None,
-            "message": outcome.validation.message})
+            "message": outcome.validation.message, "notes": list(outcome.notes)})
     else:
+        for note in outcome.notes:     # e.g. T after the plan's end
+            print("; " + note)
         summary = (f"; {how} at {args.at:g}: {len(ex.finished)} done, {len(ex.running)} "
                    f"{'aborted' if ex.aborted else 'running'}, {len(ex.remaining)} remaining; ")
         if outcome.solved:
@@ -681,6 +696,9 @@ def cmd_replan(args: argparse.Namespace) -> int:
 def _add_files(p: argparse.ArgumentParser, plan: bool = False) -> None:
     p.add_argument("domain", help="PDDL domain file")
     p.add_argument("problem", help="PDDL problem file")
+    p.add_argument("--verbose", action="store_true",
+                   help="also print the notes on the files (such as domain actions no object "
+                        "of this problem takes part in; 'planner ground' always does)")
     if plan:
         p.add_argument("plan", help="plan file (IPC format, sequential or temporal)")
         p.add_argument("--tolerance", type=t.float_range(positive=True), default=0.01,
