@@ -117,3 +117,26 @@ def test_concurrent_ends_that_leave_the_bound_are_invalid_at_their_happening():
     # two of them end at 0: valid up to the goal (counter = 1 is not reached)
     verdict = loaded.validate(Plan(tuple(steps[:3]), temporal=True))
     assert verdict.reason is FailureReason.GOAL
+
+
+def test_a_task_grounded_again_keeps_the_old_tasks_bounds(tmp_path):
+    # a re-plan's state, grounded anew (numbered anew), is bounded like the
+    # task it comes from: the state file cannot carry bounds either
+    from unified_planning.io import PDDLWriter
+
+    from planner import api
+    from planner.grounding.bounds import bounded_like
+
+    pb = get_example_problems()["robot_decrease"].problem
+    _, loaded = _load_up(pb)
+    assert loaded.task.bounds is not None
+    writer = PDDLWriter(pb)
+    (tmp_path / "d.pddl").write_text(writer.get_domain())
+    (tmp_path / "p.pddl").write_text(writer.get_problem())
+    again = api.load(tmp_path / "d.pddl", tmp_path / "p.pddl").task
+    assert again.bounds is None
+    kept = bounded_like(again, loaded.task).bounds
+    assert kept is not None
+    assert [again.fluent_name(int(i)) for i in kept.fluent] == \
+        [loaded.task.fluent_name(int(i)) for i in loaded.task.bounds.fluent]
+    assert kept.lower.tolist() == [0.0] and kept.upper.tolist() == [100.0]
