@@ -52,13 +52,15 @@ from planner.compare.convert import plan_to_up
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.planfile import format_plan
 from planner.errors import PlannerError, UnsupportedRequirementError
+from planner.grounding.bounds import with_bounds
 
 ENGINE_NAME = "genetic"
 
 #: features of UP's ProblemKind the pipeline handles (checked by the tests
 #: against our parser and grounder).  Conditional effects are searched as
 #: action variants (planner.grounding.conditional); timed effects are PDDL 2.2's
-#: timed initial literals (planner.ga.kernel22; with durative actions).  Left out
+#: timed initial literals (planner.ga.kernel22; with durative actions and
+#: without numeric fluents: supports() narrows the kind).  Left out
 #: on purpose: object fluents, timed goals, intermediate conditions,
 #: processes/events, self-overlap, trajectory constraints, oversubscription,
 #: hierarchical and multi-agent problem classes.  Numeric expressions must
@@ -82,6 +84,9 @@ SUPPORTED_FEATURES: dict[str, tuple[str, ...]] = {
     "ACTIONS_COST_KIND": ("STATIC_FLUENTS_IN_ACTIONS_COST", "FLUENTS_IN_ACTIONS_COST",
                           "INT_NUMBERS_IN_ACTIONS_COST", "REAL_NUMBERS_IN_ACTIONS_COST"),
     "INITIAL_STATE": ("UNDEFINED_INITIAL_NUMERIC",),
+    # a bound is an invariant of every state: passed alongside the PDDL
+    # (which cannot write it) into the grounded task (_bounds)
+    "NUMBERS": ("BOUNDED_TYPES",),
 }
 
 
@@ -97,9 +102,39 @@ def _supported_kind() -> ProblemKind:
 _KIND = _supported_kind()
 
 
+#: a durative action always sets one of these (UP's update_action_duration)
+_DURATIVE = frozenset({"INT_TYPE_DURATIONS", "REAL_TYPE_DURATIONS"})
+_NUMERIC_FLUENTS = frozenset({"INT_FLUENTS", "REAL_FLUENTS"})
+
+
+def _timed_effects_searchable(problem_kind: ProblemKind) -> bool:
+    """Whether the timed effects of a problem of this kind (if any) are ones
+    the search and the validator run: timed literals, with durative actions.
+
+    A timed effect is searched as a PDDL 2.2 timed initial literal, which
+    sets a fact; a timed value of a numeric fluent (UP's writer then names
+    ``:timed-initial-effects``) is neither searched nor validated, and timed
+    literals without durative actions have no clock in the search
+    (:func:`planner.api.search_support`).  UP's kind has one TIMED_EFFECTS
+    feature for both, so a kind with numeric fluents is refused too: the
+    factory then picks another engine rather than one that answers
+    UNSUPPORTED_PROBLEM (``skip_checks`` lets a user try such a problem)."""
+    features = set(problem_kind.features)
+    if "TIMED_EFFECTS" not in features:
+        return True
+    return bool(features & _DURATIVE) and not features & _NUMERIC_FLUENTS
+
+
 def unsupported_features(problem_kind: ProblemKind, supported: ProblemKind) -> list[str]:
-    """The features of ``problem_kind`` that ``supported`` lacks, sorted."""
-    return sorted(set(problem_kind.features) - set(supported.features))
+    """The features of ``problem_kind`` that ``supported`` lacks, sorted; for
+    timed effects that the search cannot run (:func:`_timed_effects_searchable`),
+    TIMED_EFFECTS with what it comes with."""
+    missing = set(problem_kind.features) - set(supported.features)
+    if not _timed_effects_searchable(problem_kind):
+        features = set(problem_kind.features)
+        missing.add("TIMED_EFFECTS (with numeric fluents)" if features & _NUMERIC_FLUENTS
+                    else "TIMED_EFFECTS (without durative actions)")
+    return sorted(missing)
 
 
 class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
@@ -158,7 +193,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
 
     @staticmethod
     def supports(problem_kind: ProblemKind) -> bool:
-        return problem_kind <= _KIND
+        return problem_kind <= _KIND and _timed_effects_searchable(problem_kind)
 
     @staticmethod
     def ensures(anytime_guarantee: AnytimeGuarantee) -> bool:
@@ -214,6 +249,9 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         started = time.monotonic()
         from planner import api
 
+        timed_value = _timed_value(problem)
+        if timed_value is not None:
+            return self._result(Status.UNSUPPORTED_PROBLEM, timed_value)
         try:
             writer, loaded = _load_up(problem, self._kept)
         except UnsupportedRequirementError as err:
@@ -340,9 +378,40 @@ def _load_up(problem: Any, kept: list | None = None) -> tuple[Any, Any]:
         dom.write_text(key[0])
         prob.write_text(key[1])
         loaded = api.load(dom, prob)
+    bounds = _bounds(problem, writer)
+    if bounds:
+        loaded = dataclasses.replace(loaded, task=with_bounds(loaded.task, bounds))
     if kept is not None:
         kept[:] = [key, loaded]
     return writer, loaded
+
+def _bounds(problem: Any, writer: Any) -> dict[str, tuple[float | None, float | None]]:
+    """The bounds of the problem's bounded numeric fluents (``IntType(0, 10)``),
+    by the lower-case function name the writer gave them: the PDDL it
+    writes drops them."""
+    out: dict[str, tuple[float | None, float | None]] = {}
+    for f in problem.fluents:
+        t = f.type
+        if not (t.is_int_type() or t.is_real_type()):
+            continue
+        lo, hi = t.lower_bound, t.upper_bound
+        if lo is None and hi is None:
+            continue
+        out[writer.get_pddl_name(f).lower()] = (None if lo is None else float(lo),
+                                                None if hi is None else float(hi))
+    return out
+
+
+def _timed_value(problem: Any) -> str | None:
+    """Why a timed effect of ``problem`` cannot be searched (a value of a
+    numeric fluent at a time: PDDL 2.2 has timed literals only), or None."""
+    for timing, effects in getattr(problem, "timed_effects", {}).items():
+        for e in effects:
+            if not e.fluent.type.is_bool_type():
+                return (f"the timed effect {e} at {timing} sets a numeric fluent: the "
+                        "genetic search and its validator have timed literals (facts) only")
+    return None
+
 
 def _renamed(step: PlanStep, names: dict[str, str]) -> PlanStep:
     """A step of a UP plan with the PDDL writer's names."""
