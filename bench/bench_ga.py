@@ -33,8 +33,8 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
 from planner.ga import GAConfig, evolve, prepare  # noqa: E402
-from planner.ga.fitness import evaluate  # noqa: E402
-from planner.ga.init import init_random  # noqa: E402
+from planner.ga.sim.fitness import evaluate  # noqa: E402
+from planner.ga.search.init import init_random  # noqa: E402
 from planner.grounding import ground  # noqa: E402
 from planner.pddl import load  # noqa: E402
 

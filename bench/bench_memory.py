@@ -39,7 +39,7 @@ import json, resource, sys
 import numpy as np
 from planner import api
 from planner.ga import GAConfig, evolve
-from planner.ga.memory import estimate_bytes, initial_width
+from planner.ga.search.memory import estimate_bytes, initial_width
 population, generations = int(sys.argv[1]), int(sys.argv[2])
 loaded = api.load(sys.argv[3], sys.argv[4])
 evolve(loaded.task, GAConfig(population=10, generations=1), rng=np.random.default_rng(0))

@@ -32,7 +32,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 from bench_acceptance import DOMAIN, PROBLEM, _val  # noqa: E402
 
 from planner import api  # noqa: E402
-from planner import front as fr  # noqa: E402
+from planner.api import front as fr  # noqa: E402
 from planner.ga import GAConfig  # noqa: E402
 from planner.plans.planfile import format_plan  # noqa: E402
 

@@ -50,7 +50,7 @@ from planner import api  # noqa: E402
 from planner.ga import GAConfig  # noqa: E402
 from planner.pddl.event import parse_event, read_event  # noqa: E402
 from planner.plans.planfile import read_plan  # noqa: E402
-from planner.replan import replan  # noqa: E402
+from planner.api.replanning import replan  # noqa: E402
 
 EVENTS = ROOT / "problems" / "underwater" / "events"
 

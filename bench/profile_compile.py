@@ -101,7 +101,7 @@ def main() -> None:
             finally:
                 llvm["parse_assembly"] += time.process_time() - c
         codegen.ll.parse_assembly = parse
-    from planner.ga import warmup
+    from planner.ga.sim import warmup
     joined: list[float] = []
     if not args.child:
         warmup.start = lambda model, achievers: None
@@ -114,7 +114,7 @@ def main() -> None:
                 join()
                 joined.extend((w0 - t0, time.perf_counter() - w0))
         warmup.join = timed_join
-        import planner.ga.mutation as mutation
+        import planner.ga.search.mutation as mutation
         mutation.warmup = warmup
     from planner import cli
 

@@ -246,7 +246,7 @@ def _solve_json(outcome, loaded) -> dict:
 def _say_if_compiling() -> None:
     """One line on stderr before a search that must compile the kernel first
     (a fresh install, a new numba): otherwise the first run sits silent at 0."""
-    from planner.ga import kernel
+    from planner.ga.sim import kernel
 
     if not kernel.in_cache():
         print("planner: compiling the search kernel (first run only, about "
@@ -414,7 +414,7 @@ class _SolveRun:
         elif best is None:
             print(f"; no valid plan found: {why}")
             if self.phase == PHASE_COMPILING and self.compiler is not None:
-                from planner.ga.kernel import COMPILE_SECONDS
+                from planner.ga.sim.kernel import COMPILE_SECONDS
                 print(f"; the search kernel goes on compiling in the background (process "
                       f"{self.compiler.pid}, first run only, about {COMPILE_SECONDS} s): "
                       "the next run uses it")
@@ -496,8 +496,8 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
         return run.answer(lambda: _report_unsolvable(args, loaded))
     if loaded.task.num_actions:
         run.phase = PHASE_STARTING
-        from planner.ga import kernel
-        from planner.ga.memory import check_memory
+        from planner.ga.sim import kernel
+        from planner.ga.search.memory import check_memory
 
         check_memory(loaded.task, config)
         _say_if_compiling()

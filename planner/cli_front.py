@@ -21,7 +21,7 @@ DEFAULT_FRONT_SIZE = 20
 
 def _weights(text: str) -> tuple[tuple[float, float], ...]:
     """``--weighted-points``' pairs ("1:0,0.5:0.5"); empty: the default five."""
-    from planner.front import DEFAULT_WEIGHTS
+    from planner.api.front import DEFAULT_WEIGHTS
 
     if not text:
         return DEFAULT_WEIGHTS
@@ -46,8 +46,8 @@ def _fmt(v: float | None) -> str:
 def solve_front(args: argparse.Namespace, run, loaded, config, progress) -> int:
     """Search, validate and report the front (``run``: the CLI's
     :class:`planner.cli._SolveRun`, whose deadline bounds the search)."""
-    from planner import front as fr
-    from planner.ga.front import check_objectives
+    from planner.api import front as fr
+    from planner.ga.search.front import check_objectives
     from planner.plans.planfile import format_plan, write_plan
 
     names = check_objectives(loaded.task, tuple((args.objectives or "makespan,energy").split(",")))

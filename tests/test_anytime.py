@@ -7,7 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner import anytime, api
+from planner import api
+from planner.api import anytime
 from planner.ga import GAConfig, evolve
 from planner.plans.planfile import format_plan
 from tests.conftest import ROOT, instance

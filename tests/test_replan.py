@@ -14,7 +14,7 @@ from planner.cli import main
 from planner.ga import GAConfig
 from planner.pddl.event import parse_event, read_event
 from planner.plans.planfile import format_plan, read_plan
-from planner.replan import HOLD_EPSILON, replan, state_at
+from planner.api.replanning import HOLD_EPSILON, replan, state_at
 from tests.conftest import ROOT, run_val
 
 DOMAIN = ROOT / "domains" / "underwater.pddl"
@@ -250,8 +250,8 @@ def test_a_changed_static_grounds_again(loaded, plan, text):
 def test_restated_kernel_arrays_are_compiled_arrays(loaded, plan):
     """The kept arrays with a restated task's state and goal are those
     compile_task lays out for it."""
-    from planner.ga.compiled import compile_task
-    from planner.ga.restated import with_state
+    from planner.ga.sim.compiled import compile_task
+    from planner.ga.sim.restated import with_state
 
     _, a, _ = state_at(loaded, plan, MID, event=read_event(EVENTS / "auv-lost.pddl"))
     _, b, _ = state_at(loaded, plan, 1800.0, event=read_event(EVENTS / "battery-low.pddl"))

@@ -148,7 +148,7 @@ def compare(domain: str | os.PathLike[str], problem: str | os.PathLike[str],
     if "genetic" in planners and judge.loaded is not None and judge.loaded.task.num_actions:
         # refuse a population that cannot fit before any planner runs
         from planner.ga import GAConfig
-        from planner.ga.memory import check_memory
+        from planner.ga.search.memory import check_memory
 
         check_memory(judge.loaded.task, GAConfig(**(ga_options or {})))
     return [judge.row(run_planner(p, domain, problem, time_limit=time_limit, seed=seed,

@@ -232,7 +232,7 @@ def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
         return _child_report(RunStatus.UNSUPPORTED, reason=refusal.message + where)
     config = GAConfig(**{**options, "time_limit": time_limit})
     if loaded.task.num_actions:
-        from planner.ga.memory import check_memory
+        from planner.ga.search.memory import check_memory
 
         try:
             check_memory(loaded.task, config)   # as `planner solve` does

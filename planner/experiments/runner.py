@@ -491,7 +491,7 @@ def _check_memory(task, config: GAConfig, specs: list[RunSpec], workers: int) ->
     """Refuse before any worker starts (and before the results folder is
     touched) when the largest population of the runs, in every local worker
     at once, cannot fit in memory (OptionError)."""
-    from planner.ga.memory import check_memory
+    from planner.ga.search.memory import check_memory
 
     largest = max(specs, key=lambda s: s.population)
     check_memory(task, config.with_(population=largest.population,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from planner.cli import main
-from planner.ga import kernel
+from planner.ga.sim import kernel
 from tests.conftest import ROOT
 
 SOLVE = ["solve", str(ROOT / "domains" / "blocksworld.pddl"),

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from planner.cli import main
-from planner.ga import pareto
+from planner.ga.search import pareto
 from tests.conftest import ROOT
 
 DOMAIN = str(ROOT / "domains" / "underwater.pddl")

@@ -40,7 +40,7 @@ def test_a_population_too_large_for_memory_is_refused_before_any_run(capsys):
 
 def test_a_child_run_refuses_a_population_too_large_for_memory(monkeypatch):
     from planner.compare import runners
-    from planner.ga import memory
+    from planner.ga.search import memory
 
     monkeypatch.setattr(memory, "available_bytes", lambda: 2**20)
     d, p = instance("blocks", 1)

@@ -93,7 +93,7 @@ def test_a_folder_of_another_experiment_is_refused(job, local_two):
 
 def test_a_population_too_large_for_the_workers_is_refused_before_they_start(
         job, tmp_path, monkeypatch):
-    from planner.ga import memory
+    from planner.ga.search import memory
 
     monkeypatch.setattr(memory, "available_bytes", lambda: 8 * 2**20)
     big = Experiment("population", "population", (Setting(10, 6), Setting(20_000, 6)),

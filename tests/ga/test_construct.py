@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from planner.ga import GAConfig, evolve
-from planner.ga.construct import constructed
-from planner.ga.fitness import evaluate, prepare
-from planner.ga.init import init_population, init_random
+from planner.ga.heuristics.construct import constructed
+from planner.ga.sim.fitness import evaluate, prepare
+from planner.ga.search.init import init_population, init_random
 from planner.grounding import ground
 from planner.pddl import load
 from planner.plans.planfile import format_plan

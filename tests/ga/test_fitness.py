@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from planner.ga import GAConfig, build_encoding, evaluate, infer_agent_type, prepare
-from planner.ga.init import init_random
-from planner.ga.simulate import simulate
+from planner.ga.search.init import init_random
+from planner.ga.sim.simulate import simulate
 from planner.grounding import semantics as sem
 
 from ..conftest import instance
@@ -151,7 +151,7 @@ def test_conditional_effects_are_split_before_compiling():
     import dataclasses
 
     from planner.errors import GroundingError
-    from planner.ga.compiled import compile_task
+    from planner.ga.sim.compiled import compile_task
     from planner.grounding.task import ConditionalEffect, Effect
     task = robots_task()
     a = task.actions[0]

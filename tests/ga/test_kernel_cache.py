@@ -9,7 +9,8 @@ import sys
 import pytest
 
 from planner import api
-from planner.ga import GAConfig, kernel
+from planner.ga import GAConfig
+from planner.ga.sim import kernel
 from tests.conftest import ROOT
 
 BW = (str(ROOT / "domains" / "blocksworld.pddl"),
@@ -27,7 +28,7 @@ def test_an_empty_cache_means_compiling(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path),
                PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     out = subprocess.run([sys.executable, "-c",
-                          "from planner.ga import kernel; print(kernel.in_cache())"],
+                          "from planner.ga.sim import kernel; print(kernel.in_cache())"],
                          env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 
@@ -37,7 +38,7 @@ def test_scipy_still_imports_after_the_kernel_hid_its_blas():
     # scipy itself, which the comparison engines use, must be untouched
     pytest.importorskip("scipy")
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    code = ("import planner.ga.kernel, numpy as np, scipy.linalg\n"
+    code = ("import planner.ga.sim.kernel, numpy as np, scipy.linalg\n"
             "print(scipy.linalg.solve(np.eye(2), np.ones(2)).tolist())")
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
                          text=True, check=True)

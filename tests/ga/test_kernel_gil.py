@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import pytest
 
-from planner.ga import construct, kernel
+from planner.ga.heuristics import construct
+from planner.ga.sim import kernel
 
 
 @pytest.mark.parametrize("entry", [kernel.evaluate_rows, kernel.insert_achievers,

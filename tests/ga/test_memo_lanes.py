@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from planner.ga import GAConfig, evaluate, prepare
-from planner.ga.fitness import evaluate_near
-from planner.ga.init import init_random
-from planner.ga.lanes import Lanes
-from planner.ga.memo import FitnessMemo
+from planner.ga.sim.fitness import evaluate_near
+from planner.ga.search.init import init_random
+from planner.ga.sim.lanes import Lanes
+from planner.ga.sim.memo import FitnessMemo
 
 from .tasks import rover_task
 

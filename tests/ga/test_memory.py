@@ -8,7 +8,7 @@ import pytest
 from planner import api
 from planner.errors import PlannerError
 from planner.ga import GAConfig
-from planner.ga.memory import check_memory, estimate_bytes, fitness_row_bytes
+from planner.ga.search.memory import check_memory, estimate_bytes, fitness_row_bytes
 from tests.conftest import ROOT
 
 CASE = (ROOT / "domains" / "underwater.pddl", ROOT / "problems" / "underwater" / "case-study.pddl")

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.ga import build_encoding, crossover, evaluate, mutation, prepare, selection
+from planner.ga import build_encoding, evaluate, prepare
+from planner.ga.search import crossover, mutation, selection
 from planner.ga.config import GAConfig
-from planner.ga.init import init_random
-from planner.ga.kernel import F_MISSING
+from planner.ga.search.init import init_random
+from planner.ga.sim.kernel import F_MISSING
 
 from .tasks import robots_task
 
@@ -139,8 +140,8 @@ def test_drop_failing_removes_the_failing_gene():
 # ------------------------------------------------------------------ polish
 
 def test_polish_drops_a_redundant_detour_and_never_makes_a_plan_worse():
-    from planner.ga.fitness import evaluate
-    from planner.ga.local import neighbours, polish
+    from planner.ga.sim.fitness import evaluate
+    from planner.ga.search.local import neighbours, polish
     from .tasks import rover_model_and_genes
     model, genes = rover_model_and_genes()
 

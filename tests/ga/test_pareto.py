@@ -11,12 +11,13 @@ import pytest
 from types import SimpleNamespace
 
 from planner import api
-from planner import front as fr
+from planner.api import front as fr
 from planner.errors import OptionError
-from planner.ga import GAConfig, pareto
-from planner.ga import front as gfront
-from planner.ga.algorithm import STOP_TIME
-from planner.ga.front import evolve_front
+from planner.ga import GAConfig
+from planner.ga.search import pareto
+from planner.ga.search import front as gfront
+from planner.ga.search.algorithm import STOP_TIME
+from planner.ga.search.front import evolve_front
 from tests.conftest import ROOT
 
 DOMAIN = ROOT / "domains" / "underwater.pddl"
@@ -111,7 +112,7 @@ def test_archive_keeps_an_end_the_population_lost():
 
 
 def test_end_directions_break_ties_by_the_other_objective(loaded):
-    from planner.ga.fitness import prepare
+    from planner.ga.sim.fitness import prepare
 
     model = prepare(loaded.task, GAConfig(objective="weighted", energy_fluent="battery"))
     F = np.array([[900.0, 50.0], [800.0, 50.0], [100.0, 90.0], [100.0, 95.0]])
@@ -154,7 +155,7 @@ def test_sub_runs_add_their_best_plan_to_the_archive(loaded, monkeypatch):
     import time
 
     from planner.ga import evolve
-    from planner.ga.fitness import prepare
+    from planner.ga.sim.fitness import prepare
 
     config = GAConfig(population=20, generations=8, energy_fluent="battery")
     model = prepare(loaded.task, config.with_(objective="weighted"))
@@ -172,9 +173,10 @@ def test_sub_runs_add_their_best_plan_to_the_archive(loaded, monkeypatch):
 
 def test_polish_reports_its_climbs_ends_and_returns_the_same_plan(loaded):
     # the harvest of the final polish: every end seen is a valid plan, the answer one of them
-    from planner.ga import evolve, local
-    from planner.ga.fitness import evaluate, prepare
-    from planner.ga.seeds import seed_rows
+    from planner.ga import evolve
+    from planner.ga.search import local
+    from planner.ga.sim.fitness import evaluate, prepare
+    from planner.ga.heuristics.seeds import seed_rows
 
     config = GAConfig(population=20, generations=30, energy_fluent="battery",
                       objective="weighted", polish=False)
@@ -206,8 +208,8 @@ ONE_AUV = [4, 12, 1, 1, 3, 43, 85, 80, 1, 2, 5, 12, 3, 11, 12, 1, 5, 3, 51, 84, 
 
 
 def test_tighten_shortens_a_schedule_and_keeps_energy_and_final_state(val):
-    from planner.ga.fitness import prepare
-    from planner.ga.simulate import simulate
+    from planner.ga.sim.fitness import prepare
+    from planner.ga.sim.simulate import simulate
     from planner.plans.planfile import format_plan
     from planner.plans.schedule import schedule
 

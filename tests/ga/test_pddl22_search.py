@@ -8,7 +8,7 @@ import pytest
 
 from planner import api
 from planner.ga import GAConfig
-from planner.ga.fitness import evaluate, prepare
+from planner.ga.sim.fitness import evaluate, prepare
 from planner.grounding.derived import close
 from planner.grounding.semantics import State
 from planner.plans.planfile import format_plan
@@ -76,7 +76,7 @@ def test_ipc_time_windows_instance_solved_and_val_accepts(variant):
     ("ipc-2004/airport-temporal-time-windows-strips", 4),
 ])
 def test_best_first_start_solves_what_the_construction_misses_and_val_accepts(variant, n):
-    from planner.ga.construct import Constructor, best_first, reaches_goal
+    from planner.ga.heuristics.construct import Constructor, best_first, reaches_goal
 
     d, p = ipc_extra(variant, n)
     loaded = api.load(d, p)
@@ -90,7 +90,7 @@ def test_best_first_start_solves_what_the_construction_misses_and_val_accepts(va
 
 
 def test_constructor_closure_is_the_reference_closure():
-    from planner.ga.construct import Constructor
+    from planner.ga.heuristics.construct import Constructor
 
     loaded = api.load(FIX / "lights-domain.pddl", FIX / "lights-p01.pddl")
     model = prepare(loaded.task, SMALL)
@@ -107,7 +107,7 @@ def test_constructor_closure_is_the_reference_closure():
 def test_derived_goal_no_construction_reaches_gets_the_best_first_start_and_val_accepts():
     # (tower a b c) from the Sussman anomaly: the construction reaches a
     # derived fact's body fact by fact, and either order undoes the other
-    from planner.ga.construct import Constructor, constructed, reaches_goal
+    from planner.ga.heuristics.construct import Constructor, constructed, reaches_goal
 
     d, p = FIX / "sussman-domain.pddl", FIX / "sussman-p01.pddl"
     model = prepare(api.load(d, p).task, SMALL)

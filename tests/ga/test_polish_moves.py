@@ -4,11 +4,11 @@ detour cuts across other steps (planner.ga.local)."""
 from __future__ import annotations
 
 
-from planner.ga.fitness import evaluate
+from planner.ga.sim.fitness import evaluate
 import numpy as np
 
-from planner.ga.local import (FAR, STRUCTURAL, Repair, _settle, assignments, critical_agents,
-                              neighbours, paired, polish, transferred)
+from planner.ga.search.local import (FAR, STRUCTURAL, Repair, _settle, assignments,
+                                     critical_agents, neighbours, paired, polish, transferred)
 
 from .tasks import rover_model_and_genes as _model_and_genes
 
@@ -86,7 +86,7 @@ def test_assignments_tell_who_does_which_main_task():
 
 
 def test_polish_returns_its_best_at_the_first_poll_past_the_deadline():
-    from planner.ga.local import LONG
+    from planner.ga.search.local import LONG
     model, genes = _model_and_genes()
     detour = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "navigate u2 p2 p1",
                    "navigate u2 p1 p2", "sample u2 p2")
@@ -106,7 +106,7 @@ def test_polish_returns_its_best_at_the_first_poll_past_the_deadline():
 
 
 def test_block_kicks_past_the_cap_are_a_sample_of_the_full_set(monkeypatch):
-    from planner.ga import local
+    from planner.ga.search import local
     model, genes = _model_and_genes()
     y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2", "sample u2 p2")
     full = {r.tobytes() for r in local.reassigned(model, y)}
@@ -117,7 +117,7 @@ def test_block_kicks_past_the_cap_are_a_sample_of_the_full_set(monkeypatch):
 
 
 def test_kick_repairs_in_blocks_keep_every_row(monkeypatch):
-    from planner.ga import local
+    from planner.ga.search import local
     model, genes = _model_and_genes()
     y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2", "sample u2 p2")
     rows = local.reassigned(model, y)

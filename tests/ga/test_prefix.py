@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from planner import api
-from planner.ga import GAConfig, local
-from planner.ga.fitness import FIELDS, evaluate, evaluate_near, prepare
+from planner.ga import GAConfig
+from planner.ga.search import local
+from planner.ga.sim.fitness import FIELDS, evaluate, evaluate_near, prepare
 
 from ..conftest import ROOT
 from .tasks import rover_model_and_genes

@@ -150,7 +150,7 @@ def test_fitness_makespan_uses_the_ordered_rule():
     """The kernel's makespan is that of the ordered rule (ends in sequence order), which
     the validator accepts; the final schedule may only be tighter."""
     from planner.ga import prepare
-    from planner.ga.fitness import evaluate
+    from planner.ga.sim.fitness import evaluate
     from planner.plans.schedule import earliest_start
     loaded, seq, agents = _case_study()
     task = loaded.task

@@ -4,8 +4,9 @@ search would, or its work is lost (the search then compiles it again)."""
 from __future__ import annotations
 
 from planner import api
-from planner.ga import GAConfig, kernel, warmup
-from planner.ga.fitness import prepare
+from planner.ga import GAConfig
+from planner.ga.sim import kernel, warmup
+from planner.ga.sim.fitness import prepare
 from tests.conftest import ROOT
 
 BW = (str(ROOT / "domains" / "blocksworld.pddl"),

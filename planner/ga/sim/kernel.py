@@ -1111,4 +1111,4 @@ def in_cache() -> bool:
     return True
 
 
-from planner.ga import kernel22  # noqa: E402  (its stages use this module's)
+from planner.ga.sim import kernel22  # noqa: E402  (its stages use this module's)

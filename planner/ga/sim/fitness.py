@@ -32,13 +32,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planner.ga import kernel, restated
-from planner.ga.compiled import CompiledTask, compile_task
-from planner.ga.compiled22 import ext_bundle
+from planner.ga.sim import kernel, restated
+from planner.ga.sim.compiled import CompiledTask, compile_task
+from planner.ga.sim.compiled22 import ext_bundle
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
-from planner.ga.lanes import Lanes
-from planner.ga.memo import FitnessMemo
+from planner.ga.sim.lanes import Lanes
+from planner.ga.sim.memo import FitnessMemo
 from planner.grounding.conditional import split_conditional_effects
 from planner.grounding.task import TOTAL_TIME, GroundTask
 

@@ -45,7 +45,8 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
-from planner.api import CheckedPlan, Loaded, SolveOutcome, load_models, search_support, solve
+from planner.api.solving import (CheckedPlan, Loaded, SolveOutcome, load_models, search_support,
+                                 solve)
 from planner.grounding.extend import extend
 from planner.grounding.restate import restate
 from planner.pddl.event import Event, apply_event
@@ -56,7 +57,7 @@ from planner.plans.plan import Plan, PlanStep
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
-    from planner.anytime import PlanImprovement
+    from planner.api.anytime import PlanImprovement
     from planner.ga import GAConfig
 
 #: seconds between a busy agent's running step's end and its next step

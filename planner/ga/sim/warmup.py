@@ -28,7 +28,7 @@ import time
 
 import numpy as np
 
-from planner.ga import kernel
+from planner.ga.sim import kernel
 
 #: the stages of evaluate_rows the child compiles first, in this order:
 #: the costliest of those this process's typing of evaluate_rows reaches
@@ -131,7 +131,7 @@ def signatures(model) -> dict:
 def _compile_aside(model, achievers) -> None:
     """Compile :data:`ASIDE` with the signatures evaluate_rows calls them
     with, then insert_achievers by a call like the search's."""
-    from planner.ga import mutation
+    from planner.ga.search import mutation
 
     sigs = signatures(model)
     for name in ASIDE:

@@ -30,7 +30,7 @@ from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
-    from planner.api import Loaded
+    from planner.api.solving import Loaded
     from planner.ga import Improvement
 
 #: validating improvements takes at most this share of the run's wall time

@@ -17,7 +17,7 @@ from __future__ import annotations
 import dataclasses
 
 
-from planner.ga.compiled import CompiledTask, state_fields
+from planner.ga.sim.compiled import CompiledTask, state_fields
 from planner.ga.encoding import Encoding, build_encoding
 from planner.grounding.restate import shared
 from planner.grounding.task import GroundTask

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.errors import GroundingError
-from planner.ga import kernel
+from planner.ga.sim import kernel
 from planner.grounding.interference import (commuting_fluents, reads_writes_table,
                                             sequential_duration)
 from planner.grounding.task import (DURATION, TOTAL_TIME, GroundAction, GroundTask,

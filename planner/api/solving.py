@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
-from planner.anytime import PlanImprovement, Reporter
+from planner.api.anytime import PlanImprovement, Reporter
 
 from planner.errors import PlannerWarning, UnsupportedRequirementError
 from planner.grounding import GroundingLimits, GroundTask, diagnose_instance, ground
@@ -33,7 +33,7 @@ from planner.plans.validate import ValidationResult, validate
 
 if TYPE_CHECKING:
     from planner.ga import EvolutionResult, GAConfig
-    from planner.replan import ReplanOutcome
+    from planner.api.replanning import ReplanOutcome
 
 
 @dataclass(frozen=True)
@@ -273,7 +273,7 @@ def _without_actions(loaded: Loaded, config: "GAConfig", seed: int) -> SolveOutc
     import numpy as np
 
     from planner.ga import EvolutionResult
-    from planner.ga.fitness import resolve_objective
+    from planner.ga.sim.fitness import resolve_objective
 
     plan = Plan((), temporal=loaded.task.durative)
     verdict = loaded.validate(plan)
@@ -294,6 +294,6 @@ def replan(loaded: Loaded, plan: Plan, at: float, **options) -> "ReplanOutcome":
     """Re-plan ``plan`` (for ``loaded``) at time ``at``: see
     :func:`planner.replan.replan` for the options (``event``,
     ``abort_running``, ``config``, ``seed``, ``on_plan``...)."""
-    from planner.replan import replan as _replan
+    from planner.api.replanning import replan as _replan
 
     return _replan(loaded, plan, at, **options)

@@ -25,10 +25,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.ga import kernel, warmup
-from planner.ga.compiled22 import derived_sources, timed_adds
+from planner.ga.sim import kernel, warmup
+from planner.ga.sim.compiled22 import derived_sources, timed_adds
 from planner.ga.encoding import Encoding
-from planner.ga.init import random_genes
+from planner.ga.search.init import random_genes
 
 
 def _chosen(n: int, rate: float, rng: np.random.Generator) -> np.ndarray:
@@ -221,7 +221,7 @@ def build_achievers(compiled, goal, task=None) -> Achievers:
     if sources is not None:
         ap, ai, dp, di = (*_through_rules(ap, ai, dp, di, sources),
                           *_through_rules(dp, di, ap, ai, sources))
-    from planner.ga.fitness import initial_durations
+    from planner.ga.sim.fitness import initial_durations
 
     g0 = goal[0] if goal else None
     empty = np.zeros(0, dtype=np.int32)

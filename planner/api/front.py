@@ -26,15 +26,15 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from planner.ga import pareto
+from planner.ga.search import pareto
 from planner.plans.plan import Plan
 from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
-    from planner.api import Loaded
+    from planner.api.solving import Loaded
     from planner.ga import GAConfig
-    from planner.ga.front import FrontResult
+    from planner.ga.search.front import FrontResult
     from planner.grounding.task import GroundTask
 
 #: the weight pairs (w_time, w_energy) of ``--weighted-points`` without a value
@@ -103,7 +103,7 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
     and validate each of its plans (at most ``max_plans``, spread along the
     front by crowding distance; None: all).  Raises OptionError for bad
     objectives."""
-    from planner.ga.front import check_objectives, evolve_front
+    from planner.ga.search.front import check_objectives, evolve_front
 
     names = check_objectives(loaded.task, objectives)
     result = evolve_front(loaded.task, names, config, rng=np.random.default_rng(seed),

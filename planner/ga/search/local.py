@@ -49,8 +49,9 @@ from weakref import WeakKeyDictionary
 
 import numpy as np
 
-from planner.ga import kernel, mutation
-from planner.ga.fitness import Fitness, FitnessModel, evaluate, evaluate_near
+from planner.ga.search import mutation
+from planner.ga.sim import kernel
+from planner.ga.sim.fitness import Fitness, FitnessModel, evaluate, evaluate_near
 
 
 # ----------------------------------------------------------------- budgets

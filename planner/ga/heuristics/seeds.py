@@ -75,8 +75,8 @@ def repairs(model, seeds: Sequence[tuple[list[int], np.ndarray]], *,
     task = model.task
     if not seeds or not task.goal or not len(task.goal[0].pos):
         return []
-    from planner.ga.construct import constructed
-    from planner.ga.init import _child
+    from planner.ga.heuristics.construct import constructed
+    from planner.ga.search.init import _child
 
     return constructed(model.compiled, model.encoding, task.goal[0].pos,
                        REPAIRS * len(seeds), rng=_child(rng),

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from planner.errors import OptionError
 from planner.ga.config import GAConfig
-from planner.ga.kernel import N_COUNTS
+from planner.ga.sim.kernel import N_COUNTS
 from planner.grounding.task import GroundTask
 
 #: int32[P, W] gene arrays alive at once at a generation's peak
@@ -55,7 +55,7 @@ def estimate_bytes(population: int, width: int, facts: int, agents: int) -> int:
 
 def initial_width(task: GroundTask, config: GAConfig) -> tuple[int, int]:
     """(chromosome width at the start, number of agents) of a run on ``task``."""
-    from planner.ga.algorithm import _initial_length
+    from planner.ga.search.algorithm import _initial_length
     from planner.ga.encoding import build_encoding
 
     enc = build_encoding(task, config.agent_type)

@@ -62,13 +62,14 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from planner.ga import crossover, kernel, local, mutation, selection, warmup
+from planner.ga.search import crossover, local, mutation, selection
+from planner.ga.sim import kernel, warmup
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
-from planner.ga.fitness import (COUNT_NAMES, FIELDS, Fitness, FitnessModel, applied_steps,
-                                evaluate, prepare)
-from planner.ga.init import init_population, init_random
-from planner.ga.simulate import simulate
+from planner.ga.sim.fitness import (COUNT_NAMES, FIELDS, Fitness, FitnessModel, applied_steps,
+                                    evaluate, prepare)
+from planner.ga.search.init import init_population, init_random
+from planner.ga.sim.simulate import simulate
 from planner.grounding.task import GroundTask
 
 log = logging.getLogger(__name__)
@@ -344,7 +345,7 @@ def _evaluated_seeds(model: FitnessModel, seeds, width: int, config: GAConfig, i
     valid one is told at once; their repairs
     (:func:`planner.ga.seeds.repairs`) join them only when the seeds
     themselves are not enough."""
-    from planner.ga.seeds import repairs, seed_chromosome, seed_rows
+    from planner.ga.heuristics.seeds import repairs, seed_chromosome, seed_rows
 
     task = model.task
     rows = [seed_chromosome(task, model.encoding, s) for s in seeds]

@@ -44,11 +44,11 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from planner.ga import kernel
-from planner.ga.compiled import CompiledTask
+from planner.ga.sim import kernel
+from planner.ga.sim.compiled import CompiledTask
 from planner.ga.encoding import Encoding
-from planner.ga.fitness import initial_durations
-from planner.ga.mutation import actions_by_item
+from planner.ga.sim.fitness import initial_durations
+from planner.ga.search.mutation import actions_by_item
 
 INF = np.inf
 #: the share of the goal atoms a constructed row of a plain task may miss and

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.ga.compiled import CompiledTask
-from planner.ga.kernel22 import Ext
+from planner.ga.sim.compiled import CompiledTask
+from planner.ga.sim.kernel22 import Ext
 from planner.grounding.task import GroundTask
 
 

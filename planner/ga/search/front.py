@@ -62,16 +62,16 @@ from typing import Callable
 import numpy as np
 
 from planner.errors import OptionError
-from planner.ga import local, mutation, pareto, selection
+from planner.ga.search import local, mutation, pareto, selection
 # the generation step's helpers, shared so that both loops vary a population alike
-from planner.ga.algorithm import (STOP_GENERATIONS, STOP_INTERRUPTED, STOP_TIME, GenerationStats,
-                                  _initial_length, _insert, _pad_to, _restart, _stats,
-                                  evolve, offspring, resize)
+from planner.ga.search.algorithm import (STOP_GENERATIONS, STOP_INTERRUPTED, STOP_TIME,
+                                         GenerationStats, _initial_length, _insert, _pad_to,
+                                         _restart, _stats, evolve, offspring, resize)
 from planner.ga.config import GAConfig
-from planner.ga.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
-from planner.ga.init import init_population
-from planner.ga.seeds import seed_rows
-from planner.ga.simulate import simulate
+from planner.ga.sim.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
+from planner.ga.search.init import init_population
+from planner.ga.heuristics.seeds import seed_rows
+from planner.ga.sim.simulate import simulate
 from planner.grounding.task import GroundTask
 
 MAKESPAN, ENERGY = "makespan", "energy"

@@ -54,7 +54,7 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     pop = _first_population(model, config, n, active, inactive, rng=rng)
     if not seeds:
         return pop
-    from planner.ga.seeds import place_seeds
+    from planner.ga.heuristics.seeds import place_seeds
 
     return place_seeds(pop, [np.trim_zeros(np.asarray(s, dtype=np.int32), "b")
                              for s in seeds], 1, inactive)
@@ -78,9 +78,9 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
         k = min(n, max(1, int(round(config.seed_fraction * n))), _affordable(model))
     if k == 0:
         return pop
-    from planner.ga import kernel
-    from planner.ga.construct import LOST, constructed
-    from planner.ga.fitness import evaluate
+    from planner.ga.sim import kernel
+    from planner.ga.heuristics.construct import LOST, constructed
+    from planner.ga.sim.fitness import evaluate
 
     # the construction draws from a child of ``rng`` (spawning leaves the
     # parent's stream as it is): without a kept construction the run is the

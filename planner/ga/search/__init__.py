@@ -1,0 +1,11 @@
+"""The genetic search: the top room of :mod:`planner.ga`.
+
+The loops, :mod:`~planner.ga.search.algorithm` (``evolve``) and
+:mod:`~planner.ga.search.front` (the Pareto loop, with
+:mod:`~planner.ga.search.pareto`'s NSGA-II maths); the operators,
+:mod:`~planner.ga.search.init`, :mod:`~planner.ga.search.selection`,
+:mod:`~planner.ga.search.crossover`, :mod:`~planner.ga.search.mutation`;
+:mod:`~planner.ga.search.local` (the memetic polish, whose moves are the
+informed mutations); :mod:`~planner.ga.search.memory` (what a population
+needs).  Imports :mod:`planner.ga.heuristics` and :mod:`planner.ga.sim`.
+"""

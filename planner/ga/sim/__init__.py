@@ -1,0 +1,14 @@
+"""How a chromosome is executed and scored: the bottom room of :mod:`planner.ga`.
+
+:mod:`~planner.ga.sim.compiled` and :mod:`~planner.ga.sim.compiled22` (a
+grounded task as padded arrays), :mod:`~planner.ga.sim.kernel` and
+:mod:`~planner.ga.sim.kernel22` (the numba simulation), :mod:`~planner.ga.sim.warmup`
+(its cold compile on two cores), :mod:`~planner.ga.sim.memo` and
+:mod:`~planner.ga.sim.lanes` (cached and threaded evaluation),
+:mod:`~planner.ga.sim.restated` (a re-plan's task over the old arrays),
+:mod:`~planner.ga.sim.fitness` (eq. 2-5 over the kernel: the one way the
+rooms above evaluate), :mod:`~planner.ga.sim.simulate` (the readable
+one-chromosome simulation).  Imports :mod:`planner.ga.config`,
+:mod:`planner.ga.encoding` and the layers below ga, nothing of
+:mod:`planner.ga.heuristics` or :mod:`planner.ga.search`.
+"""
