@@ -104,7 +104,7 @@ def main() -> None:
     from planner.ga.sim import warmup
     joined: list[float] = []
     if not args.child:
-        warmup.start = lambda model, achievers: None
+        warmup.start = lambda model, achievers, grow=None: None
     else:   # how long this process waits for the child, and when
         join = warmup.join
 

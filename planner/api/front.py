@@ -26,15 +26,15 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from planner.api.solving import Loaded, solve
 from planner.ga.search import pareto
+from planner.ga.search.front import FrontResult, check_objectives, evolve_front
 from planner.plans.plan import Plan
 from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
-    from planner.api.solving import Loaded
     from planner.ga import GAConfig
-    from planner.ga.search.front import FrontResult
     from planner.grounding.task import GroundTask
 
 #: the weight pairs (w_time, w_energy) of ``--weighted-points`` without a value
@@ -103,8 +103,6 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
     and validate each of its plans (at most ``max_plans``, spread along the
     front by crowding distance; None: all).  Raises OptionError for bad
     objectives."""
-    from planner.ga.search.front import check_objectives, evolve_front
-
     names = check_objectives(loaded.task, objectives)
     result = evolve_front(loaded.task, names, config, rng=np.random.default_rng(seed),
                           callback=callback, should_stop=should_stop)
@@ -185,13 +183,11 @@ def weighted_points(loaded: "Loaded", config: "GAConfig", objectives: tuple[str,
     """One ``objective="weighted"`` run per (w_time, w_energy) pair, same
     ``config`` and ``seed``: the values of each run's validated best plan in
     the order of ``objectives``, and its wall time."""
-    from planner import api
-
     out = []
     for wt, we in weights:
         t = time.perf_counter()
-        o = api.solve(loaded, config.with_(objective="weighted", w_time=wt, w_energy=we),
-                      seed=seed)
+        o = solve(loaded, config.with_(objective="weighted", w_time=wt, w_energy=we),
+                  seed=seed)
         secs = time.perf_counter() - t
         vals = (_values(loaded, tuple(objectives), o.validation, o.evolution.energy)
                 if o.solved else None)

@@ -18,8 +18,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
-from planner.api.anytime import PlanImprovement, Reporter
+import numpy as np
 
+from planner.api.anytime import PlanImprovement, Reporter
 from planner.errors import PlannerWarning, UnsupportedRequirementError
 from planner.grounding import GroundingLimits, GroundTask, diagnose_instance, ground
 from planner.grounding.conditional import TooManyVariants
@@ -33,7 +34,6 @@ from planner.plans.validate import ValidationResult, validate
 
 if TYPE_CHECKING:
     from planner.ga import EvolutionResult, GAConfig
-    from planner.api.replanning import ReplanOutcome
 
 
 @dataclass(frozen=True)
@@ -91,8 +91,6 @@ def search_support(loaded: Loaded) -> UnsupportedRequirementError | None:
     step k of such a plan at time k + 1, a clock the search does not model)
     and derived rules with numeric conditions.
     """
-    import numpy as np
-
     p, d = loaded.problem, loaded.domain
     task = loaded.task
     if p.timed_init and not task.durative:
@@ -120,7 +118,7 @@ def validate_files(domain_path: str | Path, problem_path: str | Path, plan_path:
 class CheckedPlan:
     """What an answer with a ``scheduled`` plan and the validator's
     ``validation`` of it offers (:class:`SolveOutcome`,
-    :class:`planner.replan.ReplanOutcome`): ``plan`` is ``scheduled`` only
+    :class:`planner.api.replanning.ReplanOutcome`): ``plan`` is ``scheduled`` only
     when the validator accepted it."""
 
     scheduled: Plan
@@ -180,7 +178,7 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     The same ``seed`` (with the same config) gives the same plan, anytime
     or not.  ``anytime`` (default: when ``on_plan`` is given) reports the
     valid plans as the search finds them: the search's improvements are
-    scheduled and validated on the throttle of :mod:`planner.anytime`, and
+    scheduled and validated on the throttle of :mod:`planner.api.anytime`, and
     each valid one better than the last is recorded in
     ``outcome.improvements`` and passed to ``on_plan`` (the final plan too,
     when it is better).  ``deadline``, a ``time.monotonic()`` instant: the
@@ -191,9 +189,7 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     (``(name, args)`` steps) put into the first population, a warm start
     (:mod:`planner.ga.seeds`; :func:`replan` seeds the old plan's rest).
     """
-    import numpy as np
-
-    from planner.ga import GAConfig, evolve
+    from planner.ga import GAConfig, evolve  # loads numba and the kernels: not for load/validate
 
     started = time.monotonic() if started is None else started
     config = config if config is not None else GAConfig()
@@ -268,11 +264,7 @@ def _without_actions(loaded: Loaded, config: "GAConfig", seed: int) -> SolveOutc
     """The answer for a task that grounds to no action, without a search (the
     genetic encoding needs at least one task gene): the empty plan, valid
     when the goal holds in the initial state, else no plan and why."""
-    import dataclasses
-
-    import numpy as np
-
-    from planner.ga import EvolutionResult
+    from planner.ga import EvolutionResult  # numba and the kernels, as in solve
     from planner.ga.sim.fitness import resolve_objective
 
     plan = Plan((), temporal=loaded.task.durative)
@@ -288,12 +280,3 @@ def _without_actions(loaded: Loaded, config: "GAConfig", seed: int) -> SolveOutc
         agent_names=(), history=(), generations=0, evaluations=0, seconds=0.0,
         stop_reason="no actions to search")
     return SolveOutcome(evolution, verdict, seed, plan)
-
-
-def replan(loaded: Loaded, plan: Plan, at: float, **options) -> "ReplanOutcome":
-    """Re-plan ``plan`` (for ``loaded``) at time ``at``: see
-    :func:`planner.replan.replan` for the options (``event``,
-    ``abort_running``, ``config``, ``seed``, ``on_plan``...)."""
-    from planner.api.replanning import replan as _replan
-
-    return _replan(loaded, plan, at, **options)

@@ -41,6 +41,7 @@ from typing import Iterable, Mapping
 
 from planner.errors import PDDLSemanticError, PlannerWarning, SourceSpan
 from planner.pddl import model as m
+from planner.pddl.strata import derived_strata
 
 __all__ = ["check_domain", "check_problem"]
 
@@ -600,7 +601,6 @@ def check_domain(domain: m.Domain) -> tuple[PlannerWarning, ...]:
     for r in domain.derived:
         _check_derived(r, names, report)
     if domain.derived:
-        from planner.pddl.strata import derived_strata
         derived_strata(domain)
     report.requirement_warnings(domain.requirements)
     return tuple(report.warnings)

@@ -30,6 +30,7 @@ from lark import v_args
 
 from planner.errors import PDDLSemanticError, PDDLSyntaxError, SourceSpan
 from planner.pddl import model as m
+from planner.pddl.checks import check_problem
 from planner.pddl.parser import _NegInit, _parse, _strip, _ToModel, read_source
 from planner.pddl.writer import fluent_text, formula_text
 
@@ -149,8 +150,6 @@ def apply_event(domain: m.Domain, problem: m.Problem, event: Event) -> m.Problem
     top-level conjunct of the goal, as text: ``(at auv1 base)``).  Raises
     :class:`PDDLSemanticError` at the event's position for a fault.
     """
-    from planner.pddl.checks import check_problem
-
     known = {o.name for o in problem.objects} | {c.name for c in domain.constants}
     for o in event.objects:
         if o.name in known:

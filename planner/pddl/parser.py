@@ -36,6 +36,7 @@ from planner.errors import (InputFileError, PDDLSyntaxError, SourceSpan,
                             UnsupportedRequirementError)
 from planner.fileio import read_text
 from planner.pddl import model as m
+from planner.pddl.checks import check_domain, check_problem
 
 GRAMMAR_FILE = Path(__file__).with_name("grammar.lark")
 
@@ -147,7 +148,6 @@ def parse_domain(text: str, file: str = "<domain>", *, check: bool = True) -> m.
     """
     domain = _parse(text, file, "domain")
     if check:
-        from planner.pddl.checks import check_domain
         domain = replace(domain, warnings=check_domain(domain))
     return domain
 
@@ -163,7 +163,6 @@ def parse_problem(text: str, file: str = "<problem>", *, domain: m.Domain | None
     """
     problem = _parse(text, file, "problem")
     if check and domain is not None:
-        from planner.pddl.checks import check_problem
         problem = replace(problem, warnings=check_problem(domain, problem))
     return problem
 

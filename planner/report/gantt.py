@@ -48,9 +48,10 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.fileio import atomic_output
 from planner.errors import PlannerError
+from planner.fileio import atomic_output
 from planner.grounding import semantics as sem
+from planner.grounding.agents import infer_agent_type
 from planner.grounding.task import GroundAction, GroundTask
 from planner.plans.plan import Plan, PlanStep
 from planner.report.timed_marks import TIMED_ROW, TimedMark, timed_marks
@@ -239,7 +240,6 @@ def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None
         The agent type, or None to infer it (see the module docstring).
     """
     if agent_type is None:
-        from planner.grounding.agents import infer_agent_type
         agent_type = infer_agent_type(task)
     agents = _agents(task, agent_type)
     agent_set = set(agents)

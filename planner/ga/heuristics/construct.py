@@ -44,11 +44,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from planner.ga.sim import kernel
-from planner.ga.sim.compiled import CompiledTask
 from planner.ga.encoding import Encoding
+from planner.ga.sim import kernel
+from planner.ga.sim.compiled import CompiledTask, actions_by_item
 from planner.ga.sim.fitness import initial_durations
-from planner.ga.search.mutation import actions_by_item
+from planner.grounding.derived import close
+from planner.grounding.semantics import State
 
 INF = np.inf
 #: the share of the goal atoms a constructed row of a plain task may miss and
@@ -237,7 +238,7 @@ def _siblings(enc: Encoding) -> dict[int, list[int]]:
 
 
 def _acting_on(slots: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`planner.ga.mutation.actions_by_item` of ``slots`` with the item
+    """:func:`planner.ga.sim.compiled.actions_by_item` of ``slots`` with the item
     of each pair: the sorted (item, action) pairs without repeats, ``item``
     and ``act`` (int64), and ``ptr`` (int64[n + 1]) where each item's
     actions start."""
@@ -424,8 +425,6 @@ class Constructor:
             return
         dr = self.rules
         if self.close_args is None:
-            from planner.grounding.derived import close
-            from planner.grounding.semantics import State
             state[:] = close(dr, State(state, values[:-1])).facts
             return
         _close(state, *self.close_args)

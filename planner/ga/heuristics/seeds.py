@@ -23,6 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from planner.ga.encoding import Encoding
+from planner.ga.heuristics.construct import constructed
 from planner.grounding.task import GroundTask
 
 #: a step of a seed plan: (action name, arguments), lower-case
@@ -75,13 +76,17 @@ def repairs(model, seeds: Sequence[tuple[list[int], np.ndarray]], *,
     task = model.task
     if not seeds or not task.goal or not len(task.goal[0].pos):
         return []
-    from planner.ga.heuristics.construct import constructed
-    from planner.ga.search.init import _child
-
     return constructed(model.compiled, model.encoding, task.goal[0].pos,
                        REPAIRS * len(seeds), rng=_child(rng),
                        prefixes=[list(s[0]) for s in seeds],
                        task=task if model.ext is not None else None)
+
+
+def _child(rng: np.random.Generator) -> np.random.Generator:
+    try:
+        return rng.spawn(1)[0]
+    except (AttributeError, TypeError, ValueError):   # a generator without a seed sequence
+        return np.random.default_rng(rng.integers(2 ** 63))
 
 
 def place_seeds(pop: np.ndarray, rows: Sequence[np.ndarray], copies: int,

@@ -62,13 +62,14 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from planner.ga.search import crossover, local, mutation, selection
-from planner.ga.sim import kernel, warmup
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
+from planner.ga.heuristics.seeds import repairs, seed_chromosome, seed_rows
+from planner.ga.search import crossover, local, mutation, selection
+from planner.ga.search.init import init_population, init_random
+from planner.ga.sim import kernel, warmup
 from planner.ga.sim.fitness import (COUNT_NAMES, FIELDS, Fitness, FitnessModel, applied_steps,
                                     evaluate, prepare)
-from planner.ga.search.init import init_population, init_random
 from planner.ga.sim.simulate import simulate
 from planner.grounding.task import GroundTask
 
@@ -345,7 +346,6 @@ def _evaluated_seeds(model: FitnessModel, seeds, width: int, config: GAConfig, i
     valid one is told at once; their repairs
     (:func:`planner.ga.seeds.repairs`) join them only when the seeds
     themselves are not enough."""
-    from planner.ga.heuristics.seeds import repairs, seed_chromosome, seed_rows
 
     task = model.task
     rows = [seed_chromosome(task, model.encoding, s) for s in seeds]
@@ -418,7 +418,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     informed = config.operators == "informed"
     ach = mutation.build_achievers(model.compiled, task.goal,
                                    task if model.ext is not None else None) if informed else None
-    warmup.start(model, ach)    # a cold numba cache: compile on two cores
+    warmup.start(model, ach, mutation.mut_insert_achiever)  # a cold numba cache: two cores
     elapsed = lambda: clock() - t0  # noqa: E731
     evals = 0
     told = np.inf

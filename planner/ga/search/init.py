@@ -7,6 +7,10 @@ from __future__ import annotations
 import numpy as np
 
 from planner.ga.encoding import Encoding
+from planner.ga.heuristics.construct import LOST, constructed
+from planner.ga.heuristics.seeds import _child, place_seeds
+from planner.ga.sim import kernel
+from planner.ga.sim.fitness import evaluate
 
 
 def random_genes(enc: Encoding, shape: tuple[int, ...], *, rng: np.random.Generator,
@@ -54,8 +58,6 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     pop = _first_population(model, config, n, active, inactive, rng=rng)
     if not seeds:
         return pop
-    from planner.ga.heuristics.seeds import place_seeds
-
     return place_seeds(pop, [np.trim_zeros(np.asarray(s, dtype=np.int32), "b")
                              for s in seeds], 1, inactive)
 
@@ -78,10 +80,6 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
         k = min(n, max(1, int(round(config.seed_fraction * n))), _affordable(model))
     if k == 0:
         return pop
-    from planner.ga.sim import kernel
-    from planner.ga.heuristics.construct import LOST, constructed
-    from planner.ga.sim.fitness import evaluate
-
     # the construction draws from a child of ``rng`` (spawning leaves the
     # parent's stream as it is): without a kept construction the run is the
     # random start's, draw for draw
@@ -103,13 +101,6 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     out[n - len(built):] = 0
     out[n - len(built):, :built.shape[1]] = built
     return out
-
-
-def _child(rng: np.random.Generator) -> np.random.Generator:
-    try:
-        return rng.spawn(1)[0]
-    except (AttributeError, TypeError, ValueError):   # a generator without a seed sequence
-        return np.random.default_rng(rng.integers(2 ** 63))
 
 
 def _widen(pop: np.ndarray, width: int) -> np.ndarray:

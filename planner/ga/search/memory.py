@@ -29,6 +29,8 @@ from __future__ import annotations
 
 from planner.errors import OptionError
 from planner.ga.config import GAConfig
+from planner.ga.encoding import build_encoding
+from planner.ga.search.algorithm import _initial_length
 from planner.ga.sim.kernel import N_COUNTS
 from planner.grounding.task import GroundTask
 
@@ -55,9 +57,6 @@ def estimate_bytes(population: int, width: int, facts: int, agents: int) -> int:
 
 def initial_width(task: GroundTask, config: GAConfig) -> tuple[int, int]:
     """(chromosome width at the start, number of agents) of a run on ``task``."""
-    from planner.ga.search.algorithm import _initial_length
-    from planner.ga.encoding import build_encoding
-
     enc = build_encoding(task, config.agent_type)
     return _initial_length(task, enc, config) + config.inactive_genes, enc.n_agents
 

@@ -25,10 +25,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner.ga.sim import kernel, warmup
-from planner.ga.sim.compiled22 import derived_sources, timed_adds
 from planner.ga.encoding import Encoding
 from planner.ga.search.init import random_genes
+from planner.ga.sim import kernel, warmup
+from planner.ga.sim.compiled import actions_by_item
+from planner.ga.sim.compiled22 import derived_sources, timed_adds
+from planner.ga.sim.fitness import initial_durations
 
 
 def _chosen(n: int, rate: float, rng: np.random.Generator) -> np.ndarray:
@@ -125,25 +127,6 @@ class Achievers:
         return self.del_idx[self.del_ptr[f]:self.del_ptr[f + 1]]
 
 
-def actions_by_item(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
-    """The actions by item of ``table`` (int[A, ...], each action's items,
-    -1 padded: the facts it adds or deletes, the fluents it changes), as a
-    CSR: ``ptr`` (int64[F + 1]) where each item's actions start in ``act``
-    (int32, each item's ascending, no repeats)."""
-    A = table.shape[0]
-    flat = table.reshape(A, -1)
-    a_idx = np.repeat(np.arange(A, dtype=np.int32), flat.shape[1])
-    f_idx = flat.ravel()
-    keep = f_idx >= 0
-    # the (fact, action) pairs sorted and unique, as one int64 key each (a
-    # 2-column np.unique sorts rows as records: 0.15 s on 14,880 actions)
-    key = np.unique(f_idx[keep].astype(np.int64) * max(A, 1) + a_idx[keep])
-    f, a = np.divmod(key, max(A, 1))
-    ptr = np.zeros(F + 1, dtype=np.int64)
-    np.add.at(ptr, f + 1, 1)
-    return np.cumsum(ptr), a.astype(np.int32)
-
-
 def _close_relaxed(reached: np.ndarray, task) -> None:
     """Add the derived facts whose rules' positive bodies hold (in place)."""
     dr = task.derived if task is not None else None
@@ -221,8 +204,6 @@ def build_achievers(compiled, goal, task=None) -> Achievers:
     if sources is not None:
         ap, ai, dp, di = (*_through_rules(ap, ai, dp, di, sources),
                           *_through_rules(dp, di, ap, ai, sources))
-    from planner.ga.sim.fitness import initial_durations
-
     g0 = goal[0] if goal else None
     empty = np.zeros(0, dtype=np.int32)
     dur = np.ascontiguousarray(np.nan_to_num(initial_durations(compiled)), dtype=np.float64)

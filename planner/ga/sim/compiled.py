@@ -337,3 +337,22 @@ def state_fields(task: GroundTask, energy_fluent: str | None) -> dict[str, objec
         goal_nidx=gnum[0][:, 0], goal_ncoef=gnum[1][:, 0], goal_nconst=gnum[2][:, 0],
         goal_nop=gnum[3][:, 0], goal_nn=gnum[4][:, 0],
         goal_facts=goal_facts, energy_coef=ecoef, energy_is_duration=by_dur)
+
+
+def actions_by_item(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
+    """The actions by item of ``table`` (int[A, ...], each action's items,
+    -1 padded: the facts it adds or deletes, the fluents it changes), as a
+    CSR: ``ptr`` (int64[F + 1]) where each item's actions start in ``act``
+    (int32, each item's ascending, no repeats)."""
+    A = table.shape[0]
+    flat = table.reshape(A, -1)
+    a_idx = np.repeat(np.arange(A, dtype=np.int32), flat.shape[1])
+    f_idx = flat.ravel()
+    keep = f_idx >= 0
+    # the (fact, action) pairs sorted and unique, as one int64 key each (a
+    # 2-column np.unique sorts rows as records: 0.15 s on 14,880 actions)
+    key = np.unique(f_idx[keep].astype(np.int64) * max(A, 1) + a_idx[keep])
+    f, a = np.divmod(key, max(A, 1))
+    ptr = np.zeros(F + 1, dtype=np.int64)
+    np.add.at(ptr, f + 1, 1)
+    return np.cumsum(ptr), a.astype(np.int32)

@@ -36,7 +36,7 @@ from planner.ga.sim import kernel, restated
 from planner.ga.sim.compiled import CompiledTask, compile_task
 from planner.ga.sim.compiled22 import ext_bundle
 from planner.ga.config import GAConfig
-from planner.ga.encoding import Encoding
+from planner.ga.encoding import Encoding, decode
 from planner.ga.sim.lanes import Lanes
 from planner.ga.sim.memo import FitnessMemo
 from planner.grounding.conditional import split_conditional_effects
@@ -346,8 +346,6 @@ def applied_steps(model: FitnessModel, chromosome: np.ndarray) -> tuple[tuple[in
     (:func:`planner.ga.simulate.simulate`) does not model: the failing genes
     are made inactive one by one (a failing step changes no state), then
     the rest decode to the applied steps."""
-    from planner.ga.encoding import decode
-
     row = np.array(chromosome, dtype=np.int32)[None, :]
     for _ in range(row.shape[1] + 1):
         f = evaluate(model, row)

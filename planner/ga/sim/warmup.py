@@ -50,11 +50,14 @@ JOIN_TIMEOUT = 120.0
 _child: int | None = None
 
 
-def start(model, achievers) -> None:
+def start(model, achievers, grow=None) -> None:
     """Fork the compiling child for ``model`` (a
-    :class:`planner.ga.fitness.FitnessModel`) and ``achievers`` (the
+    :class:`planner.ga.sim.fitness.FitnessModel`) and ``achievers`` (the
     informed operators', None without them) when the kernels are not
-    cached; otherwise (or where a fork is unsafe) do nothing."""
+    cached; otherwise (or where a fork is unsafe) do nothing.  ``grow`` is
+    the informed growth (:func:`planner.ga.search.mutation.mut_insert_achiever`),
+    which the child calls once to compile insert_achievers as the search
+    calls it: passed in, since the operators sit above this room."""
     global _child
     if _child is not None:    # a search that never needed insert_achievers
         try:
@@ -83,7 +86,7 @@ def start(model, achievers) -> None:
         null = os.open(os.devnull, os.O_RDWR)
         for fd in (0, 1, 2):
             os.dup2(null, fd)
-        _compile_aside(model, achievers)
+        _compile_aside(model, achievers, grow)
         code = 0
     finally:
         os._exit(code)
@@ -128,18 +131,16 @@ def signatures(model) -> dict:
             "_book": (i32, i64, f64, f64, b1, i64, work, tm)}
 
 
-def _compile_aside(model, achievers) -> None:
+def _compile_aside(model, achievers, grow) -> None:
     """Compile :data:`ASIDE` with the signatures evaluate_rows calls them
-    with, then insert_achievers by a call like the search's."""
-    from planner.ga.search import mutation
-
+    with, then insert_achievers by a call like the search's (``grow``)."""
     sigs = signatures(model)
     for name in ASIDE:
         getattr(kernel, name).compile(sigs[name])
-    if achievers is not None:
+    if achievers is not None and grow is not None:
         enc, c = model.encoding, model.compiled
         pop = np.zeros((1, 4), dtype=np.int32)
-        mutation.mut_insert_achiever(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
-                                     fail=np.full((1, 4), -1, dtype=np.int32),
-                                     final_facts=np.zeros((1, c.num_facts), dtype=np.bool_),
-                                     achievers=achievers, compiled=c)
+        grow(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
+             fail=np.full((1, 4), -1, dtype=np.int32),
+             final_facts=np.zeros((1, c.num_facts), dtype=np.bool_),
+             achievers=achievers, compiled=c)
