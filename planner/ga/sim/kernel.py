@@ -38,6 +38,13 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from planner.ga.sim import kernel22
+# the step's rules (shared with kernel22); the codes and TOL are read as kernel.* too
+from planner.ga.sim.rules import (EFF_ASSIGN, EFF_DECREASE, EFF_INCREASE, EFF_SCALE_DOWN,
+                                  EFF_SCALE_UP, F_MISSING, F_NONE, F_NUMERIC, F_PRESENT,
+                                  F_STRUCT, OP_EQ, OP_GE, OP_GT, OP_LE, OP_LT, TOL, _apply,
+                                  _cmp, _lin, _undo, _unsat)
+
 
 def _load_numba_without_blas() -> None:
     """Load numba's array library with scipy's BLAS hidden.  Numba imports
@@ -58,7 +65,6 @@ def _load_numba_without_blas() -> None:
 
 _load_numba_without_blas()
 
-TOL = 1e-9
 #: about how long a cold compile of the search kernels takes (seconds of
 #: wall time), for the first run's notice: ``python bench/bench_compile.py
 #: --runs 3``, 2026-12-24, quiet 2-core machine (load 1): the whole first
@@ -73,13 +79,6 @@ C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USE
 N_COUNTS = 10
 N_HARD = 6
 
-# failure kinds
-F_NONE, F_MISSING, F_PRESENT, F_NUMERIC, F_STRUCT = 0, 1, 2, 3, 4
-
-# comparator codes of numeric conditions ``expr op 0``
-OP_GE, OP_GT, OP_LE, OP_LT, OP_EQ = range(5)
-# numeric effect codes ``fluent op= value``
-EFF_ASSIGN, EFF_INCREASE, EFF_DECREASE, EFF_SCALE_UP, EFF_SCALE_DOWN = range(5)
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -235,130 +234,6 @@ def work(F: int, N: int, L: int, n_agents: int, n_eff: int, n_undo: int) -> Work
                 np.empty((F + N, L), dtype=np.int32), np.zeros(F + N, dtype=np.int32),
                 np.empty(F + N), np.zeros(L, dtype=np.int64), np.empty(4 * L),
                 np.empty(4 * L))
-
-
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def _cmp(v, op):
-    if v != v:
-        return False
-    if op == OP_GE:
-        return v >= -TOL
-    if op == OP_GT:
-        return v > TOL
-    if op == OP_LE:
-        return v <= TOL
-    if op == OP_LT:
-        return v < -TOL
-    return abs(v) <= TOL
-
-
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def _lin(idx, coef, const, values):
-    t = const
-    for k in range(idx.shape[0]):
-        i = idx[k]
-        if i < 0:
-            break
-        t += coef[k] * values[i]
-    return t
-
-
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def _unsat(a, s, w, cond):
-    """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
-    w.first receives the kind and fact of the first failure."""
-    facts = w.facts
-    n = 0
-    for k in range(cond.pos.shape[2]):
-        f = cond.pos[a, s, k]
-        if f < 0:
-            break
-        if not facts[f]:
-            if n == 0:
-                w.first[0] = F_MISSING
-                w.first[1] = f
-            n += 1
-    for k in range(cond.neg.shape[2]):
-        f = cond.neg[a, s, k]
-        if f < 0:
-            break
-        if facts[f]:
-            if n == 0:
-                w.first[0] = F_PRESENT
-                w.first[1] = f
-            n += 1
-    for c in range(cond.nn[a, s]):
-        v = _lin(cond.nidx[a, s, c], cond.ncoef[a, s, c], cond.nconst[a, s, c], w.values)
-        if not _cmp(v, cond.nop[a, s, c]):
-            if n == 0:
-                w.first[0] = F_NUMERIC
-                w.first[1] = -1
-            n += 1
-    return n
-
-
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def _apply(a, s, w, eff, log):
-    """Apply effect slot ``s`` of action ``a``; returns the energy change and
-    how many facts and fluents were recorded in the undo arrays (when
-    ``log``)."""
-    facts = w.facts
-    values = w.values
-    nf = 0
-    for k in range(eff.delete.shape[2]):
-        f = eff.delete[a, s, k]
-        if f < 0:
-            break
-        if log:
-            w.undo_f[nf] = f
-            w.undo_fv[nf] = facts[f]
-            nf += 1
-        facts[f] = False
-    for k in range(eff.add.shape[2]):
-        f = eff.add[a, s, k]
-        if f < 0:
-            break
-        if log:
-            w.undo_f[nf] = f
-            w.undo_fv[nf] = facts[f]
-            nf += 1
-        facts[f] = True
-    m = eff.n[a, s]
-    de = 0.0
-    for c in range(m):
-        rhs = _lin(eff.idx[a, s, c], eff.coef[a, s, c], eff.const[a, s, c], values)
-        j = eff.fluent[a, s, c]
-        old = values[j]
-        op = eff.op[a, s, c]
-        if op == EFF_ASSIGN:
-            nv = rhs
-        elif op == EFF_INCREASE:
-            nv = old + rhs
-        elif op == EFF_DECREASE:
-            nv = old - rhs
-        elif op == EFF_SCALE_UP:
-            nv = old * rhs
-        else:
-            nv = old / rhs if rhs != 0 else np.nan
-        w.tmp[c] = nv
-    for c in range(m):
-        j = eff.fluent[a, s, c]
-        if log:
-            w.undo_n[c] = j
-            w.undo_nv[c] = values[j]
-        de += eff.energy_coef[j] * (w.tmp[c] - values[j])
-        values[j] = w.tmp[c]
-    return de, nf, m
-
-
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def _undo(w, nf, nn):
-    """Take back the ``nf`` facts and ``nn`` fluents that :func:`_apply`
-    recorded (a step whose later conditions fail leaves the state as it was)."""
-    for k in range(nn - 1, -1, -1):
-        w.values[w.undo_n[k]] = w.undo_nv[k]
-    for k in range(nf - 1, -1, -1):
-        w.facts[w.undo_f[k]] = w.undo_fv[k]
 
 
 @njit(cache=True, no_cfunc_wrapper=True, inline="always")
@@ -1109,6 +984,3 @@ def in_cache() -> bool:
     except (AttributeError, TypeError, IndexError):
         return True
     return True
-
-
-from planner.ga.sim import kernel22  # noqa: E402  (its stages use this module's)

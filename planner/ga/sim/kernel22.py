@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from planner.ga.sim.kernel import F_NONE, F_NUMERIC, _apply, _undo, _unsat
+from planner.ga.sim.rules import F_NONE, F_NUMERIC, _apply, _undo, _unsat
 
 
 class Ext(NamedTuple):

@@ -1,0 +1,153 @@
+"""The state-update rules the compiled kernels share.
+
+One place for what a ground action's condition slot asks and what its
+effect slot does, on the kernel's work arrays (:class:`planner.ga.sim.kernel.Work`):
+:func:`_unsat` counts the unsatisfied parts of a condition, :func:`_apply`
+applies an effect (deletes, then adds: add effects win; numeric effects
+read the values before the step), :func:`_undo` takes one back, over
+linear forms (:func:`_lin`) compared with ``expr op 0`` at :data:`TOL`
+(:func:`_cmp`).  The semantics are :mod:`planner.grounding.semantics`'s.
+Both the plain kernel (:mod:`planner.ga.sim.kernel`) and the PDDL 2.2
+stages (:mod:`planner.ga.sim.kernel22`) inline these, so neither imports
+the other's module for them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: the tolerance of a numeric condition ``expr op 0``
+TOL = 1e-9
+
+# failure kinds
+F_NONE, F_MISSING, F_PRESENT, F_NUMERIC, F_STRUCT = 0, 1, 2, 3, 4
+
+# comparator codes of numeric conditions ``expr op 0``
+OP_GE, OP_GT, OP_LE, OP_LT, OP_EQ = range(5)
+# numeric effect codes ``fluent op= value``
+EFF_ASSIGN, EFF_INCREASE, EFF_DECREASE, EFF_SCALE_UP, EFF_SCALE_DOWN = range(5)
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def _cmp(v, op):
+    if v != v:
+        return False
+    if op == OP_GE:
+        return v >= -TOL
+    if op == OP_GT:
+        return v > TOL
+    if op == OP_LE:
+        return v <= TOL
+    if op == OP_LT:
+        return v < -TOL
+    return abs(v) <= TOL
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def _lin(idx, coef, const, values):
+    t = const
+    for k in range(idx.shape[0]):
+        i = idx[k]
+        if i < 0:
+            break
+        t += coef[k] * values[i]
+    return t
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def _unsat(a, s, w, cond):
+    """Number of unsatisfied parts of condition slot ``s`` of action ``a``;
+    w.first receives the kind and fact of the first failure."""
+    facts = w.facts
+    n = 0
+    for k in range(cond.pos.shape[2]):
+        f = cond.pos[a, s, k]
+        if f < 0:
+            break
+        if not facts[f]:
+            if n == 0:
+                w.first[0] = F_MISSING
+                w.first[1] = f
+            n += 1
+    for k in range(cond.neg.shape[2]):
+        f = cond.neg[a, s, k]
+        if f < 0:
+            break
+        if facts[f]:
+            if n == 0:
+                w.first[0] = F_PRESENT
+                w.first[1] = f
+            n += 1
+    for c in range(cond.nn[a, s]):
+        v = _lin(cond.nidx[a, s, c], cond.ncoef[a, s, c], cond.nconst[a, s, c], w.values)
+        if not _cmp(v, cond.nop[a, s, c]):
+            if n == 0:
+                w.first[0] = F_NUMERIC
+                w.first[1] = -1
+            n += 1
+    return n
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def _apply(a, s, w, eff, log):
+    """Apply effect slot ``s`` of action ``a``; returns the energy change and
+    how many facts and fluents were recorded in the undo arrays (when
+    ``log``)."""
+    facts = w.facts
+    values = w.values
+    nf = 0
+    for k in range(eff.delete.shape[2]):
+        f = eff.delete[a, s, k]
+        if f < 0:
+            break
+        if log:
+            w.undo_f[nf] = f
+            w.undo_fv[nf] = facts[f]
+            nf += 1
+        facts[f] = False
+    for k in range(eff.add.shape[2]):
+        f = eff.add[a, s, k]
+        if f < 0:
+            break
+        if log:
+            w.undo_f[nf] = f
+            w.undo_fv[nf] = facts[f]
+            nf += 1
+        facts[f] = True
+    m = eff.n[a, s]
+    de = 0.0
+    for c in range(m):
+        rhs = _lin(eff.idx[a, s, c], eff.coef[a, s, c], eff.const[a, s, c], values)
+        j = eff.fluent[a, s, c]
+        old = values[j]
+        op = eff.op[a, s, c]
+        if op == EFF_ASSIGN:
+            nv = rhs
+        elif op == EFF_INCREASE:
+            nv = old + rhs
+        elif op == EFF_DECREASE:
+            nv = old - rhs
+        elif op == EFF_SCALE_UP:
+            nv = old * rhs
+        else:
+            nv = old / rhs if rhs != 0 else np.nan
+        w.tmp[c] = nv
+    for c in range(m):
+        j = eff.fluent[a, s, c]
+        if log:
+            w.undo_n[c] = j
+            w.undo_nv[c] = values[j]
+        de += eff.energy_coef[j] * (w.tmp[c] - values[j])
+        values[j] = w.tmp[c]
+    return de, nf, m
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def _undo(w, nf, nn):
+    """Take back the ``nf`` facts and ``nn`` fluents that :func:`_apply`
+    recorded (a step whose later conditions fail leaves the state as it was)."""
+    for k in range(nn - 1, -1, -1):
+        w.values[w.undo_n[k]] = w.undo_nv[k]
+    for k in range(nf - 1, -1, -1):
+        w.facts[w.undo_f[k]] = w.undo_fv[k]
