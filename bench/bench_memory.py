@@ -1,4 +1,4 @@
-"""The memory estimate of ``planner.ga.memory`` against the measured peak,
+"""The memory estimate of ``planner.ga.search.memory`` against the measured peak,
 and the peak memory of grounding generated missions.
 
     python bench/bench_memory.py [--populations 20000 100000] [--generations 3]

@@ -11,7 +11,7 @@ or for ``--generated`` the mission's witness plan, with an AUV lost and a new
 image target) is re-planned
 at ``--at`` once per seed in each of these ways:
 
-- *warm* (``planner.replan.replan``): the old task restated for the state
+- *warm* (``planner.api.replanning.replan``): the old task restated for the state
   when the event adds no object (``planner/grounding/restate.py``), extended
   by the bindings of the new objects when it adds some
   (``planner/grounding/extend.py``), its kernel arrays kept from an earlier re-plan of the

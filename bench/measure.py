@@ -5,7 +5,7 @@ The child runs the command line a user runs (``planner.cli.main`` with
 ``solve DOMAIN PROBLEM --json --time-limit L --seed S -o PLAN``), in a fresh
 interpreter, so the figures are those of whatever code the worktree holds.
 Around it the child wraps :func:`planner.api.solve` to see the GA's progress
-callback: the first :class:`~planner.ga.algorithm.GenerationStats` whose
+callback: the first :class:`~planner.ga.search.algorithm.GenerationStats` whose
 ``best_makespan`` is finite or ``best_feasible`` is true is the first valid
 plan (its ``seconds`` are the search's own clock, from the start of
 ``evolve``; the wrapper also notes the wall time since the child started).

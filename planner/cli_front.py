@@ -2,7 +2,7 @@
 
 Kept apart from :mod:`planner.cli` (which calls :func:`solve_front` for
 that objective) because it answers with many plans: every plan of the
-front, validated by :func:`planner.front.solve_front`, is written as
+front, validated by :func:`planner.api.front.solve_front`, is written as
 ``PLAN-1``, ``PLAN-2``, ... (atomically, by ``-o PLAN``; sorted by the first
 objective), and the table of their objective values says which file is
 which.  Exit 0 when the front holds a valid plan, 1 when none was found.

@@ -1,4 +1,4 @@
-"""Anytime reporting (planner/anytime.py, api.solve): the same search, each
+"""Anytime reporting (planner/api/anytime.py, api.solve): the same search, each
 reported plan valid (ours and VAL), better than the one before, and the
 throttle that keeps validation from dominating a run."""
 

@@ -1,7 +1,7 @@
 """A Pareto front of validated plans, and weighted-sum plans to compare.
 
 :func:`solve_front` runs the multi-objective search
-(:func:`planner.ga.front.evolve_front`), schedules every plan of its front
+(:func:`planner.ga.search.front.evolve_front`), schedules every plan of its front
 and validates it with the project's validator, as :func:`planner.api.solve`
 does for one plan; a plan that fails is dropped, never reported.  The
 values reported are the validated plan's: the scheduled makespan (it may

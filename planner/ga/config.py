@@ -46,7 +46,7 @@ class Search:
     seed_fraction: float = 0.05        # informed: share of the first population constructed (construct.py)
     restart_after: int | None = 30     # no plan yet: redraw all but the elite after N idle gens.
     agent_type: str | None = None      # the type whose objects are the agents; None: inferred
-    threads: int = 1                   # threads walking a batch side by side (planner.ga.lanes);
+    threads: int = 1                   # threads walking a batch side by side (ga.sim.lanes);
                                        # results do not depend on it
 
     def __post_init__(self) -> None:
@@ -112,7 +112,7 @@ class Costs:
 
 @dataclass(frozen=True)
 class Polishing:
-    """The local search (:func:`planner.ga.local.polish`): a hill climb
+    """The local search (:func:`planner.ga.search.local.polish`): a hill climb
     over plan-preserving edits, with kicks that hand main tasks to other
     agents; only cheaper feasible plans are taken."""
 
@@ -151,8 +151,8 @@ _GROUPS: dict[str, type] = {"search": Search, "informed": Informed, "costs": Cos
 _GROUP_OF: dict[str, str] = {f.name: g for g, cls in _GROUPS.items() for f in fields(cls)}
 _REMOVED = {name: "measured to be of no use (docs/tuning.md)"
             for name in ("gene_cost", "compact_rate", "final_far", "final_pairs")}
-_REMOVED.update(final_kicks="the final polish's budget: planner.ga.local.LONG",
-                final_width="the final polish's budget: planner.ga.local.LONG")
+_REMOVED.update(final_kicks="the final polish's budget: planner.ga.search.local.LONG",
+                final_width="the final polish's budget: planner.ga.search.local.LONG")
 
 
 @dataclass(frozen=True, init=False)

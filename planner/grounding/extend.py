@@ -1,6 +1,6 @@
 """Incremental grounding: a grounded task extended by the objects an event adds.
 
-A re-plan's state problem (:mod:`planner.replan`) after an event that adds
+A re-plan's state problem (:mod:`planner.api.replanning`) after an event that adds
 an object (a new target) has every object of the old problem and a few more.
 Grounding it from scratch cost half of such a re-plan (1.0 s of 1.9 s CPU
 to the first plan on a 20 x 60 mission; extending costs 0.15 s), and nearly

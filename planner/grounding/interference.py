@@ -3,7 +3,7 @@ long a step lasts: the one interference model of the project.
 
 The scheduler (:mod:`planner.plans.schedule`), the validator
 (:mod:`planner.plans.validate`) and the genetic planner's kernel compiler
-(:mod:`planner.ga.compiled`) all decide from it whether two steps interfere,
+(:mod:`planner.ga.sim.compiled`) all decide from it whether two steps interfere,
 so they cannot disagree about it, and the GA layer needs nothing from the
 plans layer.
 

@@ -1,13 +1,13 @@
 """A grounded task with another initial state and goal, without grounding again.
 
-Re-planning (:mod:`planner.replan`) searches the state of a mission at its
+Re-planning (:mod:`planner.api.replanning`) searches the state of a mission at its
 re-planning time: the same domain and objects, other facts, fluent values
 and goals.  Grounding that state problem again costs more than everything
 else a warm re-plan does (6 s of 13 s CPU on a 10 x 30 mission, profiled),
 so when it is safe the old task is kept and only its ``init``,
 ``init_values``, ``goal`` and ``metric`` are replaced (:func:`restate`);
 its ``actions`` tuple is the same object, so what is keyed on it (the
-kernel's arrays, :func:`planner.ga.fitness.prepare`; the scheduler's data)
+kernel's arrays, :func:`planner.ga.sim.fitness.prepare`; the scheduler's data)
 is reused too.
 
 When it is safe: the grounder folds the static predicates and functions

@@ -68,7 +68,7 @@ def window_start(task: T.GroundTask, a: T.GroundAction, t0: float, span: float, 
     ``facts`` and ``last_write`` are what the plan's steps made of each fact
     and when (the end of the last step writing it): a timed fact's value at
     time t is that of its last literal after that write and before t.  The
-    rule of :mod:`planner.ga.kernel22` (the search schedules by it too).
+    rule of :mod:`planner.ga.sim.kernel22` (the search schedules by it too).
     """
     tl = task.timed
     if tl is None or not len(tl):

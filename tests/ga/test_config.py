@@ -38,7 +38,7 @@ def test_every_flat_name_reads_writes_and_is_recorded():
 def test_unknown_and_invalid_fields_are_refused():
     with pytest.raises(TypeError, match="populaton"):
         GAConfig(populaton=10)
-    with pytest.raises(TypeError, match="final_kicks.*planner.ga.local.LONG"):
+    with pytest.raises(TypeError, match="final_kicks.*planner.ga.search.local.LONG"):
         GAConfig(final_kicks=6)
     with pytest.raises(ValueError, match="repair_steps"):
         GAConfig(repair_steps=0)

@@ -1,4 +1,4 @@
-"""The constructed part of the first population (planner.ga.construct).
+"""The constructed part of the first population (planner.ga.heuristics.construct).
 
 Issue 10 item 2: with the informed operators a few chromosomes of the first
 population are constructed (an h_add-guided achiever chain per goal atom, given

@@ -1,7 +1,7 @@
 """Copied and side-by-side walks give the fitness of a single plain walk.
 
-The memo (:mod:`planner.ga.memo`) copies a known chromosome's result, and
-the lanes (:mod:`planner.ga.lanes`) split a batch over threads; both only
+The memo (:mod:`planner.ga.sim.memo`) copies a known chromosome's result, and
+the lanes (:mod:`planner.ga.sim.lanes`) split a batch over threads; both only
 save time, so every field of the fitness must equal the plain walk's.
 """
 

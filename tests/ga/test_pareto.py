@@ -1,4 +1,4 @@
-"""The front's maths (planner/ga/pareto.py) against brute force, and the
+"""The front's maths (planner/ga/search/pareto.py) against brute force, and the
 multi-objective search's front on a small trade-off (issue 13)."""
 
 from __future__ import annotations

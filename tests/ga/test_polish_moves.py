@@ -1,5 +1,5 @@
 """The final polish's structural moves: pair transfers, critical agents and
-detour cuts across other steps (planner.ga.local)."""
+detour cuts across other steps (planner.ga.search.local)."""
 
 from __future__ import annotations
 

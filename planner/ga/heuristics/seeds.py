@@ -2,9 +2,9 @@
 
 A re-plan (``planner replan``) starts its search from the old plan's
 remaining steps: they are written as a chromosome (an agent gene whenever the
-agent changes, then the step's task gene, as :mod:`planner.ga.construct`
+agent changes, then the step's task gene, as :mod:`planner.ga.heuristics.construct`
 writes its constructions) and completed by the constructor
-(:func:`repairs`: :func:`planner.ga.construct.constructed` with the steps
+(:func:`repairs`: :func:`planner.ga.heuristics.construct.constructed` with the steps
 as prefix: those that still apply, then achiever chains for the goal atoms
 missing); the informed repairs of the search fix what is left.  The seeds
 and their completions are evaluated before the rest of the first
@@ -69,7 +69,7 @@ REPAIRS = 3
 def repairs(model, seeds: Sequence[tuple[list[int], np.ndarray]], *,
             rng: np.random.Generator) -> list[np.ndarray]:
     """Each seed completed :data:`REPAIRS` times by the constructor
-    (:func:`planner.ga.construct.constructed` with the seed's actions as
+    (:func:`planner.ga.heuristics.construct.constructed` with the seed's actions as
     prefix: the steps that still apply, then achiever chains for the goal
     atoms missing), drawing from a child of ``rng``; none for a task without
     positive goal atoms."""

@@ -8,14 +8,14 @@ generation step with the same operators (crossover, the four mutations,
 the informed repairs, restarts while no plan is found):
 
 - the parents are drawn by the paper's rank selection over
-  :func:`planner.ga.pareto.order` (valid plans by non-dominated rank, then
+  :func:`planner.ga.search.pareto.order` (valid plans by non-dominated rank, then
   crowding distance; invalid ones after, by their penalties);
 - elitism keeps the population's front of valid plans (one per distinct
   objective vector, at most half the population, thinned by crowding),
   not a fixed number of best;
 - every ``polish_every`` generations the front's member best at one of
   :data:`POLISH_WEIGHTS` (in turn) is polished under that weighting
-  (:func:`planner.ga.local.polish`, a weighted model over the front's
+  (:func:`planner.ga.search.local.polish`, a weighted model over the front's
   ranges) and replaces the worst individual, as the single-objective
   memetic step does;
 - after the generations, :data:`SUB_RUNS` short single-objective runs
@@ -40,13 +40,13 @@ the informed repairs, restarts while no plan is found):
   seen (:class:`_Archive`), not only the last population's.
 
 Objective values are snapped to 12 significant digits
-(:func:`planner.ga.pareto.snap`): one plan's energy summed in two orders
+(:func:`planner.ga.search.pareto.snap`): one plan's energy summed in two orders
 would otherwise be two points of the front.
 
 This is a loop of its own rather than a mode of ``evolve`` so that the
 single-objective path stays exactly as it was (the regression net).
 Objective values are the fitness's: the ordered rule's makespan (the
-scheduled plan's may be shorter; :func:`planner.front.solve_front`
+scheduled plan's may be shorter; :func:`planner.api.front.solve_front`
 reports the validated one), eq. 3's energy, and a fluent's final value
 (the sum over its ground instances), from a second kernel pass whose
 "energy" is that fluent's increase.
@@ -92,7 +92,7 @@ FINAL_ROUNDS = 1
 #: 14/15 and 13/15 weighted plans covered, against 12/15 before at about the same CPU; 200
 #: generations each since the polishes take nine directions (the run's CPU then about the
 #: five weighted runs': 3.4-4.0 s against 3.1-4.3 s, seeds 1-18; 3.7-4.3 s with
-#: planner.front's tightening of the front's ends)
+#: planner.api.front's tightening of the front's ends)
 SUB_RUNS = ((0.5, 200), (0.25, 200), (0.5, 200), (0.25, 200))
 #: share of the generations' time (with a time limit) that SUB_RUNS take
 SUB_SHARE = 0.5

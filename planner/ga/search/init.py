@@ -1,6 +1,6 @@
 """The initial population: random, as the paper's (feasibility is not
 required; the fitness sorts it out); with the informed operators a small
-share is constructed instead (:mod:`planner.ga.construct`)."""
+share is constructed instead (:mod:`planner.ga.heuristics.construct`)."""
 
 from __future__ import annotations
 
@@ -51,7 +51,7 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
                     rng: np.random.Generator, seeds=None) -> np.ndarray:
     """The first population (:func:`_first_population`); with ``seeds``
     (chromosomes: a warm start's seeds and their completions, evaluated
-    already, :mod:`planner.ga.seeds`), those in the first rows: the
+    already, :mod:`planner.ga.heuristics.seeds`), those in the first rows: the
     constructed rows start from nothing (an old plan can be a poor start: a
     generated mission's witness plan, measured).
     Without seeds, exactly the population of a run without them."""
@@ -69,7 +69,7 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     paper's operators (exactly its random start, the same draws); with the
     informed ones, ``seed_fraction`` of the rows (at least 1 when it is
     positive) are constructed chromosomes
-    (:func:`planner.ga.construct.constructed`; those that miss more than 5 %
+    (:func:`planner.ga.heuristics.construct.constructed`; those that miss more than 5 %
     of the goal atoms are not kept) in place of the last random rows.  The
     rows are as wide as the longest plus ``inactive`` genes."""
     enc = model.encoding

@@ -195,7 +195,7 @@ def build_achievers(compiled, goal, task=None) -> Achievers:
     """Achiever tables of a compiled task (``goal`` = GroundTask.goal).
     With ``task`` (PDDL 2.2), a derived fact's achievers (and deleters) are
     those of the basic facts its rules need
-    (:func:`planner.ga.compiled22.derived_sources`); a fact only a timed
+    (:func:`planner.ga.sim.compiled22.derived_sources`); a fact only a timed
     literal adds has none: it is reached by waiting."""
     F = compiled.num_facts
     ap, ai = actions_by_item(compiled.add, F)
@@ -233,11 +233,11 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     probability ``balance`` (and several agents) that achiever is the one
     its agent would finish first (fewest start facts out of one step's
     reach, then the least plan duration so far + getting there + its own
-    duration: :func:`planner.ga.kernel._pick_balanced`), else the one of
+    duration: :func:`planner.ga.sim.kernel._pick_balanced`), else the one of
     lowest relaxed level with ties at random.  Balancing is what a makespan
     objective needs: random ties let one agent collect every main task.
     Inactive genes are consumed, so the length is kept; a row with too few
-    is left unchanged.  (Compiled: :func:`planner.ga.kernel.insert_achievers`.)
+    is left unchanged.  (Compiled: :func:`planner.ga.sim.kernel.insert_achievers`.)
     """
     out = np.array(g, copy=True)
     rows = _chosen(len(out), rate, rng)

@@ -31,7 +31,7 @@ Layout (``A`` actions, ``F`` facts, ``N`` fluents)
   conditions ``goal_nidx/goal_ncoef/goal_nconst/goal_nop/goal_nn``.
 - ``energy_coef: float64[N]``: the per-action energy is the change of
   ``energy_coef . values`` caused by the action (see
-  :func:`planner.ga.fitness.energy_terms`); when ``energy_is_duration`` it is
+  :func:`planner.ga.sim.fitness.energy_terms`); when ``energy_is_duration`` it is
   the action's duration instead.
 
 Conditional effects are not compiled: :func:`compile_task` raises
@@ -320,7 +320,7 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
 def state_fields(task: GroundTask, energy_fluent: str | None) -> dict[str, object]:
     """The fields of :class:`CompiledTask` that depend on ``task``'s initial
     state, goal and metric rather than on its actions: a re-plan's restated
-    task (:mod:`planner.ga.restated`) swaps only these."""
+    task (:mod:`planner.ga.sim.restated`) swaps only these."""
     F, N = task.num_facts, task.num_fluents
     goal = task.goal
     gnum = _numeric_slots([[g.numeric for g in goal] or [()]], _Terms(N, "the goal"),

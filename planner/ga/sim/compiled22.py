@@ -1,5 +1,5 @@
 """The PDDL 2.2 tables of a grounded task for the fitness kernel
-(:class:`planner.ga.kernel22.Ext`), and the informed operators' view of them.
+(:class:`planner.ga.sim.kernel22.Ext`), and the informed operators' view of them.
 
 A task without timed literals or derived predicates has no :class:`Ext`
 (``None``): its kernel is the plain one.

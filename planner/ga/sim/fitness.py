@@ -2,7 +2,7 @@
 
 :func:`prepare` builds a :class:`FitnessModel` once per run (encoding,
 padded arrays, weights, scales); :func:`evaluate` simulates the chosen rows
-of a population with the compiled kernel (:mod:`planner.ga.kernel`) and
+of a population with the compiled kernel (:mod:`planner.ga.sim.kernel`) and
 combines the two levels of the paper's fitness:
 
 - *agent plan level*: unsatisfied preconditions (start conditions) and
@@ -64,8 +64,8 @@ class FitnessModel:
     bundles: tuple = ()     # the kernel's Conditions, Effects, Timing, Goal
     no_snapshots: kernel.Snapshots | None = None   # placeholders when nothing is recorded
     ext: object = None      # kernel22.Ext of a PDDL 2.2 task, else None (the plain kernel)
-    lanes: Lanes = Lanes(1)  # the threads that walk a batch (planner.ga.lanes)
-    # the results of the chromosomes walked (planner.ga.memo): each model its
+    lanes: Lanes = Lanes(1)  # the threads that walk a batch (planner.ga.sim.lanes)
+    # the results of the chromosomes walked (planner.ga.sim.memo): each model its
     # own, also a dataclasses.replace'd one (other arrays, other results)
     memo: FitnessMemo = field(init=False, repr=False)
 
@@ -252,7 +252,7 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
     ``start`` and ``record``: see :func:`evaluate_near`.  Of ``rows``, those
     the model's memo knows are copied from it, and a row equal to an earlier
     one is copied from that one; the rows walked are kept in the memo (the
-    same results, fewer walks: :mod:`planner.ga.memo`).
+    same results, fewer walks: :mod:`planner.ga.sim.memo`).
     """
     pop = np.ascontiguousarray(pop, dtype=np.int32)
     P = pop.shape[0]
@@ -343,7 +343,7 @@ def applied_steps(model: FitnessModel, chromosome: np.ndarray) -> tuple[tuple[in
     """The applied steps of ``chromosome`` (grounded actions, agents) as the
     kernel walks it, for a PDDL 2.2 task (``model.ext``), whose timed
     literals and derived facts the readable oracle
-    (:func:`planner.ga.simulate.simulate`) does not model: the failing genes
+    (:func:`planner.ga.sim.simulate.simulate`) does not model: the failing genes
     are made inactive one by one (a failing step changes no state), then
     the rest decode to the applied steps."""
     row = np.array(chromosome, dtype=np.int32)[None, :]

@@ -1,7 +1,7 @@
 """The fitness kernel's PDDL 2.2 stages: timed initial literals and derived
 predicates (issue 12).
 
-They run only when :func:`planner.ga.kernel.evaluate_rows` gets a
+They run only when :func:`planner.ga.sim.kernel.evaluate_rows` gets a
 :class:`Ext` bundle; a plain task passes ``None``, numba prunes the branch
 that calls them, and its compiled kernel is the one it was (nothing here is
 compiled for it).
@@ -14,7 +14,7 @@ Timed literals
     in time while the walk is in sequence order, so a literal can fall
     before or after a step later in the sequence.  A step that reads or
     writes timed facts starts at the earliest time at or after its ordered
-    start (:func:`planner.ga.kernel._earliest_start`) where its conditions on
+    start (:func:`planner.ga.sim.kernel._earliest_start`) where its conditions on
     them hold (at start, over all, at end) and no literal on them falls
     within ``eps`` of its start or end (VAL's mutex): it waits for a window,
     and ends before a deadline that deletes what it needs over all.  Where
@@ -39,7 +39,7 @@ from planner.ga.sim.rules import F_NONE, F_NUMERIC, _apply, _undo, _unsat
 
 class Ext(NamedTuple):
     """The timed literals and derived rules as the kernel reads them (built by
-    :func:`planner.ga.compiled.ext_bundle`)."""
+    :func:`planner.ga.sim.compiled.ext_bundle`)."""
 
     ev_time: np.ndarray     # float64[E] literal times, ascending
     ev_add: np.ndarray      # bool[E] adds (else deletes)
@@ -185,7 +185,7 @@ def _window(a, st0, dd, eps, w, cond, x):
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
 def step(a, st0, dd, eps, w, cond, eff, durative, x):
-    """:func:`planner.ga.kernel._step` with timed literals and derived facts:
+    """:func:`planner.ga.sim.kernel._step` with timed literals and derived facts:
     returns (unsatisfied start conditions, unsatisfied over-all and end
     conditions, energy change, start time)."""
     w.first[0] = F_NONE

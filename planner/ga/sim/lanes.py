@@ -1,6 +1,6 @@
 """Threads that walk one batch of rows side by side.
 
-The fitness kernel (:func:`planner.ga.kernel.evaluate_rows`) releases the
+The fitness kernel (:func:`planner.ga.sim.kernel.evaluate_rows`) releases the
 GIL and writes only the rows it is given, so a batch split into
 interleaved parts can be walked by several threads at once with the same
 results as one walk.  Most of a run's time is that walk (the case study:

@@ -28,7 +28,7 @@ MEMO_ROWS = 32768
 class FitnessMemo:
     """Raw kernel outputs by chromosome (see the module docstring).
 
-    The arrays are those of :class:`planner.ga.fitness.Fitness`'s raw
+    The arrays are those of :class:`planner.ga.sim.fitness.Fitness`'s raw
     terms: ``counts``, ``makespan``, ``sum_agent_time``, ``energy``,
     ``fail``, ``final_facts``, ``fail_facts``, ``agent_end``.
     """

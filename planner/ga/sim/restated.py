@@ -3,7 +3,7 @@
 A re-plan's state task is often the old task restated
 (:func:`planner.grounding.restate.restate`): the same ``actions`` tuple,
 another initial state and goal.  Laying out the actions as padded arrays
-(:func:`planner.ga.compiled.compile_task`) is then the same work each time
+(:func:`planner.ga.sim.compiled.compile_task`) is then the same work each time
 (2.4 s of 13 s CPU of a 10 x 30 mission's re-plan, profiled), so the
 arrays are kept with the *root* task, the task the restated ones come from
 (:func:`planner.grounding.restate.shared`, held weakly: the arrays go with
@@ -54,7 +54,7 @@ def with_state(comp: CompiledTask, task: GroundTask, energy_fluent: str | None
                ) -> CompiledTask:
     """``comp`` (compiled from a task with ``task``'s actions) with
     ``task``'s initial state, goal and energy coefficients, the parts of
-    :func:`~planner.ga.compiled.compile_task` that depend on them, laid out
+    :func:`~planner.ga.sim.compiled.compile_task` that depend on them, laid out
     as it does."""
     if comp.num_facts != task.num_facts or comp.num_fluents != task.num_fluents:
         raise ValueError("the compiled arrays are of another task")

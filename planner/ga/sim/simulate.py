@@ -1,6 +1,6 @@
 """Execute a chromosome with the readable semantics oracle.
 
-The same walk as the compiled kernel (:mod:`planner.ga.kernel`), written
+The same walk as the compiled kernel (:mod:`planner.ga.sim.kernel`), written
 with :mod:`planner.grounding.semantics` one step at a time.  It is how the
 best chromosome is turned into its applied action sequence, and the
 reference the kernel is tested against.

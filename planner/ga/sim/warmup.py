@@ -3,8 +3,8 @@
 On an empty numba cache the first search compiles the kernels one after the
 other, on one core, for most of its run.  :func:`start` forks a child that
 compiles part of them (:data:`ASIDE`: some stages of
-:func:`planner.ga.kernel.evaluate_rows`, then
-:func:`planner.ga.kernel.insert_achievers`) into numba's on-disk cache while
+:func:`planner.ga.sim.kernel.evaluate_rows`, then
+:func:`planner.ga.sim.kernel.insert_achievers`) into numba's on-disk cache while
 this process compiles the rest (:data:`HERE` first, then in its natural
 order); a dispatcher reads the
 cache whenever it meets a signature it has not compiled, so this process
@@ -16,7 +16,7 @@ process would compile insert_achievers itself.
 
 Only from a single-threaded process on Linux (a fork copies one thread; a
 lock another thread holds would never be released in the child), and only
-when the cache lacks the kernels (:func:`planner.ga.kernel.in_cache`).
+when the cache lacks the kernels (:func:`planner.ga.sim.kernel.in_cache`).
 """
 
 from __future__ import annotations
@@ -121,7 +121,7 @@ def signatures(model) -> dict:
     cond, eff, tm, goal = (typeof(b) for b in model.bundles)
     snap = typeof(kernel.snapshots(1, 1, 1, 0))
     counts_row = types.Array(i32, 1, "C")
-    # as planner.ga.fitness.evaluate makes it
+    # as planner.ga.sim.fitness.evaluate makes it
     out = typeof(kernel.Out(np.zeros((1, kernel.N_COUNTS), np.int32), np.zeros(1), np.zeros(1),
                             np.zeros(1), np.zeros((1, 4), np.int32), np.zeros((1, 1), np.bool_),
                             np.zeros((1, 1), np.bool_), np.zeros((1, 1))))
