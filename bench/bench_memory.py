@@ -1,4 +1,4 @@
-"""The memory estimate of ``planner.ga.memory`` against the measured peak,
+"""The memory estimate of ``planner.ga.search.memory`` against the measured peak,
 and the peak memory of grounding generated missions.
 
     python bench/bench_memory.py [--populations 20000 100000] [--generations 3]
@@ -39,7 +39,7 @@ import json, resource, sys
 import numpy as np
 from planner import api
 from planner.ga import GAConfig, evolve
-from planner.ga.memory import estimate_bytes, initial_width
+from planner.ga.search.memory import estimate_bytes, initial_width
 population, generations = int(sys.argv[1]), int(sys.argv[2])
 loaded = api.load(sys.argv[3], sys.argv[4])
 evolve(loaded.task, GAConfig(population=10, generations=1), rng=np.random.default_rng(0))

@@ -11,7 +11,7 @@ or for ``--generated`` the mission's witness plan, with an AUV lost and a new
 image target) is re-planned
 at ``--at`` once per seed in each of these ways:
 
-- *warm* (``planner.replan.replan``): the old task restated for the state
+- *warm* (``planner.api.replanning.replan``): the old task restated for the state
   when the event adds no object (``planner/grounding/restate.py``), extended
   by the bindings of the new objects when it adds some
   (``planner/grounding/extend.py``), its kernel arrays kept from an earlier re-plan of the
@@ -50,7 +50,7 @@ from planner import api  # noqa: E402
 from planner.ga import GAConfig  # noqa: E402
 from planner.pddl.event import parse_event, read_event  # noqa: E402
 from planner.plans.planfile import read_plan  # noqa: E402
-from planner.replan import replan  # noqa: E402
+from planner.api.replanning import replan  # noqa: E402
 
 EVENTS = ROOT / "problems" / "underwater" / "events"
 

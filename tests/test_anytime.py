@@ -1,4 +1,4 @@
-"""Anytime reporting (planner/anytime.py, api.solve): the same search, each
+"""Anytime reporting (planner/api/anytime.py, api.solve): the same search, each
 reported plan valid (ours and VAL), better than the one before, and the
 throttle that keeps validation from dominating a run."""
 
@@ -7,7 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner import anytime, api
+from planner import api
+from planner.api import anytime
 from planner.ga import GAConfig, evolve
 from planner.plans.planfile import format_plan
 from tests.conftest import ROOT, instance

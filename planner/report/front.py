@@ -24,7 +24,7 @@ def objective_labels(task: GroundTask, names: Sequence[str],
     so the unit is the one the problem's numbers are in, named by what
     carries it (the plan's time, the energy fluent), so that a reader
     knows what a value of the axis is a quantity of."""
-    from planner.ga.compiled import energy_coefficients
+    from planner.ga.sim.compiled import energy_coefficients  # numba: only when plotting a front
 
     out = []
     for n in names:

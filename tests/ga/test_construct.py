@@ -1,4 +1,4 @@
-"""The constructed part of the first population (planner.ga.construct).
+"""The constructed part of the first population (planner.ga.heuristics.construct).
 
 Issue 10 item 2: with the informed operators a few chromosomes of the first
 population are constructed (an h_add-guided achiever chain per goal atom, given
@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from planner.ga import GAConfig, evolve
-from planner.ga.construct import constructed
-from planner.ga.fitness import evaluate, prepare
-from planner.ga.init import init_population, init_random
+from planner.ga.heuristics.construct import constructed
+from planner.ga.sim.fitness import evaluate, prepare
+from planner.ga.search.init import init_population, init_random
 from planner.grounding import ground
 from planner.pddl import load
 from planner.plans.planfile import format_plan

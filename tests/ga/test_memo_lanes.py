@@ -1,7 +1,7 @@
 """Copied and side-by-side walks give the fitness of a single plain walk.
 
-The memo (:mod:`planner.ga.memo`) copies a known chromosome's result, and
-the lanes (:mod:`planner.ga.lanes`) split a batch over threads; both only
+The memo (:mod:`planner.ga.sim.memo`) copies a known chromosome's result, and
+the lanes (:mod:`planner.ga.sim.lanes`) split a batch over threads; both only
 save time, so every field of the fitness must equal the plain walk's.
 """
 
@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from planner.ga import GAConfig, evaluate, prepare
-from planner.ga.fitness import evaluate_near
-from planner.ga.init import init_random
-from planner.ga.lanes import Lanes
-from planner.ga.memo import FitnessMemo
+from planner.ga.sim.fitness import evaluate_near
+from planner.ga.search.init import init_random
+from planner.ga.sim.lanes import Lanes
+from planner.ga.sim.memo import FitnessMemo
 
 from .tasks import rover_task
 

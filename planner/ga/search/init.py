@@ -1,12 +1,16 @@
 """The initial population: random, as the paper's (feasibility is not
 required; the fitness sorts it out); with the informed operators a small
-share is constructed instead (:mod:`planner.ga.construct`)."""
+share is constructed instead (:mod:`planner.ga.heuristics.construct`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from planner.ga.encoding import Encoding
+from planner.ga.heuristics.construct import LOST, constructed
+from planner.ga.heuristics.seeds import _child, place_seeds
+from planner.ga.sim import kernel
+from planner.ga.sim.fitness import evaluate
 
 
 def random_genes(enc: Encoding, shape: tuple[int, ...], *, rng: np.random.Generator,
@@ -47,15 +51,13 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
                     rng: np.random.Generator, seeds=None) -> np.ndarray:
     """The first population (:func:`_first_population`); with ``seeds``
     (chromosomes: a warm start's seeds and their completions, evaluated
-    already, :mod:`planner.ga.seeds`), those in the first rows: the
+    already, :mod:`planner.ga.heuristics.seeds`), those in the first rows: the
     constructed rows start from nothing (an old plan can be a poor start: a
     generated mission's witness plan, measured).
     Without seeds, exactly the population of a run without them."""
     pop = _first_population(model, config, n, active, inactive, rng=rng)
     if not seeds:
         return pop
-    from planner.ga.seeds import place_seeds
-
     return place_seeds(pop, [np.trim_zeros(np.asarray(s, dtype=np.int32), "b")
                              for s in seeds], 1, inactive)
 
@@ -67,7 +69,7 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     paper's operators (exactly its random start, the same draws); with the
     informed ones, ``seed_fraction`` of the rows (at least 1 when it is
     positive) are constructed chromosomes
-    (:func:`planner.ga.construct.constructed`; those that miss more than 5 %
+    (:func:`planner.ga.heuristics.construct.constructed`; those that miss more than 5 %
     of the goal atoms are not kept) in place of the last random rows.  The
     rows are as wide as the longest plus ``inactive`` genes."""
     enc = model.encoding
@@ -78,10 +80,6 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
         k = min(n, max(1, int(round(config.seed_fraction * n))), _affordable(model))
     if k == 0:
         return pop
-    from planner.ga import kernel
-    from planner.ga.construct import LOST, constructed
-    from planner.ga.fitness import evaluate
-
     # the construction draws from a child of ``rng`` (spawning leaves the
     # parent's stream as it is): without a kept construction the run is the
     # random start's, draw for draw
@@ -103,13 +101,6 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     out[n - len(built):] = 0
     out[n - len(built):, :built.shape[1]] = built
     return out
-
-
-def _child(rng: np.random.Generator) -> np.random.Generator:
-    try:
-        return rng.spawn(1)[0]
-    except (AttributeError, TypeError, ValueError):   # a generator without a seed sequence
-        return np.random.default_rng(rng.integers(2 ** 63))
 
 
 def _widen(pop: np.ndarray, width: int) -> np.ndarray:

@@ -2,9 +2,9 @@
 
 A re-plan (``planner replan``) starts its search from the old plan's
 remaining steps: they are written as a chromosome (an agent gene whenever the
-agent changes, then the step's task gene, as :mod:`planner.ga.construct`
+agent changes, then the step's task gene, as :mod:`planner.ga.heuristics.construct`
 writes its constructions) and completed by the constructor
-(:func:`repairs`: :func:`planner.ga.construct.constructed` with the steps
+(:func:`repairs`: :func:`planner.ga.heuristics.construct.constructed` with the steps
 as prefix: those that still apply, then achiever chains for the goal atoms
 missing); the informed repairs of the search fix what is left.  The seeds
 and their completions are evaluated before the rest of the first
@@ -23,6 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from planner.ga.encoding import Encoding
+from planner.ga.heuristics.construct import constructed
 from planner.grounding.task import GroundTask
 
 #: a step of a seed plan: (action name, arguments), lower-case
@@ -68,20 +69,24 @@ REPAIRS = 3
 def repairs(model, seeds: Sequence[tuple[list[int], np.ndarray]], *,
             rng: np.random.Generator) -> list[np.ndarray]:
     """Each seed completed :data:`REPAIRS` times by the constructor
-    (:func:`planner.ga.construct.constructed` with the seed's actions as
+    (:func:`planner.ga.heuristics.construct.constructed` with the seed's actions as
     prefix: the steps that still apply, then achiever chains for the goal
     atoms missing), drawing from a child of ``rng``; none for a task without
     positive goal atoms."""
     task = model.task
     if not seeds or not task.goal or not len(task.goal[0].pos):
         return []
-    from planner.ga.construct import constructed
-    from planner.ga.init import _child
-
     return constructed(model.compiled, model.encoding, task.goal[0].pos,
                        REPAIRS * len(seeds), rng=_child(rng),
                        prefixes=[list(s[0]) for s in seeds],
                        task=task if model.ext is not None else None)
+
+
+def _child(rng: np.random.Generator) -> np.random.Generator:
+    try:
+        return rng.spawn(1)[0]
+    except (AttributeError, TypeError, ValueError):   # a generator without a seed sequence
+        return np.random.default_rng(rng.integers(2 ** 63))
 
 
 def place_seeds(pop: np.ndarray, rows: Sequence[np.ndarray], copies: int,

@@ -47,7 +47,8 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from planner.api import CheckedPlan, Loaded, SolveOutcome, load_models, search_support, solve
+from planner.api.solving import (CheckedPlan, Loaded, SolveOutcome, load_models, search_support,
+                                 solve)
 from planner.grounding.bounds import bounded_like
 from planner.grounding.extend import extend
 from planner.grounding.restate import restate
@@ -59,7 +60,7 @@ from planner.plans.plan import Plan, PlanStep
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
-    from planner.anytime import PlanImprovement
+    from planner.api.anytime import PlanImprovement
     from planner.ga import GAConfig
 
 #: seconds between a busy agent's running step's end and its next step

@@ -1,7 +1,7 @@
 """A Pareto front of validated plans, and weighted-sum plans to compare.
 
 :func:`solve_front` runs the multi-objective search
-(:func:`planner.ga.front.evolve_front`), schedules every plan of its front
+(:func:`planner.ga.search.front.evolve_front`), schedules every plan of its front
 and validates it with the project's validator, as :func:`planner.api.solve`
 does for one plan; a plan that fails is dropped, never reported.  The
 values reported are the validated plan's: the scheduled makespan (it may
@@ -26,15 +26,15 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from planner.ga import pareto
+from planner.api.solving import Loaded, solve
+from planner.ga.search import pareto
+from planner.ga.search.front import FrontResult, check_objectives, evolve_front
 from planner.plans.plan import Plan
 from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
-    from planner.api import Loaded
     from planner.ga import GAConfig
-    from planner.ga.front import FrontResult
     from planner.grounding.task import GroundTask
 
 #: the weight pairs (w_time, w_energy) of ``--weighted-points`` without a value
@@ -103,8 +103,6 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
     and validate each of its plans (at most ``max_plans``, spread along the
     front by crowding distance; None: all).  Raises OptionError for bad
     objectives."""
-    from planner.ga.front import check_objectives, evolve_front
-
     names = check_objectives(loaded.task, objectives)
     result = evolve_front(loaded.task, names, config, rng=np.random.default_rng(seed),
                           callback=callback, should_stop=should_stop)
@@ -185,13 +183,11 @@ def weighted_points(loaded: "Loaded", config: "GAConfig", objectives: tuple[str,
     """One ``objective="weighted"`` run per (w_time, w_energy) pair, same
     ``config`` and ``seed``: the values of each run's validated best plan in
     the order of ``objectives``, and its wall time."""
-    from planner import api
-
     out = []
     for wt, we in weights:
         t = time.perf_counter()
-        o = api.solve(loaded, config.with_(objective="weighted", w_time=wt, w_energy=we),
-                      seed=seed)
+        o = solve(loaded, config.with_(objective="weighted", w_time=wt, w_energy=we),
+                  seed=seed)
         secs = time.perf_counter() - t
         vals = (_values(loaded, tuple(objectives), o.validation, o.evolution.energy)
                 if o.solved else None)
