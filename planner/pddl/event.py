@@ -34,10 +34,6 @@ from planner.pddl.checks import check_problem
 from planner.pddl.parser import _NegInit, _parse, _strip, _ToModel, read_source
 from planner.pddl.writer import fluent_text, formula_text
 
-#: the numeric operators of an event; ``=`` is ``assign``
-CHANGE_OPS = ("assign", "increase", "decrease", "scale-up", "scale-down")
-
-
 @dataclass(frozen=True)
 class FluentChange:
     """``(= (f a) 40)`` or ``(decrease (f a) 10)`` in an event."""
