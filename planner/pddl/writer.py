@@ -9,6 +9,8 @@ are written with ``repr`` precision: a value read back is the value written.
 
 from __future__ import annotations
 
+import numpy as np
+
 from planner.pddl import model as m
 
 
@@ -16,8 +18,6 @@ def _num(x: float) -> str:
     """A number as PDDL reads it: integers without a point, else the shortest
     digits that read back as the same double, positional (VAL reads no
     exponents)."""
-    import numpy as np
-
     if float(x).is_integer() and abs(x) < 1e15:
         return str(int(x))
     return np.format_float_positional(float(x), trim="-")

@@ -30,9 +30,10 @@ from planner.errors import PlannerError
 from planner.grounding.semantics import State
 from planner.grounding.task import GroundTask
 from planner.pddl import model as m
-from planner.plans.validate import (FailureReason, ValidationResult, _happenings,
-                                    _init_state, _Run, _run_happenings, validate)
+from planner.plans.events import init_state
 from planner.plans.plan import Plan, PlanStep
+from planner.plans.temporal import Run, happenings, run_happenings
+from planner.plans.validate import FailureReason, ValidationResult, validate
 
 
 @dataclass(frozen=True)
@@ -120,7 +121,7 @@ def _temporal_state(task: GroundTask, done: list[PlanStep], running: list[PlanSt
         if (s.name, s.args) not in index:
             raise PlannerError(f"step {k + 1} {s.label} of the plan is not an action of the task")
     plan = Plan(tuple(sorted(steps, key=lambda s: s.start)), temporal=True)
-    timed = _happenings(task, plan, index, tolerance)
+    timed = happenings(task, plan, index, tolerance)
     if isinstance(timed, ValidationResult):
         _checked(timed, at)
         raise AssertionError("unreachable")
@@ -137,9 +138,9 @@ def _temporal_state(task: GroundTask, done: list[PlanStep], running: list[PlanSt
         return True
 
     groups = [g2 for g2 in ([e for e in g if keep(e)] for g in groups) if g2]
-    run = _Run(task, plan, tolerance, groups, makespan, _init_state(task), tracing=False)
+    run = Run(task, plan, tolerance, groups, makespan, init_state(task), tracing=False)
     run.index_happenings()
-    fault = _run_happenings(run, 0)
+    fault = run_happenings(run, 0)
     if fault is not None:
         _checked(fault, at)
     return run.state
