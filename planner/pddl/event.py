@@ -31,7 +31,8 @@ from lark import v_args
 from planner.errors import PDDLSemanticError, PDDLSyntaxError, SourceSpan
 from planner.pddl import model as m
 from planner.pddl.checks import check_problem
-from planner.pddl.parser import _NegInit, _parse, _strip, _ToModel, read_source
+from planner.pddl.parser import parse_text, read_source
+from planner.pddl.transformer import NegInit, ToModel, strip_parens
 from planner.pddl.writer import fluent_text, formula_text
 
 @dataclass(frozen=True)
@@ -63,7 +64,7 @@ class Event:
 
 
 @v_args(meta=True)
-class _ToEvent(_ToModel):
+class _ToEvent(ToModel):
     """The problem transformer, with the event's own forms."""
 
     def event_change(self, meta, ch):
@@ -71,18 +72,18 @@ class _ToEvent(_ToModel):
         return FluentChange(str(op).lower(), fluent, float(value), self._span(meta))
 
     def add_goal(self, meta, ch):
-        return ("add_goal", tuple(_strip(ch)))
+        return ("add_goal", tuple(strip_parens(ch)))
 
     def remove_goal(self, meta, ch):
-        return ("remove_goal", tuple(_strip(ch)))
+        return ("remove_goal", tuple(strip_parens(ch)))
 
     def event(self, meta, ch):
         kinds: dict[str, list[Any]] = {k: [] for k in
                                        ("objects", "true", "false", "changes", "add", "remove")}
-        for c in _strip(ch):
+        for c in strip_parens(ch):
             if isinstance(c, m.Atom):
                 kinds["true"].append(c)
-            elif isinstance(c, _NegInit):
+            elif isinstance(c, NegInit):
                 kinds["false"].append(c.atom)
             elif isinstance(c, m.NumericInit):
                 kinds["changes"].append(FluentChange("assign", c.fluent, c.value, c.span))
@@ -106,7 +107,7 @@ class _ToEvent(_ToModel):
 def parse_event(text: str, file: str = "<event>") -> Event:
     """Parse the text of an event file (syntax only; :func:`apply_event`
     checks its names against the domain and problem)."""
-    return _parse(text, file, "event", _ToEvent)
+    return parse_text(text, file, "event", _ToEvent)
 
 
 def read_event(path: str | Path) -> Event:
