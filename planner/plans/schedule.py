@@ -36,7 +36,8 @@ Commuting fluents (task parallelism on a shared resource level)
     of :func:`~planner.plans.validate.validate`), so scheduling costs about
     linear time in the plan length; the task's commuting fluents, each
     action's reads and writes and the action index are computed once per
-    task (:func:`_task_data`, kept for the last few tasks).
+    call, or once for all the calls that share the caller's
+    :class:`ScheduleTables`.
 
 Durations come from the duration constraints evaluated in that sequential
 state at the step's start: the ``=`` value, else the first lower bound
@@ -55,7 +56,6 @@ Instantaneous domains get a sequential plan in order;
 from __future__ import annotations
 
 import math
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,16 +99,33 @@ def _separate(t: float, span: float, events, epsilon: float) -> float:
 
 
 @dataclass
-class _TaskData:
-    """What scheduling needs of a task beyond a step, computed once per task
-    (:func:`_task_data`): the commuting fluents, each action's reads and
-    writes, its duration expression, and the validator's action index.
-    It holds no reference to the task (the cache's is weak)."""
+class ScheduleTables:
+    """What scheduling needs of a task beyond a step: the commuting fluents,
+    each action's reads and writes (filled as steps ask for them), its
+    duration expression, and the validator's action index.
+
+    Owned by whoever schedules: :func:`schedule` and :func:`earliest_start`
+    build one per call (:meth:`of`) unless the caller passes its own, so a
+    caller that schedules one task again and again keeps it as long as it
+    likes and it goes with the caller.  It holds no reference to the task."""
 
     soft: frozenset[int]                      # commuting fluents, as F + i
     rw: dict[int, tuple[frozenset[int], frozenset[int]]]
     dur: dict[int, object]
     index: dict | None = None
+
+    @classmethod
+    def of(cls, task: GroundTask) -> "ScheduleTables":
+        """The tables of ``task``; for a re-plan's restated task those of its
+        root, kept in the grounding's per-root dict
+        (:func:`planner.grounding.restate.shared`) while the root lives."""
+        per = shared(task)
+        if per is not None and "schedule" in per:
+            return per["schedule"]
+        tables = cls(frozenset(task.num_facts + i for i in commuting_fluents(task)), {}, {})
+        if per is not None:
+            per["schedule"] = tables
+        return tables
 
     def reads_writes(self, task: GroundTask, ai: int) -> tuple[frozenset[int], frozenset[int]]:
         got = self.rw.get(ai)
@@ -125,29 +142,9 @@ class _TaskData:
         return StepsApply(task, tolerance=min(0.01, epsilon), index=self.index)
 
 
-_CACHE: list[tuple[weakref.ref, _TaskData]] = []   # the last few tasks scheduled
-
-
-def _task_data(task: GroundTask) -> _TaskData:
-    """The :class:`_TaskData` of ``task``, kept for the last few tasks (the
-    planner schedules one task again and again)."""
-    for ref, data in _CACHE:
-        if ref() is task:
-            return data
-    per = shared(task)     # a re-plan's restated task: the data of its actions is kept
-    if per is not None and "schedule" in per:
-        return per["schedule"]
-    F = task.num_facts
-    data = _TaskData(frozenset(F + i for i in commuting_fluents(task)), {}, {})
-    if per is not None:
-        per["schedule"] = data
-    _CACHE[:] = [(r, d) for r, d in _CACHE if r() is not None][-3:] + [(weakref.ref(task), data)]
-    return data
-
-
 def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
-                   unit: bool = False, commuting: bool = True,
-                   verify: bool = False) -> Timing:
+                   unit: bool = False, commuting: bool = True, verify: bool = False,
+                   tables: ScheduleTables | None = None) -> Timing:
     """Start times and durations by the rule of the module docstring.
 
     ``unit``: every step lasts 1 and no epsilon is added (parallel layers of
@@ -158,15 +155,16 @@ def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
     that started earlier), kept only when the project's validator accepts
     the plan so far; when the ordered start fails the validator too (which
     the module docstring's argument rules out for a valid sequence), the
-    strict start is used.
+    strict start is used.  ``tables``: the caller's
+    :class:`ScheduleTables` of ``task`` (default: built for this call).
     """
-    data = _task_data(task)
+    data = ScheduleTables.of(task) if tables is None else tables
     return _earliest(task, [int(i) for i in action_indices], data,
                      data.checker(task, epsilon) if verify else None,
                      epsilon=epsilon, unit=unit, commuting=commuting)
 
 
-def _earliest(task: GroundTask, idx: list[int], data: _TaskData, check: StepsApply | None, *,
+def _earliest(task: GroundTask, idx: list[int], data: ScheduleTables, check: StepsApply | None, *,
               epsilon: float, unit: bool, commuting: bool) -> Timing:
     """:func:`earliest_start`; ``check`` (for ``verify``) tells whether the
     steps placed so far apply."""
@@ -255,7 +253,8 @@ def parallel_layers(task: GroundTask, action_indices) -> int:
 
 
 def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 0.01,
-             commuting: bool = True, verify: bool = True) -> Plan:
+             commuting: bool = True, verify: bool = True,
+             tables: ScheduleTables | None = None) -> Plan:
     """The plan of an action sequence (grounded action indices, in order).
 
     Parameters
@@ -273,6 +272,9 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
         the plan so far: a shorter makespan, at the price of a validation
         per such step (seconds on a plan of 70 steps); False: the ordered
         rule, checked once (what an anytime run's intermediate plans use).
+    tables: the caller's :class:`ScheduleTables` of ``task``, for a caller
+        that schedules one task again and again (default: built for this
+        call).
 
     Returns
     -------
@@ -287,7 +289,7 @@ def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 
         steps = tuple(PlanStep(task.actions[i].name, task.actions[i].args, agent=g)
                       for i, g in zip(idx, ags))
         return Plan(steps, temporal=False)
-    data = _task_data(task)
+    data = ScheduleTables.of(task) if tables is None else tables
     check = data.checker(task, epsilon) if commuting else None
     steps = _in_sequence(task, idx, ags, _earliest(task, idx, data, check if verify else None,
                                                    epsilon=epsilon, unit=False,
