@@ -23,6 +23,10 @@ from planner.grounding.task import (DURATION, TOTAL_TIME, Condition, Effect, Flu
 
 #: numeric comparisons use this absolute tolerance, as VAL does for equality
 NUMERIC_TOLERANCE = 1e-9
+#: times closer than this are one instant (the rounding of sums of starts and
+#: durations in doubles; a plan's separations are VAL's tolerance, far above);
+#: ``t + TIME_TOLERANCE`` is the first instant after ``t``
+TIME_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,6 +18,7 @@ import numpy as np
 from planner.grounding import task as T
 from planner.grounding.context import fact_text
 from planner.grounding.linear import Key
+from planner.grounding.semantics import TIME_TOLERANCE
 from planner.pddl import model as M
 
 __all__ = ["timed_adds", "timed_literals", "timed_text", "window_start"]
@@ -100,7 +101,7 @@ def window_start(task: T.GroundTask, a: T.GroundAction, t0: float, span: float, 
     def fits(st: float) -> bool:
         for f in touched:
             for te, _ in by_fact[f]:
-                if abs(te - st) < eps - 1e-9 or abs(te - st - span) < eps - 1e-9:
+                if abs(te - st) < eps - TIME_TOLERANCE or abs(te - st - span) < eps - TIME_TOLERANCE:
                     return False
         for s, f, want in need:
             if s == 0 and value(f, st) != want:
@@ -108,7 +109,7 @@ def window_start(task: T.GroundTask, a: T.GroundAction, t0: float, span: float, 
             if s == 2 and value(f, st + span) != want:
                 return False
             if s == 1:
-                if value(f, st + 1e-9) != want:
+                if value(f, st + TIME_TOLERANCE) != want:
                     return False
                 lw = max(last_write.get(f, 0.0), 0.0)
                 if any(st < te < st + span and te > lw and add != want for te, add in by_fact[f]):
