@@ -19,7 +19,8 @@ from tests.conftest import ROOT
 #: the layers, lowest first: (name, module prefixes); a module belongs to the
 #: layer of its longest matching prefix (``planner`` itself only by name)
 LAYERS = (
-    ("infrastructure", ("planner.errors", "planner.fileio", "planner.argtypes")),
+    ("infrastructure", ("planner.errors", "planner.fileio", "planner.argtypes",
+                        "planner.tolerance")),
     ("pddl", ("planner.pddl",)),
     ("grounding", ("planner.grounding",)),
     ("ga vocabulary", ("planner.ga.config", "planner.ga.encoding")),

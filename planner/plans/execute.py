@@ -34,6 +34,7 @@ from planner.plans.events import init_state
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.temporal import Run, happenings, run_happenings
 from planner.plans.validate import FailureReason, ValidationResult, validate
+from planner.tolerance import VAL_TOLERANCE
 
 
 @dataclass(frozen=True)
@@ -57,7 +58,7 @@ def _end(s: PlanStep) -> float:
     return (s.start or 0.0) + (s.duration or 0.0)
 
 
-def split(plan: Plan, at: float, *, tolerance: float = 0.01
+def split(plan: Plan, at: float, *, tolerance: float = VAL_TOLERANCE
           ) -> tuple[list[PlanStep], list[PlanStep], list[PlanStep]]:
     """Finished, running and remaining steps of a temporal plan at ``at``.
 
@@ -81,7 +82,7 @@ def split(plan: Plan, at: float, *, tolerance: float = 0.01
 
 
 def execute(task: GroundTask, plan: Plan, at: float, *, abort_running: bool = False,
-            tolerance: float = 0.01) -> Execution:
+            tolerance: float = VAL_TOLERANCE) -> Execution:
     """The state of ``task`` at ``at`` when ``plan`` ran until then.
 
     Raises :class:`PlannerError` when the plan fails before ``at`` (it cannot

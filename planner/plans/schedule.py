@@ -67,6 +67,7 @@ from planner.grounding.task import GroundTask
 from planner.grounding.timed import window_start
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.validate import StepsApply
+from planner.tolerance import VAL_TOLERANCE
 
 _Q = 1000  # plan-file precision: 3 decimals
 
@@ -92,7 +93,7 @@ def _separate(t: float, span: float, events, epsilon: float) -> float:
         moved = False
         for ev in events:
             for off in (0.0, span):
-                if abs(t + off - ev) < epsilon - 1e-9:
+                if abs(t + off - ev) < epsilon - sem.TIME_TOLERANCE:
                     t = _up(ev + epsilon - off)
                     moved = True
     return t
@@ -139,11 +140,12 @@ class ScheduleTables:
     def checker(self, task: GroundTask, epsilon: float) -> StepsApply:
         if self.index is None:
             self.index = task.action_index()
-        return StepsApply(task, tolerance=min(0.01, epsilon), index=self.index)
+        return StepsApply(task, tolerance=min(VAL_TOLERANCE, epsilon), index=self.index)
 
 
-def earliest_start(task: GroundTask, action_indices, *, epsilon: float = 0.01,
-                   unit: bool = False, commuting: bool = True, verify: bool = False,
+def earliest_start(task: GroundTask, action_indices, *,
+                   epsilon: float = VAL_TOLERANCE, unit: bool = False,
+                   commuting: bool = True, verify: bool = False,
                    tables: ScheduleTables | None = None) -> Timing:
     """Start times and durations by the rule of the module docstring.
 
@@ -252,8 +254,8 @@ def parallel_layers(task: GroundTask, action_indices) -> int:
     return int(round(earliest_start(task, action_indices, unit=True).makespan))
 
 
-def schedule(task: GroundTask, action_indices, agents=None, *, epsilon: float = 0.01,
-             commuting: bool = True, verify: bool = True,
+def schedule(task: GroundTask, action_indices, agents=None, *,
+             epsilon: float = VAL_TOLERANCE, commuting: bool = True, verify: bool = True,
              tables: ScheduleTables | None = None) -> Plan:
     """The plan of an action sequence (grounded action indices, in order).
 

@@ -33,6 +33,7 @@ from planner.plans.timed_events import timed_actions
 from planner.plans.verdict import FailureReason, TraceEntry, ValidationResult
 from planner.plans.wording import (fact_list, fmt_num, fmt_time, interference_words, part_word,
                                    sentence, step_words)
+from planner.tolerance import VAL_TOLERANCE
 
 
 def happenings(task: GroundTask, plan: Plan,
@@ -184,7 +185,7 @@ class StepsApply:
     scheduler's sequence order) and carry that number as their identity.
     """
 
-    def __init__(self, task: GroundTask, *, tolerance: float = 0.01,
+    def __init__(self, task: GroundTask, *, tolerance: float = VAL_TOLERANCE,
                  index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]] | None = None) -> None:
         if tolerance <= 0:
             raise ValueError("tolerance must be positive")

@@ -113,9 +113,10 @@ from planner.plans.plan import Plan
 from planner.plans.temporal import StepsApply, validate_temporal
 from planner.plans.verdict import FailureReason, NumericChange, TraceEntry, ValidationResult
 from planner.plans.wording import sentence, step_words, unknown_message
+from planner.tolerance import VAL_TOLERANCE
 
 
-def validate(task: GroundTask, plan: Plan, *, tolerance: float = 0.01,
+def validate(task: GroundTask, plan: Plan, *, tolerance: float = VAL_TOLERANCE,
              diagnose: Callable[[str, tuple[str, ...]], str] | None = None) -> ValidationResult:
     """Check a plan against a grounded task, as VAL would.
 
