@@ -44,6 +44,11 @@ from planner.ga.sim.rules import (EFF_ASSIGN, EFF_DECREASE, EFF_INCREASE, EFF_SC
                                   EFF_SCALE_UP, F_MISSING, F_NONE, F_NUMERIC, F_PRESENT,
                                   F_STRUCT, OP_EQ, OP_GE, OP_GT, OP_LE, OP_LT, TOL, _apply,
                                   _cmp, _lin, _undo, _unsat)
+from planner.grounding.semantics import TIME_TOLERANCE
+
+#: two scores (sums of weighted terms: an insertion's, a fitness cost) closer
+#: than this are equal: the rounding of their sums, not an improvement
+SCORE_TOLERANCE = 1e-9
 
 
 def _load_numba_without_blas() -> None:
@@ -342,7 +347,7 @@ def _earliest_start(a, d, agent, w, tm, eps, stamp):
         while moved:
             moved = False
             for q in range(nw):
-                if abs(st + w.w_off[q] - w.w_ev[q]) < eps - 1e-9:
+                if abs(st + w.w_off[q] - w.w_ev[q]) < eps - TIME_TOLERANCE:
                     st = w.w_ev[q] + eps - w.w_off[q]
                     moved = True
     return st, dd, has_soft, stamp
@@ -771,12 +776,12 @@ def _pick_balanced(p0, p1, idx, action_agent, facts, cond_pos, cond_neg, add_ptr
                     reach += quick
             score = miss * 1e12 + load[ag] + reach + dur[a]
             if rep == 0:
-                if score < best - 1e-9:
+                if score < best - SCORE_TOLERANCE:
                     best = score
                     count = 1
-                elif score <= best + 1e-9:
+                elif score <= best + SCORE_TOLERANCE:
                     count += 1
-            elif score <= best + 1e-9:
+            elif score <= best + SCORE_TOLERANCE:
                 if target == 0:
                     return a
                 target -= 1

@@ -35,6 +35,7 @@ import numpy as np
 from numba import njit
 
 from planner.ga.sim.rules import F_NONE, F_NUMERIC, _apply, _undo, _unsat
+from planner.grounding.semantics import TIME_TOLERANCE
 
 
 class Ext(NamedTuple):
@@ -132,7 +133,7 @@ def _fits(a, st, dd, eps, w, cond, x):
         f = x.tf[k]
         for q in range(x.fev_ptr[f], x.fev_ptr[f + 1]):
             te = x.ev_time[x.fev[q]]
-            if abs(te - st) < eps - 1e-9 or abs(te - st - dd) < eps - 1e-9:
+            if abs(te - st) < eps - TIME_TOLERANCE or abs(te - st - dd) < eps - TIME_TOLERANCE:
                 return f
         for s in range(3):
             n = _need(a, s, f, cond)
@@ -146,7 +147,7 @@ def _fits(a, st, dd, eps, w, cond, x):
                 if _value(f, st + dd, w, x) != want:
                     return f
             else:
-                if _value(f, st + 1e-9, w, x) != want:
+                if _value(f, st + TIME_TOLERANCE, w, x) != want:
                     return f
                 for q in range(x.fev_ptr[f], x.fev_ptr[f + 1]):
                     e = x.fev[q]

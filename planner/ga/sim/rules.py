@@ -17,8 +17,10 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-#: the tolerance of a numeric condition ``expr op 0``
-TOL = 1e-9
+from planner.grounding.semantics import NUMERIC_TOLERANCE
+
+#: the tolerance of a numeric condition ``expr op 0``: the oracle's
+TOL = NUMERIC_TOLERANCE
 
 # failure kinds
 F_NONE, F_MISSING, F_PRESENT, F_NUMERIC, F_STRUCT = 0, 1, 2, 3, 4
