@@ -442,7 +442,7 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMo
             evals += len(part)
             cost = np.where(f.feasible, f.cost, np.inf)
             b = int(np.argmin(cost))
-            if cost[b] < best_cost - 1e-9:
+            if cost[b] < best_cost - kernel.SCORE_TOLERANCE:
                 best_cost, best_row, best_fit = float(cost[b]), part[b], f.take(np.array([b]))
         del nb                 # not alive while the next neighbourhood is built
         if best_row is None:
@@ -930,7 +930,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
                 evals += n + 1
                 if seen is not None and bool(fy.feasible[0]):
                     seen(y)
-                if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
+                if float(fy.cost[0]) < float(fx.cost[0]) - kernel.SCORE_TOLERANCE:
                     x, fx, improved = y, fy, True
         if not improved or late():
             break
