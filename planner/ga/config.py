@@ -14,6 +14,8 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 from typing import Any, Literal
 
+from planner.tolerance import VAL_TOLERANCE
+
 Objective = Literal["auto", "makespan", "energy", "weighted"]
 OperatorSet = Literal["paper", "informed"]
 # With a time limit, does the search go on past ``generations``?  "none": no
@@ -101,7 +103,7 @@ class Costs:
     p_idle_agent: float = 5.0          # per agent doing nothing for the goal (soft: still valid)
     award_feasible: float = 100.0      # subtracted when every penalty is 0 (a valid plan)
     award_agent: float = 1.0           # subtracted per agent whose plan contributes
-    epsilon: float = 0.01              # separation of interfering happenings in the schedule
+    epsilon: float = VAL_TOLERANCE     # separation of interfering happenings in the schedule
 
     def __post_init__(self) -> None:
         if self.objective not in ("auto", "makespan", "energy", "weighted"):

@@ -400,7 +400,8 @@ def _direction(model: FitnessModel, F: np.ndarray, names: tuple[str, ...], a: fl
     im, ie = names.index(MAKESPAN), names.index(ENERGY)
     a = min(max(a, END_TIE), 1.0 - END_TIE)
     span = F.max(axis=0) - F.min(axis=0)
-    span = np.where(span > 1e-9, span, np.maximum(np.abs(F).mean(axis=0), 1e-9))
+    flat = pareto.MIN_SPAN
+    span = np.where(span > flat, span, np.maximum(np.abs(F).mean(axis=0), flat))
     # the fitness's units: cost = w_t * f_t / time_scale + w_e * energy / energy_scale
     m = dataclasses.replace(model, w_time=a * model.time_scale / span[im],
                             w_energy=(1 - a) * model.energy_scale / span[ie])

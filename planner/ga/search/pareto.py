@@ -17,6 +17,10 @@ import numpy as np
 #: significant digits an objective value keeps (:func:`snap`)
 DIGITS = 12
 
+#: an objective's range narrower than this is taken as flat (a scale, not a
+#: divisor of zero, when every point of a front agrees on it)
+MIN_SPAN = 1e-9
+
 
 def snap(F: np.ndarray, digits: int = DIGITS) -> np.ndarray:
     """``F`` rounded to ``digits`` significant digits: one plan's energy
