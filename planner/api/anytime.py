@@ -25,6 +25,7 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
+from planner.grounding.semantics import TIME_TOLERANCE
 from planner.plans.plan import Plan
 from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult
@@ -115,7 +116,7 @@ class Reporter:
         if self.improvements:
             last = self.improvements[-1]
             if not (cost < last.cost - 1e-12 or (cost <= last.cost + 1e-12
-                                                 and verdict.makespan < last.makespan - 1e-9)):
+                                                 and verdict.makespan < last.makespan - TIME_TOLERANCE)):
                 return None
         rec = PlanImprovement(self.clock() - self.started, generation, cost, energy, plan, verdict)
         self.improvements.append(rec)

@@ -29,6 +29,7 @@ import numpy as np
 from planner.api.solving import Loaded, solve
 from planner.ga.search import pareto
 from planner.ga.search.front import FrontResult, check_objectives, evolve_front
+from planner.grounding.semantics import NUMERIC_TOLERANCE, TIME_TOLERANCE
 from planner.plans.plan import Plan
 from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult
@@ -166,11 +167,11 @@ def _tighten(loaded: "Loaded", task: "GroundTask", fp: FrontPlan, actions: list[
             order[i], order[j] = order[j], order[i]
             plan = schedule(task, order, agents, epsilon=epsilon)
             verdict = loaded.validate(plan)
-            if (not verdict.valid or verdict.makespan >= best.validation.makespan - 1e-9
+            if (not verdict.valid or verdict.makespan >= best.validation.makespan - TIME_TOLERANCE
                     or sorted(s.duration or 0.0 for s in plan.steps) != durations
                     or not np.array_equal(verdict.final_state.facts, final.facts)
                     or not np.allclose(verdict.final_state.values, final.values,
-                                       rtol=1e-12, atol=1e-9, equal_nan=True)):
+                                       rtol=1e-12, atol=NUMERIC_TOLERANCE, equal_nan=True)):
                 continue
             values = list(best.values)
             values[k] = float(verdict.makespan)
@@ -205,7 +206,7 @@ def comparison(front: np.ndarray, points: np.ndarray) -> dict:
     points = np.asarray(points, dtype=np.float64).reshape(-1, front.shape[1])
     both = np.vstack([front, points])
     lo, hi = both.min(axis=0), both.max(axis=0)
-    ref = hi + 0.1 * np.maximum(hi - lo, 1e-9)
+    ref = hi + 0.1 * np.maximum(hi - lo, pareto.MIN_SPAN)
     # equal up to the last bits of a sum (pareto.snap) counts as equal
     sf, sp = pareto.snap(front), pareto.snap(points)
     covered = [bool((sf <= p).all(axis=1).any()) for p in sp]

@@ -58,6 +58,7 @@ from planner.pddl.writer import problem_text
 from planner.plans.execute import Execution, execute, state_problem
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.validate import ValidationResult
+from planner.tolerance import VAL_TOLERANCE
 
 if TYPE_CHECKING:
     from planner.api.anytime import PlanImprovement
@@ -93,7 +94,7 @@ class ReplanOutcome(CheckedPlan):
 
 def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
              abort_running: bool = False, file: str = "<state>",
-             tolerance: float = 0.01, reuse: bool = True) -> tuple[Execution, Loaded, str]:
+             tolerance: float = VAL_TOLERANCE, reuse: bool = True) -> tuple[Execution, Loaded, str]:
     """The execution of ``plan`` until ``at``, the state there (with the
     event) as a loaded problem, and that problem's PDDL text.
 
@@ -151,7 +152,7 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
            abort_running: bool = False, config: "GAConfig | None" = None, seed: int = 0,
            callback=None, on_plan: "Callable[[PlanImprovement], None] | None" = None,
            deadline: float | None = None, state_file: str = "<state>",
-           tolerance: float = 0.01, warm: bool = True, reuse: bool | None = None
+           tolerance: float = VAL_TOLERANCE, warm: bool = True, reuse: bool | None = None
            ) -> ReplanOutcome:
     """Re-plan ``plan`` at time ``at`` (see the module docstring).
 
@@ -195,7 +196,7 @@ def _time(x: float) -> str:
     return f"{x:.3f}".rstrip("0").rstrip(".")
 
 
-def after_end(plan: Plan, ex: Execution, over: bool, tolerance: float = 0.01
+def after_end(plan: Plan, ex: Execution, over: bool, tolerance: float = VAL_TOLERANCE
               ) -> tuple[str, ...]:
     """A note when ``ex.at`` is at or after the end of ``plan`` (or after its
     last start): every step is done, so "unchanged, 0 actions" would read as

@@ -31,6 +31,7 @@ from planner.plans.plan import Plan
 from planner.plans.planfile import read_plan
 from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult, validate
+from planner.tolerance import VAL_TOLERANCE
 
 if TYPE_CHECKING:
     from planner.ga import EvolutionResult, GAConfig
@@ -57,7 +58,7 @@ class Loaded:
         """Why the step ``(name args)`` can never be applied (for explanations)."""
         return diagnose_instance(self.domain, self.problem, self.task, name, args)
 
-    def validate(self, plan: Plan, *, tolerance: float = 0.01) -> ValidationResult:
+    def validate(self, plan: Plan, *, tolerance: float = VAL_TOLERANCE) -> ValidationResult:
         """Check ``plan`` with the project's validator."""
         return validate(self.task, plan, tolerance=tolerance, diagnose=self.diagnose)
 
@@ -109,7 +110,7 @@ def search_support(loaded: Loaded) -> UnsupportedRequirementError | None:
 
 
 def validate_files(domain_path: str | Path, problem_path: str | Path, plan_path: str | Path,
-                   *, tolerance: float = 0.01) -> ValidationResult:
+                   *, tolerance: float = VAL_TOLERANCE) -> ValidationResult:
     """Validate a plan file against a domain and problem file."""
     loaded = load(domain_path, problem_path)
     return loaded.validate(read_plan(plan_path), tolerance=tolerance)
