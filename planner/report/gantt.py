@@ -178,7 +178,7 @@ def _lanes(spans: list[tuple[float, float]]) -> tuple[list[int], int]:
     for k in order:
         start, end = spans[k]
         for i, e in enumerate(lane_end):
-            if e <= start + 1e-9:
+            if e <= start + sem.TIME_TOLERANCE:
                 lane[k], lane_end[i] = i, max(end, start)
                 break
         else:
