@@ -38,8 +38,8 @@ GRAMMAR_CACHE = GRAMMAR_FILE.with_name("__pycache__") / f"grammar.lark-{lark.__v
 @lru_cache(maxsize=1)
 def lark_parser() -> Lark:
     """The compiled grammar, built once per process and loaded from lark's
-    cache of it (written by the first run), since building it costs about
-    ten times as much (see docs/tuning.md#the-pddl-and-plans-rooms)."""
+    cache of it (written by the first run), since building it costs several
+    times as much (see docs/tuning.md#the-pddl-and-plans-rooms)."""
     try:
         GRAMMAR_CACHE.parent.mkdir(exist_ok=True)
         cache: str | bool = str(GRAMMAR_CACHE)

@@ -272,7 +272,7 @@ def schedule(task: GroundTask, action_indices, agents=None, *,
     verify: also try the starts that ignore the order of the commuting
         changes (:func:`earliest_start`), each checked by the validator on
         the plan so far: a shorter makespan, at the price of a validation
-        per such step (seconds on a plan of 70 steps); False: the ordered
+        per such step (see docs/tuning.md#the-pddl-and-plans-rooms); False: the ordered
         rule, checked once (what an anytime run's intermediate plans use).
     tables: the caller's :class:`ScheduleTables` of ``task``, for a caller
         that schedules one task again and again (default: built for this
