@@ -24,7 +24,11 @@ from planner.plans.wording import (describe_numeric, fluents_of, fmt_num, fmt_ti
 
 
 @dataclass
-class Event:
+class StepEvent:
+    """A plan step's start, end or instant event (a timed literal's too:
+    ``step`` is then ``len(plan.steps)`` + its index), with the ground
+    variants of its action and the step's duration (NaN when it has none)."""
+
     step: int
     part: Part
     time: float | None
@@ -58,7 +62,7 @@ def metric_value(task: GroundTask, state: State, makespan: float) -> float | Non
     return None if v != v else v
 
 
-def trace_entry(task: GroundTask, ev: Event, happening: int, action: GroundAction, part: Part,
+def trace_entry(task: GroundTask, ev: StepEvent, happening: int, action: GroundAction, part: Part,
            state: State, un: semantics.Unsatisfied | None = None) -> TraceEntry:
     cond = condition_of(action, part)
     un = un or semantics.unsatisfied(cond, state, ev.duration)

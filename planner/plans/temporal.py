@@ -25,9 +25,9 @@ from planner.grounding.derived import close
 from planner.grounding.interference import Part, condition_of, effect_of, interference, touch
 from planner.grounding.semantics import State
 from planner.grounding.task import GroundAction, GroundTask
-from planner.plans.events import (Event, best_variant, bound_fault, duration_faults, goal_result,
-                                  has_nan, init_state, numeric_fault, trace_entry, true_facts,
-                                  with_effects)
+from planner.plans.events import (StepEvent, best_variant, bound_fault, duration_faults,
+                                  goal_result, has_nan, init_state, numeric_fault, trace_entry,
+                                  true_facts, with_effects)
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.timed_events import timed_actions
 from planner.plans.verdict import FailureReason, TraceEntry, ValidationResult
@@ -39,12 +39,12 @@ from planner.tolerance import VAL_TOLERANCE
 def happenings(task: GroundTask, plan: Plan,
                 index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
                 tolerance: float, ids: list[int] | None = None,
-                ) -> tuple[list[list[Event]], float] | ValidationResult:
+                ) -> tuple[list[list[StepEvent]], float] | ValidationResult:
     """The events of the plan grouped into happenings as VAL groups them,
     and the makespan; a PLAN_FORM failure for a step without its times.
     ``ids``: the step number each event carries, per plan step (default
     its position)."""
-    events: list[Event] = []
+    events: list[StepEvent] = []
     makespan = 0.0
     for j, s in enumerate(plan.steps):
         k = j if ids is None else ids[j]
@@ -60,17 +60,17 @@ def happenings(task: GroundTask, plan: Plan,
                     f"{step_words(k, s.label, s.start)}, is a durative action but the plan gives it "
                     f"no duration: write '{fmt_time(s.start)}: {s.label} [d]'.",
                     step=k, time=s.start)
-            events.append(Event(k, "start", s.start, variants, s.duration))
-            events.append(Event(k, "end", s.start + s.duration, variants, s.duration))
+            events.append(StepEvent(k, "start", s.start, variants, s.duration))
+            events.append(StepEvent(k, "end", s.start + s.duration, variants, s.duration))
             makespan = max(makespan, s.start, s.start + s.duration)
         else:
-            events.append(Event(k, "instant", s.start, variants, float("nan")))
+            events.append(StepEvent(k, "instant", s.start, variants, float("nan")))
             makespan = max(makespan, s.start)
     n = len(plan.steps)  # a timed literal's event has step n + its index
-    events.extend(Event(n + k, "instant", t, [a], float("nan"))
+    events.extend(StepEvent(n + k, "instant", t, [a], float("nan"))
                   for k, (t, a) in enumerate(timed_actions(task)))
     window = tolerance / 10
-    groups: list[list[Event]] = []
+    groups: list[list[StepEvent]] = []
     first_time = -math.inf
     for ev in sorted(events, key=lambda e: e.time):  # stable: plan order within a time
         assert ev.time is not None
@@ -91,7 +91,7 @@ class Run:
     task: GroundTask
     plan: Plan
     tolerance: float
-    groups: list[list[Event]]
+    groups: list[list[StepEvent]]
     makespan: float
     state: State
     trace: list[TraceEntry] = field(default_factory=list)
@@ -117,17 +117,17 @@ class Run:
         return ValidationResult(False, reason, msg, step=step, time=time, makespan=self.makespan,
                                 trace=tuple(self.trace), final_state=self.state)
 
-    def timed(self, ev: "Event") -> bool:
+    def timed(self, ev: "StepEvent") -> bool:
         """Whether ``ev`` is a timed initial literal's event."""
         return ev.step >= len(self.plan.steps)
 
-    def who(self, ev: "Event", action: GroundAction, *, first: bool = False) -> str:
+    def who(self, ev: "StepEvent", action: GroundAction, *, first: bool = False) -> str:
         """How a message names the event's step or timed literal."""
         if self.timed(ev):
             return f"{'The' if first else 'the'} timed initial literal {action.label}"
         return step_words(ev.step, action.label, ev.time, first=first)
 
-    def entry(self, ev: "Event", h: int, action: GroundAction, part: Part, state: State,
+    def entry(self, ev: "StepEvent", h: int, action: GroundAction, part: Part, state: State,
               un: semantics.Unsatisfied | None = None) -> TraceEntry:
         e = trace_entry(self.task, ev, h, action, part, state, un)
         if self.timed(ev):
@@ -233,11 +233,11 @@ class StepsApply:
         return True
 
 
-def _conditions(run: Run, h: int) -> list[tuple[Event, GroundAction]] | ValidationResult:
+def _conditions(run: Run, h: int) -> list[tuple[StepEvent, GroundAction]] | ValidationResult:
     """Phase 1: every event's condition (and a start's duration) in the
     state before happening ``h``; the variant each event applies."""
     task, state = run.task, run.state
-    chosen: list[tuple[Event, GroundAction]] = []
+    chosen: list[tuple[StepEvent, GroundAction]] = []
     for ev in run.groups[h]:
         if run.timed(ev):  # no condition
             chosen.append((ev, ev.variants[0]))
@@ -278,7 +278,7 @@ def _conditions(run: Run, h: int) -> list[tuple[Event, GroundAction]] | Validati
     return chosen
 
 
-def _hint(run: Run, h: int, ev: Event, un: semantics.Unsatisfied) -> str:
+def _hint(run: Run, h: int, ev: StepEvent, un: semantics.Unsatisfied) -> str:
     """Where VAL users stumble: a fact the failing event needs is made so by
     another step in the same happening (whose events all see the state
     before it), or by one less than the tolerance later."""
@@ -314,7 +314,7 @@ def _hint(run: Run, h: int, ev: Event, un: semantics.Unsatisfied) -> str:
     return ""
 
 
-def _mutex(run: Run, h: int, chosen: list[tuple[Event, GroundAction]]) -> ValidationResult | None:
+def _mutex(run: Run, h: int, chosen: list[tuple[StepEvent, GroundAction]]) -> ValidationResult | None:
     """Phase 2: no two events of happening ``h`` (of different steps) may
     interfere."""
     if len({ev.step for ev, _ in chosen}) < 2:
@@ -354,7 +354,7 @@ def _mutex(run: Run, h: int, chosen: list[tuple[Event, GroundAction]]) -> Valida
 
 
 def _effects(run: Run, h: int,
-             chosen: list[tuple[Event, GroundAction]]) -> ValidationResult | None:
+             chosen: list[tuple[StepEvent, GroundAction]]) -> ValidationResult | None:
     """Phase 3: apply every effect of happening ``h`` (they commute, since
     no two interfere)."""
     before = new = run.state
@@ -409,7 +409,7 @@ def _invariants(run: Run, h: int) -> ValidationResult | None:
             run.alive[k] = keep
             continue
         v, un, words = best_variant(run.task, run.alive[k], "overall", run.state, d)
-        run.trace.append(trace_entry(run.task, Event(k, "overall", t, run.alive[k], d), h, v,
+        run.trace.append(trace_entry(run.task, StepEvent(k, "overall", t, run.alive[k], d), h, v,
                                 "overall", run.state, un))
         reason = (FailureReason.NUMERIC if un.numeric and has_nan(v.overall, run.state.values)
                   else FailureReason.INVARIANT)

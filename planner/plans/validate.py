@@ -106,7 +106,7 @@ from dataclasses import replace
 from planner.grounding import semantics
 from planner.grounding.derived import close
 from planner.grounding.task import GroundTask
-from planner.plans.events import (Event, best_variant, bound_fault, goal_result, has_nan,
+from planner.plans.events import (StepEvent, best_variant, bound_fault, goal_result, has_nan,
                                   init_state, numeric_fault, trace_entry, true_facts,
                                   with_effects)
 from planner.plans.plan import Plan
@@ -175,7 +175,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                 f"{step_words(k, s.label)}, is a durative action, so this domain needs a temporal plan: "
                 f"write each step as 'time: {s.label} [duration]'.",
                 step=k, makespan=float(len(plan.steps)), trace=tuple(trace), final_state=state)
-        ev = Event(k, "instant", None, variants, float("nan"))
+        ev = StepEvent(k, "instant", None, variants, float("nan"))
         chosen = next((v for v in variants if semantics.holds(v.start, state)), None)
         if chosen is None:
             v, un, words = best_variant(task, variants, "instant", state, float("nan"))
