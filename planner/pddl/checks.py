@@ -44,7 +44,7 @@ from planner.errors import PlannerWarning
 from planner.pddl import model as m
 from planner.pddl.checks_formulas import Checker
 from planner.pddl.checks_names import (Names, Report, check_typed_list, did_you_mean, name_span,
-                                       plural, semantic_error, type_span)
+                                       plural, error_at, type_span)
 from planner.pddl.strata import derived_strata
 
 __all__ = ["check_domain", "check_problem"]
@@ -60,8 +60,8 @@ def _check_types(domain: m.Domain, report: Report) -> dict[str, tuple[str, ...]]
     for decl in domain.types:
         if decl.name == m.OBJECT:
             if decl.parents != (m.OBJECT,):
-                raise semantic_error("type 'object' is the root of every hierarchy and has no parent",
-                             decl.span, ctx, name=decl.name)
+                raise error_at("type 'object' is the root of every hierarchy and has no parent",
+                               decl.span, ctx, name=decl.name)
             continue
         if decl.name in parents:
             old = parents[decl.name]
@@ -92,8 +92,8 @@ def _check_types(domain: m.Domain, report: Report) -> dict[str, tuple[str, ...]]
             t = todo.pop()
             if t == start:
                 decl = next(d for d in domain.types if d.name == start)
-                raise semantic_error(f"type '{start}' is its own ancestor", decl.span, ctx,
-                             name=start)
+                raise error_at(f"type '{start}' is its own ancestor", decl.span, ctx,
+                               name=start)
             if t not in seen:
                 seen.add(t)
                 todo.extend(parents.get(t, ()))
@@ -106,26 +106,26 @@ def _declarations(domain: m.Domain, parents: Mapping[str, tuple[str, ...]], repo
     for p in domain.predicates:
         ctx = (f"predicate '{p.name}'",)
         if p.name in preds:
-            raise semantic_error(f"predicate '{p.name}' declared twice", p.span, ("predicates",),
-                         name=p.name)
+            raise error_at(f"predicate '{p.name}' declared twice", p.span, ("predicates",),
+                           name=p.name)
         if p.name == "=":
-            raise semantic_error("'=' is built in and cannot be declared", p.span, ("predicates",))
+            raise error_at("'=' is built in and cannot be declared", p.span, ("predicates",))
         check_typed_list(p.parameters, parents, "parameter", ctx, report,
-                          twice_ok=f"'{p.name}' still takes "
-                                   f"{plural(len(p.parameters), 'argument')}")
+                         twice_ok=f"'{p.name}' still takes "
+                                  f"{plural(len(p.parameters), 'argument')}")
         preds[p.name] = p
     funcs: dict[str, m.Function] = {}
     for f in domain.functions:
         ctx = (f"function '{f.name}'",)
         if f.name in funcs:
-            raise semantic_error(f"function '{f.name}' declared twice", f.span, ("functions",),
-                         name=f.name)
+            raise error_at(f"function '{f.name}' declared twice", f.span, ("functions",),
+                           name=f.name)
         if f.name in preds:
-            raise semantic_error(f"'{f.name}' is declared both as a predicate and as a function",
-                         f.span, ("functions",), name=f.name)
+            raise error_at(f"'{f.name}' is declared both as a predicate and as a function",
+                           f.span, ("functions",), name=f.name)
         check_typed_list(f.parameters, parents, "parameter", ctx, report,
-                          twice_ok=f"'{f.name}' still takes "
-                                   f"{plural(len(f.parameters), 'argument')}")
+                         twice_ok=f"'{f.name}' still takes "
+                                  f"{plural(len(f.parameters), 'argument')}")
         report.use("numeric", f.span, ctx)
         funcs[f.name] = f
     return preds, funcs
@@ -136,7 +136,7 @@ def _check_action(a: m.Schema, names: Names, report: Report) -> None:
     kind = "durative action" if durative else "action"
     base = Checker(names, (f"{kind} '{a.name}'",), report, durative=durative)
     check_typed_list(a.parameters, names.types, "parameter", base.at("parameters").ctx,
-                      report)
+                     report)
     scope = {p.name: p.types for p in a.parameters}
     if isinstance(a, m.Action):
         base.at("precondition").formula(a.precondition, scope)
@@ -156,8 +156,8 @@ def _check_action(a: m.Schema, names: Names, report: Report) -> None:
     chk = base.at("effect")
     for e in a.effects:
         if not isinstance(e, (m.TimedEffect, m.ConditionalEffect, m.ForallEffect)):
-            raise semantic_error("an effect of a durative action needs 'at start' or 'at end'",
-                         getattr(e, "span", None), chk.ctx)
+            raise error_at("an effect of a durative action needs 'at start' or 'at end'",
+                           getattr(e, "span", None), chk.ctx)
         chk.effect(e, scope)
 
 
@@ -169,7 +169,7 @@ def _domain_names(domain: m.Domain, report: Report) -> Names:
     check_typed_list(domain.constants, parents, "constant", ("constants",), report)
     consts = {c.name: c.types for c in domain.constants}
     return Names(parents, preds, funcs, consts, "constant",
-                  frozenset(r.predicate for r in domain.derived))
+                 frozenset(r.predicate for r in domain.derived))
 
 
 def _check_derived(rule: m.DerivedRule, names: Names, report: Report) -> None:
@@ -179,9 +179,9 @@ def _check_derived(rule: m.DerivedRule, names: Names, report: Report) -> None:
     report.use("derived", rule.span, ctx)
     pred = names.predicates.get(rule.predicate)
     if pred is None:
-        raise semantic_error(f"undefined predicate '{rule.predicate}' (head of a :derived rule)",
-                     rule.span, ctx, did_you_mean(rule.predicate, names.predicates)
-                     or "declare it in :predicates", name=rule.predicate)
+        raise error_at(f"undefined predicate '{rule.predicate}' (head of a :derived rule)",
+                       rule.span, ctx, did_you_mean(rule.predicate, names.predicates)
+                       or "declare it in :predicates", name=rule.predicate)
     chk = Checker(names, ctx, report)
     chk._arity("predicate", rule.predicate, pred.parameters, len(rule.parameters), rule.span)
     check_typed_list(rule.parameters, names.types, "variable", ctx, report)
@@ -210,8 +210,8 @@ def check_domain(domain: m.Domain) -> tuple[PlannerWarning, ...]:
     seen: set[str] = set()
     for a in domain.actions:
         if a.name in seen:
-            raise semantic_error(f"action '{a.name}' declared twice", a.span, ("actions",),
-                         name=a.name)
+            raise error_at(f"action '{a.name}' declared twice", a.span, ("actions",),
+                           name=a.name)
         seen.add(a.name)
         _check_action(a, names, report)
     for r in domain.derived:
@@ -229,18 +229,18 @@ def _check_timed(t: m.TimedLiteral, names: Names, report: Report) -> None:
     ctx = ("init", f"timed literal at {t.time:g}")
     report.use("timed", t.span, ctx[:1])
     if not t.time >= 0:  # NaN too
-        raise semantic_error(f"a timed initial literal at the negative time {t.time:g}", t.span, ctx,
-                     "a timed literal happens at a time >= 0 (0 is the start of the plan)")
+        raise error_at(f"a timed initial literal at the negative time {t.time:g}", t.span, ctx,
+                       "a timed literal happens at a time >= 0 (0 is the start of the plan)")
     a = t.atom
     if a.predicate == "=":
-        raise semantic_error("'=' is built in and cannot be set by a timed literal", a.span, ctx)
+        raise error_at("'=' is built in and cannot be set by a timed literal", a.span, ctx)
     if any(isinstance(x, m.Variable) for x in a.args):
-        raise semantic_error("variables cannot appear in a timed literal", a.span, ctx)
+        raise error_at("variables cannot appear in a timed literal", a.span, ctx)
     Checker(names, ctx, report).atom(a, {})
     if a.predicate in names.derived:
-        raise semantic_error(f"'{a.predicate}' is a derived predicate: a timed literal cannot set it",
-                     a.span, ctx, "its truth follows from its :derived rules",
-                     name=a.predicate)
+        raise error_at(f"'{a.predicate}' is a derived predicate: a timed literal cannot set it",
+                       a.span, ctx, "its truth follows from its :derived rules",
+                       name=a.predicate)
 
 
 def check_problem(domain: m.Domain, problem: m.Problem) -> tuple[PlannerWarning, ...]:
@@ -253,35 +253,35 @@ def check_problem(domain: m.Domain, problem: m.Problem) -> tuple[PlannerWarning,
     dnames = _domain_names(domain, Report())
     report = Report()
     if problem.domain_name and problem.domain_name != domain.name:
-        raise semantic_error(f"problem '{problem.name}' is for domain '{problem.domain_name}', "
-                     f"not '{domain.name}'", problem.domain_span or problem.span,
-                     ("problem", ":domain"), "give the domain file this problem was written for")
+        raise error_at(f"problem '{problem.name}' is for domain '{problem.domain_name}', "
+                       f"not '{domain.name}'", problem.domain_span or problem.span,
+                       ("problem", ":domain"), "give the domain file this problem was written for")
     ctx = ("objects",)
     check_typed_list(problem.objects, dnames.types, "object", ctx, report,
-                      twice_ok="it is of all the types given")
+                     twice_ok="it is of all the types given")
     objects = dict(dnames.objects)
     mine: dict[str, tuple[str, ...]] = {}
     for o in problem.objects:
         if o.name in dnames.objects and set(dnames.objects[o.name]) != set(o.types):
-            raise semantic_error(f"object '{o.name}' is a constant of the domain with type "
-                         f"'{' '.join(dnames.objects[o.name])}'", o.span, ctx, name=o.name)
+            raise error_at(f"object '{o.name}' is a constant of the domain with type "
+                           f"'{' '.join(dnames.objects[o.name])}'", o.span, ctx, name=o.name)
         old = mine.get(o.name, ())
         mine[o.name] = old + tuple(t for t in o.types if t not in old)
     objects.update(mine)
     names = Names(dnames.types, dnames.predicates, dnames.functions, objects, "object",
-                   dnames.derived)
+                  dnames.derived)
 
     chk = Checker(names, ("init",), report)
     for a in problem.init:
         if a.predicate == "=":
-            raise semantic_error("'=' is built in and cannot be set in :init", a.span, chk.ctx)
+            raise error_at("'=' is built in and cannot be set in :init", a.span, chk.ctx)
         if any(isinstance(t, m.Variable) for t in a.args):
-            raise semantic_error("variables cannot appear in :init", a.span, chk.ctx)
+            raise error_at("variables cannot appear in :init", a.span, chk.ctx)
         chk.atom(a, {})
         if a.predicate in names.derived:
-            raise semantic_error(f"'{a.predicate}' is a derived predicate: :init cannot set it", a.span,
-                         chk.ctx, "its truth follows from its :derived rules",
-                         name=a.predicate)
+            raise error_at(f"'{a.predicate}' is a derived predicate: :init cannot set it", a.span,
+                           chk.ctx, "its truth follows from its :derived rules",
+                           name=a.predicate)
     for t in problem.timed_init:
         _check_timed(t, names, report)
     values: dict[m.FluentRef, m.NumericInit] = {}
@@ -289,8 +289,8 @@ def check_problem(domain: m.Domain, problem: m.Problem) -> tuple[PlannerWarning,
         chk.fluent(n.fluent, {})
         earlier = values.get(n.fluent)
         if earlier is not None and earlier.value != n.value:
-            raise semantic_error(f"'{n.fluent.function}' given two values, {earlier.value:g} and "
-                         f"{n.value:g}", n.span, chk.ctx, name=n.fluent.function)
+            raise error_at(f"'{n.fluent.function}' given two values, {earlier.value:g} and "
+                           f"{n.value:g}", n.span, chk.ctx, name=n.fluent.function)
         values[n.fluent] = n
     Checker(names, ("goal",), report).formula(problem.goal, {})
     if problem.metric is not None:

@@ -10,7 +10,7 @@ from typing import Mapping
 from planner.errors import SourceSpan
 from planner.pddl import model as m
 from planner.pddl.checks_names import (Names, Report, check_typed_list, did_you_mean, plural,
-                                       semantic_error, signature, type_text)
+                                       error_at, signature, type_text)
 
 
 class Checker:
@@ -26,7 +26,7 @@ class Checker:
 
     def at(self, *crumbs: str) -> "Checker":
         return Checker(self.names, self.ctx + crumbs, self.report, self.durative,
-                        self.metric)
+                       self.metric)
 
     def use(self, feature: str, span: SourceSpan | None) -> None:
         self.report.use(feature, span, self.ctx)
@@ -38,22 +38,22 @@ class Checker:
         for i, t in enumerate(args):
             if isinstance(t, m.Variable):
                 if t.name not in scope:
-                    raise semantic_error(f"unbound variable '{t.name}'", t.span or span, self.ctx,
-                                 did_you_mean(t.name, scope) or
-                                 "declare it in :parameters or a forall/exists",
-                                 name=None if t.span else t.name)
+                    raise error_at(f"unbound variable '{t.name}'", t.span or span, self.ctx,
+                                   did_you_mean(t.name, scope) or
+                                   "declare it in :parameters or a forall/exists",
+                                   name=None if t.span else t.name)
                 if want is not None:
                     self._variable_type(t, scope[t.name], want[i], i, owner, span, params)
             else:
                 if t.name not in self.names.objects:
                     word = self.names.object_word
-                    raise semantic_error(f"undefined {word} '{t.name}'", t.span or span, self.ctx,
-                                 did_you_mean(t.name, self.names.objects),
-                                 name=None if t.span else t.name)
+                    raise error_at(f"undefined {word} '{t.name}'", t.span or span, self.ctx,
+                                   did_you_mean(t.name, self.names.objects),
+                                   name=None if t.span else t.name)
                 if want is not None:
                     have = self.names.objects[t.name]
                     if not any(self.names.fits((h,), want[i]) for h in have):
-                        raise semantic_error(
+                        raise error_at(
                             f"'{t.name}' of type '{' '.join(have)}' cannot be argument "
                             f"{i + 1} of '{owner}', which takes '{' '.join(want[i])}'",
                             t.span or span, self.ctx, name=None if t.span else t.name)
@@ -71,10 +71,10 @@ class Checker:
         text = (f"'{v.name}' of type '{type_text(have)}' {{}} argument {i + 1} of "
                 f"'{owner}', which takes '{type_text(want)}'")
         if not self.names.overlaps(have, want):
-            raise semantic_error(text.format("cannot be"), where, self.ctx,
-                         f"'{owner}' takes {signature(params)}; are the arguments in the "
-                         "right order?" if params else None,
-                         name=None if v.span else v.name)
+            raise error_at(text.format("cannot be"), where, self.ctx,
+                           f"'{owner}' takes {signature(params)}; are the arguments in the "
+                           "right order?" if params else None,
+                           name=None if v.span else v.name)
         self.report.warn(text.format("may not fit") + "; accepted (as Fast Downward "
                          "does, VAL refuses it): the bindings that do not fit never hold",
                          where, self.ctx, key=("wide", self.ctx[:1], owner, i, v.name))
@@ -82,23 +82,23 @@ class Checker:
     def _arity(self, kind: str, name: str, params: tuple[m.TypedName, ...], n: int,
                span: SourceSpan | None) -> None:
         if len(params) != n:
-            raise semantic_error(f"{kind} '{name}' takes {plural(len(params), 'argument')}, "
-                         f"given {n}", span, self.ctx, name=name)
+            raise error_at(f"{kind} '{name}' takes {plural(len(params), 'argument')}, "
+                           f"given {n}", span, self.ctx, name=name)
 
     # ---------------------------------------------------------- formulas
     def atom(self, a: m.Atom, scope: Mapping[str, tuple[str, ...]]) -> None:
         if a.predicate == "=":
             if len(a.args) != 2:
-                raise semantic_error(f"'=' takes 2 arguments, given {len(a.args)}", a.span, self.ctx)
+                raise error_at(f"'=' takes 2 arguments, given {len(a.args)}", a.span, self.ctx)
             self.terms(a.args, scope, None, "=", a.span)
             return
         pred = self.names.predicates.get(a.predicate)
         if pred is None:
             if a.predicate in self.names.functions:
-                raise semantic_error(f"'{a.predicate}' is a function, not a predicate", a.span,
-                             self.ctx, "compare it, e.g. (> (f ...) 0)", name=a.predicate)
-            raise semantic_error(f"undefined predicate '{a.predicate}'", a.span, self.ctx,
-                         did_you_mean(a.predicate, self.names.predicates), name=a.predicate)
+                raise error_at(f"'{a.predicate}' is a function, not a predicate", a.span,
+                               self.ctx, "compare it, e.g. (> (f ...) 0)", name=a.predicate)
+            raise error_at(f"undefined predicate '{a.predicate}'", a.span, self.ctx,
+                           did_you_mean(a.predicate, self.names.predicates), name=a.predicate)
         self._arity("predicate", a.predicate, pred.parameters, len(a.args), a.span)
         self.terms(a.args, scope, tuple(p.types for p in pred.parameters), a.predicate,
                    a.span, pred.parameters)
@@ -130,8 +130,8 @@ class Checker:
             self.expr(f.lhs, scope)
             self.expr(f.rhs, scope)
         else:  # a code-built model with something else in it
-            raise semantic_error(f"not a formula: {type(f).__name__}", getattr(f, "span", None),
-                         self.ctx)
+            raise error_at(f"not a formula: {type(f).__name__}", getattr(f, "span", None),
+                           self.ctx)
 
     def bind(self, variables: tuple[m.TypedName, ...], scope: Mapping[str, tuple[str, ...]]
              ) -> dict[str, tuple[str, ...]]:
@@ -145,10 +145,10 @@ class Checker:
         func = self.names.functions.get(f.function)
         if func is None:
             if f.function in self.names.predicates:
-                raise semantic_error(f"'{f.function}' is a predicate, not a function", f.span,
-                             self.ctx, name=f.function)
-            raise semantic_error(f"undefined function '{f.function}'", f.span, self.ctx,
-                         did_you_mean(f.function, self.names.functions), name=f.function)
+                raise error_at(f"'{f.function}' is a predicate, not a function", f.span,
+                               self.ctx, name=f.function)
+            raise error_at(f"undefined function '{f.function}'", f.span, self.ctx,
+                           did_you_mean(f.function, self.names.functions), name=f.function)
         self._arity("function", f.function, func.parameters, len(f.args), f.span)
         self.terms(f.args, scope, tuple(p.types for p in func.parameters), f.function, f.span,
                    func.parameters)
@@ -160,37 +160,37 @@ class Checker:
             self.fluent(e, scope)
         elif isinstance(e, m.DurationRef):
             if not self.durative:
-                raise semantic_error("'?duration' outside a durative action", e.span, self.ctx)
+                raise error_at("'?duration' outside a durative action", e.span, self.ctx)
         elif isinstance(e, m.TotalTime):
             if not self.metric:
-                raise semantic_error("'total-time' outside the :metric", e.span, self.ctx)
+                raise error_at("'total-time' outside the :metric", e.span, self.ctx)
         elif isinstance(e, m.BinaryOp):
             self.expr(e.lhs, scope)
             self.expr(e.rhs, scope)
         elif isinstance(e, m.Negate):
             self.expr(e.arg, scope)
         else:
-            raise semantic_error(f"not a numeric expression: {type(e).__name__}",
-                         getattr(e, "span", None), self.ctx)
+            raise error_at(f"not a numeric expression: {type(e).__name__}",
+                           getattr(e, "span", None), self.ctx)
 
     # ----------------------------------------------------------- effects
     def effect(self, e: m.Effect, scope: Mapping[str, tuple[str, ...]],
                timed: bool = False) -> None:
         if isinstance(e, (m.AddEffect, m.DeleteEffect)):
             if e.atom.predicate == "=":
-                raise semantic_error("'=' cannot be changed by an effect", e.span, self.ctx)
+                raise error_at("'=' cannot be changed by an effect", e.span, self.ctx)
             if e.atom.predicate in self.names.derived:
-                raise semantic_error(f"'{e.atom.predicate}' is a derived predicate: an effect cannot "
-                             "change it", e.span, self.ctx,
-                             "its truth follows from its :derived rules; change the facts "
-                             "they read", name=e.atom.predicate)
+                raise error_at(f"'{e.atom.predicate}' is a derived predicate: an effect cannot "
+                               "change it", e.span, self.ctx,
+                               "its truth follows from its :derived rules; change the facts "
+                               "they read", name=e.atom.predicate)
             self.atom(e.atom, scope)
         elif isinstance(e, m.NumericEffect):
             if e.fluent.function in self.names.predicates:
-                raise semantic_error(f"numeric effect '{e.op}' on the predicate "
-                             f"'{e.fluent.function}'", e.fluent.span, self.ctx,
-                             "only functions declared in :functions hold numbers",
-                             name=e.fluent.function)
+                raise error_at(f"numeric effect '{e.op}' on the predicate "
+                               f"'{e.fluent.function}'", e.fluent.span, self.ctx,
+                               "only functions declared in :functions hold numbers",
+                               name=e.fluent.function)
             self.fluent(e.fluent, scope)
             self.expr(e.value, scope)
         elif isinstance(e, m.ConditionalEffect):
@@ -207,9 +207,9 @@ class Checker:
                 self.effect(x, inner, timed)
         elif isinstance(e, m.TimedEffect):
             if not self.durative:
-                raise semantic_error("'at start'/'at end' effect outside a durative action", e.span,
-                             self.ctx)
+                raise error_at("'at start'/'at end' effect outside a durative action", e.span,
+                               self.ctx)
             self.effect(e.effect, scope, True)
         else:
-            raise semantic_error(f"not an effect: {type(e).__name__}", getattr(e, "span", None),
-                         self.ctx)
+            raise error_at(f"not an effect: {type(e).__name__}", getattr(e, "span", None),
+                           self.ctx)

@@ -56,8 +56,8 @@ def type_span(span: SourceSpan | None, type_name: str) -> SourceSpan | None:
     return found if found is not None and found.line - span.line <= 3 else span
 
 
-def semantic_error(message: str, span: SourceSpan | None, context: tuple[str, ...],
-           hint: str | None = None, name: str | None = None) -> PDDLSemanticError:
+def error_at(message: str, span: SourceSpan | None, context: tuple[str, ...],
+             hint: str | None = None, name: str | None = None) -> PDDLSemanticError:
     if name is not None:
         span = name_span(span, name)
     return PDDLSemanticError(message, span, context, hint)
@@ -179,8 +179,8 @@ def signature(params: tuple[m.TypedName, ...]) -> str:
 
 
 def check_typed_list(items: Iterable[m.TypedName], types: Mapping[str, tuple[str, ...]],
-                      what: str, ctx: tuple[str, ...], report: Report,
-                      twice_ok: str | None = None) -> None:
+                     what: str, ctx: tuple[str, ...], report: Report,
+                     twice_ok: str | None = None) -> None:
     """Undefined types and names declared twice; ``twice_ok`` (a reason)
     makes a repeated name a warning instead of an error."""
     seen: set[str] = set()
@@ -188,14 +188,14 @@ def check_typed_list(items: Iterable[m.TypedName], types: Mapping[str, tuple[str
     for item in items:
         if item.name in seen:
             if twice_ok is None:
-                raise semantic_error(f"{what} '{item.name}' declared twice", item.span, ctx,
-                             name=item.name)
+                raise error_at(f"{what} '{item.name}' declared twice", item.span, ctx,
+                               name=item.name)
             report.warn(f"{what} '{item.name}' declared twice ({twice_ok})",
                         name_span(item.span, item.name), ctx)
         seen.add(item.name)
         for t in item.types:
             if t not in known:
-                raise semantic_error(f"undefined type '{t}' of {what} '{item.name}'",
-                             type_span(item.span, t), ctx, did_you_mean(t, known))
+                raise error_at(f"undefined type '{t}' of {what} '{item.name}'",
+                               type_span(item.span, t), ctx, did_you_mean(t, known))
             if t != m.OBJECT:
                 report.use("typing", item.span, ctx)

@@ -103,7 +103,7 @@ def read_source(path: str | Path) -> str:
 
 # ------------------------------------------------------------------ parsing
 def parse_text(text: str, file: str, start: str,
-               transformer: type[ToModel] | None = None) -> Any:
+                   transformer: type[ToModel] | None = None) -> Any:
     """The model of ``text`` parsed from the grammar's rule ``start``
     ("domain", "problem" or "event", whose transformer extends
     :class:`ToModel`), every fault raised as our own error."""

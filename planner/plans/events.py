@@ -63,7 +63,7 @@ def metric_value(task: GroundTask, state: State, makespan: float) -> float | Non
 
 
 def trace_entry(task: GroundTask, ev: StepEvent, happening: int, action: GroundAction, part: Part,
-           state: State, un: semantics.Unsatisfied | None = None) -> TraceEntry:
+                state: State, un: semantics.Unsatisfied | None = None) -> TraceEntry:
     cond = condition_of(action, part)
     un = un or semantics.unsatisfied(cond, state, ev.duration)
     return TraceEntry(
@@ -76,7 +76,7 @@ def trace_entry(task: GroundTask, ev: StepEvent, happening: int, action: GroundA
 
 
 def with_effects(entry: TraceEntry, effect: Effect, before: State, after_event: State,
-                  duration: float) -> TraceEntry:
+                 duration: float) -> TraceEntry:
     parts = semantics.active_parts(effect, before, duration)
     added = sorted({int(i) for p in parts for i in p.add})
     deleted = sorted({int(i) for p in parts for i in p.delete} - set(added))
@@ -108,7 +108,7 @@ def bound_fault(task: GroundTask, state: State) -> tuple[int, str] | None:
 
 
 def best_variant(task: GroundTask, variants: list[GroundAction], part: Part, state: State,
-                  duration: float) -> tuple[GroundAction, semantics.Unsatisfied, list[str]]:
+                 duration: float) -> tuple[GroundAction, semantics.Unsatisfied, list[str]]:
     best = None
     for v in variants:
         un, words = why_false(task, condition_of(v, part), state, duration)
@@ -119,7 +119,7 @@ def best_variant(task: GroundTask, variants: list[GroundAction], part: Part, sta
 
 
 def numeric_fault(task: GroundTask, effect: Effect, before: State, after: State,
-                   duration: float) -> str | None:
+                  duration: float) -> str | None:
     for p in semantics.active_parts(effect, before, duration):
         for n in p.numeric:
             if after.values[n.fluent] != after.values[n.fluent] or math.isinf(after.values[n.fluent]):
@@ -133,8 +133,8 @@ def numeric_fault(task: GroundTask, effect: Effect, before: State, after: State,
 
 
 def goal_result(task: GroundTask, state: State, trace: list[TraceEntry], makespan: float,
-                 time: float | None, *, empty: bool = False,
-                 source: str | None = None) -> ValidationResult:
+                time: float | None, *, empty: bool = False,
+                source: str | None = None) -> ValidationResult:
     """The verdict at the end of the plan.  ``empty``: the plan has no
     steps (an empty file, comments only), which the message says first:
     "the goal is not reached after the last step" would hide it; ``source``

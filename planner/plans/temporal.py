@@ -37,9 +37,9 @@ from planner.tolerance import VAL_TOLERANCE
 
 
 def happenings(task: GroundTask, plan: Plan,
-                index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
-                tolerance: float, ids: list[int] | None = None,
-                ) -> tuple[list[list[StepEvent]], float] | ValidationResult:
+               index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
+               tolerance: float, ids: list[int] | None = None,
+               ) -> tuple[list[list[StepEvent]], float] | ValidationResult:
     """The events of the plan grouped into happenings as VAL groups them,
     and the makespan; a PLAN_FORM failure for a step without its times.
     ``ids``: the step number each event carries, per plan step (default
@@ -136,8 +136,8 @@ class Run:
 
 
 def validate_temporal(task: GroundTask, plan: Plan,
-                       index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
-                       tolerance: float) -> ValidationResult:
+                      index: dict[tuple[str, tuple[str, ...]], tuple[int, ...]],
+                      tolerance: float) -> ValidationResult:
     timed = happenings(task, plan, index, tolerance)
     if isinstance(timed, ValidationResult):
         return timed
@@ -148,11 +148,11 @@ def validate_temporal(task: GroundTask, plan: Plan,
     if fault is not None:
         return fault
     return goal_result(task, run.state, run.trace, makespan, makespan, empty=not plan.steps,
-                        source=plan.source)
+                       source=plan.source)
 
 
 def run_happenings(run: Run, first: int,
-                    before: Callable[[int], None] | None = None) -> ValidationResult | None:
+                   before: Callable[[int], None] | None = None) -> ValidationResult | None:
     """The four phases for happenings ``first`` onwards; the first fault or
     None.  ``before(h)`` is called before happening ``h``.  A step is
     dropped from ``run.alive`` after its end happening (no phase looks at
@@ -203,7 +203,7 @@ class StepsApply:
             if (s.name, s.args) not in self.index:
                 return False
         timed = happenings(self.task, Plan(tuple(steps[k] for k in order), temporal=True),
-                            self.index, self.tolerance, ids=order)
+                           self.index, self.tolerance, ids=order)
         if isinstance(timed, ValidationResult):
             return False
         groups, makespan = timed
@@ -220,11 +220,11 @@ class StepsApply:
         state, alive = self._saved[first] if self._saved else (init_state(self.task), {})
         del self._saved[first:]
         run = Run(self.task, Plan(tuple(steps), temporal=True), self.tolerance, groups,
-                   makespan, state, alive=dict(alive), tracing=False)
+                  makespan, state, alive=dict(alive), tracing=False)
         run.index_happenings()
         self._keys = keys
         fault = run_happenings(run, first,
-                                lambda h: self._saved.append((run.state, dict(run.alive))))
+                               lambda h: self._saved.append((run.state, dict(run.alive))))
         if fault is not None:
             self._failed_at = len(self._saved) - 1
             return False
@@ -365,7 +365,7 @@ def _effects(run: Run, h: int,
         fault = numeric_fault(run.task, eff, before, one, ev.duration)
         if run.tracing or fault:
             entry = with_effects(run.entry(ev, h, v, ev.part, before), eff, before, one,
-                                  ev.duration)
+                                 ev.duration)
         if fault:
             run.trace.extend(entries)
             run.trace.append(entry)
@@ -410,7 +410,7 @@ def _invariants(run: Run, h: int) -> ValidationResult | None:
             continue
         v, un, words = best_variant(run.task, run.alive[k], "overall", run.state, d)
         run.trace.append(trace_entry(run.task, StepEvent(k, "overall", t, run.alive[k], d), h, v,
-                                "overall", run.state, un))
+                                     "overall", run.state, un))
         reason = (FailureReason.NUMERIC if un.numeric and has_nan(v.overall, run.state.values)
                   else FailureReason.INVARIANT)
         assert s.start is not None

@@ -189,7 +189,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                 step=k, makespan=float(len(plan.steps)), trace=tuple(trace), final_state=state)
         after = semantics.apply(chosen.start_effect, state)
         entry = with_effects(trace_entry(task, ev, k, chosen, "instant", state), chosen.start_effect,
-                              state, after, float("nan"))
+                             state, after, float("nan"))
         fault = numeric_fault(task, chosen.start_effect, state, after, float("nan"))
         if fault:
             trace.append(entry)
@@ -206,7 +206,7 @@ def _validate_sequential(task: GroundTask, plan: Plan,
                                     makespan=float(len(plan.steps)), trace=tuple(trace),
                                     final_state=state)
     return goal_result(task, state, trace, float(len(plan.steps)), None, empty=not plan.steps,
-                        source=plan.source)
+                       source=plan.source)
 
 
 __all__ = ["FailureReason", "NumericChange", "StepsApply", "TraceEntry", "ValidationResult",

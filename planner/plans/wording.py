@@ -42,7 +42,7 @@ def fluents_of(expr: LinearExpr) -> list[int]:
 
 
 def describe_numeric(task: GroundTask, cond: NumericCondition, values: np.ndarray,
-                      duration: float = float("nan")) -> str:
+                     duration: float = float("nan")) -> str:
     text = cond.text or f"expression {cond.op} 0"
     parts = []
     for i in dict.fromkeys(fluents_of(cond.expr)):
@@ -98,7 +98,7 @@ def interference_words(task: GroundTask, why: Interference) -> str:
 
 
 def unknown_message(task: GroundTask, step: PlanStep, index: int, time: float | None,
-                     diagnose: Callable[[str, tuple[str, ...]], str] | None) -> str:
+                    diagnose: Callable[[str, tuple[str, ...]], str] | None) -> str:
     base = f"{step_words(index, step.label, time)}, is not an action of this problem"
     if diagnose is not None:
         try:
