@@ -106,6 +106,8 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
     from planner.ga.front import check_objectives, evolve_front
 
     names = check_objectives(loaded.task, objectives)
+    if loaded.task.num_actions == 0:
+        return _without_actions(loaded, names, seed)
     result = evolve_front(loaded.task, names, config, rng=np.random.default_rng(seed),
                           callback=callback, should_stop=should_stop)
     members = list(result.members)
@@ -139,6 +141,23 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
         idx = idx[np.lexsort(F[idx].T[::-1])]
         plans = [plans[i] for i in idx]
     return FrontOutcome(tuple(plans), names, result, seed, dropped)
+
+
+def _without_actions(loaded: "Loaded", names: tuple[str, ...], seed: int) -> FrontOutcome:
+    """The front of a task that grounds to no action, without a search (the
+    genetic encoding needs at least one task gene, as for
+    :func:`planner.api.solve`): the empty plan alone when the goal holds in
+    the initial state, else no plan."""
+    from planner.ga.front import FrontResult
+
+    plan = Plan((), temporal=loaded.task.durative)
+    verdict = loaded.validate(plan)
+    plans = (FrontPlan(plan, verdict, _values(loaded, names, verdict, 0.0)),) \
+        if verdict.valid else ()
+    search = FrontResult(members=(), objectives=names, task=loaded.task, history=(),
+                         generations=0, evaluations=0, seconds=0.0,
+                         stop_reason="no actions to search")
+    return FrontOutcome(plans, names, search, seed)
 
 
 def _tighten(loaded: "Loaded", task: "GroundTask", fp: FrontPlan, actions: list[int], agents: list,

@@ -550,8 +550,12 @@ def assignments(model: FitnessModel, pop: np.ndarray) -> list[bytes]:
     seg = enc.segments(pop)
     act = enc.actions(pop, seg)
     add = model.compiled.add.reshape(model.compiled.add.shape[0], -1)
-    goal = model.goal_mask[:model.compiled.num_facts]
-    is_main = (np.where(add >= 0, goal[np.maximum(add, 0)], False)).any(axis=1)
+    # a padded mask (its last entry false, for the -1 of no add) reads a task
+    # without facts too, where no task gene is a main task
+    F = model.compiled.num_facts
+    goal = np.zeros(F + 1, dtype=bool)
+    goal[:F] = model.goal_mask[:F]
+    is_main = goal[np.where(add >= 0, add, F)].any(axis=1)
     main = (act >= 0) & is_main[np.maximum(act, 0)]
     code = np.where(main, pop.astype(np.int64) * (enc.n_agents + 1) + seg, -1)
     return [np.unique(r[r >= 0]).tobytes() for r in code]
