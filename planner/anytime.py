@@ -17,6 +17,19 @@ one; a newer improvement replaces one still waiting, and the one waiting is
 validated at the first generation at which it is due.  The run's final plan
 is always validated (by :func:`planner.api.solve`), so the throttle only
 delays what a killed run leaves behind, never the answer.
+
+Which plan is better depends on the task (:func:`by_metric`).  When the
+search follows the problem's ``:metric`` (objective ``auto``), a plan is
+better when the validator's value of that metric is (lower for
+``minimize``), and the fitness (eq. 5, with the paper's awards) only breaks
+ties: the fitness falls while the metric may rise (umts-temporal: the award
+for every contributing agent buys a longer makespan).  Then the search's
+improvements that the throttle skipped are validated at the end of the run
+(:meth:`Reporter.catch_up`), so that the answer is the best by metric of
+all of them and the final plan, the same whatever the throttle did.
+Otherwise (no ``:metric``, or an objective asked for: the paper's fitness,
+as the underwater missions' experiments use it) the fitness decides, as in
+the paper.
 """
 
 from __future__ import annotations
@@ -31,7 +44,8 @@ from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
     from planner.api import Loaded
-    from planner.ga import Improvement
+    from planner.ga import GAConfig, Improvement
+    from planner.grounding.task import GroundTask
 
 #: validating improvements takes at most this share of the run's wall time
 SHARE = 0.1
@@ -71,52 +85,92 @@ class PlanImprovement:
                 "makespan": self.makespan, "metric": self.metric, "cost": self.cost}
 
 
+def by_metric(task: "GroundTask", config: "GAConfig") -> bool:
+    """Whether plans are compared by the task's ``:metric`` (the search
+    follows it: objective ``auto``) rather than by the fitness."""
+    return task.metric is not None and config.objective == "auto"
+
+
 class Reporter:
     """Validates the search's improvements on the throttle of the module
-    docstring and records the valid ones (:attr:`improvements`)."""
+    docstring and records the valid ones (:attr:`improvements`, the best
+    last).  ``metric``: compare by the task's metric (:func:`by_metric`);
+    ``live``: validate during the run (anytime), else only in
+    :meth:`catch_up`."""
 
     def __init__(self, loaded: "Loaded", epsilon: float,
                  on_plan: Callable[[PlanImprovement], None] | None, started: float,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] = time.monotonic, *,
+                 metric: bool = False, live: bool = True) -> None:
         self.loaded, self.epsilon, self.on_plan = loaded, epsilon, on_plan
         self.started, self.clock = started, clock
+        self.sense = loaded.task.metric.sense if metric else None
+        self.live = live
         self.improvements: list[PlanImprovement] = []
         self.seconds = 0.0          # spent scheduling and validating improvements
         self.validated = 0          # improvements validated (valid or not)
         self._pending: "Improvement | None" = None
+        self._skipped: list["Improvement"] = []   # told, not validated (by metric only)
         self._next = -float("inf")  # clock() before which nothing is validated
 
     def offer(self, improvement: "Improvement") -> None:
         """The search found a cheaper feasible individual (``on_improvement``)."""
+        if self.sense is not None and self._pending is not None:
+            self._skipped.append(self._pending)
         self._pending = improvement
         self.tick()
 
     def tick(self, *_: object) -> None:
         """Validate the waiting improvement if it is due (once a generation)."""
-        if self._pending is not None and self.clock() >= self._next:
+        if self.live and self._pending is not None and self.clock() >= self._next:
             imp, self._pending = self._pending, None
             t = self.clock()
-            actions, agents = imp.steps()
-            plan = schedule(imp.task, actions, agents, epsilon=self.epsilon, verify=False)
-            verdict = self.loaded.validate(plan)
+            self._validate(imp)
             now = self.clock()
-            self.seconds += now - t
-            self.validated += 1
             self._next = now + max(MIN_GAP, (now - t) * (1 - SHARE) / SHARE)
-            self.record(imp.generation, imp.cost, imp.energy, plan, verdict)
+
+    def catch_up(self, deadline: float | None = None) -> None:
+        """Comparing by metric: validate the improvements not validated yet,
+        in the order found (until ``deadline``, a ``clock()`` instant), so
+        that the best of them all is among :attr:`improvements`."""
+        if self.sense is None:
+            return
+        waiting = self._skipped + ([self._pending] if self._pending is not None else [])
+        self._skipped, self._pending = [], None
+        for imp in waiting:
+            if deadline is not None and self.clock() >= deadline:
+                return
+            self._validate(imp)
+
+    def _validate(self, imp: "Improvement") -> None:
+        t = self.clock()
+        actions, agents = imp.steps()
+        plan = schedule(imp.task, actions, agents, epsilon=self.epsilon, verify=False)
+        verdict = self.loaded.validate(plan)
+        self.seconds += self.clock() - t
+        self.validated += 1
+        self.record(imp.generation, imp.cost, imp.energy, plan, verdict)
+
+    def better(self, cost: float, verdict: ValidationResult, than: PlanImprovement) -> bool:
+        """Whether a valid plan of fitness ``cost`` and ``verdict`` beats
+        ``than``: by metric when comparing by metric (ties by what follows);
+        cheaper; or as cheap with a shorter makespan (as the final plan's
+        full schedule may be)."""
+        if self.sense is not None and verdict.metric is not None and than.metric is not None:
+            d = verdict.metric - than.metric
+            if abs(d) > 1e-9 * max(1.0, abs(than.metric)):
+                return d < 0 if self.sense == "minimize" else d > 0
+        return cost < than.cost - 1e-12 or (cost <= than.cost + 1e-12
+                                            and verdict.makespan < than.makespan - 1e-9)
 
     def record(self, generation: int, cost: float, energy: float, plan: Plan,
                verdict: ValidationResult) -> PlanImprovement | None:
         """Keep a validated plan when it is valid and better than the last
-        one kept (cheaper; or as cheap with a shorter makespan, as the final
-        plan's full schedule may be), and hand it on; the record, or None."""
+        one kept (:meth:`better`), and hand it on; the record, or None."""
         if not verdict.valid:
             return None
-        if self.improvements:
-            last = self.improvements[-1]
-            if not (cost < last.cost - 1e-12 or (cost <= last.cost + 1e-12
-                                                 and verdict.makespan < last.makespan - 1e-9)):
-                return None
+        if self.improvements and not self.better(cost, verdict, self.improvements[-1]):
+            return None
         rec = PlanImprovement(self.clock() - self.started, generation, cost, energy, plan, verdict)
         self.improvements.append(rec)
         if self.on_plan is not None:

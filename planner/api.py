@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Callable
 
-from planner.anytime import PlanImprovement, Reporter
+from planner.anytime import PlanImprovement, Reporter, by_metric
 
 from planner.errors import PlannerWarning, UnsupportedRequirementError
 from planner.grounding import GroundingLimits, GroundTask, diagnose_instance, ground
@@ -144,9 +144,12 @@ class SolveOutcome(CheckedPlan):
     ``validation`` is the verdict on it, so that a failure can be explained.
     ``plan`` is ``scheduled`` only when the validator accepted it: a plan
     that fails validation is never returned as a solution.
-    ``improvements`` are the valid plans the anytime run reported, each
-    better than the one before, the final plan last (empty unless the run
-    was anytime); ``anytime_seconds`` the time their validation took.
+    ``improvements`` are the valid plans the run validated, each better
+    than the one before (:meth:`planner.anytime.Reporter.better`), the
+    answer last (empty unless the run was anytime or compared by metric);
+    ``anytime_seconds`` the time their validation took.  ``answer`` is the
+    improvement answered with when it is not the search's final plan (an
+    earlier one better by the metric, or the final plan failed), else None.
     """
 
     evolution: "EvolutionResult"
@@ -155,6 +158,17 @@ class SolveOutcome(CheckedPlan):
     scheduled: Plan
     improvements: tuple[PlanImprovement, ...] = ()
     anytime_seconds: float = 0.0
+    answer: PlanImprovement | None = None
+
+    @property
+    def cost(self) -> float:
+        """The fitness (eq. 5) of the plan answered."""
+        return self.answer.cost if self.answer is not None else self.evolution.cost
+
+    @property
+    def energy(self) -> float:
+        """The energy (eq. 3) of the plan answered."""
+        return self.answer.energy if self.answer is not None else self.evolution.energy
 
     @property
     def first_plan_seconds(self) -> float | None:
@@ -183,7 +197,11 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     scheduled and validated on the throttle of :mod:`planner.anytime`, and
     each valid one better than the last is recorded in
     ``outcome.improvements`` and passed to ``on_plan`` (the final plan too,
-    when it is better).  ``deadline``, a ``time.monotonic()`` instant: the
+    when it is better).  When the search follows the problem's ``:metric``
+    (:func:`planner.anytime.by_metric`) the answer is the best by that
+    metric of every improvement and the final plan, validated (those the
+    throttle skipped at the end, as far as a ``deadline`` allows), anytime
+    or not; otherwise it is the search's final plan.  ``deadline``, a ``time.monotonic()`` instant: the
     search and its polish stop :data:`FINISH_RESERVE` seconds before it
     (``GAConfig.time_limit`` lowered to what is left), for the final
     scheduling and validation.  ``started`` (``time.monotonic()``, default
@@ -211,8 +229,10 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
         left = max(1e-3, deadline - time.monotonic() - FINISH_RESERVE)
         if config.time_limit is None or left < config.time_limit:
             config = config.with_(time_limit=left)
-    reporter = Reporter(loaded, config.epsilon, on_plan, started) \
-        if (anytime if anytime is not None else on_plan is not None) else None
+    live = anytime if anytime is not None else on_plan is not None
+    metric = by_metric(loaded.task, config)
+    reporter = Reporter(loaded, config.epsilon, on_plan, started, metric=metric, live=live) \
+        if live or metric else None
     tick = callback
     if reporter is not None:
         def tick(generation, stats):
@@ -231,13 +251,22 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     plan, verdict = _final_plan(loaded, result, config.epsilon, deadline)
     if reporter is None:
         return SolveOutcome(result, verdict, seed, plan)
-    reporter.record(result.generations, result.cost, result.energy, plan, verdict)
-    if not verdict.valid and reporter.improvements:
-        # the final plan failed where an earlier one passed: answer with that one
+    reporter.catch_up(None if deadline is None else deadline - FINISH_RESERVE / 3)
+    final = reporter.record(result.generations, result.cost, result.energy, plan, verdict)
+    answer = None
+    if reporter.improvements and final is None:
         best = reporter.improvements[-1]
-        plan, verdict = best.plan, best.validation
+        # the final plan failed where an earlier one passed, or an earlier one
+        # is better by the metric: answer with that one (a tie keeps the final
+        # plan, whose full schedule the earlier quick one may only equal)
+        if not verdict.valid or (metric and reporter.better(
+                best.cost, best.validation,
+                PlanImprovement(0.0, result.generations, result.cost, result.energy,
+                                plan, verdict))):
+            answer = best
+            plan, verdict = best.plan, best.validation
     return SolveOutcome(result, verdict, seed, plan, tuple(reporter.improvements),
-                        reporter.seconds)
+                        reporter.seconds, answer)
 
 
 def _final_plan(loaded: Loaded, result: "EvolutionResult", epsilon: float,

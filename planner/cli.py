@@ -208,9 +208,10 @@ def _faults(outcome) -> list[str]:
     return lines
 
 
-def _energy_text(ev) -> str:
-    """The energy of eq. 3, when the search minimised it (alone or weighted)."""
-    return f", energy {ev.energy:g}" if ev.objective in ("energy", "weighted") else ""
+def _energy_text(ev, energy: float) -> str:
+    """The energy of eq. 3 (``energy``, the answered plan's), when the search
+    minimised it (alone or weighted)."""
+    return f", energy {energy:g}" if ev.objective in ("energy", "weighted") else ""
 
 
 def _solve_json(outcome, loaded) -> dict:
@@ -221,8 +222,8 @@ def _solve_json(outcome, loaded) -> dict:
         "status": "solved" if outcome.solved else "unsolved",
         "valid": outcome.solved,
         "makespan": outcome.validation.makespan if outcome.solved else None,
-        "energy": ev.energy,
-        "cost": ev.cost,
+        "energy": outcome.energy,
+        "cost": outcome.cost,
         "metric": outcome.validation.metric if outcome.solved else None,
         "actions": len(plan.steps),
         "agents_used": len({s.agent for s in plan.steps if s.agent is not None}),
@@ -572,10 +573,10 @@ def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan) -> Non
         return
     summary = (f"; {'solved' if outcome.solved else 'no valid plan found'}: "
                f"{len(outcome.scheduled.steps)} actions, "
-               f"makespan {outcome.validation.makespan:g}, cost {ev.cost:.3f}, "
+               f"makespan {outcome.validation.makespan:g}, cost {outcome.cost:.3f}, "
                f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
                f"seed {outcome.seed}")
-    summary += _energy_text(ev)
+    summary += _energy_text(ev, outcome.energy)
     if outcome.solved:
         if outcome.validation.metric is not None:
             summary += f", metric {outcome.validation.metric:g}"

@@ -25,13 +25,19 @@ def test_anytime_changes_nothing_and_reports_valid_improving_plans(files, val):
     told = []
     any_ = api.solve(loaded, SMALL, seed=2, on_plan=told.append)
     assert np.array_equal(plain.evolution.chromosome, any_.evolution.chromosome)
-    assert plain.evolution.cost == any_.evolution.cost and plain.improvements == ()
+    assert plain.evolution.cost == any_.evolution.cost
     assert format_plan(plain.scheduled) == format_plan(any_.scheduled)
     assert any_.solved and told == list(any_.improvements) and told
     assert any_.first_plan_seconds == told[0].seconds
+    # both tasks have (:metric minimize (total-time)): each plan is shorter than
+    # the one before, or as short and cheaper (the fitness breaks ties)
     for a, b in zip(told, told[1:]):
-        assert b.cost < a.cost or (b.cost <= a.cost and b.makespan < a.makespan)
+        assert b.metric < a.metric or (b.metric <= a.metric + 1e-9 and (
+            b.cost < a.cost or b.makespan < a.makespan))
     assert told[-1].makespan == any_.validation.makespan
+    # without the hook too, every improvement was validated: the same answer
+    assert plain.improvements and plain.improvements[-1].metric == any_.validation.metric
+    assert any_.validation.metric == min(r.metric for r in told)
     for rec in told:
         assert rec.validation.valid
         verdict = val(d, p, format_plan(rec.plan))
@@ -78,3 +84,33 @@ def test_deadline_lowers_the_time_limit_and_the_run_stops_before_it():
     out = api.solve(loaded, GAConfig(generations=10**6), seed=1, deadline=t0 + 3.0)
     assert out.evolution.stop_reason == "time limit"
     assert time.monotonic() - t0 < 3.0 + 3.0   # generous: a loaded machine (bench for the figure)
+
+
+def test_by_metric_a_cheaper_but_longer_plan_does_not_replace_the_best():
+    """umts-temporal (issue 21): the fitness (with the paper's award for
+    every contributing agent) fell while the makespan, the problem's
+    metric, rose, and the last plan was written.  A task whose search
+    follows its ``:metric`` keeps the best by the metric; a named objective
+    keeps the paper's fitness as the judge."""
+    from tests.conftest import ipc_extra
+
+    import dataclasses
+
+    from planner.plans.plan import Plan
+
+    d, p = ipc_extra("ipc-2004/umts-temporal-strips", 3)
+    loaded = api.load(d, p)
+    short = api.solve(loaded, GAConfig(population=60, generations=60), seed=1)
+    assert short.solved and loaded.task.metric.sense == "minimize"
+    # the same steps 5 later: valid (no time window), longer
+    later = Plan(tuple(dataclasses.replace(s, start=s.start + 5) for s in short.plan.steps),
+                 temporal=True)
+    verdict = loaded.validate(later)
+    assert verdict.valid and verdict.metric > short.validation.metric
+    for config, kept in ((GAConfig(), short.validation.metric),
+                         (GAConfig(objective="makespan"), verdict.metric)):
+        rep = anytime.Reporter(loaded, 0.01, None, 0.0,
+                               metric=anytime.by_metric(loaded.task, config))
+        rep.record(1, -90.0, 0.0, short.plan, short.validation)
+        rep.record(2, -95.0, 0.0, later, verdict)          # cheaper, longer
+        assert rep.improvements[-1].metric == kept

@@ -245,7 +245,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
                             should_stop=should_stop, deadline=deadline, started=started)
         ev = outcome.evolution
         metrics = {"generations": str(ev.generations), "evaluations": str(ev.evaluations),
-                   "cost": repr(ev.cost), "seconds": f"{time.monotonic() - started:.3f}",
+                   "cost": repr(outcome.cost), "seconds": f"{time.monotonic() - started:.3f}",
                    "stop_reason": ev.stop_reason}
         if not outcome.solved:
             status = Status.TIMEOUT if ev.stop_reason == "time limit" else \

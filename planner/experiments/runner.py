@@ -231,9 +231,14 @@ def _rounded(values: Iterable[float]) -> tuple[float, ...]:
 def execute(job: Job, spec: RunSpec) -> RunResult:
     """Do one run (in a worker): evolve with the run's seed, validate."""
     from planner import api
+    from planner.ga.fitness import resolve_objective
 
     loaded = _loaded(job)
     config = job.config.with_(population=spec.population, generations=spec.generations)
+    # the objective named rather than "auto": the same search, and the answer
+    # is the search's final plan by the paper's fitness, as its tables count
+    # it (an "auto" run with a :metric answers with the best plan by metric)
+    config = config.with_(objective=resolve_objective(loaded.task, config))
     t0 = time.perf_counter()
     outcome = api.solve(loaded, config, seed=spec.seed)
     seconds = time.perf_counter() - t0

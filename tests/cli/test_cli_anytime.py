@@ -187,3 +187,24 @@ def test_the_wall_is_armed_from_the_words_before_the_parser_is_built():
     for words in (["solve", "d", "p"], ["compare", "d", "p", "--time-limit", "3"],
                   ["solve", "d", "p", "--time-limit", "0"], ["solve", "--time-limit", "x"]):
         assert _early_wall(words, now) is None     # (the parser refuses the bad ones)
+
+
+def test_a_metric_task_answers_and_writes_its_best_plan_by_metric(tmp_path, val):
+    """umts-temporal 3 (issue 21): with a time limit the search's later plans
+    can be cheaper by the fitness and longer; the answer, the file and the
+    JSON are the validated plan of least makespan (the problem's metric)."""
+    from tests.conftest import ipc_extra
+
+    d, p = ipc_extra("ipc-2004/umts-temporal-strips", 3)
+    out = tmp_path / "plan.txt"
+    proc = planner("solve", str(d), str(p), "--seed", "1", "--time-limit", "6", "--json",
+                   "--quiet", "-o", str(out))
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(proc.stdout)
+    metrics = [r["metric"] for r in data["improvements"]]
+    assert data["metric"] == min(metrics) == metrics[-1]
+    assert data["cost"] == data["improvements"][-1]["cost"]
+    assert val(d, p, out.read_text()).valid
+    from planner import api
+
+    assert abs(api.validate_files(d, p, out).metric - data["metric"]) < 1e-6
