@@ -25,8 +25,9 @@ better when the validator's value of that metric is (lower for
 ties: the fitness falls while the metric may rise (umts-temporal: the award
 for every contributing agent buys a longer makespan).  Then the search's
 improvements that the throttle skipped are validated at the end of the run
-(:meth:`Reporter.catch_up`), so that the answer is the best by metric of
-all of them and the final plan, the same whatever the throttle did.
+(:meth:`Reporter.catch_up`, at most :data:`CATCH_UP`, the most promising
+first), so that the answer is the best by metric of them and the final
+plan, the same whatever the throttle did.
 Otherwise (no ``:metric``, or an objective asked for: the paper's fitness,
 as the underwater missions' experiments use it) the fitness decides, as in
 the paper.
@@ -38,6 +39,7 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
+from planner.grounding.task import TOTAL_TIME
 from planner.plans.plan import Plan
 from planner.plans.schedule import schedule
 from planner.plans.validate import ValidationResult
@@ -51,6 +53,10 @@ if TYPE_CHECKING:
 SHARE = 0.1
 #: and happens at most this often (seconds)
 MIN_GAP = 0.2
+#: at most this many skipped improvements are validated at the end of a run
+#: (a count, not a time, so that the answer stays the same on a loaded
+#: machine; a 20 x 60 mission's plan takes about 0.3 s to validate)
+CATCH_UP = 16
 
 
 @dataclass(frozen=True)
@@ -131,16 +137,28 @@ class Reporter:
 
     def catch_up(self, deadline: float | None = None) -> None:
         """Comparing by metric: validate the improvements not validated yet,
-        in the order found (until ``deadline``, a ``clock()`` instant), so
-        that the best of them all is among :attr:`improvements`."""
+        so that the best of them is among :attr:`improvements`: at most
+        :data:`CATCH_UP` of them, the shortest by the search's makespan
+        first when the metric is the plan's duration, else the cheapest
+        (the latest); none that would end past ``deadline`` (a ``clock()``
+        instant) by the time the last validation took."""
         if self.sense is None:
             return
         waiting = self._skipped + ([self._pending] if self._pending is not None else [])
         self._skipped, self._pending = [], None
-        for imp in waiting:
-            if deadline is not None and self.clock() >= deadline:
+        m = self.loaded.task.metric
+        if self.sense == "minimize" and bool((m.expr.index == TOTAL_TIME).all()) \
+                and bool((m.expr.coef > 0).all()) and len(m.expr.index):
+            order = sorted(range(len(waiting)), key=lambda k: (waiting[k].makespan, -k))
+        else:
+            order = list(reversed(range(len(waiting))))
+        last = 0.0
+        for k in order[:CATCH_UP]:
+            t = self.clock()
+            if deadline is not None and t + last >= deadline:
                 return
-            self._validate(imp)
+            self._validate(waiting[k])
+            last = self.clock() - t
 
     def _validate(self, imp: "Improvement") -> None:
         t = self.clock()

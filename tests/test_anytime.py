@@ -114,3 +114,20 @@ def test_by_metric_a_cheaper_but_longer_plan_does_not_replace_the_best():
         rep.record(1, -90.0, 0.0, short.plan, short.validation)
         rep.record(2, -95.0, 0.0, later, verdict)          # cheaper, longer
         assert rep.improvements[-1].metric == kept
+
+
+def test_catch_up_validates_the_skipped_improvements_shortest_first_up_to_a_count(monkeypatch):
+    d, p = instance("satellite-time-simple", 3)
+    loaded = api.load(d, p)
+    found = []
+    evolve(loaded.task, SMALL, rng=np.random.default_rng(3), on_improvement=found.append)
+    assert len(found) >= 3, "the run should improve a few times"
+    monkeypatch.setattr(anytime, "CATCH_UP", 2)
+    rep = anytime.Reporter(loaded, 0.01, None, 0.0, metric=True, live=False)
+    for imp in found:
+        rep.offer(imp)
+    assert rep.validated == 0               # not live: nothing during the run
+    rep.catch_up()
+    assert rep.validated == 2
+    shortest = sorted(found, key=lambda i: i.makespan)[:2]
+    assert {r.cost for r in rep.improvements} <= {i.cost for i in shortest}
