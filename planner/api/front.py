@@ -146,8 +146,6 @@ def _without_actions(loaded: "Loaded", names: tuple[str, ...], seed: int) -> Fro
     genetic encoding needs at least one task gene, as for
     :func:`planner.api.solve`): the empty plan alone when the goal holds in
     the initial state, else no plan."""
-    from planner.ga.front import FrontResult
-
     plan = Plan((), temporal=loaded.task.durative)
     verdict = loaded.validate(plan)
     plans = (FrontPlan(plan, verdict, _values(loaded, names, verdict, 0.0)),) \
