@@ -231,7 +231,7 @@ def _rounded(values: Iterable[float]) -> tuple[float, ...]:
 def execute(job: Job, spec: RunSpec) -> RunResult:
     """Do one run (in a worker): evolve with the run's seed, validate."""
     from planner import api
-    from planner.ga.fitness import resolve_objective
+    from planner.ga.sim.fitness import resolve_objective
 
     loaded = _loaded(job)
     config = job.config.with_(population=spec.population, generations=spec.generations)
