@@ -100,7 +100,9 @@ class GenerationStats:
     evaluations: int         # cumulative
     seconds: float           # since the start
     best_makespan: float = float("nan")   # of the best valid plan so far (before polishing)
-    phase: str = PHASE_SEARCH   # PHASE_POLISH: the final polish starts (told once, after the last)
+    phase: str = PHASE_SEARCH   # PHASE_POLISH: the final polish (told as it starts and goes on)
+    polish_evaluations: int = 0           # the final polish's individuals simulated so far
+    polish_budget: int | None = None      # ... and at most (GAConfig.polish_share), None: unbounded
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,6 +178,9 @@ class EvolutionResult:
     seconds: wall time; search_seconds, polish_seconds: of it, the
     generations and the final polish; stop_reason: see the module
     docstring (STOP_* values; :attr:`stop_phrase` in words).
+    polish_evaluations: the final polish's individuals simulated (part of
+    ``evaluations``); polish_budget: its bound (``GAConfig.polish_share``
+    times the search's evaluations), None when unbounded or not polished.
     """
 
     chromosome: np.ndarray
@@ -199,11 +204,19 @@ class EvolutionResult:
     stop_reason: str
     search_seconds: float = 0.0
     polish_seconds: float = 0.0
+    polish_evaluations: int = 0
+    polish_budget: int | None = None
 
     @property
     def stop_phrase(self) -> str:
         """Why the run stopped, in words ("generation limit")."""
         return STOP_PHRASES.get(self.stop_reason, self.stop_reason)
+
+    @property
+    def polish_limited(self) -> bool:
+        """Did the final polish stop at its budget (rather than at a local
+        optimum, its counts or the time limit)?"""
+        return self.polish_budget is not None and self.polish_evaluations >= self.polish_budget
 
     def history_array(self) -> dict[str, np.ndarray]:
         """The history as columns (for plotting)."""
@@ -530,19 +543,28 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         best_row, best_fit = feas      # never trade a valid plan for a cheaper invalid one
     search_end = clock()
     polished = False
+    allowance, polish_evals = None, 0
     if (feas is not None and config.polish and stop != STOP_INTERRUPTED
             and float(feas[1].cost[0]) < epoch_cost - 1e-12):   # else polished already
         if float(feas[1].cost[0]) <= float(best_fit.cost[0]):
             best_row, best_fit = feas
+        # a bound in individuals, as the generations' work is counted: the
+        # same seed still gives the same plan on any machine, and a run of
+        # few generations gets a short polish rather than an unbounded one
+        allowance = None if config.polish_share is None else max(1, int(config.polish_share
+                                                                         * evals))
         try:
+            on_spend = None
             if callback is not None:
-                callback(gen, replace(history[-1], phase=PHASE_POLISH))
+                start = replace(history[-1], phase=PHASE_POLISH, polish_budget=allowance)
+                callback(gen, start)
+                on_spend = _polish_ticker(callback, gen, start)
             tell = None if on_improvement is None else (
                 lambda row, f: _tell(on_improvement, model, (row, f), told, gen, elapsed))
-            best_row, best_fit, n_eval = _final_polish(model, pop, fit, best_row, best_fit,
-                                                       config, rng=rng, out_of_time=out_of_time,
-                                                       tell=tell, memo=memo)
-            evals += n_eval
+            best_row, best_fit, polish_evals = _final_polish(
+                model, pop, fit, best_row, best_fit, config, rng=rng, out_of_time=out_of_time,
+                tell=tell, memo=memo, allowance=allowance, on_spend=on_spend)
+            evals += polish_evals
             polished = True
         except KeyboardInterrupt:
             stop = STOP_INTERRUPTED
@@ -552,31 +574,56 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
     polish_end = clock()
     result = _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
     return replace(result, seconds=clock() - t0, search_seconds=search_end - t0,
-                   polish_seconds=polish_end - search_end)
+                   polish_seconds=polish_end - search_end, polish_evaluations=polish_evals,
+                   polish_budget=allowance if polished else None)
+
+
+def _polish_ticker(callback: Callable[[int, GenerationStats], None], gen: int,
+                   start: GenerationStats) -> Callable[[int], None]:
+    """The final polish's progress: ``callback`` told its individuals
+    simulated at every hundredth of its budget (of every 10 000 when it
+    has none), not at every neighbourhood chunk."""
+    step = max(1, (start.polish_budget or 1_000_000) // 100)
+    last = [0]
+
+    def tick(spent: int) -> None:
+        if spent - last[0] >= step:
+            last[0] = spent
+            callback(gen, replace(start, polish_evaluations=spent))
+    return tick
 
 
 def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: np.ndarray,
                   best_fit: Fitness, config: GAConfig, *, rng: np.random.Generator,
                   out_of_time: Callable[[], bool] | None,
                   tell: Callable[[np.ndarray, Fitness], float] | None = None,
-                  memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
+                  memo: dict | None = None, allowance: int | None = None,
+                  on_spend: Callable[[int], None] | None = None
+                  ) -> tuple[np.ndarray, Fitness, int]:
     """Polish the best individual thoroughly (local.STRUCTURAL, local.LONG)
     and up to ``polish_starts - 1`` other distinct feasible ones of the last
     population briefly (their local optima may assign the tasks
     differently); the cheapest result, and the individuals simulated.  The
     best's polish result is kept even when it is not cheaper (it is the
     same plan, compacted).  ``tell`` is called with each cheaper feasible
-    result but the last start's (the anytime hook)."""
+    result but the last start's (the anytime hook).  ``allowance``: the
+    individuals all the starts may simulate together (None: unbounded);
+    ``on_spend`` is told the running count."""
     evals = 0
     rows = [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1)
     for k, row in enumerate(rows):
         if out_of_time is not None and out_of_time():
             break
+        if allowance is not None and evals >= allowance:
+            break
         best = row is best_row
+        spend = None if on_spend is None else (lambda n, base=evals: on_spend(base + n))
         x, fx, n_eval = local.polish(model, row, rng=rng,
                                      moves=local.STRUCTURAL if best else local.STANDARD,
                                      budget=local.LONG if best else local.SHORT,
-                                     out_of_time=out_of_time, memo=memo)
+                                     out_of_time=out_of_time, memo=memo,
+                                     allowance=None if allowance is None else allowance - evals,
+                                     on_spend=spend)
         evals += n_eval
         if best or (bool(fx.feasible[0])
                     and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12):

@@ -119,10 +119,16 @@ class Polishing:
     polish: bool = True                # polish the best feasible individual before reporting it
     polish_every: int | None = 50      # also every N generations, for the worst; None/0: at the end
     polish_starts: int = 3             # final polish from the best and N - 1 other feasible plans
+    # the final polish simulates at most this many times the individuals the
+    # search simulated before it (a bound in work, not time: a seeded run stays
+    # reproducible); None: no bound but local.LONG's counts
+    polish_share: float | None = 2.0
 
     def __post_init__(self) -> None:
         if self.polish_starts < 1:
             raise ValueError("polish_starts must be >= 1")
+        if self.polish_share is not None and not self.polish_share >= 0:
+            raise ValueError("polish_share must be >= 0 (or None)")
         if self.polish_every is not None and self.polish_every < 0:
             raise ValueError("polish_every must be >= 0")
 

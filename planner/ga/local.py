@@ -413,7 +413,7 @@ class _Neighbourhood:
 
 
 def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMove, ...],
-           budget: Budget, memo: dict, late: Callable[[], bool]
+           budget: Budget, memo: dict, late: "_Latch"
            ) -> tuple[np.ndarray, Fitness, int]:
     """Best-improvement hill climb by :func:`neighbours` (feasible ones
     only), until no neighbour is cheaper, ``budget.rounds`` or ``late()``.
@@ -439,6 +439,7 @@ def _climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMo
             part = nb.rows(lo, lo + batch)
             f = evaluate_near(model, x, part)
             evals += len(part)
+            late.spend(len(part))
             cost = np.where(f.feasible, f.cost, np.inf)
             b = int(np.argmin(cost))
             if cost[b] < best_cost - 1e-9:
@@ -849,19 +850,26 @@ STRUCTURAL = Moves(kicks=(Kick((block,)), Kick((transfer,), FAR, split=True), Ki
 _MEMO_GENES = 4_000_000   # genes a shared memo's keys hold at most (then it starts afresh)
 
 
-def _never() -> bool:
-    return False
-
-
 class _Latch:
-    """``out_of_time`` polled until it first says True, True from then on
-    without asking again."""
+    """When a polish stops: ``out_of_time`` polled until it first says True,
+    or the individuals simulated (:meth:`spend`) reaching ``allowance``;
+    True from then on without asking again.  ``on_spend`` is told the
+    running count (a progress display)."""
 
-    def __init__(self, poll: Callable[[], bool]) -> None:
-        self.poll, self.passed = poll, False
+    def __init__(self, poll: Callable[[], bool] | None = None, allowance: int | None = None,
+                 on_spend: Callable[[int], None] | None = None) -> None:
+        self.poll, self.allowance, self.on_spend = poll, allowance, on_spend
+        self.spent, self.passed = 0, False
+
+    def spend(self, n: int) -> None:
+        self.spent += n
+        if self.on_spend is not None:
+            self.on_spend(self.spent)
 
     def __call__(self) -> bool:
-        self.passed = self.passed or bool(self.poll())
+        if not self.passed:
+            self.passed = ((self.allowance is not None and self.spent >= self.allowance)
+                           or (self.poll is not None and bool(self.poll())))
         return self.passed
 
 
@@ -870,7 +878,9 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
            budget: Budget = SHORT,
            out_of_time: Callable[[], bool] | None = None,
            memo: dict | None = None,
-           seen: Callable[[np.ndarray], None] | None = None
+           seen: Callable[[np.ndarray], None] | None = None,
+           allowance: int | None = None,
+           on_spend: Callable[[int], None] | None = None
            ) -> tuple[np.ndarray, Fitness, int]:
     """Hill-climb ``chromosome`` (int32[L]) by ``moves.climb``, then up to
     ``budget.kicks`` times make the kick groups' starts from it and climb
@@ -889,59 +899,63 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
     budget's rounds and batch); None: this polish's own.  ``seen`` is
     called with every feasible climb's end, kept or not: the Pareto search
     collects them, as a plan this weighting rejects may be a trade-off of
-    the front.
+    the front.  ``allowance``: the individuals this polish may simulate
+    (None: no bound but the budget's counts); it stops at the first poll
+    past them (so it may go over by one neighbourhood or kick move), with
+    the best so far.  ``on_spend`` is told the running count of individuals
+    simulated (a progress display).
     """
     rng = rng if rng is not None else np.random.default_rng(0)
-    late = _Latch(out_of_time) if out_of_time is not None else _never
+    # every individual simulated is spent on the latch, which ends the polish
+    # at the allowance (the climbs spend theirs as they go)
+    late = _Latch(out_of_time, allowance, on_spend)
     x = _active(np.asarray(chromosome, dtype=np.int32))
     fx = evaluate(model, x[None, :])
-    evals = 1
+    late.spend(1)
     if not bool(fx.feasible[0]) or len(x) == 0:
-        return x, fx, evals
+        return x, fx, late.spent
     memo = {} if memo is None else memo
     if len(memo) * max(len(x), 1) > _MEMO_GENES:
         memo.clear()
-    x, fx, n = _climb(model, x, fx, moves.climb, budget, memo, late)
-    evals += n
+    x, fx, _ = _climb(model, x, fx, moves.climb, budget, memo, late)
     if seen is not None:
         seen(x)
     for _ in range(budget.kicks):
-        groups, n = _kick_groups(model, x, moves.kicks, rng, late)
-        evals += n
+        groups, _ = _kick_groups(model, x, moves.kicks, rng, late)
         if not groups:
             break
         improved = False
         for cand, climb in groups:
             cand = np.ascontiguousarray(cand, dtype=np.int32)
             feasible, cost = _ranked(model, cand)
-            evals += len(cand)
+            late.spend(len(cand))
             ok = np.nonzero(feasible)[0]
             ok = ok[np.argsort(cost[ok], kind="stable")]
             if moves.cleanup is not None:
-                ok, n = _cleaned_starts(model, x, cand, ok, moves.cleanup, budget, memo, late)
-                evals += n
+                ok, _ = _cleaned_starts(model, x, cand, ok, moves.cleanup, budget, memo, late)
             for i in ok[:budget.width].tolist():
                 if late():
-                    return x, fx, evals
+                    return x, fx, late.spent
                 y = _active(cand[i])
-                y, fy, n = _climb(model, y, evaluate(model, y[None, :]), climb, budget, memo,
+                y, fy, _ = _climb(model, y, evaluate(model, y[None, :]), climb, budget, memo,
                                   late)
-                evals += n + 1
+                late.spend(1)
                 if seen is not None and bool(fy.feasible[0]):
                     seen(y)
                 if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
                     x, fx, improved = y, fy, True
         if not improved or late():
             break
-    return x, fx, evals
+    return x, fx, late.spent
 
 
 def _kick_groups(model: FitnessModel, x: np.ndarray, kicks: tuple[Kick, ...],
-                 rng: np.random.Generator, late: Callable[[], bool]
+                 rng: np.random.Generator, late: _Latch
                  ) -> tuple[list[tuple[np.ndarray, tuple[ClimbMove, ...]]], int]:
     """The non-empty groups of kick starts from ``x`` (all made from the
     same ``x``, before any is climbed) with their climb moves, and the
-    individuals simulated making them; none once ``late()``."""
+    individuals simulated making them (spent on ``late`` too); none once
+    ``late()``."""
     groups, evals = [], 0
     for kick in kicks:
         made = []
@@ -950,6 +964,7 @@ def _kick_groups(model: FitnessModel, x: np.ndarray, kicks: tuple[Kick, ...],
                 return [], evals
             c = move(model, x, rng)
             evals += c.evals
+            late.spend(c.evals)
             if len(c.rows):
                 made.append(c)
         if not made:
@@ -966,11 +981,11 @@ def _kick_groups(model: FitnessModel, x: np.ndarray, kicks: tuple[Kick, ...],
 
 def _cleaned_starts(model: FitnessModel, x: np.ndarray, cand: np.ndarray, ok: np.ndarray,
                     cleanup: tuple[ClimbMove, ...], budget: Budget, memo: dict,
-                    late: Callable[[], bool]) -> tuple[np.ndarray, int]:
+                    late: _Latch) -> tuple[np.ndarray, int]:
     """The rows ``ok`` of ``cand`` (feasible, cheapest first) reduced to one
     per assignment of the main tasks other than ``x``'s, the ``budget.cleaned``
     cheapest cleaned up in place (a climb by ``cleanup``) and ranked by
-    their cleaned cost; and the individuals simulated."""
+    their cleaned cost; and the individuals simulated (spent on ``late``)."""
     seen = set(assignments(model, x[None, :]))
     keys = assignments(model, cand)
     keep = []
@@ -986,6 +1001,7 @@ def _cleaned_starts(model: FitnessModel, x: np.ndarray, cand: np.ndarray, ok: np
         y = _active(cand[i])
         y, fy, n = _climb(model, y, evaluate(model, y[None, :]), cleanup, budget, memo, late)
         evals += n + 1
+        late.spend(1)
         clean.append(float(fy.cost[0]))
         cand[i] = 0
         cand[i, :len(y)] = y

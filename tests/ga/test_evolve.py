@@ -242,14 +242,50 @@ def test_the_time_limit_is_a_wall_for_the_polish_too(limit, in_polish):
 
 
 def test_the_final_polish_is_announced_and_timed_apart():
-    phases = []
+    told = []
     res = evolve(robots_task(), SMALL.with_(agent_type="robot"), rng=np.random.default_rng(0),
-                 callback=lambda g, st: phases.append((g, st.phase)))
-    assert phases[-1] == (SMALL.generations, "polish")          # once, after the last
-    assert [p for _, p in phases[:-1]] == ["search"] * (SMALL.generations + 1)
+                 callback=lambda g, st: told.append((g, st)))
+    search = [(g, st) for g, st in told if st.phase == "search"]
+    polish = [(g, st) for g, st in told if st.phase == "polish"]
+    assert [g for g, _ in search] == list(range(SMALL.generations + 1))
+    assert told[:len(search)] == search                         # the polish after the last
+    assert polish and all(g == SMALL.generations for g, _ in polish)
+    # told as it starts with its budget, then as its evaluations mount up to it
+    start = polish[0][1]
+    assert start.polish_evaluations == 0
+    assert start.polish_budget == int(SMALL.polish_share * search[-1][1].evaluations)
+    done = [st.polish_evaluations for _, st in polish]
+    assert done == sorted(done) and done[-1] <= res.polish_evaluations
+    assert res.polish_budget == start.polish_budget
+    assert res.evaluations == search[-1][1].evaluations + res.polish_evaluations
     assert res.stop_phrase == "generation limit" and res.stop_reason == "generations"
     assert 0 < res.search_seconds and 0 <= res.polish_seconds
     assert res.search_seconds + res.polish_seconds <= res.seconds
+
+
+def test_the_final_polish_stops_at_its_share_of_the_search():
+    """GAConfig.polish_share bounds the final polish in individuals simulated
+    (reproducible, unlike a bound in seconds); a polish that ends within it
+    is the unbounded one, bit for bit."""
+    task = _case_study()
+    cfg = GAConfig(population=30, generations=20, polish_every=None)
+    free = evolve(task, cfg.with_(polish_share=None), rng=np.random.default_rng(3))
+    search = free.evaluations - free.polish_evaluations
+    assert free.polish_budget is None and not free.polish_limited
+    assert free.polish_evaluations > search // 4     # it had work to do
+    wide = evolve(task, cfg.with_(polish_share=free.polish_evaluations / search + 1),
+                  rng=np.random.default_rng(3))
+    assert not wide.polish_limited and wide.chromosome.tolist() == free.chromosome.tolist()
+    assert (wide.cost, wide.evaluations) == (free.cost, free.evaluations)
+    cut = evolve(task, cfg.with_(polish_share=0.25), rng=np.random.default_rng(3))
+    assert cut.polish_budget == int(0.25 * search) and cut.polish_limited
+    assert cut.evaluations - cut.polish_evaluations == search      # the same search
+    # it stops at the first poll past the budget: one neighbourhood or kick move more
+    assert cut.polish_budget <= cut.polish_evaluations < free.polish_evaluations
+    assert cut.feasible and cut.cost >= free.cost - 1e-9
+    again = evolve(task, cfg.with_(polish_share=0.25), rng=np.random.default_rng(3))
+    assert again.chromosome.tolist() == cut.chromosome.tolist()
+    assert validate(cut.task, schedule(cut.task, cut.actions, cut.step_agents)).valid
 
 
 # ------------------------------------------------- the time given is used
