@@ -196,7 +196,16 @@ def _progress_text(stats, durative: bool, plan=None) -> str:
         text += f", valid plan: {value} at {plan.seconds:.1f} s"
     if stats.phase == "polish":
         text += ", polishing"
+        if stats.polish_budget is not None:
+            text += (f" ({_count(stats.polish_evaluations)} of at most "
+                     f"{_count(stats.polish_budget)} evaluations)")
     return text
+
+
+def _count(n: int) -> str:
+    """A count of evaluations, short: 950, 12.3k, 4.56M."""
+    return (f"{n}" if n < 1000 else f"{n / 1000:.3g}k" if n < 1_000_000 else
+            f"{n / 1_000_000:.3g}M")
 
 
 def _faults(outcome) -> list[str]:
@@ -231,6 +240,8 @@ def _solve_json(outcome, loaded) -> dict:
         "seconds": round(ev.seconds, 3),
         "search_seconds": round(ev.search_seconds, 3),
         "polish_seconds": round(ev.polish_seconds, 3),
+        "polish_evaluations": ev.polish_evaluations,
+        "polish_budget": ev.polish_budget,
         "seed": outcome.seed,
         "stop_reason": ev.stop_reason,
         "objective": ev.objective,
@@ -406,6 +417,7 @@ class _SolveRun:
                 "generations": st.generation if st else 0,
                 "evaluations": st.evaluations if st else 0,
                 "seconds": round(seconds, 3), "search_seconds": None, "polish_seconds": None,
+                "polish_evaluations": None, "polish_budget": None,
                 "seed": args.seed, "stop_reason": "time limit", "objective": None,
                 "durative": self.durative,
                 "faults": [] if best else [f"no valid plan found: {why}"],
@@ -440,7 +452,7 @@ def _early_wall(argv: Sequence[str] | None, started: float) -> _SolveRun | None:
     machine), from a quick look at the words; None when they hold no solve
     with a usable limit (the parser then has its say)."""
     words = list(sys.argv[1:] if argv is None else argv)
-    if not words or words[0] != "solve":
+    if not words or words[0] not in ("solve", "replan"):
         return None
     limit = None
     for i, word in enumerate(words):
@@ -453,8 +465,9 @@ def _early_wall(argv: Sequence[str] | None, started: float) -> _SolveRun | None:
                 return None
     if limit is None or not 0 < limit < float("inf"):
         return None
-    return _SolveRun(argparse.Namespace(time_limit=limit, json="--json" in words, output=None,
-                                        seed=0), started)
+    run = _SolveRun if words[0] == "solve" else _ReplanRun
+    return run(argparse.Namespace(time_limit=limit, json="--json" in words, output=None,
+                                  seed=0), started)
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
@@ -477,6 +490,8 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     from planner.plans.planfile import format_plan, write_plan
 
     _check_front_options(args)
+    _check_outputs(("-o", args.output), ("--gantt", args.gantt),
+                   ("--front-plot", args.front_plot))
     _check_chart(args.gantt)
     _check_chart(args.front_plot)
     config = _ga_config(args)
@@ -495,18 +510,7 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     if loaded.unsolvable:
         return run.answer(lambda: _report_unsolvable(args, loaded))
     if loaded.task.num_actions:
-        run.phase = PHASE_STARTING
-        from planner.ga import kernel
-        from planner.ga.memory import check_memory
-
-        check_memory(loaded.task, config)
-        _say_if_compiling()
-        run.phase = PHASE_SEARCHING if kernel.in_cache() else PHASE_COMPILING
-        if run.phase == PHASE_COMPILING and run.deadline is not None:
-            run.compiler = _compile_in_background(args)
-            while not kernel.in_cache() and run.compiler.poll() is None:
-                time.sleep(0.2)     # (if the child failed, the compile happens here)
-            run.phase = PHASE_SEARCHING
+        _prepare_search(args, run, loaded.task, config)
     progress = _Progress(config.generations, not args.quiet and not args.json
                          and sys.stderr.isatty(), durative=loaded.task.durative)
     if args.objective == "pareto":
@@ -546,6 +550,39 @@ def _solve(args: argparse.Namespace, run: _SolveRun) -> int:
     return run.answer(output)
 
 
+def _prepare_search(args: argparse.Namespace, run: _SolveRun, task, config) -> None:
+    """Before a search (solve's, replan's): the population checked against
+    the memory, and the kernel compiled, under a time limit by a child
+    process that outlives the run (:func:`_compile_in_background`)."""
+    from planner.ga import kernel
+    from planner.ga.memory import check_memory, cost_note
+
+    run.phase = PHASE_STARTING
+    check_memory(task, config)
+    note = cost_note(task, config)
+    if note is not None:
+        hint = "; --population fewer, or --time-limit to bound the run" \
+            if run.deadline is None else ""
+        print(f"planner: {note}{hint}", file=sys.stderr, flush=True)
+    _say_if_compiling()
+    run.phase = PHASE_SEARCHING if kernel.in_cache() else PHASE_COMPILING
+    if run.phase == PHASE_COMPILING and run.deadline is not None:
+        run.compiler = _compile_in_background(args)
+        while not kernel.in_cache() and run.compiler.poll() is None:
+            time.sleep(0.2)     # (if the child failed, the compile happens here)
+        run.phase = PHASE_SEARCHING
+
+
+def _check_outputs(*options: tuple[str, str | None]) -> None:
+    """Every output file given (option, path) can be written: checked before
+    any work, so that a missing folder does not cost the user the search."""
+    from planner.fileio import check_output
+
+    for option, path in options:
+        if path:
+            check_output(path, option)
+
+
 def _check_chart(path: str | None) -> None:
     """A chart option's file name (and matplotlib) is checked before the
     search, so a typo does not cost the user the whole run."""
@@ -576,6 +613,8 @@ def _print_solved(args: argparse.Namespace, outcome, loaded, format_plan) -> Non
                f"{ev.generations} generations, stopped: {ev.stop_phrase}, {ev.seconds:.2f} s, "
                f"seed {outcome.seed}")
     summary += _energy_text(ev)
+    if ev.polish_limited:
+        summary += f", polish stopped at its budget of {_count(ev.polish_budget)} evaluations"
     if outcome.solved:
         if outcome.validation.metric is not None:
             summary += f", metric {outcome.validation.metric:g}"
@@ -607,37 +646,151 @@ def cmd_gantt(args: argparse.Namespace) -> int:
 
 
 # ------------------------------------------------------------------ replan
+class _ReplanRun(_SolveRun):
+    """``planner replan``'s wall: :class:`_SolveRun`'s, answering as a
+    re-plan does (the state file is on disk once the search started:
+    :attr:`state_written`)."""
+
+    execution = None            # the plans.execute.Execution at T, once known
+    state_written = False
+
+    def _answer_at_the_wall(self) -> int:
+        """The re-plan's answer at the wall (imports nothing, as solve's)."""
+        args, ex = self.args, self.execution
+        best = self.records[-1] if self.records else None
+        at = getattr(args, "at", None)
+        state = getattr(args, "state_out", None) if self.state_written else None
+        why = f"the time limit of {args.time_limit:g} s came while {self.phase}"
+        seconds = time.monotonic() - self.started
+        if args.json:
+            _print_json({
+                "status": "solved" if best else "unsolved", "valid": best is not None,
+                "at": at, "finished": len(ex.finished) if ex else None,
+                "running": len(ex.running) if ex else None,
+                "aborted": ex.aborted if ex else None,
+                "remaining": len(ex.remaining) if ex else None,
+                "actions": len(best.plan.steps) if best else 0,
+                "makespan": best.makespan if best else None,
+                "metric": best.metric if best else None, "seconds": round(seconds, 3),
+                "first_plan_seconds": round(self.records[0].seconds, 3) if best else None,
+                "state": state, "plan": args.output if best else None,
+                "message": f"stopped: {why}" if best else f"no valid plan found: {why}"})
+        elif best is None:
+            print(f"; no valid plan found: {why}")
+            if self.phase == PHASE_COMPILING and self.compiler is not None:
+                from planner.ga.kernel import COMPILE_SECONDS
+                print(f"; the search kernel goes on compiling in the background (process "
+                      f"{self.compiler.pid}, first run only, about {COMPILE_SECONDS} s): "
+                      "the next run uses it")
+        else:
+            summary = (f"; re-planned at {at:g}: {len(ex.finished)} done, {len(ex.running)} "
+                       f"{'aborted' if ex.aborted else 'running'}, {len(ex.remaining)} "
+                       f"remaining; {len(best.plan.steps)} actions, makespan "
+                       f"{best.makespan:g} from the state (time 0 = {at:g}), stopped: {why}, "
+                       f"{seconds:.2f} s, first valid plan at {self.records[0].seconds:.2f} s")
+            if state:
+                summary += f"; state written to {state}"
+            if args.output:
+                print(summary + f"; plan written to {args.output}")
+            else:
+                from planner.plans.planfile import format_plan
+
+                print(summary)
+                print(format_plan(best.plan), end="")
+        return EXIT_OK if best is not None else EXIT_NEGATIVE
+
+
 def cmd_replan(args: argparse.Namespace) -> int:
     """Re-plan at --at: the state at T (--state-out), the new plan (-o), with
-    times counted from that state (0 = T), as VAL checks it against the state."""
+    times counted from that state (0 = T), as VAL checks it against the state.
+    ``--time-limit`` is the same wall for the whole process as solve's."""
+    run = getattr(args, "wall", None)       # armed by main, before the parser was built
+    if run is None:
+        run = _ReplanRun(args, getattr(args, "started", None) or time.monotonic())
+    run.args = args
+    collecting = gc.isenabled()
+    try:
+        return _replan(args, run)
+    finally:
+        run.close()
+        gc.unfreeze()
+        if collecting:
+            gc.enable()
+
+
+def _replan(args: argparse.Namespace, run: _ReplanRun) -> int:
     from planner import api
     from planner.fileio import write_text_atomic
     from planner.pddl.event import read_event
     from planner.plans.planfile import format_plan, read_plan, write_plan
 
+    _check_outputs(("-o", args.output), ("--state-out", args.state_out),
+                   ("--gantt", args.gantt))
     _check_chart(args.gantt)
     config = _ga_config(args)
-    if args.time_limit is not None:
-        config = config.with_(time_limit=args.time_limit)
     loaded = _load(args)
+    gc.freeze()                 # as solve does: the wall's timer needs the GIL
     plan = read_plan(args.plan)
     event = read_event(args.event) if args.event else None
-    outcome = api.replan(loaded, plan, args.at, event=event, abort_running=args.abort_running,
-                         config=config, seed=args.seed, tolerance=args.tolerance,
-                         state_file=args.state_out or f"<state at {args.at:g}>")
+    run.durative = loaded.task.durative
+    progress = _Progress(config.generations, False)    # made when a search starts
+
+    def before_search(execution, state, text: str) -> None:
+        nonlocal progress
+        run.execution = execution
+        if args.state_out:
+            with run.lock:
+                if run.answered:
+                    return
+                write_text_atomic(args.state_out, text)
+                run.state_written = True
+        if state.task.num_actions:
+            _prepare_search(args, run, state.task, config)
+        progress = _Progress(config.generations, not args.quiet and not args.json
+                             and sys.stderr.isatty(), durative=state.task.durative)
+        if run.deadline is not None:
+            gc.disable()        # until the first generation (run.on_generation)
+        run.search_started = time.monotonic()
+
+    def on_plan(improvement) -> None:
+        run.on_plan(improvement)
+        progress.plan(improvement)
+
+    def on_generation(generation: int, stats) -> None:
+        run.on_generation(generation, stats)
+        progress(generation, stats)
+
+    try:
+        outcome = api.replan(loaded, plan, args.at, event=event,
+                             abort_running=args.abort_running, config=config, seed=args.seed,
+                             tolerance=args.tolerance,
+                             state_file=args.state_out or f"<state at {args.at:g}>",
+                             callback=on_generation, on_plan=on_plan, deadline=run.deadline,
+                             started=run.started, before_search=before_search)
+    finally:
+        progress.close()
+    run.phase = PHASE_FINISHING
     seen = {str(w) for w in loaded.warnings}
     for w in outcome.state.warnings:
         if str(w) not in seen:
             print(w, file=sys.stderr)
-    if args.state_out:
-        write_text_atomic(args.state_out, outcome.state_text)
-    if outcome.solved and args.output:
-        write_plan(outcome.scheduled, args.output)
     if outcome.solved and args.gantt:
         from planner.report.replan_chart import replan_gantt
 
         replan_gantt(loaded.task, plan, outcome.state.task, outcome.scheduled, args.at,
                      args.gantt, title=f"{loaded.task.problem_name}: re-planned at {args.at:g}")
+    return run.answer(lambda: _print_replanned(args, outcome, write_text_atomic, write_plan,
+                                               format_plan))
+
+
+def _print_replanned(args: argparse.Namespace, outcome, write_text_atomic, write_plan,
+                     format_plan) -> int:
+    """The answer of ``planner replan``: the files, then JSON or the summary
+    line and the plan; the exit status."""
+    if args.state_out:
+        write_text_atomic(args.state_out, outcome.state_text)
+    if outcome.solved and args.output:
+        write_plan(outcome.scheduled, args.output)
     ex = outcome.execution
     how = ("unchanged: the remaining steps are still valid" if outcome.unchanged else
            "re-planned" if outcome.solved else "no valid plan found")
@@ -784,8 +937,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=t.SEED, default=0, help="random seed (default 0)")
     p.add_argument("--population", type=t.POPULATION, help="individuals (default 200)")
     p.add_argument("--generations", type=t.GENERATIONS, help="generations (default 500)")
-    p.add_argument("--time-limit", type=t.SECONDS, help="seconds for the search")
+    p.add_argument("--time-limit", type=t.SECONDS,
+                   help="seconds for the whole run at most (parsing to the written plan): "
+                        "the best valid plan so far when it comes, else exit 1")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     for name in ("objective", "agent_type", "inactive_genes", "elite", "operators", "patience",
                  "target_cost", "w_time", "w_energy", "w_agents", "energy_fluent", "epsilon",
                  "threads"):
@@ -821,7 +977,7 @@ def main(argv: Sequence[str] | None = None, *, started: float | None = None) -> 
         wall = None
     args.started, args.wall = started, wall
     code = _run(args)
-    if argv is None and args.command == "solve":
+    if argv is None and args.command in ("solve", "replan"):
         # the answer is out (a plan file is renamed into place, closed): skip the
         # interpreter's teardown, which a time limit would have to count too
         # (seconds on a loaded machine, after numba and the search)

@@ -97,3 +97,23 @@ def write_text_atomic(path: str | os.PathLike[str], text: str) -> None:
     """Write ``text`` to ``path`` atomically (see :func:`atomic_output`)."""
     with atomic_output(path) as fh:
         fh.write(text)
+
+
+def check_output(path: str | os.PathLike[str], option: str = "") -> None:
+    """Raise :class:`OutputFileError` now when ``path`` cannot be written
+    later: its folder missing, not a folder or not writable, or ``path`` a
+    folder.  Commands check every output before any work, so that a typo in
+    a folder name does not cost a whole search.  ``option`` names the
+    option that gave it (``-o``, ``--gantt``) in the message."""
+    target = Path(path)
+    folder = target.parent if str(target.parent) else Path(".")
+    what = f"cannot write {option + ' ' if option else ''}'{target}'"
+    if target.is_dir():
+        raise OutputFileError(f"{what}: it is a folder")
+    if not folder.exists():
+        raise OutputFileError(f"{what}: the folder '{folder}' does not exist",
+                              hint="create it first, or write elsewhere")
+    if not folder.is_dir():
+        raise OutputFileError(f"{what}: '{folder}' is not a folder")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputFileError(f"{what}: the folder '{folder}' is not writable")

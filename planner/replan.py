@@ -131,7 +131,9 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
            abort_running: bool = False, config: "GAConfig | None" = None, seed: int = 0,
            callback=None, on_plan: "Callable[[PlanImprovement], None] | None" = None,
            deadline: float | None = None, state_file: str = "<state>",
-           tolerance: float = 0.01, warm: bool = True, reuse: bool | None = None
+           tolerance: float = 0.01, warm: bool = True, reuse: bool | None = None,
+           started: float | None = None,
+           before_search: "Callable[[Execution, Loaded, str], None] | None" = None
            ) -> ReplanOutcome:
     """Re-plan ``plan`` at time ``at`` (see the module docstring).
 
@@ -139,10 +141,17 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
     state, for measuring the warm start).  ``reuse`` (default: ``warm``):
     the old task restated when the event allows it (:func:`state_at`).
     ``on_plan`` receives each better valid plan as the search finds it
-    (anytime, as :func:`planner.api.solve`): with a warm start the first one
-    comes from the old plan's rest, before the population is built.
+    (anytime, as :func:`planner.api.solve`), with the busy agents' steps
+    held as in the answer: with a warm start the first one comes from the
+    old plan's rest, before the population is built.  ``deadline`` (a
+    ``time.monotonic()`` instant) bounds the search as in
+    :func:`~planner.api.solve`; ``started`` (default now) is what the
+    outcome's and the improvements' seconds count from.
+    ``before_search(execution, state, state_text)`` is called when a search
+    is needed, before it starts (the command line writes the state file
+    then, so that a run the wall ends leaves it beside its plan).
     """
-    started = time.monotonic()
+    started = time.monotonic() if started is None else started
     ex, state, text = state_at(loaded, plan, at, event=event, abort_running=abort_running,
                                file=state_file, tolerance=tolerance,
                                reuse=warm if reuse is None else reuse)
@@ -162,7 +171,16 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
     if warm and rest.steps:
         order = sorted(rest.steps, key=lambda s: (s.start or 0.0))
         seeds = [[(s.name, s.args) for s in order]]
-    outcome = solve(state, config, seed=seed, callback=callback, on_plan=on_plan,
+    if before_search is not None:
+        before_search(ex, state, text)
+    held = None
+    if on_plan is not None:
+        def held(improvement: "PlanImprovement") -> None:
+            new, verdict = _held(state, improvement.plan, improvement.validation, ex.busy,
+                                 tolerance)
+            if verdict.valid:
+                on_plan(dataclasses.replace(improvement, plan=new, validation=verdict))
+    outcome = solve(state, config, seed=seed, callback=callback, on_plan=held,
                     anytime=True, deadline=deadline, started=started, seeds=seeds)
     new, verdict = _held(state, outcome.scheduled, outcome.validation, ex.busy, tolerance)
     return ReplanOutcome(ex, state, text, new, verdict, False, time.monotonic() - started,

@@ -23,6 +23,17 @@ chromosomes may grow during a run.  ``bench/bench_memory.py`` checks the
 figure against the measured peak RSS: on the case study (width 59) at
 populations 20 000 and 100 000, 68 MB and 341 MB estimated for 63 MB and
 312 MB measured (within 10 %).
+
+A population that fits may still be too slow to finish, so the time of a
+generation is estimated too (:func:`estimate_seconds`): a large
+population's generation is bound by walking those arrays, so it takes
+about :data:`SECONDS_PER_BYTE` per byte of the estimate.  Measured on the
+case study: population 100 000, the initial population and one generation,
+2.0 s of CPU for 358 MB (5.6 ns a byte, a loaded two-core machine);
+population 5 000 000, one generation 145 s for 16.7 GB (8.7 ns a byte,
+issue 21).  At the default population the kernel's walks weigh more, but
+such generations are short anyway.  :func:`cost_note` says it before a
+run whose generation would take long.
 """
 
 from __future__ import annotations
@@ -38,6 +49,10 @@ GENE_COPIES = 10
 FITNESS_COPIES = 3
 #: float64 temporaries per individual in selection and eq. 5
 SCRATCH_FLOATS = 16
+#: seconds of processor time a generation takes per byte of its estimate (module docstring)
+SECONDS_PER_BYTE = 8e-9
+#: a generation estimated at more than this many seconds is announced (cost_note)
+SLOW_GENERATION = 10.0
 
 
 def fitness_row_bytes(facts: int, agents: int) -> int:
@@ -108,3 +123,31 @@ def check_memory(task: GroundTask, config: GAConfig, available: int | None = Non
             hint=f"use --population {fits} or fewer"
             + (", or fewer workers" if workers > 1 else ""))
     return need
+
+
+def estimate_seconds(need: int) -> float:
+    """Seconds of processor time a generation whose arrays take ``need``
+    bytes (:func:`estimate_bytes`) takes, about (one core, unloaded)."""
+    return need * SECONDS_PER_BYTE
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("h", 3600.0), ("min", 60.0)):
+        if seconds >= size:
+            return f"{seconds / size:.2g} {unit}"
+    return f"{seconds:.2g} s"
+
+
+def cost_note(task: GroundTask, config: GAConfig) -> str | None:
+    """What a run of ``config`` on ``task`` will cost, in words, when one
+    generation is estimated at more than :data:`SLOW_GENERATION` seconds
+    (else None): the memory, a generation's time and the generations'."""
+    width, agents = initial_width(task, config)
+    need = estimate_bytes(config.population, width, task.num_facts, agents)
+    per = estimate_seconds(need)
+    if per <= SLOW_GENERATION:
+        return None
+    return (f"population {config.population} needs about {_size(need)} of memory and about "
+            f"{_duration(per)} of processor time a generation ({_duration(per * max(1, config.generations))} "
+            f"for {config.generations} generations; estimated from the arrays a generation "
+            "walks)")
