@@ -31,8 +31,8 @@ def test_a_short_search_gets_a_short_polish_and_says_so(tmp_path: Path):
     argv = ("solve", UW, str(CASE), "--population", "30", "--generations", "5", "--seed", "2")
     data = json.loads(planner(*argv, "--json").stdout)
     search = data["evaluations"] - data["polish_evaluations"]
-    assert data["polish_budget"] == 2 * search
-    assert data["polish_budget"] <= data["polish_evaluations"] < 3 * data["polish_budget"]
+    assert data["polish_budget"] == 3 * search
+    assert data["polish_budget"] <= data["polish_evaluations"] < 2 * data["polish_budget"]
     assert data["valid"]
     again = planner(*argv, "--quiet", "-o", str(tmp_path / "p.plan"))
     assert again.returncode == 0
