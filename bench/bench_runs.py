@@ -97,7 +97,7 @@ def main() -> int:
         problem, witness, event, half = _mission(agents, tasks, Path(tmp), root)
         _timed([sys.executable, "-m", "planner", "solve", domain, str(problem), "--quiet",
                 "--generations", "1", "--population", "10"], root)     # numba's cache
-        for gens in (int(g) for g in a.generations.split(",")):
+        for gens in (int(g) for g in a.generations.split(",") if g):
             for seed in range(a.runs):
                 r = _timed([sys.executable, "-m", "planner", "solve", domain, str(problem),
                             "--json", "--quiet", "--seed", str(seed), "--generations",

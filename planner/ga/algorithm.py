@@ -21,7 +21,8 @@
     (with `polish`; not when interrupted: the best with local.STRUCTURAL
     moves and the local.LONG budget, up to `polish_starts` - 1 other
     distinct feasible individuals with local.STANDARD and local.SHORT, the
-    cheapest result kept)
+    cheapest result kept; all of them together simulating at most
+    `polish_share` times the individuals the search simulated)
 
 The result is the best chromosome, its applied actions and its fitness;
 :func:`planner.api.solve` schedules and validates them (the plans layer
@@ -31,6 +32,15 @@ plan is validated before it is reported anyway.  The best feasible
 individual is tracked apart from the cheapest: a run stopped by
 ``should_stop`` or Ctrl-C returns the best valid plan found so far whenever
 one was found.
+
+The final polish is bounded by the search's own work, not by a clock:
+``polish_share`` times the individuals evaluated before it (the
+generations, their memetic polishes, the epochs).  A bound in seconds
+would make a seeded run's plan depend on the machine and its load; a bound
+in individuals keeps it reproducible, keeps every run whose polish ends
+within it bit-identical, and makes a run of fewer generations a shorter
+one (before it, a 20 x 60 mission at 40 generations polished for minutes
+after a search of seconds).
 
 Stopping criteria: the number of generations (the paper's), a target cost,
 no improvement for ``patience`` generations, a time limit, the first
