@@ -1,11 +1,13 @@
 """Do runs end when a user expects?  (issue 21: the final polish without a
 time limit, ``replan --time-limit``.)
 
-    python bench/bench_runs.py [--size 20x60] [--runs 3] [--generations 500,40]
-                               [--replan-limit 4] [--checkout DIR] [--json FILE]
+    python bench/bench_runs.py [--size 20x60] [--mission-seed 0] [--runs 3]
+                               [--generations 500,40] [--replan-limit 4]
+                               [--checkout DIR] [--json FILE]
 
-``planner generate underwater --agents A --tasks T --seed 1 --witness``
-writes a mission and its witness plan; one discarded solve warms numba's
+``planner generate underwater --agents A --tasks T --seed M --witness``
+writes a mission and its witness plan (``--mission-seed M``, default 0: the
+mission of issue 21); one discarded solve warms numba's
 cache.  Then, ``--runs`` times each (seeds 0, 1, ...), as a user runs them,
 timed from spawn to exit by this process (``os.wait4``: CPU time too):
 
@@ -63,10 +65,11 @@ def _timed(cmd: list[str], root: Path) -> dict:
             "cpu_s": round(ru.ru_utime + ru.ru_stime, 2), "json": data}
 
 
-def _mission(agents: int, tasks: int, folder: Path, root: Path) -> tuple[Path, Path, Path, float]:
+def _mission(agents: int, tasks: int, seed: int, folder: Path,
+             root: Path) -> tuple[Path, Path, Path, float]:
     problem, witness = folder / f"m{agents}x{tasks}.pddl", folder / "witness.plan"
     subprocess.run([sys.executable, "-m", "planner", "generate", "underwater", "--agents",
-                    str(agents), "--tasks", str(tasks), "--seed", "1", "-o", str(problem),
+                    str(agents), "--tasks", str(tasks), "--seed", str(seed), "-o", str(problem),
                     "--witness", str(witness)], check=True, cwd=root, env=_env(root),
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     # as bench_replan.py's: the second AUV by name lost
@@ -83,6 +86,7 @@ def _mission(agents: int, tasks: int, folder: Path, root: Path) -> tuple[Path, P
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--size", default="20x60")
+    ap.add_argument("--mission-seed", type=int, default=0)
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--generations", default="500,40")
     ap.add_argument("--replan-limit", type=float, default=4.0)
@@ -94,7 +98,7 @@ def main() -> int:
     agents, tasks = (int(x) for x in a.size.split("x"))
     rows: list[dict] = []
     with tempfile.TemporaryDirectory(prefix="bench-runs-") as tmp:
-        problem, witness, event, half = _mission(agents, tasks, Path(tmp), root)
+        problem, witness, event, half = _mission(agents, tasks, a.mission_seed, Path(tmp), root)
         _timed([sys.executable, "-m", "planner", "solve", domain, str(problem), "--quiet",
                 "--generations", "1", "--population", "10"], root)     # numba's cache
         for gens in (int(g) for g in a.generations.split(",") if g):

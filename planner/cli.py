@@ -738,14 +738,14 @@ def _replan(args: argparse.Namespace, run: _ReplanRun) -> int:
     def before_search(execution, state, text: str) -> None:
         nonlocal progress
         run.execution = execution
+        if state.task.num_actions:      # (a population refused: no state file either)
+            _prepare_search(args, run, state.task, config)
         if args.state_out:
             with run.lock:
                 if run.answered:
                     return
                 write_text_atomic(args.state_out, text)
                 run.state_written = True
-        if state.task.num_actions:
-            _prepare_search(args, run, state.task, config)
         progress = _Progress(config.generations, not args.quiet and not args.json
                              and sys.stderr.isatty(), durative=state.task.durative)
         if run.deadline is not None:

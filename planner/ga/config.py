@@ -122,9 +122,9 @@ class Polishing:
     # the final polish simulates at most this many times the individuals the
     # search simulated before it (a bound in work, not time: a seeded run stays
     # reproducible); None: no bound but local.LONG's counts.  At the defaults the
-    # polish used at most 1.92 times on the case study, 0.6 on a 20 x 60 mission,
-    # and a polish individual costs a third to an eighth of a search one (walked
-    # from a recorded prefix), so 3 keeps its time below the search's (docs/tuning.md)
+    # polish used at most 1.92 times on the case study, 0.6 and 2.96 on two
+    # 20 x 60 missions: 3 keeps them, and cuts the polishes of short searches
+    # (300 times a 40-generation search's; docs/tuning.md)
     polish_share: float | None = 3.0
 
     def __post_init__(self) -> None:
