@@ -6,8 +6,9 @@ time limit, ``replan --time-limit``.)
                                [--checkout DIR] [--json FILE]
 
 ``planner generate underwater --agents A --tasks T --seed M --witness``
-writes a mission and its witness plan (``--mission-seed M``, default 0: the
-mission of issue 21); one discarded solve warms numba's
+writes a mission and its witness plan (``--mission-seed M`` for the
+solves, default 0: the mission of issue 21; seed 1 for the re-plans, as
+bench_replan.py's, where the lost AUV still has work at half the plan); one discarded solve warms numba's
 cache.  Then, ``--runs`` times each (seeds 0, 1, ...), as a user runs them,
 timed from spawn to exit by this process (``os.wait4``: CPU time too):
 
@@ -67,6 +68,7 @@ def _timed(cmd: list[str], root: Path) -> dict:
 
 def _mission(agents: int, tasks: int, seed: int, folder: Path,
              root: Path) -> tuple[Path, Path, Path, float]:
+    folder.mkdir()
     problem, witness = folder / f"m{agents}x{tasks}.pddl", folder / "witness.plan"
     subprocess.run([sys.executable, "-m", "planner", "generate", "underwater", "--agents",
                     str(agents), "--tasks", str(tasks), "--seed", str(seed), "-o", str(problem),
@@ -98,9 +100,11 @@ def main() -> int:
     agents, tasks = (int(x) for x in a.size.split("x"))
     rows: list[dict] = []
     with tempfile.TemporaryDirectory(prefix="bench-runs-") as tmp:
-        problem, witness, event, half = _mission(agents, tasks, a.mission_seed, Path(tmp), root)
+        problem = _mission(agents, tasks, a.mission_seed, Path(tmp) / "solve", root)[0]
+        re_problem, witness, event, half = _mission(agents, tasks, 1, Path(tmp) / "replan",
+                                                    root)
         _timed([sys.executable, "-m", "planner", "solve", domain, str(problem), "--quiet",
-                "--generations", "1", "--population", "10"], root)     # numba's cache
+                "--time-limit", "15"], root)     # numba's cache (bounded: a polish may not be)
         for gens in (int(g) for g in a.generations.split(",") if g):
             for seed in range(a.runs):
                 r = _timed([sys.executable, "-m", "planner", "solve", domain, str(problem),
@@ -116,7 +120,7 @@ def main() -> int:
                 rows.append(r)
                 print(json.dumps(r), flush=True)
         for seed in range(a.runs):
-            r = _timed([sys.executable, "-m", "planner", "replan", domain, str(problem),
+            r = _timed([sys.executable, "-m", "planner", "replan", domain, str(re_problem),
                         str(witness), "--at", str(half), "--event", str(event), "--time-limit",
                         repr(a.replan_limit), "--json", "--seed", str(seed)], root)
             d = r.pop("json")
