@@ -24,9 +24,16 @@ timed from spawn to exit by this process (``os.wait4``: CPU time too):
 say) to compare before and after.  A table of medians (and the spread) is
 printed; ``--json`` saves the runs.
 
-Figures, 24 Dec 2026, two cores shared with five other developers' work
-(load 5-6, a run got a third to a half of a core), 20 x 60, medians of 3
-(min-max): see the README's "Time limit" paragraph for the table.
+Figures, 24 Dec 2026, two cores shared with five other developers' work,
+20 x 60, medians of 3 (range), wall s (CPU s); before = main at 8d7dca2
+(``--checkout`` a copy of it):
+
+    run                        before                      now (load 2-3)
+    solve --generations 40     48.0 (38.5-68.7) (38.2)     4.0 (3.9-4.0) (4.0)
+    solve (500 generations)    148.2 (89.7-189.3) (43.9)   52.4 (45.0-89.6) (44.5)
+                               at load 6-8; the same plans and evaluations
+    replan --time-limit 4      6.1 (5.7-6.2) (6.1) load 3  3.8 (3.8-3.8) (3.7)
+                               13.8 (12.9-13.8) load 7     4.1 (4.0-4.1) load 8, no plan
 """
 
 from __future__ import annotations
