@@ -39,6 +39,7 @@ import time
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Callable
 
+from planner.grounding.semantics import NUMERIC_TOLERANCE, TIME_TOLERANCE
 from planner.grounding.task import TOTAL_TIME
 from planner.plans.plan import Plan
 from planner.plans.schedule import schedule
@@ -176,10 +177,10 @@ class Reporter:
         full schedule may be)."""
         if self.sense is not None and verdict.metric is not None and than.metric is not None:
             d = verdict.metric - than.metric
-            if abs(d) > 1e-9 * max(1.0, abs(than.metric)):
+            if abs(d) > NUMERIC_TOLERANCE * max(1.0, abs(than.metric)):
                 return d < 0 if self.sense == "minimize" else d > 0
         return cost < than.cost - 1e-12 or (cost <= than.cost + 1e-12
-                                            and verdict.makespan < than.makespan - 1e-9)
+                                            and verdict.makespan < than.makespan - TIME_TOLERANCE)
 
     def record(self, generation: int, cost: float, energy: float, plan: Plan,
                verdict: ValidationResult) -> PlanImprovement | None:
