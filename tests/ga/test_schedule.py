@@ -182,3 +182,27 @@ def test_satellite_schedules_are_unchanged_by_the_relaxation(n):
     a = schedule(task, res.actions)
     b = schedule(task, res.actions, commuting=False)
     assert a.steps == b.steps and validate(task, a).valid
+
+
+def test_tables_kept_by_the_caller_give_the_plans_of_fresh_ones():
+    """A caller that schedules one task again and again may keep its
+    ScheduleTables (the anytime reporter, the front's tightening): the plans
+    are those of calls that build their own, and the tables keep no task."""
+    import gc
+    import weakref
+
+    from planner.plans.schedule import ScheduleTables
+    loaded, seq, agents = _case_study()
+    task = loaded.task
+    tables = ScheduleTables.of(task)
+    for verify in (False, True):
+        kept = schedule(task, seq, agents, verify=verify, tables=tables)
+        assert kept == schedule(task, seq, agents, verify=verify)
+        assert loaded.validate(kept).valid
+    shorter = seq[:len(seq) // 2]
+    assert (schedule(task, shorter, agents[:len(shorter)], tables=tables)
+            == schedule(task, shorter, agents[:len(shorter)]))
+    probe = weakref.ref(task)
+    del task, loaded
+    gc.collect()
+    assert probe() is None and tables.soft       # the tables outlive the task, holding none of it
