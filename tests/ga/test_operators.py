@@ -117,7 +117,8 @@ def test_insert_achiever_puts_the_missing_fact_s_achiever_before_the_failing_ste
     assert task.fact_name(int(fit.fail[0, 2])) == "(at r1 b)"
     ach = mutation.build_achievers(model.compiled, task.goal)
     out = mutation.mut_insert_achiever(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
-                                       fail=fit.fail, final_facts=fit.final_facts, achievers=ach)
+                                       found=mutation.Findings(fit.fail, fit.final_facts),
+                                       achievers=ach)
     assert out.shape == pop.shape
     inserted = task.actions[int(enc.bind[out[0, 2] - enc.n_agents - 1, 0])]
     assert inserted.name == "move" and inserted.args[0] == "r1" and inserted.args[2] == "b"

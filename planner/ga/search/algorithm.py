@@ -63,46 +63,31 @@ from typing import Callable, Sequence
 import numpy as np
 
 from planner.ga.config import GAConfig
-from planner.ga.encoding import Encoding
 from planner.ga.heuristics.seeds import repairs, seed_chromosome, seed_rows
-from planner.ga.search import crossover, local, mutation, selection
-from planner.ga.search.init import init_population, init_random
+from planner.ga.search import local, mutation, selection
+from planner.ga.search.init import init_population
+from planner.ga.search.state import (PHASE_POLISH, PHASE_SEARCH, STOP_FEASIBLE,  # noqa: F401
+                                     STOP_GENERATIONS, STOP_INTERRUPTED, STOP_PATIENCE,
+                                     STOP_PHRASES, STOP_TARGET, STOP_TIME,
+                                     GenerationStats, SearchState, StopReason, StopRules,
+                                     best_feasible, extends, stop_reason)
+from planner.ga.search.step import (Breeding, generation_step, initial_length,  # noqa: F401
+                                    insert, offspring, resize, restart, stats)
+from planner.ga.search.toolbox import TOOLBOX, Toolbox
 from planner.ga.sim import kernel, warmup
-from planner.ga.sim.fitness import (COUNT_NAMES, FIELDS, Fitness, FitnessModel, applied_steps,
-                                    evaluate, prepare)
+from planner.ga.sim.fitness import (COUNT_NAMES, Fitness, FitnessModel, applied_steps, evaluate,
+                                    prepare)
 from planner.ga.sim.simulate import simulate
 from planner.grounding.task import GroundTask
 
 log = logging.getLogger(__name__)
 
-STOP_GENERATIONS = "generations"
-STOP_TARGET = "target cost"
-STOP_PATIENCE = "no improvement"
-STOP_TIME = "time limit"
-STOP_FEASIBLE = "feasible"
-STOP_INTERRUPTED = "interrupted"
-# the stop reasons in words, for people (the values above stay the JSON's)
-STOP_PHRASES = {STOP_GENERATIONS: "generation limit", STOP_TARGET: "target cost reached",
-                STOP_PATIENCE: "patience (no improvement)", STOP_TIME: "time limit",
-                STOP_FEASIBLE: "first feasible plan", STOP_INTERRUPTED: "interrupted"}
-PHASE_SEARCH = "search"
-PHASE_POLISH = "polish"
-
-
-@dataclass(frozen=True)
-class GenerationStats:
-    """One line of the convergence history (the paper's Fig. 8)."""
-
-    generation: int
-    best_cost: float         # best of this generation
-    mean_cost: float
-    best_feasible: bool      # is this generation's best feasible
-    feasible: int            # feasible individuals
-    best_so_far: float
-    evaluations: int         # cumulative
-    seconds: float           # since the start
-    best_makespan: float = float("nan")   # of the best valid plan so far (before polishing)
-    phase: str = PHASE_SEARCH   # PHASE_POLISH: the final polish starts (told once, after the last)
+#: the names this module has always offered (the stop reasons, the history
+#: line, the population helpers), now defined in state.py and step.py
+__all__ = ["EvolutionResult", "GenerationStats", "Improvement", "PHASE_POLISH", "PHASE_SEARCH",
+           "STOP_FEASIBLE", "STOP_GENERATIONS", "STOP_INTERRUPTED", "STOP_PATIENCE",
+           "STOP_PHRASES", "STOP_TARGET", "STOP_TIME", "StopReason", "evolve", "offspring",
+           "resize"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,137 +192,38 @@ class EvolutionResult:
         """Why the run stopped, in words ("generation limit")."""
         return STOP_PHRASES.get(self.stop_reason, self.stop_reason)
 
-    def history_array(self) -> dict[str, np.ndarray]:
-        """The history as columns (for plotting)."""
-        return {f: np.asarray([getattr(h, f) for h in self.history])
-                for f in GenerationStats.__dataclass_fields__}
 
+@dataclass(frozen=True, eq=False)
+class _Run:
+    """What one :func:`evolve` call fixes at its start: the model, the
+    configuration, the informed operators' tables (None: the paper's
+    operators), the clock and its start, the time wall, and the caller's
+    hooks."""
 
-def _active_len(pop: np.ndarray) -> np.ndarray:
-    return (pop > 0).sum(axis=1)
+    model: FitnessModel
+    config: GAConfig
+    ach: mutation.Achievers | None
+    clock: Callable[[], float]
+    t0: float
+    out_of_time: Callable[[], bool] | None
+    callback: Callable[[int, GenerationStats], None] | None
+    should_stop: Callable[[], bool] | None
+    on_improvement: Callable[[Improvement], None] | None
+    toolbox: Toolbox
 
+    def elapsed(self) -> float:
+        return self.clock() - self.t0
 
-def _compact(pop: np.ndarray) -> np.ndarray:
-    """Active genes first (order kept), inactive after."""
-    order = np.argsort(pop == 0, axis=1, kind="stable")
-    return np.take_along_axis(pop, order, axis=1)
+    def record(self, state: SearchState) -> None:
+        """The generation's history line; the anytime hook told a cheaper
+        feasible individual; the callback told the line."""
+        state.history.append(stats(state.gen, state.fit, state.best_cost, state.evals,
+                                   self.clock() - self.t0, state.feas))
+        state.told = _tell(self.on_improvement, self.model, state.feas, state.told, state.gen,
+                           self.elapsed)
+        if self.callback is not None:
+            self.callback(state.gen, state.history[-1])
 
-
-def resize(pop: np.ndarray, inactive: int) -> tuple[np.ndarray, bool]:
-    """Keep the width at the longest active part + ``inactive`` genes.
-
-    Widening appends inactive columns (genes do not move).  Narrowing, done
-    only once the width exceeds the need by ``inactive`` more (to avoid
-    churn), compacts every row and cuts; it returns True then, since gene
-    positions moved.
-    """
-    need = int(_active_len(pop).max(initial=0)) + inactive
-    need = max(need, 1)
-    L = pop.shape[1]
-    if L < need:
-        return np.pad(pop, ((0, 0), (0, need - L))), False
-    if L > need + inactive:
-        return np.ascontiguousarray(_compact(pop)[:, :need]), True
-    return pop, False
-
-
-def _initial_length(task: GroundTask, enc: Encoding, config: GAConfig) -> int:
-    if config.initial_length is not None:
-        return max(1, config.initial_length)
-    goal = max((len(g.pos) + len(g.neg) + len(g.numeric) for g in task.goal), default=1)
-    return max(4, 2 * goal + enc.n_agents)
-
-
-def _room(pop: np.ndarray, k: int) -> np.ndarray:
-    """``pop`` with inactive columns appended so every row has ``k`` inactive genes."""
-    short = k - int((pop == 0).sum(axis=1).min(initial=k))
-    return np.pad(pop, ((0, 0), (0, short))) if short > 0 else pop
-
-
-def _pad_to(pop: np.ndarray, width: int) -> np.ndarray:
-    return np.pad(pop, ((0, 0), (0, width - pop.shape[1]))) if pop.shape[1] < width else pop
-
-
-def _informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach, steps: int, *,
-              rng: np.random.Generator, balance: float = 0.0) -> tuple[np.ndarray, int]:
-    """Informed variation of every row of ``pop`` (whose fitness is ``fit``):
-    with probability 0.2 drop the first failing gene, else ``steps`` rounds
-    of achiever insertion (re-evaluating in between, so a chain of missing
-    preconditions is repaired backwards).  The result may be wider; the
-    second value counts the individuals simulated on the way."""
-    enc = model.encoding
-    drop = (rng.random(len(pop)) < 0.2) & (fit.fail[:, 0] >= 0)
-    out = mutation.mut_drop_failing(pop, rng=rng, enc=enc, rate=1.0, fail=fit.fail)
-    out = np.where(drop[:, None], out, pop)
-    rows = np.nonzero(~drop)[0]
-    if len(rows) == 0:
-        return out, 0
-    sub = pop[rows]
-    sf = fit.take(rows)
-    evals = 0
-    prev = None
-    for step in range(steps):
-        if step:
-            # only rows the last insertion changed need simulating again
-            again = np.nonzero(np.any(sub != _pad_to(prev, sub.shape[1]), axis=1))[0]
-            sf = evaluate(model, sub, again, sf)
-            evals += len(again)
-        prev = sub
-        sub = mutation.mut_insert_achiever(_room(sub, 3), rng=rng, enc=enc, rate=1.0,
-                                           fail=sf.fail, final_facts=sf.final_facts,
-                                           achievers=ach, fail_facts=sf.fail_facts,
-                                           compiled=model.compiled, balance=balance)
-    out = _pad_to(out, sub.shape[1])
-    out[rows] = _pad_to(sub, out.shape[1])
-    return out, evals
-
-
-def _mutate(children: np.ndarray, enc: Encoding, rate: float, config: GAConfig, *,
-            rng: np.random.Generator) -> np.ndarray:
-    c = mutation.mut_swap(children, rng=rng, enc=enc, rate=rate)
-    c = mutation.mut_replace(c, rng=rng, enc=enc, rate=rate)
-    c = mutation.mut_shrink(c, rng=rng, enc=enc, rate=rate)
-    c = mutation.mut_growth(c, rng=rng, enc=enc, rate=rate,
-                            agent_gene_rate=config.agent_gene_rate)
-    return c
-
-
-def _stats(gen: int, fit: Fitness, best_cost: float, evals: int, seconds: float,
-           feas: tuple[np.ndarray, Fitness] | None) -> GenerationStats:
-    b = int(np.argmin(fit.cost))
-    return GenerationStats(gen, float(fit.cost[b]), float(fit.cost.mean()),
-                           bool(fit.feasible[b]), int(fit.feasible.sum()), best_cost, evals,
-                           seconds,
-                           float(feas[1].makespan[0]) if feas is not None else float("nan"))
-
-
-
-def offspring(model: FitnessModel, pop: np.ndarray, fit: Fitness, cost: np.ndarray, n_off: int,
-              ach, rate: float, config: GAConfig, *, rng: np.random.Generator
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
-    """One generation's ``n_off`` children of parents drawn by rank on
-    ``cost`` (single-point crossover, the first-agent fix, mutation, and with
-    ``ach`` the informed repairs), shared by :func:`evolve` and the Pareto
-    loop so that both vary a population alike.  Returns the children, their
-    parent rows, which children differ from their parent, and the kernel
-    evaluations spent."""
-    enc = model.encoding
-    ma, pa = selection.sel_parent_groups(cost, (n_off + 1) // 2, rng=rng)
-    c1, c2 = crossover.cx_one_point(pop[ma], pop[pa], rng=rng, rate=config.crossover_rate)
-    parent = np.concatenate([ma, pa])[:n_off]
-    children = crossover.fix_first_agent(np.concatenate([c1, c2])[:n_off], enc.n_agents)
-    children = _mutate(children, enc, rate, config, rng=rng)
-    evals = 0
-    if ach is not None:
-        rep = np.nonzero(rng.random(n_off) < config.informed_rate)[0]
-        if len(rep):
-            src = parent[rep]
-            sub, evals = _informed(model, pop[src], fit.take(src), ach, config.repair_steps,
-                                   rng=rng, balance=config.balance_rate)
-            children = _pad_to(children, sub.shape[1])
-            children[rep] = _pad_to(sub, children.shape[1])
-    changed = np.any(children != _pad_to(pop[parent], children.shape[1]), axis=1)
-    return children, parent, changed, evals
 
 def _evaluated_seeds(model: FitnessModel, seeds, width: int, config: GAConfig, informed: bool,
                      *, rng: np.random.Generator) -> tuple[np.ndarray, Fitness]:
@@ -365,8 +251,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
            model: FitnessModel | None = None,
            clock: Callable[[], float] = time.perf_counter,
            on_improvement: Callable[[Improvement], None] | None = None,
-           seeds: "Sequence[Sequence[tuple[str, tuple[str, ...]]]] | None" = None
-           ) -> EvolutionResult:
+           seeds: "Sequence[Sequence[tuple[str, tuple[str, ...]]]] | None" = None,
+           toolbox: Toolbox = TOOLBOX) -> EvolutionResult:
     """Search a plan for ``task`` with the genetic algorithm of the paper.
 
     Parameters
@@ -395,6 +281,8 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         first, the best valid one told to ``on_improvement`` at once; with
         ``stop_when_feasible`` and a valid one, the run ends there, else they
         enter the first population (:mod:`planner.ga.seeds`).
+    toolbox: the variation operators by role
+        (:mod:`planner.ga.search.toolbox`; the paper's by default).
 
     Returns
     -------
@@ -413,147 +301,163 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         lambda: clock() - t0 >= config.time_limit)
     model = model if model is not None else prepare(task, config)
     task = model.task  # conditional effects split into variants: the indices refer to it
-    enc = model.encoding
-    P, E, K = config.population, config.elite, config.inactive_genes
-    informed = config.operators == "informed"
     ach = mutation.build_achievers(model.compiled, task.goal,
-                                   task if model.ext is not None else None) if informed else None
-    warmup.start(model, ach, mutation.mut_insert_achiever)  # a cold numba cache: two cores
-    elapsed = lambda: clock() - t0  # noqa: E731
-    evals = 0
-    told = np.inf
-    seeded = None
+                                   task if model.ext is not None else None
+                                   ) if config.operators == "informed" else None
+    warmup.start(model, ach, mutation.warm_insert_achiever)  # a cold numba cache: two cores
+    run = _Run(model, config, ach, clock, t0, out_of_time, callback, should_stop,
+               on_improvement, toolbox)
+    state = _first_state(run, seeds, rng=rng)
+    stop = _generations(run, state, rng=rng)
+    return _finish(run, state, stop, rng=rng)
+
+
+def _first_state(run: _Run, seeds, *, rng: np.random.Generator) -> SearchState:
+    """The first population (a warm start's seeds first), evaluated, told
+    and recorded as generation 0."""
+    model, config = run.model, run.config
+    P, K = config.population, config.inactive_genes
+    evals, told, seeded = 0, np.inf, None
     if seeds:
-        seeded, sfit = _evaluated_seeds(model, seeds, K, config, informed, rng=rng)
+        seeded, sfit = _evaluated_seeds(model, seeds, K, config, run.ach is not None, rng=rng)
         evals += len(seeded)
-        told = _tell(on_improvement, model, _best_feasible(seeded, sfit, None), told, 0, elapsed)
+        told = _tell(run.on_improvement, model, best_feasible(seeded, sfit, None), told, 0,
+                     run.elapsed)
     if seeded is not None and config.stop_when_feasible and bool(sfit.feasible.any()):
         ok = np.nonzero(sfit.feasible)[0]   # enough: the rest of the population is never built
         pop, fit = seeded[ok], sfit.take(ok)
     else:
-        pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng,
-                              seeds=None if seeded is None else list(seeded))
+        pop = init_population(model, config, P, initial_length(model.task, model.encoding, config),
+                              K, rng=rng, seeds=None if seeded is None else list(seeded))
         pop, _ = resize(pop, K)
         fit = evaluate(model, pop)
         evals += P
-    memo: dict = {}            # where the polishes' climbs end (local.polish), for the run
-    b = int(np.argmin(fit.cost))
-    best_row, best_fit = pop[b].copy(), fit.take(np.array([b]))
-    best_cost = float(fit.cost[b])
-    feas = _best_feasible(pop, fit, None)
-    polished_cost = np.inf
-    history = [_stats(0, fit, best_cost, evals, clock() - t0, feas)]
-    told = _tell(on_improvement, model, feas, told, 0, elapsed)
-    if callback is not None:
-        callback(0, history[-1])
-    since = 0
-    gen = 0
-    stop = STOP_GENERATIONS
-    reserve = 0.0              # seconds the last epoch's polish took (kept for the final one)
-    epoch_cost = np.inf        # the cost the last epoch's polish reached
-    n_off = P - E
-    pairs = (n_off + 1) // 2
+    state = SearchState.start(pop, fit, evals, told)
+    run.record(state)
+    return state
+
+
+def _generations(run: _Run, state: SearchState, *, rng: np.random.Generator) -> StopReason:
+    """Generations until a stopping criterion (:func:`stop_reason`), an
+    epoch starting every ``generations`` past the planned ones with a plan
+    (:func:`_next_epoch`); Ctrl-C ends them with the state so far."""
+    config = run.config
+    rules = StopRules.of(config, out_of_time=run.out_of_time, should_stop=run.should_stop,
+                         extends=lambda s: extends(config, s.feas is not None, run.elapsed(),
+                                                   s.reserve))
+    breeding = Breeding(elite=lambda s: selection.sel_elite(s.fit.cost, config.elite),
+                        rank=lambda s: s.fit.cost, ach=run.ach, toolbox=run.toolbox)
     try:
-        while True:
-            if config.target_cost is not None and best_cost <= config.target_cost:
-                stop = STOP_TARGET
-                break
-            if config.stop_when_feasible and bool(best_fit.feasible[0]):
-                stop = STOP_FEASIBLE
-                break
-            if config.patience is not None and since >= config.patience:
-                stop = STOP_PATIENCE
-                break
-            if out_of_time is not None and out_of_time():
-                stop = STOP_TIME
-                break
-            if should_stop is not None and should_stop():
-                stop = STOP_INTERRUPTED
-                break
-            if gen >= config.generations:
-                if not _extends(config, feas is not None, clock() - t0, reserve):
-                    stop = (STOP_GENERATIONS if gen == config.generations else
-                            STOP_FEASIBLE if config.extend == "plan" else STOP_TIME)
-                    break
-                if gen % config.generations == 0 and feas is not None:
-                    t_epoch = clock()
-                    pop, fit, epoch_cost, n_eval = _next_epoch(model, pop, fit, feas, task, config,
-                                                               rng=rng, out_of_time=out_of_time,
-                                                               memo=memo)
-                    evals += n_eval
-                    reserve = clock() - t_epoch
-                    polished_cost = min(polished_cost, epoch_cost)
-                    feas = _best_feasible(pop, fit, feas)
-                    since = 0
-            gen += 1
-            rate = config.mutation_rate((gen - 1) % max(config.generations, 1))
-            elite = selection.sel_elite(fit.cost, E)
-            children, parent, changed, n_eval = offspring(model, pop, fit, fit.cost, n_off, ach,
-                                                          rate, config, rng=rng)
-            evals += n_eval
-            new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
-            base = fit.take(np.concatenate([elite, parent]))
-            dirty = np.concatenate([np.zeros(E, dtype=bool), changed])
-            new, moved = resize(new, K)
-            if moved:
-                dirty[:] = True
-            rows = np.nonzero(dirty)[0]
-            pop = np.ascontiguousarray(new, dtype=np.int32)
-            fit = evaluate(model, pop, rows, base)
-            evals += len(rows)
-            feas = _best_feasible(pop, fit, feas)
-            if (config.polish_every and feas is not None and gen % config.polish_every == 0
-                    and feas[1].cost[0] < polished_cost - 1e-12):
-                pop, fit, n_eval = _polish_into(model, pop, fit, feas[0], rng=rng,
-                                                out_of_time=out_of_time, memo=memo)
-                evals += n_eval
-                feas = _best_feasible(pop, fit, feas)
-                polished_cost = float(feas[1].cost[0])
-            b = int(np.argmin(fit.cost))
-            if fit.cost[b] < best_cost - 1e-12:
-                best_cost = float(fit.cost[b])
-                best_row, best_fit = pop[b].copy(), fit.take(np.array([b]))
-                since = 0
-            else:
-                since += 1
-            if (config.restart_after is not None and since and since % config.restart_after == 0
-                    and not bool(best_fit.feasible[0])):
-                pop, fit = _restart(model, pop, fit, task, config, rng=rng)
-                evals += P - E
-            history.append(_stats(gen, fit, best_cost, evals, clock() - t0, feas))
-            told = _tell(on_improvement, model, feas, told, gen, elapsed)
-            if callback is not None:
-                callback(gen, history[-1])
+        while (stop := stop_reason(state, rules)) is None:
+            if (state.gen >= config.generations and state.gen % config.generations == 0
+                    and state.feas is not None):
+                _next_epoch(run, state, rng=rng)
+            _generation(run, state, breeding, rng=rng)
+        return stop
     except KeyboardInterrupt:
-        stop = STOP_INTERRUPTED
-        log.info("interrupted at generation %d", gen)
-    if feas is not None and not bool(best_fit.feasible[0]):
-        best_row, best_fit = feas      # never trade a valid plan for a cheaper invalid one
-    search_end = clock()
+        log.info("interrupted at generation %d", state.gen)
+        return STOP_INTERRUPTED
+
+
+def _generation(run: _Run, state: SearchState, breeding: Breeding, *,
+                rng: np.random.Generator) -> None:
+    """One generation of :func:`evolve`: the shared step, every
+    ``polish_every`` generations the memetic polish of a cheaper best
+    feasible, the best kept, a restart of a population stuck without a
+    plan, the history."""
+    config = run.config
+    generation_step(state, run.model, config, breeding, rng=rng)
+    state.track_feasible()
+    if (config.polish_every and state.feas is not None and state.gen % config.polish_every == 0
+            and state.feas[1].cost[0] < state.polished_cost - 1e-12):
+        state.pop, state.fit, n_eval = _polish_into(run.model, state.pop, state.fit,
+                                                    state.feas[0], rng=rng,
+                                                    out_of_time=run.out_of_time,
+                                                    memo=state.memo)
+        state.evals += n_eval
+        state.track_feasible()
+        state.polished_cost = float(state.feas[1].cost[0])
+    state.track_best()
+    if (config.restart_after is not None and state.since
+            and state.since % config.restart_after == 0 and not bool(state.best_fit.feasible[0])):
+        state.pop, state.fit = restart(run.model, state.pop, state.fit, config, rng=rng)
+        state.evals += config.population - config.elite
+    run.record(state)
+
+
+def _finish(run: _Run, state: SearchState, stop: StopReason, *,
+            rng: np.random.Generator) -> EvolutionResult:
+    """The best valid plan over a cheaper invalid one, the final polish
+    (not when interrupted, nor when the last epoch polished it already;
+    Ctrl-C during it keeps the best so far), the result."""
+    if state.feas is not None and not bool(state.best_fit.feasible[0]):
+        # never trade a valid plan for a cheaper invalid one
+        state.best_row, state.best_fit = state.feas
+    search_end = run.clock()
     polished = False
-    if (feas is not None and config.polish and stop != STOP_INTERRUPTED
-            and float(feas[1].cost[0]) < epoch_cost - 1e-12):   # else polished already
-        if float(feas[1].cost[0]) <= float(best_fit.cost[0]):
-            best_row, best_fit = feas
+    feas = state.feas
+    if (feas is not None and run.config.polish and stop != STOP_INTERRUPTED
+            and float(feas[1].cost[0]) < state.epoch_cost - 1e-12):   # else polished already
+        if float(feas[1].cost[0]) <= float(state.best_fit.cost[0]):
+            state.best_row, state.best_fit = feas
         try:
-            if callback is not None:
-                callback(gen, replace(history[-1], phase=PHASE_POLISH))
-            tell = None if on_improvement is None else (
-                lambda row, f: _tell(on_improvement, model, (row, f), told, gen, elapsed))
-            best_row, best_fit, n_eval = _final_polish(model, pop, fit, best_row, best_fit,
-                                                       config, rng=rng, out_of_time=out_of_time,
-                                                       tell=tell, memo=memo)
-            evals += n_eval
+            if run.callback is not None:
+                run.callback(state.gen, replace(state.history[-1], phase=PHASE_POLISH))
+            tell = None if run.on_improvement is None else (
+                lambda row, f: _tell(run.on_improvement, run.model, (row, f), state.told,
+                                     state.gen, run.elapsed))
+            state.best_row, state.best_fit, n_eval = _final_polish(
+                run.model, state.pop, state.fit, state.best_row, state.best_fit, run.config,
+                rng=rng, out_of_time=run.out_of_time, tell=tell, memo=state.memo)
+            state.evals += n_eval
             polished = True
         except KeyboardInterrupt:
             stop = STOP_INTERRUPTED
             log.info("interrupted before the final polish")
-    if polished and out_of_time is not None and out_of_time():
+    if polished and run.out_of_time is not None and run.out_of_time():
         stop = STOP_TIME        # the polish was cut at the wall
-    polish_end = clock()
-    result = _result(task, model, best_row, best_fit, history, gen, evals, t0, stop)
-    return replace(result, seconds=clock() - t0, search_seconds=search_end - t0,
+    polish_end = run.clock()
+    result = _result(run.model, state, run.t0, stop)
+    return replace(result, seconds=run.clock() - run.t0, search_seconds=search_end - run.t0,
                    polish_seconds=polish_end - search_end)
+
+
+def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness, row: np.ndarray, *,
+                 rng: np.random.Generator, out_of_time: Callable[[], bool] | None,
+                 memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
+    """Polish ``row`` (:func:`planner.ga.search.local.polish`) and put the
+    result in the place of the worst individual (a memetic step: the
+    population goes on from the local optimum)."""
+    x, fx, n_eval = local.polish(model, row, rng=rng, out_of_time=out_of_time, memo=memo)
+    return (*insert(pop, fit, x, fx), n_eval)
+
+
+def _next_epoch(run: _Run, state: SearchState, *, rng: np.random.Generator) -> None:
+    """The start of another ``generations`` past the planned ones with a
+    valid plan and time left (:func:`planner.ga.search.state.extends`): the
+    best is polished as at the end (:func:`_final_polish`) and the
+    population restarts from the elite, which holds it, and fresh
+    chromosomes (restarts seeded with the best, as LPG-td's).  (Without a
+    plan the search just goes on: ``restart_after`` already redraws a stuck
+    population, and a restart every epoch measured worse, docs/tuning.md.)
+    The state is changed only once the epoch has started (Ctrl-C keeps the
+    old one)."""
+    config, model = run.config, run.model
+    t_epoch = run.clock()
+    pop, fit, feas = state.pop, state.fit, state.feas
+    evals, cost = 0, np.inf
+    if config.polish:
+        x, fx, evals = _final_polish(model, pop, fit, feas[0], feas[1], config, rng=rng,
+                                     out_of_time=run.out_of_time, memo=state.memo)
+        pop, fit = insert(pop, fit, x, fx)
+        cost = float(fx.cost[0])
+    pop, fit = restart(model, pop, fit, config, rng=rng)
+    state.pop, state.fit, state.epoch_cost = pop, fit, cost
+    state.evals += evals + config.population - config.elite
+    state.reserve = run.clock() - t_epoch
+    state.polished_cost = min(state.polished_cost, cost)
+    state.track_feasible()
+    state.since = 0
 
 
 def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: np.ndarray,
@@ -587,21 +491,6 @@ def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: 
     return best_row, best_fit, evals
 
 
-def _best_feasible(pop: np.ndarray, fit: Fitness,
-                   known: tuple[np.ndarray, Fitness] | None
-                   ) -> tuple[np.ndarray, Fitness] | None:
-    """The cheapest feasible individual seen so far (row, one-row fitness),
-    kept apart from the cheapest overall: an interrupted run, or one whose
-    penalties were outweighed, still returns the best valid plan."""
-    ok = np.nonzero(fit.feasible)[0]
-    if len(ok) == 0:
-        return known
-    b = int(ok[np.argmin(fit.cost[ok])])
-    if known is not None and float(known[1].cost[0]) <= float(fit.cost[b]):
-        return known
-    return pop[b].copy(), fit.take(np.array([b]))
-
-
 def _distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray]:
     """Up to ``k`` feasible rows of distinct plans (by their active genes),
     cheapest first: other starting points for the final polish, which may
@@ -618,82 +507,6 @@ def _distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray
     return out
 
 
-def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness, row: np.ndarray, *,
-                 rng: np.random.Generator, out_of_time: Callable[[], bool] | None,
-                 memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
-    """Polish ``row`` (:func:`planner.ga.local.polish`) and put the result
-    in the place of the worst individual (a memetic step: the population
-    goes on from the local optimum)."""
-    x, fx, n_eval = local.polish(model, row, rng=rng, out_of_time=out_of_time, memo=memo)
-    return (*_insert(pop, fit, x, fx), n_eval)
-
-
-def _insert(pop: np.ndarray, fit: Fitness, x: np.ndarray, fx: Fitness
-            ) -> tuple[np.ndarray, Fitness]:
-    """``x`` (fitness ``fx``) in the place of the worst individual (the
-    population widened if ``x`` is longer)."""
-    w = int(np.argmax(fit.cost))
-    new = _pad_to(pop, len(x)).copy()
-    new[w] = 0
-    new[w, :len(x)] = x[:new.shape[1]]
-    idx = np.arange(len(pop))
-    out = fit.take(idx)
-    for f in FIELDS:
-        getattr(out, f)[w] = getattr(fx, f)[0]
-    return new, out
-
-
-def _extends(config: GAConfig, planned: bool, elapsed: float, reserve: float) -> bool:
-    """Does the search go on past ``config.generations``?  Only with a time
-    limit (``config.extend``): while no valid plan is found, or ("limit")
-    also with one, as long as the time left exceeds ``reserve`` (what the
-    last epoch's polish took: the final polish needs as much)."""
-    if config.time_limit is None or config.extend == "none" or config.generations == 0:
-        return False
-    if planned and config.extend == "plan":
-        return False
-    return elapsed + (reserve if planned else 0.0) < config.time_limit
-
-
-def _next_epoch(model: FitnessModel, pop: np.ndarray, fit: Fitness,
-                feas: tuple[np.ndarray, Fitness], task: GroundTask, config: GAConfig, *,
-                rng: np.random.Generator, out_of_time: Callable[[], bool] | None,
-                memo: dict | None = None) -> tuple[np.ndarray, Fitness, float, int]:
-    """The start of another ``generations`` past the planned ones with a
-    valid plan and time left (:func:`_extends`): the best is polished as at
-    the end (:func:`_final_polish`) and the population restarts from the
-    elite, which holds it, and fresh chromosomes (restarts seeded with the
-    best, as LPG-td's).  The new population, its fitness, the polished cost
-    (inf: not polished) and the individuals simulated.  (Without a plan the
-    search just goes on: ``restart_after`` already redraws a stuck
-    population, and a restart every epoch measured worse, docs/tuning.md.)"""
-    evals, cost = 0, np.inf
-    if config.polish:
-        x, fx, evals = _final_polish(model, pop, fit, feas[0], feas[1], config, rng=rng,
-                                     out_of_time=out_of_time, memo=memo)
-        pop, fit = _insert(pop, fit, x, fx)
-        cost = float(fx.cost[0])
-    pop, fit = _restart(model, pop, fit, task, config, rng=rng)
-    return pop, fit, cost, evals + config.population - config.elite
-
-
-def _restart(model: FitnessModel, pop: np.ndarray, fit: Fitness, task: GroundTask,
-             config: GAConfig, *, rng: np.random.Generator) -> tuple[np.ndarray, Fitness]:
-    """Keep the elite, draw the rest anew (a population stuck without a
-    feasible plan has lost the diversity to find one)."""
-    enc = model.encoding
-    E = config.elite
-    elite = selection.sel_elite(fit.cost, E)
-    fresh = init_random(enc, config.population - E, _initial_length(task, enc, config),
-                        config.inactive_genes, rng=rng, agent_gene_rate=config.agent_gene_rate)
-    width = max(fresh.shape[1], pop.shape[1])
-    new = np.ascontiguousarray(np.concatenate([_pad_to(pop[elite], width), _pad_to(fresh, width)]),
-                               dtype=np.int32)
-    base = fit.take(np.concatenate([elite, np.zeros(len(fresh), dtype=np.int64)]))
-    rows = np.arange(E, len(new))
-    return new, evaluate(model, new, rows, base)
-
-
 def _applied(model: FitnessModel, chrom: np.ndarray) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """The applied steps of ``chrom``: the readable oracle's, or the kernel's
     for a PDDL 2.2 task (:func:`planner.ga.fitness.applied_steps`)."""
@@ -703,10 +516,12 @@ def _applied(model: FitnessModel, chrom: np.ndarray) -> tuple[tuple[int, ...], t
     return sim.actions, sim.agents
 
 
-def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness,
-            history: list[GenerationStats], gen: int, evals: int, t0: float,
-            stop: str) -> EvolutionResult:
+def _result(model: FitnessModel, state: SearchState, t0: float, stop: StopReason
+            ) -> EvolutionResult:
+    """The result of a run that stopped (``stop``) in ``state``: its best
+    individual, cut after the last active gene, decoded."""
     enc = model.encoding
+    row, fit, gen = state.best_row, state.best_fit, state.gen
     active = np.nonzero(row > 0)[0]
     chrom = row[:int(active[-1]) + 1].copy() if len(active) else row[:0].copy()
     actions, agents = _applied(model, chrom)
@@ -718,8 +533,9 @@ def _result(task: GroundTask, model: FitnessModel, row: np.ndarray, fit: Fitness
     log.info("GA stopped (%s) after %d generations: cost %.3f, feasible %s", stop, gen,
              float(fit.cost[0]), feasible)
     return EvolutionResult(
-        chromosome=chrom, task=task, actions=actions, agents=agents, step_agents=names,
+        chromosome=chrom, task=model.task, actions=actions, agents=agents, step_agents=names,
         cost=float(fit.cost[0]), penalty=float(fit.penalty[0]), award=award, feasible=feasible,
         makespan=float(fit.makespan[0]), energy=float(fit.energy[0]), counts=counts,
-        objective=model.objective, agent_names=enc.agents, history=tuple(history), generations=gen, evaluations=evals,
-        seconds=time.perf_counter() - t0, stop_reason=stop)
+        objective=model.objective, agent_names=enc.agents, history=tuple(state.history),
+        generations=gen, evaluations=state.evals, seconds=time.perf_counter() - t0,
+        stop_reason=stop)

@@ -62,15 +62,18 @@ from typing import Callable
 import numpy as np
 
 from planner.errors import OptionError
-from planner.ga.search import local, mutation, pareto, selection
-# the generation step's helpers, shared so that both loops vary a population alike
-from planner.ga.search.algorithm import (STOP_GENERATIONS, STOP_INTERRUPTED, STOP_TIME,
-                                         GenerationStats, _initial_length, _insert, _pad_to,
-                                         _restart, _stats, evolve, offspring, resize)
 from planner.ga.config import GAConfig
-from planner.ga.sim.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
-from planner.ga.search.init import init_population
 from planner.ga.heuristics.seeds import seed_rows
+from planner.ga.search import local, mutation, pareto, selection
+from planner.ga.search.algorithm import evolve
+from planner.ga.search.init import init_population
+from planner.ga.search.state import (STOP_INTERRUPTED, GenerationStats, SearchState, StopReason,
+                                     StopRules, stop_reason)
+# the generation step and its helpers, shared so that both loops vary a population alike
+from planner.ga.search.step import (Breeding, generation_step, initial_length, insert, resize,
+                                    restart, stats)
+from planner.ga.search.toolbox import TOOLBOX, Toolbox
+from planner.ga.sim.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
 from planner.ga.sim.simulate import simulate
 from planner.grounding.task import GroundTask
 
@@ -250,11 +253,36 @@ class _Archive:
         return (list(self.rows), self.F.copy()) if self.F is not None else ([], np.zeros((0, m)))
 
 
+@dataclass(eq=False)
+class _FrontState(SearchState):
+    """:class:`SearchState` with the population's objective values
+    (float64[P, m], the rows of ``pop``)."""
+
+    F: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class _FrontRun:
+    """What one :func:`evolve_front` call fixes at its start."""
+
+    model: FitnessModel
+    config: GAConfig
+    obj: _Objectives
+    cap: int                   # the most valid plans the elite and the archive keep
+    polishing: bool            # the memetic, sub-run and final polishes (makespan and energy)
+    clock: Callable[[], float]
+    t0: float
+    out_of_time: Callable[[], bool] | None
+    callback: Callable[[int, GenerationStats], None] | None
+    toolbox: Toolbox
+
+
 def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENERGY),
                  config: GAConfig = GAConfig(), *, rng: np.random.Generator,
                  callback: Callable[[int, GenerationStats], None] | None = None,
                  should_stop: Callable[[], bool] | None = None,
-                 clock: Callable[[], float] = time.perf_counter) -> FrontResult:
+                 clock: Callable[[], float] = time.perf_counter,
+                 toolbox: Toolbox = TOOLBOX) -> FrontResult:
     """Search a Pareto front of plans for ``task``.
 
     ``objectives``: two or three of makespan, energy and numeric fluents
@@ -266,106 +294,114 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
     rest), ``polish`` (the runs and the final polishes);
     its objective weights only order the invalid plans.  ``rng``: the only
     source of randomness.  Ctrl-C or ``should_stop`` end the search with
-    the front so far (no polish).
+    the front so far (no polish).  ``toolbox``: the variation operators
+    by role, as for :func:`planner.ga.evolve` (the sub-runs use the paper's).
     """
     t0 = clock()
     model = prepare(task, config.with_(objective="weighted"))
     task = model.task
     names = check_objectives(task, objectives)
-    obj = _Objectives(model, names)
-    enc = model.encoding
-    P, K = config.population, config.inactive_genes
-    cap = max(1, P // 2)
-    ach = (mutation.build_achievers(model.compiled, task.goal,
-                                    task if model.ext is not None else None)
-           if config.operators == "informed" else None)
     polishing = config.polish and {MAKESPAN, ENERGY} <= set(names)
     search_end = None if config.time_limit is None else t0 + SEARCH_SHARE * config.time_limit
     gen_end = None if search_end is None else (
         t0 + (1 - SUB_SHARE * polishing) * (search_end - t0))
     out_of_time = None if config.time_limit is None else (
         lambda: clock() - t0 >= config.time_limit)
-    pop = init_population(model, config, P, _initial_length(task, enc, config), K, rng=rng)
-    pop, _ = resize(pop, K)
-    fit = evaluate(model, pop)
-    F = obj.of(fit, pop, None, None)
-    archive = _Archive(cap)
-    archive.add(pop, fit, F)
-    evals = P
-    best_cost = float(fit.cost.min())
-    history = [_stats(0, fit, best_cost, evals, clock() - t0, None)]
-    if callback is not None:
-        callback(0, history[-1])
-    gen, since, stop = 0, 0, STOP_GENERATIONS
-    try:
-        while gen < config.generations:
-            if gen_end is not None and clock() >= gen_end:
-                stop = STOP_TIME
-                break
-            if should_stop is not None and should_stop():
-                stop = STOP_INTERRUPTED
-                break
-            gen += 1
-            rate = config.mutation_rate(gen - 1)
-            elite = _elite(F, fit, cap, config.elite)
-            rank_cost = pareto.order(F, fit.feasible, fit.cost)
-            n_off = P - len(elite)
-            children, parent, changed, n_eval = offspring(model, pop, fit, rank_cost, n_off, ach,
-                                                          rate, config, rng=rng)
-            evals += n_eval
-            new = np.concatenate([_pad_to(pop[elite], children.shape[1]), children])
-            keep = np.concatenate([elite, parent])
-            base, baseF = fit.take(keep), F[keep]
-            dirty = np.concatenate([np.zeros(len(elite), dtype=bool), changed])
-            new, moved = resize(new, K)
-            if moved:
-                dirty[:] = True
-            rows = np.nonzero(dirty)[0]
-            pop = np.ascontiguousarray(new, dtype=np.int32)
-            fit = evaluate(model, pop, rows, base)
-            F = obj.of(fit, pop, rows, baseF)
-            evals += len(rows)
-            if (polishing and config.polish_every and gen % config.polish_every == 0
-                    and fit.feasible.any()):
-                fr = _elite(F, fit, cap, 0)
-                a = POLISH_WEIGHTS[(gen // config.polish_every) % len(POLISH_WEIGHTS)]
-                got, n_eval = _polish_at(model, obj, [pop[i] for i in fr], F[fr], names, a,
-                                         rng=rng, out_of_time=out_of_time)
-                evals += n_eval
-                for x, fx, fv in got:
-                    w = int(np.argmax(fit.cost))
-                    pop, fit = _insert(pop, fit, x, fx)
-                    F = F.copy()
-                    F[w] = fv[0]
-            if fit.cost.min() < best_cost - 1e-12:
-                best_cost, since = float(fit.cost.min()), 0
-            else:
-                since += 1
-            if (config.restart_after is not None and since and since % config.restart_after == 0
-                    and not fit.feasible.any()):
-                pop, fit = _restart(model, pop, fit, task, config, rng=rng)
-                F = obj.of(fit, pop, None, None)
-                evals += P - config.elite
-            archive.add(pop, fit, F)
-            history.append(_stats(gen, fit, best_cost, evals, clock() - t0, None))
-            if callback is not None:
-                callback(gen, history[-1])
-    except KeyboardInterrupt:
-        stop = STOP_INTERRUPTED
+    run = _FrontRun(model, config, _Objectives(model, names), max(1, config.population // 2),
+                    polishing, clock, t0, out_of_time, callback, toolbox)
+    archive = _Archive(run.cap)
+    state = _first_front_state(run, archive, rng=rng)
+    rules = StopRules(config.generations, should_stop=should_stop, out_of_time=(
+        None if gen_end is None else lambda: clock() >= gen_end))
+    stop = _front_generations(run, state, archive, rules, rng=rng)
     if polishing and stop != STOP_INTERRUPTED:
-        evals += _sub_runs(task, model, obj, archive, config, K, rng=rng, clock=clock,
-                           end=search_end, should_stop=should_stop)
+        state.evals += _sub_runs(task, model, run.obj, archive, config, config.inactive_genes,
+                                 rng=rng, clock=clock, end=search_end, should_stop=should_stop)
     t_polish = clock()
     rows_f, F_f = archive.front(len(names))
     if polishing and stop != STOP_INTERRUPTED and len(rows_f):
-        rows_f, F_f, n_eval = _polish_front(model, obj, rows_f, F_f, names, config.polish_starts,
+        rows_f, F_f, n_eval = _polish_front(model, run.obj, rows_f, F_f, config.polish_starts,
                                             rng=rng, out_of_time=out_of_time)
-        evals += n_eval
+        state.evals += n_eval
     order = np.lexsort(F_f.T[::-1]) if len(F_f) else np.zeros(0, dtype=np.int64)
-    members = tuple(_member(task, enc, rows_f[i], F_f[i]) for i in order)
+    members = tuple(_member(task, model.encoding, rows_f[i], F_f[i]) for i in order)
     end = clock()
-    return FrontResult(members, names, task, tuple(history), gen, evals, end - t0, stop,
-                       end - t_polish)
+    return FrontResult(members, names, task, tuple(state.history), state.gen, state.evals,
+                       end - t0, stop, end - t_polish)
+
+
+def _first_front_state(run: _FrontRun, archive: _Archive, *,
+                       rng: np.random.Generator) -> _FrontState:
+    """The first population, evaluated, archived and recorded as generation 0."""
+    model, config = run.model, run.config
+    P, K = config.population, config.inactive_genes
+    pop = init_population(model, config, P, initial_length(model.task, model.encoding, config),
+                          K, rng=rng)
+    pop, _ = resize(pop, K)
+    fit = evaluate(model, pop)
+    b = int(np.argmin(fit.cost))
+    state = _FrontState(pop, fit, pop[b].copy(), fit.take(np.array([b])), float(fit.cost[b]),
+                        None, evals=P, F=run.obj.of(fit, pop, None, None))
+    archive.add(state.pop, state.fit, state.F)
+    _record_front(run, state)
+    return state
+
+
+def _record_front(run: _FrontRun, state: _FrontState) -> None:
+    state.history.append(stats(state.gen, state.fit, state.best_cost, state.evals,
+                               run.clock() - run.t0, None))
+    if run.callback is not None:
+        run.callback(state.gen, state.history[-1])
+
+
+def _front_generations(run: _FrontRun, state: _FrontState, archive: _Archive,
+                       rules: StopRules, *, rng: np.random.Generator) -> StopReason:
+    """The NSGA-II generations (the shared step with the valid front as
+    the elite and :func:`planner.ga.search.pareto.order` as the rank) until
+    a stopping criterion; Ctrl-C ends them with the front so far."""
+    model, config, obj, cap = run.model, run.config, run.obj, run.cap
+    breeding = Breeding(elite=lambda s: _elite(s.F, s.fit, cap, config.elite),
+                        rank=lambda s: pareto.order(s.F, s.fit.feasible, s.fit.cost),
+                        ach=(mutation.build_achievers(model.compiled, model.task.goal,
+                                                      model.task if model.ext is not None
+                                                      else None)
+                             if config.operators == "informed" else None),
+                        toolbox=run.toolbox)
+    try:
+        while (stop := stop_reason(state, rules)) is None:
+            step = generation_step(state, model, config, breeding, rng=rng)
+            state.F = obj.of(state.fit, state.pop, step.rows, state.F[step.keep])
+            if (run.polishing and config.polish_every and state.gen % config.polish_every == 0
+                    and state.fit.feasible.any()):
+                _memetic(run, state, rng=rng)
+            state.track_best()
+            if (config.restart_after is not None and state.since
+                    and state.since % config.restart_after == 0
+                    and not state.fit.feasible.any()):
+                state.pop, state.fit = restart(model, state.pop, state.fit, config, rng=rng)
+                state.F = obj.of(state.fit, state.pop, None, None)
+                state.evals += config.population - config.elite
+            archive.add(state.pop, state.fit, state.F)
+            _record_front(run, state)
+        return stop
+    except KeyboardInterrupt:
+        return STOP_INTERRUPTED
+
+
+def _memetic(run: _FrontRun, state: _FrontState, *, rng: np.random.Generator) -> None:
+    """The front's member best at the generation's weighting of
+    :data:`POLISH_WEIGHTS` (in turn), polished under it, in the place of
+    the worst individual."""
+    fr = _elite(state.F, state.fit, run.cap, 0)
+    a = POLISH_WEIGHTS[(state.gen // run.config.polish_every) % len(POLISH_WEIGHTS)]
+    got, n_eval = _polish_at(run.model, run.obj, [state.pop[i] for i in fr], state.F[fr], a,
+                             rng=rng, out_of_time=run.out_of_time)
+    state.evals += n_eval
+    for x, fx, fv in got:
+        w = int(np.argmax(state.fit.cost))
+        state.pop, state.fit = insert(state.pop, state.fit, x, fx)
+        state.F = state.F.copy()
+        state.F[w] = fv[0]
 
 
 def _sub_runs(task: GroundTask, model: FitnessModel, obj: _Objectives, archive: _Archive,
@@ -408,7 +444,7 @@ def _direction(model: FitnessModel, F: np.ndarray, names: tuple[str, ...], a: fl
 
 
 def _polish_at(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F: np.ndarray,
-               names: tuple[str, ...], a: float, *, rng: np.random.Generator,
+               a: float, *, rng: np.random.Generator,
                out_of_time: Callable[[], bool] | None, starts: int = 1, far: bool = False,
                seen: Callable[[np.ndarray], None] | None = None
                ) -> tuple[list[tuple[np.ndarray, Fitness, np.ndarray]], int]:
@@ -418,7 +454,7 @@ def _polish_at(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F:
     with STANDARD, SHORT (as the single-objective final polish does).  Each
     polished row with its fitness under the search's model and objective
     values, and the individuals simulated."""
-    m, score = _direction(model, F, names, a)
+    m, score = _direction(model, F, obj.names, a)
     out, evals = [], 0
     for k, i in enumerate(np.argsort(score, kind="stable")[:starts].tolist()):
         if out_of_time is not None and out_of_time():
@@ -435,7 +471,7 @@ def _polish_at(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F:
 
 
 def _polish_front(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray], F: np.ndarray,
-                  names: tuple[str, ...], starts: int, *, rng: np.random.Generator,
+                  starts: int, *, rng: np.random.Generator,
                   out_of_time: Callable[[], bool] | None
                   ) -> tuple[list[np.ndarray], np.ndarray, int]:
     """:func:`_polish_at` thoroughly, from ``starts`` members (two more at
@@ -449,7 +485,7 @@ def _polish_front(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray],
         if out_of_time is not None and out_of_time():
             break
         ends: list[np.ndarray] = []
-        got, n = _polish_at(model, obj, rows, F, names, a, rng=rng, out_of_time=out_of_time,
+        got, n = _polish_at(model, obj, rows, F, a, rng=rng, out_of_time=out_of_time,
                             starts=starts + 2 * (a in (0.0, 1.0)), far=True,
                             seen=ends.append)
         evals += n

@@ -728,8 +728,7 @@ def _settle_rows(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given:
         dropped = mutation.mut_drop_failing(pop, rng=rng, enc=model.encoding, rate=1.0,
                                             fail=f.fail)
         grown = mutation.mut_insert_achiever(pop, rng=rng, enc=model.encoding, rate=1.0,
-                                             fail=f.fail, final_facts=f.final_facts,
-                                             achievers=ach, fail_facts=f.fail_facts,
+                                             found=mutation.Findings.of(f), achievers=ach,
                                              compiled=model.compiled, explore=0.0,
                                              balance=1.0)
         fact = np.maximum(f.fail[:, 2], 0)
@@ -761,8 +760,7 @@ def _repair_rows(model: FitnessModel, pop: np.ndarray, budget: Repair,
         f = evaluate(model, pop)
         evals += len(pop)
         pop = mutation.mut_insert_achiever(pop, rng=rng, enc=model.encoding, rate=1.0,
-                                           fail=f.fail, final_facts=f.final_facts,
-                                           achievers=ach, fail_facts=f.fail_facts,
+                                           found=mutation.Findings.of(f), achievers=ach,
                                            compiled=model.compiled, explore=0.0,
                                            balance=model.config.balance_rate)
     return np.ascontiguousarray(pop, dtype=np.int32), evals

@@ -2,7 +2,7 @@
 
 A population too large for the machine does not fail at once: it runs for
 a minute and is then killed by the kernel.  :func:`estimate_bytes` counts
-what :func:`planner.ga.algorithm.evolve` holds per individual at the peak of
+what :func:`planner.ga.search.algorithm.evolve` holds per individual at the peak of
 a generation, from the arrays it allocates:
 
 - genes: ``int32[P, W]`` (W = the chromosome width); a generation holds
@@ -30,7 +30,7 @@ from __future__ import annotations
 from planner.errors import OptionError
 from planner.ga.config import GAConfig
 from planner.ga.encoding import build_encoding
-from planner.ga.search.algorithm import _initial_length
+from planner.ga.search.step import initial_length
 from planner.ga.sim.kernel import N_COUNTS
 from planner.grounding.task import GroundTask
 
@@ -58,7 +58,7 @@ def estimate_bytes(population: int, width: int, facts: int, agents: int) -> int:
 def initial_width(task: GroundTask, config: GAConfig) -> tuple[int, int]:
     """(chromosome width at the start, number of agents) of a run on ``task``."""
     enc = build_encoding(task, config.agent_type)
-    return _initial_length(task, enc, config) + config.inactive_genes, enc.n_agents
+    return initial_length(task, enc, config) + config.inactive_genes, enc.n_agents
 
 
 def available_bytes() -> int | None:

@@ -211,15 +211,32 @@ def build_achievers(compiled, goal, task=None) -> Achievers:
                      g0.neg if g0 is not None else empty, relaxed_levels(compiled, task), dur)
 
 
+@dataclass(frozen=True, eq=False)
+class Findings:
+    """What the fitness found about the rows an informed operator varies:
+    ``fail`` (int32[n, 4]: the first failing step, why, on which fact,
+    its agent), ``final_facts`` (bool[n, F]: the state at the end) and
+    ``fail_facts`` (bool[n, F]: the state where the first step failed;
+    None: the final state stands for it)."""
+
+    fail: np.ndarray
+    final_facts: np.ndarray
+    fail_facts: np.ndarray | None = None
+
+    @classmethod
+    def of(cls, fit) -> "Findings":
+        """The findings of a :class:`~planner.ga.sim.fitness.Fitness`."""
+        return cls(fit.fail, fit.final_facts, fit.fail_facts)
+
+
 def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,
-                        rate: float, fail: np.ndarray, final_facts: np.ndarray,
-                        achievers: Achievers, fail_facts: np.ndarray | None = None,
+                        rate: float, found: Findings, achievers: Achievers,
                         compiled=None, explore: float = 0.2,
                         balance: float = 0.0) -> np.ndarray:
     """Informed growth, for each chosen row of ``g``.
 
-    ``fail`` (int32[n, 4]), ``final_facts`` and ``fail_facts`` (bool[n, F])
-    are the fitness's findings for the rows of ``g``; ``compiled`` the
+    ``found`` holds the fitness's findings for the rows of ``g``
+    (:class:`Findings`); ``compiled`` the
     task's arrays (to prefer achievers whose start facts hold where they are
     inserted).  If a step fails on a fact, a random achiever of that fact
     (preferably one the step's agent can do and that applies there, then
@@ -228,8 +245,8 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     another agent's, wrapped in agent genes so the failing agent's plan
     resumes after it) is inserted before it; a step failing a numeric
     condition (fuel, capacity) is moved to a random earlier place in its
-    agent's plan; one failing otherwise (unbound, orphan) is made inactive.  If no step fails, an achiever of a
-    random unsatisfied goal atom is appended to its agent's plan; with
+    agent's plan; one failing otherwise (unbound, orphan) is made inactive.
+    If no step fails, an achiever of a random unsatisfied goal atom is appended to its agent's plan; with
     probability ``balance`` (and several agents) that achiever is the one
     its agent would finish first (fewest start facts out of one step's
     reach, then the least plan duration so far + getting there + its own
@@ -245,7 +262,8 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
         return out
     u = rng.random((len(rows), 5))
     ach = achievers
-    ff = final_facts if fail_facts is None else fail_facts
+    fail, final_facts = found.fail, found.final_facts
+    ff = final_facts if found.fail_facts is None else found.fail_facts
     if compiled is None:
         A = len(enc.action_task)
         cpos = cneg = np.full((A, 1, 1), -1, dtype=np.int32)
@@ -263,6 +281,17 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
         kernel.scratch(pop.shape[1], enc.n_agents))
     out[rows] = grown
     return out
+
+
+def warm_insert_achiever(pop: np.ndarray, *, enc: Encoding, achievers: Achievers,
+                         compiled) -> np.ndarray:
+    """:func:`mut_insert_achiever` on ``pop`` (int32[1, L]) with no failure
+    found, as the search calls it: what :mod:`planner.ga.sim.warmup`'s child
+    calls to compile ``kernel.insert_achievers`` with the search's types."""
+    found = Findings(np.full((len(pop), 4), -1, dtype=np.int32),
+                     np.zeros((len(pop), compiled.num_facts), dtype=np.bool_))
+    return mut_insert_achiever(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
+                               found=found, achievers=achievers, compiled=compiled)
 
 
 def mut_drop_failing(g: np.ndarray, *, rng: np.random.Generator, enc: Encoding,

@@ -55,9 +55,10 @@ def start(model, achievers, grow=None) -> None:
     :class:`planner.ga.sim.fitness.FitnessModel`) and ``achievers`` (the
     informed operators', None without them) when the kernels are not
     cached; otherwise (or where a fork is unsafe) do nothing.  ``grow`` is
-    the informed growth (:func:`planner.ga.search.mutation.mut_insert_achiever`),
-    which the child calls once to compile insert_achievers as the search
-    calls it: passed in, since the operators sit above this room."""
+    the informed growth's warm-up call
+    (:func:`planner.ga.search.mutation.warm_insert_achiever`), which the
+    child calls once to compile insert_achievers as the search calls it:
+    passed in, since the operators sit above this room."""
     global _child
     if _child is not None:    # a search that never needed insert_achievers
         try:
@@ -140,7 +141,4 @@ def _compile_aside(model, achievers, grow) -> None:
     if achievers is not None and grow is not None:
         enc, c = model.encoding, model.compiled
         pop = np.zeros((1, 4), dtype=np.int32)
-        grow(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
-             fail=np.full((1, 4), -1, dtype=np.int32),
-             final_facts=np.zeros((1, c.num_facts), dtype=np.bool_),
-             achievers=achievers, compiled=c)
+        grow(pop, enc=enc, achievers=achievers, compiled=c)
