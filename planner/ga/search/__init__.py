@@ -2,10 +2,14 @@
 
 The loops, :mod:`~planner.ga.search.algorithm` (``evolve``) and
 :mod:`~planner.ga.search.front` (the Pareto loop, with
-:mod:`~planner.ga.search.pareto`'s NSGA-II maths); the operators,
-:mod:`~planner.ga.search.init`, :mod:`~planner.ga.search.selection`,
-:mod:`~planner.ga.search.crossover`, :mod:`~planner.ga.search.mutation`;
-:mod:`~planner.ga.search.local` (the memetic polish, whose moves are the
-informed mutations); :mod:`~planner.ga.search.memory` (what a population
-needs).  Imports :mod:`planner.ga.heuristics` and :mod:`planner.ga.sim`.
+:mod:`~planner.ga.search.pareto`'s NSGA-II maths), share
+:mod:`~planner.ga.search.state` (``SearchState``, the stop rules and their
+``StopReason``) and :mod:`~planner.ga.search.step` (one generation and the
+population helpers).  The operators, :mod:`~planner.ga.search.init`,
+:mod:`~planner.ga.search.selection`, :mod:`~planner.ga.search.crossover`,
+:mod:`~planner.ga.search.mutation`, are called by role through
+:mod:`~planner.ga.search.toolbox`; :mod:`~planner.ga.search.local` (the
+memetic polish, whose moves are the informed mutations);
+:mod:`~planner.ga.search.memory` (what a population needs).  Imports
+:mod:`planner.ga.heuristics` and :mod:`planner.ga.sim`.
 """

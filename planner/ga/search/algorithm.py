@@ -39,11 +39,18 @@ limit is a wall for the whole call: the polish checks it between climb
 rounds, kicks and starts, and returns the best it has.
 
 With a time limit the generations are not the bound (``extend``, see
-:func:`_extends`): a run without a valid plan goes on until it finds one
+:func:`planner.ga.search.state.extends`): a run without a valid plan goes on until it finds one
 (``restart_after`` redraws a stuck population), and one with a plan goes
 on in epochs of ``generations``, each starting with the best polished as at
 the end and the population restarted from it (:func:`_next_epoch`), until
 the time left is what the last such polish took.
+
+The loop's variables are a :class:`~planner.ga.search.state.SearchState`,
+its stopping criteria :func:`~planner.ga.search.state.stop_reason`, each
+generation :func:`~planner.ga.search.step.generation_step` (shared with the
+Pareto loop) with the operators of a
+:class:`~planner.ga.search.toolbox.Toolbox`; this module adds the memetic
+polish, restarts, epochs, the final polish and the result.
 
 Anytime: ``on_improvement`` is told every strictly cheaper feasible
 individual as soon as a generation (or a start of the final polish) finds
@@ -230,7 +237,7 @@ def _evaluated_seeds(model: FitnessModel, seeds, width: int, config: GAConfig, i
     """A warm start's seeds as rows ``width`` inactive genes wide, and their
     fitness, evaluated before the rest of the population is built so that a
     valid one is told at once; their repairs
-    (:func:`planner.ga.seeds.repairs`) join them only when the seeds
+    (:func:`planner.ga.heuristics.seeds.repairs`) join them only when the seeds
     themselves are not enough."""
 
     task = model.task
@@ -277,10 +284,10 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         final polish that finds a cheaper plan).
     seeds: plans to start from (a warm start: a re-plan seeds the old plan's
         remaining steps), each a sequence of ``(name, args)`` steps.  They
-        and their repairs (:func:`planner.ga.seeds.repairs`) are evaluated
+        and their repairs (:func:`planner.ga.heuristics.seeds.repairs`) are evaluated
         first, the best valid one told to ``on_improvement`` at once; with
         ``stop_when_feasible`` and a valid one, the run ends there, else they
-        enter the first population (:mod:`planner.ga.seeds`).
+        enter the first population (:mod:`planner.ga.heuristics.seeds`).
     toolbox: the variation operators by role
         (:mod:`planner.ga.search.toolbox`; the paper's by default).
 
@@ -509,7 +516,7 @@ def _distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray
 
 def _applied(model: FitnessModel, chrom: np.ndarray) -> tuple[tuple[int, ...], tuple[int, ...]]:
     """The applied steps of ``chrom``: the readable oracle's, or the kernel's
-    for a PDDL 2.2 task (:func:`planner.ga.fitness.applied_steps`)."""
+    for a PDDL 2.2 task (:func:`planner.ga.sim.fitness.applied_steps`)."""
     if model.ext is not None:
         return applied_steps(model, chrom)
     sim = simulate(model.task, model.encoding, chrom)

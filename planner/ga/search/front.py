@@ -21,20 +21,16 @@ the informed repairs, restarts while no plan is found):
 - after the generations, :data:`SUB_RUNS` short single-objective runs
   (:func:`planner.ga.evolve`, weighted as ``--objective weighted`` weighs,
   without their final polish) add their best plans to the archive: the
-  NSGA-II population keeps few distinct valid plans (measured on the case
-  study: two at generation 400), and a population converged under one
-  weighting reaches low-energy basins that a polish from the front's
-  middle does not;
+  NSGA-II population keeps few distinct valid plans, and a population
+  converged under one weighting reaches low-energy basins that a polish
+  from the front's middle does not (see docs/tuning.md#pareto-loop-constants);
 - at the end every weighting is polished thoroughly (the first start with
   the :data:`FINAL` budget) from ``polish_starts`` members,
   :data:`FINAL_ROUNDS` times, and what they give joins the front, with
   every valid local optimum their climbs reached (``local.polish``'s
   ``seen``): a plan one weighting rejects may still be a trade-off, and
-  these fill the front's middle (measured on the case study: 8-11 plans
-  rather than 5-7, the plans between 5800 s and 9000 s that the weighted
-  runs found covered).  Without the polishes a weighted-sum run, which
-  has them, beats the front where it aims (measured: the population alone found 1-4
-  distinct valid plans on the case study).  The two ends of the
+  these fill the front's middle.  Without the polishes a weighted-sum
+  run, which has them, beats the front where it aims.  The two ends of the
   weightings keep :data:`END_TIE` of the other objective, a tie-break;
 - the final front starts from an archive of every valid non-dominated plan
   seen (:class:`_Archive`), not only the last population's.
@@ -43,8 +39,11 @@ Objective values are snapped to 12 significant digits
 (:func:`planner.ga.search.pareto.snap`): one plan's energy summed in two orders
 would otherwise be two points of the front.
 
-This is a loop of its own rather than a mode of ``evolve`` so that the
-single-objective path stays exactly as it was (the regression net).
+This is a loop of its own rather than a mode of ``evolve``: both run
+:func:`planner.ga.search.step.generation_step`, this one with its own
+:class:`~planner.ga.search.step.Breeding` (the valid front as the elite,
+:func:`~planner.ga.search.pareto.order` as the rank), and what they do
+around it differs (no epochs, no final polish of one plan, an archive).
 Objective values are the fitness's: the ordered rule's makespan (the
 scheduled plan's may be shorter; :func:`planner.api.front.solve_front`
 reports the validated one), eq. 3's energy, and a fluent's final value
@@ -79,39 +78,31 @@ from planner.grounding.task import GroundTask
 
 MAKESPAN, ENERGY = "makespan", "energy"
 #: weights of makespan (the rest: energy), over the front's ranges, of the polishes (the
-#: memetic ones in turn, every final one).  Nine rather than five: measured on the case study
-#: (bench_pareto's settings, seeds 1-18, with SUB_RUNS below), the front dominated or equalled
-#: 81 of the 90 weighted plans against 66 of 90 with five; seeds 1 and 3 with five missed the
-#: low-energy end (954 and 947 kJ against 725.5), which a direction between reaches
+#: memetic ones in turn, every final one).  Nine rather than five: five missed the low-energy
+#: end, which a direction between reaches (see docs/tuning.md#pareto-loop-constants)
 POLISH_WEIGHTS = (1.0, 0.875, 0.75, 0.625, 0.5, 0.375, 0.25, 0.125, 0.0)
-#: passes of the final polish over POLISH_WEIGHTS (one: its CPU went to SUB_RUNS; measured on
-#: the case study, seeds 4-6, with the runs a second pass covered no more weighted plans)
+#: passes of the final polish over POLISH_WEIGHTS (one: its CPU went to SUB_RUNS, and with
+#: them a second pass covered no more; see docs/tuning.md#pareto-loop-constants)
 FINAL_ROUNDS = 1
 #: the (makespan weight, generations) of each independent single-objective run, in the
 #: fitness's units (``--objective weighted``; the rest of the weight on energy).  On the case
 #: study these weightings favour energy (its scale is 1 kJ, the time's a mean duration), the
-#: end the NSGA-II population reaches worst.  Measured (seeds 4-6, with the harvest of the
-#: final polish's climbs): two runs of 500 generations or four of 250 with one final pass,
-#: 14/15 and 13/15 weighted plans covered, against 12/15 before at about the same CPU; 200
-#: generations each since the polishes take nine directions (the run's CPU then about the
-#: five weighted runs': 3.4-4.0 s against 3.1-4.3 s, seeds 1-18; 3.7-4.3 s with
-#: planner.api.front's tightening of the front's ends)
+#: end the NSGA-II population reaches worst; 200 generations each so that the whole run costs
+#: about what five weighted runs do (see docs/tuning.md#pareto-loop-constants)
 SUB_RUNS = ((0.5, 200), (0.25, 200), (0.5, 200), (0.25, 200))
 #: share of the generations' time (with a time limit) that SUB_RUNS take
 SUB_SHARE = 0.5
 #: share of a time limit the generations may use (the rest: the final polish)
 SEARCH_SHARE = 0.7
 #: the weight the other objective keeps at the two ends of POLISH_WEIGHTS: a
-#: tie-break (plans of one energy differ in makespan, on the case study
-#: 9425.525 and 9425.535 s at 725.5 kJ, and a pure-energy polish may stop at
-#: the longer, which then does not equal a weighted run's plan)
+#: tie-break (plans of one energy differ in makespan, and a pure-energy polish
+#: may stop at the longer, which then does not equal a weighted run's plan;
+#: see docs/tuning.md#pareto-loop-constants)
 END_TIE = 0.01
 #: the budget of the final polish's first start of each direction, twice
 #: local.LONG's width and cleaned starts: the front's polishes stand in for
-#: five weighted runs' final polishes (measured on the case study: with
-#: local.LONG two of three seeds' fronts missed the least-energy plan, 725.5 kJ,
-#: that each seed's weighted 0.5:0.5 run reaches; 8 and 16 cost half as much
-#: again for the same fronts)
+#: five weighted runs' final polishes, and local.LONG's missed the least-energy
+#: plan a weighted run reaches (see docs/tuning.md#pareto-loop-constants)
 FINAL = local.Budget(kicks=6, width=4, cleaned=8)
 
 
@@ -475,8 +466,8 @@ def _polish_front(model: FitnessModel, obj: _Objectives, rows: list[np.ndarray],
                   out_of_time: Callable[[], bool] | None
                   ) -> tuple[list[np.ndarray], np.ndarray, int]:
     """:func:`_polish_at` thoroughly, from ``starts`` members (two more at
-    the two ends: measured, seed 4 of the case study then reached the best
-    makespan of a makespan-only run), for each weight of
+    the two ends, which then reach what a one-objective run does: see
+    docs/tuning.md#pareto-loop-constants), for each weight of
     :data:`POLISH_WEIGHTS`, each direction starting from the front the
     previous ones improved: the new front (rows, values) and the
     individuals simulated."""

@@ -40,9 +40,8 @@ def init_random(enc: Encoding, n: int, active: int, inactive: int, *,
 def _affordable(model) -> int:
     """How many chromosomes to construct at most: a construction costs about
     goal atoms x grounded actions (one h_add per goal atom, Python steps
-    per action); about 10 on satellite-time-simple 20 (41 atoms, 4437
-    actions: 0.08 s CPU each), 2 on a 20 x 60 mission (156 atoms, 14880
-    actions: 1.5 s each)."""
+    per action), so the count falls with both (figures:
+    docs/tuning.md#constructed-start-its-cost)."""
     goal = max(len(model.task.goal[0].pos), 1)
     return max(2, int(3000 / (goal * (1.0 + model.task.num_actions / 1000.0))))
 
@@ -52,8 +51,8 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     """The first population (:func:`_first_population`); with ``seeds``
     (chromosomes: a warm start's seeds and their completions, evaluated
     already, :mod:`planner.ga.heuristics.seeds`), those in the first rows: the
-    constructed rows start from nothing (an old plan can be a poor start: a
-    generated mission's witness plan, measured).
+    constructed rows start from nothing (an old plan can be a poor start:
+    docs/tuning.md#constructed-start-its-cost).
     Without seeds, exactly the population of a run without them."""
     pop = _first_population(model, config, n, active, inactive, rng=rng)
     if not seeds:

@@ -20,9 +20,9 @@ DIGITS = 12
 
 def snap(F: np.ndarray, digits: int = DIGITS) -> np.ndarray:
     """``F`` rounded to ``digits`` significant digits: one plan's energy
-    summed in another order differs in its last bits (measured on the case
-    study: 1266.9448038628032 and ...803), and those copies would count as
-    two non-dominated points, or a plan as not equalling its copy."""
+    summed in another order differs in its last bits, and those copies
+    would count as two non-dominated points, or a plan as not equalling its
+    copy (see docs/tuning.md#pareto-values-snapping-and-ranking)."""
     F = np.asarray(F, dtype=np.float64)
     ok = np.isfinite(F) & (F != 0)
     x = np.where(ok, F, 1.0)
@@ -100,7 +100,8 @@ def order(F: np.ndarray, feasible: np.ndarray, cost: np.ndarray) -> np.ndarray:
     the fewer penalties).  The feasible points that repeat an objective
     vector come after the distinct ones (copies of one plan would otherwise
     crowd the top ranks), before the infeasible ones (ranked after them,
-    measured: the population lost its valid plans).  The values are
+    the population lost its valid plans:
+    docs/tuning.md#pareto-values-snapping-and-ranking).  The values are
     positions 0..n-1, deterministic."""
     F = np.asarray(F, dtype=np.float64)
     n = len(cost)
