@@ -17,8 +17,10 @@ Beside them :mod:`~planner.ga.config` (every knob) and
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding, build_encoding, decode, infer_agent_type
 from planner.ga.search.algorithm import EvolutionResult, GenerationStats, Improvement, evolve
+from planner.ga.search.state import StopReason
+from planner.ga.search.toolbox import Toolbox, default_toolbox
 from planner.ga.sim.fitness import Fitness, FitnessModel, evaluate, prepare
 
 __all__ = ["Encoding", "EvolutionResult", "Fitness", "FitnessModel", "GAConfig",
-           "GenerationStats", "Improvement", "build_encoding", "decode", "evaluate", "evolve",
-           "infer_agent_type", "prepare"]
+           "GenerationStats", "Improvement", "StopReason", "Toolbox", "build_encoding", "decode",
+           "default_toolbox", "evaluate", "evolve", "infer_agent_type", "prepare"]

@@ -9,11 +9,12 @@ import json
 import numpy as np
 import pytest
 
-from planner.ga import GAConfig, evaluate, evolve, prepare
+from planner.ga import GAConfig, default_toolbox, evaluate, evolve, prepare
 from planner.ga.search import mutation
 from planner.ga.search.algorithm import STOP_PATIENCE, STOP_TIME
 from planner.ga.search.state import SearchState, StopReason, StopRules, stop_reason
-from planner.ga.search.toolbox import TOOLBOX, Toolbox, default_toolbox
+from planner.ga.search.front import evolve_front
+from planner.ga.search.toolbox import TOOLBOX, Toolbox
 
 from .tasks import robots_task
 
@@ -80,4 +81,23 @@ def test_a_new_mutation_is_one_function_and_one_line():
     assert calls == [SMALL.elite] * SMALL.generations   # once per generation, bound to config
     # it draws no random number, so the run is the default one exactly
     assert watched.chromosome.tolist() == base.chromosome.tolist()
+    assert [h.best_cost for h in watched.history] == [h.best_cost for h in base.history]
+
+
+def test_the_pareto_loop_takes_the_same_toolbox():
+    calls = []
+
+    def mut_watch(g, *, rng, enc, rate):
+        calls.append(len(g))
+        return np.array(g, copy=True)
+
+    tb = default_toolbox()
+    tb.register("mutate", mut_watch)
+    config = GAConfig(population=20, generations=8, agent_type="robot", polish=False)
+    base = evolve_front(robots_task(), ("makespan", "energy"), config,
+                        rng=np.random.default_rng(2))
+    watched = evolve_front(robots_task(), ("makespan", "energy"), config,
+                           rng=np.random.default_rng(2), toolbox=tb)
+    assert len(calls) == config.generations
+    assert [m.values for m in watched.members] == [m.values for m in base.members]
     assert [h.best_cost for h in watched.history] == [h.best_cost for h in base.history]
