@@ -21,7 +21,8 @@
     (with `polish`; not when interrupted: the best with local.STRUCTURAL
     moves and the local.LONG budget, up to `polish_starts` - 1 other
     distinct feasible individuals with local.STANDARD and local.SHORT, the
-    cheapest result kept)
+    cheapest result kept; all of them together simulating at most
+    `polish_share` times the individuals the search simulated)
 
 The result is the best chromosome, its applied actions and its fitness;
 :func:`planner.api.solve` schedules and validates them (the plans layer
@@ -31,6 +32,14 @@ plan is validated before it is reported anyway.  The best feasible
 individual is tracked apart from the cheapest: a run stopped by
 ``should_stop`` or Ctrl-C returns the best valid plan found so far whenever
 one was found.
+
+The final polish is bounded by the search's own work, not by a clock:
+``polish_share`` times the individuals evaluated before it (the
+generations, their memetic polishes, the epochs).  A bound in seconds
+would make a seeded run's plan depend on the machine and its load; a bound
+in individuals keeps it reproducible, keeps every run whose polish ends
+within it bit-identical, and makes a run of fewer generations a shorter
+one (docs/tuning.md#polish_share-default-3-the-final-polishs-bound-in-work).
 
 Stopping criteria: the number of generations (the paper's), a target cost,
 no improvement for ``patience`` generations, a time limit, the first
@@ -78,8 +87,9 @@ from planner.ga.search.state import (PHASE_POLISH, PHASE_SEARCH, STOP_FEASIBLE, 
                                      STOP_PHRASES, STOP_TARGET, STOP_TIME,
                                      GenerationStats, SearchState, StopReason, StopRules,
                                      best_feasible, extends, stop_reason)
-from planner.ga.search.step import (Breeding, generation_step, initial_length,  # noqa: F401
-                                    insert, offspring, resize, restart, stats)
+from planner.ga.search.step import (Breeding, distinct_feasible,  # noqa: F401
+                                    generation_step, initial_length, insert, offspring,
+                                    resize, restart, stats)
 from planner.ga.search.toolbox import TOOLBOX, Toolbox
 from planner.ga.sim import kernel, warmup
 from planner.ga.sim.fitness import (COUNT_NAMES, Fitness, FitnessModel, applied_steps, evaluate,
@@ -170,6 +180,9 @@ class EvolutionResult:
     seconds: wall time; search_seconds, polish_seconds: of it, the
     generations and the final polish; stop_reason: see the module
     docstring (STOP_* values; :attr:`stop_phrase` in words).
+    polish_evaluations: the final polish's individuals simulated (part of
+    ``evaluations``); polish_budget: its bound (``GAConfig.polish_share``
+    times the search's evaluations), None when unbounded or not polished.
     """
 
     chromosome: np.ndarray
@@ -193,11 +206,19 @@ class EvolutionResult:
     stop_reason: str
     search_seconds: float = 0.0
     polish_seconds: float = 0.0
+    polish_evaluations: int = 0
+    polish_budget: int | None = None
 
     @property
     def stop_phrase(self) -> str:
         """Why the run stopped, in words ("generation limit")."""
         return STOP_PHRASES.get(self.stop_reason, self.stop_reason)
+
+    @property
+    def polish_limited(self) -> bool:
+        """Did the final polish stop at its budget (rather than at a local
+        optimum, its counts or the time limit)?"""
+        return self.polish_budget is not None and self.polish_evaluations >= self.polish_budget
 
 
 @dataclass(frozen=True, eq=False)
@@ -402,21 +423,30 @@ def _finish(run: _Run, state: SearchState, stop: StopReason, *,
         state.best_row, state.best_fit = state.feas
     search_end = run.clock()
     polished = False
+    allowance, polish_evals = None, 0
     feas = state.feas
     if (feas is not None and run.config.polish and stop != STOP_INTERRUPTED
             and float(feas[1].cost[0]) < state.epoch_cost - 1e-12):   # else polished already
         if float(feas[1].cost[0]) <= float(state.best_fit.cost[0]):
             state.best_row, state.best_fit = feas
+        # a bound in individuals, as the generations' work is counted: the
+        # same seed still gives the same plan on any machine, and a run of
+        # few generations gets a short polish rather than an unbounded one
+        share = run.config.polish_share
+        allowance = None if share is None else max(1, int(share * state.evals))
         try:
+            on_spend = None
             if run.callback is not None:
-                run.callback(state.gen, replace(state.history[-1], phase=PHASE_POLISH))
+                start = replace(state.history[-1], phase=PHASE_POLISH, polish_budget=allowance)
+                run.callback(state.gen, start)
+                on_spend = _polish_ticker(run.callback, state.gen, start)
             tell = None if run.on_improvement is None else (
                 lambda row, f: _tell(run.on_improvement, run.model, (row, f), state.told,
                                      state.gen, run.elapsed))
-            state.best_row, state.best_fit, n_eval = _final_polish(
-                run.model, state.pop, state.fit, state.best_row, state.best_fit, run.config,
-                rng=rng, out_of_time=run.out_of_time, tell=tell, memo=state.memo)
-            state.evals += n_eval
+            state.best_row, state.best_fit, polish_evals = _final_polish(
+                run, state.pop, state.fit, (state.best_row, state.best_fit), rng=rng,
+                memo=state.memo, tell=tell, allowance=allowance, on_spend=on_spend)
+            state.evals += polish_evals
             polished = True
         except KeyboardInterrupt:
             stop = STOP_INTERRUPTED
@@ -426,7 +456,23 @@ def _finish(run: _Run, state: SearchState, stop: StopReason, *,
     polish_end = run.clock()
     result = _result(run.model, state, run.t0, stop)
     return replace(result, seconds=run.clock() - run.t0, search_seconds=search_end - run.t0,
-                   polish_seconds=polish_end - search_end)
+                   polish_seconds=polish_end - search_end, polish_evaluations=polish_evals,
+                   polish_budget=allowance if polished else None)
+
+
+def _polish_ticker(callback: Callable[[int, GenerationStats], None], gen: int,
+                   start: GenerationStats) -> Callable[[int], None]:
+    """The final polish's progress: ``callback`` told its individuals
+    simulated at every hundredth of its budget (of every 10 000 when it
+    has none), not at every neighbourhood chunk."""
+    step = max(1, (start.polish_budget or 1_000_000) // 100)
+    last = [0]
+
+    def tick(spent: int) -> None:
+        if spent - last[0] >= step:
+            last[0] = spent
+            callback(gen, replace(start, polish_evaluations=spent))
+    return tick
 
 
 def _polish_into(model: FitnessModel, pop: np.ndarray, fit: Fitness, row: np.ndarray, *,
@@ -454,8 +500,7 @@ def _next_epoch(run: _Run, state: SearchState, *, rng: np.random.Generator) -> N
     pop, fit, feas = state.pop, state.fit, state.feas
     evals, cost = 0, np.inf
     if config.polish:
-        x, fx, evals = _final_polish(model, pop, fit, feas[0], feas[1], config, rng=rng,
-                                     out_of_time=run.out_of_time, memo=state.memo)
+        x, fx, evals = _final_polish(run, pop, fit, feas, rng=rng, memo=state.memo)
         pop, fit = insert(pop, fit, x, fx)
         cost = float(fx.cost[0])
     pop, fit = restart(model, pop, fit, config, rng=rng)
@@ -467,51 +512,45 @@ def _next_epoch(run: _Run, state: SearchState, *, rng: np.random.Generator) -> N
     state.since = 0
 
 
-def _final_polish(model: FitnessModel, pop: np.ndarray, fit: Fitness, best_row: np.ndarray,
-                  best_fit: Fitness, config: GAConfig, *, rng: np.random.Generator,
-                  out_of_time: Callable[[], bool] | None,
+def _final_polish(run: _Run, pop: np.ndarray, fit: Fitness, best: tuple[np.ndarray, Fitness], *,
+                  rng: np.random.Generator, memo: dict | None = None,
                   tell: Callable[[np.ndarray, Fitness], float] | None = None,
-                  memo: dict | None = None) -> tuple[np.ndarray, Fitness, int]:
-    """Polish the best individual thoroughly (local.STRUCTURAL, local.LONG)
-    and up to ``polish_starts - 1`` other distinct feasible ones of the last
-    population briefly (their local optima may assign the tasks
+                  allowance: int | None = None, on_spend: Callable[[int], None] | None = None
+                  ) -> tuple[np.ndarray, Fitness, int]:
+    """Polish the best individual (``best``: row, one-row fitness)
+    thoroughly (local.STRUCTURAL, local.LONG) and up to ``polish_starts -
+    1`` other distinct feasible ones of the last population ``pop``
+    (fitness ``fit``) briefly (their local optima may assign the tasks
     differently); the cheapest result, and the individuals simulated.  The
     best's polish result is kept even when it is not cheaper (it is the
     same plan, compacted).  ``tell`` is called with each cheaper feasible
-    result but the last start's (the anytime hook)."""
+    result but the last start's (the anytime hook).  ``allowance``: the
+    individuals all the starts may simulate together (None: unbounded);
+    ``on_spend`` is told the running count.  The time wall is the run's."""
+    best_row, best_fit = best
+    out_of_time = run.out_of_time
     evals = 0
-    rows = [best_row] + _distinct_feasible(pop, fit, config.polish_starts - 1)
+    rows = [best_row] + distinct_feasible(pop, fit, run.config.polish_starts - 1)
     for k, row in enumerate(rows):
         if out_of_time is not None and out_of_time():
             break
-        best = row is best_row
-        x, fx, n_eval = local.polish(model, row, rng=rng,
-                                     moves=local.STRUCTURAL if best else local.STANDARD,
-                                     budget=local.LONG if best else local.SHORT,
-                                     out_of_time=out_of_time, memo=memo)
+        if allowance is not None and evals >= allowance:
+            break
+        first = row is best[0]
+        spend = None if on_spend is None else (lambda n, base=evals: on_spend(base + n))
+        x, fx, n_eval = local.polish(run.model, row, rng=rng,
+                                     moves=local.STRUCTURAL if first else local.STANDARD,
+                                     budget=local.LONG if first else local.SHORT,
+                                     out_of_time=out_of_time, memo=memo,
+                                     allowance=None if allowance is None else allowance - evals,
+                                     on_spend=spend)
         evals += n_eval
-        if best or (bool(fx.feasible[0])
-                    and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12):
+        if first or (bool(fx.feasible[0])
+                     and float(fx.cost[0]) < float(best_fit.cost[0]) - 1e-12):
             best_row, best_fit = x, fx
             if tell is not None and bool(fx.feasible[0]) and k < len(rows) - 1:
                 tell(x, fx)     # (the last start's result is the run's answer anyway)
     return best_row, best_fit, evals
-
-
-def _distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray]:
-    """Up to ``k`` feasible rows of distinct plans (by their active genes),
-    cheapest first: other starting points for the final polish, which may
-    reach other local optima (another assignment of tasks to agents)."""
-    out: list[np.ndarray] = []
-    seen: set[bytes] = set()
-    for i in np.argsort(fit.cost, kind="stable").tolist():
-        if len(out) >= k or not fit.feasible[i]:
-            break
-        key = pop[i][pop[i] > 0].tobytes()
-        if key not in seen:
-            seen.add(key)
-            out.append(pop[i].copy())
-    return out
 
 
 def _applied(model: FitnessModel, chrom: np.ndarray) -> tuple[tuple[int, ...], tuple[int, ...]]:

@@ -10,7 +10,7 @@ a generation, from the arrays it allocates:
   the two parent groups, the crossover children and their concatenation,
   the copies each mutation returns, the comparison with the parents, the
   next population and its resized copy);
-- fitness rows (:class:`planner.ga.sim.fitness.Fitness`): cost, penalty,
+- fitness rows (:class:`planner.ga.fitness.Fitness`): cost, penalty,
   makespan, agent time, energy (float64), feasible (bool), 10 counts and
   4 failure fields (int32), two bool[F] states and float64[n_agents] agent
   ends; :data:`FITNESS_COPIES` are alive (the population's, the parents'
@@ -21,6 +21,15 @@ a generation, from the arrays it allocates:
 W is the initial width (the longest start chromosome + the inactive genes);
 chromosomes may grow during a run.  ``bench/bench_memory.py`` checks the
 figure against the measured peak RSS (docs/tuning.md#memory-estimate).
+
+A population that fits may still be too slow to finish, so the time of a
+generation is estimated too (:func:`estimate_seconds`): a large
+population's generation is bound by walking those arrays, so it takes
+about :data:`SECONDS_PER_BYTE` per byte of the estimate (the larger of
+the two figures measured, docs/tuning.md#memory-estimate).  At the default
+population the kernel's walks weigh more, but
+such generations are short anyway.  :func:`cost_note` says it before a
+run whose generation would take long.
 """
 
 from __future__ import annotations
@@ -38,10 +47,14 @@ GENE_COPIES = 10
 FITNESS_COPIES = 3
 #: float64 temporaries per individual in selection and eq. 5
 SCRATCH_FLOATS = 16
+#: seconds of processor time a generation takes per byte of its estimate (module docstring)
+SECONDS_PER_BYTE = 8e-9
+#: a generation estimated at more than this many seconds is announced (cost_note)
+SLOW_GENERATION = 10.0
 
 
 def fitness_row_bytes(facts: int, agents: int) -> int:
-    """Bytes of one individual's row of a :class:`~planner.ga.sim.fitness.Fitness`."""
+    """Bytes of one individual's row of a :class:`~planner.ga.fitness.Fitness`."""
     return 5 * 8 + 1 + 4 * N_COUNTS + 4 * 4 + 2 * facts + 8 * agents
 
 
@@ -105,3 +118,32 @@ def check_memory(task: GroundTask, config: GAConfig, available: int | None = Non
             hint=f"use --population {fits} or fewer"
             + (", or fewer workers" if workers > 1 else ""))
     return need
+
+
+def estimate_seconds(need: int) -> float:
+    """Seconds of processor time a generation whose arrays take ``need``
+    bytes (:func:`estimate_bytes`) takes, about (one core, unloaded)."""
+    return need * SECONDS_PER_BYTE
+
+
+def _duration(seconds: float) -> str:
+    for unit, size in (("h", 3600.0), ("min", 60.0)):
+        if seconds >= size:
+            return f"{seconds / size:.2g} {unit}"
+    return f"{seconds:.2g} s"
+
+
+def cost_note(task: GroundTask, config: GAConfig) -> str | None:
+    """What a run of ``config`` on ``task`` will cost, in words, when one
+    generation is estimated at more than :data:`SLOW_GENERATION` seconds
+    (else None): the memory, a generation's time and the generations'."""
+    width, agents = initial_width(task, config)
+    need = estimate_bytes(config.population, width, task.num_facts, agents)
+    per = estimate_seconds(need)
+    if per <= SLOW_GENERATION:
+        return None
+    total = _duration(per * max(1, config.generations))
+    return (f"population {config.population} needs about {_size(need)} of memory and about "
+            f"{_duration(per)} of processor time a generation ({total} "
+            f"for {config.generations} generations; estimated from the arrays a generation "
+            "walks)")

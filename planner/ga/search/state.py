@@ -66,7 +66,9 @@ class GenerationStats:
     evaluations: int         # cumulative
     seconds: float           # since the start
     best_makespan: float = float("nan")   # of the best valid plan so far (before polishing)
-    phase: str = PHASE_SEARCH   # PHASE_POLISH: the final polish starts (told once, after the last)
+    phase: str = PHASE_SEARCH   # PHASE_POLISH: the final polish (told as it starts and goes on)
+    polish_evaluations: int = 0           # the final polish's individuals simulated so far
+    polish_budget: int | None = None      # ... and at most (GAConfig.polish_share), None: unbounded
 
 
 Feasible = tuple[np.ndarray, Fitness]   # a row and its one-row fitness

@@ -125,6 +125,22 @@ def stats(gen: int, fit: Fitness, best_cost: float, evals: int, seconds: float,
                            float(feas[1].makespan[0]) if feas is not None else float("nan"))
 
 
+def distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray]:
+    """Up to ``k`` feasible rows of distinct plans (by their active genes),
+    cheapest first: other starting points for the final polish, which may
+    reach other local optima (another assignment of tasks to agents)."""
+    out: list[np.ndarray] = []
+    seen: set[bytes] = set()
+    for i in np.argsort(fit.cost, kind="stable").tolist():
+        if len(out) >= k or not fit.feasible[i]:
+            break
+        key = pop[i][pop[i] > 0].tobytes()
+        if key not in seen:
+            seen.add(key)
+            out.append(pop[i].copy())
+    return out
+
+
 def informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach: mutation.Achievers,
              steps: int, *, rng: np.random.Generator, balance: float = 0.0
              ) -> tuple[np.ndarray, int]:
