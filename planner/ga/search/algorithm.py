@@ -225,8 +225,8 @@ class EvolutionResult:
 class _Run:
     """What one :func:`evolve` call fixes at its start: the model, the
     configuration, the informed operators' tables (None: the paper's
-    operators), the clock and its start, the time wall, and the caller's
-    hooks."""
+    operators), the clock and its start, the time wall, the caller's hooks
+    and the operators by role."""
 
     model: FitnessModel
     config: GAConfig
@@ -260,7 +260,6 @@ def _evaluated_seeds(model: FitnessModel, seeds, width: int, config: GAConfig, i
     valid one is told at once; their repairs
     (:func:`planner.ga.heuristics.seeds.repairs`) join them only when the seeds
     themselves are not enough."""
-
     task = model.task
     rows = [seed_chromosome(task, model.encoding, s) for s in seeds]
     chroms = [r[1] for r in rows]

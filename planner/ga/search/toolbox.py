@@ -93,5 +93,6 @@ def default_toolbox() -> Toolbox:
     return tb
 
 
-#: the toolbox the loops use unless given another
+#: the toolbox the loops use unless given another (register on a
+#: ``default_toolbox()`` of your own and pass it: this one is every run's)
 TOOLBOX = default_toolbox()
