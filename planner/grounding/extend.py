@@ -63,7 +63,7 @@ from planner.errors import GroundingError
 from planner.grounding import task as T
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
 from planner.grounding.fixpoint import Rule, relaxed_fixpoint
-from planner.grounding.grounder import _all_facts, _all_fluents, _gc_paused, initial_facts
+from planner.grounding.grounder import _gc_paused, number_problem, problem_fields
 from planner.grounding.instantiate import instantiate, resolver
 from planner.grounding.linear import Key, linearize
 from planner.grounding.normalize import DNFTooLarge, dnf, nnf
@@ -173,56 +173,26 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
             rules.append(part)
             of_rule.append(s.index)
 
-    def produce(ri: int, args: tuple[str, ...]) -> list:
-        return [(c, relaxed_pre(c), list(c.start_effect.adds_all())
-                 + list(c.end_effect.adds_all()))
-                for c in ground_binding(schemas[of_rule[ri]], args)]
-
-    # the old actions' fixpoint and the new bindings', in turn, until neither
-    # reaches more (the new bindings seldom add a fact over old objects)
-    while True:
-        reached_old = relaxed_reachable(task, init_old)
-        old_facts = [task.facts[i] for i in np.flatnonzero(reached_old).tolist()]
-        cands, fired, reached = relaxed_fixpoint(
-            rules, sorted(ctx.static_true), old_facts + init_new, produce)
-        more = False
-        for k in reached:
-            if is_old(k):
-                i = fact_id.get(k)
-                if i is None or not r.reachable[i]:
-                    return None          # an old binding not grounded before may fire
-                if not reached_old[i]:
-                    init_old[i] = more = True
-        if not more:
-            break
+    got = _fixpoint(task, r, ctx, rules, [schemas[i] for i in of_rule], init_old, init_new, is_old)
+    if got is None:
+        return None
+    cands, fired, reached, reached_old = got
     kept_new = [c for c, f in zip(cands, fired) if f]
     kept_old = [i for i, pre in enumerate(r.pre) if all(reached_old[p] for p in pre)]
     if len(kept_new) + len(kept_old) > limits.max_actions:
         return None
 
-    goal_alts = dnf(instantiate(nnf(new.goal), {}, ctx), limits.max_dnf_terms)
-    facts = _all_facts(reached, goal_alts)
-    if len(facts) > limits.max_facts:
-        return None
-    metric_lin = (None if new.metric is None else
-                  linearize(new.metric.expr, resolver({}, ()), ctx.static_value))
-    fluent_set: set[Key] = set(ctx.fluent_init)
-    for c in kept_new:
-        fluent_set.update(cand_fluents(c))
-    if not all(k in fluent_set for k in task.fluents):     # else they are all in already
-        fluent_set.update(task.fluents[j]
-                          for j in _fluents_of(task.actions[i] for i in kept_old))
-    fluents = _all_fluents(fluent_set, goal_alts, metric_lin)
+    def action_fluents() -> set[Key]:
+        out: set[Key] = set()
+        for c in kept_new:
+            out.update(cand_fluents(c))
+        if not all(k in out or k in ctx.fluent_init for k in task.fluents):
+            out.update(task.fluents[j] for j in _fluents_of(task.actions[i] for i in kept_old))
+        return out
 
-    num = Numbering(facts, fluents, reached)
-    init = initial_facts(num, ctx)
-    metric = None if metric_lin is None else T.Metric(
-        new.metric.sense, num.lin(metric_lin), f"({new.metric.sense} {metric_lin.text})")
-    state = dict(
-        problem_name=new.name, init=T.readonly(init),
-        init_values=T.readonly(np.array([ctx.fluent_init.get(k, math.nan) for k in fluents],
-                                        dtype=np.float64)),
-        goal=tuple(num.condition(a, fold_neg=False) for a in goal_alts), metric=metric)
+    pn = number_problem(new, ctx, reached, limits, action_fluents)
+    num, facts, fluents = pn.num, pn.facts, pn.fluents
+    state = problem_fields(new, ctx, pn)
     # the actions are decided by the numbering, the reached facts and the
     # new objects' statics: the same as last time, the same actions tuple
     # (and what is kept for it: the kernel's arrays, grounding/restate.shared)
@@ -248,6 +218,38 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
     _GROWN[task] = (key, out)
     register_root(out)
     return out
+
+
+def _fixpoint(task: T.GroundTask, r, ctx: Context, rules: list[Rule], rule_schema: list,
+              init_old: np.ndarray, init_new: list[Key], is_old) -> tuple | None:
+    """The old actions' relaxed fixpoint and the new bindings' (``rules``,
+    ``rule_schema[i]`` the schema of rule i), in turn, until neither reaches
+    more (the new bindings seldom add a fact over old objects): the new
+    candidates, which of them fire, the facts reached and the old facts
+    reached (bool[F] of ``task``); None when an old binding not grounded
+    before may fire.  ``init_old`` grows to the old facts reached."""
+    fact_id = {k: i for i, k in enumerate(task.facts)}
+
+    def produce(ri: int, args: tuple[str, ...]) -> list:
+        return [(c, relaxed_pre(c), list(c.start_effect.adds_all())
+                 + list(c.end_effect.adds_all()))
+                for c in ground_binding(rule_schema[ri], args)]
+
+    while True:
+        reached_old = relaxed_reachable(task, init_old)
+        old_facts = [task.facts[i] for i in np.flatnonzero(reached_old).tolist()]
+        cands, fired, reached = relaxed_fixpoint(
+            rules, sorted(ctx.static_true), old_facts + init_new, produce)
+        more = False
+        for k in reached:
+            if is_old(k):
+                i = fact_id.get(k)
+                if i is None or not r.reachable[i]:
+                    return None
+                if not reached_old[i]:
+                    init_old[i] = more = True
+        if not more:
+            return cands, fired, reached, reached_old
 
 
 def _fluents_of(actions: Iterable[T.GroundAction]) -> set[int]:

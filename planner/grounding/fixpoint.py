@@ -272,55 +272,19 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
     store = FactStore()
     for pred, args in static_facts:
         store.add(pred, args)
-    reached: set[Fact] = set()
     init_list = [f for f in init_facts]
     init_list.sort()
+    q = _Queue()
     for f in init_list:
-        if f not in reached:
-            reached.add(f)
+        if f not in q.reached:
+            q.reached.add(f)
             store.add(*f)
-    known = set(reached)            # reached or queued
-    fact_queue: deque[Fact] = deque()
-    cands: list = []
-    adds_of: list = []
-    fired: list[bool] = []
-    missing: list[int] = []
-    waiting: dict[Fact, list[int]] = {}
-    ready: deque = deque()          # candidate numbers, or the adds of a batch (a list)
+    q.known = set(q.reached)
     seen: list[set] = [set() for _ in rules]
     pending: list[list] = [[] for _ in rules]
     batch = [bool(b) for b in batched] + [False] * (len(rules) - len(batched))
-
-    def emitter(si: int):
-        seen_s = seen[si]
-        if batch[si]:
-            pending_s = pending[si]
-
-            def collect(binding: tuple[str, ...]) -> None:
-                if binding not in seen_s:
-                    seen_s.add(binding)
-                    pending_s.append(binding)
-            return collect
-
-        def emit(binding: tuple[str, ...]) -> None:
-            if binding in seen_s:
-                return
-            seen_s.add(binding)
-            for cand, pre, adds in produce(si, binding):
-                ci = len(cands)
-                cands.append(cand)
-                adds_of.append(adds)
-                fired.append(False)
-                need = [f for f in pre if f not in reached]
-                missing.append(len(need))
-                if need:
-                    for f in need:
-                        waiting.setdefault(f, []).append(ci)
-                else:
-                    ready.append(ci)
-        return emit
-
-    emits = [emitter(si) for si in range(len(rules))]
+    emits = [_collector(seen[si], pending[si]) if batch[si] else _emitter(si, seen[si], produce, q)
+             for si in range(len(rules))]
 
     def join(si: int, steps: tuple[_Step, ...], assign: list) -> None:
         _join(rules[si], steps, store, assign, emits[si])
@@ -328,7 +292,7 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
             adds = produce_batch(si, pending[si])
             pending[si].clear()
             if adds:
-                ready.append(adds)
+                q.ready.append(adds)
 
     # delta plans: predicate -> [(schema, atom index, spec, steps)]
     by_pred: dict[str, list] = {}
@@ -339,7 +303,70 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
         for ai, (pred, spec) in enumerate(rule.atoms):
             if rule.dynamic[ai]:
                 by_pred.setdefault(pred, []).append((si, spec, _plan(rule, ai, store)))
+    _drain(q, store, rules, by_pred, join)
+    return q.cands, q.fired, q.reached
 
+
+class _Queue:
+    """The fixpoint's state: the facts reached, and known (reached or
+    queued), the candidates built with their adds and how many of their
+    preconditions are missing, and what is ready to fire."""
+
+    __slots__ = ("reached", "known", "facts", "cands", "adds_of", "fired", "missing",
+                 "waiting", "ready")
+
+    def __init__(self) -> None:
+        self.reached: set[Fact] = set()
+        self.known: set[Fact] = set()
+        self.facts: deque[Fact] = deque()
+        self.cands: list = []
+        self.adds_of: list = []
+        self.fired: list[bool] = []
+        self.missing: list[int] = []
+        self.waiting: dict[Fact, list[int]] = {}
+        self.ready: deque = deque()     # candidate numbers, or the adds of a batch (a list)
+
+
+def _collector(seen_s: set, pending_s: list) -> Callable[[tuple[str, ...]], None]:
+    """A batched schema's new bindings, kept for ``produce_batch``."""
+    def collect(binding: tuple[str, ...]) -> None:
+        if binding not in seen_s:
+            seen_s.add(binding)
+            pending_s.append(binding)
+    return collect
+
+
+def _emitter(si: int, seen_s: set, produce: Callable, q: _Queue
+             ) -> Callable[[tuple[str, ...]], None]:
+    """A schema's new bindings, each built by ``produce`` into candidates
+    that wait for their missing preconditions."""
+    cands, adds_of, fired, missing = q.cands, q.adds_of, q.fired, q.missing
+    waiting, ready, reached = q.waiting, q.ready, q.reached
+
+    def emit(binding: tuple[str, ...]) -> None:
+        if binding in seen_s:
+            return
+        seen_s.add(binding)
+        for cand, pre, adds in produce(si, binding):
+            ci = len(cands)
+            cands.append(cand)
+            adds_of.append(adds)
+            fired.append(False)
+            need = [f for f in pre if f not in reached]
+            missing.append(len(need))
+            if need:
+                for f in need:
+                    waiting.setdefault(f, []).append(ci)
+            else:
+                ready.append(ci)
+    return emit
+
+
+def _drain(q: _Queue, store: FactStore, rules: Sequence[Rule | None], by_pred: dict,
+           join: Callable[[int, tuple, list], None]) -> None:
+    """Fire ready candidates and reach queued facts (joining the bindings
+    each new fact completes) until neither is left."""
+    ready, known, fact_queue, fired, adds_of = q.ready, q.known, q.facts, q.fired, q.adds_of
     while ready or fact_queue:
         if ready:
             ci = ready.popleft()
@@ -359,16 +386,15 @@ def relaxed_fixpoint(rules: Sequence[Rule | None],
             adds_of[ci] = None      # needed no more: freed as the fixpoint runs
             continue
         f = fact_queue.popleft()
-        reached.add(f)
+        q.reached.add(f)
         pred, args = f
         store.add(pred, args)
-        for ci in waiting.pop(f, ()):
-            missing[ci] -= 1
-            if missing[ci] == 0:
+        for ci in q.waiting.pop(f, ()):
+            q.missing[ci] -= 1
+            if q.missing[ci] == 0:
                 ready.append(ci)
         for si, spec, steps in by_pred.get(pred, ()):
             rule = rules[si]
             assign = [None] * rule.n_params
             if _match(spec, args, assign, rule.domains):
                 join(si, steps, assign)
-    return cands, fired, reached

@@ -46,8 +46,10 @@ candidates are counted as they are built.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import gc
 import math
+from typing import Callable
 
 import numpy as np
 
@@ -185,6 +187,81 @@ def initial_facts(num: Numbering, ctx: Context) -> np.ndarray:
     return init
 
 
+# ============================================================ the tail
+# What a problem adds to the actions grounded for it: its goal, the facts and
+# fluents numbered, its initial state and metric.  The grounder and the
+# incremental grounder (extend.py) both end with it, so a task grounded
+# either way is numbered the same.
+@dataclasses.dataclass(frozen=True)
+class ProblemNumbering:
+    """A problem's facts and fluents, numbered, with its goal's alternatives
+    and its metric (linear, before numbering)."""
+
+    num: Numbering
+    facts: list[Key]
+    fluents: list[Key]
+    goal_alts: list
+    metric_lin: object | None
+
+
+def number_problem(problem: M.Problem, ctx: Context, reached: set[Key], limits: GroundingLimits,
+                   action_fluents: Callable[[], set[Key]]) -> ProblemNumbering:
+    """Number the facts (``reached`` and the goal's) and the fluents (the
+    initial values', those ``action_fluents()`` names, the goal's and the
+    metric's) of ``problem``.  ``action_fluents`` is called after the goal
+    and the metric are read (their errors come first).
+
+    Raises GroundingError for a goal or a fact count over ``limits``, or a
+    metric that is not linear."""
+    try:
+        goal_alts = dnf(instantiate(nnf(problem.goal), {}, ctx), limits.max_dnf_terms)
+    except DNFTooLarge as exc:
+        raise GroundingError(f"the goal expands into at least {exc.size:,} disjuncts, more than "
+                             f"the limit of {limits.max_dnf_terms:,}",
+                             span=problem.goal.span) from None
+    facts = _all_facts(reached, goal_alts)
+    if len(facts) > limits.max_facts:
+        raise _too_many_facts(facts, limits)
+    metric_lin = None
+    if problem.metric is not None:
+        metric_lin = linearize(problem.metric.expr, resolver({}, ()), ctx.static_value)
+    fluent_set: set[Key] = set(ctx.fluent_init)
+    fluent_set.update(action_fluents())
+    fluents = _all_fluents(fluent_set, goal_alts, metric_lin)
+    return ProblemNumbering(Numbering(facts, fluents, reached), facts, fluents, goal_alts,
+                            metric_lin)
+
+
+def _too_many_facts(facts: list[Key], limits: GroundingLimits) -> GroundingError:
+    counts: dict[str, int] = {}
+    for p, _ in facts:
+        counts[p] = counts.get(p, 0) + 1
+    worst = max(sorted(counts), key=lambda p: counts[p])
+    return GroundingError(
+        f"grounding produces {len(facts):,} facts, more than the limit of "
+        f"{limits.max_facts:,} (predicate '{worst}' has {counts[worst]:,})",
+        hint="raise GroundingLimits.max_facts")
+
+
+def problem_fields(problem: M.Problem, ctx: Context, pn: ProblemNumbering,
+                   init: np.ndarray | None = None) -> dict:
+    """The :class:`GroundTask` fields of ``problem``'s state in numbering
+    ``pn``: its name, initial facts (``init`` when given, else the
+    context's), initial values, goal and metric."""
+    num = pn.num
+    if init is None:
+        init = initial_facts(num, ctx)
+    metric = None
+    if pn.metric_lin is not None:
+        metric = T.Metric(problem.metric.sense, num.lin(pn.metric_lin),
+                          f"({problem.metric.sense} {pn.metric_lin.text})")
+    return dict(
+        problem_name=problem.name, init=T.readonly(init),
+        init_values=T.readonly(np.array([ctx.fluent_init.get(k, math.nan) for k in pn.fluents],
+                                        dtype=np.float64)),
+        goal=tuple(num.condition(a, fold_neg=False) for a in pn.goal_alts), metric=metric)
+
+
 # ==================================================================== ground
 def ground(domain: M.Domain, problem: M.Problem,
            limits: GroundingLimits | None = None) -> T.GroundTask:
@@ -258,83 +335,56 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     names, args = [s.name for s in schemas], store.args
     kept.sort(key=lambda i: (names[store.schema[i]], args[i]))  # stable: variants keep their order
 
-    # the goal, with its facts kept even when unreachable
-    try:
-        goal_alts = dnf(instantiate(nnf(problem.goal), {}, ctx), limits.max_dnf_terms)
-    except DNFTooLarge as exc:
-        raise GroundingError(f"the goal expands into at least {exc.size:,} disjuncts, more than "
-                             f"the limit of {limits.max_dnf_terms:,}",
-                             span=problem.goal.span) from None
-    facts = _all_facts(reached, goal_alts)
-    if len(facts) > limits.max_facts:
-        counts: dict[str, int] = {}
-        for p, _ in facts:
-            counts[p] = counts.get(p, 0) + 1
-        worst = max(sorted(counts), key=lambda p: counts[p])
-        raise GroundingError(
-            f"grounding produces {len(facts):,} facts, more than the limit of "
-            f"{limits.max_facts:,} (predicate '{worst}' has {counts[worst]:,})",
-            hint="raise GroundingLimits.max_facts")
+    def action_fluents() -> set[Key]:
+        out: set[Key] = set()
+        for i in kept:
+            out.update(store.fluents(i))
+        for si, block in blocks.items():
+            try:
+                block.finish()
+            except GroundingError as exc:
+                raise _schema_error(schemas[si], exc, limits) from None
+            out.update(block.fluent_keys())
+        return out
 
-    metric_lin = None
-    if problem.metric is not None:
-        metric_lin = linearize(problem.metric.expr, resolver({}, ()), ctx.static_value)
-    fluent_set: set[Key] = set(ctx.fluent_init)
-    for i in kept:
-        fluent_set.update(store.fluents(i))
-    for si, block in blocks.items():
-        try:
-            block.finish()
-        except GroundingError as exc:
-            raise _schema_error(schemas[si], exc, limits) from None
-        fluent_set.update(block.fluent_keys())
-    fluents = _all_fluents(fluent_set, goal_alts, metric_lin)
-
-    num = Numbering(facts, fluents, reached)
-    actions = store.actions(kept, num, schemas)
+    pn = number_problem(problem, ctx, reached, limits, action_fluents)
+    actions = store.actions(kept, pn.num, schemas)
     del store, kept
     if blocks:
-        # sorted by (name, args): each schema's actions are sorted by args,
-        # and the names differ (the bulk form is used only then)
-        by_schema: dict[int, list[T.GroundAction]] = {}
-        for a in actions:
-            by_schema.setdefault(a.schema, []).append(a)
-        tables = FactTables(num, ranks)
-        for si, block in blocks.items():
-            by_schema[si] = block.actions(num, tables)
-        actions = [a for s in sorted(schemas, key=lambda s: s.name)
-                   for a in by_schema.get(s.index, ())]
-
-    init = initial_facts(num, ctx)
+        actions = _with_blocks(actions, blocks, schemas, FactTables(pn.num, ranks))
+    init = initial_facts(pn.num, ctx)
     derived = None
     if domain.derived:
         derived = build_rules(
-            [(c.schema - n_actions, c.args, num.fact_id[next(iter(c.start_effect.add))],
-              num.condition(c.start)) for c in rule_cands],
-            derived_strata(domain), domain, len(facts))
+            [(c.schema - n_actions, c.args, pn.num.fact_id[next(iter(c.start_effect.add))],
+              pn.num.condition(c.start)) for c in rule_cands],
+            derived_strata(domain), domain, len(pn.facts))
         init = close(derived, State(init, np.zeros(0))).facts
-    init_values = np.array([ctx.fluent_init.get(k, math.nan) for k in fluents],
-                           dtype=np.float64)
-    metric = None
-    if metric_lin is not None:
-        metric = T.Metric(problem.metric.sense, num.lin(metric_lin),
-                          f"({problem.metric.sense} {metric_lin.text})")
     return T.GroundTask(
         domain_name=domain.name,
-        problem_name=problem.name,
-        facts=tuple(facts),
-        fluents=tuple(fluents),
-        init=T.readonly(init),
-        init_values=T.readonly(init_values),
-        goal=tuple(num.condition(a, fold_neg=False) for a in goal_alts),
+        facts=tuple(pn.facts),
+        fluents=tuple(pn.fluents),
         actions=tuple(actions),
         objects=ctx.objects.objects,
         schemas=tuple(s.name for s in domain.actions),
         schema_parameters=tuple(tuple((p.name, p.types) for p in s.parameters)
                                 for s in domain.actions),
-        metric=metric,
         durative=any(isinstance(s, M.DurativeAction) for s in domain.actions),
         static_facts=tuple(sorted(fact_text(k) for k in ctx.static_true)),
-        timed=timed_literals(problem, num.fact_id),
+        timed=timed_literals(problem, pn.num.fact_id),
         derived=derived,
+        **problem_fields(problem, ctx, pn, init),
     )
+
+
+def _with_blocks(actions: list[T.GroundAction], blocks: dict[int, Block],
+                 schemas: list[Schema], tables: FactTables) -> list[T.GroundAction]:
+    """``actions`` with the bulk schemas' actions, sorted by (name, args):
+    each schema's actions are sorted by args, and the names differ (the
+    bulk form is used only then)."""
+    by_schema: dict[int, list[T.GroundAction]] = {}
+    for a in actions:
+        by_schema.setdefault(a.schema, []).append(a)
+    for si, block in blocks.items():
+        by_schema[si] = block.actions(tables.num, tables)
+    return [a for s in sorted(schemas, key=lambda s: s.name) for a in by_schema.get(s.index, ())]

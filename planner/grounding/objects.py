@@ -71,10 +71,6 @@ class ObjectTable:
             names.update(self.by_type.get(t, ()))
         return tuple(sorted(names))
 
-    def has_type(self, name: str, types: tuple[str, ...]) -> bool:
-        own = self.types_of.get(name)
-        return own is not None and any(t in own for t in types)
-
 
 def build_objects(domain: Domain, problem: Problem) -> ObjectTable:
     """The object table of a problem: its objects plus the domain constants."""
