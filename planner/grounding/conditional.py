@@ -59,6 +59,7 @@ import numpy as np
 
 from planner.errors import GroundingError
 from planner.grounding.task import (
+    Actions,
     Condition,
     Effect,
     GroundAction,
@@ -335,5 +336,5 @@ def split_conditional_effects(task: GroundTask, *, max_variants: int = 64) -> Gr
             actions += _split_action(a, max_variants)
         else:
             actions.append(a)
-    return replace(task, actions=tuple(actions))
+    return replace(task, actions=Actions(actions))
 

@@ -53,8 +53,6 @@ goal, so that what is kept per actions tuple (the kernel's arrays,
 from __future__ import annotations
 
 import dataclasses
-import math
-import weakref
 from typing import Iterable
 
 import numpy as np
@@ -64,19 +62,14 @@ from planner.grounding import task as T
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
 from planner.grounding.fixpoint import Rule, relaxed_fixpoint
 from planner.grounding.grounder import _gc_paused, number_problem, problem_fields
-from planner.grounding.instantiate import instantiate, resolver
-from planner.grounding.linear import Key, linearize
-from planner.grounding.normalize import DNFTooLarge, dnf, nnf
+from planner.grounding.linear import Key
+from planner.grounding.normalize import DNFTooLarge
 from planner.grounding.numbering import (EMPTY_CONDITION, EMPTY_EFFECT, Numbering,
                                          cand_fluents)
-from planner.grounding.restate import (MEMOS, _reach, _same, copy_memos, register_root,
+from planner.grounding.restate import (_relaxed, _same, can_reach, keep_for_replans,
                                        relaxed_reachable)
 from planner.grounding.schemas import ground_binding, prepare_schema, relaxed_pre, schema_rule
 from planner.pddl import model as M
-
-#: old task -> (what decides its last extension's actions, that extension)
-_GROWN: "weakref.WeakKeyDictionary[T.GroundTask, tuple]" = weakref.WeakKeyDictionary()
-MEMOS.append(_GROWN)
 
 
 def extend(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem,
@@ -151,7 +144,8 @@ def _restricted(rule: Rule, added: set[str]) -> list[Rule]:
 
 def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
             added: set[str], is_old, limits: GroundingLimits) -> T.GroundTask | None:
-    r = _reach(task)
+    r = _relaxed(task)
+    reachable = can_reach(task)
     fact_id = {k: i for i, k in enumerate(task.facts)}
     init_old = np.zeros(task.num_facts, dtype=bool)
     init_new: list[Key] = []
@@ -160,7 +154,7 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
             init_new.append(k)
             continue
         i = fact_id.get(k)
-        if i is None or not r.reachable[i]:
+        if i is None or not reachable[i]:
             return None
         init_old[i] = True
 
@@ -173,7 +167,7 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
             rules.append(part)
             of_rule.append(s.index)
 
-    got = _fixpoint(task, r, ctx, rules, [schemas[i] for i in of_rule], init_old, init_new, is_old)
+    got = _fixpoint(task, reachable, ctx, rules, [schemas[i] for i in of_rule], init_old, init_new, is_old)
     if got is None:
         return None
     cands, fired, reached, reached_old = got
@@ -199,11 +193,9 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
     key = (tuple(facts), tuple(fluents), frozenset(reached), ctx.objects.objects,
            frozenset(k for k in ctx.static_true if not is_old(k)),
            frozenset((k, v) for k, v in ctx.static_values.items() if not is_old(k)))
-    last = _GROWN.get(task)
-    if last is not None and last[0] == key:
-        out = dataclasses.replace(last[1], **state)
-        copy_memos(last[1], out)
-        return out
+    tables = T.tables_of(task)
+    if tables.grown is not None and tables.grown[0] == key:
+        return dataclasses.replace(tables.grown[1], **state)    # its actions, its tables
 
     renumber = _Renumber(task, num)
     actions = [renumber.action(task.actions[i]) for i in kept_old]
@@ -212,15 +204,15 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
     actions.sort(key=lambda a: (a.name, a.args))      # no binding is old and new
     out = T.GroundTask(
         domain_name=task.domain_name, facts=tuple(facts), fluents=tuple(fluents),
-        actions=tuple(actions), objects=ctx.objects.objects, schemas=task.schemas,
+        actions=T.Actions(actions), objects=ctx.objects.objects, schemas=task.schemas,
         schema_parameters=task.schema_parameters, durative=task.durative,
         static_facts=tuple(sorted(fact_text(k) for k in ctx.static_true)), **state)
-    _GROWN[task] = (key, out)
-    register_root(out)
+    tables.grown = (key, out)
+    keep_for_replans(out)
     return out
 
 
-def _fixpoint(task: T.GroundTask, r, ctx: Context, rules: list[Rule], rule_schema: list,
+def _fixpoint(task: T.GroundTask, reachable: np.ndarray, ctx: Context, rules: list[Rule], rule_schema: list,
               init_old: np.ndarray, init_new: list[Key], is_old) -> tuple | None:
     """The old actions' relaxed fixpoint and the new bindings' (``rules``,
     ``rule_schema[i]`` the schema of rule i), in turn, until neither reaches
@@ -244,7 +236,7 @@ def _fixpoint(task: T.GroundTask, r, ctx: Context, rules: list[Rule], rule_schem
         for k in reached:
             if is_old(k):
                 i = fact_id.get(k)
-                if i is None or not r.reachable[i]:
+                if i is None or not reachable[i]:
                     return None
                 if not reached_old[i]:
                     init_old[i] = more = True

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import gc
 import math
 from typing import Callable
@@ -335,19 +336,8 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
     names, args = [s.name for s in schemas], store.args
     kept.sort(key=lambda i: (names[store.schema[i]], args[i]))  # stable: variants keep their order
 
-    def action_fluents() -> set[Key]:
-        out: set[Key] = set()
-        for i in kept:
-            out.update(store.fluents(i))
-        for si, block in blocks.items():
-            try:
-                block.finish()
-            except GroundingError as exc:
-                raise _schema_error(schemas[si], exc, limits) from None
-            out.update(block.fluent_keys())
-        return out
-
-    pn = number_problem(problem, ctx, reached, limits, action_fluents)
+    pn = number_problem(problem, ctx, reached, limits,
+                        functools.partial(_action_fluents, store, kept, blocks, schemas, limits))
     actions = store.actions(kept, pn.num, schemas)
     del store, kept
     if blocks:
@@ -364,7 +354,7 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
         domain_name=domain.name,
         facts=tuple(pn.facts),
         fluents=tuple(pn.fluents),
-        actions=tuple(actions),
+        actions=T.Actions(actions),
         objects=ctx.objects.objects,
         schemas=tuple(s.name for s in domain.actions),
         schema_parameters=tuple(tuple((p.name, p.types) for p in s.parameters)
@@ -375,6 +365,22 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
         derived=derived,
         **problem_fields(problem, ctx, pn, init),
     )
+
+
+def _action_fluents(store: CandStore, kept: list[int], blocks: dict[int, Block],
+                    schemas: list[Schema], limits: GroundingLimits) -> set[Key]:
+    """The fluents the kept candidates and the bulk schemas' actions read or
+    change (the bulk forms finished first)."""
+    out: set[Key] = set()
+    for i in kept:
+        out.update(store.fluents(i))
+    for si, block in blocks.items():
+        try:
+            block.finish()
+        except GroundingError as exc:
+            raise _schema_error(schemas[si], exc, limits) from None
+        out.update(block.fluent_keys())
+    return out
 
 
 def _with_blocks(actions: list[T.GroundAction], blocks: dict[int, Block],

@@ -42,7 +42,7 @@ from typing import Literal
 import numpy as np
 
 from planner.grounding.task import (DURATION, Condition, Effect, GroundAction,
-                                    GroundTask, LinearExpr)
+                                    GroundTask, LinearExpr, tables_of)
 
 #: one event of a step: an instantaneous step's "instant", a durative step's
 #: "start" and "end", or the check of its over-all condition ("overall")
@@ -303,16 +303,13 @@ def _amount_sign(value: LinearExpr) -> int:
 def commuting_fluents(task: GroundTask) -> frozenset[int]:
     """The fluents (indices ``0..N-1``) whose changes commute with the
     conditions on them (see the module docstring); empty for instantaneous
-    tasks.  Computed once per ``actions`` tuple and kept with the task (the
-    kernel's arrays and the scheduler each ask: 0.5 s a time on 14,880
-    actions); a restated task (:mod:`planner.grounding.restate`) is given
-    it too."""
-    got = task.__dict__.get("_commuting")
-    if got is not None and got[0] is task.actions:
-        return got[1]
-    out = _commuting_fluents(task)
-    task.__dict__["_commuting"] = (task.actions, out)   # a cache, not state
-    return out
+    tasks.  Computed once per actions tuple (:class:`~planner.grounding.task.ActionTables`:
+    the kernel's arrays and the scheduler each ask, see
+    docs/tuning.md#grounding-measurements)."""
+    tables = tables_of(task)
+    if tables.commuting is None:
+        tables.commuting = _commuting_fluents(task)
+    return tables.commuting
 
 
 def _commuting_fluents(task: GroundTask) -> frozenset[int]:

@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import weakref
 
 import numpy as np
 
@@ -51,62 +50,40 @@ from planner.pddl import model as M
 
 
 @dataclasses.dataclass(frozen=True)
-class _Reach:
+class _Relaxed:
     """What a task's actions reach ignoring deletes, in the form a fixpoint
-    from any state needs (built once per task, see :func:`_reach`)."""
+    from any state needs (built once per actions tuple, see :func:`_relaxed`)."""
 
-    reachable: np.ndarray                 # bool[F]: initial or added by some action
+    added: np.ndarray                     # bool[F]: added by some action
     pre: tuple[tuple[int, ...], ...]      # per action, its relaxed precondition facts
     adds: tuple[tuple[int, ...], ...]     # per action, every fact it may add
     needs: tuple[tuple[int, ...], ...]    # per fact, the actions whose pre has it
     deletable: np.ndarray                 # bool[F]: some action may delete it
 
 
-_REACH: "weakref.WeakKeyDictionary[T.GroundTask, _Reach]" = weakref.WeakKeyDictionary()
-#: root task (one :func:`restate` started from) -> what is kept for its actions
-_ROOTS: "weakref.WeakKeyDictionary[T.GroundTask, dict]" = weakref.WeakKeyDictionary()
-
-
 def shared(task: T.GroundTask) -> dict | None:
     """A dict for what depends only on ``task``'s actions (the kernel's
-    arrays, the scheduler's data), shared by every task restated from one
-    root and kept while the root lives; None for a task with actions of its
-    own (then nothing is kept: a task that is not re-planned keeps nothing)."""
-    for root, per in list(_ROOTS.items()):
-        if root.actions is task.actions:
-            return per
-    return None
+    arrays, the scheduler's data), shared by every task with those actions
+    and kept while they live; None unless :func:`keep_for_replans` was
+    called for them (a task that is not re-planned keeps nothing)."""
+    return T.tables_of(task).replan
 
 
-#: more per-task memos that :func:`forget` drops (grounding/extend.py's)
-MEMOS: "list[weakref.WeakKeyDictionary]" = []
-
-
-def register_root(task: T.GroundTask) -> None:
+def keep_for_replans(task: T.GroundTask) -> None:
     """Keep what depends on ``task``'s actions (:func:`shared`) from now on:
-    for a task that re-plans will be given again (an extended task,
-    grounding/extend.py)."""
-    if shared(task) is None:
-        _ROOTS[task] = {}
-
-
-def copy_memos(source: T.GroundTask, target: T.GroundTask) -> None:
-    """Give ``target`` (with ``source``'s actions) the memos kept per actions tuple."""
-    for memo in ("_action_index", "_commuting"):
-        if memo in source.__dict__:
-            target.__dict__[memo] = source.__dict__[memo]
+    for a task that re-plans will be given again (a restated or an
+    extended task, grounding/extend.py)."""
+    tables = T.tables_of(task)
+    if tables.replan is None:
+        tables.replan = {}
 
 
 def forget(task: T.GroundTask) -> None:
-    """Drop what is kept for ``task``'s actions (the relaxed reachability
-    data, the shared dict, the action index, an extended task): the next
-    re-plan starts as the first one did (for measuring it,
+    """Drop every table kept for ``task``'s actions (the relaxed
+    reachability data, the shared dict, the action index, an extension):
+    the next re-plan starts as the first one did (for measuring it,
     ``bench/bench_replan.py``)."""
-    for d in (_REACH, _ROOTS, *MEMOS):
-        for k in [k for k in list(d.keys()) if k.actions is task.actions]:
-            del d[k]
-    task.__dict__.pop("_action_index", None)
-    task.__dict__.pop("_commuting", None)
+    T.tables_of(task).clear()
 
 
 def _effect_facts(e: T.Effect, which: str) -> list[int]:
@@ -116,13 +93,13 @@ def _effect_facts(e: T.Effect, which: str) -> list[int]:
     return out
 
 
-def _reach(task: T.GroundTask) -> _Reach:
-    """The relaxed reachability data of ``task`` (kept while the task lives)."""
-    got = _REACH.get(task)
-    if got is not None:
-        return got
+def _relaxed(task: T.GroundTask) -> _Relaxed:
+    """The relaxed reachability data of ``task``'s actions (kept with them)."""
+    tables = T.tables_of(task)
+    if tables.relaxed is not None:
+        return tables.relaxed
     F = task.num_facts
-    reachable = np.asarray(task.init, dtype=bool).copy()
+    added = np.zeros(F, dtype=bool)
     deletable = np.zeros(F, dtype=bool)
     pre, adds = [], []
     needs: list[list[int]] = [[] for _ in range(F)]
@@ -137,18 +114,23 @@ def _reach(task: T.GroundTask) -> _Reach:
         adds.append(tuple(add))
         for f in p_t:
             needs[f].append(i)
-        reachable[add] = True
+        added[add] = True
         deletable[dele] = True
-    got = _Reach(reachable, tuple(pre), tuple(adds), tuple(map(tuple, needs)), deletable)
-    _REACH[task] = got
-    return got
+    tables.relaxed = _Relaxed(added, tuple(pre), tuple(adds), tuple(map(tuple, needs)), deletable)
+    return tables.relaxed
+
+
+def can_reach(task: T.GroundTask) -> np.ndarray:
+    """bool[F]: the facts ``task`` can reach, ignoring deletes: initial or
+    added by some action."""
+    return np.asarray(task.init, dtype=bool) | _relaxed(task).added
 
 
 def relaxed_reachable(task: T.GroundTask, init: np.ndarray) -> np.ndarray:
     """The facts reachable from ``init`` (bool[F]) with ``task``'s actions,
     ignoring deletes, negative and numeric conditions (the grounder's
     relaxation)."""
-    r = _reach(task)
+    r = _relaxed(task)
     reached = np.asarray(init, dtype=bool).copy()
     missing = [len(p) for p in r.pre]
     queue = [int(f) for f in np.flatnonzero(reached)]
@@ -189,11 +171,12 @@ def restate(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem
         return None
     fact_id = {k: i for i, k in enumerate(task.facts)}
     fluent_id = {k: i for i, k in enumerate(task.fluents)}
-    r = _reach(task)
+    r = _relaxed(task)
+    reachable = can_reach(task)
     init = np.zeros(task.num_facts, dtype=bool)
     for k in c_new.init_facts:
         i = fact_id.get(k)
-        if i is None or not r.reachable[i]:
+        if i is None or not reachable[i]:
             return None
         init[i] = True
     values = np.full(task.num_fluents, math.nan)
@@ -219,11 +202,10 @@ def restate(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem
     if not goal or not any(bool(reached[g.pos].all()) and not bool(
             (init[g.neg] & ~r.deletable[g.neg]).any()) for g in goal):
         return None
-    register_root(task)
-    out = dataclasses.replace(task, problem_name=new.name, init=T.readonly(init),
-                              init_values=T.readonly(values), goal=goal, metric=metric)
-    copy_memos(task, out)
-    return out
+    keep_for_replans(task)
+    # the same actions tuple: the restated task reads the same tables
+    return dataclasses.replace(task, problem_name=new.name, init=T.readonly(init),
+                               init_values=T.readonly(values), goal=goal, metric=metric)
 
 
 def _same(a: float, b: float) -> bool:

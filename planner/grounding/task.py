@@ -269,6 +269,65 @@ class DerivedRules:
         return len(self.rules)
 
 
+class ActionTables:
+    """The tables derived from one actions tuple, built on first use and
+    kept as long as the tuple lives (:class:`Actions` owns one).
+
+    Every task holding the tuple reads the same tables: a task restated
+    with another state (:mod:`planner.grounding.restate`) keeps its actions
+    tuple, so the validator's index, the commuting fluents, the relaxed
+    reachability data and what a re-plan keeps are built once per actions.
+    Each builder fills its own slot (named where it is built); :meth:`clear`
+    frees them all.
+
+    index: (name, args) -> action numbers (:meth:`GroundTask.action_index`).
+    commuting: the commuting fluents (:func:`planner.grounding.interference.commuting_fluents`).
+    relaxed: per action its relaxed preconditions and adds
+        (:func:`planner.grounding.restate.relaxed_reachable`).
+    replan: None, or a dict for what re-plans reuse (the kernel's arrays, the
+        scheduler's data: :func:`planner.grounding.restate.shared`), made by
+        :func:`planner.grounding.restate.keep_for_replans`.
+    grown: the last extension of a task with these actions
+        (:mod:`planner.grounding.extend`): (what decides it, the task).
+    """
+
+    __slots__ = ("index", "commuting", "relaxed", "replan", "grown")
+
+    def __init__(self) -> None:
+        self.clear()
+
+    def clear(self) -> None:
+        """Forget every table (the next use builds it again)."""
+        self.index: dict | None = None
+        self.commuting: frozenset[int] | None = None
+        self.relaxed: object | None = None
+        self.replan: dict | None = None
+        self.grown: tuple | None = None
+
+
+class Actions(tuple):
+    """A task's actions (a tuple of :class:`GroundAction`) with their
+    :class:`ActionTables` in ``tables``.  The grounder builds one; a plain
+    tuple works too, its tables built again at each use."""
+
+    tables: ActionTables
+
+    def __new__(cls, actions=()) -> "Actions":
+        self = super().__new__(cls, actions)
+        self.tables = ActionTables()
+        return self
+
+    def __reduce__(self):
+        return (Actions, (tuple(self),))      # the tables are not copied
+
+
+def tables_of(task: "GroundTask") -> ActionTables:
+    """The tables of ``task``'s actions (fresh ones, not kept, when its
+    actions are a plain tuple)."""
+    actions = task.actions
+    return actions.tables if isinstance(actions, Actions) else ActionTables()
+
+
 @dataclass(frozen=True, eq=False)
 class GroundTask:
     """The grounded planning task.
@@ -328,20 +387,16 @@ class GroundTask:
     def action_index(self) -> dict[tuple[str, tuple[str, ...]], tuple[int, ...]]:
         """(name, args) -> indices of its variants; names lower-case.
 
-        Built once per ``actions`` tuple and kept (the validator, the
-        scheduler and a re-plan's execution each ask: 0.04 s a time on a
-        10 x 30 mission); a task restated with the same actions
-        (:mod:`planner.grounding.restate`) is given the same dict.  Do not
-        change the dict."""
-        got = self.__dict__.get("_action_index")
-        if got is not None and got[0] is self.actions:
-            return got[1]
-        table: dict[tuple[str, tuple[str, ...]], list[int]] = {}
-        for i, a in enumerate(self.actions):
-            table.setdefault((a.name, a.args), []).append(i)
-        index = {k: tuple(v) for k, v in table.items()}
-        self.__dict__["_action_index"] = (self.actions, index)   # a cache, not state
-        return index
+        Built once per actions tuple (:class:`ActionTables`: the validator,
+        the scheduler and a re-plan's execution each ask).  Do not change
+        the dict."""
+        tables = tables_of(self)
+        if tables.index is None:
+            table: dict[tuple[str, tuple[str, ...]], list[int]] = {}
+            for i, a in enumerate(self.actions):
+                table.setdefault((a.name, a.args), []).append(i)
+            tables.index = {k: tuple(v) for k, v in table.items()}
+        return tables.index
 
     @property
     def num_facts(self) -> int:
