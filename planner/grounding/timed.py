@@ -12,6 +12,7 @@ literals are kept on the task as events sorted by time
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -20,7 +21,8 @@ from planner.grounding.context import fact_text
 from planner.grounding.linear import Key
 from planner.pddl import model as M
 
-__all__ = ["timed_adds", "timed_literals", "timed_text", "window_start"]
+__all__ = ["earliest_window", "timed_adds", "timed_literals", "timed_text", "timed_value",
+           "window_fits", "window_start"]
 
 
 def _key(t: M.TimedLiteral) -> Key:
@@ -52,11 +54,101 @@ def timed_literals(problem: M.Problem, fact_id: dict[Key, int]) -> T.TimedLitera
         text=tuple(timed_text(t, fact_text(_key(x)), x.positive) for t, _, x in kept))
 
 
-def _events_by_fact(tl: T.TimedLiterals) -> dict[int, list[tuple[float, bool]]]:
-    out: dict[int, list[tuple[float, bool]]] = {}
-    for t, f, a in zip(tl.time.tolist(), tl.fact.tolist(), tl.add.tolist()):
-        out.setdefault(f, []).append((t, a))
-    return out
+# ------------------------------------------------------------ the window rule
+# One rule, two runners: the fitness kernel compiles these three functions
+# with numba (planner.ga.sim.kernel22, on its arrays) and the scheduler runs
+# them as Python (window_start, on lists).  So they use only what both
+# support: loops, indexing, arithmetic, math.ceil; ``ev`` is a bundle with
+#   ev_time[e], ev_add[e]   literal e's time and whether it adds (time order)
+#   fev_ptr[f]..fev_ptr[f+1]  per fact f, its literals' numbers in ev.fev
+#   tf[lo:hi]               the timed facts a step reads or writes
+#   tf_need[3 * k + s]      1: the step needs tf[k] true in slot s (at start,
+#                           over all, at end), 2: false, 0: neither
+#   cand                    scratch for candidate starts
+# and ``steps[f]``, ``since[f]``: the value the plan's own steps gave fact f
+# and when they last wrote it (the end of the step).
+def timed_value(f, t, v, since, ev):
+    """Timed fact ``f`` just before time ``t``: ``v`` (the steps' value),
+    changed by each literal on it after ``since`` and before ``t``."""
+    for k in range(ev.fev_ptr[f], ev.fev_ptr[f + 1]):
+        e = ev.fev[k]
+        te = ev.ev_time[e]
+        if te >= t:
+            break
+        if te > since:
+            v = ev.ev_add[e]
+    return v
+
+
+def window_fits(st, dd, eps, lo, hi, ev, steps, since):
+    """-1 when a step starting at ``st`` and lasting ``dd`` has every
+    condition on its timed facts ``ev.tf[lo:hi]`` hold and its events ``eps``
+    away from their literals (VAL's mutex), else the first fact that fails."""
+    for k in range(lo, hi):
+        f = ev.tf[k]
+        for q in range(ev.fev_ptr[f], ev.fev_ptr[f + 1]):
+            te = ev.ev_time[ev.fev[q]]
+            if abs(te - st) < eps - 1e-9 or abs(te - st - dd) < eps - 1e-9:
+                return f
+        for s in range(3):
+            n = ev.tf_need[3 * k + s]
+            if n == 0:
+                continue
+            want = n == 1
+            if s == 0:
+                if timed_value(f, st, steps[f], since[f], ev) != want:
+                    return f
+            elif s == 2:
+                if timed_value(f, st + dd, steps[f], since[f], ev) != want:
+                    return f
+            else:
+                if timed_value(f, st + 1e-9, steps[f], since[f], ev) != want:
+                    return f
+                for q in range(ev.fev_ptr[f], ev.fev_ptr[f + 1]):
+                    e = ev.fev[q]
+                    te = ev.ev_time[e]
+                    if te > st and te < st + dd and te > since[f] and ev.ev_add[e] != want:
+                        return f
+    return -1
+
+
+def earliest_window(st0, dd, eps, lo, hi, ev, steps, since):
+    """(the earliest start >= ``st0`` that :func:`window_fits`, -1) when
+    ``st0`` fits, else (that start or -1.0 when none, the fact that fails at
+    ``st0``).  The candidates are ``st0`` and every start or end just past
+    (``eps``, on the plan file's 3 decimals) a literal on a timed fact."""
+    bad = window_fits(st0, dd, eps, lo, hi, ev, steps, since)
+    if bad < 0:
+        return st0, -1
+    n = 0
+    for k in range(lo, hi):
+        f = ev.tf[k]
+        for q in range(ev.fev_ptr[f], ev.fev_ptr[f + 1]):
+            te = ev.ev_time[ev.fev[q]] + eps
+            for off in range(2):
+                c = te - (dd if off == 1 else 0.0)
+                c = math.ceil(c * 1000.0 - 1e-6) / 1000.0
+                if c > st0 and n < len(ev.cand):
+                    ev.cand[n] = c
+                    n += 1
+    best = -1.0
+    for i in range(n):
+        c = ev.cand[i]
+        if (best < 0 or c < best) and window_fits(c, dd, eps, lo, hi, ev, steps, since) < 0:
+            best = c
+    return best, bad
+
+
+class _Windows(NamedTuple):
+    """The bundle of the window rule for one step, as lists (see above)."""
+
+    ev_time: list
+    ev_add: list
+    fev_ptr: list
+    fev: list
+    tf: list
+    tf_need: list
+    cand: list
 
 
 def window_start(task: T.GroundTask, a: T.GroundAction, t0: float, span: float, eps: float,
@@ -68,59 +160,31 @@ def window_start(task: T.GroundTask, a: T.GroundAction, t0: float, span: float, 
     ``facts`` and ``last_write`` are what the plan's steps made of each fact
     and when (the end of the last step writing it): a timed fact's value at
     time t is that of its last literal after that write and before t.  The
-    rule of :mod:`planner.ga.sim.kernel22` (the search schedules by it too).
+    rule of :func:`earliest_window`, which the search's kernel runs too.
     """
     tl = task.timed
     if tl is None or not len(tl):
         return t0
-    by_fact = getattr(tl, "_by_fact", None)
-    if by_fact is None:
-        by_fact = _events_by_fact(tl)
-        object.__setattr__(tl, "_by_fact", by_fact)
-    need: list[tuple[int, int, bool]] = []   # (slot, fact, wanted value)
-    for s, c in enumerate((a.start, a.overall, a.end)):
-        need += [(s, int(f), True) for f in c.pos.tolist() if int(f) in by_fact]
-        need += [(s, int(f), False) for f in c.neg.tolist() if int(f) in by_fact]
-    touched = {f for _, f, _ in need}
+    events: dict[int, list[int]] = {}
+    for e, f in enumerate(tl.fact.tolist()):
+        events.setdefault(f, []).append(e)
+    conds = (a.start, a.overall, a.end)
+    touched = {int(f) for c in conds for f in (*c.pos.tolist(), *c.neg.tolist())}
     for e in (a.start_effect, a.end_effect):
-        touched |= {int(f) for f in np.concatenate([e.add, e.delete]).tolist() if int(f) in by_fact}
-    if not touched:
+        touched |= set(e.add.tolist()) | set(e.delete.tolist())
+    tf = sorted(f for f in touched if f in events)
+    if not tf:
         return t0
-
-    def value(f: int, t: float) -> bool:
-        v = bool(facts[f])
-        lw = max(last_write.get(f, 0.0), 0.0)
-        for te, add in by_fact[f]:
-            if te >= t:
-                break
-            if te > lw:
-                v = add
-        return v
-
-    def fits(st: float) -> bool:
-        for f in touched:
-            for te, _ in by_fact[f]:
-                if abs(te - st) < eps - 1e-9 or abs(te - st - span) < eps - 1e-9:
-                    return False
-        for s, f, want in need:
-            if s == 0 and value(f, st) != want:
-                return False
-            if s == 2 and value(f, st + span) != want:
-                return False
-            if s == 1:
-                if value(f, st + 1e-9) != want:
-                    return False
-                lw = max(last_write.get(f, 0.0), 0.0)
-                if any(st < te < st + span and te > lw and add != want for te, add in by_fact[f]):
-                    return False
-        return True
-
-    if fits(t0):
-        return t0
-    cands = sorted({c for f in touched for te, _ in by_fact[f]
-                    for c in (math.ceil((te + eps - off) * 1000 - 1e-6) / 1000
-                              for off in (0.0, span)) if c > t0})
-    for c in cands:
-        if fits(c):
-            return c
-    return None
+    need, ptr, fev = [], [0], []
+    for f in tf:
+        for c in conds:
+            need.append(1 if f in c.pos.tolist() else 2 if f in c.neg.tolist() else 0)
+        fev += events[f]
+        ptr.append(len(fev))
+    # the facts numbered 0..k-1 here: the rule reads them only by number
+    ev = _Windows(tl.time.tolist(), tl.add.tolist(), ptr, fev, list(range(len(tf))), need,
+                  [0.0] * (2 * len(fev) + 1))
+    steps = [bool(facts[f]) for f in tf]
+    since = [max(last_write.get(f, 0.0), 0.0) for f in tf]
+    st, _ = earliest_window(t0, span, eps, 0, len(tf), ev, steps, since)
+    return None if st < 0 else st

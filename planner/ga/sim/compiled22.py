@@ -52,6 +52,8 @@ def ext_bundle(task: GroundTask, c: CompiledTask) -> Ext | None:
         row = np.unique(row[row >= 0])
         tf_lists.append(row[timed_mask[row]].tolist())
     tf_ptr, tf = _csr(tf_lists)
+    tf_need = np.array([_need(c, a, s, f) for a in range(A) for f in tf_lists[a]
+                        for s in range(3)], dtype=np.int8)
     longest = max([sum(len(per_fact[f]) for f in x) for x in tf_lists] + [0])
     if has_dr:
         order, r_back = _rule_order(dr)
@@ -67,10 +69,22 @@ def ext_bundle(task: GroundTask, c: CompiledTask) -> Ext | None:
         r_pos_ptr = r_neg_ptr = np.zeros(1, np.int32)
         r_pos = r_neg = derived = np.zeros(0, np.int32)
         r_back = np.zeros(0, dtype=np.bool_)
-    return Ext(ev_time, ev_add, fev_ptr, fev, tf_ptr, tf,
+    return Ext(ev_time, ev_add, fev_ptr, fev, tf_ptr, tf, tf_need,
                np.nonzero(timed_mask[:F])[0].astype(np.int32), np.zeros(F, dtype=np.bool_),
                np.zeros(2 * longest + 1), r_head, r_strata, r_pos_ptr, r_pos, r_neg_ptr, r_neg,
                derived, r_back)
+
+
+def _need(c: CompiledTask, a: int, s: int, f: int) -> int:
+    """1: action ``a`` needs fact ``f`` true in condition slot ``s``, 2:
+    false, 0: neither (the padded rows end at the first -1)."""
+    for rows, code in ((c.cond_pos, 1), (c.cond_neg, 2)):
+        for g in rows[a, s].tolist():
+            if g < 0:
+                break
+            if g == f:
+                return code
+    return 0
 
 
 def _rule_order(dr) -> tuple[np.ndarray, np.ndarray]:

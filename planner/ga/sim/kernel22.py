@@ -18,8 +18,9 @@ Timed literals
     them hold (at start, over all, at end) and no literal on them falls
     within ``eps`` of its start or end (VAL's mutex): it waits for a window,
     and ends before a deadline that deletes what it needs over all.  Where
-    no such time exists the step fails on the timed fact.  The same rule
-    schedules the written plan (:func:`planner.grounding.timed.window_start`).
+    no such time exists the step fails on the timed fact.  The rule is
+    :func:`planner.grounding.timed.earliest_window`, compiled here; the
+    scheduler runs it for the written plan.
     After the last step every literal still to come happens, before the goal.
 Derived predicates
     After every effect (and after a failed step is undone) the derived facts
@@ -31,10 +32,13 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import types
+
 import numpy as np
 from numba import njit
 
 from planner.ga.sim.rules import F_NONE, F_NUMERIC, _apply, _undo, _unsat
+from planner.grounding import timed
 
 
 class Ext(NamedTuple):
@@ -47,6 +51,7 @@ class Ext(NamedTuple):
     fev: np.ndarray         # int32[*] literal indices
     tf_ptr: np.ndarray      # int64[A + 1] per action, the timed facts it reads or writes
     tf: np.ndarray          # int32[*]
+    tf_need: np.ndarray     # int8[3 * len(tf)] per timed fact and slot: 1 needed true, 2 false
     timed: np.ndarray       # int32[T] every timed fact
     saved: np.ndarray       # bool[F] scratch: the steps' values of timed facts
     cand: np.ndarray        # float64[*] scratch: candidate starts
@@ -91,96 +96,22 @@ def close(facts, x):
                         changed = True
 
 
-@njit(cache=True, inline="always")
-def _value(f, t, w, x):
-    """Timed fact ``f`` just before time ``t`` (see the module docstring)."""
-    v = x.saved[f]
-    for k in range(x.fev_ptr[f], x.fev_ptr[f + 1]):
-        e = x.fev[k]
-        te = x.ev_time[e]
-        if te >= t:
-            break
-        if te > w.lw[f]:
-            v = x.ev_add[e]
-    return v
+def _compiled(fn, calls: dict, **options):
+    """``fn`` (a function of the window rule, :mod:`planner.grounding.timed`)
+    compiled for the kernel, its calls to the rule's other functions bound
+    to their compiled versions (``calls``): one rule, the scheduler runs it
+    as Python."""
+    copy = types.FunctionType(fn.__code__, {**fn.__globals__, **calls}, fn.__name__,
+                              fn.__defaults__, fn.__closure__)
+    copy.__qualname__, copy.__module__, copy.__doc__ = fn.__qualname__, fn.__module__, fn.__doc__
+    return njit(cache=True, **options)(copy)
 
 
-@njit(cache=True, inline="always")
-def _need(a, s, f, cond):
-    """1: action ``a`` needs ``f`` true in condition slot ``s``, 2: false, 0: neither."""
-    for k in range(cond.pos.shape[2]):
-        g = cond.pos[a, s, k]
-        if g < 0:
-            break
-        if g == f:
-            return 1
-    for k in range(cond.neg.shape[2]):
-        g = cond.neg[a, s, k]
-        if g < 0:
-            break
-        if g == f:
-            return 2
-    return 0
-
-
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
-def _fits(a, st, dd, eps, w, cond, x):
-    """-1 when a start at ``st`` satisfies every condition of ``a`` on timed
-    facts and keeps its events ``eps`` away from their literals, else the
-    first timed fact that fails."""
-    for k in range(x.tf_ptr[a], x.tf_ptr[a + 1]):
-        f = x.tf[k]
-        for q in range(x.fev_ptr[f], x.fev_ptr[f + 1]):
-            te = x.ev_time[x.fev[q]]
-            if abs(te - st) < eps - 1e-9 or abs(te - st - dd) < eps - 1e-9:
-                return f
-        for s in range(3):
-            n = _need(a, s, f, cond)
-            if n == 0:
-                continue
-            want = n == 1
-            if s == 0:
-                if _value(f, st, w, x) != want:
-                    return f
-            elif s == 2:
-                if _value(f, st + dd, w, x) != want:
-                    return f
-            else:
-                if _value(f, st + 1e-9, w, x) != want:
-                    return f
-                for q in range(x.fev_ptr[f], x.fev_ptr[f + 1]):
-                    e = x.fev[q]
-                    te = x.ev_time[e]
-                    if te > st and te < st + dd and te > w.lw[f] and x.ev_add[e] != want:
-                        return f
-    return -1
-
-
-@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
-def _window(a, st0, dd, eps, w, cond, x):
-    """The earliest start >= ``st0`` that :func:`_fits` (candidates: ``st0``
-    and every start or end just past a literal on a timed fact of ``a``);
-    -1 with the failing fact when none."""
-    bad = _fits(a, st0, dd, eps, w, cond, x)
-    if bad < 0:
-        return st0, -1
-    n = 0
-    for k in range(x.tf_ptr[a], x.tf_ptr[a + 1]):
-        f = x.tf[k]
-        for q in range(x.fev_ptr[f], x.fev_ptr[f + 1]):
-            te = x.ev_time[x.fev[q]] + eps
-            for off in range(2):
-                c = te - (dd if off == 1 else 0.0)
-                c = np.ceil(c * 1000.0 - 1e-6) / 1000.0
-                if c > st0 and n < x.cand.shape[0]:
-                    x.cand[n] = c
-                    n += 1
-    best = -1.0
-    for i in range(n):
-        c = x.cand[i]
-        if (best < 0 or c < best) and _fits(a, c, dd, eps, w, cond, x) < 0:
-            best = c
-    return best, bad
+_value = _compiled(timed.timed_value, {}, inline="always")
+_fits = _compiled(timed.window_fits, {"timed_value": _value},
+                  no_cpython_wrapper=True, _nrt=False)
+_window = _compiled(timed.earliest_window, {"window_fits": _fits},
+                    no_cpython_wrapper=True, _nrt=False)
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
@@ -195,7 +126,7 @@ def step(a, st0, dd, eps, w, cond, eff, durative, x):
     if nt > 0:
         for k in range(x.timed.shape[0]):
             x.saved[x.timed[k]] = w.facts[x.timed[k]]
-        st, bad = _window(a, st0, dd, eps, w, cond, x)
+        st, bad = _window(st0, dd, eps, x.tf_ptr[a], x.tf_ptr[a + 1], x, x.saved, w.lw)
         if st < 0:
             # no window left after its ordered start: waiting cannot help, so
             # it fails as a step short of a resource does (the repair moves
@@ -205,7 +136,7 @@ def step(a, st0, dd, eps, w, cond, eff, durative, x):
             return 1, 0, 0.0, st0
         for k in range(x.tf_ptr[a], x.tf_ptr[a + 1]):
             f = x.tf[k]
-            w.facts[f] = _value(f, st, w, x)
+            w.facts[f] = _value(f, st, x.saved[f], w.lw[f], x)
     n0 = _unsat(a, np.int64(0), w, cond)
     if n0 > 0:
         _unmaterialize(a, w, eff, x, False)
