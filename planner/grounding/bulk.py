@@ -36,7 +36,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.grounding import task as T
-from planner.grounding.instantiate import PlainCondition, PlainEffects
+from planner.grounding.effects import PlainEffects
+from planner.grounding.instantiate import PlainCondition
 from planner.grounding.linear import Key
 from planner.grounding.numbering import EMPTY_CONDITION, EMPTY_EFFECT, Numbering, lin_keys
 from planner.grounding.schemas import WHENS, Schema, start_add_predicates

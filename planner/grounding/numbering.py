@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.grounding import task as T
-from planner.grounding.instantiate import Eff
+from planner.grounding.effects import Eff
 from planner.grounding.linear import DURATION_KEY, TOTAL_TIME_KEY, Key, Lin
 from planner.grounding.normalize import EMPTY, Conj, NumCond
 from planner.grounding.schemas import Cand

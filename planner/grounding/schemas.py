@@ -17,9 +17,9 @@ from typing import Callable
 from planner.errors import GroundingError
 from planner.grounding.context import Context, GroundingLimits
 from planner.grounding.fixpoint import Rule
-from planner.grounding.instantiate import (Eff, Positions, Values, arg_template,
-                                           compile_condition, compile_effects, filler,
-                                           memoized, num_vars, prepare_effect, resolver)
+from planner.grounding.effects import Eff, compile_effects, prepare_effect
+from planner.grounding.instantiate import (Positions, Values, arg_template, compile_condition,
+                                           filler, memoized, num_vars, resolver)
 from planner.grounding.linear import Key, linearize
 from planner.grounding.normalize import Conj, conjuncts, nnf
 from planner.pddl import model as M

@@ -82,7 +82,7 @@ def test_packed_candidates_build_the_same_task_as_whole_ones(tmp_path, monkeypat
 
 
 def test_the_store_packs_plain_candidates_and_keeps_conditional_ones_whole():
-    from planner.grounding.instantiate import NO_EFFECT, Eff
+    from planner.grounding.effects import NO_EFFECT, Eff
     from planner.grounding.normalize import EMPTY, Conj
     from planner.grounding.schemas import Cand
 
