@@ -5,9 +5,10 @@ conjunctions of fluent literals and effects without ``when``/``forall``:
 their compiled templates (:class:`PlainCondition`, :class:`PlainEffects`)
 are argument templates and numeric payloads only.  Applied one binding at a
 time they build per action a dozen Python objects (fact keys, frozensets,
-effects, a candidate) that numbering then turns into arrays: 75 µs per
-action on scanalyzer-3d instance 30 (207,360 actions).  Here the same
-templates are applied to all the bindings of a schema that one join finds:
+effects, a candidate) that numbering then turns into arrays: too slow for
+the 207,360 actions of scanalyzer-3d instance 30 (see
+docs/tuning.md#grounding-measurements).  Here the same templates are
+applied to all the bindings of a schema that one join finds:
 
 * a binding is a row of object *ranks* (an object's place in name order), a
   batch a matrix with one column per parameter (:class:`Ranks`);

@@ -42,7 +42,7 @@ class Context:
     fluent_init: dict[Key, float]        # fluent function values in :init
     #: one shared tuple per fact key (templates intern with
     #: ``keys.setdefault(k, k)``): hundreds of thousands of candidates name
-    #: the same few facts, 0.4 GB of copies on scanalyzer-3d instance 30
+    #: the same few facts (see docs/tuning.md#grounding-measurements)
     keys: dict[Key, Key] = field(default_factory=dict)
     #: equal numeric comparisons share one object in the same way (an
     #: action's at-start and at-end checks are often the same comparison)

@@ -2,10 +2,10 @@
 
 A re-plan's state problem (:mod:`planner.api.replanning`) after an event that adds
 an object (a new target) has every object of the old problem and a few more.
-Grounding it from scratch cost half of such a re-plan (1.0 s of 1.9 s CPU
-to the first plan on a 20 x 60 mission; extending costs 0.15 s), and nearly
-every binding is one the old task already grounded.  :func:`extend` grounds only the bindings with at least
-one new object and takes the rest from the old task, so that the result is
+Grounding it from scratch costs about half of such a re-plan (see
+docs/tuning.md#grounding-measurements), and nearly every binding is one the
+old task already grounded.  :func:`extend` grounds only the bindings with at
+least one new object and takes the rest from the old task, so that the result is
 the task :func:`~planner.grounding.grounder.ground` builds for the new
 problem: the same facts, fluents and actions, numbered and ordered the same
 (tests/grounding/test_extend.py compares every field).
@@ -167,7 +167,8 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
             rules.append(part)
             of_rule.append(s.index)
 
-    got = _fixpoint(task, reachable, ctx, rules, [schemas[i] for i in of_rule], init_old, init_new, is_old)
+    got = _fixpoint(task, reachable, ctx, rules, [schemas[i] for i in of_rule], init_old,
+                    init_new, is_old)
     if got is None:
         return None
     cands, fired, reached, reached_old = got
@@ -212,8 +213,8 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
     return out
 
 
-def _fixpoint(task: T.GroundTask, reachable: np.ndarray, ctx: Context, rules: list[Rule], rule_schema: list,
-              init_old: np.ndarray, init_new: list[Key], is_old) -> tuple | None:
+def _fixpoint(task: T.GroundTask, reachable: np.ndarray, ctx: Context, rules: list[Rule],
+              rule_schema: list, init_old: np.ndarray, init_new: list[Key], is_old) -> tuple | None:
     """The old actions' relaxed fixpoint and the new bindings' (``rules``,
     ``rule_schema[i]`` the schema of rule i), in turn, until neither reaches
     more (the new bindings seldom add a fact over old objects): the new

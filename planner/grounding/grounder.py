@@ -297,10 +297,8 @@ def _gc_paused():
 
     Grounding allocates hundreds of thousands of small acyclic objects (fact
     keys, conjunctions, effects) and keeps them; the collector would rescan
-    all of them again and again as they accumulate: measured, grounding CPU
-    time with the collector on / paused, airport-nontemporal-adl instance 50
-    5.9 s / 3.5 s (on depots instance 1, 52,540 actions, it was more than
-    half of the time).  Reference counting
+    all of them again and again as they accumulate (at times more than half
+    of grounding's time, see docs/tuning.md#grounding-measurements).  Reference counting
     still frees everything that is not kept; the collector's state is put
     back as it was, errors included.  On the way out the survivors are moved
     to the oldest generation (``freeze`` + ``unfreeze``, only when nothing

@@ -204,8 +204,8 @@ def reads_writes_table(task: GroundTask) -> tuple[np.ndarray, np.ndarray]:
     ``reads, writes: int32[A, k]`` (each row sorted, padded with -1).
 
     Built from the actions' index arrays joined, one (action, index) pair
-    per entry: per-action sets took two thirds of compiling a 40 x 120
-    mission's 94,520 actions, and their index sets ~85 MB.  For tasks
+    per entry: per-action sets were most of compiling a large mission
+    (see docs/tuning.md#grounding-measurements).  For tasks
     without conditional effects (the GA compiles those into variants
     first); ``tests/grounding/test_interference.py`` checks it against
     :func:`reads_writes`."""

@@ -1,9 +1,9 @@
 """The fixpoint's candidates, held as arrays of fact numbers until numbering.
 
 A candidate (:class:`~planner.grounding.schemas.Cand`) holds its facts in
-frozensets and dicts, several hundred bytes each: at 40 AUVs x 120 tasks the
-94,520 candidates were 130 MB, most of grounding's peak, and the heap they
-left behind stayed in the process's memory.  A :class:`CandStore` keeps a
+frozensets and dicts, several hundred bytes each: most of grounding's peak
+on a large mission (see docs/tuning.md#grounding-measurements), and the heap
+they left behind stayed in the process's memory.  A :class:`CandStore` keeps a
 candidate's ten fact sets (the positive and negative facts of its three
 conditions, the adds and deletes of its two effects) as provisional fact
 numbers in one flat array, and only its numeric parts and duration as the

@@ -2,8 +2,8 @@
 
 Re-planning (:mod:`planner.api.replanning`) searches the state of a mission at its
 re-planning time: the same domain and objects, other facts, fluent values
-and goals.  Grounding that state problem again costs more than everything
-else a warm re-plan does (6 s of 13 s CPU on a 10 x 30 mission, profiled),
+and goals.  Grounding that state problem again costs about as much as
+everything else a warm re-plan does (docs/tuning.md#grounding-measurements),
 so when it is safe the old task is kept and only its ``init``,
 ``init_values``, ``goal`` and ``metric`` are replaced (:func:`restate`);
 its ``actions`` tuple is the same object, so what is keyed on it (the

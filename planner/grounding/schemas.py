@@ -52,7 +52,7 @@ class Schema:
 
     def release(self) -> None:
         """Drop the templates once every binding is built: their memos (one
-        entry per distinct value read, 25 MB at 40 AUVs x 120 tasks) are freed
+        entry per distinct value read, see docs/tuning.md#grounding-measurements) are freed
         before the actions are built, which then reuse that memory."""
         self.residual = self.effect = self.duration = None
 

@@ -412,15 +412,14 @@ class GroundTask:
 
 
 # ------------------------------------------------------- bulk constructors
-# A frozen dataclass's __init__ sets each field through object.__setattr__:
-# the 207,360 actions of scanalyzer-3d instance 30 took 1.4 s to build that
-# way, their GroundAction objects alone (0.5 s so).  Grounding in bulk
+# A frozen dataclass's __init__ sets each field through object.__setattr__,
+# too slow for the hundreds of thousands of objects of a large task (see
+# docs/tuning.md#grounding-measurements).  Grounding in bulk
 # (grounding/bulk.py) builds its objects with these instead: they fill the
 # same fields, in the same order, through the slots' own setters
 # (tests/grounding/test_bulk.py checks that they stay in step with the
 # classes); the objects stay frozen.  The per-action classes have slots, no
-# ``__dict__`` per object: the 94,520 actions of a 40 x 120 mission held
-# 65 MB of them.
+# ``__dict__`` per object (its memory on a large task: the same section).
 _new = object.__new__
 
 
