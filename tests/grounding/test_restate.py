@@ -10,8 +10,11 @@ import numpy as np
 import pytest
 
 from planner import api
-from planner.grounding.interference import _reads_writes_by_touch, reads_writes
-from planner.grounding.restate import relaxed_reachable, restate, shared
+from planner.ga import GAConfig
+from planner.grounding.interference import (_reads_writes_by_touch, commuting_fluents,
+                                            reads_writes)
+from planner.grounding.restate import forget, relaxed_reachable, restate, shared
+from planner.grounding.task import tables_of
 from tests.conftest import ROOT, instance
 
 CASES = [("underwater.pddl", "underwater/case-study.pddl"),
@@ -85,3 +88,28 @@ def test_restate_refuses_an_unreachable_goal_and_new_objects():
     assert restate(loaded.task, loaded.domain, p, dataclasses.replace(p, init=statics)) is None
     more = dataclasses.replace(p, objects=p.objects + (m.TypedName("extra", ("poi",)),))
     assert restate(loaded.task, loaded.domain, p, more) is None
+
+
+def test_derived_tables_belong_to_the_actions_not_the_frozen_task():
+    """Solving, validating and restating write nothing into a GroundTask:
+    what is derived from its actions (the index, the commuting fluents, the
+    relaxed reachability, the re-plan dict) is in the tables its actions
+    tuple owns, shared by the restated task, and ``forget`` clears them."""
+    loaded = _load("underwater-windows.pddl", "underwater/case-study-windows.pddl")
+    task = loaded.task
+    fields = {f.name for f in dataclasses.fields(task)}
+    index, commuting = task.action_index(), commuting_fluents(task)
+    assert task.action_index() is index and commuting_fluents(task) is commuting
+    outcome = api.solve(loaded, GAConfig(population=20, generations=5), seed=0)
+    assert outcome.scheduled is not None      # scheduled (timed windows) and validated
+    assert set(vars(task)) == fields
+    assert set(vars(task.timed)) == {f.name for f in dataclasses.fields(task.timed)}
+
+    plain = _load("underwater.pddl", "underwater/case-study.pddl")
+    t = restate(plain.task, plain.domain, plain.problem, plain.problem)
+    assert tables_of(t) is tables_of(plain.task) and shared(t) is shared(plain.task)
+    index = t.action_index()
+    assert plain.task.action_index() is index
+    forget(t)
+    assert shared(plain.task) is None and plain.task.action_index() is not index
+    assert set(vars(t)) == fields
