@@ -5,11 +5,13 @@ A re-plan's state task is often the old task restated
 another initial state and goal.  Laying out the actions as padded arrays
 (:func:`planner.ga.sim.compiled.compile_task`) is then the same work each time
 (2.4 s of 13 s CPU of a 10 x 30 mission's re-plan, profiled), so the
-arrays are kept with the *root* task, the task the restated ones come from
-(:func:`planner.grounding.restate.shared`, held weakly: the arrays go with
-it), and a restated task gets them with its own initial state, goal and energy
-coefficients (:func:`with_state`).  Nothing is kept for a task that is not
-restated from a registered root: ``planner solve`` keeps no arrays.
+arrays are kept with the actions tuple the restated tasks share
+(:func:`planner.grounding.restate.shared`, a dict in its
+:class:`~planner.grounding.task.ActionTables`: the arrays go with it), and a
+restated task gets them with its own initial state, goal and energy
+coefficients (:func:`with_state`).  Nothing is kept for actions no re-plan
+asked to keep (:func:`~planner.grounding.restate.keep_for_replans`):
+``planner solve`` keeps no arrays.
 """
 
 from __future__ import annotations
