@@ -42,7 +42,7 @@ from typing import Literal
 import numpy as np
 
 from planner.grounding.task import (DURATION, Condition, Effect, GroundAction,
-                                    GroundTask, LinearExpr)
+                                    GroundTask, LinearExpr, tables_of)
 
 #: one event of a step: an instantaneous step's "instant", a durative step's
 #: "start" and "end", or the check of its over-all condition ("overall")
@@ -204,8 +204,8 @@ def reads_writes_table(task: GroundTask) -> tuple[np.ndarray, np.ndarray]:
     ``reads, writes: int32[A, k]`` (each row sorted, padded with -1).
 
     Built from the actions' index arrays joined, one (action, index) pair
-    per entry: per-action sets took two thirds of compiling a 40 x 120
-    mission's 94,520 actions, and their index sets ~85 MB.  For tasks
+    per entry: per-action sets were most of compiling a large mission
+    (see docs/tuning.md#grounding-measurements).  For tasks
     without conditional effects (the GA compiles those into variants
     first); ``tests/grounding/test_interference.py`` checks it against
     :func:`reads_writes`."""
@@ -303,16 +303,13 @@ def _amount_sign(value: LinearExpr) -> int:
 def commuting_fluents(task: GroundTask) -> frozenset[int]:
     """The fluents (indices ``0..N-1``) whose changes commute with the
     conditions on them (see the module docstring); empty for instantaneous
-    tasks.  Computed once per ``actions`` tuple and kept with the task (the
-    kernel's arrays and the scheduler each ask: 0.5 s a time on 14,880
-    actions); a restated task (:mod:`planner.grounding.restate`) is given
-    it too."""
-    got = task.__dict__.get("_commuting")
-    if got is not None and got[0] is task.actions:
-        return got[1]
-    out = _commuting_fluents(task)
-    task.__dict__["_commuting"] = (task.actions, out)   # a cache, not state
-    return out
+    tasks.  Computed once per actions tuple (:class:`~planner.grounding.task.ActionTables`:
+    the kernel's arrays and the scheduler each ask, see
+    docs/tuning.md#grounding-measurements)."""
+    tables = tables_of(task)
+    if tables.commuting is None:
+        tables.commuting = _commuting_fluents(task)
+    return tables.commuting
 
 
 def _commuting_fluents(task: GroundTask) -> frozenset[int]:
