@@ -19,6 +19,7 @@ import numpy as np
 from planner.grounding import task as T
 from planner.grounding.context import fact_text
 from planner.grounding.linear import Key
+from planner.grounding.semantics import TIME_TOLERANCE
 from planner.pddl import model as M
 
 __all__ = ["earliest_window", "timed_adds", "timed_literals", "timed_text", "timed_value",
@@ -88,7 +89,7 @@ def window_fits(st, dd, eps, lo, hi, ev, steps, since):
         f = ev.tf[k]
         for q in range(ev.fev_ptr[f], ev.fev_ptr[f + 1]):
             te = ev.ev_time[ev.fev[q]]
-            if abs(te - st) < eps - 1e-9 or abs(te - st - dd) < eps - 1e-9:
+            if abs(te - st) < eps - TIME_TOLERANCE or abs(te - st - dd) < eps - TIME_TOLERANCE:
                 return f
         for s in range(3):
             n = ev.tf_need[3 * k + s]
@@ -102,7 +103,7 @@ def window_fits(st, dd, eps, lo, hi, ev, steps, since):
                 if timed_value(f, st + dd, steps[f], since[f], ev) != want:
                     return f
             else:
-                if timed_value(f, st + 1e-9, steps[f], since[f], ev) != want:
+                if timed_value(f, st + TIME_TOLERANCE, steps[f], since[f], ev) != want:
                     return f
                 for q in range(ev.fev_ptr[f], ev.fev_ptr[f + 1]):
                     e = ev.fev[q]
