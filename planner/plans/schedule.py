@@ -117,9 +117,9 @@ class ScheduleTables:
 
     @classmethod
     def of(cls, task: GroundTask) -> "ScheduleTables":
-        """The tables of ``task``; for a re-plan's restated task those of its
-        root, kept in the grounding's per-root dict
-        (:func:`planner.grounding.restate.shared`) while the root lives."""
+        """The tables of ``task``; for a task that re-plans are given again
+        those kept with its actions (:func:`planner.grounding.restate.shared`:
+        every restated task shares them, and they go with the actions)."""
         per = shared(task)
         if per is not None and "schedule" in per:
             return per["schedule"]
