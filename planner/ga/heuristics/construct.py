@@ -48,6 +48,7 @@ from planner.ga.encoding import Encoding
 from planner.ga.sim import kernel
 from planner.ga.sim.compiled import CompiledTask, actions_by_item
 from planner.ga.sim.fitness import initial_durations
+from planner.ga.sim.rules import _cmp, _effect_value, _lin
 from planner.grounding.derived import close
 from planner.grounding.semantics import State
 
@@ -57,38 +58,6 @@ INF = np.inf
 #: completes it; a row that misses more was lost, and the best-first search
 #: starts the population instead
 LOST = 0.05
-
-
-def _lin(idx: np.ndarray, coef: np.ndarray, const: float, values: np.ndarray) -> float:
-    m = idx >= 0
-    return float(const + (coef[m] * values[idx[m]]).sum())
-
-
-def _cmp(v: float, op: int) -> bool:
-    """``v op 0`` with the kernel's tolerance (:func:`planner.ga.kernel._cmp`)."""
-    if v != v:
-        return False
-    if op == kernel.OP_GE:
-        return v >= -kernel.TOL
-    if op == kernel.OP_GT:
-        return v > kernel.TOL
-    if op == kernel.OP_LE:
-        return v <= kernel.TOL
-    if op == kernel.OP_LT:
-        return v < -kernel.TOL
-    return abs(v) <= kernel.TOL
-
-
-def _effect_value(op: int, old: float, rhs: float) -> float:
-    if op == kernel.EFF_ASSIGN:
-        return rhs
-    if op == kernel.EFF_INCREASE:
-        return old + rhs
-    if op == kernel.EFF_DECREASE:
-        return old - rhs
-    if op == kernel.EFF_SCALE_UP:
-        return old * rhs
-    return old / rhs if rhs != 0 else np.nan
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -291,8 +260,6 @@ class Constructor:
         add = c.add.reshape(A, -1).astype(np.int64)
         self.ach_fact, self.ach_act, starts = _acting_on(add, F)
         self.ach_ptr = starts
-        self.has_adder = np.diff(starts) > 0
-        self.nonempty = np.nonzero(self.has_adder)[0]
         self.adds = np.ascontiguousarray(add)
         self.c = c
         self.durative = bool(c.durative)

@@ -4,12 +4,15 @@ One place for what a ground action's condition slot asks and what its
 effect slot does, on the kernel's work arrays (:class:`planner.ga.sim.kernel.Work`):
 :func:`_unsat` counts the unsatisfied parts of a condition, :func:`_apply`
 applies an effect (deletes, then adds: add effects win; numeric effects
-read the values before the step), :func:`_undo` takes one back, over
+read the values before the step, :func:`_effect_value`), :func:`_undo`
+takes one back, over
 linear forms (:func:`_lin`) compared with ``expr op 0`` at :data:`TOL`
 (:func:`_cmp`).  The semantics are :mod:`planner.grounding.semantics`'s.
 Both the plain kernel (:mod:`planner.ga.sim.kernel`) and the PDDL 2.2
 stages (:mod:`planner.ga.sim.kernel22`) inline these, so neither imports
-the other's module for them.
+the other's module for them; the constructor
+(:mod:`planner.ga.heuristics.construct`) calls :func:`_lin`, :func:`_cmp` and
+:func:`_effect_value` from Python, so that its simulation is the kernel's.
 """
 
 from __future__ import annotations
@@ -53,6 +56,21 @@ def _lin(idx, coef, const, values):
             break
         t += coef[k] * values[i]
     return t
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def _effect_value(op, old, rhs):
+    """A numeric effect's new value: ``old op= rhs`` (a division by zero is
+    NaN, which no condition holds on)."""
+    if op == EFF_ASSIGN:
+        return rhs
+    if op == EFF_INCREASE:
+        return old + rhs
+    if op == EFF_DECREASE:
+        return old - rhs
+    if op == EFF_SCALE_UP:
+        return old * rhs
+    return old / rhs if rhs != 0 else np.nan
 
 
 @njit(cache=True, no_cfunc_wrapper=True, inline="always")
@@ -121,18 +139,7 @@ def _apply(a, s, w, eff, log):
         rhs = _lin(eff.idx[a, s, c], eff.coef[a, s, c], eff.const[a, s, c], values)
         j = eff.fluent[a, s, c]
         old = values[j]
-        op = eff.op[a, s, c]
-        if op == EFF_ASSIGN:
-            nv = rhs
-        elif op == EFF_INCREASE:
-            nv = old + rhs
-        elif op == EFF_DECREASE:
-            nv = old - rhs
-        elif op == EFF_SCALE_UP:
-            nv = old * rhs
-        else:
-            nv = old / rhs if rhs != 0 else np.nan
-        w.tmp[c] = nv
+        w.tmp[c] = _effect_value(eff.op[a, s, c], old, rhs)
     for c in range(m):
         j = eff.fluent[a, s, c]
         if log:
