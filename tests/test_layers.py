@@ -62,8 +62,7 @@ LAZY: dict[tuple[str, str | None], str] = {
                  "planner.experiments.tables")},
     # plain standard-library imports left inside functions
     **{(m, t): "standard library, cheap: to hoist"
-       for m, t in (("planner.ga.heuristics.construct", "heapq"),
-                    ("planner.ga.search.memory", "os"), ("planner.pddl.writer", "numpy"),
+       for m, t in (("planner.ga.search.memory", "os"), ("planner.pddl.writer", "numpy"),
                     ("planner.plans.validate", "dataclasses"),
                     ("planner.report.timed_marks", "dataclasses"))},
 }

@@ -10,11 +10,11 @@ from __future__ import annotations
 
 import pytest
 
-from planner.ga.heuristics import construct
+from planner.ga.heuristics import relaxation
 from planner.ga.sim import kernel
 
 
 @pytest.mark.parametrize("entry", [kernel.evaluate_rows, kernel.insert_achievers,
-                                   construct._h_add], ids=lambda d: d.py_func.__name__)
+                                   relaxation._h_add], ids=lambda d: d.py_func.__name__)
 def test_the_kernels_called_from_python_release_the_gil(entry):
     assert entry.targetoptions.get("nogil") is True

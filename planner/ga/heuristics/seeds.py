@@ -58,11 +58,9 @@ def seed_rows(chromosomes: Sequence[np.ndarray], inactive: int) -> np.ndarray:
     return out
 
 
-#: completions per seed: with one, the construction's noise (which achiever
-#: and vehicle it tries) left the new goals unreached for 2 of 3 seeds after a
-#: new target on a 10 x 30 mission, and the population was then built as in
-#: a cold start (0.2 s against 0.07 s CPU to the first plan); with three, 6
-#: seeds of 6 had their first plan from a repair, at a few ms a construction
+#: completions per seed: the construction's noise (which achiever and vehicle
+#: it tries) can leave the new goals unreached by one, and three cost little
+#: (docs/tuning.md#seed-completions-seedsrepairs)
 REPAIRS = 3
 
 

@@ -1,0 +1,415 @@
+"""One construction: means-ends analysis on the simulated state.
+
+:class:`Run` holds a construction's state (the facts and fluents reached,
+the steps so far, each agent's plan duration, the h_add estimates) and its
+recursion: :meth:`Run.achieve` makes a fact true by the achiever of least
+estimate, its false conditions first (the costliest first), taking a failed
+branch's steps back; :meth:`Run.falsify` makes a fact a step forbids false;
+:meth:`Run.make_numeric` repeats a producer until a numeric condition
+holds; :meth:`Run.achieve_protected` achieves a goal atom such that the
+ones made false so far stay reachable.  The tables and the simulation it
+reads are the :class:`~planner.ga.heuristics.construct.Constructor`'s; the
+method is the module docstring of :mod:`planner.ga.heuristics.construct`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from planner.ga.sim import rules
+from planner.ga.sim.rules import _cmp, _lin
+
+if TYPE_CHECKING:
+    from planner.ga.heuristics.construct import Constructor
+
+
+class Run:
+    """One construction: the simulated state, the steps so far, each agent's
+    plan duration, and the h_add estimates (recomputed lazily when a step
+    made a fact false that they counted as free)."""
+
+    def __init__(self, con: Constructor, rng: np.random.Generator, noise: float) -> None:
+        self.con = con
+        self.state = con.init.copy()
+        self.values = con.init_values.copy()
+        self.ready = np.zeros(max(con.enc.n_agents, 1))
+        self.steps: list[int] = []
+        self.stack: set[int] = set()
+        self.jitter = 1.0 + noise * rng.random(con.A)
+        self.h = self.ha = None
+        self.changed = True
+        # a bound on the work: failed branches are taken back, so the step
+        # limit alone does not bound the recursion
+        self.calls = 0
+        self.banned: set[int] = set()   # goal achievers that failed achieve_protected
+        # goal atoms made false, to be made true again: the agent that did it
+        # in the last check (-1: none or unknown)
+        self.owed: dict[int, int] = {}
+        self.budget = 40 * len(con.goal) + 400
+        # numeric conditions made true by repeated producers: only once the
+        # achievers that need none have failed (a battery's vehicle is
+        # changed before it is recharged)
+        self.produce = False
+
+    def refresh(self, force: bool = False) -> None:
+        if self.changed or force:
+            self.h, ha = self.con.h_add(self.state)
+            self.ha = ha * self.jitter
+            self.changed = False
+
+    def choose(self, f: int, agent: int, top: bool, skip: set[int],
+               cand: np.ndarray | None = None) -> int:
+        """The achiever of ``f`` to use: of the least estimate from the state
+        now (plus the agent's plan duration so far for a goal atom, i.e. the
+        agent that would finish it first; for a precondition, the consumer's
+        own agent's achievers when it has any); of ``cand`` when given (the
+        deleters of a fact to make false)."""
+        con = self.con
+        cand = con.adders(f) if cand is None else cand
+        skip = skip | self.banned if top and self.banned else skip
+        if skip:
+            cand = cand[~np.isin(cand, list(skip))]
+        if len(cand) == 0:
+            return -1
+        pre = con.pre[cand]
+        false_now = ~np.append(self.state, True)[pre]
+        if self.changed and (false_now & (self.h[pre] == 0)).any():
+            self.refresh()      # a step made a fact false that the estimates counted free
+        est = np.where(false_now, self.h[pre], 0.0).sum(axis=1) + con.cost[cand]
+        est = est * self.jitter[cand]
+        ok = np.isfinite(est)
+        if not ok.any():
+            return -1
+        cand, est = cand[ok], est[ok]
+        ag = con.agent[cand]
+        wait = np.where(ag >= 0, self.ready[np.maximum(ag, 0)], 0.0)
+        if top:
+            est = est + wait
+        elif agent >= 0:
+            mine = (ag == agent) | (ag < 0)
+            if mine.any():
+                cand, est = cand[mine], est[mine]
+            else:
+                est = est + wait
+        return int(cand[int(np.argmin(est))])
+
+    def save(self) -> tuple:
+        return (self.state.copy(), self.values.copy(), self.ready.copy(), len(self.steps),
+                set(self.banned))
+
+    def restore(self, saved: tuple) -> None:
+        self.state, self.values, self.ready = saved[0].copy(), saved[1].copy(), saved[2].copy()
+        del self.steps[saved[3]:]
+        self.banned = set(saved[4])
+        self.changed = True
+
+    def achieve_protected(self, g: int, goals: list[int], limit: int) -> bool:
+        """Achieve goal atom ``g`` such that the goal atoms made false so far
+        (a vehicle that left its base) can still be made true again
+        afterwards (every battery still takes its vehicle back): tried on a
+        copy and forgotten; an achiever that fails the check is banned and
+        the next agent's tried."""
+        for _try in range(3):
+            self.calls = 0
+            held = [x for x in goals if self.state[x] and x != g]
+            before = self.save()
+            if not self.achieve(g, -1, True, limit):
+                self.restore(before)
+                return False
+            lost = [x for x in held if not self.state[x]]
+            # the owed atoms this attempt may have made harder: those whose
+            # last check used an agent that acted now (or none)
+            acted = {int(self.con.agent[a]) for a in self.steps[before[3]:]}
+            check = [x for x in sorted(set(self.owed) | set(lost)) if not self.state[x]
+                     and (x in lost or self.owed.get(x, -1) < 0 or self.owed[x] in acted)]
+            if not check:
+                return True
+            after = self.save()
+            back = True
+            users = {}
+            for x in check:
+                self.calls = 0
+                self.refresh()
+                n = len(self.steps)
+                if not self.achieve(x, -1, True, limit):
+                    back = False
+                    break
+                users[x] = int(self.con.agent[self.steps[-1]]) if len(self.steps) > n else -1
+            self.restore(after)
+            if back:
+                for x in lost:
+                    self.owed.setdefault(x, -1)
+                self.owed.update(users)
+                return True
+            used = self.steps[-1] if len(self.steps) > before[3] else -1
+            self.restore(before)
+            if used < 0:
+                return False
+            self.banned.add(used)
+        return False
+
+    def achieve(self, f: int, agent: int, top: bool, limit: int) -> bool:
+        """Make fact ``f`` true (appending to the steps); False if it could
+        not, with everything as it was (a failed achiever's steps are taken
+        back: they may have spent an agent's battery)."""
+        if self.state[f] or self.con.free[f]:
+            return True
+        if self.con.rules is not None and self.con.is_derived[f]:
+            return self._derive(f, agent, limit)
+        self.calls += 1
+        if (f in self.stack or len(self.steps) >= limit or len(self.stack) > 50
+                or self.calls > self.budget):
+            return False
+        self.stack.add(f)
+        try:
+            if self._achieve_by(f, agent, top, limit):
+                return True
+            if self.con.producers is None or self.produce:
+                return False
+            self.produce = True
+            try:
+                return self._achieve_by(f, agent, top, limit)
+            finally:
+                self.produce = False
+        finally:
+            self.stack.discard(f)
+
+    def _achieve_by(self, f: int, agent: int, top: bool, limit: int) -> bool:
+        tried: set[int] = set()
+        # for a precondition, the consumer's agent's two best achievers, then
+        # the best of any agent (a package the plane cannot reach comes by
+        # truck)
+        for choice in range(4 if top else 3):
+            if choice == 2 and not top and agent < 0:
+                return False
+            a = self.choose(f, -1 if choice == 2 else agent, top, tried)
+            if a < 0:
+                return False
+            saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
+                     len(self.steps))
+            if self._do(a, f, agent, limit):
+                return True
+            self.state, self.values, self.ready = saved[0], saved[1], saved[2]
+            del self.steps[saved[3]:]
+            self.changed = True
+            tried.add(a)
+        return False
+
+    def make_numeric(self, key, idx: np.ndarray, coef: np.ndarray, const: float, op: int,
+                     agent: int, limit: int) -> bool:
+        """Make ``sum coef * value + const op 0`` true by repeating the step
+        that moves it the right way at the least estimate (its own
+        conditions reached first), at most 12 steps; False, with everything
+        as it was, if it could not.  ``key`` names the condition on the
+        recursion's stack."""
+        con = self.con
+        m = idx >= 0
+        idx, coef = idx[m], coef[m]
+        if key in self.stack or self.calls > self.budget:
+            return False
+        self.stack.add(key)
+        saved = self.save()
+        try:
+            for _rep in range(12):
+                v = _lin(idx, coef, const, self.values)
+                if _cmp(v, op):
+                    return True
+                if len(self.steps) >= limit or v != v:
+                    break
+                want = 1.0 if op in (rules.OP_GE, rules.OP_GT) else (
+                    -1.0 if op in (rules.OP_LE, rules.OP_LT) else -np.sign(v))
+                cand = np.unique(np.concatenate(
+                    [con.producers.get(int(j), np.zeros(0, np.int64)) for j in idx] or
+                    [np.zeros(0, np.int64)])).astype(np.int64)
+                cand = np.asarray([b for b in cand.tolist()
+                                   if want * con.change(b, idx, coef, self.values) > 0],
+                                  dtype=np.int64)
+                if self.changed:
+                    self.refresh()
+                # the producers whose own numeric conditions hold now first
+                # (fell timber where a cabin can stand, before unloading a
+                # cart that carries none)
+                ready = np.asarray([con.numeric_ok(b, self.values) for b in cand.tolist()],
+                                   dtype=bool)
+                done = False
+                tried: set[int] = set()
+                for choice in range(3):
+                    pool = cand[ready] if choice < 2 and ready.any() else cand
+                    b = self.choose(-1, agent, False, tried, cand=pool)
+                    if b < 0:
+                        break
+                    before = self.save()
+                    self.calls += 1
+                    if self._do(b, -1, agent, limit) and \
+                            want * (_lin(idx, coef, const, self.values) - v) > 0:
+                        done = True
+                        break
+                    self.restore(before)
+                    tried.add(b)
+                if not done:
+                    break
+            if _cmp(_lin(idx, coef, const, self.values), op):
+                return True
+            self.restore(saved)
+            return False
+        finally:
+            self.stack.discard(key)
+
+    def _numeric_conditions(self, a: int, agent: int, limit: int) -> bool:
+        """Make step ``a``'s numeric start conditions true, then its fact
+        conditions again."""
+        con, c = self.con, self.con.c
+        vs = self.values.copy()
+        con._set_duration(a, vs)
+        for k in range(int(c.ncond_n[a, 0])):
+            idx, coef, const = c.ncond_idx[a, 0, k], c.ncond_coef[a, 0, k], c.ncond_const[a, 0, k]
+            op = int(c.ncond_op[a, 0, k])
+            if (idx >= len(self.values) - 1).any():
+                continue     # reads ?duration: the step's own, not a state's
+            if not self.make_numeric(("n", a, k), idx, coef, float(const), op, agent, limit):
+                return False
+        return self._achieve_missing(a, agent, limit)
+
+    def numeric_goals(self, limit: int) -> None:
+        """Make the goal's numeric conditions true where the construction
+        can (houses built until there are two)."""
+        c = self.con.c
+        if self.con.producers is None:
+            return
+        self.produce = True
+        for k in range(int(c.goal_nn[0])):
+            self.calls = 0
+            self.make_numeric(("g", k), c.goal_nidx[0, k], c.goal_ncoef[0, k],
+                              float(c.goal_nconst[0, k]), int(c.goal_nop[0, k]), -1, limit)
+        self.produce = False
+
+    def falsify(self, f: int, agent: int, limit: int) -> bool:
+        """Make fact ``f`` false by one of the steps that delete it (the
+        cheapest to reach, as :meth:`choose` estimates it, of any agent;
+        ``agent`` does the steps its conditions need); False, with
+        everything as it was, if none could."""
+        if not self.state[f]:
+            return True
+        self.calls += 1
+        key = -1 - f     # the stack holds facts to make true as f, false as -1 - f
+        if (key in self.stack or len(self.steps) >= limit or len(self.stack) > 50
+                or self.calls > self.budget):
+            return False
+        self.stack.add(key)
+        try:
+            tried: set[int] = set()
+            for _choice in range(2):
+                # any agent's: the step that frees a thing is seldom the
+                # consumer's (the truck unloads what the plane will load)
+                a = self.choose(f, -1, False, tried, cand=self.con.deleters(f))
+                if a < 0:
+                    return False
+                saved = self.save()
+                if self._do(a, -1, agent, limit) and not self.state[f]:
+                    return True
+                self.restore(saved)
+                tried.add(a)
+            return False
+        finally:
+            self.stack.discard(key)
+
+    def _achieve_missing(self, a: int, agent: int, limit: int) -> bool:
+        """Make step ``a``'s false positive conditions true, the costliest
+        (by h_add) first, by ``agent`` where it can."""
+        con = self.con
+        missing = con.pre_list[a][~self.state[con.pre_list[a]]]
+        if self.changed and len(missing):
+            self.refresh()
+        for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+            if not self.achieve(p, agent, False, limit):
+                return False
+        return True
+
+    def _allow(self, a: int, agent: int, limit: int) -> bool:
+        """Make the facts step ``a`` forbids false, then its positive
+        conditions true again."""
+        con = self.con
+        forbidden = con.neg_list[a]
+        for n in forbidden[self.state[forbidden]].tolist():
+            if not self.falsify(n, agent, limit):
+                return False
+        return self._achieve_missing(a, agent, limit)
+
+    def _derive(self, f: int, agent: int, limit: int) -> bool:
+        """Make derived fact ``f`` true through one of its rules: the one whose
+        false body facts are cheapest, its body reached the costliest first."""
+        con = self.con
+        self.calls += 1
+        if f in self.stack or self.calls > self.budget:
+            return False
+        self.stack.add(f)
+        try:
+            if self.changed:
+                self.refresh()
+            rules = sorted(con.rules_of.get(f, []), key=lambda r: float(
+                self.h[con.rule_body[r][~self.state[con.rule_body[r]]]].sum()))
+            for r in rules[:2]:
+                body = con.rule_body[r]
+                if not np.isfinite(self.h[body]).all():
+                    continue
+                saved = self.save()
+                for p in body[np.argsort(-self.h[body], kind="stable")].tolist():
+                    if not self.achieve(p, agent, False, limit):
+                        break
+                if self.state[f]:
+                    return True
+                self.restore(saved)
+            return False
+        finally:
+            self.stack.discard(f)
+
+    def _do(self, a: int, f: int, agent: int, limit: int) -> bool:
+        con = self.con
+        ag = int(con.agent[a])
+        me = ag if ag >= 0 else agent
+        for _attempt in range(2):
+            pre = con.pre_list[a]
+            missing = pre[~self.state[pre]]
+            if len(missing) == 0:
+                break
+            if self.changed:
+                self.refresh()
+            # the costliest first: cheap facts are reached last, just before use
+            for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
+                if not self.achieve(p, me, False, limit):
+                    return False
+        if not con.applicable(a, self.state, self.values):
+            # the facts it forbids made false first (unload before loading
+            # again; a delete may undo one of its conditions: reached again);
+            # else the variant that applies here, if it too makes ``f`` true
+            # (any, for a step taken for its deletes: f < 0)
+            b = -1
+            if con.neg_list is not None:
+                saved = self.save()
+                if self._allow(a, me, limit) and con.applicable(a, self.state, self.values):
+                    b = a
+                else:
+                    self.restore(saved)
+            if b < 0 and self.produce and con.producers is not None and con.c.ncond_n[a, 0]:
+                saved = self.save()
+                if (self._numeric_conditions(a, me, limit)
+                        and con.applicable(a, self.state, self.values)):
+                    b = a
+                else:
+                    self.restore(saved)
+            if b < 0:
+                b = next((b for b in con.siblings.get(a, ())
+                          if con.applicable(b, self.state, self.values)
+                          and (f < 0 or f in con.adds[b])), -1)
+            if b < 0:
+                return False
+            a = b
+        con.apply(a, self.state, self.values)
+        self.changed = True
+        self.steps.append(a)
+        if ag >= 0:
+            self.ready[ag] += con.dur[a]
+        return True
+

@@ -1,0 +1,116 @@
+"""A greedy best-first search over the constructor's simulated states.
+
+The fallback of :func:`planner.ga.heuristics.construct.constructed` when the
+means-ends construction misses goal atoms that hold only in one joint
+configuration (see :func:`best_first`), and the checks of a step list in
+the construction's simulation (:func:`missed`, :func:`reaches_goal`).
+"""
+
+from __future__ import annotations
+
+import heapq
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from planner.ga.heuristics.construct import Constructor
+
+
+def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
+    """A plan that reaches every goal atom, from a greedy best-first search
+    over the real states (the construction's sequential simulation), guided
+    by the relaxed plan of :meth:`Constructor.h_ff` (derived rules free in
+    it), with a second queue of the states its actions reach (preferred
+    operators, popped in turn with the first); None if ``max_states``
+    states were evaluated without one (a bound on the work that does not
+    depend on the machine; its cost a state: docs/tuning.md#the-constructors-costs).
+
+    Why: a goal of derived facts may hold only in a state that no one goal
+    atom's achiever chain leads to (every line of a power network fed and
+    no breaker affected; every process of a protocol blocked): the
+    construction reaches all but one and the search then sits on that
+    plateau.  Deterministic (ties: fewer steps, then the first generated)."""
+    c = con.c
+    goal = con.goal
+    pos0 = np.where(c.cond_pos[:, 0, :] >= 0, c.cond_pos[:, 0, :], con.F).astype(np.int64)
+    neg0 = np.where(c.cond_neg[:, 0, :] >= 0, c.cond_neg[:, 0, :], con.F).astype(np.int64)
+    # conditions on timed facts are the scheduler's, as in _holds
+    pos0[con.timed[pos0]] = con.F
+    neg0[con.timed[neg0]] = con.F
+
+    state = con.init.copy()
+    values = con.init_values.copy()
+    con.close(state, values)
+    h0, pref0 = con.h_ff(state)
+    if not np.isfinite(h0):
+        return None
+    seen = {state.tobytes() + values.tobytes()}
+    # per node: (state, values, parent node, action, preferred actions)
+    nodes: list[tuple] = [(state, values, -1, -1, set(pref0))]
+    depth = [0]
+    queues: list[list] = [[(h0, 0, 0)], [(h0, 0, 0)]]
+    turn = 0
+    while (queues[0] or queues[1]) and len(nodes) < max_states:
+        turn ^= 1
+        q = queues[turn] if queues[turn] else queues[turn ^ 1]
+        _h, _d, i = heapq.heappop(q)
+        if nodes[i][4] is None:        # expanded from the other queue already
+            continue
+        st, vs, _p, _a, pref = nodes[i]
+        if st[goal].all():
+            steps = []
+            while nodes[i][2] >= 0:
+                steps.append(nodes[i][3])
+                i = nodes[i][2]
+            return steps[::-1]
+        nodes[i] = (st, vs, nodes[i][2], nodes[i][3], None)
+        ext_t = np.append(st, True)
+        ext_f = np.append(st, False)
+        cand = np.nonzero(ext_t[pos0].all(axis=1) & ~ext_f[neg0].any(axis=1))[0]
+        for a in cand.tolist():
+            if not con.applicable(a, st, vs):
+                continue
+            s2, v2 = st.copy(), vs.copy()
+            con.apply(a, s2, v2)
+            key = s2.tobytes() + v2.tobytes()
+            if key in seen:
+                continue
+            seen.add(key)
+            h2, pref2 = con.h_ff(s2)
+            if not np.isfinite(h2):
+                continue
+            nodes.append((s2, v2, i, a, set(pref2)))
+            depth.append(depth[i] + 1)
+            entry = (h2, depth[-1], len(nodes) - 1)
+            heapq.heappush(queues[0], entry)
+            if a in pref:
+                heapq.heappush(queues[1], entry)
+    return None
+
+
+def states_affordable(con: Constructor) -> int:
+    """How many states :func:`best_first` may evaluate: each costs about a
+    pass over the actions (their conditions, then the relaxed plan), so the
+    work is bounded as states x actions: 5,000 states up to 400 actions,
+    234 at 15,000 (docs/tuning.md#the-constructors-costs)."""
+    return min(5000, 100 + 2_000_000 // max(con.A, 1))
+
+
+def reaches_goal(con: Constructor, steps: list[int]) -> bool:
+    """Whether ``steps`` apply one after the other and end with every goal
+    atom true (the construction's simulation)."""
+    return missed(con, steps) == 0
+
+
+def missed(con: Constructor, steps: list[int]) -> int:
+    """How many goal atoms are false after ``steps`` (all of them if a
+    step does not apply), in the construction's simulation."""
+    state, values = con.init.copy(), con.init_values.copy()
+    con.close(state, values)
+    for a in steps:
+        if not con.applicable(a, state, values):
+            return len(con.goal)
+        con.apply(a, state, values)
+    return int((~state[con.goal]).sum())
+
