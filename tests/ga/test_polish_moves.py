@@ -3,16 +3,16 @@ detour cuts across other steps (planner.ga.search.local)."""
 
 from __future__ import annotations
 
-
-from planner.ga.sim.fitness import evaluate
 import numpy as np
+import pytest
 
-from planner.ga.search.local import (FAR, STRUCTURAL, Repair, _settle, assignments,
+from planner.ga.search import kicks
+from planner.ga.search.kicks import _settle
+from planner.ga.search.local import (FAR, STRUCTURAL, Repair, Tables, assignments,
                                      critical_agents, neighbours, paired, polish, transferred)
+from planner.ga.sim.fitness import evaluate
 
 from .tasks import rover_model_and_genes as _model_and_genes
-
-
 
 
 def test_paired_moves_two_main_tasks_and_keeps_the_rest():
@@ -110,7 +110,7 @@ def test_block_kicks_past_the_cap_are_a_sample_of_the_full_set(monkeypatch):
     model, genes = _model_and_genes()
     y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2", "sample u2 p2")
     full = {r.tobytes() for r in local.reassigned(model, y)}
-    monkeypatch.setattr(local, "MAX_BLOCKS", 2)
+    monkeypatch.setattr(kicks, "MAX_BLOCKS", 2)
     some = local.reassigned(model, y, rng=np.random.default_rng(1))
     assert len(full) > 2 and len(some) == 2
     assert {r.tobytes() for r in some} <= full
@@ -121,9 +121,28 @@ def test_kick_repairs_in_blocks_keep_every_row(monkeypatch):
     model, genes = _model_and_genes()
     y = genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2", "sample u2 p2")
     rows = local.reassigned(model, y)
-    monkeypatch.setattr(local, "CHUNK_CELLS", 1)      # one row a block
-    out, evals = local._repair(model, rows, local.BLOCK_REPAIR, np.random.default_rng(0))
+    monkeypatch.setattr(kicks, "CHUNK_CELLS", 1)      # one row a block
+    out, evals = kicks._repair(model, rows, local.BLOCK_REPAIR, np.random.default_rng(0))
     assert len(out) == len(rows) and evals == len(rows) * local.BLOCK_REPAIR.rounds
-    feasible, cost = local._ranked(model, out)
+    feasible, cost = kicks._ranked(model, out)
     f = evaluate(model, out)
     assert (feasible == f.feasible).all() and np.allclose(cost, f.cost)
+
+
+def test_polishes_sharing_their_tables_end_where_each_alone_does():
+    """The climb moves' look-ups (``Tables``) belong to one polish unless its
+    caller passes them: polishes that share one model's tables end where
+    each ends with its own, and another model's tables are refused."""
+    model, genes = _model_and_genes()
+    starts = [genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "navigate u2 p2 p1",
+                    "navigate u2 p1 p2", "sample u2 p2"),
+              genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2",
+                    "sample u2 p2")]
+    alone = [polish(model, g, moves=STRUCTURAL)[0].tolist() for g in starts]
+    shared = Tables(model)
+    together = [polish(model, g, moves=STRUCTURAL, tables=shared)[0].tolist() for g in starts]
+    assert together == alone
+    assert shared.alts and shared.feeds               # filled by the first, read by the second
+    other, _ = _model_and_genes()
+    with pytest.raises(ValueError, match="another model's"):
+        polish(other, starts[0], tables=shared)
