@@ -57,7 +57,7 @@ __all__ = ["LOST", "Constructor", "best_first", "constructed", "missed", "reache
 
 INF = np.inf
 #: the share of the goal atoms a constructed row of a plain task may miss and
-#: still be kept (:func:`planner.ga.init._first_population`): the search
+#: still be kept (:func:`planner.ga.search.init._first_population`): the search
 #: completes it; a row that misses more was lost, and the best-first search
 #: starts the population instead
 LOST = 0.05

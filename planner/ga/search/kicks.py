@@ -292,7 +292,7 @@ def _settle_rows(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given:
     moved tasks made) is dropped (it needed the task given away: cascade);
     any other failure, such as the moved task waiting for its new agent to
     get there, and any missing goal atom get an achiever inserted
-    (load-balanced, see :func:`planner.ga.mutation.mut_insert_achiever`),
+    (load-balanced, see :func:`planner.ga.search.mutation.mut_insert_achiever`),
     ``budget.rounds`` times.  ``donor`` is int32[M] (one donor a row) or
     int32[M, k] (several, -1 padded).  (A trade's agents are donors and
     receivers at once: cascading on the agent alone dropped the task each
@@ -335,7 +335,7 @@ def _repair(model: FitnessModel, pop: np.ndarray, budget: Repair,
 def _repair_rows(model: FitnessModel, pop: np.ndarray, budget: Repair,
                  rng: np.random.Generator) -> tuple[np.ndarray, int]:
     """``budget.rounds`` of achiever insertion (the informed growth of
-    :mod:`planner.ga.mutation`, no exploration) on every row."""
+    :mod:`planner.ga.search.mutation`, no exploration) on every row."""
     ach, pop = _repair_setup(model, pop, budget.room)
     evals = 0
     for _ in range(budget.rounds):
