@@ -129,20 +129,20 @@ def test_kick_repairs_in_blocks_keep_every_row(monkeypatch):
     assert (feasible == f.feasible).all() and np.allclose(cost, f.cost)
 
 
-def test_polishes_sharing_their_tables_end_where_each_alone_does():
-    """The climb moves' look-ups (``Tables``) belong to one polish unless its
-    caller passes them: polishes that share one model's tables end where
-    each ends with its own, and another model's tables are refused."""
+def test_neighbourhoods_sharing_their_tables_are_those_with_their_own():
+    """The climb moves' look-ups (``Tables``) belong to their owner (a
+    polish; here the caller): neighbourhoods built with one model's shared
+    tables are those each builds with its own, and another model's tables
+    are refused."""
     model, genes = _model_and_genes()
     starts = [genes("u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "navigate u2 p2 p1",
                     "navigate u2 p1 p2", "sample u2 p2"),
               genes("u1", "navigate u1 p0 p1", "sample u1 p1", "unload u1 p1", "u2",
                     "sample u2 p2")]
-    alone = [polish(model, g, moves=STRUCTURAL)[0].tolist() for g in starts]
     shared = Tables(model)
-    together = [polish(model, g, moves=STRUCTURAL, tables=shared)[0].tolist() for g in starts]
-    assert together == alone
+    for g in starts:
+        assert (neighbours(model, g, FAR, shared) == neighbours(model, g, FAR)).all()
     assert shared.alts and shared.feeds               # filled by the first, read by the second
     other, _ = _model_and_genes()
     with pytest.raises(ValueError, match="another model's"):
-        polish(other, starts[0], tables=shared)
+        neighbours(other, starts[0], FAR, shared)

@@ -77,7 +77,7 @@ class Tables:
     facts an action makes and needs (:meth:`Steps.feeds`) and a task's
     alternatives for an agent (:meth:`Steps.alternatives`), filled as the
     moves ask.  One is made by each :func:`planner.ga.search.local.polish`
-    (or passed in) and handed to every neighbourhood it builds: a polish
+    and handed to every neighbourhood it builds: a polish
     builds hundreds of neighbourhoods of nearly the same chromosome, and
     deriving these for each costs (docs/tuning.md#the-polishs-memory-and-time)."""
 
@@ -366,8 +366,31 @@ class _Neighbourhood:
         return self.joined[self.source[lo:hi]]
 
 
+class Latch:
+    """When a polish stops: ``out_of_time`` polled until it first says True,
+    or the individuals simulated (:meth:`spend`) reaching ``allowance``;
+    True from then on without asking again.  ``on_spend`` is told the
+    running count (a progress display)."""
+
+    def __init__(self, poll: Callable[[], bool] | None = None, allowance: int | None = None,
+                 on_spend: Callable[[int], None] | None = None) -> None:
+        self.poll, self.allowance, self.on_spend = poll, allowance, on_spend
+        self.spent, self.passed = 0, False
+
+    def spend(self, n: int) -> None:
+        self.spent += n
+        if self.on_spend is not None:
+            self.on_spend(self.spent)
+
+    def __call__(self) -> bool:
+        if not self.passed:
+            self.passed = ((self.allowance is not None and self.spent >= self.allowance)
+                           or (self.poll is not None and bool(self.poll())))
+        return self.passed
+
+
 def climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMove, ...],
-          budget: Budget, memo: dict, late: Callable[[], bool], tables: Tables
+          budget: Budget, memo: dict, late: Latch, tables: Tables
           ) -> tuple[np.ndarray, Fitness, int]:
     """Best-improvement hill climb by :func:`neighbours` (feasible ones
     only), until no neighbour is cheaper, ``budget.rounds`` or ``late()``.
@@ -393,6 +416,7 @@ def climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMov
             part = nb.rows(lo, lo + batch)
             f = evaluate_near(model, x, part)
             evals += len(part)
+            late.spend(len(part))
             cost = np.where(f.feasible, f.cost, np.inf)
             b = int(np.argmin(cost))
             if cost[b] < best_cost - 1e-9:

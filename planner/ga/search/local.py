@@ -56,8 +56,8 @@ from typing import Callable
 import numpy as np
 
 from planner.ga.search.climb import (CHUNK_CELLS, CLEANUP, CLIMB, FAR, KINDS, Budget,
-                                     Candidates, ClimbMove, Steps, Tables, active, climb,
-                                     cut, drop, far_cut, far_drop, neighbours, reorder,
+                                     Candidates, ClimbMove, Latch, Steps, Tables, active,
+                                     climb, cut, drop, far_cut, far_drop, neighbours, reorder,
                                      retarget, trade)
 from planner.ga.search.kicks import (BLOCK_REPAIR, MAX_BLOCKS, SETTLE, KickMove, Repair,
                                      _ranked, _stack, assignments, block, critical_agents,
@@ -119,22 +119,6 @@ STRUCTURAL = Moves(kicks=(Kick((block,)), Kick((transfer,), FAR, split=True), Ki
 _MEMO_GENES = 4_000_000   # genes a shared memo's keys hold at most (then it starts afresh)
 
 
-def _never() -> bool:
-    return False
-
-
-class _Latch:
-    """``out_of_time`` polled until it first says True, True from then on
-    without asking again."""
-
-    def __init__(self, poll: Callable[[], bool]) -> None:
-        self.poll, self.passed = poll, False
-
-    def __call__(self) -> bool:
-        self.passed = self.passed or bool(self.poll())
-        return self.passed
-
-
 @dataclass(frozen=True, eq=False)
 class _Climbs:
     """What the climbs of one :func:`polish` share: its model and budget,
@@ -144,19 +128,19 @@ class _Climbs:
     model: FitnessModel
     budget: Budget
     memo: dict
-    late: Callable[[], bool]
+    late: Latch
     tables: Tables
 
     def run(self, x: np.ndarray, fx: Fitness | None,
-            moves: tuple[ClimbMove, ...]) -> tuple[np.ndarray, Fitness, int]:
-        """:func:`~planner.ga.search.climb.climb` from ``x`` (``fx`` None:
-        evaluated first, and counted)."""
-        first = 0
+            moves: tuple[ClimbMove, ...]) -> tuple[np.ndarray, Fitness]:
+        """:func:`~planner.ga.search.climb.climb` from ``x``, its individuals
+        spent on the latch (``fx`` None: ``x`` evaluated first, spent after
+        the climb's)."""
+        y, fy, _ = climb(self.model, x, evaluate(self.model, x[None, :]) if fx is None else fx,
+                         moves, self.budget, self.memo, self.late, self.tables)
         if fx is None:
-            fx, first = evaluate(self.model, x[None, :]), 1
-        y, fy, n = climb(self.model, x, fx, moves, self.budget, self.memo, self.late,
-                         self.tables)
-        return y, fy, n + first
+            self.late.spend(1)
+        return y, fy
 
 
 def polish(model: FitnessModel, chromosome: np.ndarray, *,
@@ -165,7 +149,8 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
            out_of_time: Callable[[], bool] | None = None,
            memo: dict | None = None,
            seen: Callable[[np.ndarray], None] | None = None,
-           tables: Tables | None = None
+           allowance: int | None = None,
+           on_spend: Callable[[int], None] | None = None
            ) -> tuple[np.ndarray, Fitness, int]:
     """Hill-climb ``chromosome`` (int32[L]) by ``moves.climb``, then up to
     ``budget.kicks`` times make the kick groups' starts from it and climb
@@ -184,68 +169,71 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
     its moves and the budget's rounds and batch); None: this polish's own.
     ``seen`` is called with every feasible climb's end, kept or not: the
     Pareto search collects them, as a plan this weighting rejects may be a
-    trade-off of the front.  ``tables``: the climb moves' look-ups
-    (:class:`~planner.ga.search.climb.Tables` of ``model``, which a caller
-    may share among its polishes of that model); None: this polish's own.
+    trade-off of the front.  ``allowance``: the individuals this polish may
+    simulate (None: no bound but the budget's counts); it stops at the first
+    poll past them (so it may go over by one neighbourhood or kick move),
+    with the best so far.  ``on_spend`` is told the running count of
+    individuals simulated (a progress display).  The climb moves' look-ups
+    (:class:`~planner.ga.search.climb.Tables`) are this polish's own, shared
+    by its neighbourhoods.
     """
     rng = rng if rng is not None else np.random.default_rng(0)
-    late = _Latch(out_of_time) if out_of_time is not None else _never
+    # every individual simulated is spent on the latch, which ends the polish
+    # at the allowance (the climbs spend theirs as they go)
+    late = Latch(out_of_time, allowance, on_spend)
     x = active(np.asarray(chromosome, dtype=np.int32))
     fx = evaluate(model, x[None, :])
-    evals = 1
+    late.spend(1)
     if not bool(fx.feasible[0]) or len(x) == 0:
-        return x, fx, evals
+        return x, fx, late.spent
     memo = {} if memo is None else memo
     if len(memo) * max(len(x), 1) > _MEMO_GENES:
         memo.clear()
-    climbs = _Climbs(model, budget, memo, late, Tables(model) if tables is None else tables)
-    x, fx, n = climbs.run(x, fx, moves.climb)
-    evals += n
+    climbs = _Climbs(model, budget, memo, late, Tables(model))
+    x, fx = climbs.run(x, fx, moves.climb)
     if seen is not None:
         seen(x)
     for _ in range(budget.kicks):
-        groups, n = _kick_groups(model, x, moves.kicks, rng, late)
-        evals += n
+        groups = _kick_groups(model, x, moves.kicks, rng, late)
         if not groups:
             break
         improved = False
         for cand, climb_moves in groups:
             cand = np.ascontiguousarray(cand, dtype=np.int32)
             feasible, cost = _ranked(model, cand)
-            evals += len(cand)
+            late.spend(len(cand))
             ok = np.nonzero(feasible)[0]
             ok = ok[np.argsort(cost[ok], kind="stable")]
             if moves.cleanup is not None:
-                ok, n = _cleaned_starts(climbs, x, cand, ok, moves.cleanup)
-                evals += n
+                ok = _cleaned_starts(climbs, x, cand, ok, moves.cleanup)
             for i in ok[:budget.width].tolist():
                 if late():
-                    return x, fx, evals
-                y, fy, n = climbs.run(active(cand[i]), None, climb_moves)
-                evals += n
+                    return x, fx, late.spent
+                y, fy = climbs.run(active(cand[i]), None, climb_moves)
                 if seen is not None and bool(fy.feasible[0]):
                     seen(y)
                 if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
                     x, fx, improved = y, fy, True
         if not improved or late():
             break
-    return x, fx, evals
+    return x, fx, late.spent
 
 
 def _kick_groups(model: FitnessModel, x: np.ndarray, kicks: tuple[Kick, ...],
-                 rng: np.random.Generator, late: Callable[[], bool]
-                 ) -> tuple[list[tuple[np.ndarray, tuple[ClimbMove, ...]]], int]:
+                 rng: np.random.Generator, late: Latch
+                 ) -> list[tuple[np.ndarray, tuple[ClimbMove, ...]]]:
     """The non-empty groups of kick starts from ``x`` (all made from the
-    same ``x``, before any is climbed) with their climb moves, and the
-    individuals simulated making them; none once ``late()``."""
-    groups, evals = [], 0
+    same ``x``, before any is climbed) with their climb moves, the
+    individuals simulated making them spent on ``late``; none once
+    ``late()``."""
+    groups = []
     for kick in kicks:
         made = []
         for move in kick.moves:
             if late():
-                return [], evals
+                return []
             c = move(model, x, rng)
-            evals += c.evals
+            late.spend(c.evals)
             if len(c.rows):
                 made.append(c)
         if not made:
@@ -257,15 +245,15 @@ def _kick_groups(model: FitnessModel, x: np.ndarray, kicks: tuple[Kick, ...],
             groups += [(rows[m], kick.climb) for m in (focus, ~focus) if m.any()]
         else:
             groups.append((rows, kick.climb))
-    return groups, evals
+    return groups
 
 
 def _cleaned_starts(climbs: _Climbs, x: np.ndarray, cand: np.ndarray, ok: np.ndarray,
-                    cleanup: tuple[ClimbMove, ...]) -> tuple[np.ndarray, int]:
+                    cleanup: tuple[ClimbMove, ...]) -> np.ndarray:
     """The rows ``ok`` of ``cand`` (feasible, cheapest first) reduced to one
     per assignment of the main tasks other than ``x``'s, the ``budget.cleaned``
-    cheapest cleaned up in place (a climb by ``cleanup``) and ranked by
-    their cleaned cost; and the individuals simulated."""
+    cheapest cleaned up in place (a climb by ``cleanup``, its individuals
+    spent on the latch) and ranked by their cleaned cost."""
     model, budget = climbs.model, climbs.budget
     seen = set(assignments(model, x[None, :]))
     keys = assignments(model, cand)
@@ -275,13 +263,12 @@ def _cleaned_starts(climbs: _Climbs, x: np.ndarray, cand: np.ndarray, ok: np.nda
             seen.add(keys[i])
             keep.append(i)
     ok = np.asarray(keep, dtype=np.int64)[:budget.cleaned]
-    clean, evals = [], 0
+    clean = []
     for i in ok.tolist():
         if climbs.late():
-            return ok[:len(clean)][np.argsort(clean, kind="stable")], evals
-        y, fy, n = climbs.run(active(cand[i]), None, cleanup)
-        evals += n
+            return ok[:len(clean)][np.argsort(clean, kind="stable")]
+        y, fy = climbs.run(active(cand[i]), None, cleanup)
         clean.append(float(fy.cost[0]))
         cand[i] = 0
         cand[i, :len(y)] = y
-    return ok[np.argsort(clean, kind="stable")], evals
+    return ok[np.argsort(clean, kind="stable")]
