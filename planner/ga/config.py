@@ -121,10 +121,9 @@ class Polishing:
     polish_starts: int = 3             # final polish from the best and N - 1 other feasible plans
     # the final polish simulates at most this many times the individuals the
     # search simulated before it (a bound in work, not time: a seeded run stays
-    # reproducible); None: no bound but local.LONG's counts.  At the defaults the
-    # polish used at most 1.92 times on the case study, 0.6 and 2.96 on two
-    # 20 x 60 missions: 3 keeps them, and cuts the polishes of short searches
-    # (300 times a 40-generation search's; docs/tuning.md)
+    # reproducible); None: no bound but local.LONG's counts.  3 keeps what the
+    # default runs use and cuts the polishes of short searches (see
+    # docs/tuning.md#polish_share-default-3-the-final-polishs-bound-in-work)
     polish_share: float | None = 3.0
 
     def __post_init__(self) -> None:
