@@ -9,7 +9,9 @@ population helpers).  The operators, :mod:`~planner.ga.search.init`,
 :mod:`~planner.ga.search.selection`, :mod:`~planner.ga.search.crossover`,
 :mod:`~planner.ga.search.mutation`, are called by role through
 :mod:`~planner.ga.search.toolbox`; :mod:`~planner.ga.search.local` (the
-memetic polish, whose moves are the informed mutations);
+memetic polish: its hill climb in :mod:`~planner.ga.search.climb`, its kick
+moves, repaired by the informed mutations, in
+:mod:`~planner.ga.search.kicks`);
 :mod:`~planner.ga.search.memory` (what a population needs).  Imports
 :mod:`planner.ga.heuristics` and :mod:`planner.ga.sim`.
 """
