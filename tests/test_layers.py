@@ -63,8 +63,7 @@ LAZY: dict[tuple[str, str | None], str] = {
                  "planner.experiments.tables")},
     # plain standard-library imports left inside functions
     **{(m, t): "standard library, cheap: to hoist"
-       for m, t in (("planner.ga.heuristics.construct", "heapq"),
-                    ("planner.ga.search.memory", "os"),
+       for m, t in (("planner.ga.search.memory", "os"),
                     ("planner.report.timed_marks", "dataclasses"))},
 }
 
