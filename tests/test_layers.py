@@ -53,7 +53,6 @@ LAZY: dict[tuple[str, str | None], str] = {
     ("planner.api.solving", "planner.ga.sim.fitness"): "as planner.ga",
     ("planner.ga.sim.kernel", "numba.np.arraymath"): "loaded with BLAS hidden "
                                                      "(kernel._load_numba_without_blas)",
-    ("planner.ga.sim.warmup", "numba"): "numba's types only to predict signatures",
     # not yet reviewed: the compare and experiments packages' runners load the
     # search, the engine and the process pools only for the runs that need them
     **{(m, None): "to review with the CLI package (issue 22)"

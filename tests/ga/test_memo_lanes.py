@@ -16,7 +16,6 @@ from planner.ga import GAConfig, evaluate, prepare
 from planner.ga.sim.fitness import evaluate_near
 from planner.ga.search.init import init_random
 from planner.ga.sim.lanes import Lanes
-from planner.ga.sim.memo import FitnessMemo
 
 from .tasks import rover_task
 
@@ -41,9 +40,7 @@ def rover():
 def _fresh(model, capacity=None):
     """A copy of ``model`` with an empty memo (of ``capacity`` rows)."""
     m = dataclasses.replace(model)
-    if capacity is not None:
-        object.__setattr__(m, "memo", FitnessMemo(10, m.compiled.num_facts,
-                                                  m.encoding.n_agents, capacity))
+    m.memo.capacity = capacity   # before its first keep, which sizes it
     return m
 
 

@@ -233,7 +233,7 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     probability ``balance`` (and several agents) that achiever is the one
     its agent would finish first (fewest start facts out of one step's
     reach, then the least plan duration so far + getting there + its own
-    duration: :func:`planner.ga.sim.kernel._pick_balanced`), else the one of
+    duration: :func:`planner.ga.sim.repair._pick_balanced`), else the one of
     lowest relaxed level with ties at random.  Balancing is what a makespan
     objective needs: random ties let one agent collect every main task.
     Inactive genes are consumed, so the length is kept; a row with too few
@@ -254,13 +254,14 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     warmup.join()   # a child compiling insert_achievers: wait for it, not compile it too
     pop = np.ascontiguousarray(out[rows], dtype=np.int32)
     grown = pop.copy()
-    kernel.insert_achievers(
-        pop, grown, np.ascontiguousarray(fail[rows]),
-        np.ascontiguousarray(final_facts[rows]), np.ascontiguousarray(ff[rows]), u,
-        ach.add_ptr, ach.add_idx, ach.del_ptr, ach.del_idx, enc.action_agent, enc.action_task,
-        ach.goal_pos.astype(np.int32), ach.goal_neg.astype(np.int32), enc.n_agents, cpos, cneg,
-        ach.level, explore, enc.bind, ach.duration, balance,
-        kernel.scratch(pop.shape[1], enc.n_agents))
+    found = kernel.Findings(np.ascontiguousarray(fail[rows]),
+                            np.ascontiguousarray(final_facts[rows]), np.ascontiguousarray(ff[rows]))
+    tables = kernel.RepairTables(ach.add_ptr, ach.add_idx, ach.del_ptr, ach.del_idx, ach.level,
+                                 ach.duration, ach.goal_pos.astype(np.int32),
+                                 ach.goal_neg.astype(np.int32), cpos, cneg)
+    binding = kernel.Binding(enc.action_agent, enc.action_task, enc.bind, enc.n_agents)
+    kernel.insert_achievers(pop, grown, found, u, tables, binding, explore, balance,
+                            kernel.scratch(pop.shape[1], enc.n_agents))
     out[rows] = grown
     return out
 

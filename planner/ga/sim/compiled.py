@@ -3,8 +3,8 @@
 A :class:`~planner.grounding.task.GroundTask` keeps each condition and effect
 as a small index array; the fitness function visits thousands of grounded
 actions a generation, so they are laid out once as rectangular arrays padded
-with ``-1`` (DESIGN.md's probe: index arrays gathered per gene beat dense
-``A x F`` masks by 3x, and compile well with numba).
+with ``-1`` (index arrays gathered per gene beat dense ``A x F`` masks and
+compile well with numba: docs/tuning.md#the-simulation-kernels).
 
 Layout (``A`` actions, ``F`` facts, ``N`` fluents)
 --------------------------------------------------
@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.errors import GroundingError
-from planner.ga.sim import kernel
+from planner.ga.sim import rules
 from planner.grounding.bounds import bound_conditions
 from planner.grounding.interference import (commuting_fluents, reads_writes_table,
                                             sequential_duration)
@@ -56,12 +56,12 @@ from planner.grounding.task import (DURATION, TOTAL_TIME, GroundAction, GroundTa
                                     LinearExpr, NumericCondition, NumericEffect)
 
 #: comparator codes of numeric conditions (the kernel's ``OP_*``)
-OPS = {">=": kernel.OP_GE, ">": kernel.OP_GT, "<=": kernel.OP_LE, "<": kernel.OP_LT,
-       "=": kernel.OP_EQ}
+OPS = {">=": rules.OP_GE, ">": rules.OP_GT, "<=": rules.OP_LE, "<": rules.OP_LT,
+       "=": rules.OP_EQ}
 #: numeric effect codes (the kernel's ``EFF_*``)
-EFFECT_OPS = {"assign": kernel.EFF_ASSIGN, "increase": kernel.EFF_INCREASE,
-              "decrease": kernel.EFF_DECREASE, "scale-up": kernel.EFF_SCALE_UP,
-              "scale-down": kernel.EFF_SCALE_DOWN}
+EFFECT_OPS = {"assign": rules.EFF_ASSIGN, "increase": rules.EFF_INCREASE,
+              "decrease": rules.EFF_DECREASE, "scale-up": rules.EFF_SCALE_UP,
+              "scale-down": rules.EFF_SCALE_DOWN}
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,22 +103,7 @@ class CompiledTask:
     goal_facts: np.ndarray  # bool[F]: facts named positively by some goal alternative
     energy_coef: np.ndarray
     energy_is_duration: bool
-    soft: np.ndarray = None  # bool[F + N]: commuting fluents (interference.commuting_fluents)
-
-    def __post_init__(self) -> None:
-        if self.soft is None:
-            object.__setattr__(self, "soft",
-                               np.zeros(self.num_facts + self.num_fluents, dtype=np.bool_))
-
-
-def _lin_terms(expr: LinearExpr, n: int, where: str) -> tuple[list[int], list[float]]:
-    idx, coef = [], []
-    for i, c in zip(expr.index.tolist(), expr.coef.tolist()):
-        if i == TOTAL_TIME:
-            raise GroundingError(f"total-time cannot appear in {where}")
-        idx.append(n if i == DURATION else int(i))
-        coef.append(float(c))
-    return idx, coef
+    soft: np.ndarray   # bool[F + N]: commuting fluents (interference.commuting_fluents)
 
 
 def _check_unconditional(actions: tuple[GroundAction, ...]) -> None:
@@ -142,8 +127,7 @@ def _pad_slots(slots: list[list[np.ndarray]]) -> np.ndarray:
     """``int32[A, S, k]``: ``slots[s][a]`` (a fact set) padded with -1.
 
     Each slot's sets are joined into one flat array and scattered at once,
-    so no per-action row is built in Python (94,520 actions: this and the
-    tables below replaced per-action lists of 90 MB, see compile_task)."""
+    so no per-action row is built in Python (see compile_task)."""
     A, S = len(slots[0]), len(slots)
     counts = [np.fromiter(map(len, col), dtype=np.int64, count=A) for col in slots]
     k = max([int(c.max()) for c in counts if len(c)] + [1])
@@ -161,8 +145,8 @@ class _Terms:
     shares equal ones between actions, and the task keeps them alive while
     it is compiled), the actions then gather their rows from the table.
     Only references are kept per item; the table is built from the
-    expressions' arrays joined (per-item lists of Python numbers took
-    ~50 MB on a 40 x 120 mission)."""
+    expressions' arrays joined, not from per-item lists of Python numbers
+    (their memory on large missions: docs/tuning.md#the-simulation-kernels)."""
 
     def __init__(self, num_fluents: int, where: str) -> None:
         self.N, self.where = num_fluents, where
@@ -306,8 +290,8 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
     """Lay out ``task`` as padded arrays (see the module docstring).
 
     Built slot by slot from flat arrays and tables of distinct numeric
-    items, never per-action Python lists (on a 40 x 120 mission, 94,520
-    actions, those lists and index sets peaked at ~200 MB of heap)."""
+    items, never per-action Python lists, which dominate the heap of a large
+    mission (docs/tuning.md#the-simulation-kernels)."""
     F, N = task.num_facts, task.num_fluents
     acts = task.actions
     _check_unconditional(acts)
@@ -370,7 +354,7 @@ def actions_by_item(table: np.ndarray, F: int) -> tuple[np.ndarray, np.ndarray]:
     f_idx = flat.ravel()
     keep = f_idx >= 0
     # the (fact, action) pairs sorted and unique, as one int64 key each (a
-    # 2-column np.unique sorts rows as records: 0.15 s on 14,880 actions)
+    # 2-column np.unique sorts rows as records, much slower)
     key = np.unique(f_idx[keep].astype(np.int64) * max(A, 1) + a_idx[keep])
     f, a = np.divmod(key, max(A, 1))
     ptr = np.zeros(F + 1, dtype=np.int64)

@@ -35,6 +35,7 @@ import numpy as np
 from planner.ga.sim import kernel, restated
 from planner.ga.sim.compiled import CompiledTask, compile_task
 from planner.ga.sim.compiled22 import ext_bundle
+from planner.ga.sim.kernel22 import Ext
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding, decode
 from planner.ga.sim.lanes import Lanes
@@ -63,15 +64,12 @@ class FitnessModel:
     goal_mask: np.ndarray   # bool[F + N]
     bundles: tuple = ()     # the kernel's Conditions, Effects, Timing, Goal
     no_snapshots: kernel.Snapshots | None = None   # placeholders when nothing is recorded
-    ext: object = None      # kernel22.Ext of a PDDL 2.2 task, else None (the plain kernel)
-    lanes: Lanes = Lanes(1)  # the threads that walk a batch (planner.ga.sim.lanes)
+    ext: Ext | None = None  # the PDDL 2.2 tables, else None (the plain kernel)
+    # the threads that walk a batch (planner.ga.sim.lanes)
+    lanes: Lanes = field(default_factory=lambda: Lanes(1))
     # the results of the chromosomes walked (planner.ga.sim.memo): each model its
     # own, also a dataclasses.replace'd one (other arrays, other results)
-    memo: FitnessMemo = field(init=False, repr=False)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "memo", FitnessMemo(kernel.N_COUNTS, self.compiled.num_facts,
-                                                     self.encoding.n_agents))
+    memo: FitnessMemo = field(init=False, repr=False, default_factory=FitnessMemo)
 
 
 @dataclass(frozen=True, eq=False)
@@ -216,8 +214,8 @@ def _snapshots(model_task: CompiledTask, enc: Encoding, L: int) -> kernel.Snapsh
 
 
 #: the most (genes + 1) x (facts + fluents) cells whose snapshots evaluate_near keeps
-#: (about 37 bytes a cell): past it, plain walks (the same results).  Measured at
-#: 40 x 120 (about 600 genes, 6,000 facts): 4 M cells let one call hold 133 MB
+#: (about 37 bytes a cell): past it, plain walks (the same results); bounds a
+#: large task's memory (docs/tuning.md#the-simulation-kernels)
 SNAPSHOT_CELLS = 1_500_000
 
 
@@ -301,11 +299,12 @@ def _walk(model: FitnessModel, pop: np.ndarray, rows: np.ndarray, out: kernel.Ou
     snapshots."""
     c, L = model.compiled, pop.shape[1]
     snap = _snapshots(c, model.encoding, L) if record >= 0 else model.no_snapshots
+    begin = kernel.Start(c.init, c.init_values, model.encoding.bind, c.durative,
+                         c.energy_is_duration, model.eps)
 
     def walk(part: np.ndarray, record: int = -1) -> None:
-        kernel.evaluate_rows(pop, part, model.encoding.bind, c.init, c.init_values, c.durative,
-                             c.energy_is_duration, model.eps, *model.bundles, out, start,
-                             record, snap, _work(model, L), model.ext)
+        kernel.evaluate_rows(pop, kernel.Rows(part, start, record, snap), begin, *model.bundles,
+                             out, _work(model, L), _ext_room(model.ext))
 
     if record >= 0:
         first = rows == record
@@ -314,8 +313,18 @@ def _walk(model: FitnessModel, pop: np.ndarray, rows: np.ndarray, out: kernel.Ou
     model.lanes.run(walk, rows)
 
 
+def _ext_room(ext: Ext | None) -> Ext | None:
+    """``ext`` with scratch arrays of its own: the PDDL 2.2 stages write
+    ``saved`` and ``cand``, so each walk (each lane) gets its own; the
+    tables are shared, read only."""
+    if ext is None:
+        return None
+    return ext._replace(saved=np.zeros_like(ext.saved), cand=np.zeros_like(ext.cand))
+
+
 def _work(model: FitnessModel, L: int) -> kernel.Work:
-    """The kernel's room for walking ``L``-gene rows (:func:`kernel.work`)."""
+    """The kernel's room for walking ``L``-gene rows (:func:`kernel.work`):
+    one per walk, so that lanes never share one."""
     c, eff = model.compiled, model.bundles[1]
     return kernel.work(c.init.shape[0], c.init_values.shape[0], L, model.encoding.bind.shape[1],
                        max(eff.fluent.shape[2], 1), eff.add.shape[2] + eff.delete.shape[2])

@@ -1,14 +1,15 @@
 """The kernel's results for chromosomes a run has already simulated.
 
-A GA population converges: about half of the children a generation sends
-to the kernel on the case study are copies of a chromosome seen before
-(crossover of two equal parents, a mutation undone by the next one, the
-same repair of the same parent), and a fifth repeat another child of the
-same generation.  The walk of a row depends on its genes alone, so its
-result can be copied instead of simulated again, with no change to any
-result.  :class:`FitnessMemo` holds the raw kernel outputs of the last
-``capacity`` distinct chromosomes in fixed arrays (a ring: the oldest is
-forgotten first), so its memory is bounded and known when it is made.
+A GA population converges: many of the children a generation sends to
+the kernel are copies of a chromosome seen before (crossover of two equal
+parents, a mutation undone by the next one, the same repair of the same
+parent), and others repeat another child of the same generation (the case
+study's shares: docs/tuning.md#the-simulation-kernels).  The walk of a row
+depends on its genes alone, so its result can be copied instead of
+simulated again, with no change to any result.  :class:`FitnessMemo` holds
+the raw kernel outputs of the last ``capacity`` distinct chromosomes in
+fixed arrays (a ring: the oldest is forgotten first), so its memory is
+bounded, and fixed when it is first filled.
 
 A chromosome's key is its genes up to the last active one: trailing
 inactive genes change no step, so a row widened by :func:`resize` keeps
@@ -21,7 +22,8 @@ import numpy as np
 
 #: the memo's bytes at most (a few generations of a large task's rows)
 MEMO_BYTES = 16 * 2**20
-#: distinct chromosomes kept at most (the case study's run sees about 18 000)
+#: distinct chromosomes kept at most (more than the case study's run sees:
+#: docs/tuning.md#the-simulation-kernels)
 MEMO_ROWS = 32768
 
 
@@ -30,24 +32,29 @@ class FitnessMemo:
 
     The arrays are those of :class:`planner.ga.sim.fitness.Fitness`'s raw
     terms: ``counts``, ``makespan``, ``sum_agent_time``, ``energy``,
-    ``fail``, ``final_facts``, ``fail_facts``, ``agent_end``.
+    ``fail``, ``final_facts``, ``fail_facts``, ``agent_end``; allocated at
+    the first :meth:`keep`, shaped as its outputs (so that a model owns an
+    empty memo from its construction on).  ``capacity``: distinct
+    chromosomes kept at most; None sizes it by :data:`MEMO_BYTES` at that
+    first keep.
     """
 
-    def __init__(self, n_counts: int, n_facts: int, n_agents: int,
-                 capacity: int | None = None) -> None:
-        row_bytes = 4 * n_counts + 24 + 16 + 2 * n_facts + 8 * n_agents + 120
-        if capacity is None:
-            capacity = max(1, min(MEMO_ROWS, MEMO_BYTES // row_bytes))
+    def __init__(self, capacity: int | None = None) -> None:
         self.capacity = capacity
         self.slot: dict[bytes, int] = {}
-        self.keys: list[bytes | None] = [None] * capacity
+        self.keys: list[bytes | None] = []
         self.next = 0
-        self.arrays = (np.zeros((capacity, n_counts), dtype=np.int32), np.zeros(capacity),
-                       np.zeros(capacity), np.zeros(capacity),
-                       np.zeros((capacity, 4), dtype=np.int32),
-                       np.zeros((capacity, n_facts), dtype=np.bool_),
-                       np.zeros((capacity, n_facts), dtype=np.bool_),
-                       np.zeros((capacity, n_agents)))
+        self.arrays: tuple[np.ndarray, ...] = ()
+
+    def _allocate(self, out: tuple[np.ndarray, ...]) -> None:
+        """The ring's arrays, for outputs shaped as ``out``."""
+        n_counts, n_facts, n_agents = out[0].shape[1], out[5].shape[1], out[7].shape[1]
+        if self.capacity is None:
+            row_bytes = 4 * n_counts + 24 + 16 + 2 * n_facts + 8 * n_agents + 120
+            self.capacity = max(1, min(MEMO_ROWS, MEMO_BYTES // row_bytes))
+        cap = self.capacity
+        self.keys = [None] * cap
+        self.arrays = tuple(np.zeros((cap,) + a.shape[1:], dtype=a.dtype) for a in out)
 
     @staticmethod
     def keys_of(pop: np.ndarray, rows: np.ndarray) -> list[bytes]:
@@ -91,6 +98,8 @@ class FitnessMemo:
         n = len(rows)
         if n == 0:
             return
+        if not self.arrays:
+            self._allocate(out)
         if n > self.capacity:
             rows, keys = rows[-self.capacity:], keys[-self.capacity:]
             n = self.capacity

@@ -9,7 +9,8 @@ linear forms (:func:`_lin`) compared with ``expr op 0`` at :data:`TOL`
 (:func:`_cmp`).  The semantics are :mod:`planner.grounding.semantics`'s.
 Both the plain kernel (:mod:`planner.ga.sim.kernel`) and the PDDL 2.2
 stages (:mod:`planner.ga.sim.kernel22`) inline these, so neither imports
-the other's module for them.
+the other's module for them.  :func:`_copy` and :func:`_fill`, the two
+array loops every stage uses, are here too.
 """
 
 from __future__ import annotations
@@ -151,3 +152,19 @@ def _undo(w, nf, nn):
         w.values[w.undo_n[k]] = w.undo_nv[k]
     for k in range(nf - 1, -1, -1):
         w.facts[w.undo_f[k]] = w.undo_fv[k]
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _copy(dst, src):
+    """dst[:len(src)] = src as a loop: numba compiles a slice assignment with
+    its broadcasting and shape-error machinery, a large part of a cold
+    compile (see docs/tuning.md#the-simulation-kernels)."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _fill(dst, v):
+    """dst[:] = v as a loop (see :func:`_copy`)."""
+    for i in range(dst.shape[0]):
+        dst[i] = v

@@ -27,6 +27,7 @@ import threading
 import time
 
 import numpy as np
+from numba import typeof, types
 
 from planner.ga.sim import kernel
 
@@ -114,8 +115,6 @@ def signatures(model) -> dict:
     """The signatures evaluate_rows calls the :data:`ASIDE` and :data:`HERE`
     stages with, for ``model``'s bundles (a test checks them against
     numba's cache)."""
-    from numba import types, typeof
-
     i64, i32, f64, b1 = types.int64, types.int32, types.float64, types.boolean
     work = typeof(kernel.work(1, 1, 1, 1, 1, 1))
     cond, eff, tm, goal = (typeof(b) for b in model.bundles)
