@@ -2,7 +2,10 @@
 
 :mod:`~planner.ga.sim.compiled` and :mod:`~planner.ga.sim.compiled22` (a
 grounded task as padded arrays), :mod:`~planner.ga.sim.kernel` and
-:mod:`~planner.ga.sim.kernel22` (the numba simulation), :mod:`~planner.ga.sim.warmup`
+:mod:`~planner.ga.sim.kernel22` (the numba simulation, over
+:mod:`~planner.ga.sim.bundles`, :mod:`~planner.ga.sim.rules` and
+:mod:`~planner.ga.sim.timeline`), :mod:`~planner.ga.sim.repair` (the
+informed growth, compiled), :mod:`~planner.ga.sim.warmup`
 (its cold compile on two cores), :mod:`~planner.ga.sim.memo` and
 :mod:`~planner.ga.sim.lanes` (cached and threaded evaluation),
 :mod:`~planner.ga.sim.restated` (a re-plan's task over the old arrays),

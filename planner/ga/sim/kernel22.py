@@ -14,7 +14,7 @@ Timed literals
     in time while the walk is in sequence order, so a literal can fall
     before or after a step later in the sequence.  A step that reads or
     writes timed facts starts at the earliest time at or after its ordered
-    start (:func:`planner.ga.sim.kernel._earliest_start`) where its conditions on
+    start (:func:`planner.ga.sim.timeline._earliest_start`) where its conditions on
     them hold (at start, over all, at end) and no literal on them falls
     within ``eps`` of its start or end (VAL's mutex): it waits for a window,
     and ends before a deadline that deletes what it needs over all.  Where

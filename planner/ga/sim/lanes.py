@@ -3,11 +3,12 @@
 The fitness kernel (:func:`planner.ga.sim.kernel.evaluate_rows`) releases the
 GIL and writes only the rows it is given, so a batch split into
 interleaved parts can be walked by several threads at once with the same
-results as one walk.  Most of a run's time is that walk (the case study:
-about three quarters).  It is not the default: on the two vCPUs of this
-project's machines two CPU-bound threads each run at about half speed
-(1.14 times one's throughput in all), so the lanes gained nothing there
-and cost a second walk's scratch (README, "Speed").
+results as one walk.  Most of a run's time is that walk.  It is not the
+default: on the two vCPUs of this project's machines two CPU-bound threads
+each run at about half speed, so the lanes gained nothing there and cost a
+second walk's scratch (README, "Speed"; docs/tuning.md#the-simulation-kernels).
+Each lane walks with scratch of its own (:func:`planner.ga.sim.fitness._walk`
+allocates it per call); the pool is the one state a :class:`Lanes` keeps.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ from typing import Callable
 
 import numpy as np
 
-#: a batch smaller than this is walked by one thread (a hand-over costs about 30 us)
+#: a batch smaller than this is walked by one thread (a hand-over to a worker
+#: costs more than walking a few rows)
 MIN_ROWS_PER_LANE = 8
 
 

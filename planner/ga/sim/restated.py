@@ -4,7 +4,7 @@ A re-plan's state task is often the old task restated
 (:func:`planner.grounding.restate.restate`): the same ``actions`` tuple,
 another initial state and goal.  Laying out the actions as padded arrays
 (:func:`planner.ga.sim.compiled.compile_task`) is then the same work each time
-(2.4 s of 13 s CPU of a 10 x 30 mission's re-plan, profiled), so the
+(a large share of a re-plan: docs/tuning.md#the-simulation-kernels), so the
 arrays are kept with the *root* task, the task the restated ones come from
 (:func:`planner.grounding.restate.shared`, held weakly: the arrays go with
 it), and a restated task gets them with its own initial state, goal and energy
@@ -15,7 +15,6 @@ restated from a registered root: ``planner solve`` keeps no arrays.
 from __future__ import annotations
 
 import dataclasses
-
 
 from planner.ga.sim.compiled import CompiledTask, state_fields
 from planner.ga.encoding import Encoding, build_encoding
