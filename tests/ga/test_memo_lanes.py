@@ -40,7 +40,8 @@ def rover():
 def _fresh(model, capacity=None):
     """A copy of ``model`` with an empty memo (of ``capacity`` rows)."""
     m = dataclasses.replace(model)
-    m.memo.capacity = capacity   # before its first keep, which sizes it
+    if capacity is not None:
+        m.memo.reserve(10, m.compiled.num_facts, m.encoding.n_agents, capacity)
     return m
 
 

@@ -71,6 +71,9 @@ class FitnessModel:
     # own, also a dataclasses.replace'd one (other arrays, other results)
     memo: FitnessMemo = field(init=False, repr=False, default_factory=FitnessMemo)
 
+    def __post_init__(self) -> None:
+        self.memo.reserve(kernel.N_COUNTS, self.compiled.num_facts, self.encoding.n_agents)
+
 
 @dataclass(frozen=True, eq=False)
 class Fitness:

@@ -9,7 +9,7 @@ depends on its genes alone, so its result can be copied instead of
 simulated again, with no change to any result.  :class:`FitnessMemo` holds
 the raw kernel outputs of the last ``capacity`` distinct chromosomes in
 fixed arrays (a ring: the oldest is forgotten first), so its memory is
-bounded, and fixed when it is first filled.
+bounded and known when it is made.
 
 A chromosome's key is its genes up to the last active one: trailing
 inactive genes change no step, so a row widened by :func:`resize` keeps
@@ -32,29 +32,36 @@ class FitnessMemo:
 
     The arrays are those of :class:`planner.ga.sim.fitness.Fitness`'s raw
     terms: ``counts``, ``makespan``, ``sum_agent_time``, ``energy``,
-    ``fail``, ``final_facts``, ``fail_facts``, ``agent_end``; allocated at
-    the first :meth:`keep`, shaped as its outputs (so that a model owns an
-    empty memo from its construction on).  ``capacity``: distinct
-    chromosomes kept at most; None sizes it by :data:`MEMO_BYTES` at that
-    first keep.
+    ``fail``, ``final_facts``, ``fail_facts``, ``agent_end``, allocated by
+    :meth:`reserve` (which the owning model calls when it is made) or else
+    at the first :meth:`keep`, shaped as its outputs.
     """
 
-    def __init__(self, capacity: int | None = None) -> None:
-        self.capacity = capacity
+    def __init__(self) -> None:
+        self.capacity = 0
         self.slot: dict[bytes, int] = {}
         self.keys: list[bytes | None] = []
         self.next = 0
         self.arrays: tuple[np.ndarray, ...] = ()
 
-    def _allocate(self, out: tuple[np.ndarray, ...]) -> None:
-        """The ring's arrays, for outputs shaped as ``out``."""
-        n_counts, n_facts, n_agents = out[0].shape[1], out[5].shape[1], out[7].shape[1]
-        if self.capacity is None:
-            row_bytes = 4 * n_counts + 24 + 16 + 2 * n_facts + 8 * n_agents + 120
-            self.capacity = max(1, min(MEMO_ROWS, MEMO_BYTES // row_bytes))
-        cap = self.capacity
-        self.keys = [None] * cap
-        self.arrays = tuple(np.zeros((cap,) + a.shape[1:], dtype=a.dtype) for a in out)
+    def reserve(self, n_counts: int, n_facts: int, n_agents: int,
+                capacity: int | None = None) -> None:
+        """Room for ``capacity`` distinct chromosomes (None: as many as
+        :data:`MEMO_BYTES` holds, at most :data:`MEMO_ROWS`); forgets any
+        kept."""
+        row_bytes = 4 * n_counts + 24 + 16 + 2 * n_facts + 8 * n_agents + 120
+        if capacity is None:
+            capacity = max(1, min(MEMO_ROWS, MEMO_BYTES // row_bytes))
+        self.capacity = capacity
+        self.slot = {}
+        self.keys = [None] * capacity
+        self.next = 0
+        self.arrays = (np.zeros((capacity, n_counts), dtype=np.int32), np.zeros(capacity),
+                       np.zeros(capacity), np.zeros(capacity),
+                       np.zeros((capacity, 4), dtype=np.int32),
+                       np.zeros((capacity, n_facts), dtype=np.bool_),
+                       np.zeros((capacity, n_facts), dtype=np.bool_),
+                       np.zeros((capacity, n_agents)))
 
     @staticmethod
     def keys_of(pop: np.ndarray, rows: np.ndarray) -> list[bytes]:
@@ -99,7 +106,7 @@ class FitnessMemo:
         if n == 0:
             return
         if not self.arrays:
-            self._allocate(out)
+            self.reserve(out[0].shape[1], out[5].shape[1], out[7].shape[1])
         if n > self.capacity:
             rows, keys = rows[-self.capacity:], keys[-self.capacity:]
             n = self.capacity
