@@ -262,16 +262,6 @@ def _begin(row, j0, w, snap, out, init, init_values):
     return -1, False, 0, 0.0
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def _record_steps(w, snap):
-    """Keep the recorded base row's steps on commuting fluents, after its
-    walk (:func:`_restore` reads them back)."""
-    for i in range(w.soft_q.shape[0]):
-        _copy(snap.soft_q[i], w.soft_q[i])
-    _copy(snap.steps[0], w.st_start)
-    _copy(snap.steps[1], w.st_end)
-
-
 @njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
 def evaluate_rows(pop, todo, begin, cond, eff, tm, goal, out, w, ext=None):
     """Walk rows ``todo.rows`` of ``pop`` (int32[P, L]) into ``out`` (same
@@ -337,8 +327,11 @@ def evaluate_rows(pop, todo, begin, cond, eff, tm, goal, out, w, ext=None):
             if ext is None:
                 st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, begin.eps, stamp)
             n_st = _book(a, agent, st, st + dd, has_soft, n_st, w, tm)
-        if row == record:
-            _record_steps(w, snap)
+        if row == record:   # its steps on commuting fluents, which _restore reads back
+            for i in range(w.soft_q.shape[0]):
+                _copy(snap.soft_q[i], w.soft_q[i])
+            _copy(snap.steps[0], w.st_start)
+            _copy(snap.steps[1], w.st_end)
         if ext is not None:
             kernel22.finish(w, ext)
         _finish(row, w, goal, out, seen_agent, en)

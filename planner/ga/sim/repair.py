@@ -96,36 +96,32 @@ def _applicable(a, facts, cond_pos, cond_neg):
     return True
 
 
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def _key(a, agent, facts, tables, action_agent):
-    """The rank of achiever ``a`` for :func:`_pick` (lower is better): 0 when
-    ``agent`` can do it (any agent when ``agent`` < 0) and its start facts
-    hold in ``facts``; else by relaxed level, the agent's own first."""
-    ag = action_agent[a]
-    mine = agent < 0 or ag < 0 or ag == agent
-    if mine and _applicable(a, facts, tables.cond_pos, tables.cond_neg):
-        return 0
-    return 1 + 2 * tables.level[a] + (0 if mine else 1)
-
-
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _pick(p0, p1, idx, agent, u, facts, explore, tables, action_agent):
     """A random achiever from ``idx[p0:p1]`` (-1 if none).
 
-    Unless ``explore``, the choice is among the best by :func:`_key`: one
-    that ``agent`` can do and whose start facts hold first; then the lowest
-    relaxed level (closest to the initial state, so chains of repairs
-    regress towards it instead of cycling), the agent's own before another's.
+    Unless ``explore``, the choice is among the best by the key: one that
+    ``agent`` can do (any agent when ``agent`` < 0) and whose start facts
+    hold in ``facts`` first; then the lowest relaxed level (closest to the
+    initial state, so chains of repairs regress towards it instead of
+    cycling), the agent's own before another's.
     """
     n = p1 - p0
     if n == 0:
         return -1
     if explore:
         return idx[p0 + int(u * n)]
+    cond_pos, cond_neg, level = tables.cond_pos, tables.cond_neg, tables.level
     best = 1 << 30
     count = 0
     for q in range(p0, p1):
-        key = _key(idx[q], agent, facts, tables, action_agent)
+        a = idx[q]
+        ag = action_agent[a]
+        mine = agent < 0 or ag < 0 or ag == agent
+        if mine and _applicable(a, facts, cond_pos, cond_neg):
+            key = 0
+        else:
+            key = 1 + 2 * level[a] + (0 if mine else 1)
         if key < best:
             best = key
             count = 1
@@ -134,37 +130,17 @@ def _pick(p0, p1, idx, agent, u, facts, explore, tables, action_agent):
     target = int(u * count)
     for q in range(p0, p1):
         a = idx[q]
-        if _key(a, agent, facts, tables, action_agent) == best:
+        ag = action_agent[a]
+        mine = agent < 0 or ag < 0 or ag == agent
+        if mine and _applicable(a, facts, cond_pos, cond_neg):
+            key = 0
+        else:
+            key = 1 + 2 * level[a] + (0 if mine else 1)
+        if key == best:
             if target == 0:
                 return a
             target -= 1
     return idx[p0]
-
-
-@njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def _finish_time(a, ag, facts, load, tables, action_agent):
-    """:func:`_pick_balanced`'s score of achiever ``a`` of agent ``ag``."""
-    cond_pos, cond_neg, dur = tables.cond_pos, tables.cond_neg, tables.dur
-    miss = 0
-    reach = 0.0
-    for k in range(cond_pos.shape[2]):
-        f = cond_pos[a, 0, k]
-        if f < 0:
-            break
-        if facts[f]:
-            continue
-        quick = 1e300
-        for r in range(tables.add_ptr[f], tables.add_ptr[f + 1]):
-            b = tables.add_idx[r]
-            bg = action_agent[b]
-            if (bg == ag or bg < 0) and dur[b] < quick and _applicable(b, facts, cond_pos,
-                                                                       cond_neg):
-                quick = dur[b]
-        if quick >= 1e300:
-            miss += 1
-        else:
-            reach += quick
-    return miss * 1e12 + load[ag] + reach + dur[a]
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -176,6 +152,8 @@ def _pick_balanced(p0, p1, idx, facts, load, u, tables, action_agent):
     durations of the quickest such one-step achievers (getting there).
     Load balancing, which a makespan objective needs; ties at random by
     ``u``."""
+    cond_pos, cond_neg, dur = tables.cond_pos, tables.cond_neg, tables.dur
+    add_ptr, add_idx = tables.add_ptr, tables.add_idx
     best = 1e300
     count = 0
     for rep in range(2):
@@ -185,7 +163,26 @@ def _pick_balanced(p0, p1, idx, facts, load, u, tables, action_agent):
             ag = action_agent[a]
             if ag < 0:
                 continue
-            score = _finish_time(a, ag, facts, load, tables, action_agent)
+            miss = 0
+            reach = 0.0
+            for k in range(cond_pos.shape[2]):
+                f = cond_pos[a, 0, k]
+                if f < 0:
+                    break
+                if facts[f]:
+                    continue
+                quick = 1e300
+                for r in range(add_ptr[f], add_ptr[f + 1]):
+                    b = add_idx[r]
+                    bg = action_agent[b]
+                    if (bg == ag or bg < 0) and dur[b] < quick and _applicable(b, facts, cond_pos,
+                                                                               cond_neg):
+                        quick = dur[b]
+                if quick >= 1e300:
+                    miss += 1
+                else:
+                    reach += quick
+            score = miss * 1e12 + load[ag] + reach + dur[a]
             if rep == 0:
                 if score < best - 1e-9:
                     best = score
