@@ -76,31 +76,6 @@ class Goal(NamedTuple):
     mask: np.ndarray     # bool[F + N] facts and fluents a goal names
 
 
-class Start(NamedTuple):
-    """What every row's walk starts from and how its steps are measured."""
-
-    init: np.ndarray          # bool[F] the initial state's facts
-    init_values: np.ndarray   # float64[N] and fluents
-    bind: np.ndarray          # int32[T, n_agents] the action of task t for agent i (-1: none)
-    durative: bool            # a durative task (start, over-all, end)
-    energy_is_duration: bool  # the energy of a step is its duration
-    eps: float                # the schedule's separation
-
-
-class Rows(NamedTuple):
-    """Which rows a call walks, and where each row's walk begins: with
-    ``start[row]`` > 0 the state before that gene is restored from ``snap``,
-    recorded by a call with ``record`` = that base row (-1: none).  Valid
-    for rows whose genes before ``start`` are the base's and where the base
-    has not failed yet: the local search's neighbours share their prefix
-    with the chromosome."""
-
-    rows: np.ndarray     # int64[n] the rows to walk
-    start: np.ndarray    # int32[P] the gene each row's walk begins at
-    record: int          # the base row whose walk is recorded, -1: none
-    snap: "Snapshots"    # the base row's states (:func:`snapshots`)
-
-
 class Out(NamedTuple):
     """What :func:`~planner.ga.sim.kernel.evaluate_rows` writes, one row per population row."""
 

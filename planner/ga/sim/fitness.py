@@ -302,12 +302,11 @@ def _walk(model: FitnessModel, pop: np.ndarray, rows: np.ndarray, out: kernel.Ou
     snapshots."""
     c, L = model.compiled, pop.shape[1]
     snap = _snapshots(c, model.encoding, L) if record >= 0 else model.no_snapshots
-    begin = kernel.Start(c.init, c.init_values, model.encoding.bind, c.durative,
-                         c.energy_is_duration, model.eps)
 
     def walk(part: np.ndarray, record: int = -1) -> None:
-        kernel.evaluate_rows(pop, kernel.Rows(part, start, record, snap), begin, *model.bundles,
-                             out, _work(model, L), _ext_room(model.ext))
+        kernel.evaluate_rows(pop, part, model.encoding.bind, c.init, c.init_values, c.durative,
+                             c.energy_is_duration, model.eps, *model.bundles, out, start,
+                             record, snap, _work(model, L), _ext_room(model.ext))
 
     if record >= 0:
         first = rows == record

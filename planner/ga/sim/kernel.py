@@ -17,7 +17,7 @@ Every applied step is also scheduled by the ordered rule
 
 - :mod:`planner.ga.sim.bundles`: the named bundles of arrays the kernels
   read and write (:class:`Conditions`, :class:`Effects`, :class:`Timing`,
-  :class:`Goal`, :class:`Start`, :class:`Rows` in, :class:`Out` out,
+  :class:`Goal` in, :class:`Out` out,
   :class:`Snapshots`, :class:`Work`), re-exported here;
 - :mod:`planner.ga.sim.rules`: the state update (conditions, effects,
   undo), which :func:`_step` inlines;
@@ -49,8 +49,8 @@ from planner.ga.sim import kernel22
 from planner.ga.sim.bundles import (C_APPLIED, C_GOAL, C_IDLE, C_NO_AGENT, C_ORPHAN,  # noqa: F401
                                     C_POST, C_PRE, C_UNBOUND, C_USED, C_USEFUL, N_COUNTS,
                                     N_HARD, Binding, Conditions, Effects, Findings, Goal, Out,
-                                    RepairTables, Rows, Scratch, Snapshots, Start, Timing,
-                                    Work, scratch, snapshots, work)
+                                    RepairTables, Scratch, Snapshots, Timing, Work, scratch,
+                                    snapshots, work)
 from planner.ga.sim.repair import insert_achievers
 # the step's rules (shared with kernel22); the codes and TOL are read as kernel.* too
 from planner.ga.sim.rules import (EFF_ASSIGN, EFF_DECREASE, EFF_INCREASE,  # noqa: F401
@@ -246,46 +246,37 @@ def _fail_at(out, row, j, kind, fact, agent):
     return False
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def _begin(row, j0, w, snap, out, init, init_values):
-    """Row ``row`` before gene ``j0``, no failure noted yet: the base row's
-    recorded state when ``j0`` > 0 (:func:`_restore`), else the initial one.
-    Returns (agent, seen an agent, steps on commuting fluents, energy)."""
-    out.fail[row, 0] = -1
-    out.fail[row, 1] = F_NONE
-    out.fail[row, 2] = -1
-    out.fail[row, 3] = -1
-    counts = out.counts[row]
-    if j0 > 0:
-        return _restore(w, snap, j0, counts)
-    _reset(w, init, init_values, counts)
-    return -1, False, 0, 0.0
-
-
 @njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
-def evaluate_rows(pop, todo, begin, cond, eff, tm, goal, out, w, ext=None):
-    """Walk rows ``todo.rows`` of ``pop`` (int32[P, L]) into ``out`` (same
-    row index), from ``begin`` (:class:`Start`) with the task's
-    :class:`Conditions`, :class:`Effects`, :class:`Timing` and :class:`Goal`;
-    each row from gene ``todo.start[row]`` on (:class:`Rows`).  ``w``: room
-    for the walk (:func:`work`).  ``ext``: the PDDL 2.2 tables
-    (:class:`kernel22.Ext`), None for a task without timed literals or
-    derived predicates (numba then prunes their branches).  The step is
-    inlined for speed, so the gene loop stays whole here."""
-    bind, snap, record = begin.bind, todo.snap, todo.record
+def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_duration, eps,
+                  cond, eff, tm, goal, out, start, record, snap, w, ext=None):
+    """Walk ``rows`` of ``pop`` (int32[P, L]) into ``out`` (same row index)
+    from the initial state ``init``/``init_values`` with the binding table
+    ``bind`` and the task's bundles; each row from gene ``start[row]`` on
+    (``record``, ``snap``: see ``bundles.Snapshots``; the local search's
+    neighbours restore a base row's walk).  ``w``: :func:`work`; ``ext``:
+    the PDDL 2.2 tables, None without (numba prunes their branches)."""
+    # the arguments stay flat and the row's start inline: bundling them or a
+    # _begin stage made the walk slower (docs/tuning.md#the-simulation-kernels)
     n_agents = bind.shape[1]
-    N = begin.init_values.shape[0]
+    N = init_values.shape[0]
     L = pop.shape[1]
     stamp = np.int64(0)
-    for r in range(todo.rows.shape[0]):
-        row = todo.rows[r]
+    for r in range(rows.shape[0]):
+        row = rows[r]
         counts = out.counts[row]
-        j0 = todo.start[row]
+        j0 = start[row]
         if j0 > 0 and (snap.counts[j0, C_PRE] + snap.counts[j0, C_POST]
                        + snap.counts[j0, C_ORPHAN] + snap.counts[j0, C_UNBOUND]) > 0:
             j0 = 0   # the base failed before j0: its state there is not kept whole
-        agent, seen_agent, n_st, en = _begin(row, j0, w, snap, out, begin.init,
-                                             begin.init_values)
+        out.fail[row, 0] = -1
+        out.fail[row, 1] = F_NONE
+        out.fail[row, 2] = -1
+        out.fail[row, 3] = -1
+        if j0 > 0:
+            agent, seen_agent, n_st, en = _restore(w, snap, j0, counts)
+        else:
+            _reset(w, init, init_values, counts)
+            agent, seen_agent, n_st, en = -1, False, 0, 0.0
         for j in range(j0, L + 1):
             if row == record:
                 _record(w, snap, j, counts, agent, seen_agent, n_st, en)
@@ -310,25 +301,25 @@ def evaluate_rows(pop, todo, begin, cond, eff, tm, goal, out, w, ext=None):
             d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
             w.values[N] = d
             if ext is None:
-                n_pre, n_post, de = _step(a, w, cond, eff, begin.durative)
+                n_pre, n_post, de = _step(a, w, cond, eff, durative)
             else:
-                st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, begin.eps, stamp)
-                n_pre, n_post, de, st = kernel22.step(a, st, dd, begin.eps, w, cond, eff,
-                                                      begin.durative, ext)
+                st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, eps, stamp)
+                n_pre, n_post, de, st = kernel22.step(a, st, dd, eps, w, cond, eff,
+                                                      durative, ext)
             if n_pre + n_post > 0:
                 counts[C_PRE] += n_pre
                 counts[C_POST] += n_post
                 if _fail_at(out, row, j, w.first[0], w.first[1], np.int32(agent)):
                     _copy(out.fail_facts[row], w.facts)
                 continue
-            en += d if begin.energy_is_duration else de
+            en += d if energy_is_duration else de
             counts[C_APPLIED] += 1
             w.used[agent] = True
             if ext is None:
-                st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, begin.eps, stamp)
+                st, dd, has_soft, stamp = _earliest_start(a, d, agent, w, tm, eps, stamp)
             n_st = _book(a, agent, st, st + dd, has_soft, n_st, w, tm)
         if row == record:   # its steps on commuting fluents, which _restore reads back
-            for i in range(w.soft_q.shape[0]):
+            for i in range(init.shape[0] + N):
                 _copy(snap.soft_q[i], w.soft_q[i])
             _copy(snap.steps[0], w.st_start)
             _copy(snap.steps[1], w.st_end)
