@@ -2,10 +2,10 @@
 
 A re-plan's state problem (:mod:`planner.api.replanning`) after an event that adds
 an object (a new target) has every object of the old problem and a few more.
-Grounding it from scratch cost half of such a re-plan (1.0 s of 1.9 s CPU
-to the first plan on a 20 x 60 mission; extending costs 0.15 s), and nearly
-every binding is one the old task already grounded.  :func:`extend` grounds only the bindings with at least
-one new object and takes the rest from the old task, so that the result is
+Grounding it from scratch costs about half of such a re-plan (see
+docs/tuning.md#grounding-measurements), and nearly every binding is one the
+old task already grounded.  :func:`extend` grounds only the bindings with at
+least one new object and takes the rest from the old task, so that the result is
 the task :func:`~planner.grounding.grounder.ground` builds for the new
 problem: the same facts, fluents and actions, numbered and ordered the same
 (tests/grounding/test_extend.py compares every field).
@@ -53,8 +53,6 @@ goal, so that what is kept per actions tuple (the kernel's arrays,
 from __future__ import annotations
 
 import dataclasses
-import math
-import weakref
 from typing import Iterable
 
 import numpy as np
@@ -63,20 +61,15 @@ from planner.errors import GroundingError
 from planner.grounding import task as T
 from planner.grounding.context import Context, GroundingLimits, build_context, fact_text
 from planner.grounding.fixpoint import Rule, relaxed_fixpoint
-from planner.grounding.grounder import _all_facts, _all_fluents, _gc_paused, initial_facts
-from planner.grounding.instantiate import instantiate, resolver
-from planner.grounding.linear import Key, linearize
-from planner.grounding.normalize import DNFTooLarge, dnf, nnf
+from planner.grounding.grounder import _gc_paused, number_problem, problem_fields
+from planner.grounding.linear import Key
+from planner.grounding.normalize import DNFTooLarge
 from planner.grounding.numbering import (EMPTY_CONDITION, EMPTY_EFFECT, Numbering,
                                          cand_fluents)
-from planner.grounding.restate import (MEMOS, _reach, _same, copy_memos, register_root,
+from planner.grounding.restate import (_relaxed, _same, can_reach, keep_for_replans,
                                        relaxed_reachable)
 from planner.grounding.schemas import ground_binding, prepare_schema, relaxed_pre, schema_rule
 from planner.pddl import model as M
-
-#: old task -> (what decides its last extension's actions, that extension)
-_GROWN: "weakref.WeakKeyDictionary[T.GroundTask, tuple]" = weakref.WeakKeyDictionary()
-MEMOS.append(_GROWN)
 
 
 def extend(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem,
@@ -151,7 +144,8 @@ def _restricted(rule: Rule, added: set[str]) -> list[Rule]:
 
 def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
             added: set[str], is_old, limits: GroundingLimits) -> T.GroundTask | None:
-    r = _reach(task)
+    r = _relaxed(task)
+    reachable = can_reach(task)
     fact_id = {k: i for i, k in enumerate(task.facts)}
     init_old = np.zeros(task.num_facts, dtype=bool)
     init_new: list[Key] = []
@@ -160,7 +154,7 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
             init_new.append(k)
             continue
         i = fact_id.get(k)
-        if i is None or not r.reachable[i]:
+        if i is None or not reachable[i]:
             return None
         init_old[i] = True
 
@@ -173,13 +167,67 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
             rules.append(part)
             of_rule.append(s.index)
 
+    got = _fixpoint(task, reachable, ctx, rules, [schemas[i] for i in of_rule], init_old,
+                    init_new, is_old)
+    if got is None:
+        return None
+    cands, fired, reached, reached_old = got
+    kept_new = [c for c, f in zip(cands, fired) if f]
+    kept_old = [i for i, pre in enumerate(r.pre) if all(reached_old[p] for p in pre)]
+    if len(kept_new) + len(kept_old) > limits.max_actions:
+        return None
+
+    def action_fluents() -> set[Key]:
+        out: set[Key] = set()
+        for c in kept_new:
+            out.update(cand_fluents(c))
+        if not all(k in out or k in ctx.fluent_init for k in task.fluents):
+            out.update(task.fluents[j] for j in _fluents_of(task.actions[i] for i in kept_old))
+        return out
+
+    pn = number_problem(new, ctx, reached, limits, action_fluents)
+    num, facts, fluents = pn.num, pn.facts, pn.fluents
+    state = problem_fields(new, ctx, pn)
+    # the actions are decided by the numbering, the reached facts and the
+    # new objects' statics: the same as last time, the same actions tuple
+    # (and what is kept for it: the kernel's arrays, grounding/restate.shared)
+    key = (tuple(facts), tuple(fluents), frozenset(reached), ctx.objects.objects,
+           frozenset(k for k in ctx.static_true if not is_old(k)),
+           frozenset((k, v) for k, v in ctx.static_values.items() if not is_old(k)))
+    tables = T.tables_of(task)
+    if tables.grown is not None and tables.grown[0] == key:
+        return dataclasses.replace(tables.grown[1], **state)    # its actions, its tables
+
+    renumber = _Renumber(task, num)
+    actions = [renumber.action(task.actions[i]) for i in kept_old]
+    kept_new.sort(key=lambda c: (c.name, c.args))      # stable: variants keep their order
+    actions += [num.action(c, schemas[c.schema].durative) for c in kept_new]
+    actions.sort(key=lambda a: (a.name, a.args))      # no binding is old and new
+    out = T.GroundTask(
+        domain_name=task.domain_name, facts=tuple(facts), fluents=tuple(fluents),
+        actions=T.Actions(actions), objects=ctx.objects.objects, schemas=task.schemas,
+        schema_parameters=task.schema_parameters, durative=task.durative,
+        static_facts=tuple(sorted(fact_text(k) for k in ctx.static_true)), **state)
+    tables.grown = (key, out)
+    keep_for_replans(out)
+    return out
+
+
+def _fixpoint(task: T.GroundTask, reachable: np.ndarray, ctx: Context, rules: list[Rule],
+              rule_schema: list, init_old: np.ndarray, init_new: list[Key], is_old) -> tuple | None:
+    """The old actions' relaxed fixpoint and the new bindings' (``rules``,
+    ``rule_schema[i]`` the schema of rule i), in turn, until neither reaches
+    more (the new bindings seldom add a fact over old objects): the new
+    candidates, which of them fire, the facts reached and the old facts
+    reached (bool[F] of ``task``); None when an old binding not grounded
+    before may fire.  ``init_old`` grows to the old facts reached."""
+    fact_id = {k: i for i, k in enumerate(task.facts)}
+
     def produce(ri: int, args: tuple[str, ...]) -> list:
         return [(c, relaxed_pre(c), list(c.start_effect.adds_all())
                  + list(c.end_effect.adds_all()))
-                for c in ground_binding(schemas[of_rule[ri]], args)]
+                for c in ground_binding(rule_schema[ri], args)]
 
-    # the old actions' fixpoint and the new bindings', in turn, until neither
-    # reaches more (the new bindings seldom add a fact over old objects)
     while True:
         reached_old = relaxed_reachable(task, init_old)
         old_facts = [task.facts[i] for i in np.flatnonzero(reached_old).tolist()]
@@ -189,65 +237,12 @@ def _extend(task: T.GroundTask, domain: M.Domain, new: M.Problem, ctx: Context,
         for k in reached:
             if is_old(k):
                 i = fact_id.get(k)
-                if i is None or not r.reachable[i]:
-                    return None          # an old binding not grounded before may fire
+                if i is None or not reachable[i]:
+                    return None
                 if not reached_old[i]:
                     init_old[i] = more = True
         if not more:
-            break
-    kept_new = [c for c, f in zip(cands, fired) if f]
-    kept_old = [i for i, pre in enumerate(r.pre) if all(reached_old[p] for p in pre)]
-    if len(kept_new) + len(kept_old) > limits.max_actions:
-        return None
-
-    goal_alts = dnf(instantiate(nnf(new.goal), {}, ctx), limits.max_dnf_terms)
-    facts = _all_facts(reached, goal_alts)
-    if len(facts) > limits.max_facts:
-        return None
-    metric_lin = (None if new.metric is None else
-                  linearize(new.metric.expr, resolver({}, ()), ctx.static_value))
-    fluent_set: set[Key] = set(ctx.fluent_init)
-    for c in kept_new:
-        fluent_set.update(cand_fluents(c))
-    if not all(k in fluent_set for k in task.fluents):     # else they are all in already
-        fluent_set.update(task.fluents[j]
-                          for j in _fluents_of(task.actions[i] for i in kept_old))
-    fluents = _all_fluents(fluent_set, goal_alts, metric_lin)
-
-    num = Numbering(facts, fluents, reached)
-    init = initial_facts(num, ctx)
-    metric = None if metric_lin is None else T.Metric(
-        new.metric.sense, num.lin(metric_lin), f"({new.metric.sense} {metric_lin.text})")
-    state = dict(
-        problem_name=new.name, init=T.readonly(init),
-        init_values=T.readonly(np.array([ctx.fluent_init.get(k, math.nan) for k in fluents],
-                                        dtype=np.float64)),
-        goal=tuple(num.condition(a, fold_neg=False) for a in goal_alts), metric=metric)
-    # the actions are decided by the numbering, the reached facts and the
-    # new objects' statics: the same as last time, the same actions tuple
-    # (and what is kept for it: the kernel's arrays, grounding/restate.shared)
-    key = (tuple(facts), tuple(fluents), frozenset(reached), ctx.objects.objects,
-           frozenset(k for k in ctx.static_true if not is_old(k)),
-           frozenset((k, v) for k, v in ctx.static_values.items() if not is_old(k)))
-    last = _GROWN.get(task)
-    if last is not None and last[0] == key:
-        out = dataclasses.replace(last[1], **state)
-        copy_memos(last[1], out)
-        return out
-
-    renumber = _Renumber(task, num)
-    actions = [renumber.action(task.actions[i]) for i in kept_old]
-    kept_new.sort(key=lambda c: (c.name, c.args))      # stable: variants keep their order
-    actions += [num.action(c, schemas[c.schema].durative) for c in kept_new]
-    actions.sort(key=lambda a: (a.name, a.args))      # no binding is old and new
-    out = T.GroundTask(
-        domain_name=task.domain_name, facts=tuple(facts), fluents=tuple(fluents),
-        actions=tuple(actions), objects=ctx.objects.objects, schemas=task.schemas,
-        schema_parameters=task.schema_parameters, durative=task.durative,
-        static_facts=tuple(sorted(fact_text(k) for k in ctx.static_true)), **state)
-    _GROWN[task] = (key, out)
-    register_root(out)
-    return out
+            return cands, fired, reached, reached_old
 
 
 def _fluents_of(actions: Iterable[T.GroundAction]) -> set[int]:
