@@ -1,14 +1,15 @@
 """The kernel's results for chromosomes a run has already simulated.
 
-A GA population converges: about half of the children a generation sends
-to the kernel on the case study are copies of a chromosome seen before
-(crossover of two equal parents, a mutation undone by the next one, the
-same repair of the same parent), and a fifth repeat another child of the
-same generation.  The walk of a row depends on its genes alone, so its
-result can be copied instead of simulated again, with no change to any
-result.  :class:`FitnessMemo` holds the raw kernel outputs of the last
-``capacity`` distinct chromosomes in fixed arrays (a ring: the oldest is
-forgotten first), so its memory is bounded and known when it is made.
+A GA population converges: many of the children a generation sends to
+the kernel are copies of a chromosome seen before (crossover of two equal
+parents, a mutation undone by the next one, the same repair of the same
+parent), and others repeat another child of the same generation (the case
+study's shares: docs/tuning.md#the-simulation-kernels).  The walk of a row
+depends on its genes alone, so its result can be copied instead of
+simulated again, with no change to any result.  :class:`FitnessMemo` holds
+the raw kernel outputs of the last ``capacity`` distinct chromosomes in
+fixed arrays (a ring: the oldest is forgotten first), so its memory is
+bounded and known when it is made.
 
 A chromosome's key is its genes up to the last active one: trailing
 inactive genes change no step, so a row widened by :func:`resize` keeps
@@ -21,7 +22,8 @@ import numpy as np
 
 #: the memo's bytes at most (a few generations of a large task's rows)
 MEMO_BYTES = 16 * 2**20
-#: distinct chromosomes kept at most (the case study's run sees about 18 000)
+#: distinct chromosomes kept at most (more than the case study's run sees:
+#: docs/tuning.md#the-simulation-kernels)
 MEMO_ROWS = 32768
 
 
@@ -30,17 +32,29 @@ class FitnessMemo:
 
     The arrays are those of :class:`planner.ga.sim.fitness.Fitness`'s raw
     terms: ``counts``, ``makespan``, ``sum_agent_time``, ``energy``,
-    ``fail``, ``final_facts``, ``fail_facts``, ``agent_end``.
+    ``fail``, ``final_facts``, ``fail_facts``, ``agent_end``, allocated by
+    :meth:`reserve` (which the owning model calls when it is made) or else
+    at the first :meth:`keep`, shaped as its outputs.
     """
 
-    def __init__(self, n_counts: int, n_facts: int, n_agents: int,
-                 capacity: int | None = None) -> None:
+    def __init__(self) -> None:
+        self.capacity = 0
+        self.slot: dict[bytes, int] = {}
+        self.keys: list[bytes | None] = []
+        self.next = 0
+        self.arrays: tuple[np.ndarray, ...] = ()
+
+    def reserve(self, n_counts: int, n_facts: int, n_agents: int,
+                capacity: int | None = None) -> None:
+        """Room for ``capacity`` distinct chromosomes (None: as many as
+        :data:`MEMO_BYTES` holds, at most :data:`MEMO_ROWS`); forgets any
+        kept."""
         row_bytes = 4 * n_counts + 24 + 16 + 2 * n_facts + 8 * n_agents + 120
         if capacity is None:
             capacity = max(1, min(MEMO_ROWS, MEMO_BYTES // row_bytes))
         self.capacity = capacity
-        self.slot: dict[bytes, int] = {}
-        self.keys: list[bytes | None] = [None] * capacity
+        self.slot = {}
+        self.keys = [None] * capacity
         self.next = 0
         self.arrays = (np.zeros((capacity, n_counts), dtype=np.int32), np.zeros(capacity),
                        np.zeros(capacity), np.zeros(capacity),
@@ -91,6 +105,8 @@ class FitnessMemo:
         n = len(rows)
         if n == 0:
             return
+        if not self.arrays:
+            self.reserve(out[0].shape[1], out[5].shape[1], out[7].shape[1])
         if n > self.capacity:
             rows, keys = rows[-self.capacity:], keys[-self.capacity:]
             n = self.capacity
