@@ -15,3 +15,7 @@ one-chromosome simulation).  Imports :mod:`planner.ga.config`,
 :mod:`planner.ga.encoding` and the layers below ga, nothing of
 :mod:`planner.ga.heuristics` or :mod:`planner.ga.search`.
 """
+
+from planner.ga.sim.stale import drop_stale_project_cache
+
+drop_stale_project_cache()   # before any kernel loads its cache: an edited source compiles

@@ -33,8 +33,8 @@ compiles each stage once.  A call copies its bundles' array descriptors, so
 the step (:func:`_step`) and the helpers it calls several times
 (``_unsat``, ``_apply``, ``_undo``) are inlined; docs/design.md says what
 made the compile and the staged calls slow.  Numba's on-disk cache checks
-only the file of the function it compiled: after editing a stage in
-another module, clear the ``__pycache__`` directories of this package.
+only the file of the function it compiled: :mod:`planner.ga.sim.stale`
+drops it when any compiled source changes.
 """
 
 from __future__ import annotations
