@@ -28,7 +28,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from planner.ga.sim.rules import F_MISSING, F_NUMERIC, F_PRESENT, _copy, _fill
+from planner.ga.sim.rules import (F_MISSING, F_NUMERIC, F_PRESENT, SCORE_TOLERANCE, _copy,
+                                  _fill)
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -184,12 +185,12 @@ def _pick_balanced(p0, p1, idx, facts, load, u, tables, action_agent):
                     reach += quick
             score = miss * 1e12 + load[ag] + reach + dur[a]
             if rep == 0:
-                if score < best - 1e-9:
+                if score < best - SCORE_TOLERANCE:
                     best = score
                     count = 1
-                elif score <= best + 1e-9:
+                elif score <= best + SCORE_TOLERANCE:
                     count += 1
-            elif score <= best + 1e-9:
+            elif score <= best + SCORE_TOLERANCE:
                 if target == 0:
                     return a
                 target -= 1

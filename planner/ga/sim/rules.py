@@ -26,6 +26,9 @@ from planner.grounding.semantics import NUMERIC_TOLERANCE
 
 #: the tolerance of a numeric condition ``expr op 0``: the oracle's
 TOL = NUMERIC_TOLERANCE
+#: two scores (sums of weighted terms: an insertion's, a fitness cost) closer
+#: than this are equal: the rounding of their sums, not an improvement
+SCORE_TOLERANCE = 1e-9
 
 # failure kinds
 F_NONE, F_MISSING, F_PRESENT, F_NUMERIC, F_STRUCT = 0, 1, 2, 3, 4

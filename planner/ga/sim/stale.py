@@ -16,8 +16,9 @@ import os
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parents[2]        # the planner package
-#: the sources of compiled code (every njit function and what it calls)
-SOURCES = ("ga/sim/*.py", "ga/heuristics/*.py", "grounding/timed.py")
+#: the sources of compiled code (every njit function and what it calls; the
+#: kernels read grounding/semantics.py's tolerances as compile-time constants)
+SOURCES = ("ga/sim/*.py", "ga/heuristics/*.py", "grounding/timed.py", "grounding/semantics.py")
 STAMP = PACKAGE / "ga" / "sim" / "__pycache__" / "numba-sources.sha256"
 
 

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 from numba import njit
 
+from planner.grounding.semantics import TIME_TOLERANCE
+
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _gather_windows(a, st, dd, eps, w, tm, stamp):
@@ -102,7 +104,7 @@ def _earliest_start(a, d, agent, w, tm, eps, stamp):
         while moved:
             moved = False
             for q in range(nw):
-                if abs(st + w.w_off[q] - w.w_ev[q]) < eps - 1e-9:
+                if abs(st + w.w_off[q] - w.w_ev[q]) < eps - TIME_TOLERANCE:
                     st = w.w_ev[q] + eps - w.w_off[q]
                     moved = True
     return st, dd, has_soft, stamp
