@@ -20,6 +20,7 @@ from typing import Callable
 import numpy as np
 
 from planner.ga.sim.fitness import Fitness, FitnessModel, evaluate_near
+from planner.ga.sim.rules import SCORE_TOLERANCE
 
 
 # ----------------------------------------------------------------- budgets
@@ -419,7 +420,7 @@ def climb(model: FitnessModel, x: np.ndarray, fx: Fitness, moves: tuple[ClimbMov
             late.spend(len(part))
             cost = np.where(f.feasible, f.cost, np.inf)
             b = int(np.argmin(cost))
-            if cost[b] < best_cost - 1e-9:
+            if cost[b] < best_cost - SCORE_TOLERANCE:
                 best_cost, best_row, best_fit = float(cost[b]), part[b], f.take(np.array([b]))
         del nb                 # not alive while the next neighbourhood is built
         if best_row is None:

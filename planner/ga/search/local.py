@@ -63,6 +63,7 @@ from planner.ga.search.kicks import (BLOCK_REPAIR, MAX_BLOCKS, SETTLE, KickMove,
                                      _ranked, _stack, assignments, block, critical_agents,
                                      pair, paired, reassigned, transfer, transferred)
 from planner.ga.sim.fitness import Fitness, FitnessModel, evaluate
+from planner.ga.sim.rules import SCORE_TOLERANCE
 
 __all__ = ["BLOCK_REPAIR", "CHUNK_CELLS", "CLEANUP", "CLIMB", "FAR", "KINDS", "LONG",
            "MAX_BLOCKS", "SETTLE", "SHORT", "STANDARD", "STRUCTURAL", "Budget", "Candidates",
@@ -212,7 +213,7 @@ def polish(model: FitnessModel, chromosome: np.ndarray, *,
                 y, fy = climbs.run(active(cand[i]), None, climb_moves)
                 if seen is not None and bool(fy.feasible[0]):
                     seen(y)
-                if float(fy.cost[0]) < float(fx.cost[0]) - 1e-9:
+                if float(fy.cost[0]) < float(fx.cost[0]) - SCORE_TOLERANCE:
                     x, fx, improved = y, fy, True
         if not improved or late():
             break
