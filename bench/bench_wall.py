@@ -37,7 +37,7 @@ before, 0.16 and 0.17 s after.  Without the busy process, ``--time-limit
 45`` (the polish reached): holds of 0.8-1.4 s in the polish's
 ``evaluate_near`` before, none above 0.27 s after; the same plan (207
 actions, makespan 12049.2, VAL-valid) at 0.80 and 0.57 s over.  The 0.5 s of a run with a plan is the
-wall's grace (``cli._SolveRun.GRACE``) for the run's final plan.
+wall's grace (``planner.cli.wall.SolveRun.GRACE``) for the run's final plan.
 """
 
 from __future__ import annotations

@@ -112,7 +112,7 @@ def run_solve(domain: str | os.PathLike[str], problem: str | os.PathLike[str], *
             _timings(out, rep)
             return out
         if rep.get("partial", True) and proc.returncode in (0, 1) and rep:
-            # the time-limit wall answered and ended the child (planner/cli.py):
+            # the time-limit wall answered and ended the child (planner/cli/wall.py):
             # the plan it names is on disk when the exit is 0
             solved = proc.returncode == 0 and plan.is_file()
             out.update(status="solved" if solved else "unsolved",

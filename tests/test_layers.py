@@ -19,7 +19,8 @@ from tests.conftest import ROOT
 #: the layers, lowest first: (name, module prefixes); a module belongs to the
 #: layer of its longest matching prefix (``planner`` itself only by name)
 LAYERS = (
-    ("infrastructure", ("planner.errors", "planner.fileio", "planner.argtypes")),
+    ("infrastructure", ("planner.errors", "planner.fileio", "planner.argtypes",
+                        "planner.process")),
     ("pddl", ("planner.pddl",)),
     ("grounding", ("planner.grounding",)),
     ("ga vocabulary", ("planner.ga.config", "planner.ga.encoding")),
@@ -32,7 +33,7 @@ LAYERS = (
     ("report", ("planner.report",)),
     ("compare", ("planner.compare",)),
     ("experiments", ("planner.experiments", "planner.generate")),
-    ("cli", ("planner.cli", "planner.cli_front", "planner.__main__")),
+    ("cli", ("planner.cli", "planner.__main__")),
 )
 
 #: imports inside functions, by importing module, each with its reason;
@@ -46,8 +47,10 @@ LAZY: dict[tuple[str, str | None], str] = {
     # start-up time of the command line
     **{(m, None): "a command imports what it runs, after the parser and the time-limit "
                   "timer (docs/design.md: the project takes seconds to import under load)"
-       for m in ("planner.cli", "planner.cli_front", "planner.compare.cli",
-                 "planner.experiments.cli")},
+       for m in ("planner.cli.common", "planner.cli.ground", "planner.cli.validate",
+                 "planner.cli.solve", "planner.cli.front", "planner.cli.wall",
+                 "planner.cli.answer", "planner.cli.gantt", "planner.cli.replan",
+                 "planner.cli.progress", "planner.compare.cli", "planner.experiments.cli")},
     ("planner.api.solving", "planner.ga"): "numba and the kernels (seconds): load and "
                                            "validate do not search",
     ("planner.api.solving", "planner.ga.sim.fitness"): "as planner.ga",

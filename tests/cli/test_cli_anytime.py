@@ -136,7 +136,7 @@ def test_the_answer_at_the_wall_has_the_fields_of_the_usual_answer(capsys, tmp_p
     """What the timer prints (it then ends the process, so it is called here
     without that): the same JSON keys as a finished run, the best plan."""
     from planner import api
-    from planner.cli import PHASE_SEARCHING, _SolveRun, build_parser
+    from planner.cli import PHASE_SEARCHING, SolveRun, build_parser
     from planner.ga import GAConfig
 
     d, p = instance("satellite-time-simple", 1)
@@ -144,7 +144,7 @@ def test_the_answer_at_the_wall_has_the_fields_of_the_usual_answer(capsys, tmp_p
     assert main(argv) == 0
     usual = json.loads(capsys.readouterr().out)
     args = build_parser().parse_args(argv + ["--time-limit", "600"])
-    run = _SolveRun(args, time.monotonic())
+    run = SolveRun(args, time.monotonic())
     loaded = api.load(d, p)
     outcome = api.solve(loaded, GAConfig(generations=40), seed=1, on_plan=run.on_plan,
                         callback=run.on_generation)
@@ -160,12 +160,12 @@ def test_the_answer_at_the_wall_has_the_fields_of_the_usual_answer(capsys, tmp_p
 
 @pytest.mark.parametrize("flag", ["--json", None])
 def test_no_plan_at_the_wall_is_exit_1_with_the_phase(capsys, flag):
-    from planner.cli import PHASE_LOADING, _SolveRun, build_parser
+    from planner.cli import PHASE_LOADING, SolveRun, build_parser
 
     d, p = CASE
     args = build_parser().parse_args(["solve", d, p, "--time-limit", "600"]
                                      + ([flag] if flag else []))
-    run = _SolveRun(args, time.monotonic())
+    run = SolveRun(args, time.monotonic())
     run.phase = PHASE_LOADING
     assert run._answer_at_the_wall() == 1
     out = capsys.readouterr().out
@@ -175,18 +175,18 @@ def test_no_plan_at_the_wall_is_exit_1_with_the_phase(capsys, flag):
 
 
 def test_the_wall_is_armed_from_the_words_before_the_parser_is_built():
-    from planner.cli import _early_wall
+    from planner.cli import early_wall
 
     now = time.monotonic()
     for words in (["solve", "d", "p", "--time-limit", "3"], ["solve", "d", "p", "--time-limit=3"]):
-        run = _early_wall(words, now)
+        run = early_wall(words, now)
         try:
             assert run is not None and run.deadline == now + 3 and not run.args.json
         finally:
             run.close()
     for words in (["solve", "d", "p"], ["compare", "d", "p", "--time-limit", "3"],
                   ["solve", "d", "p", "--time-limit", "0"], ["solve", "--time-limit", "x"]):
-        assert _early_wall(words, now) is None     # (the parser refuses the bad ones)
+        assert early_wall(words, now) is None     # (the parser refuses the bad ones)
 
 
 def test_a_metric_task_answers_and_writes_its_best_plan_by_metric(tmp_path, val):

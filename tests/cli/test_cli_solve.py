@@ -94,7 +94,7 @@ def test_unwritable_output_is_bad_input_and_leaves_no_file(capsys, tmp_path: Pat
 
 def test_progress_bar_shows_the_best_valid_makespan_of_temporal_tasks():
     from planner import api
-    from planner.cli import _progress_text
+    from planner.cli import progress_text
     from planner.ga import GAConfig
 
     d, p = instance("satellite-time-simple", 1)
@@ -103,10 +103,10 @@ def test_progress_bar_shows_the_best_valid_makespan_of_temporal_tasks():
               callback=lambda gen, stats: seen.append(stats))
     last = seen[-1]
     assert last.best_makespan > 0                   # a valid plan was found early
-    assert f"makespan {last.best_makespan:.2f}" in _progress_text(last, durative=True)
-    assert "makespan" not in _progress_text(last, durative=False)
+    assert f"makespan {last.best_makespan:.2f}" in progress_text(last, durative=True)
+    assert "makespan" not in progress_text(last, durative=False)
     none_yet = dataclasses.replace(last, best_makespan=float("nan"))
-    assert "makespan" not in _progress_text(none_yet, durative=True)
+    assert "makespan" not in progress_text(none_yet, durative=True)
 
 
 def test_solve_uses_the_time_limit_and_keeps_it(capsys):

@@ -1,7 +1,7 @@
 """``planner solve --objective pareto``: the front's files, table, JSON and chart.
 
-Kept apart from :mod:`planner.cli` (which calls :func:`solve_front` for
-that objective) because it answers with many plans: every plan of the
+Kept apart from :mod:`planner.cli.solve` (which calls :func:`solve_front`
+for that objective) because it answers with many plans: every plan of the
 front, validated by :func:`planner.api.front.solve_front`, is written as
 ``PLAN-1``, ``PLAN-2``, ... (atomically, by ``-o PLAN``; sorted by the first
 objective), and the table of their objective values says which file is
@@ -11,6 +11,7 @@ which.  Exit 0 when the front holds a valid plan, 1 when none was found.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 
@@ -45,7 +46,7 @@ def _fmt(v: float | None) -> str:
 
 def solve_front(args: argparse.Namespace, run, loaded, config, progress) -> int:
     """Search, validate and report the front (``run``: the CLI's
-    :class:`planner.cli._SolveRun`, whose deadline bounds the search)."""
+    :class:`planner.cli.wall.SolveRun`, whose deadline bounds the search)."""
     from planner.api import front as fr
     from planner.ga.search.front import check_objectives
     from planner.plans.planfile import format_plan, write_plan
@@ -96,8 +97,6 @@ def _json(out, names, files, points, cmp, seconds: float) -> None:
     """``seconds``: the whole run, from the process start (as ``solve``'s);
     ``search_seconds``, ``polish_seconds`` and a weighted run's ``seconds``
     are lengths."""
-    import json
-
     s = out.search
     data = {
         "status": "solved" if out.solved else "unsolved",
