@@ -14,7 +14,7 @@ from planner.cli import main
 from planner.ga import GAConfig
 from planner.pddl.event import parse_event, read_event
 from planner.plans.planfile import format_plan, read_plan
-from planner.api.replanning import HOLD_EPSILON, replan, state_at
+from planner.api.replanning import HOLD_EPSILON, ReplanOptions, replan, state_at
 from tests.conftest import ROOT, run_val
 
 DOMAIN = ROOT / "domains" / "underwater.pddl"
@@ -49,6 +49,19 @@ def test_unchanged_plan_is_returned_at_once(loaded, plan, tmp_path):
     rest = [(s.name, s.args, round(s.start - MID, 3)) for s in plan.steps if s.start >= MID]
     assert [(s.name, s.args, round(s.start, 3)) for s in out.scheduled.steps] == rest
     assert _val_on_state(out, tmp_path).valid
+
+
+def test_options_as_an_object_or_as_keywords(loaded, plan):
+    """``replan(loaded, plan, T, ReplanOptions(...))`` is the keyword call;
+    keywords given too override the object's; an unknown one is refused."""
+    opts = ReplanOptions(abort_running=True, state_file="mid.pddl")
+    by_object = replan(loaded, plan, MID, opts, abort_running=False)
+    by_keywords = replan(loaded, plan, MID, state_file="mid.pddl")
+    assert by_object.unchanged and by_keywords.unchanged
+    assert by_object.state_text == by_keywords.state_text
+    assert not by_object.execution.aborted and not by_keywords.execution.aborted
+    with pytest.raises(TypeError, match="speed"):
+        replan(loaded, plan, MID, speed=2)
 
 
 def test_at_zero_keeps_the_whole_plan(loaded, plan):

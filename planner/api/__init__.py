@@ -12,9 +12,9 @@ package imports the layers below it (pddl, grounding, ga, plans) and
 nothing above (report, compare, experiments, the CLI).
 """
 
-from planner.api.replanning import replan
+from planner.api.replanning import ReplanOptions, replan
 from planner.api.solving import (FINISH_RESERVE, CheckedPlan, Loaded, SolveOutcome, load,
                                  load_models, search_support, solve, validate_files)
 
 __all__ = ["FINISH_RESERVE", "CheckedPlan", "Loaded", "SolveOutcome", "load", "load_models",
-           "replan", "search_support", "solve", "validate_files"]
+           "ReplanOptions", "replan", "search_support", "solve", "validate_files"]

@@ -147,25 +147,49 @@ def _state_notes(state: Loaded) -> Loaded:
         w if w in files else dataclasses.replace(w, note=True) for w in state.warnings))
 
 
-def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
-           abort_running: bool = False, config: "GAConfig | None" = None, seed: int = 0,
-           callback=None, on_plan: "Callable[[PlanImprovement], None] | None" = None,
-           deadline: float | None = None, state_file: str = "<state>",
-           tolerance: float = 0.01, warm: bool = True, reuse: bool | None = None
-           ) -> ReplanOutcome:
-    """Re-plan ``plan`` at time ``at`` (see the module docstring).
+@dataclass(frozen=True)
+class ReplanOptions:
+    """How :func:`replan` re-plans.
 
-    ``warm=False`` searches without the old plan as seed (a cold solve of the
-    state, for measuring the warm start).  ``reuse`` (default: ``warm``):
-    the old task restated when the event allows it (:func:`state_at`).
-    ``on_plan`` receives each better valid plan as the search finds it
-    (anytime, as :func:`planner.api.solve`): with a warm start the first one
-    comes from the old plan's rest, before the population is built.
+    ``event``: what changed at T; ``abort_running``: drop the steps running
+    at T (their start effects stay) rather than let them finish;
+    ``config``, ``seed``, ``callback``, ``on_plan`` and ``deadline`` are
+    :func:`planner.api.solve`'s; ``state_file``: the state problem's name in
+    messages; ``tolerance``: the validator's.  ``warm=False`` searches
+    without the old plan as seed (a cold solve of the state, for measuring
+    the warm start).  ``reuse`` (default: ``warm``): the old task restated
+    when the event allows it (:func:`state_at`).
     """
+
+    event: Event | None = None
+    abort_running: bool = False
+    config: "GAConfig | None" = None
+    seed: int = 0
+    callback: "Callable | None" = None
+    on_plan: "Callable[[PlanImprovement], None] | None" = None
+    deadline: float | None = None
+    state_file: str = "<state>"
+    tolerance: float = 0.01
+    warm: bool = True
+    reuse: bool | None = None
+
+
+def replan(loaded: Loaded, plan: Plan, at: float, options: ReplanOptions | None = None,
+           **fields: object) -> ReplanOutcome:
+    """Re-plan ``plan`` at time ``at`` (see the module docstring), as
+    ``options`` says; ``fields``: any of :class:`ReplanOptions`' fields by
+    keyword, over ``options`` (``replan(loaded, plan, at, event=ev,
+    seed=1)``).  ``on_plan`` receives each better valid plan as the search
+    finds it (anytime, as :func:`planner.api.solve`): with a warm start the
+    first one comes from the old plan's rest, before the population is
+    built.
+    """
+    o = dataclasses.replace(options or ReplanOptions(), **fields)
+    event, tolerance, warm = o.event, o.tolerance, o.warm
     started = time.monotonic()
-    ex, state, text = state_at(loaded, plan, at, event=event, abort_running=abort_running,
-                               file=state_file, tolerance=tolerance,
-                               reuse=warm if reuse is None else reuse)
+    ex, state, text = state_at(loaded, plan, at, event=event, abort_running=o.abort_running,
+                               file=o.state_file, tolerance=tolerance,
+                               reuse=warm if o.reuse is None else o.reuse)
     rest = ex.remaining
     verdict = state.validate(rest, tolerance=tolerance)
     notes = after_end(plan, ex, verdict.valid and (event is None or event.empty), tolerance)
@@ -183,8 +207,8 @@ def replan(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
     if warm and rest.steps:
         order = sorted(rest.steps, key=lambda s: (s.start or 0.0))
         seeds = [[(s.name, s.args) for s in order]]
-    outcome = solve(state, config, seed=seed, callback=callback, on_plan=on_plan,
-                    anytime=True, deadline=deadline, started=started, seeds=seeds)
+    outcome = solve(state, o.config, seed=o.seed, callback=o.callback, on_plan=o.on_plan,
+                    anytime=True, deadline=o.deadline, started=started, seeds=seeds)
     new, verdict = _held(state, outcome.scheduled, outcome.validation, ex.busy, tolerance)
     return ReplanOutcome(ex, state, text, new, verdict, False, time.monotonic() - started,
                          outcome.first_plan_seconds, outcome, notes)

@@ -176,7 +176,7 @@ class SolveOutcome(CheckedPlan):
 
 
 #: seconds a ``deadline`` keeps free after the search for the final
-#: scheduling and validation (0.1-0.2 s on the case study)
+#: scheduling and validation (what they cost: docs/tuning.md#the-command-line-and-the-application-issue-22)
 FINISH_RESERVE = 0.3
 
 
@@ -248,6 +248,13 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     if reporter is None:
         return SolveOutcome(result, verdict, seed, plan)
     reporter.catch_up(None if deadline is None else deadline - FINISH_RESERVE / 3)
+    return _answer(reporter, result, plan, verdict, seed, metric)
+
+
+def _answer(reporter: Reporter, result: "EvolutionResult", plan: Plan,
+            verdict: ValidationResult, seed: int, metric: bool) -> SolveOutcome:
+    """The outcome of a run that validated improvements: the final plan,
+    unless an earlier improvement is the better answer."""
     final = reporter.record(result.generations, result.cost, result.energy, plan, verdict)
     answer = None
     if reporter.improvements and final is None:
