@@ -57,18 +57,20 @@ LAZY: dict[tuple[str, str | None], str] = {
     ("planner.ga.sim.kernel", "numba.np.arraymath"): "loaded with BLAS hidden "
                                                      "(kernel._load_numba_without_blas)",
     ("planner.ga.sim.warmup", "numba"): "numba's types only to predict signatures",
-    # not yet reviewed: the compare and experiments packages' runners load the
-    # search, the engine and the process pools only for the runs that need them
-    **{(m, None): "to review with the CLI package (issue 22)"
-       for m in ("planner.compare.engine", "planner.compare.rows",
-                 "planner.compare.runners", "planner.experiments.runner",
-                 "planner.experiments.tables")},
+    # reviewed with the CLI package (issue 22): what is left loads numba (seconds)
+    # or the planner's layers only for the runs that need them
+    ("planner.compare.engine", "planner.ga"): "numba: when an engine is made, not registered",
+    ("planner.compare.rows", "planner.ga"): "numba: only for a genetic run",
+    ("planner.compare.rows", "planner.ga.search.memory"): "as planner.ga",
+    ("planner.compare.runners", None): "the parser imports it (KNOWN_PLANNERS): the "
+                                       "planner's layers and unified-planning (optional) "
+                                       "load for the runs that need them",
+    ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
     # plain standard-library imports left inside functions
     **{(m, t): "standard library, cheap: to hoist"
        for m, t in (("planner.ga.heuristics.construct", "heapq"),
                     ("planner.ga.search.memory", "os"), ("planner.pddl.writer", "numpy"),
-                    ("planner.plans.validate", "dataclasses"),
-                    ("planner.report.timed_marks", "dataclasses"))},
+                    ("planner.plans.validate", "dataclasses"))},
 }
 
 def _modules() -> dict[str, Path]:

@@ -46,13 +46,16 @@ from unified_planning.engines import Engine, LogLevel, LogMessage, PlanGeneratio
 from unified_planning.engines import PlanGenerationResultStatus as Status
 from unified_planning.engines.mixins import AnytimePlannerMixin, OneshotPlannerMixin
 from unified_planning.engines.mixins.anytime_planner import AnytimeGuarantee
+from unified_planning.io import PDDLWriter
 from unified_planning.model import ProblemKind
 
-from planner.compare.convert import plan_to_up
+from planner import api
+from planner.compare.convert import plan_from_up, plan_to_up
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.planfile import format_plan
 from planner.errors import PlannerError, UnsupportedRequirementError
 from planner.grounding.bounds import with_bounds
+from planner.pddl.event import read_event
 
 ENGINE_NAME = "genetic"
 
@@ -170,7 +173,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         Engine.__init__(self)
         OneshotPlannerMixin.__init__(self)
         AnytimePlannerMixin.__init__(self)
-        from planner.ga import GAConfig
+        from planner.ga import GAConfig   # numba: when an engine is made, not registered
 
         unknown = sorted(set(options) - set(GAConfig.field_names()))
         if unknown:
@@ -247,8 +250,6 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         if output_stream is not None:
             warnings.warn("the genetic planner writes no output stream; ignored", UserWarning)
         started = time.monotonic()
-        from planner import api
-
         timed_value = _timed_value(problem)
         if timed_value is not None:
             return self._result(Status.UNSUPPORTED_PROBLEM, timed_value)
@@ -313,10 +314,6 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
         same problem restates or extends that task instead of grounding
         again, and reuses its kernel arrays, as :func:`planner.api.replan`
         does for one loaded problem."""
-        from planner import api
-        from planner.compare.convert import plan_from_up
-        from planner.pddl.event import read_event
-
         try:
             writer, loaded = _load_up(problem, self._kept)
         except PlannerError as err:
@@ -365,10 +362,6 @@ def _load_up(problem: Any, kept: list | None = None) -> tuple[Any, Any]:
     arrays kept, :mod:`planner.grounding.restate`).  The key is the text, not
     the UP object, which can change in place; the writer is always this
     call's, so plans map back to this problem's objects."""
-    from unified_planning.io import PDDLWriter
-
-    from planner import api
-
     writer = PDDLWriter(problem)
     key = (writer.get_domain(), writer.get_problem())
     if kept and kept[0] == key:

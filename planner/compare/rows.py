@@ -15,8 +15,10 @@ from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Iterable
 
+from planner import api
 from planner.compare.runners import RunResult, RunStatus, run_planner
 from planner.compare.val import find_val, run_val
+from planner.errors import PlannerError
 from planner.plans.plan import Plan
 from planner.plans.planfile import format_plan
 
@@ -80,9 +82,6 @@ class Judge:
 
     def __init__(self, domain: str | os.PathLike[str], problem: str | os.PathLike[str],
                  *, use_val: bool = True) -> None:
-        from planner import api
-        from planner.errors import PlannerError
-
         self.domain, self.problem = Path(domain), Path(problem)
         self.val_exe = find_val() if use_val else None
         self.loaded = None
@@ -147,7 +146,7 @@ def compare(domain: str | os.PathLike[str], problem: str | os.PathLike[str],
     judge = Judge(domain, problem, use_val=use_val)
     if "genetic" in planners and judge.loaded is not None and judge.loaded.task.num_actions:
         # refuse a population that cannot fit before any planner runs
-        from planner.ga import GAConfig
+        from planner.ga import GAConfig   # numba: only for a genetic run
         from planner.ga.search.memory import check_memory
 
         check_memory(judge.loaded.task, GAConfig(**(ga_options or {})))

@@ -27,10 +27,13 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from planner.errors import PlannerError, UnsupportedRequirementError
 
 if TYPE_CHECKING:   # imported where used: building the command line's parser reads
     from planner.plans.plan import Plan   # KNOWN_PLANNERS, and must stay quick
@@ -216,8 +219,7 @@ def _child_report(status: RunStatus, seconds: float | None = None, plan: Plan | 
 
 def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
                  options: dict[str, Any]) -> dict[str, Any]:
-    from planner import api
-    from planner.errors import PlannerError, UnsupportedRequirementError
+    from planner import api   # the layers below (seconds): runs only; the parser imports this module
     from planner.ga import GAConfig
 
     try:
@@ -258,9 +260,7 @@ _UP_STATUS = {
 
 
 def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> dict[str, Any]:
-    import warnings
-
-    import unified_planning as up
+    import unified_planning as up   # the optional extra
     from unified_planning.io import PDDLReader
     from unified_planning.shortcuts import OneshotPlanner
 
@@ -307,8 +307,7 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
 def _derived_rule(domain: str) -> str | None:
     """``file:line`` of the domain's first :derived rule, or None (also when
     our parser cannot read the file: then UP's error is the better one)."""
-    from planner.errors import PlannerError
-    from planner.pddl import parse_domain_file
+    from planner.pddl import parse_domain_file   # as api in _run_genetic
 
     try:
         rules = parse_domain_file(domain, check=False).derived

@@ -25,8 +25,10 @@ from __future__ import annotations
 import hashlib
 import json
 import math
+import multiprocessing
 import os
 import signal
+import subprocess
 import time
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -36,8 +38,16 @@ from typing import Any
 
 import numpy as np
 
+from planner import api
+from planner.api import Loaded
 from planner.errors import PlannerError
+from planner.fileio import write_text_atomic
 from planner.ga.config import GAConfig
+from planner.ga.search.memory import check_memory
+from planner.ga.sim.fitness import resolve_objective
+from planner.grounding import ground
+from planner.pddl import parse_domain, parse_problem
+from planner.pddl.parser import read_source
 
 POPULATIONS = (10, 20, 40, 80, 120, 160, 200, 250, 300, 350, 400, 500, 600)   # Table II
 GENERATIONS = (50, 100, 150, 200, 250, 300, 400, 500, 600, 800, 1000)        # Table III
@@ -179,8 +189,6 @@ class Job:
     @classmethod
     def from_files(cls, domain: str | os.PathLike[str], problem: str | os.PathLike[str],
                    config: GAConfig | None = None) -> "Job":
-        from planner.pddl.parser import read_source
-
         return cls(read_source(domain), read_source(problem), str(domain), str(problem),
                    config if config is not None else GAConfig())
 
@@ -194,10 +202,6 @@ class Job:
 
     def load(self):
         """Parse and ground (raises PlannerError for bad input)."""
-        from planner.api import Loaded
-        from planner.grounding import ground
-        from planner.pddl import parse_domain, parse_problem
-
         domain = parse_domain(self.domain_text, self.domain_file)
         problem = parse_problem(self.problem_text, self.problem_file, domain=domain)
         return Loaded(domain, problem, ground(domain, problem))
@@ -230,9 +234,6 @@ def _rounded(values: Iterable[float]) -> tuple[float, ...]:
 
 def execute(job: Job, spec: RunSpec) -> RunResult:
     """Do one run (in a worker): evolve with the run's seed, validate."""
-    from planner import api
-    from planner.ga.fitness import resolve_objective
-
     loaded = _loaded(job)
     config = job.config.with_(population=spec.population, generations=spec.generations)
     # the objective named rather than "auto": the same search, and the answer
@@ -311,8 +312,6 @@ class ResultStore:
             self._csv.flush()
 
     def _check_meta(self, meta: dict[str, Any]) -> None:
-        from planner.fileio import write_text_atomic
-
         path = self.folder / META
         if path.is_file():
             old = json.loads(path.read_text(encoding="utf-8"))
@@ -409,8 +408,6 @@ def code_version() -> str | None:
     """The planner's git commit (``+dirty`` with local changes), when it runs
     from a checkout: the GA changes, and a table should say which one made it.
     Recorded, not checked on resume."""
-    import subprocess
-
     root = Path(__file__).resolve().parent.parent.parent
     try:
         head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, text=True,
@@ -496,8 +493,6 @@ def _check_memory(task, config: GAConfig, specs: list[RunSpec], workers: int) ->
     """Refuse before any worker starts (and before the results folder is
     touched) when the largest population of the runs, in every local worker
     at once, cannot fit in memory (OptionError)."""
-    from planner.ga.search.memory import check_memory
-
     largest = max(specs, key=lambda s: s.population)
     check_memory(task, config.with_(population=largest.population,
                                     generations=largest.generations), workers=workers)
@@ -508,8 +503,6 @@ def _context():
     from a fork server that has the planner imported already, so a worker
     starts in milliseconds rather than the seconds numba's import takes; by
     spawning where there is no fork server."""
-    import multiprocessing
-
     if "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["planner.experiments.runner", "planner.api", "planner.ga"])

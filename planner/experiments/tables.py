@@ -16,6 +16,7 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 from planner.experiments.runner import RunResult, Setting
+from planner.fileio import write_text_atomic
 
 SUMMARY_CSV = "summary.csv"
 
@@ -79,8 +80,6 @@ def summary_csv(rows: Sequence[SummaryRow]) -> str:
 
 def write_summary(path: str | os.PathLike[str], rows: Sequence[SummaryRow]) -> None:
     """Write :func:`summary_csv` atomically."""
-    from planner.fileio import write_text_atomic
-
     write_text_atomic(path, summary_csv(rows))
 
 

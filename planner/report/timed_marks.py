@@ -12,7 +12,7 @@ their own, "timed literals".
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from planner.grounding.task import GroundTask
 
@@ -70,7 +70,6 @@ def timed_marks(task: GroundTask, agents: set[str]) -> tuple[TimedMark, ...]:
 
 def _laned(marks: list[TimedMark]) -> list[TimedMark]:
     """Lanes per row: a band goes to the first lane free at its start."""
-    from dataclasses import replace
     out = []
     ends: dict[str, list[float]] = {}
     for m in sorted(marks, key=lambda m: (m.row, m.start, m.end, m.fact)):
