@@ -170,9 +170,9 @@ def default_sites(tasks: int) -> int:
     return min(tasks, math.ceil(tasks / 4) + 2)
 
 
-#: the largest counts :func:`random_mission` accepts: a mission of 20 AUVs and
-#: 60 tasks already grounds to 15 000 actions (18 s); 100 x 300 grounds for
-#: minutes, so beyond these bounds a mission is a typo, not a test case
+#: the largest counts :func:`random_mission` accepts: grounding grows fast with
+#: them (docs/tuning.md#the-command-line-and-the-application-issue-22), so beyond these
+#: bounds a mission is a typo, not a test case
 MAX_AGENTS, MAX_TASKS, MAX_SITES = 100, 1000, 500
 
 

@@ -6,10 +6,10 @@ layer, schedules and validates some of them and hands each valid one on as
 a :class:`PlanImprovement` (the command line writes it to ``-o``, the
 unified-planning engine yields it).  They are scheduled by the ordered
 rule without the per-step verified starts (``schedule(verify=False)``: one
-validation instead of one per step, 0.1 s instead of 2 s on a plan of 70
-steps of the case study, for a makespan longer by about 0.01); the final
-plan gets the full schedule.  Even so, scheduling and validating cost
-0.05-0.2 s on the case study, far more than a generation, so not every
+validation instead of one per step, for a slightly longer makespan); the
+final plan gets the full schedule.  Even so, scheduling and validating
+cost far more than a generation (figures in
+docs/tuning.md#the-command-line-and-the-application-issue-22), so not every
 improvement is validated: the first at once (the first valid plan is what a user waits
 for), later ones only when :data:`MIN_GAP` seconds have passed and
 validating has taken at most :data:`SHARE` of the time since the previous
@@ -55,7 +55,7 @@ SHARE = 0.1
 MIN_GAP = 0.2
 #: at most this many skipped improvements are validated at the end of a run
 #: (a count, not a time, so that the answer stays the same on a loaded
-#: machine; a 20 x 60 mission's plan takes about 0.3 s to validate)
+#: machine; what one costs: docs/tuning.md#the-command-line-and-the-application-issue-22)
 CATCH_UP = 16
 
 

@@ -164,10 +164,9 @@ def _tighten(loaded: "Loaded", task: "GroundTask", fp: FrontPlan, actions: list[
     (energy, a fluent's final value) keeps its value.  First-improvement
     swaps of an agent's consecutive steps, validated, until none helps or
     ``deadline`` (``time.perf_counter``).  Plans that the search values
-    alike can schedule differently (measured on the case study: the
-    least-energy plan, 725.513 kJ, at 9425.535 s on a seed's front and at
-    9425.525 s from a weighted run, the same steps of one AUV in another
-    order), and a front plan should not lose to a weighted run by that."""
+    alike can schedule differently (the same steps of one agent in another
+    order: docs/tuning.md#the-command-line-and-the-application-issue-22), and a front plan
+    should not lose to a weighted run by that."""
     best, durations = fp, sorted(s.duration or 0.0 for s in fp.plan.steps)
     final = fp.validation.final_state
     improved = True
