@@ -19,20 +19,20 @@ never shows a Python traceback.
 """
 
 from planner.cli.common import EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK
-from planner.cli.entry import main, run
+from planner.cli.entry import early_wall, main, run
 from planner.cli.gantt import cmd_gantt
 from planner.cli.ground import cmd_ground
 from planner.cli.parser import build_parser
 from planner.cli.progress import progress_text
-from planner.cli.replan import cmd_replan
+from planner.cli.replan import ReplanRun, cmd_replan
 from planner.cli.solve import add_search_options, cmd_solve
 from planner.cli.validate import cmd_explain, cmd_validate
 from planner.cli.wall import (PHASE_COMPILING, PHASE_FINISHING, PHASE_LOADING, PHASE_SEARCHING,
-                              PHASE_STARTING, SolveRun, early_wall)
+                              PHASE_STARTING, SolveRun)
 from planner.process import process_start
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_NEGATIVE", "EXIT_OK", "PHASE_COMPILING", "PHASE_FINISHING",
-           "PHASE_LOADING", "PHASE_SEARCHING", "PHASE_STARTING", "SolveRun",
+           "PHASE_LOADING", "PHASE_SEARCHING", "PHASE_STARTING", "ReplanRun", "SolveRun",
            "add_search_options", "build_parser", "cmd_explain", "cmd_gantt", "cmd_ground",
            "cmd_replan", "cmd_solve", "cmd_validate", "early_wall", "main", "process_start",
            "progress_text", "run"]

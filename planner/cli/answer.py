@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from planner.cli.common import print_json
+from planner.cli.common import count_text, print_json
 
 
 @dataclass(frozen=True)
@@ -19,8 +19,9 @@ class SolveAnswer:
     """What a run answers.  ``steps``: the answered plan's steps (also of an
     invalid best individual, whose count is reported); ``makespan`` and
     ``metric`` its validator's values, shown only when ``solved``;
-    ``search_seconds`` and ``polish_seconds`` None at the wall (the search
-    did not end); ``objective`` None when unknown (the wall)."""
+    ``search_seconds``, ``polish_seconds`` and the polish's evaluations and
+    budget None at the wall (the search did not end); ``objective`` None
+    when unknown (the wall)."""
 
     solved: bool
     steps: tuple
@@ -32,6 +33,9 @@ class SolveAnswer:
     evaluations: int
     search_seconds: float | None
     polish_seconds: float | None
+    polish_evaluations: int | None
+    polish_budget: int | None
+    polish_limited: bool
     seed: int
     stop_reason: str
     stop_phrase: str
@@ -49,7 +53,8 @@ def from_outcome(outcome, durative: bool) -> SolveAnswer:
         makespan=outcome.validation.makespan, energy=outcome.energy, cost=outcome.cost,
         metric=outcome.validation.metric, generations=ev.generations,
         evaluations=ev.evaluations, search_seconds=ev.search_seconds,
-        polish_seconds=ev.polish_seconds, seed=outcome.seed, stop_reason=ev.stop_reason,
+        polish_seconds=ev.polish_seconds, polish_evaluations=ev.polish_evaluations,
+        polish_budget=ev.polish_budget, polish_limited=ev.polish_limited, seed=outcome.seed, stop_reason=ev.stop_reason,
         stop_phrase=ev.stop_phrase, objective=ev.objective, durative=durative,
         faults=() if outcome.solved else tuple(faults(outcome)),
         improvements=tuple(outcome.improvements))
@@ -87,6 +92,8 @@ def solve_json(a: SolveAnswer, seconds: float) -> dict:
         "seconds": round(seconds, 3),
         "search_seconds": _round(a.search_seconds),
         "polish_seconds": _round(a.polish_seconds),
+        "polish_evaluations": a.polish_evaluations,
+        "polish_budget": a.polish_budget,
         "seed": a.seed,
         "stop_reason": a.stop_reason,
         "objective": a.objective,
@@ -112,6 +119,8 @@ def print_answer(a: SolveAnswer, plan, *, json: bool, output: str | None,
                f"stopped: {a.stop_phrase}, {seconds:.2f} s, seed {a.seed}")
     if a.objective in ("energy", "weighted"):     # the energy of eq. 3, when minimised
         summary += f", energy {a.energy:g}"
+    if a.polish_limited:
+        summary += f", polish stopped at its budget of {count_text(a.polish_budget)} evaluations"
     if not a.solved:
         print(summary)
         for line in a.faults:

@@ -88,6 +88,22 @@ def ga_config(args: argparse.Namespace):
         raise PlannerError(f"bad option: {err}") from err
 
 
+def count_text(n: int) -> str:
+    """A count of evaluations, short: 950, 12.3k, 4.56M."""
+    return (f"{n}" if n < 1000 else f"{n / 1000:.3g}k" if n < 1_000_000 else
+            f"{n / 1_000_000:.3g}M")
+
+
+def check_outputs(*options: tuple[str, str | None]) -> None:
+    """Every output file given (option, path) can be written: checked before
+    any work, so that a missing folder does not cost the user the search."""
+    from planner.fileio import check_output
+
+    for option, path in options:
+        if path:
+            check_output(path, option)
+
+
 def check_chart(path: str | None) -> None:
     """A chart option's file name (and matplotlib) is checked before the
     search, so a typo does not cost the user the whole run."""

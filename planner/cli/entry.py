@@ -11,8 +11,12 @@ from typing import Callable, Sequence
 from planner import process
 from planner.cli.common import EXIT_BAD_INPUT, EXIT_OK
 from planner.cli.parser import build_parser
-from planner.cli.wall import early_wall
+from planner.cli.replan import ReplanRun
+from planner.cli.wall import SolveRun
 from planner.errors import PlannerError
+
+#: the commands whose --time-limit is a wall for the process, and their runs
+WALLED = {"solve": SolveRun, "replan": ReplanRun}
 
 
 def main(argv: Sequence[str] | None = None, *, started: float | None = None) -> int:
@@ -35,10 +39,33 @@ def main(argv: Sequence[str] | None = None, *, started: float | None = None) -> 
         wall = None
     args.started, args.wall = started, wall
     code = run(args)
-    if argv is None and args.command == "solve":
+    if argv is None and args.command in WALLED:
         # the answer is out: skip the interpreter's teardown (planner.process.exit_now)
         process.exit_now(code)
     return code
+
+
+def early_wall(argv: Sequence[str] | None, started: float) -> SolveRun | None:
+    """The wall of ``planner solve|replan --time-limit S``, armed before the
+    parser is built (that imports much of the project: seconds on a loaded
+    machine), from a quick look at the words; None when they hold no solve
+    or replan with a usable limit (the parser then has its say)."""
+    words = list(sys.argv[1:] if argv is None else argv)
+    if not words or words[0] not in WALLED:
+        return None
+    limit = None
+    for i, word in enumerate(words):
+        value = (word.split("=", 1)[1] if word.startswith("--time-limit=") else
+                 words[i + 1] if word == "--time-limit" and i + 1 < len(words) else None)
+        if value is not None:
+            try:
+                limit = float(value)
+            except ValueError:
+                return None
+    if limit is None or not 0 < limit < float("inf"):
+        return None
+    return WALLED[words[0]](argparse.Namespace(time_limit=limit, json="--json" in words,
+                                               output=None, seed=0), started)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import sys
 
+from planner.cli.common import count_text
+
 
 class Progress:
     """A tqdm bar over generations, on a terminal only; it also shows the
@@ -52,4 +54,7 @@ def progress_text(stats, durative: bool, plan=None) -> str:
         text += f", valid plan: {value} at {plan.seconds:.1f} s"
     if stats.phase == "polish":
         text += ", polishing"
+        if stats.polish_budget is not None:
+            text += (f" ({count_text(stats.polish_evaluations)} of at most "
+                     f"{count_text(stats.polish_budget)} evaluations)")
     return text

@@ -10,12 +10,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from typing import Callable
 
 from planner import argtypes as t
 from planner import process
 from planner.cli.answer import from_outcome, print_answer
-from planner.cli.common import (EXIT_NEGATIVE, EXIT_OK, add_files, check_chart, ga_config, load,
-                                report_unsolvable)
+from planner.cli.common import (EXIT_NEGATIVE, EXIT_OK, add_files, check_chart, check_outputs,
+                                ga_config, load, report_unsolvable)
 from planner.cli.progress import Progress
 from planner.cli.wall import PHASE_FINISHING, SolveRun, prepare_search
 from planner.errors import OptionError
@@ -23,16 +24,15 @@ from planner.errors import OptionError
 OBJECTIVES = ["auto", "makespan", "energy", "weighted"]
 
 
-def add_search_options(p: argparse.ArgumentParser, *, pareto: bool = False,
-                       time_limit_help: str | None = None) -> None:
+def add_search_options(p: argparse.ArgumentParser, *, pareto: bool = False) -> None:
     """The genetic search's options (seed, sizes, stops, objective, weights,
     operators), with ``pareto`` the front's too."""
     p.add_argument("--seed", type=t.SEED, default=0, help="random seed (default 0)")
     p.add_argument("--population", type=t.POPULATION, help="individuals (default 200)")
     p.add_argument("--generations", type=t.GENERATIONS, help="generations (default 500)")
-    p.add_argument("--time-limit", type=t.SECONDS, help=time_limit_help or
-                   "seconds for the whole run at most (parsing to the written plan): "
-                   "the best valid plan so far when it comes, else exit 1")
+    p.add_argument("--time-limit", type=t.SECONDS,
+                   help="seconds for the whole run at most (parsing to the written plan): "
+                        "the best valid plan so far when it comes, else exit 1")
     p.add_argument("--patience", type=t.int_range(1),
                    help="stop after N generations without improvement")
     p.add_argument("--target-cost", type=t.float_range(),
@@ -111,6 +111,8 @@ def _solve(args: argparse.Namespace, run: SolveRun) -> int:
     from planner import api
 
     _check_front_options(args)
+    check_outputs(("-o", args.output), ("--gantt", args.gantt),
+                  ("--front-plot", args.front_plot))
     check_chart(args.gantt)
     check_chart(args.front_plot)
     config = ga_config(args)
@@ -152,18 +154,10 @@ def _solve(args: argparse.Namespace, run: SolveRun) -> int:
 
 
 def _search(args: argparse.Namespace, run: SolveRun, loaded, config, progress):
-    """``api.solve`` with the run's hooks: each valid plan to the run (and
-    ``-o``) and the progress bar, each generation to both."""
+    """``api.solve`` with the run's hooks (:func:`hooks`)."""
     from planner import api
 
-    def on_plan(improvement) -> None:
-        run.on_plan(improvement)
-        progress.plan(improvement)
-
-    def on_generation(generation: int, stats) -> None:
-        run.on_generation(generation, stats)
-        progress(generation, stats)
-
+    on_plan, on_generation = hooks(run, lambda: progress)
     if run.deadline is not None:
         process.pause_collector()      # until the first generation (run.on_generation)
     run.search_started = time.monotonic()
@@ -172,3 +166,18 @@ def _search(args: argparse.Namespace, run: SolveRun, loaded, config, progress):
                          on_plan=on_plan, deadline=run.deadline, started=run.started)
     finally:
         progress.close()
+
+
+def hooks(run: SolveRun, progress: Callable[[], Progress]):
+    """The search's ``on_plan`` and ``callback``: each valid plan to the run
+    (and ``-o``) and to the progress bar (``progress()``: the one of the
+    moment), each generation to both."""
+    def on_plan(improvement) -> None:
+        run.on_plan(improvement)
+        progress().plan(improvement)
+
+    def on_generation(generation: int, stats) -> None:
+        run.on_generation(generation, stats)
+        progress()(generation, stats)
+
+    return on_plan, on_generation

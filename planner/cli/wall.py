@@ -1,8 +1,10 @@
 """``--time-limit``: what a run has reported so far, and its hard wall.
 
-The wall is armed before the parser is built (:func:`early_wall`: building
-it imports much of the project), from a quick look at the words; the
-timer, the collector and the immediate exit are :mod:`planner.process`'s.
+The wall is armed before the parser is built
+(:func:`planner.cli.entry.early_wall`: building it imports much of the
+project), from a quick look at the words; the timer, the collector and the
+immediate exit are :mod:`planner.process`'s.  ``planner replan``'s wall
+answers in its own words (:class:`planner.cli.replan.ReplanRun`).
 """
 
 from __future__ import annotations
@@ -10,7 +12,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from typing import Callable, Sequence
+from typing import Callable
 
 from planner import process
 from planner.cli.answer import SolveAnswer, print_answer
@@ -108,14 +110,15 @@ class SolveRun:
         seconds = time.monotonic() - self.started   # the origin of every time it prints
         if best is None and not args.json:
             print(f"; no valid plan found: {self.why()}")
-            self._compiling_note()
+            self.compiling_note()
             return EXIT_NEGATIVE
         answer = SolveAnswer(
             solved=best is not None, steps=tuple(best.plan.steps) if best else (),
             makespan=best.makespan if best else None, energy=best.energy if best else None,
             cost=best.cost if best else None, metric=best.metric if best else None,
             generations=st.generation if st else 0, evaluations=st.evaluations if st else 0,
-            search_seconds=None, polish_seconds=None, seed=args.seed,
+            search_seconds=None, polish_seconds=None, polish_evaluations=None,
+            polish_budget=None, polish_limited=False, seed=args.seed,
             stop_reason="time limit",
             stop_phrase=f"time limit of {args.time_limit:g} s ({self.why()})",
             objective=None, durative=self.durative,
@@ -125,35 +128,13 @@ class SolveRun:
                      seconds=seconds)
         return EXIT_OK if best is not None else EXIT_NEGATIVE
 
-    def _compiling_note(self) -> None:
+    def compiling_note(self) -> None:
+        """At the wall while compiling: the child goes on compiling."""
         if self.phase == PHASE_COMPILING and self.compiler is not None:
             from planner.ga.sim.kernel import COMPILE_SECONDS   # loaded: the phase says so
             print(f"; the search kernel goes on compiling in the background (process "
                   f"{self.compiler.pid}, first run only, about {COMPILE_SECONDS} s): "
                   "the next run uses it")
-
-
-def early_wall(argv: Sequence[str] | None, started: float) -> SolveRun | None:
-    """The wall of ``planner solve --time-limit S``, armed before the parser
-    is built (that imports much of the project: seconds on a loaded
-    machine), from a quick look at the words; None when they hold no solve
-    with a usable limit (the parser then has its say)."""
-    words = list(sys.argv[1:] if argv is None else argv)
-    if not words or words[0] != "solve":
-        return None
-    limit = None
-    for i, word in enumerate(words):
-        value = (word.split("=", 1)[1] if word.startswith("--time-limit=") else
-                 words[i + 1] if word == "--time-limit" and i + 1 < len(words) else None)
-        if value is not None:
-            try:
-                limit = float(value)
-            except ValueError:
-                return None
-    if limit is None or not 0 < limit < float("inf"):
-        return None
-    return SolveRun(argparse.Namespace(time_limit=limit, json="--json" in words, output=None,
-                                       seed=0), started)
 
 
 def say_if_compiling() -> None:
@@ -182,14 +163,20 @@ def compile_in_background(args: argparse.Namespace):
 
 
 def prepare_search(args: argparse.Namespace, run: SolveRun, task, config) -> None:
-    """Before a search: the population checked against the memory, and the
+    """Before a search (solve's, replan's): the population checked against
+    the memory (and announced when a generation would be slow), and the
     kernel compiled, under a time limit by a child process that outlives
     the run (:func:`compile_in_background`)."""
+    from planner.ga.search.memory import check_memory, cost_note
     from planner.ga.sim import kernel
-    from planner.ga.search.memory import check_memory
 
     run.phase = PHASE_STARTING
     check_memory(task, config)
+    note = cost_note(task, config)
+    if note is not None:
+        hint = "; --population fewer, or --time-limit to bound the run" \
+            if run.deadline is None else ""
+        print(f"planner: {note}{hint}", file=sys.stderr, flush=True)
     say_if_compiling()
     run.phase = PHASE_SEARCHING if kernel.in_cache() else PHASE_COMPILING
     if run.phase == PHASE_COMPILING and run.deadline is not None:
