@@ -420,6 +420,32 @@ def bar_colors(chart: Chart) -> dict[str, tuple[float, float, float, float]]:
     return {n: palette(slots[n]) for n in sorted(names)}
 
 
+def _energy_axis(ax, row: Row, n: int, top: float, xmax: float) -> None:
+    """A row's energy level: the dashed step curve on a right axis in the
+    band above the lanes (``n`` lanes, the row's axes up to ``top``), its
+    lowest and highest level as ticks, and the battery icon of its end
+    level."""
+    tw = ax.twinx()
+    tw.set_gid("energy-axis")
+    ts = [t for t, _ in row.energy] + [xmax]
+    vs = [v for _, v in row.energy] + [row.energy[-1][1]]
+    tw.step(ts, vs, where="post", color="0.2", lw=1.1, ls="--", zorder=4)
+    levels = list(row.energy_span or ()) + vs
+    tw.set_ylim(*_energy_limits(levels, n))
+    ticks = sorted({min(levels), max(levels)})   # the band's foot and top
+    if ticks[-1] - ticks[0] < 0.5 * ENERGY_MIN_SPAN * max(map(abs, ticks)):
+        ticks = ticks[-1:]                         # two labels would overlap
+    tw.set_yticks(ticks, [_fmt(v) for v in ticks])
+    tw.tick_params(axis="y", labelsize=6.5, colors="0.35")
+    tw.set_ylabel(row.energy_fluent or "", fontsize=6.5, color="0.35")
+    frac = row.energy_fraction
+    ref = row.energy_reference if row.energy_reference is not None else row.energy_initial
+    pct = f" ({100 * frac:.0f}% of {_fmt(ref)} at start)" if frac is not None else ""
+    band = ENERGY_BAND / (top + 0.6)
+    _battery_icon(ax, frac, f"end level {_fmt(row.energy_final)}{pct}",
+                  1 - band * 0.62, band * 0.5)
+
+
 def figure(chart: Chart, title: str | None = None, now: float | None = None) -> "Figure":
     """The matplotlib Figure of ``chart`` (what :func:`gantt` saves).
 
@@ -472,25 +498,7 @@ def figure(chart: Chart, title: str | None = None, now: float | None = None) -> 
         if i < len(rows) - 1:
             ax.tick_params(labelbottom=False)
         if row.energy:
-            tw = ax.twinx()
-            tw.set_gid("energy-axis")
-            ts = [t for t, _ in row.energy] + [xmax]
-            vs = [v for _, v in row.energy] + [row.energy[-1][1]]
-            tw.step(ts, vs, where="post", color="0.2", lw=1.1, ls="--", zorder=4)
-            levels = list(row.energy_span or ()) + vs
-            tw.set_ylim(*_energy_limits(levels, n))
-            ticks = sorted({min(levels), max(levels)})   # the band's foot and top
-            if ticks[-1] - ticks[0] < 0.5 * ENERGY_MIN_SPAN * max(map(abs, ticks)):
-                ticks = ticks[-1:]                         # two labels would overlap
-            tw.set_yticks(ticks, [_fmt(v) for v in ticks])
-            tw.tick_params(axis="y", labelsize=6.5, colors="0.35")
-            tw.set_ylabel(row.energy_fluent or "", fontsize=6.5, color="0.35")
-            frac = row.energy_fraction
-            ref = row.energy_reference if row.energy_reference is not None else row.energy_initial
-            pct = f" ({100 * frac:.0f}% of {_fmt(ref)} at start)" if frac is not None else ""
-            band = ENERGY_BAND / (top + 0.6)
-            _battery_icon(ax, frac, f"end level {_fmt(row.energy_final)}{pct}",
-                          1 - band * 0.62, band * 0.5)
+            _energy_axis(ax, row, n, top, xmax)
     last.set_xlabel("time" if chart.temporal else "step", fontsize=9)
     if not chart.temporal:
         last.xaxis.get_major_locator().set_params(integer=True)
