@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import dataclass
 
 from planner import argtypes as t
 from planner import process
@@ -54,38 +55,48 @@ class ReplanRun(SolveRun):
         """The re-plan's answer at the wall (imports nothing, as solve's)."""
         args, ex = self.args, self.execution
         best = self.records[-1] if self.records else None
-        at = getattr(args, "at", None)
-        state = getattr(args, "state_out", None) if self.state_written else None
         seconds = time.monotonic() - self.started
-        if args.json:
-            print_json({
-                "status": "solved" if best else "unsolved", "valid": best is not None,
-                "at": at, "finished": len(ex.finished) if ex else None,
-                "running": len(ex.running) if ex else None,
-                "aborted": ex.aborted if ex else None,
-                "remaining": len(ex.remaining) if ex else None,
-                "actions": len(best.plan.steps) if best else 0,
-                "makespan": best.makespan if best else None,
-                "metric": best.metric if best else None, "seconds": round(seconds, 3),
-                "first_plan_seconds": round(self.records[0].seconds, 3) if best else None,
-                "state": state, "plan": args.output if best else None,
-                "message": f"stopped: {self.why()}" if best else
-                           f"no valid plan found: {self.why()}",
-                "notes": []})
-        elif best is None:
+        if best is None and not args.json:
             print(f"; no valid plan found: {self.why()}")
             self.compiling_note()
-        else:
-            summary = (f"; re-planned at {at:g}: {len(ex.finished)} done, {len(ex.running)} "
-                       f"{'aborted' if ex.aborted else 'running'}, {len(ex.remaining)} "
-                       f"remaining; {len(best.plan.steps)} actions, makespan "
-                       f"{best.makespan:g} from the state (time 0 = {at:g}), stopped: "
-                       f"{self.why()}, {seconds:.2f} s, first valid plan at "
-                       f"{self.records[0].seconds:.2f} s")
-            if state:
-                summary += f"; state written to {state}"
-            _print_plan(summary, args.output, best.plan)
+            return EXIT_NEGATIVE
+        print_replanned(ReplanAnswer(
+            status="solved" if best else "unsolved", at=getattr(args, "at", None),
+            execution=ex, plan=best.plan if best else None,
+            makespan=best.makespan if best else None, metric=best.metric if best else None,
+            first_plan_seconds=self.records[0].seconds if best else None,
+            state=getattr(args, "state_out", None) if self.state_written else None,
+            output=args.output,
+            message=f"stopped: {self.why()}" if best else f"no valid plan found: {self.why()}",
+            notes=(), stopped=self.why()), seconds, json=args.json)
         return EXIT_OK if best is not None else EXIT_NEGATIVE
+
+
+@dataclass(frozen=True)
+class ReplanAnswer:
+    """What a re-plan answers, from its outcome or at the wall (one shape,
+    so that the JSON keys and the summary line are made once).  ``status``:
+    unchanged, solved or unsolved; ``execution``: the plan run up to T
+    (None at a wall before it was known); ``plan``: the new plan (None at
+    the wall without one); ``state`` and ``output`` the files written;
+    ``stopped``: why the wall stopped the run."""
+
+    status: str
+    at: float | None
+    execution: object | None
+    plan: object | None
+    makespan: float | None
+    metric: float | None
+    first_plan_seconds: float | None
+    state: str | None
+    output: str | None
+    message: str
+    notes: tuple[str, ...]
+    stopped: str | None = None
+
+    @property
+    def solved(self) -> bool:
+        return self.status != "unsolved"
 
 
 def _print_plan(summary: str, output: str | None, plan) -> None:
@@ -186,43 +197,64 @@ def _answer(args: argparse.Namespace, outcome) -> int:
         write_text_atomic(args.state_out, outcome.state_text)
     if outcome.solved and args.output:
         write_plan(outcome.scheduled, args.output)
-    _print_replanned(args, outcome)
+    print_replanned(_from_outcome(args, outcome), outcome.seconds, json=args.json)
     return EXIT_OK if outcome.solved else EXIT_NEGATIVE
 
 
-def _print_replanned(args: argparse.Namespace, outcome) -> None:
+def _from_outcome(args: argparse.Namespace, outcome) -> ReplanAnswer:
+    return ReplanAnswer(
+        status="unchanged" if outcome.unchanged else "solved" if outcome.solved else "unsolved",
+        at=args.at, execution=outcome.execution, plan=outcome.scheduled,
+        makespan=outcome.validation.makespan, metric=outcome.validation.metric,
+        first_plan_seconds=outcome.first_plan_seconds, state=args.state_out,
+        output=args.output, message=outcome.validation.message, notes=tuple(outcome.notes))
+
+
+def _round(x: float | None) -> float | None:
+    return None if x is None else round(x, 3)
+
+
+def replan_json(a: ReplanAnswer, seconds: float) -> dict:
+    """The JSON answer; ``seconds`` since the process started."""
+    ex = a.execution
+    return {
+        "status": a.status, "valid": a.solved, "at": a.at,
+        "finished": len(ex.finished) if ex else None,
+        "running": len(ex.running) if ex else None,
+        "aborted": ex.aborted if ex else None,
+        "remaining": len(ex.remaining) if ex else None,
+        "actions": len(a.plan.steps) if a.plan is not None else 0,
+        "makespan": a.makespan, "metric": a.metric, "seconds": round(seconds, 3),
+        "first_plan_seconds": _round(a.first_plan_seconds),
+        "state": a.state, "plan": a.output if a.solved else None,
+        "message": a.message, "notes": list(a.notes)}
+
+
+def print_replanned(a: ReplanAnswer, seconds: float, *, json: bool) -> None:
     """The answer of ``planner replan``: JSON, or the notes, the summary
-    line and the plan."""
-    ex = outcome.execution
-    if args.json:
-        print_json({
-            "status": "unchanged" if outcome.unchanged else
-                      "solved" if outcome.solved else "unsolved",
-            "valid": outcome.solved, "at": args.at, "finished": len(ex.finished),
-            "running": len(ex.running), "aborted": ex.aborted, "remaining": len(ex.remaining),
-            "actions": len(outcome.scheduled.steps), "makespan": outcome.validation.makespan,
-            "metric": outcome.validation.metric, "seconds": round(outcome.seconds, 3),
-            "first_plan_seconds": None if outcome.first_plan_seconds is None
-            else round(outcome.first_plan_seconds, 3),
-            "state": args.state_out, "plan": args.output if outcome.solved else None,
-            "message": outcome.validation.message, "notes": list(outcome.notes)})
+    line and the plan (unless written to a file)."""
+    if json:
+        print_json(replan_json(a, seconds))
         return
-    for note in outcome.notes:     # e.g. T after the plan's end
+    for note in a.notes:     # e.g. T after the plan's end
         print("; " + note)
-    how = ("unchanged: the remaining steps are still valid" if outcome.unchanged else
-           "re-planned" if outcome.solved else "no valid plan found")
-    summary = (f"; {how} at {args.at:g}: {len(ex.finished)} done, {len(ex.running)} "
+    ex = a.execution
+    how = {"unchanged": "unchanged: the remaining steps are still valid",
+           "solved": "re-planned", "unsolved": "no valid plan found"}[a.status]
+    summary = (f"; {how} at {a.at:g}: {len(ex.finished)} done, {len(ex.running)} "
                f"{'aborted' if ex.aborted else 'running'}, {len(ex.remaining)} remaining; ")
-    if outcome.solved:
-        summary += (f"{len(outcome.scheduled.steps)} actions, makespan "
-                    f"{outcome.validation.makespan:g} from the state (time 0 = {args.at:g}), ")
-    summary += f"{outcome.seconds:.2f} s"
-    if outcome.first_plan_seconds is not None and not outcome.unchanged:
-        summary += f", first valid plan at {outcome.first_plan_seconds:.2f} s"
-    if args.state_out:
-        summary += f"; state written to {args.state_out}"
-    if not outcome.solved:
+    if a.solved:
+        summary += (f"{len(a.plan.steps)} actions, makespan {a.makespan:g} from the state "
+                    f"(time 0 = {a.at:g}), ")
+    if a.stopped:
+        summary += f"stopped: {a.stopped}, "
+    summary += f"{seconds:.2f} s"
+    if a.first_plan_seconds is not None and a.status != "unchanged":
+        summary += f", first valid plan at {a.first_plan_seconds:.2f} s"
+    if a.state:
+        summary += f"; state written to {a.state}"
+    if not a.solved:
         print(summary)
-        print("; " + outcome.validation.message)
+        print("; " + a.message)
     else:
-        _print_plan(summary, args.output, outcome.scheduled)
+        _print_plan(summary, a.output, a.plan)

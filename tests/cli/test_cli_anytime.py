@@ -158,6 +158,40 @@ def test_the_answer_at_the_wall_has_the_fields_of_the_usual_answer(capsys, tmp_p
     run.cancel()
 
 
+def test_the_replan_answer_at_the_wall_has_the_keys_of_the_usual_one(capsys, tmp_path):
+    """As for solve: ``planner replan``'s timer answers with the same JSON
+    keys as a finished re-plan, for the best plan reported."""
+    from planner import api
+    from planner.cli import ReplanRun, build_parser
+    from planner.ga import GAConfig
+    from planner.pddl.event import read_event
+    from planner.plans.planfile import read_plan
+
+    d, p = CASE
+    plan = str(ROOT / "problems" / "underwater" / "case-study.plan")
+    event = str(ROOT / "problems" / "underwater" / "events" / "new-target.pddl")
+    argv = ["replan", d, p, plan, "--at", "1000", "--event", event, "--seed", "2",
+            "--generations", "10", "--population", "30", "--json",
+            "--state-out", str(tmp_path / "state.pddl")]
+    assert main(argv) == 0
+    usual = json.loads(capsys.readouterr().out)
+    run = ReplanRun(build_parser().parse_args(argv + ["--time-limit", "600"]), time.monotonic())
+    loaded = api.load(d, p)
+
+    def before_search(execution, state, text):
+        run.execution = execution
+
+    api.replan(loaded, read_plan(plan), 1000.0, event=read_event(event), seed=2,
+               config=GAConfig(generations=10, population=30), on_plan=run.on_plan,
+               callback=run.on_generation, before_search=before_search)
+    assert run._answer_at_the_wall() == 0
+    wall = json.loads(capsys.readouterr().out)
+    assert set(wall) == set(usual)
+    assert wall["valid"] and wall["message"].startswith("stopped: the time limit of 600 s")
+    assert wall["finished"] == usual["finished"] and wall["actions"] > 0
+    run.cancel()
+
+
 @pytest.mark.parametrize("flag", ["--json", None])
 def test_no_plan_at_the_wall_is_exit_1_with_the_phase(capsys, flag):
     from planner.cli import PHASE_LOADING, SolveRun, build_parser
