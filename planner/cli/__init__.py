@@ -5,7 +5,8 @@ the function it runs (``cmd_*``): :mod:`~planner.cli.ground`,
 :mod:`~planner.cli.validate` (validate, explain), :mod:`~planner.cli.solve`
 (its answer in :mod:`~planner.cli.answer`, the Pareto front in
 :mod:`~planner.cli.front`, ``--time-limit`` in :mod:`~planner.cli.wall`),
-:mod:`~planner.cli.gantt`, :mod:`~planner.cli.replan`; generate, compare,
+:mod:`~planner.cli.gantt`, :mod:`~planner.cli.replan` (its own answer and
+wall); generate, compare,
 benchmark and experiment are declared by their own packages'
 ``cli`` modules.  :mod:`~planner.cli.parser` puts them together,
 :mod:`~planner.cli.entry` runs them.  What they ask of the process (its
