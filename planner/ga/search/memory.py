@@ -2,7 +2,7 @@
 
 A population too large for the machine does not fail at once: it runs for
 a minute and is then killed by the kernel.  :func:`estimate_bytes` counts
-what :func:`planner.ga.algorithm.evolve` holds per individual at the peak of
+what :func:`planner.ga.search.algorithm.evolve` holds per individual at the peak of
 a generation, from the arrays it allocates:
 
 - genes: ``int32[P, W]`` (W = the chromosome width); a generation holds
@@ -20,18 +20,14 @@ a generation, from the arrays it allocates:
 
 W is the initial width (the longest start chromosome + the inactive genes);
 chromosomes may grow during a run.  ``bench/bench_memory.py`` checks the
-figure against the measured peak RSS: on the case study (width 59) at
-populations 20 000 and 100 000, 68 MB and 341 MB estimated for 63 MB and
-312 MB measured (within 10 %).
+figure against the measured peak RSS (docs/tuning.md#memory-estimate).
 
 A population that fits may still be too slow to finish, so the time of a
 generation is estimated too (:func:`estimate_seconds`): a large
 population's generation is bound by walking those arrays, so it takes
-about :data:`SECONDS_PER_BYTE` per byte of the estimate.  Measured on the
-case study: population 100 000, the initial population and one generation,
-2.0 s of CPU for 358 MB (5.6 ns a byte, a loaded two-core machine);
-population 5 000 000, one generation 145 s for 16.7 GB (8.7 ns a byte,
-issue 21).  At the default population the kernel's walks weigh more, but
+about :data:`SECONDS_PER_BYTE` per byte of the estimate (the larger of
+the two figures measured, docs/tuning.md#memory-estimate).  At the default
+population the kernel's walks weigh more, but
 such generations are short anyway.  :func:`cost_note` says it before a
 run whose generation would take long.
 """
@@ -41,7 +37,7 @@ from __future__ import annotations
 from planner.errors import OptionError
 from planner.ga.config import GAConfig
 from planner.ga.encoding import build_encoding
-from planner.ga.search.algorithm import _initial_length
+from planner.ga.search.step import initial_length
 from planner.ga.sim.kernel import N_COUNTS
 from planner.grounding.task import GroundTask
 
@@ -73,7 +69,7 @@ def estimate_bytes(population: int, width: int, facts: int, agents: int) -> int:
 def initial_width(task: GroundTask, config: GAConfig) -> tuple[int, int]:
     """(chromosome width at the start, number of agents) of a run on ``task``."""
     enc = build_encoding(task, config.agent_type)
-    return _initial_length(task, enc, config) + config.inactive_genes, enc.n_agents
+    return initial_length(task, enc, config) + config.inactive_genes, enc.n_agents
 
 
 def available_bytes() -> int | None:
@@ -146,7 +142,8 @@ def cost_note(task: GroundTask, config: GAConfig) -> str | None:
     per = estimate_seconds(need)
     if per <= SLOW_GENERATION:
         return None
+    total = _duration(per * max(1, config.generations))
     return (f"population {config.population} needs about {_size(need)} of memory and about "
-            f"{_duration(per)} of processor time a generation ({_duration(per * max(1, config.generations))} "
+            f"{_duration(per)} of processor time a generation ({total} "
             f"for {config.generations} generations; estimated from the arrays a generation "
             "walks)")
