@@ -145,3 +145,15 @@ def test_a_bad_chart_name_is_refused_before_the_search(capsys, tmp_path: Path, m
                        "--at", "100", "-o", str(out_plan), "--gantt", "chart.bmp")
     assert code == 2 and "unknown format" in err, err
     assert not out_plan.exists()
+
+
+def test_a_python_caller_gets_its_garbage_collector_back(capsys):
+    """``main`` called from Python (a notebook, bench/) freezes the heap for
+    the run's wall (planner.process) and leaves the interpreter as it found
+    it: collecting, nothing frozen."""
+    import gc
+
+    assert gc.isenabled()
+    assert main(["solve", BW_DOMAIN, BW_P01, "--generations", "2", "--population", "10"]) == 0
+    assert gc.isenabled() and gc.get_freeze_count() == 0
+    capsys.readouterr()
