@@ -56,7 +56,6 @@ LAZY: dict[tuple[str, str | None], str] = {
     ("planner.api.solving", "planner.ga.sim.fitness"): "as planner.ga",
     ("planner.ga.sim.kernel", "numba.np.arraymath"): "loaded with BLAS hidden "
                                                      "(kernel._load_numba_without_blas)",
-    ("planner.ga.sim.warmup", "numba"): "numba's types only to predict signatures",
     # reviewed with the CLI package (issue 22): what is left loads numba (seconds)
     # or the planner's layers only for the runs that need them
     ("planner.compare.engine", "planner.ga"): "numba: when an engine is made, not registered",
@@ -68,8 +67,7 @@ LAZY: dict[tuple[str, str | None], str] = {
     ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
     # plain standard-library imports left inside functions
     **{(m, t): "standard library, cheap: to hoist"
-       for m, t in (("planner.ga.heuristics.construct", "heapq"),
-                    ("planner.ga.search.memory", "os"), ("planner.pddl.writer", "numpy"),
+       for m, t in (("planner.ga.search.memory", "os"), ("planner.pddl.writer", "numpy"),
                     ("planner.plans.validate", "dataclasses"))},
 }
 
