@@ -20,7 +20,7 @@ from tests.conftest import ROOT
 #: layer of its longest matching prefix (``planner`` itself only by name)
 LAYERS = (
     ("infrastructure", ("planner.errors", "planner.fileio", "planner.argtypes",
-                        "planner.tolerance")),
+                        "planner.process", "planner.tolerance")),
     ("pddl", ("planner.pddl",)),
     ("grounding", ("planner.grounding",)),
     ("ga vocabulary", ("planner.ga.config", "planner.ga.encoding")),
@@ -33,7 +33,7 @@ LAYERS = (
     ("report", ("planner.report",)),
     ("compare", ("planner.compare",)),
     ("experiments", ("planner.experiments", "planner.generate")),
-    ("cli", ("planner.cli", "planner.cli_front", "planner.__main__")),
+    ("cli", ("planner.cli", "planner.__main__")),
 )
 
 #: imports inside functions, by importing module, each with its reason;
@@ -47,23 +47,27 @@ LAZY: dict[tuple[str, str | None], str] = {
     # start-up time of the command line
     **{(m, None): "a command imports what it runs, after the parser and the time-limit "
                   "timer (docs/design.md: the project takes seconds to import under load)"
-       for m in ("planner.cli", "planner.cli_front", "planner.compare.cli",
-                 "planner.experiments.cli")},
+       for m in ("planner.cli.common", "planner.cli.ground", "planner.cli.validate",
+                 "planner.cli.solve", "planner.cli.front", "planner.cli.wall",
+                 "planner.cli.answer", "planner.cli.gantt", "planner.cli.replan",
+                 "planner.cli.progress", "planner.compare.cli", "planner.experiments.cli")},
     ("planner.api.solving", "planner.ga"): "numba and the kernels (seconds): load and "
                                            "validate do not search",
     ("planner.api.solving", "planner.ga.sim.fitness"): "as planner.ga",
     ("planner.ga.sim.kernel", "numba.np.arraymath"): "loaded with BLAS hidden "
                                                      "(kernel._load_numba_without_blas)",
-    # not yet reviewed: the compare and experiments packages' runners load the
-    # search, the engine and the process pools only for the runs that need them
-    **{(m, None): "to review with the CLI package (issue 22)"
-       for m in ("planner.compare.engine", "planner.compare.rows",
-                 "planner.compare.runners", "planner.experiments.runner",
-                 "planner.experiments.tables")},
+    # reviewed with the CLI package (issue 22): what is left loads numba (seconds)
+    # or the planner's layers only for the runs that need them
+    ("planner.compare.engine", "planner.ga"): "numba: when an engine is made, not registered",
+    ("planner.compare.rows", "planner.ga"): "numba: only for a genetic run",
+    ("planner.compare.rows", "planner.ga.search.memory"): "as planner.ga",
+    ("planner.compare.runners", None): "the parser imports it (KNOWN_PLANNERS): the "
+                                       "planner's layers and unified-planning (optional) "
+                                       "load for the runs that need them",
+    ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
     # plain standard-library imports left inside functions
     **{(m, t): "standard library, cheap: to hoist"
-       for m, t in (("planner.ga.search.memory", "os"),
-                    ("planner.report.timed_marks", "dataclasses"))},
+       for m, t in (("planner.ga.search.memory", "os"),)},
 }
 
 def _modules() -> dict[str, Path]:

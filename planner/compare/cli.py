@@ -1,6 +1,6 @@
 """The ``compare`` and ``benchmark`` commands, registered on the main parser.
 
-``planner.cli`` calls :func:`add_compare_parsers` with its subparsers; the
+``planner.cli.parser`` calls :func:`add_compare_parsers` with its subparsers; the
 functions here are as thin as the rest of the command line: they parse
 options and call :mod:`planner.compare.rows` and
 :mod:`planner.compare.benchmark`.  Exit status: 0 when the genetic planner

@@ -1,7 +1,7 @@
 """``planner generate`` and ``planner experiment``: argparse subcommands.
 
 :func:`add_experiment_parsers` registers both on the subparsers object of
-``planner/cli.py``; each sets ``func`` to a function of the parsed
+``planner/cli/parser.py``; each sets ``func`` to a function of the parsed
 arguments returning the exit status (0 done, 2 bad input through
 :class:`PlannerError`, 130 interrupted with the finished runs kept).
 """

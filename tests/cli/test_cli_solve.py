@@ -94,7 +94,7 @@ def test_unwritable_output_is_bad_input_and_leaves_no_file(capsys, tmp_path: Pat
 
 def test_progress_bar_shows_the_best_valid_makespan_of_temporal_tasks():
     from planner import api
-    from planner.cli import _progress_text
+    from planner.cli import progress_text
     from planner.ga import GAConfig
 
     d, p = instance("satellite-time-simple", 1)
@@ -103,10 +103,10 @@ def test_progress_bar_shows_the_best_valid_makespan_of_temporal_tasks():
               callback=lambda gen, stats: seen.append(stats))
     last = seen[-1]
     assert last.best_makespan > 0                   # a valid plan was found early
-    assert f"makespan {last.best_makespan:.2f}" in _progress_text(last, durative=True)
-    assert "makespan" not in _progress_text(last, durative=False)
+    assert f"makespan {last.best_makespan:.2f}" in progress_text(last, durative=True)
+    assert "makespan" not in progress_text(last, durative=False)
     none_yet = dataclasses.replace(last, best_makespan=float("nan"))
-    assert "makespan" not in _progress_text(none_yet, durative=True)
+    assert "makespan" not in progress_text(none_yet, durative=True)
 
 
 def test_solve_uses_the_time_limit_and_keeps_it(capsys):
@@ -145,3 +145,15 @@ def test_a_bad_chart_name_is_refused_before_the_search(capsys, tmp_path: Path, m
                        "--at", "100", "-o", str(out_plan), "--gantt", "chart.bmp")
     assert code == 2 and "unknown format" in err, err
     assert not out_plan.exists()
+
+
+def test_a_python_caller_gets_its_garbage_collector_back(capsys):
+    """``main`` called from Python (a notebook, bench/) freezes the heap for
+    the run's wall (planner.process) and leaves the interpreter as it found
+    it: collecting, nothing frozen."""
+    import gc
+
+    assert gc.isenabled()
+    assert main(["solve", BW_DOMAIN, BW_P01, "--generations", "2", "--population", "10"]) == 0
+    assert gc.isenabled() and gc.get_freeze_count() == 0
+    capsys.readouterr()
