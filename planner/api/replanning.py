@@ -175,7 +175,7 @@ class ReplanOptions:
     on_plan: "Callable[[PlanImprovement], None] | None" = None
     deadline: float | None = None
     state_file: str = "<state>"
-    tolerance: float = 0.01
+    tolerance: float = VAL_TOLERANCE
     warm: bool = True
     reuse: bool | None = None
     started: float | None = None

@@ -16,6 +16,7 @@ import sys
 
 from planner import argtypes as t
 from planner.errors import PlannerError
+from planner.tolerance import VAL_TOLERANCE
 
 EXIT_OK, EXIT_NEGATIVE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -35,8 +36,9 @@ def add_files(p: argparse.ArgumentParser, plan: bool = False) -> None:
                         "of this problem takes part in; 'planner ground' always does)")
     if plan:
         p.add_argument("plan", help="plan file (IPC format, sequential or temporal)")
-        p.add_argument("--tolerance", type=t.float_range(positive=True), default=0.01,
-                       help="minimum separation of interfering happenings (VAL's default 0.01)")
+        p.add_argument("--tolerance", type=t.float_range(positive=True), default=VAL_TOLERANCE,
+                       help="minimum separation of interfering happenings "
+                            f"(VAL's default {VAL_TOLERANCE:g})")
 
 
 def load(args: argparse.Namespace, limits=None):

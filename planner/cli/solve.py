@@ -20,6 +20,7 @@ from planner.cli.common import (EXIT_NEGATIVE, EXIT_OK, add_files, check_chart, 
 from planner.cli.progress import Progress
 from planner.cli.wall import PHASE_FINISHING, SolveRun, prepare_search
 from planner.errors import OptionError
+from planner.tolerance import VAL_TOLERANCE
 
 OBJECTIVES = ["auto", "makespan", "energy", "weighted"]
 
@@ -58,7 +59,8 @@ def add_search_options(p: argparse.ArgumentParser, *, pareto: bool = False) -> N
                    help="W_k of eq. 2: weight of the sum of agent times")
     p.add_argument("--energy-fluent", help="numeric function whose decrease is energy (eq. 3)")
     p.add_argument("--epsilon", type=t.float_range(positive=True),
-                   help="separation of interfering happenings in the schedule (default 0.01)")
+                   help="separation of interfering happenings in the schedule "
+                        f"(default {VAL_TOLERANCE:g})")
 
 
 def _add_front_options(p: argparse.ArgumentParser) -> None:
