@@ -67,7 +67,7 @@ LAZY: dict[tuple[str, str | None], str] = {
     ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
     # plain standard-library imports left inside functions
     **{(m, t): "standard library, cheap: to hoist"
-       for m, t in (("planner.ga.search.memory", "os"), ("planner.pddl.writer", "numpy"),
+       for m, t in (("planner.pddl.writer", "numpy"),
                     ("planner.plans.validate", "dataclasses"))},
 }
 

@@ -34,6 +34,8 @@ run whose generation would take long.
 
 from __future__ import annotations
 
+import os
+
 from planner.errors import OptionError
 from planner.ga.config import GAConfig
 from planner.ga.encoding import build_encoding
@@ -83,8 +85,6 @@ def available_bytes() -> int | None:
     except OSError:
         pass
     try:
-        import os
-
         return os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     except (ValueError, OSError, AttributeError):
         return None
