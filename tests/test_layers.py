@@ -65,9 +65,6 @@ LAZY: dict[tuple[str, str | None], str] = {
                                        "planner's layers and unified-planning (optional) "
                                        "load for the runs that need them",
     ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
-    # plain standard-library imports left inside functions
-    **{(m, t): "standard library, cheap: to hoist"
-       for m, t in (("planner.ga.search.memory", "os"),)},
 }
 
 def _modules() -> dict[str, Path]:
