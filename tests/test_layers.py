@@ -20,7 +20,7 @@ from tests.conftest import ROOT
 #: layer of its longest matching prefix (``planner`` itself only by name)
 LAYERS = (
     ("infrastructure", ("planner.errors", "planner.fileio", "planner.argtypes",
-                        "planner.process")),
+                        "planner.process", "planner.tolerance")),
     ("pddl", ("planner.pddl",)),
     ("grounding", ("planner.grounding",)),
     ("ga vocabulary", ("planner.ga.config", "planner.ga.encoding")),
@@ -65,10 +65,6 @@ LAZY: dict[tuple[str, str | None], str] = {
                                        "planner's layers and unified-planning (optional) "
                                        "load for the runs that need them",
     ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
-    # plain standard-library imports left inside functions
-    **{(m, t): "standard library, cheap: to hoist"
-       for m, t in (("planner.pddl.writer", "numpy"),
-                    ("planner.plans.validate", "dataclasses"))},
 }
 
 def _modules() -> dict[str, Path]:
