@@ -21,7 +21,7 @@ unified-planning engine's :meth:`~planner.compare.engine.GeneticPlanner.replan`)
                     again); else the state problem grounded
                 ──► the remaining steps still valid there? returned unchanged
                     (validated, no search)
-                ──► else the genetic search, warm-started (ga/seeds.py): the
+                ──► else the genetic search, warm-started (ga/heuristics/seeds.py): the
                     remaining steps and their repair (achiever chains for
                     the goals they miss) evaluated first, a valid one
                     reported at once (anytime), then the population built

@@ -87,7 +87,7 @@ def search_support(loaded: Loaded) -> UnsupportedRequirementError | None:
     """Why the genetic search cannot run on ``loaded``, or None.
 
     PDDL 2.2 timed initial literals and derived predicates are searched
-    (:mod:`planner.ga.kernel22`), with two exceptions refused with their
+    (:mod:`planner.ga.sim.kernel22`), with two exceptions refused with their
     position: timed literals in a domain without durative actions (VAL runs
     step k of such a plan at time k + 1, a clock the search does not model)
     and derived rules with numeric conditions.
@@ -206,7 +206,7 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
     scheduling and validation.  ``started`` (``time.monotonic()``, default
     now) is what the improvements' seconds count from.  ``seeds``: plans
     (``(name, args)`` steps) put into the first population, a warm start
-    (:mod:`planner.ga.seeds`; :func:`replan` seeds the old plan's rest).
+    (:mod:`planner.ga.heuristics.seeds`; :func:`replan` seeds the old plan's rest).
     """
     from planner.ga import GAConfig, evolve  # loads numba and the kernels: not for load/validate
 

@@ -62,7 +62,7 @@ ENGINE_NAME = "genetic"
 #: features of UP's ProblemKind the pipeline handles (checked by the tests
 #: against our parser and grounder).  Conditional effects are searched as
 #: action variants (planner.grounding.conditional); timed effects are PDDL 2.2's
-#: timed initial literals (planner.ga.kernel22; with durative actions and
+#: timed initial literals (planner.ga.sim.kernel22; with durative actions and
 #: without numeric fluents: supports() narrows the kind).  Left out
 #: on purpose: object fluents, timed goals, intermediate conditions,
 #: processes/events, self-overlap, trajectory constraints, oversubscription,
@@ -158,7 +158,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
 
     ``get_solutions`` yields a result of status ``INTERMEDIATE`` for each
     valid plan better than the last (the throttle of
-    :mod:`planner.anytime`: the first at once), then the final result, as
+    :mod:`planner.api.anytime`: the first at once), then the final result, as
     ``solve`` would return it; closing the iterator early stops the search
     at the end of its generation.  Each plan is checked by the project's
     validator first; the quality guarantee is INCREASING_QUALITY (by the
@@ -300,7 +300,7 @@ class GeneticPlanner(Engine, OneshotPlannerMixin, AnytimePlannerMixin):
                timeout: Optional[float] = None) -> PlanGenerationResult:
         """Re-plan ``plan`` (a UP ``TimeTriggeredPlan`` of ``problem``) at time
         ``at``, after the changes of ``event`` (an event file, see
-        :mod:`planner.pddl.event`): :func:`planner.replan.replan` on the
+        :mod:`planner.pddl.event`): :func:`planner.api.replanning.replan` on the
         problem as PDDL.  The result's plan counts its times from ``at``
         (0 = the re-planning time); its metrics say ``unchanged`` (the rest
         of the old plan was still valid, returned without a search),

@@ -10,7 +10,7 @@ a generation, from the arrays it allocates:
   the two parent groups, the crossover children and their concatenation,
   the copies each mutation returns, the comparison with the parents, the
   next population and its resized copy);
-- fitness rows (:class:`planner.ga.fitness.Fitness`): cost, penalty,
+- fitness rows (:class:`planner.ga.sim.fitness.Fitness`): cost, penalty,
   makespan, agent time, energy (float64), feasible (bool), 10 counts and
   4 failure fields (int32), two bool[F] states and float64[n_agents] agent
   ends; :data:`FITNESS_COPIES` are alive (the population's, the parents'
@@ -56,7 +56,7 @@ SLOW_GENERATION = 10.0
 
 
 def fitness_row_bytes(facts: int, agents: int) -> int:
-    """Bytes of one individual's row of a :class:`~planner.ga.fitness.Fitness`."""
+    """Bytes of one individual's row of a :class:`~planner.ga.sim.fitness.Fitness`."""
     return 5 * 8 + 1 + 4 * N_COUNTS + 4 * 4 + 2 * facts + 8 * agents
 
 
