@@ -19,7 +19,7 @@ from planner.cli.common import (EXIT_NEGATIVE, EXIT_OK, add_files, check_chart, 
                                 ga_config, load, print_json, print_warnings)
 from planner.cli.progress import Progress
 from planner.cli.solve import add_search_options, hooks
-from planner.cli.wall import PHASE_FINISHING, SolveRun, prepare_search
+from planner.cli.wall import PHASE_FINISHING, SolveRun, prepare_search, run_walled
 
 
 def add_parser(sub) -> None:
@@ -115,15 +115,7 @@ def cmd_replan(args: argparse.Namespace) -> int:
     """Re-plan at --at: the state at T (--state-out), the new plan (-o), with
     times counted from that state (0 = T), as VAL checks it against the state.
     ``--time-limit`` is the same wall for the whole process as solve's."""
-    run = getattr(args, "wall", None)       # armed by main, before the parser was built
-    if run is None:
-        run = ReplanRun(args, getattr(args, "started", None) or time.monotonic())
-    run.args = args
-    with process.collector_restored():
-        try:
-            return _replan(args, run)
-        finally:
-            run.close()     # whatever ended the run: the timer must not fire
+    return run_walled(args, ReplanRun, _replan)
 
 
 def _replan(args: argparse.Namespace, run: ReplanRun) -> int:

@@ -18,7 +18,7 @@ from planner.cli.answer import from_outcome, print_answer
 from planner.cli.common import (EXIT_NEGATIVE, EXIT_OK, add_files, check_chart, check_outputs,
                                 ga_config, load, report_unsolvable)
 from planner.cli.progress import Progress
-from planner.cli.wall import PHASE_FINISHING, SolveRun, prepare_search
+from planner.cli.wall import PHASE_FINISHING, SolveRun, prepare_search, run_walled
 from planner.errors import OptionError
 from planner.tolerance import VAL_TOLERANCE
 
@@ -89,15 +89,7 @@ def add_parser(sub) -> None:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    run = getattr(args, "wall", None)       # armed by main, before the parser was built
-    if run is None:
-        run = SolveRun(args, getattr(args, "started", None) or time.monotonic())
-    run.args = args
-    with process.collector_restored():
-        try:
-            return _solve(args, run)
-        finally:
-            run.close()     # whatever ended the run (bad input, Ctrl-C): the timer must not fire
+    return run_walled(args, SolveRun, _solve)
 
 
 def _check_front_options(args: argparse.Namespace) -> None:

@@ -137,6 +137,23 @@ class SolveRun:
                   "the next run uses it")
 
 
+def run_walled(args: argparse.Namespace, make: "type[SolveRun]",
+               body: "Callable[[argparse.Namespace, SolveRun], int]") -> int:
+    """Run a walled command's ``body`` with its run: the one ``main`` armed
+    before the parser was built, else a new ``make(args, start)``; the
+    collector restored and the timer closed whatever ends the run (bad
+    input, Ctrl-C), so that it cannot fire afterwards."""
+    run = getattr(args, "wall", None)
+    if run is None:
+        run = make(args, getattr(args, "started", None) or time.monotonic())
+    run.args = args
+    with process.collector_restored():
+        try:
+            return body(args, run)
+        finally:
+            run.close()
+
+
 def say_if_compiling() -> None:
     """One line on stderr before a search that must compile the kernel first
     (a fresh install, a new numba): otherwise the first run sits silent at 0."""
