@@ -16,8 +16,10 @@ from planner.errors import PDDLSemanticError, PlannerWarning, SourceSpan
 from planner.pddl import model as m
 
 
-def did_you_mean(name: str, candidates: Iterable[str]) -> str | None:
-    close = difflib.get_close_matches(name, sorted(set(candidates)), n=1, cutoff=0.6)
+def did_you_mean(name: str, candidates: Iterable[str], cutoff: float = 0.6) -> str | None:
+    """"did you mean 'X'?" for the candidate nearest ``name`` (difflib's
+    ratio at least ``cutoff``), or None."""
+    close = difflib.get_close_matches(name, sorted(set(candidates)), n=1, cutoff=cutoff)
     return f"did you mean '{close[0]}'?" if close else None
 
 

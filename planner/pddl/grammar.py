@@ -5,7 +5,6 @@ nearest one the parser could take there."""
 
 from __future__ import annotations
 
-import difflib
 from functools import lru_cache
 from pathlib import Path
 from typing import Iterable
@@ -15,6 +14,7 @@ from lark import Lark
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 
 from planner.errors import PDDLSyntaxError, SourceSpan
+from planner.pddl.checks_names import did_you_mean
 
 GRAMMAR_FILE = Path(__file__).with_name("grammar.lark")
 
@@ -87,9 +87,7 @@ def _keyword_hint(word: str, expected: Iterable[str]) -> str | None:
     word = word.lower()
     if not keywords or word in keywords:
         return None
-    probe = word if word.startswith(":") else ":" + word
-    close = difflib.get_close_matches(probe, keywords, n=1, cutoff=0.75)
-    return f"did you mean '{close[0]}'?" if close else None
+    return did_you_mean(word if word.startswith(":") else ":" + word, keywords, cutoff=0.75)
 
 
 def syntax_error(exc: UnexpectedInput, text: str, file: str, start: str) -> PDDLSyntaxError:
