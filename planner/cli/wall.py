@@ -188,8 +188,7 @@ def prepare_search(args: argparse.Namespace, run: SolveRun, task, config) -> Non
     from planner.ga.sim import kernel
 
     run.phase = PHASE_STARTING
-    check_memory(task, config)
-    note = cost_note(task, config)
+    note = cost_note(config, check_memory(task, config))
     if note is not None:
         hint = "; --population fewer, or --time-limit to bound the run" \
             if run.deadline is None else ""

@@ -133,12 +133,11 @@ def _duration(seconds: float) -> str:
     return f"{seconds:.2g} s"
 
 
-def cost_note(task: GroundTask, config: GAConfig) -> str | None:
-    """What a run of ``config`` on ``task`` will cost, in words, when one
-    generation is estimated at more than :data:`SLOW_GENERATION` seconds
-    (else None): the memory, a generation's time and the generations'."""
-    width, agents = initial_width(task, config)
-    need = estimate_bytes(config.population, width, task.num_facts, agents)
+def cost_note(config: GAConfig, need: int) -> str | None:
+    """What a run of ``config`` will cost, in words, when one generation of
+    ``need`` bytes (:func:`check_memory`'s estimate) is estimated at more
+    than :data:`SLOW_GENERATION` seconds (else None): the memory, a
+    generation's time and the generations'."""
     per = estimate_seconds(need)
     if per <= SLOW_GENERATION:
         return None
