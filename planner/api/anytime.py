@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Callable
 from planner.grounding.semantics import NUMERIC_TOLERANCE, TIME_TOLERANCE
 from planner.grounding.task import TOTAL_TIME
 from planner.plans.plan import Plan
-from planner.plans.schedule import schedule
+from planner.plans.schedule import plan_of
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
@@ -163,8 +163,9 @@ class Reporter:
 
     def _validate(self, imp: "Improvement") -> None:
         t = self.clock()
-        actions, agents = imp.steps()
-        plan = schedule(imp.task, actions, agents, epsilon=self.epsilon, verify=False)
+        steps, agents = imp.steps()
+        plan = plan_of(imp.task, steps.actions, agents, steps.start, steps.duration,
+                       epsilon=self.epsilon, verify=False)
         verdict = self.loaded.validate(plan)
         self.seconds += self.clock() - t
         self.validated += 1

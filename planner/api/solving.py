@@ -29,7 +29,7 @@ from planner.pddl import load as load_model
 from planner.pddl.model import Domain, Problem
 from planner.plans.plan import Plan
 from planner.plans.planfile import read_plan
-from planner.plans.schedule import schedule
+from planner.plans.schedule import schedule, timed_plan
 from planner.plans.validate import ValidationResult, validate
 from planner.tolerance import VAL_TOLERANCE
 
@@ -281,6 +281,10 @@ def _final_plan(loaded: Loaded, result: "EvolutionResult", epsilon: float,
     long plan), is made only when the time left allows it by the cost of
     the ordered rule's schedule and validation, made first; else that one
     is the answer."""
+    if result.start is not None:
+        plan = timed_plan(result.task, result.actions, result.step_agents, result.start,
+                          result.duration)
+        return plan, loaded.validate(plan)
     args = (result.task, result.actions, result.step_agents)
     if deadline is None:
         plan = schedule(*args, epsilon=epsilon)

@@ -228,6 +228,50 @@ def reads_writes_table(task: GroundTask) -> tuple[np.ndarray, np.ndarray]:
     return _sorted_rows(len(acts), width, reads), _sorted_rows(len(acts), width, writes)
 
 
+#: the five events of a durative step whose items :func:`snap_parts_table`
+#: lists: start reads, start writes, over-all reads, end reads, end writes
+SR, SW, IR, ER, EW = range(5)
+
+
+def snap_parts_table(task: GroundTask) -> np.ndarray:
+    """``int32[A, 5, k]``: for every action, the items (facts ``i``, fluents
+    ``F + i``) each of its events reads or writes (:data:`SR` ... :data:`EW`;
+    each row sorted, padded with -1): what the snap walk of the fitness
+    kernel orders happenings by.  The start reads the duration; an effect
+    reads the fluents of its values.  For tasks without conditional effects,
+    as :func:`reads_writes_table`, whose union of the five it is."""
+    acts, F = task.actions, task.num_facts
+    if any(a.start_effect.conditional or a.end_effect.conditional for a in acts):
+        raise ValueError("snap_parts_table: conditional effects are not supported")
+    value, expr = attrgetter("value"), attrgetter("expr")
+
+    def facts(*names: str) -> list[tuple[np.ndarray, np.ndarray]]:
+        return [_owned([attrgetter(n)(a) for a in acts]) for n in names]
+
+    def read(*items: tuple[str, object]) -> list[tuple[np.ndarray, np.ndarray]]:
+        return [_fluents_read(acts, F, attrgetter(n), of) for n, of in items]
+
+    def written(name: str) -> tuple[np.ndarray, np.ndarray]:
+        per = [attrgetter(name)(a) for a in acts]
+        owner = np.repeat(np.arange(len(acts)), np.fromiter(map(len, per), np.int64, len(per)))
+        return owner, F + np.array([ne.fluent for it in per for ne in it], np.int64)
+
+    parts = [
+        facts("start.pos", "start.neg") + read(("start.numeric", expr), ("duration", value),
+                                               ("start_effect.numeric", value)),
+        facts("start_effect.add", "start_effect.delete") + [written("start_effect.numeric")],
+        facts("overall.pos", "overall.neg") + read(("overall.numeric", expr)),
+        facts("end.pos", "end.neg") + read(("end.numeric", expr), ("end_effect.numeric", value)),
+        facts("end_effect.add", "end_effect.delete") + [written("end_effect.numeric")],
+    ]
+    width = F + task.num_fluents
+    rows = [_sorted_rows(len(acts), width, pairs) for pairs in parts]
+    out = np.full((len(acts), 5, max(r.shape[1] for r in rows)), -1, dtype=np.int32)
+    for p, r in enumerate(rows):
+        out[:, p, :r.shape[1]] = r
+    return out
+
+
 def _owned(arrays: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
     """``(owner, values)``: every entry of ``arrays`` joined, with the index
     of the array it came from."""

@@ -254,6 +254,24 @@ def parallel_layers(task: GroundTask, action_indices) -> int:
     return int(round(earliest_start(task, action_indices, unit=True).makespan))
 
 
+def timed_plan(task: GroundTask, action_indices, agents, start, duration) -> Plan:
+    """The temporal plan of steps whose times the genetic planner's snap
+    walk gave (:class:`planner.ga.sim.fitness.TimedSteps`: on the plan
+    file's grid already), in start order; the validator judges it."""
+    ags = list(agents) if agents is not None else [None] * len(action_indices)
+    return _sorted([_timed(task.actions[int(i)], s, d, g)
+                    for i, g, s, d in zip(action_indices, ags, start, duration)])
+
+
+def plan_of(task: GroundTask, action_indices, agents=None, start=None, duration=None, *,
+            epsilon: float = VAL_TOLERANCE, verify: bool = True) -> Plan:
+    """The plan of applied steps: at the times given (:func:`timed_plan`: a
+    durative task's snap walk), else :func:`schedule`\ d from their order."""
+    if start is not None:
+        return timed_plan(task, action_indices, agents, start, duration)
+    return schedule(task, action_indices, agents, epsilon=epsilon, verify=verify)
+
+
 def schedule(task: GroundTask, action_indices, agents=None, *,
              epsilon: float = VAL_TOLERANCE, commuting: bool = True, verify: bool = True,
              tables: ScheduleTables | None = None) -> Plan:

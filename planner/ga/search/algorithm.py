@@ -92,9 +92,8 @@ from planner.ga.search.step import (Breeding, distinct_feasible,  # noqa: F401
                                     resize, restart, stats)
 from planner.ga.search.toolbox import TOOLBOX, Toolbox
 from planner.ga.sim import kernel, warmup
-from planner.ga.sim.fitness import (COUNT_NAMES, Fitness, FitnessModel, applied_steps, evaluate,
-                                    prepare)
-from planner.ga.sim.simulate import simulate
+from planner.ga.sim.fitness import (COUNT_NAMES, Fitness, FitnessModel, TimedSteps, evaluate,
+                                    prepare, steps_of)
 from planner.grounding.task import GroundTask
 
 log = logging.getLogger(__name__)
@@ -133,12 +132,13 @@ class Improvement:
         """The task the action indices of :meth:`steps` refer to."""
         return self.model.task
 
-    def steps(self) -> tuple[tuple[int, ...], tuple[str | None, ...]]:
-        """Its applied actions and the name of each one's agent (None when
-        the agents are implicit), as :class:`EvolutionResult` gives them."""
+    def steps(self) -> tuple[TimedSteps, tuple[str | None, ...]]:
+        """Its applied steps (with their times in a durative task) and the
+        name of each one's agent (None when the agents are implicit), as
+        :class:`EvolutionResult` gives them."""
         enc = self.model.encoding
-        actions, agents = _applied(self.model, self.chromosome)
-        return actions, tuple(None if enc.implicit_agent else enc.agents[a] for a in agents)
+        steps = steps_of(self.model, self.chromosome)
+        return steps, tuple(None if enc.implicit_agent else enc.agents[a] for a in steps.agents)
 
 
 def _tell(on_improvement: "Callable[[Improvement], None] | None", model: FitnessModel,
@@ -166,13 +166,15 @@ class EvolutionResult:
     task: the grounded task its action indices refer to (the task given to
         :func:`evolve`, with conditional effects split into variants).
     actions: grounded action indices of its applied steps, in gene order
-        (the compressed sequential plan); agents: the agent index of each;
+        (the order the walk started them); agents: the agent index of each;
         step_agents: the agent name of each (None when the agents are
-        implicit), what a scheduled plan step records.
+        implicit), what a scheduled plan step records; start, duration:
+        each step's times in the snap walk of a durative task (the written
+        plan's), None for an instantaneous task.
     cost: its fitness (eq. 5); penalty: its hard penalties; award: awards.
     feasible: all penalties 0, i.e. the decoded plan is valid.
-    makespan: the fitness's makespan of the compressed plan (the ordered
-        rule; the scheduled plan's may be shorter);
+    makespan: the fitness's makespan (the snap walk's; for an
+        instantaneous task the ordered rule's);
     energy: eq. 3; counts: the fitness counts by name.
     objective: the resolved objective.  agent_names: the encoding's agents.
     history: one :class:`GenerationStats` per generation (0 = initial).
@@ -208,6 +210,8 @@ class EvolutionResult:
     polish_seconds: float = 0.0
     polish_evaluations: int = 0
     polish_budget: int | None = None
+    start: tuple[float, ...] | None = None
+    duration: tuple[float, ...] | None = None
 
     @property
     def stop_phrase(self) -> str:
@@ -552,15 +556,6 @@ def _final_polish(run: _Run, pop: np.ndarray, fit: Fitness, best: tuple[np.ndarr
     return best_row, best_fit, evals
 
 
-def _applied(model: FitnessModel, chrom: np.ndarray) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """The applied steps of ``chrom``: the readable oracle's, or the kernel's
-    for a PDDL 2.2 task (:func:`planner.ga.sim.fitness.applied_steps`)."""
-    if model.ext is not None:
-        return applied_steps(model, chrom)
-    sim = simulate(model.task, model.encoding, chrom)
-    return sim.actions, sim.agents
-
-
 def _result(model: FitnessModel, state: SearchState, t0: float, stop: StopReason
             ) -> EvolutionResult:
     """The result of a run that stopped (``stop``) in ``state``: its best
@@ -569,7 +564,8 @@ def _result(model: FitnessModel, state: SearchState, t0: float, stop: StopReason
     row, fit, gen = state.best_row, state.best_fit, state.gen
     active = np.nonzero(row > 0)[0]
     chrom = row[:int(active[-1]) + 1].copy() if len(active) else row[:0].copy()
-    actions, agents = _applied(model, chrom)
+    steps = steps_of(model, chrom)
+    actions, agents = steps.actions, steps.agents
     names = tuple(None if enc.implicit_agent else enc.agents[a] for a in agents)
     cfg = model.config
     feasible = bool(fit.feasible[0])
@@ -583,4 +579,4 @@ def _result(model: FitnessModel, state: SearchState, t0: float, stop: StopReason
         makespan=float(fit.makespan[0]), energy=float(fit.energy[0]), counts=counts,
         objective=model.objective, agent_names=enc.agents, history=tuple(state.history),
         generations=gen, evaluations=state.evals, seconds=time.perf_counter() - t0,
-        stop_reason=stop)
+        stop_reason=stop, start=steps.start, duration=steps.duration)

@@ -19,10 +19,13 @@ from typing import NamedTuple
 
 import numpy as np
 
-# columns of the counts matrix; the first N_HARD are the hard penalties
-C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_IDLE, C_APPLIED, C_USED, C_USEFUL = range(10)
-N_COUNTS = 10
-N_HARD = 6
+# columns of the counts matrix; the first N_HARD are the hard penalties (C_END:
+# end conditions that fail when the end happens, C_INV: over-all conditions
+# broken while their action runs; both only in a durative task's snap walk)
+(C_PRE, C_POST, C_GOAL, C_NO_AGENT, C_ORPHAN, C_UNBOUND, C_END, C_INV,
+ C_IDLE, C_APPLIED, C_USED, C_USEFUL) = range(12)
+N_COUNTS = 12
+N_HARD = 8
 
 
 class Conditions(NamedTuple):
@@ -61,6 +64,7 @@ class Timing(NamedTuple):
     reads: np.ndarray       # int32[A, k] over facts 0..F-1, fluents F..F+N-1
     writes: np.ndarray      # int32[A, k]
     soft: np.ndarray        # bool[F + N] commuting fluents
+    parts: np.ndarray       # int32[A, 5, k] per event (interference.SR .. EW) its items
 
 
 class Goal(NamedTuple):
@@ -106,6 +110,13 @@ class Snapshots(NamedTuple):
     scal: np.ndarray        # float64[L + 1, 4] agent, seen an agent, steps, energy
     soft_q: np.ndarray      # int32[F + N, L] the base's steps per commuting fluent
     steps: np.ndarray       # float64[2, L] the base's step starts and ends
+    q_n: np.ndarray         # int32[L + 1] pending ends before gene j (-1: more than Q)
+    q_time: np.ndarray      # float64[L + 1, Q, 4] their end, start, duration, latest start
+    q_int: np.ndarray       # int32[L + 1, Q, 4] their action, agent, position, counted
+
+
+#: the most pending ends a snapshot keeps (a state with more is walked anew)
+SNAP_QUEUE = 32
 
 
 def snapshots(F: int, N: int, n_agents: int, L: int) -> Snapshots:
@@ -117,7 +128,9 @@ def snapshots(F: int, N: int, n_agents: int, L: int) -> Snapshots:
         np.zeros((n, F + N)), np.zeros((n, F + N), dtype=np.int32), np.zeros((n, 3, n_agents)),
         np.zeros((n, N_COUNTS), dtype=np.int32), np.zeros((n, F + N)),
         np.zeros((n, F + N), dtype=np.int32), np.zeros((n, 4)),
-        np.zeros((F + N, max(L, 1)), dtype=np.int32), np.zeros((2, max(L, 1))))
+        np.zeros((F + N, max(L, 1)), dtype=np.int32), np.zeros((2, max(L, 1))),
+        np.zeros(n, dtype=np.int32), np.zeros((n, SNAP_QUEUE, 4)),
+        np.zeros((n, SNAP_QUEUE, 4), dtype=np.int32))
 
 
 class Work(NamedTuple):
@@ -145,6 +158,10 @@ class Work(NamedTuple):
     seen_q: np.ndarray      # int64[L] stamp of the last gathering that saw a step
     w_ev: np.ndarray        # float64[4 L] eps windows: event times
     w_off: np.ndarray       # float64[4 L] and offsets
+    q_n: np.ndarray         # int32[1] pending ends (the snap walk), kept in time order:
+    q_time: np.ndarray      # float64[L, 4] end time, start time, duration, latest start
+    q_int: np.ndarray       # int32[L, 4] action, agent, gene position, invariant counted
+    g_time: np.ndarray      # float64[L, 2] each gene's start and duration (-1: not applied)
 
 
 def work(F: int, N: int, L: int, n_agents: int, n_eff: int, n_undo: int) -> Work:
@@ -160,7 +177,8 @@ def work(F: int, N: int, L: int, n_agents: int, n_eff: int, n_undo: int) -> Work
                 np.empty(n_eff), np.zeros(2, dtype=np.int32), np.empty(L), np.empty(L),
                 np.empty((F + N, L), dtype=np.int32), np.zeros(F + N, dtype=np.int32),
                 np.empty(F + N), np.zeros(L, dtype=np.int64), np.empty(4 * L),
-                np.empty(4 * L))
+                np.empty(4 * L), np.zeros(1, dtype=np.int32), np.empty((L, 4)),
+                np.empty((L, 4), dtype=np.int32), np.empty((L, 2)))
 
 
 

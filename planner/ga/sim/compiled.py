@@ -30,6 +30,9 @@ Layout (``A`` actions, ``F`` facts, ``N`` fluents)
   facts ``0..F-1`` then fluents ``F..F+N-1``.  Two actions interfere when one
   writes what the other reads or writes, except through the commuting
   fluents ``soft: bool[F + N]`` (see :mod:`planner.grounding.interference`).
+  ``parts: int32[A, 5, k]``: the same per event of a durative step (start
+  reads and writes, over-all reads, end reads and writes), which the snap
+  walk orders its happenings by.
 - Goal as a DNF: ``goal_pos, goal_neg: int32[G, k]`` and numeric goal
   conditions ``goal_nidx/goal_ncoef/goal_nconst/goal_nop/goal_nn``.
 - ``energy_coef: float64[N]``: the per-action energy is the change of
@@ -51,7 +54,7 @@ from planner.errors import GroundingError
 from planner.ga.sim import rules
 from planner.grounding.bounds import bound_conditions
 from planner.grounding.interference import (commuting_fluents, reads_writes_table,
-                                            sequential_duration)
+                                            sequential_duration, snap_parts_table)
 from planner.grounding.task import (DURATION, TOTAL_TIME, GroundAction, GroundTask,
                                     LinearExpr, NumericCondition, NumericEffect)
 
@@ -104,6 +107,7 @@ class CompiledTask:
     energy_coef: np.ndarray
     energy_is_duration: bool
     soft: np.ndarray   # bool[F + N]: commuting fluents (interference.commuting_fluents)
+    parts: np.ndarray  # int32[A, 5, k]: each event's items (interference.snap_parts_table)
 
 
 def _check_unconditional(actions: tuple[GroundAction, ...]) -> None:
@@ -318,7 +322,8 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         neff_fluent=neff[5], neff_op=neff[3], neff_idx=neff[0], neff_coef=neff[1],
         neff_const=neff[2], neff_n=neff[4],
         dur_idx=dur_idx, dur_coef=dur_coef, dur_const=dur_const,
-        reads=reads, writes=writes, soft=soft, **state_fields(task, energy_fluent))
+        reads=reads, writes=writes, soft=soft, parts=snap_parts_table(task),
+        **state_fields(task, energy_fluent))
 
 
 def state_fields(task: GroundTask, energy_fluent: str | None) -> dict[str, object]:

@@ -40,11 +40,12 @@ from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding, decode
 from planner.ga.sim.lanes import Lanes
 from planner.ga.sim.memo import FitnessMemo
+from planner.ga.sim.simulate import simulate
 from planner.grounding.conditional import split_conditional_effects
 from planner.grounding.task import TOTAL_TIME, GroundTask
 
 COUNT_NAMES = ("precondition", "postcondition", "goal", "no_agent", "orphan", "unbound",
-               "idle_agent", "applied", "agents_used", "agents_useful")
+               "end", "invariant", "idle_agent", "applied", "agents_used", "agents_useful")
 
 
 @dataclass(frozen=True, eq=False)
@@ -207,7 +208,8 @@ def _bundles(c: CompiledTask, goal_mask: np.ndarray) -> tuple:
                               c.ncond_op, c.ncond_n),
             kernel.Effects(c.add, c.delete, c.neff_fluent, c.neff_op, c.neff_idx, c.neff_coef,
                            c.neff_const, c.neff_n, c.energy_coef),
-            kernel.Timing(c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft),
+            kernel.Timing(c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft,
+                          c.parts),
             kernel.Goal(c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst,
                         c.goal_nop, c.goal_nn, goal_mask))
 
@@ -366,3 +368,54 @@ def applied_steps(model: FitnessModel, chromosome: np.ndarray) -> tuple[tuple[in
         row[0, j] = 0
     steps = [s for s in decode(model.encoding, row[0]) if s.agent >= 0 and s.action >= 0]
     return tuple(s.action for s in steps), tuple(s.agent for s in steps)
+
+
+@dataclass(frozen=True)
+class TimedSteps:
+    """A chromosome's applied steps: grounded actions, agents and, for a
+    durative task, the start times and durations the snap walk gave them,
+    in the order their starts were walked (the written plan's times:
+    :mod:`planner.ga.sim.snap`); None for an instantaneous task, whose plan
+    is its sequence."""
+
+    actions: tuple[int, ...]
+    agents: tuple[int, ...]
+    start: tuple[float, ...] | None = None
+    duration: tuple[float, ...] | None = None
+
+
+def steps_of(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
+    """The applied steps of ``chromosome``: timed by the kernel's walk for a
+    durative task (:func:`timed_steps`), else the readable oracle's, or the
+    kernel's for a PDDL 2.2 task (:func:`applied_steps`)."""
+    if model.compiled.durative:
+        return timed_steps(model, chromosome)
+    if model.ext is not None:
+        return TimedSteps(*applied_steps(model, chromosome))
+    sim = simulate(model.task, model.encoding, chromosome)
+    return TimedSteps(sim.actions, sim.agents)
+
+
+def timed_steps(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
+    """The applied steps of ``chromosome`` of a durative task with their
+    times: one walk of the kernel, which keeps each gene's start and
+    duration (``Work.g_time``)."""
+    if not model.compiled.durative:
+        raise ValueError("timed_steps: an instantaneous task's steps are sequential")
+    row = np.ascontiguousarray(np.asarray(chromosome, dtype=np.int32)[None, :])
+    c, L = model.compiled, row.shape[1]
+    raw = (np.zeros((1, kernel.N_COUNTS), dtype=np.int32), np.zeros(1), np.zeros(1),
+           np.zeros(1), np.full((1, 4), -1, dtype=np.int32),
+           np.zeros((1, c.num_facts), dtype=np.bool_), np.zeros((1, c.num_facts), dtype=np.bool_),
+           np.zeros((1, model.encoding.n_agents)))
+    w = _work(model, L)
+    w.g_time.fill(-1.0)
+    kernel.evaluate_rows(row, np.zeros(1, dtype=np.int64), model.encoding.bind, c.init,
+                         c.init_values, c.durative, c.energy_is_duration, model.eps,
+                         *model.bundles, kernel.Out(*raw), np.zeros(1, dtype=np.int32), -1,
+                         model.no_snapshots, w, _ext_room(model.ext))
+    steps = [s for s in decode(model.encoding, row[0])
+             if s.agent >= 0 and s.action >= 0 and w.g_time[s.position, 0] >= 0]
+    return TimedSteps(tuple(s.action for s in steps), tuple(s.agent for s in steps),
+                      tuple(float(w.g_time[s.position, 0]) + 0.0 for s in steps),
+                      tuple(float(w.g_time[s.position, 1]) for s in steps))

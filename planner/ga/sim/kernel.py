@@ -44,11 +44,11 @@ import sys
 import numpy as np
 from numba import njit
 
-from planner.ga.sim import kernel22
+from planner.ga.sim import kernel22, snap as snapwalk
 # the named bundles and the count columns, read as kernel.* by the rooms above
-from planner.ga.sim.bundles import (C_APPLIED, C_GOAL, C_IDLE, C_NO_AGENT, C_ORPHAN,  # noqa: F401
-                                    C_POST, C_PRE, C_UNBOUND, C_USED, C_USEFUL, N_COUNTS,
-                                    N_HARD, Binding, Conditions, Effects, Findings, Goal, Out,
+from planner.ga.sim.bundles import (C_APPLIED, C_END, C_GOAL, C_IDLE, C_INV,  # noqa: F401
+                                    C_NO_AGENT, C_ORPHAN, C_POST, C_PRE, C_UNBOUND, C_USED,
+                                    C_USEFUL, N_COUNTS, N_HARD, SNAP_QUEUE, Binding, Conditions, Effects, Findings, Goal, Out,
                                     RepairTables, Scratch, Snapshots, Timing, Work, scratch,
                                     snapshots, work)
 from planner.ga.sim.repair import insert_achievers
@@ -113,14 +113,17 @@ def _step(a, w, cond, eff, durative):
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def _reset(w, init, init_values, counts_row):
-    """The state before the first gene."""
+def _reset(w, init, init_values, counts_row, durative):
+    """The state before the first gene (the snap walk of a durative task
+    has read or written nothing yet at any time, not at 0)."""
     N = init_values.shape[0]
     _copy(w.facts, init)
     _copy(w.values[:N], init_values)
     w.values[N] = np.nan
-    _fill(w.lw, 0.0)
-    _fill(w.la, 0.0)
+    never = -np.inf if durative else 0.0
+    _fill(w.lw, never)
+    _fill(w.la, never)
+    w.q_n[0] = 0
     _fill(w.producer, np.int32(-1))
     _fill(w.agent_end, 0.0)
     _fill(w.used, np.bool_(False))
@@ -152,6 +155,10 @@ def _restore(w, snap, j, counts_row):
     n_st = int(snap.scal[j, 2])
     _copy(w.st_start, snap.steps[0, :n_st])
     _copy(w.st_end, snap.steps[1, :n_st])
+    w.q_n[0] = snap.q_n[j]
+    for q in range(snap.q_n[j]):
+        _copy(w.q_time[q], snap.q_time[j, q])
+        _copy(w.q_int[q], snap.q_int[j, q])
     return int(snap.scal[j, 0]), snap.scal[j, 1] > 0.5, n_st, snap.scal[j, 3]
 
 
@@ -174,6 +181,11 @@ def _record(w, snap, j, counts_row, agent, seen_agent, n_st, en):
     snap.scal[j, 1] = 1.0 if seen_agent else 0.0
     snap.scal[j, 2] = n_st
     snap.scal[j, 3] = en
+    n = w.q_n[0]
+    snap.q_n[j] = n if n <= SNAP_QUEUE else -1
+    for q in range(min(n, SNAP_QUEUE)):
+        _copy(snap.q_time[j, q], w.q_time[q])
+        _copy(snap.q_int[j, q], w.q_int[q])
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -265,9 +277,12 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
         row = rows[r]
         counts = out.counts[row]
         j0 = start[row]
-        if j0 > 0 and (snap.counts[j0, C_PRE] + snap.counts[j0, C_POST]
-                       + snap.counts[j0, C_ORPHAN] + snap.counts[j0, C_UNBOUND]) > 0:
-            j0 = 0   # the base failed before j0: its state there is not kept whole
+        if j0 > 0 and ((snap.counts[j0, C_PRE] + snap.counts[j0, C_POST]
+                        + snap.counts[j0, C_ORPHAN] + snap.counts[j0, C_UNBOUND]
+                        + snap.counts[j0, C_END] + snap.counts[j0, C_INV]) > 0
+                       or snap.q_n[j0] < 0):
+            j0 = 0   # the base failed before j0 (or ran too many steps at once):
+            # its state there is not kept whole
         out.fail[row, 0] = -1
         out.fail[row, 1] = F_NONE
         out.fail[row, 2] = -1
@@ -275,7 +290,7 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
         if j0 > 0:
             agent, seen_agent, n_st, en = _restore(w, snap, j0, counts)
         else:
-            _reset(w, init, init_values, counts)
+            _reset(w, init, init_values, counts, durative)
             agent, seen_agent, n_st, en = -1, False, 0, 0.0
         for j in range(j0, L + 1):
             if row == record:
@@ -299,6 +314,18 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
                 _fail_at(out, row, j, np.int32(F_STRUCT), np.int32(-1), np.int32(agent))
                 continue
             d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
+            if durative:
+                ok, de, d, stamp, n_st = snapwalk.start_gene(
+                    a, d, np.int32(agent), np.int32(j), row, eps, w, cond, eff, tm, out,
+                    counts, stamp, n_st, ext)
+                if not energy_is_duration:
+                    en += de
+                if ok:
+                    if energy_is_duration:
+                        en += d
+                    counts[C_APPLIED] += 1
+                    w.used[agent] = True
+                continue
             w.values[N] = d
             if ext is None:
                 n_pre, n_post, de = _step(a, w, cond, eff, durative)
@@ -323,6 +350,10 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
                 _copy(snap.soft_q[i], w.soft_q[i])
             _copy(snap.steps[0], w.st_start)
             _copy(snap.steps[1], w.st_end)
+        if durative:
+            de = snapwalk.drain(row, w, cond, eff, tm, out, counts, ext)
+            if not energy_is_duration:
+                en += de
         if ext is not None:
             kernel22.finish(w, ext)
         _finish(row, w, goal, out, seen_agent, en)

@@ -203,3 +203,63 @@ def finish(w, x):
             if x.ev_time[e] > w.lw[f]:
                 w.facts[f] = x.ev_add[e]
     close(w.facts, x)
+
+
+# the snap walk's view of the timed literals (planner.ga.sim.snap): each
+# happening sees its action's timed facts at its own time
+
+
+@njit(cache=True, inline="always")
+def _writes_in(a, s, f, eff):
+    """Whether effect slot ``s`` of ``a`` adds or deletes ``f``."""
+    for k in range(eff.add.shape[2]):
+        g = eff.add[a, s, k]
+        if g < 0:
+            break
+        if g == f:
+            return True
+    for k in range(eff.delete.shape[2]):
+        g = eff.delete[a, s, k]
+        if g < 0:
+            break
+        if g == f:
+            return True
+    return False
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def window(a, t, d, eps, w, x):
+    """The earliest start >= ``t`` of ``a`` (duration ``d``) that the window
+    rule allows, and -1; (-1.0, the fact) when none is left."""
+    if x.tf_ptr[a + 1] == x.tf_ptr[a]:
+        return t, -1
+    for k in range(x.timed.shape[0]):
+        x.saved[x.timed[k]] = w.facts[x.timed[k]]
+    st, bad = _window(t, d, eps, x.tf_ptr[a], x.tf_ptr[a + 1], x, x.saved, w.lw)
+    if st < 0:
+        return -1.0, bad
+    return st, -1
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def at_time(a, t, w, x):
+    """Keep the steps' values of the timed facts and give those of ``a``
+    their values at time ``t`` (:func:`back` gives them back)."""
+    if x.tf_ptr[a + 1] == x.tf_ptr[a]:
+        return
+    for k in range(x.timed.shape[0]):
+        x.saved[x.timed[k]] = w.facts[x.timed[k]]
+    for k in range(x.tf_ptr[a], x.tf_ptr[a + 1]):
+        f = x.tf[k]
+        w.facts[f] = _value(f, t, x.saved[f], w.lw[f], x)
+
+
+@njit(cache=True, no_cpython_wrapper=True, _nrt=False)
+def back(a, s, applied, w, eff, x):
+    """Give the timed facts of ``a`` the steps' values again, except those
+    effect slot ``s`` wrote when it ``applied``."""
+    for k in range(x.tf_ptr[a], x.tf_ptr[a + 1]):
+        f = x.tf[k]
+        if applied and _writes_in(a, s, f, eff):
+            continue
+        w.facts[f] = x.saved[f]

@@ -55,6 +55,50 @@ def _gather_windows(a, st, dd, eps, w, tm, stamp):
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _soft_windows(a, st, dd, prev, eps, w, tm, stamp):
+    """The least start >= ``st`` of step ``a`` (length ``dd``) whose end
+    comes ``eps`` after ``prev`` (the latest end of the earlier steps on its
+    commuting fluents) and whose events are ``eps`` away from theirs."""
+    if prev >= 0.0 and prev + eps - dd > st:
+        st = prev + eps - dd
+    # jump past every window holding st until none does: the least
+    # allowed start >= st (per-fluent lists of the earlier steps keep
+    # this linear in the steps on the same fluents, not in all steps)
+    stamp += 1
+    nw = _gather_windows(a, st, dd, eps, w, tm, stamp)
+    moved = nw > 0
+    while moved:
+        moved = False
+        for q in range(nw):
+            if abs(st + w.w_off[q] - w.w_ev[q]) < eps - TIME_TOLERANCE:
+                st = w.w_ev[q] + eps - w.w_off[q]
+                moved = True
+    return st, stamp
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _soft_start(a, st, dd, eps, w, tm, stamp):
+    """:func:`_soft_windows` of a step of the snap walk
+    (:mod:`planner.ga.sim.snap`), ``st`` unchanged when it touches no
+    commuting fluent."""
+    prev = -1.0
+    has_soft = False
+    for side in range(2):
+        width = tm.reads.shape[1] if side == 0 else tm.writes.shape[1]
+        for k in range(width):
+            i = tm.reads[a, k] if side == 0 else tm.writes[a, k]
+            if i < 0:
+                break
+            if tm.soft[i]:
+                has_soft = True
+                if w.soft_end[i] > prev:
+                    prev = w.soft_end[i]
+    if not has_soft:
+        return st, stamp
+    return _soft_windows(a, st, dd, prev, eps, w, tm, stamp)
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _earliest_start(a, d, agent, w, tm, eps, stamp):
     """The start of applied step ``a`` (duration ``d``, of ``agent``) by the
     ordered rule: after every earlier step it interferes with, plus eps;
@@ -93,20 +137,7 @@ def _earliest_start(a, d, agent, w, tm, eps, stamp):
         st += eps
     dd = d if d > eps else eps
     if has_soft:
-        if prev >= 0.0 and prev + eps - dd > st:
-            st = prev + eps - dd
-        # jump past every window holding st until none does: the least
-        # allowed start >= st (per-fluent lists of the earlier steps keep
-        # this linear in the steps on the same fluents, not in all steps)
-        stamp += 1
-        nw = _gather_windows(a, st, dd, eps, w, tm, stamp)
-        moved = nw > 0
-        while moved:
-            moved = False
-            for q in range(nw):
-                if abs(st + w.w_off[q] - w.w_ev[q]) < eps - TIME_TOLERANCE:
-                    st = w.w_ev[q] + eps - w.w_off[q]
-                    moved = True
+        st, stamp = _soft_windows(a, st, dd, prev, eps, w, tm, stamp)
     return st, dd, has_soft, stamp
 
 
@@ -115,27 +146,12 @@ def _book(a, agent, st, end, has_soft, n_st, w, tm):
     """Record applied step ``a`` (``st`` to ``end``, of ``agent``) in the
     schedule state; returns the new count of steps on commuting fluents."""
     if has_soft:
-        w.st_start[n_st] = st
-        w.st_end[n_st] = end
-        for side in range(2):
-            width = tm.reads.shape[1] if side == 0 else tm.writes.shape[1]
-            for k in range(width):
-                i = tm.reads[a, k] if side == 0 else tm.writes[a, k]
-                if i < 0:
-                    break
-                if tm.soft[i]:
-                    m = w.soft_cnt[i]
-                    if m == 0 or w.soft_q[i, m - 1] != n_st:
-                        w.soft_q[i, m] = n_st
-                        w.soft_cnt[i] = m + 1
-        n_st += 1
+        n_st = _book_soft(a, st, end, n_st, w, tm)
     for k in range(tm.reads.shape[1]):
         i = tm.reads[a, k]
         if i < 0:
             break
         if tm.soft[i]:
-            if end > w.soft_end[i]:
-                w.soft_end[i] = end
             continue
         if end > w.la[i]:
             w.la[i] = end
@@ -145,8 +161,6 @@ def _book(a, agent, st, end, has_soft, n_st, w, tm):
             break
         w.producer[i] = agent
         if tm.soft[i]:
-            if end > w.soft_end[i]:
-                w.soft_end[i] = end
             continue
         if end > w.la[i]:
             w.la[i] = end
@@ -156,3 +170,29 @@ def _book(a, agent, st, end, has_soft, n_st, w, tm):
         w.agent_end[agent] = end
     return n_st
 
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _book_soft(a, st, end, n_st, w, tm):
+    """Record step ``a`` (``st`` to ``end``) among the steps on each of its
+    commuting fluents, and their latest end; returns the new count."""
+    has_soft = False
+    for side in range(2):
+        width = tm.reads.shape[1] if side == 0 else tm.writes.shape[1]
+        for k in range(width):
+            i = tm.reads[a, k] if side == 0 else tm.writes[a, k]
+            if i < 0:
+                break
+            if tm.soft[i]:
+                has_soft = True
+                m = w.soft_cnt[i]
+                if m == 0 or w.soft_q[i, m - 1] != n_st:
+                    w.soft_q[i, m] = n_st
+                    w.soft_cnt[i] = m + 1
+                if end > w.soft_end[i]:
+                    w.soft_end[i] = end
+    if not has_soft:
+        return n_st
+    w.st_start[n_st] = st
+    w.st_end[n_st] = end
+    return n_st + 1

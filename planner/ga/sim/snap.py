@@ -1,0 +1,454 @@
+"""The snap walk: how the fitness kernel executes a durative task's genes.
+
+A task gene of a durative task means *start the action*; its end is kept
+pending, in time order, and happens when its time comes or earlier in the
+walk when a start needs it (PDDL 2.1's start and end happenings, with
+over-all conditions as invariants).  Happenings are walked in one order
+and timed so that every pair that interferes (one writes an item the other
+reads or writes) keeps that order, ``eps`` apart; the others commute, so
+the walk's states are those of the timed plan (the partial-order lifting of
+POPF over the forward decision epochs of TFD and Sapa; docs/design.md says
+why).  A start gene (:func:`start_gene`):
+
+1. its time ``t``: after every walked happening it interferes with (its
+   start's reads and over-all reads after their last writes, its start's
+   writes after their last reads and writes, and its end at ``t + d`` so
+   too), its commuting-fluent windows (:mod:`planner.ga.sim.timeline`), no
+   pending end that interferes with its end within ``eps`` of it, and with
+   timed literals the window rule (:mod:`planner.ga.sim.kernel22`);
+2. the pending ends before ``t + eps`` happen first, and so does every
+   pending end whose outcome the start's effects would change;
+3. its start condition is checked: if it fails and a pending end would
+   help (it adds the missing fact, deletes the present one, changes a
+   fluent), the ends up to that one happen and the start is tried again;
+   else it fails (precondition faults) and is skipped;
+4. the start effects apply and its over-all condition is checked (if it
+   fails: undone, postcondition faults, skipped); booked; its end pending at
+   ``t + d`` (a zero duration ends at once).
+
+An end (:func:`_end`) checks its end condition (end faults), applies its
+effects anyway, and checks the over-all conditions of the actions still
+running (invariant faults, once per action).  After the last gene the
+pending ends happen in time order (:func:`drain`).  Times and durations are
+on the plan file's grid of 0.001, so the plan written is the walk's;
+``w.g_time`` keeps each gene's start and duration.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from planner.ga.sim import kernel22
+from planner.ga.sim.bundles import C_END, C_INV, C_POST, C_PRE
+from planner.ga.sim.rules import F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _apply, _undo, _unsat
+from planner.ga.sim.timeline import _book_soft, _soft_start
+from planner.grounding.semantics import TIME_TOLERANCE
+
+# the events of interference.snap_parts_table
+SR, SW, IR, ER, EW = 0, 1, 2, 3, 4
+#: a duration below this is zero: the end happens with the start
+ZERO = 0.0005
+
+
+@njit(cache=True, inline="always")
+def _grid(t):
+    """``t`` rounded up to the plan file's 0.001."""
+    return np.ceil(t * 1000.0 - 1e-6) / 1000.0
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _fail_at(out, row, j, kind, fact, agent, w):
+    """Note the first fault of ``row`` and the state where it happened
+    (later ones only count)."""
+    if out.fail[row, 0] < 0:
+        out.fail[row, 0] = j
+        out.fail[row, 1] = kind
+        out.fail[row, 2] = fact
+        out.fail[row, 3] = agent
+        for i in range(w.facts.shape[0]):
+            out.fail_facts[row, i] = w.facts[i]
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _ordered_start(a, d, w, tm, eps):
+    """The least start of ``a`` (duration ``d``) after the walked happenings
+    it interferes with (hard items; -inf before any write or read)."""
+    t = 0.0
+    for p in range(5):
+        for k in range(tm.parts.shape[2]):
+            i = tm.parts[a, p, k]
+            if i < 0:
+                break
+            if tm.soft[i]:
+                continue
+            last = w.la[i] if (p == SW or p == EW) else w.lw[i]
+            v = last + eps - (d if p >= ER else 0.0)
+            if v > t:
+                t = v
+    return t
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _meet(a, pa, b, pb, tm):
+    """Whether event ``pa`` of ``a`` and ``pb`` of ``b`` share a hard item
+    (both rows sorted)."""
+    k = 0
+    m = 0
+    width = tm.parts.shape[2]
+    while k < width and m < width:
+        x = tm.parts[a, pa, k]
+        y = tm.parts[b, pb, m]
+        if x < 0 or y < 0:
+            return False
+        if x == y:
+            if not tm.soft[x]:
+                return True
+            k += 1
+            m += 1
+        elif x < y:
+            k += 1
+        else:
+            m += 1
+    return False
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _ends_interfere(a, b, tm):
+    return _meet(a, EW, b, ER, tm) or _meet(a, EW, b, EW, tm) or _meet(a, ER, b, EW, tm)
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _push(w, T, s, d, a, agent, j):
+    """Keep the end of ``a`` pending at ``T`` (after the ends at the same time)."""
+    n = w.q_n[0]
+    q = n
+    while q > 0 and w.q_time[q - 1, 0] > T:
+        for c in range(4):
+            w.q_time[q, c] = w.q_time[q - 1, c]
+        for c in range(4):
+            w.q_int[q, c] = w.q_int[q - 1, c]
+        q -= 1
+    w.q_time[q, 0] = T
+    w.q_time[q, 1] = s
+    w.q_time[q, 2] = d
+    w.q_time[q, 3] = np.inf
+    w.q_int[q, 0] = a
+    w.q_int[q, 1] = agent
+    w.q_int[q, 2] = j
+    w.q_int[q, 3] = 0
+    w.q_n[0] = n + 1
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _book(a, p, t, agent, w, tm):
+    """Book event ``p`` of ``a`` at ``t``: reads in ``la``, writes in ``lw``
+    and ``la`` (and whose agent wrote them); over-all reads until ``t``, the
+    end.  Reads of another agent's writes make that agent useful."""
+    write = p == SW or p == EW
+    for k in range(tm.parts.shape[2]):
+        i = tm.parts[a, p, k]
+        if i < 0:
+            break
+        if not write:
+            q = w.producer[i]
+            if q >= 0 and q != agent:
+                w.useful[q] = True
+        if tm.soft[i]:
+            continue
+        if t > w.la[i]:
+            w.la[i] = t
+        if write:
+            w.producer[i] = agent
+            if t > w.lw[i]:
+                w.lw[i] = t
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _end(row, w, cond, eff, tm, out, counts, ext):
+    """The earliest pending end happens; returns its energy change."""
+    T = w.q_time[0, 0]
+    d = w.q_time[0, 2]
+    b = w.q_int[0, 0]
+    agent = w.q_int[0, 1]
+    j = w.q_int[0, 2]
+    n = w.q_n[0] - 1
+    for q in range(n):
+        for c in range(4):
+            w.q_time[q, c] = w.q_time[q + 1, c]
+        for c in range(4):
+            w.q_int[q, c] = w.q_int[q + 1, c]
+    w.q_n[0] = n
+    N = w.values.shape[0] - 1
+    w.values[N] = d
+    if ext is not None:
+        kernel22.at_time(b, T, w, ext)
+    w.first[0] = F_NONE
+    m = _unsat(b, np.int64(2), w, cond)
+    if m > 0:
+        counts[C_END] += m
+        _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+    de, _, _ = _apply(b, np.int64(1), w, eff, False)
+    if ext is not None:
+        kernel22.back(b, np.int64(1), True, w, eff, ext)
+        kernel22.close(w.facts, ext)
+    for q in range(n):
+        if w.q_int[q, 3] == 0 and w.q_time[q, 1] < T:
+            r = w.q_int[q, 0]
+            w.values[N] = w.q_time[q, 2]
+            if ext is not None:
+                kernel22.at_time(r, T, w, ext)
+            w.first[0] = F_NONE
+            m = _unsat(r, np.int64(1), w, cond)
+            if ext is not None:
+                kernel22.back(r, np.int64(1), False, w, eff, ext)
+            if m > 0:
+                counts[C_INV] += m
+                w.q_int[q, 3] = 1
+                _fail_at(out, row, w.q_int[q, 2], w.first[0], w.first[1], w.q_int[q, 1], w)
+    _book(b, np.int64(ER), T, agent, w, tm)
+    _book(b, np.int64(EW), T, agent, w, tm)
+    if T > w.agent_end[agent]:
+        w.agent_end[agent] = T
+    return de
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _ends(k, row, w, cond, eff, tm, out, counts, ext):
+    """The ``k`` earliest pending ends happen; returns their energy change."""
+    de = 0.0
+    for _ in range(k):
+        de += _end(row, w, cond, eff, tm, out, counts, ext)
+    return de
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def drain(row, w, cond, eff, tm, out, counts, ext):
+    """After the last gene: every pending end happens, in time order."""
+    return _ends(w.q_n[0], row, w, cond, eff, tm, out, counts, ext)
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _helper(w, eff):
+    """How many pending ends must happen so that the earliest one that may
+    make the failing part of a start condition (``w.first``) hold happens: 0
+    when none may."""
+    kind = w.first[0]
+    f = w.first[1]
+    if kind != F_MISSING and kind != F_PRESENT and kind != F_NUMERIC:
+        return 0
+    for q in range(w.q_n[0]):
+        b = w.q_int[q, 0]
+        if kind == F_NUMERIC:
+            if eff.n[b, 1] > 0:
+                return q + 1
+            continue
+        side = eff.add if kind == F_MISSING else eff.delete
+        for k in range(side.shape[2]):
+            g = side[b, 1, k]
+            if g < 0:
+                break
+            if g == f:
+                return q + 1
+    return 0
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _starts_interfere(a, b, tm):
+    """Whether the start of ``a`` reads or writes what the start of ``b``
+    writes, or writes what it reads."""
+    return (_meet(a, SR, b, SW, tm) or _meet(a, IR, b, SW, tm) or _meet(a, SW, b, SR, tm)
+            or _meet(a, SW, b, SW, tm))
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _pin(a, t, d, eps, w, tm):
+    """A start of ``a`` at ``t`` (its end at ``t + d``) walked: a running
+    action whose start it is ordered after may move no later than ``eps``
+    before it (the latest start of :func:`_stretch`)."""
+    for q in range(w.q_n[0]):
+        b = w.q_int[q, 0]
+        if _starts_interfere(a, b, tm):
+            lim = t - eps
+        elif _meet(a, ER, b, SW, tm) or _meet(a, EW, b, SR, tm) or _meet(a, EW, b, SW, tm):
+            lim = t + d - eps
+        else:
+            continue
+        if lim < w.q_time[q, 3]:
+            w.q_time[q, 3] = lim
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _movable(b, w, tm, ext):
+    """Whether running action ``b`` may start later than it was walked: not
+    on a commuting fluent (its windows are booked), not on a timed fact."""
+    for k in range(tm.reads.shape[1]):
+        i = tm.reads[b, k]
+        if i < 0:
+            break
+        if tm.soft[i]:
+            return False
+    for k in range(tm.writes.shape[1]):
+        i = tm.writes[b, k]
+        if i < 0:
+            break
+        if tm.soft[i]:
+            return False
+    if ext is not None and ext.tf_ptr[b + 1] > ext.tf_ptr[b]:
+        return False
+    return True
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _stretch(a, t, d, eps, w, tm, ext):
+    """Required concurrency: a running action ``b`` whose end would change an
+    item of ``a``'s over-all condition while ``a`` runs (``t`` to ``t + d``)
+    starts later, so that it ends ``eps`` after ``a``, when nothing walked
+    since its start pins it (:func:`_pin`; a match lit early enough for the
+    fuse mended after the last one).  Returns whether one moved."""
+    for q in range(w.q_n[0]):
+        T = w.q_time[q, 0]
+        b = w.q_int[q, 0]
+        if T >= t + d + eps - TIME_TOLERANCE or not _meet(b, EW, a, IR, tm):
+            continue
+        s = w.q_time[q, 1]
+        db = w.q_time[q, 2]
+        s2 = _grid(t + d + eps - db)
+        lim = w.q_time[q, 3]
+        if s2 > t - eps + TIME_TOLERANCE or s2 > lim + TIME_TOLERANCE or s2 <= s:
+            continue
+        if not _movable(b, w, tm, ext):
+            continue
+        clash = False
+        for r in range(w.q_n[0]):
+            if r != q and abs(w.q_time[r, 0] - (s2 + db)) < eps - TIME_TOLERANCE \
+                    and _ends_interfere(b, w.q_int[r, 0], tm):
+                clash = True
+        if clash:
+            continue
+        j = w.q_int[q, 2]
+        agent = w.q_int[q, 1]
+        w.g_time[j, 0] = s2
+        _book(b, np.int64(SR), s2, agent, w, tm)
+        _book(b, np.int64(SW), s2, agent, w, tm)
+        _book(b, np.int64(IR), s2 + db, agent, w, tm)
+        lim2 = w.q_time[q, 3]
+        counted = w.q_int[q, 3]
+        n = w.q_n[0]
+        for r in range(q, n - 1):
+            for c in range(4):
+                w.q_time[r, c] = w.q_time[r + 1, c]
+            for c in range(4):
+                w.q_int[r, c] = w.q_int[r + 1, c]
+        w.q_n[0] = n - 1
+        _push(w, s2 + db, s2, db, b, agent, j)
+        for r in range(w.q_n[0]):
+            if w.q_int[r, 2] == j and w.q_int[r, 0] == b:
+                w.q_time[r, 3] = lim2
+                w.q_int[r, 3] = counted
+        return True
+    return False
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _start_time(a, d, w, tm, eps, stamp, ext):
+    """The start of ``a`` by rule 1 of the module docstring; -1 when a
+    timed literal leaves it no window (w.first says on which fact)."""
+    t = _ordered_start(a, d, w, tm, eps)
+    for _ in range(w.q_n[0] + 2):
+        t0 = t
+        t, stamp = _soft_start(a, t, d, eps, w, tm, stamp)
+        for q in range(w.q_n[0]):
+            T = w.q_time[q, 0]
+            if abs(t + d - T) < eps - TIME_TOLERANCE and _ends_interfere(a, w.q_int[q, 0], tm):
+                t = T + eps - d
+        if _stretch(a, _grid(t), d, eps, w, tm, ext):
+            t0 = -1.0
+        if ext is not None:
+            t, bad = kernel22.window(a, t, d, eps, w, ext)
+            if t < 0:
+                w.first[0] = F_NUMERIC
+                w.first[1] = bad
+                return -1.0, stamp
+        t = _grid(t)
+        if t <= t0:
+            break
+    return t, stamp
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def start_gene(a, d, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st, ext):
+    """Walk the start of ``a`` (duration ``d`` in the current state, of
+    ``agent``, gene ``j``) by the module docstring's rules (``n_st``: the
+    steps on commuting fluents so far).  Returns (applied, the energy change
+    of it and of the ends it made happen, its rounded duration, stamp,
+    n_st)."""
+    if not d >= 0.0:
+        d = eps
+    d = _grid(d)
+    N = w.values.shape[0] - 1
+    de = 0.0
+    w.g_time[j, 0] = -1.0
+    w.g_time[j, 1] = -1.0
+    while True:
+        t, stamp = _start_time(a, d, w, tm, eps, stamp, ext)
+        w.values[N] = d
+        if t < 0.0:
+            counts[C_PRE] += 1
+            _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+            return False, de, d, stamp, n_st
+        n = w.q_n[0]
+        k = 0
+        while k < n and w.q_time[k, 0] < t + eps - TIME_TOLERANCE:
+            k += 1
+        for q in range(k, n):
+            if _meet(a, SW, w.q_int[q, 0], ER, tm) or _meet(a, SW, w.q_int[q, 0], EW, tm):
+                k = q + 1
+        if k > 0:
+            de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
+            continue
+        if ext is not None:
+            kernel22.at_time(a, t, w, ext)
+        w.first[0] = F_NONE
+        w.first[1] = -1
+        n0 = _unsat(a, np.int64(0), w, cond)
+        if n0 == 0:
+            break
+        if ext is not None:
+            kernel22.back(a, np.int64(0), False, w, eff, ext)
+        k = _helper(w, eff)
+        if k == 0:
+            counts[C_PRE] += n0
+            _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+            return False, de, d, stamp, n_st
+        de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
+    ds, nf, nn = _apply(a, np.int64(0), w, eff, True)
+    if ext is not None:
+        kernel22.close(w.facts, ext)
+    w.first[0] = F_NONE
+    n1 = _unsat(a, np.int64(1), w, cond)
+    if n1 > 0:
+        _undo(w, nf, nn)
+        if ext is not None:
+            kernel22.back(a, np.int64(0), False, w, eff, ext)
+            kernel22.close(w.facts, ext)
+        counts[C_POST] += n1
+        _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+        return False, de, d, stamp, n_st
+    if ext is not None:
+        kernel22.back(a, np.int64(0), True, w, eff, ext)
+        kernel22.close(w.facts, ext)
+    _pin(a, t, d, eps, w, tm)
+    _book(a, np.int64(SR), t, agent, w, tm)
+    _book(a, np.int64(SW), t, agent, w, tm)
+    _book(a, np.int64(IR), t + d, agent, w, tm)
+    n_st = _book_soft(a, t, t + d, n_st, w, tm)
+    if t > w.agent_end[agent]:
+        w.agent_end[agent] = t
+    w.g_time[j, 0] = t
+    w.g_time[j, 1] = d
+    _push(w, t + d, t, d, a, agent, j)
+    de += ds
+    if d < ZERO:
+        de += _end(row, w, cond, eff, tm, out, counts, ext)
+    return True, de, d, stamp, n_st
