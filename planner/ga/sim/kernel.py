@@ -313,10 +313,9 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
                 counts[C_UNBOUND] += 1
                 _fail_at(out, row, j, np.int32(F_STRUCT), np.int32(-1), np.int32(agent))
                 continue
-            d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
             if durative:
                 ok, de, d, stamp, n_st = snapwalk.start_gene(
-                    a, d, np.int32(agent), np.int32(j), row, eps, w, cond, eff, tm, out,
+                    a, np.int32(agent), np.int32(j), row, eps, w, cond, eff, tm, out,
                     counts, stamp, n_st, ext)
                 if not energy_is_duration:
                     en += de
@@ -326,6 +325,7 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
                     counts[C_APPLIED] += 1
                     w.used[agent] = True
                 continue
+            d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
             w.values[N] = d
             if ext is None:
                 n_pre, n_post, de = _step(a, w, cond, eff, durative)

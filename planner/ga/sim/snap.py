@@ -41,7 +41,8 @@ from numba import njit
 
 from planner.ga.sim import kernel22
 from planner.ga.sim.bundles import C_END, C_INV, C_POST, C_PRE
-from planner.ga.sim.rules import F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _apply, _undo, _unsat
+from planner.ga.sim.rules import (F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _apply, _lin, _undo,
+                                  _unsat)
 from planner.ga.sim.timeline import _book_soft, _soft_start
 from planner.grounding.semantics import TIME_TOLERANCE
 
@@ -193,7 +194,7 @@ def _end(row, w, cond, eff, tm, out, counts, ext):
         kernel22.back(b, np.int64(1), True, w, eff, ext)
         kernel22.close(w.facts, ext)
     for q in range(n):
-        if w.q_int[q, 3] == 0 and w.q_time[q, 1] < T:
+        if w.q_int[q, 3] == 0 and w.q_time[q, 1] < T - TIME_TOLERANCE:
             r = w.q_int[q, 0]
             w.values[N] = w.q_time[q, 2]
             if ext is not None:
@@ -341,7 +342,7 @@ def _stretch(a, t, d, eps, w, tm, ext):
             for c in range(4):
                 w.q_int[r, c] = w.q_int[r + 1, c]
         w.q_n[0] = n - 1
-        _push(w, s2 + db, s2, db, b, agent, j)
+        _push(w, _grid(s2 + db), s2, db, b, agent, j)
         for r in range(w.q_n[0]):
             if w.q_int[r, 2] == j and w.q_int[r, 0] == b:
                 w.q_time[r, 3] = lim2
@@ -377,22 +378,34 @@ def _start_time(a, d, w, tm, eps, stamp, ext):
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def start_gene(a, d, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st, ext):
-    """Walk the start of ``a`` (duration ``d`` in the current state, of
-    ``agent``, gene ``j``) by the module docstring's rules (``n_st``: the
-    steps on commuting fluents so far).  Returns (applied, the energy change
-    of it and of the ends it made happen, its rounded duration, stamp,
-    n_st)."""
-    if not d >= 0.0:
-        d = eps
-    d = _grid(d)
+def _undone(a, nf, nn, w, eff, ext):
+    """Take back a start whose over-all condition failed."""
+    _undo(w, nf, nn)
+    if ext is not None:
+        kernel22.back(a, np.int64(0), False, w, eff, ext)
+        kernel22.close(w.facts, ext)
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st, ext):
+    """Walk the start of ``a`` (of ``agent``, gene ``j``) by the module
+    docstring's rules (``n_st``: the steps on commuting fluents so far).
+    Returns (applied, the energy change of it and of the ends it made
+    happen, its duration, stamp, n_st)."""
     N = w.values.shape[0] - 1
     de = 0.0
     w.g_time[j, 0] = -1.0
     w.g_time[j, 1] = -1.0
     while True:
+        d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
+        if d != d:      # an undefined fluent: no time to start it at
+            w.first[0] = F_NUMERIC
+            w.first[1] = -1
+            counts[C_PRE] += 1
+            _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+            return False, de, 0.0, stamp, n_st
+        d = _grid(d)
         t, stamp = _start_time(a, d, w, tm, eps, stamp, ext)
-        w.values[N] = d
         if t < 0.0:
             counts[C_PRE] += 1
             _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
@@ -407,47 +420,50 @@ def start_gene(a, d, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n
         if k > 0:
             de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
             continue
+        w.values[N] = d
         if ext is not None:
             kernel22.at_time(a, t, w, ext)
         w.first[0] = F_NONE
         w.first[1] = -1
         n0 = _unsat(a, np.int64(0), w, cond)
-        if n0 == 0:
-            break
+        if n0 > 0:
+            if ext is not None:
+                kernel22.back(a, np.int64(0), False, w, eff, ext)
+            k = _helper(w, eff)
+            if k == 0:
+                counts[C_PRE] += n0
+                _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+                return False, de, d, stamp, n_st
+            de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
+            continue
+        ds, nf, nn = _apply(a, np.int64(0), w, eff, True)
         if ext is not None:
-            kernel22.back(a, np.int64(0), False, w, eff, ext)
+            kernel22.close(w.facts, ext)
+        w.first[0] = F_NONE
+        n1 = _unsat(a, np.int64(1), w, cond)
+        if n1 == 0:
+            break
+        _undone(a, nf, nn, w, eff, ext)
         k = _helper(w, eff)
         if k == 0:
-            counts[C_PRE] += n0
+            counts[C_POST] += n1
             _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
             return False, de, d, stamp, n_st
         de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
-    ds, nf, nn = _apply(a, np.int64(0), w, eff, True)
-    if ext is not None:
-        kernel22.close(w.facts, ext)
-    w.first[0] = F_NONE
-    n1 = _unsat(a, np.int64(1), w, cond)
-    if n1 > 0:
-        _undo(w, nf, nn)
-        if ext is not None:
-            kernel22.back(a, np.int64(0), False, w, eff, ext)
-            kernel22.close(w.facts, ext)
-        counts[C_POST] += n1
-        _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
-        return False, de, d, stamp, n_st
     if ext is not None:
         kernel22.back(a, np.int64(0), True, w, eff, ext)
         kernel22.close(w.facts, ext)
+    end = _grid(t + d) if d >= ZERO else t
     _pin(a, t, d, eps, w, tm)
     _book(a, np.int64(SR), t, agent, w, tm)
     _book(a, np.int64(SW), t, agent, w, tm)
-    _book(a, np.int64(IR), t + d, agent, w, tm)
-    n_st = _book_soft(a, t, t + d, n_st, w, tm)
+    _book(a, np.int64(IR), end, agent, w, tm)
+    n_st = _book_soft(a, t, end, n_st, w, tm)
     if t > w.agent_end[agent]:
         w.agent_end[agent] = t
     w.g_time[j, 0] = t
     w.g_time[j, 1] = d
-    _push(w, t + d, t, d, a, agent, j)
+    _push(w, end, t, d, a, agent, j)
     de += ds
     if d < ZERO:
         de += _end(row, w, cond, eff, tm, out, counts, ext)
