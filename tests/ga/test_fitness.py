@@ -10,40 +10,76 @@ from planner.ga.search.init import init_random
 from planner.ga.sim.simulate import simulate
 from planner.grounding import semantics as sem
 
-from ..conftest import instance
+from ..conftest import ROOT, instance, ipc_extra
 from .tasks import robots_task, rover_task
 
 
 def _ground(domain: str, n: int):
+    return _ground_files(*instance(domain, n))
+
+
+def _ground_files(domain, problem):
     from planner.grounding import ground
     from planner.pddl import load
-    d, p = instance(domain, n)
-    return ground(*load(d, p))
+    return ground(*load(domain, problem))
 
 
-def _check_against_oracle(task, config, n=150, active=14, seed=0):
+def _check_against_oracle(task, config, n=150, active=14, seed=0, objects=None):
+    """The kernel's counts, final facts (and for a durative task its times)
+    against the reference's on random chromosomes; with ``objects``, of the
+    tasks over those objects only (dense rows, whose steps meet)."""
     model = prepare(task, config)
     enc = model.encoding
     rng = np.random.default_rng(seed)
-    pop = init_random(enc, n, active, 4, rng=rng, agent_gene_rate=0.2)
-    # make some rows start with an agent, so that long applicable prefixes occur
-    pop[: n // 2, 0] = rng.integers(1, enc.n_agents + 1, size=n // 2)
+    if objects is None:
+        pop = init_random(enc, n, active, 4, rng=rng, agent_gene_rate=0.2)
+        # make some rows start with an agent, so that long applicable prefixes occur
+        pop[: n // 2, 0] = rng.integers(1, enc.n_agents + 1, size=n // 2)
+    else:
+        pop = _dense_rows(enc, objects, n, active, rng)
     fit = evaluate(model, pop)
+    names = ["precondition", "postcondition", "orphan", "unbound", "goal", "applied"]
+    if model.task.durative:      # the snap walk's faults at ends
+        names += ["end", "invariant"]
     applied_any = 0
     for i in range(n):
-        s = simulate(task, enc, pop[i])
-        got = {k: int(fit.count(k)[i]) for k in
-               ("precondition", "postcondition", "orphan", "unbound", "goal", "applied")}
-        want = {"precondition": s.precondition, "postcondition": s.postcondition,
-                "orphan": s.orphan, "unbound": s.unbound, "goal": s.goal,
-                "applied": len(s.actions)}
+        s = simulate(model.task, enc, pop[i], model.eps)
+        got = {k: int(fit.count(k)[i]) for k in names}
+        want = {k: len(s.actions) if k == "applied" else getattr(s, k) for k in names}
         assert got == want, f"row {i}: {pop[i].tolist()}"
         assert (fit.final_facts[i] == s.state.facts).all()
         assert bool(fit.feasible[i]) == (sum(want.values()) - want["applied"] == 0
                                          and bool((pop[i] > 0).any() and
                                                   enc.is_agent_gene(pop[i]).any()))
+        if model.task.durative:
+            _check_times(model, pop[i], fit.makespan[i], s)
         applied_any += len(s.actions) > 0
     assert applied_any > n // 4  # the comparison exercised applied steps
+
+
+def _dense_rows(enc, objects, n, L, rng):
+    """``n`` random rows of ``L`` genes over the tasks whose arguments are
+    among ``objects`` (all tasks for "all"), each opened by an agent gene."""
+    tasks = [t for t, label in enumerate(enc.task_labels)
+             if objects == "all" or set(label[1:-1].split()[1:]) <= set(objects) | {"?agent"}]
+    pop = np.where(rng.random((n, L)) < 0.15, rng.integers(1, enc.n_agents + 1, (n, L)),
+                   enc.task_gene(rng.choice(tasks, (n, L))))
+    pop[rng.random((n, L)) < 0.15] = 0
+    pop[:, 0] = rng.integers(1, enc.n_agents + 1, n)
+    return pop.astype(np.int32)
+
+
+def _check_times(model, chromosome, makespan, s):
+    """The kernel's applied steps of a durative task start and last as the
+    reference's (the plan written is the walk's), and end at its makespan."""
+    from planner.ga.sim.fitness import timed_steps
+
+    steps = timed_steps(model, chromosome)
+    row = chromosome.tolist()
+    assert (steps.actions, steps.agents) == (s.actions, s.agents), f"row {row}"
+    assert steps.start == pytest.approx(s.start, abs=1e-9), f"row {row}"
+    assert steps.duration == pytest.approx(s.duration, abs=1e-9), f"row {row}"
+    assert makespan == pytest.approx(s.makespan, abs=1e-9), f"row {row}"
 
 
 def test_fitness_matches_semantics_on_a_multi_agent_strips_task():
@@ -57,6 +93,54 @@ def test_fitness_matches_semantics_on_a_durative_numeric_task():
 @pytest.mark.parametrize("domain", ["satellite-numeric", "satellite-time-simple", "logistics"])
 def test_fitness_matches_semantics_on_benchmarks(domain):
     _check_against_oracle(_ground(domain, 1), GAConfig(), n=80)
+
+
+#: temporal IPC domains, each with objects its dense rows keep to
+TEMPORAL = {
+    "ipc-2011/match-cellar-temporal-satisficing": "all",
+    "ipc-2011/temporal-machine-shop-temporal-satisficing": ("kiln0", "pone0", "ptwo0", "pthree0"),
+    "ipc-2011/turn-and-open-temporal-satisficing": ("room5", "room6", "door5", "rgripper1",
+                                                    "lgripper1", "rgripper2", "lgripper2",
+                                                    "ball1"),
+    "ipc-2014/map-analyzer-temporal-satisficing": ("junction0-2", "junction0-1", "junction1-2",
+                                                   "car0", "car1", "garage0", "garage1",
+                                                   "road0", "road1"),
+}
+
+
+@pytest.mark.parametrize("variant", sorted(TEMPORAL))
+def test_fitness_matches_the_snap_walk_on_temporal_ipc_domains(variant):
+    # required concurrency (a mend during a light, a bake while the kiln is
+    # fired, a door opened while its knob is turned) and its broken invariants
+    _check_against_oracle(_ground_files(*ipc_extra(variant, 1)), GAConfig(), n=120, active=16,
+                          objects=TEMPORAL[variant])
+
+
+def test_fitness_matches_the_snap_walk_on_up_matchcellar_with_end_conditions(tmp_path):
+    # unified-planning's example needs the light at the mend's end too: a mend
+    # outlasting its match counts an end fault and an invariant fault
+    pytest.importorskip("unified_planning")
+    import warnings
+
+    from unified_planning.io import PDDLWriter
+    from unified_planning.test.examples import get_example_problems
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        writer = PDDLWriter(get_example_problems()["matchcellar"].problem)
+    writer.write_domain(str(tmp_path / "domain.pddl"))
+    writer.write_problem(str(tmp_path / "problem.pddl"))
+    task = _ground_files(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
+    _check_against_oracle(task, GAConfig(), n=120, active=16, objects="all")
+
+
+@pytest.mark.parametrize("problem", ["one-auv", "case-study"])
+def test_fitness_matches_the_snap_walk_with_commuting_fluents(problem):
+    # every task of an AUV draws on its battery, a commuting fluent: its
+    # tasks overlap, their events eps apart
+    task = _ground_files(ROOT / "domains" / "underwater.pddl",
+                         ROOT / "problems" / "underwater" / f"{problem}.pddl")
+    _check_against_oracle(task, GAConfig(energy_fluent="battery"), n=100, active=16,
+                          objects="all")
 
 
 def test_agent_type_inference_rule():

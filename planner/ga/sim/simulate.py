@@ -2,34 +2,80 @@
 
 The same walk as the compiled kernel (:mod:`planner.ga.sim.kernel`), written
 with :mod:`planner.grounding.semantics` one step at a time.  It is how the
-best chromosome is turned into its applied action sequence, and the
-reference the kernel is tested against.  A step that would take a bounded
-fluent outside its bounds fails, as a step whose condition fails does.
+best chromosome is turned into its applied steps, and the reference the
+kernel is tested against.  A step that would take a bounded fluent outside
+its bounds fails, as a step whose condition fails does.
+
+Instantaneous tasks: each task gene's action is checked and applied in
+chromosome order (a failing one is skipped).
+
+Durative tasks: the snap walk of issue 23 (docs/design.md, "One
+semantics").  A task gene means *start* its action; its end is kept pending
+and happens later, in time order.  For a start gene:
+
+1. ``t`` = the least time >= 0 after the walked happenings it interferes
+   with (:meth:`_Walk.earliest_start`: ``eps`` after the last write of what
+   its start or over-all condition reads, after the last touch of what its
+   start writes; its end likewise), off the commuting-fluent windows, and
+   with its end ``eps`` away from every pending end it interferes with;
+2. the pending ends before ``t + eps`` happen first, then back to 1;
+3. the pending ends whose outcome the start would change (it writes what
+   they read or write) happen first, then back to 1;
+4. the start condition (and the start effects' bounds) is checked; if it
+   fails and a pending end would help, the ends up to that one happen, then
+   back to 1, else the gene is skipped (*precondition* faults);
+5. the start effects apply and the over-all condition is checked in the new
+   state; if it fails and a pending end would help, the start is taken back,
+   the ends up to that one happen, then back to 1, else the gene is skipped
+   (*postcondition* faults);
+6. the start is booked and its end is pending at ``t + d``.
+
+An end checks its end condition (and the end effects' bounds): the parts
+that fail count as *end* faults, and its effects apply anyway; then every
+action running across it whose over-all condition no longer holds counts
+those parts as *invariant* faults, once per action.  After the last gene the
+pending ends happen in time order and the goal is checked.  Times and
+durations are rounded up to the plan file's 0.001 grid (:func:`ceil_grid`),
+so that the written plan is the walk's.  Timed initial literals and derived
+predicates are walked by the kernel only (``fitness.applied_steps``).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from planner.ga.encoding import Encoding, decode
 from planner.grounding import semantics as sem
-from planner.grounding.interference import sequential_duration
 from planner.grounding.bounds import bound_conditions
-from planner.grounding.task import Condition, Effect, GroundTask
+from planner.grounding.interference import (commuting_fluents, condition_of, sequential_duration,
+                                            touch)
+from planner.grounding.task import Condition, Effect, GroundAction, GroundTask
+from planner.tolerance import VAL_TOLERANCE
+
+#: a duration below this is zero: the action ends where it starts (half the grid)
+ZERO_DURATION = 0.0005
 
 
 @dataclass(frozen=True)
 class Simulation:
     """What executing a chromosome's decoded plan gives.
 
-    actions, agents: the applied steps (grounded action, agent), in order.
+    actions, agents: the applied steps (grounded action, agent), in the
+    order their genes were walked (a durative task: their starts).
     precondition: unsatisfied start conditions of skipped steps, summed.
-    postcondition: failed over-all/end conditions of skipped steps, summed.
+    postcondition: failed over-all conditions (an instantaneous task's walk:
+    over-all and end conditions) of skipped steps, summed.
     orphan: task genes before any agent gene.  unbound: task genes the
     segment's agent cannot do.  goal: unsatisfied goal atoms (the best
     alternative).  state: the final state.
+    start, duration: each applied step's start time and duration (durative
+    tasks; empty for an instantaneous task, whose plan is a sequence).
+    end: unsatisfied end-condition parts when the ends happened.
+    invariant: over-all condition parts broken while their action ran.
+    makespan: the latest end (0 for an instantaneous task).
     """
 
     actions: tuple[int, ...]
@@ -40,6 +86,20 @@ class Simulation:
     unbound: int
     goal: int
     state: sem.State
+    start: tuple[float, ...] = ()
+    duration: tuple[float, ...] = ()
+    end: int = 0
+    invariant: int = 0
+    makespan: float = 0.0
+
+
+def ceil_grid(t: float) -> float:
+    """``t`` rounded up to the 0.001 grid of plan files, so that a written
+    plan's times are the walk's (a sum of grid values a little above a grid
+    point, ``0.01 + 3.286``, stays on it)."""
+    if not math.isfinite(t):
+        return t
+    return math.ceil(t * 1000 - 1e-6) / 1000
 
 
 def _unkept(task: GroundTask, effect: Effect, state: sem.State, d: float) -> int:
@@ -51,8 +111,18 @@ def _unkept(task: GroundTask, effect: Effect, state: sem.State, d: float) -> int
     return sem.unsatisfied(Condition(numeric=bound_conditions(task, effect)), state, d).count()
 
 
-def simulate(task: GroundTask, enc: Encoding, chromosome: np.ndarray) -> Simulation:
-    """Run the decoded steps of ``chromosome`` (skipping failing ones)."""
+def simulate(task: GroundTask, enc: Encoding, chromosome: np.ndarray,
+             eps: float = VAL_TOLERANCE) -> Simulation:
+    """Run the decoded steps of ``chromosome`` (skipping failing ones);
+    ``eps`` separates interfering happenings of a durative task (the
+    fitness model's ``eps``)."""
+    if task.durative:
+        return _Walk(task, eps).run(enc, chromosome)
+    return _sequential(task, enc, chromosome)
+
+
+def _sequential(task: GroundTask, enc: Encoding, chromosome: np.ndarray) -> Simulation:
+    """The walk of an instantaneous task: each step checked, then applied."""
     state = sem.State(np.asarray(task.init, dtype=bool).copy(),
                       np.asarray(task.init_values, dtype=float).copy())
     acts, ags = [], []
@@ -84,3 +154,292 @@ def simulate(task: GroundTask, enc: Encoding, chromosome: np.ndarray) -> Simulat
         ags.append(step.agent)
     goal = min((sem.unsatisfied(g, state).count() for g in task.goal), default=0)
     return Simulation(tuple(acts), tuple(ags), pre, post, orphan, unbound, goal, state)
+
+
+# ---------------------------------------------------------------- snap walk
+
+@dataclass(frozen=True)
+class SnapParts:
+    """What the events of one action read and write, over the joint index
+    space (facts ``0..F-1``, fluents ``F..F+N-1``): sr, sw its start's reads
+    (condition, duration, effect values) and writes, ir its over-all
+    condition's reads, er, ew its end's reads and writes."""
+
+    sr: frozenset[int]
+    sw: frozenset[int]
+    ir: frozenset[int]
+    er: frozenset[int]
+    ew: frozenset[int]
+
+    @property
+    def items(self) -> frozenset[int]:
+        return self.sr | self.sw | self.ir | self.er | self.ew
+
+
+def snap_parts(task: GroundTask, a: GroundAction) -> SnapParts:
+    """The five item sets of ``a`` (:class:`SnapParts`), from
+    :func:`planner.grounding.interference.touch`."""
+    F = task.num_facts
+
+    def reads(part: str) -> frozenset[int]:
+        t = touch(a, part)
+        return t.reads | {F + i for i in t.num_reads}
+
+    def writes(part: str) -> frozenset[int]:
+        t = touch(a, part)
+        return t.adds | t.dels | {F + i for i in t.num_writes}
+
+    over = condition_of(a, "overall")
+    ir = frozenset(over.pos.tolist()) | frozenset(over.neg.tolist()) | {
+        F + int(i) for c in over.numeric for i in c.expr.index.tolist() if i >= 0}
+    return SnapParts(reads("start"), writes("start"), ir, reads("end"), writes("end"))
+
+
+@dataclass
+class _Pending:
+    """A started action whose end is still to happen."""
+
+    end: float        # its time
+    seq: int          # ties in time: the order the starts were walked
+    action: int
+    agent: int
+    start: float
+    duration: float
+    broken: bool = False   # its invariant already counted violated
+
+
+def _helps(unsat: sem.Unsatisfied, b: GroundAction) -> bool:
+    """Whether ``b``'s end could mend the first failing part of a condition:
+    it adds the missing fact, deletes the present one, or changes a fluent
+    (a numeric part)."""
+    e = b.end_effect
+    if unsat.missing:
+        return unsat.missing[0] in e.add
+    if unsat.present:
+        return unsat.present[0] in e.delete
+    return bool(e.numeric)
+
+
+@dataclass
+class _Walk:
+    """The state of the snap walk of one chromosome (see the module
+    docstring): facts and values, ``lw``/``la`` (float64[F + N], the latest
+    walked happening that wrote / read or wrote each item; ``la`` also holds
+    a booked over-all condition's end), the pending ends in time order, the
+    steps on commuting fluents, and the counts."""
+
+    task: GroundTask
+    eps: float
+    state: sem.State = field(init=False)
+    lw: np.ndarray = field(init=False)
+    la: np.ndarray = field(init=False)
+    soft: frozenset[int] = field(init=False)
+    pending: list[_Pending] = field(default_factory=list)
+    soft_steps: list[tuple[float, float, frozenset[int]]] = field(default_factory=list)
+    soft_end: dict[int, float] = field(default_factory=dict)
+    agent_end: dict[int, float] = field(default_factory=dict)
+    parts: dict[int, SnapParts] = field(default_factory=dict)
+    seq: int = 0
+    end_faults: int = 0
+    invariant_faults: int = 0
+
+    def __post_init__(self) -> None:
+        task = self.task
+        self.state = sem.State(np.asarray(task.init, dtype=bool).copy(),
+                               np.asarray(task.init_values, dtype=float).copy())
+        width = task.num_facts + task.num_fluents
+        self.lw = np.full(width, -np.inf)
+        self.la = np.full(width, -np.inf)
+        self.soft = frozenset(task.num_facts + i for i in commuting_fluents(task))
+
+    # -- the chromosome
+
+    def run(self, enc: Encoding, chromosome: np.ndarray) -> Simulation:
+        acts, ags, starts, durs = [], [], [], []
+        pre = post = orphan = unbound = 0
+        for step in decode(enc, chromosome):
+            if step.agent < 0:
+                orphan += 1
+                continue
+            if step.action < 0:
+                unbound += 1
+                continue
+            kind, n, t, d = self.start(step.action, step.agent)
+            if kind == "precondition":
+                pre += n
+            elif kind == "postcondition":
+                post += n
+            else:
+                acts.append(step.action)
+                ags.append(step.agent)
+                starts.append(t)
+                durs.append(d)
+        while self.pending:
+            self.happen(self.pending.pop(0))
+        goal = min((sem.unsatisfied(g, self.state).count() for g in self.task.goal), default=0)
+        makespan = max(self.agent_end.values(), default=0.0)
+        return Simulation(tuple(acts), tuple(ags), pre, post, orphan, unbound, goal, self.state,
+                          tuple(starts), tuple(durs), self.end_faults, self.invariant_faults,
+                          makespan)
+
+    # -- a start
+
+    def start(self, ai: int, agent: int) -> tuple[str, int, float, float]:
+        """Walk the start gene of action ``ai`` (steps 1-6 of the module
+        docstring): ("applied", 0, start, duration), or the kind and count
+        of the faults that skip it."""
+        a, p = self.task.actions[ai], self.parts_of(ai)
+        while True:
+            d = ceil_grid(sem.evaluate(sequential_duration(a, True), self.state.values))
+            t = self.earliest_start(ai, d)
+            due = [e for e in self.pending if e.end < t + self.eps - sem.TIME_TOLERANCE]
+            if due:
+                self.happen_through(due[-1])
+                continue
+            changed = [e for e in self.pending if self.hard(p.sw) & self.hard(
+                self.parts_of(e.action).er | self.parts_of(e.action).ew)]
+            if changed:
+                self.happen_through(changed[-1])
+                continue
+            unsat = sem.unsatisfied(self.start_condition(a), self.state, d)
+            if unsat.count():
+                if self.mend(unsat):
+                    continue
+                return "precondition", unsat.count(), t, d
+            after = sem.apply(a.start_effect, self.state, d)
+            unsat = sem.unsatisfied(a.overall, after, d)
+            if unsat.count():
+                if self.mend(unsat):
+                    continue
+                return "postcondition", unsat.count(), t, d
+            self.state = after
+            self.book_start(ai, agent, t, d)
+            return "applied", 0, t, d
+
+    def earliest_start(self, ai: int, d: float) -> float:
+        """Step 1: the least start ``t >= 0`` of action ``ai`` (duration
+        ``d``) after the walked happenings it interferes with, off the
+        commuting-fluent windows, and with its end ``eps`` away from the
+        pending ends it interferes with."""
+        p, eps, lw, la = self.parts_of(ai), self.eps, self.lw, self.la
+        t = max([0.0] + [lw[i] + eps for i in self.hard(p.sr | p.ir)]
+                + [la[i] + eps for i in self.hard(p.sw)]
+                + [lw[i] + eps - d for i in self.hard(p.er)]
+                + [la[i] + eps - d for i in self.hard(p.ew)])
+        shared = p.items & self.soft
+        if shared and any(i in self.soft_end for i in shared):
+            # its end at least eps after the ends of the earlier steps on them
+            t = max(t, max(self.soft_end[i] for i in shared if i in self.soft_end) + eps - d)
+        t = ceil_grid(t)
+        # forbidden windows: (event, offset) = a time the start (offset 0) or
+        # the end (offset d) must keep eps away from; jump past each, again
+        windows = [(ev, off) for st, en, items in self.soft_steps if items & shared
+                   for ev in (st, en) for off in (0.0, d)]
+        windows += [(e.end, d) for e in self.pending if self.ends_interfere(ai, e.action)]
+        moved = True
+        while moved:
+            moved = False
+            for ev, off in windows:
+                if abs(t + off - ev) < eps - sem.TIME_TOLERANCE:
+                    t = ceil_grid(ev + eps - off)
+                    moved = True
+        return t
+
+    def mend(self, unsat: sem.Unsatisfied) -> bool:
+        """Steps 4 and 5: if a pending end would mend the first failing part
+        of a condition, let the ends up to the earliest such one happen."""
+        for e in self.pending:
+            if _helps(unsat, self.task.actions[e.action]):
+                self.happen_through(e)
+                return True
+        return False
+
+    def book_start(self, ai: int, agent: int, t: float, d: float) -> None:
+        """Step 6: record the start and make its end pending (a zero
+        duration ends at once)."""
+        p = self.parts_of(ai)
+        for i in p.sr:
+            self.la[i] = max(self.la[i], t)
+        for i in p.sw:
+            self.lw[i] = max(self.lw[i], t)
+            self.la[i] = max(self.la[i], t)
+        end = ceil_grid(t + d)
+        for i in p.ir:
+            self.la[i] = max(self.la[i], end)
+        shared = p.items & self.soft
+        if shared:
+            self.soft_steps.append((t, end, shared))
+            for i in shared:
+                self.soft_end[i] = max(self.soft_end.get(i, -np.inf), end)
+        e = _Pending(end if d >= ZERO_DURATION else t, self.seq, ai, agent, t, d)
+        self.seq += 1
+        if d < ZERO_DURATION:
+            self.happen(e)
+        else:
+            self.pending.append(e)
+            self.pending.sort(key=lambda x: (x.end, x.seq))
+
+    # -- an end
+
+    def happen_through(self, last: _Pending) -> None:
+        """The pending ends up to ``last`` happen, in time order."""
+        while True:
+            e = self.pending.pop(0)
+            self.happen(e)
+            if e is last:
+                return
+
+    def happen(self, e: _Pending) -> None:
+        """Step 7: the end ``e`` happens: its end condition's failing parts
+        count, its effects apply anyway, and each action running across it
+        whose over-all condition it broke counts those parts (once)."""
+        b = self.task.actions[e.action]
+        self.end_faults += sem.unsatisfied(self.end_condition(b), self.state, e.duration).count()
+        self.state = sem.apply(b.end_effect, self.state, e.duration)
+        for r in self.pending:
+            if r.broken or not r.start < e.end - sem.TIME_TOLERANCE:
+                continue
+            n = sem.unsatisfied(self.task.actions[r.action].overall, self.state,
+                                r.duration).count()
+            if n:
+                self.invariant_faults += n
+                r.broken = True
+        p = self.parts_of(e.action)
+        for i in p.er:
+            self.la[i] = max(self.la[i], e.end)
+        for i in p.ew:
+            self.lw[i] = max(self.lw[i], e.end)
+            self.la[i] = max(self.la[i], e.end)
+        self.agent_end[e.agent] = max(self.agent_end.get(e.agent, 0.0), e.end)
+
+    # -- the task's tables
+
+    def parts_of(self, ai: int) -> SnapParts:
+        if ai not in self.parts:
+            self.parts[ai] = snap_parts(self.task, self.task.actions[ai])
+        return self.parts[ai]
+
+    def hard(self, items: frozenset[int]) -> frozenset[int]:
+        """``items`` without the commuting fluents (which keep their own rule)."""
+        return items - self.soft
+
+    def ends_interfere(self, a: int, b: int) -> bool:
+        """Whether the ends of actions ``a`` and ``b`` interfere: one writes
+        a hard item the other reads or writes."""
+        pa, pb = self.parts_of(a), self.parts_of(b)
+        return bool(self.hard(pa.ew & (pb.er | pb.ew)) or self.hard(pb.ew & (pa.er | pa.ew)))
+
+    def start_condition(self, a: GroundAction) -> Condition:
+        """``a``'s start condition with the conditions that keep the task's
+        bounds through its start effects."""
+        return _with_bounds(self.task, a.start, a.start_effect)
+
+    def end_condition(self, a: GroundAction) -> Condition:
+        """``a``'s end condition with those that keep the bounds through
+        its end effects."""
+        return _with_bounds(self.task, a.end, a.end_effect)
+
+
+def _with_bounds(task: GroundTask, cond: Condition, effect: Effect) -> Condition:
+    keep = bound_conditions(task, effect)
+    return Condition(cond.pos, cond.neg, cond.numeric + keep) if keep else cond

@@ -1,0 +1,241 @@
+"""The snap walk of durative tasks (planner.ga.sim.simulate), on real files:
+actions run during others, a start waits only for what it interferes with,
+and an end or a broken over-all condition is counted; VAL checks the timed
+plans the walk gives."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from planner.ga import GAConfig, prepare
+from planner.ga.sim.fitness import FitnessModel
+from planner.ga.sim.simulate import Simulation, ceil_grid, simulate
+from planner.grounding import ground
+from planner.pddl import load
+from planner.plans.plan import Plan, PlanStep
+from planner.plans.planfile import format_plan
+
+from ..conftest import instance, ipc_extra
+
+EPS = 0.01
+
+
+def _model(domain: Path, problem: Path) -> FitnessModel:
+    return prepare(ground(*load(domain, problem)), GAConfig())
+
+
+def _genes(model: FitnessModel, *labels: str) -> np.ndarray:
+    """The chromosome of ``labels``: an agent's name is its agent gene,
+    ``"name arg..."`` the task gene of that grounded action."""
+    task, enc = model.task, model.encoding
+    idx = task.action_index()
+    out = []
+    for lab in labels:
+        if lab in enc.agents:
+            out.append(enc.agent_gene(enc.agents.index(lab)))
+        else:
+            name, *args = lab.split()
+            out.append(enc.task_gene(int(enc.action_task[idx[(name, tuple(args))][0]])))
+    return np.array(out, dtype=np.int32)
+
+
+def _walk(model: FitnessModel, *labels: str) -> Simulation:
+    return simulate(model.task, model.encoding, _genes(model, *labels), model.eps)
+
+
+def _timed(model: FitnessModel, sim: Simulation) -> dict[str, tuple[float, float]]:
+    """Each applied step's (start, duration) by its label."""
+    acts = model.task.actions
+    return {acts[a].label[1:-1]: (t, d) for a, t, d in zip(sim.actions, sim.start, sim.duration)}
+
+
+def _plan_text(model: FitnessModel, sim: Simulation) -> str:
+    """The walk's applied steps at its times, as a plan file."""
+    acts = model.task.actions
+    steps = tuple(PlanStep(acts[a].name, acts[a].args, start=t,
+                           duration=d if acts[a].durative else None)
+                  for a, t, d in zip(sim.actions, sim.start, sim.duration))
+    return format_plan(Plan(steps, temporal=True))
+
+
+def _faults(sim: Simulation) -> dict[str, int]:
+    return {"precondition": sim.precondition, "postcondition": sim.postcondition,
+            "end": sim.end, "invariant": sim.invariant}
+
+
+NONE = {"precondition": 0, "postcondition": 0, "end": 0, "invariant": 0}
+
+
+def _up_pddl(name: str) -> Path:
+    up = pytest.importorskip("unified_planning")
+    folder = Path(up.__file__).parent / "test" / "pddl" / name
+    if not (folder / "domain.pddl").is_file():
+        pytest.skip(f"unified_planning has no test/pddl/{name}")
+    return folder
+
+
+@pytest.fixture(scope="module")
+def up_matchcellar_example(tmp_path_factory) -> tuple[Path, Path]:
+    """unified-planning's own ``matchcellar`` example (one light fluent, a
+    mend needs it at start, over all and at end), in PDDL by UP's writer."""
+    pytest.importorskip("unified_planning")
+    from unified_planning.io import PDDLWriter
+    from unified_planning.test.examples import get_example_problems
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        problem = get_example_problems()["matchcellar"].problem
+    folder = tmp_path_factory.mktemp("matchcellar")
+    writer = PDDLWriter(problem)
+    writer.write_domain(str(folder / "domain.pddl"))
+    writer.write_problem(str(folder / "problem.pddl"))
+    return folder / "domain.pddl", folder / "problem.pddl"
+
+
+def test_ceil_grid_rounds_up_to_the_plan_files_decimals():
+    assert ceil_grid(46 / 14) == 3.286
+    assert ceil_grid(0.01 + 3.286) == 3.296     # a sum just above a grid point stays on it
+    assert ceil_grid(5.0) == 5.0 and ceil_grid(0.0) == 0.0
+
+
+def test_mend_fuse_runs_during_light_match_and_val_accepts_it(val):
+    folder = _up_pddl("matchcellar")
+    d, p = folder / "domain.pddl", folder / "problem.pddl"
+    model = _model(d, p)
+    sim = _walk(model, "match0", "light_match match0", "mend_fuse fuse0 match0")
+    assert _faults(sim) == NONE and sim.goal == 2       # two of the three fuses left
+    times = _timed(model, sim)
+    light, mend = times["light_match match0"], times["mend_fuse fuse0 match0"]
+    # the mend starts eps after the light, and ends before the match goes out
+    assert mend[0] == pytest.approx(light[0] + EPS)
+    assert mend[0] + mend[1] < light[0] + light[1]
+    verdict = val(d, p, _plan_text(model, sim))
+    assert "Plan executed successfully" in verdict.output   # only the goal is unmet
+    assert "Goal not satisfied" in verdict.output
+
+
+def test_mend_fuse_before_any_light_fails_its_over_all_condition():
+    folder = _up_pddl("matchcellar")
+    model = _model(folder / "domain.pddl", folder / "problem.pddl")
+    sim = _walk(model, "match0", "mend_fuse fuse0 match0", "light_match match0")
+    assert _faults(sim) == {**NONE, "postcondition": 1}  # (light match0) over all
+    assert [model.task.actions[a].name for a in sim.actions] == ["light_match"]
+
+
+def test_a_second_mend_waits_for_the_hand_and_stays_within_the_match(val):
+    d, p = ipc_extra("ipc-2011/match-cellar-temporal-satisficing", 1)
+    model = _model(d, p)
+    sim = _walk(model, "match0", "light_match match0", "mend_fuse fuse0 match0",
+                "mend_fuse fuse1 match0")
+    assert _faults(sim) == NONE and sim.goal == 4
+    times = _timed(model, sim)
+    first, second = times["mend_fuse fuse0 match0"], times["mend_fuse fuse1 match0"]
+    # the hand is free at the first mend's end: the second starts eps later
+    assert second[0] == pytest.approx(first[0] + first[1] + EPS)
+    assert sim.makespan == pytest.approx(max(5.0, second[0] + second[1]))
+    verdict = val(d, p, _plan_text(model, sim))
+    assert "Plan executed successfully" in verdict.output
+
+
+def test_up_matchcellar_example_is_solved_by_its_obvious_chromosome(val, up_matchcellar_example):
+    d, p = up_matchcellar_example
+    model = _model(d, p)
+    labels = []
+    for k in (1, 2, 3):
+        labels += ([f"m{k}"] if f"m{k}" in model.encoding.agents else []) + [
+            f"light_match m{k}", f"mend_fuse f{k}"]
+    if "m1" not in model.encoding.agents:
+        labels.insert(0, model.encoding.agents[0])
+    sim = _walk(model, *labels)
+    assert _faults(sim) == NONE and sim.goal == 0
+    times = _timed(model, sim)
+    # each match is lit after the last one went out (one light fluent), the
+    # mend eps after it
+    assert times["light_match m2"][0] == pytest.approx(6.0 + EPS)
+    assert times["mend_fuse f2"][0] == pytest.approx(6.0 + 2 * EPS)
+    verdict = val(d, p, _plan_text(model, sim))
+    assert verdict.valid, verdict.output
+    assert sim.makespan == pytest.approx(times["light_match m3"][0] + 6.0)
+
+
+def test_a_mend_outlasting_the_match_breaks_its_invariant_and_its_end(up_matchcellar_example):
+    # the second mend waits for the hand (5.01) and would end at 10.02, after
+    # the match goes out at 6: its over-all (light) breaks there, and its end
+    # finds no light
+    model = _model(*up_matchcellar_example)
+    first = model.encoding.agents[0]
+    sim = _walk(model, first, "light_match m1", "mend_fuse f1", "mend_fuse f2")
+    assert _faults(sim) == {**NONE, "end": 1, "invariant": 1}
+    assert len(sim.actions) == 3       # the starts applied; the faults came later
+
+
+def test_turn_to_starts_right_after_calibrate_starts(val):
+    # calibrate reads (pointing satellite1 star0) at start only, so the turn
+    # away may start eps after calibrate starts, not after it ends
+    d, p = instance("satellite-time-simple", 3)
+    model = _model(d, p)
+    s1 = ["satellite1", "switch_on instrument3 satellite1",
+          "calibrate satellite1 instrument3 star0",
+          "turn_to satellite1 star3 star0", "take_image satellite1 star3 instrument3 infrared0",
+          "turn_to satellite1 star4 star3",
+          "take_image satellite1 star4 instrument3 spectrograph2",
+          "turn_to satellite1 phenomenon5 star4",
+          "take_image satellite1 phenomenon5 instrument3 spectrograph2",
+          "turn_to satellite1 phenomenon7 phenomenon5",
+          "take_image satellite1 phenomenon7 instrument3 spectrograph2"]
+    s0 = ["satellite0", "turn_to satellite0 phenomenon5 star4"]
+    sim = _walk(model, *s1, *s0)
+    assert _faults(sim) == NONE and sim.goal == 0
+    times = _timed(model, sim)
+    switch = times["switch_on instrument3 satellite1"]
+    calibrate = times["calibrate satellite1 instrument3 star0"]
+    turn = times["turn_to satellite1 star3 star0"]
+    assert calibrate[0] == pytest.approx(switch[0] + switch[1] + EPS)  # needs power over all
+    assert turn[0] == pytest.approx(calibrate[0] + EPS)
+    assert turn[0] < calibrate[0] + calibrate[1]
+    # the other satellite is not held up by the first one's steps
+    assert times["turn_to satellite0 phenomenon5 star4"][0] == 0.0
+    verdict = val(d, p, _plan_text(model, sim))
+    assert verdict.valid, verdict.output
+    assert verdict.value == pytest.approx(sim.makespan)
+
+
+def test_an_end_that_breaks_a_running_over_all_condition_counts_as_invariant(val):
+    # bake-ceramic1 (15) needs its kiln ready over all; fire-kiln1 (8) makes
+    # it ready at start and not at end, fire-kiln2 (20) outlasts the bake
+    d, p = ipc_extra("ipc-2011/temporal-machine-shop-temporal-satisficing", 1)
+    model = _model(d, p)
+    agent = model.encoding.agents[0]
+    short = _walk(model, agent, "fire-kiln1 kiln0", "bake-ceramic1 pone0 kiln0")
+    assert _faults(short) == {**NONE, "invariant": 1}
+    assert _timed(model, short)["bake-ceramic1 pone0 kiln0"][0] == pytest.approx(EPS)
+    assert not val(d, p, _plan_text(model, short)).valid
+    long = _walk(model, agent, "fire-kiln2 kiln0", "bake-ceramic1 pone0 kiln0")
+    assert _faults(long) == NONE and long.makespan == pytest.approx(20.0)
+    assert "Plan executed successfully" in val(d, p, _plan_text(model, long)).output
+
+
+def test_an_end_condition_that_fails_when_the_end_happens_counts_as_end(val):
+    # car0 leaves the garage junction for junction0-1 and comes back; car1
+    # started from the garage meanwhile and left junction0-2 not clear, which
+    # the move back needs at its end (map-analyzer, IPC 2014)
+    d, p = ipc_extra("ipc-2014/map-analyzer-temporal-satisficing", 1)
+    model = _model(d, p)
+    agent = model.encoding.agents[0]
+    out = ["vehicle_start junction0-2 car0 garage0", "build_road junction0-2 junction0-1 road0",
+           "move_vehicle_road junction0-2 junction0-1 car0 road0"]
+    back = "move_vehicle_road junction0-1 junction0-2 car0 road0"
+    sim = _walk(model, agent, *out, "vehicle_start junction0-2 car1 garage1", back)
+    assert _faults(sim) == {**NONE, "end": 1}
+    times = _timed(model, sim)
+    there = times["move_vehicle_road junction0-2 junction0-1 car0 road0"]
+    # the move back writes what the move there reads and writes at its end:
+    # that end happens first, and the move back starts eps after it
+    assert times[back][0] == pytest.approx(ceil_grid(there[0] + there[1]) + EPS)
+    assert not val(d, p, _plan_text(model, sim)).valid
+    alone = _walk(model, agent, *out, back)    # without car1 the junction stays clear
+    assert _faults(alone) == NONE
+    assert "Plan executed successfully" in val(d, p, _plan_text(model, alone)).output
