@@ -23,7 +23,8 @@ and happens later, in time order.  For a start gene:
    they read or write) happen first, then back to 1;
 4. the start condition (and the start effects' bounds) is checked; if it
    fails and a pending end would help, the ends up to that one happen, then
-   back to 1, else the gene is skipped (*precondition* faults);
+   back to 1, else the gene is skipped (*precondition* faults; an
+   undefined duration is one);
 5. the start effects apply and the over-all condition is checked in the new
    state; if it fails and a pending end would help, the start is taken back,
    the ends up to that one happen, then back to 1, else the gene is skipped
@@ -291,6 +292,8 @@ class _Walk:
         a, p = self.task.actions[ai], self.parts_of(ai)
         while True:
             d = ceil_grid(sem.evaluate(sequential_duration(a, True), self.state.values))
+            if math.isnan(d):       # an undefined fluent: no time to start it at
+                return "precondition", 1, math.nan, d
             t = self.earliest_start(ai, d)
             due = [e for e in self.pending if e.end < t + self.eps - sem.TIME_TOLERANCE]
             if due:
