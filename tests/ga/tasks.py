@@ -4,6 +4,7 @@
 a negative precondition and an agent-free action).  ``rover_task``: a
 durative task with numeric fluents: moves take ``distance / speed`` and use
 energy, ``recharge`` restores it, a sample needs a free store.
+``dense_rows``: random chromosomes over a few objects' tasks of a real task.
 """
 
 from __future__ import annotations
@@ -15,6 +16,20 @@ import numpy as np
 from planner.grounding.task import (DURATION, Condition, DurationConstraint, Effect,
                                     GroundAction, GroundTask, LinearExpr, Metric,
                                     NumericCondition, NumericEffect)
+
+
+def dense_rows(enc, objects, n: int, L: int, *, rng: np.random.Generator) -> np.ndarray:
+    """``n`` random chromosomes of ``L`` genes over the tasks whose arguments
+    are among ``objects`` (every task for ``"all"``), each opened by an agent
+    gene: on a large task, rows whose steps meet (random rows over all its
+    tasks hardly apply two steps that interact)."""
+    tasks = [t for t, label in enumerate(enc.task_labels)
+             if objects == "all" or set(label[1:-1].split()[1:]) <= set(objects) | {"?agent"}]
+    pop = np.where(rng.random((n, L)) < 0.15, rng.integers(1, enc.n_agents + 1, (n, L)),
+                   enc.task_gene(rng.choice(tasks, (n, L))))
+    pop[rng.random((n, L)) < 0.15] = 0
+    pop[:, 0] = rng.integers(1, enc.n_agents + 1, n)
+    return pop.astype(np.int32)
 
 
 def _i(xs) -> np.ndarray:

@@ -11,7 +11,7 @@ from planner.ga.sim.simulate import simulate
 from planner.grounding import semantics as sem
 
 from ..conftest import ROOT, instance, ipc_extra
-from .tasks import robots_task, rover_task
+from .tasks import dense_rows, robots_task, rover_task
 
 
 def _ground(domain: str, n: int):
@@ -36,7 +36,7 @@ def _check_against_oracle(task, config, n=150, active=14, seed=0, objects=None):
         # make some rows start with an agent, so that long applicable prefixes occur
         pop[: n // 2, 0] = rng.integers(1, enc.n_agents + 1, size=n // 2)
     else:
-        pop = _dense_rows(enc, objects, n, active, rng)
+        pop = dense_rows(enc, objects, n, active, rng=rng)
     fit = evaluate(model, pop)
     names = ["precondition", "postcondition", "orphan", "unbound", "goal", "applied"]
     if model.task.durative:      # the snap walk's faults at ends
@@ -55,18 +55,6 @@ def _check_against_oracle(task, config, n=150, active=14, seed=0, objects=None):
             _check_times(model, pop[i], fit.makespan[i], s)
         applied_any += len(s.actions) > 0
     assert applied_any > n // 4  # the comparison exercised applied steps
-
-
-def _dense_rows(enc, objects, n, L, rng):
-    """``n`` random rows of ``L`` genes over the tasks whose arguments are
-    among ``objects`` (all tasks for "all"), each opened by an agent gene."""
-    tasks = [t for t, label in enumerate(enc.task_labels)
-             if objects == "all" or set(label[1:-1].split()[1:]) <= set(objects) | {"?agent"}]
-    pop = np.where(rng.random((n, L)) < 0.15, rng.integers(1, enc.n_agents + 1, (n, L)),
-                   enc.task_gene(rng.choice(tasks, (n, L))))
-    pop[rng.random((n, L)) < 0.15] = 0
-    pop[:, 0] = rng.integers(1, enc.n_agents + 1, n)
-    return pop.astype(np.int32)
 
 
 def _check_times(model, chromosome, makespan, s):

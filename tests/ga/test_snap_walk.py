@@ -19,7 +19,8 @@ from planner.pddl import load
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.planfile import format_plan
 
-from ..conftest import instance, ipc_extra
+from ..conftest import ROOT, instance, ipc_extra, run_val_many
+from .tasks import dense_rows
 
 EPS = 0.01
 
@@ -143,12 +144,10 @@ def test_a_second_mend_waits_for_the_hand_and_stays_within_the_match(val):
 def test_up_matchcellar_example_is_solved_by_its_obvious_chromosome(val, up_matchcellar_example):
     d, p = up_matchcellar_example
     model = _model(d, p)
-    labels = []
+    assert model.encoding.implicit_agent          # one cellar worker does it all
+    labels = [model.encoding.agents[0]]
     for k in (1, 2, 3):
-        labels += ([f"m{k}"] if f"m{k}" in model.encoding.agents else []) + [
-            f"light_match m{k}", f"mend_fuse f{k}"]
-    if "m1" not in model.encoding.agents:
-        labels.insert(0, model.encoding.agents[0])
+        labels += [f"light_match m{k}", f"mend_fuse f{k}"]
     sim = _walk(model, *labels)
     assert _faults(sim) == NONE and sim.goal == 0
     times = _timed(model, sim)
@@ -239,3 +238,43 @@ def test_an_end_condition_that_fails_when_the_end_happens_counts_as_end(val):
     alone = _walk(model, agent, *out, back)    # without car1 the junction stays clear
     assert _faults(alone) == NONE
     assert "Plan executed successfully" in val(d, p, _plan_text(model, alone)).output
+
+
+#: real durative tasks, with the objects whose tasks the random rows use
+WALKED = {
+    "match-cellar": (("ipc-2011/match-cellar-temporal-satisficing", 1), "all"),
+    "machine-shop": (("ipc-2011/temporal-machine-shop-temporal-satisficing", 1),
+                     ("kiln0", "pone0", "ptwo0", "pthree0")),
+    "map-analyzer": (("ipc-2014/map-analyzer-temporal-satisficing", 1),
+                     ("junction0-2", "junction0-1", "junction1-2", "car0", "car1", "garage0",
+                      "garage1", "road0", "road1")),
+    "satellite-time": (("satellite-time", 1), "all"),
+    "underwater": (("underwater", "case-study"), "all"),
+    "up-matchcellar": (("up", "matchcellar"), "all"),
+}
+
+
+def _files(where: tuple, request) -> tuple[Path, Path]:
+    name, n = where
+    if name == "up":
+        return request.getfixturevalue("up_matchcellar_example")
+    if name == "underwater":
+        return ROOT / "domains" / "underwater.pddl", ROOT / "problems" / "underwater" / f"{n}.pddl"
+    return ipc_extra(name, n) if "/" in name else instance(name, n)
+
+
+@pytest.mark.parametrize("case", sorted(WALKED))
+def test_val_executes_the_walks_plan_exactly_when_no_end_or_invariant_failed(case, request):
+    # the plan of a random chromosome's applied steps at the walk's times:
+    # VAL runs it through (the goal aside) when the walk counted no end and
+    # no invariant fault, and rejects it when it counted one
+    where, objects = WALKED[case]
+    d, p = _files(where, request)
+    model = _model(d, p)
+    pop = dense_rows(model.encoding, objects, 60, 16, rng=np.random.default_rng(1))
+    sims = [simulate(model.task, model.encoding, row, model.eps) for row in pop]
+    sims = [s for s in sims if s.actions]
+    verdicts = run_val_many(d, p, [_plan_text(model, s) for s in sims])
+    ran = ["Plan executed successfully" in v.output for v in verdicts]
+    assert ran == [s.end + s.invariant == 0 for s in sims]
+    assert len(sims) >= 20
