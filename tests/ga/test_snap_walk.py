@@ -13,7 +13,7 @@ import pytest
 
 from planner.ga import GAConfig, prepare
 from planner.ga.sim.fitness import FitnessModel
-from planner.ga.sim.simulate import Simulation, ceil_grid, simulate
+from planner.ga.sim.simulate import Simulation, ceil_grid, simulate, snap_parts
 from planner.grounding import ground
 from planner.pddl import load
 from planner.plans.plan import Plan, PlanStep
@@ -100,6 +100,19 @@ def test_ceil_grid_rounds_up_to_the_plan_files_decimals():
     assert ceil_grid(46 / 14) == 3.286
     assert ceil_grid(0.01 + 3.286) == 3.296     # a sum just above a grid point stays on it
     assert ceil_grid(5.0) == 5.0 and ceil_grid(0.0) == 0.0
+
+
+@pytest.mark.parametrize("where", [("satellite-time", 1), ("underwater", "case-study"),
+                                   ("ipc-2011/turn-and-open-temporal-satisficing", 1)])
+def test_the_five_item_sets_split_what_each_action_reads_and_writes(where, request):
+    # the walk orders happenings by them; together they are the scheduler's
+    # and the kernel's reads and writes of the action
+    from planner.grounding.interference import reads_writes
+
+    task = ground(*load(*_files(where, request)))
+    for a in task.actions:
+        p = snap_parts(task, a)
+        assert (set(p.sr | p.ir | p.er), set(p.sw | p.ew)) == reads_writes(task, a), a.label
 
 
 def test_mend_fuse_runs_during_light_match_and_val_accepts_it(val):
