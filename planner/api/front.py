@@ -31,7 +31,7 @@ from planner.ga.search import pareto
 from planner.ga.search.front import FrontResult, check_objectives, evolve_front
 from planner.grounding.semantics import NUMERIC_TOLERANCE, TIME_TOLERANCE
 from planner.plans.plan import Plan
-from planner.plans.schedule import schedule
+from planner.plans.schedule import plan_of, schedule
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
@@ -115,7 +115,8 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
         members = [members[i] for i in sorted(keep)]
     plans, steps, dropped = [], [], 0
     for m in members:
-        plan = schedule(result.task, m.actions, m.step_agents, epsilon=config.epsilon)
+        plan = plan_of(result.task, m.actions, m.step_agents, m.start, m.duration,
+                       epsilon=config.epsilon)
         verdict = loaded.validate(plan)
         if not verdict.valid:
             dropped += 1

@@ -72,8 +72,7 @@ from planner.ga.search.state import (STOP_INTERRUPTED, GenerationStats, SearchSt
 from planner.ga.search.step import (Breeding, generation_step, initial_length, insert, resize,
                                     restart, stats)
 from planner.ga.search.toolbox import TOOLBOX, Toolbox
-from planner.ga.sim.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare
-from planner.ga.sim.simulate import simulate
+from planner.ga.sim.fitness import Fitness, FitnessModel, _bundles, evaluate, prepare, steps_of
 from planner.grounding.task import GroundTask
 
 MAKESPAN, ENERGY = "makespan", "energy"
@@ -109,13 +108,16 @@ FINAL = local.Budget(kicks=6, width=4, cleaned=8)
 @dataclass(frozen=True, eq=False)
 class FrontMember:
     """One plan of the front: its genes, applied actions (gene order), the
-    agent name of each step and its objective values (in the order of
-    :attr:`FrontResult.objectives`)."""
+    agent name of each step, its objective values (in the order of
+    :attr:`FrontResult.objectives`) and, in a durative task, each step's
+    start and duration in the snap walk (the plan's times)."""
 
     chromosome: np.ndarray
     actions: tuple[int, ...]
     step_agents: tuple[str | None, ...]
     values: tuple[float, ...]
+    start: tuple[float, ...] | None = None
+    duration: tuple[float, ...] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -315,7 +317,7 @@ def evolve_front(task: GroundTask, objectives: tuple[str, ...] = (MAKESPAN, ENER
                                             rng=rng, out_of_time=out_of_time)
         state.evals += n_eval
     order = np.lexsort(F_f.T[::-1]) if len(F_f) else np.zeros(0, dtype=np.int64)
-    members = tuple(_member(task, model.encoding, rows_f[i], F_f[i]) for i in order)
+    members = tuple(_member(model, rows_f[i], F_f[i]) for i in order)
     end = clock()
     return FrontResult(members, names, task, tuple(state.history), state.gen, state.evals,
                        end - t0, stop, end - t_polish)
@@ -501,9 +503,11 @@ def _merge(rows: list[np.ndarray], F: np.ndarray) -> tuple[list[np.ndarray], np.
     return [rows[i] for i in idx], F[idx]
 
 
-def _member(task: GroundTask, enc, row: np.ndarray, values: np.ndarray) -> FrontMember:
+def _member(model: FitnessModel, row: np.ndarray, values: np.ndarray) -> FrontMember:
+    enc = model.encoding
     active = np.nonzero(row > 0)[0]
     chrom = row[:int(active[-1]) + 1].copy() if len(active) else row[:0].copy()
-    sim = simulate(task, enc, chrom)
-    names = tuple(None if enc.implicit_agent else enc.agents[a] for a in sim.agents)
-    return FrontMember(chrom, sim.actions, names, tuple(float(v) for v in values))
+    steps = steps_of(model, chrom)
+    names = tuple(None if enc.implicit_agent else enc.agents[a] for a in steps.agents)
+    return FrontMember(chrom, steps.actions, names, tuple(float(v) for v in values),
+                       steps.start, steps.duration)

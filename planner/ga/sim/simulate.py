@@ -31,6 +31,16 @@ and happens later, in time order.  For a start gene:
    (*postcondition* faults);
 6. the start is booked and its end is pending at ``t + d``.
 
+Required concurrency (a match lit late enough for the last fuse mended in
+its light): in step 1, a running action whose end would change an item of
+the start's over-all condition while it runs is started later, so that it
+ends ``eps`` after the start's end (:meth:`_Walk.stretch`), when that start
+stays ``eps`` before the new one and no happening walked since it pins it
+(a start ordered after its start: ``eps`` before that one; one whose end
+is: ``eps`` before that end) and no pending end it interferes with falls
+within ``eps`` of its new end.  An action on a commuting fluent keeps its
+times.
+
 An end checks its end condition (and the end effects' bounds): the parts
 that fail count as *end* faults, and its effects apply anyway; then every
 action running across it whose over-all condition no longer holds counts
@@ -207,6 +217,8 @@ class _Pending:
     start: float
     duration: float
     broken: bool = False   # its invariant already counted violated
+    step: int = -1         # its index among the applied steps
+    latest: float = math.inf   # the latest start the happenings walked since allow
 
 
 def _helps(unsat: sem.Unsatisfied, b: GroundAction) -> bool:
@@ -240,6 +252,7 @@ class _Walk:
     soft_end: dict[int, float] = field(default_factory=dict)
     agent_end: dict[int, float] = field(default_factory=dict)
     parts: dict[int, SnapParts] = field(default_factory=dict)
+    moved: dict[int, float] = field(default_factory=dict)   # applied step -> its later start
     seq: int = 0
     end_faults: int = 0
     invariant_faults: int = 0
@@ -265,7 +278,7 @@ class _Walk:
             if step.action < 0:
                 unbound += 1
                 continue
-            kind, n, t, d = self.start(step.action, step.agent)
+            kind, n, t, d = self.start(step.action, step.agent, len(acts))
             if kind == "precondition":
                 pre += n
             elif kind == "postcondition":
@@ -275,6 +288,7 @@ class _Walk:
                 ags.append(step.agent)
                 starts.append(t)
                 durs.append(d)
+        starts = [self.moved.get(k, t) for k, t in enumerate(starts)]
         while self.pending:
             self.happen(self.pending.pop(0))
         goal = min((sem.unsatisfied(g, self.state).count() for g in self.task.goal), default=0)
@@ -285,7 +299,7 @@ class _Walk:
 
     # -- a start
 
-    def start(self, ai: int, agent: int) -> tuple[str, int, float, float]:
+    def start(self, ai: int, agent: int, step: int) -> tuple[str, int, float, float]:
         """Walk the start gene of action ``ai`` (steps 1-6 of the module
         docstring): ("applied", 0, start, duration), or the kind and count
         of the faults that skip it."""
@@ -295,6 +309,8 @@ class _Walk:
             if math.isnan(d):       # an undefined fluent: no time to start it at
                 return "precondition", 1, math.nan, d
             t = self.earliest_start(ai, d)
+            if self.stretch(ai, t, d):
+                continue
             due = [e for e in self.pending if e.end < t + self.eps - sem.TIME_TOLERANCE]
             if due:
                 self.happen_through(due[-1])
@@ -316,7 +332,7 @@ class _Walk:
                     continue
                 return "postcondition", unsat.count(), t, d
             self.state = after
-            self.book_start(ai, agent, t, d)
+            self.book_start(ai, agent, t, d, step)
             return "applied", 0, t, d
 
     def earliest_start(self, ai: int, d: float) -> float:
@@ -357,9 +373,51 @@ class _Walk:
                 return True
         return False
 
-    def book_start(self, ai: int, agent: int, t: float, d: float) -> None:
+    def stretch(self, ai: int, t: float, d: float) -> bool:
+        """Start later a running action whose end would change an item of
+        ``ai``'s over-all condition while ``ai`` runs (the module
+        docstring's required concurrency); whether one moved."""
+        p, eps, tol = self.parts_of(ai), self.eps, sem.TIME_TOLERANCE
+        for e in self.pending:
+            pb = self.parts_of(e.action)
+            if e.end >= t + d + eps - tol or not self.hard(pb.ew & p.ir):
+                continue
+            s2 = ceil_grid(t + d + eps - e.duration)
+            if s2 > t - eps + tol or s2 > e.latest + tol or s2 <= e.start:
+                continue
+            if pb.items & self.soft:
+                continue
+            end = ceil_grid(s2 + e.duration)
+            if any(r is not e and abs(r.end - end) < eps - tol
+                   and self.ends_interfere(e.action, r.action) for r in self.pending):
+                continue
+            self.moved[e.step] = s2
+            for i in pb.sr | pb.sw:
+                self.la[i] = max(self.la[i], s2)
+            for i in pb.sw:
+                self.lw[i] = max(self.lw[i], s2)
+            for i in pb.ir:
+                self.la[i] = max(self.la[i], end)
+            e.start, e.end = s2, end
+            self.pending.sort(key=lambda x: (x.end, x.seq))
+            return True
+        return False
+
+    def pin(self, ai: int, t: float, d: float) -> None:
+        """A start walked at ``t``: the running actions it is ordered after
+        may start no later than ``eps`` before it (or before its end)."""
+        p, eps = self.parts_of(ai), self.eps
+        for e in self.pending:
+            pb = self.parts_of(e.action)
+            if self.hard(((p.sr | p.ir) & pb.sw) | (p.sw & (pb.sr | pb.sw))):
+                e.latest = min(e.latest, t - eps)
+            elif self.hard((p.er & pb.sw) | (p.ew & (pb.sr | pb.sw))):
+                e.latest = min(e.latest, t + d - eps)
+
+    def book_start(self, ai: int, agent: int, t: float, d: float, step: int) -> None:
         """Step 6: record the start and make its end pending (a zero
         duration ends at once)."""
+        self.pin(ai, t, d)
         p = self.parts_of(ai)
         for i in p.sr:
             self.la[i] = max(self.la[i], t)
@@ -374,7 +432,7 @@ class _Walk:
             self.soft_steps.append((t, end, shared))
             for i in shared:
                 self.soft_end[i] = max(self.soft_end.get(i, -np.inf), end)
-        e = _Pending(end if d >= ZERO_DURATION else t, self.seq, ai, agent, t, d)
+        e = _Pending(end if d >= ZERO_DURATION else t, self.seq, ai, agent, t, d, step=step)
         self.seq += 1
         if d < ZERO_DURATION:
             self.happen(e)

@@ -356,23 +356,24 @@ def _start_time(a, d, w, tm, eps, stamp, ext):
     """The start of ``a`` by rule 1 of the module docstring; -1 when a
     timed literal leaves it no window (w.first says on which fact)."""
     t = _ordered_start(a, d, w, tm, eps)
-    for _ in range(w.q_n[0] + 2):
-        t0 = t
-        t, stamp = _soft_start(a, t, d, eps, w, tm, stamp)
-        for q in range(w.q_n[0]):
-            T = w.q_time[q, 0]
-            if abs(t + d - T) < eps - TIME_TOLERANCE and _ends_interfere(a, w.q_int[q, 0], tm):
-                t = T + eps - d
-        if _stretch(a, _grid(t), d, eps, w, tm, ext):
-            t0 = -1.0
-        if ext is not None:
-            t, bad = kernel22.window(a, t, d, eps, w, ext)
-            if t < 0:
-                w.first[0] = F_NUMERIC
-                w.first[1] = bad
-                return -1.0, stamp
-        t = _grid(t)
-        if t <= t0:
+    for _ in range(w.q_n[0] + 1):
+        while True:
+            t0 = t
+            t, stamp = _soft_start(a, t, d, eps, w, tm, stamp)
+            for q in range(w.q_n[0]):
+                T = w.q_time[q, 0]
+                if abs(t + d - T) < eps - TIME_TOLERANCE and _ends_interfere(a, w.q_int[q, 0], tm):
+                    t = T + eps - d
+            if ext is not None:
+                t, bad = kernel22.window(a, t, d, eps, w, ext)
+                if t < 0:
+                    w.first[0] = F_NUMERIC
+                    w.first[1] = bad
+                    return -1.0, stamp
+            t = _grid(t)
+            if t <= t0:
+                break
+        if not _stretch(a, t, d, eps, w, tm, ext):
             break
     return t, stamp
 
