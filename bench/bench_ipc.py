@@ -144,6 +144,9 @@ def _digest(*paths: Path) -> str:
 def run_lpg(exe: str, domain: Path, problem: Path, *, n: int, cputime: float,
             seed: int) -> dict:
     """One LPG-td run: every solution's time and the best plan's text."""
+    # LPG-td runs in a temporary folder (its plan files land in its cwd): a
+    # relative path, as the command line is given one, would not be found
+    domain, problem = Path(domain).resolve(), Path(problem).resolve()
     with tempfile.TemporaryDirectory(prefix="bench-lpg-") as tmp:
         out = Path(tmp) / "plan"
         cmd = [exe, "-o", str(domain), "-f", str(problem), "-n", str(n), "-out", str(out),
