@@ -56,6 +56,17 @@ def test_lpg_plans_are_read_as_lpg_meant_them(domain, n):
     assert stated and quality == pytest.approx(float(stated[0].split()[-1]), abs=0.01)
 
 
+def test_lpg_reads_files_named_relative_to_the_callers_folder(monkeypatch):
+    """``bench_ipc.py ../shared/benchmarks/...`` names the files relative to
+    where it runs; LPG-td runs in a temporary folder and still reads them."""
+    d, p = instance("satellite-time-simple", 1)
+    monkeypatch.chdir(d.parent.parent)
+    rel = Path(d.parent.name)
+    run = bench_ipc.run_lpg(_lpg(), rel / "domain.pddl", rel / "instances" / p.name, n=1,
+                            cputime=5, seed=1)
+    assert run["status"] == "solved", run["note"]
+
+
 def test_lpg_cache_is_reused(tmp_path):
     d, p = instance("satellite-time-simple", 1)
     cache = bench_ipc.LpgCache(tmp_path / "lpg.json")
