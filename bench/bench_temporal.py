@@ -42,6 +42,18 @@ Prints a table per group as it goes and the targets, met or not; ``--json``
 writes every run, the rows and the targets.  Folders from
 ``PLANNER_IPC_EXTRA`` and ``PLANNER_BENCHMARKS`` as for the tests; a case
 whose files are missing is listed as missing and its target as not met.
+
+Before the snap-action semantics, 24 Dec 2026, main at 01167f6 (the
+compressed sequential semantics), one seed, 2 cores shared with other
+sessions (load average 1-2.5), ``.venv/bin/python bench/bench_temporal.py``
+(20 min): required concurrency 0 of 14 (every run's best individual the
+empty plan); compiled twins 0 of 10, their timed-literal variants 10 of 10
+VAL-valid (airport 64.07, 185.08, 200.08, 227.20, 227.20; satellite-complex
+222.79, 245.50, 160.09, 233.19, 225.40); satellite-time-simple 20 of 20
+VAL-valid, ratios to LPG-td's best of three 1.124 1.079 1.174 1.096 0.680
+1.047 0.668 0.598 0.766 1.050 0.677 0.671 0.478 0.658 0.709 0.488 0.442
+0.869 0.874 1.117 (1-20): 7 above 1 (1-4, 6, 10, 20), median 0.737; first
+plan 0.70-1.16 s.
 """
 
 from __future__ import annotations
