@@ -138,7 +138,8 @@ def all_cases() -> list[Case]:
 
 
 def select(cases: list[Case], only: str | None) -> list[Case]:
-    """The cases ``--only`` names: a group, a case, or a case's prefix up to a ``-``."""
+    """The cases ``--only`` names: a group, a case, or a case's prefix up to a
+    ``-``; ValueError for a name that matches none."""
     if not only:
         return cases
     names = [n.strip() for n in only.split(",") if n.strip()]
@@ -148,7 +149,7 @@ def select(cases: list[Case], only: str | None) -> list[Case]:
     unknown = [n for n in names if not any(n == c.group or n == c.name
                                            or c.name.startswith(n + "-") for c in cases)]
     if unknown:
-        raise SystemExit(f"bench_temporal: unknown --only name(s) {', '.join(unknown)}; "
+        raise ValueError(f"unknown --only name(s) {', '.join(unknown)}; "
                          f"known: {', '.join(sorted(GROUPS))} or a case such as "
                          f"{', '.join(sorted(known - set(GROUPS))[:3])} ...")
     return chosen
@@ -355,7 +356,10 @@ def main(argv: list[str] | None = None) -> int:
         ap.error("--seeds must be at least 1")
     if args.time_limit is not None and not args.time_limit > 0:
         ap.error("--time-limit must be positive")
-    cases = select(all_cases(), args.only)
+    try:
+        cases = select(all_cases(), args.only)
+    except ValueError as err:
+        ap.error(str(err))      # exit status 2, as for any bad option
     venv = ROOT / ".venv"
     if not Path(sys.executable).is_relative_to(venv):
         print(f"bench_temporal: note: running {sys.executable}, not {venv}/bin/python",
