@@ -35,7 +35,8 @@ Required concurrency (a match lit late enough for the last fuse mended in
 its light): in step 1, a running action whose end would change an item of
 the start's over-all condition while it runs is started later, so that it
 ends ``eps`` after the start's end (:meth:`_Walk.stretch`), when that start
-stays ``eps`` before the new one and no happening walked since it pins it
+stays ``eps`` before the new one, changes nothing the moved one needs over
+all, and no happening walked since it pins it
 (a start ordered after its start: ``eps`` before that one; one whose end
 is: ``eps`` before that end) and no pending end it interferes with falls
 within ``eps`` of its new end.  An action on a commuting fluent keeps its
@@ -385,7 +386,7 @@ class _Walk:
             s2 = ceil_grid(t + d + eps - e.duration)
             if s2 > t - eps + tol or s2 > e.latest + tol or s2 <= e.start:
                 continue
-            if pb.items & self.soft:
+            if pb.items & self.soft or self.hard((p.sw | p.ew) & pb.ir):
                 continue
             end = ceil_grid(s2 + e.duration)
             if any(r is not e and abs(r.end - end) < eps - tol

@@ -305,8 +305,10 @@ def _stretch(a, t, d, eps, w, tm, ext):
     """Required concurrency: a running action ``b`` whose end would change an
     item of ``a``'s over-all condition while ``a`` runs (``t`` to ``t + d``)
     starts later, so that it ends ``eps`` after ``a``, when nothing walked
-    since its start pins it (:func:`_pin`; a match lit early enough for the
-    fuse mended after the last one).  Returns whether one moved."""
+    since its start pins it (:func:`_pin`; a match lit late enough for the
+    fuse mended after the last one) and ``a`` changes nothing ``b`` then
+    needs over all (so ``a``'s start stays where it is).  Returns whether
+    one moved."""
     for q in range(w.q_n[0]):
         T = w.q_time[q, 0]
         b = w.q_int[q, 0]
@@ -318,6 +320,8 @@ def _stretch(a, t, d, eps, w, tm, ext):
         lim = w.q_time[q, 3]
         if s2 > t - eps + TIME_TOLERANCE or s2 > lim + TIME_TOLERANCE or s2 <= s:
             continue
+        if _meet(a, SW, b, IR, tm) or _meet(a, EW, b, IR, tm):
+            continue    # a would change what b then needs over all
         if not _movable(b, w, tm, ext):
             continue
         clash = False
