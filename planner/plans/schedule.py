@@ -266,7 +266,8 @@ def timed_plan(task: GroundTask, action_indices, agents, start, duration) -> Pla
 def plan_of(task: GroundTask, action_indices, agents=None, start=None, duration=None, *,
             epsilon: float = VAL_TOLERANCE, verify: bool = True) -> Plan:
     """The plan of applied steps: at the times given (:func:`timed_plan`: a
-    durative task's snap walk), else :func:`schedule`\ d from their order."""
+    durative task's snap walk), else scheduled from their order
+    (:func:`schedule`)."""
     if start is not None:
         return timed_plan(task, action_indices, agents, start, duration)
     return schedule(task, action_indices, agents, epsilon=epsilon, verify=verify)

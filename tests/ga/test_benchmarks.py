@@ -13,7 +13,7 @@ import pytest
 
 from planner.ga import GAConfig, evolve
 from planner.plans.planfile import format_plan
-from planner.plans.schedule import schedule
+from planner.plans.schedule import plan_of
 from planner.plans.validate import validate
 
 from ..conftest import instance
@@ -32,7 +32,7 @@ def test_instance_is_solved_and_val_accepts_the_plan(domain, n, val):
     task = ground(*load(d, p))
     res = evolve(task, FAST, rng=np.random.default_rng(100 + n))
     assert res.feasible, (res.counts, res.generations)
-    plan = schedule(res.task, res.actions, res.step_agents)
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
     v = validate(task, plan)
     assert v.valid, v.message
     verdict = val(d, p, format_plan(plan))

@@ -12,7 +12,7 @@ from planner.cli import main
 from planner.ga import GAConfig, evolve
 from planner.grounding.conditional import split_conditional_effects
 from planner.plans.planfile import read_plan
-from planner.plans.schedule import schedule
+from planner.plans.schedule import plan_of
 from tests.conftest import ROOT
 
 DOMAIN = str(ROOT / "domains" / "briefcase.pddl")
@@ -42,5 +42,5 @@ def test_result_indices_refer_to_the_split_task():
     split = split_conditional_effects(task)
     res = evolve(task, GAConfig(generations=50), rng=np.random.default_rng(0))
     labels = [split.actions[i].label for i in res.actions]
-    plan = schedule(res.task, res.actions, res.step_agents)
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
     assert labels == [f"({s.name} {' '.join(s.args)})" for s in plan.steps]

@@ -19,7 +19,7 @@ from planner.ga.search.init import init_population, init_random
 from planner.grounding import ground
 from planner.pddl import load
 from planner.plans.planfile import format_plan
-from planner.plans.schedule import schedule
+from planner.plans.schedule import plan_of
 from planner.plans.validate import validate
 
 from ..conftest import ROOT, instance, ipc_extra
@@ -40,7 +40,7 @@ def test_seeded_start_has_a_valid_plan_where_random_start_has_none(val):
     random = evolve(task, first.with_(seed_fraction=0.0), rng=np.random.default_rng(1))
     assert not random.feasible
     assert seeded.feasible, seeded.counts
-    plan = schedule(seeded.task, seeded.actions, seeded.step_agents)
+    plan = plan_of(seeded.task, seeded.actions, seeded.step_agents, seeded.start, seeded.duration)
     assert validate(task, plan).valid
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
@@ -55,7 +55,7 @@ def test_case_study_is_solved_from_the_first_population(val):
     res = evolve(task, GAConfig(generations=0, polish=False, population=100),
                  rng=np.random.default_rng(3))
     assert res.feasible, res.counts
-    plan = schedule(res.task, res.actions, res.step_agents)
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
 
@@ -147,7 +147,7 @@ def test_the_first_population_holds_a_valid_plan(val, variant, n):
     task = ground(*load(d, p))
     res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
     assert res.feasible, res.counts
-    plan = schedule(res.task, res.actions, res.step_agents)
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
     assert validate(task, plan).valid
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output

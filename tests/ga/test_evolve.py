@@ -8,7 +8,7 @@ import pytest
 
 from planner.ga import GAConfig, evolve
 from planner.plans.planfile import format_plan
-from planner.plans.schedule import schedule
+from planner.plans.schedule import plan_of
 from planner.plans.validate import validate
 
 from ..conftest import instance
@@ -51,7 +51,7 @@ def test_multi_agent_task_is_solved_with_a_valid_plan():
     task = rover_task()
     res = evolve(task, GAConfig(population=100, generations=150), rng=np.random.default_rng(0))
     assert res.feasible
-    plan = schedule(res.task, res.actions, res.step_agents)
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
     v = validate(task, plan)
     assert v.valid, v.message
     assert {s.agent for s in plan.steps} <= {"u1", "u2"}
@@ -102,7 +102,7 @@ def test_benchmark_instance_1_is_solved_and_val_accepts_the_plan(domain, val):
     res = evolve(task, GAConfig(population=200, generations=300, stop_when_feasible=True),
                  rng=np.random.default_rng(2))
     assert res.feasible, res.counts
-    plan = schedule(res.task, res.actions, res.step_agents)
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
     assert validate(task, plan).valid
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
@@ -131,7 +131,7 @@ def test_fitness_makespan_agrees_with_the_schedule():
         fit = evaluate(model, res.chromosome[None, :])
         assert fit.makespan[0] == res.makespan
         if task.durative:
-            scheduled = validate(task, schedule(res.task, res.actions, res.step_agents)).makespan
+            scheduled = validate(task, plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)).makespan
             assert res.makespan == pytest.approx(scheduled, abs=0.002 * len(res.actions))
         else:
             assert res.makespan == parallel_layers(task, res.actions)
@@ -165,7 +165,7 @@ def test_should_stop_returns_the_best_feasible_not_the_cheapest():
                  callback=lambda g, st: calls.append(st))
     assert res.stop_reason == "interrupted" and res.generations == 9
     assert res.feasible
-    assert validate(task, schedule(res.task, res.actions, res.step_agents)).valid
+    assert validate(task, plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)).valid
     assert min(h.best_cost for h in res.history) < res.cost   # a cheaper invalid one existed
 
 
@@ -179,7 +179,7 @@ def test_ctrl_c_in_the_callback_keeps_the_best_valid_plan():
 
     res = evolve(task, cfg, rng=np.random.default_rng(3), callback=interrupt)
     assert res.stop_reason == "interrupted" and res.generations == 10
-    assert res.feasible and validate(task, schedule(res.task, res.actions, res.step_agents)).valid
+    assert res.feasible and validate(task, plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)).valid
 
 
 def test_interrupted_before_any_feasible_plan_reports_infeasible():
@@ -192,7 +192,7 @@ def test_interrupted_before_any_feasible_plan_reports_infeasible():
                  rng=np.random.default_rng(0), should_stop=lambda: True)
     assert res.stop_reason == "interrupted" and res.generations == 0
     assert not res.feasible and not res.history[0].best_feasible
-    assert not validate(loaded.task, schedule(res.task, res.actions, res.step_agents)).valid
+    assert not validate(loaded.task, plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)).valid
 
 
 # ------------------------------------------------------------- the time wall
@@ -217,16 +217,16 @@ def _case_study():
                     ROOT / "problems" / "underwater" / "case-study.pddl").task
 
 
-@pytest.mark.parametrize("limit, in_polish", [(40.0, False), (340.0, True)])
+@pytest.mark.parametrize("limit, in_polish", [(100.0, False), (40.0, True)])
 def test_the_time_limit_is_a_wall_for_the_polish_too(limit, in_polish):
     # the memetic polish every 5 generations polls the clock between climb
-    # rounds: the wall falls in the search (40) or inside the first memetic
-    # polish (340; without a limit it reads the clock from 301 to 371); the
-    # random start (seed_fraction 0) keeps the trajectory these readings count
+    # rounds: the wall falls in the search (100) or inside the first memetic
+    # polish (40; without a limit it reads the clock from about 10 to 42 at
+    # generation 5); the constructed start is feasible at once, so the
+    # polish comes early
     clock = _Ticks()
     phases = []
-    cfg = GAConfig(population=30, generations=500, polish_every=5, time_limit=limit,
-                   seed_fraction=0.0)
+    cfg = GAConfig(population=30, generations=500, polish_every=5, time_limit=limit)
     res = evolve(_case_study(), cfg, rng=np.random.default_rng(1), clock=clock,
                  callback=lambda g, st: phases.append(st.phase))
     assert res.stop_reason == "time limit" and res.stop_phrase == "time limit"
@@ -237,7 +237,7 @@ def test_the_time_limit_is_a_wall_for_the_polish_too(limit, in_polish):
     assert clock.now <= limit + 10
     assert res.feasible == any(h.best_feasible for h in res.history)
     if res.feasible:
-        assert validate(res.task, schedule(res.task, res.actions, res.step_agents)).valid
+        assert validate(res.task, plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)).valid
     assert res.search_seconds + res.polish_seconds <= res.seconds + 1   # fake seconds
 
 
@@ -285,7 +285,7 @@ def test_the_final_polish_stops_at_its_share_of_the_search():
     assert cut.feasible and cut.cost >= free.cost - 1e-9
     again = evolve(task, cfg.with_(polish_share=0.25), rng=np.random.default_rng(3))
     assert again.chromosome.tolist() == cut.chromosome.tolist()
-    assert validate(cut.task, schedule(cut.task, cut.actions, cut.step_agents)).valid
+    assert validate(cut.task, plan_of(cut.task, cut.actions, cut.step_agents, cut.start, cut.duration)).valid
 
 
 # ------------------------------------------------- the time given is used
@@ -304,7 +304,7 @@ def test_with_a_time_limit_a_run_without_a_plan_goes_on_until_it_finds_one(val):
     res = evolve(loaded.task, cfg.with_(time_limit=1e6, extend="plan"),
                  rng=np.random.default_rng(2), clock=_Ticks())
     assert res.feasible and res.generations > 2 and res.stop_reason == "feasible"
-    plan = schedule(res.task, res.actions, res.step_agents)
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
     assert loaded.validate(plan).valid and val(d, p, format_plan(plan)).valid
     # the generations before the limit are the same as without it
     assert [h.best_cost for h in res.history[:3]] == [h.best_cost for h in plain.history]
@@ -320,4 +320,4 @@ def test_with_a_plan_the_search_goes_on_improving_until_the_wall():
     assert res.stop_reason == "time limit" and res.generations > 5
     assert clock.now <= 1000 + 10                     # no work after the wall
     assert res.feasible and res.cost <= plain.cost
-    assert validate(res.task, schedule(res.task, res.actions, res.step_agents)).valid
+    assert validate(res.task, plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)).valid

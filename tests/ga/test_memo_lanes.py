@@ -16,6 +16,7 @@ from planner.ga import GAConfig, evaluate, prepare
 from planner.ga.sim.fitness import evaluate_near
 from planner.ga.search.init import init_random
 from planner.ga.sim.lanes import Lanes
+from planner.ga.sim import kernel
 
 from .tasks import rover_task
 
@@ -41,7 +42,7 @@ def _fresh(model, capacity=None):
     """A copy of ``model`` with an empty memo (of ``capacity`` rows)."""
     m = dataclasses.replace(model)
     if capacity is not None:
-        m.memo.reserve(10, m.compiled.num_facts, m.encoding.n_agents, capacity)
+        m.memo.reserve(kernel.N_COUNTS, m.compiled.num_facts, m.encoding.n_agents, capacity)
     return m
 
 

@@ -24,7 +24,7 @@ def test_estimate_grows_with_population_width_and_facts():
     assert estimate_bytes(2000, 50, 100, 5) == 2 * base
     assert estimate_bytes(1000, 60, 100, 5) > base
     assert estimate_bytes(1000, 50, 200, 5) > base
-    assert fitness_row_bytes(100, 5) == 40 + 1 + 40 + 16 + 200 + 40
+    assert fitness_row_bytes(100, 5) == 40 + 1 + 48 + 16 + 200 + 40   # 12 counts
 
 
 def test_sizes_in_use_pass_on_a_small_machine(case):
@@ -37,5 +37,5 @@ def test_a_population_too_large_is_refused_with_the_figure(case):
     with pytest.raises(PlannerError) as err:
         check_memory(case, GAConfig(population=10_000_000), available=8 * 2**30)
     text = err.value.render()
-    assert "population 10000000 needs at least 33.3 GB of memory" in text
+    assert "population 10000000 needs at least 33.5 GB of memory" in text
     assert "8.0 GB is available" in text and "hint: use --population 2400000 or fewer" in text

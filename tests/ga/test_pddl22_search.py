@@ -30,7 +30,10 @@ def _solve(d, p, config=SMALL, seed=0):
 def test_a_step_needing_a_window_starts_in_it_and_val_accepts():
     out = _solve(FIX / "window-domain.pddl", FIX / "window-p01.pddl")
     (step,) = [s for s in out.plan.steps if s.name.startswith("work")]
-    assert 10.0 < step.start and step.start + step.duration < 20.0
+    # each reads (open) where its condition is: work-end only at its end,
+    # so it may start before the window opens (the snap walk, issue 23)
+    start, end = step.start, step.start + step.duration
+    assert 10.0 < end < 20.0 and (step.name == "work-end" or 10.0 < start)
 
 
 def test_derived_goal_reached_through_its_rules_and_val_accepts():

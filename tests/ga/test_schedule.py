@@ -8,7 +8,7 @@ import pytest
 
 from planner.ga import GAConfig, evolve
 from planner.plans.planfile import format_plan
-from planner.plans.schedule import parallel_layers, schedule
+from planner.plans.schedule import parallel_layers, plan_of, schedule
 from planner.plans.validate import FailureReason, validate
 
 from ..conftest import instance
@@ -89,7 +89,7 @@ def test_scheduled_satellite_plans_are_valid_for_val(n, val):
     res = evolve(task, GAConfig(population=200, generations=400, stop_when_feasible=True),
                  rng=np.random.default_rng(n))
     assert res.feasible
-    plan = schedule(res.task, res.actions, res.step_agents)
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
     starts = [s.start for s in plan.steps]
     assert len(set(starts)) < len(starts) or len(plan) < 3   # some parallelism
     assert validate(task, plan).valid

@@ -11,7 +11,7 @@ a generation, from the arrays it allocates:
   the copies each mutation returns, the comparison with the parents, the
   next population and its resized copy);
 - fitness rows (:class:`planner.ga.sim.fitness.Fitness`): cost, penalty,
-  makespan, agent time, energy (float64), feasible (bool), 10 counts and
+  makespan, agent time, energy (float64), feasible (bool), 12 counts and
   4 failure fields (int32), two bool[F] states and float64[n_agents] agent
   ends; :data:`FITNESS_COPIES` are alive (the population's, the parents'
   taken for the children, the new one built from both);
