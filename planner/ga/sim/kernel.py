@@ -2,18 +2,19 @@
 
 One call walks each row of the population gene by gene (numba compiles the
 loops; nothing here runs per gene in Python).  The semantics are those of
-:mod:`planner.grounding.semantics`, on the "compressed" sequential plan:
+:mod:`planner.grounding.semantics`:
 
-- an instantaneous step checks its condition, then applies its effect;
-- a durative step checks its start condition (state ``s0``), applies its
-  start effect (``s1``), checks its over-all and end conditions in ``s1``,
-  then applies its end effect;
+- a durative task's genes start their actions, whose ends happen later in
+  time order: the snap walk of :mod:`planner.ga.sim.snap` (end and
+  invariant faults besides the start's; the times are the plan's);
+- an instantaneous task's step checks its condition, then applies its
+  effect, and is scheduled by the ordered rule
+  (:mod:`planner.ga.sim.timeline`);
 - a step whose conditions fail counts one penalty per unsatisfied fact or
-  numeric condition (start ones as preconditions, over-all/end ones as
+  numeric condition (start ones as preconditions, over-all ones as
   postconditions) and is skipped: the state is as before the step.
 
-Every applied step is also scheduled by the ordered rule
-(:mod:`planner.ga.sim.timeline`).  The rooms of the kernel:
+The rooms of the kernel:
 
 - :mod:`planner.ga.sim.bundles`: the named bundles of arrays the kernels
   read and write (:class:`Conditions`, :class:`Effects`, :class:`Timing`,
@@ -22,6 +23,7 @@ Every applied step is also scheduled by the ordered rule
 - :mod:`planner.ga.sim.rules`: the state update (conditions, effects,
   undo), which :func:`_step` inlines;
 - :mod:`planner.ga.sim.timeline`: :func:`_earliest_start`, :func:`_book`;
+- :mod:`planner.ga.sim.snap`: a durative task's start genes and ends;
 - :mod:`planner.ga.sim.kernel22`: the PDDL 2.2 stages (``ext``);
 - this module: the walk (:func:`evaluate_rows` and its once-per-row stages);
 - :mod:`planner.ga.sim.repair`: the informed growth
