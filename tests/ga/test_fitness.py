@@ -186,9 +186,11 @@ def test_mission_level_penalties_and_cost_terms():
                         "navigate u1 p2 p0")
     fit = evaluate(model, pop)
     assert fit.feasible.tolist() == [True, False, False, False]
-    # u1 navigates 10 / speed 2 = 5, then samples 3 (after 5 + eps); u2 samples 3 in parallel
-    assert fit.makespan[0] == pytest.approx(8.01)
-    assert fit.sum_agent_time[0] == pytest.approx(8.01 + 3.0)
+    # u1 navigates 10 / speed 2 = 5, then samples 3 from 5 on (sample needs
+    # (at u1 p1) over all only: an open interval, so it starts at the instant
+    # the arrival makes it true); u2 samples 3 in parallel
+    assert fit.makespan[0] == pytest.approx(8.0)
+    assert fit.sum_agent_time[0] == pytest.approx(8.0 + 3.0)
     assert fit.energy[0] == pytest.approx(10.0)           # the metric: fuel 'used'
     assert fit.count("agents_useful")[0] == 2
     assert fit.count("orphan")[1] == 1

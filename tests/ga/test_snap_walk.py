@@ -123,8 +123,9 @@ def test_mend_fuse_runs_during_light_match_and_val_accepts_it(val):
     assert _faults(sim) == NONE and sim.goal == 2       # two of the three fuses left
     times = _timed(model, sim)
     light, mend = times["light_match match0"], times["mend_fuse fuse0 match0"]
-    # the mend starts eps after the light, and ends before the match goes out
-    assert mend[0] == pytest.approx(light[0] + EPS)
+    # the mend needs the light over all only (an open interval): it starts at
+    # the light's instant, and ends before the match goes out
+    assert mend[0] == pytest.approx(light[0])
     assert mend[0] + mend[1] < light[0] + light[1]
     verdict = val(d, p, _plan_text(model, sim))
     assert "Plan executed successfully" in verdict.output   # only the goal is unmet
@@ -205,7 +206,7 @@ def test_turn_to_starts_right_after_calibrate_starts(val):
     switch = times["switch_on instrument3 satellite1"]
     calibrate = times["calibrate satellite1 instrument3 star0"]
     turn = times["turn_to satellite1 star3 star0"]
-    assert calibrate[0] == pytest.approx(switch[0] + switch[1] + EPS)  # needs power over all
+    assert calibrate[0] == pytest.approx(switch[0] + switch[1])  # needs power over all only
     assert turn[0] == pytest.approx(calibrate[0] + EPS)
     assert turn[0] < calibrate[0] + calibrate[1]
     # the other satellite is not held up by the first one's steps
@@ -223,7 +224,7 @@ def test_an_end_that_breaks_a_running_over_all_condition_counts_as_invariant(val
     agent = model.encoding.agents[0]
     short = _walk(model, agent, "fire-kiln1 kiln0", "bake-ceramic1 pone0 kiln0")
     assert _faults(short) == {**NONE, "invariant": 1}
-    assert _timed(model, short)["bake-ceramic1 pone0 kiln0"][0] == pytest.approx(EPS)
+    assert _timed(model, short)["bake-ceramic1 pone0 kiln0"][0] == pytest.approx(0.0)
     assert not val(d, p, _plan_text(model, short)).valid
     long = _walk(model, agent, "fire-kiln2 kiln0", "bake-ceramic1 pone0 kiln0")
     assert _faults(long) == NONE and long.makespan == pytest.approx(20.0)

@@ -6,8 +6,10 @@ of a population with the compiled kernel (:mod:`planner.ga.sim.kernel`) and
 combines the two levels of the paper's fitness:
 
 - *agent plan level*: unsatisfied preconditions (start conditions) and
-  postconditions (over-all and end conditions) of each decoded step, and the
-  agent's finish time ``A_i`` from the earliest-start schedule;
+  postconditions (over-all and end conditions; in a durative task's snap
+  walk also the end conditions that fail when the end happens and the
+  over-all conditions broken while the action runs) of each decoded step,
+  and the agent's finish time ``A_i`` from the walk's schedule;
 - *mission plan level*: unsatisfied goal atoms, no agent gene, task genes
   before the first agent gene, task genes the segment's agent cannot do,
   agents whose plan contributes nothing; awards for a feasible plan and for
@@ -339,7 +341,9 @@ def combine(model: FitnessModel, counts, makespan, sat, energy, fail, final,
     """Weigh the raw terms into the cost of eq. 5."""
     cfg = model.config
     k = counts.astype(np.float64)
-    penalty = (cfg.p_precondition * k[:, kernel.C_PRE] + cfg.p_postcondition * k[:, kernel.C_POST]
+    # an end condition that fails and an invariant broken are postconditions
+    post = k[:, kernel.C_POST] + k[:, kernel.C_END] + k[:, kernel.C_INV]
+    penalty = (cfg.p_precondition * k[:, kernel.C_PRE] + cfg.p_postcondition * post
                + cfg.p_goal * k[:, kernel.C_GOAL] + cfg.p_no_agent * k[:, kernel.C_NO_AGENT]
                + cfg.p_orphan * k[:, kernel.C_ORPHAN] + cfg.p_unbound * k[:, kernel.C_UNBOUND])
     feasible = counts[:, :kernel.N_HARD].sum(axis=1) == 0

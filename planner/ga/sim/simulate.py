@@ -15,8 +15,9 @@ and happens later, in time order.  For a start gene:
 
 1. ``t`` = the least time >= 0 after the walked happenings it interferes
    with (:meth:`_Walk.earliest_start`: ``eps`` after the last write of what
-   its start or over-all condition reads, after the last touch of what its
-   start writes; its end likewise), off the commuting-fluent windows, and
+   its start condition reads, at or after that of what its over-all
+   condition reads (an open interval), ``eps`` after the last touch of what
+   its start writes; its end likewise), off the commuting-fluent windows, and
    with its end ``eps`` away from every pending end it interferes with;
 2. the pending ends before ``t + eps`` happen first, then back to 1;
 3. the pending ends whose outcome the start would change (it writes what
@@ -34,7 +35,7 @@ and happens later, in time order.  For a start gene:
 Required concurrency (a match lit late enough for the last fuse mended in
 its light): in step 1, a running action whose end would change an item of
 the start's over-all condition while it runs is started later, so that it
-ends ``eps`` after the start's end (:meth:`_Walk.stretch`), when that start
+ends with the start (:meth:`_Walk.stretch`), when that start
 stays ``eps`` before the new one, changes nothing the moved one needs over
 all, and no happening walked since it pins it
 (a start ordered after its start: ``eps`` before that one; one whose end
@@ -342,7 +343,7 @@ class _Walk:
         commuting-fluent windows, and with its end ``eps`` away from the
         pending ends it interferes with."""
         p, eps, lw, la = self.parts_of(ai), self.eps, self.lw, self.la
-        t = max([0.0] + [lw[i] + eps for i in self.hard(p.sr | p.ir)]
+        t = max([0.0] + [lw[i] + eps for i in self.hard(p.sr)] + [lw[i] for i in self.hard(p.ir)]
                 + [la[i] + eps for i in self.hard(p.sw)]
                 + [lw[i] + eps - d for i in self.hard(p.er)]
                 + [la[i] + eps - d for i in self.hard(p.ew)])
@@ -381,9 +382,9 @@ class _Walk:
         p, eps, tol = self.parts_of(ai), self.eps, sem.TIME_TOLERANCE
         for e in self.pending:
             pb = self.parts_of(e.action)
-            if e.end >= t + d + eps - tol or not self.hard(pb.ew & p.ir):
+            if e.end >= t + d - tol or not self.hard(pb.ew & p.ir):
                 continue
-            s2 = ceil_grid(t + d + eps - e.duration)
+            s2 = ceil_grid(t + d - e.duration)
             if s2 > t - eps + tol or s2 > e.latest + tol or s2 <= e.start:
                 continue
             if pb.items & self.soft or self.hard((p.sw | p.ew) & pb.ir):
@@ -398,7 +399,7 @@ class _Walk:
             for i in pb.sw:
                 self.lw[i] = max(self.lw[i], s2)
             for i in pb.ir:
-                self.la[i] = max(self.la[i], end)
+                self.la[i] = max(self.la[i], end - eps)
             e.start, e.end = s2, end
             self.pending.sort(key=lambda x: (x.end, x.seq))
             return True
@@ -426,8 +427,8 @@ class _Walk:
             self.lw[i] = max(self.lw[i], t)
             self.la[i] = max(self.la[i], t)
         end = ceil_grid(t + d)
-        for i in p.ir:
-            self.la[i] = max(self.la[i], end)
+        for i in p.ir:     # a write may share the instant its over-all condition ends
+            self.la[i] = max(self.la[i], end - self.eps)
         shared = p.items & self.soft
         if shared:
             self.soft_steps.append((t, end, shared))
@@ -459,7 +460,7 @@ class _Walk:
         self.end_faults += sem.unsatisfied(self.end_condition(b), self.state, e.duration).count()
         self.state = sem.apply(b.end_effect, self.state, e.duration)
         for r in self.pending:
-            if r.broken or not r.start < e.end - sem.TIME_TOLERANCE:
+            if r.broken or not r.start < e.end - sem.TIME_TOLERANCE < r.end - 2 * sem.TIME_TOLERANCE:
                 continue
             n = sem.unsatisfied(self.task.actions[r.action].overall, self.state,
                                 r.duration).count()

@@ -11,7 +11,8 @@ POPF over the forward decision epochs of TFD and Sapa; docs/design.md says
 why).  A start gene (:func:`start_gene`):
 
 1. its time ``t``: after every walked happening it interferes with (its
-   start's reads and over-all reads after their last writes, its start's
+   start's reads after their last writes, ``eps`` later, its over-all
+   reads at or after them: the open interval; its start's
    writes after their last reads and writes, and its end at ``t + d`` so
    too), its commuting-fluent windows (:mod:`planner.ga.sim.timeline`), no
    pending end that interferes with its end within ``eps`` of it, and with
@@ -27,8 +28,9 @@ why).  A start gene (:func:`start_gene`):
    ``t + d`` (a zero duration ends at once).
 
 An end (:func:`_end`) checks its end condition (end faults), applies its
-effects anyway, and checks the over-all conditions of the actions still
-running (invariant faults, once per action).  After the last gene the
+effects anyway, and checks the over-all conditions of the actions running
+across it (invariant faults, once per action; one that ends at the same
+instant is not across it).  After the last gene the
 pending ends happen in time order (:func:`drain`).  Times and durations are
 on the plan file's grid of 0.001, so the plan written is the walk's;
 ``w.g_time`` keeps each gene's start and duration.
@@ -84,7 +86,9 @@ def _ordered_start(a, d, w, tm, eps):
             if tm.soft[i]:
                 continue
             last = w.la[i] if (p == SW or p == EW) else w.lw[i]
-            v = last + eps - (d if p >= ER else 0.0)
+            # an over-all condition holds on the open interval: the write
+            # that makes it true may share the start's instant
+            v = last + (0.0 if p == IR else eps) - (d if p >= ER else 0.0)
             if v > t:
                 t = v
     return t
@@ -194,7 +198,8 @@ def _end(row, w, cond, eff, tm, out, counts, ext):
         kernel22.back(b, np.int64(1), True, w, eff, ext)
         kernel22.close(w.facts, ext)
     for q in range(n):
-        if w.q_int[q, 3] == 0 and w.q_time[q, 1] < T - TIME_TOLERANCE:
+        if (w.q_int[q, 3] == 0 and w.q_time[q, 1] < T - TIME_TOLERANCE
+                and w.q_time[q, 0] > T + TIME_TOLERANCE):
             r = w.q_int[q, 0]
             w.values[N] = w.q_time[q, 2]
             if ext is not None:
@@ -304,7 +309,7 @@ def _movable(b, w, tm, ext):
 def _stretch(a, t, d, eps, w, tm, ext):
     """Required concurrency: a running action ``b`` whose end would change an
     item of ``a``'s over-all condition while ``a`` runs (``t`` to ``t + d``)
-    starts later, so that it ends ``eps`` after ``a``, when nothing walked
+    starts later, so that it ends with ``a``, when nothing walked
     since its start pins it (:func:`_pin`; a match lit late enough for the
     fuse mended after the last one) and ``a`` changes nothing ``b`` then
     needs over all (so ``a``'s start stays where it is).  Returns whether
@@ -312,11 +317,11 @@ def _stretch(a, t, d, eps, w, tm, ext):
     for q in range(w.q_n[0]):
         T = w.q_time[q, 0]
         b = w.q_int[q, 0]
-        if T >= t + d + eps - TIME_TOLERANCE or not _meet(b, EW, a, IR, tm):
+        if T >= t + d - TIME_TOLERANCE or not _meet(b, EW, a, IR, tm):
             continue
         s = w.q_time[q, 1]
         db = w.q_time[q, 2]
-        s2 = _grid(t + d + eps - db)
+        s2 = _grid(t + d - db)
         lim = w.q_time[q, 3]
         if s2 > t - eps + TIME_TOLERANCE or s2 > lim + TIME_TOLERANCE or s2 <= s:
             continue
@@ -336,7 +341,7 @@ def _stretch(a, t, d, eps, w, tm, ext):
         w.g_time[j, 0] = s2
         _book(b, np.int64(SR), s2, agent, w, tm)
         _book(b, np.int64(SW), s2, agent, w, tm)
-        _book(b, np.int64(IR), s2 + db, agent, w, tm)
+        _book(b, np.int64(IR), _grid(s2 + db) - eps, agent, w, tm)
         lim2 = w.q_time[q, 3]
         counted = w.q_int[q, 3]
         n = w.q_n[0]
@@ -462,7 +467,7 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
     _pin(a, t, d, eps, w, tm)
     _book(a, np.int64(SR), t, agent, w, tm)
     _book(a, np.int64(SW), t, agent, w, tm)
-    _book(a, np.int64(IR), end, agent, w, tm)
+    _book(a, np.int64(IR), end - eps, agent, w, tm)   # a write may share its end's instant
     n_st = _book_soft(a, t, end, n_st, w, tm)
     if t > w.agent_end[agent]:
         w.agent_end[agent] = t
