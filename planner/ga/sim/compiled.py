@@ -53,7 +53,7 @@ import numpy as np
 from planner.errors import GroundingError
 from planner.ga.sim import rules
 from planner.grounding.bounds import bound_conditions
-from planner.grounding.interference import (commuting_fluents, reads_writes_table,
+from planner.grounding.interference import (EW, IR, commuting_fluents, reads_writes_table,
                                             sequential_duration, snap_parts_table)
 from planner.grounding.task import (DURATION, TOTAL_TIME, GroundAction, GroundTask,
                                     LinearExpr, NumericCondition, NumericEffect)
@@ -108,6 +108,8 @@ class CompiledTask:
     energy_is_duration: bool
     soft: np.ndarray   # bool[F + N]: commuting fluents (interference.commuting_fluents)
     parts: np.ndarray  # int32[A, 5, k]: each event's items (interference.snap_parts_table)
+    overlap: np.ndarray   # int8[A]: 1 an end may write what it needs over all, 2 its end
+    # writes what some action needs over all (snap.py's stretch and invariant checks)
 
 
 def _check_unconditional(actions: tuple[GroundAction, ...]) -> None:
@@ -314,6 +316,7 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
     reads, writes = reads_writes_table(task)
     soft = np.zeros(F + N, dtype=np.bool_)
     soft[[F + i for i in sorted(commuting_fluents(task))]] = True
+    parts = snap_parts_table(task)
     return CompiledTask(
         num_facts=F, num_fluents=N, durative=bool(task.durative),
         cond_pos=cond_pos, cond_neg=cond_neg, add=add, delete=delete,
@@ -322,8 +325,33 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         neff_fluent=neff[5], neff_op=neff[3], neff_idx=neff[0], neff_coef=neff[1],
         neff_const=neff[2], neff_n=neff[4],
         dur_idx=dur_idx, dur_coef=dur_coef, dur_const=dur_const,
-        reads=reads, writes=writes, soft=soft, parts=snap_parts_table(task),
+        reads=reads, writes=writes, soft=soft, parts=parts, overlap=_overlap(parts, soft),
         **state_fields(task, energy_fluent))
+
+
+def _overlap(parts: np.ndarray, soft: np.ndarray) -> np.ndarray:
+    """Per action, whether an end may change what it needs over all (1)
+    and whether its end changes what some action needs over all (2): the
+    snap walk's stretch and invariant checks skip the others
+    (:data:`interference.IR`, :data:`interference.EW`, commuting fluents
+    included)."""
+    width = soft.shape[0]
+
+    def seen(p: int) -> np.ndarray:
+        items = parts[:, p, :]
+        mask = np.zeros(width + 1, dtype=np.bool_)
+        mask[items[items >= 0]] = True
+        mask[width] = False
+        return mask
+
+    def meets(p: int, mask: np.ndarray) -> np.ndarray:
+        items = parts[:, p, :]
+        return mask[np.where(items >= 0, items, width)].any(axis=1)
+
+    out = np.zeros(parts.shape[0], dtype=np.int8)
+    out[meets(IR, seen(EW))] |= 1
+    out[meets(EW, seen(IR))] |= 2
+    return out
 
 
 def state_fields(task: GroundTask, energy_fluent: str | None) -> dict[str, object]:

@@ -211,7 +211,7 @@ def _bundles(c: CompiledTask, goal_mask: np.ndarray) -> tuple:
             kernel.Effects(c.add, c.delete, c.neff_fluent, c.neff_op, c.neff_idx, c.neff_coef,
                            c.neff_const, c.neff_n, c.energy_coef),
             kernel.Timing(c.dur_idx, c.dur_coef, c.dur_const, c.reads, c.writes, c.soft,
-                          c.parts),
+                          c.parts, c.overlap),
             kernel.Goal(c.goal_pos, c.goal_neg, c.goal_nidx, c.goal_ncoef, c.goal_nconst,
                         c.goal_nop, c.goal_nn, goal_mask))
 

@@ -197,7 +197,7 @@ def _end(row, w, cond, eff, tm, out, counts, ext):
     if ext is not None:
         kernel22.back(b, np.int64(1), True, w, eff, ext)
         kernel22.close(w.facts, ext)
-    for q in range(n):
+    for q in range(n if tm.overlap[b] >= 2 else 0):
         if (w.q_int[q, 3] == 0 and w.q_time[q, 1] < T - TIME_TOLERANCE
                 and w.q_time[q, 0] > T + TIME_TOLERANCE):
             r = w.q_int[q, 0]
@@ -274,6 +274,8 @@ def _pin(a, t, d, eps, w, tm):
     before it (the latest start of :func:`_stretch`)."""
     for q in range(w.q_n[0]):
         b = w.q_int[q, 0]
+        if tm.overlap[b] < 2:
+            continue    # never stretched: its end breaks no over-all condition
         if _starts_interfere(a, b, tm):
             lim = t - eps
         elif _meet(a, ER, b, SW, tm) or _meet(a, EW, b, SR, tm) or _meet(a, EW, b, SW, tm):
@@ -314,6 +316,8 @@ def _stretch(a, t, d, eps, w, tm, ext):
     fuse mended after the last one) and ``a`` changes nothing ``b`` then
     needs over all (so ``a``'s start stays where it is).  Returns whether
     one moved."""
+    if tm.overlap[a] & 1 == 0:
+        return False
     for q in range(w.q_n[0]):
         T = w.q_time[q, 0]
         b = w.q_int[q, 0]
@@ -364,7 +368,7 @@ def _stretch(a, t, d, eps, w, tm, ext):
 def _start_time(a, d, w, tm, eps, stamp, ext):
     """The start of ``a`` by rule 1 of the module docstring; -1 when a
     timed literal leaves it no window (w.first says on which fact)."""
-    t = _ordered_start(a, d, w, tm, eps)
+    t = _grid(_ordered_start(a, d, w, tm, eps))   # on the grid: one pass when nothing moves it
     for _ in range(w.q_n[0] + 1):
         while True:
             t0 = t
