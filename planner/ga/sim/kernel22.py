@@ -162,21 +162,27 @@ def step(a, st0, dd, eps, w, cond, eff, durative, x):
 
 
 @njit(cache=True, inline="always")
-def _writes(a, f, eff):
-    for s in range(2):
-        for k in range(eff.add.shape[2]):
-            g = eff.add[a, s, k]
-            if g < 0:
-                break
-            if g == f:
-                return True
-        for k in range(eff.delete.shape[2]):
-            g = eff.delete[a, s, k]
-            if g < 0:
-                break
-            if g == f:
-                return True
+def _writes_in(a, s, f, eff):
+    """Whether effect slot ``s`` of ``a`` adds or deletes ``f``."""
+    for k in range(eff.add.shape[2]):
+        g = eff.add[a, s, k]
+        if g < 0:
+            break
+        if g == f:
+            return True
+    for k in range(eff.delete.shape[2]):
+        g = eff.delete[a, s, k]
+        if g < 0:
+            break
+        if g == f:
+            return True
     return False
+
+
+@njit(cache=True, inline="always")
+def _writes(a, f, eff):
+    """Whether either effect slot of ``a`` adds or deletes ``f``."""
+    return _writes_in(a, 0, f, eff) or _writes_in(a, 1, f, eff)
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
@@ -207,24 +213,6 @@ def finish(w, x):
 
 # the snap walk's view of the timed literals (planner.ga.sim.snap): each
 # happening sees its action's timed facts at its own time
-
-
-@njit(cache=True, inline="always")
-def _writes_in(a, s, f, eff):
-    """Whether effect slot ``s`` of ``a`` adds or deletes ``f``."""
-    for k in range(eff.add.shape[2]):
-        g = eff.add[a, s, k]
-        if g < 0:
-            break
-        if g == f:
-            return True
-    for k in range(eff.delete.shape[2]):
-        g = eff.delete[a, s, k]
-        if g < 0:
-            break
-        if g == f:
-            return True
-    return False
 
 
 @njit(cache=True, no_cpython_wrapper=True, _nrt=False)
