@@ -23,9 +23,16 @@ why).  A start gene (:func:`start_gene`):
    help (it adds the missing fact, deletes the present one, changes a
    fluent), the ends up to that one happen and the start is tried again;
    else it fails (precondition faults) and is skipped;
-4. the start effects apply and its over-all condition is checked (if it
-   fails: undone, postcondition faults, skipped); booked; its end pending at
-   ``t + d`` (a zero duration ends at once).
+4. the start effects apply and its over-all condition is checked: if it
+   fails, the start is undone and, as in 3, a pending end that would mend
+   it happens first and the start is tried again, else postcondition
+   faults and skipped; booked; its end pending at ``t + d`` (a zero
+   duration ends at once).
+
+In 1, a running action whose end would change what the start needs over
+all starts later, so that it ends with the new one, when nothing walked
+since pins it (:func:`_stretch`: required concurrency, a match lit late
+enough for the fuse mended in its light).
 
 An end (:func:`_end`) checks its end condition (end faults), applies its
 effects anyway, and checks the over-all conditions of the actions running
