@@ -261,7 +261,6 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
     """
     pop = np.ascontiguousarray(pop, dtype=np.int32)
     P = pop.shape[0]
-    c = model.compiled
     if rows is None:
         rows = np.arange(P, dtype=np.int64)
         base = None
@@ -276,14 +275,7 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         ffacts = base.fail_facts.copy()
         ends = base.agent_end.copy()
     else:
-        counts = np.zeros((P, kernel.N_COUNTS), dtype=np.int32)
-        makespan = np.zeros(P)
-        sat = np.zeros(P)
-        energy = np.zeros(P)
-        fail = np.zeros((P, 4), dtype=np.int32)
-        final = np.zeros((P, c.num_facts), dtype=np.bool_)
-        ffacts = np.zeros((P, c.num_facts), dtype=np.bool_)
-        ends = np.zeros((P, model.encoding.n_agents))
+        counts, makespan, sat, energy, fail, final, ffacts, ends = _raw(model, P)
     raw = (counts, makespan, sat, energy, fail, final, ffacts, ends)
     memo = model.memo
     look = rows if record < 0 else rows[rows != record]   # the recorded base is walked
@@ -308,15 +300,31 @@ def _walk(model: FitnessModel, pop: np.ndarray, rows: np.ndarray, out: kernel.Ou
     snap = _snapshots(c, model.encoding, L) if record >= 0 else model.no_snapshots
 
     def walk(part: np.ndarray, record: int = -1) -> None:
-        kernel.evaluate_rows(pop, part, model.encoding.bind, c.init, c.init_values, c.durative,
-                             c.energy_is_duration, model.eps, *model.bundles, out, start,
-                             record, snap, _work(model, L), _ext_room(model.ext))
+        _rows(model, pop, part, out, start, record, snap, _work(model, L))
 
     if record >= 0:
         first = rows == record
         walk(rows[first], record)
         rows = rows[~first]
     model.lanes.run(walk, rows)
+
+
+def _raw(model: FitnessModel, P: int) -> tuple[np.ndarray, ...]:
+    """Fresh arrays of :class:`kernel.Out` for ``P`` rows."""
+    c = model.compiled
+    return (np.zeros((P, kernel.N_COUNTS), dtype=np.int32), np.zeros(P), np.zeros(P),
+            np.zeros(P), np.zeros((P, 4), dtype=np.int32),
+            np.zeros((P, c.num_facts), dtype=np.bool_), np.zeros((P, c.num_facts), dtype=np.bool_),
+            np.zeros((P, model.encoding.n_agents)))
+
+
+def _rows(model: FitnessModel, pop: np.ndarray, part: np.ndarray, out: kernel.Out,
+          start: np.ndarray, record: int, snap: kernel.Snapshots, w: kernel.Work) -> None:
+    """One kernel call: ``part`` of ``pop`` walked with room ``w``."""
+    c = model.compiled
+    kernel.evaluate_rows(pop, part, model.encoding.bind, c.init, c.init_values, c.durative,
+                         c.energy_is_duration, model.eps, *model.bundles, out, start,
+                         record, snap, w, _ext_room(model.ext))
 
 
 def _ext_room(ext: Ext | None) -> Ext | None:
@@ -407,17 +415,10 @@ def timed_steps(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
     if not model.compiled.durative:
         raise ValueError("timed_steps: an instantaneous task's steps are sequential")
     row = np.ascontiguousarray(np.asarray(chromosome, dtype=np.int32)[None, :])
-    c, L = model.compiled, row.shape[1]
-    raw = (np.zeros((1, kernel.N_COUNTS), dtype=np.int32), np.zeros(1), np.zeros(1),
-           np.zeros(1), np.full((1, 4), -1, dtype=np.int32),
-           np.zeros((1, c.num_facts), dtype=np.bool_), np.zeros((1, c.num_facts), dtype=np.bool_),
-           np.zeros((1, model.encoding.n_agents)))
-    w = _work(model, L)
+    w = _work(model, row.shape[1])
     w.g_time.fill(-1.0)
-    kernel.evaluate_rows(row, np.zeros(1, dtype=np.int64), model.encoding.bind, c.init,
-                         c.init_values, c.durative, c.energy_is_duration, model.eps,
-                         *model.bundles, kernel.Out(*raw), np.zeros(1, dtype=np.int32), -1,
-                         model.no_snapshots, w, _ext_room(model.ext))
+    _rows(model, row, np.zeros(1, dtype=np.int64), kernel.Out(*_raw(model, 1)),
+          np.zeros(1, dtype=np.int32), -1, model.no_snapshots, w)
     steps = [s for s in decode(model.encoding, row[0])
              if s.agent >= 0 and s.action >= 0 and w.g_time[s.position, 0] >= 0]
     return TimedSteps(tuple(s.action for s in steps), tuple(s.agent for s in steps),

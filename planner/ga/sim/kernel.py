@@ -58,7 +58,7 @@ from planner.ga.sim.repair import insert_achievers
 from planner.ga.sim.rules import (EFF_ASSIGN, EFF_DECREASE, EFF_INCREASE,  # noqa: F401
                                   EFF_SCALE_DOWN, EFF_SCALE_UP, F_MISSING, F_NONE, F_NUMERIC,
                                   F_PRESENT, F_STRUCT, OP_EQ, OP_GE, OP_GT, OP_LE, OP_LT, TOL,
-                                  _apply, _cmp, _copy, _fill, _lin, _undo, _unsat)
+                                  _apply, _cmp, _copy, _fail_at, _fill, _lin, _undo, _unsat)
 from planner.ga.sim.timeline import _book, _earliest_start
 
 
@@ -246,18 +246,6 @@ def _finish(row, w, goal, out, seen_agent, en):
     _copy(out.final_facts[row], w.facts)
     if out.fail[row, 0] < 0 or out.fail[row, 1] == F_STRUCT:
         _copy(out.fail_facts[row], w.facts)
-
-
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def _fail_at(out, row, j, kind, fact, agent):
-    """Note the first failing gene of ``row`` (later ones only count)."""
-    if out.fail[row, 0] < 0:
-        out.fail[row, 0] = j
-        out.fail[row, 1] = kind
-        out.fail[row, 2] = fact
-        out.fail[row, 3] = agent
-        return True
-    return False
 
 
 @njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)

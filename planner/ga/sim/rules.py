@@ -14,7 +14,7 @@ the other's module for them; the constructor
 (:mod:`planner.ga.heuristics.construct`) calls :func:`_lin`, :func:`_cmp` and
 :func:`_effect_value` from Python, so that its simulation is the kernel's.
 :func:`_copy` and :func:`_fill`, the two array loops every stage uses, are
-here too.
+here too, and :func:`_fail_at`, the failure record both walks keep.
 """
 
 from __future__ import annotations
@@ -165,6 +165,19 @@ def _undo(w, nf, nn):
         w.values[w.undo_n[k]] = w.undo_nv[k]
     for k in range(nf - 1, -1, -1):
         w.facts[w.undo_f[k]] = w.undo_fv[k]
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _fail_at(out, row, j, kind, fact, agent):
+    """Note the first failing gene of ``row`` in ``out`` (later ones only
+    count); whether this one was the first."""
+    if out.fail[row, 0] < 0:
+        out.fail[row, 0] = j
+        out.fail[row, 1] = kind
+        out.fail[row, 2] = fact
+        out.fail[row, 3] = agent
+        return True
+    return False
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)

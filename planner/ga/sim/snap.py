@@ -50,8 +50,8 @@ from numba import njit
 
 from planner.ga.sim import kernel22
 from planner.ga.sim.bundles import C_END, C_INV, C_POST, C_PRE
-from planner.ga.sim.rules import (F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _apply, _lin, _undo,
-                                  _unsat)
+from planner.ga.sim.rules import (F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _apply, _copy,
+                                  _fail_at, _lin, _undo, _unsat)
 from planner.ga.sim.timeline import _book_soft, _soft_start
 from planner.grounding.semantics import TIME_TOLERANCE
 
@@ -68,16 +68,11 @@ def _grid(t):
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def _fail_at(out, row, j, kind, fact, agent, w):
-    """Note the first fault of ``row`` and the state where it happened
-    (later ones only count)."""
-    if out.fail[row, 0] < 0:
-        out.fail[row, 0] = j
-        out.fail[row, 1] = kind
-        out.fail[row, 2] = fact
-        out.fail[row, 3] = agent
-        for i in range(w.facts.shape[0]):
-            out.fail_facts[row, i] = w.facts[i]
+def _fault(out, row, j, agent, w):
+    """Note a fault at gene ``j`` (``w.first`` says why) if it is ``row``'s
+    first, with the state where it happened (later ones only count)."""
+    if _fail_at(out, row, j, w.first[0], w.first[1], agent):
+        _copy(out.fail_facts[row], w.facts)
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -131,25 +126,42 @@ def _ends_interfere(a, b, tm):
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def _push(w, T, s, d, a, agent, j):
-    """Keep the end of ``a`` pending at ``T`` (after the ends at the same time)."""
+def _move(w, dst, src):
+    """Pending entry ``src`` copied to slot ``dst``."""
+    for c in range(4):
+        w.q_time[dst, c] = w.q_time[src, c]
+        w.q_int[dst, c] = w.q_int[src, c]
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _push(w, T, s, d, a, agent, j, latest, counted):
+    """Keep the end of ``a`` pending at ``T`` (after the ends at the same
+    time): started at ``s`` for ``d``, by gene ``j``; ``latest``: the latest
+    start allowed so far (:func:`_pin`), ``counted``: its invariant counted
+    broken."""
     n = w.q_n[0]
     q = n
     while q > 0 and w.q_time[q - 1, 0] > T:
-        for c in range(4):
-            w.q_time[q, c] = w.q_time[q - 1, c]
-        for c in range(4):
-            w.q_int[q, c] = w.q_int[q - 1, c]
+        _move(w, q, q - 1)
         q -= 1
     w.q_time[q, 0] = T
     w.q_time[q, 1] = s
     w.q_time[q, 2] = d
-    w.q_time[q, 3] = np.inf
+    w.q_time[q, 3] = latest
     w.q_int[q, 0] = a
     w.q_int[q, 1] = agent
     w.q_int[q, 2] = j
-    w.q_int[q, 3] = 0
+    w.q_int[q, 3] = counted
     w.q_n[0] = n + 1
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _take(w, q):
+    """Pending entry ``q`` leaves the queue (the later ones move up)."""
+    n = w.q_n[0] - 1
+    for r in range(q, n):
+        _move(w, r, r + 1)
+    w.q_n[0] = n
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -184,13 +196,8 @@ def _end(row, w, cond, eff, tm, out, counts, ext):
     b = w.q_int[0, 0]
     agent = w.q_int[0, 1]
     j = w.q_int[0, 2]
-    n = w.q_n[0] - 1
-    for q in range(n):
-        for c in range(4):
-            w.q_time[q, c] = w.q_time[q + 1, c]
-        for c in range(4):
-            w.q_int[q, c] = w.q_int[q + 1, c]
-    w.q_n[0] = n
+    _take(w, np.int64(0))
+    n = w.q_n[0]
     N = w.values.shape[0] - 1
     w.values[N] = d
     if ext is not None:
@@ -199,7 +206,7 @@ def _end(row, w, cond, eff, tm, out, counts, ext):
     m = _unsat(b, np.int64(2), w, cond)
     if m > 0:
         counts[C_END] += m
-        _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+        _fault(out, row, j, agent, w)
     de, _, _ = _apply(b, np.int64(1), w, eff, False)
     if ext is not None:
         kernel22.back(b, np.int64(1), True, w, eff, ext)
@@ -218,7 +225,7 @@ def _end(row, w, cond, eff, tm, out, counts, ext):
             if m > 0:
                 counts[C_INV] += m
                 w.q_int[q, 3] = 1
-                _fail_at(out, row, w.q_int[q, 2], w.first[0], w.first[1], w.q_int[q, 1], w)
+                _fault(out, row, w.q_int[q, 2], w.q_int[q, 1], w)
     _book(b, np.int64(ER), T, agent, w, tm)
     _book(b, np.int64(EW), T, agent, w, tm)
     if T > w.agent_end[agent]:
@@ -355,18 +362,8 @@ def _stretch(a, t, d, eps, w, tm, ext):
         _book(b, np.int64(IR), _grid(s2 + db) - eps, agent, w, tm)
         lim2 = w.q_time[q, 3]
         counted = w.q_int[q, 3]
-        n = w.q_n[0]
-        for r in range(q, n - 1):
-            for c in range(4):
-                w.q_time[r, c] = w.q_time[r + 1, c]
-            for c in range(4):
-                w.q_int[r, c] = w.q_int[r + 1, c]
-        w.q_n[0] = n - 1
-        _push(w, _grid(s2 + db), s2, db, b, agent, j)
-        for r in range(w.q_n[0]):
-            if w.q_int[r, 2] == j and w.q_int[r, 0] == b:
-                w.q_time[r, 3] = lim2
-                w.q_int[r, 3] = counted
+        _take(w, np.int64(q))
+        _push(w, _grid(s2 + db), s2, db, b, agent, j, lim2, counted)
         return True
     return False
 
@@ -423,13 +420,13 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
             w.first[0] = F_NUMERIC
             w.first[1] = -1
             counts[C_PRE] += 1
-            _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+            _fault(out, row, j, agent, w)
             return False, de, 0.0, stamp, n_st
         d = _grid(d)
         t, stamp = _start_time(a, d, w, tm, eps, stamp, ext)
         if t < 0.0:
             counts[C_PRE] += 1
-            _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+            _fault(out, row, j, agent, w)
             return False, de, d, stamp, n_st
         n = w.q_n[0]
         k = 0
@@ -453,7 +450,7 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
             k = _helper(w, eff)
             if k == 0:
                 counts[C_PRE] += n0
-                _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+                _fault(out, row, j, agent, w)
                 return False, de, d, stamp, n_st
             de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
             continue
@@ -468,7 +465,7 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
         k = _helper(w, eff)
         if k == 0:
             counts[C_POST] += n1
-            _fail_at(out, row, j, w.first[0], w.first[1], agent, w)
+            _fault(out, row, j, agent, w)
             return False, de, d, stamp, n_st
         de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
     if ext is not None:
@@ -484,7 +481,7 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
         w.agent_end[agent] = t
     w.g_time[j, 0] = t
     w.g_time[j, 1] = d
-    _push(w, end, t, d, a, agent, j)
+    _push(w, end, t, d, a, agent, j, np.inf, np.int32(0))
     de += ds
     if d < ZERO:
         de += _end(row, w, cond, eff, tm, out, counts, ext)
