@@ -32,6 +32,20 @@ def dense_rows(enc, objects, n: int, L: int, *, rng: np.random.Generator) -> np.
     return pop.astype(np.int32)
 
 
+def genes(task: GroundTask, enc, *labels: str) -> np.ndarray:
+    """The chromosome of ``labels``: an agent's name is its agent gene,
+    ``"name arg..."`` the task gene of that grounded action."""
+    idx = task.action_index()
+    out = []
+    for lab in labels:
+        if lab in enc.agents:
+            out.append(enc.agent_gene(enc.agents.index(lab)))
+        else:
+            name, *args = lab.split()
+            out.append(enc.task_gene(int(enc.action_task[idx[(name, tuple(args))][0]])))
+    return np.array(out, dtype=np.int32)
+
+
 def _i(xs) -> np.ndarray:
     return np.asarray(sorted(xs), dtype=np.int32)
 

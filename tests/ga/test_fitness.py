@@ -11,7 +11,7 @@ from planner.ga.sim.simulate import simulate
 from planner.grounding import semantics as sem
 
 from ..conftest import ROOT, instance, ipc_extra
-from .tasks import dense_rows, robots_task, rover_task
+from .tasks import dense_rows, genes, robots_task, rover_task
 
 
 def _ground(domain: str, n: int):
@@ -156,33 +156,21 @@ def test_binding_table_binds_the_agent_argument():
     assert implicit.n_tasks == task.num_actions
 
 
-def _genes(task, enc, *labels):
-    out = []
-    idx = task.action_index()
-    for lab in labels:
-        if lab in enc.agents:
-            out.append(enc.agent_gene(enc.agents.index(lab)))
-        else:
-            name, *args = lab.split()
-            out.append(enc.task_gene(int(enc.action_task[idx[(name, tuple(args))][0]])))
-    return np.array(out, dtype=np.int32)
-
-
 def test_mission_level_penalties_and_cost_terms():
     task = rover_task()
     model = prepare(task, GAConfig())
     enc = model.encoding
-    plan = _genes(task, enc, "u1", "navigate u1 p0 p1", "sample u1 p1",
+    plan = genes(task, enc, "u1", "navigate u1 p0 p1", "sample u1 p1",
                   "u2", "sample u2 p2")
-    orphan = np.concatenate([_genes(task, enc, "sample u1 p1"), plan])
-    useless = np.concatenate([plan, _genes(task, enc, "u1", "navigate u1 p1 p0")])
+    orphan = np.concatenate([genes(task, enc, "sample u1 p1"), plan])
+    useless = np.concatenate([plan, genes(task, enc, "u1", "navigate u1 p1 p0")])
     useless[0:3] = 0
     L = 8
     pop = np.zeros((4, L), dtype=np.int32)
     pop[0, :len(plan)] = plan
     pop[1, :len(orphan)] = orphan
-    pop[2, :2] = _genes(task, enc, "sample u1 p1", "sample u2 p2")  # no agent gene
-    pop[3, :5] = _genes(task, enc, "u2", "sample u2 p2", "u1", "navigate u1 p0 p2",
+    pop[2, :2] = genes(task, enc, "sample u1 p1", "sample u2 p2")  # no agent gene
+    pop[3, :5] = genes(task, enc, "u2", "sample u2 p2", "u1", "navigate u1 p0 p2",
                         "navigate u1 p2 p0")
     fit = evaluate(model, pop)
     assert fit.feasible.tolist() == [True, False, False, False]
@@ -207,9 +195,9 @@ def test_idle_agent_is_a_soft_penalty():
     task = rover_task()
     model = prepare(task, GAConfig())
     enc = model.encoding
-    row = _genes(task, enc, "u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "sample u2 p2",
+    row = genes(task, enc, "u1", "navigate u1 p0 p1", "sample u1 p1", "u2", "sample u2 p2",
                  "u2", "navigate u2 p2 p0")
-    idle = _genes(task, enc, "u2", "sample u2 p2", "unload u2 p2", "navigate u2 p2 p1",
+    idle = genes(task, enc, "u2", "sample u2 p2", "unload u2 p2", "navigate u2 p2 p1",
                   "sample u2 p1", "u1", "navigate u1 p0 p2")
     pop = np.zeros((2, 8), dtype=np.int32)
     pop[0, :len(row)] = row

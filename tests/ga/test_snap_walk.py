@@ -20,7 +20,7 @@ from planner.plans.plan import Plan, PlanStep
 from planner.plans.planfile import format_plan
 
 from ..conftest import ROOT, instance, ipc_extra, run_val_many
-from .tasks import dense_rows
+from .tasks import dense_rows, genes
 
 EPS = 0.01
 
@@ -29,23 +29,9 @@ def _model(domain: Path, problem: Path) -> FitnessModel:
     return prepare(ground(*load(domain, problem)), GAConfig())
 
 
-def _genes(model: FitnessModel, *labels: str) -> np.ndarray:
-    """The chromosome of ``labels``: an agent's name is its agent gene,
-    ``"name arg..."`` the task gene of that grounded action."""
-    task, enc = model.task, model.encoding
-    idx = task.action_index()
-    out = []
-    for lab in labels:
-        if lab in enc.agents:
-            out.append(enc.agent_gene(enc.agents.index(lab)))
-        else:
-            name, *args = lab.split()
-            out.append(enc.task_gene(int(enc.action_task[idx[(name, tuple(args))][0]])))
-    return np.array(out, dtype=np.int32)
-
-
 def _walk(model: FitnessModel, *labels: str) -> Simulation:
-    return simulate(model.task, model.encoding, _genes(model, *labels), model.eps)
+    chromosome = genes(model.task, model.encoding, *labels)
+    return simulate(model.task, model.encoding, chromosome, model.eps)
 
 
 def _timed(model: FitnessModel, sim: Simulation) -> dict[str, tuple[float, float]]:

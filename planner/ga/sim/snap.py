@@ -52,7 +52,7 @@ from planner.ga.sim import kernel22
 from planner.ga.sim.bundles import C_END, C_INV, C_POST, C_PRE
 from planner.ga.sim.rules import (F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _apply, _copy,
                                   _fail_at, _lin, _undo, _unsat)
-from planner.ga.sim.timeline import _book_soft, _soft_start
+from planner.ga.sim.timeline import _book_soft, _on_soft, _soft_start
 from planner.grounding.semantics import TIME_TOLERANCE
 
 # the events of interference.snap_parts_table
@@ -304,18 +304,8 @@ def _pin(a, t, d, eps, w, tm):
 def _movable(b, w, tm, ext):
     """Whether running action ``b`` may start later than it was walked: not
     on a commuting fluent (its windows are booked), not on a timed fact."""
-    for k in range(tm.reads.shape[1]):
-        i = tm.reads[b, k]
-        if i < 0:
-            break
-        if tm.soft[i]:
-            return False
-    for k in range(tm.writes.shape[1]):
-        i = tm.writes[b, k]
-        if i < 0:
-            break
-        if tm.soft[i]:
-            return False
+    if _on_soft(b, tm):
+        return False
     if ext is not None and ext.tf_ptr[b + 1] > ext.tf_ptr[b]:
         return False
     return True

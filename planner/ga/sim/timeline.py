@@ -77,6 +77,20 @@ def _soft_windows(a, st, dd, prev, eps, w, tm, stamp):
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _on_soft(a, tm):
+    """Whether step ``a`` reads or writes a commuting fluent."""
+    for side in range(2):
+        width = tm.reads.shape[1] if side == 0 else tm.writes.shape[1]
+        for k in range(width):
+            i = tm.reads[a, k] if side == 0 else tm.writes[a, k]
+            if i < 0:
+                break
+            if tm.soft[i]:
+                return True
+    return False
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _soft_start(a, st, dd, eps, w, tm, stamp):
     """:func:`_soft_windows` of a step of the snap walk
     (:mod:`planner.ga.sim.snap`), ``st`` unchanged when it touches no
