@@ -304,6 +304,17 @@ def evaluate_rows(pop, rows, bind, init, init_values, durative, energy_is_durati
                 _fail_at(out, row, j, np.int32(F_STRUCT), np.int32(-1), np.int32(agent))
                 continue
             if durative:
+                if ext is None:
+                    d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
+                    if d == d:
+                        n_bad, kind = snapwalk.doomed(a, snapwalk._grid(d), w, cond, eff)
+                        if n_bad > 0:
+                            counts[C_PRE if kind == 0 else C_POST] += n_bad
+                            w.g_time[j, 0] = -1.0
+                            w.g_time[j, 1] = -1.0
+                            if _fail_at(out, row, j, w.first[0], w.first[1], np.int32(agent)):
+                                _copy(out.fail_facts[row], w.facts)
+                            continue
                 ok, de, d, stamp, n_st = snapwalk.start_gene(
                     a, np.int32(agent), np.int32(j), row, eps, w, cond, eff, tm, out,
                     counts, stamp, n_st, ext)

@@ -13,6 +13,10 @@ Durative tasks: the snap walk of issue 23 (docs/design.md, "One
 semantics").  A task gene means *start* its action; its end is kept pending
 and happens later, in time order.  For a start gene:
 
+0. if its start condition fails in the current state, or its over-all
+   condition after its start effects, and no pending end would help (as
+   in 4), the gene is skipped at once (*precondition* or *postcondition*
+   faults): a gene that cannot apply changes nothing;
 1. ``t`` = the least time >= 0 after the walked happenings it interferes
    with (:meth:`_Walk.earliest_start`: ``eps`` after the last write of what
    its start condition reads, at or after that of what its over-all
@@ -306,6 +310,15 @@ class _Walk:
         docstring): ("applied", 0, start, duration), or the kind and count
         of the faults that skip it."""
         a, p = self.task.actions[ai], self.parts_of(ai)
+        d = ceil_grid(sem.evaluate(sequential_duration(a, True), self.state.values))
+        if not math.isnan(d):
+            unsat = sem.unsatisfied(self.start_condition(a), self.state, d)
+            kind = "precondition"
+            if not unsat.count():
+                unsat = sem.unsatisfied(a.overall, sem.apply(a.start_effect, self.state, d), d)
+                kind = "postcondition"
+            if unsat.count() and not self.mendable(unsat):
+                return kind, unsat.count(), math.nan, d
         while True:
             d = ceil_grid(sem.evaluate(sequential_duration(a, True), self.state.values))
             if math.isnan(d):       # an undefined fluent: no time to start it at
@@ -365,6 +378,10 @@ class _Walk:
                     t = ceil_grid(ev + eps - off)
                     moved = True
         return t
+
+    def mendable(self, unsat: sem.Unsatisfied) -> bool:
+        """Whether a pending end would mend the first failing part."""
+        return any(_helps(unsat, self.task.actions[e.action]) for e in self.pending)
 
     def mend(self, unsat: sem.Unsatisfied) -> bool:
         """Steps 4 and 5: if a pending end would mend the first failing part

@@ -10,6 +10,12 @@ the walk's states are those of the timed plan (the partial-order lifting of
 POPF over the forward decision epochs of TFD and Sapa; docs/design.md says
 why).  A start gene (:func:`start_gene`):
 
+0. if its start condition fails in the current state, or its over-all
+   condition after its start effects, and no pending end would help (as
+   in 3), it fails at once (precondition or postcondition faults): a gene
+   that cannot apply changes nothing, not even which ends have happened
+   (without timed literals, whose facts depend on the start's time;
+   :func:`doomed`, which the kernel's walk asks before :func:`start_gene`);
 1. its time ``t``: after every walked happening it interferes with (its
    start's reads after their last writes, ``eps`` later, its over-all
    reads at or after them: the open interval; its start's
@@ -55,8 +61,9 @@ from planner.ga.sim.rules import (F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _appl
 from planner.ga.sim.timeline import _book_soft, _on_soft, _soft_start
 from planner.grounding.semantics import TIME_TOLERANCE
 
-# the events of interference.snap_parts_table
-SR, SW, IR, ER, EW = 0, 1, 2, 3, 4
+# the events of interference.snap_parts_table (numpy integers: numba types a
+# plain int global as a literal, and would compile a stage for each event)
+SR, SW, IR, ER, EW = (np.int64(p) for p in range(5))
 #: a duration below this is zero: the end happens with the start
 ZERO = 0.0005
 
@@ -188,7 +195,7 @@ def _book(a, p, t, agent, w, tm):
                 w.lw[i] = t
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _end(row, w, cond, eff, tm, out, counts, ext):
     """The earliest pending end happens; returns its energy change."""
     T = w.q_time[0, 0]
@@ -235,7 +242,9 @@ def _end(row, w, cond, eff, tm, out, counts, ext):
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _ends(k, row, w, cond, eff, tm, out, counts, ext):
-    """The ``k`` earliest pending ends happen; returns their energy change."""
+    """The ``k`` earliest pending ends happen; returns their energy change
+    (the one stage that walks ends: a call copies every bundle's array
+    descriptors, so an end is not a call of its own)."""
     de = 0.0
     for _ in range(k):
         de += _end(row, w, cond, eff, tm, out, counts, ext)
@@ -245,7 +254,7 @@ def _ends(k, row, w, cond, eff, tm, out, counts, ext):
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def drain(row, w, cond, eff, tm, out, counts, ext):
     """After the last gene: every pending end happens, in time order."""
-    return _ends(w.q_n[0], row, w, cond, eff, tm, out, counts, ext)
+    return _ends(np.int64(w.q_n[0]), row, w, cond, eff, tm, out, counts, ext)
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -318,10 +327,8 @@ def _stretch(a, t, d, eps, w, tm, ext):
     starts later, so that it ends with ``a``, when nothing walked
     since its start pins it (:func:`_pin`; a match lit late enough for the
     fuse mended after the last one) and ``a`` changes nothing ``b`` then
-    needs over all (so ``a``'s start stays where it is).  Returns whether
-    one moved."""
-    if tm.overlap[a] & 1 == 0:
-        return False
+    needs over all (so ``a``'s start stays where it is); only for an ``a``
+    with bit 1 of ``tm.overlap``.  Returns whether one moved."""
     for q in range(w.q_n[0]):
         T = w.q_time[q, 0]
         b = w.q_int[q, 0]
@@ -358,7 +365,7 @@ def _stretch(a, t, d, eps, w, tm, ext):
     return False
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _start_time(a, d, w, tm, eps, stamp, ext):
     """The start of ``a`` by rule 1 of the module docstring; -1 when a
     timed literal leaves it no window (w.first says on which fact)."""
@@ -380,7 +387,7 @@ def _start_time(a, d, w, tm, eps, stamp, ext):
             t = _grid(t)
             if t <= t0:
                 break
-        if not _stretch(a, t, d, eps, w, tm, ext):
+        if tm.overlap[a] & 1 == 0 or not _stretch(a, t, d, eps, w, tm, ext):
             break
     return t, stamp
 
@@ -394,7 +401,41 @@ def _undone(a, nf, nn, w, eff, ext):
         kernel22.close(w.facts, ext)
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def _still(a, t, d, w, tm, eps):
+    """After ends happened for a start of ``a`` timed at ``t`` (duration
+    ``d``): whether ``t`` stays its start, so that rule 1 need not run
+    again.  It does when the duration is the same and the ends' bookings
+    leave the least ordered start at or before ``t``: the other rules'
+    windows are as they were or fewer, and every end still pending comes
+    after ``t + eps`` and is untouched by the start's effects (for an ``a``
+    that stretches no running action: fewer pending ends may let one)."""
+    d2 = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
+    return d2 == d2 and _grid(d2) == d and _grid(_ordered_start(a, d, w, tm, eps)) <= t
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
+def doomed(a, d, w, cond, eff):
+    """Rule 0 of the module docstring for ``a`` (duration ``d``, defined):
+    the count of its start condition's (kind 0) or its over-all
+    condition's (kind 1) unsatisfied parts when it fails now and no
+    pending end would mend it, as (count, kind); (0, 0) when the walk must
+    try it (:func:`start_gene`).  Inlined into the kernel's walk: most
+    genes of a young population end here, without the call."""
+    w.values[w.values.shape[0] - 1] = d
+    w.first[0] = F_NONE
+    w.first[1] = -1
+    n0 = _unsat(a, np.int64(0), w, cond)
+    if n0 > 0:
+        return (n0, 0) if _helper(w, eff) == 0 else (0, 0)
+    _, nf, nn = _apply(a, np.int64(0), w, eff, True)
+    w.first[0] = F_NONE
+    n1 = _unsat(a, np.int64(1), w, cond)
+    _undo(w, nf, nn)
+    return (n1, 1) if n1 > 0 and _helper(w, eff) == 0 else (0, 0)
+
+
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st, ext):
     """Walk the start of ``a`` (of ``agent``, gene ``j``) by the module
     docstring's rules (``n_st``: the steps on commuting fluents so far).
@@ -404,30 +445,38 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
     de = 0.0
     w.g_time[j, 0] = -1.0
     w.g_time[j, 1] = -1.0
+    k = np.int64(0)
+    t = -1.0
+    d = 0.0
     while True:
-        d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
-        if d != d:      # an undefined fluent: no time to start it at
-            w.first[0] = F_NUMERIC
-            w.first[1] = -1
-            counts[C_PRE] += 1
-            _fault(out, row, j, agent, w)
-            return False, de, 0.0, stamp, n_st
-        d = _grid(d)
-        t, stamp = _start_time(a, d, w, tm, eps, stamp, ext)
-        if t < 0.0:
-            counts[C_PRE] += 1
-            _fault(out, row, j, agent, w)
-            return False, de, d, stamp, n_st
-        n = w.q_n[0]
-        k = 0
-        while k < n and w.q_time[k, 0] < t + eps - TIME_TOLERANCE:
-            k += 1
-        for q in range(k, n):
-            if _meet(a, SW, w.q_int[q, 0], ER, tm) or _meet(a, SW, w.q_int[q, 0], EW, tm):
-                k = q + 1
+        again = True
         if k > 0:
             de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
-            continue
+            k = 0
+            if ext is None and tm.overlap[a] & 1 == 0:
+                again = not _still(a, t, d, w, tm, eps)
+        if again:
+            d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
+            if d != d:      # an undefined fluent: no time to start it at
+                w.first[0] = F_NUMERIC
+                w.first[1] = -1
+                counts[C_PRE] += 1
+                _fault(out, row, j, agent, w)
+                return False, de, 0.0, stamp, n_st
+            d = _grid(d)
+            t, stamp = _start_time(a, d, w, tm, eps, stamp, ext)
+            if t < 0.0:
+                counts[C_PRE] += 1
+                _fault(out, row, j, agent, w)
+                return False, de, d, stamp, n_st
+            n = w.q_n[0]
+            while k < n and w.q_time[k, 0] < t + eps - TIME_TOLERANCE:
+                k += 1
+            for q in range(k, n):
+                if _meet(a, SW, w.q_int[q, 0], ER, tm) or _meet(a, SW, w.q_int[q, 0], EW, tm):
+                    k = q + 1
+            if k > 0:
+                continue
         w.values[N] = d
         if ext is not None:
             kernel22.at_time(a, t, w, ext)
@@ -442,7 +491,6 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
                 counts[C_PRE] += n0
                 _fault(out, row, j, agent, w)
                 return False, de, d, stamp, n_st
-            de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
             continue
         ds, nf, nn = _apply(a, np.int64(0), w, eff, True)
         if ext is not None:
@@ -457,7 +505,6 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
             counts[C_POST] += n1
             _fault(out, row, j, agent, w)
             return False, de, d, stamp, n_st
-        de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
     if ext is not None:
         kernel22.back(a, np.int64(0), True, w, eff, ext)
         kernel22.close(w.facts, ext)
@@ -474,5 +521,5 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
     _push(w, end, t, d, a, agent, j, np.inf, np.int32(0))
     de += ds
     if d < ZERO:
-        de += _end(row, w, cond, eff, tm, out, counts, ext)
+        de += _ends(np.int64(1), row, w, cond, eff, tm, out, counts, ext)
     return True, de, d, stamp, n_st
