@@ -2,7 +2,8 @@
 each measured as a user meets it.
 
     .venv/bin/python bench/bench_temporal.py [--only NAME,...] [--seeds N]
-                     [--time-limit S] [--json FILE] [--lpg-cache FILE] [--no-warm-up]
+                     [--time-limit S] [--epsilon E] [--json FILE] [--lpg-cache FILE]
+                     [--no-warm-up]
 
 Run it with the worktree's ``.venv/bin/python``: every run is the command
 line of that checkout in a child process (``planner solve D P --seed S
@@ -34,7 +35,10 @@ each case's name, or its prefix up to a ``-``: ``up-matchcellar``,
     ``--time-limit 10``, against LPG-td's best of three (``-n 3 -cputime 10
     -seed 1``; bench/bench_ipc.py's runner, its plans judged at LPG-td's
     separation, its cache).  Targets: no ratio ours / LPG-td's above 1,
-    median ratio at most 0.74.
+    median ratio at most 0.74.  LPG-td separates happenings by 0.00025, ours
+    by ``--epsilon`` (VAL's default tolerance 0.01 unless given): a chain of
+    n steps costs n separations, so compare at ``--epsilon 0.001`` (the
+    plan file's grid, the nearest ours can come), each plan judged at it.
 
 ``--time-limit S`` replaces every group's limit (LPG-td's CPU time stays
 that of ``--lpg-cputime``, default 10 s, so that its cached runs serve).
@@ -216,20 +220,25 @@ def makespan(domain: Path, problem: Path, text: str,
     return float(verdict.makespan), "valid"
 
 
-def run_pddl(case: Case, seed: int, time_limit: float, folder: Path) -> dict:
-    """One ``planner solve`` of a case's files (bench/measure.py), VAL on its plan."""
+def run_pddl(case: Case, seed: int, time_limit: float, folder: Path,
+             epsilon: float | None = None) -> dict:
+    """One ``planner solve`` of a case's files (bench/measure.py), VAL on its
+    plan (``epsilon``: ``--epsilon``, and both validators' tolerance)."""
     plan = folder / f"{case.name}-s{seed}.plan"
+    extra = [] if epsilon is None else ["--epsilon", repr(epsilon)]
     r = measure.run_solve(case.domain, case.problem, time_limit=time_limit, seed=seed,
-                          plan_path=plan)
+                          plan_path=plan, extra=extra)
     r["val"] = None
     if r["status"] == "solved":
         text = plan.read_text()
-        r["makespan"], r["ours_check"] = makespan(case.domain, case.problem, text)
-        r["val"] = measure.val_check(case.domain, case.problem, text)
+        tol = 0.01 if epsilon is None else epsilon
+        r["makespan"], r["ours_check"] = makespan(case.domain, case.problem, text, tolerance=tol)
+        r["val"] = measure.val_check(case.domain, case.problem, text, tolerance=tol)
     return r
 
 
-def run_case(case: Case, seeds: list[int], time_limit: float, folder: Path) -> dict:
+def run_case(case: Case, seeds: list[int], time_limit: float, folder: Path,
+             epsilon: float | None = None) -> dict:
     """Every seed of one case: the runs and their medians."""
     if case.missing():
         return {"case": case.name, "group": case.group, "missing": True, "runs": [],
@@ -238,7 +247,7 @@ def run_case(case: Case, seeds: list[int], time_limit: float, folder: Path) -> d
     runs = []
     for seed in seeds:
         r = (run_engine(case.example, seed, time_limit) if case.example is not None
-             else run_pddl(case, seed, time_limit, folder))
+             else run_pddl(case, seed, time_limit, folder, epsilon))
         r["seed"] = seed
         r["valid"] = r["status"] == "solved" and r["val"] == "valid" \
             and r.get("ours_check") == "valid"
@@ -350,8 +359,14 @@ def main(argv: list[str] | None = None) -> int:
                          "'' for none)")
     ap.add_argument("--no-warm-up", action="store_true",
                     help="skip the discarded first solve (the kernel is compiled already)")
+    ap.add_argument("--epsilon", type=float,
+                    help="the satellite group's --epsilon, its plans judged at it (default: "
+                         "the planner's, VAL's 0.01); 0.001, the plan file's grid, is the "
+                         "nearest to LPG-td's separation")
     ap.add_argument("--json", dest="json_path", help="write every run and the targets here")
     args = ap.parse_args(argv)
+    if args.epsilon is not None and not args.epsilon > 0:
+        ap.error("--epsilon must be positive")
     if args.seeds < 1:
         ap.error("--seeds must be at least 1")
     if args.time_limit is not None and not args.time_limit > 0:
@@ -375,7 +390,7 @@ def main(argv: list[str] | None = None) -> int:
     cache = bench_ipc.LpgCache(Path(args.lpg_cache) if args.lpg_cache else None)
     rows: list[dict] = []
     meta = {"seeds": args.seeds, "time_limits": limit, "lpg_cputime": args.lpg_cputime,
-            "only": args.only}
+            "only": args.only, "satellite_epsilon": args.epsilon}
     with tempfile.TemporaryDirectory(prefix="bench-temporal-") as tmp:
         for group in GROUPS:
             mine = [c for c in cases if c.group == group]
@@ -384,7 +399,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"\n{group}: time limit {limit[group]:g} s, seeds 1-{args.seeds}")
             print(HEADERS[group], flush=True)
             for case in mine:
-                row = run_case(case, seeds, limit[group], Path(tmp))
+                row = run_case(case, seeds, limit[group], Path(tmp),
+                               args.epsilon if group == "satellite" else None)
                 extra = ""
                 if group == "twins" and case.partner is not None:
                     timed = run_case(case.partner, seeds, limit[group], Path(tmp))

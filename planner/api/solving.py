@@ -45,7 +45,10 @@ class Loaded:
     the checks of the domain and the problem, then from grounding), each
     with its position; ``unsolvable`` says why no plan can exist when the
     grounding already shows it (a goal atom unreachable even ignoring
-    deletes), else None.  The library never prints them.
+    deletes), else None.  The library never prints them.  ``tolerance``:
+    what :meth:`validate` judges at unless told (VAL's; :func:`solve`
+    lowers it to a smaller ``GAConfig.epsilon``, whose plans separate their
+    happenings by less).
     """
 
     domain: Domain
@@ -53,14 +56,17 @@ class Loaded:
     task: GroundTask
     warnings: tuple[PlannerWarning, ...] = ()
     unsolvable: str | None = None
+    tolerance: float = VAL_TOLERANCE
 
     def diagnose(self, name: str, args: tuple[str, ...]) -> str:
         """Why the step ``(name args)`` can never be applied (for explanations)."""
         return diagnose_instance(self.domain, self.problem, self.task, name, args)
 
-    def validate(self, plan: Plan, *, tolerance: float = VAL_TOLERANCE) -> ValidationResult:
-        """Check ``plan`` with the project's validator."""
-        return validate(self.task, plan, tolerance=tolerance, diagnose=self.diagnose)
+    def validate(self, plan: Plan, *, tolerance: float | None = None) -> ValidationResult:
+        """Check ``plan`` with the project's validator (at ``self.tolerance``
+        unless ``tolerance`` is given)."""
+        return validate(self.task, plan, diagnose=self.diagnose,
+                        tolerance=self.tolerance if tolerance is None else tolerance)
 
 
 def load(domain_path: str | Path, problem_path: str | Path,
@@ -212,6 +218,9 @@ def solve(loaded: Loaded, config: "GAConfig | None" = None, *, seed: int = 0,
 
     started = time.monotonic() if started is None else started
     config = config if config is not None else GAConfig()
+    if config.epsilon < loaded.tolerance:
+        # happenings eps apart are distinct only to a validator at most that strict
+        loaded = dataclasses.replace(loaded, tolerance=config.epsilon)
     refusal = search_support(loaded)
     if refusal is not None:
         raise refusal

@@ -111,3 +111,21 @@ def test_satellite_time_simple_3_overlaps_a_turn_with_a_calibration(tmp_path: Pa
     assert verdict.valid, text
     makespan = max(s.start + s.duration for s in parse_plan(text).steps)
     assert makespan < SATELLITE_3_BOUND, text
+
+
+def test_a_smaller_epsilon_gives_a_plan_valid_at_that_tolerance(tmp_path: Path):
+    """``--epsilon 0.001`` (LPG-td separates by 0.00025): the plan's dependent
+    happenings are 0.001 apart, the project's validator judges it at 0.001
+    (at VAL's 0.01 it would refuse every such plan: before, no plan was
+    written), and VAL at ``-t 0.001`` accepts it.  Instance 1 is one chain of
+    nine steps on one satellite: at 0.01 it is 41.02, at 0.001 at most
+    41.002 plus a slack for a short run."""
+    d, p = instance("satellite-time-simple", 1)
+    out = tmp_path / "satellite-1.plan"
+    proc = planner("solve", str(d), str(p), "--seed", "1", "--time-limit", TIME_LIMIT,
+                   "--epsilon", "0.001", "-o", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    text = out.read_text()
+    assert run_val(d, p, text, tolerance=0.001).valid, text
+    makespan = max(s.start + s.duration for s in parse_plan(text).steps)
+    assert makespan < 41.01, text
