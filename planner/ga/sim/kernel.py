@@ -6,7 +6,11 @@ loops; nothing here runs per gene in Python).  The semantics are those of
 
 - a durative task's genes start their actions, whose ends happen later in
   time order: the snap walk of :mod:`planner.ga.sim.snap` (end and
-  invariant faults besides the start's; the times are the plan's);
+  invariant faults besides the start's; the times are the plan's); its
+  rule 0, a gene that fails now and that no pending end can mend, is asked
+  here, inlined (``snap.doomed``), and so is the start (``start_gene``):
+  a call copies every bundle's array descriptors
+  (docs/tuning.md#the-simulation-kernels);
 - an instantaneous task's step checks its condition, then applies its
   effect, and is scheduled by the ordered rule
   (:mod:`planner.ga.sim.timeline`);
