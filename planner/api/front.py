@@ -7,10 +7,12 @@ does for one plan; a plan that fails is dropped, never reported.  The
 values reported are the validated plan's: the scheduled makespan (it may
 be shorter than the search's ordered rule), eq. 3's energy (independent of
 the schedule) and a fluent objective's value in the validated final state.
-The plans best in each objective are then tightened (:func:`_tighten`):
-one agent's own steps in another order, when that schedules shorter and
-ends in the same state.  Since the scheduled makespans may reorder points,
-the front is filtered for non-dominance once more.
+A durative task's plans are at the snap walk's times, which the search
+valued them by (an agent's steps in another order are another member of
+the population, timed by the same walk: the reordering that once tightened
+the plans of the ordered rule's schedule found nothing more on the case
+study's fronts); the front is filtered for non-dominance once more on the
+validated values.
 
 :func:`weighted_points` runs ``--objective weighted`` searches for weight
 pairs, each with the same seed and settings (reproducible), and reports
@@ -29,20 +31,15 @@ import numpy as np
 from planner.api.solving import Loaded, solve
 from planner.ga.search import pareto
 from planner.ga.search.front import FrontResult, check_objectives, evolve_front
-from planner.grounding.semantics import NUMERIC_TOLERANCE, TIME_TOLERANCE
 from planner.plans.plan import Plan
-from planner.plans.schedule import plan_of, schedule
+from planner.plans.schedule import plan_of
 from planner.plans.validate import ValidationResult
 
 if TYPE_CHECKING:
     from planner.ga import GAConfig
-    from planner.grounding.task import GroundTask
 
 #: the weight pairs (w_time, w_energy) of ``--weighted-points`` without a value
 DEFAULT_WEIGHTS = ((1.0, 0.0), (0.75, 0.25), (0.5, 0.5), (0.25, 0.75), (0.0, 1.0))
-#: at most this long (seconds) :func:`_tighten` works on the front's ends, and at most
-#: this share of the search's time limit when it has one
-TIGHTEN_SECONDS, TIGHTEN_SHARE = 0.3, 0.05
 
 
 @dataclass(frozen=True)
@@ -113,7 +110,7 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
     if max_plans is not None and len(members) > max_plans:
         keep = pareto.thin(np.array([m.values for m in members]), max_plans)
         members = [members[i] for i in sorted(keep)]
-    plans, steps, dropped = [], [], 0
+    plans, dropped = [], 0
     for m in members:
         plan = plan_of(result.task, m.actions, m.step_agents, m.start, m.duration,
                        epsilon=config.epsilon)
@@ -123,16 +120,6 @@ def solve_front(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...
             continue
         energy = m.values[names.index("energy")] if "energy" in names else 0.0
         plans.append(FrontPlan(plan, verdict, _values(loaded, names, verdict, energy)))
-        steps.append((list(m.actions), list(m.step_agents)))
-    if plans and "makespan" in names and result.task.durative:
-        budget = TIGHTEN_SECONDS if config.time_limit is None else min(
-            TIGHTEN_SECONDS, TIGHTEN_SHARE * config.time_limit)
-        start, k = time.perf_counter(), names.index("makespan")
-        ends = sorted({min(range(len(plans)), key=lambda j: plans[j].values[c])
-                       for c in range(len(names))})
-        for n, i in enumerate(ends):   # each end its share of the budget (the rest carries)
-            plans[i] = _tighten(loaded, result.task, plans[i], *steps[i], k, config.epsilon,
-                                start + budget * (n + 1) / len(ends))
     if plans:
         F = pareto.snap(np.array([p.values for p in plans]))
         keep = pareto.non_dominated(F)
@@ -156,44 +143,6 @@ def _without_actions(loaded: "Loaded", names: tuple[str, ...], seed: int) -> Fro
                          generations=0, evaluations=0, seconds=0.0,
                          stop_reason="no actions to search")
     return FrontOutcome(plans, names, search, seed)
-
-
-def _tighten(loaded: "Loaded", task: "GroundTask", fp: FrontPlan, actions: list[int], agents: list,
-             k: int, epsilon: float, deadline: float) -> FrontPlan:
-    """``fp`` with one agent's own steps in another order when that schedules
-    shorter (objective ``k``, the makespan) and changes nothing else: the
-    same durations and the same final state, so that every other objective
-    (energy, a fluent's final value) keeps its value.  First-improvement
-    swaps of an agent's consecutive steps, validated, until none helps or
-    ``deadline`` (``time.perf_counter``).  Plans that the search values
-    alike can schedule differently (the same steps of one agent in another
-    order: docs/tuning.md#the-command-line-and-the-application-issue-22), and a front plan
-    should not lose to a weighted run by that."""
-    best, durations = fp, sorted(s.duration or 0.0 for s in fp.plan.steps)
-    final = fp.validation.final_state
-    improved = True
-    while improved:
-        improved = False
-        for i in range(len(actions)):
-            j = next((q for q in range(i + 1, len(actions)) if agents[q] == agents[i]), None)
-            if j is None:
-                continue
-            if time.perf_counter() > deadline:
-                return best
-            order = actions[:]
-            order[i], order[j] = order[j], order[i]
-            plan = schedule(task, order, agents, epsilon=epsilon)
-            verdict = loaded.validate(plan)
-            if (not verdict.valid or verdict.makespan >= best.validation.makespan - TIME_TOLERANCE
-                    or sorted(s.duration or 0.0 for s in plan.steps) != durations
-                    or not np.array_equal(verdict.final_state.facts, final.facts)
-                    or not np.allclose(verdict.final_state.values, final.values,
-                                       rtol=1e-12, atol=NUMERIC_TOLERANCE, equal_nan=True)):
-                continue
-            values = list(best.values)
-            values[k] = float(verdict.makespan)
-            best, actions, improved = FrontPlan(plan, verdict, tuple(values)), order, True
-    return best
 
 
 def weighted_points(loaded: "Loaded", config: "GAConfig", objectives: tuple[str, ...],

@@ -198,34 +198,3 @@ def test_time_limit_bounds_the_generations_runs_and_polish(loaded):
     r = evolve_front(loaded.task, ("makespan", "energy"), config, rng=np.random.default_rng(0))
     assert r.stop_reason == STOP_TIME and r.members
     assert r.seconds < 3.0 + 1.5
-
-
-#: a case-study front's least-energy plan (725.513 kJ; seed 4 before the nine polish
-#: directions): all on one AUV, scheduled to 9425.545 s, where a weighted run's plan of the
-#: same steps in another order schedules to 9425.525 s
-ONE_AUV = [4, 12, 1, 1, 3, 43, 85, 80, 1, 2, 5, 12, 3, 11, 12, 1, 5, 3, 51, 84, 10, 65, 81, 8,
-           7, 2, 12, 1, 12, 5, 3, 55, 82, 9, 3, 62, 83, 6, 68]
-
-
-def test_tighten_shortens_a_schedule_and_keeps_energy_and_final_state(val):
-    from planner.ga.sim.fitness import prepare
-    from planner.ga.sim.simulate import simulate
-    from planner.plans.planfile import format_plan
-    from planner.plans.schedule import schedule
-
-    problem = ROOT / "problems" / "underwater" / "case-study.pddl"
-    case = api.load(DOMAIN, problem)
-    enc = prepare(case.task, GAConfig(energy_fluent="battery")).encoding
-    sim = simulate(case.task, enc, np.asarray(ONE_AUV, dtype=np.int32))
-    agents = [enc.agents[a] for a in sim.agents]
-    plan = schedule(case.task, sim.actions, agents)
-    verdict = case.validate(plan)
-    assert verdict.valid and verdict.makespan == pytest.approx(9425.545)
-    before = fr.FrontPlan(plan, verdict, (verdict.makespan, 725.513))
-    after = fr._tighten(case, case.task, before, list(sim.actions), agents, 0, 0.01,
-                        float("inf"))
-    assert after.values[0] < 9425.525 and after.values[1] == 725.513
-    assert after.validation.makespan == after.values[0]
-    assert sorted(map(str, after.plan.steps)) != sorted(map(str, plan.steps))  # re-timed
-    assert np.array_equal(after.validation.final_state.facts, verdict.final_state.facts)
-    assert val(DOMAIN, problem, format_plan(after.plan)).valid

@@ -186,7 +186,7 @@ def test_satellite_schedules_are_unchanged_by_the_relaxation(n):
 
 def test_tables_kept_by_the_caller_give_the_plans_of_fresh_ones():
     """A caller that schedules one task again and again may keep its
-    ScheduleTables (the anytime reporter, the front's tightening): the plans
+    ScheduleTables (the anytime reporter): the plans
     are those of calls that build their own, and the tables keep no task."""
     import gc
     import weakref
