@@ -88,6 +88,42 @@ def test_ups_matchcellar_example_is_solved_through_the_engine(tmp_path: Path):
     assert _concurrent_mends(steps, same_match=False), text
 
 
+def test_ups_temporal_conditional_example_is_solved_through_the_engine(tmp_path: Path):
+    """unified-planning's ``temporal_conditional`` through the project's
+    engine: ``take_ok``'s conditional end effect fires only while
+    ``set_giver`` holds the giver, which it sets at its start and clears at
+    its end, so the giver must start after take_ok starts and end after it
+    ends.  Solved, the plan VAL-valid on UP's PDDL of the problem."""
+    up = pytest.importorskip("unified_planning")
+    from unified_planning.engines import PlanGenerationResultStatus as Status
+    from unified_planning.io import PDDLWriter
+    from unified_planning.shortcuts import OneshotPlanner
+    from unified_planning.test.examples import get_example_problems
+
+    from planner.compare.engine import register
+
+    up.environment.get_environment().credits_stream = None
+    register()
+    problem = get_example_problems()["temporal_conditional"].problem
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")     # UP's credits and "ignored argument" notes
+        with OneshotPlanner(name="genetic", params={"seed": 1}) as engine:
+            result = engine.solve(problem, timeout=float(TIME_LIMIT))
+    messages = [m.message for m in result.log_messages or ()]
+    assert result.status is Status.SOLVED_SATISFICING, (result.status, messages)
+    writer = PDDLWriter(problem)
+    d, p = tmp_path / "domain.pddl", tmp_path / "problem.pddl"
+    writer.write_domain(str(d))
+    writer.write_problem(str(p))
+    text = writer.get_plan(result.plan)
+    assert run_val(d, p, text).valid, text
+    times = {(a.action.name, tuple(str(x) for x in a.actual_parameters)):
+             (float(start), float(start + duration))
+             for start, a, duration in result.plan.timed_actions}
+    take, giver = times[("take_ok", ("o1", "o2"))], times[("set_giver", ("o2",))]
+    assert take[0] < giver[0] < take[1] < giver[1], text
+
+
 #: LPG-td's best of three on satellite-time-simple 3 is 29 (-n 3 -cputime 10,
 #: bench/bench_ipc.py), with the same 13 actions as our 34.05 before issue 23:
 #: satellite0 turns to its next star just after calibrate *starts* (calibrate

@@ -4,6 +4,8 @@
 a negative precondition and an agent-free action).  ``rover_task``: a
 durative task with numeric fluents: moves take ``distance / speed`` and use
 energy, ``recharge`` restores it, a sample needs a free store.
+``keys_task``: a durative task whose end conditions only other actions'
+starts provide (the provider window of the snap walk).
 ``dense_rows``: random chromosomes over a few objects' tasks of a real task.
 """
 
@@ -175,6 +177,50 @@ def rover_task() -> GroundTask:
     return GroundTask("rovers", "rovers-1", F.facts, fluents, init, vals, goal, tuple(acts),
                       objects, ("navigate", "sample", "unload", "recharge"), params,
                       metric=metric, durative=True)
+
+
+def keys_task() -> GroundTask:
+    """A worker uses a key on a door: ``use`` needs at its end the key held
+    and the door quiet.  ``hold`` makes the key held from its start to its
+    end (a provider its end takes away: ``use`` must end inside it),
+    ``hush`` makes a noisy door quiet likewise (the negative polarity),
+    ``oil`` for good (a provider that takes nothing away).  Key k2's hold is
+    shorter than a use (it starts late enough to hold the use's end), k3's
+    too short to hold any end inside it."""
+    keys, doors = ("k1", "k2", "k3"), ("d1", "d2")
+    facts = ([("held", (k,)) for k in keys] + [("noisy", (d,)) for d in doors]
+             + [("done", (k, d)) for k in keys for d in doors])
+    F = _Facts(facts)
+    const = {"hold": {"k1": 4.0, "k2": 1.5, "k3": 0.015}, "use": 2.0, "hush": 3.0, "oil": 1.0}
+    acts = []
+
+    def dur(x: float) -> tuple[DurationConstraint, ...]:
+        return (DurationConstraint("=", LinearExpr(const=x)),)
+
+    for k in keys:
+        acts.append(GroundAction("hold", (k,), 0, True, Condition(neg=F(("held", k))),
+                                 Condition(), Condition(), Effect(add=F(("held", k))),
+                                 Effect(delete=F(("held", k))), dur(const["hold"][k])))
+    for d in doors:
+        acts.append(GroundAction("hush", (d,), 1, True, Condition(pos=F(("noisy", d))),
+                                 Condition(), Condition(), Effect(delete=F(("noisy", d))),
+                                 Effect(add=F(("noisy", d))), dur(const["hush"])))
+        acts.append(GroundAction("oil", (d,), 2, True, Condition(), Condition(), Condition(),
+                                 Effect(delete=F(("noisy", d))), Effect(), dur(const["oil"])))
+    for k, d in itertools.product(keys, doors):
+        acts.append(GroundAction("use", (k, d), 3, True, Condition(neg=F(("done", k, d))),
+                                 Condition(), Condition(pos=F(("held", k)), neg=F(("noisy", d))),
+                                 Effect(), Effect(add=F(("done", k, d))), dur(const["use"])))
+    acts.sort(key=lambda a: (a.name, a.args))
+    init = np.zeros(len(F.facts), dtype=bool)
+    init[F(("noisy", "d1"))] = True
+    goal = (Condition(pos=F(("done", "k1", "d1"), ("done", "k2", "d2"))),)
+    objects = tuple(sorted([(k, ("key", "object")) for k in keys]
+                           + [(d, ("door", "object")) for d in doors]))
+    params = ((("?k", ("key",)),), (("?d", ("door",)),), (("?d", ("door",)),),
+              (("?k", ("key",)), ("?d", ("door",))))
+    return GroundTask("keys", "keys-1", F.facts, (), init, np.zeros(0), goal, tuple(acts),
+                      objects, ("hold", "hush", "oil", "use"), params, durative=True)
 
 
 def rover_model_and_genes():

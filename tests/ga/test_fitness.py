@@ -11,7 +11,7 @@ from planner.ga.sim.simulate import simulate
 from planner.grounding import semantics as sem
 
 from ..conftest import ROOT, instance, ipc_extra
-from .tasks import dense_rows, genes, robots_task, rover_task
+from .tasks import dense_rows, genes, keys_task, robots_task, rover_task
 
 
 def _ground(domain: str, n: int):
@@ -119,6 +119,30 @@ def test_fitness_matches_the_snap_walk_on_up_matchcellar_with_end_conditions(tmp
     writer.write_problem(str(tmp_path / "problem.pddl"))
     task = _ground_files(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
     _check_against_oracle(task, GAConfig(), n=120, active=16, objects="all")
+
+
+def test_fitness_matches_the_snap_walk_on_provider_windows():
+    # ends whose condition only another action's start provides (a key held,
+    # a door hushed or oiled): the provider starts late enough that the end
+    # falls inside it, or the end happens first where it cannot
+    _check_against_oracle(keys_task(), GAConfig(), n=200, active=10, objects="all")
+
+
+def test_fitness_matches_the_snap_walk_on_up_temporal_conditional(tmp_path):
+    # unified-planning's example: take_ok's conditional end effect needs the
+    # giver that set_giver provides from its start to its end
+    pytest.importorskip("unified_planning")
+    import warnings
+
+    from unified_planning.io import PDDLWriter
+    from unified_planning.test.examples import get_example_problems
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        writer = PDDLWriter(get_example_problems()["temporal_conditional"].problem)
+    writer.write_domain(str(tmp_path / "domain.pddl"))
+    writer.write_problem(str(tmp_path / "problem.pddl"))
+    task = _ground_files(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
+    _check_against_oracle(task, GAConfig(), n=120, active=8, objects="all")
 
 
 @pytest.mark.parametrize("problem", ["one-auv", "case-study"])

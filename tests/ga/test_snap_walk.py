@@ -20,7 +20,7 @@ from planner.plans.plan import Plan, PlanStep
 from planner.plans.planfile import format_plan
 
 from ..conftest import ROOT, instance, ipc_extra, run_val_many
-from .tasks import dense_rows, genes
+from .tasks import dense_rows, genes, keys_task
 
 EPS = 0.01
 
@@ -65,21 +65,34 @@ def _up_pddl(name: str) -> Path:
     return folder
 
 
-@pytest.fixture(scope="module")
-def up_matchcellar_example(tmp_path_factory) -> tuple[Path, Path]:
-    """unified-planning's own ``matchcellar`` example (one light fluent, a
-    mend needs it at start, over all and at end), in PDDL by UP's writer."""
+def _up_example(name: str, tmp_path_factory) -> tuple[Path, Path]:
+    """unified-planning's example ``name`` in PDDL by UP's writer."""
     pytest.importorskip("unified_planning")
     from unified_planning.io import PDDLWriter
     from unified_planning.test.examples import get_example_problems
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        problem = get_example_problems()["matchcellar"].problem
-    folder = tmp_path_factory.mktemp("matchcellar")
+        problem = get_example_problems()[name].problem
+    folder = tmp_path_factory.mktemp(name)
     writer = PDDLWriter(problem)
     writer.write_domain(str(folder / "domain.pddl"))
     writer.write_problem(str(folder / "problem.pddl"))
     return folder / "domain.pddl", folder / "problem.pddl"
+
+
+@pytest.fixture(scope="module")
+def up_matchcellar_example(tmp_path_factory) -> tuple[Path, Path]:
+    """unified-planning's own ``matchcellar`` example (one light fluent, a
+    mend needs it at start, over all and at end)."""
+    return _up_example("matchcellar", tmp_path_factory)
+
+
+@pytest.fixture(scope="module")
+def up_temporal_conditional_example(tmp_path_factory) -> tuple[Path, Path]:
+    """unified-planning's ``temporal_conditional`` example: take_ok's
+    conditional end effect needs the giver set_giver sets from its start to
+    its end."""
+    return _up_example("temporal_conditional", tmp_path_factory)
 
 
 def test_ceil_grid_rounds_up_to_the_plan_files_decimals():
@@ -240,6 +253,39 @@ def test_an_end_condition_that_fails_when_the_end_happens_counts_as_end(val):
     assert "Plan executed successfully" in val(d, p, _plan_text(model, alone)).output
 
 
+def test_take_ok_ends_inside_set_giver_and_val_accepts_it(val, up_temporal_conditional_example):
+    # set_giver provides the giver take_ok's end needs and takes it away at
+    # its own end: it starts late enough that take_ok ends inside it (the
+    # provider window), not after take_ok's end as every other interference
+    d, p = up_temporal_conditional_example
+    model = _model(d, p)
+    sim = _walk(model, model.encoding.agents[0], "take_ok o1 o2", "set_giver o2")
+    assert _faults(sim) == NONE and sim.goal == 0
+    take, giver = (_timed(model, sim)[k] for k in ("take_ok o1 o2", "set_giver o2"))
+    assert giver[0] == pytest.approx(take[0] + take[1] + EPS - giver[1])
+    assert take[0] < giver[0] < take[0] + take[1] < giver[0] + giver[1]
+    verdict = val(d, p, _plan_text(model, sim))
+    assert verdict.valid, verdict.output
+
+
+def test_a_provider_window_holds_the_end_inside_it_or_lets_it_happen_first():
+    model = prepare(keys_task(), GAConfig())
+    agent = model.encoding.agents[0]
+    # k1's hold outlasts the use from the start; k2's starts late enough
+    for key, start in (("k1", 0.0), ("k2", 2.0 + EPS - 1.5)):
+        sim = _walk(model, agent, f"use {key} d2", f"hold {key}")
+        assert _faults(sim) == NONE
+        assert _timed(model, sim)[f"hold {key}"][0] == pytest.approx(start)
+    # a noisy door hushed while the use ends, or oiled for good
+    for quiet in ("hush d1", "oil d1"):
+        sim = _walk(model, agent, "use k1 d1", "hold k1", quiet)
+        assert _faults(sim) == NONE and sim.goal == 1
+    # k3's hold is too short to hold an end inside it: the use ends first
+    sim = _walk(model, agent, "use k3 d2", "hold k3")
+    assert _faults(sim) == {**NONE, "end": 1}
+    assert _timed(model, sim)["hold k3"][0] == pytest.approx(2.0 + EPS)
+
+
 #: real durative tasks, with the objects whose tasks the random rows use
 WALKED = {
     "match-cellar": (("ipc-2011/match-cellar-temporal-satisficing", 1), "all"),
@@ -257,7 +303,7 @@ WALKED = {
 def _files(where: tuple, request) -> tuple[Path, Path]:
     name, n = where
     if name == "up":
-        return request.getfixturevalue("up_matchcellar_example")
+        return request.getfixturevalue(f"up_{n}_example")
     if name == "underwater":
         return ROOT / "domains" / "underwater.pddl", ROOT / "problems" / "underwater" / f"{n}.pddl"
     return ipc_extra(name, n) if "/" in name else instance(name, n)

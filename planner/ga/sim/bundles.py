@@ -66,7 +66,8 @@ class Timing(NamedTuple):
     soft: np.ndarray        # bool[F + N] commuting fluents
     parts: np.ndarray       # int32[A, 5, k] per event (interference.SR .. EW) its items
     overlap: np.ndarray     # int8[A] bit 1: an end may change what it needs over all; bit 2:
-    # its end may change what another needs over all (compiled._overlap)
+    # its end may change what another needs over all; bit 4: its start may make a fact as
+    # an end condition needs it (compiled._overlap)
 
 
 class Goal(NamedTuple):

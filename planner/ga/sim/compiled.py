@@ -109,7 +109,8 @@ class CompiledTask:
     soft: np.ndarray   # bool[F + N]: commuting fluents (interference.commuting_fluents)
     parts: np.ndarray  # int32[A, 5, k]: each event's items (interference.snap_parts_table)
     overlap: np.ndarray   # int8[A]: 1 an end may write what it needs over all, 2 its end
-    # writes what some action needs over all (snap.py's stretch and invariant checks)
+    # writes what some action needs over all, 4 its start makes a fact as some end condition
+    # needs it (snap.py's stretch, invariant checks and provider windows)
 
 
 def _check_unconditional(actions: tuple[GroundAction, ...]) -> None:
@@ -325,14 +326,18 @@ def compile_task(task: GroundTask, energy_fluent: str | None = None) -> Compiled
         neff_fluent=neff[5], neff_op=neff[3], neff_idx=neff[0], neff_coef=neff[1],
         neff_const=neff[2], neff_n=neff[4],
         dur_idx=dur_idx, dur_coef=dur_coef, dur_const=dur_const,
-        reads=reads, writes=writes, soft=soft, parts=parts, overlap=_overlap(parts, soft),
+        reads=reads, writes=writes, soft=soft, parts=parts,
+        overlap=_overlap(parts, soft, F, add, delete, cond_pos, cond_neg),
         **state_fields(task, energy_fluent))
 
 
-def _overlap(parts: np.ndarray, soft: np.ndarray) -> np.ndarray:
-    """Per action, whether an end may change what it needs over all (1)
-    and whether its end changes what some action needs over all (2): the
-    snap walk's stretch and invariant checks skip the others
+def _overlap(parts: np.ndarray, soft: np.ndarray, F: int, add: np.ndarray, delete: np.ndarray,
+             cond_pos: np.ndarray, cond_neg: np.ndarray) -> np.ndarray:
+    """Per action, whether an end may change what it needs over all (1),
+    whether its end changes what some action needs over all (2), and
+    whether its start makes a fact as some action's end condition needs it
+    (4: adds one it needs true, deletes one it needs false): the snap walk's
+    stretch, invariant checks and provider windows skip the others
     (:data:`interference.IR`, :data:`interference.EW`, commuting fluents
     included)."""
     width = soft.shape[0]
@@ -351,6 +356,18 @@ def _overlap(parts: np.ndarray, soft: np.ndarray) -> np.ndarray:
     out = np.zeros(parts.shape[0], dtype=np.int8)
     out[meets(IR, seen(EW))] |= 1
     out[meets(EW, seen(IR))] |= 2
+
+    def needed(table: np.ndarray) -> np.ndarray:
+        mask = np.zeros(F + 1, dtype=np.bool_)
+        mask[table[table >= 0]] = True
+        mask[F] = False
+        return mask
+
+    def makes(effect: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        return mask[np.where(effect >= 0, effect, F)].any(axis=1)
+
+    at_end_pos, at_end_neg = needed(cond_pos[:, 2, :]), needed(cond_neg[:, 2, :])
+    out[makes(add[:, 0, :], at_end_pos) | makes(delete[:, 0, :], at_end_neg)] |= 4
     return out
 
 

@@ -331,7 +331,8 @@ class _Walk:
                 self.happen_through(due[-1])
                 continue
             changed = [e for e in self.pending if self.hard(p.sw) & self.hard(
-                self.parts_of(e.action).er | self.parts_of(e.action).ew)]
+                self.parts_of(e.action).er | self.parts_of(e.action).ew)
+                and not self.in_window(ai, e, t, d)]
             if changed:
                 self.happen_through(changed[-1])
                 continue
@@ -377,7 +378,53 @@ class _Walk:
                 if abs(t + off - ev) < eps - sem.TIME_TOLERANCE:
                     t = ceil_grid(ev + eps - off)
                     moved = True
+            later = self.provider_start(ai, t, d)
+            if later > t:
+                t, moved = later, True
         return t
+
+    def provides(self, ai: int, e: _Pending) -> int:
+        """Whether the start of ``ai`` provides for the pending end ``e``
+        (the provider window): every hard item it writes that the end reads
+        or writes is a fact it makes as the end's condition needs it (adds
+        one needed true, deletes one needed false), and one of them fails
+        now.  0: it does not, 1: it does, 2: it does and ``ai``'s end takes
+        one of them away again (so that its end must come after ``e``)."""
+        a, b = self.task.actions[ai], self.task.actions[e.action]
+        p, pb = self.parts_of(ai), self.parts_of(e.action)
+        shared = self.hard(p.sw & (pb.er | pb.ew))
+        F = self.task.num_facts
+        made = [(f, True) for f in shared if f < F and f in a.start_effect.add and f in b.end.pos]
+        made += [(f, False) for f in shared if f < F
+                 and not (f in a.start_effect.add and f in b.end.pos)
+                 and f in a.start_effect.delete and f in b.end.neg]
+        if len(made) < len(shared) or all(self.state.facts[f] == pol for f, pol in made):
+            return 0
+        undo = any(f in (a.end_effect.delete if pol else a.end_effect.add) for f, pol in made)
+        return 2 if undo else 1
+
+    def provider_start(self, ai: int, t: float, d: float) -> float:
+        """The start of ``ai`` at or after ``t`` that puts its end ``eps``
+        after each pending end it provides for and then takes away from,
+        where its start still comes ``eps`` before that end; ``t`` where none."""
+        eps, tol = self.eps, sem.TIME_TOLERANCE
+        for e in self.pending:
+            if e.end < t + eps - tol or t + d >= e.end + eps - tol:
+                continue    # due (it happens first), or already inside the interval
+            s = ceil_grid(e.end + eps - d)
+            if s <= e.end - eps + tol and self.provides(ai, e) == 2:
+                t = s
+        return t
+
+    def in_window(self, ai: int, e: _Pending, t: float, d: float) -> bool:
+        """Whether a start of ``ai`` at ``t`` provides for the pending end
+        ``e`` and holds it inside its interval: then ``e`` need not happen
+        first (step 3)."""
+        kind = self.provides(ai, e)
+        if kind == 0:
+            return False
+        eps, tol = self.eps, sem.TIME_TOLERANCE
+        return kind == 1 or (t + d >= e.end + eps - tol and t <= e.end - eps + tol)
 
     def mendable(self, unsat: sem.Unsatisfied) -> bool:
         """Whether a pending end would mend the first failing part."""

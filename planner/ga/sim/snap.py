@@ -22,9 +22,11 @@ why).  A start gene (:func:`start_gene`):
    writes after their last reads and writes, and its end at ``t + d`` so
    too), its commuting-fluent windows (:mod:`planner.ga.sim.timeline`), no
    pending end that interferes with its end within ``eps`` of it, and with
-   timed literals the window rule (:mod:`planner.ga.sim.kernel22`);
+   timed literals the window rule (:mod:`planner.ga.sim.kernel22`), and
+   the provider window (below);
 2. the pending ends before ``t + eps`` happen first, and so does every
-   pending end whose outcome the start's effects would change;
+   pending end whose outcome the start's effects would change, unless the
+   start provides for it and holds it inside its interval (below);
 3. its start condition is checked: if it fails and a pending end would
    help (it adds the missing fact, deletes the present one, changes a
    fluent), the ends up to that one happen and the start is tried again;
@@ -39,6 +41,19 @@ In 1, a running action whose end would change what the start needs over
 all starts later, so that it ends with the new one, when nothing walked
 since pins it (:func:`_stretch`: required concurrency, a match lit late
 enough for the fuse mended in its light).
+
+The provider window, the stretch's mirror (in 1 and 2; :func:`_provides`,
+for an action with bit 4 of ``tm.overlap``): the start of ``a`` *provides
+for* a pending end of ``b`` when every hard item it writes that the end
+reads or writes is a fact it makes as ``b``'s end condition needs it (adds
+one needed true, deletes one needed false: the effects' polarity, not mere
+interference) and one of them fails now.  Such an end does not happen
+first in 2: the start comes before it, so the end finds the fact made.  If
+``a``'s end takes one of those facts away again, ``a`` starts late enough
+that its end comes ``eps`` after ``b``'s (:func:`_provider_start`, on the
+grid), never so late that its start would not come ``eps`` before ``b``'s
+end; an ``a`` too short for that lets the end happen first, as before (a
+giver set late enough for the take that ends in its hold).
 
 An end (:func:`_end`) checks its end condition (end faults), applies its
 effects anyway, and checks the over-all conditions of the actions running
@@ -365,8 +380,83 @@ def _stretch(a, t, d, eps, w, tm, ext):
     return False
 
 
+@njit(cache=True, inline="always")
+def _has(row, i):
+    """Whether the -1 padded ``row`` holds ``i``."""
+    for k in range(row.shape[0]):
+        if row[k] < 0:
+            return False
+        if row[k] == i:
+            return True
+    return False
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _provides(a, b, w, cond, eff, tm):
+    """Whether the start of ``a`` provides for the pending end of ``b`` (the
+    provider window): every hard item it writes that the end reads or
+    writes is a fact it makes as the end's condition needs it (adds one
+    needed true, deletes one needed false), and one of them fails now.
+    0: it does not, 1: it does, 2: it does and ``a``'s end takes one of
+    them away again (so that end must come after ``b``'s)."""
+    F = w.facts.shape[0]
+    need = False
+    undo = False
+    for k in range(tm.parts.shape[2]):
+        i = tm.parts[a, SW, k]
+        if i < 0:
+            break
+        if tm.soft[i] or not (_has(tm.parts[b, ER], i) or _has(tm.parts[b, EW], i)):
+            continue
+        if i >= F:
+            return 0
+        if _has(eff.add[a, 0], i) and _has(cond.pos[b, 2], i):
+            pol = True
+        elif _has(eff.delete[a, 0], i) and _has(cond.neg[b, 2], i):
+            pol = False
+        else:
+            return 0
+        if w.facts[i] != pol:
+            need = True
+        if _has(eff.delete[a, 1] if pol else eff.add[a, 1], i):
+            undo = True
+    if not need:
+        return 0
+    return 2 if undo else 1
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _provider_start(a, t, d, eps, w, cond, eff, tm):
+    """The start of ``a`` at or after ``t`` that puts its end ``eps`` after
+    each pending end it provides for and then takes away from (rule 1's
+    provider window), where its start can still come ``eps`` before that
+    end; ``t`` where none."""
+    for q in range(w.q_n[0]):
+        T = w.q_time[q, 0]
+        if T < t + eps - TIME_TOLERANCE or t + d >= T + eps - TIME_TOLERANCE:
+            continue    # due (it happens first), or already inside a's interval
+        s = _grid(T + eps - d)
+        if s > T - eps + TIME_TOLERANCE:
+            continue    # too short to hold the end inside it
+        if _provides(a, w.q_int[q, 0], w, cond, eff, tm) == 2:
+            t = s
+    return t
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _in_window(a, q, t, d, eps, w, cond, eff, tm):
+    """Whether a start of ``a`` at ``t`` (duration ``d``) provides for
+    pending end ``q`` and holds it inside its interval as rule 2 needs it:
+    then that end need not happen first."""
+    p = _provides(a, w.q_int[q, 0], w, cond, eff, tm)
+    if p == 0:
+        return False
+    T = w.q_time[q, 0]
+    return p == 1 or (t + d >= T + eps - TIME_TOLERANCE and t <= T - eps + TIME_TOLERANCE)
+
+
 @njit(cache=True, no_cfunc_wrapper=True, inline="always")
-def _start_time(a, d, w, tm, eps, stamp, ext):
+def _start_time(a, d, w, tm, eps, stamp, ext, cond, eff):
     """The start of ``a`` by rule 1 of the module docstring; -1 when a
     timed literal leaves it no window (w.first says on which fact)."""
     t = _grid(_ordered_start(a, d, w, tm, eps))   # on the grid: one pass when nothing moves it
@@ -384,6 +474,8 @@ def _start_time(a, d, w, tm, eps, stamp, ext):
                     w.first[0] = F_NUMERIC
                     w.first[1] = bad
                     return -1.0, stamp
+            if tm.overlap[a] & 4:
+                t = _provider_start(a, t, d, eps, w, cond, eff, tm)
             t = _grid(t)
             if t <= t0:
                 break
@@ -409,7 +501,8 @@ def _still(a, t, d, w, tm, eps):
     leave the least ordered start at or before ``t``: the other rules'
     windows are as they were or fewer, and every end still pending comes
     after ``t + eps`` and is untouched by the start's effects (for an ``a``
-    that stretches no running action: fewer pending ends may let one)."""
+    that stretches no running action and provides for no end: fewer pending
+    ends may let one, and the state the provider window reads has changed)."""
     d2 = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
     return d2 == d2 and _grid(d2) == d and _grid(_ordered_start(a, d, w, tm, eps)) <= t
 
@@ -453,7 +546,7 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
         if k > 0:
             de += _ends(k, row, w, cond, eff, tm, out, counts, ext)
             k = 0
-            if ext is None and tm.overlap[a] & 1 == 0:
+            if ext is None and tm.overlap[a] & 5 == 0:
                 again = not _still(a, t, d, w, tm, eps)
         if again:
             d = _lin(tm.dur_idx[a], tm.dur_coef[a], tm.dur_const[a], w.values)
@@ -464,7 +557,7 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
                 _fault(out, row, j, agent, w)
                 return False, de, 0.0, stamp, n_st
             d = _grid(d)
-            t, stamp = _start_time(a, d, w, tm, eps, stamp, ext)
+            t, stamp = _start_time(a, d, w, tm, eps, stamp, ext, cond, eff)
             if t < 0.0:
                 counts[C_PRE] += 1
                 _fault(out, row, j, agent, w)
@@ -474,7 +567,9 @@ def start_gene(a, agent, j, row, eps, w, cond, eff, tm, out, counts, stamp, n_st
                 k += 1
             for q in range(k, n):
                 if _meet(a, SW, w.q_int[q, 0], ER, tm) or _meet(a, SW, w.q_int[q, 0], EW, tm):
-                    k = q + 1
+                    if tm.overlap[a] & 4 == 0 or not _in_window(a, q, t, d, eps, w, cond, eff,
+                                                                 tm):
+                        k = q + 1
             if k > 0:
                 continue
         w.values[N] = d
