@@ -230,6 +230,26 @@ def test_an_end_that_breaks_a_running_over_all_condition_counts_as_invariant(val
     assert "Plan executed successfully" in val(d, p, _plan_text(model, long)).output
 
 
+def test_an_end_that_makes_what_a_start_needs_over_all_is_not_stretched(val):
+    # ptwo0 is baked at 10 (the first make-structure needs it); the second
+    # needs pthree0 treated over all, which treat-ceramic1's end makes true:
+    # that end happens first.  It used to be stretched to end with the
+    # make-structure (treat-ceramic1 at 8-11, after pthree0's bake ended at 5),
+    # its over-all (baking pthree0) broken and uncounted: on temporal-machine-
+    # shop 2014-1 the search's "valid" plans, which VAL rejected
+    d, p = ipc_extra("ipc-2011/temporal-machine-shop-temporal-satisficing", 1)
+    model = _model(d, p)
+    sim = _walk(model, model.encoding.agents[0], "fire-kiln2 kiln0",
+                "bake-ceramic2 ptwo0 kiln0", "treat-ceramic2 ptwo0",
+                "make-structure ptwo0 ptwo0", "bake-ceramic3 pthree0 kiln0",
+                "treat-ceramic1 pthree0", "make-structure ptwo0 pthree0")
+    assert _faults(sim) == NONE
+    times = _timed(model, sim)
+    assert times["treat-ceramic1 pthree0"][0] == pytest.approx(0.0)
+    assert times["make-structure ptwo0 pthree0"][0] == pytest.approx(10.0)
+    assert "Plan executed successfully" in val(d, p, _plan_text(model, sim)).output
+
+
 def test_an_end_condition_that_fails_when_the_end_happens_counts_as_end(val):
     # car0 leaves the garage junction for junction0-1 and comes back; car1
     # started from the garage meanwhile and left junction0-2 not clear, which

@@ -37,13 +37,17 @@ and happens later, in time order.  For a start gene:
 6. the start is booked and its end is pending at ``t + d``.
 
 Required concurrency (a match lit late enough for the last fuse mended in
-its light): in step 1, a running action whose end would change an item of
-the start's over-all condition while it runs is started later, so that it
-ends with the start (:meth:`_Walk.stretch`), when that start
-stays ``eps`` before the new one, changes nothing the moved one needs over
-all, and no happening walked since it pins it
+its light): in step 1, a running action whose end would break the start's
+over-all condition while it runs (deletes a fact it needs true, adds one
+it needs false, changes a fluent it reads; :meth:`_Walk.breaks`) is
+started later, so that it ends with the start (:meth:`_Walk.stretch`),
+when that start stays ``eps`` before the new one, changes nothing the
+moved one needs over all, no happening walked since it pins it
 (a start ordered after its start: ``eps`` before that one; one whose end
-is: ``eps`` before that end) and no pending end it interferes with falls
+is: ``eps`` before that end) or wrote what its start or over-all
+condition reads, no other pending end before its new start (and ``eps``)
+interferes with its start or over-all condition
+(:meth:`_Walk.still_holds`), and no pending end it interferes with falls
 within ``eps`` of its new end.  An action on a commuting fluent keeps its
 times.
 
@@ -453,6 +457,8 @@ class _Walk:
                 continue
             if pb.items & self.soft or self.hard((p.sw | p.ew) & pb.ir):
                 continue
+            if not self.breaks(e.action, ai) or not self.still_holds(e, s2):
+                continue
             end = ceil_grid(s2 + e.duration)
             if any(r is not e and abs(r.end - end) < eps - tol
                    and self.ends_interfere(e.action, r.action) for r in self.pending):
@@ -468,6 +474,35 @@ class _Walk:
             self.pending.sort(key=lambda x: (x.end, x.seq))
             return True
         return False
+
+    def breaks(self, bi: int, ai: int) -> bool:
+        """Whether the end of ``bi`` may break the over-all condition of
+        ``ai``: it deletes a fact ``ai`` needs true, adds one it needs
+        false, or changes a fluent it reads (an end that makes what ``ai``
+        needs happens first instead, step 4)."""
+        b, a = self.task.actions[bi], self.task.actions[ai]
+        F = self.task.num_facts
+        for i in self.hard(self.parts_of(bi).ew & self.parts_of(ai).ir):
+            if i >= F or (i in b.end_effect.delete and i in a.overall.pos) or (
+                    i in b.end_effect.add and i in a.overall.neg):
+                return True
+        return False
+
+    def still_holds(self, e: _Pending, s2: float) -> bool:
+        """Whether the running ``e`` may start at ``s2`` instead: nothing
+        walked since its start wrote what its start or over-all condition
+        reads, and no other pending end up to ``eps`` after ``s2`` writes
+        what they read, or reads or writes what its start writes."""
+        pb, tol = self.parts_of(e.action), sem.TIME_TOLERANCE
+        if any(self.lw[i] > e.start + tol for i in self.hard(pb.sr | pb.ir)):
+            return False
+        for r in self.pending:
+            if r is e or r.end >= s2 + self.eps - tol:
+                continue
+            pr = self.parts_of(r.action)
+            if self.hard((pr.ew & (pb.sr | pb.ir | pb.sw)) | (pr.er & pb.sw)):
+                return False
+        return True
 
     def pin(self, ai: int, t: float, d: float) -> None:
         """A start walked at ``t``: the running actions it is ordered after

@@ -37,10 +37,15 @@ why).  A start gene (:func:`start_gene`):
    faults and skipped; booked; its end pending at ``t + d`` (a zero
    duration ends at once).
 
-In 1, a running action whose end would change what the start needs over
-all starts later, so that it ends with the new one, when nothing walked
-since pins it (:func:`_stretch`: required concurrency, a match lit late
-enough for the fuse mended in its light).
+In 1, a running action whose end would break what the start needs over
+all (deletes a fact it needs true, adds one it needs false, changes a
+fluent it reads: an end that makes what it needs happens first, as in 3)
+starts later, so that it ends with the new one, when nothing walked since
+pins it, nothing walked since its start wrote what its start or over-all
+condition reads, and no other pending end before its new start (and
+``eps``) interferes with its start or over-all condition
+(:func:`_stretch`: required concurrency, a match lit late enough for the
+fuse mended in its light).
 
 The provider window, the stretch's mirror (in 1 and 2; :func:`_provides`,
 for an action with bit 4 of ``tm.overlap``): the start of ``a`` *provides
@@ -336,14 +341,61 @@ def _movable(b, w, tm, ext):
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def _stretch(a, t, d, eps, w, tm, ext):
-    """Required concurrency: a running action ``b`` whose end would change an
-    item of ``a``'s over-all condition while ``a`` runs (``t`` to ``t + d``)
-    starts later, so that it ends with ``a``, when nothing walked
-    since its start pins it (:func:`_pin`; a match lit late enough for the
-    fuse mended after the last one) and ``a`` changes nothing ``b`` then
-    needs over all (so ``a``'s start stays where it is); only for an ``a``
-    with bit 1 of ``tm.overlap``.  Returns whether one moved."""
+def _breaks(b, a, w, cond, eff, tm):
+    """Whether the end of ``b`` may break the over-all condition of ``a``:
+    it deletes a fact ``a`` needs true, adds one it needs false, or changes
+    a fluent it reads (an end that makes what ``a`` needs is one to happen
+    first, rule 3, not one to stretch)."""
+    F = w.facts.shape[0]
+    for k in range(tm.parts.shape[2]):
+        i = tm.parts[b, EW, k]
+        if i < 0:
+            break
+        if tm.soft[i] or not _has(tm.parts[a, IR], i):
+            continue
+        if i >= F:
+            return True
+        if _has(eff.delete[b, 1], i) and _has(cond.pos[a, 1], i):
+            return True
+        if _has(eff.add[b, 1], i) and _has(cond.neg[a, 1], i):
+            return True
+    return False
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _still_holds(b, q, s, s2, eps, w, tm):
+    """Whether running action ``b`` (pending entry ``q``, started at ``s``)
+    may start at ``s2`` instead: nothing walked since its start wrote what
+    its start or over-all condition reads, and no other pending end up to
+    ``eps`` after ``s2`` writes what they read, or reads or writes what its
+    start writes (it would then be ordered before the moved start)."""
+    for p in (SR, IR):
+        for k in range(tm.parts.shape[2]):
+            i = tm.parts[b, p, k]
+            if i < 0:
+                break
+            if not tm.soft[i] and w.lw[i] > s + TIME_TOLERANCE:
+                return False
+    for r in range(w.q_n[0]):
+        if r == q or w.q_time[r, 0] >= s2 + eps - TIME_TOLERANCE:
+            continue
+        c = w.q_int[r, 0]
+        if (_meet(c, EW, b, SR, tm) or _meet(c, EW, b, IR, tm) or _meet(c, EW, b, SW, tm)
+                or _meet(c, ER, b, SW, tm)):
+            return False
+    return True
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _stretch(a, t, d, eps, w, tm, ext, cond, eff):
+    """Required concurrency: a running action ``b`` whose end would break
+    ``a``'s over-all condition while ``a`` runs (``t`` to ``t + d``;
+    :func:`_breaks`) starts later, so that it ends with ``a``, when nothing
+    walked since its start pins it (:func:`_pin`; a match lit late enough
+    for the fuse mended after the last one) or changed what it read
+    (:func:`_still_holds`), and ``a`` changes nothing ``b`` then needs over
+    all (so ``a``'s start stays where it is); only for an ``a`` with bit 1
+    of ``tm.overlap``.  Returns whether one moved."""
     for q in range(w.q_n[0]):
         T = w.q_time[q, 0]
         b = w.q_int[q, 0]
@@ -357,7 +409,9 @@ def _stretch(a, t, d, eps, w, tm, ext):
             continue
         if _meet(a, SW, b, IR, tm) or _meet(a, EW, b, IR, tm):
             continue    # a would change what b then needs over all
-        if not _movable(b, w, tm, ext):
+        if not _breaks(b, a, w, cond, eff, tm):
+            continue
+        if not _movable(b, w, tm, ext) or not _still_holds(b, q, s, s2, eps, w, tm):
             continue
         clash = False
         for r in range(w.q_n[0]):
@@ -479,7 +533,7 @@ def _start_time(a, d, w, tm, eps, stamp, ext, cond, eff):
             t = _grid(t)
             if t <= t0:
                 break
-        if tm.overlap[a] & 1 == 0 or not _stretch(a, t, d, eps, w, tm, ext):
+        if tm.overlap[a] & 1 == 0 or not _stretch(a, t, d, eps, w, tm, ext, cond, eff):
             break
     return t, stamp
 
