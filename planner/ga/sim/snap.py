@@ -386,7 +386,7 @@ def _still_holds(b, q, s, s2, eps, w, tm):
     return True
 
 
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+@njit(cache=True, no_cfunc_wrapper=True, inline="always")
 def _stretch(a, t, d, eps, w, tm, ext, cond, eff):
     """Required concurrency: a running action ``b`` whose end would break
     ``a``'s over-all condition while ``a`` runs (``t`` to ``t + d``;
@@ -409,16 +409,14 @@ def _stretch(a, t, d, eps, w, tm, ext, cond, eff):
             continue
         if _meet(a, SW, b, IR, tm) or _meet(a, EW, b, IR, tm):
             continue    # a would change what b then needs over all
-        if not _breaks(b, a, w, cond, eff, tm):
-            continue
-        if not _movable(b, w, tm, ext) or not _still_holds(b, q, s, s2, eps, w, tm):
+        if not _movable(b, w, tm, ext) or not _breaks(b, a, w, cond, eff, tm):
             continue
         clash = False
         for r in range(w.q_n[0]):
             if r != q and abs(w.q_time[r, 0] - (s2 + db)) < eps - TIME_TOLERANCE \
                     and _ends_interfere(b, w.q_int[r, 0], tm):
                 clash = True
-        if clash:
+        if clash or not _still_holds(b, q, s, s2, eps, w, tm):
             continue
         j = w.q_int[q, 2]
         agent = w.q_int[q, 1]
@@ -514,7 +512,9 @@ def _start_time(a, d, w, tm, eps, stamp, ext, cond, eff):
     """The start of ``a`` by rule 1 of the module docstring; -1 when a
     timed literal leaves it no window (w.first says on which fact)."""
     t = _grid(_ordered_start(a, d, w, tm, eps))   # on the grid: one pass when nothing moves it
-    for _ in range(w.q_n[0] + 1):
+    # bounded: a provider shift puts its end inside a's interval for good,
+    # a stretch in practice too (the reference walks to the fixed point)
+    for _ in range(2 * w.q_n[0] + 1):
         while True:
             t0 = t
             t, stamp = _soft_start(a, t, d, eps, w, tm, stamp)
@@ -528,11 +528,14 @@ def _start_time(a, d, w, tm, eps, stamp, ext, cond, eff):
                     w.first[0] = F_NUMERIC
                     w.first[1] = bad
                     return -1.0, stamp
-            if tm.overlap[a] & 4:
-                t = _provider_start(a, t, d, eps, w, cond, eff, tm)
             t = _grid(t)
             if t <= t0:
                 break
+        if tm.overlap[a] & 4:
+            t2 = _provider_start(a, t, d, eps, w, cond, eff, tm)
+            if t2 > t:
+                t = t2      # the other rules again from the later start
+                continue
         if tm.overlap[a] & 1 == 0 or not _stretch(a, t, d, eps, w, tm, ext, cond, eff):
             break
     return t, stamp
