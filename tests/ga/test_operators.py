@@ -11,7 +11,7 @@ from planner.ga.config import GAConfig
 from planner.ga.search.init import init_random
 from planner.ga.sim.kernel import F_MISSING
 
-from .tasks import robots_task
+from .tasks import genes, keys_task, robots_task
 
 ENC = build_encoding(robots_task(), "robot")  # 2 agents: genes 1, 2; tasks from 3
 A1, A2 = 1, 2
@@ -124,6 +124,27 @@ def test_insert_achiever_puts_the_missing_fact_s_achiever_before_the_failing_ste
     assert inserted.name == "move" and inserted.args[0] == "r1" and inserted.args[2] == "b"
     assert out[0].tolist()[3] == drop
     assert evaluate(model, out).count("precondition")[0] < fit.count("precondition")[0]
+
+
+def test_insert_achiever_puts_an_end_fault_s_provider_after_the_step():
+    # use k2 d2 needs (held k2) at its end only: hold k2 makes it at its
+    # start and takes it away at its end, so it goes after the use (the snap
+    # walk's provider window holds the use's end inside it), not before it
+    task = keys_task()
+    model = prepare(task, GAConfig())
+    enc = model.encoding
+    use, hold = genes(task, enc, "use k2 d2", "hold k2")
+    pop = pop_of([A1, use, 0, 0])
+    fit = evaluate(model, pop)
+    assert fit.count("end")[0] == 1 and fit.fail[0, 0] == 1
+    assert task.fact_name(int(fit.fail[0, 2])) == "(held k2)"
+    ach = mutation.build_achievers(model.compiled, task.goal)
+    out = mutation.mut_insert_achiever(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
+                                       found=mutation.Findings(fit.fail, fit.final_facts),
+                                       achievers=ach, compiled=model.compiled, explore=0.0)
+    assert out[0].tolist() == [A1, use, hold, 0]
+    grown = evaluate(model, out)
+    assert grown.count("end")[0] == 0 and grown.fail[0, 0] < 0   # the use's end now holds
 
 
 def test_drop_failing_removes_the_failing_gene():

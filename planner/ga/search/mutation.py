@@ -243,7 +243,10 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     the one of lowest relaxed level, see :func:`relaxed_levels`; with
     probability ``explore`` any achiever; else
     another agent's, wrapped in agent genes so the failing agent's plan
-    resumes after it) is inserted before it; a step failing a numeric
+    resumes after it) is inserted before it, or just after it when the
+    fact is one of the step's at-end conditions only (an end fault) and
+    the achiever makes it at its start (the snap walk's provider window
+    then holds the end inside the achiever); a step failing a numeric
     condition (fuel, capacity) is moved to a random earlier place in its
     agent's plan; one failing otherwise (unbound, orphan) is made inactive.
     If no step fails, an achiever of a random unsatisfied goal atom is appended to its agent's plan; with
@@ -266,9 +269,10 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
     ff = final_facts if found.fail_facts is None else found.fail_facts
     if compiled is None:
         A = len(enc.action_task)
-        cpos = cneg = np.full((A, 1, 1), -1, dtype=np.int32)
+        cpos = cneg = adds = dels = np.full((A, 1, 1), -1, dtype=np.int32)
     else:
         cpos, cneg = compiled.cond_pos, compiled.cond_neg
+        adds, dels = compiled.add, compiled.delete
     warmup.join()   # a child compiling insert_achievers: wait for it, not compile it too
     pop = np.ascontiguousarray(out[rows], dtype=np.int32)
     grown = pop.copy()
@@ -277,7 +281,7 @@ def mut_insert_achiever(g: np.ndarray, *, rng: np.random.Generator, enc: Encodin
                              np.ascontiguousarray(ff[rows]))
     tables = kernel.RepairTables(ach.add_ptr, ach.add_idx, ach.del_ptr, ach.del_idx, ach.level,
                                  ach.duration, ach.goal_pos.astype(np.int32),
-                                 ach.goal_neg.astype(np.int32), cpos, cneg)
+                                 ach.goal_neg.astype(np.int32), cpos, cneg, adds, dels)
     binding = kernel.Binding(enc.action_agent, enc.action_task, enc.bind, enc.n_agents)
     kernel.insert_achievers(pop, grown, chosen, u, tables, binding, explore, balance,
                             kernel.scratch(pop.shape[1], enc.n_agents))

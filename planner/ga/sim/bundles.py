@@ -200,6 +200,9 @@ class RepairTables(NamedTuple):
     goal_neg: np.ndarray    # int32[g'] goal atoms to make false
     cond_pos: np.ndarray    # int32[A, 3, k] start facts (slot 0) that must hold
     cond_neg: np.ndarray    # int32[A, 3, k] and that must not
+    add: np.ndarray         # int32[A, 2, k] facts each action adds at start (0) and end (1)
+    delete: np.ndarray      # int32[A, 2, k] and deletes (a dummy [A, 1, 1] of -1 without
+    # the compiled task, as cond_pos and cond_neg)
 
 
 class Binding(NamedTuple):

@@ -7,7 +7,8 @@ states the operator).  Per row, from the fitness's findings
 
 - a step fails on a missing (present) fact: an achiever (deleter) of it is
   inserted before the step (:func:`_repair_failure`, choosing by
-  :func:`_pick`);
+  :func:`_pick`), or just after it for an end fault that the achiever's
+  start mends (:func:`_after_end`);
 - a step fails on a numeric condition: it moves earlier in its agent's
   plan, where the resource may suffice;
 - another failure (an orphan or unbound gene): the gene is made inactive;
@@ -199,6 +200,34 @@ def _pick_balanced(p0, p1, idx, facts, load, u, tables, action_agent):
     return -1
 
 
+@njit(cache=True, inline="always")
+def _holds_in(table, a, slot, f):
+    """Whether slot ``slot`` of action ``a`` in ``table`` names fact ``f``."""
+    for k in range(table.shape[2]):
+        g = table[a, slot, k]
+        if g < 0:
+            return False
+        if g == f:
+            return True
+    return False
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _after_end(b, a, fact, missing, tables):
+    """Whether achiever ``a`` of ``fact`` goes after the failing step ``b``
+    rather than before it: ``fact`` is among ``b``'s at-end conditions only
+    (so the fault was its end's), and ``a``'s start makes it (adds the
+    missing fact, deletes the present one).  Started after ``b``, ``a``
+    then provides for ``b``'s end (the snap walk's provider window);
+    before ``b``, it would have ended first, taking the fact away."""
+    cond = tables.cond_pos if missing else tables.cond_neg
+    made = tables.add if missing else tables.delete
+    if b < 0 or cond.shape[1] < 3 or made.shape[1] < 2:
+        return False
+    return (_holds_in(cond, b, 2, fact) and not _holds_in(cond, b, 0, fact)
+            and not _holds_in(cond, b, 1, fact) and _holds_in(made, a, 0, fact))
+
+
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _repair_failure(r, row, out, u, found, tables, binding, explore_rate, room):
     """Row ``r`` fails at gene ``found.fail[r, 0]``: insert an achiever of
@@ -230,7 +259,13 @@ def _repair_failure(r, row, out, u, found, tables, binding, explore_rate, room):
                 if agent >= 0:
                     genes[2] = agent + 1
                     k = 3
-            if _insert_genes(row, np.int64(pos), genes, k, room.buf, room.drop):   # one compile
+            at = pos
+            g = row[pos]
+            if g > n_agents and agent >= 0:
+                b = binding.bind[g - n_agents - 1, agent]
+                if _after_end(b, a, fact, kind == F_MISSING, tables):
+                    at = pos + 1
+            if _insert_genes(row, np.int64(at), genes, k, room.buf, room.drop):   # one compile
                 _copy(out[r], room.buf)
                 return
     elif kind == F_NUMERIC:
