@@ -66,7 +66,8 @@ class Timing(NamedTuple):
     soft: np.ndarray        # bool[F + N] commuting fluents
     parts: np.ndarray       # int32[A, 5, k] per event (interference.SR .. EW) its items
     overlap: np.ndarray     # int8[A] bit 1: an end may change what it needs over all; bit 2:
-    # its end may change what another needs over all (compiled._overlap)
+    # its end may change what another needs over all; bit 4: its start may make a fact as
+    # an end condition needs it (compiled._overlap)
 
 
 class Goal(NamedTuple):
@@ -199,6 +200,9 @@ class RepairTables(NamedTuple):
     goal_neg: np.ndarray    # int32[g'] goal atoms to make false
     cond_pos: np.ndarray    # int32[A, 3, k] start facts (slot 0) that must hold
     cond_neg: np.ndarray    # int32[A, 3, k] and that must not
+    add: np.ndarray         # int32[A, 2, k] facts each action adds at start (0) and end (1)
+    delete: np.ndarray      # int32[A, 2, k] and deletes (a dummy [A, 1, 1] of -1 without
+    # the compiled task, as cond_pos and cond_neg)
 
 
 class Binding(NamedTuple):

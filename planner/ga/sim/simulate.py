@@ -37,13 +37,17 @@ and happens later, in time order.  For a start gene:
 6. the start is booked and its end is pending at ``t + d``.
 
 Required concurrency (a match lit late enough for the last fuse mended in
-its light): in step 1, a running action whose end would change an item of
-the start's over-all condition while it runs is started later, so that it
-ends with the start (:meth:`_Walk.stretch`), when that start
-stays ``eps`` before the new one, changes nothing the moved one needs over
-all, and no happening walked since it pins it
+its light): in step 1, a running action whose end would break the start's
+over-all condition while it runs (deletes a fact it needs true, adds one
+it needs false, changes a fluent it reads; :meth:`_Walk.breaks`) is
+started later, so that it ends with the start (:meth:`_Walk.stretch`),
+when that start stays ``eps`` before the new one, changes nothing the
+moved one needs over all, no happening walked since it pins it
 (a start ordered after its start: ``eps`` before that one; one whose end
-is: ``eps`` before that end) and no pending end it interferes with falls
+is: ``eps`` before that end) or wrote what its start or over-all
+condition reads, no other pending end before its new start (and ``eps``)
+interferes with its start or over-all condition
+(:meth:`_Walk.still_holds`), and no pending end it interferes with falls
 within ``eps`` of its new end.  An action on a commuting fluent keeps its
 times.
 
@@ -331,7 +335,8 @@ class _Walk:
                 self.happen_through(due[-1])
                 continue
             changed = [e for e in self.pending if self.hard(p.sw) & self.hard(
-                self.parts_of(e.action).er | self.parts_of(e.action).ew)]
+                self.parts_of(e.action).er | self.parts_of(e.action).ew)
+                and not self.in_window(ai, e, t, d)]
             if changed:
                 self.happen_through(changed[-1])
                 continue
@@ -377,7 +382,53 @@ class _Walk:
                 if abs(t + off - ev) < eps - sem.TIME_TOLERANCE:
                     t = ceil_grid(ev + eps - off)
                     moved = True
+            later = self.provider_start(ai, t, d)
+            if later > t:
+                t, moved = later, True
         return t
+
+    def provides(self, ai: int, e: _Pending) -> int:
+        """Whether the start of ``ai`` provides for the pending end ``e``
+        (the provider window): every hard item it writes that the end reads
+        or writes is a fact it makes as the end's condition needs it (adds
+        one needed true, deletes one needed false), and one of them fails
+        now.  0: it does not, 1: it does, 2: it does and ``ai``'s end takes
+        one of them away again (so that its end must come after ``e``)."""
+        a, b = self.task.actions[ai], self.task.actions[e.action]
+        p, pb = self.parts_of(ai), self.parts_of(e.action)
+        shared = self.hard(p.sw & (pb.er | pb.ew))
+        F = self.task.num_facts
+        made = [(f, True) for f in shared if f < F and f in a.start_effect.add and f in b.end.pos]
+        made += [(f, False) for f in shared if f < F
+                 and not (f in a.start_effect.add and f in b.end.pos)
+                 and f in a.start_effect.delete and f in b.end.neg]
+        if len(made) < len(shared) or all(self.state.facts[f] == pol for f, pol in made):
+            return 0
+        undo = any(f in (a.end_effect.delete if pol else a.end_effect.add) for f, pol in made)
+        return 2 if undo else 1
+
+    def provider_start(self, ai: int, t: float, d: float) -> float:
+        """The start of ``ai`` at or after ``t`` that puts its end ``eps``
+        after each pending end it provides for and then takes away from,
+        where its start still comes ``eps`` before that end; ``t`` where none."""
+        eps, tol = self.eps, sem.TIME_TOLERANCE
+        for e in self.pending:
+            if e.end < t + eps - tol or t + d >= e.end + eps - tol:
+                continue    # due (it happens first), or already inside the interval
+            s = ceil_grid(e.end + eps - d)
+            if s <= e.end - eps + tol and self.provides(ai, e) == 2:
+                t = s
+        return t
+
+    def in_window(self, ai: int, e: _Pending, t: float, d: float) -> bool:
+        """Whether a start of ``ai`` at ``t`` provides for the pending end
+        ``e`` and holds it inside its interval: then ``e`` need not happen
+        first (step 3)."""
+        kind = self.provides(ai, e)
+        if kind == 0:
+            return False
+        eps, tol = self.eps, sem.TIME_TOLERANCE
+        return kind == 1 or (t + d >= e.end + eps - tol and t <= e.end - eps + tol)
 
     def mendable(self, unsat: sem.Unsatisfied) -> bool:
         """Whether a pending end would mend the first failing part."""
@@ -406,6 +457,8 @@ class _Walk:
                 continue
             if pb.items & self.soft or self.hard((p.sw | p.ew) & pb.ir):
                 continue
+            if not self.breaks(e.action, ai) or not self.still_holds(e, s2):
+                continue
             end = ceil_grid(s2 + e.duration)
             if any(r is not e and abs(r.end - end) < eps - tol
                    and self.ends_interfere(e.action, r.action) for r in self.pending):
@@ -421,6 +474,35 @@ class _Walk:
             self.pending.sort(key=lambda x: (x.end, x.seq))
             return True
         return False
+
+    def breaks(self, bi: int, ai: int) -> bool:
+        """Whether the end of ``bi`` may break the over-all condition of
+        ``ai``: it deletes a fact ``ai`` needs true, adds one it needs
+        false, or changes a fluent it reads (an end that makes what ``ai``
+        needs happens first instead, step 4)."""
+        b, a = self.task.actions[bi], self.task.actions[ai]
+        F = self.task.num_facts
+        for i in self.hard(self.parts_of(bi).ew & self.parts_of(ai).ir):
+            if i >= F or (i in b.end_effect.delete and i in a.overall.pos) or (
+                    i in b.end_effect.add and i in a.overall.neg):
+                return True
+        return False
+
+    def still_holds(self, e: _Pending, s2: float) -> bool:
+        """Whether the running ``e`` may start at ``s2`` instead: nothing
+        walked since its start wrote what its start or over-all condition
+        reads, and no other pending end up to ``eps`` after ``s2`` writes
+        what they read, or reads or writes what its start writes."""
+        pb, tol = self.parts_of(e.action), sem.TIME_TOLERANCE
+        if any(self.lw[i] > e.start + tol for i in self.hard(pb.sr | pb.ir)):
+            return False
+        for r in self.pending:
+            if r is e or r.end >= s2 + self.eps - tol:
+                continue
+            pr = self.parts_of(r.action)
+            if self.hard((pr.ew & (pb.sr | pb.ir | pb.sw)) | (pr.er & pb.sw)):
+                return False
+        return True
 
     def pin(self, ai: int, t: float, d: float) -> None:
         """A start walked at ``t``: the running actions it is ordered after
