@@ -72,7 +72,8 @@ def _run(name: str, rows: int, runs: int) -> tuple[float, str]:
 
     def once() -> list[np.ndarray]:
         return constructed(model.compiled, model.encoding, model.task.goal[0].pos, rows,
-                           rng=np.random.default_rng(0), task=ext)
+                           rng=np.random.default_rng(0), task=ext, snap=model.task,
+                           eps=model.eps)
 
     once()
     times, digest = [], ""

@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 from planner.ga import GAConfig, evolve
-from planner.ga.heuristics.construct import constructed
-from planner.ga.sim.fitness import evaluate, prepare
+from planner.ga.heuristics.construct import Constructor, constructed
+from planner.ga.sim.bundles import C_END, C_INV, C_POST, C_PRE
+from planner.ga.sim.fitness import evaluate, prepare, steps_of
 from planner.ga.search.init import init_population, init_random
 from planner.grounding import ground
 from planner.pddl import load
@@ -68,7 +69,7 @@ def test_constructed_rows_reach_every_goal_atom(domain, n):
     _, _, task = _task(domain, n)
     model = prepare(task, GAConfig())
     rows = constructed(model.compiled, model.encoding, model.task.goal[0].pos, 3,
-                       rng=np.random.default_rng(0))
+                       rng=np.random.default_rng(0), snap=model.task, eps=model.eps)
     pop = np.zeros((3, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
         pop[i, :len(r)] = r
@@ -151,3 +152,55 @@ def test_the_first_population_holds_a_valid_plan(val, variant, n):
     assert validate(task, plan).valid
     verdict = val(d, p, format_plan(plan))
     assert verdict.valid, verdict.output
+
+
+def test_match_cellar_is_constructed_with_each_fuse_mended_in_a_light(val):
+    """IPC-2011 match-cellar 1 (three matches, six fuses): ``mend_fuse``
+    needs ``(light ?m)`` over all, which ``light_match`` adds at its start
+    and deletes at its end.  The construction places its steps in the
+    kernel's snap walk, so it sees the light while the match burns and
+    mends each fuse during it; simulated start-to-end it saw the light gone
+    and reached no fuse.  The first population holds a valid plan without
+    a generation or the polish, and VAL accepts it."""
+    d, p = ipc_extra("ipc-2011/match-cellar-temporal-satisficing", 1)
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
+    assert res.feasible, res.counts
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
+    mends = [s for s in plan.steps if s.name == "mend_fuse"]
+    assert len(mends) == 6
+    model = prepare(task, GAConfig())
+    compressed = constructed(model.compiled, model.encoding, model.task.goal[0].pos, 1,
+                             rng=np.random.default_rng(0))
+    assert not evaluate(model, np.asarray(compressed, dtype=np.int32)).feasible.any()
+
+
+@pytest.mark.parametrize("variant, n", [
+    ("satellite-time-simple", 12), ("satellite-time", 4),
+    ("ipc-2011/match-cellar-temporal-satisficing", 2), ("case-study", 0)])
+def test_the_kernel_walks_a_constructed_row_as_the_construction_placed_it(variant, n):
+    """The construction's simulation of a durative task is the kernel's:
+    every step it placed, the kernel's walk of its row applies, in the
+    same order, with no fault (a step that could not start, an end
+    condition that failed, an over-all condition broken while its action
+    ran)."""
+    if variant == "case-study":
+        d = ROOT / "domains" / "underwater.pddl"
+        p = ROOT / "problems" / "underwater" / "case-study.pddl"
+    elif "/" in variant:
+        d, p = ipc_extra(variant, n)
+    else:
+        d, p = instance(variant, n)
+    task = ground(*load(d, p))
+    model = prepare(task, GAConfig())
+    con = Constructor(model.compiled, model.encoding, model.task.goal[0].pos,
+                      snap=model.task, eps=model.eps)
+    for seed in range(3):
+        steps = con.plan(np.random.default_rng(seed))
+        row = np.asarray(con.chromosome(steps), dtype=np.int32)[None, :]
+        counts = evaluate(model, row).counts[0]
+        assert counts[[C_PRE, C_POST, C_END, C_INV]].tolist() == [0, 0, 0, 0]
+        assert list(steps_of(model, row[0]).actions) == steps

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.ga.heuristics import walk as snap
 from planner.ga.sim import rules
 from planner.ga.sim.rules import _cmp, _lin
 
@@ -52,6 +53,41 @@ class Run:
         # achievers that need none have failed (a battery's vehicle is
         # changed before it is recharged)
         self.produce = False
+        # a durative task's snap walk (heuristics/walk.py): ``state`` is then
+        # what the reasoning sees (the facts that hold now or that a pending
+        # end adds), ``values`` the fluents now; the walk is never changed in
+        # place, so a branch is taken back by keeping the old one
+        self.walk = snap.new_walk(con.snap, con.eps, con.parts) if con.snap is not None else None
+        self._placed: tuple | None = None
+        if self.walk is not None:
+            self._sync()
+
+    def _sync(self) -> None:
+        self.state = snap.seen(self.walk)
+        self.values = snap.values(self.walk)
+
+    def applies(self, a: int) -> bool:
+        """Whether step ``a`` applies now: in the compressed step's
+        simulation, or for a durative task where the kernel's snap walk
+        would start it without a fault (the placement is kept for
+        :meth:`take`)."""
+        if self.walk is None:
+            return self.con.applicable(a, self.state, self.values)
+        nxt = snap.place(self.walk, a, int(self.con.agent[a]), len(self.steps))
+        self._placed = (a, self.walk, nxt)
+        return nxt is not None
+
+    def take(self, a: int) -> None:
+        """Apply step ``a``, which :meth:`applies` (the caller appends it)."""
+        if self.walk is None:
+            self.con.apply(a, self.state, self.values)
+            return
+        p = self._placed
+        nxt = p[2] if p is not None and p[0] == a and p[1] is self.walk else \
+            snap.place(self.walk, a, int(self.con.agent[a]), len(self.steps))
+        self.walk = nxt
+        self._placed = None
+        self._sync()
 
     def refresh(self, force: bool = False) -> None:
         if self.changed or force:
@@ -97,12 +133,13 @@ class Run:
 
     def save(self) -> tuple:
         return (self.state.copy(), self.values.copy(), self.ready.copy(), len(self.steps),
-                set(self.banned))
+                set(self.banned), self.walk)
 
     def restore(self, saved: tuple) -> None:
         self.state, self.values, self.ready = saved[0].copy(), saved[1].copy(), saved[2].copy()
         del self.steps[saved[3]:]
         self.banned = set(saved[4])
+        self.walk = saved[5]
         self.changed = True
 
     def achieve_protected(self, g: int, goals: list[int], limit: int) -> bool:
@@ -188,10 +225,11 @@ class Run:
             if a < 0:
                 return False
             saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
-                     len(self.steps))
+                     len(self.steps), self.walk)
             if self._do(a, f, agent, limit):
                 return True
             self.state, self.values, self.ready = saved[0], saved[1], saved[2]
+            self.walk = saved[4]
             del self.steps[saved[3]:]
             self.changed = True
             tried.add(a)
@@ -380,7 +418,7 @@ class Run:
             for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
                 if not self.achieve(p, me, False, limit):
                     return False
-        if not con.applicable(a, self.state, self.values):
+        if not self.applies(a):
             # the facts it forbids made false first (unload before loading
             # again; a delete may undo one of its conditions: reached again);
             # else the variant that applies here, if it too makes ``f`` true
@@ -388,25 +426,24 @@ class Run:
             b = -1
             if con.neg_list is not None:
                 saved = self.save()
-                if self._allow(a, me, limit) and con.applicable(a, self.state, self.values):
+                if self._allow(a, me, limit) and self.applies(a):
                     b = a
                 else:
                     self.restore(saved)
             if b < 0 and self.produce and con.producers is not None and con.c.ncond_n[a, 0]:
                 saved = self.save()
-                if (self._numeric_conditions(a, me, limit)
-                        and con.applicable(a, self.state, self.values)):
+                if self._numeric_conditions(a, me, limit) and self.applies(a):
                     b = a
                 else:
                     self.restore(saved)
             if b < 0:
                 b = next((b for b in con.siblings.get(a, ())
-                          if con.applicable(b, self.state, self.values)
+                          if self.applies(b)
                           and (f < 0 or f in con.adds[b])), -1)
             if b < 0:
                 return False
             a = b
-        con.apply(a, self.state, self.values)
+        self.take(a)
         self.changed = True
         self.steps.append(a)
         if ag >= 0:

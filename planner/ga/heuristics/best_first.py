@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.ga.heuristics import walk as snap
+
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
 
@@ -30,7 +32,11 @@ def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
     atom's achiever chain leads to (every line of a power network fed and
     no breaker affected; every process of a protocol blocked): the
     construction reaches all but one and the search then sits on that
-    plateau.  Deterministic (ties: fewer steps, then the first generated)."""
+    plateau.  Deterministic (ties: fewer steps, then the first generated).
+    A durative task's states are those of the kernel's snap walk
+    (:func:`_best_first_snap`)."""
+    if con.snap is not None:
+        return _best_first_snap(con, max_states)
     c = con.c
     goal = con.goal
     pos0 = np.where(c.cond_pos[:, 0, :] >= 0, c.cond_pos[:, 0, :], con.F).astype(np.int64)
@@ -89,6 +95,64 @@ def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
     return None
 
 
+def _best_first_snap(con: Constructor, max_states: int) -> list[int] | None:
+    """:func:`best_first` over the snap walk's states
+    (:mod:`planner.ga.heuristics.walk`): a node is a walk, its successors the
+    starts the walk places without a fault, its estimate the relaxed plan
+    from what it sees (the pending ends' adds hold), and a goal node one
+    whose goal atoms hold once its pending ends happened, without a fault."""
+    c = con.c
+    goal = con.goal
+    pos0 = np.where(c.cond_pos[:, 0, :] >= 0, c.cond_pos[:, 0, :], con.F).astype(np.int64)
+    w0 = snap.new_walk(con.snap, con.eps, con.parts)
+    view = snap.seen(w0)
+    h0, pref0 = con.h_ff(view)
+    if not np.isfinite(h0):
+        return None
+    seen = {snap.key(w0)}
+    # per node: (walk, what it sees, parent node, action, preferred actions, depth)
+    nodes: list[list] = [[w0, view, -1, -1, set(pref0), 0]]
+    queues: list[list] = [[(h0, 0, 0)], [(h0, 0, 0)]]
+    turn = 0
+    while (queues[0] or queues[1]) and len(nodes) < max_states:
+        turn ^= 1
+        q = queues[turn] if queues[turn] else queues[turn ^ 1]
+        _h, _d, i = heapq.heappop(q)
+        w, view, _p, _a, pref, depth = nodes[i]
+        if pref is None:           # expanded from the other queue already
+            continue
+        if view[goal].all():
+            end = snap.finish(w)
+            if not snap.faulted(w, end) and end.state.facts[goal].all():
+                steps = []
+                while nodes[i][2] >= 0:
+                    steps.append(nodes[i][3])
+                    i = nodes[i][2]
+                return steps[::-1]
+        nodes[i][4] = None
+        # the starts whose conditions hold or a pending end makes true (the
+        # walk lets it happen); the placement judges the rest
+        cand = np.nonzero(np.append(view, True)[pos0].all(axis=1))[0]
+        for a in cand.tolist():
+            w2 = snap.place(w, a, int(con.agent[a]), depth)
+            if w2 is None:
+                continue
+            k = snap.key(w2)
+            if k in seen:
+                continue
+            seen.add(k)
+            v2 = snap.seen(w2)
+            h2, pref2 = con.h_ff(v2)
+            if not np.isfinite(h2):
+                continue
+            nodes.append([w2, v2, i, a, set(pref2), depth + 1])
+            entry = (h2, depth + 1, len(nodes) - 1)
+            heapq.heappush(queues[0], entry)
+            if a in pref:
+                heapq.heappush(queues[1], entry)
+    return None
+
+
 def states_affordable(con: Constructor) -> int:
     """How many states :func:`best_first` may evaluate: each costs about a
     pass over the actions (their conditions, then the relaxed plan), so the
@@ -105,7 +169,19 @@ def reaches_goal(con: Constructor, steps: list[int]) -> bool:
 
 def missed(con: Constructor, steps: list[int]) -> int:
     """How many goal atoms are false after ``steps`` (all of them if a
-    step does not apply), in the construction's simulation."""
+    step does not apply), in the construction's simulation (a durative
+    task's snap walk: after the pending ends happened, all of them if one
+    faulted)."""
+    if con.snap is not None:
+        w = snap.new_walk(con.snap, con.eps, con.parts)
+        for k, a in enumerate(steps):
+            w = snap.place(w, a, int(con.agent[a]), k)
+            if w is None:
+                return len(con.goal)
+        end = snap.finish(w)
+        if snap.faulted(w, end):
+            return len(con.goal)
+        return int((~end.state.facts[con.goal]).sum())
     state, values = con.init.copy(), con.init_values.copy()
     con.close(state, values)
     for a in steps:

@@ -52,6 +52,8 @@ from planner.ga.sim.fitness import initial_durations
 from planner.ga.sim.rules import _cmp, _effect_value, _lin
 from planner.grounding.derived import close
 from planner.grounding.semantics import State
+from planner.grounding.task import GroundTask
+from planner.tolerance import VAL_TOLERANCE
 
 __all__ = ["LOST", "Constructor", "best_first", "constructed", "missed", "reaches_goal"]
 
@@ -107,8 +109,15 @@ class Constructor:
     once per population."""
 
     def __init__(self, compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray,
-                 task=None) -> None:
+                 task=None, snap: GroundTask | None = None, eps: float = VAL_TOLERANCE) -> None:
         c = compiled
+        # the grounded task whose durative steps are placed in the kernel's
+        # snap walk (heuristics/walk.py); None: each step start-to-end (an
+        # instantaneous task, or a PDDL 2.2 one, whose timed literals and
+        # derived facts the walk's reference does not model)
+        self.snap = snap if c.durative and task is None else None
+        self.eps = eps
+        self.parts: dict = {}    # the snap walks' cache of event items, shared
         F = c.num_facts
         A = c.cond_pos.shape[0]
         self.F, self.A, self.enc = F, A, enc
@@ -339,9 +348,11 @@ class Constructor:
         return self.ach_act[self.ach_ptr[f]:self.ach_ptr[f + 1]]
 
     # ------------------------------------------------------------- execution
-    # The compressed sequential step, as the fitness kernel simulates it: the
-    # duration from the values at the start, the start condition, the start
-    # effects, the over-all and end conditions, the end effects.
+    # The compressed sequential step: the duration from the values at the
+    # start, the start condition, the start effects, the over-all and end
+    # conditions, the end effects.  The fitness kernel's step for an
+    # instantaneous task; a durative one (``self.snap``) is placed in the snap
+    # walk instead (Run.applies, heuristics/walk.py), except with PDDL 2.2.
     def applicable(self, a: int, state: np.ndarray, values: np.ndarray) -> bool:
         """Whether step ``a`` applies in (``state``, ``values``)."""
         if not self._holds(a, 0, state, values):
@@ -408,8 +419,8 @@ class Constructor:
         run = Run(self, rng, noise)
         limit = max_steps if max_steps is not None else 20 * len(self.goal) + 200
         for a in prefix or ():
-            if self.applicable(a, run.state, run.values):
-                self.apply(a, run.state, run.values)
+            if run.applies(a):
+                run.take(a)
                 run.steps.append(a)
                 if self.agent[a] >= 0:
                     run.ready[self.agent[a]] += self.dur[a]
@@ -434,14 +445,18 @@ class Constructor:
 
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
                 rng: np.random.Generator, prefixes: list[list[int] | None] | None = None,
-                task=None) -> list[np.ndarray]:
+                task=None, snap: GroundTask | None = None,
+                eps: float = VAL_TOLERANCE) -> list[np.ndarray]:
     """``n`` constructed chromosomes (active genes only), see the module
     docstring; with ``prefixes`` (warm starts), chromosome ``i`` completes
     ``prefixes[i % len(prefixes)]`` (None: starts from nothing); ``task`` for
-    PDDL 2.2 (timed literals, derived rules)."""
+    PDDL 2.2 (timed literals, derived rules); ``snap``: the grounded task, so
+    that a durative task's steps are placed in the kernel's snap walk
+    (separation ``eps``, the fitness model's), as the kernel will walk them
+    (without it, or with ``task``, each durative step runs start-to-end)."""
     if n <= 0:
         return []
-    con = Constructor(compiled, enc, goal_pos, task)
+    con = Constructor(compiled, enc, goal_pos, task, snap, eps)
     plans = []
     for i in range(n):
         prefix = prefixes[i % len(prefixes)] if prefixes else None

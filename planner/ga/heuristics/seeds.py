@@ -77,7 +77,8 @@ def repairs(model, seeds: Sequence[tuple[list[int], np.ndarray]], *,
     return constructed(model.compiled, model.encoding, task.goal[0].pos,
                        REPAIRS * len(seeds), rng=_child(rng),
                        prefixes=[list(s[0]) for s in seeds],
-                       task=task if model.ext is not None else None)
+                       task=task if model.ext is not None else None,
+                       snap=task, eps=model.eps)
 
 
 def _child(rng: np.random.Generator) -> np.random.Generator:

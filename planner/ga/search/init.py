@@ -83,7 +83,8 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     # parent's stream as it is): without a kept construction the run is the
     # random start's, draw for draw
     rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng),
-                       task=model.task if model.ext is not None else None)
+                       task=model.task if model.ext is not None else None,
+                       snap=model.task, eps=model.eps)
     built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
         built[i, :len(r)] = r
