@@ -375,6 +375,47 @@ class Run:
                 return False
         return self._achieve_missing(a, agent, limit)
 
+    def _renew(self, a: int, agent: int, limit: int) -> bool:
+        """A durative task's step ``a`` that the snap walk would not start
+        (or whose over-all condition a running action's end would break
+        while it runs): its over-all facts that hold now but that a pending
+        end deletes are made true again by another achiever (a
+        kiln fired again for the next bake: its first firing ends too
+        soon).  The last one's achievers are tried in turn until ``a``
+        starts after it (the longer firing, for the longer bake).  False,
+        with everything as it was, when none is doomed so or none helps."""
+        cond = self.con.c.cond_pos[a, 1].astype(np.int64)
+        cond = cond[cond >= 0]
+        doomed = np.unique(cond[snap.ending(self.walk)[cond] & self.walk.state.facts[cond]])
+        if not len(doomed):
+            return False
+        saved = self.save()
+        for i, f in enumerate(doomed.tolist()):
+            self.calls += 1
+            if f in self.stack or len(self.steps) >= limit or self.calls > self.budget:
+                self.restore(saved)
+                return False
+            self.stack.add(f)
+            try:
+                tried: set[int] = set()
+                for _choice in range(3):
+                    b = self.choose(f, agent, False, tried)
+                    if b < 0:
+                        break
+                    before = self.save()
+                    if self._do(b, f, agent, limit) and (i < len(doomed) - 1 or self.applies(a)):
+                        break
+                    self.restore(before)
+                    tried.add(b)
+                else:
+                    b = -1
+                if b < 0:
+                    self.restore(saved)
+                    return False
+            finally:
+                self.stack.discard(f)
+        return True
+
     def _derive(self, f: int, agent: int, limit: int) -> bool:
         """Make derived fact ``f`` true through one of its rules: the one whose
         false body facts are cheapest, its body reached the costliest first."""
@@ -424,7 +465,13 @@ class Run:
             # else the variant that applies here, if it too makes ``f`` true
             # (any, for a step taken for its deletes: f < 0)
             b = -1
-            if con.neg_list is not None:
+            if self.walk is not None:
+                saved = self.save()
+                if self._renew(a, me, limit) and self.applies(a):
+                    b = a
+                else:
+                    self.restore(saved)
+            if b < 0 and con.neg_list is not None:
                 saved = self.save()
                 if self._allow(a, me, limit) and self.applies(a):
                     b = a
@@ -447,6 +494,18 @@ class Run:
         self.changed = True
         self.steps.append(a)
         if ag >= 0:
-            self.ready[ag] += con.dur[a]
+            self.busy(ag, a)
         return True
+
+    def busy(self, ag: int, a: int) -> None:
+        """Agent ``ag`` took step ``a``: its plan's duration so far grows,
+        the step's duration in the compressed step, in the snap walk to the
+        latest end of its actions (its steps may overlap: a match's light
+        serves a second fuse at no cost of time)."""
+        if self.walk is None:
+            self.ready[ag] += self.con.dur[a]
+            return
+        agents = self.con.agent
+        ends = [e.end for e in self.walk.pending if agents[e.action] == ag]
+        self.ready[ag] = max([self.walk.agent_end.get(ag, 0.0)] + ends)
 

@@ -423,7 +423,7 @@ class Constructor:
                 run.take(a)
                 run.steps.append(a)
                 if self.agent[a] >= 0:
-                    run.ready[self.agent[a]] += self.dur[a]
+                    run.busy(int(self.agent[a]), a)
         goals = [int(g) for g in self.goal]
         for _round in range(3):
             todo = [goals[i] for i in rng.permutation(len(goals)) if not run.state[goals[i]]]

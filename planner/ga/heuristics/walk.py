@@ -41,7 +41,7 @@ import numpy as np
 from planner.ga.sim.simulate import _Walk
 from planner.grounding.task import GroundTask
 
-__all__ = ["faulted", "finish", "fork", "key", "new_walk", "place", "seen", "values"]
+__all__ = ["ending", "faulted", "finish", "fork", "key", "new_walk", "place", "seen", "values"]
 
 
 def new_walk(task: GroundTask, eps: float, parts: dict | None = None) -> _Walk:
@@ -115,6 +115,18 @@ def seen(w: _Walk) -> np.ndarray:
         add = actions[e.action].end_effect.add
         if len(add):
             out[np.asarray(add)] = True
+    return out
+
+
+def ending(w: _Walk) -> np.ndarray:
+    """bool[F]: the facts a pending end deletes (they hold now, and may be
+    gone before a step that counts on them ends)."""
+    out = np.zeros(len(w.state.facts), dtype=bool)
+    actions = w.task.actions
+    for e in w.pending:
+        d = actions[e.action].end_effect.delete
+        if len(d):
+            out[np.asarray(d)] = True
     return out
 
 
