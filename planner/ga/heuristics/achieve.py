@@ -8,7 +8,9 @@ branch's steps back; :meth:`Run.falsify` makes a fact a step forbids false;
 :meth:`Run.make_numeric` repeats a producer until a numeric condition
 holds; :meth:`Run.achieve_protected` achieves a goal atom such that the
 ones made false so far stay reachable.  The tables and the simulation it
-reads are the :class:`~planner.ga.heuristics.construct.Constructor`'s; the
+reads are the :class:`~planner.ga.heuristics.construct.Constructor`'s (a
+durative task's: the snap walk of :mod:`planner.ga.heuristics.walk`, kept
+in :attr:`Run.walk`, :meth:`Run.applies` and :meth:`Run.take`); the
 method is the module docstring of :mod:`planner.ga.heuristics.construct`.
 """
 

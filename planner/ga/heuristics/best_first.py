@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 
 def best_first(con: Constructor, max_states: int = 5000) -> list[int] | None:
     """A plan that reaches every goal atom, from a greedy best-first search
-    over the real states (the construction's sequential simulation), guided
+    over the real states (the construction's simulation), guided
     by the relaxed plan of :meth:`Constructor.h_ff` (derived rules free in
     it), with a second queue of the states its actions reach (preferred
     operators, popped in turn with the first); None if ``max_states``

@@ -12,7 +12,25 @@ That is means-ends analysis guided by the delete relaxation, simulated on
 the real state as the fitness kernel simulates it (deletes, negative and
 numeric conditions, numeric effects), linearised into the encoding's agent
 and task genes; a goal atom the construction cannot reach is left to the
-search.  A goal atom's achiever must leave every goal atom made
+search.
+
+A durative task's steps are placed in the kernel's snap walk
+(:mod:`planner.ga.heuristics.walk`): a step applies its start effects at
+the earliest time the walk gives it, its over-all condition must hold then
+and must survive the ends pending before its own (protected while it
+runs), and its end is pending, happening when a later step needs it or
+clashes with it, when its time comes, or after the last step, in time
+order.  A step that the walk would fault on is not placed.  The reasoning
+about a condition sees what holds now (the running actions' start effects
+among it) and what a pending end adds (it will hold once the walk lets it
+happen): a fuse is mended while the match lit before it burns.  A
+condition that holds now but that a pending end deletes before the step
+could use it is reached again by another achiever (a kiln fired again for
+the next bake), and an agent's plan duration so far is the latest end of
+its actions (a lit match serves a second fuse at no cost of time).  An
+instantaneous task, and a PDDL 2.2 durative one (timed literals and derived
+facts, which the walk's reference does not model), keep the step
+simulated start-to-end.  A goal atom's achiever must leave every goal atom made
 false so far reachable again (a vehicle that left its base must still have
 the battery to return): checked on a copy, else the next agent's achiever is
 tried.  Noise on the achiever estimates and the random goal order make the
@@ -36,7 +54,8 @@ derived predicates or without; a long chain such as an airplane's taxi to
 its runway, past the recursion's budget; a resource misjudged), a greedy
 best-first search over the simulated states (:func:`best_first`, guided by
 a relaxed plan in which derived rules are free actions, its work bounded
-by the task's size) supplies the first row instead.
+by the task's size) supplies the first row instead; for a durative task it
+searches the snap walk's states.
 """
 
 from __future__ import annotations
