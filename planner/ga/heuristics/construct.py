@@ -23,10 +23,10 @@ clashes with it, when its time comes, or after the last step, in time
 order.  A step that the walk would fault on is not placed.  The reasoning
 about a condition sees what holds now (the running actions' start effects
 among it) and what a pending end adds (it will hold once the walk lets it
-happen): a fuse is mended while the match lit before it burns.  A
-condition that holds now but that a pending end deletes before the step
-could use it is reached again by another achiever (a kiln fired again for
-the next bake), and an agent's plan duration so far is the latest end of
+happen): a fuse is mended while the match lit before it burns.  An
+over-all condition that holds now but that a pending end deletes while the
+step would run is reached again by another achiever (a kiln fired again
+for the next bake), and an agent's plan duration so far is the latest end of
 its actions (a lit match serves a second fuse at no cost of time).  An
 instantaneous task, and a PDDL 2.2 durative one (timed literals and derived
 facts, which the walk's reference does not model), keep the step
