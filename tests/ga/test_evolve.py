@@ -217,10 +217,11 @@ def _case_study():
                     ROOT / "problems" / "underwater" / "case-study.pddl").task
 
 
-@pytest.mark.parametrize("limit, in_polish", [(100.0, False), (40.0, True)])
+@pytest.mark.parametrize("limit, in_polish", [(97.0, False), (40.0, True)])
 def test_the_time_limit_is_a_wall_for_the_polish_too(limit, in_polish):
     # the memetic polish every 5 generations polls the clock between climb
-    # rounds: the wall falls in the search (100) or inside the first memetic
+    # rounds: the wall falls in the search (97, at generation 23; the
+    # constructed rows of seed 1 decide where the polishes fall) or inside the first memetic
     # polish (40; without a limit it reads the clock from about 10 to 42 at
     # generation 5); the constructed start is feasible at once, so the
     # polish comes early
