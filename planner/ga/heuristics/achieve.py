@@ -8,7 +8,9 @@ branch's steps back; :meth:`Run.falsify` makes a fact a step forbids false;
 :meth:`Run.make_numeric` repeats a producer until a numeric condition
 holds; :meth:`Run.achieve_protected` achieves a goal atom such that the
 ones made false so far stay reachable.  The tables and the simulation it
-reads are the :class:`~planner.ga.heuristics.construct.Constructor`'s; the
+reads are the :class:`~planner.ga.heuristics.construct.Constructor`'s (a
+durative task's: the snap walk of :mod:`planner.ga.heuristics.walk`, kept
+in :attr:`Run.walk`, :meth:`Run.applies` and :meth:`Run.take`); the
 method is the module docstring of :mod:`planner.ga.heuristics.construct`.
 """
 
@@ -18,6 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.ga.heuristics import walk as snap
 from planner.ga.sim import rules
 from planner.ga.sim.rules import _cmp, _lin
 
@@ -52,6 +55,41 @@ class Run:
         # achievers that need none have failed (a battery's vehicle is
         # changed before it is recharged)
         self.produce = False
+        # a durative task's snap walk (heuristics/walk.py): ``state`` is then
+        # what the reasoning sees (the facts that hold now or that a pending
+        # end adds), ``values`` the fluents now; the walk is never changed in
+        # place, so a branch is taken back by keeping the old one
+        self.walk = snap.new_walk(con.snap, con.eps, con.parts) if con.snap is not None else None
+        self._placed: tuple | None = None
+        if self.walk is not None:
+            self._sync()
+
+    def _sync(self) -> None:
+        self.state = snap.seen(self.walk)
+        self.values = snap.values(self.walk)
+
+    def applies(self, a: int) -> bool:
+        """Whether step ``a`` applies now: in the compressed step's
+        simulation, or for a durative task where the kernel's snap walk
+        would start it without a fault (the placement is kept for
+        :meth:`take`)."""
+        if self.walk is None:
+            return self.con.applicable(a, self.state, self.values)
+        nxt = snap.place(self.walk, a, int(self.con.agent[a]), len(self.steps))
+        self._placed = (a, self.walk, nxt)
+        return nxt is not None
+
+    def take(self, a: int) -> None:
+        """Apply step ``a``, which :meth:`applies` (the caller appends it)."""
+        if self.walk is None:
+            self.con.apply(a, self.state, self.values)
+            return
+        p = self._placed
+        nxt = p[2] if p is not None and p[0] == a and p[1] is self.walk else \
+            snap.place(self.walk, a, int(self.con.agent[a]), len(self.steps))
+        self.walk = nxt
+        self._placed = None
+        self._sync()
 
     def refresh(self, force: bool = False) -> None:
         if self.changed or force:
@@ -97,12 +135,13 @@ class Run:
 
     def save(self) -> tuple:
         return (self.state.copy(), self.values.copy(), self.ready.copy(), len(self.steps),
-                set(self.banned))
+                set(self.banned), self.walk)
 
     def restore(self, saved: tuple) -> None:
         self.state, self.values, self.ready = saved[0].copy(), saved[1].copy(), saved[2].copy()
         del self.steps[saved[3]:]
         self.banned = set(saved[4])
+        self.walk = saved[5]
         self.changed = True
 
     def achieve_protected(self, g: int, goals: list[int], limit: int) -> bool:
@@ -188,10 +227,11 @@ class Run:
             if a < 0:
                 return False
             saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
-                     len(self.steps))
+                     len(self.steps), self.walk)
             if self._do(a, f, agent, limit):
                 return True
             self.state, self.values, self.ready = saved[0], saved[1], saved[2]
+            self.walk = saved[4]
             del self.steps[saved[3]:]
             self.changed = True
             tried.add(a)
@@ -337,6 +377,47 @@ class Run:
                 return False
         return self._achieve_missing(a, agent, limit)
 
+    def _renew(self, a: int, agent: int, limit: int) -> bool:
+        """A durative task's step ``a`` that the snap walk would not start
+        (or whose over-all condition a running action's end would break
+        while it runs): its over-all facts that hold now but that a pending
+        end deletes are made true again by another achiever (a
+        kiln fired again for the next bake: its first firing ends too
+        soon).  The last one's achievers are tried in turn until ``a``
+        starts after it (the longer firing, for the longer bake).  False,
+        with everything as it was, when none is doomed so or none helps."""
+        cond = self.con.c.cond_pos[a, 1].astype(np.int64)
+        cond = cond[cond >= 0]
+        doomed = np.unique(cond[snap.ending(self.walk)[cond] & self.walk.state.facts[cond]])
+        if not len(doomed):
+            return False
+        saved = self.save()
+        for i, f in enumerate(doomed.tolist()):
+            self.calls += 1
+            if f in self.stack or len(self.steps) >= limit or self.calls > self.budget:
+                self.restore(saved)
+                return False
+            self.stack.add(f)
+            try:
+                tried: set[int] = set()
+                for _choice in range(3):
+                    b = self.choose(f, agent, False, tried)
+                    if b < 0:
+                        break
+                    before = self.save()
+                    if self._do(b, f, agent, limit) and (i < len(doomed) - 1 or self.applies(a)):
+                        break
+                    self.restore(before)
+                    tried.add(b)
+                else:
+                    b = -1
+                if b < 0:
+                    self.restore(saved)
+                    return False
+            finally:
+                self.stack.discard(f)
+        return True
+
     def _derive(self, f: int, agent: int, limit: int) -> bool:
         """Make derived fact ``f`` true through one of its rules: the one whose
         false body facts are cheapest, its body reached the costliest first."""
@@ -380,36 +461,53 @@ class Run:
             for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
                 if not self.achieve(p, me, False, limit):
                     return False
-        if not con.applicable(a, self.state, self.values):
+        if not self.applies(a):
             # the facts it forbids made false first (unload before loading
             # again; a delete may undo one of its conditions: reached again);
             # else the variant that applies here, if it too makes ``f`` true
             # (any, for a step taken for its deletes: f < 0)
             b = -1
-            if con.neg_list is not None:
+            if self.walk is not None:
                 saved = self.save()
-                if self._allow(a, me, limit) and con.applicable(a, self.state, self.values):
+                if self._renew(a, me, limit) and self.applies(a):
+                    b = a
+                else:
+                    self.restore(saved)
+            if b < 0 and con.neg_list is not None:
+                saved = self.save()
+                if self._allow(a, me, limit) and self.applies(a):
                     b = a
                 else:
                     self.restore(saved)
             if b < 0 and self.produce and con.producers is not None and con.c.ncond_n[a, 0]:
                 saved = self.save()
-                if (self._numeric_conditions(a, me, limit)
-                        and con.applicable(a, self.state, self.values)):
+                if self._numeric_conditions(a, me, limit) and self.applies(a):
                     b = a
                 else:
                     self.restore(saved)
             if b < 0:
                 b = next((b for b in con.siblings.get(a, ())
-                          if con.applicable(b, self.state, self.values)
+                          if self.applies(b)
                           and (f < 0 or f in con.adds[b])), -1)
             if b < 0:
                 return False
             a = b
-        con.apply(a, self.state, self.values)
+        self.take(a)
         self.changed = True
         self.steps.append(a)
         if ag >= 0:
-            self.ready[ag] += con.dur[a]
+            self.busy(ag, a)
         return True
+
+    def busy(self, ag: int, a: int) -> None:
+        """Agent ``ag`` took step ``a``: its plan's duration so far grows,
+        the step's duration in the compressed step, in the snap walk to the
+        latest end of its actions (its steps may overlap: a match's light
+        serves a second fuse at no cost of time)."""
+        if self.walk is None:
+            self.ready[ag] += self.con.dur[a]
+            return
+        agents = self.con.agent
+        ends = [e.end for e in self.walk.pending if agents[e.action] == ag]
+        self.ready[ag] = max([self.walk.agent_end.get(ag, 0.0)] + ends)
 

@@ -12,7 +12,25 @@ That is means-ends analysis guided by the delete relaxation, simulated on
 the real state as the fitness kernel simulates it (deletes, negative and
 numeric conditions, numeric effects), linearised into the encoding's agent
 and task genes; a goal atom the construction cannot reach is left to the
-search.  A goal atom's achiever must leave every goal atom made
+search.
+
+A durative task's steps are placed in the kernel's snap walk
+(:mod:`planner.ga.heuristics.walk`): a step applies its start effects at
+the earliest time the walk gives it, its over-all condition must hold then
+and must survive the ends pending before its own (protected while it
+runs), and its end is pending, happening when a later step needs it or
+clashes with it, when its time comes, or after the last step, in time
+order.  A step that the walk would fault on is not placed.  The reasoning
+about a condition sees what holds now (the running actions' start effects
+among it) and what a pending end adds (it will hold once the walk lets it
+happen): a fuse is mended while the match lit before it burns.  An
+over-all condition that holds now but that a pending end deletes while the
+step would run is reached again by another achiever (a kiln fired again
+for the next bake), and an agent's plan duration so far is the latest end of
+its actions (a lit match serves a second fuse at no cost of time).  An
+instantaneous task, and a PDDL 2.2 durative one (timed literals and derived
+facts, which the walk's reference does not model), keep the step
+simulated start-to-end.  A goal atom's achiever must leave every goal atom made
 false so far reachable again (a vehicle that left its base must still have
 the battery to return): checked on a copy, else the next agent's achiever is
 tried.  Noise on the achiever estimates and the random goal order make the
@@ -36,7 +54,8 @@ derived predicates or without; a long chain such as an airplane's taxi to
 its runway, past the recursion's budget; a resource misjudged), a greedy
 best-first search over the simulated states (:func:`best_first`, guided by
 a relaxed plan in which derived rules are free actions, its work bounded
-by the task's size) supplies the first row instead.
+by the task's size) supplies the first row instead; for a durative task it
+searches the snap walk's states.
 """
 
 from __future__ import annotations
@@ -52,6 +71,8 @@ from planner.ga.sim.fitness import initial_durations
 from planner.ga.sim.rules import _cmp, _effect_value, _lin
 from planner.grounding.derived import close
 from planner.grounding.semantics import State
+from planner.grounding.task import GroundTask
+from planner.tolerance import VAL_TOLERANCE
 
 __all__ = ["LOST", "Constructor", "best_first", "constructed", "missed", "reaches_goal"]
 
@@ -107,8 +128,15 @@ class Constructor:
     once per population."""
 
     def __init__(self, compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray,
-                 task=None) -> None:
+                 task=None, snap: GroundTask | None = None, eps: float = VAL_TOLERANCE) -> None:
         c = compiled
+        # the grounded task whose durative steps are placed in the kernel's
+        # snap walk (heuristics/walk.py); None: each step start-to-end (an
+        # instantaneous task, or a PDDL 2.2 one, whose timed literals and
+        # derived facts the walk's reference does not model)
+        self.snap = snap if c.durative and task is None else None
+        self.eps = eps
+        self.parts: dict = {}    # the snap walks' cache of event items, shared
         F = c.num_facts
         A = c.cond_pos.shape[0]
         self.F, self.A, self.enc = F, A, enc
@@ -339,9 +367,11 @@ class Constructor:
         return self.ach_act[self.ach_ptr[f]:self.ach_ptr[f + 1]]
 
     # ------------------------------------------------------------- execution
-    # The compressed sequential step, as the fitness kernel simulates it: the
-    # duration from the values at the start, the start condition, the start
-    # effects, the over-all and end conditions, the end effects.
+    # The compressed sequential step: the duration from the values at the
+    # start, the start condition, the start effects, the over-all and end
+    # conditions, the end effects.  The fitness kernel's step for an
+    # instantaneous task; a durative one (``self.snap``) is placed in the snap
+    # walk instead (Run.applies, heuristics/walk.py), except with PDDL 2.2.
     def applicable(self, a: int, state: np.ndarray, values: np.ndarray) -> bool:
         """Whether step ``a`` applies in (``state``, ``values``)."""
         if not self._holds(a, 0, state, values):
@@ -408,11 +438,11 @@ class Constructor:
         run = Run(self, rng, noise)
         limit = max_steps if max_steps is not None else 20 * len(self.goal) + 200
         for a in prefix or ():
-            if self.applicable(a, run.state, run.values):
-                self.apply(a, run.state, run.values)
+            if run.applies(a):
+                run.take(a)
                 run.steps.append(a)
                 if self.agent[a] >= 0:
-                    run.ready[self.agent[a]] += self.dur[a]
+                    run.busy(int(self.agent[a]), a)
         goals = [int(g) for g in self.goal]
         for _round in range(3):
             todo = [goals[i] for i in rng.permutation(len(goals)) if not run.state[goals[i]]]
@@ -434,14 +464,18 @@ class Constructor:
 
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
                 rng: np.random.Generator, prefixes: list[list[int] | None] | None = None,
-                task=None) -> list[np.ndarray]:
+                task=None, snap: GroundTask | None = None,
+                eps: float = VAL_TOLERANCE) -> list[np.ndarray]:
     """``n`` constructed chromosomes (active genes only), see the module
     docstring; with ``prefixes`` (warm starts), chromosome ``i`` completes
     ``prefixes[i % len(prefixes)]`` (None: starts from nothing); ``task`` for
-    PDDL 2.2 (timed literals, derived rules)."""
+    PDDL 2.2 (timed literals, derived rules); ``snap``: the grounded task, so
+    that a durative task's steps are placed in the kernel's snap walk
+    (separation ``eps``, the fitness model's), as the kernel will walk them
+    (without it, or with ``task``, each durative step runs start-to-end)."""
     if n <= 0:
         return []
-    con = Constructor(compiled, enc, goal_pos, task)
+    con = Constructor(compiled, enc, goal_pos, task, snap, eps)
     plans = []
     for i in range(n):
         prefix = prefixes[i % len(prefixes)] if prefixes else None
