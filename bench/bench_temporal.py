@@ -54,6 +54,19 @@ VAL-valid, ratios to LPG-td's best of three 1.124 1.079 1.174 1.096 0.680
 1.047 0.668 0.598 0.766 1.050 0.677 0.671 0.478 0.658 0.709 0.488 0.442
 0.869 0.874 1.117 (1-20): 7 above 1 (1-4, 6, 10, 20), median 0.737; first
 plan 0.70-1.16 s.
+
+Required concurrency with the provider window and the stretch that reads
+its end's polarity (branch endrule at e467764), against main at e1e242f
+run just before it, seed 1, 2 cores shared with other sessions (load
+average 1.6-8), ``.venv/bin/python bench/bench_temporal.py --only
+concurrency --seeds 1`` (8-9 min each): 10 of 14 solved and VAL-valid,
+was 4 of 14 (match-cellar 2011 1-2 and 2014 1-2, makespans unchanged:
+12.05, 16.07, 38.18, 40.19).  Now also UP's matchcellar (18.02; before,
+its engine child was killed at 90 s) and temporal_conditional (3.01),
+temporal-machine-shop 2011 and 2014 1-2 (20.00 each; before, the best
+individual a plan the walk took for valid and the validator rejected).
+Turn-and-open 2011 and 2014 1-2 stay unsolved, one ball short each
+(ball6 to room7 in instance 1, ball11 to room1 in instance 2).
 """
 
 from __future__ import annotations
