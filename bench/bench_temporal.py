@@ -71,6 +71,15 @@ temporal-machine-shop 2011 and 2014 1-2 (20.00 each; before, the best
 individual a plan the walk took for valid and the validator rejected).
 Turn-and-open 2011 and 2014 1-2 stay unsolved, one ball short each
 (ball6 to room7 in instance 1, ball11 to room1 in instance 2).
+
+Main with both (the provider window and the constructor's snap walk), 24 Dec
+2026 at 46bc190, seed 1, load average about 2: **14 of 14** solved and
+VAL-valid: UP matchcellar 18.02 (first plan 0.19 s), temporal_conditional
+3.01 (0.17 s), match-cellar 2011 1-2 12.05, 16.07 (0.79, 0.82 s), 2014 1-2
+38.18, 40.19 (5.82, 5.76 s), temporal-machine-shop 2011 1-2 20.00, 20.00
+(1.22, 1.49 s), 2014 1-2 36.02, 20.00 (1.94, 3.00 s), turn-and-open 2011 and
+2014 1-2 35.24, 50.38 (0.81-1.11 s): the constructor builds the carry chains
+the repairs alone did not finish.
 """
 
 from __future__ import annotations
