@@ -90,7 +90,7 @@ _load_numba_without_blas()
 #: about how long a cold compile of the search kernels takes (seconds of
 #: wall time on two idle cores), for the first run's notice; measured with
 #: ``bench/bench_compile.py``: see docs/tuning.md#the-simulation-kernels
-COMPILE_SECONDS = 18
+COMPILE_SECONDS = 35
 
 
 @njit(cache=True, no_cfunc_wrapper=True, inline="always")
