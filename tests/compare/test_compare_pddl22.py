@@ -24,9 +24,10 @@ def test_up_engines_say_unified_planning_has_no_derived_predicates():
 @pytest.mark.parametrize("name", ["lights", "window"])
 def test_the_genetic_row_solves_derived_predicates_and_timed_literals(name):
     # a generous limit that a plan ends ("extend": "plan"): a cold numba cache
-    # compiles the PDDL 2.2 kernel path inside it
+    # compiles the PDDL 2.2 kernel path inside it (about 35 s on two idle
+    # cores, several times that beside the other test worker's compile)
     report = _run_genetic(str(FIX / f"{name}-domain.pddl"), str(FIX / f"{name}-p01.pddl"),
-                          120.0, 1, {"extend": "plan"})
+                          300.0, 1, {"extend": "plan"})
     assert report["status"] == "solved", report
 
 
