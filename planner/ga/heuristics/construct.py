@@ -26,8 +26,8 @@ among it) and what a pending end adds (it will hold once the walk lets it
 happen): a fuse is mended while the match lit before it burns.  An
 over-all condition that holds now but that a pending end deletes while the
 step would run is reached again by another achiever (a kiln fired again
-for the next bake), and an agent's plan duration so far is the latest end of
-its actions (a lit match serves a second fuse at no cost of time).  An
+for the next bake); an agent's plan duration so far, which picks the agent
+that would finish a goal first, stays its steps' summed durations.  An
 instantaneous task, and a PDDL 2.2 durative one (timed literals and derived
 facts, which the walk's reference does not model), keep the step
 simulated start-to-end.  A goal atom's achiever must leave every goal atom made
