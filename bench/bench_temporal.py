@@ -79,7 +79,19 @@ VAL-valid: UP matchcellar 18.02 (first plan 0.19 s), temporal_conditional
 38.18, 40.19 (5.82, 5.76 s), temporal-machine-shop 2011 1-2 20.00, 20.00
 (1.22, 1.49 s), 2014 1-2 36.02, 20.00 (1.94, 3.00 s), turn-and-open 2011 and
 2014 1-2 35.24, 50.38 (0.81-1.11 s): the constructor builds the carry chains
-the repairs alone did not finish.
+the repairs alone did not finish.  With the constructor's agent durations
+summed again (7aeda53): 14 of 14, the same makespans but turn-and-open 2
+52.43 (2011) and 56.46 (2014).
+
+satellite-time-simple 1-20, seed 1, 10 s, load about 2, 24 Dec 2026: with
+the constructor's snap walk taking an agent's latest end as its duration
+(46bc190) ratios 1.000 1.000 1.001 1.000 0.585 0.932 0.569 0.533 0.804 1.000
+0.603 0.627 0.446 0.657 0.708 0.425 0.377 0.774 0.819 0.971, median 0.741;
+with the summed durations (7aeda53) 9 0.667, 10 0.927, 14 0.586, 15 0.631,
+the others the same: median 0.649.  The five at 1.000-1.001 (1-4, 10 at
+46bc190) are LPG-td's plan at its 0.00025 separation against ours at 0.01
+(41.02 against 41.0028); at ``--epsilon 0.001`` (46bc190) none is above 1
+(41.002).
 """
 
 from __future__ import annotations
