@@ -55,11 +55,11 @@ def test_match_cellar_is_solved_with_a_fuse_mended_while_a_match_burns(tmp_path:
     assert _concurrent_mends(steps, same_match=True), text
 
 
-def test_ups_matchcellar_example_is_solved_through_the_engine(tmp_path: Path):
-    """unified-planning's own matchcellar (one ``light`` fluent, three matches,
-    three fuses) through the project's engine, as a UP user calls it: solved,
-    the plan VAL-valid on the PDDL that UP's writer makes of the problem, and a
-    mend_fuse runs inside a light_match."""
+def _solve_up_example(name: str, tmp_path: Path) -> tuple[list[tuple], str]:
+    """unified-planning's example ``name`` solved through the project's
+    engine, as a UP user calls it: asserts it is solved and that VAL accepts
+    the plan on the PDDL UP's writer makes of the problem; returns the
+    plan's (name, args, start, end) steps and its text."""
     up = pytest.importorskip("unified_planning")
     from unified_planning.engines import PlanGenerationResultStatus as Status
     from unified_planning.io import PDDLWriter
@@ -70,7 +70,7 @@ def test_ups_matchcellar_example_is_solved_through_the_engine(tmp_path: Path):
 
     up.environment.get_environment().credits_stream = None
     register()
-    problem = get_example_problems()["matchcellar"].problem
+    problem = get_example_problems()[name].problem
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")     # UP's credits and "ignored argument" notes
         with OneshotPlanner(name="genetic", params={"seed": 1}) as engine:
@@ -85,6 +85,14 @@ def test_ups_matchcellar_example_is_solved_through_the_engine(tmp_path: Path):
     assert run_val(d, p, text).valid, text
     steps = [(a.action.name, tuple(str(x) for x in a.actual_parameters), float(start),
               float(start + duration)) for start, a, duration in result.plan.timed_actions]
+    return steps, text
+
+
+def test_ups_matchcellar_example_is_solved_through_the_engine(tmp_path: Path):
+    """unified-planning's own matchcellar (one ``light`` fluent, three matches,
+    three fuses) through the project's engine: solved, VAL-valid, and a
+    mend_fuse runs inside a light_match."""
+    steps, text = _solve_up_example("matchcellar", tmp_path)
     assert _concurrent_mends(steps, same_match=False), text
 
 
@@ -94,32 +102,8 @@ def test_ups_temporal_conditional_example_is_solved_through_the_engine(tmp_path:
     ``set_giver`` holds the giver, which it sets at its start and clears at
     its end, so the giver must start after take_ok starts and end after it
     ends.  Solved, the plan VAL-valid on UP's PDDL of the problem."""
-    up = pytest.importorskip("unified_planning")
-    from unified_planning.engines import PlanGenerationResultStatus as Status
-    from unified_planning.io import PDDLWriter
-    from unified_planning.shortcuts import OneshotPlanner
-    from unified_planning.test.examples import get_example_problems
-
-    from planner.compare.engine import register
-
-    up.environment.get_environment().credits_stream = None
-    register()
-    problem = get_example_problems()["temporal_conditional"].problem
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")     # UP's credits and "ignored argument" notes
-        with OneshotPlanner(name="genetic", params={"seed": 1}) as engine:
-            result = engine.solve(problem, timeout=float(TIME_LIMIT))
-    messages = [m.message for m in result.log_messages or ()]
-    assert result.status is Status.SOLVED_SATISFICING, (result.status, messages)
-    writer = PDDLWriter(problem)
-    d, p = tmp_path / "domain.pddl", tmp_path / "problem.pddl"
-    writer.write_domain(str(d))
-    writer.write_problem(str(p))
-    text = writer.get_plan(result.plan)
-    assert run_val(d, p, text).valid, text
-    times = {(a.action.name, tuple(str(x) for x in a.actual_parameters)):
-             (float(start), float(start + duration))
-             for start, a, duration in result.plan.timed_actions}
+    steps, text = _solve_up_example("temporal_conditional", tmp_path)
+    times = {(name, args): (start, end) for name, args, start, end in steps}
     take, giver = times[("take_ok", ("o1", "o2"))], times[("set_giver", ("o2",))]
     assert take[0] < giver[0] < take[1] < giver[1], text
 

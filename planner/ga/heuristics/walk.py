@@ -106,27 +106,23 @@ def seen(w: _Walk) -> np.ndarray:
     """bool[F]: the facts that hold now or that a pending end adds (what a
     step's condition may count on: the walk makes that end happen when a
     start needs it)."""
-    facts = w.state.facts
-    if not w.pending:
-        return facts.copy()
-    out = facts.copy()
-    actions = w.task.actions
-    for e in w.pending:
-        add = actions[e.action].end_effect.add
-        if len(add):
-            out[np.asarray(add)] = True
-    return out
+    return _pending_ends(w, w.state.facts.copy(), "add")
 
 
 def ending(w: _Walk) -> np.ndarray:
     """bool[F]: the facts a pending end deletes (they hold now, and may be
     gone before a step that counts on them ends)."""
-    out = np.zeros(len(w.state.facts), dtype=bool)
+    return _pending_ends(w, np.zeros(len(w.state.facts), dtype=bool), "delete")
+
+
+def _pending_ends(w: _Walk, out: np.ndarray, side: str) -> np.ndarray:
+    """``out`` with the facts the pending ends' effects ``side`` (add or
+    delete) name set."""
     actions = w.task.actions
     for e in w.pending:
-        d = actions[e.action].end_effect.delete
-        if len(d):
-            out[np.asarray(d)] = True
+        facts = getattr(actions[e.action].end_effect, side)
+        if len(facts):
+            out[np.asarray(facts)] = True
     return out
 
 
