@@ -37,7 +37,7 @@ import types
 import numpy as np
 from numba import njit
 
-from planner.ga.sim.rules import F_NONE, F_NUMERIC, _apply, _undo, _unsat
+from planner.ga.sim.rules import F_NONE, F_NUMERIC, _apply, _has, _undo, _unsat
 from planner.grounding import timed
 
 
@@ -164,19 +164,7 @@ def step(a, st0, dd, eps, w, cond, eff, durative, x):
 @njit(cache=True, inline="always")
 def _writes_in(a, s, f, eff):
     """Whether effect slot ``s`` of ``a`` adds or deletes ``f``."""
-    for k in range(eff.add.shape[2]):
-        g = eff.add[a, s, k]
-        if g < 0:
-            break
-        if g == f:
-            return True
-    for k in range(eff.delete.shape[2]):
-        g = eff.delete[a, s, k]
-        if g < 0:
-            break
-        if g == f:
-            return True
-    return False
+    return _has(eff.add[a, s], f) or _has(eff.delete[a, s], f)
 
 
 @njit(cache=True, inline="always")

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from planner.ga.sim.rules import (F_MISSING, F_NUMERIC, F_PRESENT, SCORE_TOLERANCE, _copy,
-                                  _fill)
+                                  _fill, _has)
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -200,18 +200,6 @@ def _pick_balanced(p0, p1, idx, facts, load, u, tables, action_agent):
     return -1
 
 
-@njit(cache=True, inline="always")
-def _holds_in(table, a, slot, f):
-    """Whether slot ``slot`` of action ``a`` in ``table`` names fact ``f``."""
-    for k in range(table.shape[2]):
-        g = table[a, slot, k]
-        if g < 0:
-            return False
-        if g == f:
-            return True
-    return False
-
-
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
 def _after_end(b, a, fact, missing, tables):
     """Whether achiever ``a`` of ``fact`` goes after the failing step ``b``
@@ -224,8 +212,8 @@ def _after_end(b, a, fact, missing, tables):
     made = tables.add if missing else tables.delete
     if b < 0 or cond.shape[1] < 3 or made.shape[1] < 2:
         return False
-    return (_holds_in(cond, b, 2, fact) and not _holds_in(cond, b, 0, fact)
-            and not _holds_in(cond, b, 1, fact) and _holds_in(made, a, 0, fact))
+    return (_has(cond[b, 2], fact) and not _has(cond[b, 0], fact)
+            and not _has(cond[b, 1], fact) and _has(made[a, 0], fact))
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)

@@ -14,7 +14,10 @@ the other's module for them; the constructor
 (:mod:`planner.ga.heuristics.construct`) calls :func:`_lin`, :func:`_cmp` and
 :func:`_effect_value` from Python, so that its simulation is the kernel's.
 :func:`_copy` and :func:`_fill`, the two array loops every stage uses, are
-here too, and :func:`_fail_at`, the failure record both walks keep.
+here too, with :func:`_has` (a padded row's membership), and :func:`_fail_at`
+and :func:`_fault`, the failure record both walks keep (the kernel's walk
+writes :func:`_fault`'s two lines out where a gene fails: a call there would
+copy the walk's whole bundle).
 """
 
 from __future__ import annotations
@@ -177,6 +180,25 @@ def _fail_at(out, row, j, kind, fact, agent):
         out.fail[row, 2] = fact
         out.fail[row, 3] = agent
         return True
+    return False
+
+
+@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
+def _fault(out, row, j, agent, w):
+    """Note a fault at gene ``j`` (``w.first`` says why) if it is ``row``'s
+    first, with the state where it happened (later ones only count)."""
+    if _fail_at(out, row, j, w.first[0], w.first[1], agent):
+        _copy(out.fail_facts[row], w.facts)
+
+
+@njit(cache=True, inline="always")
+def _has(row, i):
+    """Whether the -1 padded ``row`` holds ``i``."""
+    for k in range(row.shape[0]):
+        if row[k] < 0:
+            return False
+        if row[k] == i:
+            return True
     return False
 
 

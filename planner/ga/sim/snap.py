@@ -76,8 +76,8 @@ from numba import njit
 
 from planner.ga.sim import kernel22
 from planner.ga.sim.bundles import C_END, C_INV, C_POST, C_PRE
-from planner.ga.sim.rules import (F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _apply, _copy,
-                                  _fail_at, _lin, _undo, _unsat)
+from planner.ga.sim.rules import (F_MISSING, F_NONE, F_NUMERIC, F_PRESENT, _apply, _fault, _has,
+                                  _lin, _undo, _unsat)
 from planner.ga.sim.timeline import _book_soft, _on_soft, _soft_start
 from planner.grounding.semantics import TIME_TOLERANCE
 
@@ -92,14 +92,6 @@ ZERO = 0.0005
 def _grid(t):
     """``t`` rounded up to the plan file's 0.001."""
     return np.ceil(t * 1000.0 - 1e-6) / 1000.0
-
-
-@njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
-def _fault(out, row, j, agent, w):
-    """Note a fault at gene ``j`` (``w.first`` says why) if it is ``row``'s
-    first, with the state where it happened (later ones only count)."""
-    if _fail_at(out, row, j, w.first[0], w.first[1], agent):
-        _copy(out.fail_facts[row], w.facts)
 
 
 @njit(cache=True, no_cpython_wrapper=True, no_cfunc_wrapper=True, _nrt=False)
@@ -293,12 +285,8 @@ def _helper(w, eff):
                 return q + 1
             continue
         side = eff.add if kind == F_MISSING else eff.delete
-        for k in range(side.shape[2]):
-            g = side[b, 1, k]
-            if g < 0:
-                break
-            if g == f:
-                return q + 1
+        if _has(side[b, 1], f):
+            return q + 1
     return 0
 
 
@@ -429,17 +417,6 @@ def _stretch(a, t, d, eps, w, tm, ext, cond, eff):
         _take(w, np.int64(q))
         _push(w, _grid(s2 + db), s2, db, b, agent, j, lim2, counted)
         return True
-    return False
-
-
-@njit(cache=True, inline="always")
-def _has(row, i):
-    """Whether the -1 padded ``row`` holds ``i``."""
-    for k in range(row.shape[0]):
-        if row[k] < 0:
-            return False
-        if row[k] == i:
-            return True
     return False
 
 
