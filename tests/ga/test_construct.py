@@ -26,6 +26,20 @@ from planner.plans.validate import validate
 from ..conftest import ROOT, instance, ipc_extra
 
 
+def _first_population_plan(val, d, p):
+    """The grounded task and the best plan of the first population of
+    ``d``/``p`` (no generation, no polish): asserted valid by our validator
+    and by VAL."""
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
+    assert res.feasible, res.counts
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
+    return task, plan
+
+
 def _task(domain: str, n: int):
     d, p = instance(domain, n)
     return d, p, ground(*load(d, p))
@@ -145,13 +159,7 @@ def test_the_first_population_holds_a_valid_plan(val, variant, n):
       that moves such a condition the right way (fell timber, saw wood,
       break stone), its own conditions first."""
     d, p = ipc_extra(variant, n)
-    task = ground(*load(d, p))
-    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
-    assert res.feasible, res.counts
-    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
-    assert validate(task, plan).valid
-    verdict = val(d, p, format_plan(plan))
-    assert verdict.valid, verdict.output
+    task, plan = _first_population_plan(val, d, p)
 
 
 def test_match_cellar_is_constructed_with_each_fuse_mended_in_a_light(val):
@@ -163,13 +171,7 @@ def test_match_cellar_is_constructed_with_each_fuse_mended_in_a_light(val):
     and reached no fuse.  The first population holds a valid plan without
     a generation or the polish, and VAL accepts it."""
     d, p = ipc_extra("ipc-2011/match-cellar-temporal-satisficing", 1)
-    task = ground(*load(d, p))
-    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
-    assert res.feasible, res.counts
-    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
-    assert validate(task, plan).valid
-    verdict = val(d, p, format_plan(plan))
-    assert verdict.valid, verdict.output
+    task, plan = _first_population_plan(val, d, p)
     mends = [s for s in plan.steps if s.name == "mend_fuse"]
     assert len(mends) == 6
     model = prepare(task, GAConfig())

@@ -24,6 +24,22 @@ def _ground_files(domain, problem):
     return ground(*load(domain, problem))
 
 
+def _up_example(tmp_path, name):
+    """unified-planning's example ``name``, written as PDDL by UP's writer
+    and grounded (skips without unified-planning)."""
+    pytest.importorskip("unified_planning")
+    import warnings
+
+    from unified_planning.io import PDDLWriter
+    from unified_planning.test.examples import get_example_problems
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        writer = PDDLWriter(get_example_problems()[name].problem)
+    writer.write_domain(str(tmp_path / "domain.pddl"))
+    writer.write_problem(str(tmp_path / "problem.pddl"))
+    return _ground_files(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
+
+
 def _check_against_oracle(task, config, n=150, active=14, seed=0, objects=None):
     """The kernel's counts, final facts (and for a durative task its times)
     against the reference's on random chromosomes; with ``objects``, of the
@@ -107,17 +123,7 @@ def test_fitness_matches_the_snap_walk_on_temporal_ipc_domains(variant):
 def test_fitness_matches_the_snap_walk_on_up_matchcellar_with_end_conditions(tmp_path):
     # unified-planning's example needs the light at the mend's end too: a mend
     # outlasting its match counts an end fault and an invariant fault
-    pytest.importorskip("unified_planning")
-    import warnings
-
-    from unified_planning.io import PDDLWriter
-    from unified_planning.test.examples import get_example_problems
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        writer = PDDLWriter(get_example_problems()["matchcellar"].problem)
-    writer.write_domain(str(tmp_path / "domain.pddl"))
-    writer.write_problem(str(tmp_path / "problem.pddl"))
-    task = _ground_files(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
+    task = _up_example(tmp_path, "matchcellar")
     _check_against_oracle(task, GAConfig(), n=120, active=16, objects="all")
 
 
@@ -131,17 +137,7 @@ def test_fitness_matches_the_snap_walk_on_provider_windows():
 def test_fitness_matches_the_snap_walk_on_up_temporal_conditional(tmp_path):
     # unified-planning's example: take_ok's conditional end effect needs the
     # giver that set_giver provides from its start to its end
-    pytest.importorskip("unified_planning")
-    import warnings
-
-    from unified_planning.io import PDDLWriter
-    from unified_planning.test.examples import get_example_problems
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        writer = PDDLWriter(get_example_problems()["temporal_conditional"].problem)
-    writer.write_domain(str(tmp_path / "domain.pddl"))
-    writer.write_problem(str(tmp_path / "problem.pddl"))
-    task = _ground_files(tmp_path / "domain.pddl", tmp_path / "problem.pddl")
+    task = _up_example(tmp_path, "temporal_conditional")
     _check_against_oracle(task, GAConfig(), n=120, active=8, objects="all")
 
 
