@@ -91,8 +91,12 @@ def diagnose_instance(domain: M.Domain, problem: M.Problem, task: GroundTask, na
     sig = " ".join(f"{p.name} - {p.types[0] if len(p.types) == 1 else '(either ' + ' '.join(p.types) + ')'}"
                    for p in params)
     if len(args) != len(params):
+        local = getattr(schema, "local_vars", ())
+        vars_note = (f"; its last {len(local)} are its PDDL 1.2 :vars, which a step names too"
+                     if local else "")
         return (f"{label}: action '{name}' takes {len(params)} argument"
-                f"{'' if len(params) == 1 else 's'} ({sig}), the step gives {len(args)}")
+                f"{'' if len(params) == 1 else 's'} ({sig}), the step gives {len(args)}"
+                f"{vars_note}")
     types_of = dict(task.objects)
     for i, (a, p) in enumerate(zip(args, params), start=1):
         own = types_of.get(a)

@@ -192,6 +192,17 @@ def _check_derived(rule: m.DerivedRule, names: Names, report: Report) -> None:
     chk.at("body").formula(rule.body, scope)
 
 
+def _vars_warning(a: m.Action, report: Report) -> None:
+    """Say how an action's PDDL 1.2 ``:vars`` are planned: as parameters,
+    which a plan's step names (VAL and today's planners refuse ``:vars``)."""
+    own = a.parameters[:len(a.parameters) - len(a.local_vars)]
+    shown = " ".join(p.name for p in a.parameters)
+    report.warn(f"action '{a.name}': its :vars ({' '.join(v.name for v in a.local_vars)}) "
+                f"are planned as parameters after {' '.join(p.name for p in own) or 'none'}; "
+                f"a plan's step names them too: ({a.name} {shown})",
+                a.local_vars[0].span, ("actions", f"action '{a.name}'"))
+
+
 def check_domain(domain: m.Domain) -> tuple[PlannerWarning, ...]:
     """Check that a domain is meaningful; raise the first fault found.
 
@@ -214,6 +225,8 @@ def check_domain(domain: m.Domain) -> tuple[PlannerWarning, ...]:
                            name=a.name)
         seen.add(a.name)
         _check_action(a, names, report)
+        if isinstance(a, m.Action) and a.local_vars:
+            _vars_warning(a, report)
     for r in domain.derived:
         _check_derived(r, names, report)
     if domain.derived:

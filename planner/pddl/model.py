@@ -269,6 +269,8 @@ class Action:
     precondition: Formula  # And(()) when absent
     effects: tuple[Effect, ...]
     span: Span = _span()
+    #: PDDL 1.2 ``:vars``, compiled to the last parameters (also in ``parameters``)
+    local_vars: tuple[TypedName, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -200,8 +200,6 @@ class ToModel(Transformer):
         kw = ch[0]
         raise self._unsupported(REFUSED_SECTIONS[kw.lower()], self._tspan(kw))
 
-    unsupported_part = unsupported_section  # ":vars" inside an action
-
     def derived(self, meta, ch):
         _kw, name, params, body = ch
         return m.DerivedRule(name.lower(), self._typed(params[1], "variable"), body,
@@ -231,6 +229,9 @@ class ToModel(Transformer):
     def parameters(self, meta, ch):
         return ("parameters", self._typed(ch[0][1], "variable"), self._span(meta))
 
+    def action_vars(self, meta, ch):
+        return ("vars", self._typed(ch[1][1], "variable"), self._span(meta))
+
     def precondition(self, meta, ch):
         return ("precondition", ch[0], self._span(meta))
 
@@ -259,8 +260,17 @@ class ToModel(Transformer):
         parts = self._parts(ch[1:], ":action", name)
         pre = parts.get("precondition", m.And(()))
         effects = parts.get("effect", ())
-        return m.Action(name.lower(), parts.get("parameters", ()), pre, effects,
-                        self._span(meta))
+        params, local = parts.get("parameters", ()), parts.get("vars", ())
+        taken = {p.name for p in params}
+        for v in local:
+            if v.name in taken:
+                raise self._syntax(f"action '{name}' names {v.name} both in :parameters and in "
+                                   ":vars", v.span)
+            taken.add(v.name)
+        # PDDL 1.2's :vars are compiled to parameters after the declared ones,
+        # as IPC-1998's planners did: a plan's step names them too
+        return m.Action(name.lower(), params + local, pre, effects, self._span(meta),
+                        local_vars=local)
 
     def durative_action(self, meta, ch):
         name = ch[0]

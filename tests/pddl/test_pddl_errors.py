@@ -187,10 +187,6 @@ UNSUPPORTED = [
      "object fluents", 4, 53),
     ("situation", "problem", _p("  (:objects", "  (:situation s0)\n  (:objects"),
      "initial situations", 3, 4),
-    ("pddl12-vars", "domain",
-     _d(":parameters (?x - block ?y - block)",
-        ":parameters (?x - block) :vars (?y - block)"),
-     "PDDL 1.2 action variables (:vars)", 8, 30),
     ("unknown-requirement", "domain", _d(":typing", ":typing :quantum-effects"),
      "unknown requirement ':quantum-effects'", 2, 34),
 ]
@@ -213,6 +209,27 @@ def test_supported_but_undeclared_requirement_is_accepted():
                                        "(or (clear ?x) (not (clear ?y)))"))
     assert domain.requirements == ()
     assert isinstance(domain.actions[0].precondition, m.Or)
+
+
+def test_pddl12_vars_are_compiled_to_parameters_with_a_warning(tmp_path):
+    text = _d(":parameters (?x - block ?y - block)",
+              ":parameters (?x - block) :vars (?y - block)")
+    domain, _path = _parse("domain", text, tmp_path, "vars")
+    stack = domain.actions[0]
+    assert [p.name for p in stack.parameters] == ["?x", "?y"]
+    assert [v.name for v in stack.local_vars] == ["?y"]
+    [w] = [w for w in domain.warnings if ":vars" in w.message]
+    assert "(stack ?x ?y)" in w.message
+    assert (w.span.line, w.span.column) == (8, 37)
+
+
+def test_pddl12_var_named_like_a_parameter_is_an_error_at_it(tmp_path):
+    text = _d(":parameters (?x - block ?y - block)",
+              ":parameters (?x - block ?y - block) :vars (?y - block)")
+    with pytest.raises(Syn) as info:
+        _parse("domain", text, tmp_path, "vars-clash")
+    assert "both in :parameters and in :vars" in info.value.message
+    assert (info.value.span.line, info.value.span.column) == (8, 48)
 
 
 # ------------------------------------------------------ case-insensitivity

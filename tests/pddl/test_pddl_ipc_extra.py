@@ -76,12 +76,16 @@ def test_repeated_predicate_parameter_is_accepted():
     assert loaded.task.num_actions > 0
 
 
-def test_in_package_is_skipped_and_vars_refused_where_used():
-    # VAL refuses this domain too ("Problem in domain definition"), for :vars
+def test_in_package_is_skipped_and_vars_planned_as_parameters():
+    # VAL refuses this domain ("Problem in domain definition", for :vars);
+    # the project plans them as parameters and says so where they are
     d, p = ipc_extra("ipc-1998/mystery-round-1-adl")
-    with pytest.raises(UnsupportedRequirementError, match=r"\(:vars\)") as info:
-        load(d, p)
-    assert (info.value.span.line, info.value.span.column) == (18, 8)
+    domain, _problem = load(d, p)
+    overcome = next(a for a in domain.actions if a.name == "overcome")
+    assert [v.name for v in overcome.local_vars] == ["?n", "?s1", "?s2"]
+    assert len(overcome.parameters) == 5
+    w = _warning(domain.warnings, "its :vars (?n ?s1 ?s2)")
+    assert (w.span.line, w.span.column) == (18, 15)
 
 
 @pytest.mark.parametrize("variant,derived,timed", [
