@@ -335,9 +335,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         lambda: clock() - t0 >= config.time_limit)
     model = model if model is not None else prepare(task, config)
     task = model.task  # conditional effects split into variants: the indices refer to it
-    ach = mutation.build_achievers(model.compiled, task.goal,
-                                   task if model.ext is not None else None
-                                   ) if config.operators == "informed" else None
+    ach = mutation.achievers_of(model) if config.operators == "informed" else None
     warmup.start(model, ach, mutation.warm_insert_achiever)  # a cold numba cache: two cores
     run = _Run(model, config, ach, clock, t0, out_of_time, callback, should_stop,
                on_improvement, toolbox)

@@ -355,9 +355,7 @@ def _front_generations(run: _FrontRun, state: _FrontState, archive: _Archive,
     model, config, obj, cap = run.model, run.config, run.obj, run.cap
     breeding = Breeding(elite=lambda s: _elite(s.F, s.fit, cap, config.elite),
                         rank=lambda s: pareto.order(s.F, s.fit.feasible, s.fit.cost),
-                        ach=(mutation.build_achievers(model.compiled, model.task.goal,
-                                                      model.task if model.ext is not None
-                                                      else None)
+                        ach=(mutation.achievers_of(model)
                              if config.operators == "informed" else None),
                         toolbox=run.toolbox)
     try:

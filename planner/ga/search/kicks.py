@@ -255,7 +255,7 @@ def _stack(rows: list[np.ndarray]) -> np.ndarray:
 
 def _repair_setup(model: FitnessModel, pop: np.ndarray, room: int):
     """The achiever tables, and ``pop`` with ``room`` inactive genes more."""
-    ach = mutation.build_achievers(model.compiled, model.task.goal)
+    ach = mutation.achievers_of(model)
     return ach, np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
 
 

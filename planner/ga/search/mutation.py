@@ -24,6 +24,7 @@ about the row (its first failing step, its final state):
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -218,6 +219,22 @@ def build_achievers(compiled, goal, task=None) -> Achievers:
     dur = np.ascontiguousarray(np.nan_to_num(initial_durations(compiled)), dtype=np.float64)
     return Achievers(ap, ai, dp, di, g0.pos if g0 is not None else empty,
                      g0.neg if g0 is not None else empty, relaxed_levels(compiled, task), dur)
+
+
+#: the achiever tables of each fitness model (:func:`achievers_of`)
+_ACHIEVERS: "weakref.WeakKeyDictionary[object, Achievers]" = weakref.WeakKeyDictionary()
+
+
+def achievers_of(model) -> Achievers:
+    """The achiever tables of a FitnessModel's task (:func:`build_achievers`,
+    through the derived rules of a PDDL 2.2 task), built once per model: the
+    run, its front and every kick's repair use the same."""
+    ach = _ACHIEVERS.get(model)
+    if ach is None:
+        ach = build_achievers(model.compiled, model.task.goal,
+                              model.task if model.ext is not None else None)
+        _ACHIEVERS[model] = ach
+    return ach
 
 
 @dataclass(frozen=True, eq=False)
