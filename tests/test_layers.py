@@ -49,11 +49,12 @@ LAZY: dict[tuple[str, str | None], str] = {
                   "timer (docs/design.md: the project takes seconds to import under load)"
        for m in ("planner.cli.common", "planner.cli.ground", "planner.cli.validate",
                  "planner.cli.solve", "planner.cli.front", "planner.cli.wall",
-                 "planner.cli.answer", "planner.cli.gantt", "planner.cli.replan",
+                 "planner.cli.answer", "planner.cli.gantt", "planner.cli.replan", "planner.cli.monitor",
                  "planner.cli.progress", "planner.compare.cli", "planner.experiments.cli")},
     ("planner.api.solving", "planner.ga"): "numba and the kernels (seconds): load and "
                                            "validate do not search",
     ("planner.api.solving", "planner.ga.sim.fitness"): "as planner.ga",
+    ("planner.api.monitor", "planner.ga"): "as planner.api.solving's",
     ("planner.ga.sim.kernel", "numba.np.arraymath"): "loaded with BLAS hidden "
                                                      "(kernel._load_numba_without_blas)",
     # reviewed with the CLI package (issue 22): what is left loads numba (seconds)

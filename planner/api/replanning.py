@@ -54,8 +54,8 @@ from planner.grounding.extend import extend
 from planner.grounding.restate import restate
 from planner.pddl.event import Event, apply_event
 from planner.pddl.parser import parse_problem
-from planner.pddl.writer import problem_text
-from planner.plans.execute import Execution, execute, state_problem
+from planner.pddl.writer import formula_text, problem_text
+from planner.plans.execute import Execution, execute, pending_ends, state_problem
 from planner.plans.plan import Plan, PlanStep
 from planner.plans.validate import ValidationResult
 from planner.tolerance import VAL_TOLERANCE
@@ -78,6 +78,8 @@ class ReplanOutcome(CheckedPlan):
     steps were still valid, returned without a search.  ``first_plan_seconds``
     counts from the call's start (state, grounding and search included).
     ``notes``: what the numbers alone would hide (T after the plan's end).
+    ``rest_reason``: why the old plan's remaining steps did not hold from
+    the state (their first failure), empty when they did.
     """
 
     execution: Execution
@@ -90,11 +92,13 @@ class ReplanOutcome(CheckedPlan):
     first_plan_seconds: float | None
     search: SolveOutcome | None = None
     notes: tuple[str, ...] = ()
+    rest_reason: str = ""
 
 
 def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = None,
              abort_running: bool = False, file: str = "<state>",
-             tolerance: float = VAL_TOLERANCE, reuse: bool = True) -> tuple[Execution, Loaded, str]:
+             tolerance: float = VAL_TOLERANCE, reuse: bool = True,
+             later: tuple[tuple[int, float], ...] = ()) -> tuple[Execution, Loaded, str]:
     """The execution of ``plan`` until ``at``, the state there (with the
     event) as a loaded problem, and that problem's PDDL text.
 
@@ -106,9 +110,20 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
     cases the problem is the one the text is written from (the writer reads
     back exactly, tests/test_replan.py checks it).  ``reuse=False``: the
     text parsed back (under the name ``file``) and grounded, as
-    ``planner solve DOMAIN STATE`` would (a cold solve's start)."""
+    ``planner solve DOMAIN STATE`` would (a cold solve's start).
+    ``later``: running steps (index into ``plan.steps``, the time after
+    ``at`` when each now ends) whose end facts come then, as timed literals
+    (:func:`planner.plans.execute.pending_ends`)."""
     ex = execute(loaded.task, plan, at, abort_running=abort_running, tolerance=tolerance)
-    problem = state_problem(loaded.problem, loaded.task, ex.state, at=at)
+    state, pending = ex.state, ()
+    if later and not abort_running:
+        state, pending = pending_ends(loaded.task, plan, at, dict(later), tolerance=tolerance)
+        if event is not None:
+            # what the event says of a fact is final: a lost vehicle's
+            # motion-free does not come back at its running move's end
+            said = {formula_text(a) for a in event.true + event.false}
+            pending = tuple(t for t in pending if formula_text(t.atom) not in said)
+    problem = state_problem(loaded.problem, loaded.task, state, at=at, pending=pending)
     if event is not None and not event.empty:
         problem = apply_event(loaded.domain, problem, event)
     running = "aborted (start effects kept)" if abort_running else "finished (effects counted)"
@@ -164,7 +179,12 @@ class ReplanOptions:
     improvements' seconds count from.  ``before_search(execution, state,
     state_text)`` is called when a search is needed, before it starts (the
     command line writes the state file then, so that a run the wall ends
-    leaves it beside its plan).
+    leaves it beside its plan).  ``later``: running steps that end later than
+    planned (index into the plan's steps, the time after T when each now
+    ends: a step the world makes last longer, :mod:`planner.api.monitor`):
+    what their ends give comes then (:func:`state_at`), their agents are
+    busy until then, and the remaining steps hold only with those agents'
+    steps moved after them.
     """
 
     event: Event | None = None
@@ -180,6 +200,7 @@ class ReplanOptions:
     reuse: bool | None = None
     started: float | None = None
     before_search: "Callable[[Execution, Loaded, str], None] | None" = None
+    later: tuple[tuple[int, float], ...] = ()
 
 
 def replan(loaded: Loaded, plan: Plan, at: float, options: ReplanOptions | None = None,
@@ -199,9 +220,16 @@ def replan(loaded: Loaded, plan: Plan, at: float, options: ReplanOptions | None 
     started = time.monotonic() if o.started is None else o.started
     ex, state, text = state_at(loaded, plan, at, event=event, abort_running=o.abort_running,
                                file=o.state_file, tolerance=tolerance,
-                               reuse=warm if o.reuse is None else o.reuse)
+                               reuse=warm if o.reuse is None else o.reuse, later=o.later)
     rest = ex.remaining
+    holds = tuple((_agent(plan.steps[k]), end) for k, end in o.later)
+    busy = ex.busy + holds
     verdict = state.validate(rest, tolerance=tolerance)
+    if not verdict.valid and holds:
+        # the rest may hold once the agents of the longer steps wait for them
+        moved, check = _held(state, rest, verdict, busy, tolerance, force=True)
+        if check.valid:
+            rest, verdict = moved, check
     notes = after_end(plan, ex, verdict.valid and (event is None or event.empty), tolerance)
     if verdict.valid:
         seconds = time.monotonic() - started
@@ -211,8 +239,11 @@ def replan(loaded: Loaded, plan: Plan, at: float, options: ReplanOptions | None 
         raise refusal
     if state.unsolvable:
         seconds = time.monotonic() - started
+        rest_reason = verdict.message
         verdict = dataclasses.replace(verdict, message=_unsolvable_message(loaded, ex, state))
-        return ReplanOutcome(ex, state, text, rest, verdict, False, seconds, None, notes=notes)
+        return ReplanOutcome(ex, state, text, rest, verdict, False, seconds, None, notes=notes,
+                             rest_reason=rest_reason)
+    rest_reason = verdict.message
     seeds = None
     if warm and rest.steps:
         order = sorted(rest.steps, key=lambda s: (s.start or 0.0))
@@ -222,15 +253,15 @@ def replan(loaded: Loaded, plan: Plan, at: float, options: ReplanOptions | None 
     held = None
     if o.on_plan is not None:
         def held(improvement: "PlanImprovement") -> None:
-            new, verdict = _held(state, improvement.plan, improvement.validation, ex.busy,
+            new, verdict = _held(state, improvement.plan, improvement.validation, busy,
                                  tolerance)
             if verdict.valid:
                 o.on_plan(dataclasses.replace(improvement, plan=new, validation=verdict))
     outcome = solve(state, o.config, seed=o.seed, callback=o.callback, on_plan=held,
                     anytime=True, deadline=o.deadline, started=started, seeds=seeds)
-    new, verdict = _held(state, outcome.scheduled, outcome.validation, ex.busy, tolerance)
+    new, verdict = _held(state, outcome.scheduled, outcome.validation, busy, tolerance)
     return ReplanOutcome(ex, state, text, new, verdict, False, time.monotonic() - started,
-                         outcome.first_plan_seconds, outcome, notes)
+                         outcome.first_plan_seconds, outcome, notes, rest_reason)
 
 
 def _time(x: float) -> str:
@@ -322,13 +353,15 @@ def _agent(s: PlanStep) -> str | None:
 
 
 def _held(state: Loaded, plan: Plan, verdict: ValidationResult,
-          busy: tuple[tuple[str | None, float], ...], tolerance: float
-          ) -> tuple[Plan, ValidationResult]:
+          busy: tuple[tuple[str | None, float], ...], tolerance: float, *,
+          force: bool = False) -> tuple[Plan, ValidationResult]:
     """``plan`` with every step of an agent still busy (a running step that
     finishes) moved so that the agent's first step starts after the busy
     step's end; if that breaks the plan (agents that depend on each other),
-    the whole plan moved by the longest hold, which keeps it valid."""
-    if not verdict.valid or not plan.temporal or not busy:
+    the whole plan moved by the longest hold, which keeps it valid.
+    ``force``: try so even when ``plan`` is not valid as it is (a longer
+    step's agent starting before its end)."""
+    if (not verdict.valid and not force) or not plan.temporal or not busy:
         return plan, verdict
     until: dict[str | None, float] = {}
     for agent, end in busy:

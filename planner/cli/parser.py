@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 
 from planner import __version__
-from planner.cli import gantt, ground, replan, solve, validate
+from planner.cli import gantt, ground, monitor, replan, solve, validate
 from planner.compare.cli import add_compare_parsers
 from planner.experiments.cli import add_experiment_parsers
 
@@ -24,6 +24,7 @@ def build_parser() -> argparse.ArgumentParser:
     solve.add_parser(sub)
     gantt.add_parser(sub)
     replan.add_parser(sub)
+    monitor.add_parser(sub)
     add_compare_parsers(sub)        # compare, benchmark
     add_experiment_parsers(sub)     # generate, experiment
     return parser

@@ -46,8 +46,26 @@ class FluentChange:
 
 
 @dataclass(frozen=True)
+class Longer:
+    """``(:longer (take-image auv5 anchor-e site-e) 1.5)`` in a monitor's
+    event: that step, running at the event's time, takes ``factor`` times
+    its planned duration (the world is slower than the model)."""
+
+    name: str
+    args: tuple[str, ...]
+    factor: float
+    span: SourceSpan | None = None
+
+    @property
+    def label(self) -> str:
+        return f"({' '.join((self.name,) + self.args)})"
+
+
+@dataclass(frozen=True)
 class Event:
-    """The changes of one event file, in file order within each kind."""
+    """The changes of one event form, in file order within each kind;
+    ``at``: its time (``(:event :at 800 ...)``, a monitor's script), and
+    ``longer``: the running steps it makes last longer (the monitor's)."""
 
     objects: tuple[m.TypedName, ...] = ()
     true: tuple[m.Atom, ...] = ()
@@ -56,9 +74,12 @@ class Event:
     add_goals: tuple[m.Formula, ...] = ()
     remove_goals: tuple[m.Formula, ...] = ()
     span: SourceSpan | None = None
+    at: float | None = None
+    longer: tuple[Longer, ...] = ()
 
     @property
     def empty(self) -> bool:
+        """No change to the state (``longer`` is a change of the plan's timing)."""
         return not (self.objects or self.true or self.false or self.changes
                     or self.add_goals or self.remove_goals)
 
@@ -77,9 +98,30 @@ class _ToEvent(ToModel):
     def remove_goal(self, meta, ch):
         return ("remove_goal", tuple(strip_parens(ch)))
 
+    def event_at(self, meta, ch):
+        at = float(ch[0])
+        if not at >= 0:
+            raise PDDLSyntaxError(f"an event's time must be >= 0, not {ch[0]}", self._tspan(ch[0]))
+        return ("at", at)
+
+    def longer(self, meta, ch):
+        *names, factor = strip_parens(ch)
+        value = float(factor)
+        if not value >= 1:
+            raise PDDLSyntaxError(f"(:longer ...) takes a factor of at least 1, not {factor}",
+                                  self._tspan(factor),
+                                  hint="1.5: the step takes half as long again as planned")
+        return Longer(str(names[0]).lower(), tuple(str(n).lower() for n in names[1:]), value,
+                      self._span(meta))
+
+    def events(self, meta, ch):
+        return list(strip_parens(ch))
+
     def event(self, meta, ch):
         kinds: dict[str, list[Any]] = {k: [] for k in
-                                       ("objects", "true", "false", "changes", "add", "remove")}
+                                       ("objects", "true", "false", "changes", "add", "remove",
+                                        "longer")}
+        at = None
         for c in strip_parens(ch):
             if isinstance(c, m.Atom):
                 kinds["true"].append(c)
@@ -99,9 +141,13 @@ class _ToEvent(ToModel):
                 kinds["add"].extend(c[1])
             elif isinstance(c, tuple) and c[0] == "remove_goal":
                 kinds["remove"].extend(c[1])
+            elif isinstance(c, tuple) and c[0] == "at":
+                at = c[1]
+            elif isinstance(c, Longer):
+                kinds["longer"].append(c)
         return Event(tuple(kinds["objects"]), tuple(kinds["true"]), tuple(kinds["false"]),
                      tuple(kinds["changes"]), tuple(kinds["add"]), tuple(kinds["remove"]),
-                     self._span(meta))
+                     self._span(meta), at, tuple(kinds["longer"]))
 
 
 def parse_event(text: str, file: str = "<event>") -> Event:
@@ -113,6 +159,27 @@ def parse_event(text: str, file: str = "<event>") -> Event:
 def read_event(path: str | Path) -> Event:
     """Read and parse an event file."""
     return parse_event(read_source(path), str(path))
+
+
+def parse_events(text: str, file: str = "<events>") -> list[Event]:
+    """Parse a monitor's script: ``(:event :at T ...)`` forms, each with
+    its time, in time order (syntax only, as :func:`parse_event`)."""
+    events = parse_text(text, file, "events", _ToEvent)
+    last = 0.0
+    for e in events:
+        if e.at is None:
+            raise PDDLSyntaxError("an event of a monitor's script needs its time", e.span,
+                                  hint="write (:event :at 800 ...): the mission time it happens")
+        if e.at < last:
+            raise PDDLSyntaxError(f"the events are not in time order: {e.at:g} after {last:g}",
+                                  e.span)
+        last = e.at
+    return events
+
+
+def read_events(path: str | Path) -> list[Event]:
+    """Read and parse a monitor's script (:func:`parse_events`)."""
+    return parse_events(read_source(path), str(path))
 
 
 def _key(name: str, args: tuple[m.Term, ...]) -> tuple[str, tuple[str, ...]]:

@@ -46,7 +46,7 @@ def lark_parser() -> Lark:
     except OSError:
         cache = False   # a read-only install: build it every time
     return Lark(GRAMMAR_FILE.read_text(encoding="utf-8"), parser="lalr",
-                lexer="contextual", start=["domain", "problem", "event"],
+                lexer="contextual", start=["domain", "problem", "event", "events"],
                 propagate_positions=True, maybe_placeholders=False, cache=cache)
 
 

@@ -82,17 +82,22 @@ def split(plan: Plan, at: float, *, tolerance: float = VAL_TOLERANCE
 
 
 def execute(task: GroundTask, plan: Plan, at: float, *, abort_running: bool = False,
-            tolerance: float = VAL_TOLERANCE) -> Execution:
+            tolerance: float = VAL_TOLERANCE, deferred: frozenset[int] = frozenset()
+            ) -> Execution:
     """The state of ``task`` at ``at`` when ``plan`` ran until then.
 
-    Raises :class:`PlannerError` when the plan fails before ``at`` (it cannot
-    have been executed; its own validation says why).
+    ``deferred``: indices (into ``plan.steps``) of running steps whose end
+    has not happened (:func:`pending_ends`).  Raises :class:`PlannerError`
+    when the plan fails before ``at`` (it cannot have been executed; its own
+    validation says why).
     """
     if at < 0 or at != at:
         raise PlannerError(f"the re-planning time must be a number >= 0, not {at:g}")
     done, running, rest = split(plan, at, tolerance=tolerance)
     if plan.temporal:
-        state = _temporal_state(task, done, running, at, abort_running, tolerance)
+        late = {id(plan.steps[k]) for k in deferred}
+        state = _temporal_state(task, done, running, at, abort_running, tolerance,
+                                [i for i, s in enumerate(running) if id(s) in late])
     else:
         result = validate(task, Plan(tuple(done), temporal=False), tolerance=tolerance)
         state = _checked(result, at)
@@ -113,10 +118,13 @@ def _checked(result: ValidationResult, at: float) -> State:
 
 
 def _temporal_state(task: GroundTask, done: list[PlanStep], running: list[PlanStep],
-                    at: float, abort: bool, tolerance: float) -> State:
+                    at: float, abort: bool, tolerance: float,
+                    deferred: list[int] | None = None) -> State:
     """Run the validator's phases on the happenings up to ``at`` (and the
-    running steps' ends, unless aborted)."""
+    running steps' ends, unless aborted; never those of ``deferred``, indices
+    into ``running``)."""
     steps = done + running
+    late_ids = {id(running[i]) for i in deferred or ()}
     index = task.action_index()
     for k, s in enumerate(steps):
         if (s.name, s.args) not in index:
@@ -130,12 +138,13 @@ def _temporal_state(task: GroundTask, done: list[PlanStep], running: list[PlanSt
     n = len(plan.steps)
     w = tolerance / 10
     run_ends = {k for k, s in enumerate(plan.steps) if _end(s) > at + w}
+    late = {k for k, s in enumerate(plan.steps) if id(s) in late_ids}
 
     def keep(ev) -> bool:
         if ev.step >= n:                      # a timed literal: only those before ``at``
             return ev.time <= at + w
         if ev.part == "end" and ev.step in run_ends:
-            return not abort
+            return not abort and ev.step not in late
         return True
 
     groups = [g2 for g2 in ([e for e in g if keep(e)] for g in groups) if g2]
@@ -147,11 +156,40 @@ def _temporal_state(task: GroundTask, done: list[PlanStep], running: list[PlanSt
     return run.state
 
 
+def pending_ends(task: GroundTask, plan: Plan, at: float, later: dict[int, float], *,
+                 tolerance: float = VAL_TOLERANCE) -> tuple[State, tuple[m.TimedLiteral, ...]]:
+    """The state at ``at`` when the running steps ``later`` (index into
+    ``plan.steps`` -> the time, after ``at``, when it now ends) have not
+    ended yet, and the timed literals that make their ends' facts happen
+    then.  Their numeric end effects are counted at ``at`` (a commitment, as
+    a finished running step's are: the energy is spent).
+
+    Why: a step the world makes last longer (a monitored mission) keeps
+    what its end gives back (its vehicle's ``motion-free``) until its new
+    end, so that no plan from the state uses it earlier."""
+    full = execute(task, plan, at, tolerance=tolerance).state
+    facts = full.facts.copy()
+    timed: list[m.TimedLiteral] = []
+    derived = task.derived.derived if task.derived is not None else None
+    for k, end in sorted(later.items(), key=lambda kv: kv[1]):
+        without = execute(task, plan, at, tolerance=tolerance, deferred=frozenset({k})).state
+        for i in np.flatnonzero(without.facts != full.facts):
+            if derived is not None and derived[i]:
+                continue
+            p, args = task.facts[int(i)]
+            timed.append(m.TimedLiteral(end, m.Atom(p, tuple(m.Constant(x) for x in args)),
+                                        bool(full.facts[i])))
+            facts[i] = without.facts[i]
+    return State(facts, full.values.copy()), tuple(timed)
+
+
 def state_problem(problem: m.Problem, task: GroundTask, state: State, *, at: float,
-                  name: str | None = None) -> m.Problem:
+                  name: str | None = None,
+                  pending: tuple[m.TimedLiteral, ...] = ()) -> m.Problem:
     """``problem`` with its initial state replaced by ``state`` (the facts
     and fluents the task grounds; the statics and what the grounder left
-    out as it was), its timed literals after ``at`` shifted by ``-at``."""
+    out as it was), its timed literals after ``at`` shifted by ``-at``, and
+    the timed literals ``pending`` (times after ``at`` already: :func:`pending_ends`)."""
     facts = {(p, args) for p, args in task.facts}
     derived = task.derived.derived if task.derived is not None else None
     init = [a for a in problem.init if (a.predicate, tuple(t.name for t in a.args)) not in facts]
@@ -169,6 +207,6 @@ def state_problem(problem: m.Problem, task: GroundTask, state: State, *, at: flo
             numeric.append(m.NumericInit(m.FluentRef(f, tuple(m.Constant(x) for x in args)),
                                          value))
     timed = tuple(dataclasses.replace(t, time=t.time - at) for t in problem.timed_init
-                  if t.time > at)
+                  if t.time > at) + pending
     return dataclasses.replace(problem, name=name or problem.name, init=tuple(init),
                                numeric_init=tuple(numeric), timed_init=timed, warnings=())

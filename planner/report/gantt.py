@@ -446,17 +446,19 @@ def _energy_axis(ax, row: Row, n: int, top: float, xmax: float) -> None:
                   1 - band * 0.62, band * 0.5)
 
 
-def figure(chart: Chart, title: str | None = None, now: float | None = None) -> "Figure":
+def figure(chart: Chart, title: str | None = None,
+           now: float | Sequence[float] | None = None) -> "Figure":
     """The matplotlib Figure of ``chart`` (what :func:`gantt` saves).
 
-    ``now``: a time to mark with a vertical line on every row (a re-plan's
-    T).  Bars carry the gid ``bar-K`` and their texts ``bar-label-K`` (K the
+    ``now``: a time (or times) to mark with a vertical line on every row (a
+    re-plan's T, a monitored mission's events).  Bars carry the gid ``bar-K`` and their texts ``bar-label-K`` (K the
     plan step), the energy texts ``energy-label``, so that tests can read
     the picture's objects."""
     # a bare Figure renders with the Agg (or SVG) canvas and leaves pyplot
     # and the process-wide backend alone
     from matplotlib.figure import Figure
 
+    marks_at = [] if now is None else [now] if isinstance(now, (int, float)) else list(now)
     color = bar_colors(chart)
     names = sorted(color)
     rows = chart.rows or (Row("(empty plan)", (), 1),)
@@ -486,8 +488,8 @@ def figure(chart: Chart, title: str | None = None, now: float | None = None) -> 
                         zorder=2, gid=f"bar-{b.step}")
         _bar_labels(ax, row, n, per_char, xmax)
         _draw_marks(ax, [m for m in chart.timed if m.row == row.name], row, n, per_char)
-        if now is not None:
-            ax.axvline(now, color="#c0392b", lw=1.4, zorder=5)
+        for t in marks_at:
+            ax.axvline(t, color="#c0392b", lw=1.4, zorder=5)
         top = n - 0.4 + (ENERGY_BAND if row.energy else 0.0)
         ax.set_ylim(-0.6, top)
         ax.set_yticks([])
@@ -515,7 +517,8 @@ def figure(chart: Chart, title: str | None = None, now: float | None = None) -> 
     return fig
 
 
-def _draw(chart: Chart, title: str | None, fmt: str, out, now: float | None = None) -> None:
+def _draw(chart: Chart, title: str | None, fmt: str, out,
+          now: float | Sequence[float] | None = None) -> None:
     figure(chart, title, now).savefig(out, format=fmt, dpi=110)
 
 
