@@ -140,3 +140,14 @@ def test_a_longer_step_that_is_not_running_is_bad_input(tmp_path, capsys):
     assert code == 2
     err = capsys.readouterr().err
     assert "events.pddl:2:3" in err and "is not running at 100" in err
+
+
+def test_replan_refuses_a_monitors_longer_step(tmp_path, capsys):
+    event = tmp_path / "event.pddl"
+    event.write_text("(:event (:longer (take-image auv5 anchor-e site-e) 1.5))\n")
+    code = main(["replan", str(DOMAIN), str(PROBLEM), str(PLAN), "--at", "800", "--event",
+                 str(event), "-o", str(tmp_path / "new.plan")])
+    assert code == 2
+    err = capsys.readouterr().err
+    assert "event.pddl:1:9" in err and "for planner monitor's scripts" in err
+    assert not (tmp_path / "new.plan").exists()

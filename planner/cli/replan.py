@@ -131,6 +131,8 @@ def _replan(args: argparse.Namespace, run: ReplanRun) -> int:
     process.freeze_heap()   # as solve does: the wall's timer needs the GIL
     plan = read_plan(args.plan)
     event = read_event(args.event) if args.event else None
+    if event is not None:
+        _check_replan_event(event, args.at)
     run.durative = loaded.task.durative
     progress = Progress(config.generations, False)    # made when a search starts
 
@@ -250,3 +252,18 @@ def print_replanned(a: ReplanAnswer, seconds: float, *, json: bool) -> None:
         print("; " + a.message)
     else:
         _print_plan(summary, a.output, a.plan)
+
+
+def _check_replan_event(event, at: float) -> None:
+    """A monitor's words in a re-plan's event file: ``:at`` must be ``--at``,
+    ``(:longer ...)`` is refused (a re-plan takes the plan as it ran)."""
+    from planner.errors import PDDLSemanticError
+
+    if event.longer:
+        raise PDDLSemanticError("(:longer ...) is for planner monitor's scripts: a re-plan "
+                                "takes the running steps as planned", event.longer[0].span,
+                                hint="run planner monitor with this event in its --events")
+    if event.at is not None and abs(event.at - at) > 1e-9:
+        raise PDDLSemanticError(f"the event says :at {event.at:g}, the re-plan is --at {at:g}",
+                                event.span, hint="drop :at, or give the same time")
+
