@@ -25,6 +25,7 @@ witness is computed from exactly the values the problem file states.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -47,11 +48,23 @@ MONITOR_TIME = 60         # s, one progress check
 SEPARATION = 0.01         # s between consecutive tasks of the witness plan
 WINDOW_SLACK = 60         # s, a window's margin beyond its step's duration (--windows)
 DOMAIN_NAMES = {False: "underwater", True: "underwater-windows"}  # by --windows
+FLEET_DOMAIN = "underwater-fleet"   # a mixed fleet's problems (domains/underwater-fleet.pddl)
+FLEETS = ("uniform", "mixed")
+#: the sensor each main task needs in domains/underwater-fleet.pddl
+SENSOR_OF = {"scan-area": "sidescan", "take-image": "camera", "measure": "sampler",
+             "follow-pipe": "multibeam", "follow-moving-object": "sidescan"}
+#: a mixed fleet's vehicle classes: (sensors, speed range m/s, swath range m); a
+#: survey vehicle is fast with wide sonars, an inspection or sampling one slow
+CLASSES = {"survey": (("sidescan", "multibeam"), (1.8, 2.5), (60, 100)),
+           "inspection": (("camera", "sidescan"), (1.0, 1.6), (30, 50)),
+           "sampling": (("sampler", "camera"), (0.8, 1.4), (30, 40))}
 
 
 @dataclass(frozen=True)
 class Vehicle:
-    """One AUV: cruise speed m/s, swath m, cruise power kW, modem kbit/s, battery kJ."""
+    """One AUV: cruise speed m/s, swath m, cruise power kW, modem kbit/s,
+    battery kJ; in a mixed fleet its class and the sensors it carries
+    (empty: a uniform fleet, every vehicle able to do every task)."""
 
     name: str
     velocity: float
@@ -59,6 +72,8 @@ class Vehicle:
     energy_rate: float
     modem_rate: float
     battery: float
+    kind: str = ""
+    sensors: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -140,6 +155,29 @@ def _vehicle_traits(rng: np.random.Generator) -> dict[str, float]:
             "energy_rate": _uniform(rng, 0.05, 0.3, 3), "modem_rate": _uniform(rng, 0.5, 2.0, 2)}
 
 
+def _mixed_fleet(rng: np.random.Generator, agents: int, needed: set[str]
+                 ) -> list[tuple[str, tuple[str, ...], dict[str, float]]]:
+    """(class, sensors, traits) per vehicle of a mixed fleet: classes drawn
+    from :data:`CLASSES`, speed and swath from the class's ranges, power and
+    modem as :func:`_vehicle_traits`; a sensor a task needs that no vehicle
+    drew is added to one vehicle, so that every task has a vehicle for it."""
+    out = []
+    for _ in range(agents):
+        kind = str(rng.choice(list(CLASSES)))
+        sensors, (v_lo, v_hi), (s_lo, s_hi) = CLASSES[kind]
+        traits = {"velocity": _uniform(rng, v_lo, v_hi, 2),
+                  "swath": float(rng.integers(s_lo, s_hi + 1)),
+                  "energy_rate": _uniform(rng, 0.05, 0.3, 3),
+                  "modem_rate": _uniform(rng, 0.5, 2.0, 2)}
+        out.append((kind, sensors, traits))
+    for sensor in sorted(needed):
+        if not any(sensor in s for _, s, _ in out):
+            v = int(rng.integers(agents))
+            kind, sensors, traits = out[v]
+            out[v] = (kind, tuple(sorted(sensors + (sensor,))), traits)
+    return out
+
+
 def _task(rng: np.random.Generator, kind: str, site: int, sites: int, measured: set[int],
           distances: np.ndarray, counter: dict[str, int]) -> MainTask:
     target = None
@@ -178,7 +216,8 @@ MAX_AGENTS, MAX_TASKS, MAX_SITES = 100, 1000, 500
 
 def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,
                    sites: int | None = None, kinds: tuple[str, ...] = KINDS,
-                   seed: int | None = None, name: str | None = None) -> Mission:
+                   seed: int | None = None, name: str | None = None,
+                   fleet: str = "uniform") -> Mission:
     """A random, solvable mission with ``agents`` AUVs and ``tasks`` main tasks.
 
     Parameters
@@ -191,6 +230,11 @@ def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,
         "follow-pipe" is dropped when there is only one.
     seed: recorded in the problem file's header only.
     name: the problem's name (default ``underwater-<agents>x<tasks>``).
+    fleet: "uniform" (every vehicle does every task, the draws of earlier
+        releases) or "mixed" (:data:`CLASSES`: each vehicle carries its
+        class's sensors and does only the tasks they allow; the witness
+        gives each task to a vehicle that can do it), for
+        ``domains/underwater-fleet.pddl``.
 
     Raises
     ------
@@ -200,6 +244,8 @@ def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,
                          ("sites", sites, MAX_SITES)):
         if n is not None and not 1 <= n <= top:
             raise ValueError(f"{what} must be from 1 to {top}, got {n}")
+    if fleet not in FLEETS:
+        raise ValueError(f"unknown fleet '{fleet}'; choose from {', '.join(FLEETS)}")
     unknown = [k for k in kinds if k not in KINDS]
     if unknown or not kinds:
         raise ValueError(f"unknown task kinds {unknown}; choose from {', '.join(KINDS)}")
@@ -226,17 +272,27 @@ def random_mission(agents: int, tasks: int, *, rng: np.random.Generator,
         site = int(rng.choice(free))
         main.append(_task(rng, kind, site, n_sites, measured, distances, counter))
 
-    traits = [_vehicle_traits(rng) for _ in range(agents)]
-    owner = rng.integers(agents, size=tasks)
+    if fleet == "mixed":
+        fleet_of = _mixed_fleet(rng, agents, {SENSOR_OF[t.kind] for t in main})
+        traits = [t for _, _, t in fleet_of]
+        able = {s: [v for v, (_, sensors, _) in enumerate(fleet_of) if s in sensors]
+                for s in set(SENSOR_OF.values())}
+        owner = np.array([int(rng.choice(able[SENSOR_OF[t.kind]])) for t in main],
+                         dtype=np.int64)
+    else:
+        fleet_of = [("", (), {})] * agents
+        traits = [_vehicle_traits(rng) for _ in range(agents)]
+        owner = rng.integers(agents, size=tasks)
     assignment = tuple(_tour([i for i in range(tasks) if owner[i] == v], main, distances)
                        for v in range(agents))
     margins = rng.uniform(1.3, 2.0, size=agents)
     vehicles = []
     for v, t in enumerate(traits):
-        probe = Vehicle(f"auv{v + 1}", battery=0.0, **t)
+        kind, sensors = fleet_of[v][0], fleet_of[v][1]
+        probe = Vehicle(f"auv{v + 1}", battery=0.0, kind=kind, sensors=sensors, **t)
         need = max(_tour_energy(probe, [main[i] for i in assignment[v]], distances),
                    _round_trip_energy(probe, distances))
-        vehicles.append(Vehicle(probe.name, battery=float(math.ceil(need * margins[v])), **t))
+        vehicles.append(dataclasses.replace(probe, battery=float(math.ceil(need * margins[v]))))
     return Mission(name or f"underwater-{agents}x{tasks}", seed, tuple(vehicles), sites,
                    tuple(main), distances, assignment)
 
@@ -418,6 +474,11 @@ def mission_pddl(mission: Mission, *, header: str = "", windows: bool = False) -
     area windows as timed initial literals (:func:`mission_windows`; raises
     its ValueError)."""
     m = mission
+    mixed = any(v.sensors for v in m.vehicles)
+    if mixed and windows:
+        raise ValueError("--windows is for the uniform fleet (domains/underwater-windows.pddl "
+                         "has no sensors); a mixed fleet's problems are for "
+                         "domains/underwater-fleet.pddl")
     spans = mission_windows(m) if windows else {}
     out = [f"; {line}" if line else ";" for line in header.splitlines()]
     out += [f"; {m.name}: {len(m.vehicles)} AUVs, {len(m.tasks)} main tasks, "
@@ -430,7 +491,10 @@ def mission_pddl(mission: Mission, *, header: str = "", windows: bool = False) -
                f"; a slack of the step's duration + {WINDOW_SLACK} s each side (the comm",
                "; windows are the ship's passes, the same for every AUV)."]
               if windows else []),
-            f"(define (problem {m.name})", f"  (:domain {DOMAIN_NAMES[windows]})",
+            *([f"; Mixed fleet: {v.name} {v.kind} ({', '.join(v.sensors)})"
+               for v in m.vehicles] if mixed else []),
+            f"(define (problem {m.name})",
+            f"  (:domain {FLEET_DOMAIN if mixed else DOMAIN_NAMES[windows]})",
             "  (:objects"]
     out.append("    " + " ".join(v.name for v in m.vehicles) + " - auv")
     out.append("    " + " ".join(s.name for s in m.sites) + " - location")
@@ -450,6 +514,8 @@ def mission_pddl(mission: Mission, *, header: str = "", windows: bool = False) -
         out.append(f"    (= (battery {v.name}) {_num(v.battery)}) "
                    f"(= (modem-rate {v.name}) {_num(v.modem_rate)}) "
                    f"(= (monitor-time {v.name}) {MONITOR_TIME})")
+        if v.sensors:
+            out.append("    " + " ".join(f"(carries {v.name} {s})" for s in v.sensors))
     for t in m.tasks:
         site = m.sites[t.site].name
         if t.kind == "scan-area":

@@ -103,6 +103,8 @@ class Row:
     curve's first level.  ``energy_span``: the (lowest, highest) levels the
     energy axis spans, when rows are to be compared on one scale (a
     re-plan's old and new row of an agent); None: the curve's own.
+    ``detail``: a second line under the name (:func:`agent_detail`: a mixed
+    fleet's sensors).
     """
 
     name: str
@@ -112,6 +114,7 @@ class Row:
     energy: tuple[tuple[float, float], ...] = ()
     energy_reference: float | None = None
     energy_span: tuple[float, float] | None = None
+    detail: str = ""
 
     @property
     def energy_initial(self) -> float | None:
@@ -246,6 +249,31 @@ def replay(task: GroundTask, plan: Plan, fluents: Sequence[int]) -> list[tuple[f
     return out
 
 
+#: an agent's static facts shown under its row's name, at most
+DETAIL_FACTS = 4
+
+
+def agent_detail(task: GroundTask, agent: str) -> str:
+    """What an agent's row says under its name: its static facts of one or
+    two arguments with the agent first, ``(carries auv1 camera)`` written
+    ``carries camera``, one predicate's objects together (``carries camera,
+    sidescan``); nothing when it has more than :data:`DETAIL_FACTS` of them
+    (a rover's traversable paths are not what sets it apart).
+
+    Why: in a mixed fleet what a vehicle can do is what it carries, and the
+    chart should say why a task went to it."""
+    found: dict[str, list[str]] = {}
+    count = 0
+    for text in task.static_facts:
+        parts = text.strip("()").split()
+        if len(parts) in (2, 3) and parts[1] == agent:
+            found.setdefault(parts[0], []).extend(parts[2:])
+            count += 1
+    if not found or count > DETAIL_FACTS:
+        return ""
+    return "; ".join(f"{p} {', '.join(objs)}" if objs else p for p, objs in found.items())
+
+
 def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None,
                agent_type: str | None = None) -> Chart:
     """The rows, bars, lanes and energy curves of a plan's Gantt chart.
@@ -293,7 +321,8 @@ def chart_rows(task: GroundTask, plan: Plan, *, energy_fluent: str | None = None
             bars.append(Bar(k, s.name, " ".join((s.name,) + rest), times[k][0], times[k][1], ln))
         fluent = f"({efn} {name})" if name in curves else None
         curve = tuple(curves.get(name, ()))
-        rows.append(Row(name, tuple(bars), n, fluent, curve, curve[0][1] if curve else None))
+        rows.append(Row(name, tuple(bars), n, fluent, curve, curve[0][1] if curve else None,
+                        detail=agent_detail(task, name) if name in agent_set else ""))
     end = max((e for _, e in times), default=0.0)
     marks = timed_marks(task, agent_set) if plan.temporal else ()
     if any(m.row == TIMED_ROW for m in marks):
@@ -493,7 +522,8 @@ def figure(chart: Chart, title: str | None = None,
         top = n - 0.4 + (ENERGY_BAND if row.energy else 0.0)
         ax.set_ylim(-0.6, top)
         ax.set_yticks([])
-        ax.set_ylabel(row.name, rotation=0, ha="right", va="center", fontsize=9)
+        ax.set_ylabel(row.name + (f"\n{row.detail}" if row.detail else ""), rotation=0,
+                      ha="right", va="center", fontsize=9)
         ax.set_xlim(0, xmax)
         ax.grid(axis="x", color="0.88", lw=0.6, zorder=0)
         ax.set_axisbelow(True)
