@@ -84,7 +84,7 @@ class Informed:
     balance_rate: float = 0.5    # chance that a goal atom goes to the agent that would finish first
     # chance that a repaired row short of a numeric condition by about k
     # steps gets a step (or a short cycle) that moves it repeated k times
-    # instead (search/mutation.py repeat_genes; numeric tasks only)
+    # instead (search/repetition.py repeat_genes; numeric tasks only)
     repeat_rate: float = 0.3
 
     def __post_init__(self) -> None:

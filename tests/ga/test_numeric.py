@@ -18,7 +18,7 @@ import pytest
 
 from planner.ga import GAConfig, evolve
 from planner.ga.heuristics import numeric
-from planner.ga.search import mutation
+from planner.ga.search import achievers, mutation, repetition
 from planner.ga.sim import rules
 from planner.ga.sim.fitness import evaluate, prepare
 from planner.grounding import ground
@@ -110,9 +110,9 @@ def test_repetition_closes_a_numeric_goals_gap(tmp_path):
     row = np.array([[1, inc, inc, inc, 0, 0]], dtype=np.int32)
     fit = evaluate(model, row)
     assert not fit.feasible[0] and fit.fail[0, 0] < 0       # every step applies, goal unmet
-    ach = mutation.build_achievers(model.compiled, model.task.goal)
+    ach = achievers.build_achievers(model.compiled, model.task.goal)
     out = mutation.mut_repeat(row, rng=np.random.default_rng(0), enc=enc, rate=1.0,
-                              found=mutation.Findings.of(fit), achievers=ach,
+                              found=achievers.Findings.of(fit), achievers=ach,
                               compiled=model.compiled)
     assert int((out[0] == inc).sum()) == 50
     assert evaluate(model, out).feasible[0]
@@ -128,9 +128,9 @@ def test_repetition_leaves_a_row_short_of_nothing_unchanged(tmp_path):
     row[0, 0], row[0, 1:51] = 1, inc
     fit = evaluate(model, row)
     assert fit.feasible[0]
-    ach = mutation.build_achievers(model.compiled, model.task.goal)
+    ach = achievers.build_achievers(model.compiled, model.task.goal)
     out = mutation.mut_repeat(row, rng=np.random.default_rng(0), enc=model.encoding, rate=1.0,
-                              found=mutation.Findings.of(fit), achievers=ach,
+                              found=achievers.Findings.of(fit), achievers=ach,
                               compiled=model.compiled)
     assert np.array_equal(out, row)
 
@@ -139,7 +139,7 @@ def test_repetition_leaves_a_row_short_of_nothing_unchanged(tmp_path):
 def test_repeat_rate_is_a_rate(bad):
     with pytest.raises(ValueError, match="repeat_rate"):
         GAConfig(repeat_rate=bad)
-    assert GAConfig().repeat_rate == mutation.REPEAT_RATE
+    assert GAConfig().repeat_rate == repetition.REPEAT_RATE
 
 
 REFUEL_DOMAIN = """(define (domain trip)
@@ -174,9 +174,9 @@ def test_repetition_refuels_before_a_move_short_of_fuel(tmp_path):
     row = np.array([[1, go, 0, 0, 0, 0]], dtype=np.int32)
     fit = evaluate(model, row)
     assert fit.fail[0, 0] == 1 and fit.fail[0, 1] == rules.F_NUMERIC
-    ach = mutation.build_achievers(model.compiled, model.task.goal)
+    ach = achievers.build_achievers(model.compiled, model.task.goal)
     out = mutation.mut_repeat(row, rng=np.random.default_rng(0), enc=enc, rate=1.0,
-                              found=mutation.Findings.of(fit), achievers=ach,
+                              found=achievers.Findings.of(fit), achievers=ach,
                               compiled=model.compiled)
     assert out[0][out[0] > 0].tolist() == [1, refuel, refuel, refuel, go]
     assert evaluate(model, out).feasible[0]

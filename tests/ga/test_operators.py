@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from planner.ga import build_encoding, evaluate, prepare
-from planner.ga.search import crossover, mutation, selection
+from planner.ga.search import achievers, crossover, mutation, selection
 from planner.ga.config import GAConfig
 from planner.ga.search.init import init_random
 from planner.ga.sim.kernel import F_MISSING
@@ -115,9 +115,9 @@ def test_insert_achiever_puts_the_missing_fact_s_achiever_before_the_failing_ste
     fit = evaluate(model, pop)
     assert fit.fail[0, 0] == 2 and fit.fail[0, 1] == F_MISSING
     assert task.fact_name(int(fit.fail[0, 2])) == "(at r1 b)"
-    ach = mutation.build_achievers(model.compiled, task.goal)
+    ach = achievers.build_achievers(model.compiled, task.goal)
     out = mutation.mut_insert_achiever(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
-                                       found=mutation.Findings(fit.fail, fit.final_facts),
+                                       found=achievers.Findings(fit.fail, fit.final_facts),
                                        achievers=ach)
     assert out.shape == pop.shape
     inserted = task.actions[int(enc.bind[out[0, 2] - enc.n_agents - 1, 0])]
@@ -138,9 +138,9 @@ def test_insert_achiever_puts_an_end_fault_s_provider_after_the_step():
     fit = evaluate(model, pop)
     assert fit.count("end")[0] == 1 and fit.fail[0, 0] == 1
     assert task.fact_name(int(fit.fail[0, 2])) == "(held k2)"
-    ach = mutation.build_achievers(model.compiled, task.goal)
+    ach = achievers.build_achievers(model.compiled, task.goal)
     out = mutation.mut_insert_achiever(pop, rng=np.random.default_rng(0), enc=enc, rate=1.0,
-                                       found=mutation.Findings(fit.fail, fit.final_facts),
+                                       found=achievers.Findings(fit.fail, fit.final_facts),
                                        achievers=ach, compiled=model.compiled, explore=0.0)
     assert out[0].tolist() == [A1, use, hold, 0]
     grown = evaluate(model, out)

@@ -83,7 +83,7 @@ import numpy as np
 
 from planner.ga.config import GAConfig
 from planner.ga.heuristics.seeds import repairs, seed_chromosome, seed_rows
-from planner.ga.search import local, mutation, selection
+from planner.ga.search import achievers, local, mutation, selection
 from planner.ga.search.init import init_population
 from planner.ga.search.state import (PHASE_POLISH, PHASE_SEARCH, STOP_FEASIBLE,  # noqa: F401
                                      STOP_GENERATIONS, STOP_INTERRUPTED, STOP_PATIENCE,
@@ -237,7 +237,7 @@ class _Run:
 
     model: FitnessModel
     config: GAConfig
-    ach: mutation.Achievers | None
+    ach: achievers.Achievers | None
     clock: Callable[[], float]
     t0: float
     out_of_time: Callable[[], bool] | None
@@ -335,7 +335,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
         lambda: clock() - t0 >= config.time_limit)
     model = model if model is not None else prepare(task, config)
     task = model.task  # conditional effects split into variants: the indices refer to it
-    ach = mutation.achievers_of(model) if config.operators == "informed" else None
+    ach = achievers.achievers_of(model) if config.operators == "informed" else None
     warmup.start(model, ach, mutation.warm_insert_achiever)  # a cold numba cache: two cores
     run = _Run(model, config, ach, clock, t0, out_of_time, callback, should_stop,
                on_improvement, toolbox)

@@ -63,7 +63,7 @@ import numpy as np
 from planner.errors import OptionError
 from planner.ga.config import GAConfig
 from planner.ga.heuristics.seeds import seed_rows
-from planner.ga.search import local, mutation, pareto, selection
+from planner.ga.search import achievers, local, pareto, selection
 from planner.ga.search.algorithm import evolve
 from planner.ga.search.init import init_population
 from planner.ga.search.state import (STOP_INTERRUPTED, GenerationStats, SearchState, StopReason,
@@ -355,7 +355,7 @@ def _front_generations(run: _FrontRun, state: _FrontState, archive: _Archive,
     model, config, obj, cap = run.model, run.config, run.obj, run.cap
     breeding = Breeding(elite=lambda s: _elite(s.F, s.fit, cap, config.elite),
                         rank=lambda s: pareto.order(s.F, s.fit.feasible, s.fit.cost),
-                        ach=(mutation.achievers_of(model)
+                        ach=(achievers.achievers_of(model)
                              if config.operators == "informed" else None),
                         toolbox=run.toolbox)
     try:

@@ -16,7 +16,7 @@ from typing import Callable
 
 import numpy as np
 
-from planner.ga.search import mutation
+from planner.ga.search import achievers, mutation
 from planner.ga.search.climb import CHUNK_CELLS, Candidates
 from planner.ga.sim import kernel
 from planner.ga.sim.fitness import FitnessModel, evaluate
@@ -255,7 +255,7 @@ def _stack(rows: list[np.ndarray]) -> np.ndarray:
 
 def _repair_setup(model: FitnessModel, pop: np.ndarray, room: int):
     """The achiever tables, and ``pop`` with ``room`` inactive genes more."""
-    ach = mutation.achievers_of(model)
+    ach = achievers.achievers_of(model)
     return ach, np.ascontiguousarray(np.pad(pop, ((0, 0), (0, room))), dtype=np.int32)
 
 
@@ -309,7 +309,7 @@ def _settle_rows(model: FitnessModel, pop: np.ndarray, donor: np.ndarray, given:
         dropped = mutation.mut_drop_failing(pop, rng=rng, enc=model.encoding, rate=1.0,
                                             fail=f.fail)
         grown = mutation.mut_insert_achiever(pop, rng=rng, enc=model.encoding, rate=1.0,
-                                             found=mutation.Findings.of(f), achievers=ach,
+                                             found=achievers.Findings.of(f), achievers=ach,
                                              compiled=model.compiled, explore=0.0,
                                              balance=1.0)
         fact = np.maximum(f.fail[:, 2], 0)
@@ -341,7 +341,7 @@ def _repair_rows(model: FitnessModel, pop: np.ndarray, budget: Repair,
         f = evaluate(model, pop)
         evals += len(pop)
         pop = mutation.mut_insert_achiever(pop, rng=rng, enc=model.encoding, rate=1.0,
-                                           found=mutation.Findings.of(f), achievers=ach,
+                                           found=achievers.Findings.of(f), achievers=ach,
                                            compiled=model.compiled, explore=0.0,
                                            balance=model.config.balance_rate)
     return np.ascontiguousarray(pop, dtype=np.int32), evals

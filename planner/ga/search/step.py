@@ -25,7 +25,7 @@ import numpy as np
 
 from planner.ga.config import GAConfig
 from planner.ga.encoding import Encoding
-from planner.ga.search import crossover, mutation, selection
+from planner.ga.search import achievers, crossover, mutation, selection
 from planner.ga.search.init import init_random
 from planner.ga.search.state import Feasible, GenerationStats, SearchState
 from planner.ga.search.toolbox import TOOLBOX, Toolbox
@@ -141,7 +141,7 @@ def distinct_feasible(pop: np.ndarray, fit: Fitness, k: int) -> list[np.ndarray]
     return out
 
 
-def informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach: mutation.Achievers,
+def informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach: achievers.Achievers,
              steps: int, *, rng: np.random.Generator, balance: float = 0.0,
              repeat: float | None = None) -> tuple[np.ndarray, int]:
     """Informed variation of every row of ``pop`` (whose fitness is ``fit``):
@@ -170,7 +170,7 @@ def informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach: mutation.A
             evals += len(again)
         prev = sub
         sub = mutation.mut_insert_achiever(room(sub, 3), rng=rng, enc=enc, rate=1.0,
-                                           found=mutation.Findings.of(sf), achievers=ach,
+                                           found=achievers.Findings.of(sf), achievers=ach,
                                            compiled=model.compiled, balance=balance,
                                            repeat=repeat)
     out = pad_to(out, sub.shape[1])
@@ -179,7 +179,7 @@ def informed(model: FitnessModel, pop: np.ndarray, fit: Fitness, ach: mutation.A
 
 
 def offspring(model: FitnessModel, pop: np.ndarray, fit: Fitness, cost: np.ndarray, n_off: int,
-              ach: mutation.Achievers | None, rate: float, config: GAConfig, *,
+              ach: achievers.Achievers | None, rate: float, config: GAConfig, *,
               rng: np.random.Generator, toolbox: Toolbox = TOOLBOX
               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
     """One generation's ``n_off`` children of parents drawn by rank on
@@ -217,7 +217,7 @@ class Breeding:
 
     elite: Callable[[SearchState], np.ndarray]
     rank: Callable[[SearchState], np.ndarray]
-    ach: mutation.Achievers | None = None
+    ach: achievers.Achievers | None = None
     toolbox: Toolbox = TOOLBOX
 
 

@@ -188,7 +188,7 @@ def work(F: int, N: int, L: int, n_agents: int, n_eff: int, n_undo: int) -> Work
 class RepairTables(NamedTuple):
     """What :func:`planner.ga.sim.repair.insert_achievers` reads of the task:
     the achievers (adders and deleters) of each fact, as CSR arrays, and how
-    to rank them (``planner.ga.search.mutation.Achievers`` builds them)."""
+    to rank them (``planner.ga.search.achievers.Achievers`` builds them)."""
 
     add_ptr: np.ndarray     # int64[F + 1] where each fact's adders start in add_idx
     add_idx: np.ndarray     # int32[*] actions adding it
