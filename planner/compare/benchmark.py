@@ -2,18 +2,28 @@
 
 Layout read: a *domain folder* holds ``domain.pddl`` and
 ``instances/instance-N.pddl`` (the layout of the shared IPC benchmarks); the
-folder given is a domain folder or a folder of them.  Every run (domain,
-instance, planner) is appended to ``runs.csv`` as soon as it ends, so a
-sweep that is stopped resumes where it was: runs already in the CSV are not
-run again.
+folder given is a domain folder or a folder of them.  A sweep makes one run
+per planner, instance and seed (:func:`plan_runs`: a planner that takes no
+seed runs once per instance).  Every run is appended to ``runs.csv`` as
+soon as it ends, so a sweep that is stopped resumes where it was: runs
+already in the CSV are not run again.
 
-The summary, per planner and domain: coverage (instances solved with a plan
-the validators accept, over the instances the planner could run: "n/a" when
-it supports none or is not installed), median time of those runs, and
-quality ratios per instance against the best plan any planner found for it,
-``best / ours`` for plan length, makespan and metric (1 = as good as the
-best, lower = worse; averaged over the planner's accepted runs; metrics are
-taken as minimised, the IPC convention of these domains).
+Each run records three times (:class:`~planner.compare.rows.Row`): the
+first plan, the plan returned, and the process's wall time; the genetic
+planner is anytime, so its first plan comes long before the limit it
+returns at, and the tables and the solved-against-time plot use the
+first-plan time.
+
+The summary, per planner and domain: runs (instances x seeds) and those
+solved with a plan the validators accept, coverage (solved over the runs
+the planner could make: "n/a" when it supports none or is not installed),
+the median and interquartile range of the first-plan time of those runs,
+the IPC quality and agile scores (:mod:`planner.compare.scores`), and
+quality ratios per instance against the best plan any planner found for
+it, ``best / ours`` for plan length, makespan and metric (1 = as good as
+the best, lower = worse; averaged over the planner's accepted runs; metrics
+are taken as minimised, the IPC convention of these domains).  Per
+instance, over the seeds: :func:`planner.compare.scores.seed_spreads`.
 """
 
 from __future__ import annotations
@@ -27,22 +37,28 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
+from planner.compare import scores
 from planner.compare.rows import Judge, Row
-from planner.compare.runners import RunStatus, run_planner
+from planner.compare.runners import RunStatus, run_planner, takes_seed
 from planner.compare.table import csv_value, row_from_record
-from planner.errors import PlannerError
+from planner.errors import InputFileError, PlannerError, SourceSpan
 from planner.fileio import atomic_output
 
-RUN_COLUMNS = ("domain", "instance", "planner", "status", "valid", "val_valid", "seconds",
-               "actions", "makespan", "metric", "note")
-SUMMARY_COLUMNS = ("domain", "planner", "instances", "solved", "coverage", "median_seconds",
+RUN_COLUMNS = ("domain", "instance", "planner", "seed", "status", "valid", "val_valid",
+               "seconds", "actions", "makespan", "metric", "note", "first_seconds",
+               "final_seconds", "wall_seconds")
+SUMMARY_COLUMNS = ("domain", "planner", "instances", "seeds", "runs", "solved", "coverage",
+                   "first_median", "first_iqr", "quality_score", "agile_score",
                    "length_ratio", "makespan_ratio", "metric_ratio")
 _INSTANCE = re.compile(r"instance-(\d+)\.pddl$")
 #: statuses of runs a planner could not attempt: they do not count in coverage
 _NOT_RUN = frozenset({RunStatus.UNSUPPORTED.value, RunStatus.NOT_INSTALLED.value})
 #: the line under every summary table
 RATIO_NOTE = ("ratios: the best plan any planner found / this planner's (1 = as good as the "
-              "best, lower = worse); coverage n/a: the planner supports no instance here")
+              "best, lower = worse); coverage n/a: the planner supports no instance here; "
+              "first: seconds to the first valid plan; scores: IPC quality (best cost / "
+              "cost) and IPC 2014 agile (1 / (1 + log10(T / T*)), T >= 1 s), summed over "
+              "instances, per seed averaged over seeds; unsolved 0")
 
 
 @dataclass(frozen=True)
@@ -55,19 +71,21 @@ class Instance:
 
 @dataclass(frozen=True)
 class Run:
-    """One line of ``runs.csv``."""
+    """One line of ``runs.csv``; ``seed`` None for a planner that takes none."""
 
     domain: str
     instance: int
     row: Row
+    seed: int | None = None
 
     @property
-    def key(self) -> tuple[str, int, str]:
-        return (self.domain, self.instance, self.row.planner)
+    def key(self) -> tuple[str, int, str, int | None]:
+        return (self.domain, self.instance, self.row.planner, self.seed)
 
 
-def parse_range(text: str | None) -> set[int] | None:
-    """``"1-3,7"`` -> {1, 2, 3, 7}; None or "" -> None (all instances)."""
+def parse_range(text: str | None, what: str = "instance") -> set[int] | None:
+    """``"1-3,7"`` -> {1, 2, 3, 7}; None or "" -> None (all instances).
+    ``what`` names the numbers in the error (``instance``, ``seed``)."""
     if not text:
         return None
     out: set[int] = set()
@@ -75,12 +93,21 @@ def parse_range(text: str | None) -> set[int] | None:
         part = part.strip()
         m = re.fullmatch(r"(\d+)(?:\s*-\s*(\d+))?", part)
         if m is None:
-            raise PlannerError(f"bad instance range {part!r}: write e.g. 1-10 or 1,3,5-7")
+            raise PlannerError(f"bad {what} range {part!r}: write e.g. 1-10 or 1,3,5-7")
         lo, hi = int(m.group(1)), int(m.group(2) or m.group(1))
         if hi < lo:
-            raise PlannerError(f"bad instance range {part!r}: {hi} < {lo}")
+            raise PlannerError(f"bad {what} range {part!r}: {hi} < {lo}")
         out.update(range(lo, hi + 1))
     return out
+
+
+def plan_runs(instances: Sequence[Instance], planners: Sequence[str],
+              seeds: Sequence[int]) -> list[tuple[Instance, str, int | None]]:
+    """The runs of a sweep, in the order they are made: per instance, per
+    planner, per seed; a planner that takes no seed
+    (:func:`~planner.compare.runners.takes_seed`) once, with seed None."""
+    return [(inst, planner, seed) for inst in instances for planner in planners
+            for seed in (seeds if takes_seed(planner) else (None,))]
 
 
 def find_instances(folder: str | os.PathLike[str], numbers: set[int] | None = None) -> list[Instance]:
@@ -104,18 +131,44 @@ def find_instances(folder: str | os.PathLike[str], numbers: set[int] | None = No
 
 
 def read_runs(path: str | os.PathLike[str]) -> list[Run]:
-    """The runs of a ``runs.csv``; [] when it does not exist."""
+    """The runs of a ``runs.csv``; [] when it does not exist.
+
+    One written before the seeds and the anytime times (no ``seed`` or
+    ``first_seconds`` column) is refused: its genetic runs' times are their
+    limits, and which seed they ran is unknown, so resuming would mix two
+    kinds of rows.  A line that does not read is an
+    :class:`~planner.errors.InputFileError` at its file:line.
+    """
     p = Path(path)
     if not p.is_file():
         return []
     with open(p, newline="", encoding="utf-8") as fh:
-        return [Run(rec["domain"], int(rec["instance"]), row_from_record(rec))
-                for rec in csv.DictReader(fh)]
+        reader = csv.DictReader(fh)
+        missing = [c for c in RUN_COLUMNS if c not in (reader.fieldnames or RUN_COLUMNS)]
+        if missing:
+            raise InputFileError(
+                f"{p} was written by an older planner benchmark: no column "
+                f"{', '.join(missing)}", span=SourceSpan(str(p), 1, 1),
+                hint="its genetic runs' times are their time limits, not first plans, and "
+                     "their seed is unknown; move it away or give another --out "
+                     "to run the sweep again")
+        out = []
+        for rec in reader:
+            try:
+                seed = None if rec["seed"] in ("", None) else int(rec["seed"])
+                out.append(Run(rec["domain"], int(rec["instance"]), row_from_record(rec), seed))
+            except (ValueError, TypeError, KeyError) as exc:
+                raise InputFileError(f"a run that does not read ({exc})",
+                                     span=SourceSpan(str(p), reader.line_num, 1),
+                                     hint="a sweep stopped while writing leaves a cut "
+                                          "last line: delete it to rerun that run") from None
+        return out
 
 
 def _append(path: Path, run: Run) -> None:
     new = not path.is_file() or path.stat().st_size == 0
     rec = {"domain": run.domain, "instance": str(run.instance),
+           "seed": "" if run.seed is None else str(run.seed),
            **{c: csv_value(getattr(run.row, c)) for c in Row.columns()}}
     with open(path, "a", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=RUN_COLUMNS, lineterminator="\n")
@@ -128,36 +181,39 @@ def _append(path: Path, run: Run) -> None:
 
 def run_benchmark(folder: str | os.PathLike[str], planners: Sequence[str], out_dir: str | os.PathLike[str],
                   *, numbers: set[int] | None = None, time_limit: float = 60.0, seed: int = 0,
+                  seeds: Sequence[int] | None = None,
                   ga_options: dict | None = None, use_val: bool = True,
                   progress: Callable[[Run, bool], None] | None = None) -> list[Run]:
-    """Run every planner on every instance not yet in ``out_dir/runs.csv``.
+    """Run every planner on every instance, with every seed (``seeds``, else
+    ``seed`` alone), that is not yet in ``out_dir/runs.csv``.
 
-    Returns all runs of the CSV (old and new) for the instances and planners
-    asked.  ``progress(run, skipped)`` is called after each run or skip.
+    Returns all runs of the CSV (old and new) for the instances, planners
+    and seeds asked.  ``progress(run, skipped)`` is called after each run or skip.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
     done = {r.key: r for r in read_runs(csv_path)}
     result = []
-    for inst in find_instances(folder, numbers):
-        judge = None
-        for planner in planners:
-            key = (inst.domain, inst.number, planner)
-            if key in done:
-                result.append(done[key])
-                if progress:
-                    progress(done[key], True)
-                continue
-            if judge is None:
-                judge = Judge(inst.domain_file, inst.problem_file, use_val=use_val)
-            run = run_planner(planner, inst.domain_file, inst.problem_file,
-                              time_limit=time_limit, seed=seed, ga_options=ga_options)
-            rec = Run(inst.domain, inst.number, judge.row(run))
-            _append(csv_path, rec)
-            result.append(rec)
+    judges: dict[Instance, Judge] = {}
+    for inst, planner, s in plan_runs(find_instances(folder, numbers), planners,
+                                      [seed] if seeds is None else seeds):
+        key = (inst.domain, inst.number, planner, s)
+        if key in done:
+            result.append(done[key])
             if progress:
-                progress(rec, False)
+                progress(done[key], True)
+            continue
+        if inst not in judges:
+            judges = {inst: Judge(inst.domain_file, inst.problem_file, use_val=use_val)}
+        run = run_planner(planner, inst.domain_file, inst.problem_file,
+                          time_limit=time_limit, seed=0 if s is None else s,
+                          ga_options=ga_options)
+        rec = Run(inst.domain, inst.number, judges[inst].row(run), s)
+        _append(csv_path, rec)
+        result.append(rec)
+        if progress:
+            progress(rec, False)
     return result
 
 
@@ -180,7 +236,7 @@ def ratio(best: float, ours: float) -> float:
     return best / ours
 
 
-def instance_ratios(runs: Sequence[Run], attr: str) -> dict[tuple[str, int, str], float]:
+def instance_ratios(runs: Sequence[Run], attr: str) -> dict[tuple[str, int, str, int | None], float]:
     """best / ours of ``attr`` for each accepted run, keyed by run key."""
     best = _quality(runs, attr)
     out = {}
@@ -191,9 +247,15 @@ def instance_ratios(runs: Sequence[Run], attr: str) -> dict[tuple[str, int, str]
     return out
 
 
-def summarize(runs: Sequence[Run]) -> list[dict[str, object]]:
-    """One summary record per (domain, planner), in SUMMARY_COLUMNS."""
+def summarize(runs: Sequence[Run],
+              best_known: dict[tuple[str, int], float] | None = None) -> list[dict[str, object]]:
+    """One summary record per (domain, planner), in SUMMARY_COLUMNS.
+
+    ``best_known``: costs per (domain, instance) that the quality score's
+    reference may not exceed (:func:`planner.compare.scores.read_best_known`).
+    """
     ratios = {a: instance_ratios(runs, a) for a in ("actions", "makespan", "metric")}
+    ipc = scores.domain_scores(runs, best_known)
     groups: dict[tuple[str, str], list[Run]] = defaultdict(list)
     for r in runs:
         groups[(r.domain, r.row.planner)].append(r)
@@ -201,32 +263,63 @@ def summarize(runs: Sequence[Run]) -> list[dict[str, object]]:
     for (domain, planner), rs in sorted(groups.items()):
         ok = [r for r in rs if r.row.accepted]
         tried = [r for r in rs if r.row.status not in _NOT_RUN]
-        times = [r.row.seconds for r in ok if r.row.seconds is not None]
+        first = scores.spread([r.row.first_seconds for r in ok
+                               if r.row.first_seconds is not None])
 
         def mean(attr: str) -> float | None:
             vals = [ratios[attr][r.key] for r in ok if r.key in ratios[attr]]
             return round(statistics.fmean(vals), 4) if vals else None
 
-        out.append({"domain": domain, "planner": planner, "instances": len(rs),
-                    "solved": len(ok),
+        instances = {r.instance for r in rs}
+        out.append({"domain": domain, "planner": planner, "instances": len(instances),
+                    "seeds": max(sum(r.instance == n for r in rs) for n in instances),
+                    "runs": len(rs), "solved": len(ok),
                     "coverage": round(len(ok) / len(tried), 4) if tried else None,
-                    "median_seconds": round(statistics.median(times), 3) if times else None,
+                    "first_median": None if first is None else round(first["median"], 3),
+                    "first_iqr": None if first is None else round(first["iqr"], 3),
+                    "quality_score": ipc[(domain, planner)].quality,
+                    "agile_score": ipc[(domain, planner)].agile,
                     "length_ratio": mean("actions"), "makespan_ratio": mean("makespan"),
                     "metric_ratio": mean("metric")})
     return out
 
 
-def write_summary(summary: Sequence[dict[str, object]], out_dir: str | os.PathLike[str]) -> tuple[Path, Path]:
-    """``summary.csv`` and ``summary.md`` in ``out_dir``."""
+def write_summary(summary: Sequence[dict[str, object]], out_dir: str | os.PathLike[str],
+                  spreads: Sequence[dict[str, object]] | None = None) -> tuple[Path, Path]:
+    """``summary.csv`` and ``summary.md`` in ``out_dir``; with ``spreads``
+    (:func:`planner.compare.scores.seed_spreads`) also ``spread.csv``, and
+    the per-instance table below the summary in ``summary.md``."""
     out = Path(out_dir)
     csv_path, md_path = out / "summary.csv", out / "summary.md"
-    with open(csv_path, "w", newline="", encoding="utf-8") as fh:
-        w = csv.DictWriter(fh, fieldnames=SUMMARY_COLUMNS, lineterminator="\n")
-        w.writeheader()
-        for rec in summary:
-            w.writerow({k: csv_value(v) for k, v in rec.items()})
-    md_path.write_text(format_summary(summary, markdown=True), encoding="utf-8")
+    _write_records(csv_path, SUMMARY_COLUMNS, summary)
+    text = format_summary(summary, markdown=True)
+    if spreads is not None:
+        _write_records(out / "spread.csv", scores.SPREAD_COLUMNS, spreads)
+        text += "\n" + format_spreads(spreads, markdown=True)
+    with atomic_output(md_path) as fh:
+        fh.write(text)
     return csv_path, md_path
+
+
+def _write_records(path: Path, columns: Sequence[str],
+                   records: Sequence[dict[str, object]]) -> None:
+    with atomic_output(path) as fh:
+        w = csv.DictWriter(fh, fieldnames=columns, lineterminator="\n")
+        w.writeheader()
+        for rec in records:
+            w.writerow({k: csv_value(v) for k, v in rec.items()})
+
+
+def _table(head: Sequence[str], body: Sequence[Sequence[str]], notes: Sequence[str],
+           markdown: bool) -> str:
+    if markdown:
+        lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+        lines += ["| " + " | ".join(b) + " |" for b in body]
+        return "\n".join(lines + [""] + list(notes)) + "\n"
+    widths = [max(len(x) for x in col) for col in zip(head, *body)]
+    fmt = lambda cs: "  ".join(c.ljust(w) for c, w in zip(cs, widths)).rstrip()
+    return "\n".join([fmt(head), fmt(["-" * w for w in widths])] + [fmt(b) for b in body]
+                     + list(notes)) + "\n"
 
 
 def format_summary(summary: Sequence[dict[str, object]], *, markdown: bool = False) -> str:
@@ -234,14 +327,30 @@ def format_summary(summary: Sequence[dict[str, object]], *, markdown: bool = Fal
     head = list(SUMMARY_COLUMNS)
     body = [[("n/a" if c == "coverage" else "-") if rec[c] is None else str(rec[c])
              for c in head] for rec in summary]
-    if markdown:
-        lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
-        lines += ["| " + " | ".join(b) + " |" for b in body]
-        return "\n".join(lines + ["", RATIO_NOTE]) + "\n"
-    widths = [max(len(x) for x in col) for col in zip(head, *body)]
-    fmt = lambda cs: "  ".join(c.ljust(w) for c, w in zip(cs, widths)).rstrip()
-    return "\n".join([fmt(head), fmt(["-" * w for w in widths])] + [fmt(b) for b in body]
-                     + [RATIO_NOTE]) + "\n"
+    return _table(head, body, [RATIO_NOTE], markdown)
+
+
+#: the line under every table of seeds
+SPREAD_NOTE = ("per instance over the seeds (one run for a planner without a seed): solved "
+               "runs / runs; cost (the metric, else the makespan or plan length) and first-"
+               "plan seconds of the solved runs: median, IQR (Q3 - Q1), best, worst")
+
+
+def format_spreads(spreads: Sequence[dict[str, object]], *, markdown: bool = False) -> str:
+    """The per-instance table of seeds: solved out of runs, then the cost and
+    the first-plan time as ``median (IQR) best-worst``."""
+    def cell(rec: dict[str, object], name: str) -> str:
+        if rec[f"{name}_median"] is None:
+            return "-"
+        return (f"{rec[f'{name}_median']:g} ({rec[f'{name}_iqr']:g}) "
+                f"{rec[f'{name}_best']:g}-{rec[f'{name}_worst']:g}")
+
+    head = ["domain", "instance", "planner", "solved", "cost: median (IQR) best-worst",
+            "first (s): median (IQR) best-worst"]
+    body = [[str(r["domain"]), str(r["instance"]), str(r["planner"]),
+             f"{r['solved']}/{r['seeds']}", cell(r, "cost"), cell(r, "first")]
+            for r in spreads]
+    return _table(head, body, [SPREAD_NOTE], markdown)
 
 
 # ------------------------------------------------------------------- plots
@@ -259,12 +368,16 @@ def _save(fig, ax, path: Path) -> Path:
     return path
 
 
-def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
-    """``solved_vs_time.png`` and ``makespan_ratio.png``; [] without matplotlib.
+def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str],
+         summary: Sequence[dict[str, object]] | None = None) -> list[Path]:
+    """``solved_vs_time.png`` and ``makespan_ratio.png`` (and ``scores.png``
+    given the ``summary``); [] without matplotlib.
 
-    The first is the cumulative number of accepted runs finished within t
-    seconds, per planner (all domains); the second, per instance, each
-    planner's best / ours makespan ratio.
+    The first is the cumulative number of accepted runs with a first plan
+    within t seconds, per planner (all domains and seeds); the second, per
+    instance, each planner's best / ours makespan ratio (one point per
+    seed); the third the IPC scores per domain
+    (:func:`planner.compare.scores.plot_scores`).
     """
     try:
         import matplotlib
@@ -280,11 +393,11 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for p in planners:
-        times = sorted(r.row.seconds or 0.0 for r in runs if r.row.planner == p and r.row.accepted)
+        times = sorted(_first(r.row) for r in runs if r.row.planner == p and r.row.accepted)
         if times:
             ax.step([0.0] + times, list(range(len(times) + 1)), where="post", label=p)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("instances solved")
+    ax.set_xlabel("time to the first valid plan (s)")
+    ax.set_ylabel("runs solved (instances x seeds)")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))   # counts: whole numbers
     ax.set_title("Solved instances against time")
     ax.grid(alpha=0.3)
@@ -295,8 +408,8 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
     index = {k: i for i, k in enumerate(instances)}
     fig, ax = plt.subplots(figsize=(max(7, 0.35 * len(instances) + 2), 4.5))
     for p in planners:
-        xs = [index[(d, n)] for (d, n, q) in ratios if q == p]
-        ys = [ratios[(d, n, q)] for (d, n, q) in ratios if q == p]
+        xs = [index[(k[0], k[1])] for k in ratios if k[2] == p]
+        ys = [ratios[k] for k in ratios if k[2] == p]
         if xs:
             ax.plot(xs, ys, "o", label=p, alpha=0.8)
     ax.set_xticks(range(len(instances)))
@@ -306,4 +419,13 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str]) -> list[Path]:
     ax.set_title("Makespan ratio per instance (1 = the best found, lower = longer)")
     ax.grid(alpha=0.3)
     paths.append(_save(fig, ax, out / "makespan_ratio.png"))
+    if summary:
+        drawn = scores.plot_scores(summary, out / "scores.png")
+        if drawn is not None:
+            paths.append(drawn)
     return paths
+
+
+def _first(row: Row) -> float:
+    """A run's first-plan time (its time for a row of before the column)."""
+    return row.first_seconds if row.first_seconds is not None else (row.seconds or 0.0)

@@ -57,10 +57,35 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return EXIT_OK if all(r.accepted for r in ours) else EXIT_NEGATIVE
 
 
+def _seeds(args: argparse.Namespace) -> list[int]:
+    """``--seeds 1-10`` (as ``--instances``), or the one ``--seed``."""
+    from planner.compare.benchmark import parse_range
+
+    if args.seeds is None:
+        return [args.seed]
+    if args.seed_given:
+        raise OptionError("--seed and --seeds both given", hint="--seed N is --seeds N")
+    seeds = parse_range(args.seeds, "seed")
+    if not seeds:
+        raise OptionError("--seeds: no seed named", hint="write e.g. --seeds 1-10")
+    return sorted(seeds)
+
+
+class _SeedAction(argparse.Action):
+    """``--seed N``, remembering that it was given (to refuse it with ``--seeds``)."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        setattr(namespace, self.dest, values)
+        namespace.seed_given = True
+
+
 def cmd_benchmark(args: argparse.Namespace) -> int:
     from planner.compare import benchmark as bm
+    from planner.compare import scores
 
     planners = _planners(args)
+    seeds = _seeds(args)
+    best_known = scores.read_best_known(args.best_known) if args.best_known else None
     numbers = bm.parse_range(args.instances)
     instances = bm.find_instances(args.dir, numbers)
     if not instances:
@@ -70,7 +95,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
             + (f" by --instances {args.instances}" if numbers else ""),
             hint=f"the folder holds instances {held[0]}-{held[-1]}" if held else
             "instances are the files instances/instance-N.pddl of each domain folder")
-    total = len(instances) * len(planners)
+    total = len(bm.plan_runs(instances, planners, seeds))
     seen = [0]
 
     def progress(run: "bm.Run", skipped: bool) -> None:
@@ -78,20 +103,25 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
         if not args.quiet:
             r = run.row
             what = "already in CSV" if skipped else (
-                f"{r.status}" + ("" if r.seconds is None else f" {r.seconds:.2f} s")
+                f"{r.status}" + ("" if r.first_seconds is None else
+                                 f", first plan {r.first_seconds:.2f} s")
                 + ("" if r.actions is None else f", {r.actions} actions"))
-            print(f"[{seen[0]}/{total}] {run.domain} {run.instance} {r.planner}: {what}",
+            seed = "" if run.seed is None else f" seed {run.seed}"
+            print(f"[{seen[0]}/{total}] {run.domain} {run.instance} {r.planner}{seed}: {what}",
                   file=sys.stderr)
 
     runs = bm.run_benchmark(args.dir, planners, args.out, numbers=numbers,
-                            time_limit=args.time_limit, seed=args.seed,
+                            time_limit=args.time_limit, seeds=seeds,
                             ga_options=_ga_options(args), progress=progress)
-    summary = bm.summarize(runs)
-    bm.write_summary(summary, args.out)
-    plots = [] if args.no_plots else bm.plot(runs, args.out)
+    summary = bm.summarize(runs, best_known)
+    spreads = scores.seed_spreads(runs)
+    bm.write_summary(summary, args.out, spreads)
+    plots = [] if args.no_plots else bm.plot(runs, args.out, summary)
     print(bm.format_summary(summary), end="")
-    print(f"runs: {args.out}/runs.csv; summary: {args.out}/summary.csv, summary.md"
-          + (f"; plots: {', '.join(p.name for p in plots)}" if plots else ""), file=sys.stderr)
+    print(bm.format_spreads(spreads), end="")
+    print(f"runs: {args.out}/runs.csv; summary: {args.out}/summary.csv, summary.md, "
+          "spread.csv" + (f"; plots: {', '.join(p.name for p in plots)}" if plots else ""),
+          file=sys.stderr)
     return EXIT_OK
 
 
@@ -104,7 +134,9 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--time-limit", type=t.SECONDS, default=60.0,
                    help="seconds per planner run; a run still going 10 s later is killed "
                         "(default 60)")
-    p.add_argument("--seed", type=t.SEED, default=0, help="seed of the genetic planner (default 0)")
+    p.add_argument("--seed", type=t.SEED, default=0, action=_SeedAction,
+                   help="seed of the genetic planner and LPG-td (default 0)")
+    p.set_defaults(seed_given=False)
     p.add_argument("--population", type=t.POPULATION,
                    help="genetic planner: individuals (default 200)")
     p.add_argument("--generations", type=t.GENERATIONS,
@@ -128,6 +160,12 @@ def add_compare_parsers(sub: "argparse._SubParsersAction") -> None:
                                "or a folder of such folders")
     _common(p)
     p.add_argument("--instances", help="instance numbers, e.g. 1-10 or 1,3,5-7 (default all)")
+    p.add_argument("--seeds", help="seeds, e.g. 1-10 or 1,3,5-7: each planner that takes a "
+                                   "seed (genetic, lpg) runs once per seed, the others once "
+                                   "(default: --seed)")
+    p.add_argument("--best-known", metavar="FILE",
+                   help="CSV of best known costs (columns domain,instance,cost): the IPC "
+                        "quality score's reference where it is below the best plan found")
     p.add_argument("--out", default="benchmark-results",
                    help="folder for runs.csv, summary.csv/md and plots (default "
                         "benchmark-results)")

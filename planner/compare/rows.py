@@ -32,6 +32,13 @@ class Row:
     temporal one; ``metric``: the problem's metric in the plan's final state
     (the project's validator, else VAL's final value), None without a metric
     or a valid plan; ``note``: why the run is not solved, or what disagrees.
+    ``first_seconds``, ``final_seconds``: when the planner had its first
+    plan and the plan it returned, on the clock of ``seconds`` (an anytime
+    planner such as ours returns at its limit, with its first plan far
+    earlier; the others answer once, and both are ``seconds``), None
+    without a plan; ``wall_seconds``: the planner's process from start to
+    end (imports and reading the files included).  The three come last so
+    that rows and CSV files of before them still read.
     """
 
     planner: str
@@ -43,11 +50,16 @@ class Row:
     makespan: float | None = None
     metric: float | None = None
     note: str = ""
+    first_seconds: float | None = None
+    final_seconds: float | None = None
+    wall_seconds: float | None = None
 
     def __post_init__(self) -> None:
         if self.status not in {s.value for s in RunStatus}:
             raise ValueError(f"unknown status {self.status!r}")
-        if self.status != RunStatus.SOLVED.value and self.actions is not None:
+        if self.status != RunStatus.SOLVED.value and (
+                self.actions is not None or self.first_seconds is not None
+                or self.final_seconds is not None):
             raise ValueError("only a solved run has a plan to measure")
 
     @classmethod
@@ -61,6 +73,15 @@ class Row:
             return False
         verdict = self.valid if self.valid is not None else self.val_valid
         return bool(verdict)
+
+    @property
+    def cost(self) -> float | None:
+        """What the IPC scores a plan by: the problem's metric, else the
+        makespan (the number of steps of a sequential plan); None without a
+        plan the validators accept."""
+        if not self.accepted:
+            return None
+        return self.metric if self.metric is not None else self.makespan
 
 
 def plan_makespan(plan: Plan) -> float:
@@ -93,9 +114,11 @@ class Judge:
 
     def row(self, run: RunResult) -> Row:
         """The table row of a run, its plan validated."""
+        times = {"wall_seconds": run.wall_seconds}
         if run.status is not RunStatus.SOLVED or run.plan is None:
             return Row(run.planner, run.status.value, seconds=run.seconds,
-                       note=_one_line(run.reason))
+                       note=_one_line(run.reason), **times)
+        times.update(first_seconds=run.first_seconds, final_seconds=run.final_seconds)
         plan = run.plan
         notes = []
         valid = metric = None
@@ -118,7 +141,7 @@ class Judge:
                 elif metric is None and self.loaded is None:
                     metric = v.value
         return Row(run.planner, run.status.value, valid, val_valid, run.seconds, len(plan),
-                   plan_makespan(plan), metric, _one_line("; ".join(notes)))
+                   plan_makespan(plan), metric, _one_line("; ".join(notes)), **times)
 
 
 def _val_reason(output: str) -> str:

@@ -56,6 +56,11 @@ KNOWN_PLANNERS: tuple[str, ...] = (GENETIC,) + tuple(ENGINES)
 #: seconds allowed beyond the time limit for starting the child (imports, JIT)
 STARTUP_GRACE = 10.0
 
+#: engines that take a seed, and how it is passed (``OneshotPlanner(params=...)``):
+#: LPG-td's local search draws its restarts from ``-seed``; the others are
+#: deterministic or take none, so a sweep runs them once, not once per seed
+ENGINE_SEED_PARAM: dict[str, str] = {"lpg": "-seed"}
+
 
 class RunStatus(str, Enum):
     """The outcome of one run, as the table shows it."""
@@ -74,7 +79,12 @@ class RunResult:
 
     ``seconds`` is the time the planner took to solve (reading the files
     excluded); ``reason`` says why a run is not ``solved`` (or carries a
-    remark); ``plan`` is the plan it returned, if any.
+    remark); ``plan`` is the plan it returned, if any.  ``first_seconds``
+    and ``final_seconds``: on the same clock, when the planner had its
+    first plan and the plan it returned (an anytime planner's improvements;
+    both ``seconds`` for a planner that answers once); ``wall_seconds``:
+    the child process from its start to its end, as the parent saw it
+    (imports and reading the files included).
     """
 
     planner: str
@@ -82,6 +92,9 @@ class RunResult:
     seconds: float | None = None
     plan: Plan | None = None
     reason: str = ""
+    first_seconds: float | None = None
+    final_seconds: float | None = None
+    wall_seconds: float | None = None
 
     def __post_init__(self) -> None:
         if self.status is RunStatus.SOLVED and self.plan is None:
@@ -105,6 +118,20 @@ def missing_requirement(planner: str) -> str | None:
 def installed_planners() -> list[str]:
     """The known planners that can run on this machine, genetic first."""
     return [p for p in KNOWN_PLANNERS if missing_requirement(p) is None]
+
+
+def takes_seed(planner: str) -> bool:
+    """Whether a run of ``planner`` depends on its seed: the genetic planner,
+    the engines of :data:`ENGINE_SEED_PARAM` and ``module:function``
+    planners (which are handed one)."""
+    return planner == GENETIC or ":" in planner or planner in ENGINE_SEED_PARAM
+
+
+def engine_params(planner: str, seed: int) -> dict[str, str]:
+    """The ``OneshotPlanner`` params that give an engine its seed ({} for one
+    that takes none)."""
+    key = ENGINE_SEED_PARAM.get(planner)
+    return {} if key is None else {key: str(int(seed))}
 
 
 def parse_planners(text: str | None) -> list[str]:
@@ -148,7 +175,8 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         child is killed, with every process it started, at
         ``time_limit + grace`` seconds of wall time and the run is a timeout.
     seed:
-        For the genetic planner (the UP engines take none).
+        For the genetic planner, ``module:function`` planners and the
+        engines of :data:`ENGINE_SEED_PARAM` (the others take none).
     ga_options:
         Fields of :class:`planner.ga.GAConfig` for the genetic planner
         (``time_limit`` is always ``time_limit``).
@@ -174,24 +202,32 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
                 code = proc.wait(timeout=time_limit + grace)
             except subprocess.TimeoutExpired:
                 _kill_group(proc)
+                wall = time.monotonic() - t0
                 return RunResult(planner, RunStatus.TIMEOUT, seconds=float(time_limit),
-                                 reason=f"killed after {time.monotonic() - t0:.1f} s "
-                                        f"(time limit {time_limit:g} s)")
+                                 reason=f"killed after {wall:.1f} s "
+                                        f"(time limit {time_limit:g} s)", wall_seconds=wall)
             finally:
                 _kill_group(proc)  # children left behind by a planner that exited
+            wall = time.monotonic() - t0
         if not report.is_file():
             tail = _tail(err_path)
             return RunResult(planner, RunStatus.ERROR,
                              reason=f"the planner process exited with code {code}"
-                                    + (f": {tail}" if tail else ""))
+                                    + (f": {tail}" if tail else ""), wall_seconds=wall)
         data = json.loads(report.read_text())
     plan = _plan_from_json(data.get("plan"))
     status = RunStatus(data["status"])
     if status is RunStatus.SOLVED and plan is None:
         status = RunStatus.ERROR
         data["reason"] = "reported solved but returned no plan"
-    return RunResult(planner, status, seconds=data.get("seconds"), plan=plan,
-                     reason=data.get("reason", ""))
+    seconds = data.get("seconds")
+    first = final = None
+    if status is RunStatus.SOLVED:   # a planner that answers once: its plan came at its end
+        first = data.get("first_seconds", seconds)
+        final = data.get("final_seconds", seconds)
+    return RunResult(planner, status, seconds=seconds, plan=plan,
+                     reason=data.get("reason", ""), first_seconds=first,
+                     final_seconds=final, wall_seconds=wall)
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -212,9 +248,11 @@ def _plan_json(plan: Plan | None) -> dict[str, Any] | None:
 
 
 def _child_report(status: RunStatus, seconds: float | None = None, plan: Plan | None = None,
-                  reason: str = "") -> dict[str, Any]:
+                  reason: str = "", **times: float | None) -> dict[str, Any]:
+    """The JSON report; ``times``: ``first_seconds`` and ``final_seconds``
+    of an anytime planner (absent: both are ``seconds``)."""
     return {"status": status.value, "seconds": seconds, "plan": _plan_json(plan),
-            "reason": reason}
+            "reason": reason, **{k: v for k, v in times.items() if v is not None}}
 
 
 def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
@@ -241,14 +279,30 @@ def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
         except PlannerError as err:
             return _child_report(RunStatus.ERROR, reason=err.render())
     t0 = time.monotonic()
-    outcome = api.solve(loaded, config, seed=seed)
+    # anytime: the improvements' times are when a user had a plan (the plan
+    # is the same as without, for the same seed and limit)
+    outcome = api.solve(loaded, config, seed=seed, anytime=True, started=t0)
     seconds = time.monotonic() - t0
     ev = outcome.evolution
     note = f"{ev.generations} generations, stopped by {ev.stop_reason}"
     if outcome.solved:
-        return _child_report(RunStatus.SOLVED, seconds, outcome.plan, note)
+        first, final = anytime_times(outcome, seconds)
+        return _child_report(RunStatus.SOLVED, seconds, outcome.plan, note,
+                             first_seconds=first, final_seconds=final)
     return _child_report(RunStatus.UNSOLVED, seconds, None,
                          f"{note}; best plan: {outcome.validation.message}")
+
+
+def anytime_times(outcome: Any, seconds: float) -> tuple[float, float]:
+    """(first, final) of a solved anytime outcome: when its first valid plan
+    was validated, and when the plan it answers with (or one as good: the
+    final plan is recorded only when it beats the last improvement) was;
+    ``seconds`` for both when it recorded none."""
+    imps = outcome.improvements
+    if not imps:
+        return seconds, seconds
+    final = outcome.answer.seconds if outcome.answer is not None else imps[-1].seconds
+    return imps[0].seconds, final
 
 
 _UP_STATUS = {
@@ -259,7 +313,8 @@ _UP_STATUS = {
 }
 
 
-def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> dict[str, Any]:
+def _run_engine(planner: str, domain: str, problem: str, time_limit: float,
+                seed: int = 0) -> dict[str, Any]:
     import unified_planning as up   # the optional extra
     from unified_planning.io import PDDLReader
     from unified_planning.shortcuts import OneshotPlanner
@@ -287,7 +342,7 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
         return _child_report(RunStatus.UNSUPPORTED,
                              reason="problem kind: " + (", ".join(missing).lower() or "?"))
     t0 = time.monotonic()
-    with OneshotPlanner(name=engine_name) as engine:
+    with OneshotPlanner(name=engine_name, params=engine_params(planner, seed)) as engine:
         result = engine.solve(up_problem, timeout=time_limit)
     seconds = time.monotonic() - t0
     status = _UP_STATUS.get(result.status.name, RunStatus.ERROR)
@@ -335,7 +390,7 @@ def _child(argv: list[str]) -> int:
         elif ":" in planner:
             report = _run_callable(planner, domain, problem, time_limit, int(seed))
         else:
-            report = _run_engine(planner, domain, problem, time_limit)
+            report = _run_engine(planner, domain, problem, time_limit, int(seed))
     except Exception as exc:  # one planner's crash is a row of the table, not a traceback
         report = _child_report(RunStatus.ERROR, reason=f"{type(exc).__name__}: {exc}"[:500])
     tmp = report_path + ".tmp"

@@ -14,9 +14,11 @@ from typing import Iterable, Sequence
 
 from planner.compare.rows import Row
 
-#: column headers of the printed table
+#: column headers of the printed table (``seconds``, the planner's own time,
+#: is in the CSV: for an anytime planner it is the limit it was given)
 HEADERS = {"planner": "planner", "status": "status", "valid": "valid (ours)",
-           "val_valid": "valid (VAL)", "seconds": "time (s)", "actions": "actions",
+           "val_valid": "valid (VAL)", "first_seconds": "first (s)",
+           "final_seconds": "final (s)", "wall_seconds": "wall (s)", "actions": "actions",
            "makespan": "makespan", "metric": "metric", "note": "note"}
 
 
@@ -30,10 +32,14 @@ def _verdict(v: bool | None) -> str:
     return "-" if v is None else ("yes" if v else "NO")
 
 
+def _secs(x: float | None) -> str:
+    return "-" if x is None else f"{x:.2f}"
+
+
 def cells(row: Row) -> list[str]:
     """The printed cells of a row, in :data:`HEADERS` order."""
     return [row.planner, row.status, _verdict(row.valid), _verdict(row.val_valid),
-            "-" if row.seconds is None else f"{row.seconds:.2f}",
+            _secs(row.first_seconds), _secs(row.final_seconds), _secs(row.wall_seconds),
             "-" if row.actions is None else str(row.actions), _num(row.makespan),
             _num(row.metric), row.note or ""]
 
@@ -99,8 +105,12 @@ def _parse_float(s: str) -> float | None:
 
 
 def row_from_record(rec: dict[str, str]) -> Row:
-    """The Row of a CSV record written by :func:`csv_record`."""
+    """The Row of a CSV record written by :func:`csv_record` (one written
+    before the first/final/wall columns reads with them empty)."""
     return Row(rec["planner"], rec["status"], _parse_bool(rec["valid"]),
                _parse_bool(rec["val_valid"]), _parse_float(rec["seconds"]),
                None if rec["actions"] == "" else int(rec["actions"]),
-               _parse_float(rec["makespan"]), _parse_float(rec["metric"]), rec.get("note", ""))
+               _parse_float(rec["makespan"]), _parse_float(rec["metric"]), rec.get("note", ""),
+               _parse_float(rec.get("first_seconds") or ""),
+               _parse_float(rec.get("final_seconds") or ""),
+               _parse_float(rec.get("wall_seconds") or ""))

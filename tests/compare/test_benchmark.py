@@ -81,9 +81,12 @@ def test_sweep_csv_summary_and_resume(tmp_path, monkeypatch):
 
 
 def _run(domain, n, planner, status="solved", actions=None, makespan=None, metric=None,
-         valid=True, seconds=1.0):
-    return bm.Run(domain, n, Row(planner, status, valid if status == "solved" else None, None,
-                                 seconds, actions, makespan, metric))
+         valid=True, seconds=1.0, first=None, seed=None):
+    solved = status == "solved"
+    return bm.Run(domain, n, Row(planner, status, valid if solved else None, None,
+                                 seconds, actions, makespan, metric,
+                                 first_seconds=(seconds if first is None else first) if solved
+                                 else None), seed)
 
 
 def test_summary_coverage_median_and_ratios():
@@ -95,8 +98,9 @@ def test_summary_coverage_median_and_ratios():
             _run("d", 3, "b", actions=6, makespan=6.0, seconds=5.0)]
     s = {x["planner"]: x for x in bm.summarize(runs)}
     assert s["a"]["solved"] == 2 and s["a"]["coverage"] == pytest.approx(2 / 3, abs=1e-4)
-    assert s["b"]["solved"] == 2 and s["b"]["median_seconds"] == 4.0
-    assert s["a"]["median_seconds"] == 1.5
+    # the first-plan times of the accepted runs
+    assert s["b"]["solved"] == 2 and s["b"]["first_median"] == 4.0
+    assert s["a"]["first_median"] == 1.5
     assert s["a"]["length_ratio"] == pytest.approx((5 / 10 + 1) / 2)
     assert s["b"]["length_ratio"] == pytest.approx(1.0)
     assert s["a"]["makespan_ratio"] == pytest.approx(1.0)
@@ -158,3 +162,70 @@ def test_plots_have_whole_number_counts_and_no_legend_for_planners_without_point
     for name in ("solved_vs_time.png", "makespan_ratio.png"):
         assert drawn[name][0] == ["genetic"]
     assert all(float(t).is_integer() for t in drawn["solved_vs_time.png"][1])
+
+
+def test_a_sweep_with_seeds_runs_each_seeded_planner_per_seed_and_resumes(tmp_path, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    d, p = instance("gripper", 1)
+    root = tmp_path / "bench" / "gripper"
+    (root / "instances").mkdir(parents=True)
+    shutil.copy(d, root / "domain.pddl")
+    shutil.copy(p, root / "instances" / p.name)
+    # the genetic planner takes a seed; pyperplan (or a planner of one's own) takes none
+    seedless = "pyperplan" if missing_requirement("pyperplan") is None else None
+    planners = ["genetic"] + ([seedless] if seedless else [])
+    out, ga = tmp_path / "out", {"population": 60, "generations": 100, "extend": "plan"}
+    events = []
+    runs = bm.run_benchmark(root, planners, out, time_limit=3, seeds=[1, 2], ga_options=ga,
+                            use_val=False, progress=lambda r, skipped: events.append(skipped))
+    keys = [r.key for r in runs]
+    assert keys == [("gripper", 1, "genetic", 1), ("gripper", 1, "genetic", 2)] + \
+        ([("gripper", 1, seedless, None)] if seedless else [])
+    assert events == [False] * len(keys)
+    with open(out / "runs.csv", newline="") as fh:
+        records = list(csv.DictReader(fh))
+    assert [r["seed"] for r in records] == ["1", "2"] + ([""] if seedless else [])
+    for r in runs:
+        assert r.row.accepted
+        assert r.row.first_seconds <= r.row.final_seconds <= r.row.wall_seconds
+    # one more seed: only the seeded planner runs, only with it
+    events.clear()
+    more = bm.run_benchmark(root, planners, out, time_limit=3, seeds=[1, 2, 3], ga_options=ga,
+                            use_val=False, progress=lambda r, skipped: events.append(skipped))
+    assert events == [True, True, False] + ([True] if seedless else [])
+    assert [r.key for r in more][2] == ("gripper", 1, "genetic", 3)
+    assert len(bm.read_runs(out / "runs.csv")) == len(keys) + 1
+    s = {x["planner"]: x for x in bm.summarize(more)}
+    assert (s["genetic"]["seeds"], s["genetic"]["runs"], s["genetic"]["solved"]) == (3, 3, 3)
+    if seedless:
+        assert (s[seedless]["seeds"], s[seedless]["runs"]) == (1, 1)
+
+
+def test_an_old_runs_csv_is_refused_with_the_reason(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "runs.csv").write_text(
+        "domain,instance,planner,status,valid,val_valid,seconds,actions,makespan,metric,note\n"
+        "gripper,1,genetic,solved,true,true,10.0,11,11,,\n")
+    with pytest.raises(PlannerError, match="written by an older planner benchmark") as err:
+        bm.read_runs(out / "runs.csv")
+    assert "seed, first_seconds, final_seconds, wall_seconds" in str(err.value)
+    assert "another --out" in err.value.hint
+
+
+def test_benchmark_command_seeds_and_best_known_errors(tmp_path, capsys):
+    from planner.cli import main
+
+    bench = instance("gripper", 1)[0].parent.parent
+    out = tmp_path / "out"
+    assert main(["benchmark", str(bench), "--seed", "1", "--seeds", "1-3",
+                 "--out", str(out)]) == 2
+    assert "--seed and --seeds both given" in capsys.readouterr().err
+    assert main(["benchmark", str(bench), "--seeds", "3-1", "--out", str(out)]) == 2
+    assert "bad seed range '3-1'" in capsys.readouterr().err
+    best = tmp_path / "best.csv"
+    best.write_text("domain,instance,cost\ngripper,1,eleven\n")
+    assert main(["benchmark", str(bench), "--best-known", str(best), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"{best}:2:11: cost 'eleven' is not a number" in err and "Traceback" not in err
+    assert not out.exists()   # refused before any run

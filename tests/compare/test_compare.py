@@ -67,10 +67,38 @@ def test_temporal_plans_beside_aries():
         _assert_accepted(rows[name])
         # a temporal plan: the makespan is its latest end, the :metric total-time
         assert rows[name].metric == pytest.approx(rows[name].makespan)
+        r = rows[name]
+        # the first plan, the plan returned, the run, the process: in that order
+        assert 0 <= r.first_seconds <= r.final_seconds <= r.seconds <= r.wall_seconds
+    # aries answers once: its first plan is its answer
+    assert rows["aries"].first_seconds == rows["aries"].final_seconds == rows["aries"].seconds
     if "fast-downward" in _engines("fast-downward"):
         fd = rows["fast-downward"]
         assert fd.status == "unsupported" and "continuous_time" in fd.note
         assert fd.actions is None and fd.valid is None
+
+
+def test_anytime_times_of_the_genetic_planner_come_from_its_improvements():
+    d, p = instance("satellite-time-simple", 2)
+    # a limit past the generations: the planner improves until it, and returns there
+    run = run_planner("genetic", d, p, time_limit=3, seed=1,
+                      ga_options={"population": 60, "generations": 100})
+    assert run.status is RunStatus.SOLVED
+    assert run.first_seconds <= run.final_seconds <= run.seconds <= run.wall_seconds
+    assert run.first_seconds < run.seconds   # it went on improving after its first plan
+
+
+def test_lpg_takes_the_seed_and_the_others_none():
+    assert runners.takes_seed("genetic") and runners.takes_seed("lpg")
+    assert runners.takes_seed("tests.compare.fakes:wrong_plan")
+    assert not runners.takes_seed("aries") and not runners.takes_seed("pyperplan")
+    assert runners.engine_params("lpg", 7) == {"-seed": "7"}
+    assert runners.engine_params("aries", 7) == {}
+    _require("lpg")
+    d, p = instance("gripper", 1)
+    run = run_planner("lpg", d, p, time_limit=5, seed=3)
+    assert run.status is RunStatus.SOLVED, run.reason
+    assert run.first_seconds == run.final_seconds == run.seconds <= run.wall_seconds
 
 
 def test_hanging_planner_is_killed_with_a_timeout_row():
@@ -114,7 +142,7 @@ def test_default_planners_are_genetic_and_the_installed_engines():
 
 
 def test_table_csv_round_trip_and_markdown():
-    rows = [Row("genetic", "solved", True, None, 1.25, 6, 6.0, None, ""),
+    rows = [Row("genetic", "solved", True, None, 10.0, 6, 6.0, None, "", 0.4, 1.25, 11.5),
             Row("aries", "solved", True, True, 0.4, 9, 46.07, 46.07, "a | b"),
             Row("lpg", "unsupported", note="problem kind: makespan")]
     text = to_csv(rows)
@@ -122,8 +150,16 @@ def test_table_csv_round_trip_and_markdown():
     back = [row_from_record(rec) for rec in csv.DictReader(io.StringIO(text))]
     assert back == rows
     md = format_markdown(rows)
-    assert md.splitlines()[2].startswith("| genetic | solved | yes | - | 1.25 | 6 | 6 |")
+    # first plan, plan returned, wall: the planner's own time (the limit) only in the CSV
+    assert md.splitlines()[0].startswith("| planner | status | valid (ours) | valid (VAL) | "
+                                         "first (s) | final (s) | wall (s) | actions |")
+    assert md.splitlines()[2].startswith("| genetic | solved | yes | - | 0.40 | 1.25 | 11.50 | 6 |")
     assert "a \\| b" in md
+    # a CSV of before the three times reads, with them unknown
+    old = "planner,status,valid,val_valid,seconds,actions,makespan,metric,note\n" \
+          "aries,solved,true,true,0.4,9,46.07,46.07,\n"
+    (row,) = [row_from_record(rec) for rec in csv.DictReader(io.StringIO(old))]
+    assert row.seconds == 0.4 and row.first_seconds is None and row.wall_seconds is None
 
 
 def test_row_invariants():
@@ -131,3 +167,5 @@ def test_row_invariants():
         Row("x", "finished")
     with pytest.raises(ValueError):
         Row("x", "timeout", actions=3)
+    with pytest.raises(ValueError):   # no plan, no first plan
+        Row("x", "timeout", first_seconds=3.0)

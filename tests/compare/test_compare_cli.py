@@ -54,3 +54,10 @@ def test_benchmark_options():
                    "--time-limit", "7", "--out", "res"])
     assert (args.dir, args.planners, args.instances, args.time_limit, args.out) == \
         ("somewhere", "genetic,aries", "1-3", 7.0, "res")
+    from planner.compare.cli import _seeds
+
+    assert _seeds(args) == [0]                                  # --seed's default
+    assert _seeds(_parse(["benchmark", "d", "--seed", "4"])) == [4]
+    assert _seeds(_parse(["benchmark", "d", "--seeds", "1-3,7"])) == [1, 2, 3, 7]
+    args = _parse(["benchmark", "d", "--seeds", "1-2", "--best-known", "best.csv"])
+    assert (args.seeds, args.best_known) == ("1-2", "best.csv")
