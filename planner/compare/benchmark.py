@@ -373,8 +373,10 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str],
     """``solved_vs_time.png`` and ``makespan_ratio.png`` (and ``scores.png``
     given the ``summary``); [] without matplotlib.
 
-    The first is the cumulative number of accepted runs with a first plan
-    within t seconds, per planner (all domains and seeds); the second, per
+    The first is the number of instances with an accepted first plan within
+    t seconds, per planner (all domains; a run counts 1 / the planner's
+    seeds of its instance, so a planner with seeds is on the scale of one
+    without); the second, per
     instance, each planner's best / ours makespan ratio (one point per
     seed); the third the IPC scores per domain
     (:func:`planner.compare.scores.plot_scores`).
@@ -392,14 +394,22 @@ def plot(runs: Sequence[Run], out_dir: str | os.PathLike[str],
     paths = []
 
     fig, ax = plt.subplots(figsize=(7, 4.5))
+    per_instance = defaultdict(int)   # a planner's runs of an instance: its seeds
+    for r in runs:
+        per_instance[(r.domain, r.instance, r.row.planner)] += 1
     for p in planners:
-        times = sorted(_first(r.row) for r in runs if r.row.planner == p and r.row.accepted)
-        if times:
-            ax.step([0.0] + times, list(range(len(times) + 1)), where="post", label=p)
+        # each run counts 1 / its seeds: instances solved, averaged over the seeds
+        pts = sorted((_first(r.row), 1 / per_instance[(r.domain, r.instance, p)])
+                     for r in runs if r.row.planner == p and r.row.accepted)
+        if pts:
+            ys = [0.0]
+            for _, w in pts:
+                ys.append(ys[-1] + w)
+            ax.step([0.0] + [t for t, _ in pts], ys, where="post", label=p)
     ax.set_xlabel("time to the first valid plan (s)")
-    ax.set_ylabel("runs solved (instances x seeds)")
+    ax.set_ylabel("instances solved (mean over seeds)")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))   # counts: whole numbers
-    ax.set_title("Solved instances against time")
+    ax.set_title("Solved instances against first-plan time")
     ax.grid(alpha=0.3)
     paths.append(_save(fig, ax, out / "solved_vs_time.png"))
 

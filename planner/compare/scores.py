@@ -249,17 +249,19 @@ def plot_scores(summary: Sequence[Mapping[str, object]], path: Path) -> Path | N
         for j, p in enumerate(planners):
             xs = [i + (j - (len(planners) - 1) / 2) * width for i in range(len(domains))]
             ys = [float(value.get((d, p), {}).get(key) or 0.0) for d in domains]
-            ax.bar(xs, ys, width=width, label=p)
+            bars = ax.bar(xs, ys, width=width, label=p)
+            ax.bar_label(bars, fmt="%.2f", fontsize=7)
         top = max((int(s.get("instances") or 0) for s in summary), default=1)
         ax.set_xticks(range(len(domains)))
         ax.set_xticklabels(domains, rotation=20, fontsize=8)
-        ax.set_ylim(0, max(1, top) * 1.05)
+        ax.set_ylim(0, max(1, top) * 1.1)
         ax.set_ylabel("score (sum over instances; at most their number)")
         ax.set_title(title)
         ax.grid(axis="y", alpha=0.3)
-    if planners:
-        axes[0].legend()
-    fig.tight_layout()
+    if planners:   # below the panels: bars reach the top of them
+        handles, labels = axes[0].get_legend_handles_labels()
+        fig.legend(handles, labels, loc="lower center", ncol=min(6, len(planners)))
+    fig.tight_layout(rect=(0, 0.08, 1, 1))
     with atomic_output(path, "wb") as fh:
         fig.savefig(fh, format="png", dpi=110)
     plt.close(fig)
