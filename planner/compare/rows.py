@@ -121,9 +121,14 @@ class Judge:
         times.update(first_seconds=run.first_seconds, final_seconds=run.final_seconds)
         plan = run.plan
         notes = []
+        # a planner checked at a finer separation than VAL's default (LPG-td):
+        # its times written with the digits that keep them apart
+        decimals = 3 if run.tolerance is None else 4
+        if run.tolerance is not None:
+            notes.append(f"checked at the planner's separation {run.tolerance:g} s")
         valid = metric = None
         if self.loaded is not None:
-            verdict = self.loaded.validate(plan)
+            verdict = self.loaded.validate(plan, tolerance=run.tolerance)
             valid = verdict.valid
             if verdict.valid:
                 metric = verdict.metric
@@ -133,7 +138,8 @@ class Judge:
             notes.append(f"not checked by ours: {self.load_error}")
         val_valid = None
         if self.val_exe is not None:
-            v = run_val(self.domain, self.problem, format_plan(plan), exe=self.val_exe)
+            v = run_val(self.domain, self.problem, format_plan(plan, decimals=decimals),
+                        tolerance=run.tolerance, exe=self.val_exe)
             if v is not None:
                 val_valid = v.valid
                 if not v.valid:

@@ -56,10 +56,11 @@ KNOWN_PLANNERS: tuple[str, ...] = (GENETIC,) + tuple(ENGINES)
 #: seconds allowed beyond the time limit for starting the child (imports, JIT)
 STARTUP_GRACE = 10.0
 
-#: engines that take a seed, and how it is passed (``OneshotPlanner(params=...)``):
-#: LPG-td's local search draws its restarts from ``-seed``; the others are
-#: deterministic or take none, so a sweep runs them once, not once per seed
-ENGINE_SEED_PARAM: dict[str, str] = {"lpg": "-seed"}
+#: engines that take a seed: LPG-td's local search draws its restarts from
+#: ``-seed`` (it runs as its own program, :mod:`planner.compare.lpg`); the
+#: others are deterministic or take none, so a sweep runs them once, not
+#: once per seed
+SEEDED_ENGINES = frozenset({"lpg"})
 
 
 class RunStatus(str, Enum):
@@ -84,7 +85,9 @@ class RunResult:
     first plan and the plan it returned (an anytime planner's improvements;
     both ``seconds`` for a planner that answers once); ``wall_seconds``:
     the child process from its start to its end, as the parent saw it
-    (imports and reading the files included).
+    (imports and reading the files included).  ``tolerance``: the
+    separation of happenings the planner keeps, when it is below VAL's
+    default and its plans are checked at it (LPG-td's).
     """
 
     planner: str
@@ -95,6 +98,7 @@ class RunResult:
     first_seconds: float | None = None
     final_seconds: float | None = None
     wall_seconds: float | None = None
+    tolerance: float | None = None
 
     def __post_init__(self) -> None:
         if self.status is RunStatus.SOLVED and self.plan is None:
@@ -122,16 +126,9 @@ def installed_planners() -> list[str]:
 
 def takes_seed(planner: str) -> bool:
     """Whether a run of ``planner`` depends on its seed: the genetic planner,
-    the engines of :data:`ENGINE_SEED_PARAM` and ``module:function``
+    the engines of :data:`SEEDED_ENGINES` and ``module:function``
     planners (which are handed one)."""
-    return planner == GENETIC or ":" in planner or planner in ENGINE_SEED_PARAM
-
-
-def engine_params(planner: str, seed: int) -> dict[str, str]:
-    """The ``OneshotPlanner`` params that give an engine its seed ({} for one
-    that takes none)."""
-    key = ENGINE_SEED_PARAM.get(planner)
-    return {} if key is None else {key: str(int(seed))}
+    return planner == GENETIC or ":" in planner or planner in SEEDED_ENGINES
 
 
 def parse_planners(text: str | None) -> list[str]:
@@ -176,7 +173,7 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         ``time_limit + grace`` seconds of wall time and the run is a timeout.
     seed:
         For the genetic planner, ``module:function`` planners and the
-        engines of :data:`ENGINE_SEED_PARAM` (the others take none).
+        engines of :data:`SEEDED_ENGINES` (the others take none).
     ga_options:
         Fields of :class:`planner.ga.GAConfig` for the genetic planner
         (``time_limit`` is always ``time_limit``).
@@ -227,7 +224,7 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         final = data.get("final_seconds", seconds)
     return RunResult(planner, status, seconds=seconds, plan=plan,
                      reason=data.get("reason", ""), first_seconds=first,
-                     final_seconds=final, wall_seconds=wall)
+                     final_seconds=final, wall_seconds=wall, tolerance=data.get("tolerance"))
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -313,8 +310,7 @@ _UP_STATUS = {
 }
 
 
-def _run_engine(planner: str, domain: str, problem: str, time_limit: float,
-                seed: int = 0) -> dict[str, Any]:
+def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> dict[str, Any]:
     import unified_planning as up   # the optional extra
     from unified_planning.io import PDDLReader
     from unified_planning.shortcuts import OneshotPlanner
@@ -342,7 +338,7 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float,
         return _child_report(RunStatus.UNSUPPORTED,
                              reason="problem kind: " + (", ".join(missing).lower() or "?"))
     t0 = time.monotonic()
-    with OneshotPlanner(name=engine_name, params=engine_params(planner, seed)) as engine:
+    with OneshotPlanner(name=engine_name) as engine:
         result = engine.solve(up_problem, timeout=time_limit)
     seconds = time.monotonic() - t0
     status = _UP_STATUS.get(result.status.name, RunStatus.ERROR)
@@ -389,8 +385,12 @@ def _child(argv: list[str]) -> int:
             report = _run_genetic(domain, problem, time_limit, int(seed), json.loads(options))
         elif ":" in planner:
             report = _run_callable(planner, domain, problem, time_limit, int(seed))
+        elif planner == "lpg":   # its own program: UP's wrapper refuses what it plans for
+            from planner.compare import lpg
+
+            report = lpg.run(domain, problem, time_limit, int(seed))
         else:
-            report = _run_engine(planner, domain, problem, time_limit, int(seed))
+            report = _run_engine(planner, domain, problem, time_limit)
     except Exception as exc:  # one planner's crash is a row of the table, not a traceback
         report = _child_report(RunStatus.ERROR, reason=f"{type(exc).__name__}: {exc}"[:500])
     tmp = report_path + ".tmp"

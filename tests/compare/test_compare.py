@@ -92,13 +92,20 @@ def test_lpg_takes_the_seed_and_the_others_none():
     assert runners.takes_seed("genetic") and runners.takes_seed("lpg")
     assert runners.takes_seed("tests.compare.fakes:wrong_plan")
     assert not runners.takes_seed("aries") and not runners.takes_seed("pyperplan")
-    assert runners.engine_params("lpg", 7) == {"-seed": "7"}
-    assert runners.engine_params("aries", 7) == {}
+
+
+@pytest.mark.parametrize("domain", ["gripper", "satellite-time-simple"])
+def test_lpg_runs_as_its_own_program_with_its_seed(domain):
     _require("lpg")
-    d, p = instance("gripper", 1)
-    run = run_planner("lpg", d, p, time_limit=5, seed=3)
-    assert run.status is RunStatus.SOLVED, run.reason
-    assert run.first_seconds == run.final_seconds == run.seconds <= run.wall_seconds
+    d, p = instance(domain, 1)
+    # satellite-time-simple: up-lpg's wrapper refuses its makespan metric and
+    # negative conditions, which LPG-td plans for
+    (row,) = compare(d, p, ["lpg"], time_limit=10, seed=3)
+    _assert_accepted(row)
+    assert row.first_seconds == row.final_seconds == row.seconds <= row.wall_seconds
+    if domain == "satellite-time-simple":   # its happenings 0.00025 s apart: checked so
+        assert "separation 0.00025 s" in row.note
+        assert row.metric == pytest.approx(row.makespan)
 
 
 def test_hanging_planner_is_killed_with_a_timeout_row():
