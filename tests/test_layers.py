@@ -41,7 +41,7 @@ LAYERS = (
 LAZY: dict[tuple[str, str | None], str] = {
     # optional dependencies
     **{(m, None): "matplotlib, unified-planning, VAL, tqdm or distributed: optional extras"
-       for m in ("planner.compare.benchmark", "planner.compare.convert",
+       for m in ("planner.compare.benchmark", "planner.compare.convert", "planner.compare.scores",
                  "planner.compare.val", "planner.experiments.plots", "planner.report.front",
                  "planner.report.gantt")},
     # start-up time of the command line

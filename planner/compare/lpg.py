@@ -11,7 +11,7 @@ happenings by 0.00025 s (up-lpg's engine epsilon), and at VAL's default
 0.01 every temporal plan of it fails, so its plans are checked at that
 separation (:data:`TOLERANCE`; the report's ``tolerance``), by our
 validator and by VAL alike.  Runs in the child of
-:func:`planner.compare.runners.run_planner`.
+:func:`planner.compare.runners.run_planner`, which reports what :func:`run` gives.
 """
 
 from __future__ import annotations
@@ -24,8 +24,11 @@ import signal
 import subprocess
 import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+
+from planner.plans.plan import Plan
+from planner.plans.planfile import parse_plan
 
 #: LPG-td's separation of dependent happenings (seconds), the tolerance its plans are checked at
 TOLERANCE = 0.00025
@@ -57,14 +60,24 @@ def plan_text(sol: str, durative: bool) -> str:
     return "".join(f"({a})\n" for _, _, a, _ in sorted(steps))
 
 
-def run(domain: str, problem: str, time_limit: float, seed: int) -> dict[str, Any]:
-    """One LPG-td run: the child's JSON report (see ``runners._child_report``)."""
-    from planner.compare.runners import RunStatus, _child_report
-    from planner.plans.planfile import parse_plan
+@dataclass(frozen=True)
+class LpgRun:
+    """What one LPG-td run gave: ``status`` a value of
+    :class:`planner.compare.runners.RunStatus`; ``tolerance`` the separation
+    its plan is to be checked at (temporal plans), else None."""
 
+    status: str
+    seconds: float | None = None
+    plan: Plan | None = None
+    reason: str = ""
+    tolerance: float | None = None
+
+
+def run(domain: str, problem: str, time_limit: float, seed: int) -> LpgRun:
+    """One LPG-td run on the files, ``-cputime`` and a wall of ``time_limit``."""
     exe = find_lpg()
     if exe is None:
-        return _child_report(RunStatus.NOT_INSTALLED, reason="no LPG-td binary (up-lpg)")
+        return LpgRun("not installed", reason="no LPG-td binary (up-lpg)")
     # its plan files land beside -out and in its cwd: a folder of its own, absolute paths
     domain_path, problem_path = Path(domain).resolve(), Path(problem).resolve()
     with tempfile.TemporaryDirectory(prefix="planner-lpg-") as tmp:
@@ -87,14 +100,9 @@ def run(domain: str, problem: str, time_limit: float, seed: int) -> dict[str, An
     if not sol:
         tail = " | ".join(ln.strip() for ln in out.strip().splitlines()[-3:])
         if killed:
-            return _child_report(RunStatus.TIMEOUT, float(time_limit),
-                                 reason=f"no plan within {time_limit:g} s")
-        return _child_report(RunStatus.UNSOLVED, seconds,
-                             reason=f"no plan (exit {proc.returncode}): {tail}"[:300])
+            return LpgRun("timeout", float(time_limit), reason=f"no plan within {time_limit:g} s")
+        return LpgRun("unsolved", seconds,
+                      reason=f"no plan (exit {proc.returncode}): {tail}"[:300])
     durative = ":durative-action" in domain_path.read_text(errors="replace").lower()
     plan = parse_plan(plan_text(sol, durative), source="LPG-td's plan")
-    report = _child_report(RunStatus.SOLVED, seconds, plan,
-                           f"checked at LPG-td's separation {TOLERANCE:g} s" if durative else "")
-    if durative:
-        report["tolerance"] = TOLERANCE
-    return report
+    return LpgRun("solved", seconds, plan, tolerance=TOLERANCE if durative else None)

@@ -355,6 +355,16 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
     return _child_report(status, seconds, plan, reason)
 
 
+def _run_lpg(domain: str, problem: str, time_limit: float, seed: int) -> dict[str, Any]:
+    from planner.compare import lpg
+
+    r = lpg.run(domain, problem, time_limit, seed)
+    report = _child_report(RunStatus(r.status), r.seconds, r.plan, r.reason)
+    if r.tolerance is not None:
+        report["tolerance"] = r.tolerance
+    return report
+
+
 def _derived_rule(domain: str) -> str | None:
     """``file:line`` of the domain's first :derived rule, or None (also when
     our parser cannot read the file: then UP's error is the better one)."""
@@ -386,9 +396,7 @@ def _child(argv: list[str]) -> int:
         elif ":" in planner:
             report = _run_callable(planner, domain, problem, time_limit, int(seed))
         elif planner == "lpg":   # its own program: UP's wrapper refuses what it plans for
-            from planner.compare import lpg
-
-            report = lpg.run(domain, problem, time_limit, int(seed))
+            report = _run_lpg(domain, problem, time_limit, int(seed))
         else:
             report = _run_engine(planner, domain, problem, time_limit)
     except Exception as exc:  # one planner's crash is a row of the table, not a traceback

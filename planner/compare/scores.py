@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Iterable, Mapping, Sequence
 
 from planner.errors import InputFileError, SourceSpan
-from planner.fileio import read_text
+from planner.fileio import atomic_output, read_text
 
 if TYPE_CHECKING:
     from planner.compare.benchmark import Run
@@ -237,7 +237,6 @@ def plot_scores(summary: Sequence[Mapping[str, object]], path: Path) -> Path | N
         import matplotlib.pyplot as plt
     except ImportError:
         return None
-    from planner.fileio import atomic_output
 
     domains = list(dict.fromkeys(str(s["domain"]) for s in summary))
     planners = list(dict.fromkeys(str(s["planner"]) for s in summary))
