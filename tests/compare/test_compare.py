@@ -176,3 +176,19 @@ def test_row_invariants():
         Row("x", "timeout", actions=3)
     with pytest.raises(ValueError):   # no plan, no first plan
         Row("x", "timeout", first_seconds=3.0)
+
+
+def test_lpg_plan_files_read_as_ipc_plans():
+    from planner.compare.lpg import plan_text
+
+    sol = ("; Version LPG-td-1.4\n; Seed 3\n\n"
+           "0.0003:   (SWITCH_ON INSTRUMENT0 SATELLITE0) [2.0000])\n"
+           "5.0005:   (CALIBRATE SATELLITE0 INSTRUMENT0 GROUNDSTATION2) [5.0000])\n")
+    assert plan_text(sol, durative=True) == (
+        "0.0003: (switch_on instrument0 satellite0) [2.0000]\n"
+        "5.0005: (calibrate satellite0 instrument0 groundstation2) [5.0000]\n")
+    # without durations LPG-td numbers the steps by parallel layer: a sequence, stable
+    sol = "1:   (MOVE ROOMA ROOMB) [1]\n0:   (PICK BALL4 ROOMA RIGHT) [1]\n" \
+          "0:   (PICK BALL2 ROOMA LEFT) [1]\n"
+    assert plan_text(sol, durative=False) == \
+        "(pick ball4 rooma right)\n(pick ball2 rooma left)\n(move rooma roomb)\n"
