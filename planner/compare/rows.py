@@ -126,6 +126,8 @@ class Judge:
         decimals = 3 if run.tolerance is None else 4
         if run.tolerance is not None:
             notes.append(f"checked at the planner's separation {run.tolerance:g} s")
+        if run.reason.startswith("killed"):   # an anytime planner's last plan before the wall
+            notes.append(run.reason)
         valid = metric = None
         if self.loaded is not None:
             verdict = self.loaded.validate(plan, tolerance=run.tolerance)

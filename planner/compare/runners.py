@@ -31,7 +31,7 @@ import warnings
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 from planner.errors import PlannerError, UnsupportedRequirementError
 
@@ -192,6 +192,7 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         cwd = os.getcwd()  # keep module:function planners importable from here
         env["PYTHONPATH"] = cwd + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         t0 = time.monotonic()
+        data = None
         with open(err_path, "w") as err, open(os.devnull, "w") as out:
             proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=env,
                                     start_new_session=True)
@@ -200,18 +201,23 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
             except subprocess.TimeoutExpired:
                 _kill_group(proc)
                 wall = time.monotonic() - t0
-                return RunResult(planner, RunStatus.TIMEOUT, seconds=float(time_limit),
-                                 reason=f"killed after {wall:.1f} s "
-                                        f"(time limit {time_limit:g} s)", wall_seconds=wall)
+                killed = f"killed after {wall:.1f} s (time limit {time_limit:g} s)"
+                if not report.is_file():
+                    return RunResult(planner, RunStatus.TIMEOUT, seconds=float(time_limit),
+                                     reason=killed, wall_seconds=wall)
+                # an anytime planner's last plan before the wall (its interim report)
+                data = json.loads(report.read_text())
+                data["seconds"], data["reason"] = float(time_limit), f"{killed}: its last plan"
             finally:
                 _kill_group(proc)  # children left behind by a planner that exited
             wall = time.monotonic() - t0
-        if not report.is_file():
-            tail = _tail(err_path)
-            return RunResult(planner, RunStatus.ERROR,
-                             reason=f"the planner process exited with code {code}"
-                                    + (f": {tail}" if tail else ""), wall_seconds=wall)
-        data = json.loads(report.read_text())
+        if data is None:
+            if not report.is_file():
+                tail = _tail(err_path)
+                return RunResult(planner, RunStatus.ERROR,
+                                 reason=f"the planner process exited with code {code}"
+                                        + (f": {tail}" if tail else ""), wall_seconds=wall)
+            data = json.loads(report.read_text())
     plan = _plan_from_json(data.get("plan"))
     status = RunStatus(data["status"])
     if status is RunStatus.SOLVED and plan is None:
@@ -253,7 +259,10 @@ def _child_report(status: RunStatus, seconds: float | None = None, plan: Plan | 
 
 
 def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
-                 options: dict[str, Any]) -> dict[str, Any]:
+                 options: dict[str, Any],
+                 interim: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
+    """The genetic planner's report; ``interim(report)`` is given the report
+    so far at each better valid plan (a run killed at the wall keeps it)."""
     from planner import api   # the layers below (seconds): runs only; the parser imports this module
     from planner.ga import GAConfig
 
@@ -278,7 +287,17 @@ def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
     t0 = time.monotonic()
     # anytime: the improvements' times are when a user had a plan (the plan
     # is the same as without, for the same seed and limit)
-    outcome = api.solve(loaded, config, seed=seed, anytime=True, started=t0)
+    first: list[float] = []
+
+    def reported(imp: Any) -> None:
+        # a run killed at the wall keeps its last plan, as the IPC takes the
+        # last plan a planner wrote by the limit
+        first[:1] = first[:1] or [imp.seconds]
+        if interim is not None:
+            interim(_child_report(RunStatus.SOLVED, imp.seconds, imp.plan,
+                                  first_seconds=first[0], final_seconds=imp.seconds))
+
+    outcome = api.solve(loaded, config, seed=seed, anytime=True, started=t0, on_plan=reported)
     seconds = time.monotonic() - t0
     ev = outcome.evolution
     note = f"{ev.generations} generations, stopped by {ev.stop_reason}"
@@ -392,7 +411,8 @@ def _child(argv: list[str]) -> int:
     time_limit = float(limit)
     try:
         if planner == GENETIC:
-            report = _run_genetic(domain, problem, time_limit, int(seed), json.loads(options))
+            report = _run_genetic(domain, problem, time_limit, int(seed), json.loads(options),
+                                  interim=lambda rep: _write_report(report_path, rep))
         elif ":" in planner:
             report = _run_callable(planner, domain, problem, time_limit, int(seed))
         elif planner == "lpg":   # its own program: UP's wrapper refuses what it plans for
@@ -401,11 +421,16 @@ def _child(argv: list[str]) -> int:
             report = _run_engine(planner, domain, problem, time_limit)
     except Exception as exc:  # one planner's crash is a row of the table, not a traceback
         report = _child_report(RunStatus.ERROR, reason=f"{type(exc).__name__}: {exc}"[:500])
-    tmp = report_path + ".tmp"
+    _write_report(report_path, report)
+    return 0
+
+
+def _write_report(path: str, report: dict[str, Any]) -> None:
+    """Write the JSON report atomically: the parent reads a whole one or none."""
+    tmp = path + ".tmp"
     with open(tmp, "w") as fh:
         json.dump(report, fh)
-    os.replace(tmp, report_path)
-    return 0
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from planner.compare import runners
-from planner.compare.rows import Row, compare
+from planner.compare.rows import Judge, Row, compare
 from planner.compare.runners import RunStatus, missing_requirement, run_planner
 from planner.compare.table import format_markdown, format_text, row_from_record, to_csv
 from planner.compare.val import find_val
@@ -86,6 +86,19 @@ def test_anytime_times_of_the_genetic_planner_come_from_its_improvements():
     assert run.status is RunStatus.SOLVED
     assert run.first_seconds <= run.final_seconds <= run.seconds <= run.wall_seconds
     assert run.first_seconds < run.seconds   # it went on improving after its first plan
+
+
+def test_a_genetic_run_killed_at_the_wall_keeps_its_last_plan():
+    d, p = instance("satellite-time-simple", 2)
+    # it would improve for 60 s; the wall (limit + grace) kills it after 15 s,
+    # long after its first plan: the last plan it reported is the answer, as
+    # the IPC takes the last plan a planner wrote by the limit
+    (row,) = [Judge(d, p, use_val=False).row(
+        run_planner("genetic", d, p, time_limit=60, seed=1, grace=-45))]
+    assert row.status == "solved" and row.valid is True, row
+    assert "killed after" in row.note and "its last plan" in row.note
+    assert row.first_seconds <= row.final_seconds < row.wall_seconds
+    assert row.seconds == 60
 
 
 def test_lpg_takes_the_seed_and_the_others_none():
