@@ -32,6 +32,13 @@ class Row:
     temporal one; ``metric``: the problem's metric in the plan's final state
     (the project's validator, else VAL's final value), None without a metric
     or a valid plan; ``note``: why the run is not solved, or what disagrees.
+    ``first_seconds``, ``final_seconds``: when the planner had its first
+    plan and the plan it returned, on the clock of ``seconds`` (an anytime
+    planner such as ours returns at its limit, with its first plan far
+    earlier; the others answer once, and both are ``seconds``), None
+    without a plan; ``wall_seconds``: the planner's process from start to
+    end (imports and reading the files included).  The three come last so
+    that rows and CSV files of before them still read.
     """
 
     planner: str
@@ -43,11 +50,16 @@ class Row:
     makespan: float | None = None
     metric: float | None = None
     note: str = ""
+    first_seconds: float | None = None
+    final_seconds: float | None = None
+    wall_seconds: float | None = None
 
     def __post_init__(self) -> None:
         if self.status not in {s.value for s in RunStatus}:
             raise ValueError(f"unknown status {self.status!r}")
-        if self.status != RunStatus.SOLVED.value and self.actions is not None:
+        if self.status != RunStatus.SOLVED.value and (
+                self.actions is not None or self.first_seconds is not None
+                or self.final_seconds is not None):
             raise ValueError("only a solved run has a plan to measure")
 
     @classmethod
@@ -61,6 +73,15 @@ class Row:
             return False
         verdict = self.valid if self.valid is not None else self.val_valid
         return bool(verdict)
+
+    @property
+    def cost(self) -> float | None:
+        """What the IPC scores a plan by: the problem's metric, else the
+        makespan (the number of steps of a sequential plan); None without a
+        plan the validators accept."""
+        if not self.accepted:
+            return None
+        return self.metric if self.metric is not None else self.makespan
 
 
 def plan_makespan(plan: Plan) -> float:
@@ -93,14 +114,23 @@ class Judge:
 
     def row(self, run: RunResult) -> Row:
         """The table row of a run, its plan validated."""
+        times = {"wall_seconds": run.wall_seconds}
         if run.status is not RunStatus.SOLVED or run.plan is None:
             return Row(run.planner, run.status.value, seconds=run.seconds,
-                       note=_one_line(run.reason))
+                       note=_one_line(run.reason), **times)
+        times.update(first_seconds=run.first_seconds, final_seconds=run.final_seconds)
         plan = run.plan
         notes = []
+        # a planner checked at a finer separation than VAL's default (LPG-td):
+        # its times written with the digits that keep them apart
+        decimals = 3 if run.tolerance is None else 4
+        if run.tolerance is not None:
+            notes.append(f"checked at the planner's separation {run.tolerance:g} s")
+        if run.reason.startswith("killed"):   # an anytime planner's last plan before the wall
+            notes.append(run.reason)
         valid = metric = None
         if self.loaded is not None:
-            verdict = self.loaded.validate(plan)
+            verdict = self.loaded.validate(plan, tolerance=run.tolerance)
             valid = verdict.valid
             if verdict.valid:
                 metric = verdict.metric
@@ -110,7 +140,8 @@ class Judge:
             notes.append(f"not checked by ours: {self.load_error}")
         val_valid = None
         if self.val_exe is not None:
-            v = run_val(self.domain, self.problem, format_plan(plan), exe=self.val_exe)
+            v = run_val(self.domain, self.problem, format_plan(plan, decimals=decimals),
+                        tolerance=run.tolerance, exe=self.val_exe)
             if v is not None:
                 val_valid = v.valid
                 if not v.valid:
@@ -118,7 +149,7 @@ class Judge:
                 elif metric is None and self.loaded is None:
                     metric = v.value
         return Row(run.planner, run.status.value, valid, val_valid, run.seconds, len(plan),
-                   plan_makespan(plan), metric, _one_line("; ".join(notes)))
+                   plan_makespan(plan), metric, _one_line("; ".join(notes)), **times)
 
 
 def _val_reason(output: str) -> str:

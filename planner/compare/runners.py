@@ -31,7 +31,7 @@ import warnings
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 from planner.errors import PlannerError, UnsupportedRequirementError
 
@@ -56,6 +56,12 @@ KNOWN_PLANNERS: tuple[str, ...] = (GENETIC,) + tuple(ENGINES)
 #: seconds allowed beyond the time limit for starting the child (imports, JIT)
 STARTUP_GRACE = 10.0
 
+#: engines that take a seed: LPG-td's local search draws its restarts from
+#: ``-seed`` (it runs as its own program, :mod:`planner.compare.lpg`); the
+#: others are deterministic or take none, so a sweep runs them once, not
+#: once per seed
+SEEDED_ENGINES = frozenset({"lpg"})
+
 
 class RunStatus(str, Enum):
     """The outcome of one run, as the table shows it."""
@@ -74,7 +80,14 @@ class RunResult:
 
     ``seconds`` is the time the planner took to solve (reading the files
     excluded); ``reason`` says why a run is not ``solved`` (or carries a
-    remark); ``plan`` is the plan it returned, if any.
+    remark); ``plan`` is the plan it returned, if any.  ``first_seconds``
+    and ``final_seconds``: on the same clock, when the planner had its
+    first plan and the plan it returned (an anytime planner's improvements;
+    both ``seconds`` for a planner that answers once); ``wall_seconds``:
+    the child process from its start to its end, as the parent saw it
+    (imports and reading the files included).  ``tolerance``: the
+    separation of happenings the planner keeps, when it is below VAL's
+    default and its plans are checked at it (LPG-td's).
     """
 
     planner: str
@@ -82,6 +95,10 @@ class RunResult:
     seconds: float | None = None
     plan: Plan | None = None
     reason: str = ""
+    first_seconds: float | None = None
+    final_seconds: float | None = None
+    wall_seconds: float | None = None
+    tolerance: float | None = None
 
     def __post_init__(self) -> None:
         if self.status is RunStatus.SOLVED and self.plan is None:
@@ -105,6 +122,13 @@ def missing_requirement(planner: str) -> str | None:
 def installed_planners() -> list[str]:
     """The known planners that can run on this machine, genetic first."""
     return [p for p in KNOWN_PLANNERS if missing_requirement(p) is None]
+
+
+def takes_seed(planner: str) -> bool:
+    """Whether a run of ``planner`` depends on its seed: the genetic planner,
+    the engines of :data:`SEEDED_ENGINES` and ``module:function``
+    planners (which are handed one)."""
+    return planner == GENETIC or ":" in planner or planner in SEEDED_ENGINES
 
 
 def parse_planners(text: str | None) -> list[str]:
@@ -148,7 +172,8 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         child is killed, with every process it started, at
         ``time_limit + grace`` seconds of wall time and the run is a timeout.
     seed:
-        For the genetic planner (the UP engines take none).
+        For the genetic planner, ``module:function`` planners and the
+        engines of :data:`SEEDED_ENGINES` (the others take none).
     ga_options:
         Fields of :class:`planner.ga.GAConfig` for the genetic planner
         (``time_limit`` is always ``time_limit``).
@@ -167,6 +192,7 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         cwd = os.getcwd()  # keep module:function planners importable from here
         env["PYTHONPATH"] = cwd + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
         t0 = time.monotonic()
+        data = None
         with open(err_path, "w") as err, open(os.devnull, "w") as out:
             proc = subprocess.Popen(cmd, stdout=out, stderr=err, env=env,
                                     start_new_session=True)
@@ -174,24 +200,37 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
                 code = proc.wait(timeout=time_limit + grace)
             except subprocess.TimeoutExpired:
                 _kill_group(proc)
-                return RunResult(planner, RunStatus.TIMEOUT, seconds=float(time_limit),
-                                 reason=f"killed after {time.monotonic() - t0:.1f} s "
-                                        f"(time limit {time_limit:g} s)")
+                wall = time.monotonic() - t0
+                killed = f"killed after {wall:.1f} s (time limit {time_limit:g} s)"
+                if not report.is_file():
+                    return RunResult(planner, RunStatus.TIMEOUT, seconds=float(time_limit),
+                                     reason=killed, wall_seconds=wall)
+                # an anytime planner's last plan before the wall (its interim report)
+                data = json.loads(report.read_text())
+                data["seconds"], data["reason"] = float(time_limit), f"{killed}: its last plan"
             finally:
                 _kill_group(proc)  # children left behind by a planner that exited
-        if not report.is_file():
-            tail = _tail(err_path)
-            return RunResult(planner, RunStatus.ERROR,
-                             reason=f"the planner process exited with code {code}"
-                                    + (f": {tail}" if tail else ""))
-        data = json.loads(report.read_text())
+            wall = time.monotonic() - t0
+        if data is None:
+            if not report.is_file():
+                tail = _tail(err_path)
+                return RunResult(planner, RunStatus.ERROR,
+                                 reason=f"the planner process exited with code {code}"
+                                        + (f": {tail}" if tail else ""), wall_seconds=wall)
+            data = json.loads(report.read_text())
     plan = _plan_from_json(data.get("plan"))
     status = RunStatus(data["status"])
     if status is RunStatus.SOLVED and plan is None:
         status = RunStatus.ERROR
         data["reason"] = "reported solved but returned no plan"
-    return RunResult(planner, status, seconds=data.get("seconds"), plan=plan,
-                     reason=data.get("reason", ""))
+    seconds = data.get("seconds")
+    first = final = None
+    if status is RunStatus.SOLVED:   # a planner that answers once: its plan came at its end
+        first = data.get("first_seconds", seconds)
+        final = data.get("final_seconds", seconds)
+    return RunResult(planner, status, seconds=seconds, plan=plan,
+                     reason=data.get("reason", ""), first_seconds=first,
+                     final_seconds=final, wall_seconds=wall, tolerance=data.get("tolerance"))
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -212,13 +251,18 @@ def _plan_json(plan: Plan | None) -> dict[str, Any] | None:
 
 
 def _child_report(status: RunStatus, seconds: float | None = None, plan: Plan | None = None,
-                  reason: str = "") -> dict[str, Any]:
+                  reason: str = "", **times: float | None) -> dict[str, Any]:
+    """The JSON report; ``times``: ``first_seconds`` and ``final_seconds``
+    of an anytime planner (absent: both are ``seconds``)."""
     return {"status": status.value, "seconds": seconds, "plan": _plan_json(plan),
-            "reason": reason}
+            "reason": reason, **{k: v for k, v in times.items() if v is not None}}
 
 
 def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
-                 options: dict[str, Any]) -> dict[str, Any]:
+                 options: dict[str, Any],
+                 interim: Callable[[dict[str, Any]], None] | None = None) -> dict[str, Any]:
+    """The genetic planner's report; ``interim(report)`` is given the report
+    so far at each better valid plan (a run killed at the wall keeps it)."""
     from planner import api   # the layers below (seconds): runs only; the parser imports this module
     from planner.ga import GAConfig
 
@@ -241,14 +285,40 @@ def _run_genetic(domain: str, problem: str, time_limit: float, seed: int,
         except PlannerError as err:
             return _child_report(RunStatus.ERROR, reason=err.render())
     t0 = time.monotonic()
-    outcome = api.solve(loaded, config, seed=seed)
+    # anytime: the improvements' times are when a user had a plan (the plan
+    # is the same as without, for the same seed and limit)
+    first: list[float] = []
+
+    def reported(imp: Any) -> None:
+        # a run killed at the wall keeps its last plan, as the IPC takes the
+        # last plan a planner wrote by the limit
+        first[:1] = first[:1] or [imp.seconds]
+        if interim is not None:
+            interim(_child_report(RunStatus.SOLVED, imp.seconds, imp.plan,
+                                  first_seconds=first[0], final_seconds=imp.seconds))
+
+    outcome = api.solve(loaded, config, seed=seed, anytime=True, started=t0, on_plan=reported)
     seconds = time.monotonic() - t0
     ev = outcome.evolution
     note = f"{ev.generations} generations, stopped by {ev.stop_reason}"
     if outcome.solved:
-        return _child_report(RunStatus.SOLVED, seconds, outcome.plan, note)
+        first, final = anytime_times(outcome, seconds)
+        return _child_report(RunStatus.SOLVED, seconds, outcome.plan, note,
+                             first_seconds=first, final_seconds=final)
     return _child_report(RunStatus.UNSOLVED, seconds, None,
                          f"{note}; best plan: {outcome.validation.message}")
+
+
+def anytime_times(outcome: Any, seconds: float) -> tuple[float, float]:
+    """(first, final) of a solved anytime outcome: when its first valid plan
+    was validated, and when the plan it answers with (or one as good: the
+    final plan is recorded only when it beats the last improvement) was;
+    ``seconds`` for both when it recorded none."""
+    imps = outcome.improvements
+    if not imps:
+        return seconds, seconds
+    final = outcome.answer.seconds if outcome.answer is not None else imps[-1].seconds
+    return imps[0].seconds, final
 
 
 _UP_STATUS = {
@@ -304,6 +374,16 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
     return _child_report(status, seconds, plan, reason)
 
 
+def _run_lpg(domain: str, problem: str, time_limit: float, seed: int) -> dict[str, Any]:
+    from planner.compare import lpg
+
+    r = lpg.run(domain, problem, time_limit, seed)
+    report = _child_report(RunStatus(r.status), r.seconds, r.plan, r.reason)
+    if r.tolerance is not None:
+        report["tolerance"] = r.tolerance
+    return report
+
+
 def _derived_rule(domain: str) -> str | None:
     """``file:line`` of the domain's first :derived rule, or None (also when
     our parser cannot read the file: then UP's error is the better one)."""
@@ -331,18 +411,26 @@ def _child(argv: list[str]) -> int:
     time_limit = float(limit)
     try:
         if planner == GENETIC:
-            report = _run_genetic(domain, problem, time_limit, int(seed), json.loads(options))
+            report = _run_genetic(domain, problem, time_limit, int(seed), json.loads(options),
+                                  interim=lambda rep: _write_report(report_path, rep))
         elif ":" in planner:
             report = _run_callable(planner, domain, problem, time_limit, int(seed))
+        elif planner == "lpg":   # its own program: UP's wrapper refuses what it plans for
+            report = _run_lpg(domain, problem, time_limit, int(seed))
         else:
             report = _run_engine(planner, domain, problem, time_limit)
     except Exception as exc:  # one planner's crash is a row of the table, not a traceback
         report = _child_report(RunStatus.ERROR, reason=f"{type(exc).__name__}: {exc}"[:500])
-    tmp = report_path + ".tmp"
+    _write_report(report_path, report)
+    return 0
+
+
+def _write_report(path: str, report: dict[str, Any]) -> None:
+    """Write the JSON report atomically: the parent reads a whole one or none."""
+    tmp = path + ".tmp"
     with open(tmp, "w") as fh:
         json.dump(report, fh)
-    os.replace(tmp, report_path)
-    return 0
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":
