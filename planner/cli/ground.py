@@ -19,7 +19,8 @@ def add_parser(sub) -> None:
     p.set_defaults(func=cmd_ground)
 
 
-def _counts(task) -> dict:
+def ground_counts(task) -> dict:
+    """What `planner ground` reports of a grounded task (also the playground's Ground)."""
     per_schema = Counter(a.name for a in task.actions)
     counts = {
         "domain": task.domain_name,
@@ -44,7 +45,7 @@ def cmd_ground(args: argparse.Namespace) -> int:
     from planner.grounding import GroundingLimits
 
     task = load(args, GroundingLimits(max_actions=args.max_actions)).task
-    counts = _counts(task)
+    counts = ground_counts(task)
     if args.json:
         if args.list:
             counts["grounded_actions"] = sorted({a.label for a in task.actions})

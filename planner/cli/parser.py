@@ -9,6 +9,7 @@ from planner import __version__
 from planner.cli import gantt, ground, replan, solve, validate
 from planner.compare.cli import add_compare_parsers
 from planner.experiments.cli import add_experiment_parsers
+from planner.serve.cli import add_serve_parser
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -26,4 +27,5 @@ def build_parser() -> argparse.ArgumentParser:
     replan.add_parser(sub)
     add_compare_parsers(sub)        # compare, benchmark
     add_experiment_parsers(sub)     # generate, experiment
+    add_serve_parser(sub)           # the playground
     return parser
