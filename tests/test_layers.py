@@ -33,7 +33,9 @@ LAYERS = (
     ("report", ("planner.report",)),
     ("compare", ("planner.compare",)),
     ("experiments", ("planner.experiments", "planner.generate")),
-    ("cli", ("planner.cli", "planner.__main__")),
+    # the playground is a front end as the command line is (the parser registers
+    # 'serve'; the page's Ground reports what 'planner ground' does)
+    ("cli", ("planner.cli", "planner.__main__", "planner.serve")),
 )
 
 #: imports inside functions, by importing module, each with its reason;
@@ -65,6 +67,11 @@ LAZY: dict[tuple[str, str | None], str] = {
                                        "planner's layers and unified-planning (optional) "
                                        "load for the runs that need them",
     ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
+    # the playground (issue 27): the parser registers 'serve', whose web framework is
+    # an optional extra; the worker processes import what a job runs, after their limits
+    **{(m, None): "the serve extra, and a worker imports what its job runs (numba: seconds)"
+       for m in ("planner.serve.cli", "planner.serve.actions", "planner.serve.solving",
+                 "planner.serve.workers", "planner.serve.examples")},
 }
 
 def _modules() -> dict[str, Path]:

@@ -242,6 +242,11 @@ class _Slot:
                         "text": f"no answer within {wall:g} s: stopped", "kind": "LimitError",
                         "message": f"no answer within {wall:g} s: stopped"}})
                     return False
+                if self.pool.closed:
+                    job.push({"type": "error", "error": {
+                        "text": "the server is shutting down", "kind": "LimitError",
+                        "message": "the server is shutting down"}})
+                    return False
                 if not self.conn.poll(min(left, 0.5)):
                     if self.proc.is_alive():
                         continue
@@ -340,6 +345,8 @@ class Pool:
                     pass
         for s in self.slots:
             s.thread.join(10)
+            if s.proc is not None and s.proc.is_alive():
+                s.proc.kill()
 
 
 def run_in(pool: Pool, kind: str, payload: dict[str, Any],
