@@ -160,7 +160,9 @@ def create_app(settings: Settings | None = None) -> Starlette:
     def answer(event: dict[str, Any]) -> JSONResponse:
         if event["type"] == "done":
             return JSONResponse(event["result"])
-        return JSONResponse({"ok": False, "error": event["error"]}, status_code=422)
+        # bad input (and a job over its limits) is the page's to fix; a bug is ours
+        status = 500 if event["error"].get("kind") == "InternalError" else 422
+        return JSONResponse({"ok": False, "error": event["error"]}, status_code=status)
 
     def button(kind: str, names: tuple[str, ...]):
         async def run(request: Request) -> Response:
@@ -211,16 +213,20 @@ def create_app(settings: Settings | None = None) -> Starlette:
 
         async def stream():
             i = 0
-            while True:
-                if not await job.wait_event(i, 15.0):
-                    yield ": keep-alive\n\n"
-                    continue
-                while i < len(job.events):
-                    event = job.events[i]
-                    i += 1
-                    yield f"event: {event['type']}\ndata: {json.dumps(event)}\n\n"
-                if job.finished and i >= len(job.events):
-                    return
+            try:
+                while True:
+                    if not await job.wait_event(i, 15.0):
+                        yield ": keep-alive\n\n"
+                        continue
+                    while i < len(job.events):
+                        event = job.events[i]
+                        i += 1
+                        yield f"event: {event['type']}\ndata: {json.dumps(event)}\n\n"
+                    if job.finished and i >= len(job.events):
+                        return
+            finally:
+                if not job.finished:    # the page went away: its solve frees the worker
+                    solvers.stop(job)
 
         return StreamingResponse(stream(), media_type="text/event-stream",
                                  headers={"Cache-Control": "no-cache"})

@@ -75,13 +75,18 @@ def load_examples(root: Path = ROOT) -> list[Example]:
     return out
 
 
+#: what a worker solves before its first job: a STRIPS, a durative and a
+#: PDDL 2.2 task, so that each kind of kernel is compiled (or loaded from
+#: numba's cache) before a student waits on it
+WARM_UP = ("blocksworld/p01", "underwater/one-auv", "underwater/case-study-windows")
+
+
 def warm_up() -> None:
-    """Solve the Sussman anomaly once, briefly, so that the search's kernel
-    is compiled (or loaded from numba's cache) before a student's first
-    Solve."""
+    """Solve each of :data:`WARM_UP` briefly (a worker does, before it
+    says it is ready)."""
     from planner.serve.solving import run_solve
 
-    ex = next((e for e in load_examples() if e.key == FIRST), None)
-    if ex is not None:
-        run_solve(ex.domain, ex.problem, time_limit=1.0, seed=0, emit=lambda _: None,
-                  should_stop=lambda: False)
+    for ex in load_examples():
+        if ex.key in WARM_UP:
+            run_solve(ex.domain, ex.problem, time_limit=0.5, seed=0, emit=lambda _: None,
+                      should_stop=lambda: False)

@@ -129,6 +129,12 @@ def _child(conn, stop, limits: Limits, warm: bool) -> None:
     """A worker process: set its limits, warm up, then run jobs sent over
     ``conn`` until it gets None; ``stop`` (an Event) asks the running
     solve to stop with its best plan."""
+    import signal
+    import traceback
+
+    # Ctrl-C in the server's terminal reaches its whole process group: the
+    # server stops its workers itself
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     _set_limits(limits)
     from planner.errors import PlannerError
     from planner.serve import actions
@@ -169,6 +175,11 @@ def _child(conn, stop, limits: Limits, warm: bool) -> None:
         except MemoryError:
             conn.send({"type": "error", "error": {"text": KILLED, "message": KILLED,
                                                   "kind": "LimitError"}})
+        except Exception as exc:   # a bug of the planner's, not the page's input
+            text = f"internal error: {type(exc).__name__}: {exc}"
+            conn.send({"type": "error", "error": {"text": text, "message": text,
+                                                  "kind": "InternalError",
+                                                  "trace": traceback.format_exc()}})
 
 
 class _Slot:
@@ -347,6 +358,8 @@ class Pool:
             s.thread.join(10)
             if s.proc is not None and s.proc.is_alive():
                 s.proc.kill()
+            s.proc = None
+            s.stop = None    # its semaphores are released now, not left to the tracker
 
 
 def run_in(pool: Pool, kind: str, payload: dict[str, Any],

@@ -9,6 +9,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 import urllib.error
 import urllib.request
@@ -71,6 +72,8 @@ def server() -> str:
             raise RuntimeError(f"planner serve did not start: {line}{proc.stdout.read()}")
         base = line.split()[3].rstrip("/")
         STARTED["pid"] = proc.pid
+        # read what it prints on, so that a full pipe never blocks it
+        threading.Thread(target=proc.stdout.read, daemon=True).start()
         deadline = time.monotonic() + START_TIMEOUT
         while not request(base, "/api/status")[1]["ready"]:
             if time.monotonic() > deadline or proc.poll() is not None:
