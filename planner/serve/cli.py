@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import socket
 import threading
 import time
 import webbrowser
@@ -46,6 +47,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
     config = uvicorn.Config(create_app(settings), host=args.host, port=args.port,
                             log_level="warning")
     server = uvicorn.Server(config)
+    sock = _listen(args.host, args.port)
 
     def announce() -> None:
         # the port is known once uvicorn listens (--port 0 picks one)
@@ -61,5 +63,21 @@ def cmd_serve(args: argparse.Namespace) -> int:
             webbrowser.open(url)
 
     threading.Thread(target=announce, daemon=True).start()
-    server.run()
+    server.run(sockets=[sock])
     return 0
+
+
+def _listen(host: str, port: int) -> socket.socket:
+    """The server's socket, bound before any worker starts, so that a port in
+    use is bad input (exit 2) with what to do, not a log line later."""
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    sock = socket.socket(family, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+    try:
+        sock.bind((host, port))
+    except OSError as exc:
+        sock.close()
+        raise PlannerError(f"cannot listen on {host}:{port}: {exc.strerror or exc}",
+                           hint="choose another --port (0 picks a free one), or --host") from exc
+    sock.listen(128)
+    return sock
