@@ -41,6 +41,9 @@ class Run:
         self.ready = np.zeros(max(con.enc.n_agents, 1))
         self.steps: list[int] = []
         self.stack: set[int] = set()
+        # facts reached for the steps under way, kept by the achievers chosen
+        # for their other conditions (:meth:`choose`): fact -> how many hold it
+        self.guard: dict[int, int] = {}
         self.jitter = 1.0 + noise * rng.random(con.A)
         self.h = self.ha = None
         self.changed = True
@@ -109,16 +112,34 @@ class Run:
         own agent's achievers when it has any); of ``cand`` when given (the
         deleters of a fact to make false)."""
         con = self.con
+        deleters = cand
         cand = con.adders(f) if cand is None else cand
         skip = skip | self.banned if top and self.banned else skip
         if skip:
             cand = cand[~np.isin(cand, list(skip))]
         if len(cand) == 0:
             return -1
+        if self.guard:
+            # the conditions already reached for the step this one serves
+            # stay reached where another achiever can do it (means-ends
+            # analysis's protection: the crate lifted to clear the one below
+            # is not put back on it to free the hoist)
+            keep = ~np.isin(con.net_del[cand], list(self.guard)).any(axis=1)
+            if keep.any():
+                cand = cand[keep]
         pre = con.pre[cand]
         false_now = ~np.append(self.state, True)[pre]
         if self.changed and (false_now & (self.h[pre] == 0)).any():
             self.refresh()      # a step made a fact false that the estimates counted free
+        if deleters is None and np.isfinite(self.h[f]):
+            # an achiever that needs a fact at least as costly as ``f``
+            # itself goes round in a circle (the crate lifted at the depot
+            # must first be at the depot: dropped there by the hoist that
+            # would lift it); tried after the others (h_add's best achiever
+            # never is one: its conditions cost less than it)
+            ahead = ~(false_now & (self.h[pre] >= self.h[f])).any(axis=1)
+            if ahead.any() and not ahead.all():
+                cand, pre, false_now = cand[ahead], pre[ahead], false_now[ahead]
         est = np.where(false_now, self.h[pre], 0.0).sum(axis=1) + con.cost[cand]
         est = est * self.jitter[cand]
         ok = np.isfinite(est)
@@ -498,16 +519,18 @@ class Run:
         con = self.con
         ag = int(con.agent[a])
         me = ag if ag >= 0 else agent
-        for _attempt in range(2):
-            pre = con.pre_list[a]
-            missing = pre[~self.state[pre]]
-            if len(missing) == 0:
-                break
-            if self.changed:
-                self.refresh()
-            # the costliest first: cheap facts are reached last, just before use
-            for p in missing[np.argsort(-self.h[missing], kind="stable")].tolist():
-                if not self.achieve(p, me, False, limit):
+        pre = con.pre_list[a]
+        if (~self.state[pre]).sum() < 2:
+            if not self._conditions(a, me, limit, True):
+                return False
+        else:
+            # the costliest first, else the cheapest first: the crate is
+            # fetched after its place is cleared, when the hoist that
+            # clears it would hold the crate by then
+            saved = self.save()
+            if not self._conditions(a, me, limit, True):
+                self.restore(saved)
+                if not self._conditions(a, me, limit, False):
                     return False
         if not self.applies(a):
             # the facts it forbids made false first (unload before loading
@@ -545,6 +568,37 @@ class Run:
         self.steps.append(a)
         if ag >= 0:
             self.busy(ag, a)
+        return True
+
+    def _conditions(self, a: int, me: int, limit: int, costly: bool) -> bool:
+        """Make step ``a``'s false positive conditions true, by agent ``me``
+        where it can: the costliest first (``costly``: cheap facts are
+        reached last, just before use, as a later step clobbers them), else
+        the cheapest first; each one reached is guarded (:attr:`guard`)
+        while the next are reached, and a second pass reaches those undone
+        on the way.  Not those that held before: a free hoist is taken to
+        clear the crate below, and freed again after."""
+        con = self.con
+        held: list[int] = []
+        try:
+            for _attempt in range(2):
+                pre = con.pre_list[a]
+                missing = pre[~self.state[pre]]
+                if len(missing) == 0:
+                    break
+                if self.changed:
+                    self.refresh()
+                h = self.h[missing]
+                for p in missing[np.argsort(-h if costly else h, kind="stable")].tolist():
+                    if not self.achieve(p, me, False, limit):
+                        return False
+                    self.guard[p] = self.guard.get(p, 0) + 1
+                    held.append(p)
+        finally:
+            for p in held:
+                self.guard[p] -= 1
+                if not self.guard[p]:
+                    del self.guard[p]
         return True
 
     def busy(self, ag: int, a: int) -> None:

@@ -188,6 +188,25 @@ class Constructor:
         self._pddl22(task)
         self._negative_conditions()
         self._producers()
+        self._net_deletes()
+
+    def _net_deletes(self) -> None:
+        """Each action's deletes that it does not add again (in the
+        compressed start-then-end semantics), int64[A, k] padded with -1:
+        what :meth:`Run.choose` reads to keep a step's conditions reached
+        so far (a hoist freed by putting its crate back on the one it was
+        taken from undoes the clearing it was lifted for)."""
+        c = self.c
+        if self.durative:
+            add1 = c.add[:, 1, :].astype(np.int64)
+            del0 = c.delete[:, 0, :].astype(np.int64)
+            del0 = np.where((del0[:, :, None] == add1[:, None, :]).any(axis=2), -1, del0)
+            dele = np.concatenate([c.delete[:, 1, :].astype(np.int64), del0], axis=1)
+        else:
+            add1 = c.add[:, 0, :].astype(np.int64)
+            dele = c.delete[:, 0, :].astype(np.int64)
+        dele = np.where((dele[:, :, None] == add1[:, None, :]).any(axis=2), -1, dele)
+        self.net_del = np.ascontiguousarray(dele) if dele.shape[1] else np.full((self.A, 1), -1)
 
     def _pddl22(self, task) -> None:
         """PDDL 2.2: a fact a timed literal adds costs nothing (it is reached
@@ -462,12 +481,21 @@ class Constructor:
                 if self.agent[a] >= 0:
                     run.busy(int(self.agent[a]), a)
         goals = [int(g) for g in self.goal]
+        before = self.goal_orders()
+        rank = {g: i for i, g in enumerate(goals)}
         for _round in range(3):
             todo = self._agenda(rng.permutation(len(goals)), run.state)
             if not todo:
                 break
             for g in todo:
                 if run.state[g] or len(run.steps) >= limit:
+                    continue
+                # FF's goal agenda, strictly in the first rounds: a goal
+                # atom waits while one ordered before it is false (a crate
+                # put on its goal crate before that one is in place must be
+                # taken off again); the last round tries what is left anyway
+                if _round < 2 and any(before[k, rank[g]] and not run.state[goals[k]]
+                                      for k in range(len(goals))):
                     continue
                 run.refresh()
                 if np.isfinite(run.h[g]):
