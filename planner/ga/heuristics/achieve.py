@@ -253,7 +253,7 @@ class Run:
                 return False
             saved = (self.state.copy(), self.values.copy(), self.ready.copy(),
                      len(self.steps), self.walk)
-            if self._do(a, f, agent, limit):
+            if self._do(a, f, agent, limit, top):
                 return True
             self.state, self.values, self.ready = saved[0], saved[1], saved[2]
             self.walk = saved[4]
@@ -515,7 +515,7 @@ class Run:
         finally:
             self.stack.discard(f)
 
-    def _do(self, a: int, f: int, agent: int, limit: int) -> bool:
+    def _do(self, a: int, f: int, agent: int, limit: int, top: bool = False) -> bool:
         con = self.con
         ag = int(con.agent[a])
         me = ag if ag >= 0 else agent
@@ -526,9 +526,18 @@ class Run:
         else:
             # the costliest first, else the cheapest first: the crate is
             # fetched after its place is cleared, when the hoist that
-            # clears it would hold the crate by then
+            # clears it would hold the crate by then.  A goal atom's
+            # achiever gives the first order half the work left, so that a
+            # failure there leaves the second its share
             saved = self.save()
-            if not self._conditions(a, me, limit, True):
+            budget = self.budget
+            if top:
+                self.budget = self.calls + max(budget - self.calls, 0) // 2
+            try:
+                first = self._conditions(a, me, limit, True)
+            finally:
+                self.budget = budget
+            if not first:
                 self.restore(saved)
                 if not self._conditions(a, me, limit, False):
                     return False
