@@ -74,7 +74,10 @@ class LpgRun:
 
 
 def run(domain: str, problem: str, time_limit: float, seed: int) -> LpgRun:
-    """One LPG-td run on the files, ``-cputime`` and a wall of ``time_limit``."""
+    """One LPG-td run on the files, ``-cputime`` and a wall of ``time_limit``.
+    Whether it plans for the files is its own word: up-lpg's account of what
+    it supports refuses satellite-time and satellite-numeric, which it plans
+    for; on what it cannot read (ADL: schedule) it exits 1, an error row."""
     exe = find_lpg()
     if exe is None:
         return LpgRun("not installed", reason="no LPG-td binary (up-lpg)")
@@ -98,11 +101,13 @@ def run(domain: str, problem: str, time_limit: float, seed: int) -> LpgRun:
         sols = sorted(Path(tmp).glob("plan*.SOL"))
         sol = sols[-1].read_text(errors="replace") if sols else ""
     if not sol:
-        tail = " | ".join(ln.strip() for ln in out.strip().splitlines()[-3:])
+        tail = " | ".join([ln.strip() for ln in out.splitlines() if ln.strip()][-3:])
         if killed:
             return LpgRun("timeout", float(time_limit), reason=f"no plan within {time_limit:g} s")
-        return LpgRun("unsolved", seconds,
-                      reason=f"no plan (exit {proc.returncode}): {tail}"[:300])
+        if proc.returncode != 0:   # e.g. a feature it does not read (ADL): no word of it
+            return LpgRun("error", seconds,
+                          reason=f"LPG-td exited with code {proc.returncode}: {tail}"[:300])
+        return LpgRun("unsolved", seconds, reason=f"no plan: {tail}"[:300])
     durative = ":durative-action" in domain_path.read_text(errors="replace").lower()
     plan = parse_plan(plan_text(sol, durative), source="LPG-td's plan")
     return LpgRun("solved", seconds, plan, tolerance=TOLERANCE if durative else None)

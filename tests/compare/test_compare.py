@@ -191,6 +191,18 @@ def test_row_invariants():
         Row("x", "timeout", first_seconds=3.0)
 
 
+def test_lpg_on_files_it_cannot_read_is_an_error_row():
+    _require("lpg")
+    from tests.conftest import IPC_EXTRA
+
+    folder = IPC_EXTRA / "ipc-2000" / "schedule-adl-typed"
+    if not (folder / "domain.pddl").is_file():
+        pytest.skip(f"{folder} not found")
+    (row,) = compare(folder / "domain.pddl", folder / "instances" / "instance-1.pddl", ["lpg"],
+                     time_limit=5, use_val=False)
+    assert row.status == "error" and "LPG-td exited with code 1" in row.note
+
+
 def test_lpg_plan_files_read_as_ipc_plans():
     from planner.compare.lpg import plan_text
 
