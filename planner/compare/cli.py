@@ -132,8 +132,8 @@ def _common(p: argparse.ArgumentParser) -> None:
                    f"{','.join(KNOWN_PLANNERS)} (or module:function); default: genetic and "
                    "every engine installed")
     p.add_argument("--time-limit", type=t.SECONDS, default=60.0,
-                   help="seconds per planner run; a run still going 10 s later is killed "
-                        "(default 60)")
+                   help="seconds per planner run; a run still going 10 s later is killed, "
+                        "the genetic planner's with its last plan (default 60)")
     p.add_argument("--seed", type=t.SEED, default=0, action=_SeedAction,
                    help="seed of the genetic planner and LPG-td (default 0)")
     p.set_defaults(seed_given=False)
