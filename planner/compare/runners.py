@@ -170,7 +170,9 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
     time_limit:
         Seconds the planner may search (passed to it as its timeout); the
         child is killed, with every process it started, at
-        ``time_limit + grace`` seconds of wall time and the run is a timeout.
+        ``time_limit + grace`` seconds of wall time and the run is a timeout,
+        unless it wrote a report before (the genetic planner writes each
+        better valid plan): then that plan is its answer, noted as killed.
     seed:
         For the genetic planner, ``module:function`` planners and the
         engines of :data:`SEEDED_ENGINES` (the others take none).
