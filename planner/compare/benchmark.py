@@ -34,7 +34,7 @@ from planner.errors import PlannerError
 from planner.fileio import atomic_output
 
 RUN_COLUMNS = ("domain", "instance", "planner", "status", "valid", "val_valid", "seconds",
-               "actions", "makespan", "metric", "note")
+               "actions", "makespan", "metric", "note", "reader")
 SUMMARY_COLUMNS = ("domain", "planner", "instances", "solved", "coverage", "median_seconds",
                    "length_ratio", "makespan_ratio", "metric_ratio")
 _INSTANCE = re.compile(r"instance-(\d+)\.pddl$")

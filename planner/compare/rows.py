@@ -31,7 +31,11 @@ class Row:
     ``makespan``: plan length for a sequential plan, latest end for a
     temporal one; ``metric``: the problem's metric in the plan's final state
     (the project's validator, else VAL's final value), None without a metric
-    or a valid plan; ``note``: why the run is not solved, or what disagrees.
+    or a valid plan; ``note``: why the run is not solved, or what disagrees;
+    ``reader``: whose reading of the files the planner got, ``up``
+    (unified-planning's PDDLReader) or ``planner`` (the project's parser,
+    handed to the engine as a UP problem when UP's reader fails); "" for
+    planners that read the files themselves.
     """
 
     planner: str
@@ -43,6 +47,7 @@ class Row:
     makespan: float | None = None
     metric: float | None = None
     note: str = ""
+    reader: str = ""
 
     def __post_init__(self) -> None:
         if self.status not in {s.value for s in RunStatus}:
@@ -95,7 +100,7 @@ class Judge:
         """The table row of a run, its plan validated."""
         if run.status is not RunStatus.SOLVED or run.plan is None:
             return Row(run.planner, run.status.value, seconds=run.seconds,
-                       note=_one_line(run.reason))
+                       note=_one_line(run.reason, width=None), reader=run.reader)
         plan = run.plan
         notes = []
         valid = metric = None
@@ -118,7 +123,8 @@ class Judge:
                 elif metric is None and self.loaded is None:
                     metric = v.value
         return Row(run.planner, run.status.value, valid, val_valid, run.seconds, len(plan),
-                   plan_makespan(plan), metric, _one_line("; ".join(notes)))
+                   plan_makespan(plan), metric, _one_line("; ".join(notes), width=None),
+                   run.reader)
 
 
 def _val_reason(output: str) -> str:
@@ -128,9 +134,12 @@ def _val_reason(output: str) -> str:
     return " ".join(picked[:2]) or (lines[-1] if lines else "no output")
 
 
-def _one_line(text: str, width: int = 240) -> str:
+def _one_line(text: str, width: int | None = 240) -> str:
+    """``text`` on one line; cut to ``width`` characters unless None (a row
+    keeps its reason whole: the plain table cuts it, and prints it in full
+    below, :func:`planner.compare.table.format_reasons`)."""
     text = " ".join(text.split())
-    return text if len(text) <= width else text[: width - 3] + "..."
+    return text if width is None or len(text) <= width else text[: width - 3] + "..."
 
 
 def compare(domain: str | os.PathLike[str], problem: str | os.PathLike[str],

@@ -74,7 +74,9 @@ class RunResult:
 
     ``seconds`` is the time the planner took to solve (reading the files
     excluded); ``reason`` says why a run is not ``solved`` (or carries a
-    remark); ``plan`` is the plan it returned, if any.
+    remark); ``plan`` is the plan it returned, if any; ``reader`` whose
+    reading of the files a UP engine got (``up`` or ``planner``, see
+    :func:`_read_for_engine`), "" for the others.
     """
 
     planner: str
@@ -82,6 +84,7 @@ class RunResult:
     seconds: float | None = None
     plan: Plan | None = None
     reason: str = ""
+    reader: str = ""
 
     def __post_init__(self) -> None:
         if self.status is RunStatus.SOLVED and self.plan is None:
@@ -191,7 +194,7 @@ def run_planner(planner: str, domain: str | os.PathLike[str], problem: str | os.
         status = RunStatus.ERROR
         data["reason"] = "reported solved but returned no plan"
     return RunResult(planner, status, seconds=data.get("seconds"), plan=plan,
-                     reason=data.get("reason", ""))
+                     reason=data.get("reason", ""), reader=data.get("reader", ""))
 
 
 def _kill_group(proc: subprocess.Popen) -> None:

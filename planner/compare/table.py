@@ -15,7 +15,8 @@ from typing import Iterable, Sequence
 from planner.compare.rows import Row
 
 #: column headers of the printed table
-HEADERS = {"planner": "planner", "status": "status", "valid": "valid (ours)",
+HEADERS = {"planner": "planner", "status": "status", "reader": "reader",
+           "valid": "valid (ours)",
            "val_valid": "valid (VAL)", "seconds": "time (s)", "actions": "actions",
            "makespan": "makespan", "metric": "metric", "note": "note"}
 
@@ -32,7 +33,8 @@ def _verdict(v: bool | None) -> str:
 
 def cells(row: Row) -> list[str]:
     """The printed cells of a row, in :data:`HEADERS` order."""
-    return [row.planner, row.status, _verdict(row.valid), _verdict(row.val_valid),
+    return [row.planner, row.status, row.reader or "-", _verdict(row.valid),
+            _verdict(row.val_valid),
             "-" if row.seconds is None else f"{row.seconds:.2f}",
             "-" if row.actions is None else str(row.actions), _num(row.makespan),
             _num(row.metric), row.note or ""]
@@ -49,6 +51,13 @@ def format_text(rows: Sequence[Row], *, note_width: int = 70) -> str:
     line = lambda cs: "  ".join(c.ljust(w) for c, w in zip(cs, widths)).rstrip()
     out = [line(head), line(["-" * w for w in widths])] + [line(b) for b in body]
     return "\n".join(out) + "\n"
+
+
+def format_reasons(rows: Sequence[Row]) -> str:
+    """Every note in full, one per planner, for under the plain table (which
+    cuts them); "" when no row has one."""
+    notes = [f"{r.planner}: {r.note}" for r in rows if r.note]
+    return "".join(n + "\n" for n in notes)
 
 
 def format_markdown(rows: Sequence[Row]) -> str:
@@ -103,4 +112,5 @@ def row_from_record(rec: dict[str, str]) -> Row:
     return Row(rec["planner"], rec["status"], _parse_bool(rec["valid"]),
                _parse_bool(rec["val_valid"]), _parse_float(rec["seconds"]),
                None if rec["actions"] == "" else int(rec["actions"]),
-               _parse_float(rec["makespan"]), _parse_float(rec["metric"]), rec.get("note", ""))
+               _parse_float(rec["makespan"]), _parse_float(rec["metric"]), rec.get("note", ""),
+               rec.get("reader", ""))

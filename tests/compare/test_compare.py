@@ -54,7 +54,7 @@ def test_classical_planners_beside_ours(domain):
             _assert_accepted(rows[name])
             assert rows[name].makespan == rows[name].actions  # sequential: length
     text = format_text(list(rows.values()))
-    assert text.splitlines()[0].split()[:3] == ["planner", "status", "valid"]
+    assert text.splitlines()[0].split()[:4] == ["planner", "status", "reader", "valid"]
     assert "genetic" in text and "solved" in text
 
 
@@ -115,14 +115,15 @@ def test_default_planners_are_genetic_and_the_installed_engines():
 
 def test_table_csv_round_trip_and_markdown():
     rows = [Row("genetic", "solved", True, None, 1.25, 6, 6.0, None, ""),
-            Row("aries", "solved", True, True, 0.4, 9, 46.07, 46.07, "a | b"),
+            Row("aries", "solved", True, True, 0.4, 9, 46.07, 46.07, "a | b", reader="planner"),
             Row("lpg", "unsupported", note="problem kind: makespan")]
     text = to_csv(rows)
     import csv, io
     back = [row_from_record(rec) for rec in csv.DictReader(io.StringIO(text))]
     assert back == rows
     md = format_markdown(rows)
-    assert md.splitlines()[2].startswith("| genetic | solved | yes | - | 1.25 | 6 | 6 |")
+    assert md.splitlines()[2].startswith("| genetic | solved | - | yes | - | 1.25 | 6 | 6 |")
+    assert md.splitlines()[3].startswith("| aries | solved | planner | yes | yes |")
     assert "a \\| b" in md
 
 

@@ -22,8 +22,8 @@ def test_compare_prints_markdown_and_writes_csv(tmp_path, monkeypatch, capsys):
                    "--time-limit", "5", "--markdown", "--csv", str(csv_path)])
     assert args.func(args) == 0  # the genetic planner was not asked
     out = capsys.readouterr().out
-    assert out.startswith("| planner | status | valid (ours) | valid (VAL) |")
-    assert "| tests.compare.fakes:wrong_plan | solved | NO |" in out
+    assert out.startswith("| planner | status | reader | valid (ours) | valid (VAL) |")
+    assert "| tests.compare.fakes:wrong_plan | solved | - | NO |" in out
     assert csv_path.read_text().startswith("planner,status,valid,val_valid,seconds")
 
 
