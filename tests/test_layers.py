@@ -65,6 +65,8 @@ LAZY: dict[tuple[str, str | None], str] = {
                                        "planner's layers and unified-planning (optional) "
                                        "load for the runs that need them",
     ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
+    ("planner.compare.runners", "planner.compare.upmodel"): "unified-planning: in the "
+                                                            "child of an engine run only",
 }
 
 def _modules() -> dict[str, Path]:

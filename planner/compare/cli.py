@@ -42,7 +42,7 @@ def _planners(args: argparse.Namespace) -> list[str]:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     from planner.compare.rows import compare
-    from planner.compare.table import format_markdown, format_text, write_csv
+    from planner.compare.table import format_markdown, format_reasons, format_text, write_csv
     from planner.fileio import read_text
 
     for f in (args.domain, args.problem):
@@ -50,6 +50,8 @@ def cmd_compare(args: argparse.Namespace) -> int:
     rows = compare(args.domain, args.problem, _planners(args), time_limit=args.time_limit,
                    seed=args.seed, ga_options=_ga_options(args))
     print(format_markdown(rows) if args.markdown else format_text(rows), end="")
+    if not args.markdown and format_reasons(rows):
+        print("\nnotes in full:\n" + format_reasons(rows), end="")
     if args.csv:
         write_csv(rows, args.csv)
         print(f"rows written to {args.csv}", file=sys.stderr)

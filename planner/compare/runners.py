@@ -262,9 +262,47 @@ _UP_STATUS = {
 }
 
 
+def _read_for_engine(env: Any, domain: str, problem: str) -> tuple[Any, Any, str]:
+    """The UP problem of the files, whose reading it is, and the UP reader's
+    failure ("" when it read them).
+
+    UP's ``PDDLReader`` first (its reading is the one UP users get); when it
+    fails, the project's parser, its model built into a UP problem
+    (:mod:`planner.compare.upmodel`): the second element is then the
+    :class:`~planner.compare.upmodel.UPProblem`, whose names map the plan
+    back.  Raises PlannerError when neither can read them (the message says
+    both), :class:`UnsupportedRequirementError` for what UP has no form for.
+    """
+    from unified_planning.io import PDDLReader
+
+    try:
+        return PDDLReader(env).parse_problem(domain, problem), None, ""
+    except Exception as exc:  # UP's reader raises builtin errors for what it cannot read
+        up_error = f"{type(exc).__name__}: {exc}"
+    derived = _derived_rule(domain)
+    if derived is not None:
+        raise UnsupportedRequirementError("unified-planning 1.3 has no derived predicates "
+                                          f"(the domain's first :derived rule is at {derived})")
+    from planner.compare.upmodel import NotExpressible, problem_from_files
+
+    try:
+        built = problem_from_files(domain, problem, env)
+    except NotExpressible as err:
+        raise UnsupportedRequirementError(
+            f"unified-planning cannot read the files ({up_error}) and has no form for "
+            f"the project's reading of them: {err}") from err
+    except UnsupportedRequirementError as err:
+        raise UnsupportedRequirementError(
+            f"unified-planning cannot read the files ({up_error}), and the project does "
+            f"not support them: {err.render()}") from err
+    except PlannerError as err:
+        raise PlannerError(f"neither unified-planning ({up_error}) nor the project "
+                           f"({err.render()}) can read the files") from err
+    return built.problem, built, up_error
+
+
 def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> dict[str, Any]:
     import unified_planning as up   # the optional extra
-    from unified_planning.io import PDDLReader
     from unified_planning.shortcuts import OneshotPlanner
 
     from planner.compare.convert import plan_from_up
@@ -275,20 +313,24 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
     env.credits_stream = None
     engine_name, _ = ENGINES[planner]
     try:
-        up_problem = PDDLReader(env).parse_problem(domain, problem)
-    except Exception as exc:  # UP's reader raises builtin errors for what it cannot read
-        derived = _derived_rule(domain)
-        if derived is not None:
-            return _child_report(RunStatus.UNSUPPORTED,
-                                 reason="unified-planning 1.3 has no derived predicates "
-                                        f"(the domain's first :derived rule is at {derived})")
-        return _child_report(RunStatus.ERROR, reason=f"unified-planning cannot read the files: "
-                                                     f"{type(exc).__name__}: {exc}")
+        up_problem, built, _ = _read_for_engine(env, domain, problem)
+    except UnsupportedRequirementError as err:
+        return _child_report(RunStatus.UNSUPPORTED, reason=str(err))
+    except PlannerError as err:
+        return _child_report(RunStatus.ERROR, reason=str(err))
+    reader = "up" if built is None else "planner"
+    remarks = "" if built is None else "; ".join(built.remarks)
+
+    def report(status: RunStatus, seconds: float | None = None, plan: Plan | None = None,
+               reason: str = "") -> dict[str, Any]:
+        out = _child_report(status, seconds, plan, "; ".join(x for x in (reason, remarks) if x))
+        return out | {"reader": reader}
+
     engine_cls = env.factory.engine(engine_name)
     if not engine_cls.supports(up_problem.kind):
         missing = unsupported_features(up_problem.kind, engine_cls.supported_kind())
-        return _child_report(RunStatus.UNSUPPORTED,
-                             reason="problem kind: " + (", ".join(missing).lower() or "?"))
+        return report(RunStatus.UNSUPPORTED,
+                      reason="problem kind: " + (", ".join(missing).lower() or "?"))
     t0 = time.monotonic()
     with OneshotPlanner(name=engine_name) as engine:
         result = engine.solve(up_problem, timeout=time_limit)
@@ -303,8 +345,10 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
         try:
             plan = plan_from_up(result.plan)
         except TypeError as exc:
-            return _child_report(RunStatus.ERROR, seconds, reason=str(exc))
-    return _child_report(status, seconds, plan, reason)
+            return report(RunStatus.ERROR, seconds, reason=str(exc))
+        if built is not None:
+            plan = built.plan_names(plan)   # the original files' names, for both validators
+    return report(status, seconds, plan, reason)
 
 
 def _derived_rule(domain: str) -> str | None:

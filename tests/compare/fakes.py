@@ -26,3 +26,8 @@ def wrong_plan(domain: str, problem: str, time_limit: float, seed: int) -> dict:
     return {"status": "solved", "seconds": 0.0, "reason": "",
             "plan": {"temporal": False, "steps": [{"name": "pick-up", "args": ["b"],
                                                    "start": None, "duration": None}]}}
+
+
+def rambler(domain: str, problem: str, time_limit: float, seed: int) -> dict:
+    """Gives up with a reason longer than the plain table shows."""
+    return {"status": "unsolved", "seconds": 0.0, "reason": "why " * 40}
