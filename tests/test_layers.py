@@ -20,7 +20,7 @@ from tests.conftest import ROOT
 #: layer of its longest matching prefix (``planner`` itself only by name)
 LAYERS = (
     ("infrastructure", ("planner.errors", "planner.fileio", "planner.argtypes",
-                        "planner.process", "planner.tolerance")),
+                        "planner.process", "planner.tolerance", "planner.cluster")),
     ("pddl", ("planner.pddl",)),
     ("grounding", ("planner.grounding",)),
     ("ga vocabulary", ("planner.ga.config", "planner.ga.encoding")),
@@ -65,6 +65,9 @@ LAZY: dict[tuple[str, str | None], str] = {
                                        "planner's layers and unified-planning (optional) "
                                        "load for the runs that need them",
     ("planner.experiments.runner", None): "tqdm and distributed: optional extras",
+    ("planner.cluster", "distributed"): "an optional extra, for --scheduler only",
+    ("planner.experiments.runner", "planner.cluster"): "distributed: for --scheduler only",
+    ("planner.compare.benchmark", "planner.cluster"): "as planner.experiments.runner",
     ("planner.compare.runners", "planner.compare.upmodel"): "unified-planning: in the "
                                                             "child of an engine run only",
 }

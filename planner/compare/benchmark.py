@@ -22,13 +22,14 @@ import csv
 import os
 import re
 import statistics
-from collections import defaultdict
+import tempfile
+from collections import Counter, defaultdict
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 from planner.compare.rows import Judge, Row
-from planner.compare.runners import RunStatus, run_planner
+from planner.compare.runners import RunResult, RunStatus, run_planner
 from planner.compare.table import csv_value, row_from_record
 from planner.errors import PlannerError
 from planner.fileio import atomic_output
@@ -113,6 +114,28 @@ def read_runs(path: str | os.PathLike[str]) -> list[Run]:
                 for rec in csv.DictReader(fh)]
 
 
+def _check_header(path: Path) -> None:
+    """Refuse to append to a ``runs.csv`` of other columns (another version's):
+    the rows would land under the wrong headers."""
+    if not path.is_file() or path.stat().st_size == 0:
+        return
+    with open(path, newline="", encoding="utf-8") as fh:
+        header = next(csv.reader(fh), [])
+    if tuple(header) != RUN_COLUMNS:
+        raise PlannerError(f"{path} holds runs of other columns ({', '.join(header)}); "
+                           "choose another --out folder, or move it away")
+
+
+def _trim_partial_line(path: Path) -> None:
+    """Cut a last line left half-written by a kill, so that the next row
+    starts on a line of its own."""
+    if path.is_file() and path.stat().st_size:
+        data = path.read_bytes()
+        if not data.endswith(b"\n"):
+            with path.open("r+b") as fh:
+                fh.truncate(data.rfind(b"\n") + 1)
+
+
 def _append(path: Path, run: Run) -> None:
     new = not path.is_file() or path.stat().st_size == 0
     rec = {"domain": run.domain, "instance": str(run.instance),
@@ -126,39 +149,121 @@ def _append(path: Path, run: Run) -> None:
         os.fsync(fh.fileno())
 
 
+@dataclass(frozen=True)
+class RunSpec:
+    """One run to do, self-contained, so that a Dask worker elsewhere can do
+    it: the planner, the instance, its files' paths and texts (a worker
+    without the files at those paths gets copies, :func:`execute`) and the
+    run's options."""
+
+    planner: str
+    instance: Instance
+    domain_text: str
+    problem_text: str
+    time_limit: float
+    seed: int
+    ga_options: dict | None = None
+
+    @property
+    def key(self) -> tuple[str, int, str]:
+        return (self.instance.domain, self.instance.number, self.planner)
+
+
+def execute(spec: RunSpec) -> RunResult:
+    """Do one run where this is called (here, or in a Dask worker): the
+    planner in a child process killed at its wall limit
+    (:func:`~planner.compare.runners.run_planner`).  The files are used
+    where they are when they hold the spec's texts; else copies, with the
+    same names, in a temporary folder."""
+    inst = spec.instance
+    if _holds(inst.domain_file, spec.domain_text) and _holds(inst.problem_file,
+                                                             spec.problem_text):
+        return run_planner(spec.planner, inst.domain_file, inst.problem_file,
+                           time_limit=spec.time_limit, seed=spec.seed,
+                           ga_options=spec.ga_options)
+    with tempfile.TemporaryDirectory(prefix="planner-bench-") as tmp:
+        dom = Path(tmp) / inst.domain_file.name
+        prob = Path(tmp) / "instances" / inst.problem_file.name
+        prob.parent.mkdir()
+        dom.write_text(spec.domain_text, encoding="utf-8")
+        prob.write_text(spec.problem_text, encoding="utf-8")
+        return run_planner(spec.planner, dom, prob, time_limit=spec.time_limit,
+                           seed=spec.seed, ga_options=spec.ga_options)
+
+
+def _holds(path: Path, text: str) -> bool:
+    try:
+        return path.read_text(encoding="utf-8") == text
+    except (OSError, UnicodeDecodeError):
+        return False
+
+
 def run_benchmark(folder: str | os.PathLike[str], planners: Sequence[str], out_dir: str | os.PathLike[str],
                   *, numbers: set[int] | None = None, time_limit: float = 60.0, seed: int = 0,
                   ga_options: dict | None = None, use_val: bool = True,
-                  progress: Callable[[Run, bool], None] | None = None) -> list[Run]:
+                  progress: Callable[[Run, bool], None] | None = None,
+                  scheduler: Any = None) -> list[Run]:
     """Run every planner on every instance not yet in ``out_dir/runs.csv``.
 
     Returns all runs of the CSV (old and new) for the instances and planners
-    asked.  ``progress(run, skipped)`` is called after each run or skip.
+    asked, in instance and planner order.  ``progress(run, skipped)`` is
+    called after each run or skip.  ``scheduler``: a Dask scheduler address
+    (``tcp://host:port``) or ``distributed.Client``; the runs then go to its
+    workers (:func:`planner.cluster.map_on_dask`), each still a child process
+    killed at its wall limit there, and come back here to be validated and
+    stored as they end.  None: one after the other, here.
+
+    Raises
+    ------
+    PlannerError: the folder holds no instance, ``runs.csv`` has other
+        columns, or the scheduler cannot be reached;
+        :class:`planner.cluster.ClusterLost` when it is lost mid-sweep (the
+        runs that came back are stored: run again to resume).
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     csv_path = out / "runs.csv"
+    _check_header(csv_path)
+    _trim_partial_line(csv_path)
     done = {r.key: r for r in read_runs(csv_path)}
-    result = []
-    for inst in find_instances(folder, numbers):
-        judge = None
-        for planner in planners:
-            key = (inst.domain, inst.number, planner)
-            if key in done:
-                result.append(done[key])
-                if progress:
-                    progress(done[key], True)
-                continue
-            if judge is None:
-                judge = Judge(inst.domain_file, inst.problem_file, use_val=use_val)
-            run = run_planner(planner, inst.domain_file, inst.problem_file,
-                              time_limit=time_limit, seed=seed, ga_options=ga_options)
-            rec = Run(inst.domain, inst.number, judge.row(run))
-            _append(csv_path, rec)
-            result.append(rec)
-            if progress:
-                progress(rec, False)
-    return result
+    instances = find_instances(folder, numbers)
+    keys = [(i.domain, i.number, p) for i in instances for p in planners]
+    for key in keys:
+        if key in done and progress:
+            progress(done[key], True)
+    todo = [_spec(inst, p, time_limit, seed, ga_options) for inst in instances
+            for p in planners if (inst.domain, inst.number, p) not in done]
+    left = Counter(s.instance for s in todo)
+    judges: dict[Instance, Judge] = {}
+
+    def finished(spec: RunSpec, result: RunResult) -> None:
+        inst = spec.instance
+        if inst not in judges:   # grounds the problem once for all its planners
+            judges[inst] = Judge(inst.domain_file, inst.problem_file, use_val=use_val)
+        rec = Run(inst.domain, inst.number, judges[inst].row(result))
+        left[inst] -= 1
+        if not left[inst]:
+            del judges[inst]
+        _append(csv_path, rec)
+        done[rec.key] = rec
+        if progress:
+            progress(rec, False)
+
+    if scheduler is None:
+        for spec in todo:
+            finished(spec, execute(spec))
+    elif todo:
+        from planner.cluster import map_on_dask
+
+        map_on_dask(execute, todo, scheduler, finished)
+    return [done[k] for k in keys if k in done]
+
+
+def _spec(inst: Instance, planner: str, time_limit: float, seed: int,
+          ga_options: dict | None) -> RunSpec:
+    return RunSpec(planner, inst, inst.domain_file.read_text(encoding="utf-8"),
+                   inst.problem_file.read_text(encoding="utf-8"), time_limit, seed,
+                   ga_options)
 
 
 # ----------------------------------------------------------------- summary

@@ -21,7 +21,8 @@ EXIT_OK, EXIT_NEGATIVE = 0, 1
 
 def _ga_options(args: argparse.Namespace) -> dict:
     return {k: v for k, v in (("population", args.population),
-                              ("generations", args.generations)) if v is not None}
+                              ("generations", args.generations),
+                              ("extend", args.extend)) if v is not None}
 
 
 def _planners(args: argparse.Namespace) -> list[str]:
@@ -85,9 +86,18 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
             print(f"[{seen[0]}/{total}] {run.domain} {run.instance} {r.planner}: {what}",
                   file=sys.stderr)
 
-    runs = bm.run_benchmark(args.dir, planners, args.out, numbers=numbers,
-                            time_limit=args.time_limit, seed=args.seed,
-                            ga_options=_ga_options(args), progress=progress)
+    from planner.cluster import ClusterLost
+
+    try:
+        runs = bm.run_benchmark(args.dir, planners, args.out, numbers=numbers,
+                                time_limit=args.time_limit, seed=args.seed,
+                                ga_options=_ga_options(args), progress=progress,
+                                scheduler=args.scheduler)
+    except ClusterLost as err:
+        kept = len(bm.read_runs(f"{args.out}/runs.csv"))
+        raise ClusterLost(f"{err.message}: {kept} runs are kept in {args.out}/runs.csv",
+                          hint="run the same command again to resume (finished runs "
+                               "are not run again)") from err
     summary = bm.summarize(runs)
     bm.write_summary(summary, args.out)
     plots = [] if args.no_plots else bm.plot(runs, args.out)
@@ -111,6 +121,10 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="genetic planner: individuals (default 200)")
     p.add_argument("--generations", type=t.GENERATIONS,
                    help="genetic planner: generations (default 500)")
+    p.add_argument("--extend", choices=("none", "plan", "limit"),
+                   help="genetic planner, past its generations: stop (none), go on until "
+                        "a plan (plan), or improve until the time limit (limit, the default); "
+                        "none makes a seeded run repeatable whatever the machine's speed")
 
 
 def add_compare_parsers(sub: "argparse._SubParsersAction") -> None:
@@ -135,4 +149,7 @@ def add_compare_parsers(sub: "argparse._SubParsersAction") -> None:
                         "benchmark-results)")
     p.add_argument("--no-plots", action="store_true", help="skip the plots")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT: the runs go "
+                                       "to its workers, each killed at its time limit there "
+                                       "(default: one after the other, here)")
     p.set_defaults(func=cmd_benchmark)

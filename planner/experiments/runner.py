@@ -533,26 +533,8 @@ def _run_local(job: Job, todo: list[RunSpec], workers: int,
 
 def _run_dask(job: Job, todo: list[RunSpec], scheduler: Any,
               finished: Callable[[RunResult], None]) -> None:
-    try:
-        import distributed
-    except ImportError as exc:
-        raise PlannerError("--scheduler needs dask.distributed: pip install "
-                           "'planner[experiments]'") from exc
-    own = not isinstance(scheduler, distributed.Client)
-    try:
-        client = distributed.Client(scheduler, timeout=30) if own else scheduler
-    except OSError as exc:
-        raise PlannerError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
-    futures = []
-    try:
-        shared = client.scatter(job, broadcast=True)
-        futures = [client.submit(execute, shared, spec, pure=False) for spec in todo]
-        for fut in distributed.as_completed(futures):
-            finished(fut.result())
-    except BaseException:
-        if futures:
-            client.cancel(futures)
-        raise
-    finally:
-        if own:
-            client.close()
+    """The runs on a Dask cluster (:func:`planner.cluster.map_on_dask`): the
+    job sent once to every worker, each result stored as it comes back."""
+    from planner.cluster import map_on_dask
+
+    map_on_dask(execute, todo, scheduler, lambda spec, result: finished(result), shared=job)

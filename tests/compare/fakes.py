@@ -28,6 +28,13 @@ def wrong_plan(domain: str, problem: str, time_limit: float, seed: int) -> dict:
                                                    "start": None, "duration": None}]}}
 
 
+def napper(domain: str, problem: str, time_limit: float, seed: int) -> dict:
+    """Takes a second and finds nothing: a run long enough for a test to stop
+    a cluster under it, with the same row every time."""
+    time.sleep(1.0)
+    return {"status": "unsolved", "seconds": 1.0, "reason": "napped"}
+
+
 def rambler(domain: str, problem: str, time_limit: float, seed: int) -> dict:
     """Gives up with a reason longer than the plain table shows."""
     return {"status": "unsolved", "seconds": 0.0, "reason": "why " * 40}
