@@ -25,7 +25,9 @@ distributed = pytest.importorskip("distributed")
 PLANNERS = ["genetic", "tests.compare.fakes:napper"]
 #: stops at its generations, whatever the load: seeded, repeatable
 GA = {"population": 20, "generations": 20, "extend": "none"}
-LIMIT = 3.0
+#: the GA above takes well under a second; the limit is wide for a loaded machine,
+#: where a child's start alone can take seconds (the runner kills at limit + 10 s)
+LIMIT = 20.0
 #: what a run gives whichever machine runs it (not its times)
 SAME = ("domain", "instance", "planner", "status", "valid", "val_valid", "actions",
         "makespan", "metric", "note", "reader")
@@ -83,6 +85,21 @@ def test_a_local_cluster_gives_the_rows_of_a_local_sweep(local, tmp_path, monkey
     assert [r.key for r in runs] == [(d, n, p) for d, n in (("blocks", 1), ("blocks", 2),
                                                             ("gripper", 1)) for p in PLANNERS]
     assert _same(_rows(tmp_path)) == _same(expected)
+
+
+def test_a_run_is_killed_at_its_limit_on_its_worker(tmp_path, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    root = tmp_path / "bench"
+    d, p = instance("blocks", 1)
+    (root / "blocks" / "instances").mkdir(parents=True)
+    shutil.copy(d, root / "blocks" / "domain.pddl")
+    shutil.copy(p, root / "blocks" / "instances" / p.name)
+    with distributed.LocalCluster(n_workers=1, processes=False, threads_per_worker=1,
+                                  protocol="tcp", host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        [run] = bm.run_benchmark(root, ["tests.compare.fakes:sleeper"], tmp_path / "out",
+                                 time_limit=1, scheduler=cluster.scheduler_address)
+    assert run.row.status == "timeout" and "(time limit 1 s)" in run.row.note
 
 
 def _free_port() -> int:
