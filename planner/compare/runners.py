@@ -332,8 +332,12 @@ def _run_engine(planner: str, domain: str, problem: str, time_limit: float) -> d
         return report(RunStatus.UNSUPPORTED,
                       reason="problem kind: " + (", ".join(missing).lower() or "?"))
     t0 = time.monotonic()
-    with OneshotPlanner(name=engine_name) as engine:
-        result = engine.solve(up_problem, timeout=time_limit)
+    try:
+        with OneshotPlanner(name=engine_name) as engine:
+            result = engine.solve(up_problem, timeout=time_limit)
+    except Exception as exc:  # an engine's crash is a row that still says its reader
+        return report(RunStatus.ERROR, time.monotonic() - t0,
+                      reason=f"{type(exc).__name__}: {exc}"[:500])
     seconds = time.monotonic() - t0
     status = _UP_STATUS.get(result.status.name, RunStatus.ERROR)
     reason = "" if status is RunStatus.SOLVED else result.status.name.lower()

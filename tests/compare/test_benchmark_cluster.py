@@ -56,15 +56,16 @@ def _same(rows: list[dict[str, str]]) -> list[tuple[str, ...]]:
 @pytest.fixture(scope="module")
 def local(tmp_path_factory):
     """The sweep run here, one run after the other: what the cluster must give."""
-    os.chdir(ROOT)   # module:function planners are imported from here
     root = _folder(tmp_path_factory.mktemp("bench"))
     d, p = instance("blocks", 1)
-    # a cold numba cache compiles the kernel in the first genetic run: let it
-    # finish here, so that no run of the sweeps spends its 3 s compiling
-    run_planner("genetic", d, p, time_limit=600,
-                ga_options={"population": 10, "generations": 2, "extend": "plan"})
-    out = tmp_path_factory.mktemp("local")
-    bm.run_benchmark(root, PLANNERS, out, time_limit=LIMIT, ga_options=GA)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(ROOT)   # module:function planners are imported from here
+        # a cold numba cache compiles the kernel in the first genetic run: let
+        # it finish here, so that no run of the sweeps spends its limit compiling
+        run_planner("genetic", d, p, time_limit=600,
+                    ga_options={"population": 10, "generations": 2, "extend": "plan"})
+        out = tmp_path_factory.mktemp("local")
+        bm.run_benchmark(root, PLANNERS, out, time_limit=LIMIT, ga_options=GA)
     rows = _rows(out)
     assert len(rows) == 6 and all(r["status"] == "solved" for r in rows
                                   if r["planner"] == "genetic")
