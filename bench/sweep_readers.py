@@ -10,6 +10,11 @@ features it lacks.  One JSON line per variant, then a summary: how many
 variants each reader served, and how many were refused for the reader alone
 (the target of issue 25: none).  In one process, each variant under a
 SIGALRM limit; exit status 0 always: a survey, not a test.
+
+``--solve S``: also run every engine that supports a variant read through
+the project's reading (``run_planner``, S seconds each) and check its plan
+with both validators on the original files (``Judge``): a ``solve`` field
+per engine, and a count in the summary.
 """
 
 from __future__ import annotations
@@ -53,6 +58,8 @@ def variants() -> list[tuple[str, Path, Path]]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--timeout", type=int, default=120, help="seconds per variant")
+    ap.add_argument("--solve", type=float, metavar="S",
+                    help="run the engines on the project's readings, S seconds each")
     args = ap.parse_args()
     warnings.simplefilter("ignore")
     import unified_planning as up
@@ -65,7 +72,11 @@ def main() -> int:
     env = up.environment.get_environment()
     env.credits_stream = None
     signal.signal(signal.SIGALRM, _alarm)
+    from planner.compare.rows import Judge
+    from planner.compare.runners import run_planner
+
     readers: Counter[str] = Counter()
+    solved: Counter[str] = Counter()
     not_ours = 0
     for label, domain, problem in variants():
         rec: dict[str, object] = {"variant": label}
@@ -97,6 +108,16 @@ def main() -> int:
                 engines[name] = "ok" if cls.supports(up_problem.kind) else ", ".join(
                     unsupported_features(up_problem.kind, cls.supported_kind())).lower()
             rec["engines"] = engines
+            if args.solve and built is not None:
+                signal.alarm(0)   # each run has its own limit
+                judge = Judge(domain, problem)
+                rec["solve"] = {}
+                for name in (n for n, ok in engines.items() if ok == "ok"):
+                    row = judge.row(run_planner(name, domain, problem, time_limit=args.solve))
+                    accepted = row.status == "solved" and row.valid and row.val_valid
+                    what = "solved, both validators accept" if accepted else row.status
+                    solved[what] += 1
+                    rec["solve"][name] = what + (f": {row.note[:120]}" if row.note else "")
         except _Alarm as exc:
             rec["reader"] = f"timeout: {exc}"
             readers["timeout"] += 1
@@ -108,6 +129,9 @@ def main() -> int:
           f"reader {readers['up']}, the project's reading {readers['planner']}, refused "
           f"for derived predicates (unified-planning has none) {readers['derived']}, refused "
           f"for the reader alone {readers['refused']}, timeouts {readers['timeout']}")
+    if solved:
+        print(f"# engine runs on the project's readings ({args.solve:g} s each): "
+              + ", ".join(f"{what} {n}" for what, n in solved.most_common()))
     return 0
 
 
