@@ -54,7 +54,7 @@ def test_classical_planners_beside_ours(domain):
             _assert_accepted(rows[name])
             assert rows[name].makespan == rows[name].actions  # sequential: length
     text = format_text(list(rows.values()))
-    assert text.splitlines()[0].split()[:3] == ["planner", "status", "valid"]
+    assert text.splitlines()[0].split()[:4] == ["planner", "status", "reader", "valid"]
     assert "genetic" in text and "solved" in text
 
 
@@ -162,8 +162,8 @@ def test_default_planners_are_genetic_and_the_installed_engines():
 
 
 def test_table_csv_round_trip_and_markdown():
-    rows = [Row("genetic", "solved", True, None, 10.0, 6, 6.0, None, "", 0.4, 1.25, 11.5),
-            Row("aries", "solved", True, True, 0.4, 9, 46.07, 46.07, "a | b"),
+    rows = [Row("genetic", "solved", True, None, 10.0, 6, 6.0, None, "", "", 0.4, 1.25, 11.5),
+            Row("aries", "solved", True, True, 0.4, 9, 46.07, 46.07, "a | b", reader="planner"),
             Row("lpg", "unsupported", note="problem kind: makespan")]
     text = to_csv(rows)
     import csv, io
@@ -171,9 +171,12 @@ def test_table_csv_round_trip_and_markdown():
     assert back == rows
     md = format_markdown(rows)
     # first plan, plan returned, wall: the planner's own time (the limit) only in the CSV
-    assert md.splitlines()[0].startswith("| planner | status | valid (ours) | valid (VAL) | "
-                                         "first (s) | final (s) | wall (s) | actions |")
-    assert md.splitlines()[2].startswith("| genetic | solved | yes | - | 0.40 | 1.25 | 11.50 | 6 |")
+    assert md.splitlines()[0].startswith("| planner | status | reader | valid (ours) | "
+                                         "valid (VAL) | first (s) | final (s) | wall (s) | "
+                                         "actions |")
+    assert md.splitlines()[2].startswith("| genetic | solved | - | yes | - | 0.40 | 1.25 | "
+                                         "11.50 | 6 |")
+    assert md.splitlines()[3].startswith("| aries | solved | planner | yes | yes |")
     assert "a \\| b" in md
     # a CSV of before the three times reads, with them unknown
     old = "planner,status,valid,val_valid,seconds,actions,makespan,metric,note\n" \
