@@ -192,7 +192,8 @@ def test_a_sweep_with_seeds_runs_each_seeded_planner_per_seed_and_resumes(tmp_pa
     events.clear()
     more = bm.run_benchmark(root, planners, out, time_limit=3, seeds=[1, 2, 3], ga_options=ga,
                             use_val=False, progress=lambda r, skipped: events.append(skipped))
-    assert events == [True, True, False] + ([True] if seedless else [])
+    # the finished runs are told first (skipped), then the runs made as they end
+    assert events == [True, True] + ([True] if seedless else []) + [False]
     assert [r.key for r in more][2] == ("gripper", 1, "genetic", 3)
     assert len(bm.read_runs(out / "runs.csv")) == len(keys) + 1
     s = {x["planner"]: x for x in bm.summarize(more)}
@@ -209,7 +210,7 @@ def test_an_old_runs_csv_is_refused_with_the_reason(tmp_path):
         "gripper,1,genetic,solved,true,true,10.0,11,11,,\n")
     with pytest.raises(PlannerError, match="written by an older planner benchmark") as err:
         bm.read_runs(out / "runs.csv")
-    assert "seed, first_seconds, final_seconds, wall_seconds" in str(err.value)
+    assert "seed, reader, first_seconds, final_seconds, wall_seconds" in str(err.value)
     assert "another --out" in err.value.hint
 
 

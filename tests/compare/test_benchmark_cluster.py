@@ -83,8 +83,9 @@ def test_a_local_cluster_gives_the_rows_of_a_local_sweep(local, tmp_path, monkey
                                 scheduler=cluster.scheduler_address,
                                 progress=lambda run, skipped: seen.append(skipped))
     assert seen == [False] * 6
-    assert [r.key for r in runs] == [(d, n, p) for d, n in (("blocks", 1), ("blocks", 2),
-                                                            ("gripper", 1)) for p in PLANNERS]
+    # both planners take a seed (a module:function planner is handed one): --seed 0
+    assert [r.key for r in runs] == [(d, n, p, 0) for d, n in (("blocks", 1), ("blocks", 2),
+                                                               ("gripper", 1)) for p in PLANNERS]
     assert _same(_rows(tmp_path)) == _same(expected)
 
 
