@@ -224,3 +224,30 @@ def test_the_kernel_walks_a_constructed_row_as_the_construction_placed_it(varian
         counts = evaluate(model, row).counts[0]
         assert counts[[C_PRE, C_POST, C_END, C_INV]].tolist() == [0, 0, 0, 0]
         assert list(steps_of(model, row[0]).actions) == steps
+
+
+@pytest.mark.parametrize("form", ["strips", "numeric"])
+@pytest.mark.parametrize("seed", [1, 2])
+def test_a_depots_tower_rebuilt_is_constructed_whole(tmp_path, val, form, seed):
+    """bench_depots' instance 5 (10 crates in towers of 4 on 3 pallets, 3
+    hoists, 2 trucks; problem seed 5): every tower is taken down and built
+    anew.  Before issue 24 the construction stopped after 12-22 steps with
+    5-6 of the 10 goal atoms missed, in every form and seed: a hoist freed
+    by putting its crate back on the one it had just cleared, a crate
+    fetched before its place was cleared by the same hoist, an achiever
+    that needed the crate it was lifting to be at the place already.  Now
+    the first population holds a valid plan (VAL)."""
+    from planner.experiments import depots as dp
+    counts = ("depots", "distributors", "trucks", "pallets", "hoists", "crates")
+    problem = dp.random_depots(**dict(zip(counts, dp.IPC_LIKE[4])), form=form, seed=5,
+                               rng=np.random.default_rng(5), name=f"depots-{form}-5")
+    p = tmp_path / "instance-5.pddl"
+    p.write_text(dp.depots_pddl(problem))
+    d = ROOT / "domains" / dp.DOMAIN_FILES[form]
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(seed))
+    assert res.feasible, res.counts
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
+    assert validate(task, plan).valid
+    verdict = val(d, p, format_plan(plan))
+    assert verdict.valid, verdict.output
