@@ -9,7 +9,14 @@ the agent that would finish it first (its plan's duration so
 far + the h_add estimate of the achiever from the current state) gets the
 achiever, whose start facts are reached first by recursion, the costliest
 first (cheap facts such as a pointing direction are the ones a later step
-clobbers, so they are reached last, just before the step that needs them).
+clobbers, so they are reached last, just before the step that needs them;
+when that order fails, the cheapest first: a place cleared before its
+hoist fetches the crate for it), each condition reached kept true while the
+next are reached where another achiever can (the hoist that cleared a crate
+is not freed by putting the crate back), an achiever that needs a fact at
+least as costly as the one it reaches tried last (it goes round in a
+circle), and a goal atom left while one reasonably ordered before it is
+false, but in the last round (FF's goal agenda).
 That is means-ends analysis guided by the delete relaxation, simulated on
 the real state as the fitness kernel simulates it (deletes, negative and
 numeric conditions, numeric effects), linearised into the encoding's agent
