@@ -140,7 +140,8 @@ def main() -> None:
             if ev and not (ev[-1]["type"] == "done" and ev[-1]["result"]["solved"]):
                 last = ev[-1].get("result") or ev[-1].get("error")
                 print(f"  not solved: {last.get('message')} "
-                      f"({last.get('stop_reason', '')}, {last.get('generations', '?')} generations)")
+                      f"({last.get('stop_reason', '')}, "
+                      f"{last.get('generations', '?')} generations)")
         print(f"{args.students} concurrent case-study solves, --time-limit {args.time_limit:g}: "
               f"{sum(1 for s, _, ev in runs if s == 200 and ev)} answered, {valid} valid plans, "
               f"queue places 1-{max(queued)}, all done in {wall:.1f} s; resident memory of "

@@ -111,7 +111,7 @@ def create_app(settings: Settings | None = None) -> Starlette:
     """The application; its worker pools start and stop with it."""
     settings = settings or Settings()
     limits = Limits(memory_mb=settings.memory_mb, cpu_seconds=settings.max_time * 2 + 30,
-                    wall_seconds=15.0)
+                    wall_seconds=30.0)
     quick_limits = Limits(memory_mb=settings.memory_mb, cpu_seconds=settings.quick_seconds,
                           wall_seconds=settings.quick_seconds)
     solvers = Pool("solve", settings.solvers, limits, max_queue=settings.max_queue,

@@ -65,8 +65,8 @@ def load_examples(root: Path = ROOT) -> list[Example]:
         plan = plan_path.read_text(encoding="utf-8") if plan_path.exists() else ""
         key = f"{path.parent.name}/{path.stem}"
         about = _describe(text)
-        out.append(Example(key, f"{key} ({domains[dname][0].name})" + (f": {about}" if about else ""),
-                           domains[dname][1], text, plan))
+        title = f"{key} ({domains[dname][0].name})" + (f": {about}" if about else "")
+        out.append(Example(key, title, domains[dname][1], text, plan))
     for dname, (path, text) in domains.items():
         if dname not in used:
             out.append(Example(f"domains/{path.stem}", f"{path.name} (domain only, no problem)",

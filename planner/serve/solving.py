@@ -63,6 +63,7 @@ def run_solve(domain: str, problem: str, *, time_limit: float, seed: int,
             "verdict": to_json(outcome.validation),
             "message": outcome.validation.message,
             "cost": float(outcome.cost), "generations": int(evo.generations),
-            "stop_reason": str(getattr(evo.stop_reason, "value", evo.stop_reason)), "seconds": round(time.monotonic() - started, 3),
+            "stop_reason": str(getattr(evo.stop_reason, "value", evo.stop_reason)),
+            "seconds": round(time.monotonic() - started, 3),
             "first_plan_seconds": outcome.first_plan_seconds,
             "files": [DOMAIN_FILE, PROBLEM_FILE], "warnings": warnings}

@@ -36,7 +36,8 @@ KILLED = "the work went over the server's CPU or memory limit and was stopped"
 class Limits:
     """What one worker may use: ``memory_mb`` of address space
     (RLIMIT_AS), ``cpu_seconds`` of CPU per job (RLIMIT_CPU above what it
-    used before), ``wall_seconds`` per job before its pool kills it."""
+    used before), ``wall_seconds`` per job (beyond 1.5 times its time
+    limit) before its pool kills it."""
 
     memory_mb: int = 3072
     cpu_seconds: float = 60.0
@@ -242,7 +243,9 @@ class _Slot:
         self.stop.clear()
         if job.stopping:
             self.stop.set()
-        wall = job.payload.get("time_limit", 0) + self.pool.limits.wall_seconds
+        # a loaded machine stretches the final scheduling and validation past the
+        # limit: the wall is for a job that runs away, not for one that is late
+        wall = job.payload.get("time_limit", 0) * 1.5 + self.pool.limits.wall_seconds
         deadline = time.monotonic() + wall
         try:
             self.conn.send({"kind": job.kind, "payload": job.payload})

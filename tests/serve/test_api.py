@@ -117,7 +117,7 @@ def test_the_server_caps_the_time_limit_and_stop_keeps_the_best_plan(server):
             if not line.startswith("data:"):
                 continue
             events.append(json.loads(line[5:]))
-            if events[-1]["type"] == "plan" and len([e for e in events if e["type"] == "plan"]) == 1:
+            if events[-1]["type"] == "plan" and sum(e["type"] == "plan" for e in events) == 1:
                 request(server, f"/api/solve/{job['id']}/stop", {})
     done = events[-1]
     assert done["type"] == "done" and done["result"]["solved"], done
@@ -141,7 +141,8 @@ def _post(app, path: str, body: dict) -> tuple[int, dict]:
 
     scope = {"type": "http", "asgi": {"version": "3.0"}, "http_version": "1.1",
              "method": "POST", "scheme": "http", "path": path, "raw_path": path.encode(),
-             "query_string": b"", "root_path": "", "headers": [(b"content-type", b"application/json")],
+             "query_string": b"", "root_path": "",
+             "headers": [(b"content-type", b"application/json")],
              "client": ("127.0.0.1", 1), "server": ("127.0.0.1", 80)}
     asyncio.run(app(scope, receive, send))
     return out["status"], json.loads(out["body"])
