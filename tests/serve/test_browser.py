@@ -60,6 +60,17 @@ def test_a_broken_parenthesis_is_marked_at_its_line(page):
     assert selected == line
 
 
+def test_files_opened_go_to_the_editor_their_text_says(page):
+    files = [ROOT / "domains" / "briefcase.pddl", ROOT / "problems" / "briefcase" / "p01.pddl",
+             ROOT / "problems" / "underwater" / "case-study.plan"]
+    page.set_input_files("#files", [str(f) for f in files])
+    status_shows(page, "Files opened")
+    for name, f in zip(("domain", "problem", "plan"), files):
+        assert editor(page, name).input_value() == f.read_text()
+    page.click("#check")
+    status_shows(page, "no errors")
+
+
 def test_ground_lists_the_grounded_actions(page):
     page.click("#ground")
     page.locator("#ground-table").wait_for()
