@@ -8,8 +8,9 @@ the construction's simulation (:func:`missed`, :func:`reaches_goal`).
 
 from __future__ import annotations
 
+import copy
 import heapq
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -29,86 +30,31 @@ COMPLETION_SHARE = 10
 
 def best_first(con: Constructor, max_states: int = 5000,
                prefix: list[int] | None = None) -> list[int] | None:
-    """A plan that reaches every goal atom, from a greedy best-first search
-    over the real states (the construction's simulation), guided
-    by the relaxed plan of :meth:`Constructor.h_ff` (derived rules free in
-    it), with a second queue of the states its actions reach (preferred
-    operators, popped in turn with the first); None if ``max_states``
-    states were evaluated without one (a bound on the work that does not
-    depend on the machine; its cost a state: docs/tuning.md#the-constructors-costs).
+    """A plan that reaches every goal atom, from a best-first search over
+    the real states (the construction's simulation): :class:`LazySearch`,
+    guided by the relaxed plan of :meth:`Constructor.h_ff` (unit costs,
+    derived rules free in it) and by the goal atoms left, each with a
+    second list of the preferred operators; None if ``max_states`` states
+    were evaluated without one (a bound on the work that does not depend on
+    the machine; its cost a state: docs/tuning.md#the-first-plans-search).
 
     Why: a goal of derived facts may hold only in a state that no one goal
     atom's achiever chain leads to (every line of a power network fed and
-    no breaker affected; every process of a protocol blocked): the
-    construction reaches all but one and the search then sits on that
-    plateau.  Deterministic (ties: fewer steps, then the first generated).
-    A durative task's states are those of the kernel's snap walk
-    (:func:`_best_first_snap`), tried after :func:`_completed` (the
+    no breaker affected; every process of a protocol blocked), and goals
+    that interact (a crate on a pallet that must be taken off again) make
+    the construction miss some: it reaches the others and the search then
+    sits on that plateau.  Deterministic (ties: the first generated, the
+    preferred first).  A durative task: :func:`_completed` (the
     construction's steps ``prefix`` completed by a search over the
-    compressed states)."""
+    compressed states), then the whole plan from the compressed search
+    placed in the snap walk (:class:`FirstPlanSearch`), then the search
+    over the snap walk's states (:func:`_best_first_snap`), which alone
+    expresses required concurrency."""
     if con.snap is not None:
-        return _completed(con, prefix or [], max_states) or _best_first_snap(con, max_states)
-    return _best_first_steps(con, con.goal, max_states)
-
-
-def _best_first_steps(con: Constructor, goal: np.ndarray, max_states: int) -> list[int] | None:
-    """:func:`best_first` over the compressed sequential states (each step
-    start-to-end) towards the goal atoms ``goal``."""
-    c = con.c
-    pos0 = np.where(c.cond_pos[:, 0, :] >= 0, c.cond_pos[:, 0, :], con.F).astype(np.int64)
-    neg0 = np.where(c.cond_neg[:, 0, :] >= 0, c.cond_neg[:, 0, :], con.F).astype(np.int64)
-    # conditions on timed facts are the scheduler's, as in _holds
-    pos0[con.timed[pos0]] = con.F
-    neg0[con.timed[neg0]] = con.F
-
-    state = con.init.copy()
-    values = con.init_values.copy()
-    con.close(state, values)
-    h0, pref0 = con.h_ff(state, goal)
-    if not np.isfinite(h0):
-        return None
-    seen = {state.tobytes() + values.tobytes()}
-    # per node: (state, values, parent node, action, preferred actions)
-    nodes: list[tuple] = [(state, values, -1, -1, set(pref0))]
-    depth = [0]
-    queues: list[list] = [[(h0, 0, 0)], [(h0, 0, 0)]]
-    turn = 0
-    while (queues[0] or queues[1]) and len(nodes) < max_states:
-        turn ^= 1
-        q = queues[turn] if queues[turn] else queues[turn ^ 1]
-        _h, _d, i = heapq.heappop(q)
-        if nodes[i][4] is None:        # expanded from the other queue already
-            continue
-        st, vs, _p, _a, pref = nodes[i]
-        if st[goal].all():
-            steps = []
-            while nodes[i][2] >= 0:
-                steps.append(nodes[i][3])
-                i = nodes[i][2]
-            return steps[::-1]
-        nodes[i] = (st, vs, nodes[i][2], nodes[i][3], None)
-        ext_t = np.append(st, True)
-        ext_f = np.append(st, False)
-        cand = np.nonzero(ext_t[pos0].all(axis=1) & ~ext_f[neg0].any(axis=1))[0]
-        for a in cand.tolist():
-            if not con.applicable(a, st, vs):
-                continue
-            s2, v2 = st.copy(), vs.copy()
-            con.apply(a, s2, v2)
-            key = s2.tobytes() + v2.tobytes()
-            if key in seen:
-                continue
-            seen.add(key)
-            h2, pref2 = con.h_ff(s2, goal)
-            if not np.isfinite(h2):
-                continue
-            nodes.append((s2, v2, i, a, set(pref2)))
-            depth.append(depth[i] + 1)
-            entry = (h2, depth[-1], len(nodes) - 1)
-            heapq.heappush(queues[0], entry)
-            if a in pref:
-                heapq.heappush(queues[1], entry)
-    return None
+        return (_completed(con, prefix or [], max_states)
+                or FirstPlanSearch(con).step(max_states // COMPLETION_SHARE)
+                or _best_first_snap(con, max_states))
+    return LazySearch(con).run(max_states)
 
 
 def _completed(con: Constructor, prefix: list[int], max_states: int) -> list[int] | None:
@@ -133,7 +79,8 @@ def _completed(con: Constructor, prefix: list[int], max_states: int) -> list[int
     if snap.faulted(w, end):
         return None
     missing = con.goal[~end.state.facts[con.goal]]
-    rest = _best_first_steps(con, missing, max_states // COMPLETION_SHARE) if len(missing) else []
+    rest = (LazySearch(con, missing).run(max_states // COMPLETION_SHARE)
+            if len(missing) else [])
     if rest is None:
         return None
     w = _placed(con, w, rest, steps)
@@ -249,3 +196,230 @@ def missed(con: Constructor, steps: list[int]) -> int:
         con.apply(a, state, values)
     return int((~state[con.goal]).sum())
 
+
+class _Successors:
+    """Which steps apply in a compressed state, all actions at once: the
+    start conditions on the state, the over-all and end conditions on the
+    state the start effects make (each condition column told once whether a
+    start effect adds or deletes it); only steps with numeric conditions, or
+    every step of a task with derived rules (the start's effects change
+    them), are checked one by one (:meth:`Constructor.applicable`).
+
+    Why: a durative step's check one by one copies the state and applies its
+    start effects; most candidates that pass the start conditions fail an
+    over-all one (a hoist's lift in a cell it is not next to), and the
+    checks took most of the search's time (docs/tuning.md#the-first-plans-search)."""
+
+    def __init__(self, con: Constructor) -> None:
+        c, F = con.c, con.F
+        self.con = con
+
+        def cols(x: np.ndarray) -> np.ndarray:
+            out = np.where(x >= 0, x, F).astype(np.int64)
+            out[con.timed[out]] = F         # the scheduler's, as in _holds
+            return out
+
+        self.pos0 = cols(c.cond_pos[:, 0, :])
+        self.neg0 = cols(c.cond_neg[:, 0, :])
+        self.later = con.durative
+        if self.later:
+            lp = cols(np.concatenate([c.cond_pos[:, 1, :], c.cond_pos[:, 2, :]], axis=1))
+            ln = cols(np.concatenate([c.cond_neg[:, 1, :], c.cond_neg[:, 2, :]], axis=1))
+            add0, del0 = c.add[:, 0, :], c.delete[:, 0, :]
+
+            def told(x: np.ndarray, eff: np.ndarray) -> np.ndarray:
+                return (x[:, :, None] == eff[:, None, :]).any(axis=2) & (x < F)
+
+            self.lp, self.lp_add, self.lp_del = lp, told(lp, add0), told(lp, del0)
+            self.ln, self.ln_add, self.ln_del = ln, told(ln, add0), told(ln, del0)
+        numeric = np.asarray(c.ncond_n).reshape(con.A, -1).any(axis=1)
+        self.one_by_one = np.ones(con.A, bool) if con.rules is not None else numeric
+
+    def __call__(self, state: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """int64: the steps that apply in (``state``, ``values``), ascending."""
+        ext_t = np.append(state, True)
+        ext_f = np.append(state, False)
+        ok = ext_t[self.pos0].all(axis=1) & ~ext_f[self.neg0].any(axis=1)
+        if self.later:
+            ok &= (self.lp_add | (ext_t[self.lp] & ~self.lp_del)).all(axis=1)
+            ok &= ~(self.ln_add | (ext_f[self.ln] & ~self.ln_del)).any(axis=1)
+        cand = np.nonzero(ok)[0]
+        check = self.one_by_one[cand]
+        if not check.any():
+            return cand
+        con = self.con
+        keep = [not k or con.applicable(int(a), state, values) for a, k in zip(cand.tolist(),
+                                                                                 check.tolist())]
+        return cand[np.asarray(keep, dtype=bool)]
+
+
+def _unit(con: Constructor) -> Constructor:
+    """``con`` with every action costing 1 in the relaxation (derived rules
+    0): the relaxed plan's length estimates the steps left, where the
+    durations' costs would rank a long drive above three short lifts that
+    are all still to do (LAMA's first search ignores costs the same way)."""
+    u = copy.copy(con)
+    u.cost = np.ones(con.A)
+    if con.rules is not None:
+        u.h_cost = np.concatenate([u.cost, np.zeros(len(con.rule_body))])
+    return u
+
+
+#: the preferred operators' queue gets this many pops ahead of the other
+#: after each new best estimate (Fast Downward's boost for LAMA)
+BOOST = 1000
+
+
+class LazySearch:
+    """Greedy best-first search with deferred evaluation, preferred
+    operators and boosting, as in the first iteration of LAMA (Richter &
+    Westphal 2010, after Fast Downward's lazy search): a successor enters
+    the open lists with its parent's estimate and is evaluated only when
+    popped; two lists, every successor and the preferred ones (the actions
+    of the parent's relaxed plan), taken in turn, the preferred one
+    ``BOOST`` pops ahead after each new best estimate; the estimate is the
+    length of the relaxed plan (:func:`_unit`); a state whose relaxed plan
+    does not exist is a dead end and is dropped.
+
+    Resumable: :meth:`run` searches up to a number of evaluated states and
+    can be called again to go on; ``done`` once the space is exhausted.
+
+    Why: the eager search evaluated every successor of a state it expanded
+    (thirty and more on a hoist's plateau) and ranked them by durations;
+    the lazy one evaluates one state an expansion, so it crosses the
+    plateaus of storage and the crates-and-pallets domain, where the
+    estimate stays flat for thousands of states
+    (docs/tuning.md#the-first-plans-search)."""
+
+    def __init__(self, con: Constructor, goal: np.ndarray | None = None) -> None:
+        self.con = con
+        self.goal = con.goal if goal is None else np.asarray(goal, dtype=np.int64)
+        self.h = _unit(con)
+        self.succ = _Successors(con)
+        state = con.init.copy()
+        values = con.init_values.copy()
+        con.close(state, values)
+        # expanded nodes: (state, values, parent, action)
+        self.nodes: list[tuple] = []
+        self.closed: set[bytes] = set()
+        # entries: (estimate, counter, parent node, action); the root: parent -1
+        # the open lists: every successor and the preferred ones, by the
+        # relaxed plan's length and by the goal atoms left
+        self.queues: list[list] = [[(0.0, 0, -1, -1)], [], [(0.0, 0, -1, -1)], []]
+        self.prio = [0, 0, 0, 0]
+        self.counter = 1
+        self.best = np.inf
+        self.best_left = np.inf
+        self.root = (state, values)
+        self.evaluated = 0
+        self.done = False
+
+    def run(self, max_states: int, stop: Callable[[], bool] | None = None,
+            accept: Callable[[list[int]], bool] | None = None) -> list[int] | None:
+        """The steps of a plan once the search reaches a state where every
+        goal atom holds (and ``accept`` takes its steps: a durative plan
+        placed in the snap walk; a refused one is searched past), None when
+        ``max_states`` more states were evaluated, ``stop()`` said so
+        (polled every 8 states) or the space is exhausted (``done``)."""
+        con, goal = self.con, self.goal
+        limit = self.evaluated + max_states
+        queues, prio = self.queues, self.prio
+        while self.evaluated < limit:
+            open_ = [q for q in range(4) if queues[q]]
+            if not open_:
+                self.done = True
+                return None
+            if stop is not None and self.evaluated % 8 == 0 and stop():
+                return None
+            q = min(open_, key=lambda q: prio[q])
+            prio[q] += 1
+            _h, _c, parent, a = heapq.heappop(queues[q])
+            if parent < 0:
+                st, vs = self.root
+            else:
+                st, vs = self.nodes[parent][0].copy(), self.nodes[parent][1].copy()
+                con.apply(a, st, vs)
+            # the last value is the step's duration (Constructor.apply sets
+            # it): not part of the state, else every state reached by steps
+            # of different durations would count as new
+            k = st.tobytes() + vs[:-1].tobytes()
+            if k in self.closed:
+                continue
+            self.closed.add(k)
+            self.evaluated += 1
+            h, pref = self.h.h_ff(st, goal)
+            if not np.isfinite(h):
+                continue
+            i = len(self.nodes)
+            self.nodes.append((st, vs, parent, a))
+            left = float((~st[goal]).sum())
+            if left == 0:
+                steps = self._steps(i)
+                if accept is None or accept(steps):
+                    return steps
+                continue
+            pref_set = set(pref)
+            h = float(len(pref_set))
+            if h < self.best or left < self.best_left:
+                self.best = min(self.best, h)
+                self.best_left = min(self.best_left, left)
+                prio[1] -= BOOST
+                prio[3] -= BOOST
+            cand = self.succ(st, vs).tolist()
+            # the preferred first, so that among equal estimates they are popped first
+            for b in sorted(cand, key=lambda b: b not in pref_set):
+                c = self.counter
+                self.counter += 1
+                heapq.heappush(queues[0], (h, c, i, b))
+                heapq.heappush(queues[2], (left, c, i, b))
+                if b in pref_set:
+                    heapq.heappush(queues[1], (h, c, i, b))
+                    heapq.heappush(queues[3], (left, c, i, b))
+        return None
+
+    def _steps(self, i: int) -> list[int]:
+        steps = []
+        while self.nodes[i][2] >= 0:
+            steps.append(self.nodes[i][3])
+            i = self.nodes[i][2]
+        return steps[::-1]
+
+
+class FirstPlanSearch:
+    """A search for a first plan that goes on where it stopped: a
+    :class:`LazySearch` from the initial state to every goal atom, a durative
+    task's plan taken once the snap walk places it and reaches the goal
+    (:func:`_completed`'s placement, the whole plan from an empty walk).
+
+    Why: the GA runs while no plan is found; the search runs beside it, a
+    slice of states between two generations (:meth:`step`), so that its
+    share of the run grows with the time limit instead of stopping at a
+    fixed count, and the time limit stays a wall (``stop``)."""
+
+    def __init__(self, con: Constructor) -> None:
+        self.con = con
+        self.search = LazySearch(con)
+        self._fit: list[int] = []
+
+    @property
+    def done(self) -> bool:
+        """The compressed space is exhausted: no plan will come."""
+        return self.search.done
+
+    def step(self, max_states: int, stop: Callable[[], bool] | None = None) -> list[int] | None:
+        """The plan's steps once found (within ``max_states`` more states),
+        else None (call again to go on)."""
+        if self.con.snap is None:
+            return self.search.run(max_states, stop)
+        found = self.search.run(max_states, stop, accept=self._placed)
+        return None if found is None else self._fit
+
+    def _placed(self, steps: list[int]) -> bool:
+        con = self.con
+        placed: list[int] = []
+        w = _placed(con, snap.new_walk(con.snap, con.eps, con.parts), steps, placed)
+        end = snap.finish(w)
+        if snap.faulted(w, end) or not end.state.facts[con.goal].all():
+            return False
+        self._fit = placed
+        return True

@@ -84,7 +84,7 @@ import numpy as np
 from planner.ga.config import GAConfig
 from planner.ga.heuristics.seeds import repairs, seed_chromosome, seed_rows
 from planner.ga.search import local, mutation, selection
-from planner.ga.search.init import init_population
+from planner.ga.search.init import FirstPlan, init_population
 from planner.ga.search.state import (PHASE_POLISH, PHASE_SEARCH, STOP_FEASIBLE,  # noqa: F401
                                      STOP_GENERATIONS, STOP_INTERRUPTED, STOP_PATIENCE,
                                      STOP_PHRASES, STOP_TARGET, STOP_TIME,
@@ -245,6 +245,7 @@ class _Run:
     should_stop: Callable[[], bool] | None
     on_improvement: Callable[[Improvement], None] | None
     toolbox: Toolbox
+    first: FirstPlan | None = None
 
     def elapsed(self) -> float:
         return self.clock() - self.t0
@@ -340,7 +341,7 @@ def evolve(task: GroundTask, config: GAConfig = GAConfig(), *, rng: np.random.Ge
                                    ) if config.operators == "informed" else None
     warmup.start(model, ach, mutation.warm_insert_achiever)  # a cold numba cache: two cores
     run = _Run(model, config, ach, clock, t0, out_of_time, callback, should_stop,
-               on_improvement, toolbox)
+               on_improvement, toolbox, FirstPlan.of(model, config, clock, t0))
     state = _first_state(run, seeds, rng=rng)
     stop = _generations(run, state, rng=rng)
     return _finish(run, state, stop, rng=rng)
@@ -399,6 +400,14 @@ def _generation(run: _Run, state: SearchState, breeding: Breeding, *,
     config = run.config
     generation_step(state, run.model, config, breeding, rng=rng)
     state.track_feasible()
+    if state.feas is None and run.first is not None:
+        # no plan yet: a slice of the first plan's search (deterministic;
+        # the time limit stops it within the slice)
+        found = run.first.step(state.pop, state.fit, config.inactive_genes, run.out_of_time)
+        if found is not None:
+            state.pop, state.fit = found
+            state.evals += 1
+            state.track_feasible()
     if (config.polish_every and state.feas is not None and state.gen % config.polish_every == 0
             and state.feas[1].cost[0] < state.polished_cost - 1e-12):
         state.pop, state.fit, n_eval = _polish_into(run.model, state.pop, state.fit,

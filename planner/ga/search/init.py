@@ -4,13 +4,16 @@ share is constructed instead (:mod:`planner.ga.heuristics.construct`)."""
 
 from __future__ import annotations
 
+from typing import Callable
+
 import numpy as np
 
 from planner.ga.encoding import Encoding
-from planner.ga.heuristics.construct import LOST, constructed
+from planner.ga.heuristics.best_first import FirstPlanSearch, states_affordable
+from planner.ga.heuristics.construct import LOST, Constructor, constructed
 from planner.ga.heuristics.seeds import _child, place_seeds
 from planner.ga.sim import kernel
-from planner.ga.sim.fitness import evaluate
+from planner.ga.sim.fitness import Fitness, evaluate
 
 
 def random_genes(enc: Encoding, shape: tuple[int, ...], *, rng: np.random.Generator,
@@ -107,3 +110,91 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
 
 def _widen(pop: np.ndarray, width: int) -> np.ndarray:
     return np.pad(pop, ((0, 0), (0, width - pop.shape[1]))) if pop.shape[1] < width else pop
+
+
+#: without a time limit, a slice of the first plan's search between two
+#: generations evaluates this share (1 / SLICE_SHARE) of the fallback's
+#: states (states_affordable): a fixed count, so the run is reproducible
+SLICE_SHARE = 5
+#: with a time limit, the search's slices take at most this share of the
+#: run's time so far (the GA, the first population and its fallback the rest)
+TIME_SHARE = 0.5
+
+
+class FirstPlan:
+    """The search for a first plan (:class:`FirstPlanSearch`) run a slice
+    between two generations while the population holds no plan; a plan it
+    finds takes the place of the population's worst row.
+
+    Why: the construction's fallback searches a fixed number of states once;
+    where it falls short (storage's hoist, a crate that must come off its
+    pallet again, a truck's last drive) the GA alone rarely finds the plan,
+    while the search finds it given more states.  Its slices take a share
+    of the run's time (:data:`TIME_SHARE`) where the run has a time limit,
+    so the share grows with the limit, and stop at the limit, a wall;
+    without one, a fixed number of states each (:data:`SLICE_SHARE`), so that
+    a seeded run gives the same plan on any machine
+    (docs/tuning.md#the-first-plans-search)."""
+
+    def __init__(self, model, clock: Callable[[], float] | None = None,
+                 t0: float = 0.0) -> None:
+        self.model = model
+        self.clock, self.t0, self.spent = clock, t0, 0.0
+        self.search: FirstPlanSearch | None = None   # built at the first slice
+
+    @classmethod
+    def of(cls, model, config, clock: Callable[[], float] | None = None,
+           t0: float = 0.0) -> "FirstPlan | None":
+        """The search for ``model``'s task under ``config`` (``clock`` and the
+        run's start ``t0`` for its time share, with a time limit), None where
+        it does not apply: the paper's operators, or no goal atoms to reach
+        (a goal with numeric conditions, or one of several alternatives: the
+        constructed start handles those)."""
+        goal = model.task.goal
+        if config.operators != "informed" or len(goal) != 1 or not len(goal[0].pos):
+            return None
+        if len(goal[0].numeric):
+            return None
+        return cls(model, clock if config.time_limit is not None else None, t0)
+
+    def _start(self) -> None:
+        model = self.model
+        task = model.task
+        con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
+                          task if model.ext is not None else None, task, model.eps)
+        self.con = con
+        self.search = FirstPlanSearch(con)
+        self.slice = max(20, states_affordable(con) // SLICE_SHARE)
+
+    def step(self, pop: np.ndarray, fit: Fitness, inactive: int,
+             stop: Callable[[], bool] | None = None) -> tuple[np.ndarray, Fitness] | None:
+        """One slice (``stop``: the time wall, polled within it); with a plan
+        found, the population with it in place of the worst row (the others
+        as they were), and its fitness; else None."""
+        if self.search is None:
+            self._start()
+        if self.search.done:
+            return None
+        states = self.slice
+        clock = self.clock
+        if clock is not None:
+            start = clock()
+            left = TIME_SHARE * (start - self.t0) - self.spent
+            if left <= 0:
+                return None
+            wall = stop
+            states = 1 << 62
+
+            def stop() -> bool:
+                return clock() - start >= left or (wall is not None and wall())
+        steps = self.search.step(states, stop)
+        if clock is not None:
+            self.spent += clock() - start
+        if steps is None:
+            return None
+        row = self.con.chromosome(steps)
+        out = _widen(pop, max(pop.shape[1], len(row) + inactive)).copy()
+        worst = int(np.argmax(fit.cost))
+        out[worst] = 0
+        out[worst, :len(row)] = row
+        return out, evaluate(self.model, out, np.array([worst]), fit)

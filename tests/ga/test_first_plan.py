@@ -1,0 +1,104 @@
+"""The search for a first plan where the construction stalls (issue 24):
+the lazy best-first search (:class:`planner.ga.heuristics.best_first.LazySearch`),
+its successor check, and its slices between the GA's generations
+(:class:`planner.ga.search.init.FirstPlan`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner import api
+from planner.experiments import depots as dep
+from planner.ga import GAConfig
+from planner.ga.heuristics.best_first import FirstPlanSearch, LazySearch, _Successors
+from planner.ga.heuristics.construct import Constructor, missed, reaches_goal
+from planner.ga.sim.fitness import evaluate, prepare
+from planner.plans.planfile import format_plan
+
+from ..conftest import ROOT, ipc_extra
+
+
+def _constructor(d, p):
+    loaded = api.load(d, p)
+    model = prepare(loaded.task, GAConfig())
+    task = model.task
+    con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
+                      task if model.ext is not None else None, task, model.eps)
+    return model, con
+
+
+def _depots(tmp_path, form: str, n: int):
+    """Instance ``n`` of bench/bench_depots.py's problem set 0 in ``form``,
+    written as the bench writes it."""
+    sizes = dict(zip(("depots", "distributors", "trucks", "pallets", "hoists", "crates"),
+                     dep.IPC_LIKE[n - 1]))
+    problem = dep.random_depots(**sizes, form=form, seed=n, rng=np.random.default_rng(n),
+                                name=f"depots-{form}-{n}")
+    p = tmp_path / f"{form}-{n}.pddl"
+    p.write_text(dep.depots_pddl(problem))
+    return ROOT / "domains" / dep.DOMAIN_FILES[form], p
+
+
+@pytest.mark.parametrize("variant", ["ipc-2011/storage-temporal-satisficing",
+                                     "ipc-2014/driver-log-temporal-satisficing"])
+def test_successors_are_the_steps_that_apply_one_by_one(variant):
+    """The check of every action at once (over-all and end conditions on the
+    state the start effects make) gives the steps that
+    :meth:`Constructor.applicable` takes, on the states of a random walk."""
+    _model, con = _constructor(*ipc_extra(variant, 1))
+    succ = _Successors(con)
+    rng = np.random.default_rng(0)
+    st, vs = con.init.copy(), con.init_values.copy()
+    for _ in range(25):
+        fast = succ(st, vs).tolist()
+        slow = [a for a in range(con.A) if con.applicable(a, st, vs)]
+        assert fast == slow
+        if not fast:
+            break
+        con.apply(int(rng.choice(fast)), st, vs)
+
+
+@pytest.mark.parametrize("form", ["strips", "time"])
+def test_lazy_search_finds_the_depots_plan_the_construction_misses(tmp_path, form):
+    """Instance 5 of the crates-and-pallets set: the construction misses
+    goal atoms (a crate must come off its pallet again); the lazy search
+    reaches every one, in the time form in as few states as in the STRIPS
+    form (a state's key leaves out the last step's duration)."""
+    model, con = _constructor(*_depots(tmp_path, form, 5))
+    assert missed(con, con.plan(np.random.default_rng(0))) > 0
+    search = FirstPlanSearch(con)
+    steps = search.step(8000)
+    assert steps is not None, search.search.evaluated
+    assert missed(con, steps) == 0
+    if con.snap is None:
+        assert reaches_goal(con, steps)
+    assert evaluate(model, con.chromosome(steps)[None, :]).feasible[0]
+
+
+def test_lazy_search_resumed_in_slices_is_the_search_at_once(tmp_path):
+    """Slices of 300 states end where one search of the same states ends:
+    the same plan, found after the same number of states."""
+    _model, con = _constructor(*_depots(tmp_path, "strips", 3))
+    whole = LazySearch(con)
+    plan = whole.run(20000)
+    assert plan is not None
+    sliced = LazySearch(con)
+    got = None
+    while got is None and not sliced.done:
+        got = sliced.run(300)
+    assert got == plan and sliced.evaluated == whole.evaluated
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_driver_log_2014_is_solved_by_the_search_beside_the_ga_and_val_accepts(val, seed):
+    """IPC 2014 driver-log 1 (temporal): the construction misses a truck's
+    goal position; no plan before at --time-limit 20.  The search's slices
+    between generations find one (a fixed number of generations: the run
+    does not depend on the machine's speed), and VAL accepts it."""
+    d, p = ipc_extra("ipc-2014/driver-log-temporal-satisficing", 1)
+    out = api.solve(api.load(d, p), GAConfig(population=20, generations=100, polish=False),
+                    seed=seed)
+    assert out.solved, out.validation.message
+    verdict = val(d, p, format_plan(out.plan))
+    assert verdict.valid, verdict.output
