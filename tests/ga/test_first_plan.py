@@ -92,12 +92,14 @@ def test_lazy_search_resumed_in_slices_is_the_search_at_once(tmp_path):
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_driver_log_2014_is_solved_by_the_search_beside_the_ga_and_val_accepts(val, seed):
-    """IPC 2014 driver-log 1 (temporal): the construction misses a truck's
-    goal position; no plan before at --time-limit 20.  The search's slices
-    between generations find one (a fixed number of generations: the run
-    does not depend on the machine's speed), and VAL accepts it."""
-    d, p = ipc_extra("ipc-2014/driver-log-temporal-satisficing", 1)
-    out = api.solve(api.load(d, p), GAConfig(population=20, generations=100, polish=False),
+    """IPC 2014 driver-log 2 (temporal): the construction misses goal
+    atoms and the fallback's states are not enough (no plan at
+    --time-limit 20 before); the search's slices between generations find
+    one (a fixed number of generations and no time limit: the slices are a
+    fixed number of states, the run does not depend on the machine's
+    speed), and VAL accepts it."""
+    d, p = ipc_extra("ipc-2014/driver-log-temporal-satisficing", 2)
+    out = api.solve(api.load(d, p), GAConfig(population=20, generations=40, polish=False),
                     seed=seed)
     assert out.solved, out.validation.message
     verdict = val(d, p, format_plan(out.plan))

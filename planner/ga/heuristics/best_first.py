@@ -47,12 +47,13 @@ def best_first(con: Constructor, max_states: int = 5000,
     preferred first).  A durative task: :func:`_completed` (the
     construction's steps ``prefix`` completed by a search over the
     compressed states), then the whole plan from the compressed search
-    placed in the snap walk (:class:`FirstPlanSearch`), then the search
-    over the snap walk's states (:func:`_best_first_snap`), which alone
+    placed in the snap walk (:class:`FirstPlanSearch`, half the states: a
+    compressed state costs a fraction of a walk's), then the search over
+    the snap walk's states (:func:`_best_first_snap`), which alone
     expresses required concurrency."""
     if con.snap is not None:
         return (_completed(con, prefix or [], max_states)
-                or FirstPlanSearch(con).step(max_states // COMPLETION_SHARE)
+                or FirstPlanSearch(con).step(max_states // 2)
                 or _best_first_snap(con, max_states))
     return LazySearch(con).run(max_states)
 
