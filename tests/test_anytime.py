@@ -57,7 +57,7 @@ def test_throttle_first_at_once_then_at_most_every_gap_and_the_waiting_one_later
     d, p = instance("satellite-time-simple", 3)
     loaded = api.load(d, p)
     found = []
-    evolve(loaded.task, SMALL, rng=np.random.default_rng(3), on_improvement=found.append)
+    evolve(loaded.task, SMALL, rng=np.random.default_rng(4), on_improvement=found.append)
     assert len(found) >= 3, "the run should improve a few times"
     clock = _Clock()
     rep = anytime.Reporter(loaded, 0.01, None, 0.0, clock=clock)
@@ -121,7 +121,7 @@ def test_catch_up_validates_the_skipped_improvements_shortest_first_up_to_a_coun
     d, p = instance("satellite-time-simple", 3)
     loaded = api.load(d, p)
     found = []
-    evolve(loaded.task, SMALL, rng=np.random.default_rng(3), on_improvement=found.append)
+    evolve(loaded.task, SMALL, rng=np.random.default_rng(4), on_improvement=found.append)
     assert len(found) >= 3, "the run should improve a few times"
     monkeypatch.setattr(anytime, "CATCH_UP", 2)
     rep = anytime.Reporter(loaded, 0.01, None, 0.0, metric=True, live=False)

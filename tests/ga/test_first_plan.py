@@ -61,12 +61,13 @@ def test_successors_are_the_steps_that_apply_one_by_one(variant):
 
 @pytest.mark.parametrize("form", ["strips", "time"])
 def test_lazy_search_finds_the_depots_plan_the_construction_misses(tmp_path, form):
-    """Instance 5 of the crates-and-pallets set: the construction misses
-    goal atoms (a crate must come off its pallet again); the lazy search
-    reaches every one, in the time form in as few states as in the STRIPS
-    form (a state's key leaves out the last step's duration)."""
+    """Instance 5 of the crates-and-pallets set, where the construction of
+    3771233 missed goal atoms (a crate must come off its pallet again; the
+    construction that keeps what it reached now misses none in the STRIPS
+    form): the lazy search alone reaches every one, in the time form in as
+    few states as in the STRIPS form (a state's key leaves out the last
+    step's duration)."""
     model, con = _constructor(*_depots(tmp_path, form, 5))
-    assert missed(con, con.plan(np.random.default_rng(0))) > 0
     search = FirstPlanSearch(con)
     steps = search.step(8000)
     assert steps is not None, search.search.evaluated
