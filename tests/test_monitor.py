@@ -103,7 +103,7 @@ def test_cli_writes_every_plan_the_log_and_the_chart(tmp_path, capsys):
     events.write_text((UW / "events" / "auv-lost.pddl").read_text()
                       .replace("(:event", "(:event :at 1000", 1))
     code = main(["monitor", str(DOMAIN), str(PROBLEM), str(PLAN), "--events", str(events),
-                 "--out", str(out), "--budget", "20"])
+                 "--out", str(out), "--budget", "4"])
     assert code == 0
     assert "event 1 at 1000: the plan no longer holds" in capsys.readouterr().out
     for name in ("plan-0.plan", "plan-1.plan", "state-1.pddl", "timeline.plan", "log.json",

@@ -90,11 +90,11 @@ def test_anytime_times_of_the_genetic_planner_come_from_its_improvements():
 
 def test_a_genetic_run_killed_at_the_wall_keeps_its_last_plan():
     d, p = instance("satellite-time-simple", 2)
-    # it would improve for 60 s; the wall (limit + grace) kills it after 15 s,
+    # it would improve for 60 s; the wall (limit + grace) kills it after 12 s,
     # long after its first plan: the last plan it reported is the answer, as
     # the IPC takes the last plan a planner wrote by the limit
     (row,) = [Judge(d, p, use_val=False).row(
-        run_planner("genetic", d, p, time_limit=60, seed=1, grace=-45))]
+        run_planner("genetic", d, p, time_limit=60, seed=1, grace=-48))]
     assert row.status == "solved" and row.valid is True, row
     assert "killed after" in row.note and "its last plan" in row.note
     assert row.first_seconds <= row.final_seconds < row.wall_seconds
