@@ -75,15 +75,16 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import measure  # noqa: E402  (bench/measure.py, beside this script)
 
+from planner.compare import lpg  # noqa: E402
+
 ROOT = measure.ROOT
 ALLOWANCE = 1.0
 #: LPG-td separates dependent happenings by 0.00025 s (up-lpg's engine epsilon),
 #: below VAL's default tolerance of 0.01: its plans are checked at its own epsilon
-LPG_TOLERANCE = 0.00025
+LPG_TOLERANCE = lpg.TOLERANCE
 DEFAULT_CACHE = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) \
     / "planner-bench" / "lpg.json"
 _INSTANCE = re.compile(r"instance-(\d+)\.pddl$")
-_STEP = re.compile(r"^\s*([\d.]+)\s*:\s*\(([^()]*)\)\s*(?:\[\s*([\d.]+)[^\]]*\])?")
 INF = float("inf")
 
 
@@ -107,31 +108,9 @@ def find_instances(folder: Path, numbers: list[int] | None) -> list[tuple[int, P
 
 
 # ---------------------------------------------------------------------- LPG
-def find_lpg() -> str | None:
-    """The LPG-td binary of the up-lpg package (or ``lpg`` on the PATH)."""
-    import importlib.util
-    import shutil
-
-    spec = importlib.util.find_spec("up_lpg")
-    if spec is not None and spec.origin:
-        cand = Path(spec.origin).parent / "lpg"
-        if cand.is_file():
-            return str(cand)
-    return shutil.which("lpg")
-
-
-def lpg_plan_text(sol: str, durative: bool) -> str:
-    """An LPG ``.SOL`` file as an IPC plan our reader and VAL take: LPG writes
-    ``t: (ACT ARGS) [d])`` (a stray parenthesis) and numbers the steps of a
-    non-durative plan by parallel layer, which becomes a sequence here."""
-    steps = []
-    for i, raw in enumerate(sol.splitlines()):
-        m = _STEP.match(raw.split(";", 1)[0])
-        if m:
-            steps.append((float(m.group(1)), i, m.group(2).strip().lower(), m.group(3)))
-    if durative:
-        return "".join(f"{t:.4f}: ({a}) [{d}]\n" for t, _, a, d in steps)
-    return "".join(f"({a})\n" for _, _, a, _ in sorted(steps))
+# the binary and its plan files: planner/compare/lpg.py's (planner compare runs it too)
+find_lpg = lpg.find_lpg
+lpg_plan_text = lpg.plan_text
 
 
 def _digest(*paths: Path) -> str:

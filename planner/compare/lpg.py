@@ -33,7 +33,9 @@ from planner.plans.planfile import parse_plan
 #: LPG-td's separation of dependent happenings (seconds), the tolerance its plans are checked at
 TOLERANCE = 0.00025
 #: a step of LPG-td's plan file: ``t: (ACT ARGS) [d])``, a stray parenthesis at the end
-_STEP = re.compile(r"^\s*([\d.]+)\s*:\s*\(([^()]*)\)\s*(?:\[([\d.]+)\])?")
+#: (bench/bench_ipc.py's reading, kept: whatever follows d inside the brackets is skipped;
+#: every plan read is validated after)
+_STEP = re.compile(r"^\s*([\d.]+)\s*:\s*\(([^()]*)\)\s*(?:\[\s*([\d.]+)[^\]]*\])?")
 
 
 def find_lpg() -> str | None:
