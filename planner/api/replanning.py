@@ -117,7 +117,8 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
     ex = execute(loaded.task, plan, at, abort_running=abort_running, tolerance=tolerance)
     state, pending = ex.state, ()
     if later and not abort_running:
-        state, pending = pending_ends(loaded.task, plan, at, dict(later), tolerance=tolerance)
+        state, pending = pending_ends(loaded.task, plan, at, dict(later), ex.state,
+                                      tolerance=tolerance)
         if event is not None:
             # what the event says of a fact is final: a lost vehicle's
             # motion-free does not come back at its running move's end

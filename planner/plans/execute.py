@@ -156,18 +156,19 @@ def _temporal_state(task: GroundTask, done: list[PlanStep], running: list[PlanSt
     return run.state
 
 
-def pending_ends(task: GroundTask, plan: Plan, at: float, later: dict[int, float], *,
-                 tolerance: float = VAL_TOLERANCE) -> tuple[State, tuple[m.TimedLiteral, ...]]:
+def pending_ends(task: GroundTask, plan: Plan, at: float, later: dict[int, float],
+                 full: State, *, tolerance: float = VAL_TOLERANCE
+                 ) -> tuple[State, tuple[m.TimedLiteral, ...]]:
     """The state at ``at`` when the running steps ``later`` (index into
     ``plan.steps`` -> the time, after ``at``, when it now ends) have not
     ended yet, and the timed literals that make their ends' facts happen
-    then.  Their numeric end effects are counted at ``at`` (a commitment, as
+    then; ``full``: the state at ``at`` with every running step ended
+    (:func:`execute`'s, which the caller has).  Their numeric end effects are counted at ``at`` (a commitment, as
     a finished running step's are: the energy is spent).
 
     Why: a step the world makes last longer (a monitored mission) keeps
     what its end gives back (its vehicle's ``motion-free``) until its new
     end, so that no plan from the state uses it earlier."""
-    full = execute(task, plan, at, tolerance=tolerance).state
     facts = full.facts.copy()
     timed: list[m.TimedLiteral] = []
     derived = task.derived.derived if task.derived is not None else None
