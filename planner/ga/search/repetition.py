@@ -12,6 +12,8 @@ call it.
 
 from __future__ import annotations
 
+from collections import OrderedDict
+
 import numpy as np
 
 from planner.ga.config import Informed
@@ -29,6 +31,8 @@ REPEAT_RATE = Informed.repeat_rate
 MAX_REPEAT = 64
 #: the longest cycle of steps repeated as one (load, drive, unload, drive back)
 MAX_CYCLE = 4
+#: the most bytes of replayed states a run keeps (:class:`Replays`)
+REPLAY_BYTES = 32 << 20
 
 
 def numeric_task(compiled) -> bool:
@@ -38,28 +42,72 @@ def numeric_task(compiled) -> bool:
                 and (int(compiled.goal_nn[0]) > 0 or np.asarray(compiled.ncond_n)[:, 0].any()))
 
 
+class Replays:
+    """The replays of the active genes seen (:func:`_replay`), newest kept
+    within :data:`REPLAY_BYTES`.  The rows a generation varies are mostly an
+    elite's or a parent's with one change, so most replays repeat one seen
+    before (19 of 20 in a run on the tanks fixture); replaying each in
+    Python was most of a numeric run's time."""
+
+    def __init__(self, budget: int = REPLAY_BYTES):
+        self.budget, self.size = budget, 0
+        self.kept: OrderedDict[bytes, tuple] = OrderedDict()
+
+    def get(self, key: bytes):
+        hit = self.kept.get(key)
+        if hit is not None:
+            self.kept.move_to_end(key)
+        return hit
+
+    def put(self, key: bytes, replay: tuple) -> None:
+        steps, state, values = replay
+        size = len(key) + (len(steps) + 1) * (state.nbytes + values.nbytes)
+        if size > self.budget:
+            return
+        self.kept[key] = replay
+        self.size += size
+        while self.size > self.budget:
+            old, (s, f, v) = self.kept.popitem(last=False)
+            self.size -= len(old) + (len(s) + 1) * (f.nbytes + v.nbytes)
+
+
 def _simulation(achievers: Achievers, compiled, enc: Encoding):
     """The constructor's step simulation and numeric estimates of the task
-    (:class:`planner.ga.heuristics.construct.Constructor`), built once."""
+    (:class:`planner.ga.heuristics.construct.Constructor`), built once, and
+    its :class:`Replays`."""
     con = achievers.memo.get("constructor")
     if con is None or con.enc is not enc or con.c is not compiled:
         con = Constructor(compiled, enc, achievers.goal_pos)
         achievers.memo["constructor"] = con
-    return con
+        achievers.memo["replays"] = Replays()
+    return con, achievers.memo["replays"]
 
 
-def _replay(con, enc: Encoding, row: np.ndarray, stop: int):
+def _replay(con, enc: Encoding, row: np.ndarray, stop: int, replays: Replays | None = None):
     """The steps of ``row`` before gene ``stop`` that apply, in gene order
     (start to end, as the constructor simulates a step): a list of (gene
     position, action, agent, facts before, values before), and the facts
-    and values after them."""
+    and values after them (read-only: ``replays`` shares them)."""
+    genes = np.asarray(row[:stop])
+    at = np.flatnonzero(genes > 0)   # inactive and delay genes change no state
+    active = genes[at]
+    key = active.tobytes()
+    hit = None if replays is None else replays.get(key)
+    if hit is None:
+        hit = _replay_active(con, enc, active)
+        if replays is not None:
+            replays.put(key, hit)
+    steps, state, values = hit
+    return [(int(at[i]), a, ag, f, v) for i, a, ag, f, v in steps], state, values
+
+
+def _replay_active(con, enc: Encoding, active: np.ndarray):
+    """:func:`_replay` of active genes alone, each step's position its index
+    among them."""
     state, values = con.init.copy(), con.init_values.copy()
     n_agents, cur = enc.n_agents, -1
     steps = []
-    for j in range(min(stop, len(row))):
-        gene = int(row[j])
-        if gene <= 0:      # inactive, or a delay gene (a wait changes no state)
-            continue
+    for j, gene in enumerate(active.tolist()):
         if gene <= n_agents:
             cur = gene - 1
             continue
@@ -67,13 +115,20 @@ def _replay(con, enc: Encoding, row: np.ndarray, stop: int):
             continue
         a = int(enc.bind[gene - n_agents - 1, cur])
         if a >= 0 and con.applicable(a, state, values):
-            steps.append((j, a, cur, state.copy(), values.copy()))
+            steps.append((j, a, cur, _frozen(state), _frozen(values)))
             con.apply(a, state, values)
-    return steps, state, values
+    return steps, _frozen(state), _frozen(values)
+
+
+def _frozen(x: np.ndarray) -> np.ndarray:
+    """A read-only copy of ``x``."""
+    y = x.copy()
+    y.flags.writeable = False
+    return y
 
 
 def _short(con, enc: Encoding, row: np.ndarray, fail: np.ndarray, rng: np.random.Generator,
-           memo: dict):
+           memo: dict, replays: Replays | None):
     """Where ``row`` is short of a numeric condition: (gene position to
     insert at, condition, replayed steps before it, facts, values there),
     or None.  The first failing step's false numeric start condition when
@@ -87,7 +142,7 @@ def _short(con, enc: Encoding, row: np.ndarray, fail: np.ndarray, rng: np.random
         a = int(enc.bind[int(row[pos]) - enc.n_agents - 1, agent])
         if a < 0 or not numeric.movable(con.c, memo, ("a", a)):
             return None
-        steps, state, values = _replay(con, enc, row, pos)
+        steps, state, values = _replay(con, enc, row, pos, replays)
         vs = values.copy()
         con._set_duration(a, vs)
         conds = [numeric.condition(c, (a, 0, k)) for k in range(int(c.ncond_n[a, 0]))]
@@ -98,7 +153,7 @@ def _short(con, enc: Encoding, row: np.ndarray, fail: np.ndarray, rng: np.random
         return pos, conds[0], steps, state, values
     if not numeric.movable(con.c, memo, ("g",)):
         return None
-    steps, state, values = _replay(con, enc, row, len(row))
+    steps, state, values = _replay(con, enc, row, len(row), replays)
     conds = [numeric.condition(c, ("g", k)) for k in range(int(c.goal_nn[0]))]
     unmet = [x for x in conds if not numeric.holds(x, values)]
     if not unmet:
@@ -154,7 +209,7 @@ def _context(enc: Encoding, row: np.ndarray, at: int) -> int:
 
 def repeat_genes(con, enc: Encoding, row: np.ndarray, fail: np.ndarray, *,
                  rng: np.random.Generator, memo: dict | None = None,
-                 room: int | None = None) -> np.ndarray | None:
+                 room: int | None = None, replays: Replays | None = None) -> np.ndarray | None:
     """Row ``row`` (its fitness's first failure ``fail``, int32[4]) with a
     numeric condition it is short of closed by repetition, or None when it
     is short of none (or nothing moves it).
@@ -169,8 +224,8 @@ def repeat_genes(con, enc: Encoding, row: np.ndarray, fail: np.ndarray, *,
     the task's :class:`~planner.ga.heuristics.construct.Constructor`;
     ``memo``: what it learns of the task (kept by the caller across calls);
     ``room``: the most genes it may add (fewer repetitions then; None if
-    it cannot add one)."""
-    short = _short(con, enc, row, fail, rng, {} if memo is None else memo)
+    it cannot add one); ``replays``: the run's :class:`Replays`."""
+    short = _short(con, enc, row, fail, rng, {} if memo is None else memo, replays)
     if short is None:
         return None
     at, cond, steps, state, values = short
@@ -213,12 +268,13 @@ def repeat_rows(out: np.ndarray, g: np.ndarray, rows: np.ndarray, found: Finding
     the original row ``g[r]`` where that finds a shortfall: within the
     row's inactive genes when ``keep_width``, else widened with inactive
     genes to the longest."""
-    con = _simulation(achievers, compiled, enc)
+    con, replays = _simulation(achievers, compiled, enc)
     new = {}
     for r in rows.tolist():
         x = repeat_genes(con, enc, np.asarray(g[r]), found.fail[r], rng=rng,
                          memo=achievers.memo.setdefault("movable", {}),
-                         room=int((g[r] == 0).sum()) if keep_width else None)
+                         room=int((g[r] == 0).sum()) if keep_width else None,
+                         replays=replays)
         if x is not None:
             new[r] = x[x != 0]
     if not new:
