@@ -142,6 +142,9 @@ class Constructor:
     def __init__(self, compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray,
                  task=None, snap: GroundTask | None = None, eps: float = VAL_TOLERANCE) -> None:
         c = compiled
+        #: relaxed passes over the actions so far (h_add, h_ff): the
+        #: construction's work, in the best-first search's unit
+        self.passes = 0
         # the grounded task whose durative steps are placed in the kernel's
         # snap walk (heuristics/walk.py); None: each step start-to-end (an
         # instantaneous task, or a PDDL 2.2 one, whose timed literals and
@@ -394,6 +397,7 @@ class Constructor:
         return total, acts
 
     def _h_add_all(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        self.passes += 1
         h = np.full(self.F + 1, INF)
         h[:self.F][state] = 0.0
         h[:self.F][self.free] = 0.0
@@ -548,8 +552,17 @@ RETRIES = 8
 def _retry(con: "Constructor", rng: np.random.Generator,
            prefix: list[int] | None) -> list[int] | None:
     """A construction within :data:`LOST`'s share of missed goal atoms, of
-    up to :data:`RETRIES` more, or None."""
+    up to :data:`RETRIES` more, or None.  Called after the first
+    construction (``con.passes`` is its cost): the retries stop before they
+    would spend more relaxed passes than the best-first search after them
+    may (its states, :func:`states_affordable`), one retry costing about as
+    much as the first.  The case study's cost some 50 passes of 5,000; IPC
+    2014 driver-log 2's 1,700 of 391 (8 retries were 36 s before the
+    search's plan)."""
+    each, budget, start = max(con.passes, 1), states_affordable(con), con.passes
     for _ in range(RETRIES):
+        if con.passes - start + each > budget:
+            break
         steps = con.plan(rng, prefix=prefix)
         if missed(con, steps) <= LOST * len(con.goal):
             return steps
