@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from planner.ga.heuristics import walk as snap
+from planner.ga.heuristics.numeric import NumericRelaxation
 
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
@@ -297,6 +298,7 @@ def _root(search, con: Constructor, goal: np.ndarray | None) -> tuple[np.ndarray
     search.con = con
     search.goal = con.goal if goal is None else np.asarray(goal, dtype=np.int64)
     search.h = _unit(con)
+    search.numeric = NumericRelaxation(search.h)
     search.succ = _Successors(con)
     state = con.init.copy()
     values = con.init_values.copy()
@@ -312,8 +314,9 @@ class LazySearch:
     popped; two lists, every successor and the preferred ones (the actions
     of the parent's relaxed plan), taken in turn, the preferred one
     ``BOOST`` pops ahead after each new best estimate; the estimate is the
-    length of the relaxed plan (:func:`_unit`); a state whose relaxed plan
-    does not exist is a dead end and is dropped.
+    length of the relaxed plan (:func:`_unit`), with the movers and refills
+    its numeric conditions need (:class:`NumericRelaxation`); a state whose
+    relaxed plan does not exist is a dead end and is dropped.
 
     Resumable: :meth:`run` searches up to a number of evaluated states and
     can be called again to go on; ``done`` once the space is exhausted.
@@ -375,7 +378,7 @@ class LazySearch:
                 continue
             self.closed.add(k)
             self.evaluated += 1
-            h, pref = self.h.h_ff(st, goal)
+            h, pref = self.numeric.estimate(st, vs, goal)
             if not np.isfinite(h):
                 continue
             i = len(self.nodes)
@@ -387,7 +390,6 @@ class LazySearch:
                     return steps
                 continue
             pref_set = set(pref)
-            h = float(len(pref_set))
             if h < self.best or left < self.best_left:
                 self.best = min(self.best, h)
                 self.best_left = min(self.best_left, left)
@@ -462,10 +464,12 @@ class HillClimb:
         return state.tobytes() + values[:-1].tobytes()
 
     def _estimate(self, state: np.ndarray, values: np.ndarray) -> tuple[float, list[int]]:
-        """(the relaxed plan's length, the helpful actions in order)."""
+        """(the estimate, :class:`NumericRelaxation`'s: the relaxed plan's
+        length with its numeric movers and refills; the helpful actions in
+        order)."""
         con = self.con
-        _h, acts = self.h.h_ff(state, self.goal)
-        if not np.isfinite(_h):
+        h, acts = self.numeric.estimate(state, values, self.goal)
+        if not np.isfinite(h):
             return np.inf, []
         acts = list(dict.fromkeys(acts))
         need = np.zeros(con.F + 1, dtype=bool)
@@ -477,10 +481,13 @@ class HillClimb:
         in_plan = set(acts)
         cand = self.succ(state, values).tolist()
         ptr, fact = con.add_ptr, con.add_fact
-        helpful = [b for b in cand if need[fact[ptr[b]:ptr[b + 1]]].any()]
+        # a refill the numbers need (a recharge) adds no fact: helpful too
+        refill = self.numeric.active
+        helpful = [b for b in cand if need[fact[ptr[b]:ptr[b + 1]]].any()
+                   or (refill and b in in_plan)]
         # the relaxed plan's own actions first (FF's order is the generation's)
         helpful.sort(key=lambda b: b not in in_plan)
-        return float(len(in_plan)), helpful
+        return h, helpful
 
     def _climb_to(self, i: int, helpful: list[int]) -> None:
         """Node ``i`` becomes the current state: a new breadth-first search

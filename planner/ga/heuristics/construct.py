@@ -135,6 +135,51 @@ def _acting_on(slots: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray, np.nd
     return np.repeat(np.arange(n, dtype=np.int64), np.diff(ptr)), act.astype(np.int64), ptr
 
 
+class RelaxedPlan:
+    """FF's relaxed plan extraction from h_add's action (and rule) costs
+    ``ha``: each false fact's cheapest achiever, its preconditions in turn
+    (a derived rule costs nothing and is not listed).  Resumable: a later
+    :meth:`run` reaches more facts and keeps those reached before, so the
+    numeric relaxation adds the movers' conditions to the same plan."""
+
+    def __init__(self, con: "Constructor", state: np.ndarray, ha: np.ndarray) -> None:
+        self.con, self.ha = con, ha
+        self.done = np.zeros(con.F + 1, dtype=bool)
+        self.done[:con.F] = state | con.free
+        self.done[con.F] = True
+        self.acts: list[int] = []
+
+    def run(self, facts: list[int]) -> list[int] | None:
+        """The plan's actions so far (the same list, grown), None if a fact
+        has no achiever of finite cost."""
+        con, ha, done = self.con, self.ha, self.done
+        A = con.A
+        todo = [f for f in facts if not done[f]]
+        while todo:
+            f = todo.pop()
+            if done[f]:
+                continue
+            done[f] = True
+            cand = con.adders(f)
+            best, bc = -1, INF
+            if len(cand):
+                k = int(np.argmin(ha[cand]))
+                best, bc = int(cand[k]), float(ha[cand[k]])
+            if con.rules is not None:
+                for r in con.rules_of.get(f, ()):
+                    if ha[A + r] < bc or (ha[A + r] == bc and best < A):
+                        best, bc = A + r, float(ha[A + r])
+            if best < 0 or not np.isfinite(bc):
+                return None
+            if best < A:
+                self.acts.append(best)
+                body = con.pre_list[best]
+            else:
+                body = con.rule_body[best - A]
+            todo.extend(int(p) for p in body if not done[p])
+        return self.acts
+
+
 class Constructor:
     """The grounded task's arrays in the form the construction reads, built
     once per population."""
@@ -361,39 +406,26 @@ class Constructor:
         h, ha = self._h_add_all(state)
         if not np.isfinite(h[goal]).all():
             return INF, []
-        A = self.A
-        done = np.zeros(self.F + 1, dtype=bool)
-        done[:self.F] = state | self.free
-        done[self.F] = True
-        todo = [int(g) for g in goal if not done[g]]
-        acts: list[int] = []
+        acts = RelaxedPlan(self, state, ha).run([int(g) for g in goal])
+        if acts is None:
+            return INF, []
         total = 0.0
-        while todo:
-            f = todo.pop()
-            if done[f]:
-                continue
-            done[f] = True
-            cand = self.adders(f)
-            best, bc = -1, INF
-            if len(cand):
-                k = int(np.argmin(ha[cand]))
-                best, bc = int(cand[k]), float(ha[cand[k]])
-            if self.rules is not None:
-                for r in self.rules_of.get(f, ()):
-                    if ha[A + r] < bc or (ha[A + r] == bc and best < A):
-                        best, bc = A + r, float(ha[A + r])
-            if best < 0 or not np.isfinite(bc):
-                return INF, []
-            if best < A:
-                acts.append(best)
-                total += float(self.cost[best])
-                body = self.pre_list[best]
-            else:
-                body = self.rule_body[best - A]
-            todo.extend(int(p) for p in body if not done[p])
+        for a in acts:
+            total += float(self.cost[a])
         return total, acts
 
-    def _h_add_all(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def relaxed_plan(self, state: np.ndarray, ha: np.ndarray) -> RelaxedPlan:
+        """A :class:`RelaxedPlan` from ``state`` under the action costs ``ha``."""
+        return RelaxedPlan(self, state, ha)
+
+    def _h_add_all(self, state: np.ndarray,
+                   cost: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """h_add's fact and action (and rule) costs from ``state``; ``cost``:
+        the actions' costs instead of :attr:`cost` (inf leaves one out)."""
+        if cost is None:
+            cost = self.cost if self.rules is None else self.h_cost
+        elif self.rules is not None:
+            cost = np.concatenate([cost, np.zeros(len(self.rule_body))])
         h = np.full(self.F + 1, INF)
         h[:self.F][state] = 0.0
         h[:self.F][self.free] = 0.0
@@ -402,7 +434,7 @@ class Constructor:
         ha = np.empty(n)
         m = self.F + len(self.add_fact) + 1
         _h_add(self.pre_ptr, self.pre_act, self.add_ptr, self.add_fact,
-               self.cost if self.rules is None else self.h_cost, h, ha, self.n_pre.copy(),
+               cost, h, ha, self.n_pre.copy(),
                np.zeros(n), np.zeros(self.F + 1, dtype=np.bool_), np.empty(m),
                np.empty(m, dtype=np.int64))
         return h, ha

@@ -289,3 +289,225 @@ def movable(compiled, memo: dict, which: tuple) -> bool:
             break
     memo[which] = bool(ok)
     return bool(ok)
+
+
+class NumericRelaxation:
+    """The first plan's search estimate with numeric conditions: FF's relaxed
+    plan (:meth:`Constructor.h_ff`), where a step whose numeric start
+    conditions fail needs their movers first, and where the plan spends
+    more of a quantity than the state has, its refills are counted.
+
+    Three parts, after ENHSP's subgoaling (Scala et al., JAIR 2020) and the
+    resource checks of Metric-FF's successors:
+
+    1. *Reachability without the numbers that fail*: h_add with the steps
+       whose numeric start conditions fail left out, so a rover stranded
+       short of energy away from the sun reaches no waypoint (a dead end).
+    2. *Subgoaling*: each failing condition costs its cheapest mover's
+       h_add (from part 1) plus its own cost times the repetitions that
+       close the gap (:func:`repetitions`); the steps' costs are raised by
+       it, h_add is run again, and the relaxed plan takes the movers (the
+       recharges before the drive) and their conditions' facts.
+    3. *Budget*: the relaxed plan ignores what its steps spend; for each
+       condition its steps need, the spending of the plan's steps past the
+       state's slack (the last spender's own spending excepted: a condition
+       is checked before the step spends) asks for that many refills of the
+       cheapest mover, counted with their conditions' facts.  A rover that
+       must drive five roads on the energy of two is told to recharge first,
+       while it stands in the sun.
+
+    Without any numeric start condition, or where no step moves one the way
+    it must go (:func:`movable`: a fuel only spent), the estimate is the
+    relaxed plan's length, as :meth:`Constructor.h_ff` gives it: on
+    satellite-numeric the left-out slews of a satellite short of fuel
+    changed the metric of 3 of the 9 instances solved at 10 s, 2 of them
+    for the worse, and no coverage.
+    """
+
+    def __init__(self, con: Constructor) -> None:
+        c = con.c
+        self.con = con
+        self.A = con.A
+        n0 = np.asarray(c.ncond_n)[:, 0].astype(np.int64)
+        K = int(n0.max(initial=0))
+        # where no step moves a condition the way it must go (satellites'
+        # fuel only spent), there is nothing to subgoal on or refill
+        self.active = K > 0 and movable(c, {}, ("task",))
+        if not self.active:
+            return
+        self.idx = np.asarray(c.ncond_idx)[:, 0, :K]
+        self.coef = np.asarray(c.ncond_coef)[:, 0, :K]
+        self.const = np.asarray(c.ncond_const, dtype=np.float64)[:, 0, :K]
+        self.op = np.asarray(c.ncond_op)[:, 0, :K]
+        N = len(c.init_values)
+        on = np.arange(K)[None, :] < n0[:, None]
+        # a condition on ?duration is the step's own: taken as holding
+        on &= ~(self.idx >= N).any(axis=2)
+        self.on = on
+        # one id per distinct condition (the same for every drive of a rover)
+        rows = np.concatenate([self.idx.reshape(self.A * K, -1).astype(np.float64),
+                               self.coef.reshape(self.A * K, -1),
+                               self.const.reshape(-1, 1), self.op.reshape(-1, 1)], axis=1)
+        _u, inv = np.unique(rows, axis=0, return_inverse=True)
+        self.form = inv.reshape(self.A, K)
+        self.first: dict[int, tuple[int, int]] = {}
+        for a, k in zip(*np.nonzero(on)):
+            self.first.setdefault(int(self.form[a, k]), (int(a), int(k)))
+        eff_n = np.asarray(c.neff_n)                         # [A, S]
+        ops = np.asarray(c.neff_op)                          # [A, S, K]
+        live = np.arange(ops.shape[-1]) < eff_n[..., None]
+        written = np.zeros(N + 1, dtype=bool)
+        written[np.asarray(c.neff_fluent)[live]] = True
+        written[N:] = True                                   # ?duration: the step's own
+        ridx = np.asarray(c.neff_idx)
+        # an effect that adds a constant or a fluent no step writes (a
+        # crate's weight) changes a form by the same amount in every state
+        fixed = (((ops == rules.EFF_INCREASE) | (ops == rules.EFF_DECREASE))
+                 & ((ridx < 0) | ~written[np.clip(ridx, 0, N)]).all(axis=-1))
+        self.constant = (fixed | ~live).reshape(self.A, -1).all(axis=1)
+        self._changes: dict[int, np.ndarray] = {}
+        self._movers: dict[int, np.ndarray] = {}
+
+    def _cond(self, f: int) -> Condition:
+        a, k = self.first[f]
+        m = self.idx[a, k] >= 0
+        return self.idx[a, k][m], self.coef[a, k][m], float(self.const[a, k]), int(self.op[a, k])
+
+    def changes(self, f: int, steps: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """The steps' changes of condition ``f``'s form at ``values`` (those
+        of :attr:`constant` steps computed once, 0 for a step that is no
+        mover)."""
+        table = self._changes.get(f)
+        idx, coef, _k, _op = self._cond(f)
+        if table is None:
+            table = self._changes[f] = np.zeros(self.A)
+            ds = self.movers(f)
+            table[ds] = np.nan
+            for d in ds[self.constant[ds]].tolist():
+                table[d] = self.con.change(d, idx, coef, values)
+        out = table[steps]
+        miss = np.isnan(out)
+        if miss.any():
+            out[miss] = [self.con.change(int(b), idx, coef, values) for b in steps[miss]]
+        return out
+
+    def movers(self, f: int) -> np.ndarray:
+        got = self._movers.get(f)
+        if got is None:
+            got = self._movers[f] = movers(self.con, self._cond(f)[0])
+        return got
+
+    def _best_mover(self, f: int, g: float, want: float, values: np.ndarray,
+                    ha: np.ndarray, cost: np.ndarray) -> tuple[float, int, int]:
+        """(estimate, mover, repetitions) of the cheapest mover of ``f`` that
+        closes a gap ``g`` (``ha``: the movers' h_add), (inf, -1, 0) if none."""
+        ds = self.movers(f)
+        ch = want * self.changes(f, ds, values)
+        use = (ch > 0) & np.isfinite(ha[ds])
+        if not use.any():
+            return np.inf, -1, 0
+        ds, ch = ds[use], ch[use]
+        k = np.maximum(1.0, np.ceil(g / ch - 1e-9))        # :func:`repetitions`
+        est = ha[ds] + (k - 1) * cost[ds]
+        i = int(np.argmin(est))                           # the first cheapest
+        return float(est[i]), int(ds[i]), int(k[i])
+
+    def estimate(self, state: np.ndarray, values: np.ndarray,
+                 goal: np.ndarray) -> tuple[float, list[int]]:
+        """(estimate, the relaxed plan's actions with the movers) from
+        (``state``, ``values``) to the goal atoms ``goal``; inf at a dead end."""
+        con = self.con
+        if not self.active:
+            h, acts = con.h_ff(state, goal)
+            return (float(len(set(acts))) if np.isfinite(h) else np.inf), acts
+        vals = values.copy()
+        vals[-1] = 0.0
+        form_v = _lin_all(self.idx, self.coef, self.const, vals)
+        ok = _holds_all(form_v, self.op)
+        failing = self.on & ~ok
+        bad = failing.any(axis=1)
+        cost = con.cost
+        pen = np.zeros(self.A)
+        extra = 0.0
+        fixes: dict[int, tuple[float, int, int]] = {}
+        if bad.any():
+            cost0 = cost.copy()
+            cost0[bad] = np.inf
+            _h0, ha0 = con._h_add_all(state, cost0)
+            rows, ks = np.nonzero(failing)
+            fs = self.form[rows, ks]
+            for f, i in zip(*np.unique(fs, return_index=True)):
+                v = float(form_v[rows[i], ks[i]])
+                op = int(self.op[rows[i], ks[i]])
+                fixes[int(f)] = self._best_mover(int(f), gap(v, op), direction(v, op),
+                                                 values, ha0, cost)
+            np.add.at(pen, rows, [fixes[int(f)][0] for f in fs.tolist()])
+        h, ha = con._h_add_all(state, cost + pen)
+        if not np.isfinite(h[goal]).all():
+            return np.inf, []
+        plan = con.relaxed_plan(state, ha)
+        acts = plan.run([int(g) for g in goal])
+        if acts is None:
+            return np.inf, []
+        # the movers of the failing conditions the plan's steps have
+        done_forms: set[int] = set()
+        for a in list(dict.fromkeys(acts)):
+            if not bad[a]:
+                continue
+            for k in np.nonzero(failing[a])[0].tolist():
+                f = int(self.form[a, k])
+                if f in done_forms:
+                    continue
+                done_forms.add(f)
+                _e, d, reps = fixes[f]
+                acts.append(d)
+                extra += reps - 1
+                if plan.run(con.pre_list[d].tolist()) is None:
+                    return np.inf, []
+        # the budget: what the plan's steps spend of each condition they need
+        uniq = list(dict.fromkeys(acts))
+        uniq_arr = np.asarray(uniq, dtype=np.int64)
+        need: dict[int, float] = {}
+        for a in uniq:
+            for k in np.nonzero(self.on[a] & ok[a])[0].tolist():
+                f = int(self.form[a, k])
+                if f in need or f in done_forms:
+                    continue
+                v = float(form_v[a, k])
+                op = int(self.op[a, k])
+                want = direction(v, op)
+                spent = -want * self.changes(f, uniq_arr, values)
+                spent = spent[spent > 0]
+                if not len(spent):
+                    continue
+                slack = abs(v) if op != rules.OP_EQ else 0.0
+                short = float(spent.sum() - spent.max()) - slack
+                if short > rules.TOL:
+                    need[f] = short
+        # one refill serves every condition on its quantity (energy >= 8 for
+        # a drive, >= 3 for a sample): a mover's most repetitions count
+        refills: dict[int, int] = {}
+        for f, short in need.items():
+            a, k = self.first[f]
+            v = float(form_v[a, k])
+            op = int(self.op[a, k])
+            _e, d, reps = self._best_mover(f, short, direction(v, op), values, ha, cost)
+            if d >= 0:       # else nothing refills it: the search finds out
+                refills[d] = max(refills.get(d, 0), reps)
+        for d, reps in refills.items():
+            # a mover the plan has already counts once
+            extra += reps if d in uniq else reps - 1
+            acts.append(d)
+            if plan.run(con.pre_list[d].tolist()) is None:
+                return np.inf, []
+        return float(len(set(acts))) + extra, acts
+
+
+def _holds_all(v: np.ndarray, op: np.ndarray) -> np.ndarray:
+    """:func:`~planner.ga.sim.rules._cmp` of every form at once (NaN: false)."""
+    t = rules.TOL
+    with np.errstate(invalid="ignore"):
+        return np.select([op == rules.OP_GE, op == rules.OP_GT, op == rules.OP_LE,
+                          op == rules.OP_LT], [v >= -t, v > t, v <= t, v < -t],
+                         np.abs(v) <= t) & (v == v)
+
