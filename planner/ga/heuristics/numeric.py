@@ -109,6 +109,48 @@ def movers(con: Constructor, idx: np.ndarray) -> np.ndarray:
     return np.unique(np.concatenate(parts)).astype(np.int64)
 
 
+def reached(con: Constructor, b: int, values: np.ndarray) -> np.ndarray | None:
+    """``values`` with each fluent of step ``b``'s false one-fluent numeric
+    start conditions moved one unit past its bound (``(> (loaded ?g ?t) 0)``:
+    1), None if every such condition holds (or none has one fluent).  Why:
+    a step whose effect's size is the very quantity its condition asks to
+    be there (unload what is loaded: ``(increase (stored ?g) (loaded ?g
+    ?t))``) moves nothing at the values before it applies, yet does once its
+    conditions are reached; read there, it is a mover."""
+    c = con.c
+    out = None
+    for k in range(int(c.ncond_n[b, 0])):
+        idx, coef, const, op = condition(c, (b, 0, k))
+        m = idx >= 0
+        if m.sum() != 1 or coef[m][0] == 0.0 or (idx >= len(values) - 1).any():
+            continue
+        vs = values if out is None else out
+        v = _lin(idx, coef, const, vs)
+        if _cmp(v, op) or v != v:
+            continue
+        j, a = int(idx[m][0]), float(coef[m][0])
+        out = vs.copy() if out is None else out
+        # a * x + const = want: the bound, then one unit further its way
+        target = -const + direction(v, op) * (1.0 if op != rules.OP_EQ else 0.0)
+        out[j] = target / a
+    return out
+
+
+def contribution(con: Constructor, b: int, idx: np.ndarray, coef: np.ndarray,
+                 values: np.ndarray, want: float) -> tuple[float, bool]:
+    """How far step ``b`` moves ``sum coef * value`` the way ``want`` (+1,
+    -1) asks, and whether that is its size at ``values`` (True) or at the
+    values its own numeric conditions reach (:func:`reached`, False: the
+    size is not known before them, one step is counted)."""
+    ch = want * con.change(b, idx, coef, values)
+    if ch > 0:
+        return ch, True
+    vs = reached(con, b, values)
+    if vs is None:
+        return ch, True
+    return want * con.change(b, idx, coef, vs), False
+
+
 def _fact_cost(con: Constructor, b: int, state: np.ndarray, h: np.ndarray) -> float:
     pre = con.pre_list[b]
     return float(h[pre[~state[pre]]].sum())
@@ -137,10 +179,10 @@ def _numeric_pre_cost(con: Constructor, b: int, state: np.ndarray, values: np.nd
         want = direction(v, op)
         best = np.inf
         for d in movers(con, idx).tolist():
-            ch = want * con.change(d, idx[idx >= 0], coef[idx >= 0], values)
+            ch, exact = contribution(con, d, idx[idx >= 0], coef[idx >= 0], values, want)
             if ch > 0:
                 best = min(best, _fact_cost(con, d, state, h)
-                           + repetitions(g, ch) * float(con.cost[d]))
+                           + (repetitions(g, ch) if exact else 1) * float(con.cost[d]))
         total += best
     return total
 
@@ -163,10 +205,10 @@ def rank_movers(con: Constructor, state: np.ndarray, values: np.ndarray, h: np.n
     want = direction(v, op)
     out = []
     for b in movers(con, idx).tolist():
-        ch = want * con.change(b, idx, coef, values)
+        ch, exact = contribution(con, b, idx, coef, values, want)
         if not ch > 0:
             continue
-        k = repetitions(g, ch)
+        k = repetitions(g, ch) if exact else 1
         est = (_fact_cost(con, b, state, h) + _numeric_pre_cost(con, b, state, values, h)
                + k * float(con.cost[b]))
         if jitter is not None:
