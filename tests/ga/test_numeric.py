@@ -99,6 +99,28 @@ def test_the_first_population_holds_a_valid_numeric_plan(case, seed, tmp_path, v
         assert len(plan.steps) >= 66       # 1 + 2 + ... + 11: no shorter plan exists
 
 
+@pytest.mark.parametrize("n", [1, 2])
+def test_a_step_whose_effect_is_its_conditions_quantity_is_a_mover(n, val):
+    """tpp-preferences-complex: ``unload`` adds ``(loaded ?g ?t)`` to
+    ``(stored ?g)`` and asks ``(> (loaded ?g ?t) 0)``, ``load`` likewise with
+    what was bought: at the initial values both move nothing, so the
+    constructor built empty rows; read at the values their conditions
+    reach, they are movers, and the first population (no generation) holds
+    a plan every good's request is stored by, valid for VAL with the
+    project's metric."""
+    from tests.conftest import ipc_extra
+
+    d, p = ipc_extra("ipc-2006/tpp-preferences-complex", n)
+    task = ground(*load(d, p))
+    res = evolve(task, GAConfig(generations=0, polish=False), rng=np.random.default_rng(1))
+    assert res.feasible, res.counts
+    plan = plan_of(res.task, res.actions, res.step_agents, res.start, res.duration)
+    mine = validate(task, plan)
+    verdict = val(d, p, format_plan(plan))
+    assert mine.valid and verdict.valid, verdict.output
+    assert verdict.value == pytest.approx(mine.metric, abs=1e-6)
+
+
 def test_repetition_closes_a_numeric_goals_gap(tmp_path):
     """A row of 3 increments of the counter to 50: the repetition repeats
     the increment 47 times; the result meets the goal."""
