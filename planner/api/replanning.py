@@ -135,6 +135,12 @@ def state_at(loaded: Loaded, plan: Plan, at: float, *, event: Event | None = Non
                  else "")
               + "\nA new plan's times count from this state (time 0 = the re-planning time).")
     text = problem_text(problem, header=header)
+    if reuse and (loaded.task.preferences is not None or loaded.task.constraints):
+        # PDDL 3: the state's problem grounded, so that its counters start
+        # at 0 and its constraints read the shifted times (the old task's
+        # are the original problem's); these tasks ground in well under a
+        # second
+        return ex, _state_notes(load_models(loaded.domain, problem)), text
     if reuse:
         task = restate(loaded.task, loaded.domain, loaded.problem, problem)
         if task is None:

@@ -91,6 +91,20 @@ def preference_text(p: m.Preference) -> str:
     return f"(forall ({_typed(p.variables)}) {text})" if p.variables else text
 
 
+def constraint_text(c: m.ConstraintGD) -> str:
+    """A PDDL 3 state-trajectory constraint as written in ``:constraints``:
+    ``(within 10 (f))``, ``(forall (?x - t) ...)``, ``(preference p ...)``."""
+    if isinstance(c, m.ConstraintForall):
+        return f"(forall ({_typed(c.variables)}) {constraint_text(c.body)})"
+    if isinstance(c, m.ConstraintPreference):
+        body = (constraint_text(c.parts[0]) if len(c.parts) == 1 else
+                "(and " + " ".join(constraint_text(x) for x in c.parts) + ")")
+        return f"(preference {c.name + ' ' if c.name else ''}{body})"
+    word = "at end" if c.op == "at-end" else c.op
+    parts = [_num(t) for t in c.times] + [formula_text(f) for f in c.formulas]
+    return f"({word} {' '.join(parts)})"
+
+
 def problem_text(problem: m.Problem, *, header: str = "") -> str:
     """The problem as a PDDL file: ``header`` lines become ``;`` comments."""
     out = [f"; {line}".rstrip() for line in header.splitlines()]
@@ -122,6 +136,10 @@ def problem_text(problem: m.Problem, *, header: str = "") -> str:
         out.append("  ))")
     else:
         out.append(f"  (:goal {formula_text(goal)})")
+    if problem.constraints:
+        out.append("  (:constraints (and")
+        out.extend("    " + constraint_text(c) for c in problem.constraints)
+        out.append("  ))")
     if problem.metric is not None:
         out.append(f"  (:metric {problem.metric.sense} {num_text(problem.metric.expr)})")
     out.append(")")

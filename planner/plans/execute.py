@@ -28,7 +28,7 @@ import numpy as np
 
 from planner.errors import PlannerError
 from planner.grounding.semantics import State
-from planner.grounding.task import GroundTask
+from planner.grounding.task import VIOLATED, GroundTask
 from planner.pddl import model as m
 from planner.plans.events import init_state
 from planner.plans.plan import Plan, PlanStep
@@ -203,6 +203,10 @@ def state_problem(problem: m.Problem, task: GroundTask, state: State, *, at: flo
     numeric = [n for n in problem.numeric_init
                if (n.fluent.function, tuple(t.name for t in n.fluent.args)) not in fluents]
     for i, (f, args) in enumerate(task.fluents):
+        if f == VIOLATED:
+            # a PDDL 3 counter is no function of the domain: the state's
+            # problem counts the violations from T on (those before are spent)
+            continue
         value = float(state.values[i])
         if value == value:
             numeric.append(m.NumericInit(m.FluentRef(f, tuple(m.Constant(x) for x in args)),
@@ -210,4 +214,61 @@ def state_problem(problem: m.Problem, task: GroundTask, state: State, *, at: flo
     timed = tuple(dataclasses.replace(t, time=t.time - at) for t in problem.timed_init
                   if t.time > at) + pending
     return dataclasses.replace(problem, name=name or problem.name, init=tuple(init),
-                               numeric_init=tuple(numeric), timed_init=timed, warnings=())
+                               numeric_init=tuple(numeric), timed_init=timed, warnings=(),
+                               constraints=shift_constraints(problem.constraints, at))
+
+
+def shift_constraints(constraints: tuple[m.ConstraintGD, ...], at: float
+                      ) -> tuple[m.ConstraintGD, ...]:
+    """PDDL 3 state-trajectory constraints of a problem for the state at
+    ``at``, whose clock starts at 0 there: the times of ``within``,
+    ``hold-after`` and ``hold-during`` moved by ``-at`` (a window already
+    open starts at 0: ``hold-during`` asks its formula of the state at
+    ``at``); a ``within`` whose deadline, or a ``hold-during`` whose window,
+    has passed is left out, as the executed part decided it.  Every other
+    operator reads the new trajectory alone (docs/design.md: re-planning a
+    PDDL 3 problem); ``always-within``'s time is a delay, not a clock time."""
+    out: list[m.ConstraintGD] = []
+    for c in constraints:
+        d = _shifted(c, at)
+        if d is not None:
+            out.append(d)
+    return tuple(out)
+
+
+def _shifted(c: m.ConstraintGD, at: float) -> m.ConstraintGD | None:
+    if isinstance(c, m.ConstraintForall):
+        body = _shifted(c.body, at)
+        return None if body is None else dataclasses.replace(c, body=body)
+    if isinstance(c, m.ConstraintPreference):
+        parts = tuple(p for p in (_shifted(x, at) for x in c.parts) if p is not None)
+        if parts:
+            return dataclasses.replace(c, parts=parts)
+        # every part decided by the history: the name stays (the metric
+        # names it) with nothing to violate, (always (or f (not f))) of a
+        # left-out part's formula (VAL's metric is wrong with an empty (and))
+        f = _formula_of(c.parts[0])
+        return dataclasses.replace(c, parts=(m.Trajectory("always", (m.Or((f, m.Not(f))),)),))
+    assert isinstance(c, m.Trajectory)
+    if not at or c.op not in ("within", "hold-after", "hold-during"):
+        return c
+    times = tuple(t - at for t in c.times)
+    if c.op == "within" and times[0] < 0:
+        return None
+    if c.op == "hold-during":
+        if times[1] <= 0:
+            return None
+        times = (max(times[0], 0.0), times[1])
+    if c.op == "hold-after":
+        times = (max(times[0], 0.0),)
+    return dataclasses.replace(c, times=times)
+
+
+def _formula_of(c: m.ConstraintGD) -> m.Formula:
+    """A formula of constraint ``c`` (under its ``forall``, a ``forall``
+    formula over the same variables)."""
+    if isinstance(c, m.ConstraintForall):
+        return m.Forall(c.variables, _formula_of(c.body))
+    if isinstance(c, m.ConstraintPreference):
+        return _formula_of(c.parts[0])
+    return c.formulas[0]
