@@ -84,7 +84,8 @@ class FitnessModel:
     # the results of the chromosomes walked (planner.ga.sim.memo): each model its
     # own, also a dataclasses.replace'd one (other arrays, other results)
     memo: FitnessMemo = field(init=False, repr=False, default_factory=FitnessMemo)
-    # per row's genes, the hard PDDL 3 constraints it breaks (planner.ga.constrained)
+    # per row's active genes, the hard PDDL 3 constraints it breaks and the
+    # constraint preferences' price (planner.ga.constrained)
     broken: dict = field(init=False, repr=False, default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -419,7 +420,11 @@ def _with_constraints(model: FitnessModel, pop: np.ndarray, fit: Fitness) -> Fit
     # costs a kernel walk and a Python pass (most of a generation when every
     # row was judged: docs/design.md)
     for i in np.flatnonzero(fit.feasible):
-        key = pop[i].tobytes()
+        # the active genes alone: rows that differ only in where their
+        # inactive genes sit walk the same steps (storage-time-constraints 1,
+        # 300 generations: 337 trajectories judged where 998 were)
+        row = pop[i]
+        key = row[row != 0].tobytes()
         found = model.broken.get(key)
         if found is None:
             found = model.broken[key] = constrained.broken_counts(
