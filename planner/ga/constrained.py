@@ -14,8 +14,11 @@ into (0.5, 1] by how badly it broke (the share of states an ``always`` is
 false in, how late a ``within`` came: a gradient the bare count lacks), and
 makes the row infeasible; a broken constraint preference costs what the
 metric pays for one more ``(is-violated name)``, in the energy term, as
-the goal preferences do.  Rows are remembered by their genes, so a row
-met again costs a dictionary look-up.  A task without constraints never
+the goal preferences do, and so does each violation of a durative
+action's ``over all`` preference (counted on the same trajectory,
+:func:`planner.grounding.preferences.during_violations`).  Rows are
+remembered by their active genes, so a row met again costs a dictionary
+look-up.  A task without constraints or ``over all`` preferences never
 comes here: its runs are bit-identical to what they were.
 
 The post-pass judges; :func:`search_goal` guides: the formulas a plan that
@@ -33,7 +36,9 @@ from dataclasses import replace
 import numpy as np
 
 from planner.grounding import trajectory
+from planner.grounding.preferences import during_violations, has_during
 from planner.grounding.task import EMPTY_INDEX, Condition, GroundConstraint, GroundTask
+from planner.tolerance import VAL_TOLERANCE
 
 #: the most goal alternatives :func:`search_goal` multiplies out
 MAX_GOAL_ALTERNATIVES = 64
@@ -100,6 +105,12 @@ def search_goal(task: GroundTask) -> GroundTask:
     return replace(task, goal=goal) if changed else task
 
 
+def judged(task: GroundTask) -> bool:
+    """Whether the post-pass judges ``task``'s rows: it has constraints or
+    ``over all`` preferences."""
+    return bool(task.constraints) or has_during(task)
+
+
 def broken_counts(task: GroundTask, steps, price: np.ndarray) -> tuple[float, float]:
     """How badly the applied ``steps`` (a
     :class:`planner.ga.sim.fitness.TimedSteps`) break the hard constraints
@@ -116,4 +127,9 @@ def broken_counts(task: GroundTask, steps, price: np.ndarray) -> tuple[float, fl
             hard += (1.0 + b.degree) / 2
         elif name and task.preferences is not None:
             cost += float(price[task.preferences.counter_of(name)])
+    if has_during(task) and steps.start is not None:
+        labels = [task.actions[a].label for a in steps.actions]
+        spans = [(lb, s, s + d) for lb, s, d in zip(labels, steps.start, steps.duration)]
+        for _, g, n in during_violations(task, states, spans, VAL_TOLERANCE / 10):
+            cost += n * float(price[g.counter])
     return hard, cost

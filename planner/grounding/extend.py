@@ -30,7 +30,8 @@ sound or not known to be:
 
 - no object is added, or an old object is gone or has other types;
 - timed initial literals or derived predicates (their grounding depends on
-  the problem as a whole);
+  the problem as a whole), or PDDL 3 ``over all`` preferences (the
+  grounder grounds them per action after the actions);
 - a conditional effect in the domain (the grounder reaches a conditional
   effect's adds even when it drops the effect, which the old task's
   actions no longer show);
@@ -80,7 +81,8 @@ def extend(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem,
     grounding ``new`` (see the module docstring: then ground it)."""
     limits = limits or GroundingLimits()
     if (old.timed_init or new.timed_init or domain.derived or task.timed is not None
-            or task.derived is not None):
+            or task.derived is not None
+            or (task.preferences is not None and task.preferences.during)):
         return None
     c_old, c_new = build_context(domain, old), build_context(domain, new)
     if c_old.objects.objects != task.objects:

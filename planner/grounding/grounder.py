@@ -69,7 +69,7 @@ from planner.grounding.packed import CandStore
 from planner.grounding.schemas import (Schema, ground_binding, prepare_schema, relaxed_pre,
                                        schema_rule)
 from planner.grounding.preferences import (build_preferences, compile_preferences,
-                                           ground_goal_preferences)
+                                           ground_during_preferences, ground_goal_preferences)
 from planner.grounding.semantics import State
 from planner.grounding.timed import timed_adds, timed_literals
 from planner.pddl import model as M
@@ -365,6 +365,10 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
               pn.num.condition(c.start)) for c in rule_cands],
             derived_strata(domain), domain, len(pn.facts))
         init = close(derived, State(init, np.zeros(0))).facts
+    fields = problem_fields(problem, ctx, pn, init)
+    during = ground_during_preferences(domain, actions, ctx, pn.num, limits)
+    if during:
+        fields["preferences"] = dataclasses.replace(fields["preferences"], during=during)
     return T.GroundTask(
         domain_name=domain.name,
         facts=tuple(pn.facts),
@@ -378,7 +382,7 @@ def _ground(domain: M.Domain, problem: M.Problem, limits: GroundingLimits) -> T.
         static_facts=tuple(sorted(fact_text(k) for k in ctx.static_true)),
         timed=timed_literals(problem, pn.num.fact_id),
         derived=derived,
-        **problem_fields(problem, ctx, pn, init),
+        **fields,
     )
 
 

@@ -11,10 +11,14 @@ preferences is linear like any other.  What increases the counters:
   state before the happening, as the precondition is.  VAL counts the same:
   once each time a step is applied with the preference false.  A durative
   action's ``at start`` preference counts at its start, an ``at end`` one
-  at its end.  An ``over all`` preference is refused when grounding: VAL
-  counts it once per happening inside the action's interval whose state
-  breaks it (found by running it: a start and one happening inside count
-  2), which no effect of the action can count (no IPC file has one);
+  at its end;
+- a durative action's ``over all`` preference is not an effect: it is
+  grounded per ground action (:func:`ground_during_preferences`) and
+  counted on the plan's trajectory (:func:`during_violations`), as VAL
+  counts it: one violation per happening from the step's start to the
+  last one before its end whose state breaks it (VAL checks the over-all
+  condition on each interval between the happenings inside the step's
+  interval; a step with no other happening inside counts at most 1);
 - a *goal* preference is one ground instance per binding of the ``forall``
   around it, checked on the final state (:func:`final_violations`); the
   validator and the search add those counts to the counters before the
@@ -43,7 +47,8 @@ from planner.pddl.checks import preference_names
 from planner.pddl.writer import formula_text
 
 __all__ = ["compile_preferences", "final_violations", "ground_goal_preferences",
-           "build_preferences", "violation_counts", "with_final_violations"]
+           "ground_during_preferences", "build_preferences", "during_violations", "has_during",
+           "violation_counts", "with_final_violations"]
 
 
 def counter_ref(name: str) -> M.FluentRef:
@@ -73,14 +78,8 @@ def compile_preferences(domain: M.Domain, problem: M.Problem) -> tuple[M.Domain,
         return domain, problem
     actions = []
     for a in domain.actions:
-        for p in a.preferences:
-            if p.when == "all":
-                raise GroundingError(
-                    f"an 'over all' preference ('{p.name or 'anonymous'}' of action "
-                    f"'{a.name}') is not supported", span=p.span,
-                    hint="VAL counts it at every happening inside the action; write it "
-                         "'at start' or 'at end'")
-        named = tuple(p for p in a.preferences if p.name)
+        # over all: counted on the trajectory (ground_during_preferences)
+        named = tuple(p for p in a.preferences if p.name and p.when != "all")
         if named:
             durative = isinstance(a, M.DurativeAction)
             a = replace(a, effects=a.effects + tuple(_counting(p, durative) for p in named))
@@ -122,6 +121,43 @@ def ground_goal_preferences(problem: M.Problem, ctx: Context, limits: GroundingL
                     f"more than the limit of {limits.max_dnf_terms:,}", span=p.span) from None
             out.append((p, tuple(values), alts))
     return out
+
+
+def ground_during_preferences(domain: M.Domain, actions: list[T.GroundAction], ctx: Context,
+                              num, limits: GroundingLimits) -> tuple[T.GroundPreference, ...]:
+    """The named ``over all`` preferences of the durative schemas, one
+    instance per ground action of ``actions`` and binding of the ``forall``
+    around it, in action order: the GD as a DNF (empty: it never holds),
+    the action's label in ``action``."""
+    lifted = {i: [p for p in s.preferences if p.when == "all" and p.name]
+              for i, s in enumerate(domain.actions)}
+    if not any(lifted.values()):
+        return ()
+    out, seen = [], set()
+    for a in actions:
+        prefs = lifted.get(a.schema)
+        if not prefs or a.label in seen:      # variants of one action share its label
+            continue
+        seen.add(a.label)
+        params = {v.name: x for v, x in zip(domain.actions[a.schema].parameters, a.args)}
+        for p in prefs:
+            domains = [ctx.objects.of_types(v.types) for v in p.variables]
+            formula = nnf(p.body)
+            for values in itertools.product(*domains):
+                binding = dict(params, **{v.name: x for v, x in zip(p.variables, values)})
+                try:
+                    alts = dnf(instantiate(formula, binding, ctx), limits.max_dnf_terms)
+                except DNFTooLarge as exc:
+                    raise GroundingError(
+                        f"preference '{p.name}' of action '{a.name}' expands into at least "
+                        f"{exc.size:,} disjuncts, more than the limit of "
+                        f"{limits.max_dnf_terms:,}", span=p.span) from None
+                kept = tuple(num.condition(c, fold_neg=True) for c in alts
+                             if all(k in num.reached for k in c.pos))
+                out.append(T.GroundPreference(
+                    p.name, "precondition", kept, num.fluent_id[(T.VIOLATED, (p.name,))],
+                    tuple(values), _text(p, values), when="all", action=a.label))
+    return tuple(out)
 
 
 def build_preferences(domain: M.Domain, problem: M.Problem, ground_goals: list, num
@@ -174,6 +210,42 @@ def with_final_violations(task: T.GroundTask, facts: np.ndarray, values: np.ndar
     for g in final_violations(task, facts, values):
         if g.counter >= 0:
             out[g.counter] += 1.0
+    return out
+
+
+def has_during(task: T.GroundTask) -> bool:
+    """Whether ``task`` has ``over all`` preferences to count on a trajectory."""
+    return task.preferences is not None and bool(task.preferences.during)
+
+
+def during_violations(task: T.GroundTask, states, steps, window: float
+                      ) -> list[tuple[int, T.GroundPreference, int]]:
+    """The ``over all`` preference instances the plan violates: (the step's
+    index in ``steps``, the instance, how many times).  ``states`` is its trajectory (``(time, state)``, as
+    :mod:`planner.grounding.trajectory` makes it: a state before an end
+    happening comes before the one after it, at the same time), ``steps``
+    its ``(label, start, end)``; events ``window`` apart are one happening.
+    A step counts each happening from its start to the last one before its
+    end whose state after it breaks the preference (VAL's count)."""
+    prefs = task.preferences
+    if prefs is None or not prefs.during:
+        return []
+    by_action: dict[str, list[T.GroundPreference]] = {}
+    for g in prefs.during:
+        by_action.setdefault(g.action, []).append(g)
+    times = [t for t, _ in states]
+    # the state after each happening: the last one at its time
+    after = [i for i in range(len(times)) if i + 1 == len(times) or times[i + 1] != times[i]]
+    out = []
+    for k, (label, start, end) in enumerate(steps):
+        found = by_action.get(label)
+        if not found:
+            continue
+        inside = [states[i][1] for i in after if start - window <= times[i] < end - window]
+        for g in found:
+            n = sum(not holds_any(g.condition, s) for s in inside)
+            if n:
+                out.append((k, g, n))
     return out
 
 

@@ -338,11 +338,15 @@ class Preferences:
     happening, as the precondition is), so the validator and the search
     count them by applying effects; goal and trajectory preferences are
     counted once the plan has ended (:func:`planner.grounding.preferences.add_final_violations`)
-    and added to the counters before the metric is evaluated.
+    and added to the counters before the metric is evaluated.  A durative
+    action's ``over all`` preferences are counted on the plan's trajectory
+    too (:func:`planner.grounding.preferences.during_violations`).
 
     names: tuple[str], every declared name, sorted.
     counter: int32[len(names)], the fluent id of each name's counter.
     goal, precondition, trajectory: the ground instances of each kind.
+    during: the ``over all`` preferences' ground instances, one per ground
+        action (``action``, its label) and binding of a ``forall`` around it.
     """
 
     names: tuple[str, ...]
@@ -350,6 +354,7 @@ class Preferences:
     goal: tuple[GroundPreference, ...] = ()
     precondition: tuple[GroundPreference, ...] = ()
     trajectory: tuple[GroundPreference, ...] = ()
+    during: tuple[GroundPreference, ...] = ()
 
     def counter_of(self, name: str) -> int:
         """The fluent id of ``(is-violated name)``."""

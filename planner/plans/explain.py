@@ -132,7 +132,8 @@ def _entry_lines(task: GroundTask, e: TraceEntry, before: np.ndarray | None = No
 def _preference_lines(task: GroundTask, result: ValidationResult) -> list[str]:
     """Which preferences the plan violates: the goal preference instances
     false at the end, the steps that applied with a precondition preference
-    false, and the count per name (what ``is-violated`` gives the metric)."""
+    false, those whose ``over all`` preference failed (and how many times),
+    and the count per name (what ``is-violated`` gives the metric)."""
     if task.preferences is None or result.final_state is None:
         return []
     out = ["", "preferences:"]
@@ -154,6 +155,8 @@ def _preference_lines(task: GroundTask, result: ValidationResult) -> list[str]:
     for name, where in steps.items():
         out += _wrap("step", [f"preference {name} VIOLATED at"] +
                      [w + "," for w in where[:-1]] + where[-1:])
+    for words in result.during_violated:    # over all: once per happening inside
+        out += _wrap("over all", [f"VIOLATED at {words}"])
     counts = ", ".join(f"{n} x{c}" for n, c in result.violated) or "none"
     out.append(f"  count    violated: {counts}")
     return out

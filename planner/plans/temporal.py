@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, replace
 from planner.grounding import semantics
 from planner.grounding.derived import close
 from planner.grounding.interference import Part, condition_of, effect_of, interference, touch
+from planner.grounding.preferences import has_during
 from planner.grounding.semantics import State
 from planner.grounding.task import GroundAction, GroundTask
 from planner.plans.events import (StepEvent, best_variant, bound_fault, duration_faults,
@@ -101,7 +102,8 @@ class Run:
     end_h: dict[int, int] = field(default_factory=dict)
     tracing: bool = True      # False: no trace of the passing events (a verdict only)
     #: the trajectory, (time, state) after each happening, when the task has
-    #: PDDL 3 constraints to check on it (None: not recorded)
+    #: PDDL 3 constraints or over-all preferences to check on it (None: not
+    #: recorded)
     states: list | None = None
     #: per state of ``states``, how a message names it
     where: list = field(default_factory=lambda: ["in the initial state"])
@@ -149,7 +151,7 @@ def validate_temporal(task: GroundTask, plan: Plan,
         return timed
     groups, makespan = timed
     run = Run(task, plan, tolerance, groups, makespan, init_state(task))
-    if task.constraints:
+    if task.constraints or has_during(task):
         run.states = [(0.0, run.state)]
     run.index_happenings()
     fault = run_happenings(run, 0)
@@ -157,7 +159,9 @@ def validate_temporal(task: GroundTask, plan: Plan,
         return fault
     result = goal_result(task, run.state, run.trace, makespan, makespan, empty=not plan.steps,
                          source=plan.source)
-    return with_constraints(task, result, run.states, run.where)
+    steps = [(s.label, s.start, s.start + s.duration) for s in plan.steps
+             if s.start is not None and s.duration is not None]
+    return with_constraints(task, result, run.states, run.where, steps, tolerance / 10)
 
 
 def run_happenings(run: Run, first: int,

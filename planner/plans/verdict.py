@@ -114,6 +114,9 @@ class ValidationResult:
     #: the PDDL 3 trajectory constraints the plan broke (hard ones and
     #: preferences), each described with the state and time it broke at
     constraints_broken: tuple[str, ...] = ()
+    #: PDDL 3: the steps whose ``over all`` preferences failed, in words
+    #: (``step 3, (load g t m): p-load x2``)
+    during_violated: tuple[str, ...] = ()
     #: PDDL 3: (preference name, violated ground instances) of a plan that ran
     #: to its end, the names with no violation left out
     violated: tuple[tuple[str, int], ...] = ()

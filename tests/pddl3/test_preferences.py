@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 from textwrap import dedent
 
 import pytest
 
 from planner import api
-from planner.errors import GroundingError, PDDLSemanticError, PDDLSyntaxError
+from planner.errors import PDDLSemanticError, PDDLSyntaxError
 from planner.ga import GAConfig
 from planner.grounding.grounder import ground
 from planner.pddl import model as m
@@ -29,6 +30,7 @@ from planner.plans.plan import Plan
 from planner.plans.planfile import format_plan, parse_plan, read_plan
 from planner.plans.validate import validate
 from tests.conftest import ipc_extra
+from tests.pddl3.test_constraints import _corruptions as _constraint_corruptions
 
 SIMPLE = ["openstacks-preferences-simple", "pathways-preferences-simple",
           "rovers-metric-preferences-simple", "storage-preferences-simple",
@@ -43,6 +45,24 @@ NET_BENEFIT = ["crew-planning-net-benefit-optimal-numeric-fluents",
 VARIANTS = [f"ipc-2006/{v}" for v in SIMPLE] + [f"ipc-2008/{v}" for v in NET_BENEFIT]
 CASES = [(v, n) for v in VARIANTS for n in (1, 2)]
 TPP = "ipc-2006/tpp-preferences-simple"
+COMPLEX = "ipc-2006/tpp-preferences-complex"
+PLANS = Path(__file__).parent / "plans"
+LOAD = ":condition (and (at start (> (ready-to-load ?g ?m) 0)) (over all (at ?t ?m)))"
+
+
+def _over_all(tmp_path: Path) -> tuple[Path, Path]:
+    """tpp-preferences-complex 1 (IPC 2006) with an ``over all`` preference
+    in ``load``, which no IPC file has: nothing else waits at the market to
+    be loaded while a load runs; the metric pays 100 per violation."""
+    d, p = ipc_extra(COMPLEX, 1)
+    domain = d.read_text()
+    assert LOAD in domain
+    out_d, out_p = tmp_path / "domain.pddl", tmp_path / "instance-1.pddl"
+    out_d.write_text(domain.replace(LOAD, LOAD[:-1] + "\n (preference p-load (over all "
+                                    "(forall (?g2 - goods) (<= (ready-to-load ?g2 ?m) 0)))))"))
+    out_p.write_text(p.read_text().replace(
+        "(:metric minimize (+", "(:metric minimize (+ (* 100 (is-violated p-load))", 1))
+    return out_d, out_p
 
 
 def _agree(ours, theirs) -> None:
@@ -153,24 +173,16 @@ def test_is_violated_takes_one_name(tmp_path):
     assert info.value.span.line == 5
 
 
-def test_an_over_all_preference_is_refused_when_grounding(tmp_path):
-    d = tmp_path / "d.pddl"
-    d.write_text(dedent("""\
-        (define (domain dp)
-          (:requirements :durative-actions :preferences)
-          (:predicates (p) (done))
-          (:durative-action a
-            :parameters ()
-            :duration (= ?duration 2)
-            :condition (preference po (over all (p)))
-            :effect (at end (done))))
-        """))
-    p = tmp_path / "p.pddl"
-    p.write_text("(define (problem q) (:domain dp) (:init (p)) (:goal (done))\n"
-                 "  (:metric minimize (is-violated po)))\n")
-    with pytest.raises(GroundingError, match="'over all' preference") as info:
-        ground(*load(d, p))
-    assert (info.value.span.line, info.value.span.column) == (7, 16)
+def test_an_over_all_preference_is_grounded_per_action_and_binding(tmp_path):
+    d, p = _over_all(tmp_path)
+    task = ground(*load(d, p))
+    during = task.preferences.during
+    loads = {a.label for a in task.actions if a.name == "load"}
+    assert {g.action for g in during} == loads and len(during) == len(loads)
+    assert all(g.name == "p-load" and g.when == "all" for g in during)
+    # not an effect: the load actions count nothing themselves
+    assert not any(a.start_effect.conditional or a.end_effect.conditional
+                   for a in task.actions if a.name == "load")
 
 
 # --------------------------------------------------------------- grounding
@@ -264,6 +276,36 @@ def test_durative_start_and_end_preferences_count_as_val_counts(tmp_path, val, p
     _agree(result, val(d, p, plan))
 
 
+#: tpp-preferences-complex 1's plan (seed 0, tests/pddl3/plans), and two
+#: with more happenings inside (load goods3 ...), which runs 2316.02-2331.02
+OVER_ALL_PLAN = (PLANS / "tpp-preferences-complex-1.plan").read_text()
+LOAD_GOODS2 = "2316.030: (load goods2 truck1 market1) [5.000]\n"
+LATE_LOAD = OVER_ALL_PLAN.replace(LOAD_GOODS2, "2320.000: (load goods2 truck1 market1) [5.000]\n")
+BUY_INSIDE = "".join(
+    line.replace("6978.030:", "2321.000:") for line in LATE_LOAD.splitlines(keepends=True))
+
+
+@pytest.mark.parametrize("plan,count", [(OVER_ALL_PLAN, 1), (LATE_LOAD, 3), (BUY_INSIDE, 8)],
+                         ids=["written", "late-load", "buy-inside"])
+def test_an_over_all_preference_counts_as_val_counts(tmp_path, val, plan, count):
+    """VAL counts a violation per happening from the step's start to the last
+    one before its end whose state breaks it: the written plan's load of
+    goods3 starts with goods2 bought, not loaded (1); loading goods2 at 2320
+    leaves three happenings (its start, the two buys' ends) in which goods2
+    waits (3); buying goods1 at 2321 adds its start and end and load goods2's
+    end to load goods3's count, and two to load goods2's (8)."""
+    d, p = _over_all(tmp_path)
+    task = ground(*load(d, p))
+    result = validate(task, parse_plan(plan))
+    assert result.valid, result.message
+    assert dict(result.violated)["p-load"] == count
+    _agree(result, val(d, p, plan))
+    if plan is BUY_INSIDE:
+        text = explain(task, parse_plan(plan), result)
+        assert "over all VIOLATED at step 3, (load goods3 truck1 market1): p-load x6" in text
+        assert "over all VIOLATED at step 5, (load goods2 truck1 market1): p-load x2" in text
+
+
 # ------------------------------------------------------------------ search
 def _corruptions(text: str) -> list[str]:
     """Three corruptions of a sequential plan: its last step dropped, its
@@ -308,6 +350,43 @@ def test_the_fitness_prices_the_goal_preferences_as_the_metric_does(tmp_path):
     # 22 in all, of which p-drive's 2 violations are counted by the steps
     assert model.soft.cost(final).tolist() == [20.0]
     assert model.soft.cost(task.init[None, :]).tolist() == [21.0]   # the empty plan
+
+
+def test_the_search_prices_each_over_all_violation_as_the_metric_does(tmp_path):
+    """The post-pass of the fitness (planner.ga.constrained) counts the
+    over-all preference on a row's trajectory: the late load's two more
+    violations cost twice what the metric pays for one."""
+    from planner.ga.constrained import broken_counts, judged
+    from planner.ga.sim.fitness import TimedSteps, prepare
+
+    d, p = _over_all(tmp_path)
+    task = ground(*load(d, p))
+    assert judged(task)
+    price = prepare(task, GAConfig()).compiled.energy_coef
+
+    def cost(text: str) -> float:
+        steps = parse_plan(text).steps
+        actions = tuple(task.action_index()[(s.name, s.args)][0] for s in steps)
+        timed = TimedSteps(actions, (0,) * len(steps), tuple(s.start for s in steps),
+                           tuple(s.duration for s in steps))
+        return broken_counts(task, timed, price)[1]
+
+    one = price[task.preferences.counter_of("p-load")]
+    assert one > 0
+    assert cost(LATE_LOAD) - cost(OVER_ALL_PLAN) == pytest.approx(2 * one)
+
+
+def test_a_plan_searched_with_an_over_all_preference_keeps_it_and_val_agrees(tmp_path, val):
+    d, p = _over_all(tmp_path)
+    loaded = api.load(d, p)
+    outcome = api.solve(loaded, GAConfig(population=100, generations=50), seed=1)
+    assert outcome.solved, outcome.validation.message
+    assert "p-load" not in dict(outcome.validation.violated)
+    text = format_plan(outcome.plan)
+    _agree(outcome.validation, val(d, p, text))
+    for bad in _constraint_corruptions(outcome.plan):
+        bad_text = format_plan(bad)
+        _agree(validate(loaded.task, parse_plan(bad_text)), val(d, p, bad_text))
 
 
 def test_validate_and_ground_print_the_preferences(tmp_path):

@@ -404,15 +404,15 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         a[same[0]] = a[same[1]]
     memo.keep(raw, todo, keys)
     fit = combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends)
-    if model.task.constraints:
+    if constrained.judged(model.task):
         fit = _with_constraints(model, pop, fit)
     return fit
 
 
 def _with_constraints(model: FitnessModel, pop: np.ndarray, fit: Fitness) -> Fitness:
     """``fit`` with each row's broken hard PDDL 3 constraints counted as
-    unmet goal atoms and its broken constraint preferences priced
-    (:mod:`planner.ga.constrained`)."""
+    unmet goal atoms and its broken constraint and ``over all`` preferences
+    priced (:mod:`planner.ga.constrained`)."""
     broken = np.zeros(len(pop))
     price = np.zeros(len(pop))
     # the feasible rows only (every step applies, the search's goal holds):
