@@ -49,10 +49,11 @@ def ground_counts(task) -> dict:
 
 
 def _counted_by_actions(task) -> set[int]:
-    """The counters ``(is-violated p)`` some action's effect increases: the
-    precondition preferences (compiled into counting effects)."""
+    """The counters ``(is-violated p)`` of the precondition preferences: those
+    some action's effect increases (compiled into counting effects) and the
+    ``over all`` ones (counted on the trajectory)."""
     counters = set(task.preferences.counter.tolist())
-    out: set[int] = set()
+    out: set[int] = {g.counter for g in task.preferences.during}
     for a in task.actions:
         for eff in (a.start_effect, a.end_effect):
             for c in eff.conditional:

@@ -19,6 +19,7 @@ from textwrap import dedent
 import pytest
 
 from planner import api
+from planner.cli.ground import ground_counts
 from planner.errors import PDDLSemanticError, PDDLSyntaxError
 from planner.ga import GAConfig
 from planner.grounding.grounder import ground
@@ -183,6 +184,7 @@ def test_an_over_all_preference_is_grounded_per_action_and_binding(tmp_path):
     # not an effect: the load actions count nothing themselves
     assert not any(a.start_effect.conditional or a.end_effect.conditional
                    for a in task.actions if a.name == "load")
+    assert ground_counts(task)["precondition_preferences"] == 2    # p-drive, p-load
 
 
 # --------------------------------------------------------------- grounding
