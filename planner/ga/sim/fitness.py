@@ -419,17 +419,26 @@ def _with_constraints(model: FitnessModel, pop: np.ndarray, fit: Fitness) -> Fit
     # the others are penalised already, and walking each one's trajectory
     # costs a kernel walk and a Python pass (most of a generation when every
     # row was judged: docs/design.md)
-    for i in np.flatnonzero(fit.feasible):
+    rows = np.flatnonzero(fit.feasible)
+    if len(rows):
         # the active genes alone: rows that differ only in where their
         # inactive genes sit walk the same steps (storage-time-constraints 1,
-        # 300 generations: 337 trajectories judged where 998 were)
-        row = pop[i]
-        key = row[row != 0].tobytes()
-        found = model.broken.get(key)
-        if found is None:
-            found = model.broken[key] = constrained.broken_counts(
-                model.task, steps_of(model, pop[i]), model.compiled.energy_coef)
-        broken[i], price[i] = found
+        # 300 generations: 220 trajectories judged where 775 were); each
+        # row's active genes moved to its front at once, in order, so that
+        # a key is a slice (a Python pass per row is most of the post-pass
+        # when few rows are new: bench/bench_constraints.py)
+        sub = pop[rows]
+        active = sub != 0
+        packed = np.take_along_axis(sub, np.argsort(~active, axis=1, kind="stable"), axis=1)
+        found = []
+        for k, n in enumerate(active.sum(axis=1).tolist()):
+            key = packed[k, :n].tobytes()
+            got = model.broken.get(key)
+            if got is None:
+                got = model.broken[key] = constrained.broken_counts(
+                    model.task, steps_of(model, sub[k]), model.compiled.energy_coef)
+            found.append(got)
+        broken[rows], price[rows] = np.array(found).T
     if not broken.any() and not price.any():
         return fit
     counts = fit.counts.copy()
