@@ -436,7 +436,7 @@ def _with_constraints(model: FitnessModel, pop: np.ndarray, fit: Fitness) -> Fit
             got = model.broken.get(key)
             if got is None:
                 got = model.broken[key] = constrained.broken_counts(
-                    model.task, steps_of(model, sub[k]), model.compiled.energy_coef)
+                    model.task, _feasible_steps(model, sub[k]), model.compiled.energy_coef)
             found.append(got)
         broken[rows], price[rows] = np.array(found).T
     if not broken.any() and not price.any():
@@ -578,6 +578,16 @@ def steps_of(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
         return TimedSteps(*applied_steps(model, chromosome))
     sim = simulate(model.task, model.encoding, chromosome)
     return TimedSteps(sim.actions, sim.agents)
+
+
+def _feasible_steps(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
+    """:func:`steps_of` a feasible row: every task gene applies, so an
+    instantaneous task's steps are its decoded ones (no walk of the readable
+    oracle, most of the post-pass's time on rovers-preferences-qualitative)."""
+    if model.compiled.durative or model.ext is not None:
+        return steps_of(model, chromosome)
+    steps = [s for s in decode(model.encoding, chromosome) if s.agent >= 0 and s.action >= 0]
+    return TimedSteps(tuple(s.action for s in steps), tuple(s.agent for s in steps))
 
 
 def timed_steps(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
