@@ -84,7 +84,8 @@ class FitnessModel:
     # the results of the chromosomes walked (planner.ga.sim.memo): each model its
     # own, also a dataclasses.replace'd one (other arrays, other results)
     memo: FitnessMemo = field(init=False, repr=False, default_factory=FitnessMemo)
-    # per row's genes, the hard PDDL 3 constraints it breaks (planner.ga.constrained)
+    # per row's active genes, the hard PDDL 3 constraints it breaks and the
+    # constraint preferences' price (planner.ga.constrained)
     broken: dict = field(init=False, repr=False, default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -403,28 +404,41 @@ def evaluate(model: FitnessModel, pop: np.ndarray, rows: np.ndarray | None = Non
         a[same[0]] = a[same[1]]
     memo.keep(raw, todo, keys)
     fit = combine(model, counts, makespan, sat, energy, fail, final, ffacts, ends)
-    if model.task.constraints:
+    if constrained.judged(model.task):
         fit = _with_constraints(model, pop, fit)
     return fit
 
 
 def _with_constraints(model: FitnessModel, pop: np.ndarray, fit: Fitness) -> Fitness:
     """``fit`` with each row's broken hard PDDL 3 constraints counted as
-    unmet goal atoms and its broken constraint preferences priced
-    (:mod:`planner.ga.constrained`)."""
+    unmet goal atoms and its broken constraint and ``over all`` preferences
+    priced (:mod:`planner.ga.constrained`)."""
     broken = np.zeros(len(pop))
     price = np.zeros(len(pop))
     # the feasible rows only (every step applies, the search's goal holds):
     # the others are penalised already, and walking each one's trajectory
     # costs a kernel walk and a Python pass (most of a generation when every
     # row was judged: docs/design.md)
-    for i in np.flatnonzero(fit.feasible):
-        key = pop[i].tobytes()
-        found = model.broken.get(key)
-        if found is None:
-            found = model.broken[key] = constrained.broken_counts(
-                model.task, steps_of(model, pop[i]), model.compiled.energy_coef)
-        broken[i], price[i] = found
+    rows = np.flatnonzero(fit.feasible)
+    if len(rows):
+        # the active genes alone: rows that differ only in where their
+        # inactive genes sit walk the same steps (storage-time-constraints 1,
+        # 300 generations: 220 trajectories judged where 775 were); each
+        # row's active genes moved to its front at once, in order, so that
+        # a key is a slice (a Python pass per row is most of the post-pass
+        # when few rows are new: bench/bench_constraints.py)
+        sub = pop[rows]
+        active = sub != 0
+        packed = np.take_along_axis(sub, np.argsort(~active, axis=1, kind="stable"), axis=1)
+        found = []
+        for k, n in enumerate(active.sum(axis=1).tolist()):
+            key = packed[k, :n].tobytes()
+            got = model.broken.get(key)
+            if got is None:
+                got = model.broken[key] = constrained.broken_counts(
+                    model.task, _feasible_steps(model, sub[k]), model.compiled.energy_coef)
+            found.append(got)
+        broken[rows], price[rows] = np.array(found).T
     if not broken.any() and not price.any():
         return fit
     counts = fit.counts.copy()
@@ -564,6 +578,16 @@ def steps_of(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
         return TimedSteps(*applied_steps(model, chromosome))
     sim = simulate(model.task, model.encoding, chromosome)
     return TimedSteps(sim.actions, sim.agents)
+
+
+def _feasible_steps(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
+    """:func:`steps_of` a feasible row: every task gene applies, so an
+    instantaneous task's steps are its decoded ones (no walk of the readable
+    oracle, most of the post-pass's time on rovers-preferences-qualitative)."""
+    if model.compiled.durative or model.ext is not None:
+        return steps_of(model, chromosome)
+    steps = [s for s in decode(model.encoding, chromosome) if s.agent >= 0 and s.action >= 0]
+    return TimedSteps(tuple(s.action for s in steps), tuple(s.agent for s in steps))
 
 
 def timed_steps(model: FitnessModel, chromosome: np.ndarray) -> TimedSteps:
