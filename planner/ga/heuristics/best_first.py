@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from planner.ga.heuristics import walk as snap
+from planner.ga.heuristics.dead_ends import dead_ends
 
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
@@ -269,6 +270,7 @@ def _unit(con: Constructor) -> Constructor:
     durations' costs would rank a long drive above three short lifts that
     are all still to do (LAMA's first search ignores costs the same way)."""
     u = copy.copy(con)
+    u.dead = dead_ends(con)
     u.cost = np.ones(con.A)
     if con.rules is not None:
         u.h_cost = np.concatenate([u.cost, np.zeros(len(con.rule_body))])

@@ -192,6 +192,9 @@ class Constructor:
         self.add_fact = self.ach_fact[by_act].astype(np.int64)
         self.add_ptr = np.searchsorted(self.ach_act[by_act], np.arange(A + 1)).astype(np.int64)
         self.siblings = _siblings(enc)
+        # the first plan's searches' dead-end tests (heuristics/dead_ends.py),
+        # set on their unit-cost copy only: the construction does without
+        self.dead = None
         self._pddl22(task)
         self._negative_conditions()
         self._producers()
@@ -356,10 +359,15 @@ class Constructor:
         each false fact's cheapest achiever under h_add (an action or a
         derived rule, which costs nothing), their preconditions in turn.
         The actions are the plan's (a rule is not listed); inf if a goal atom
-        is unreachable even so."""
+        is unreachable even so, or (with ``dead``, the searches' copy) if
+        the state is a dead end the relaxation misses
+        (:mod:`planner.ga.heuristics.dead_ends`)."""
         goal = self.goal if goal is None else goal
-        h, ha = self._h_add_all(state)
+        dead = self.dead
+        h, ha = self._h_add_all(state, None if dead is None else dead.banned(state))
         if not np.isfinite(h[goal]).all():
+            return INF, []
+        if dead is not None and (goal is dead.goal or np.array_equal(goal, dead.goal)) and dead.cyclic(state, ha[:self.A]):
             return INF, []
         A = self.A
         done = np.zeros(self.F + 1, dtype=bool)
@@ -393,18 +401,27 @@ class Constructor:
             todo.extend(int(p) for p in body if not done[p])
         return total, acts
 
-    def _h_add_all(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _h_add_all(self, state: np.ndarray,
+                   banned: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(fact costs, action costs) of h_add from ``state``; ``banned``
+        bool[F]: facts left out (never reached, no action needing one
+        applies)."""
         h = np.full(self.F + 1, INF)
         h[:self.F][state] = 0.0
         h[:self.F][self.free] = 0.0
         h[self.F] = 0.0
         n = self.A if self.rules is None else self.A + len(self.rule_body)
         ha = np.empty(n)
+        # a banned fact counts as expanded already: its consumers never fire
+        done = np.zeros(self.F + 1, dtype=np.bool_)
+        if banned is not None:
+            done[:self.F] = banned
         m = self.F + len(self.add_fact) + 1
         _h_add(self.pre_ptr, self.pre_act, self.add_ptr, self.add_fact,
                self.cost if self.rules is None else self.h_cost, h, ha, self.n_pre.copy(),
-               np.zeros(n), np.zeros(self.F + 1, dtype=np.bool_), np.empty(m),
-               np.empty(m, dtype=np.int64))
+               np.zeros(n), done, np.empty(m), np.empty(m, dtype=np.int64))
+        if banned is not None:
+            h[:self.F][banned] = INF
         return h, ha
 
     def adders(self, f: int) -> np.ndarray:
