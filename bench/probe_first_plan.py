@@ -1,9 +1,10 @@
 """The first plan's search alone on a task (issue 24's probe): a
 ``Constructor`` built as the run builds it, then ``FirstPlanSearch`` (the
-climb, then the lazy search) until a plan or a state budget; prints the
-states evaluated, the CPU seconds and the plan's length.
+climb, then the lazy and the novelty search in turns) until a plan or a
+state budget; prints the states evaluated, the CPU seconds and the plan's
+length.
 
-    python bench/probe_first_plan.py DOMAIN PROBLEM [--states 20000]
+    python bench/probe_first_plan.py DOMAIN PROBLEM [--states 20000] [--no-novelty]
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ def main() -> None:
     ap.add_argument("domain")
     ap.add_argument("problem")
     ap.add_argument("--states", type=int, default=20000)
+    ap.add_argument("--no-novelty", dest="novelty", action="store_false",
+                    help="the lazy search alone after the climb")
     args = ap.parse_args()
     loaded = api.load(args.domain, args.problem)
     model = prepare(loaded.task, GAConfig())
@@ -30,7 +33,7 @@ def main() -> None:
     con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
                       task if model.ext is not None else None, task, model.eps)
     t0 = time.process_time()
-    search = FirstPlanSearch(con)
+    search = FirstPlanSearch(con, novelty=args.novelty)
     steps = search.step(args.states)
     cpu = time.process_time() - t0
     climb = search.climb
@@ -39,6 +42,8 @@ def main() -> None:
     if search.search is not None:
         print(f"lazy: {search.search.evaluated} states, best {search.search.best}, "
               f"goal atoms left {search.search.best_left}")
+    if search.novelty is not None:
+        print(f"novelty: {search.novelty.evaluated} states")
     if steps is None:
         print(f"no plan in {search.evaluated} states, {cpu:.1f} s CPU")
         return

@@ -52,8 +52,11 @@ def best_first(con: Constructor, max_states: int = 5000,
     placed in the snap walk (:class:`FirstPlanSearch`, half the states: a
     compressed state costs a fraction of a walk's), then the same from FF's
     climb (:class:`HillClimb`, half the states: parc-printer 2011 2's
-    sheets, where the lazy search finds none, in 540), then the search
-    over the snap walk's states (:func:`_best_first_snap`), which alone
+    sheets, where the lazy search finds none, in 540), then the same from
+    the novelty search (:class:`planner.ga.heuristics.novelty.NoveltySearch`,
+    :data:`NOVELTY_SHARE` times the states, about the processor time of the
+    two before: storage 2011 2's depot, where both sit on the plateau of
+    the entry cell, in 13,703), then the search over the snap walk's states (:func:`_best_first_snap`), which alone
     expresses required concurrency (and costs most: 11 s of CPU for
     3,512 states on parc-printer 2, 6 s on depots-like time 3, where
     they find none: the time form's fallback spent a 10-s budget there,
@@ -62,8 +65,9 @@ def best_first(con: Constructor, max_states: int = 5000,
     finds a plan, the construction's rows are those it gave before."""
     if con.snap is not None:
         return (_completed(con, prefix or [], max_states)
-                or FirstPlanSearch(con, climb=False).step(max_states // 2)
-                or FirstPlanSearch(con, lazy=False).step(max_states // 2)
+                or FirstPlanSearch(con, climb=False, novelty=False).step(max_states // 2)
+                or FirstPlanSearch(con, lazy=False, novelty=False).step(max_states // 2)
+                or FirstPlanSearch(con, climb=False, lazy=False).step(NOVELTY_SHARE * max_states)
                 or _best_first_snap(con, max_states))
     return LazySearch(con).run(max_states)
 
@@ -536,11 +540,21 @@ class HillClimb:
         return _path(self.nodes, i)
 
 
+#: after the climb failed, the lazy search and the novelty search take
+#: turns of this many states (the lazy search's; the novelty search's turn is
+#: NOVELTY_SHARE times as many: a state of it costs about a quarter, no
+#: relaxed plan of its own; storage 2011 1, 0.25 against 0.07 ms)
+TURN = 10000
+NOVELTY_SHARE = 4
+
+
 class FirstPlanSearch:
     """A search for a first plan that goes on where it stopped, in FF's two
     phases: :class:`HillClimb`, then, once the climb failed, a
     :class:`LazySearch` from the initial state (the climb's states are not
-    reused, as in FF); to every goal atom, a durative task's plan taken once
+    reused, as in FF), taking turns with the novelty search
+    (:class:`planner.ga.heuristics.novelty.NoveltySearch`, BFWS) from the
+    initial state too; to every goal atom, a durative task's plan taken once
     the snap walk places it and reaches the goal (:func:`_completed`'s
     placement, the whole plan from an empty walk).
 
@@ -551,50 +565,87 @@ class FirstPlanSearch:
     first because where it succeeds it needs far fewer states than the
     best-first search (parc-printer), and where it fails it fails early
     (:data:`PLATEAU`), which the best-first search's completeness then
-    covers (docs/design.md, the first plan's search)."""
+    covers (docs/design.md, the first plan's search).  The novelty search
+    beside it: where the relaxed plan misleads both (storage's depot, closed
+    by the estimate's favourite drop), exploring what is new walks out of
+    the plateau; the lazy search's turn comes first, so a plan it finds in
+    its first :data:`TURN` states is the one it found alone."""
 
-    def __init__(self, con: Constructor, climb: bool = True, lazy: bool = True) -> None:
-        """``climb``, ``lazy``: which phases run (at least one)."""
+    def __init__(self, con: Constructor, climb: bool = True, lazy: bool = True,
+                 novelty: bool = True) -> None:
+        """``climb``, ``lazy``, ``novelty``: which searches run (at least
+        one; the novelty search beside or in place of the lazy one)."""
         self.con = con
-        self.lazy = lazy
         self.climb = HillClimb(con) if climb else None
-        self.search: LazySearch | None = None if climb else LazySearch(con)
+        self.lazy, self.use_novelty = lazy, novelty
+        self.search: LazySearch | None = None
+        self.novelty = None
+        self.phases: list | None = None         # after the climb: (search, turn)
+        if not climb:
+            self._second_phase()
         self._fit: list[int] = []
+
+    def _second_phase(self) -> None:
+        """The lazy search and the novelty search from the initial state
+        (those asked for), the lazy search's turn first."""
+        self.phases = []
+        if self.lazy:
+            self.search = LazySearch(self.con)
+            self.phases.append((self.search, TURN))
+        if self.use_novelty:
+            # here, not at the top: novelty.py imports this module's _root and _path
+            from planner.ga.heuristics.novelty import NoveltySearch
+            self.novelty = NoveltySearch(self.con)
+            self.phases.append((self.novelty, TURN * NOVELTY_SHARE))
+        self.turn = 0
+        self.turn_left = self.phases[0][1] if self.phases else 0
 
     @property
     def done(self) -> bool:
         """No plan will come: the compressed space is exhausted, or the
         climb failed where it is the only phase."""
-        if self.search is None:
-            return self.climb.failed and not self.lazy
-        return self.search.done
+        if self.phases is None:
+            return self.climb.failed and not (self.lazy or self.use_novelty)
+        return all(search.done for search, _turn in self.phases)
 
     @property
     def evaluated(self) -> int:
-        """States evaluated so far, by both phases."""
+        """States evaluated so far, by every phase (the novelty search's
+        states generated)."""
         return ((self.climb.evaluated if self.climb is not None else 0)
-                + (self.search.evaluated if self.search is not None else 0))
+                + sum(search.evaluated for search, _turn in self.phases or []))
 
     def step(self, max_states: int, stop: Callable[[], bool] | None = None) -> list[int] | None:
-        """The plan's steps once found (within ``max_states`` more states),
-        else None (call again to go on)."""
+        """The plan's steps once found (within about ``max_states`` more
+        states), else None (call again to go on)."""
         accept = None if self.con.snap is None else self._placed
-        if self.search is None:
+        if self.phases is None:
             climb = self.climb
             before = climb.evaluated
             found = climb.run(max_states, stop, accept)
             if found is not None:
                 return found if accept is None else self._fit
-            if not climb.failed or not self.lazy:
+            if not climb.failed or not (self.lazy or self.use_novelty):
                 return None
             max_states -= climb.evaluated - before
-            self.search = LazySearch(self.con)
-            if max_states <= 0:
+            self._second_phase()
+        phases = self.phases
+        while max_states > 0 and not self.done:
+            search = phases[self.turn][0]
+            before = search.evaluated
+            budget = max_states if len(phases) == 1 else min(max_states, self.turn_left)
+            found = search.run(budget, stop, accept)
+            if found is not None:
+                return found if accept is None else self._fit
+            used = search.evaluated - before
+            max_states -= used
+            self.turn_left -= used
+            if stop is not None and stop():
                 return None
-        found = self.search.run(max_states, stop, accept)
-        if found is None or accept is None:
-            return found
-        return self._fit
+            if self.turn_left <= 0 or search.done:
+                self.turn = (self.turn + 1) % len(phases)
+                self.turn_left = phases[self.turn][1]
+        return None
 
     def _placed(self, steps: list[int]) -> bool:
         con = self.con
