@@ -28,6 +28,13 @@ if TYPE_CHECKING:
 #: otherwise spend all of them before the snap search starts (12 s of CPU on
 #: IPC 2014's match-cellar 1); where it can, it needs few (airport's taxis)
 COMPLETION_SHARE = 10
+#: the snap walk's search in the fallback gets this share of the states
+#: (1 / SNAP_SHARE): a walk's state costs about ten compressed ones (3 ms
+#: against 0.25-0.4), so each of the fallback's searches takes about the
+#: same processor time; at the whole count it took 5.4 of the fallback's
+#: 7.1 s of CPU on storage 2011 1, where it finds nothing, before the
+#: slices beside the GA could start
+SNAP_SHARE = 10
 
 
 def best_first(con: Constructor, max_states: int = 5000,
@@ -56,11 +63,13 @@ def best_first(con: Constructor, max_states: int = 5000,
     the novelty search (:class:`planner.ga.heuristics.novelty.NoveltySearch`,
     :data:`NOVELTY_SHARE` times the states, about the processor time of the
     two before: storage 2011 2's depot, where both sit on the plateau of
-    the entry cell, in 13,703), then the search over the snap walk's states (:func:`_best_first_snap`), which alone
-    expresses required concurrency (and costs most: 11 s of CPU for
-    3,512 states on parc-printer 2, 6 s on depots-like time 3, where
-    they find none: the time form's fallback spent a 10-s budget there,
-    while the STRIPS form's has only the lazy search).  The climb after
+    the entry cell, in 13,703), then the search over the snap walk's
+    states (:func:`_best_first_snap`, 1 / :data:`SNAP_SHARE` of the
+    states), which alone expresses required concurrency (and costs most a
+    state: 11 s of CPU for 3,512 states on parc-printer 2, 6 s on
+    depots-like time 3, where they find none: the time form's fallback
+    spent a 10-s budget there, while the STRIPS form's has only the lazy
+    search).  The climb after
     the lazy search, not before as beside the GA: where the lazy search
     finds a plan, the construction's rows are those it gave before."""
     if con.snap is not None:
@@ -68,7 +77,7 @@ def best_first(con: Constructor, max_states: int = 5000,
                 or FirstPlanSearch(con, climb=False, novelty=False).step(max_states // 2)
                 or FirstPlanSearch(con, lazy=False, novelty=False).step(max_states // 2)
                 or FirstPlanSearch(con, climb=False, lazy=False).step(NOVELTY_SHARE * max_states)
-                or _best_first_snap(con, max_states))
+                or _best_first_snap(con, max(1, max_states // SNAP_SHARE)))
     return LazySearch(con).run(max_states)
 
 
