@@ -11,22 +11,16 @@ import pytest
 from planner import api
 from planner.ga import GAConfig
 from planner.ga.heuristics.best_first import FirstPlanSearch, LazySearch
-from planner.ga.heuristics.construct import Constructor, missed
+from planner.ga.heuristics.construct import missed
 from planner.ga.heuristics.dead_ends import dead_ends
-from planner.ga.sim.fitness import evaluate, prepare
+from planner.ga.sim.fitness import evaluate
 from planner.plans.planfile import format_plan
 
 from ..conftest import ipc_extra
+from .searches import constructor
 
 FLOOR_TILE_2014 = "ipc-2014/floor-tile-temporal-satisficing"
 
-
-def _constructor(d, p):
-    model = prepare(api.load(d, p).task, GAConfig())
-    task = model.task
-    con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
-                      task if model.ext is not None else None, task, model.eps)
-    return model, con
 
 
 def _state(model, con, steps: list[str]) -> np.ndarray:
@@ -60,7 +54,7 @@ def test_a_robot_between_two_tiles_that_need_each_other_is_a_dead_end():
     """The relaxation alone finds a relaxed plan from the cornered state
     (the robot paints 3-1 from 2-1 and 2-1 from 3-1); the goal orders see
     the cycle, and the searches' estimate is infinite."""
-    model, con = _constructor(*ipc_extra(FLOOR_TILE_2014, 1))
+    model, con = constructor(*ipc_extra(FLOOR_TILE_2014, 1))
     st = _state(model, con, CORNERED)
     h, _plan = con.h_ff(st)
     assert np.isfinite(h)
@@ -73,7 +67,7 @@ def test_a_robot_between_two_tiles_that_need_each_other_is_a_dead_end():
 def test_a_painted_tile_bans_standing_on_it():
     """painted(x) stays true (no action deletes it) and is mutex with
     clear(x) and with every robot on x: those are banned once it holds."""
-    model, con = _constructor(*ipc_extra(FLOOR_TILE_2014, 1))
+    model, con = constructor(*ipc_extra(FLOOR_TILE_2014, 1))
     st = _state(model, con, CORNERED[:7])     # tile 1-1 painted white
     banned = dead_ends(con).banned(st)
     names = {model.task.fact_name(f) for f in np.nonzero(banned)[0]}
@@ -85,7 +79,7 @@ def test_no_state_of_a_plan_found_without_the_tests_is_called_dead():
     """The tests are sound on what they judge: every state along a plan
     the lazy search finds without them (IPC 2011 floor-tile 1) keeps a
     finite estimate with them."""
-    model, con = _constructor(*ipc_extra("ipc-2011/floor-tile-temporal-satisficing", 1))
+    model, con = constructor(*ipc_extra("ipc-2011/floor-tile-temporal-satisficing", 1))
     plain = LazySearch(con)
     plain.h.dead = None
     steps = plain.run(30000)
@@ -105,7 +99,7 @@ def test_the_climb_paints_floor_tile_and_val_accepts(val, variant, n):
     and a run of a few generations (no time limit: the fallback's and the
     slices' states are fixed counts) writes a plan VAL accepts."""
     d, p = ipc_extra(variant, n)
-    model, con = _constructor(d, p)
+    model, con = constructor(d, p)
     search = FirstPlanSearch(con)
     steps = search.step(2000)
     assert steps is not None and search.evaluated <= 2000

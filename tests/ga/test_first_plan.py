@@ -14,20 +14,12 @@ from planner.experiments import depots as dep
 from planner.ga import GAConfig
 from planner.ga.heuristics.best_first import (PLATEAU, FirstPlanSearch, HillClimb,
                                               LazySearch, _Successors)
-from planner.ga.heuristics.construct import Constructor, missed, reaches_goal
-from planner.ga.sim.fitness import evaluate, prepare
+from planner.ga.heuristics.construct import missed, reaches_goal
+from planner.ga.sim.fitness import evaluate
 from planner.plans.planfile import format_plan
 
 from ..conftest import ROOT, ipc_extra
-
-
-def _constructor(d, p):
-    loaded = api.load(d, p)
-    model = prepare(loaded.task, GAConfig())
-    task = model.task
-    con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
-                      task if model.ext is not None else None, task, model.eps)
-    return model, con
+from .searches import constructor
 
 
 def _depots(tmp_path, form: str, n: int):
@@ -48,7 +40,7 @@ def test_successors_are_the_steps_that_apply_one_by_one(variant):
     """The check of every action at once (over-all and end conditions on the
     state the start effects make) gives the steps that
     :meth:`Constructor.applicable` takes, on the states of a random walk."""
-    _model, con = _constructor(*ipc_extra(variant, 1))
+    _model, con = constructor(*ipc_extra(variant, 1))
     succ = _Successors(con)
     rng = np.random.default_rng(0)
     st, vs = con.init.copy(), con.init_values.copy()
@@ -69,7 +61,7 @@ def test_lazy_search_finds_the_depots_plan_the_construction_misses(tmp_path, for
     form): the lazy search alone reaches every one, in the time form in as
     few states as in the STRIPS form (a state's key leaves out the last
     step's duration)."""
-    model, con = _constructor(*_depots(tmp_path, form, 5))
+    model, con = constructor(*_depots(tmp_path, form, 5))
     search = FirstPlanSearch(con)
     steps = search.step(8000)
     assert steps is not None, search.evaluated
@@ -82,7 +74,7 @@ def test_lazy_search_finds_the_depots_plan_the_construction_misses(tmp_path, for
 def test_lazy_search_resumed_in_slices_is_the_search_at_once(tmp_path):
     """Slices of 300 states end where one search of the same states ends:
     the same plan, found after the same number of states."""
-    _model, con = _constructor(*_depots(tmp_path, "strips", 3))
+    _model, con = constructor(*_depots(tmp_path, "strips", 3))
     whole = LazySearch(con)
     plan = whole.run(20000)
     assert plan is not None
@@ -111,7 +103,7 @@ def test_driver_log_2014_is_solved_by_the_search_beside_the_ga_and_val_accepts(v
 
 def test_the_climb_resumed_in_slices_is_the_climb_at_once(tmp_path):
     """Slices of 50 states end where one climb of the same states ends."""
-    _model, con = _constructor(*_depots(tmp_path, "strips", 5))
+    _model, con = constructor(*_depots(tmp_path, "strips", 5))
     whole = HillClimb(con)
     plan = whole.run(20000)
     assert plan is not None and reaches_goal(con, plan)
@@ -128,7 +120,7 @@ def test_where_the_climb_dead_ends_the_best_first_search_finds_the_plan():
     :data:`PLATEAU` states), and the lazy search from the initial state then
     finds the plan (the search's states count both phases')."""
     d, p = ipc_extra("ipc-2014/driver-log-temporal-satisficing", 1)
-    model, con = _constructor(d, p)
+    model, con = constructor(d, p)
     search = FirstPlanSearch(con)
     steps = None
     while steps is None and search.evaluated < 20000 and not search.done:

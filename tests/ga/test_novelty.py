@@ -9,29 +9,23 @@ import numpy as np
 from planner import api
 from planner.ga import GAConfig
 from planner.ga.heuristics.best_first import FirstPlanSearch
-from planner.ga.heuristics.construct import Constructor, missed
+from planner.ga.heuristics.construct import missed
 from planner.ga.heuristics.novelty import NoveltySearch
-from planner.ga.sim.fitness import evaluate, prepare
+from planner.ga.sim.fitness import evaluate
 from planner.plans.planfile import format_plan
 
 from ..conftest import ipc_extra
+from .searches import constructor
 
 STORAGE = "ipc-2011/storage-temporal-satisficing"
 
-
-def _constructor(d, p):
-    model = prepare(api.load(d, p).task, GAConfig())
-    task = model.task
-    con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
-                      task if model.ext is not None else None, task, model.eps)
-    return model, con
 
 
 def test_novelty_is_a_new_fact_then_a_new_pair_then_none():
     """Within one (#g, #r) class: a state with a fact not seen is 1, one
     whose facts were all seen but not together 2, a repeat 3; another
     class has seen nothing."""
-    _model, con = _constructor(*ipc_extra(STORAGE, 2))
+    _model, con = constructor(*ipc_extra(STORAGE, 2))
     search = NoveltySearch(con)
     F = con.F
     a, b, ab = (np.zeros(F, dtype=bool) for _ in range(3))
@@ -52,7 +46,7 @@ def test_the_novelty_search_fills_storage_s_depot(val):
     about 14,000, the same steps each time, and a short run (the
     construction's fallback gives it its turn) writes a plan VAL accepts."""
     d, p = ipc_extra(STORAGE, 2)
-    model, con = _constructor(d, p)
+    model, con = constructor(d, p)
     steps = NoveltySearch(con).run(20000)
     assert steps is not None and missed(con, steps) == 0
     assert evaluate(model, con.chromosome(steps)[None, :]).feasible[0]

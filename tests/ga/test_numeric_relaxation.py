@@ -10,14 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from planner import api
 from planner.experiments import rovers as rv
-from planner.ga import GAConfig
 from planner.ga.heuristics.best_first import LazySearch, reaches_goal
-from planner.ga.heuristics.construct import Constructor
-from planner.ga.sim.fitness import evaluate, prepare
+from planner.ga.sim.fitness import evaluate
 
 from ..conftest import ROOT
+from .searches import constructor
 
 DOMAIN = ROOT / "domains" / "rovers-like.pddl"
 
@@ -40,18 +38,11 @@ LINE = """(define (problem line) (:domain rovers-like)
 """
 
 
-def _constructor(d: Path, p: Path):
-    model = prepare(api.load(d, p).task, GAConfig())
-    task = model.task
-    con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
-                      task if model.ext is not None else None, task, model.eps)
-    return model, con
-
 
 def _line(tmp_path: Path, energy: int):
     p = tmp_path / f"line-{energy}.pddl"
     p.write_text(LINE.replace("ENERGY", str(energy)))
-    return _constructor(DOMAIN, p)
+    return constructor(DOMAIN, p)
 
 
 def _names(model, acts) -> list[str]:
@@ -95,7 +86,7 @@ def test_the_lazy_search_reaches_a_rovers_goal_and_val_accepts(tmp_path, val):
                                rng=np.random.default_rng(7), seed=7, name="rovers-7")
     p = tmp_path / "rovers-7.pddl"
     p.write_text(rv.rovers_pddl(problem))
-    model, con = _constructor(DOMAIN, p)
+    model, con = constructor(DOMAIN, p)
     search = LazySearch(con)
     steps = search.run(1000)
     assert steps is not None, search.evaluated
