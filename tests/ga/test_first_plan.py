@@ -12,9 +12,9 @@ import pytest
 from planner import api
 from planner.experiments import depots as dep
 from planner.ga import GAConfig
-from planner.ga.heuristics.best_first import (PLATEAU, FirstPlanSearch, HillClimb,
-                                              LazySearch, _Successors)
+from planner.ga.heuristics.best_first import PLATEAU, FirstPlanSearch, HillClimb, LazySearch
 from planner.ga.heuristics.construct import missed, reaches_goal
+from planner.ga.heuristics.state_space import Successors
 from planner.ga.sim.fitness import evaluate
 from planner.plans.planfile import format_plan
 
@@ -41,7 +41,7 @@ def test_successors_are_the_steps_that_apply_one_by_one(variant):
     state the start effects make) gives the steps that
     :meth:`Constructor.applicable` takes, on the states of a random walk."""
     _model, con = constructor(*ipc_extra(variant, 1))
-    succ = _Successors(con)
+    succ = Successors(con)
     rng = np.random.default_rng(0)
     st, vs = con.init.copy(), con.init_values.copy()
     for _ in range(25):

@@ -8,7 +8,6 @@ the construction's simulation (:func:`missed`, :func:`reaches_goal`).
 
 from __future__ import annotations
 
-import copy
 import heapq
 from collections import deque
 from typing import TYPE_CHECKING, Callable
@@ -16,8 +15,8 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from planner.ga.heuristics import walk as snap
-from planner.ga.heuristics.dead_ends import dead_ends
-from planner.ga.heuristics.numeric import NumericRelaxation
+from planner.ga.heuristics.novelty import NoveltySearch
+from planner.ga.heuristics.state_space import path, start
 
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
@@ -222,103 +221,9 @@ def missed(con: Constructor, steps: list[int]) -> int:
     return int((~state[con.goal]).sum())
 
 
-class _Successors:
-    """Which steps apply in a compressed state, all actions at once: the
-    start conditions on the state, the over-all and end conditions on the
-    state the start effects make (each condition column told once whether a
-    start effect adds or deletes it); only steps with numeric conditions, or
-    every step of a task with derived rules (the start's effects change
-    them), are checked one by one (:meth:`Constructor.applicable`).
-
-    Why: a durative step's check one by one copies the state and applies its
-    start effects; most candidates that pass the start conditions fail an
-    over-all one (a hoist's lift in a cell it is not next to), and the
-    checks took most of the search's time (docs/tuning.md#the-first-plans-search)."""
-
-    def __init__(self, con: Constructor) -> None:
-        c, F = con.c, con.F
-        self.con = con
-
-        def cols(x: np.ndarray) -> np.ndarray:
-            out = np.where(x >= 0, x, F).astype(np.int64)
-            out[con.timed[out]] = F         # the scheduler's, as in _holds
-            return out
-
-        self.pos0 = cols(c.cond_pos[:, 0, :])
-        self.neg0 = cols(c.cond_neg[:, 0, :])
-        self.later = con.durative
-        if self.later:
-            lp = cols(np.concatenate([c.cond_pos[:, 1, :], c.cond_pos[:, 2, :]], axis=1))
-            ln = cols(np.concatenate([c.cond_neg[:, 1, :], c.cond_neg[:, 2, :]], axis=1))
-            add0, del0 = c.add[:, 0, :], c.delete[:, 0, :]
-
-            def told(x: np.ndarray, eff: np.ndarray) -> np.ndarray:
-                return (x[:, :, None] == eff[:, None, :]).any(axis=2) & (x < F)
-
-            self.lp, self.lp_add, self.lp_del = lp, told(lp, add0), told(lp, del0)
-            self.ln, self.ln_add, self.ln_del = ln, told(ln, add0), told(ln, del0)
-        numeric = np.asarray(c.ncond_n).reshape(con.A, -1).any(axis=1)
-        self.one_by_one = np.ones(con.A, bool) if con.rules is not None else numeric
-
-    def __call__(self, state: np.ndarray, values: np.ndarray) -> np.ndarray:
-        """int64: the steps that apply in (``state``, ``values``), ascending."""
-        ext_t = np.append(state, True)
-        ext_f = np.append(state, False)
-        ok = ext_t[self.pos0].all(axis=1) & ~ext_f[self.neg0].any(axis=1)
-        if self.later:
-            ok &= (self.lp_add | (ext_t[self.lp] & ~self.lp_del)).all(axis=1)
-            ok &= ~(self.ln_add | (ext_f[self.ln] & ~self.ln_del)).any(axis=1)
-        cand = np.nonzero(ok)[0]
-        check = self.one_by_one[cand]
-        if not check.any():
-            return cand
-        con = self.con
-        keep = [not k or con.applicable(int(a), state, values) for a, k in zip(cand.tolist(),
-                                                                                 check.tolist())]
-        return cand[np.asarray(keep, dtype=bool)]
-
-
-def _unit(con: Constructor) -> Constructor:
-    """``con`` with every action costing 1 in the relaxation (derived rules
-    0): the relaxed plan's length estimates the steps left, where the
-    durations' costs would rank a long drive above three short lifts that
-    are all still to do (LAMA's first search ignores costs the same way)."""
-    u = copy.copy(con)
-    u.dead = dead_ends(con)
-    u.cost = np.ones(con.A)
-    if con.rules is not None:
-        u.h_cost = np.concatenate([u.cost, np.zeros(len(con.rule_body))])
-    return u
-
-
 #: the preferred operators' queue gets this many pops ahead of the other
 #: after each new best estimate (Fast Downward's boost for LAMA)
 BOOST = 1000
-
-
-def _path(nodes: list[tuple], i: int) -> list[int]:
-    """The actions from the root to node ``i`` of either search's nodes
-    (state, values, parent, action)."""
-    steps = []
-    while nodes[i][2] >= 0:
-        steps.append(nodes[i][3])
-        i = nodes[i][2]
-    return steps[::-1]
-
-
-def _root(search, con: Constructor, goal: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
-    """Sets what both searches carry (``con``, the goal atoms, the unit-cost
-    estimate, the successors) on ``search``; the initial state and values,
-    closed under the derived rules."""
-    search.con = con
-    search.goal = con.goal if goal is None else np.asarray(goal, dtype=np.int64)
-    search.h = _unit(con)
-    search.numeric = NumericRelaxation(search.h)
-    search.succ = _Successors(con)
-    state = con.init.copy()
-    values = con.init_values.copy()
-    con.close(state, values)
-    return state, values
 
 
 class LazySearch:
@@ -329,9 +234,10 @@ class LazySearch:
     popped; two lists, every successor and the preferred ones (the actions
     of the parent's relaxed plan), taken in turn, the preferred one
     ``BOOST`` pops ahead after each new best estimate; the estimate is the
-    length of the relaxed plan (:func:`_unit`), with the movers and refills
-    its numeric conditions need (:class:`NumericRelaxation`); a state whose
-    relaxed plan does not exist is a dead end and is dropped.
+    length of the relaxed plan (:func:`.state_space.unit_costs`), with the
+    movers and refills its numeric conditions need
+    (:class:`.numeric.NumericRelaxation`); a state whose relaxed plan does
+    not exist is a dead end and is dropped.
 
     Resumable: :meth:`run` searches up to a number of evaluated states and
     can be called again to go on; ``done`` once the space is exhausted.
@@ -344,7 +250,7 @@ class LazySearch:
     (docs/tuning.md#the-first-plans-search)."""
 
     def __init__(self, con: Constructor, goal: np.ndarray | None = None) -> None:
-        state, values = _root(self, con, goal)
+        state, values = start(self, con, goal)
         # expanded nodes: (state, values, parent, action)
         self.nodes: list[tuple] = []
         self.closed: set[bytes] = set()
@@ -423,7 +329,7 @@ class LazySearch:
         return None
 
     def _steps(self, i: int) -> list[int]:
-        return _path(self.nodes, i)
+        return path(self.nodes, i)
 
 
 #: an enforced hill-climbing step gives up (and the best-first search takes
@@ -438,7 +344,7 @@ class HillClimb:
     """FF's enforced hill-climbing with helpful actions (Hoffmann & Nebel
     2001): from the current state a breadth-first search over the helpful
     successors until a state with a strictly shorter relaxed plan
-    (:func:`_unit`'s lengths), which becomes the current state; the climb
+    (:func:`.state_space.unit_costs`' lengths), which becomes the current state; the climb
     ``failed`` at a dead end (the breadth-first search exhausted) or after
     :data:`PLATEAU` states without improving (FF then runs its complete
     best-first search: :class:`FirstPlanSearch`).  A helpful action applies
@@ -458,7 +364,7 @@ class HillClimb:
     states, where the climb needs about 2,000)."""
 
     def __init__(self, con: Constructor, goal: np.ndarray | None = None) -> None:
-        state, values = _root(self, con, goal)
+        state, values = start(self, con, goal)
         # nodes: (state, values, parent, action)
         self.nodes: list[tuple] = [(state, values, -1, -1)]
         self.evaluated = 1
@@ -553,7 +459,7 @@ class HillClimb:
         return None
 
     def _steps(self, i: int) -> list[int]:
-        return _path(self.nodes, i)
+        return path(self.nodes, i)
 
 
 #: after the climb failed, the lazy search and the novelty search take
@@ -609,8 +515,6 @@ class FirstPlanSearch:
             self.search = LazySearch(self.con)
             self.phases.append((self.search, TURN))
         if self.use_novelty:
-            # here, not at the top: novelty.py imports this module's _root and _path
-            from planner.ga.heuristics.novelty import NoveltySearch
             self.novelty = NoveltySearch(self.con)
             self.phases.append((self.novelty, TURN * NOVELTY_SHARE))
         self.turn = 0

@@ -93,7 +93,8 @@ class DeadEnds:
         after = self.after[alive]
         leaves = after.astype(np.float32)
         keeps = (~after).astype(np.float32)
-        last = self.adds_goal[:, alive] & open_[:, None]     # bool[G, K]: B's possible last achievers
+        # bool[G, K]: B's possible last achievers
+        last = self.adds_goal[:, alive] & open_[:, None]
         while True:
             # B before A: every possible last achiever of B leaves A false
             order = ~((last.astype(np.float32) @ keeps) > 0) & open_[:, None] & open_[None, :]

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from planner.ga.heuristics.best_first import _path, _root
+from planner.ga.heuristics.state_space import path, start
 
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
@@ -50,7 +50,7 @@ class NoveltySearch:
     ``done`` once the space is exhausted)."""
 
     def __init__(self, con: Constructor, goal: np.ndarray | None = None) -> None:
-        state, values = _root(self, con, goal)
+        state, values = start(self, con, goal)
         self.F = con.F
         # (#g, #r) -> facts seen, pairs seen (None: past PAIR_BYTES)
         self.seen: dict[tuple[int, int], tuple[np.ndarray, np.ndarray | None]] = {}
@@ -132,7 +132,7 @@ class NoveltySearch:
             _w, left, i = heapq.heappop(self.open)
             st, vs, _parent, _a, _left, reached, relaxed = self.nodes[i]
             if left == 0:
-                steps = _path(self.nodes, i)
+                steps = path(self.nodes, i)
                 if accept is None or accept(steps):
                     return steps
                 continue

@@ -1,0 +1,113 @@
+"""The compressed state space the first plan's searches walk
+(:mod:`planner.ga.heuristics.best_first`, :mod:`planner.ga.heuristics.novelty`):
+which steps apply in a state, the unit-cost relaxation that estimates the
+steps left, a search's start and the path back from one of its nodes.  A
+state is the construction's (:class:`Constructor`): facts and values, a
+durative step applied start-then-end."""
+
+from __future__ import annotations
+
+import copy
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from planner.ga.heuristics.dead_ends import dead_ends
+from planner.ga.heuristics.numeric import NumericRelaxation
+
+if TYPE_CHECKING:
+    from planner.ga.heuristics.construct import Constructor
+
+
+class Successors:
+    """Which steps apply in a compressed state, all actions at once: the
+    start conditions on the state, the over-all and end conditions on the
+    state the start effects make (each condition column told once whether a
+    start effect adds or deletes it); only steps with numeric conditions, or
+    every step of a task with derived rules (the start's effects change
+    them), are checked one by one (:meth:`Constructor.applicable`).
+
+    Why: a durative step's check one by one copies the state and applies its
+    start effects; most candidates that pass the start conditions fail an
+    over-all one (a hoist's lift in a cell it is not next to), and the
+    checks took most of the search's time (docs/tuning.md#the-first-plans-search)."""
+
+    def __init__(self, con: Constructor) -> None:
+        c, F = con.c, con.F
+        self.con = con
+
+        def cols(x: np.ndarray) -> np.ndarray:
+            out = np.where(x >= 0, x, F).astype(np.int64)
+            out[con.timed[out]] = F         # the scheduler's, as in _holds
+            return out
+
+        self.pos0 = cols(c.cond_pos[:, 0, :])
+        self.neg0 = cols(c.cond_neg[:, 0, :])
+        self.later = con.durative
+        if self.later:
+            lp = cols(np.concatenate([c.cond_pos[:, 1, :], c.cond_pos[:, 2, :]], axis=1))
+            ln = cols(np.concatenate([c.cond_neg[:, 1, :], c.cond_neg[:, 2, :]], axis=1))
+            add0, del0 = c.add[:, 0, :], c.delete[:, 0, :]
+
+            def told(x: np.ndarray, eff: np.ndarray) -> np.ndarray:
+                return (x[:, :, None] == eff[:, None, :]).any(axis=2) & (x < F)
+
+            self.lp, self.lp_add, self.lp_del = lp, told(lp, add0), told(lp, del0)
+            self.ln, self.ln_add, self.ln_del = ln, told(ln, add0), told(ln, del0)
+        numeric = np.asarray(c.ncond_n).reshape(con.A, -1).any(axis=1)
+        self.one_by_one = np.ones(con.A, bool) if con.rules is not None else numeric
+
+    def __call__(self, state: np.ndarray, values: np.ndarray) -> np.ndarray:
+        """int64: the steps that apply in (``state``, ``values``), ascending."""
+        ext_t = np.append(state, True)
+        ext_f = np.append(state, False)
+        ok = ext_t[self.pos0].all(axis=1) & ~ext_f[self.neg0].any(axis=1)
+        if self.later:
+            ok &= (self.lp_add | (ext_t[self.lp] & ~self.lp_del)).all(axis=1)
+            ok &= ~(self.ln_add | (ext_f[self.ln] & ~self.ln_del)).any(axis=1)
+        cand = np.nonzero(ok)[0]
+        check = self.one_by_one[cand]
+        if not check.any():
+            return cand
+        con = self.con
+        keep = [not k or con.applicable(int(a), state, values) for a, k in zip(cand.tolist(),
+                                                                                 check.tolist())]
+        return cand[np.asarray(keep, dtype=bool)]
+
+
+def unit_costs(con: Constructor) -> Constructor:
+    """``con`` with every action costing 1 in the relaxation (derived rules
+    0): the relaxed plan's length estimates the steps left, where the
+    durations' costs would rank a long drive above three short lifts that
+    are all still to do (LAMA's first search ignores costs the same way)."""
+    u = copy.copy(con)
+    u.dead = dead_ends(con)
+    u.cost = np.ones(con.A)
+    if con.rules is not None:
+        u.h_cost = np.concatenate([u.cost, np.zeros(len(con.rule_body))])
+    return u
+
+
+def path(nodes: list[tuple], i: int) -> list[int]:
+    """The actions from the root to node ``i`` of either search's nodes
+    (state, values, parent, action)."""
+    steps = []
+    while nodes[i][2] >= 0:
+        steps.append(nodes[i][3])
+        i = nodes[i][2]
+    return steps[::-1]
+
+
+def start(search, con: Constructor, goal: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """Sets what both searches carry (``con``, the goal atoms, the unit-cost
+    estimate, the successors) on ``search``; the initial state and values,
+    closed under the derived rules."""
+    search.con = con
+    search.goal = con.goal if goal is None else np.asarray(goal, dtype=np.int64)
+    search.h = unit_costs(con)
+    search.numeric = NumericRelaxation(search.h)
+    search.succ = Successors(con)
+    state = con.init.copy()
+    values = con.init_values.copy()
+    con.close(state, values)
+    return state, values
