@@ -143,9 +143,10 @@ def random_rovers(*, rovers: int, waypoints: int, cameras: int, objectives: int,
         modes = tuple(m for m in MODES if rng.random() < 0.5) or (MODES[int(rng.integers(3))],)
         cams.append((imagers[c % len(imagers)] if c < len(imagers)
                      else int(rng.choice(imagers)), modes, int(rng.integers(objectives))))
-    seen_from = tuple(tuple(sorted(int(w) for w in rng.choice(n, size=int(rng.integers(1, min(3, n) + 1)),
-                                                             replace=False)))
-                      for _ in range(objectives))
+    seen_from = tuple(
+        tuple(sorted(int(w) for w in rng.choice(n, size=int(rng.integers(1, min(3, n) + 1)),
+                                                replace=False)))
+        for _ in range(objectives))
     soil = tuple(w for w in range(n) if rng.random() < 0.5)
     rock = tuple(w for w in range(n) if rng.random() < 0.5)
     lander_at = int(rng.integers(n))

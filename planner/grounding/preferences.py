@@ -221,8 +221,9 @@ def has_during(task: T.GroundTask) -> bool:
 def during_violations(task: T.GroundTask, states, steps, window: float
                       ) -> list[tuple[int, T.GroundPreference, int]]:
     """The ``over all`` preference instances the plan violates: (the step's
-    index in ``steps``, the instance, how many times).  ``states`` is its trajectory (``(time, state)``, as
-    :mod:`planner.grounding.trajectory` makes it: a state before an end
+    index in ``steps``, the instance, how many times).  ``states`` is its
+    trajectory (``(time, state)``, as :mod:`planner.grounding.trajectory`
+    makes it: a state before an end
     happening comes before the one after it, at the same time), ``steps``
     its ``(label, start, end)``; events ``window`` apart are one happening.
     A step counts each happening from its start to the last one before its
