@@ -10,8 +10,10 @@ child process), then checks the plan and three corruptions of it (its last
 step dropped, its first two swapped, its first repeated at the end) with VAL
 and with ``planner``'s validator, and VAL on the empty plan.  One row per
 instance: the steps, VAL's verdict and value, whether the project's verdict
-and value (within 1e-6) agree on the plan and its corruptions, and the empty
-plan's value, and the seconds to the first plan.  Exit status 0 always: this is a survey, not a test.
+and value (within 1e-6; the verdict alone where the problem has no
+metric, for which VAL prints the plan's length) agree on the plan and its
+corruptions, and the empty plan's value, and the seconds to the first plan.
+Exit status 0 always: this is a survey, not a test.
 """
 
 from __future__ import annotations
@@ -50,7 +52,12 @@ def run_val(exe: str, d: Path, p: Path, plan: Path) -> tuple[bool, float | None]
     return "Plan valid" in out, float(m.group(1)) if m else None
 
 
-def agree(a: tuple[bool, float | None], b: tuple[bool, float | None]) -> bool:
+def agree(a: tuple[bool, float | None], b: tuple[bool, float | None],
+          metric: bool = True) -> bool:
+    """VAL's (verdict, value) ``a`` against ours ``b``; without a ``metric``
+    the verdicts alone (VAL then prints the plan's length as its value)."""
+    if not metric:
+        return a[0] == b[0]
     if a[0] != b[0] or (a[1] is None) != (b[1] is None):
         return False
     return a[1] is None or abs(a[1] - b[1]) < 1e-6
@@ -105,7 +112,7 @@ def main() -> int:
                 f = Path(tmp) / f"c{k}.plan"
                 f.write_text("".join(text))
                 r = validate(task, read_plan(f))
-                ok += agree(run_val(exe, d, p, f), (r.valid, r.metric))
+                ok += agree(run_val(exe, d, p, f), (r.valid, r.metric), task.metric is not None)
             theirs = run_val(exe, d, p, plan)
             total += 4
             same += ok
