@@ -12,7 +12,6 @@ the witness plans beside them (``instance-N.plan``).
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from pathlib import Path
 
@@ -21,21 +20,23 @@ import numpy as np
 from planner.experiments import depots as d
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from generated import write_instances  # noqa: E402  (bench/generated.py, beside this script)
+
 COUNTS = ("depots", "distributors", "trucks", "pallets", "hoists", "crates")
 
 
 def write(out: Path, seed: int, forms: list[str]) -> None:
     """The three folders (see the module's docstring)."""
     for form in forms:
-        folder = out / form / "instances"
-        folder.mkdir(parents=True, exist_ok=True)
-        shutil.copy(ROOT / "domains" / d.DOMAIN_FILES[form], out / form / "domain.pddl")
-        for n, sizes in enumerate(d.IPC_LIKE, 1):
-            s = seed * 100 + n
-            problem = d.random_depots(**dict(zip(COUNTS, sizes)), form=form, seed=s,
-                                      rng=np.random.default_rng(s), name=f"depots-{form}-{n}")
-            (folder / f"instance-{n}.pddl").write_text(d.depots_pddl(problem))
-            (folder / f"instance-{n}.plan").write_text(d.witness_plan(problem))
+        def make(n: int, size: tuple, s: int, rng: np.random.Generator,
+                 form: str = form) -> tuple[str, str]:
+            problem = d.random_depots(**dict(zip(COUNTS, size)), form=form, seed=s, rng=rng,
+                                      name=f"depots-{form}-{n}")
+            return d.depots_pddl(problem), d.witness_plan(problem)
+
+        write_instances(out / form, ROOT / "domains" / d.DOMAIN_FILES[form], d.IPC_LIKE, make,
+                        seed)
 
 
 def main() -> int:

@@ -13,7 +13,6 @@ the witness plans beside them (``instance-N.plan``).
 from __future__ import annotations
 
 import argparse
-import shutil
 import sys
 from pathlib import Path
 
@@ -22,20 +21,21 @@ import numpy as np
 from planner.experiments import rovers as rv
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from generated import write_instances  # noqa: E402  (bench/generated.py, beside this script)
+
 COUNTS = ("rovers", "waypoints", "cameras", "objectives")
 
 
 def write(out: Path, seed: int) -> None:
     """The folder (see the module's docstring)."""
-    folder = out / "rovers" / "instances"
-    folder.mkdir(parents=True, exist_ok=True)
-    shutil.copy(ROOT / "domains" / "rovers-like.pddl", out / "rovers" / "domain.pddl")
-    for n, sizes in enumerate(rv.IPC_LIKE, 1):
-        s = seed * 100 + n
-        problem = rv.random_rovers(**dict(zip(COUNTS, sizes)), seed=s,
-                                   rng=np.random.default_rng(s), name=f"rovers-{n}")
-        (folder / f"instance-{n}.pddl").write_text(rv.rovers_pddl(problem))
-        (folder / f"instance-{n}.plan").write_text(rv.witness_plan(problem))
+    def make(n: int, size: tuple, s: int, rng: np.random.Generator) -> tuple[str, str]:
+        problem = rv.random_rovers(**dict(zip(COUNTS, size)), seed=s, rng=rng,
+                                   name=f"rovers-{n}")
+        return rv.rovers_pddl(problem), rv.witness_plan(problem)
+
+    write_instances(out / "rovers", ROOT / "domains" / "rovers-like.pddl", rv.IPC_LIKE, make,
+                    seed)
 
 
 def main() -> int:
