@@ -16,7 +16,7 @@ import numpy as np
 
 from planner.ga.heuristics import walk as snap
 from planner.ga.heuristics.novelty import NoveltySearch
-from planner.ga.heuristics.state_space import path, start
+from planner.ga.heuristics.state_space import path, start, state_key
 
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
@@ -291,10 +291,7 @@ class LazySearch:
             else:
                 st, vs = self.nodes[parent][0].copy(), self.nodes[parent][1].copy()
                 con.apply(a, st, vs)
-            # the last value is the step's duration (Constructor.apply sets
-            # it): not part of the state, else every state reached by steps
-            # of different durations would count as new
-            k = st.tobytes() + vs[:-1].tobytes()
+            k = state_key(st, vs)
             if k in self.closed:
                 continue
             self.closed.add(k)
@@ -379,11 +376,6 @@ class HillClimb:
         else:
             self._climb_to(0, helpful)
 
-    @staticmethod
-    def _key(state: np.ndarray, values: np.ndarray) -> bytes:
-        # the last value is the step's duration (LazySearch.run)
-        return state.tobytes() + values[:-1].tobytes()
-
     def _estimate(self, state: np.ndarray, values: np.ndarray) -> tuple[float, list[int]]:
         """(the estimate, :class:`NumericRelaxation`'s: the relaxed plan's
         length with its numeric movers and refills; the helpful actions in
@@ -415,7 +407,7 @@ class HillClimb:
         from it."""
         st, vs = self.nodes[i][0], self.nodes[i][1]
         self.queue = deque((i, b) for b in helpful)
-        self.seen = {self._key(st, vs)}
+        self.seen = {state_key(st, vs)}
         self.spent = 0
 
     def run(self, max_states: int, stop: Callable[[], bool] | None = None,
@@ -435,7 +427,7 @@ class HillClimb:
             parent, a = self.queue.popleft()
             st, vs = self.nodes[parent][0].copy(), self.nodes[parent][1].copy()
             con.apply(a, st, vs)
-            k = self._key(st, vs)
+            k = state_key(st, vs)
             if k in self.seen:
                 continue
             self.seen.add(k)

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from planner.ga.heuristics.state_space import path, start
+from planner.ga.heuristics.state_space import path, start, state_key
 
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
@@ -66,7 +66,8 @@ class NoveltySearch:
         if relaxed is None:
             self.done = True
         else:
-            self._add(state, values, -1, -1, np.zeros(self.F, dtype=bool), relaxed)
+            self._add(state, values, -1, -1, int((~state[self.goal]).sum()),
+                      np.zeros(self.F, dtype=bool), relaxed)
 
     def _relaxed(self, state: np.ndarray) -> np.ndarray | None:
         """bool[F]: the facts the relaxed plan from ``state`` adds (the
@@ -105,10 +106,9 @@ class NoveltySearch:
         return w
 
     def _add(self, state: np.ndarray, values: np.ndarray, parent: int, action: int,
-             reached: np.ndarray, relaxed: np.ndarray) -> None:
-        """A generated state into the open list, by (novelty, #g), first
-        come first within those."""
-        left = int((~state[self.goal]).sum())
+             left: int, reached: np.ndarray, relaxed: np.ndarray) -> None:
+        """A generated state (``left``: its goal atoms still false) into the
+        open list, by (novelty, #g), first come first within those."""
         i = len(self.nodes)
         self.nodes.append((state, values, parent, action, left, reached, relaxed))
         w = self._novelty(state, (left, int(reached.sum())))
@@ -139,17 +139,18 @@ class NoveltySearch:
             for b in self.succ(st, vs).tolist():
                 s2, v2 = st.copy(), vs.copy()
                 con.apply(b, s2, v2)
-                k = s2.tobytes() + v2[:-1].tobytes()   # the duration left out (LazySearch)
+                k = state_key(s2, v2)
                 if k in self.closed:
                     continue
                 self.closed.add(k)
                 self.evaluated += 1
-                if int((~s2[goal]).sum()) < left:
+                left2 = int((~s2[goal]).sum())
+                if left2 < left:
                     # a goal atom gained: the relaxed plan from here counts on
                     r2 = self._relaxed(s2)
                     if r2 is None:
                         continue
-                    self._add(s2, v2, i, b, np.zeros(self.F, dtype=bool), r2)
+                    self._add(s2, v2, i, b, left2, np.zeros(self.F, dtype=bool), r2)
                 else:
-                    self._add(s2, v2, i, b, reached | (s2 & relaxed), relaxed)
+                    self._add(s2, v2, i, b, left2, reached | (s2 & relaxed), relaxed)
         return None

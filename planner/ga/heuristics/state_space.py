@@ -111,3 +111,11 @@ def start(search, con: Constructor, goal: np.ndarray | None) -> tuple[np.ndarray
     values = con.init_values.copy()
     con.close(state, values)
     return state, values
+
+
+def state_key(state: np.ndarray, values: np.ndarray) -> bytes:
+    """A state's key in a search's closed set.  The last value is the step's
+    duration (:meth:`Constructor.apply` sets it): not part of the state,
+    else every state reached by steps of different durations would count as
+    new."""
+    return state.tobytes() + values[:-1].tobytes()
