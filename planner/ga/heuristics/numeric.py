@@ -24,7 +24,6 @@ one above the one before, is raised from the bottom).
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -70,7 +69,13 @@ def direction(v: float, op: int) -> float:
 def repetitions(g: float, contribution: float) -> int:
     """How many times a step that moves the form by ``contribution`` (> 0)
     must be taken to close a gap of ``g``."""
-    return max(1, int(math.ceil(g / contribution - 1e-9)))
+    return int(repetitions_all(g, contribution))
+
+
+def repetitions_all(g, contribution):
+    """:func:`repetitions` of arrays of gaps or contributions at once (as
+    floats)."""
+    return np.maximum(1.0, np.ceil(np.divide(g, contribution) - 1e-9))
 
 
 def hurts(change: float, v: float, op: int) -> bool:
@@ -449,7 +454,7 @@ class NumericRelaxation:
         if not use.any():
             return np.inf, -1, 0
         ds, ch = ds[use], ch[use]
-        k = np.maximum(1.0, np.ceil(g / ch - 1e-9))        # :func:`repetitions`
+        k = repetitions_all(g, ch)
         est = ha[ds] + (k - 1) * cost[ds]
         i = int(np.argmin(est))                           # the first cheapest
         return float(est[i]), int(ds[i]), int(k[i])
