@@ -60,15 +60,20 @@ class Replays:
         return hit
 
     def put(self, key: bytes, replay: tuple) -> None:
-        steps, state, values = replay
-        size = len(key) + (len(steps) + 1) * (state.nbytes + values.nbytes)
+        size = _bytes(key, replay)
         if size > self.budget:
             return
         self.kept[key] = replay
         self.size += size
         while self.size > self.budget:
-            old, (s, f, v) = self.kept.popitem(last=False)
-            self.size -= len(old) + (len(s) + 1) * (f.nbytes + v.nbytes)
+            self.size -= _bytes(*self.kept.popitem(last=False))
+
+
+def _bytes(key: bytes, replay: tuple) -> int:
+    """What a kept replay holds: its key, and the facts and values before
+    each step and after the last."""
+    steps, state, values = replay
+    return len(key) + (len(steps) + 1) * (state.nbytes + values.nbytes)
 
 
 def _simulation(achievers: Achievers, compiled, enc: Encoding):
