@@ -65,6 +65,7 @@ from planner.grounding.fixpoint import Rule, relaxed_fixpoint
 from planner.grounding.grounder import _gc_paused, number_problem, problem_fields
 from planner.grounding.linear import Key
 from planner.grounding.normalize import DNFTooLarge
+from planner.grounding.preferences import has_during
 from planner.grounding.numbering import (EMPTY_CONDITION, EMPTY_EFFECT, Numbering,
                                          cand_fluents)
 from planner.grounding.restate import (_relaxed, _same, can_reach, keep_for_replans,
@@ -81,8 +82,7 @@ def extend(task: T.GroundTask, domain: M.Domain, old: M.Problem, new: M.Problem,
     grounding ``new`` (see the module docstring: then ground it)."""
     limits = limits or GroundingLimits()
     if (old.timed_init or new.timed_init or domain.derived or task.timed is not None
-            or task.derived is not None
-            or (task.preferences is not None and task.preferences.during)):
+            or task.derived is not None or has_during(task)):
         return None
     c_old, c_new = build_context(domain, old), build_context(domain, new)
     if c_old.objects.objects != task.objects:

@@ -223,16 +223,15 @@ def during_violations(task: T.GroundTask, states, steps, window: float
     """The ``over all`` preference instances the plan violates: (the step's
     index in ``steps``, the instance, how many times).  ``states`` is its
     trajectory (``(time, state)``, as :mod:`planner.grounding.trajectory`
-    makes it: a state before an end
-    happening comes before the one after it, at the same time), ``steps``
-    its ``(label, start, end)``; events ``window`` apart are one happening.
+    makes it: a state before an end happening comes before the one after
+    it, at the same time), ``steps`` its ``(label, start, end)``; events
+    ``window`` apart are one happening.
     A step counts each happening from its start to the last one before its
     end whose state after it breaks the preference (VAL's count)."""
-    prefs = task.preferences
-    if prefs is None or not prefs.during:
+    if not has_during(task):
         return []
     by_action: dict[str, list[T.GroundPreference]] = {}
-    for g in prefs.during:
+    for g in task.preferences.during:
         by_action.setdefault(g.action, []).append(g)
     times = [t for t, _ in states]
     # the state after each happening: the last one at its time
