@@ -63,7 +63,8 @@ class Depots:
     witness: tuple[str, ...]
 
 
-def _check(what: str, n: int, lo: int, hi: int) -> None:
+def check_count(what: str, n: int, lo: int, hi: int) -> None:
+    """A generator's count ``n`` of ``what`` within [lo, hi], else ValueError."""
     if not lo <= n <= hi:
         raise ValueError(f"{what} must be from {lo} to {hi}, got {n}")
 
@@ -92,12 +93,12 @@ def random_depots(*, depots: int, distributors: int, trucks: int, pallets: int,
     if form not in FORMS:
         raise ValueError(f"unknown form {form!r}; choose from {', '.join(FORMS)}")
     n_places = depots + distributors
-    _check("places (depots + distributors)", n_places, 1, MAX_PLACES)
-    _check("depots", depots, 0, MAX_PLACES)
-    _check("trucks", trucks, 1, MAX_TRUCKS)
-    _check("crates", crates, 1, MAX_CRATES)
-    _check("pallets", pallets, max(n_places, 2), MAX_PALLETS)
-    _check("hoists", hoists, n_places, MAX_HOISTS)
+    check_count("places (depots + distributors)", n_places, 1, MAX_PLACES)
+    check_count("depots", depots, 0, MAX_PLACES)
+    check_count("trucks", trucks, 1, MAX_TRUCKS)
+    check_count("crates", crates, 1, MAX_CRATES)
+    check_count("pallets", pallets, max(n_places, 2), MAX_PALLETS)
+    check_count("hoists", hoists, n_places, MAX_HOISTS)
     places = tuple([f"depot{i}" for i in range(depots)]
                    + [f"distributor{i}" for i in range(distributors)])
 

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.experiments.depots import check_count
+
 MODES = ("colour", "high_res", "low_res")
 #: the domain's energy use per action (domains/rovers-like.pddl)
 COST = {"navigate": 8, "sample_soil": 3, "sample_rock": 5, "calibrate": 2, "take_image": 1,
@@ -65,11 +67,6 @@ class Rovers:
     goal_rock: tuple[int, ...]
     goal_image: tuple[tuple[int, str], ...]
     witness: tuple[str, ...]
-
-
-def _check(what: str, n: int, lo: int, hi: int) -> None:
-    if not lo <= n <= hi:
-        raise ValueError(f"{what} must be from {lo} to {hi}, got {n}")
 
 
 def _road_map(rng: np.random.Generator, n: int, extra: int) -> set[tuple[int, int]]:
@@ -121,14 +118,14 @@ def random_rovers(*, rovers: int, waypoints: int, cameras: int, objectives: int,
     ------
     ValueError: for counts out of range.
     """
-    _check("rovers", rovers, 1, MAX_ROVERS)
-    _check("waypoints", waypoints, 2, MAX_WAYPOINTS)
-    _check("cameras", cameras, 1, MAX_CAMERAS)
-    _check("objectives", objectives, 1, MAX_OBJECTIVES)
+    check_count("rovers", rovers, 1, MAX_ROVERS)
+    check_count("waypoints", waypoints, 2, MAX_WAYPOINTS)
+    check_count("cameras", cameras, 1, MAX_CAMERAS)
+    check_count("objectives", objectives, 1, MAX_OBJECTIVES)
     n = waypoints
     kinds = ("soil", "rock", "imaging")
     equipped = [set(k for k in kinds if rng.random() < 0.6) for _ in range(rovers)]
-    for k, kind in enumerate(kinds):        # every kind on some rover
+    for kind in kinds:        # every kind on some rover
         if not any(kind in e for e in equipped):
             equipped[int(rng.integers(rovers))].add(kind)
     imagers = [r for r in range(rovers) if "imaging" in equipped[r]]
