@@ -12,8 +12,10 @@ import pytest
 from planner import api
 from planner.experiments import depots as dep
 from planner.ga import GAConfig
-from planner.ga.heuristics.best_first import PLATEAU, FirstPlanSearch, HillClimb, LazySearch
+from planner.ga.heuristics.best_first import (PLATEAU, FirstPlanSearch, HillClimb, LazySearch,
+                                               best_first)
 from planner.ga.heuristics.construct import missed, reaches_goal
+from planner.ga.search.init import FirstPlan
 from planner.ga.heuristics.state_space import Successors
 from planner.ga.sim.fitness import evaluate
 from planner.plans.planfile import format_plan
@@ -160,3 +162,23 @@ def test_the_depots_time_form_first_population_holds_the_climbs_plan(tmp_path, v
     assert out.evolution.feasible and out.solved, out.validation.message
     verdict = val(d, p, format_plan(out.plan))
     assert verdict.valid, verdict.output
+
+
+def test_the_search_beside_the_ga_goes_on_from_the_fallbacks(tmp_path):
+    """Instance 3 of the crates-and-pallets set (STRIPS), the fallback's
+    lazy search given 300 states (it needs 8,200): no plan; the
+    construction's constructor handed to the search beside the GA
+    (:meth:`FirstPlan.adopt`) brings that lazy search along, its 300 states
+    walked already, and the slices go on to a plan that reaches the goal."""
+    model, con = constructor(*_depots(tmp_path, "strips", 3))
+    assert best_first(con, 300) is None
+    kept = con.searched
+    assert kept is not None and kept.search.evaluated == 300
+    first = FirstPlan(model)
+    first.adopt(con)
+    assert first.search is kept and first.con is con
+    steps = None
+    while steps is None and not kept.done and kept.evaluated < 20000:
+        steps = kept.step(500)
+    assert steps is not None and reaches_goal(con, steps)
+    assert evaluate(model, con.chromosome(steps)[None, :]).feasible[0]

@@ -73,12 +73,22 @@ def best_first(con: Constructor, max_states: int = 5000,
     the lazy search, not before as beside the GA: where the lazy search
     finds a plan, the construction's rows are those it gave before."""
     if con.snap is not None:
-        return (_completed(con, prefix or [], max_states)
-                or FirstPlanSearch(con, climb=False, novelty=False).step(max_states // 2)
-                or FirstPlanSearch(con, lazy=False, novelty=False).step(max_states // 2)
-                or FirstPlanSearch(con, climb=False, lazy=False).step(NOVELTY_SHARE * max_states)
-                or _best_first_snap(con, max(1, max_states // SNAP_SHARE)))
-    return LazySearch(con).run(max_states)
+        found = _completed(con, prefix or [], max_states)
+        if found is not None:
+            return found
+        lazy = FirstPlanSearch(con, climb=False, novelty=False)
+        climb = FirstPlanSearch(con, lazy=False, novelty=False)
+        novelty = FirstPlanSearch(con, climb=False, lazy=False)
+        found = (lazy.step(max_states // 2) or climb.step(max_states // 2)
+                 or novelty.step(NOVELTY_SHARE * max_states)
+                 or _best_first_snap(con, max(1, max_states // SNAP_SHARE)))
+        con.searched = FirstPlanSearch(con, climb=climb.climb, lazy=lazy.search,
+                                       novelty=novelty.novelty)
+        return found
+    search = LazySearch(con)
+    found = search.run(max_states)
+    con.searched = FirstPlanSearch(con, lazy=search)
+    return found
 
 
 def _completed(con: Constructor, prefix: list[int], max_states: int) -> list[int] | None:
@@ -485,29 +495,33 @@ class FirstPlanSearch:
     the plateau; the lazy search's turn comes first, so a plan it finds in
     its first :data:`TURN` states is the one it found alone."""
 
-    def __init__(self, con: Constructor, climb: bool = True, lazy: bool = True,
-                 novelty: bool = True) -> None:
+    def __init__(self, con: Constructor, climb: bool | HillClimb = True,
+                 lazy: bool | LazySearch = True,
+                 novelty: bool | NoveltySearch = True) -> None:
         """``climb``, ``lazy``, ``novelty``: which searches run (at least
-        one; the novelty search beside or in place of the lazy one)."""
+        one; the novelty search beside or in place of the lazy one), each
+        new, or one that ran before to go on from (the construction's
+        fallback's, :func:`best_first`; a climb that failed is passed)."""
         self.con = con
-        self.climb = HillClimb(con) if climb else None
-        self.lazy, self.use_novelty = lazy, novelty
-        self.search: LazySearch | None = None
-        self.novelty = None
+        self.climb = (climb if isinstance(climb, HillClimb)
+                      else HillClimb(con) if climb else None)
+        self.lazy, self.use_novelty = bool(lazy), bool(novelty)
+        self.search = lazy if isinstance(lazy, LazySearch) else None
+        self.novelty = novelty if isinstance(novelty, NoveltySearch) else None
         self.phases: list | None = None         # after the climb: (search, turn)
-        if not climb:
+        if self.climb is None or self.climb.failed:
             self._second_phase()
         self._fit: list[int] = []
 
     def _second_phase(self) -> None:
-        """The lazy search and the novelty search from the initial state
-        (those asked for), the lazy search's turn first."""
+        """The lazy search and the novelty search (those asked for; from the
+        initial state unless given), the lazy search's turn first."""
         self.phases = []
         if self.lazy:
-            self.search = LazySearch(self.con)
+            self.search = self.search or LazySearch(self.con)
             self.phases.append((self.search, TURN))
         if self.use_novelty:
-            self.novelty = NoveltySearch(self.con)
+            self.novelty = self.novelty or NoveltySearch(self.con)
             self.phases.append((self.novelty, TURN * NOVELTY_SHARE))
         self.turn = 0
         self.turn_left = self.phases[0][1] if self.phases else 0

@@ -66,10 +66,14 @@ a relaxed plan in which derived rules are free actions, its work bounded
 by the task's size) supplies the first row instead; for a durative task it
 first completes the construction's steps with a search over the compressed
 states for the goal atoms they miss (kept if the snap walk then reaches the
-goal), else it searches the snap walk's states.
+goal), else it searches the snap walk's states.  Where the search finds
+none either, its searches are kept for the first plan's search beside the
+GA to go on from (:meth:`planner.ga.search.init.FirstPlan.adopt`).
 """
 
 from __future__ import annotations
+
+from typing import Callable
 
 import numpy as np
 
@@ -243,6 +247,8 @@ class Constructor:
         # the first plan's searches' dead-end tests (heuristics/dead_ends.py),
         # set on their unit-cost copy only: the construction does without
         self.dead = None
+        #: the fallback's searches to go on from where it failed (best_first)
+        self.searched = None
         self._pddl22(task)
         self._negative_conditions()
         self._producers()
@@ -620,7 +626,8 @@ def _retry(con: "Constructor", rng: np.random.Generator,
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
                 rng: np.random.Generator, prefixes: list[list[int] | None] | None = None,
                 task=None, snap: GroundTask | None = None,
-                eps: float = VAL_TOLERANCE, fallback: bool = True) -> list[np.ndarray]:
+                eps: float = VAL_TOLERANCE, fallback: bool = True,
+                keep: Callable[["Constructor"], None] | None = None) -> list[np.ndarray]:
     """``n`` constructed chromosomes (active genes only), see the module
     docstring; with ``prefixes`` (warm starts), chromosome ``i`` completes
     ``prefixes[i % len(prefixes)]`` (None: starts from nothing); ``task`` for
@@ -629,7 +636,9 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     (separation ``eps``, the fitness model's), as the kernel will walk them
     (without it, or with ``task``, each durative step runs start-to-end).
     ``fallback``: a first row that misses too much is searched again best
-    first (off for goal sets that may exclude themselves: PDDL 3 preferences)."""
+    first (off for goal sets that may exclude themselves: PDDL 3 preferences);
+    ``keep`` receives the constructor where that search found no plan, its
+    searches kept on it (:attr:`Constructor.searched`) to go on from."""
     if n <= 0:
         return []
     con = Constructor(compiled, enc, goal_pos, task, snap, eps)
@@ -661,4 +670,6 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
             if found is not None:
                 plans[0] = found
                 prefixes = [q if q is not None else found for q in prefixes or [None]]
+            elif keep is not None:
+                keep(con)
     return [con.chromosome(p) for p in plans]

@@ -360,7 +360,8 @@ def _first_state(run: _Run, seeds, *, rng: np.random.Generator) -> SearchState:
         ok = np.nonzero(sfit.feasible)[0]   # enough: the rest of the population is never built
         pop, fit = seeded[ok], sfit.take(ok)
     else:
-        pop, fit = _fresh(model, config, rng=rng, seeds=None if seeded is None else list(seeded))
+        pop, fit = _fresh(model, config, rng=rng, seeds=None if seeded is None else list(seeded),
+                          keep=run.first.adopt if run.first is not None else None)
         evals += P
     state = SearchState.start(pop, fit, evals, told)
     run.record(state)
@@ -426,14 +427,16 @@ def _generation(run: _Run, state: SearchState, breeding: Breeding, *,
 
 
 def _fresh(model: FitnessModel, config: GAConfig, *, rng: np.random.Generator,
-           seeds: list | None = None, soft: bool = True) -> tuple[np.ndarray, Fitness]:
+           seeds: list | None = None, soft: bool = True,
+           keep: Callable | None = None) -> tuple[np.ndarray, Fitness]:
     """A first population (:func:`init_population`, ``seeds`` in its first
-    rows, ``soft``: with rows constructed for the goal preferences),
-    ``inactive_genes`` wide past its longest row, and its fitness."""
+    rows, ``soft``: with rows constructed for the goal preferences, ``keep``:
+    :meth:`FirstPlan.adopt`), ``inactive_genes`` wide past its longest row,
+    and its fitness."""
     K = config.inactive_genes
     pop = init_population(model, config, config.population,
                           initial_length(model.task, model.encoding, config), K, rng=rng,
-                          seeds=seeds, soft=soft)
+                          seeds=seeds, soft=soft, keep=keep)
     pop, _ = resize(pop, K)
     return pop, evaluate(model, pop)
 

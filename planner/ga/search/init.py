@@ -50,15 +50,18 @@ def _affordable(model) -> int:
 
 
 def init_population(model, config, n: int, active: int, inactive: int, *,
-                    rng: np.random.Generator, seeds=None, soft: bool = True) -> np.ndarray:
+                    rng: np.random.Generator, seeds=None, soft: bool = True,
+                    keep: Callable | None = None) -> np.ndarray:
     """The first population (:func:`_first_population`); with ``seeds``
     (chromosomes: a warm start's seeds and their completions, evaluated
     already, :mod:`planner.ga.heuristics.seeds`), those in the first rows: the
     constructed rows start from nothing (an old plan can be a poor start:
     docs/tuning.md#constructed-start-its-cost).
     Without seeds, exactly the population of a run without them.  ``soft``:
-    with rows constructed for the PDDL 3 goal preferences (:func:`_soft_rows`)."""
-    pop = _first_population(model, config, n, active, inactive, rng=rng, soft=soft)
+    with rows constructed for the PDDL 3 goal preferences (:func:`_soft_rows`).
+    ``keep``: the construction's, see :func:`~planner.ga.heuristics.construct.constructed`
+    (:meth:`FirstPlan.adopt`)."""
+    pop = _first_population(model, config, n, active, inactive, rng=rng, soft=soft, keep=keep)
     if not seeds:
         return pop
     return place_seeds(pop, [np.trim_zeros(np.asarray(s, dtype=np.int32), "b")
@@ -66,7 +69,8 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
 
 
 def _first_population(model, config, n: int, active: int, inactive: int, *,
-                      rng: np.random.Generator, soft: bool = True) -> np.ndarray:
+                      rng: np.random.Generator, soft: bool = True,
+                      keep: Callable | None = None) -> np.ndarray:
     """The first population of ``model``'s task (a FitnessModel) under
     ``config`` (a GAConfig): :func:`init_random` for the
     paper's operators (exactly its random start, the same draws); with the
@@ -91,7 +95,7 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     # random start's, draw for draw
     rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng),
                        task=model.task if model.ext is not None else None,
-                       snap=model.task, eps=model.eps)
+                       snap=model.task, eps=model.eps, keep=keep)
     built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
         built[i, :len(r)] = r
@@ -205,13 +209,28 @@ class FirstPlan:
             return None
         return cls(model, clock if config.time_limit is not None else None, t0)
 
-    def _start(self) -> None:
-        model = self.model
-        task = model.task
-        con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
-                          task if model.ext is not None else None, task, model.eps)
+    def adopt(self, con: Constructor) -> None:
+        """Go on from the first population's construction's fallback
+        searches (``con``: its constructor, its searches kept on it),
+        unless a slice ran already.
+
+        Why: the fallback's climb, lazy search and novelty search are the
+        ones the slices run; started again, each would walk the same states
+        first (storage 2011 1, the search alone after the fallback: a plan
+        after 34,580 more states and 5.2 s of CPU, against 62,931 states
+        and 9.4 s started again)."""
+        if self.search is None and con.searched is not None:
+            self._start(con, con.searched)
+
+    def _start(self, con: Constructor | None = None,
+               search: FirstPlanSearch | None = None) -> None:
+        if con is None:
+            model = self.model
+            task = model.task
+            con = Constructor(model.compiled, model.encoding, task.goal[0].pos,
+                              task if model.ext is not None else None, task, model.eps)
         self.con = con
-        self.search = FirstPlanSearch(con)
+        self.search = search or FirstPlanSearch(con)
         self.slice = max(20, states_affordable(con) // SLICE_SHARE)
 
     def step(self, pop: np.ndarray, fit: Fitness, inactive: int,
