@@ -80,7 +80,7 @@ import numpy as np
 from planner.ga.encoding import Encoding
 from planner.ga.heuristics.achieve import Run
 from planner.ga.heuristics.best_first import best_first, missed, reaches_goal, states_affordable
-from planner.ga.heuristics.relaxation import _h_add, by_fact, close_derived
+from planner.ga.heuristics.relaxation import _h_add, _relaxed_plan, by_fact, close_derived
 from planner.ga.sim.compiled import CompiledTask, actions_by_item
 from planner.ga.sim.fitness import initial_durations
 from planner.ga.sim.orders import goal_orders
@@ -155,8 +155,22 @@ class RelaxedPlan:
 
     def run(self, facts: list[int]) -> list[int] | None:
         """The plan's actions so far (the same list, grown), None if a fact
-        has no achiever of finite cost."""
+        has no achiever of finite cost.  Without derived rules, compiled
+        (:func:`~planner.ga.heuristics.relaxation._relaxed_plan`: the same
+        actions in the same order; it was about half of a search state's
+        cost in Python)."""
         con, ha, done = self.con, self.ha, self.done
+        if con.rules is None:
+            todo = np.asarray(facts, dtype=np.int64)
+            stack = np.empty(len(todo) + (con.F + 1) * con.pre_width, dtype=np.int64)
+            stack[:len(todo)] = todo
+            out = np.empty(con.F + 1, dtype=np.int64)
+            m = _relaxed_plan(con.ach_ptr, con.ach_act, ha, con.pre_list_ptr,
+                              con.pre_list_fact, done, stack, len(todo), out)
+            if m < 0:
+                return None
+            self.acts += out[:m].tolist()
+            return self.acts
         A = con.A
         todo = [f for f in facts if not done[f]]
         while todo:
@@ -237,6 +251,12 @@ class Constructor:
         self.task = enc.action_task
         # each action's relaxed preconditions as a small array (recursion order)
         self.pre_list = _row_sets(pre)
+        # the same as one CSR, for the compiled relaxed plan
+        self.pre_width = max((len(x) for x in self.pre_list), default=0)
+        self.pre_list_ptr = np.concatenate(
+            [[0], np.cumsum([len(x) for x in self.pre_list])]).astype(np.int64)
+        self.pre_list_fact = (np.concatenate(self.pre_list) if self.pre_list
+                              else np.zeros(0)).astype(np.int64)
         # the Dijkstra's tables: fact -> actions it is a precondition of, and
         # action -> facts it adds (each without repeats)
         self.pre_act, self.pre_ptr, self.n_pre = by_fact(self.pre_list, F)

@@ -104,6 +104,45 @@ def _h_add(pre_ptr, pre_act, add_ptr, add_fact, cost, h, ha, left, acc, done, he
 
 
 @njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
+def _relaxed_plan(ach_ptr, ach_act, ha, pre_ptr, pre_fact, done, todo, n, out):
+    """FF's relaxed plan extraction (without derived rules), in place: the
+    first ``n`` entries of ``todo`` are the facts to reach, a stack popped
+    from its end (room for every push: each fact's cheapest achiever
+    pushes its preconditions not ``done``); ``done`` bool[F + 1] marks the
+    facts reached or true; ``out`` receives each reached fact's cheapest
+    achiever under ``ha`` (the first of equal cost, in ``ach_act``'s
+    order), one entry per fact.  Returns how many, -1 if a fact has no
+    achiever of finite cost."""
+    m = 0
+    while n > 0:
+        n -= 1
+        f = todo[n]
+        if done[f]:
+            continue
+        done[f] = True
+        lo, hi = ach_ptr[f], ach_ptr[f + 1]
+        if lo == hi:
+            return -1
+        best = ach_act[lo]
+        bc = ha[best]
+        for k in range(lo + 1, hi):
+            a = ach_act[k]
+            if ha[a] < bc:
+                best = a
+                bc = ha[a]
+        if not np.isfinite(bc):
+            return -1
+        out[m] = best
+        m += 1
+        for k in range(pre_ptr[best], pre_ptr[best + 1]):
+            p = pre_fact[k]
+            if not done[p]:
+                todo[n] = p
+                n += 1
+    return m
+
+
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
 def close_derived(facts, derived, strata, head, pos_ptr, pos, neg_ptr, neg):
     """The derived facts of ``facts`` recomputed in place, stratum by stratum
     to the least fixpoint (:func:`planner.grounding.derived.close`'s
