@@ -11,6 +11,7 @@ import copy
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numba import njit
 
 from planner.ga.heuristics.dead_ends import dead_ends
 from planner.ga.heuristics.numeric import NumericRelaxation
@@ -54,18 +55,22 @@ class Successors:
 
             self.lp, self.lp_add, self.lp_del = lp, told(lp, add0), told(lp, del0)
             self.ln, self.ln_add, self.ln_del = ln, told(ln, add0), told(ln, del0)
+        else:       # no later conditions: empty tables for the compiled check
+            self.none = np.zeros((con.A, 0), dtype=np.int64)
+            self.no = np.zeros((con.A, 0), dtype=bool)
         numeric = np.asarray(c.ncond_n).reshape(con.A, -1).any(axis=1)
         self.one_by_one = np.ones(con.A, bool) if con.rules is not None else numeric
 
     def __call__(self, state: np.ndarray, values: np.ndarray) -> np.ndarray:
         """int64: the steps that apply in (``state``, ``values``), ascending."""
-        ext_t = np.append(state, True)
-        ext_f = np.append(state, False)
-        ok = ext_t[self.pos0].all(axis=1) & ~ext_f[self.neg0].any(axis=1)
+        out = np.empty(self.con.A, dtype=np.int64)
         if self.later:
-            ok &= (self.lp_add | (ext_t[self.lp] & ~self.lp_del)).all(axis=1)
-            ok &= ~(self.ln_add | (ext_f[self.ln] & ~self.ln_del)).any(axis=1)
-        cand = np.nonzero(ok)[0]
+            n = _applicable(state, self.pos0, self.neg0, self.lp, self.lp_add, self.lp_del,
+                            self.ln, self.ln_add, self.ln_del, out)
+        else:
+            n = _applicable(state, self.pos0, self.neg0, self.none, self.no, self.no,
+                            self.none, self.no, self.no, out)
+        cand = out[:n]
         check = self.one_by_one[cand]
         if not check.any():
             return cand
@@ -73,6 +78,48 @@ class Successors:
         keep = [not k or con.applicable(int(a), state, values) for a, k in zip(cand.tolist(),
                                                                                  check.tolist())]
         return cand[np.asarray(keep, dtype=bool)]
+
+
+@njit(cache=True, no_cfunc_wrapper=True, nogil=True, _nrt=False)
+def _applicable(state, pos0, neg0, lp, lp_add, lp_del, ln, ln_add, ln_del, out):
+    """:class:`Successors`' check of every action, in one pass with an
+    early exit per action (the array form, a fancy index and a reduction
+    over every action's columns per test, was most of a search state's
+    cost on a thousand actions): ``out`` receives the actions whose start
+    conditions hold on ``state`` and whose later ones hold on the state the
+    start effects make (a column F is padding: true for a positive
+    condition, false for a negative one); returns how many."""
+    F = state.shape[0]
+    m = 0
+    for a in range(pos0.shape[0]):
+        ok = True
+        for k in range(pos0.shape[1]):
+            x = pos0[a, k]
+            if x < F and not state[x]:
+                ok = False
+                break
+        if ok:
+            for k in range(neg0.shape[1]):
+                x = neg0[a, k]
+                if x < F and state[x]:
+                    ok = False
+                    break
+        if ok:
+            for k in range(lp.shape[1]):
+                x = lp[a, k]
+                if not (lp_add[a, k] or ((x >= F or state[x]) and not lp_del[a, k])):
+                    ok = False
+                    break
+        if ok:
+            for k in range(ln.shape[1]):
+                x = ln[a, k]
+                if ln_add[a, k] or (x < F and state[x] and not ln_del[a, k]):
+                    ok = False
+                    break
+        if ok:
+            out[m] = a
+            m += 1
+    return m
 
 
 def unit_costs(con: Constructor) -> Constructor:
