@@ -1,7 +1,9 @@
 """The compiled relaxed plan extraction and the compiled successor check
 (:func:`planner.ga.heuristics.relaxation._relaxed_plan`,
 :func:`planner.ga.heuristics.state_space._applicable`) give what their
-definitions give, on the states of random walks over real tasks."""
+definitions give (the extraction a fact at a time in Python, each action
+checked by :meth:`Constructor.applicable`), on the states of random walks
+over real tasks."""
 
 from __future__ import annotations
 
@@ -28,28 +30,6 @@ def _files(name: str, n: int):
     return folder / "domain.pddl", folder / "instances" / f"instance-{n}.pddl"
 
 
-def _ff(con, state: np.ndarray, ha: np.ndarray, facts: list[int]) -> list[int] | None:
-    """FF's extraction as defined: each false fact's cheapest achiever (the
-    first of equal cost), its preconditions in turn, last pushed first."""
-    done = np.zeros(con.F + 1, dtype=bool)
-    done[:con.F] = state | con.free
-    done[con.F] = True
-    acts: list[int] = []
-    todo = [f for f in facts if not done[f]]
-    while todo:
-        f = todo.pop()
-        if done[f]:
-            continue
-        done[f] = True
-        cand = con.adders(f)
-        if not len(cand) or not np.isfinite(ha[cand]).any():
-            return None
-        best = int(cand[int(np.argmin(ha[cand]))])
-        acts.append(best)
-        todo.extend(int(p) for p in con.pre_list[best] if not done[p])
-    return acts
-
-
 @pytest.mark.parametrize("name, n", TASKS)
 def test_compiled_relaxed_plan_and_successors_match_their_definitions(name, n):
     _model, con = constructor(*_files(name, n))
@@ -59,7 +39,7 @@ def test_compiled_relaxed_plan_and_successors_match_their_definitions(name, n):
     goal = [int(g) for g in con.goal]
     for _ in range(30):
         _h, ha = con.h_add(st)
-        assert RelaxedPlan(con, st, ha).run(goal) == _ff(con, st, ha, goal)
+        assert RelaxedPlan(con, st, ha).run(goal) == RelaxedPlan(con, st, ha).run_stepwise(goal)
         steps = succ(st, vs).tolist()
         assert steps == [a for a in range(con.A) if con.applicable(a, st, vs)]
         if not steps:

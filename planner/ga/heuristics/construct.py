@@ -159,18 +159,25 @@ class RelaxedPlan:
         (:func:`~planner.ga.heuristics.relaxation._relaxed_plan`: the same
         actions in the same order; it was about half of a search state's
         cost in Python)."""
+        con = self.con
+        if con.rules is not None:
+            return self.run_stepwise(facts)
+        todo = np.asarray(facts, dtype=np.int64)
+        stack = np.empty(len(todo) + (con.F + 1) * con.pre_width, dtype=np.int64)
+        stack[:len(todo)] = todo
+        out = np.empty(con.F + 1, dtype=np.int64)
+        m = _relaxed_plan(con.ach_ptr, con.ach_act, self.ha, con.pre_list_ptr,
+                          con.pre_list_fact, self.done, stack, len(todo), out)
+        if m < 0:
+            return None
+        self.acts += out[:m].tolist()
+        return self.acts
+
+    def run_stepwise(self, facts: list[int]) -> list[int] | None:
+        """:meth:`run` in Python, a fact at a time: with derived rules (a
+        rule is an achiever that costs nothing and is not listed), and the
+        compiled extraction's reference in the tests."""
         con, ha, done = self.con, self.ha, self.done
-        if con.rules is None:
-            todo = np.asarray(facts, dtype=np.int64)
-            stack = np.empty(len(todo) + (con.F + 1) * con.pre_width, dtype=np.int64)
-            stack[:len(todo)] = todo
-            out = np.empty(con.F + 1, dtype=np.int64)
-            m = _relaxed_plan(con.ach_ptr, con.ach_act, ha, con.pre_list_ptr,
-                              con.pre_list_fact, done, stack, len(todo), out)
-            if m < 0:
-                return None
-            self.acts += out[:m].tolist()
-            return self.acts
         A = con.A
         todo = [f for f in facts if not done[f]]
         while todo:
