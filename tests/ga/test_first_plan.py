@@ -14,7 +14,7 @@ from planner.experiments import depots as dep
 from planner.ga import GAConfig
 from planner.ga.heuristics.best_first import (PLATEAU, FirstPlanSearch, HillClimb, LazySearch,
                                                best_first)
-from planner.ga.heuristics.construct import missed, reaches_goal
+from planner.ga.heuristics.construct import constructed, missed, reaches_goal
 from planner.ga.search.init import FirstPlan
 from planner.ga.heuristics.state_space import Successors
 from planner.ga.sim.fitness import evaluate
@@ -182,3 +182,19 @@ def test_the_search_beside_the_ga_goes_on_from_the_fallbacks(tmp_path):
         steps = kept.step(500)
     assert steps is not None and reaches_goal(con, steps)
     assert evaluate(model, con.chromosome(steps)[None, :]).feasible[0]
+
+
+def test_the_rows_after_a_fruitless_fallback_stop_when_told(tmp_path):
+    """Instance 8 of the crates-and-pallets set (STRIPS): the construction
+    misses goal atoms and its fallback finds no plan either; the rows after
+    it stop once ``stop`` says so (with a time limit, at
+    :data:`planner.ga.search.init.ROWS_SHARE` of it: each costs about the
+    first's, and the search beside the GA goes on from the fallback's
+    states)."""
+    model, _ = constructor(*_depots(tmp_path, "strips", 8))
+    kept: list = []
+    polls: list = []
+    rows = constructed(model.compiled, model.encoding, model.task.goal[0].pos, 4, rng=np.random.default_rng(0), snap=model.task, eps=model.eps,
+                       keep=kept.append, stop=lambda: polls.append(1) or len(polls) > 1)
+    assert len(kept) == 1 and kept[0].searched is not None
+    assert len(rows) == 2 and len(polls) == 2

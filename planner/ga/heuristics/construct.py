@@ -654,7 +654,8 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
                 rng: np.random.Generator, prefixes: list[list[int] | None] | None = None,
                 task=None, snap: GroundTask | None = None,
                 eps: float = VAL_TOLERANCE, fallback: bool = True,
-                keep: Callable[["Constructor"], None] | None = None) -> list[np.ndarray]:
+                keep: Callable[["Constructor"], None] | None = None,
+                stop: Callable[[], bool] | None = None) -> list[np.ndarray]:
     """``n`` constructed chromosomes (active genes only), see the module
     docstring; with ``prefixes`` (warm starts), chromosome ``i`` completes
     ``prefixes[i % len(prefixes)]`` (None: starts from nothing); ``task`` for
@@ -665,12 +666,17 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     ``fallback``: a first row that misses too much is searched again best
     first (off for goal sets that may exclude themselves: PDDL 3 preferences);
     ``keep`` receives the constructor where that search found no plan, its
-    searches kept on it (:attr:`Constructor.searched`) to go on from."""
+    searches kept on it (:attr:`Constructor.searched`) to go on from;
+    ``stop``, polled before each row after such a search, ends the rows
+    there (fewer than ``n``: a time limit's share)."""
     if n <= 0:
         return []
     con = Constructor(compiled, enc, goal_pos, task, snap, eps)
     plans = []
+    fruitless = False
     for i in range(n):
+        if fruitless and stop is not None and stop():
+            break
         prefix = prefixes[i % len(prefixes)] if prefixes else None
         plans.append(con.plan(rng, prefix=prefix))
         if fallback and i == 0 and \
@@ -697,6 +703,8 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
             if found is not None:
                 plans[0] = found
                 prefixes = [q if q is not None else found for q in prefixes or [None]]
-            elif keep is not None:
-                keep(con)
+            else:
+                fruitless = True
+                if keep is not None:
+                    keep(con)
     return [con.chromosome(p) for p in plans]

@@ -84,7 +84,7 @@ import numpy as np
 from planner.ga.config import GAConfig
 from planner.ga.heuristics.seeds import repairs, seed_chromosome, seed_rows
 from planner.ga.search import achievers, local, mutation, selection
-from planner.ga.search.init import FirstPlan, init_population
+from planner.ga.search.init import ROWS_SHARE, FirstPlan, init_population
 from planner.ga.search.state import (PHASE_POLISH, PHASE_SEARCH, STOP_FEASIBLE,  # noqa: F401
                                      STOP_GENERATIONS, STOP_INTERRUPTED, STOP_PATIENCE,
                                      STOP_PHRASES, STOP_TARGET, STOP_TIME,
@@ -360,8 +360,11 @@ def _first_state(run: _Run, seeds, *, rng: np.random.Generator) -> SearchState:
         ok = np.nonzero(sfit.feasible)[0]   # enough: the rest of the population is never built
         pop, fit = seeded[ok], sfit.take(ok)
     else:
+        limit = config.time_limit
         pop, fit = _fresh(model, config, rng=rng, seeds=None if seeded is None else list(seeded),
-                          keep=run.first.adopt if run.first is not None else None)
+                          keep=run.first.adopt if run.first is not None else None,
+                          stop=None if limit is None else (
+                              lambda: run.elapsed() >= ROWS_SHARE * limit))
         evals += P
     state = SearchState.start(pop, fit, evals, told)
     run.record(state)
@@ -428,15 +431,16 @@ def _generation(run: _Run, state: SearchState, breeding: Breeding, *,
 
 def _fresh(model: FitnessModel, config: GAConfig, *, rng: np.random.Generator,
            seeds: list | None = None, soft: bool = True,
-           keep: Callable | None = None) -> tuple[np.ndarray, Fitness]:
+           keep: Callable | None = None,
+           stop: Callable[[], bool] | None = None) -> tuple[np.ndarray, Fitness]:
     """A first population (:func:`init_population`, ``seeds`` in its first
-    rows, ``soft``: with rows constructed for the goal preferences, ``keep``:
-    :meth:`FirstPlan.adopt`), ``inactive_genes`` wide past its longest row,
-    and its fitness."""
+    rows, ``soft``: with rows constructed for the goal preferences, ``keep``
+    and ``stop``: the construction's), ``inactive_genes`` wide past its
+    longest row, and its fitness."""
     K = config.inactive_genes
     pop = init_population(model, config, config.population,
                           initial_length(model.task, model.encoding, config), K, rng=rng,
-                          seeds=seeds, soft=soft, keep=keep)
+                          seeds=seeds, soft=soft, keep=keep, stop=stop)
     pop, _ = resize(pop, K)
     return pop, evaluate(model, pop)
 

@@ -51,7 +51,8 @@ def _affordable(model) -> int:
 
 def init_population(model, config, n: int, active: int, inactive: int, *,
                     rng: np.random.Generator, seeds=None, soft: bool = True,
-                    keep: Callable | None = None) -> np.ndarray:
+                    keep: Callable | None = None,
+                    stop: Callable[[], bool] | None = None) -> np.ndarray:
     """The first population (:func:`_first_population`); with ``seeds``
     (chromosomes: a warm start's seeds and their completions, evaluated
     already, :mod:`planner.ga.heuristics.seeds`), those in the first rows: the
@@ -59,9 +60,11 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     docs/tuning.md#constructed-start-its-cost).
     Without seeds, exactly the population of a run without them.  ``soft``:
     with rows constructed for the PDDL 3 goal preferences (:func:`_soft_rows`).
-    ``keep``: the construction's, see :func:`~planner.ga.heuristics.construct.constructed`
-    (:meth:`FirstPlan.adopt`)."""
-    pop = _first_population(model, config, n, active, inactive, rng=rng, soft=soft, keep=keep)
+    ``keep`` and ``stop``: the construction's, see
+    :func:`~planner.ga.heuristics.construct.constructed` (:meth:`FirstPlan.adopt`,
+    :data:`ROWS_SHARE`)."""
+    pop = _first_population(model, config, n, active, inactive, rng=rng, soft=soft, keep=keep,
+                            stop=stop)
     if not seeds:
         return pop
     return place_seeds(pop, [np.trim_zeros(np.asarray(s, dtype=np.int32), "b")
@@ -70,7 +73,8 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
 
 def _first_population(model, config, n: int, active: int, inactive: int, *,
                       rng: np.random.Generator, soft: bool = True,
-                      keep: Callable | None = None) -> np.ndarray:
+                      keep: Callable | None = None,
+                      stop: Callable[[], bool] | None = None) -> np.ndarray:
     """The first population of ``model``'s task (a FitnessModel) under
     ``config`` (a GAConfig): :func:`init_random` for the
     paper's operators (exactly its random start, the same draws); with the
@@ -95,8 +99,8 @@ def _first_population(model, config, n: int, active: int, inactive: int, *,
     # random start's, draw for draw
     rows = constructed(model.compiled, enc, model.task.goal[0].pos, k, rng=_child(rng),
                        task=model.task if model.ext is not None else None,
-                       snap=model.task, eps=model.eps, keep=keep)
-    built = np.zeros((k, max(len(r) for r in rows)), dtype=np.int32)
+                       snap=model.task, eps=model.eps, keep=keep, stop=stop)
+    built = np.zeros((len(rows), max(len(r) for r in rows)), dtype=np.int32)
     for i, r in enumerate(rows):
         built[i, :len(r)] = r
     # keep the valid ones and those that miss at most 5 % of the goal atoms;
@@ -171,6 +175,13 @@ SLICE_SHARE = 5
 #: with a time limit, the search's slices take at most this share of the
 #: run's time so far (the GA, the first population and its fallback the rest)
 TIME_SHARE = 0.5
+#: with a time limit, the rows constructed after a fallback that found no
+#: plan stop once the run has used this share of it: each costs about the
+#: first's, and they rarely reach the goal where the first and the search
+#: did not (storage 2011 1: nine rows took 12.6 s of a 20-s limit, all
+#: missing 2-6 goal atoms, and the slices then found the plan in 2.4 s;
+#: satellite-numeric 9's ten rows, three of which reach it, take 1.5 s)
+ROWS_SHARE = 0.25
 
 
 class FirstPlan:
