@@ -410,6 +410,8 @@ def _generation(run: _Run, state: SearchState, breeding: Breeding, *,
             state.pop, state.fit = found
             state.evals += 1
             state.track_feasible()
+    elif run.first is not None and not run.first.released:
+        run.first.release()
     if (config.polish_every and state.feas is not None and state.gen % config.polish_every == 0
             and state.feas[1].cost[0] < state.polished_cost - 1e-12):
         state.pop, state.fit, n_eval = _polish_into(run.model, state.pop, state.fit,

@@ -204,6 +204,7 @@ class FirstPlan:
         self.model = model
         self.clock, self.t0, self.spent = clock, t0, 0.0
         self.search: FirstPlanSearch | None = None   # built at the first slice
+        self.released = False
 
     @classmethod
     def of(cls, model, config, clock: Callable[[], float] | None = None,
@@ -233,6 +234,13 @@ class FirstPlan:
         if self.search is None and con.searched is not None:
             self._start(con, con.searched)
 
+    def release(self) -> None:
+        """Drop the search and its states: the population holds a plan, and
+        the slices run only while it holds none (an adopted fallback's
+        searches hold thousands of states, each a copy of the facts)."""
+        self.search = self.con = None
+        self.released = True
+
     def _start(self, con: Constructor | None = None,
                search: FirstPlanSearch | None = None) -> None:
         if con is None:
@@ -249,6 +257,8 @@ class FirstPlan:
         """One slice (``stop``: the time wall, polled within it); with a plan
         found, the population with it in place of the worst row (the others
         as they were), and its fitness; else None."""
+        if self.released:
+            return None
         if self.search is None:
             self._start()
         if self.search.done:
