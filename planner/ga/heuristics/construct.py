@@ -73,6 +73,7 @@ GA to go on from (:meth:`planner.ga.search.init.FirstPlan.adopt`).
 
 from __future__ import annotations
 
+import copy
 from typing import Callable
 
 import numpy as np
@@ -650,6 +651,24 @@ def _retry(con: "Constructor", rng: np.random.Generator,
     return None
 
 
+def _durations_ignored(con: Constructor) -> Constructor:
+    """``con`` with every step costing the same (its durations still
+    schedule the steps): the rows after a durative task's fruitless fallback.
+
+    Why: the durations' costs pick the short steps, and on the crates and
+    pallets they lead the construction into orders it cannot finish
+    (depots-like time 9 of set 1: 12 of 12 rows missed 1-8 goal atoms; at
+    unit costs 6 reached every one; driver-log 2014 2: 0 and 6 of 12); the
+    searches ignore costs the same way (:func:`.state_space.unit_costs`).
+    Only after the fallback failed: elsewhere the durations' costs give the
+    shorter schedules."""
+    u = copy.copy(con)
+    u.cost = np.ones(con.A)
+    if con.rules is not None:
+        u.h_cost = np.concatenate([u.cost, np.zeros(len(con.rule_body))])
+    return u
+
+
 def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: int, *,
                 rng: np.random.Generator, prefixes: list[list[int] | None] | None = None,
                 task=None, snap: GroundTask | None = None,
@@ -674,11 +693,12 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
     con = Constructor(compiled, enc, goal_pos, task, snap, eps)
     plans = []
     fruitless = False
+    builder = con           # the other rows' constructor (see below)
     for i in range(n):
         if fruitless and stop is not None and stop():
             break
         prefix = prefixes[i % len(prefixes)] if prefixes else None
-        plans.append(con.plan(rng, prefix=prefix))
+        plans.append(builder.plan(rng, prefix=prefix))
         if fallback and i == 0 and \
                 missed(con, plans[0]) > (0 if task is not None else LOST * len(con.goal)):
             # the construction missed a goal atom of a PDDL 2.2 task (derived
@@ -705,6 +725,8 @@ def constructed(compiled: CompiledTask, enc: Encoding, goal_pos: np.ndarray, n: 
                 prefixes = [q if q is not None else found for q in prefixes or [None]]
             else:
                 fruitless = True
+                if con.durative:
+                    builder = _durations_ignored(con)
                 if keep is not None:
                     keep(con)
     return [con.chromosome(p) for p in plans]
