@@ -15,7 +15,7 @@ from planner.ga import GAConfig
 from planner.ga.heuristics.best_first import (PLATEAU, FirstPlanSearch, HillClimb, LazySearch,
                                                best_first)
 from planner.ga.heuristics.construct import constructed, missed, reaches_goal
-from planner.ga.search.init import FirstPlan
+from planner.ga.search.init import FirstPlan, rows_stop
 from planner.ga.heuristics.state_space import Successors
 from planner.ga.sim.fitness import evaluate
 from planner.plans.planfile import format_plan
@@ -187,10 +187,9 @@ def test_the_search_beside_the_ga_goes_on_from_the_fallbacks(tmp_path):
 def test_the_rows_after_a_fruitless_fallback_stop_when_told(tmp_path):
     """Instance 8 of the crates-and-pallets set (STRIPS): the construction
     misses goal atoms and its fallback finds no plan either; the rows after
-    it stop once ``stop`` says so (with a time limit, at
-    :data:`planner.ga.search.init.ROWS_SHARE` of it: each costs about the
-    first's, and the search beside the GA goes on from the fallback's
-    states)."""
+    it stop once ``stop`` says so (with a time limit,
+    :func:`planner.ga.search.init.rows_stop`: each costs about the first's,
+    and the search beside the GA goes on from the fallback's states)."""
     model, _ = constructor(*_depots(tmp_path, "strips", 8))
     kept: list = []
     polls: list = []
@@ -198,3 +197,11 @@ def test_the_rows_after_a_fruitless_fallback_stop_when_told(tmp_path):
                        keep=kept.append, stop=lambda: polls.append(1) or len(polls) > 1)
     assert len(kept) == 1 and kept[0].searched is not None
     assert len(rows) == 2 and len(polls) == 2
+
+
+def test_with_a_time_limit_the_rows_after_a_fruitless_fallback_take_as_long_as_it():
+    """:func:`rows_stop`: polled first right after the fallback (4 s into
+    the run), it lets the rows run until they took as long (8 s)."""
+    times = iter([4.0, 6.0, 7.9, 8.0])
+    stop = rows_stop(lambda: next(times))
+    assert [stop(), stop(), stop(), stop()] == [False, False, False, True]

@@ -84,7 +84,7 @@ import numpy as np
 from planner.ga.config import GAConfig
 from planner.ga.heuristics.seeds import repairs, seed_chromosome, seed_rows
 from planner.ga.search import achievers, local, mutation, selection
-from planner.ga.search.init import ROWS_SHARE, FirstPlan, init_population
+from planner.ga.search.init import FirstPlan, init_population, rows_stop
 from planner.ga.search.state import (PHASE_POLISH, PHASE_SEARCH, STOP_FEASIBLE,  # noqa: F401
                                      STOP_GENERATIONS, STOP_INTERRUPTED, STOP_PATIENCE,
                                      STOP_PHRASES, STOP_TARGET, STOP_TIME,
@@ -360,11 +360,9 @@ def _first_state(run: _Run, seeds, *, rng: np.random.Generator) -> SearchState:
         ok = np.nonzero(sfit.feasible)[0]   # enough: the rest of the population is never built
         pop, fit = seeded[ok], sfit.take(ok)
     else:
-        limit = config.time_limit
         pop, fit = _fresh(model, config, rng=rng, seeds=None if seeded is None else list(seeded),
                           keep=run.first.adopt if run.first is not None else None,
-                          stop=None if limit is None else (
-                              lambda: run.elapsed() >= ROWS_SHARE * limit))
+                          stop=None if config.time_limit is None else rows_stop(run.elapsed))
         evals += P
     state = SearchState.start(pop, fit, evals, told)
     run.record(state)

@@ -62,7 +62,7 @@ def init_population(model, config, n: int, active: int, inactive: int, *,
     with rows constructed for the PDDL 3 goal preferences (:func:`_soft_rows`).
     ``keep`` and ``stop``: the construction's, see
     :func:`~planner.ga.heuristics.construct.constructed` (:meth:`FirstPlan.adopt`,
-    :data:`ROWS_SHARE`)."""
+    :func:`rows_stop`)."""
     pop = _first_population(model, config, n, active, inactive, rng=rng, soft=soft, keep=keep,
                             stop=stop)
     if not seeds:
@@ -175,13 +175,28 @@ SLICE_SHARE = 5
 #: with a time limit, the search's slices take at most this share of the
 #: run's time so far (the GA, the first population and its fallback the rest)
 TIME_SHARE = 0.5
-#: with a time limit, the rows constructed after a fallback that found no
-#: plan stop once the run has used this share of it: each costs about the
-#: first's, and they rarely reach the goal where the first and the search
-#: did not (storage 2011 1: nine rows took 12.6 s of a 20-s limit, all
-#: missing 2-6 goal atoms, and the slices then found the plan in 2.4 s;
-#: satellite-numeric 9's ten rows, three of which reach it, take 1.5 s)
-ROWS_SHARE = 0.25
+
+
+def rows_stop(elapsed: Callable[[], float]) -> Callable[[], bool]:
+    """The construction's ``stop`` with a time limit (``elapsed``: the
+    run's seconds so far): the rows after a fallback that found no plan
+    stop once they took as long as the construction before them (the
+    first row, its retries and the fallback; polled first right after it).
+
+    Why: each costs about the first's, and they seldom reach the goal
+    where the first and the search did not (storage 2011 1: nine rows took
+    12.6 s of a 20-s limit, all missing 2-6 goal atoms, and the slices then
+    found the plan in 2.4 s), but where they are cheap they may
+    (satellite-numeric 9: rows 5, 8 and 9 of ten, 2 s after a 4.8-s
+    fallback; a stop at a quarter of a 10-s limit lost them)."""
+    start: list[float] = []
+
+    def stop() -> bool:
+        now = elapsed()
+        if not start:
+            start.append(now)
+        return now >= 2 * start[0]
+    return stop
 
 
 class FirstPlan:
