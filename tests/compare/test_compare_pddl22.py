@@ -21,6 +21,7 @@ def test_up_engines_say_unified_planning_has_no_derived_predicates():
     assert report["reason"].endswith("lights-domain.pddl:6)")
 
 
+@pytest.mark.xdist_group("pddl22-kernels")
 @pytest.mark.parametrize("name", ["lights", "window"])
 def test_the_genetic_row_solves_derived_predicates_and_timed_literals(name):
     # a generous limit that a plan ends ("extend": "plan"): a cold numba cache

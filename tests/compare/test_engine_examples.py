@@ -39,6 +39,7 @@ def test_the_accepted_examples_include_timed_literals_and_refuse_timed_values():
     assert "basic_numeric_with_timed_effect" not in ACCEPTED
 
 
+@pytest.mark.xdist_group("pddl22-kernels")
 @pytest.mark.parametrize("name", ACCEPTED)
 def test_an_accepted_example_is_solved_validly_or_times_out(name):
     problem = EXAMPLES[name].problem

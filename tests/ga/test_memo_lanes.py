@@ -130,6 +130,7 @@ def test_threads_must_be_positive():
         GAConfig(threads=0)
 
 
+@pytest.mark.xdist_group("pddl22-kernels")
 @pytest.mark.parametrize("files", [
     ("domains/underwater-windows.pddl", "problems/underwater/case-study-windows.pddl"),
     ("tests/fixtures/pddl22/lights-domain.pddl", "tests/fixtures/pddl22/lights-p01.pddl")],
