@@ -16,7 +16,7 @@ import numpy as np
 
 from planner.ga.heuristics import walk as snap
 from planner.ga.heuristics.novelty import NoveltySearch
-from planner.ga.heuristics.state_space import path, start, state_key
+from planner.ga.heuristics.state_space import path, start, state_key, visit
 
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
@@ -296,15 +296,11 @@ class LazySearch:
             q = min(open_, key=lambda q: prio[q])
             prio[q] += 1
             _h, _c, parent, a = heapq.heappop(queues[q])
-            if parent < 0:
-                st, vs = self.root
-            else:
-                st, vs = self.nodes[parent][0].copy(), self.nodes[parent][1].copy()
-                con.apply(a, st, vs)
-            k = state_key(st, vs)
-            if k in self.closed:
+            got = visit(con, self.closed, *(self.root if parent < 0 else self.nodes[parent][:2]),
+                        a)
+            if got is None:
                 continue
-            self.closed.add(k)
+            st, vs = got
             self.evaluated += 1
             h, pref = self.numeric.estimate(st, vs, goal)
             if not np.isfinite(h):
@@ -435,12 +431,10 @@ class HillClimb:
             if stop is not None and self.evaluated % 8 == 0 and stop():
                 return None
             parent, a = self.queue.popleft()
-            st, vs = self.nodes[parent][0].copy(), self.nodes[parent][1].copy()
-            con.apply(a, st, vs)
-            k = state_key(st, vs)
-            if k in self.seen:
+            got = visit(con, self.seen, *self.nodes[parent][:2], a)
+            if got is None:
                 continue
-            self.seen.add(k)
+            st, vs = got
             self.evaluated += 1
             self.spent += 1
             h, helpful = self._estimate(st, vs)

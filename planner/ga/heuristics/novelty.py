@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from planner.ga.heuristics.state_space import path, start, state_key
+from planner.ga.heuristics.state_space import path, start, visit
 
 if TYPE_CHECKING:
     from planner.ga.heuristics.construct import Constructor
@@ -137,12 +137,10 @@ class NoveltySearch:
                     return steps
                 continue
             for b in self.succ(st, vs).tolist():
-                s2, v2 = st.copy(), vs.copy()
-                con.apply(b, s2, v2)
-                k = state_key(s2, v2)
-                if k in self.closed:
+                got = visit(con, self.closed, st, vs, b)
+                if got is None:
                     continue
-                self.closed.add(k)
+                s2, v2 = got
                 self.evaluated += 1
                 left2 = int((~s2[goal]).sum())
                 if left2 < left:

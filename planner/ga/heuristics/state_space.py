@@ -160,6 +160,22 @@ def start(search, con: Constructor, goal: np.ndarray | None) -> tuple[np.ndarray
     return state, values
 
 
+def visit(con: Constructor, closed: set[bytes], state: np.ndarray, values: np.ndarray,
+          action: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """The state ``action`` leads to from (``state``, ``values``), a copy
+    (``action`` < 0: that state itself, a search's root), recorded in
+    ``closed``; None if ``closed`` held it already.  Every search's step
+    from a node to a new one."""
+    if action >= 0:
+        state, values = state.copy(), values.copy()
+        con.apply(action, state, values)
+    k = state_key(state, values)
+    if k in closed:
+        return None
+    closed.add(k)
+    return state, values
+
+
 def state_key(state: np.ndarray, values: np.ndarray) -> bytes:
     """A state's key in a search's closed set.  The last value is the step's
     duration (:meth:`Constructor.apply` sets it): not part of the state,
