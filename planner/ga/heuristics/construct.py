@@ -260,9 +260,9 @@ class Constructor:
         # each action's relaxed preconditions as a small array (recursion order)
         self.pre_list = _row_sets(pre)
         # the same as one CSR, for the compiled relaxed plan
-        self.pre_width = max((len(x) for x in self.pre_list), default=0)
-        self.pre_list_ptr = np.concatenate(
-            [[0], np.cumsum([len(x) for x in self.pre_list])]).astype(np.int64)
+        sizes = np.array([len(x) for x in self.pre_list], dtype=np.int64)
+        self.pre_width = int(sizes.max(initial=0))
+        self.pre_list_ptr = np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
         self.pre_list_fact = (np.concatenate(self.pre_list) if self.pre_list
                               else np.zeros(0)).astype(np.int64)
         # the Dijkstra's tables: fact -> actions it is a precondition of, and
